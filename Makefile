@@ -1,0 +1,141 @@
+# Soft-disk packings near jamming: the pipeline of Saitoh, Magnanimo & Luding (2012) as Make
+# targets.  `make help` lists targets and variables.  Every parameter is an overridable Make
+# variable; named presets live in inputs/presets/<name>.mk.  All output goes to $(BUILD)/.
+#
+#   make                 default campaign (preset quick, RHO of the preset), prints the report
+#   make rho-1.8         the report of one size ratio
+#   make test            the test suite
+#   make rho-1.4 N=2048 SEED=7 GR=1e-3 PHIS="0.84 0.85 0.86"
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eu -o pipefail -c
+.DELETE_ON_ERROR:
+# run and result files are products, not intermediates: never delete them
+.SECONDARY:
+.SUFFIXES:
+.SECONDEXPANSION:
+.DEFAULT_GOAL := all
+MAKEFLAGS += --no-builtin-rules
+
+# ---- preset ----------------------------------------------------------------------------------
+PRESET ?= quick
+PRESET_FILE := inputs/presets/$(PRESET).mk
+ifeq ($(wildcard $(PRESET_FILE)),)
+$(error PRESET=$(PRESET): no preset file $(PRESET_FILE); available: $(basename $(notdir $(wildcard inputs/presets/*.mk))))
+endif
+include $(PRESET_FILE)
+
+# ---- parameters (defaults = the template's; the preset and the command line override) --------
+RHO ?= 1.4
+PHIS ?= 0.84 0.85 0.86
+SEED ?= 1
+N ?= 256
+PHI0 ?= 0.30
+GR ?= 1e-3
+KN ?= 4e5
+ETAN ?= 1.0
+DTFACTOR ?= 50
+SKIN ?= 0.1
+KU_STOP ?= 1e-6
+TMAX ?= 1e3
+T_FIRST ?= 1e-2
+PPD ?= 8
+MAXTRY ?= 1000
+ADAPT_EVERY ?= 1
+GBIN ?= 1e-3
+NP ?= 1
+JOBS ?= 2
+RHOS := 1.2 1.4 1.6 1.8 2.0 2.2 2.4
+BUILD ?= build
+MAKEFLAGS += -j$(JOBS)
+
+SIM_VARS := N PHI0 GR KN ETAN DTFACTOR SKIN KU_STOP TMAX T_FIRST PPD MAXTRY ADAPT_EVERY
+TEMPLATE := inputs/jamming2d.lmp
+# a campaign folder is keyed by every simulation parameter except rho, phi and the seed (which
+# name the run folders inside it) and by the template's content: a changed parameter or an
+# edited template never overwrites or mixes with earlier results
+SIM_CONFIG := $(foreach v,$(SIM_VARS),$(v)=$($(v)))
+SIM_KEY := $(shell { printf '%s\n' $(SIM_CONFIG); cat $(TEMPLATE); } | md5sum | cut -c1-10)
+CAMPAIGN := $(BUILD)/$(PRESET)-$(SIM_KEY)
+
+VENV := .venv
+PY := $(VENV)/bin/python
+VENV_STAMP := $(VENV)/.installed
+ANALYSIS_SRC := $(wildcard analysis/*.py) workflow/provenance.py
+
+run_dir = $(CAMPAIGN)/rho-$(1)/phi-$(2)/seed-$(3)
+results_of = $(foreach p,$(PHIS),$(call run_dir,$(1),$(p),$(SEED))/result.json)
+report_of = $(CAMPAIGN)/rho-$(1)/report/report.md
+# "rho-1.4/phi-0.85/seed-1" -> 1.4, 0.85, 1
+path_word = $(patsubst $(2)-%,%,$(filter $(2)-%,$(subst /, ,$(1))))
+
+.PHONY: all help venv test test-fast clean-campaign rhos $(addprefix rho-,$(RHOS)) FORCE
+
+all: rho-$(RHO)
+
+## rho-R: simulate, analyse and report size ratio R (1.2 ... 2.4) over PHIS
+$(addprefix rho-,$(RHOS)): rho-%: $$(call report_of,$$*)
+	@echo "report: $(call report_of,$*)"
+
+## rhos: all seven size ratios
+rhos: $(addprefix rho-,$(RHOS))
+
+## venv: create .venv from pyproject.toml (done automatically by every target that needs it)
+venv: $(VENV_STAMP)
+$(VENV_STAMP): pyproject.toml
+	test -x $(PY) || python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --disable-pip-version-check -e .
+	touch $@
+
+## test: the test suite (small systems; a few minutes on 2 cores)
+test: $(VENV_STAMP)
+	$(PY) -m pytest -q
+
+## test-fast: the tests that do not run LAMMPS
+test-fast: $(VENV_STAMP)
+	$(PY) -m pytest -q -m "not lammps and not slow"
+
+## help: targets and variables
+help:
+	@echo "Targets:"
+	@grep -hE '^## ' $(MAKEFILE_LIST) | sed 's/^## /  /'
+	@echo
+	@echo "Variables (preset $(PRESET) from $(PRESET_FILE); override on the command line):"
+	@python3 -m workflow.params --make-help $(SIM_CONFIG)
+	@printf '  %-12s %s\n' "PHIS" "target area fractions [$(PHIS)]" "RHO" "size ratio of 'make' [$(RHO)]" \
+	  "SEED" "insertion seed [$(SEED)]" "GBIN" "bin width of g(xi) [$(GBIN)]" \
+	  "NP" "MPI ranks per LAMMPS run [$(NP)]" "JOBS" "runs at once [$(JOBS)]" \
+	  "PRESET" "preset file inputs/presets/<name>.mk [$(PRESET)]" "BUILD" "output folder [$(BUILD)]"
+	@echo
+	@echo "Current campaign folder: $(CAMPAIGN)"
+
+# ---- bookkeeping -----------------------------------------------------------------------------
+# the configuration a campaign was made with, rewritten only when it changes
+$(CAMPAIGN)/config.txt: FORCE
+	@mkdir -p $(@D)
+	@printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) > $@.tmp
+	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
+$(CAMPAIGN)/analysis.txt: FORCE
+	@mkdir -p $(@D)
+	@printf '%s\n' "GBIN=$(GBIN)" > $@.tmp
+	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
+
+# ---- one run: simulate, then analyse ---------------------------------------------------------
+$(CAMPAIGN)/%/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt | $(VENV_STAMP)
+	$(PY) -m workflow.run --out $(@D) --np $(NP) \
+	  rho=$(call path_word,$*,rho) phi=$(call path_word,$*,phi) seed=$(call path_word,$*,seed) \
+	  $(foreach v,$(SIM_VARS),$(v)=$($(v)))
+
+$(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
+	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN)
+
+# ---- report per size ratio -------------------------------------------------------------------
+$(CAMPAIGN)/rho-%/report/report.md: $$(call results_of,$$*) $(ANALYSIS_SRC)
+	$(PY) -m analysis.report --out $(@D) --rho $* --campaign "$(CAMPAIGN)" \
+	  $(call results_of,$*)
+
+## clean-campaign: delete the current campaign folder (other campaigns are kept)
+clean-campaign:
+	rm -rf $(CAMPAIGN)
+
+FORCE:

@@ -1,0 +1,191 @@
+"""Contact network of a disk packing: overlaps, forces, rattlers, coordination, pressure.
+
+Conventions (all in the paper's units, sigma_L = 1, m_L = 1, eta_n = 1):
+
+* a contact is a pair with overlap delta_ij = r_i + r_j - |x_i - x_j| > 0 (minimum image in
+  the periodic L_x x L_y box), exactly LAMMPS' granular contact test;
+* the normal force on i is F_ij n_ij with n_ij = (x_i - x_j)/|x_i - x_j| and
+  F_ij = k_n delta_ij - eta_n v_n, v_n = (v_i - v_j) . n_ij (Eq. 2);
+* rattlers are disks with fewer than ``min_contacts`` (3) contacts; they are removed
+  iteratively (removing one can turn a neighbour into a rattler) until none is left;
+* the pressure is the paper's virial p = sum_{i<j} r_ij F_ij / L^2 (Allen & Tildesley).
+  LAMMPS' virial pressure in 2D is sum r_ij F_ij / (2 L^2), so p = 2 P_LAMMPS,virial;
+* U = sum_{contacts} k_n delta^2 / 2 and K = sum_i m_i |v_i|^2 / 2 over all disks.
+"""
+from __future__ import annotations
+
+import numpy as np
+from MDAnalysis.analysis.base import AnalysisBase
+from scipy.spatial import cKDTree
+
+from .dumps import Frame, frame_data
+
+__all__ = ["Contacts", "find_contacts", "find_pairs", "remove_rattlers", "contact_forces",
+           "contact_statistics", "ContactStatistics", "kinetic_energy", "elastic_energy"]
+
+
+class Contacts:
+    """Pairs i < j in contact: index arrays ``i``, ``j``; ``dvec`` = x_i - x_j (minimum image,
+    (m, 2)); ``dist`` = |dvec|; ``overlap`` = r_i + r_j - dist > 0."""
+
+    def __init__(self, i, j, dvec, dist, overlap):
+        self.i, self.j, self.dvec, self.dist, self.overlap = i, j, dvec, dist, overlap
+
+    def __len__(self):
+        return len(self.i)
+
+    def subset(self, keep):
+        return Contacts(self.i[keep], self.j[keep], self.dvec[keep], self.dist[keep],
+                        self.overlap[keep])
+
+
+def find_pairs(pos, box, cutoff):
+    """All pairs i < j closer than ``cutoff`` in the periodic box: (i, j, dvec, dist).
+
+    pos: (n, 2) in [0, L); box: (2,); cutoff must be below half the smaller box side.
+    """
+    pos = np.asarray(pos, dtype=float)
+    box = np.asarray(box, dtype=float)
+    if cutoff >= 0.5 * box.min():
+        raise ValueError(f"cutoff {cutoff:g} must be below half the box side {box.min():g}")
+    tree = cKDTree(pos, boxsize=box)
+    pairs = tree.query_pairs(cutoff, output_type="ndarray")
+    if len(pairs) == 0:
+        empty = np.zeros(0, dtype=np.intp)
+        return empty, empty, np.zeros((0, 2)), np.zeros(0)
+    i, j = pairs[:, 0], pairs[:, 1]
+    swap = i > j
+    i, j = np.where(swap, j, i), np.where(swap, i, j)
+    dvec = pos[i] - pos[j]
+    dvec -= box * np.round(dvec / box)
+    dist = np.hypot(dvec[:, 0], dvec[:, 1])
+    return i, j, dvec, dist
+
+
+def find_contacts(pos, radius, box) -> Contacts:
+    """Contacts (overlap > 0) of disks at ``pos`` (n, 2) with radii ``radius`` in ``box``."""
+    radius = np.asarray(radius, dtype=float)
+    i, j, dvec, dist = find_pairs(pos, box, 2.0 * radius.max())
+    overlap = radius[i] + radius[j] - dist
+    keep = overlap > 0
+    order = np.lexsort((j[keep], i[keep]))
+    return Contacts(i[keep][order], j[keep][order], dvec[keep][order], dist[keep][order],
+                    overlap[keep][order])
+
+
+def remove_rattlers(n, i, j, min_contacts=3):
+    """Boolean mask of the disks that are *not* rattlers, removing rattlers iteratively.
+
+    A disk with fewer than ``min_contacts`` contacts among the remaining disks is removed;
+    this is repeated until no remaining disk has fewer.  Returns (mask, iterations).
+    """
+    keep = np.ones(n, dtype=bool)
+    iterations = 0
+    while True:
+        live = keep[i] & keep[j]
+        counts = np.bincount(i[live], minlength=n) + np.bincount(j[live], minlength=n)
+        new = keep & (counts >= min_contacts)
+        iterations += 1
+        if np.array_equal(new, keep):
+            return keep, iterations
+        keep = new
+
+
+def contact_forces(contacts: Contacts, vel, kn, etan):
+    """Normal force magnitudes F_ij = k_n delta - eta_n v_n (repulsive > 0) and v_n."""
+    normal = contacts.dvec / contacts.dist[:, None]
+    vel = np.asarray(vel, dtype=float)
+    vn = np.einsum("ij,ij->i", vel[contacts.i] - vel[contacts.j], normal)
+    return kn * contacts.overlap - etan * vn, vn
+
+
+def kinetic_energy(mass, vel) -> float:
+    """K = sum m |v|^2 / 2 [m_u l_u^2/t_u^2]."""
+    return float(0.5 * np.sum(np.asarray(mass) * np.sum(np.asarray(vel) ** 2, axis=1)))
+
+
+def elastic_energy(contacts: Contacts, kn) -> float:
+    """U = sum k_n delta^2 / 2 over the contacts."""
+    return float(0.5 * kn * np.sum(contacts.overlap ** 2))
+
+
+def contact_statistics(frame: Frame, kn: float, etan: float, min_contacts: int = 3) -> dict:
+    """Static statistics of one frame, rattlers excluded where the paper excludes them.
+
+    Returns a dict: n_contacts_all, n_rattlers, rattler_fraction, rattler_iterations,
+    n_backbone (non-rattlers), n_contacts (among non-rattlers), z (= 2 n_contacts /
+    n_backbone), mean_overlap, max_overlap [l_u], pressure (paper's virial over the
+    non-rattler network), pressure_all and pressure_elastic_all (all contacts; the second
+    without the viscous term), K, U, K_over_U.
+    """
+    contacts = find_contacts(frame.pos, frame.radius, frame.box)
+    force, _vn = contact_forces(contacts, frame.vel, kn, etan)
+    keep, iterations = remove_rattlers(frame.n, contacts.i, contacts.j, min_contacts)
+    backbone = keep[contacts.i] & keep[contacts.j]
+    n_backbone = int(keep.sum())
+    overlaps = contacts.overlap[backbone]
+    area = frame.area
+    K = kinetic_energy(frame.mass, frame.vel)
+    U = elastic_energy(contacts, kn)
+    return {
+        "n": frame.n,
+        "phi": frame.phi,
+        "n_contacts_all": len(contacts),
+        "n_rattlers": frame.n - n_backbone,
+        "rattler_fraction": (frame.n - n_backbone) / frame.n,
+        "rattler_iterations": iterations,
+        "n_backbone": n_backbone,
+        "n_contacts": int(backbone.sum()),
+        "z": 2.0 * backbone.sum() / n_backbone if n_backbone else 0.0,
+        "mean_overlap": float(overlaps.mean()) if len(overlaps) else 0.0,
+        "max_overlap": float(overlaps.max()) if len(overlaps) else 0.0,
+        "pressure": float(np.sum(contacts.dist[backbone] * force[backbone]) / area),
+        "pressure_all": float(np.sum(contacts.dist * force) / area),
+        "pressure_elastic_all": float(np.sum(contacts.dist * kn * contacts.overlap) / area),
+        "K": K,
+        "U": U,
+        "K_over_U": K / U if U > 0 else float("inf"),
+    }
+
+
+class ContactStatistics(AnalysisBase):
+    """Contact statistics of every frame of a dump (one row per frame in ``results``).
+
+    Parameters
+    ----------
+    universe : MDAnalysis.Universe
+        From :func:`analysis.dumps.open_dump`.
+    kn, etan : float
+        Contact law constants k_n [m_u/t_u^2] and eta_n [m_u/t_u] of the run.
+    min_contacts : int
+        Disks with fewer contacts are rattlers (3, as in the paper).
+
+    Attributes
+    ----------
+    results.<key> : numpy.ndarray
+        One entry per analysed frame for every key of :func:`contact_statistics`, plus
+        ``step``.
+    """
+
+    def __init__(self, universe, kn, etan, min_contacts=3, **kwargs):
+        super().__init__(universe.trajectory, **kwargs)
+        self._universe = universe
+        self._path = getattr(universe, "dump_path", "dump")
+        self.kn, self.etan, self.min_contacts = float(kn), float(etan), int(min_contacts)
+
+    def _prepare(self):
+        self._rows = []
+        self._box = None
+
+    def _single_frame(self):
+        frame = frame_data(self._ts, self._path, types=self._universe.atoms.types,
+                           n_atoms=self._universe.atoms.n_atoms, box=self._box,
+                           trajectory=self._trajectory)
+        self._box = frame.box
+        row = contact_statistics(frame, self.kn, self.etan, self.min_contacts)
+        row["step"] = frame.step
+        self._rows.append(row)
+
+    def _conclude(self):
+        for key in self._rows[0] if self._rows else []:
+            self.results[key] = np.array([row[key] for row in self._rows])

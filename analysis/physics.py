@@ -1,0 +1,35 @@
+"""Closed-form results of the contact law f = k_n delta - eta_n v_n (Eq. 2, 3 of the paper)."""
+from __future__ import annotations
+
+import math
+
+__all__ = ["reduced_mass", "collision_time", "restitution", "disc_mass", "AREAL_DENSITY"]
+
+#: Areal mass density that makes m_L = 1 for sigma_L = 1 (the paper's mass unit).
+AREAL_DENSITY = 4.0 / math.pi
+
+
+def disc_mass(sigma: float, density: float = AREAL_DENSITY) -> float:
+    """Mass of a disc of diameter ``sigma`` [l_u] at areal density ``density`` [m_u/l_u^2]."""
+    return density * math.pi * sigma ** 2 / 4.0
+
+
+def reduced_mass(mi: float, mj: float) -> float:
+    """m_ij = m_i m_j / (m_i + m_j) [m_u]."""
+    return mi * mj / (mi + mj)
+
+
+def collision_time(kn: float, etan: float, mi: float, mj: float) -> float:
+    """Duration of a binary collision, t_c = pi / sqrt(k_n/m_ij - eta_0^2) [t_u] (Eq. 3)."""
+    m = reduced_mass(mi, mj)
+    eta0 = etan / (2.0 * m)
+    arg = kn / m - eta0 ** 2
+    if arg <= 0:
+        raise ValueError(f"overdamped contact: k_n/m_ij = {kn / m:g} <= eta_0^2 = {eta0 ** 2:g}")
+    return math.pi / math.sqrt(arg)
+
+
+def restitution(kn: float, etan: float, mi: float, mj: float) -> float:
+    """Normal restitution coefficient e_n = exp(-eta_0 t_c), eta_0 = eta_n/(2 m_ij) (Eq. 3)."""
+    eta0 = etan / (2.0 * reduced_mass(mi, mj))
+    return math.exp(-eta0 * collision_time(kn, etan, mi, mj))

@@ -1,0 +1,104 @@
+"""Radial distribution function of the scaled distance xi = r_ij / (r_i + r_j).
+
+For a bidisperse packing the ordinary g(r) has three first peaks (sigma_S, sigma_L and their
+mean); in xi all contacts sit at xi <= 1 and the first peak g_+ is a single one near xi = 1.
+
+Normalisation: the ideal-gas count of pairs with xi in [a, b) is
+pi (b^2 - a^2) / A * sum_{i<j} (r_i + r_j)^2, so an uncorrelated configuration has g = 1.
+The height of the first peak depends on the bin width (contact overlaps near jamming are much
+narrower than any practical bin), so the bin width is a recorded parameter of every result.
+"""
+from __future__ import annotations
+
+import numpy as np
+from MDAnalysis.analysis.base import AnalysisBase
+
+from .contacts import find_contacts, find_pairs, remove_rattlers
+from .dumps import frame_data
+
+__all__ = ["scaled_rdf", "first_peak", "ScaledRDF", "DEFAULT_BIN_WIDTH", "DEFAULT_XI_MAX"]
+
+#: Default bin width of g(xi) (dimensionless).
+DEFAULT_BIN_WIDTH = 1.0e-3
+#: g(xi) is computed for 0 <= xi < DEFAULT_XI_MAX.
+DEFAULT_XI_MAX = 1.5
+
+
+def scaled_rdf(pos, radius, box, mask=None, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX):
+    """g(xi) of the disks selected by ``mask`` (all when None): (bin centres, g)."""
+    pos = np.asarray(pos, dtype=float)
+    radius = np.asarray(radius, dtype=float)
+    if mask is not None:
+        pos, radius = pos[mask], radius[mask]
+    n = len(radius)
+    edges = np.arange(0.0, xi_max + 0.5 * bin_width, bin_width)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    if n < 2:
+        return centres, np.zeros_like(centres)
+    i, j, _dvec, dist = find_pairs(pos, box, xi_max * 2.0 * radius.max())
+    xi = dist / (radius[i] + radius[j])
+    counts, _ = np.histogram(xi[xi < edges[-1]], bins=edges)
+    sum_r, sum_r2 = radius.sum(), np.sum(radius ** 2)
+    pair_s2 = (n - 2) * sum_r2 + sum_r ** 2  # sum_{i<j} (r_i + r_j)^2
+    ideal = np.pi * (edges[1:] ** 2 - edges[:-1] ** 2) * pair_s2 / (box[0] * box[1])
+    return centres, counts / ideal
+
+
+def first_peak(centres, g, xi_window=(0.8, 1.2)):
+    """Height g_+ and position of the highest bin of g within ``xi_window``."""
+    sel = (centres >= xi_window[0]) & (centres <= xi_window[1])
+    k = np.argmax(g[sel])
+    return float(g[sel][k]), float(centres[sel][k])
+
+
+class ScaledRDF(AnalysisBase):
+    """g(xi) averaged over frames, rattlers excluded, and its first peak g_+.
+
+    Parameters
+    ----------
+    universe : MDAnalysis.Universe
+        From :func:`analysis.dumps.open_dump`.
+    bin_width : float
+        Bin width in xi (dimensionless); g_+ depends on it.
+    xi_max : float
+        Upper end of the histogram.
+    exclude_rattlers : bool
+        Remove rattlers (fewer than 3 contacts, iteratively) before counting pairs.
+
+    Attributes
+    ----------
+    results.xi, results.g : numpy.ndarray
+        Bin centres and g(xi), averaged over the analysed frames.
+    results.g_plus, results.xi_plus : float
+        Height and position of the first peak of the averaged g.
+    """
+
+    def __init__(self, universe, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX,
+                 exclude_rattlers=True, **kwargs):
+        super().__init__(universe.trajectory, **kwargs)
+        self._universe = universe
+        self._path = getattr(universe, "dump_path", "dump")
+        self.bin_width, self.xi_max = float(bin_width), float(xi_max)
+        self.exclude_rattlers = exclude_rattlers
+
+    def _prepare(self):
+        self._sum = None
+        self._frames = 0
+
+    def _single_frame(self):
+        frame = frame_data(self._ts, self._path, trajectory=self._trajectory)
+        mask = None
+        if self.exclude_rattlers:
+            c = find_contacts(frame.pos, frame.radius, frame.box)
+            mask, _ = remove_rattlers(frame.n, c.i, c.j)
+        xi, g = scaled_rdf(frame.pos, frame.radius, frame.box, mask, self.bin_width,
+                           self.xi_max)
+        self._xi = xi
+        self._sum = g if self._sum is None else self._sum + g
+        self._frames += 1
+
+    def _conclude(self):
+        self.results.xi = self._xi
+        self.results.g = self._sum / self._frames
+        self.results.g_plus, self.results.xi_plus = first_peak(self.results.xi, self.results.g)
+        self.results.bin_width = self.bin_width

@@ -1,0 +1,12 @@
+# paper: the setting of Saitoh, Magnanimo & Luding (2012): N = 32768, g_r = 1e-4,
+# k_n = 4e5, eta_n = 1.  Cluster work (of order 1e12 atom-steps per growth run).
+N ?= 32768
+PHIS ?= 0.848 0.849 0.850 0.852 0.855 0.860 0.870 0.880 0.890 0.900
+SEED ?= 1
+PHI0 ?= 0.30
+GR ?= 1e-4
+KN ?= 4e5
+ETAN ?= 1.0
+DTFACTOR ?= 50
+TMAX ?= 1e5
+ADAPT_EVERY ?= 1

@@ -1,0 +1,1 @@
+"""Workflow layer: parameters and presets, rendering of the LAMMPS templates, launching runs."""

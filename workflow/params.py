@@ -1,0 +1,212 @@
+"""Parameters of a run: names, types, allowed ranges, presets.
+
+Every physical and numerical parameter of the LAMMPS template ``inputs/jamming2d.lmp`` is
+declared here once, with the Make variable that sets it and the range it may take.  The
+workflow validates a full parameter set *before* LAMMPS starts, so bad input ends with a
+message that names the parameter and its allowed range, and nothing is computed.
+
+Units are those of the paper after growth: sigma_L = 1, m_L = 1, eta_n = 1 (t_u = m_L/eta_n).
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["Param", "PARAMS", "ParameterError", "validate", "load_preset", "parse_value"]
+
+
+class ParameterError(ValueError):
+    """Bad input: one message per offending parameter, each naming it and its allowed range."""
+
+    def __init__(self, messages):
+        self.messages = list(messages)
+        super().__init__("\n".join(self.messages))
+
+
+@dataclass(frozen=True)
+class Param:
+    """One template parameter.
+
+    name: LAMMPS variable in the template banner; make: the Make variable that sets it;
+    kind: int or float; lo/hi: bounds; lo_open/hi_open: whether a bound is excluded.
+    """
+
+    name: str
+    make: str
+    kind: type
+    default: float
+    lo: float
+    hi: float
+    doc: str
+    lo_open: bool = False
+    hi_open: bool = False
+
+    def range_text(self) -> str:
+        left = "(" if self.lo_open else "["
+        right = ")" if self.hi_open else "]"
+        return f"{left}{self.lo:g}, {self.hi:g}{right}"
+
+    def in_range(self, value) -> bool:
+        above = value > self.lo if self.lo_open else value >= self.lo
+        below = value < self.hi if self.hi_open else value <= self.hi
+        return above and below
+
+
+_P = Param
+#: The template's parameters, in banner order.  Defaults equal the template's own.
+PARAMS: dict[str, Param] = {p.name: p for p in [
+    _P("rho", "RHO", float, 1.4, 1.0, 10.0, "size ratio sigma_L/sigma_S"),
+    _P("phi", "PHI", float, 0.85, 0.0, 1.0, "target area fraction after growth",
+       lo_open=True, hi_open=True),
+    _P("N", "N", int, 256, 16, 10_000_000, "number of disks (even; half large, half small)"),
+    _P("phi0", "PHI0", float, 0.30, 0.0, 0.45, "area fraction at random insertion",
+       lo_open=True),
+    _P("seed", "SEED", int, 1, 1, 900_000_000, "seed of the random insertion"),
+    _P("gr", "GR", float, 1.0e-3, 0.0, 0.1, "growth rate g_r [1/t_u]", lo_open=True),
+    _P("kn", "KN", float, 4.0e5, 0.0, 1.0e12, "normal spring constant k_n [m_u/t_u^2]",
+       lo_open=True),
+    _P("etan", "ETAN", float, 1.0, 0.0, 1.0e6, "normal viscosity eta_n [m_u/t_u]",
+       lo_open=True),
+    _P("dtfactor", "DTFACTOR", float, 50.0, 5.0, 1.0e4,
+       "time step dt = t_c(small-small)/dtfactor"),
+    _P("skin", "SKIN", float, 0.1, 0.0, 1.0, "neighbor-list skin [sigma_L]", lo_open=True),
+    _P("ku_stop", "KU_STOP", float, 1.0e-6, 0.0, 1.0, "relaxation ends when K/U < ku_stop",
+       lo_open=True, hi_open=True),
+    _P("tmax", "TMAX", float, 1.0e3, 0.0, 1.0e9, "maximum relaxation time [t_u]",
+       lo_open=True),
+    _P("t_first", "T_FIRST", float, 1.0e-2, 0.0, 1.0e6,
+       "first relaxation checkpoint after t = 0 [t_u]", lo_open=True),
+    _P("ppd", "PPD", int, 8, 1, 100, "relaxation checkpoints per decade of time"),
+    _P("maxtry", "MAXTRY", int, 1000, 1, 1_000_000, "insertion attempts per disk"),
+    _P("adapt_every", "ADAPT_EVERY", int, 1, 1, 1000,
+       "diameters updated every this many steps during growth"),
+]}
+
+
+def parse_value(param: Param, text) -> float | int:
+    """Convert ``text`` to the parameter's type, or raise ParameterError naming it."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise ParameterError([f"{param.make} ({param.name}) = {text!r} is not a number; "
+                              f"{param.doc}, allowed range {param.range_text()}"]) from None
+    if param.kind is int:
+        if not math.isfinite(value) or value != int(value):
+            raise ParameterError([f"{param.make} ({param.name}) = {text!r} must be an integer "
+                                  f"in {param.range_text()}"])
+        return int(value)
+    return value
+
+
+def validate(values: dict) -> dict:
+    """Check a complete parameter set; return it typed.  Raise ParameterError listing all faults.
+
+    Beyond the per-parameter ranges: N even, phi > phi0, the contact underdamped for every
+    pair type (k_n/m_ij > (eta_n/2m_ij)^2, else Eq. 3 has no collision time), t_first < tmax.
+    """
+    errors, typed = [], {}
+    unknown = sorted(set(values) - set(PARAMS))
+    for name in unknown:
+        errors.append(f"unknown parameter {name!r}; known: {', '.join(PARAMS)}")
+    for name, param in PARAMS.items():
+        raw = values.get(name, param.default)
+        try:
+            value = parse_value(param, raw)
+        except ParameterError as exc:
+            errors.extend(exc.messages)
+            continue
+        if not param.in_range(value):
+            errors.append(f"{param.make} ({param.name}) = {raw} is outside the allowed range "
+                          f"{param.range_text()}: {param.doc}")
+            continue
+        typed[name] = value
+    if "N" in typed and typed["N"] % 2:
+        errors.append(f"N = {typed['N']} must be even (N/2 large and N/2 small disks), "
+                      f"allowed range {PARAMS['N'].range_text()}")
+    if "phi" in typed and "phi0" in typed and typed["phi"] <= typed["phi0"]:
+        errors.append(f"PHI (phi) = {typed['phi']} must exceed the insertion area fraction "
+                      f"PHI0 = {typed['phi0']}: allowed range (PHI0, 1)")
+    if "t_first" in typed and "tmax" in typed and typed["t_first"] >= typed["tmax"]:
+        errors.append(f"T_FIRST (t_first) = {typed['t_first']} must be below TMAX = "
+                      f"{typed['tmax']}")
+    if all(k in typed for k in ("rho", "kn", "etan")):
+        m_small_pair = 0.5 / typed["rho"] ** 2  # reduced mass of two small disks, m_L = 1
+        if typed["kn"] / m_small_pair <= (typed["etan"] / (2 * m_small_pair)) ** 2:
+            errors.append(f"KN = {typed['kn']:g} with ETAN = {typed['etan']:g} is overdamped "
+                          f"for small-small contacts: need KN > ETAN^2/(4 m_SS) = "
+                          f"{typed['etan'] ** 2 / (4 * m_small_pair):g}")
+    if errors:
+        raise ParameterError(errors)
+    return typed
+
+
+_PRESET_LINE = re.compile(r"^\s*([A-Z][A-Z0-9_]*)\s*\?=\s*(.*?)\s*$")
+#: Keys a preset may set besides the template parameters (campaign and analysis settings).
+PRESET_EXTRA_KEYS = {"PHIS": "list of target area fractions", "NP": "MPI ranks per run",
+                     "GBIN": "bin width of g(xi)", "RHOS": "list of size ratios"}
+
+
+def load_preset(path) -> dict:
+    """Read a preset file (Make syntax, ``KEY ?= value`` lines, ``#`` comments).
+
+    Returns {MAKE_KEY: value string}.  Unknown keys, malformed lines and values of the wrong
+    type are errors naming the file and line.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError([f"preset file {path} does not exist"])
+    by_make = {p.make: p for p in PARAMS.values()}
+    out, errors = {}, []
+    for lineno, line in enumerate(path.read_text().splitlines(), 1):
+        stripped = line.split("#", 1)[0].strip()
+        if not stripped:
+            continue
+        match = _PRESET_LINE.match(stripped)
+        if not match:
+            errors.append(f"{path}:{lineno}: expected 'KEY ?= value', got {line!r}")
+            continue
+        key, value = match.groups()
+        if key in by_make:
+            try:
+                parse_value(by_make[key], value)
+            except ParameterError as exc:
+                errors.extend(f"{path}:{lineno}: {m}" for m in exc.messages)
+                continue
+        elif key in PRESET_EXTRA_KEYS:
+            try:
+                [float(v) for v in value.split()]
+            except ValueError:
+                errors.append(f"{path}:{lineno}: {key} = {value!r} must be numbers "
+                              f"({PRESET_EXTRA_KEYS[key]})")
+                continue
+        else:
+            errors.append(f"{path}:{lineno}: unknown key {key}; allowed: "
+                          f"{', '.join(sorted(by_make) + sorted(PRESET_EXTRA_KEYS))}")
+            continue
+        out[key] = value
+    if errors:
+        raise ParameterError(errors)
+    return out
+
+
+def make_help(current: dict | None = None) -> str:
+    """One line per campaign parameter: Make variable, meaning, allowed range, current value.
+
+    rho, phi and seed are left out: campaigns set them through RHO, PHIS and SEED.
+    """
+    current = current or {}
+    return "\n".join(f"  {p.make:<12} {p.doc}, {p.range_text()} [{current.get(p.make, p.default)}]"
+                     for p in PARAMS.values() if p.name not in ("rho", "phi", "seed"))
+
+
+if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:2] == ["--make-help"]:
+        print(make_help(dict(a.split("=", 1) for a in sys.argv[2:])))
+    else:
+        for path in sys.argv[1:]:
+            load_preset(path)
+            print(f"{path}: ok")

@@ -1,0 +1,37 @@
+"""Provenance recorded beside every result: package versions and the git commit."""
+from __future__ import annotations
+
+import platform
+import subprocess
+import sys
+from importlib import metadata
+from pathlib import Path
+
+__all__ = ["provenance", "git_commit"]
+
+PACKAGES = ("lammps", "MDAnalysis", "numpy", "scipy", "matplotlib", "mpich")
+
+
+def git_commit(repo: Path | None = None) -> str:
+    """HEAD commit of the project checkout, with '-dirty' if tracked files changed."""
+    repo = repo or Path(__file__).resolve().parents[1]
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True,
+                              text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=repo, capture_output=True, text=True, check=True).stdout
+        return head + ("-dirty" if dirty.strip() else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def provenance() -> dict:
+    """Versions of Python and of the packages the results depend on, and the git commit."""
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return {"python": sys.version.split()[0], "platform": platform.platform(),
+            "packages": versions, "git_commit": git_commit()}

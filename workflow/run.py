@@ -1,0 +1,190 @@
+"""Run one simulation: validate, render the template, launch LAMMPS, keep the bookkeeping.
+
+    python -m workflow.run --out RUN_DIR rho=1.4 phi=0.85 N=256 seed=1 ...
+
+Parameters not given take the defaults of workflow.params.  Nothing is computed if any
+parameter is out of range (exit status 2).  The run works in ``RUN_DIR.tmp`` and is renamed
+to ``RUN_DIR`` only once LAMMPS has finished and its outputs are complete, so a killed or
+failed run never looks finished; ``RUN_DIR/run.json`` (written last) marks completion and
+holds the parameters, how the relaxation ended, timings, versions and the git commit.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from .params import PARAMS, ParameterError, validate
+from .provenance import provenance
+from .render import render_file
+
+__all__ = ["run_simulation", "lammps_executable", "read_status", "RunError", "main"]
+
+TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "jamming2d.lmp"
+#: Lines of LAMMPS' screen output passed on to the user as progress.
+PROGRESS_PREFIXES = ("GROWTH", "RELAXATION", "DONE", "ERROR", "WARNING: Only inserted")
+
+
+class RunError(RuntimeError):
+    """LAMMPS failed; the message gives the run folder, the reason and the tail of the log."""
+
+
+def lammps_executable() -> list[str]:
+    """The ``lmp`` console script of the lammps wheel installed beside this Python."""
+    here = Path(sys.executable).parent / "lmp"
+    if here.exists():
+        return [str(here)]
+    found = shutil.which("lmp")
+    if not found:
+        raise RunError("no 'lmp' executable found: install the project (make venv)")
+    return [found]
+
+
+def mpi_launcher(ranks: int) -> list[str]:
+    """``mpirun -np ranks`` from the MPICH wheel beside this Python (empty for one rank)."""
+    if ranks <= 1:
+        return []
+    here = Path(sys.executable).parent / "mpirun"
+    return [str(here) if here.exists() else "mpirun", "-np", str(ranks)]
+
+
+def read_status(path) -> dict:
+    """Parse LAMMPS' ``status.txt`` (``key value`` lines) into typed values."""
+    out = {}
+    for line in Path(path).read_text().splitlines():
+        if not line.strip():
+            continue
+        key, _, value = line.partition(" ")
+        value = value.strip()
+        try:
+            out[key] = int(value)
+        except ValueError:
+            try:
+                out[key] = float(value)
+            except ValueError:
+                out[key] = value
+    return out
+
+
+def _tail(path, lines=25) -> str:
+    try:
+        return "\n".join(Path(path).read_text(errors="replace").splitlines()[-lines:])
+    except OSError:
+        return "(no log)"
+
+
+def _lammps_version(log) -> str:
+    try:
+        with open(log) as fh:
+            first = fh.readline().strip()
+        return first if first.startswith("LAMMPS") else "unknown"
+    except OSError:
+        return "unknown"
+
+
+def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
+                   quiet: bool = False) -> dict:
+    """Run the template with ``values`` into ``out_dir``; return the run record (run.json)."""
+    params = validate(values)
+    out_dir = Path(out_dir)
+    work = out_dir.with_name(out_dir.name + ".tmp")
+    rendered = render_file(template, params)
+    if work.exists():
+        shutil.rmtree(work)  # a partial earlier attempt: never reused as if complete
+    work.mkdir(parents=True)
+    (work / "in.lammps").write_text(rendered)
+    (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
+    cmd = mpi_launcher(ranks) + lammps_executable() + ["-in", "in.lammps", "-log", "log.lammps",
+                                                       "-echo", "none", "-nocite"]
+    env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"))
+    start = time.time()
+    with subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                          text=True, env=env) as proc:
+        errors = []
+        for line in proc.stdout:
+            if line.startswith("ERROR"):
+                errors.append(line.strip())
+            if not quiet and line.startswith(PROGRESS_PREFIXES):
+                print(f"[{out_dir}] {line.rstrip()}", flush=True)
+        rc = proc.wait()
+    wall = time.time() - start
+    status_file = work / "status.txt"
+    if rc != 0 or not status_file.exists():
+        reason = "; ".join(errors) or f"LAMMPS exited with status {rc}"
+        raise RunError(f"run {work} failed: {reason}\n--- tail of {work / 'log.lammps'} ---\n"
+                       f"{_tail(work / 'log.lammps')}")
+    status = read_status(status_file)
+    steps = status["n_grow"] + status["steps_relax"]
+    record = {
+        "params": params,
+        "status": status,
+        "wall_seconds": round(wall, 3),
+        "atom_steps": steps * params["N"],
+        "ranks": ranks,
+        "command": " ".join(cmd[len(mpi_launcher(ranks)):]),
+        "lammps_version": _lammps_version(work / "log.lammps"),
+        "provenance": provenance(),
+    }
+    (work / "run.json").write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
+    if out_dir.exists():
+        shutil.rmtree(out_dir)
+    work.rename(out_dir)
+    return record
+
+
+def parse_assignments(items) -> dict:
+    """``["rho=1.4", "PHI0=0.3"]`` -> {"rho": "1.4", "phi0": "0.3"}.
+
+    Names are the template's (``phi0``) or the Make variables (``PHI0``); a bare word or an
+    unknown name is an error.
+    """
+    by_make = {p.make: p.name for p in PARAMS.values()}
+    out, errors = {}, []
+    for item in items:
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep:
+            errors.append(f"expected name=value, got {item!r}")
+            continue
+        name = name if name in PARAMS else by_make.get(name, name)
+        out[name] = value.strip()
+    if errors:
+        raise ParameterError(errors + [f"names: {', '.join(PARAMS)}"])
+    return out
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True, help="run folder to create")
+    parser.add_argument("--np", type=int, default=1, help="MPI ranks (default 1)")
+    parser.add_argument("--template", default=str(TEMPLATE), help="LAMMPS template")
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("assignments", nargs="*", help="name=value pairs")
+    args = parser.parse_args(argv)
+    try:
+        if args.np < 1:
+            raise ParameterError([f"NP = {args.np}: MPI ranks must be >= 1"])
+        values = parse_assignments(args.assignments)
+        record = run_simulation(args.out, values, ranks=args.np, template=args.template,
+                                quiet=args.quiet)
+    except ParameterError as exc:
+        print(f"error: invalid parameters for {args.out}:", file=sys.stderr)
+        for message in exc.messages:
+            print(f"  {message}", file=sys.stderr)
+        return 2
+    except RunError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
+    st = record["status"]
+    print(f"[{args.out}] finished: relaxation stopped by {st['stop_reason']} at "
+          f"t = {st['t_end']:.4g}, {record['wall_seconds']:.1f} s wall", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
