@@ -82,6 +82,8 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
     _P("maxtry", "MAXTRY", int, 1000, 1, 1_000_000, "insertion attempts per disk"),
     _P("adapt_every", "ADAPT_EVERY", int, 1, 1, 1000,
        "diameters updated every this many steps during growth"),
+    _P("grow_dump", "GROW_DUMP", int, 0, 0, 1_000_000_000,
+       "dump growth frames every this many steps (0: none)"),
 ]}
 
 

@@ -1,0 +1,108 @@
+"""Bad input is refused before any compute, with the parameter and its allowed range named."""
+import subprocess
+import sys
+
+import pytest
+
+from workflow.params import PARAMS, ParameterError, load_preset, validate
+from workflow.render import TemplateError, banner_variables, render
+from workflow.run import TEMPLATE, main as run_main
+
+ROOT = TEMPLATE.parents[1]
+
+
+@pytest.mark.parametrize("name,value,expect", [
+    ("rho", 0.9, "RHO (rho) = 0.9 is outside the allowed range [1, 10]"),
+    ("rho", 50, "[1, 10]"),
+    ("phi", 1.0, "PHI (phi) = 1.0 is outside the allowed range (0, 1)"),
+    ("phi", 0.0, "(0, 1)"),
+    ("phi", 0.3, "must exceed the insertion area fraction PHI0"),
+    ("N", 33, "N = 33 must be even"),
+    ("N", 8, "N (N) = 8 is outside the allowed range [16,"),
+    ("N", 64.5, "must be an integer"),
+    ("gr", 0.0, "GR (gr) = 0.0 is outside the allowed range (0, 0.1]"),
+    ("gr", -1e-3, "(0, 0.1]"),
+    ("phi0", 0.6, "PHI0 (phi0) = 0.6 is outside the allowed range (0, 0.45]"),
+    ("kn", 0, "KN (kn) = 0 is outside"),
+    ("etan", -1, "ETAN (etan) = -1 is outside"),
+    ("dtfactor", 0, "DTFACTOR (dtfactor) = 0 is outside the allowed range [5, 10000]"),
+    ("seed", 0, "SEED (seed) = 0 is outside"),
+    ("rho", "abc", "RHO (rho) = 'abc' is not a number"),
+])
+def test_bad_value_is_named_with_its_range(name, value, expect):
+    values = {p: p_.default for p, p_ in PARAMS.items()} | {name: value}
+    with pytest.raises(ParameterError) as err:
+        validate(values)
+    assert expect in str(err.value)
+
+
+def test_overdamped_contact_is_refused():
+    with pytest.raises(ParameterError, match="overdamped"):
+        validate({"kn": 1.0, "etan": 10.0})
+
+
+def test_unknown_parameter_is_refused():
+    with pytest.raises(ParameterError, match="unknown parameter 'phi_target'"):
+        validate({"phi_target": 0.8})
+
+
+def test_defaults_are_valid_and_typed():
+    values = validate({})
+    assert isinstance(values["N"], int) and isinstance(values["phi"], float)
+
+
+def test_template_banner_matches_workflow_parameters():
+    declared = banner_variables(TEMPLATE.read_text())
+    assert list(declared) == list(PARAMS)
+    for name, text in declared.items():  # the template's defaults are the workflow's
+        assert float(text) == float(PARAMS[name].default), name
+
+
+def test_render_replaces_banner_values_only():
+    values = validate({"phi": 0.8612, "N": 128})
+    text = render(TEMPLATE.read_text(), values)
+    assert "variable phi        index 0.8612" in text
+    assert "variable N          index 128 " in text
+    assert banner_variables(text)["phi"] == "0.8612"
+
+
+def test_template_with_an_undefined_variable_is_refused():
+    text = TEMPLATE.read_text().replace(
+        "variable seed", "variable bogus     index 3   # not a workflow parameter\nvariable seed", 1)
+    with pytest.raises(TemplateError, match="bogus"):
+        render(text, validate({}))
+
+
+def test_presets_are_valid():
+    for preset in (ROOT / "inputs" / "presets").glob("*.mk"):
+        assert load_preset(preset)
+
+
+def test_preset_with_unknown_key_or_wrong_type(tmp_path):
+    bad = tmp_path / "bad.mk"
+    bad.write_text("N ?= 64\nGROWTH ?= 1\nGR ?= fast\nPHIS ?= 0.8 x\n")
+    with pytest.raises(ParameterError) as err:
+        load_preset(bad)
+    text = str(err.value)
+    assert "unknown key GROWTH" in text and "GR (gr) = 'fast' is not a number" in text
+    assert "PHIS = '0.8 x' must be numbers" in text
+
+
+@pytest.mark.parametrize("args,expect", [
+    (["rho=0.5"], "RHO (rho) = 0.5"),
+    (["N=31"], "N = 31 must be even"),
+    (["phi=1.2"], "PHI (phi) = 1.2"),
+    (["GR=0"], "GR (gr) = 0"),
+    (["PHI0=0.5"], "PHI0 (phi0) = 0.5"),
+])
+def test_cli_refuses_before_lammps_starts(tmp_path, capsys, args, expect):
+    out = tmp_path / "run"
+    assert run_main(["--out", str(out), *args]) == 2
+    assert expect in capsys.readouterr().err
+    assert not out.exists() and not out.with_name("run.tmp").exists()
+
+
+def test_cli_entry_point_exit_status(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "workflow.run", "--out", str(tmp_path / "r"),
+                           "N=7"], capture_output=True, text=True, cwd=ROOT)
+    assert proc.returncode == 2 and "N (N) = 7 is outside the allowed range" in proc.stderr

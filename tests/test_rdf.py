@@ -1,0 +1,29 @@
+"""g(xi) with xi = r_ij/(r_i + r_j): normalisation and the first peak."""
+import numpy as np
+import pytest
+
+from analysis.rdf import first_peak, scaled_rdf
+
+
+def test_uncorrelated_bidisperse_configuration_has_g_equal_one():
+    rng = np.random.default_rng(12345)
+    n, box = 4000, np.array([60.0, 60.0])
+    pos = rng.uniform(0, 1, (n, 2)) * box
+    radius = np.where(np.arange(n) < n // 2, 0.5, 0.5 / 1.4)
+    xi, g = scaled_rdf(pos, radius, box, bin_width=0.05, xi_max=2.0)
+    sel = xi > 0.8  # >= 1000 ideal pairs per bin: relative noise <= 3 %
+    assert np.mean(g[sel]) == pytest.approx(1.0, abs=0.01)
+    assert np.all(np.abs(g[sel] - 1.0) < 0.15)
+
+
+def test_first_peak_of_a_lattice_sits_at_contact():
+    # square lattice with spacing a = 0.993 (2r = 1): every nearest pair at xi = 0.993
+    a, m = 0.993, 20
+    xs = (np.arange(m) + 0.5) * a
+    pos = np.array([[x, y] for x in xs for y in xs])
+    xi, g = scaled_rdf(pos, np.full(m * m, 0.5), np.array([m * a, m * a]), bin_width=0.01)
+    height, where = first_peak(xi, g)
+    assert where == pytest.approx(0.995, abs=1e-9)  # the bin [0.99, 1.00)
+    # 2 nearest pairs per disk in one bin of width 0.01: g = count / ideal
+    ideal = np.pi * (1.0 ** 2 - 0.99 ** 2) * m * m * (m * m - 1) / 2 / (m * a) ** 2
+    assert height == pytest.approx(2 * m * m / ideal, rel=0.02)
