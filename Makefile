@@ -71,11 +71,17 @@ path_word = $(patsubst $(2)-%,%,$(filter $(2)-%,$(subst /, ,$(1))))
 
 .PHONY: all help venv test test-fast clean-campaign rhos $(addprefix rho-,$(RHOS)) FORCE
 
+# the size ratios this invocation will run (for the up-front check)
+RUN_RHOS := $(or $(patsubst rho-%,%,$(filter rho-%,$(MAKECMDGOALS))),$(if $(filter rhos,$(MAKECMDGOALS)),$(RHOS)),$(RHO))
+
 all: rho-$(RHO)
 
 ## rho-R: simulate, analyse and report size ratio R (1.2 ... 2.4) over PHIS
 $(addprefix rho-,$(RHOS)): rho-%: $$(call report_of,$$*)
 	@echo "report: $(call report_of,$*)"
+
+rho-%:
+	@echo "error: no target rho-$*: the size ratios are $(RHOS) (make rho-1.4, ...)" >&2; exit 2
 
 ## rhos: all seven size ratios
 rhos: $(addprefix rho-,$(RHOS))
@@ -111,7 +117,9 @@ help:
 
 # ---- bookkeeping -----------------------------------------------------------------------------
 # the configuration a campaign was made with, rewritten only when it changes
+# (every campaign parameter is validated here, before any run starts)
 $(CAMPAIGN)/config.txt: FORCE
+	@python3 -m workflow.params --check $(SIM_CONFIG) "RHO=$(RUN_RHOS)" "PHIS=$(PHIS)" SEED=$(SEED)
 	@mkdir -p $(@D)
 	@printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) > $@.tmp
 	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi

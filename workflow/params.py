@@ -203,11 +203,37 @@ def make_help(current: dict | None = None) -> str:
                      for p in PARAMS.values() if p.name not in ("rho", "phi", "seed"))
 
 
+def check_campaign(settings: dict) -> list[str]:
+    """Validate every run of a campaign given as Make variables (RHO, PHIS, SEED, N, ...).
+
+    Returns the list of error messages (empty when every run is valid).
+    """
+    by_make = {p.make: p.name for p in PARAMS.values()}
+    base = {by_make[k]: v for k, v in settings.items() if k in by_make and k not in ("RHO", "PHI")}
+    rhos = settings.get("RHO", str(PARAMS["rho"].default)).split()
+    phis = settings.get("PHIS", str(PARAMS["phi"].default)).split()
+    if not phis:
+        return ["PHIS is empty: give at least one target area fraction"]
+    errors = []
+    for rho in rhos:
+        for phi in phis:
+            try:
+                validate(base | {"rho": rho, "phi": phi})
+            except ParameterError as exc:
+                errors.extend(m for m in exc.messages if m not in errors)
+    return errors
+
+
 if __name__ == "__main__":
     import sys
 
     if sys.argv[1:2] == ["--make-help"]:
         print(make_help(dict(a.split("=", 1) for a in sys.argv[2:])))
+    elif sys.argv[1:2] == ["--check"]:
+        problems = check_campaign(dict(a.split("=", 1) for a in sys.argv[2:]))
+        for message in problems:
+            print(f"error: {message}", file=sys.stderr)
+        sys.exit(2 if problems else 0)
     else:
         for path in sys.argv[1:]:
             load_preset(path)

@@ -1,0 +1,65 @@
+"""Head-on collisions in LAMMPS with the template's contact law against Eq. (3).
+
+1 - e_n is tested, not e_n: e_n is 0.995..0.997 here, so a test on e_n alone could not tell
+the paper's damping from none at all.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from analysis.physics import collision_time, disc_mass, restitution
+from workflow.contact_law import contact_law_commands
+from workflow.lammps_session import open_lammps
+
+pytestmark = pytest.mark.lammps
+
+KN, ETAN, RHO = 4.0e5, 1.0, 1.4
+
+
+def head_on(sig_i, sig_j, dtfactor=50, v0=0.1, kn=KN, etan=ETAN, law=None):
+    """Measured e_n = -(v_i - v_j)_after / (v_i - v_j)_before of two disks in LAMMPS."""
+    mi, mj = disc_mass(sig_i), disc_mass(sig_j)
+    tc = collision_time(kn, etan, mi, mj)
+    # a gap that is no round number of steps: a contact starting exactly on a step boundary
+    # is the worst case of the time discretisation (up to 2 % in 1 - e_n at dtfactor 100)
+    gap = 0.5 * v0 * tc * 0.3711
+    half = 0.5 * (sig_i + sig_j) / 2
+    lmp = open_lammps()
+    try:
+        for cmd in ["units lj", "dimension 2", "atom_style sphere 1", "boundary p p p",
+                    "comm_modify vel yes", "region box block 0 20 0 20 -0.5 0.5",
+                    "create_box 2 box",
+                    f"create_atoms 1 single {10.0 - half - gap!r} 10 0",
+                    f"create_atoms 2 single {10.0 + half + gap!r} 10 0",
+                    f"set atom 1 diameter {sig_i!r}", f"set atom 2 diameter {sig_j!r}",
+                    f"set group all density/disc {4 / math.pi!r}",
+                    f"set atom 1 vx {v0 / 2!r}", f"set atom 2 vx {-v0 / 2!r}",
+                    *(law or contact_law_commands(kn, etan)), "neighbor 0.5 bin",
+                    "fix 1 all nve/sphere disc", "fix 2 all enforce2d",
+                    f"timestep {tc / dtfactor!r}", f"run {4 * int(dtfactor)}"]:
+            lmp.command(cmd)
+        v = lmp.numpy.extract_atom("v").copy()
+        m = lmp.numpy.extract_atom("rmass").copy()
+    finally:
+        lmp.close()
+    return -(v[0, 0] - v[1, 0]) / v0, m
+
+
+@pytest.mark.parametrize("pair", ["LL", "LS", "SS"])
+def test_head_on_collision_matches_eq3(pair):
+    sizes = {"L": 1.0, "S": 1.0 / RHO}
+    e_measured, masses = head_on(sizes[pair[0]], sizes[pair[1]])
+    e_eq3 = restitution(KN, ETAN, masses[0], masses[1])
+    assert abs((1 - e_measured) / (1 - e_eq3) - 1) < 0.01
+    assert masses == pytest.approx([disc_mass(sizes[pair[0]]), disc_mass(sizes[pair[1]])])
+
+
+def test_mass_scaled_damping_would_fail_this_test():
+    # the older law eta_eff = eta * m_ij (damping mass_velocity) is not the paper's: for a
+    # small-small pair (m_ij = 0.255) it dissipates a quarter as much and the test sees it
+    law = contact_law_commands(KN, ETAN)
+    law[1] = law[1].replace("damping velocity", "damping mass_velocity")
+    e_measured, masses = head_on(1 / RHO, 1 / RHO, law=law)
+    e_eq3 = restitution(KN, ETAN, masses[0], masses[1])
+    assert abs((1 - e_measured) / (1 - e_eq3) - 1) > 0.5

@@ -1,0 +1,57 @@
+"""The pipeline through Make: a tiny campaign end to end, and bad input refused up front."""
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.slow
+
+
+def make(*args, build):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
+    return subprocess.run(["make", "--no-print-directory", f"BUILD={build}", *args], cwd=ROOT,
+                          capture_output=True, text=True, env=env, timeout=600)
+
+
+def test_smoke_campaign_produces_the_report(tmp_path):
+    proc = make("rho-1.4", "PRESET=smoke", build=tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    reports = list(tmp_path.glob("smoke-*/rho-1.4/report/report.md"))
+    assert len(reports) == 1
+    text = reports[0].read_text()
+    for phi in ("0.8400", "0.8800"):
+        assert f"| {phi} |" in text
+    for fig in ("fig_static.png", "fig_chi.png"):
+        assert (reports[0].parent / fig).stat().st_size > 10_000
+    runs = list(tmp_path.glob("smoke-*/rho-1.4/phi-*/seed-1/result.json"))
+    assert len(runs) == 2
+    result = json.loads(runs[0].read_text())
+    assert result["static"]["n"] == 32 and result["params"]["gr"] == 0.1
+    # nothing left to do: a second make runs nothing
+    again = make("rho-1.4", "PRESET=smoke", build=tmp_path)
+    assert again.returncode == 0 and "workflow.run" not in again.stdout
+
+
+@pytest.mark.parametrize("args,expect", [
+    (["N=31"], "N = 31 must be even"),
+    (["GR=0"], "GR (gr) = 0 is outside the allowed range (0, 0.1]"),
+    (["PHIS=0.85 1.3"], "PHI (phi) = 1.3 is outside the allowed range (0, 1)"),
+    (["PHI0=0.6"], "PHI0 (phi0) = 0.6 is outside the allowed range (0, 0.45]"),
+])
+def test_bad_parameters_stop_make_before_lammps(tmp_path, args, expect):
+    proc = make("rho-1.4", "PRESET=smoke", *args, build=tmp_path)
+    assert proc.returncode != 0
+    assert expect in proc.stderr
+    assert not list(tmp_path.rglob("log.lammps"))
+
+
+def test_unknown_preset_and_size_ratio(tmp_path):
+    proc = make("PRESET=nope", build=tmp_path)
+    assert proc.returncode != 0 and "no preset file inputs/presets/nope.mk" in proc.stderr
+    proc = make("rho-3.0", "PRESET=smoke", build=tmp_path)
+    assert proc.returncode != 0 and "the size ratios are 1.2 1.4" in proc.stderr
+    proc = make("PRESET=smoke", "RHO=0.8", build=tmp_path)
+    assert proc.returncode != 0 and "no target rho-0.8" in proc.stderr
