@@ -25,23 +25,15 @@ $(error PRESET=$(PRESET): no preset file $(PRESET_FILE); available: $(basename $
 endif
 include $(PRESET_FILE)
 
-# ---- parameters (defaults = the template's; the preset and the command line override) --------
-RHO ?= 1.4
-PHIS ?= 0.84 0.85 0.86
-SEED ?= 1
-N ?= 256
-PHI0 ?= 0.30
-GR ?= 1e-3
-KN ?= 4e5
-ETAN ?= 1.0
-DTFACTOR ?= 50
-SKIN ?= 0.1
-KU_STOP ?= 1e-6
-TMAX ?= 1e3
-T_FIRST ?= 1e-2
-PPD ?= 8
-MAXTRY ?= 1000
-ADAPT_EVERY ?= 1
+# ---- parameters ------------------------------------------------------------------------------
+# Every banner variable of the template (`variable name index default`) is a Make variable of
+# the same name in capitals, defaulting to the template's value; the preset and the command
+# line override it.  workflow/params.py declares the same parameters with their ranges.
+TEMPLATE := inputs/jamming2d.lmp
+TEMPLATE_PARAMS := $(shell awk '/^\# =+ parameters/{f=1;next} /^\# =+ derived/{f=0} \
+  f && $$1=="variable" && $$3=="index" {print toupper($$2) "=" $$4}' $(TEMPLATE))
+$(foreach kv,$(TEMPLATE_PARAMS),$(eval $(firstword $(subst =, ,$(kv))) ?= $(word 2,$(subst =, ,$(kv)))))
+PHIS ?= $(PHI)
 GBIN ?= 1e-3
 NP ?= 1
 JOBS ?= 2
@@ -49,8 +41,8 @@ RHOS := 1.2 1.4 1.6 1.8 2.0 2.2 2.4
 BUILD ?= build
 MAKEFLAGS += -j$(JOBS)
 
-SIM_VARS := N PHI0 GR KN ETAN DTFACTOR SKIN KU_STOP TMAX T_FIRST PPD MAXTRY ADAPT_EVERY
-TEMPLATE := inputs/jamming2d.lmp
+# simulation parameters that key a campaign; rho, phi and seed name the run folders instead
+SIM_VARS := $(filter-out RHO PHI SEED,$(foreach kv,$(TEMPLATE_PARAMS),$(firstword $(subst =, ,$(kv)))))
 # a campaign folder is keyed by every simulation parameter except rho, phi and the seed (which
 # name the run folders inside it) and by the template's content: a changed parameter or an
 # edited template never overwrites or mixes with earlier results
@@ -123,7 +115,7 @@ $(CAMPAIGN)/config.txt: FORCE
 	@mkdir -p $(@D)
 	@printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) > $@.tmp
 	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
-$(CAMPAIGN)/analysis.txt: FORCE
+$(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
 	@mkdir -p $(@D)
 	@printf '%s\n' "GBIN=$(GBIN)" > $@.tmp
 	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi

@@ -79,12 +79,17 @@ def _figure_static(rows, path, rho):
               ("g_plus", "g_+", True), ("rattler_fraction", "rattler fraction", False)]
     fig, axes = plt.subplots(2, 3, figsize=(11, 6.5), constrained_layout=True)
     phi = np.array([r["phi"] for r in rows])
-    relaxed = np.array([r["stop_reason"] == "ku_stop" for r in rows])
+    reason = np.array([r["stop_reason"] for r in rows])
+    styles = [("ku_stop", "o", "C0", "relaxed (K/U < KU_STOP)"),
+              ("unjammed", "s", "0.5", "unjammed (U = 0)"),
+              ("tmax", "x", "C3", "not relaxed (TMAX)")]
     for ax, (key, label, logy) in zip(axes.flat, panels):
         y = np.array([r[key] for r in rows], dtype=float)
         ok = np.isfinite(y) & ((y > 0) if logy else True)
-        ax.plot(phi[ok & relaxed], y[ok & relaxed], "o", color="C0", label="relaxed")
-        ax.plot(phi[ok & ~relaxed], y[ok & ~relaxed], "x", color="C3", label="not K/U-relaxed")
+        for stop, marker, color, text in styles:
+            sel = ok & (reason == stop)
+            if sel.any():
+                ax.plot(phi[sel], y[sel], marker, color=color, label=text)
         if key == "z":
             ax.axhline(4.0, color="0.5", lw=0.8, ls="--", label="isostatic z_c = 4")
         if logy and ok.any():

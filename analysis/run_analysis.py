@@ -97,7 +97,10 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
         "t_relax": status["t_end"],
         "tau_e": chi_crossing_time(rel.results.time, rel.results.chi),
         "static": static,
-        "g_plus": rdf.results.g_plus, "xi_plus": rdf.results.xi_plus, "g_bin_width": bin_width,
+        # no g_+ without a contact network (every disk a rattler: below jamming)
+        "g_plus": rdf.results.g_plus if static["n_backbone"] > 0 else float("nan"),
+        "xi_plus": rdf.results.xi_plus if static["n_backbone"] > 0 else float("nan"),
+        "g_bin_width": bin_width,
         "restitution": _restitution_by_pair(frame, kn, etan),
         "checks": {
             "mass_over_disc_mass_max_deviation": float(np.max(np.abs(mass_ratio - 1.0))),

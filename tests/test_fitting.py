@@ -1,0 +1,56 @@
+"""Fits recover known amplitudes and exponents from synthetic data with noise."""
+import numpy as np
+import pytest
+
+from analysis.fitting import (fit_critical, fit_power_law, fit_power_tail,
+                              fit_stretched_exponential)
+
+
+def noisy(y, rel, seed):
+    return y * np.exp(np.random.default_rng(seed).normal(0.0, rel, len(y)))
+
+
+@pytest.mark.parametrize("amp,exponent", [(0.062, 1.039), (9.79, 0.551), (0.112, -0.96)])
+def test_power_law_with_noise(amp, exponent):
+    x = np.logspace(-5, -2, 25)
+    fit = fit_power_law(x, noisy(amp * x ** exponent, 0.03, 1))
+    assert fit["exponent"] == pytest.approx(exponent, abs=3 * fit.errors["exponent"] + 1e-3)
+    assert fit["A"] == pytest.approx(amp, rel=0.15)
+    assert 0 < fit.errors["exponent"] < 0.02
+    # the error estimate is honest: for many noise draws, |error| < 2 sigma in ~95 % of them
+    hits = 0
+    for seed in range(200):
+        f = fit_power_law(x, noisy(amp * x ** exponent, 0.03, 100 + seed))
+        hits += abs(f["exponent"] - exponent) < 2 * f.errors["exponent"]
+    assert 0.88 < hits / 200 < 0.99
+
+
+def test_critical_law_recovers_phi_c():
+    phi_c, b, mu = 0.847454, 0.247794, 1.006
+    phi = phi_c + np.logspace(-4, -1.3, 20)
+    fit = fit_critical(phi, noisy(b * (phi - phi_c) ** mu, 0.02, 7))
+    assert fit["phi_c"] == pytest.approx(phi_c, abs=max(3 * fit.errors["phi_c"], 2e-5))
+    assert fit["mu"] == pytest.approx(mu, abs=max(3 * fit.errors["mu"], 0.02))
+    assert fit["B"] == pytest.approx(b, rel=0.1)
+
+
+def test_critical_fit_needs_enough_points():
+    with pytest.raises(ValueError, match=">= 4 points"):
+        fit_critical([0.85, 0.86, 0.87], [1e-3, 2e-3, 3e-3])
+
+
+@pytest.mark.parametrize("tau,beta", [(3.0, 0.7), (0.5, 1.3)])
+def test_stretched_exponential_with_noise(tau, beta):
+    t = np.logspace(-2, 2, 40)
+    chi = np.exp(-(t / tau) ** beta)
+    fit = fit_stretched_exponential(t, noisy(chi, 0.02, 3))
+    assert fit["beta"] == pytest.approx(beta, rel=0.05)
+    assert fit["tau"] == pytest.approx(tau, rel=0.05)
+
+
+def test_power_tail_with_noise():
+    t = np.logspace(0, 3, 30)
+    chi = 0.8 * t ** -2.541
+    fit = fit_power_tail(t, noisy(chi, 0.05, 11), t_min=10.0)
+    assert fit["alpha"] == pytest.approx(2.541, abs=0.05)
+    assert fit.n_points == np.sum(t >= 10.0)
