@@ -37,7 +37,9 @@ PHIS ?= $(PHI)
 GBIN ?= 1e-3
 NP ?= 1
 JOBS ?= 2
-RHOS := 1.2 1.4 1.6 1.8 2.0 2.2 2.4
+ALL_RHOS := 1.2 1.4 1.6 1.8 2.0 2.2 2.4
+RHOS ?= $(ALL_RHOS)
+SEEDS ?= $(SEED)
 BUILD ?= build
 MAKEFLAGS += -j$(JOBS)
 
@@ -53,30 +55,54 @@ CAMPAIGN := $(BUILD)/$(PRESET)-$(SIM_KEY)
 VENV := .venv
 PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.installed
-ANALYSIS_SRC := $(wildcard analysis/*.py) workflow/provenance.py
+RUN_ANALYSIS_SRC := $(addprefix analysis/,__init__.py dumps.py contacts.py rdf.py relaxation.py \
+  physics.py run_analysis.py) workflow/provenance.py
+REPORT_SRC := analysis/report.py
+PAPER_SRC := $(addprefix analysis/,fitting.py critical.py reproduction.py compare.py table1.py \
+  table2.py figures.py paper_report.py) $(wildcard inputs/reference/*.csv)
 
 run_dir = $(CAMPAIGN)/rho-$(1)/phi-$(2)/seed-$(3)
-results_of = $(foreach p,$(PHIS),$(call run_dir,$(1),$(p),$(SEED))/result.json)
+# the area fractions of size ratio R: PHIS_R if the preset sets it, else PHIS
+phis_for = $(or $(PHIS_$(1)),$(PHIS))
+results_of = $(foreach p,$(call phis_for,$(1)),$(foreach s,$(SEEDS),$(call run_dir,$(1),$(p),$(s))/result.json))
 report_of = $(CAMPAIGN)/rho-$(1)/report/report.md
+PAPER := $(CAMPAIGN)/paper
+CAMPAIGN_RESULTS = $(foreach r,$(RHOS),$(call results_of,$(r)))
+FIGURES := fig1_phi_c fig2_scaling fig3_relaxation fig4_tau_beta
+RESULTS ?= results
+RESULTS_DIR := $(RESULTS)/$(PRESET)
 # "rho-1.4/phi-0.85/seed-1" -> 1.4, 0.85, 1
 path_word = $(patsubst $(2)-%,%,$(filter $(2)-%,$(subst /, ,$(1))))
 
-.PHONY: all help venv test test-fast clean-campaign rhos $(addprefix rho-,$(RHOS)) FORCE
+.PHONY: all help venv test test-fast clean-campaign rhos $(addprefix rho-,$(ALL_RHOS)) FORCE \
+  campaign table1 table2 figures report
 
 # the size ratios this invocation will run (for the up-front check)
-RUN_RHOS := $(or $(patsubst rho-%,%,$(filter rho-%,$(MAKECMDGOALS))),$(if $(filter rhos,$(MAKECMDGOALS)),$(RHOS)),$(RHO))
+RUN_RHOS := $(or $(patsubst rho-%,%,$(filter rho-%,$(MAKECMDGOALS))),$(if $(filter rhos campaign table1 table2 figures report,$(MAKECMDGOALS)),$(RHOS)),$(RHO))
 
 all: rho-$(RHO)
 
 ## rho-R: simulate, analyse and report size ratio R (1.2 ... 2.4) over PHIS
-$(addprefix rho-,$(RHOS)): rho-%: $$(call report_of,$$*)
+$(addprefix rho-,$(ALL_RHOS)): rho-%: $$(call report_of,$$*)
 	@echo "report: $(call report_of,$*)"
 
 rho-%:
-	@echo "error: no target rho-$*: the size ratios are $(RHOS) (make rho-1.4, ...)" >&2; exit 2
+	@echo "error: no target rho-$*: the size ratios are $(ALL_RHOS) (make rho-1.4, ...)" >&2; exit 2
 
-## rhos: all seven size ratios
+## rhos: the per-size-ratio reports of all RHOS
 rhos: $(addprefix rho-,$(RHOS))
+
+## campaign: every run of RHOS x PHIS (or PHIS_<rho>) x SEEDS, simulated and analysed
+campaign: $$(CAMPAIGN_RESULTS)
+## table1, table2, figures: the paper's Tables 1, 2 and Figures 1-4 from the campaign
+table1: $(PAPER)/table1.md
+	@cat $<
+table2: $(PAPER)/table2.md
+	@cat $<
+figures: $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES)))
+## report: the reproduction report, also copied to results/<preset>/ (committed)
+report: $(RESULTS_DIR)/report.md
+	@echo "report: $(RESULTS_DIR)/report.md (made in $(PAPER))"
 
 ## venv: create .venv from pyproject.toml (done automatically by every target that needs it)
 venv: $(VENV_STAMP)
@@ -111,7 +137,8 @@ help:
 # the configuration a campaign was made with, rewritten only when it changes
 # (every campaign parameter is validated here, before any run starts)
 $(CAMPAIGN)/config.txt: FORCE
-	@python3 -m workflow.params --check $(SIM_CONFIG) "RHO=$(RUN_RHOS)" "PHIS=$(PHIS)" SEED=$(SEED)
+	@python3 -m workflow.params --check $(SIM_CONFIG) "RHO=$(RUN_RHOS)" "PHIS=$(PHIS)" \
+	  $(foreach r,$(RUN_RHOS),"PHIS_$(r)=$(call phis_for,$(r))") "SEEDS=$(SEEDS)"
 	@mkdir -p $(@D)
 	@printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) > $@.tmp
 	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
@@ -126,13 +153,30 @@ $(CAMPAIGN)/%/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt | $(VENV_STAMP)
 	  rho=$(call path_word,$*,rho) phi=$(call path_word,$*,phi) seed=$(call path_word,$*,seed) \
 	  $(foreach v,$(SIM_VARS),$(v)=$($(v)))
 
-$(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
+$(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
 	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN)
 
 # ---- report per size ratio -------------------------------------------------------------------
-$(CAMPAIGN)/rho-%/report/report.md: $$(call results_of,$$*) $(ANALYSIS_SRC)
+$(CAMPAIGN)/rho-%/report/report.md: $$(call results_of,$$*) $(REPORT_SRC)
 	$(PY) -m analysis.report --out $(@D) --rho $* --campaign "$(CAMPAIGN)" \
 	  $(call results_of,$*)
+
+# ---- the paper's tables and figures over the whole campaign ---------------------------------
+$(PAPER)/fits.json: $$(CAMPAIGN_RESULTS) $(PAPER_SRC)
+	@mkdir -p $(@D)
+	$(PY) -m analysis.reproduction --out $@ $(CAMPAIGN_RESULTS)
+$(PAPER)/table%.md: $(PAPER)/fits.json
+	$(PY) -m analysis.table$* $< $(@D)
+$(PAPER)/fig%.png: $(PAPER)/fits.json
+	$(PY) -m analysis.figures $< $(@D) fig$(firstword $(subst _, ,$*))
+$(PAPER)/report.md: $(PAPER)/table1.md $(PAPER)/table2.md \
+  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(CAMPAIGN)/config.txt
+	$(PY) -m analysis.paper_report $(PAPER)/fits.json $(PAPER) $@ --settings $(CAMPAIGN)/config.txt
+$(RESULTS_DIR)/report.md: $(PAPER)/report.md
+	@mkdir -p $(@D)
+	cp $(PAPER)/table1.md $(PAPER)/table1.csv $(PAPER)/table2.md $(PAPER)/table2.csv \
+	  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(@D)/
+	cp $< $@
 
 ## clean-campaign: delete the current campaign folder (other campaigns are kept)
 clean-campaign:

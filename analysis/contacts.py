@@ -9,7 +9,8 @@ Conventions (all in the paper's units, sigma_L = 1, m_L = 1, eta_n = 1):
 * rattlers are disks with fewer than ``min_contacts`` (3) contacts; they are removed
   iteratively (removing one can turn a neighbour into a rattler) until none is left;
 * the pressure is the paper's virial p = sum_{i<j} r_ij F_ij / L^2 (Allen & Tildesley).
-  LAMMPS' virial pressure in 2D is sum r_ij F_ij / (2 L^2), so p = 2 P_LAMMPS,virial;
+  LAMMPS' virial pressure in d dimensions is sum r_ij F_ij / (d V), so p = d P_LAMMPS,virial
+  (p = 2 P_LAMMPS in 2D);
 * U = sum_{contacts} k_n delta^2 / 2 and K = sum_i m_i |v_i|^2 / 2 over all disks.
 """
 from __future__ import annotations
@@ -26,7 +27,7 @@ __all__ = ["Contacts", "find_contacts", "find_pairs", "remove_rattlers", "contac
 
 class Contacts:
     """Pairs i < j in contact: index arrays ``i``, ``j``; ``dvec`` = x_i - x_j (minimum image,
-    (m, 2)); ``dist`` = |dvec|; ``overlap`` = r_i + r_j - dist > 0."""
+    (m, d)); ``dist`` = |dvec|; ``overlap`` = r_i + r_j - dist > 0."""
 
     def __init__(self, i, j, dvec, dist, overlap):
         self.i, self.j, self.dvec, self.dist, self.overlap = i, j, dvec, dist, overlap
@@ -42,7 +43,7 @@ class Contacts:
 def find_pairs(pos, box, cutoff):
     """All pairs i < j closer than ``cutoff`` in the periodic box: (i, j, dvec, dist).
 
-    pos: (n, 2) in [0, L); box: (2,); cutoff must be below half the smaller box side.
+    pos: (n, d) in [0, L); box: (d,); cutoff must be below half the smaller box side.
     """
     pos = np.asarray(pos, dtype=float)
     box = np.asarray(box, dtype=float)
@@ -52,18 +53,18 @@ def find_pairs(pos, box, cutoff):
     pairs = tree.query_pairs(cutoff, output_type="ndarray")
     if len(pairs) == 0:
         empty = np.zeros(0, dtype=np.intp)
-        return empty, empty, np.zeros((0, 2)), np.zeros(0)
+        return empty, empty, np.zeros((0, pos.shape[1])), np.zeros(0)
     i, j = pairs[:, 0], pairs[:, 1]
     swap = i > j
     i, j = np.where(swap, j, i), np.where(swap, i, j)
     dvec = pos[i] - pos[j]
     dvec -= box * np.round(dvec / box)
-    dist = np.hypot(dvec[:, 0], dvec[:, 1])
+    dist = np.sqrt(np.einsum("ij,ij->i", dvec, dvec))
     return i, j, dvec, dist
 
 
 def find_contacts(pos, radius, box) -> Contacts:
-    """Contacts (overlap > 0) of disks at ``pos`` (n, 2) with radii ``radius`` in ``box``."""
+    """Contacts (overlap > 0) of disks at ``pos`` (n, d) with radii ``radius`` in ``box``."""
     radius = np.asarray(radius, dtype=float)
     i, j, dvec, dist = find_pairs(pos, box, 2.0 * radius.max())
     overlap = radius[i] + radius[j] - dist
@@ -124,7 +125,7 @@ def contact_statistics(frame: Frame, kn: float, etan: float, min_contacts: int =
     backbone = keep[contacts.i] & keep[contacts.j]
     n_backbone = int(keep.sum())
     overlaps = contacts.overlap[backbone]
-    area = frame.area
+    volume = frame.volume
     K = kinetic_energy(frame.mass, frame.vel)
     U = elastic_energy(contacts, kn)
     return {
@@ -139,9 +140,9 @@ def contact_statistics(frame: Frame, kn: float, etan: float, min_contacts: int =
         "z": 2.0 * backbone.sum() / n_backbone if n_backbone else 0.0,
         "mean_overlap": float(overlaps.mean()) if len(overlaps) else 0.0,
         "max_overlap": float(overlaps.max()) if len(overlaps) else 0.0,
-        "pressure": float(np.sum(contacts.dist[backbone] * force[backbone]) / area),
-        "pressure_all": float(np.sum(contacts.dist * force) / area),
-        "pressure_elastic_all": float(np.sum(contacts.dist * kn * contacts.overlap) / area),
+        "pressure": float(np.sum(contacts.dist[backbone] * force[backbone]) / volume),
+        "pressure_all": float(np.sum(contacts.dist * force) / volume),
+        "pressure_elastic_all": float(np.sum(contacts.dist * kn * contacts.overlap) / volume),
         "K": K,
         "U": U,
         "K_over_U": K / U if U > 0 else float("inf"),

@@ -4,8 +4,9 @@ MDAnalysis keeps positions, velocities and forces in single precision and shifts
 the box's lower corner.  Overlaps near jamming are 1e-5 of a diameter or less, so the
 templates also dump full-precision copies (``v_x64 v_y64 v_vx64 v_vy64``, and ``v_fx64
 v_fy64`` in the final dump); MDAnalysis reads them as ``additional_columns`` into
-``ts.data`` as float64, and :func:`frame_data` takes positions from there.  Everything here
-is 2D: the z column and the z box length (1 in the templates) are ignored.
+``ts.data`` as float64, and :func:`frame_data` takes positions from there.  Frames are 2D
+(the z column and the thin z extent of the templates are ignored) unless the dump carries a
+``v_z64`` column, in which case they are 3D: nothing below the template assumes two dimensions.
 """
 from __future__ import annotations
 
@@ -20,12 +21,13 @@ import numpy as np
 warnings.filterwarnings("ignore", message="Reader has no dt information")
 warnings.filterwarnings("ignore", message="Some of the additional columns are not present")
 
-__all__ = ["DumpError", "Frame", "open_dump", "frame_data", "box_lengths", "REQUIRED", "OPTIONAL"]
+__all__ = ["DumpError", "Frame", "open_dump", "frame_data", "box_lengths", "ball_volume",
+           "REQUIRED", "OPTIONAL"]
 
 #: Columns every frame must have (beyond id, type, x, y, z, which MDAnalysis parses).
 REQUIRED = ("radius", "mass", "v_x64", "v_y64", "v_vx64", "v_vy64")
 #: Columns read when present.
-OPTIONAL = ("v_fx64", "v_fy64", "c_contacts")
+OPTIONAL = ("v_fx64", "v_fy64", "c_contacts", "v_z64", "v_vz64", "v_fz64")
 
 
 class DumpError(ValueError):
@@ -34,11 +36,11 @@ class DumpError(ValueError):
 
 @dataclass
 class Frame:
-    """One frame in 2D, double precision.
+    """One frame in d = 2 (or 3) dimensions, double precision.
 
-    ids, types: (n,) int; pos, vel: (n, 2) [l_u, l_u/t_u], wrapped into [0, L); radius,
-    mass: (n,) [l_u, m_u]; box: (2,) side lengths [l_u]; step: LAMMPS timestep;
-    force: (n, 2) or None (LAMMPS' total force); contacts: (n,) or None (compute contact/atom).
+    ids, types: (n,) int; pos, vel: (n, d) [l_u, l_u/t_u], wrapped into [0, L); radius,
+    mass: (n,) [l_u, m_u]; box: (d,) side lengths [l_u]; step: LAMMPS timestep;
+    force: (n, d) or None (LAMMPS' total force); contacts: (n,) or None (compute contact/atom).
     """
 
     ids: np.ndarray
@@ -57,13 +59,29 @@ class Frame:
         return len(self.radius)
 
     @property
-    def area(self) -> float:
-        return float(self.box[0] * self.box[1])
+    def dim(self) -> int:
+        return self.pos.shape[1]
+
+    @property
+    def volume(self) -> float:
+        """Area L_x L_y of the box in 2D (volume in 3D)."""
+        return float(np.prod(self.box))
+
+    area = volume
 
     @property
     def phi(self) -> float:
-        """Area fraction sum(pi r^2)/L^2 (overlaps not subtracted, as in the paper)."""
-        return float(np.pi * np.sum(self.radius ** 2) / self.area)
+        """Area (volume) fraction sum(pi r^2)/L^2 (overlaps not subtracted, as in the paper)."""
+        return float(np.sum(ball_volume(self.radius, self.dim)) / self.volume)
+
+
+def ball_volume(radius, dim: int):
+    """Area pi r^2 of a disc (dim 2) or volume 4/3 pi r^3 of a sphere (dim 3)."""
+    if dim == 2:
+        return np.pi * np.asarray(radius) ** 2
+    if dim == 3:
+        return 4.0 / 3.0 * np.pi * np.asarray(radius) ** 3
+    raise ValueError(f"dimension {dim} is not supported")
 
 
 def _check_file(path: Path):
@@ -91,8 +109,8 @@ def open_dump(path):
     return universe
 
 
-def box_lengths(path, trajectory, frame: int) -> np.ndarray:
-    """Box side lengths (L_x, L_y) of ``frame`` in double precision, read from the dump header.
+def box_lengths(path, trajectory, frame: int, dim: int = 2) -> np.ndarray:
+    """Box side lengths (L_x, L_y[, L_z]) of ``frame`` in double precision, read from the dump header.
 
     MDAnalysis keeps ``ts.dimensions`` in single precision, which puts errors of 1e-7 L into
     minimum-image distances: far above the overlaps near jamming.
@@ -112,9 +130,8 @@ def box_lengths(path, trajectory, frame: int) -> np.ndarray:
             raise DumpError(f"{path}: frame {frame}: no BOX BOUNDS header")
         if len(line.split()) > 6:
             raise DumpError(f"{path}: frame {frame}: triclinic boxes are not supported")
-        xlo, xhi = map(float, fh.readline().split()[:2])
-        ylo, yhi = map(float, fh.readline().split()[:2])
-    return np.array([xhi - xlo, yhi - ylo])
+        bounds = [tuple(map(float, fh.readline().split()[:2])) for _ in range(3)]
+    return np.array([hi - lo for lo, hi in bounds[:dim]])
 
 
 def frame_data(ts, path="dump", types=None, n_atoms: int | None = None, box=None,
@@ -130,9 +147,10 @@ def frame_data(ts, path="dump", types=None, n_atoms: int | None = None, box=None
     missing = [c for c in REQUIRED if c not in ts.data]
     if missing:
         raise DumpError(f"{where}: missing column(s) {', '.join(missing)}")
-    lengths = np.asarray(ts.dimensions[:2], dtype=float)
+    dim = 3 if "v_z64" in ts.data else 2
+    lengths = np.asarray(ts.dimensions[:dim], dtype=float)
     if trajectory is not None:
-        exact = box_lengths(path, trajectory, ts.frame)
+        exact = box_lengths(path, trajectory, ts.frame, dim)
         if not np.allclose(exact, lengths, rtol=1e-6):
             raise DumpError(f"{where}: box header {exact} disagrees with the reader {lengths}")
         lengths = exact
@@ -140,8 +158,12 @@ def frame_data(ts, path="dump", types=None, n_atoms: int | None = None, box=None
         raise DumpError(f"{where}: {ts.n_atoms} atoms, expected {n_atoms}")
     if box is not None and not np.allclose(lengths, box, rtol=1e-12, atol=0):
         raise DumpError(f"{where}: box {lengths} differs from {np.asarray(box)}")
-    pos = np.column_stack([ts.data["v_x64"], ts.data["v_y64"]])
-    vel = np.column_stack([ts.data["v_vx64"], ts.data["v_vy64"]])
+    axes = "xyz"[:dim]
+    missing = [f"v_{c}{a}64" for a in axes for c in ("", "v") if f"v_{c}{a}64" not in ts.data]
+    if missing:
+        raise DumpError(f"{where}: missing column(s) {', '.join(missing)}")
+    pos = np.column_stack([ts.data[f"v_{a}64"] for a in axes])
+    vel = np.column_stack([ts.data[f"v_v{a}64"] for a in axes])
     radius = np.asarray(ts.data["radius"], dtype=float)
     mass = np.asarray(ts.data["mass"], dtype=float)
     arrays = {"position": pos, "velocity": vel, "radius": radius, "mass": mass}
@@ -153,8 +175,8 @@ def frame_data(ts, path="dump", types=None, n_atoms: int | None = None, box=None
     pos = np.mod(pos, lengths)
     pos[pos >= lengths] = 0.0  # mod of a tiny negative number can round to L
     force = None
-    if "v_fx64" in ts.data and "v_fy64" in ts.data:
-        force = np.column_stack([ts.data["v_fx64"], ts.data["v_fy64"]])
+    if all(f"v_f{a}64" in ts.data for a in axes):
+        force = np.column_stack([ts.data[f"v_f{a}64"] for a in axes])
     contacts = ts.data.get("c_contacts")
     ids = np.arange(1, ts.n_atoms + 1)  # MDAnalysis orders atoms by id
     types = None if types is None else np.asarray(types).astype(int)

@@ -4,17 +4,20 @@ For a bidisperse packing the ordinary g(r) has three first peaks (sigma_S, sigma
 mean); in xi all contacts sit at xi <= 1 and the first peak g_+ is a single one near xi = 1.
 
 Normalisation: the ideal-gas count of pairs with xi in [a, b) is
-pi (b^2 - a^2) / A * sum_{i<j} (r_i + r_j)^2, so an uncorrelated configuration has g = 1.
+pi (b^2 - a^2) / A * sum_{i<j} (r_i + r_j)^2 in 2D (4 pi/3 (b^3 - a^3) / V * sum (r_i + r_j)^3
+in 3D), so an uncorrelated configuration has g = 1.
 The height of the first peak depends on the bin width (contact overlaps near jamming are much
 narrower than any practical bin), so the bin width is a recorded parameter of every result.
 """
 from __future__ import annotations
 
+from math import comb
+
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
 from .contacts import find_contacts, find_pairs, remove_rattlers
-from .dumps import frame_data
+from .dumps import ball_volume, frame_data
 
 __all__ = ["scaled_rdf", "first_peak", "ScaledRDF", "DEFAULT_BIN_WIDTH", "DEFAULT_XI_MAX"]
 
@@ -38,9 +41,13 @@ def scaled_rdf(pos, radius, box, mask=None, bin_width=DEFAULT_BIN_WIDTH, xi_max=
     i, j, _dvec, dist = find_pairs(pos, box, xi_max * 2.0 * radius.max())
     xi = dist / (radius[i] + radius[j])
     counts, _ = np.histogram(xi[xi < edges[-1]], bins=edges)
-    sum_r, sum_r2 = radius.sum(), np.sum(radius ** 2)
-    pair_s2 = (n - 2) * sum_r2 + sum_r ** 2  # sum_{i<j} (r_i + r_j)^2
-    ideal = np.pi * (edges[1:] ** 2 - edges[:-1] ** 2) * pair_s2 / (box[0] * box[1])
+    dim = pos.shape[1]
+    # sum_{i<j} (r_i + r_j)^d = (sum_{i,j} (r_i + r_j)^d - sum_i (2 r_i)^d) / 2, binomially
+    power_sums = [np.sum(radius ** k) for k in range(dim + 1)]
+    all_pairs = sum(comb(dim, k) * power_sums[k] * power_sums[dim - k] for k in range(dim + 1))
+    pair_sd = 0.5 * (all_pairs - 2 ** dim * power_sums[dim])
+    shell = ball_volume(edges[1:], dim) - ball_volume(edges[:-1], dim)
+    ideal = shell * pair_sd / np.prod(box)
     return centres, counts / ideal
 
 

@@ -15,7 +15,7 @@ def frame(pos, radius, box, vel=None, mass=None):
     pos = np.asarray(pos, float)
     n = len(pos)
     return Frame(ids=np.arange(1, n + 1), types=np.ones(n, int), pos=pos,
-                 vel=np.zeros((n, 2)) if vel is None else np.asarray(vel, float),
+                 vel=np.zeros_like(pos) if vel is None else np.asarray(vel, float),
                  radius=np.asarray(radius, float),
                  mass=np.ones(n) if mass is None else np.asarray(mass, float),
                  box=np.asarray(box, float), step=0)
@@ -96,3 +96,13 @@ def test_statistics_of_a_square_lattice_under_compression():
     assert stats["max_overlap"] == pytest.approx(2 * r - a)
     assert stats["pressure"] == pytest.approx(2 * a * KN * (2 * r - a) / a ** 2, rel=1e-12)
     assert stats["n_rattlers"] == 0 and stats["phi"] == pytest.approx(math.pi * r * r / a ** 2)
+
+
+def test_two_spheres_in_3d():
+    # nothing below the template assumes 2D: overlap 0.1 along a diagonal, p = r f / V
+    d = 0.9 / math.sqrt(3)
+    f3 = frame([[1.0, 1.0, 1.0], [1.0 + d, 1.0 + d, 1.0 + d]], [0.5, 0.5], [5.0, 5.0, 5.0])
+    stats = contact_statistics(f3, KN, ETAN)
+    assert stats["n_contacts_all"] == 1
+    assert stats["pressure_all"] == pytest.approx(0.9 * KN * 0.1 / 125.0, rel=1e-12)
+    assert stats["phi"] == pytest.approx(2 * 4 / 3 * math.pi * 0.125 / 125.0)

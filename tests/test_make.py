@@ -55,3 +55,22 @@ def test_unknown_preset_and_size_ratio(tmp_path):
     assert proc.returncode != 0 and "the size ratios are 1.2 1.4" in proc.stderr
     proc = make("PRESET=smoke", "RHO=0.8", build=tmp_path)
     assert proc.returncode != 0 and "no target rho-0.8" in proc.stderr
+
+
+def test_reproduction_report_through_make(tmp_path):
+    """make report: campaign over two size ratios and seeds, tables, figures, results copy."""
+    proc = make("report", "PRESET=smoke", "RHOS=1.4 2.0", "SEEDS=1 2",
+                "PHIS=0.84 0.86 0.88 0.90", f"RESULTS={tmp_path / 'results'}", build=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    report = tmp_path / "results" / "smoke" / "report.md"
+    text = report.read_text()
+    assert "## Table 1" in text and "| 1.4 | 0.167 |" in text and "| 2.0 | 0.333 |" in text
+    for fig in ("fig1_phi_c.png", "fig2_scaling.png", "fig3_relaxation.png", "fig4_tau_beta.png"):
+        assert (report.parent / fig).is_file()
+    assert len(list(tmp_path.glob("smoke-*/rho-*/phi-*/seed-*/result.json"))) == 16
+    # made from the results alone: remaking it from the same results gives the same text
+    before = text
+    (tmp_path / "results" / "smoke" / "report.md").unlink()
+    again = make("report", "PRESET=smoke", "RHOS=1.4 2.0", "SEEDS=1 2",
+                 "PHIS=0.84 0.86 0.88 0.90", f"RESULTS={tmp_path / 'results'}", build=tmp_path)
+    assert again.returncode == 0 and report.read_text() == before

@@ -27,3 +27,15 @@ def test_first_peak_of_a_lattice_sits_at_contact():
     # 2 nearest pairs per disk in one bin of width 0.01: g = count / ideal
     ideal = np.pi * (1.0 ** 2 - 0.99 ** 2) * m * m * (m * m - 1) / 2 / (m * a) ** 2
     assert height == pytest.approx(2 * m * m / ideal, rel=0.02)
+
+
+def test_uncorrelated_configuration_in_3d_has_g_equal_one():
+    # the analysis is not tied to 2D: the same normalisation in three dimensions
+    rng = np.random.default_rng(7)
+    n, box = 6000, np.array([20.0, 20.0, 20.0])
+    pos = rng.uniform(0, 1, (n, 3)) * box
+    radius = np.where(np.arange(n) < n // 2, 0.5, 0.3)
+    xi, g = scaled_rdf(pos, radius, box, bin_width=0.1, xi_max=2.0)
+    sel = xi > 0.8
+    assert np.mean(g[sel]) == pytest.approx(1.0, abs=0.01)
+    assert np.all(np.abs(g[sel] - 1.0) < 0.1)

@@ -144,10 +144,13 @@ def validate(values: dict) -> dict:
     return typed
 
 
-_PRESET_LINE = re.compile(r"^\s*([A-Z][A-Z0-9_]*)\s*\?=\s*(.*?)\s*$")
+_PRESET_LINE = re.compile(r"^\s*([A-Z][A-Z0-9_]*(?:\.[0-9]+)?)\s*\?=\s*(.*?)\s*$")
 #: Keys a preset may set besides the template parameters (campaign and analysis settings).
 PRESET_EXTRA_KEYS = {"PHIS": "list of target area fractions", "NP": "MPI ranks per run",
-                     "GBIN": "bin width of g(xi)", "RHOS": "list of size ratios"}
+                     "GBIN": "bin width of g(xi)", "RHOS": "list of size ratios",
+                     "SEEDS": "list of insertion seeds", "RHO": "size ratio of 'make'"}
+#: PHIS_<rho> (e.g. PHIS_1.4) sets the area fractions of one size ratio.
+_PHIS_OF_RHO = re.compile(r"^PHIS_[0-9]+\.[0-9]+$")
 
 
 def load_preset(path) -> dict:
@@ -176,12 +179,12 @@ def load_preset(path) -> dict:
             except ParameterError as exc:
                 errors.extend(f"{path}:{lineno}: {m}" for m in exc.messages)
                 continue
-        elif key in PRESET_EXTRA_KEYS:
+        elif key in PRESET_EXTRA_KEYS or _PHIS_OF_RHO.match(key):
             try:
                 [float(v) for v in value.split()]
             except ValueError:
                 errors.append(f"{path}:{lineno}: {key} = {value!r} must be numbers "
-                              f"({PRESET_EXTRA_KEYS[key]})")
+                              f"({PRESET_EXTRA_KEYS.get(key, 'area fractions of one rho')})")
                 continue
         else:
             errors.append(f"{path}:{lineno}: unknown key {key}; allowed: "
@@ -211,16 +214,18 @@ def check_campaign(settings: dict) -> list[str]:
     by_make = {p.make: p.name for p in PARAMS.values()}
     base = {by_make[k]: v for k, v in settings.items() if k in by_make and k not in ("RHO", "PHI")}
     rhos = settings.get("RHO", str(PARAMS["rho"].default)).split()
-    phis = settings.get("PHIS", str(PARAMS["phi"].default)).split()
-    if not phis:
-        return ["PHIS is empty: give at least one target area fraction"]
+    seeds = settings.get("SEEDS", settings.get("SEED", str(PARAMS["seed"].default))).split()
     errors = []
     for rho in rhos:
+        phis = settings.get(f"PHIS_{rho}", settings.get("PHIS", str(PARAMS["phi"].default))).split()
+        if not phis:
+            errors.append(f"PHIS (or PHIS_{rho}) is empty: give at least one target area fraction")
         for phi in phis:
-            try:
-                validate(base | {"rho": rho, "phi": phi})
-            except ParameterError as exc:
-                errors.extend(m for m in exc.messages if m not in errors)
+            for seed in seeds or ["1"]:
+                try:
+                    validate(base | {"rho": rho, "phi": phi, "seed": seed})
+                except ParameterError as exc:
+                    errors.extend(m for m in exc.messages if m not in errors)
     return errors
 
 

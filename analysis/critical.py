@@ -1,0 +1,166 @@
+"""Critical scaling over a campaign: phi_c per size ratio, amplitudes, exponents, relaxation.
+
+Input: the runs' ``result.json`` records (any number of size ratios, area fractions, seeds).
+Everything here is computed from those records alone.
+
+Methods (documented in the report):
+
+* a run is *jammed* if its relaxed packing has a contact network (non-rattlers) and did not
+  stop as unjammed (U = 0);
+* phi_c per rho: fit of <delta> = B_delta (phi - phi_c)^mu (Eq. 5) to all jammed runs (all
+  seeds pooled), phi_c, B_delta, mu free.  Cross-checks: the bracket between the densest
+  unjammed and the loosest jammed run of each seed, and phi where z(phi) reaches z_c = 4;
+* amplitudes and exponents per rho (Eqs. 6-9): power-law fits against <delta> of p (A_p,
+  psi), Delta z = z - 4 (A_z, zeta), g_+ (A_+, eta_+ with g_+ = A_+ <delta>^-eta_+) and
+  delta_m (A_m, lambda);
+* pooled exponents (Table 2): one exponent shared by all rho, one amplitude per rho, least
+  squares on the logarithms;
+* relaxation (Eqs. 11, 12): per run, chi(t) fitted by a stretched exponential (tau, beta)
+  and, after chi < TAIL_CHI, by a power law (C_L, alpha); then tau ~ <delta>^-kappa and
+  beta ~ <delta>^-nu over the runs closest to phi_c.
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .fitting import (Fit, fit_critical, fit_power_law, fit_power_tail,
+                      fit_stretched_exponential)
+
+__all__ = ["size_dispersity", "load_runs", "is_jammed", "critical_point", "amplitudes",
+           "pooled_exponent", "relaxation_fits", "Z_ISOSTATIC", "TAIL_CHI"]
+
+#: Isostatic coordination number of frictionless disks, z_c = 2d.
+Z_ISOSTATIC = 4.0
+#: The long-time tail is fitted where chi(t) < TAIL_CHI.
+TAIL_CHI = 1e-2
+
+
+def size_dispersity(rho: float) -> float:
+    """R = sqrt(<sigma^2> - <sigma>^2) / <sigma> of Eq. (4) for a 50:50 mixture: (rho-1)/(rho+1)."""
+    mean = (1 + rho) / 2
+    mean_sq = (1 + rho ** 2) / 2
+    return math.sqrt(mean_sq - mean ** 2) / mean
+
+
+def load_runs(paths) -> list[dict]:
+    """Flat records (rho, phi, seed, static quantities, relaxation series) from result.json."""
+    runs = []
+    for path in paths:
+        r = json.loads(Path(path).read_text())
+        s = r["static"]
+        runs.append({
+            "rho": r["rho"], "phi": r["phi"], "seed": r["seed"], "N": r["N"],
+            "kn": r["params"]["kn"], "stop_reason": r["stop_reason"],
+            "mean_overlap": s["mean_overlap"], "max_overlap": s["max_overlap"], "z": s["z"],
+            "pressure": s["pressure"], "g_plus": r["g_plus"], "n_backbone": s["n_backbone"],
+            "rattler_fraction": s["rattler_fraction"],
+            "time": np.asarray(r["relaxation"]["time"], float),
+            "chi": np.asarray(r["relaxation"]["chi"], float), "path": str(path),
+        })
+    return sorted(runs, key=lambda x: (x["rho"], x["phi"], x["seed"]))
+
+
+def is_jammed(run) -> bool:
+    return run["stop_reason"] != "unjammed" and run["n_backbone"] > 0 and run["mean_overlap"] > 0
+
+
+def _z_crossing(phi, z, level=Z_ISOSTATIC):
+    """phi where the seed-averaged z(phi) (unjammed counted as 0) first reaches ``level``."""
+    order = np.argsort(phi)
+    phi, z = np.asarray(phi)[order], np.asarray(z)[order]
+    for k in range(1, len(phi)):
+        if z[k - 1] < level <= z[k]:
+            return float(phi[k - 1] + (level - z[k - 1]) * (phi[k] - phi[k - 1]) / (z[k] - z[k - 1]))
+    return float("nan")
+
+
+def critical_point(runs) -> dict:
+    """phi_c, B_delta, mu of one size ratio, with the cross-checks (see module docs)."""
+    jam = [r for r in runs if is_jammed(r)]
+    out = {"n_runs": len(runs), "n_jammed": len(jam)}
+    fit = fit_critical([r["phi"] for r in jam], [r["mean_overlap"] for r in jam])
+    out["fit"] = fit.as_dict()
+    brackets = {}
+    for seed in sorted({r["seed"] for r in runs}):
+        mine = [r for r in runs if r["seed"] == seed]
+        below = [r["phi"] for r in mine if not is_jammed(r)]
+        above = [r["phi"] for r in mine if is_jammed(r)]
+        brackets[str(seed)] = [max(below) if below else None, min(above) if above else None]
+    out["brackets"] = brackets
+    phis = sorted({r["phi"] for r in runs})
+    zbar = [np.mean([r["z"] if is_jammed(r) else 0.0 for r in runs if r["phi"] == p]) for p in phis]
+    out["phi_c_z4"] = _z_crossing(phis, zbar)
+    return out
+
+
+def amplitudes(runs, phi_c: float, kn: float | None = None) -> dict:
+    """Power-law fits against <delta> of p/k_n, Delta z, g_+ and delta_m (Eqs. 6-9)."""
+    jam = [r for r in runs if is_jammed(r) and r["phi"] > phi_c]
+    delta = np.array([r["mean_overlap"] for r in jam])
+    kn = kn if kn is not None else (jam[0]["kn"] if jam else 1.0)
+    quantities = {
+        "p_over_kn": np.array([r["pressure"] for r in jam]) / kn,
+        "delta_z": np.array([r["z"] for r in jam]) - Z_ISOSTATIC,
+        "g_plus": np.array([r["g_plus"] for r in jam]),
+        "max_overlap": np.array([r["max_overlap"] for r in jam]),
+    }
+    out = {}
+    for name, y in quantities.items():
+        try:
+            out[name] = fit_power_law(delta, y).as_dict()
+        except ValueError as exc:
+            out[name] = {"error": str(exc)}
+    return out
+
+
+def pooled_exponent(groups) -> Fit:
+    """One exponent e shared by all groups, one amplitude per group: y = A_g x^e.
+
+    ``groups``: {name: (x, y)}.  Least squares on log y = log A_g + e log x.
+    """
+    rows, targets, names = [], [], list(groups)
+    for k, name in enumerate(names):
+        x, y = (np.asarray(a, float) for a in groups[name])
+        ok = np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
+        for lx, ly in zip(np.log(x[ok]), np.log(y[ok])):
+            row = np.zeros(len(names) + 1)
+            row[k], row[-1] = 1.0, lx
+            rows.append(row)
+            targets.append(ly)
+    a, b = np.array(rows), np.array(targets)
+    if len(b) <= a.shape[1]:
+        raise ValueError(f"pooled fit needs more than {a.shape[1]} points, got {len(b)}")
+    coef, *_ = np.linalg.lstsq(a, b, rcond=None)
+    resid = b - a @ coef
+    dof = len(b) - a.shape[1]
+    cov = np.linalg.inv(a.T @ a) * (resid @ resid) / dof
+    err = np.sqrt(np.diag(cov))
+    values = {"exponent": float(coef[-1])} | {f"A[{n}]": float(np.exp(coef[k])) for k, n in enumerate(names)}
+    errors = {"exponent": float(err[-1])} | {f"A[{n}]": float(np.exp(coef[k]) * err[k]) for k, n in enumerate(names)}
+    return Fit(values, errors, len(b), float(np.sqrt(np.mean(resid ** 2))))
+
+
+def relaxation_fits(runs, phi_c: float) -> list[dict]:
+    """Stretched-exponential and tail fits of chi(t) for every jammed run."""
+    out = []
+    for r in runs:
+        if not is_jammed(r):
+            continue
+        rec = {"phi": r["phi"], "seed": r["seed"], "dphi": r["phi"] - phi_c,
+               "mean_overlap": r["mean_overlap"], "stop_reason": r["stop_reason"]}
+        try:
+            rec["stretched"] = fit_stretched_exponential(r["time"], r["chi"]).as_dict()
+        except (ValueError, RuntimeError) as exc:
+            rec["stretched"] = {"error": str(exc)}
+        tail = r["time"][(r["chi"] < TAIL_CHI) & (r["time"] > 0)]
+        try:
+            rec["tail"] = fit_power_tail(r["time"], r["chi"], t_min=float(tail.min())).as_dict() \
+                if len(tail) >= 3 else {"error": f"fewer than 3 points with chi < {TAIL_CHI}"}
+        except ValueError as exc:
+            rec["tail"] = {"error": str(exc)}
+        out.append(rec)
+    return out

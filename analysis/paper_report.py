@@ -1,0 +1,131 @@
+"""The reproduction report: Tables 1, 2, Figures 1-4 and the comparison with the paper.
+
+    python -m analysis.paper_report FITS.json TABLES_DIR OUT.md --settings CONFIG.txt
+
+Made from FITS.json (itself made from the runs' results) and the paper's published numbers
+in inputs/reference/; no number is typed in here.  Flags mark deviations beyond
+analysis.compare.FLAG_SIGMAS of our standard errors.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from .compare import FLAG_SIGMAS
+from .critical import size_dispersity
+from .physics import disc_mass, restitution
+from .reproduction import KAPPA_DPHI_MAX, reference_table
+
+
+def _paper_consistency() -> list[str]:
+    """Checks of the paper's own numbers against its own equations."""
+    lines = []
+    t1 = reference_table("table1-critical-amplitudes")
+    worst = max(abs(float(r["R"]) - size_dispersity(float(r["rho"]))) for r in t1)
+    lines.append(
+        "* **R (Eq. 4)**: for a 50:50 mixture Eq. (4) gives R = (rho - 1)/(rho + 1), e.g. "
+        f"{size_dispersity(1.4):.3f} for rho = 1.4, but Table 1 lists "
+        f"{[r['R'] for r in t1 if r['rho'] == '1.4'][0]}; the largest difference over the seven "
+        f"rows is {worst:.3f}.  Table 1's R column is not Eq. (4) as printed; this report uses "
+        "Eq. (4) for our R and plots the paper's points at the paper's R.")
+    ratio = [float(r["A_m"]) / float(r["B_delta"]) for r in t1]
+    printed = [float(r["A_m_over_B_delta"]) for r in t1]
+    worst_ratio = max(abs(a - b) / b for a, b in zip(ratio, printed))
+    lines.append(f"* **A_m/B_delta**: recomputed from the A_m and B_delta columns, it differs from "
+                 f"the printed ratio by at most {100 * worst_ratio:.2g} %.")
+    e_values = []
+    for r in t1:
+        rho = float(r["rho"])
+        for si, sj in [(1.0, 1.0), (1.0, 1 / rho), (1 / rho, 1 / rho)]:
+            e_values.append(restitution(4e5, 1.0, disc_mass(si), disc_mass(sj)))
+    lines.append(f"* **e_n**: Eq. (3) with k_n = 4e5, eta_n = 1, m_L = 1 and disc masses gives "
+                 f"e_n from {min(e_values):.4f} to {max(e_values):.4f} over all pair types and "
+                 "size ratios; the paper quotes 0.99 ± 0.003.")
+    lines.append("* **A_p/k_n**: a jammed packing with z ≈ 4 contacts per disk at number density "
+                 "n has p ≈ (n z / 2) <r_ij> k_n <delta>, i.e. p/(k_n <delta>) of order 2 for "
+                 "these mixtures (our A_p/k_n in Table 1), while Table 1's A_p/k_n ≈ 0.06 is "
+                 "about 40 times smaller: the paper's pressure must carry a normalisation that "
+                 "its text does not state (the comparison of A_p is therefore not like for like).")
+    return lines
+
+
+def build(fits: dict, tables_dir: Path, settings: str) -> str:
+    t1 = (tables_dir / "table1.md").read_text()
+    t2 = (tables_dir / "table2.md").read_text()
+    per_rho = fits["per_rho"]
+    n_runs = sum(e["n_runs"] for e in per_rho.values())
+    lines = ["# Reproduction of Saitoh, Magnanimo & Luding (2012): Tables 1, 2 and Figures 1-4", "",
+             f"{n_runs} runs over {len(per_rho)} size ratio(s); seeds "
+             f"{sorted({s for e in per_rho.values() for s in e['seeds']})}; "
+             f"N = {sorted({n for e in per_rho.values() for n in e['N']})}.", "",
+             "## Methods", "",
+             "* phi_c per rho: fit of <delta> = B_delta (phi - phi_c)^mu (Eq. 5) to all jammed runs "
+             "(seeds pooled), with phi_c, B_delta and mu free; uncertainties are standard errors of "
+             "the least-squares fit (scaled by the residual scatter).  Cross-checks per rho: the "
+             "bracket (densest unjammed, loosest jammed phi) of each seed, and where the "
+             "seed-averaged z(phi) reaches z_c = 4.",
+             "* Amplitudes and exponents per rho: power-law fits against <delta> (Eqs. 6-9); "
+             "Table 2 pools the exponents: one exponent for all rho, one amplitude per rho.",
+             f"* Relaxation: chi(t) of each jammed run fitted by Eq. (11) where 1e-3 < chi < 0.99, "
+             f"and by Eq. (12) where chi < 1e-2; kappa and nu from tau and beta against <delta> "
+             f"for 0 < dphi < {KAPPA_DPHI_MAX:g} as in the paper (see the table for the window "
+             "actually used).",
+             f"* Flags (**!**): |ours - paper| > {FLAG_SIGMAS:g} of our standard errors.", ""]
+    lines += ["## Table 1: critical area fraction and amplitudes", "", t1]
+    cross = ["| rho | phi_c (fit) | phi_c where z = 4 | brackets per seed (unjammed, jammed) |",
+             "|---|---|---|---|"]
+    for key, e in sorted(per_rho.items()):
+        if "critical" not in e:
+            continue
+        c = e["critical"]
+        cross.append(f"| {key} | {c['fit']['values']['phi_c']:.5f} | {c['phi_c_z4']:.5f} | "
+                     + "; ".join(f"seed {s}: {b}" for s, b in c["brackets"].items()) + " |")
+    lines += ["Cross-checks of phi_c:", ""] + cross + [""]
+    per_rho_exp = ["| rho | mu | psi | zeta | eta_+ | lambda | not relaxed (phi, seed) |",
+                   "|---|---|---|---|---|---|---|"]
+    for key, e in sorted(per_rho.items()):
+        if "critical" not in e:
+            continue
+        a = e["amplitudes"]
+
+        def ex(name, sign=1):
+            f = a.get(name, {})
+            return (f"{sign * f['values']['exponent']:.3f} ± {f['errors']['exponent']:.3f}"
+                    if "values" in f else "-")
+        mu = e["critical"]["fit"]
+        per_rho_exp.append(f"| {key} | {mu['values']['mu']:.3f} ± {mu['errors']['mu']:.3f} | "
+                           f"{ex('p_over_kn')} | {ex('delta_z')} | {ex('g_plus', -1)} | "
+                           f"{ex('max_overlap')} | {e['not_relaxed'] or '-'} |")
+    lines += ["Exponents per size ratio:", ""] + per_rho_exp + [""]
+    lines += ["## Table 2: exponents pooled over size ratios, and the relaxation", "", t2]
+    lines += ["## Figures", "", "![Fig. 1](fig1_phi_c.png)", "", "![Fig. 2](fig2_scaling.png)", "",
+              "![Fig. 3](fig3_relaxation.png)", "", "![Fig. 4](fig4_tau_beta.png)", ""]
+    lines += ["## The paper's own numbers", ""] + _paper_consistency() + [""]
+    lines += ["## Settings", "", "```", settings.strip(), "```", ""]
+    prov = fits["provenance"]
+    lines += [f"Made with git commit `{prov['git_commit']}`, Python {prov['python']}, "
+              + ", ".join(f"{k} {v}" for k, v in sorted(prov["packages"].items()) if v) + ".", ""]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("fits")
+    parser.add_argument("tables_dir")
+    parser.add_argument("out")
+    parser.add_argument("--settings", default=None)
+    args = parser.parse_args(argv)
+    fits = json.loads(Path(args.fits).read_text())
+    settings = Path(args.settings).read_text() if args.settings else ""
+    text = build(fits, Path(args.tables_dir), settings)
+    tmp = Path(args.out + ".tmp")
+    tmp.write_text(text)
+    tmp.rename(args.out)
+    print(args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,152 @@
+"""All fits of a campaign, for the tables and figures that compare with the paper.
+
+    python -m analysis.reproduction --out FITS.json RUN/result.json [...]
+
+Groups the runs by size ratio and applies :mod:`analysis.critical` to each; pools the
+exponents over size ratios (Table 2); fits the relaxation of rho = 1.4 (Figs. 3, 4).
+The table and figure scripts (``analysis.table1``, ``analysis.fig2``, ...) read FITS.json.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from workflow.provenance import provenance
+
+from .critical import (Z_ISOSTATIC, amplitudes, critical_point, is_jammed, load_runs,
+                       pooled_exponent, relaxation_fits, size_dispersity)
+from .fitting import fit_power_law
+
+__all__ = ["compute_fits", "reference_table", "REFERENCE", "main"]
+
+REFERENCE = Path(__file__).resolve().parents[1] / "inputs" / "reference"
+#: The paper fits tau and beta against <delta> for 0 < delta phi < KAPPA_DPHI_MAX.
+KAPPA_DPHI_MAX = 1e-3
+#: Fewer runs than this in that window: the nearest jammed runs are used instead (flagged).
+KAPPA_MIN_RUNS = 4
+
+
+def reference_table(name: str) -> list[dict]:
+    """Rows of one of the paper's CSV tables (inputs/reference/paper-<name>.csv)."""
+    with open(REFERENCE / f"paper-{name}.csv") as fh:
+        return list(csv.DictReader(fh))
+
+
+def _rho_key(rho: float) -> str:
+    return f"{rho:.1f}"
+
+
+def _value(fit, name):
+    return fit["values"][name] if fit and "values" in fit else float("nan")
+
+
+def compute_fits(paths, relax_rho: float = 1.4) -> dict:
+    """Every fitted number of the campaign made of the result files ``paths``."""
+    runs = load_runs(paths)
+    by_rho = {}
+    for r in runs:
+        by_rho.setdefault(_rho_key(r["rho"]), []).append(r)
+    per_rho, pooled_input = {}, {k: {} for k in ("mu", "psi", "zeta", "eta_plus", "lambda")}
+    for key, group in sorted(by_rho.items()):
+        entry = {"rho": float(key), "R": size_dispersity(float(key)), "n_runs": len(group),
+                 "n_jammed": sum(is_jammed(r) for r in group),
+                 "seeds": sorted({r["seed"] for r in group}), "N": sorted({r["N"] for r in group}),
+                 "not_relaxed": [[r["phi"], r["seed"]] for r in group if r["stop_reason"] == "tmax"],
+                 "points": [{k: r[k] for k in ("phi", "seed", "mean_overlap", "max_overlap", "z",
+                                               "g_plus", "stop_reason")}
+                            | {"p_over_kn": r["pressure"] / r["kn"], "jammed": is_jammed(r)}
+                            for r in group]}
+        try:
+            crit = critical_point(group)
+        except ValueError as exc:
+            entry["error"] = str(exc)
+            per_rho[key] = entry
+            continue
+        entry["critical"] = crit
+        phi_c = crit["fit"]["values"]["phi_c"]
+        amp = amplitudes(group, phi_c)
+        entry["amplitudes"] = amp
+        b_delta = crit["fit"]["values"]["B"]
+        entry["A_m_over_B_delta"] = _value(amp.get("max_overlap"), "A") / b_delta
+        per_rho[key] = entry
+        jam = [r for r in group if is_jammed(r) and r["phi"] > phi_c]
+        delta = np.array([r["mean_overlap"] for r in jam])
+        pooled_input["mu"][key] = (np.array([r["phi"] for r in jam]) - phi_c, delta)
+        pooled_input["psi"][key] = (delta, np.array([r["pressure"] / r["kn"] for r in jam]))
+        pooled_input["zeta"][key] = (delta, np.array([r["z"] for r in jam]) - Z_ISOSTATIC)
+        pooled_input["eta_plus"][key] = (delta, np.array([r["g_plus"] for r in jam]))
+        pooled_input["lambda"][key] = (delta, np.array([r["max_overlap"] for r in jam]))
+    pooled = {}
+    for name, groups in pooled_input.items():
+        groups = {k: v for k, v in groups.items() if len(v[0]) >= 2}
+        try:
+            fit = pooled_exponent(groups).as_dict()
+            if name == "eta_plus":  # g_+ = A_+ <delta>^-eta_+
+                fit["values"]["exponent"] *= -1
+            pooled[name] = fit
+        except (ValueError, np.linalg.LinAlgError) as exc:
+            pooled[name] = {"error": str(exc)}
+
+    relaxation = {"rho": relax_rho}
+    key = _rho_key(relax_rho)
+    if key in per_rho and "critical" in per_rho[key]:
+        phi_c = per_rho[key]["critical"]["fit"]["values"]["phi_c"]
+        fits = relaxation_fits(by_rho[key], phi_c)
+        series = {(r["phi"], r["seed"]): r for r in by_rho[key]}
+        for f in fits:
+            run = series[(f["phi"], f["seed"])]
+            f["time"], f["chi"] = run["time"].tolist(), run["chi"].tolist()
+        relaxation["runs"] = fits
+        usable = [f for f in fits if "values" in f["stretched"] and f["dphi"] > 0]
+        window = [f for f in usable if f["dphi"] < KAPPA_DPHI_MAX]
+        relaxation["window"] = f"0 < dphi < {KAPPA_DPHI_MAX:g}"
+        if len(window) < KAPPA_MIN_RUNS:
+            window = sorted(usable, key=lambda f: f["dphi"])[:max(KAPPA_MIN_RUNS, len(window))]
+            relaxation["window"] = (f"fewer than {KAPPA_MIN_RUNS} runs with 0 < dphi < "
+                                    f"{KAPPA_DPHI_MAX:g}: the {len(window)} jammed runs closest "
+                                    "to phi_c")
+        delta = [f["mean_overlap"] for f in window]
+        for name, par in (("kappa", "tau"), ("nu", "beta")):
+            try:
+                fit = fit_power_law(delta, [f["stretched"]["values"][par] for f in window]).as_dict()
+                fit["values"]["exponent"] *= -1  # tau ~ <delta>^-kappa, beta ~ <delta>^-nu
+                relaxation[name] = fit
+            except ValueError as exc:
+                relaxation[name] = {"error": str(exc)}
+        alphas = [f["tail"]["values"]["alpha"] for f in fits if "values" in f["tail"]]
+        relaxation["alpha_mean"] = float(np.mean(alphas)) if alphas else float("nan")
+        relaxation["alpha_std"] = float(np.std(alphas, ddof=1)) if len(alphas) > 1 else float("nan")
+        betas = [f["stretched"]["values"]["beta"] for f in window]
+        relaxation["beta_max_near_phi_c"] = float(max(betas)) if betas else float("nan")
+    return {"per_rho": per_rho, "pooled": pooled, "relaxation": relaxation,
+            "n_results": len(runs), "provenance": provenance()}
+
+
+def _json_default(obj):
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    raise TypeError(type(obj))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True)
+    parser.add_argument("results", nargs="+")
+    args = parser.parse_args(argv)
+    fits = compute_fits(args.results)
+    tmp = Path(args.out + ".tmp")
+    tmp.write_text(json.dumps(fits, indent=1, sort_keys=True, default=_json_default) + "\n")
+    tmp.rename(args.out)
+    print(args.out)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,74 @@
+"""Table 2 (exponents pooled over size ratios) and the relaxation results, beside the paper's.
+
+    python -m analysis.table2 FITS.json OUT_DIR     -> OUT_DIR/table2.md, table2.csv
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+from .compare import comparison, fmt_pm
+from .reproduction import reference_table
+
+#: our pooled key -> the paper's exponent name
+EXPONENTS = {"mu": "mu", "psi": "psi", "zeta": "zeta", "eta_plus": "eta_plus", "lambda": "lambda"}
+
+
+def build(fits: dict) -> tuple[list[dict], str]:
+    paper = {r["exponent"]: r for r in reference_table("table2-exponents")}
+    rows = []
+    md = ["| function | base | exponent | ours | paper | dev/err | points |", "|---|---|---|---|---|---|---|"]
+    for key, pname in EXPONENTS.items():
+        ref, fit = paper[pname], fits["pooled"].get(key, {})
+        if "values" not in fit:
+            md.append(f"| {ref['quantity']} | {ref['base']} | {pname} | - | {ref['value']} | - | "
+                      f"{fit.get('error', '')} |")
+            continue
+        value, err = fit["values"]["exponent"], fit["errors"]["exponent"]
+        c = comparison(value, err, float(ref["value"]))
+        rows.append({"quantity": pname, **c})
+        md.append(f"| {ref['quantity']} | {ref['base']} | {pname} | {fmt_pm(value, err)} | "
+                  f"{ref['value']} ± {ref['deviation']} | {c['n_sigma']:+.1f}"
+                  f"{' **!**' if c['flag'] else ''} | {fit['n_points']} |")
+    md += ["", "Relaxation (rho = " + str(fits["relaxation"].get("rho")) + "):", "",
+           "| quantity | ours | paper | note |", "|---|---|---|---|"]
+    rel, ref = fits["relaxation"], {r["quantity"]: r for r in reference_table("relaxation")}
+    for name in ("kappa", "nu"):
+        fit = rel.get(name, {})
+        if "values" in fit:
+            value, err = fit["values"]["exponent"], fit["errors"]["exponent"]
+            c = comparison(value, err, float(ref[name]["value"]))
+            rows.append({"quantity": name, **c})
+            md.append(f"| {name} | {fmt_pm(value, err)} | {ref[name]['value']} ± "
+                      f"{ref[name]['deviation']} | {rel.get('window', '')}; dev/err {c['n_sigma']:+.1f} |")
+        else:
+            md.append(f"| {name} | - | {ref[name]['value']} | {fit.get('error', 'no relaxation fits')} |")
+    alpha = rel.get("alpha_mean", float("nan"))
+    md.append(f"| alpha | {fmt_pm(alpha, rel.get('alpha_std', float('nan')))} (mean ± sd over runs) | "
+              f"{ref['alpha']['value']} | tail chi < 1e-2 |")
+    beta = rel.get("beta_max_near_phi_c", float("nan"))
+    md.append(f"| beta near phi_c | max {beta:.3g} | {ref['beta_near_jamming']['value']} | "
+              f"{'beta > 1 seen' if math.isfinite(beta) and beta > 1 else 'beta > 1 NOT seen'} |")
+    return rows, "\n".join(md) + "\n"
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    fits = json.loads(Path(argv[0]).read_text())
+    out = Path(argv[1])
+    out.mkdir(parents=True, exist_ok=True)
+    rows, md = build(fits)
+    (out / "table2.md").write_text(md)
+    keys = ["quantity", "ours", "error", "paper", "deviation", "relative_deviation", "n_sigma", "flag"]
+    with open(out / "table2.csv", "w") as fh:
+        fh.write(",".join(keys) + "\n")
+        for row in rows:
+            fh.write(",".join(str(row[k]) for k in keys) + "\n")
+    print(out / "table2.md")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,72 @@
+"""Campaign-level critical analysis on synthetic runs with known phi_c, amplitudes, exponents."""
+import math
+
+import numpy as np
+import pytest
+
+from analysis.critical import (amplitudes, critical_point, is_jammed, pooled_exponent,
+                               relaxation_fits, size_dispersity)
+
+
+def synthetic_runs(rho, phi_c, b=0.25, mu=1.0, a_p=0.06, psi=1.04, a_z=9.8, zeta=0.55,
+                   a_plus=0.11, eta=0.96, a_m=3.8, lam=0.976, seeds=(1, 2, 3), noise=0.02):
+    rng = np.random.default_rng(int(rho * 100))
+    runs = []
+    for seed in seeds:
+        for dphi in [-0.01, -0.003, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 4e-2]:
+            phi = phi_c + dphi
+            jammed = dphi > 0
+            e = lambda: math.exp(rng.normal(0, noise))
+            d = b * dphi ** mu * e() if jammed else 0.0
+            t = np.logspace(-2, 2, 40)
+            runs.append({
+                "rho": rho, "phi": phi, "seed": seed, "N": 1024, "kn": 4e5,
+                "stop_reason": "ku_stop" if jammed else "unjammed",
+                "mean_overlap": d, "max_overlap": a_m * d ** lam * e() if jammed else 0.0,
+                "z": 4 + a_z * d ** zeta * e() if jammed else 0.0,
+                "pressure": 4e5 * a_p * d ** psi * e() if jammed else 0.0,
+                "g_plus": a_plus * d ** -eta * e() if jammed else float("nan"),
+                "n_backbone": 1000 if jammed else 0, "rattler_fraction": 0.05,
+                "time": t, "chi": np.exp(-(t / 2.0) ** 1.2)})
+    return runs
+
+
+def test_size_dispersity_eq4():
+    assert size_dispersity(1.0) == 0.0
+    assert size_dispersity(1.4) == pytest.approx(0.4 / 2.4)
+
+
+def test_phi_c_and_amplitudes_are_recovered():
+    runs = synthetic_runs(1.4, 0.8475)
+    crit = critical_point(runs)
+    fit = crit["fit"]
+    assert fit["values"]["phi_c"] == pytest.approx(0.8475, abs=1e-4)
+    assert fit["values"]["mu"] == pytest.approx(1.0, abs=0.05)
+    assert fit["values"]["B"] == pytest.approx(0.25, rel=0.15)
+    assert crit["brackets"]["1"] == [pytest.approx(0.8445), pytest.approx(0.8477)]
+    assert 0.8445 < crit["phi_c_z4"] < 0.8477
+    amp = amplitudes(runs, fit["values"]["phi_c"])
+    assert amp["p_over_kn"]["values"]["exponent"] == pytest.approx(1.04, abs=0.02)
+    assert amp["p_over_kn"]["values"]["A"] == pytest.approx(0.06, rel=0.15)
+    assert amp["delta_z"]["values"]["exponent"] == pytest.approx(0.55, abs=0.02)
+    assert amp["g_plus"]["values"]["exponent"] == pytest.approx(-0.96, abs=0.02)
+    assert amp["max_overlap"]["values"]["exponent"] == pytest.approx(0.976, abs=0.02)
+
+
+def test_pooled_exponent_with_different_amplitudes():
+    rng = np.random.default_rng(5)
+    groups = {}
+    for rho, amp in [(1.2, 9.6), (1.8, 10.7), (2.4, 10.6)]:
+        x = np.logspace(-5, -2, 12)
+        groups[rho] = (x, amp * x ** 0.551 * np.exp(rng.normal(0, 0.02, x.size)))
+    fit = pooled_exponent(groups)
+    assert fit["exponent"] == pytest.approx(0.551, abs=3 * fit.errors["exponent"] + 1e-3)
+    assert fit["A[1.8]"] == pytest.approx(10.7, rel=0.1)
+
+
+def test_relaxation_fits_of_jammed_runs_only():
+    runs = synthetic_runs(1.4, 0.8475, seeds=(1,))
+    fits = relaxation_fits(runs, 0.8475)
+    assert len(fits) == sum(is_jammed(r) for r in runs)
+    assert fits[0]["stretched"]["values"]["beta"] == pytest.approx(1.2, rel=1e-6)
+    assert fits[0]["stretched"]["values"]["tau"] == pytest.approx(2.0, rel=1e-6)

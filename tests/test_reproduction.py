@@ -1,0 +1,51 @@
+"""Tables 1, 2 and Figures 1-4 from a synthetic campaign with known answers."""
+import json
+
+import pytest
+
+from analysis import figures, table1, table2
+from analysis.reproduction import compute_fits
+from test_critical import synthetic_runs
+
+
+def write_results(tmp_path, runs):
+    paths = []
+    for k, r in enumerate(runs):
+        rec = {"rho": r["rho"], "phi": r["phi"], "seed": r["seed"], "N": r["N"],
+               "params": {"kn": r["kn"]}, "stop_reason": r["stop_reason"],
+               "g_plus": r["g_plus"],
+               "static": {k2: r[k2] for k2 in ("mean_overlap", "max_overlap", "z", "pressure",
+                                               "n_backbone", "rattler_fraction")},
+               "relaxation": {"time": r["time"].tolist(), "chi": r["chi"].tolist()}}
+        path = tmp_path / f"r{k}.json"
+        path.write_text(json.dumps(rec))
+        paths.append(path)
+    return paths
+
+
+@pytest.fixture(scope="module")
+def fits(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("campaign")
+    runs = synthetic_runs(1.4, 0.8475) + synthetic_runs(2.0, 0.8554, a_z=9.66)
+    return compute_fits(write_results(tmp, runs))
+
+
+def test_campaign_fits_recover_the_inputs(fits):
+    assert set(fits["per_rho"]) == {"1.4", "2.0"}
+    crit = fits["per_rho"]["2.0"]["critical"]["fit"]["values"]
+    assert crit["phi_c"] == pytest.approx(0.8554, abs=1e-4)
+    assert fits["pooled"]["zeta"]["values"]["exponent"] == pytest.approx(0.55, abs=0.02)
+    assert fits["pooled"]["eta_plus"]["values"]["exponent"] == pytest.approx(0.96, abs=0.02)
+    assert fits["relaxation"]["beta_max_near_phi_c"] == pytest.approx(1.2, rel=1e-6)
+
+
+def test_tables_and_figures_are_written(fits, tmp_path):
+    rows, md = table1.build(fits)
+    assert "| 1.4 |" in md and "| 2.0 |" in md
+    phi_c = [r for r in rows if r["rho"] == "1.4" and r["quantity"] == "phi_c"][0]
+    assert phi_c["paper"] == pytest.approx(0.847454) and abs(phi_c["deviation"]) < 3e-4
+    rows2, md2 = table2.build(fits)
+    assert "zeta" in md2 and "kappa" in md2 and "beta > 1 seen" in md2
+    for name, make_figure in figures.FIGURES.items():
+        make_figure(fits, tmp_path)
+    assert len(list(tmp_path.glob("fig*.png"))) == 4
