@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["comparison", "fmt_pm", "FLAG_SIGMAS"]
+__all__ = ["comparison", "fmt_pm", "write_table", "table_main", "FLAG_SIGMAS"]
 
 #: A deviation larger than this many of our standard errors is flagged.
 FLAG_SIGMAS = 2.0
@@ -27,3 +27,36 @@ def fmt_pm(value: float, error: float, digits: int = 2) -> str:
         return f"{value:.4g} (no error)"
     decimals = max(0, digits - 1 - int(math.floor(math.log10(abs(error)))))
     return f"{value:.{decimals}f} ± {error:.{decimals}f}"
+
+
+COMPARISON_KEYS = ["ours", "error", "paper", "deviation", "relative_deviation", "n_sigma", "flag"]
+
+
+def write_table(out_dir, name: str, rows: list[dict], markdown: str, id_keys: list[str]):
+    """Write ``name``.md and ``name``.csv (one comparison row per line) into ``out_dir``."""
+    from pathlib import Path
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"{name}.md").write_text(markdown)
+    keys = id_keys + COMPARISON_KEYS
+    with open(out / f"{name}.csv", "w") as fh:
+        fh.write(",".join(keys) + "\n")
+        for row in rows:
+            fh.write(",".join(str(row[k]) for k in keys) + "\n")
+    return out / f"{name}.md"
+
+
+def table_main(name: str, build, id_keys: list[str], argv=None) -> int:
+    """Command line of a table script: ``python -m analysis.<name> FITS.json OUT_DIR``."""
+    import json
+    import sys
+    from pathlib import Path
+
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 2:
+        print(f"usage: python -m analysis.{name} FITS.json OUT_DIR", file=sys.stderr)
+        return 2
+    rows, markdown = build(json.loads(Path(argv[0]).read_text()))
+    print(write_table(argv[1], name, rows, markdown, id_keys))
+    return 0

@@ -4,11 +4,9 @@
 """
 from __future__ import annotations
 
-import json
 import sys
-from pathlib import Path
 
-from .compare import comparison, fmt_pm
+from .compare import comparison, fmt_pm, table_main
 from .reproduction import reference_table
 
 #: (our key in FITS.json, the paper's column, header)
@@ -62,20 +60,7 @@ def build(fits: dict) -> tuple[list[dict], str]:
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    fits = json.loads(Path(argv[0]).read_text())
-    out = Path(argv[1])
-    out.mkdir(parents=True, exist_ok=True)
-    rows, md = build(fits)
-    (out / "table1.md").write_text(md)
-    keys = ["rho", "quantity", "ours", "error", "paper", "deviation", "relative_deviation",
-            "n_sigma", "flag"]
-    with open(out / "table1.csv", "w") as fh:
-        fh.write(",".join(keys) + "\n")
-        for row in rows:
-            fh.write(",".join(str(row[k]) for k in keys) + "\n")
-    print(out / "table1.md")
-    return 0
+    return table_main("table1", build, ["rho", "quantity"], argv)
 
 
 if __name__ == "__main__":

@@ -4,12 +4,10 @@
 """
 from __future__ import annotations
 
-import json
 import math
 import sys
-from pathlib import Path
 
-from .compare import comparison, fmt_pm
+from .compare import comparison, fmt_pm, table_main
 from .reproduction import reference_table
 
 #: our pooled key -> the paper's exponent name
@@ -55,19 +53,7 @@ def build(fits: dict) -> tuple[list[dict], str]:
 
 
 def main(argv=None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    fits = json.loads(Path(argv[0]).read_text())
-    out = Path(argv[1])
-    out.mkdir(parents=True, exist_ok=True)
-    rows, md = build(fits)
-    (out / "table2.md").write_text(md)
-    keys = ["quantity", "ours", "error", "paper", "deviation", "relative_deviation", "n_sigma", "flag"]
-    with open(out / "table2.csv", "w") as fh:
-        fh.write(",".join(keys) + "\n")
-        for row in rows:
-            fh.write(",".join(str(row[k]) for k in keys) + "\n")
-    print(out / "table2.md")
-    return 0
+    return table_main("table2", build, ["quantity"], argv)
 
 
 if __name__ == "__main__":

@@ -70,7 +70,8 @@ def test_reproduction_report_through_make(tmp_path):
     assert len(list(tmp_path.glob("smoke-*/rho-*/phi-*/seed-*/result.json"))) == 16
     # made from the results alone: remaking it from the same results gives the same text
     before = text
-    (tmp_path / "results" / "smoke" / "report.md").unlink()
+    for made in tmp_path.glob("smoke-*/paper/*"):
+        made.unlink()  # fits, tables, figures and report are made again from the results
     again = make("report", "PRESET=smoke", "RHOS=1.4 2.0", "SEEDS=1 2",
                  "PHIS=0.84 0.86 0.88 0.90", f"RESULTS={tmp_path / 'results'}", build=tmp_path)
     assert again.returncode == 0 and report.read_text() == before
