@@ -75,7 +75,7 @@ RESULTS_DIR := $(RESULTS)/$(PRESET)
 path_word = $(patsubst $(2)-%,%,$(filter $(2)-%,$(subst /, ,$(1))))
 
 .PHONY: all help venv test test-fast clean-campaign rhos $(addprefix rho-,$(ALL_RHOS)) FORCE \
-  campaign table1 table2 figures report
+  campaign table1 table2 figures report status
 
 # the size ratios this invocation will run (for the up-front check)
 RUN_RHOS := $(or $(patsubst rho-%,%,$(filter rho-%,$(MAKECMDGOALS))),$(if $(filter rhos campaign table1 table2 figures report,$(MAKECMDGOALS)),$(RHOS)),$(RHO))
@@ -177,6 +177,10 @@ $(RESULTS_DIR)/report.md: $(PAPER)/report.md
 	cp $(PAPER)/table1.md $(PAPER)/table1.csv $(PAPER)/table2.md $(PAPER)/table2.csv \
 	  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(@D)/
 	cp $< $@
+
+## status: what has run, what is pending, what failed (for the goals' runs: RHOS x PHIS x SEEDS)
+status:
+	@python3 -m workflow.status $(CAMPAIGN) $(patsubst %/result.json,%,$(CAMPAIGN_RESULTS))
 
 ## clean-campaign: delete the current campaign folder (other campaigns are kept)
 clean-campaign:

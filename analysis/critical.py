@@ -5,8 +5,10 @@ Everything here is computed from those records alone.
 
 Methods (documented in the report):
 
-* a run is *jammed* if its relaxed packing has a contact network (non-rattlers) and did not
-  stop as unjammed (U = 0);
+* a run is *jammed* if its final packing has a contact network (non-rattlers), did not stop
+  as unjammed (U = 0), and is at rest: K/U < 1e-6 (relaxed) or, for a run cut at TMAX,
+  K/U < JAMMED_KU_MAX (a dense gas at TMAX has K/U of order one or more and only a
+  transient network);
 * phi_c per rho: fit of <delta> = B_delta (phi - phi_c)^mu (Eq. 5) to all jammed runs (all
   seeds pooled), phi_c, B_delta, mu free.  Cross-checks: the bracket between the densest
   unjammed and the loosest jammed run of each seed, and phi where z(phi) reaches z_c = 4;
@@ -31,12 +33,14 @@ from .fitting import (Fit, fit_critical, fit_power_law, fit_power_tail,
                       fit_stretched_exponential)
 
 __all__ = ["size_dispersity", "load_runs", "is_jammed", "critical_point", "amplitudes",
-           "pooled_exponent", "relaxation_fits", "Z_ISOSTATIC", "TAIL_CHI"]
+           "pooled_exponent", "relaxation_fits", "Z_ISOSTATIC", "TAIL_CHI", "JAMMED_KU_MAX"]
 
 #: Isostatic coordination number of frictionless disks, z_c = 2d.
 Z_ISOSTATIC = 4.0
 #: The long-time tail is fitted where chi(t) < TAIL_CHI.
 TAIL_CHI = 1e-2
+#: A run stopped at TMAX counts as jammed only if K/U had fallen below this.
+JAMMED_KU_MAX = 1e-2
 
 
 def size_dispersity(rho: float) -> float:
@@ -57,7 +61,7 @@ def load_runs(paths) -> list[dict]:
             "kn": r["params"]["kn"], "stop_reason": r["stop_reason"],
             "mean_overlap": s["mean_overlap"], "max_overlap": s["max_overlap"], "z": s["z"],
             "pressure": s["pressure"], "g_plus": r["g_plus"], "n_backbone": s["n_backbone"],
-            "rattler_fraction": s["rattler_fraction"],
+            "rattler_fraction": s["rattler_fraction"], "K_over_U": s["K_over_U"],
             "time": np.asarray(r["relaxation"]["time"], float),
             "chi": np.asarray(r["relaxation"]["chi"], float), "path": str(path),
         })
@@ -65,7 +69,10 @@ def load_runs(paths) -> list[dict]:
 
 
 def is_jammed(run) -> bool:
-    return run["stop_reason"] != "unjammed" and run["n_backbone"] > 0 and run["mean_overlap"] > 0
+    """A contact network at rest (see the module docs)."""
+    if run["stop_reason"] == "unjammed" or run["n_backbone"] == 0 or run["mean_overlap"] <= 0:
+        return False
+    return run["stop_reason"] == "ku_stop" or run.get("K_over_U", 0.0) < JAMMED_KU_MAX
 
 
 def _z_crossing(phi, z, level=Z_ISOSTATIC):

@@ -118,6 +118,22 @@ def _figure_chi(results, path, rho):
     _save(fig, path)
 
 
+def _figure_contact_numbers(results, path, rho):
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    cmap = plt.get_cmap("viridis")
+    for k, r in enumerate(results):
+        counts = np.array(r.get("contact_numbers", {}).get("all", []), dtype=float)
+        if counts.sum() > 0:
+            ax.plot(np.arange(len(counts)), counts / counts.sum(), "-o", ms=3,
+                    color=cmap(k / max(1, len(results) - 1)),
+                    label=f"phi = {r['phi']:.4f}, seed {r['seed']}")
+    ax.set_xlabel("contacts per disk (all disks)")
+    ax.set_ylabel("fraction of disks")
+    ax.set_title(f"rho = {rho}: contact-number distribution after relaxation")
+    ax.legend(fontsize=6)
+    _save(fig, path)
+
+
 def write_report(out_dir, rho, results, campaign="") -> Path:
     """Write the report of size ratio ``rho`` from ``results`` into ``out_dir``."""
     out_dir = Path(out_dir)
@@ -133,6 +149,14 @@ def write_report(out_dir, rho, results, campaign="") -> Path:
             fh.write(",".join(str(row[k]) for k in keys + ["seed"]) + "\n")
     _figure_static(rows, tmp / "fig_static.png", rho)
     _figure_chi(results, tmp / "fig_chi.png", rho)
+    _figure_contact_numbers(results, tmp / "fig_contacts.png", rho)
+    pictures = []
+    for r in results:
+        picture = Path(r["_path"]).parent / "packing.png"
+        if picture.is_file():
+            name = f"packing_phi-{r['phi']:.4f}_seed-{r['seed']}.png"
+            shutil.copyfile(picture, tmp / name)
+            pictures.append((r, name))
 
     first = results[0]
     params = {k: v for k, v in first["params"].items() if k not in ("phi",)}
@@ -157,7 +181,11 @@ def write_report(out_dir, rho, results, campaign="") -> Path:
         lines += [f"**Warning**: {len(not_relaxed)} run(s) hit TMAX before K/U < KU_STOP: "
                   + ", ".join(f"phi = {r['phi']}" for r in not_relaxed) + ".", ""]
     lines += ["![static properties](fig_static.png)", "", "## Relaxation", "",
-              "![chi(t)](fig_chi.png)", ""]
+              "![chi(t)](fig_chi.png)", "", "## Contact numbers and packings", "",
+              "![contact numbers](fig_contacts.png)", ""]
+    for r, name in pictures:
+        if r["stop_reason"] != "unjammed":
+            lines += [f"![packing at phi = {r['phi']}, seed {r['seed']}]({name})", ""]
     lines += ["## Restitution coefficients (Eq. 3) for these parameters", "",
               "| pair | e_n | 1 - e_n |", "|---|---|---|"]
     for pair, e in first["restitution"].items():

@@ -21,6 +21,7 @@ from workflow.provenance import provenance
 from .contacts import ContactStatistics
 from .dumps import DumpError, frame_data, open_dump
 from .physics import AREAL_DENSITY, restitution
+from .pictures import contact_number_counts, packing_figure
 from .rdf import DEFAULT_BIN_WIDTH, ScaledRDF
 from .relaxation import EnergyRelaxation
 
@@ -114,6 +115,13 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
         "atom_steps": record["atom_steps"],
         "provenance": provenance(),
     }
+    counts_all, counts_backbone = contact_number_counts(frame)
+    result["contact_numbers"] = {"all": counts_all, "non_rattlers": counts_backbone,
+                                 "note": "disks with 0, 1, ..., 12 (or more) contacts"}
+    if frame.dim == 2:
+        packing_figure(frame, kn, etan, run_dir / "packing.png",
+                       title=f"rho = {params['rho']}, phi = {params['phi']}, seed {params['seed']}: "
+                             "force chains (width ~ force), rattlers orange")
     _write_csv(run_dir / "g_xi.csv", ["xi", "g"], [rdf.results.xi, rdf.results.g])
     _write_csv(run_dir / "relaxation.csv", ["time", "K", "U", "chi"],
                [rel.results.time, rel.results.K, rel.results.U, rel.results.chi])

@@ -64,6 +64,14 @@ def test_pooled_exponent_with_different_amplitudes():
     assert fit["A[1.8]"] == pytest.approx(10.7, rel=0.1)
 
 
+def test_a_dense_gas_cut_at_tmax_is_not_jammed():
+    run = synthetic_runs(1.4, 0.8475, seeds=(1,))[5]
+    assert is_jammed(run)
+    gas = run | {"stop_reason": "tmax", "K_over_U": 3.0}
+    settled = run | {"stop_reason": "tmax", "K_over_U": 1e-4}
+    assert not is_jammed(gas) and is_jammed(settled)
+
+
 def test_relaxation_fits_of_jammed_runs_only():
     runs = synthetic_runs(1.4, 0.8475, seeds=(1,))
     fits = relaxation_fits(runs, 0.8475)

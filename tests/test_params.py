@@ -106,3 +106,15 @@ def test_cli_entry_point_exit_status(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "workflow.run", "--out", str(tmp_path / "r"),
                            "N=7"], capture_output=True, text=True, cwd=ROOT)
     assert proc.returncode == 2 and "N (N) = 7 is outside the allowed range" in proc.stderr
+
+
+def test_progress_estimates_time_left_from_growth_lines():
+    from workflow.run import Progress
+    clock = [0.0]
+    progress = Progress(tmax=50.0, clock=lambda: clock[0])
+    clock[0] = 2.0
+    assert progress.estimate("GROWTH step 1000/11000 (9.1%) phi=0.5") == " [0:00:02]"
+    clock[0] = 12.0  # 1000 steps in 10 s, 9000 to go
+    assert "growth about 0:01:30 left" in progress.estimate("GROWTH step 2000/11000 (18%)")
+    assert "t = 50" in progress.estimate("RELAXATION t=1 K=2 U=3")
+    assert progress.estimate("something else") == ""

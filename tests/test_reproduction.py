@@ -15,7 +15,8 @@ def write_results(tmp_path, runs):
                "params": {"kn": r["kn"]}, "stop_reason": r["stop_reason"],
                "g_plus": r["g_plus"],
                "static": {k2: r[k2] for k2 in ("mean_overlap", "max_overlap", "z", "pressure",
-                                               "n_backbone", "rattler_fraction")},
+                                               "n_backbone", "rattler_fraction")}
+               | {"K_over_U": 1e-7 if r["stop_reason"] == "ku_stop" else float("inf")},
                "relaxation": {"time": r["time"].tolist(), "chi": r["chi"].tolist()}}
         path = tmp_path / f"r{k}.json"
         path.write_text(json.dumps(rec))

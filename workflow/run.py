@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -51,6 +52,42 @@ def mpi_launcher(ranks: int) -> list[str]:
         return []
     here = Path(sys.executable).parent / "mpirun"
     return [str(here) if here.exists() else "mpirun", "-np", str(ranks)]
+
+
+class Progress:
+    """Time-left estimates from LAMMPS' GROWTH and RELAXATION progress lines."""
+
+    _GROWTH = re.compile(r"^GROWTH step (\d+)/(\d+)")
+    _RELAX = re.compile(r"^RELAXATION t=(\S+)")
+
+    def __init__(self, tmax: float, clock=time.time):
+        self.tmax, self.clock, self.start = tmax, clock, clock()
+        self.first = None
+
+    def estimate(self, line: str) -> str:
+        """' [elapsed, about N left]' for a growth line, ' [elapsed, t <= tmax]' otherwise."""
+        now = self.clock()
+        elapsed = now - self.start
+        match = self._GROWTH.match(line)
+        if match:
+            step, total = int(match.group(1)), int(match.group(2))
+            if self.first is None:
+                self.first = (now, step)
+                return f" [{_hms(elapsed)}]"
+            t0, s0 = self.first
+            if step > s0:
+                left = (total - step) * (now - t0) / (step - s0)
+                return f" [{_hms(elapsed)}, growth about {_hms(left)} left]"
+            return f" [{_hms(elapsed)}]"
+        match = self._RELAX.match(line)
+        if match:
+            return f" [{_hms(elapsed)}; relaxation runs to K/U < KU_STOP or t = {self.tmax:g}]"
+        return ""
+
+
+def _hms(seconds: float) -> str:
+    seconds = int(round(seconds))
+    return f"{seconds // 3600}:{seconds // 60 % 60:02d}:{seconds % 60:02d}"
 
 
 def read_status(path) -> dict:
@@ -105,12 +142,12 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
     start = time.time()
     with subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                           text=True, env=env) as proc:
-        errors = []
+        errors, progress = [], Progress(params["tmax"])
         for line in proc.stdout:
             if line.startswith("ERROR"):
                 errors.append(line.strip())
             if not quiet and line.startswith(PROGRESS_PREFIXES):
-                print(f"[{out_dir}] {line.rstrip()}", flush=True)
+                print(f"[{out_dir}] {line.rstrip()}{progress.estimate(line)}", flush=True)
         rc = proc.wait()
     wall = time.time() - start
     status_file = work / "status.txt"

@@ -1,0 +1,69 @@
+"""Pictures of a packing: disks to scale, rattlers marked, force chains, contact numbers."""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
+
+from .contacts import contact_forces, find_contacts, remove_rattlers  # noqa: E402
+
+__all__ = ["packing_figure", "contact_number_counts"]
+
+
+def contact_number_counts(frame, min_contacts=3, max_z=12):
+    """Histogram of contact numbers: (all disks, non-rattlers among themselves), 0..max_z."""
+    c = find_contacts(frame.pos, frame.radius, frame.box)
+    per_disk = np.bincount(c.i, minlength=frame.n) + np.bincount(c.j, minlength=frame.n)
+    keep, _ = remove_rattlers(frame.n, c.i, c.j, min_contacts)
+    live = keep[c.i] & keep[c.j]
+    backbone = np.bincount(c.i[live], minlength=frame.n) + np.bincount(c.j[live], minlength=frame.n)
+    bins = np.arange(max_z + 2)
+    return (np.histogram(np.minimum(per_disk, max_z), bins)[0].tolist(),
+            np.histogram(np.minimum(backbone[keep], max_z), bins)[0].tolist())
+
+
+def _segments(pos, dvec, i, box):
+    """Force-chain segments from disk j's centre towards i (minimum image); a chain that
+    crosses the boundary is drawn from both sides."""
+    start_i = pos[i]
+    end_i = start_i - dvec
+    segs = [np.stack([start_i, end_i], axis=1)]
+    wrapped = np.mod(end_i, box)
+    crossing = np.any(np.abs(wrapped - end_i) > 1e-12, axis=1)
+    if crossing.any():
+        segs.append(np.stack([wrapped[crossing], wrapped[crossing] + dvec[crossing]], axis=1))
+    return segs, crossing
+
+
+def packing_figure(frame, kn, etan, path, title="", min_contacts=3):
+    """Draw ``frame`` (2D) to ``path``: disks to scale (rattlers in orange), force chains
+    between centres with line width proportional to the normal contact force."""
+    c = find_contacts(frame.pos, frame.radius, frame.box)
+    force, _ = contact_forces(c, frame.vel, kn, etan)
+    keep, _ = remove_rattlers(frame.n, c.i, c.j, min_contacts)
+    size = 6.0
+    fig, ax = plt.subplots(figsize=(size, size * frame.box[1] / frame.box[0]))
+    colors = np.where(keep, "#c6d4e6", "#f0a050")
+    ax.add_collection(EllipseCollection(2 * frame.radius, 2 * frame.radius, 0, units="xy",
+                                        offsets=frame.pos, offset_transform=ax.transData,
+                                        facecolors=colors, edgecolors="#607080", linewidths=0.3))
+    if len(c):
+        fmax = max(np.abs(force).max(), 1e-300)
+        segs, crossing = _segments(frame.pos, c.dvec, c.i, frame.box)
+        widths = 0.15 + 3.0 * np.abs(force) / fmax
+        lines = np.concatenate(segs)
+        w = np.concatenate([widths, widths[crossing]]) if len(segs) > 1 else widths
+        ax.add_collection(LineCollection(lines, linewidths=w, colors="#b02020"))
+    ax.set_xlim(0, frame.box[0])
+    ax.set_ylim(0, frame.box[1])
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_title(title or f"phi = {frame.phi:.4f}: force chains (width ~ force), rattlers orange",
+                 fontsize=9)
+    fig.savefig(path, dpi=100, metadata={"Software": None}, bbox_inches="tight")
+    plt.close(fig)
+    return path
