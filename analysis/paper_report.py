@@ -16,7 +16,15 @@ from pathlib import Path
 from .compare import FLAG_SIGMAS
 from .critical import size_dispersity
 from .physics import disc_mass, restitution
-from .reproduction import KAPPA_DPHI_MAX, reference_table
+from .reproduction import KAPPA_DPHI_MAX, REFERENCE, reference_table
+
+
+def reference_table_any(name: str) -> list[dict]:
+    """Rows of inputs/reference/<name>.csv."""
+    import csv
+
+    with open(REFERENCE / f"{name}.csv") as fh:
+        return list(csv.DictReader(fh))
 
 
 def _paper_consistency() -> list[str]:
@@ -102,7 +110,20 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
     lines += ["## Table 2: exponents pooled over size ratios, and the relaxation", "", t2]
     lines += ["## Figures", "", "![Fig. 1](fig1_phi_c.png)", "", "![Fig. 2](fig2_scaling.png)", "",
               "![Fig. 3](fig3_relaxation.png)", "", "![Fig. 4](fig4_tau_beta.png)", ""]
-    lines += ["## The paper's own numbers", ""] + _paper_consistency() + [""]
+    lines += ["## Independent values from the literature", "",
+              "| quantity | rho | literature | ours | reference | note |", "|---|---|---|---|---|---|"]
+    for row in reference_table_any("literature"):
+        ours = "-"
+        key = f"{float(row['rho']):.1f}" if row["rho"] else None
+        if row["quantity"].startswith("phi_J") and key in per_rho and "critical" in per_rho[key]:
+            fit = per_rho[key]["critical"]["fit"]
+            ours = f"{fit['values']['phi_c']:.4f} ± {fit['errors']['phi_c']:.4f} (phi_c)"
+        elif row["quantity"] == "zeta" and "values" in fits["pooled"].get("zeta", {}):
+            z = fits["pooled"]["zeta"]
+            ours = f"{z['values']['exponent']:.3f} ± {z['errors']['exponent']:.3f}"
+        lines.append(f"| {row['quantity']} | {row['rho'] or 'all'} | {row['value']} | {ours} | "
+                     f"{row['reference']} | {row['note']} |")
+    lines += ["", "## The paper's own numbers", ""] + _paper_consistency() + [""]
     lines += ["## Settings", "", "```", settings.strip(), "```", ""]
     prov = fits["provenance"]
     lines += [f"Made with git commit `{prov['git_commit']}`, Python {prov['python']}, "

@@ -109,3 +109,14 @@ def test_insertion_failure_is_a_hard_error(tmp_path):
         run_simulation(tmp_path / "run", {"N": 400, "phi0": 0.45, "maxtry": 1, "phi": 0.85},
                        quiet=True)
     assert not (tmp_path / "run").exists()  # a failed run never looks finished
+
+
+def test_same_seed_is_bit_identical_and_another_seed_is_not(tmp_path, tiny_run):
+    again = tmp_path / "again"
+    run_simulation(again, TINY_RUN, quiet=True)
+    assert (again / "dump.final.lammpstrj").read_bytes() == \
+        (tiny_run / "dump.final.lammpstrj").read_bytes()
+    other = tmp_path / "other"
+    run_simulation(other, TINY_RUN | {"seed": TINY_RUN["seed"] + 1}, quiet=True)
+    a, b = last_frame(tiny_run / "dump.final.lammpstrj"), last_frame(other / "dump.final.lammpstrj")
+    assert np.abs(a.pos - b.pos).max() > 0.1

@@ -3,7 +3,8 @@ import json
 
 import pytest
 
-from analysis import figures, table1, table2
+from analysis import figures, paper_report, table1, table2
+from analysis.compare import write_table
 from analysis.reproduction import compute_fits
 from test_critical import synthetic_runs
 
@@ -50,3 +51,14 @@ def test_tables_and_figures_are_written(fits, tmp_path):
     for name, make_figure in figures.FIGURES.items():
         make_figure(fits, tmp_path)
     assert len(list(tmp_path.glob("fig*.png"))) == 4
+
+
+def test_comparison_report_flags_and_literature(fits, tmp_path):
+    rows1, md1 = table1.build(fits)
+    rows2, md2 = table2.build(fits)
+    write_table(tmp_path, "table1", rows1, md1, ["rho", "quantity"])
+    write_table(tmp_path, "table2", rows2, md2, ["quantity"])
+    text = paper_report.build(fits, tmp_path, "N=1024")
+    assert "Schreck" in text and "| phi_J | 1.4 | 0.84 | 0.84" in text
+    assert "Table 1's R column is not Eq. (4) as printed" in text
+    assert "dev/err" in text and "N=1024" in text
