@@ -49,7 +49,11 @@ SIM_VARS := $(filter-out RHO PHI SEED,$(foreach kv,$(TEMPLATE_PARAMS),$(firstwor
 # name the run folders inside it) and by the template's content: a changed parameter or an
 # edited template never overwrites or mixes with earlier results
 SIM_CONFIG := $(foreach v,$(SIM_VARS),$(v)=$($(v)))
-SIM_KEY := $(shell { printf '%s\n' $(SIM_CONFIG); cat $(TEMPLATE); } | md5sum | cut -c1-10)
+# BRANCH=yes: one growth per size ratio and seed writes a restart at each target phi, and
+# every relaxation starts from one of them (rescaled to sigma_L = 1, m_L = 1); BRANCH=no: one
+# growth per run, as in the paper
+BRANCH ?= no
+SIM_KEY := $(shell { printf '%s\n' $(SIM_CONFIG) $(if $(filter yes,$(BRANCH)),BRANCH=yes); cat $(TEMPLATE); } | md5sum | cut -c1-10)
 CAMPAIGN := $(BUILD)/$(PRESET)-$(SIM_KEY)
 
 VENV := .venv
@@ -61,9 +65,25 @@ REPORT_SRC := analysis/report.py
 PAPER_SRC := $(addprefix analysis/,fitting.py critical.py reproduction.py compare.py table1.py \
   table2.py figures.py paper_report.py) $(wildcard inputs/reference/*.csv)
 
-run_dir = $(CAMPAIGN)/rho-$(1)/phi-$(2)/seed-$(3)
 # the area fractions of size ratio R: PHIS_R if the preset sets it, else PHIS
 phis_for = $(or $(PHIS_$(1)),$(PHIS))
+ifeq ($(BRANCH),yes)
+# branched runs are keyed by the phi list their growth stopped at
+phis_key = $(shell printf '%s\n' $(sort $(call phis_for,$(1))) | md5sum | cut -c1-8)
+run_dir = $(CAMPAIGN)/rho-$(1)/branch-$(call phis_key,$(1))/phi-$(2)/seed-$(3)
+else ifeq ($(BRANCH),no)
+run_dir = $(CAMPAIGN)/rho-$(1)/phi-$(2)/seed-$(3)
+else
+$(error BRANCH=$(BRANCH): allowed values are yes and no)
+endif
+# the growth a branched relaxation starts from ("" for other runs)
+growth_of = $(if $(filter yes,$(BRANCH)),$(CAMPAIGN)/rho-$(call path_word,$(1),rho)/branch-$(call path_word,$(1),branch)/seed-$(call path_word,$(1),seed)/growth/run.json)
+# the run's own parameters from its folder name
+run_args = rho=$(call path_word,$(1),rho) seed=$(call path_word,$(1),seed) phi=$(call path_word,$(1),phi) \
+  $(if $(call growth_of,$(1)),restart_in=$(abspath $(dir $(call growth_of,$(1))))/restart.phi-$(call path_word,$(1),phi).bin)
+growth_args = rho=$(call path_word,$(1),rho) seed=$(call path_word,$(1),seed) \
+  phi=$(lastword $(sort $(call phis_for,$(call path_word,$(1),rho)))) \
+  "branch_phis=$(sort $(call phis_for,$(call path_word,$(1),rho)))"
 results_of = $(foreach p,$(call phis_for,$(1)),$(foreach s,$(SEEDS),$(call run_dir,$(1),$(p),$(s))/result.json))
 report_of = $(CAMPAIGN)/rho-$(1)/report/report.md
 PAPER := $(CAMPAIGN)/paper
@@ -140,7 +160,7 @@ $(CAMPAIGN)/config.txt: FORCE
 	@python3 -m workflow.params --check $(SIM_CONFIG) "RHO=$(RUN_RHOS)" "PHIS=$(PHIS)" \
 	  $(foreach r,$(RUN_RHOS),"PHIS_$(r)=$(call phis_for,$(r))") "SEEDS=$(SEEDS)"
 	@mkdir -p $(@D)
-	@printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) > $@.tmp
+	@printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) $(if $(filter yes,$(BRANCH)),BRANCH=yes) > $@.tmp
 	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
 $(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
 	@mkdir -p $(@D)
@@ -148,9 +168,13 @@ $(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
 	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
 
 # ---- one run: simulate, then analyse ---------------------------------------------------------
-$(CAMPAIGN)/%/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt | $(VENV_STAMP)
-	$(PY) -m workflow.run --out $(@D) --np $(NP) \
-	  rho=$(call path_word,$*,rho) phi=$(call path_word,$*,phi) seed=$(call path_word,$*,seed) \
+$(CAMPAIGN)/%/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt $$(call growth_of,$$*) | $(VENV_STAMP)
+	$(PY) -m workflow.run --out $(@D) --np $(NP) $(call run_args,$*) \
+	  $(foreach v,$(SIM_VARS),$(v)=$($(v)))
+
+# the growth of a branched campaign: one per size ratio and seed, restarts at every phi
+$(CAMPAIGN)/%/growth/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt | $(VENV_STAMP)
+	$(PY) -m workflow.run --out $(@D) --np $(NP) $(call growth_args,$*) \
 	  $(foreach v,$(SIM_VARS),$(v)=$($(v)))
 
 $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
