@@ -19,7 +19,7 @@ import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 from scipy.spatial import cKDTree
 
-from .dumps import Frame, frame_data
+from .dumps import DumpAnalysis, Frame, frame_data
 
 __all__ = ["Contacts", "find_contacts", "find_pairs", "remove_rattlers", "contact_forces",
            "contact_statistics", "ContactStatistics", "kinetic_energy", "elastic_energy"]
@@ -149,7 +149,7 @@ def contact_statistics(frame: Frame, kn: float, etan: float, min_contacts: int =
     }
 
 
-class ContactStatistics(AnalysisBase):
+class ContactStatistics(DumpAnalysis, AnalysisBase):
     """Contact statistics of every frame of a dump (one row per frame in ``results``).
 
     Parameters

@@ -9,9 +9,10 @@ Methods (documented in the report):
   as unjammed (U = 0), and is at rest: K/U < 1e-6 (relaxed) or, for a run cut at TMAX,
   K/U < JAMMED_KU_MAX (a dense gas at TMAX has K/U of order one or more and only a
   transient network);
-* phi_c per rho: fit of <delta> = B_delta (phi - phi_c)^mu (Eq. 5) to all jammed runs (all
-  seeds pooled), phi_c, B_delta, mu free.  Cross-checks: the bracket between the densest
-  unjammed and the loosest jammed run of each seed, and phi where z(phi) reaches z_c = 4;
+* phi_c per rho, as the paper defines it (where <delta> starts to grow from zero and z jumps to
+  z_c): the middle of the bracket (densest unjammed, loosest jammed run) of each seed,
+  averaged over seeds; then <delta> = B_delta (phi - phi_c)^mu (Eq. 5) at that phi_c.
+  Cross-checks: the same law with phi_c free, and phi where z(phi) reaches z_c = 4;
 * amplitudes and exponents per rho (Eqs. 6-9): power-law fits against <delta> of p (A_p,
   psi), Delta z = z - 4 (A_z, zeta), g_+ (A_+, eta_+ with g_+ = A_+ <delta>^-eta_+) and
   delta_m (A_m, lambda);
@@ -32,7 +33,8 @@ import numpy as np
 from .fitting import (Fit, fit_critical, fit_power_law, fit_power_tail,
                       fit_stretched_exponential)
 
-__all__ = ["size_dispersity", "load_runs", "is_jammed", "critical_point", "amplitudes",
+__all__ = ["size_dispersity", "load_runs", "is_jammed", "phi_c_brackets", "critical_point",
+           "amplitudes",
            "pooled_exponent", "relaxation_fits", "Z_ISOSTATIC", "TAIL_CHI", "JAMMED_KU_MAX"]
 
 #: Isostatic coordination number of frictionless disks, z_c = 2d.
@@ -55,6 +57,8 @@ def load_runs(paths) -> list[dict]:
     runs = []
     for path in paths:
         r = json.loads(Path(path).read_text())
+        if r.get("failed"):  # listed by the report, not fitted
+            continue
         s = r["static"]
         runs.append({
             "rho": r["rho"], "phi": r["phi"], "seed": r["seed"], "N": r["N"],
@@ -85,19 +89,53 @@ def _z_crossing(phi, z, level=Z_ISOSTATIC):
     return float("nan")
 
 
-def critical_point(runs) -> dict:
-    """phi_c, B_delta, mu of one size ratio, with the cross-checks (see module docs)."""
-    jam = [r for r in runs if is_jammed(r)]
-    out = {"n_runs": len(runs), "n_jammed": len(jam)}
-    fit = fit_critical([r["phi"] for r in jam], [r["mean_overlap"] for r in jam])
-    out["fit"] = fit.as_dict()
+def phi_c_brackets(runs) -> dict:
+    """Per seed: (densest unjammed phi below the loosest jammed one, loosest jammed phi)."""
     brackets = {}
     for seed in sorted({r["seed"] for r in runs}):
         mine = [r for r in runs if r["seed"] == seed]
-        below = [r["phi"] for r in mine if not is_jammed(r)]
         above = [r["phi"] for r in mine if is_jammed(r)]
-        brackets[str(seed)] = [max(below) if below else None, min(above) if above else None]
+        hi = min(above) if above else None
+        below = [r["phi"] for r in mine if not is_jammed(r) and (hi is None or r["phi"] < hi)]
+        brackets[str(seed)] = [max(below) if below else None, hi]
+    return brackets
+
+
+def critical_point(runs) -> dict:
+    """phi_c, B_delta, mu of one size ratio, with the cross-checks (see module docs).
+
+    phi_c follows the paper's definition, the area fraction where <delta> starts to grow from
+    zero and z jumps to z_c: per seed the middle of the bracket (densest unjammed, loosest
+    jammed), averaged over seeds; its error combines the seed-to-seed scatter (standard error
+    of the mean) and the bracket width (uniform within the bracket, not reduced by averaging,
+    since the seeds share one phi grid).  B_delta and mu then come from a power-law fit of
+    <delta> against phi - phi_c (their errors do not include the error of phi_c).  A fit with
+    phi_c free is kept as a cross-check (and used when no seed brackets phi_c).
+    """
+    jam = [r for r in runs if is_jammed(r)]
+    out = {"n_runs": len(runs), "n_jammed": len(jam)}
+    free = fit_critical([r["phi"] for r in jam], [r["mean_overlap"] for r in jam])
+    out["free_fit"] = free.as_dict()
+    brackets = phi_c_brackets(runs)
     out["brackets"] = brackets
+    closed = [(lo, hi) for lo, hi in brackets.values() if lo is not None and hi is not None]
+    if closed:
+        mids = np.array([(lo + hi) / 2 for lo, hi in closed])
+        halves = np.array([(hi - lo) / 2 for lo, hi in closed])
+        n = len(mids)
+        scatter = np.var(mids, ddof=1) / n if n > 1 else 0.0
+        phi_c = float(mids.mean())
+        # the seeds share one phi grid, so the bracket widths do not average out
+        phi_c_err = float(np.sqrt(scatter + np.mean(halves ** 2) / 3))
+        above = [r for r in jam if r["phi"] > phi_c]
+        law = fit_power_law([r["phi"] - phi_c for r in above], [r["mean_overlap"] for r in above])
+        out["fit"] = {"values": {"phi_c": phi_c, "B": law.values["A"], "mu": law.values["exponent"]},
+                      "errors": {"phi_c": phi_c_err, "B": law.errors["A"],
+                                 "mu": law.errors["exponent"]},
+                      "n_points": law.n_points, "rms_residual": law.rms_residual,
+                      "method": f"bracket midpoints of {n} seed(s); power law at fixed phi_c"}
+    else:
+        out["fit"] = free.as_dict() | {"method": "phi_c free (no seed brackets phi_c)"}
     phis = sorted({r["phi"] for r in runs})
     zbar = [np.mean([r["z"] if is_jammed(r) else 0.0 for r in runs if r["phi"] == p]) for p in phis]
     out["phi_c_z4"] = _z_crossing(phis, zbar)

@@ -21,7 +21,7 @@ import numpy as np
 warnings.filterwarnings("ignore", message="Reader has no dt information")
 warnings.filterwarnings("ignore", message="Some of the additional columns are not present")
 
-__all__ = ["DumpError", "Frame", "open_dump", "frame_data", "box_lengths", "ball_volume",
+__all__ = ["DumpError", "DumpAnalysis", "Frame", "open_dump", "frame_data", "box_lengths", "ball_volume",
            "REQUIRED", "OPTIONAL"]
 
 #: Columns every frame must have (beyond id, type, x, y, z, which MDAnalysis parses).
@@ -106,7 +106,49 @@ def open_dump(path):
     except (ValueError, IndexError, EOFError, OSError) as exc:
         raise DumpError(f"{path}: frame 0: cannot be read as a LAMMPS dump ({exc})") from exc
     universe.dump_path = path
+    _check_frames(path, universe)
     return universe
+
+
+def _check_frames(path: Path, universe):
+    """Every frame has the same atom count and the file ends with a complete frame.
+
+    MDAnalysis finds frames from the first frame's length: a frame with another atom count,
+    or a frame cut short at the end of the file, would otherwise be misread or dropped.
+    """
+    offsets = getattr(universe.trajectory, "_offsets", None)
+    if offsets is None:  # pragma: no cover - other MDAnalysis versions
+        return
+    n = universe.atoms.n_atoms
+    with open(path, "rb") as fh:
+        for frame, offset in enumerate(offsets):
+            fh.seek(offset)
+            head = [fh.readline() for _ in range(4)]
+            if not head[0].startswith(b"ITEM: TIMESTEP") or not head[2].startswith(b"ITEM: NUMBER"):
+                raise DumpError(f"{path}: frame {frame}: corrupt frame header")
+            if int(head[3]) != n:
+                raise DumpError(f"{path}: frame {frame}: {int(head[3])} atoms, expected {n}")
+        for _ in range(5 + n):  # box (4 lines), ITEM: ATOMS, and the atoms of the last frame
+            if not fh.readline():
+                raise DumpError(f"{path}: frame {len(offsets) - 1}: truncated")
+        if fh.read(1):
+            raise DumpError(f"{path}: frame {len(offsets)}: incomplete frame at the end "
+                            "(truncated file, or a frame with another atom count)")
+
+
+class DumpAnalysis:
+    """Mixin for AnalysisBase classes over a dump: a frame MDAnalysis cannot read (truncated or
+    corrupt file, changed atom count) becomes a DumpError naming the file and the frame."""
+
+    def run(self, *args, **kwargs):
+        try:
+            return super().run(*args, **kwargs)
+        except DumpError:
+            raise
+        except (ValueError, IndexError, EOFError, OSError) as exc:
+            frame = getattr(self, "_frame_index", -1) + 1
+            path = getattr(self, "_path", "dump")
+            raise DumpError(f"{path}: frame {frame}: cannot be read ({exc})") from exc
 
 
 def box_lengths(path, trajectory, frame: int, dim: int = 2) -> np.ndarray:

@@ -69,11 +69,15 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
              f"{sorted({s for e in per_rho.values() for s in e['seeds']})}; "
              f"N = {sorted({n for e in per_rho.values() for n in e['N']})}.", "",
              "## Methods", "",
-             "* phi_c per rho: fit of <delta> = B_delta (phi - phi_c)^mu (Eq. 5) to all jammed runs "
-             "(seeds pooled), with phi_c, B_delta and mu free; uncertainties are standard errors of "
-             "the least-squares fit (scaled by the residual scatter).  Cross-checks per rho: the "
-             "bracket (densest unjammed, loosest jammed phi) of each seed, and where the "
-             "seed-averaged z(phi) reaches z_c = 4.",
+             "* phi_c per rho as the paper defines it (where <delta> starts to grow from zero and "
+             "z jumps to z_c = 4): per seed the middle of the bracket (densest unjammed, loosest "
+             "jammed phi), averaged over seeds, with an error from the seed scatter and the bracket "
+             "widths; then B_delta and mu from <delta> = B_delta (phi - phi_c)^mu (Eq. 5) at that "
+             "phi_c (standard errors of the least-squares fit, scaled by the residual scatter, "
+             "without the error of phi_c).  Cross-checks per rho: the same law with phi_c free, "
+             "and where the seed-averaged z(phi) reaches z_c = 4.  A run counts as jammed if its "
+             "final packing has a contact network and is at rest (K/U < 1e-6, or < 1e-2 for a "
+             "run cut at TMAX).",
              "* Amplitudes and exponents per rho: power-law fits against <delta> (Eqs. 6-9); "
              "Table 2 pools the exponents: one exponent for all rho, one amplitude per rho.",
              f"* Relaxation: chi(t) of each jammed run fitted by Eq. (11) where 1e-3 < chi < 0.99, "
@@ -81,15 +85,24 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
              f"for 0 < dphi < {KAPPA_DPHI_MAX:g} as in the paper (see the table for the window "
              "actually used).",
              f"* Flags (**!**): |ours - paper| > {FLAG_SIGMAS:g} of our standard errors.", ""]
+    if fits.get("failed"):
+        lines += [f"**Failed runs ({len(fits['failed'])})**, not in any fit:", "",
+                  "| rho | phi | seed | reason |", "|---|---|---|---|"]
+        lines += [f"| {f['rho']} | {f['phi']} | {f['seed']} | {f['reason']} |"
+                  for f in fits["failed"]] + [""]
     lines += ["## Table 1: critical area fraction and amplitudes", "", t1]
-    cross = ["| rho | phi_c (fit) | phi_c where z = 4 | brackets per seed (unjammed, jammed) |",
-             "|---|---|---|---|"]
+    cross = ["| rho | phi_c (used) | phi_c free fit | phi_c where z = 4 | brackets per seed "
+             "(unjammed, jammed) | method |", "|---|---|---|---|---|---|"]
     for key, e in sorted(per_rho.items()):
         if "critical" not in e:
             continue
         c = e["critical"]
-        cross.append(f"| {key} | {c['fit']['values']['phi_c']:.5f} | {c['phi_c_z4']:.5f} | "
-                     + "; ".join(f"seed {s}: {b}" for s, b in c["brackets"].items()) + " |")
+        free = c["free_fit"]
+        cross.append(f"| {key} | {c['fit']['values']['phi_c']:.5f} ± {c['fit']['errors']['phi_c']:.5f} | "
+                     f"{free['values']['phi_c']:.5f} ± {free['errors']['phi_c']:.5f} | "
+                     f"{c['phi_c_z4']:.5f} | "
+                     + "; ".join(f"seed {s}: {b}" for s, b in c["brackets"].items())
+                     + f" | {c['fit'].get('method', '')} |")
     lines += ["Cross-checks of phi_c:", ""] + cross + [""]
     per_rho_exp = ["| rho | mu | psi | zeta | eta_+ | lambda | not relaxed (phi, seed) |",
                    "|---|---|---|---|---|---|---|"]

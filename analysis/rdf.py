@@ -17,7 +17,7 @@ import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
 from .contacts import find_contacts, find_pairs, remove_rattlers
-from .dumps import ball_volume, frame_data
+from .dumps import DumpAnalysis, ball_volume, frame_data
 
 __all__ = ["scaled_rdf", "first_peak", "ScaledRDF", "DEFAULT_BIN_WIDTH", "DEFAULT_XI_MAX"]
 
@@ -58,7 +58,7 @@ def first_peak(centres, g, xi_window=(0.8, 1.2)):
     return float(g[sel][k]), float(centres[sel][k])
 
 
-class ScaledRDF(AnalysisBase):
+class ScaledRDF(DumpAnalysis, AnalysisBase):
     """g(xi) averaged over frames, rattlers excluded, and its first peak g_+.
 
     Parameters

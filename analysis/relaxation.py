@@ -5,12 +5,12 @@ import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
 from .contacts import elastic_energy, find_contacts, kinetic_energy
-from .dumps import frame_data
+from .dumps import DumpAnalysis, frame_data
 
 __all__ = ["EnergyRelaxation"]
 
 
-class EnergyRelaxation(AnalysisBase):
+class EnergyRelaxation(DumpAnalysis, AnalysisBase):
     """Kinetic and elastic energy of every checkpoint frame of ``dump.relax.lammpstrj``.
 
     Parameters

@@ -45,10 +45,11 @@ STOP_NOTES = {
 }
 
 
-def load_results(paths) -> list[dict]:
-    """The runs' result records, sorted by phi then seed."""
+def load_results(paths) -> tuple[list[dict], list[dict]]:
+    """(analysed results, failed runs), each sorted by phi then seed."""
     results = [json.loads(Path(p).read_text()) | {"_path": str(p)} for p in paths]
-    return sorted(results, key=lambda r: (r["phi"], r["seed"]))
+    results = sorted(results, key=lambda r: (r["phi"], r["seed"]))
+    return [r for r in results if not r.get("failed")], [r for r in results if r.get("failed")]
 
 
 def _row(result) -> dict:
@@ -134,8 +135,9 @@ def _figure_contact_numbers(results, path, rho):
     _save(fig, path)
 
 
-def write_report(out_dir, rho, results, campaign="") -> Path:
-    """Write the report of size ratio ``rho`` from ``results`` into ``out_dir``."""
+def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
+    """Write the report of size ratio ``rho`` from ``results`` into ``out_dir``; ``failed``
+    runs are listed with their reasons."""
     out_dir = Path(out_dir)
     tmp = out_dir.with_name(out_dir.name + ".tmp")
     if tmp.exists():
@@ -180,6 +182,10 @@ def write_report(out_dir, rho, results, campaign="") -> Path:
     if not_relaxed:
         lines += [f"**Warning**: {len(not_relaxed)} run(s) hit TMAX before K/U < KU_STOP: "
                   + ", ".join(f"phi = {r['phi']}" for r in not_relaxed) + ".", ""]
+    if failed:
+        lines += [f"**Failed runs ({len(failed)})**, not in the table or the figures:", "",
+                  "| phi | seed | reason |", "|---|---|---|"]
+        lines += [f"| {r['phi']} | {r['seed']} | {r['reason']} |" for r in failed] + [""]
     lines += ["![static properties](fig_static.png)", "", "## Relaxation", "",
               "![chi(t)](fig_chi.png)", "", "## Contact numbers and packings", "",
               "![contact numbers](fig_contacts.png)", ""]
@@ -217,12 +223,16 @@ def main(argv=None) -> int:
     parser.add_argument("--campaign", default="")
     parser.add_argument("results", nargs="+")
     args = parser.parse_args(argv)
-    results = load_results(args.results)
-    bad = [r["_path"] for r in results if abs(r["rho"] - args.rho) > 1e-12]
+    results, failed = load_results(args.results)
+    bad = [r["_path"] for r in results + failed if abs(r["rho"] - args.rho) > 1e-12]
     if bad:
         print(f"error: results of another size ratio than {args.rho}: {bad}", file=sys.stderr)
         return 2
-    print(write_report(args.out, args.rho, results, args.campaign))
+    if not results:
+        print(f"error: every run of rho = {args.rho} failed: "
+              + "; ".join(f"phi {r['phi']}: {r['reason']}" for r in failed), file=sys.stderr)
+        return 1
+    print(write_report(args.out, args.rho, results, args.campaign, failed))
     return 0
 
 

@@ -48,6 +48,11 @@ def _value(fit, name):
 def compute_fits(paths, relax_rho: float = 1.4) -> dict:
     """Every fitted number of the campaign made of the result files ``paths``."""
     runs = load_runs(paths)
+    failed = []
+    for path in paths:
+        rec = json.loads(Path(path).read_text())
+        if rec.get("failed"):
+            failed.append({k: rec[k] for k in ("rho", "phi", "seed", "reason")})
     by_rho = {}
     for r in runs:
         by_rho.setdefault(_rho_key(r["rho"]), []).append(r)
@@ -124,7 +129,7 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         betas = [f["stretched"]["values"]["beta"] for f in window]
         relaxation["beta_max_near_phi_c"] = float(max(betas)) if betas else float("nan")
     return {"per_rho": per_rho, "pooled": pooled, "relaxation": relaxation,
-            "n_results": len(runs), "provenance": provenance()}
+            "n_results": len(runs), "failed": failed, "provenance": provenance()}
 
 
 def _json_default(obj):

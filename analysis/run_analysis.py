@@ -70,6 +70,15 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
     run_dir = Path(run_dir)
     record = json.loads((run_dir / "run.json").read_text())
     params, status = record["params"], record["status"]
+    if record.get("failed"):  # kept, so that reports list it instead of dropping it
+        result = {"rho": params["rho"], "phi": params["phi"], "N": params["N"],
+                  "seed": params["seed"], "params": params, "failed": True,
+                  "stop_reason": "failed", "reason": record["reason"],
+                  "provenance": provenance()}
+        tmp = run_dir / "result.json.tmp"
+        tmp.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+        tmp.rename(run_dir / "result.json")
+        return result
     kn, etan = params["kn"], params["etan"]
 
     final = open_dump(run_dir / "dump.final.lammpstrj")
@@ -146,6 +155,9 @@ def main(argv=None) -> int:
     except (DumpError, FileNotFoundError, KeyError) as exc:
         print(f"error: cannot analyse {args.run_dir}: {exc}", file=sys.stderr)
         return 1
+    if result.get("failed"):
+        print(f"[{args.run_dir}] failed run: {result['reason']}")
+        return 0
     s = result["static"]
     print(f"[{args.run_dir}] <delta>={s['mean_overlap']:.4e} z={s['z']:.3f} "
           f"p={s['pressure']:.4e} g+={result['g_plus']:.3g} stop={result['stop_reason']}")

@@ -39,13 +39,18 @@ def test_size_dispersity_eq4():
 def test_phi_c_and_amplitudes_are_recovered():
     runs = synthetic_runs(1.4, 0.8475)
     crit = critical_point(runs)
-    fit = crit["fit"]
-    assert fit["values"]["phi_c"] == pytest.approx(0.8475, abs=1e-4)
-    assert fit["values"]["mu"] == pytest.approx(1.0, abs=0.05)
-    assert fit["values"]["B"] == pytest.approx(0.25, rel=0.15)
+    # the paper's definition: the bracket (unjammed 0.8445, jammed 0.8477) of every seed
     assert crit["brackets"]["1"] == [pytest.approx(0.8445), pytest.approx(0.8477)]
+    fit = crit["fit"]
+    assert fit["values"]["phi_c"] == pytest.approx((0.8445 + 0.8477) / 2)
+    assert fit["errors"]["phi_c"] == pytest.approx(0.0016 / 3 ** 0.5, rel=1e-6)
+    assert abs(fit["values"]["phi_c"] - 0.8475) < 2 * fit["errors"]["phi_c"]
+    # with phi_c free the fit finds it to 1e-4 on these smooth data
+    free = crit["free_fit"]["values"]
+    assert free["phi_c"] == pytest.approx(0.8475, abs=1e-4)
+    assert free["mu"] == pytest.approx(1.0, abs=0.05) and free["B"] == pytest.approx(0.25, rel=0.15)
     assert 0.8445 < crit["phi_c_z4"] < 0.8477
-    amp = amplitudes(runs, fit["values"]["phi_c"])
+    amp = amplitudes(runs, 0.8475)
     assert amp["p_over_kn"]["values"]["exponent"] == pytest.approx(1.04, abs=0.02)
     assert amp["p_over_kn"]["values"]["A"] == pytest.approx(0.06, rel=0.15)
     assert amp["delta_z"]["values"]["exponent"] == pytest.approx(0.55, abs=0.02)

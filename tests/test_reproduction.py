@@ -34,8 +34,10 @@ def fits(tmp_path_factory):
 
 def test_campaign_fits_recover_the_inputs(fits):
     assert set(fits["per_rho"]) == {"1.4", "2.0"}
-    crit = fits["per_rho"]["2.0"]["critical"]["fit"]["values"]
-    assert crit["phi_c"] == pytest.approx(0.8554, abs=1e-4)
+    crit = fits["per_rho"]["2.0"]["critical"]
+    assert crit["free_fit"]["values"]["phi_c"] == pytest.approx(0.8554, abs=1e-4)
+    lo, hi = crit["brackets"]["1"]
+    assert lo < 0.8554 < hi and lo < crit["fit"]["values"]["phi_c"] < hi
     assert fits["pooled"]["zeta"]["values"]["exponent"] == pytest.approx(0.55, abs=0.02)
     assert fits["pooled"]["eta_plus"]["values"]["exponent"] == pytest.approx(0.96, abs=0.02)
     assert fits["relaxation"]["beta_max_near_phi_c"] == pytest.approx(1.2, rel=1e-6)
@@ -45,7 +47,7 @@ def test_tables_and_figures_are_written(fits, tmp_path):
     rows, md = table1.build(fits)
     assert "| 1.4 |" in md and "| 2.0 |" in md
     phi_c = [r for r in rows if r["rho"] == "1.4" and r["quantity"] == "phi_c"][0]
-    assert phi_c["paper"] == pytest.approx(0.847454) and abs(phi_c["deviation"]) < 3e-4
+    assert phi_c["paper"] == pytest.approx(0.847454) and abs(phi_c["deviation"]) < 2e-3
     rows2, md2 = table2.build(fits)
     assert "zeta" in md2 and "kappa" in md2 and "beta > 1 seen" in md2
     for name, make_figure in figures.FIGURES.items():
