@@ -43,8 +43,9 @@ SEEDS ?= $(SEED)
 BUILD ?= build
 MAKEFLAGS += -j$(JOBS)
 
-# simulation parameters that key a campaign; rho, phi and seed name the run folders instead
-SIM_VARS := $(filter-out RHO PHI SEED,$(foreach kv,$(TEMPLATE_PARAMS),$(firstword $(subst =, ,$(kv)))))
+# simulation parameters that key a campaign; rho, phi and seed name the run folders, and
+# branch_phis and restart_in follow from the layout (BRANCH), resume_k is the runner's
+SIM_VARS := $(filter-out RHO PHI SEED BRANCH_PHIS RESTART_IN RESUME_K,$(foreach kv,$(TEMPLATE_PARAMS),$(firstword $(subst =, ,$(kv)))))
 # a campaign folder is keyed by every simulation parameter except rho, phi and the seed (which
 # name the run folders inside it) and by the template's content: a changed parameter or an
 # edited template never overwrites or mixes with earlier results
@@ -53,6 +54,9 @@ SIM_CONFIG := $(foreach v,$(SIM_VARS),$(v)=$($(v)))
 # every relaxation starts from one of them (rescaled to sigma_L = 1, m_L = 1); BRANCH=no: one
 # growth per run, as in the paper
 BRANCH ?= no
+# KEEP_GOING=yes (default): a failed LAMMPS run is recorded as failed and the campaign goes on
+KEEP_GOING ?= yes
+KEEP_GOING_FLAG := $(if $(filter yes,$(KEEP_GOING)),--keep-going)
 SIM_KEY := $(shell { printf '%s\n' $(SIM_CONFIG) $(if $(filter yes,$(BRANCH)),BRANCH=yes); cat $(TEMPLATE); } | md5sum | cut -c1-10)
 CAMPAIGN := $(BUILD)/$(PRESET)-$(SIM_KEY)
 
@@ -169,7 +173,7 @@ $(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
 
 # ---- one run: simulate, then analyse ---------------------------------------------------------
 $(CAMPAIGN)/%/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt $$(call growth_of,$$*) | $(VENV_STAMP)
-	$(PY) -m workflow.run --out $(@D) --np $(NP) $(call run_args,$*) \
+	$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) $(call run_args,$*) \
 	  $(foreach v,$(SIM_VARS),$(v)=$($(v)))
 
 # the growth of a branched campaign: one per size ratio and seed, restarts at every phi

@@ -5,7 +5,6 @@ the paper's damping from none at all.
 """
 import math
 
-import numpy as np
 import pytest
 
 from analysis.physics import collision_time, disc_mass, restitution

@@ -120,3 +120,31 @@ def test_same_seed_is_bit_identical_and_another_seed_is_not(tmp_path, tiny_run):
     run_simulation(other, TINY_RUN | {"seed": TINY_RUN["seed"] + 1}, quiet=True)
     a, b = last_frame(tiny_run / "dump.final.lammpstrj"), last_frame(other / "dump.final.lammpstrj")
     assert np.abs(a.pos - b.pos).max() > 0.1
+
+
+def test_a_failed_run_is_recorded_and_listed(tmp_path):
+    from analysis.report import load_results
+    from analysis.run_analysis import analyse_run
+    from workflow.run import main as run_main
+
+    out = tmp_path / "rho-1.4" / "phi-0.85" / "seed-1"
+    args = ["--out", str(out), "--quiet", "--keep-going", "N=400", "phi0=0.45", "maxtry=1",
+            "phi=0.85"]
+    assert run_main(args) == 0  # the campaign goes on
+    run = json.loads((out / "run.json").read_text())
+    assert run["failed"] and "insertion failed" in run["reason"] and run["log_tail"]
+    result = analyse_run(out)
+    assert result["failed"] and result["stop_reason"] == "failed"
+    results, failed = load_results([out / "result.json"])
+    assert results == [] and len(failed) == 1
+
+
+def test_failed_runs_appear_in_the_report(tmp_path, tiny_run):
+    from analysis.report import load_results, write_report
+    failed = tmp_path / "result.json"
+    failed.write_text(json.dumps({"rho": 1.4, "phi": 0.83, "seed": 9, "failed": True,
+                                  "stop_reason": "failed", "reason": "ERROR: Lost atoms"}))
+    results, bad = load_results([tiny_run / "result.json", failed])
+    report = write_report(tmp_path / "report", 1.4, results, "test", bad)
+    text = report.read_text()
+    assert "Failed runs (1)" in text and "ERROR: Lost atoms" in text

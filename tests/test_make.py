@@ -75,3 +75,18 @@ def test_reproduction_report_through_make(tmp_path):
     again = make("report", "PRESET=smoke", "RHOS=1.4 2.0", "SEEDS=1 2",
                  "PHIS=0.84 0.86 0.88 0.90", f"RESULTS={tmp_path / 'results'}", build=tmp_path)
     assert again.returncode == 0 and report.read_text() == before
+
+
+def test_branched_campaign_through_make(tmp_path):
+    proc = make("rho-1.4", "PRESET=smoke", "BRANCH=yes", build=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    growths = list(tmp_path.glob("smoke-*/rho-1.4/branch-*/seed-1/growth/run.json"))
+    assert len(growths) == 1
+    assert proc.stdout.count("workflow.run") == 3  # one growth, two relaxations
+    runs = list(tmp_path.glob("smoke-*/rho-1.4/branch-*/phi-*/seed-1/result.json"))
+    assert len(runs) == 2
+    for path in runs:
+        result = json.loads(path.read_text())
+        assert result["checks"]["m_L"] == pytest.approx(1.0, rel=1e-12)
+        assert result["params"]["restart_in"].endswith(f"restart.phi-{result['phi']:g}.bin")
+    assert list(tmp_path.glob("smoke-*/rho-1.4/report/report.md"))

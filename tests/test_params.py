@@ -55,7 +55,8 @@ def test_template_banner_matches_workflow_parameters():
     declared = banner_variables(TEMPLATE.read_text())
     assert list(declared) == list(PARAMS)
     for name, text in declared.items():  # the template's defaults are the workflow's
-        assert float(text) == float(PARAMS[name].default), name
+        default = PARAMS[name].default
+        assert (text == default) if isinstance(default, str) else float(text) == float(default), name
 
 
 def test_render_replaces_banner_values_only():

@@ -1,7 +1,5 @@
 """Eq. (3) against a direct integration of the binary collision."""
-import math
 
-import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 

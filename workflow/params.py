@@ -35,8 +35,8 @@ class Param:
 
     name: str
     make: str
-    kind: type
-    default: float
+    kind: object  # int, float, "floats" (a list) or str
+    default: object
     lo: float
     hi: float
     doc: str
@@ -44,6 +44,8 @@ class Param:
     hi_open: bool = False
 
     def range_text(self) -> str:
+        if self.kind is str:
+            return "a file name without spaces, or none"
         left = "(" if self.lo_open else "["
         right = ")" if self.hi_open else "]"
         return f"{left}{self.lo:g}, {self.hi:g}{right}"
@@ -84,11 +86,31 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
        "diameters updated every this many steps during growth"),
     _P("grow_dump", "GROW_DUMP", int, 0, 0, 1_000_000_000,
        "dump growth frames every this many steps (0: none)"),
+    _P("branch_phis", "BRANCH_PHIS", "floats", 0, 0.0, 1.0,
+       "growth only: area fractions at which restarts are written (ascending, last = phi; 0: none)"),
+    _P("restart_in", "RESTART_IN", str, "none", 0, 0,
+       "relax this restart (a branch) instead of inserting and growing"),
+    _P("resume_k", "RESUME_K", int, 0, 0, 1_000_000,
+       "resume an interrupted relaxation after this checkpoint (set by the runner)"),
 ]}
 
 
-def parse_value(param: Param, text) -> float | int:
+def parse_value(param: Param, text):
     """Convert ``text`` to the parameter's type, or raise ParameterError naming it."""
+    if param.kind is str:
+        text = str(text)
+        if not text or any(c.isspace() for c in text):
+            raise ParameterError([f"{param.make} ({param.name}) = {text!r}: {param.range_text()}"])
+        return text
+    if param.kind == "floats":
+        items = text.split() if isinstance(text, str) else list(text) if isinstance(text, (list, tuple)) else [text]
+        try:
+            values = [float(v) for v in items]
+        except ValueError:
+            raise ParameterError([f"{param.make} ({param.name}) = {text!r} must be numbers: "
+                                  f"{param.doc}"]) from None
+        # kept as written: the restart files are named after these texts
+        return 0 if values in ([], [0.0]) else [str(v) for v in items]
     try:
         value = float(text)
     except (TypeError, ValueError):
@@ -119,6 +141,18 @@ def validate(values: dict) -> dict:
         except ParameterError as exc:
             errors.extend(exc.messages)
             continue
+        if param.kind is str or (param.kind == "floats" and value == 0):
+            typed[name] = value
+            continue
+        if param.kind == "floats":
+            numbers = [float(v) for v in value]
+            bad = [v for v in numbers if not 0.0 < v < 1.0]
+            if bad or numbers != sorted(set(numbers)):
+                errors.append(f"{param.make} ({param.name}) = {raw}: area fractions in (0, 1), "
+                              "ascending, without repeats")
+                continue
+            typed[name] = value
+            continue
         if not param.in_range(value):
             errors.append(f"{param.make} ({param.name}) = {raw} is outside the allowed range "
                           f"{param.range_text()}: {param.doc}")
@@ -130,6 +164,17 @@ def validate(values: dict) -> dict:
     if "phi" in typed and "phi0" in typed and typed["phi"] <= typed["phi0"]:
         errors.append(f"PHI (phi) = {typed['phi']} must exceed the insertion area fraction "
                       f"PHI0 = {typed['phi0']}: allowed range (PHI0, 1)")
+    branches = typed.get("branch_phis", 0)
+    if branches and "phi" in typed and "phi0" in typed:
+        if float(branches[-1]) != typed["phi"] or float(branches[0]) <= typed["phi0"]:
+            errors.append(f"BRANCH_PHIS (branch_phis) = {branches}: must lie in (PHI0, PHI] = "
+                          f"({typed['phi0']}, {typed['phi']}] and end at PHI")
+    if branches and typed.get("restart_in", "none") != "none":
+        errors.append("BRANCH_PHIS and RESTART_IN exclude each other: a run either grows "
+                      "(writing branches) or relaxes a branch")
+    restart = typed.get("restart_in", "none")
+    if restart != "none" and not Path(restart).is_file():
+        errors.append(f"RESTART_IN (restart_in) = {restart}: no such restart file")
     if "t_first" in typed and "tmax" in typed and typed["t_first"] >= typed["tmax"]:
         errors.append(f"T_FIRST (t_first) = {typed['t_first']} must be below TMAX = "
                       f"{typed['tmax']}")
@@ -203,7 +248,8 @@ def make_help(current: dict | None = None) -> str:
     """
     current = current or {}
     return "\n".join(f"  {p.make:<12} {p.doc}, {p.range_text()} [{current.get(p.make, p.default)}]"
-                     for p in PARAMS.values() if p.name not in ("rho", "phi", "seed"))
+                     for p in PARAMS.values()
+                     if p.name not in ("rho", "phi", "seed", "branch_phis", "restart_in", "resume_k"))
 
 
 def check_campaign(settings: dict) -> list[str]:

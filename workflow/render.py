@@ -16,7 +16,7 @@ __all__ = ["banner_variables", "render", "TemplateError"]
 
 _BANNER_START = re.compile(r"^#\s*=+\s*parameters\b", re.I)
 _BANNER_END = re.compile(r"^#\s*=+\s*derived values\b", re.I)
-_INDEX_LINE = re.compile(r"^(variable\s+)(\w+)(\s+index\s+)(\S+)(.*)$")
+_INDEX_LINE = re.compile(r"^(variable\s+)(\w+)(\s+index\s+)([^#]*?)(\s*#.*)?$")
 
 
 class TemplateError(ParameterError):
@@ -45,7 +45,11 @@ def banner_variables(text: str) -> dict[str, str]:
 
 
 def _fmt(value) -> str:
-    """Shortest text that LAMMPS reads back as the same number."""
+    """Shortest text that LAMMPS reads back as the same value (lists: space-separated)."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (list, tuple)):
+        return " ".join(_fmt(v) for v in value)
     return str(value) if isinstance(value, int) else repr(float(value))
 
 
@@ -68,7 +72,7 @@ def render(text: str, values: dict, source: str = "template") -> str:
         match = _INDEX_LINE.match(lines[k].rstrip("\n"))
         if match and match.group(2) in values:
             pre, name, mid, _old, rest = match.groups()
-            lines[k] = f"{pre}{name}{mid}{_fmt(values[name])}{rest}\n"
+            lines[k] = f"{pre}{name}{mid}{_fmt(values[name])}{rest or ''}\n"
     return "".join(lines)
 
 

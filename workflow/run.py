@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import re
 import shutil
@@ -24,11 +25,12 @@ from .params import PARAMS, ParameterError, validate
 from .provenance import provenance
 from .render import render_file
 
-__all__ = ["run_simulation", "lammps_executable", "read_status", "RunError", "main"]
+__all__ = ["run_simulation", "record_failure", "lammps_executable", "read_status", "RunError",
+           "main"]
 
 TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "jamming2d.lmp"
 #: Lines of LAMMPS' screen output passed on to the user as progress.
-PROGRESS_PREFIXES = ("GROWTH", "RELAXATION", "DONE", "ERROR", "WARNING: Only inserted")
+PROGRESS_PREFIXES = ("GROWTH", "BRANCH", "RELAXATION", "DONE", "ERROR", "WARNING: Only inserted")
 
 
 class RunError(RuntimeError):
@@ -127,16 +129,30 @@ def _lammps_version(log) -> str:
 def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
                    quiet: bool = False) -> dict:
     """Run the template with ``values`` into ``out_dir``; return the run record (run.json)."""
+    values = dict(values)
+    if values.get("restart_in", "none") != "none":  # LAMMPS runs in the run folder
+        values["restart_in"] = str(Path(values["restart_in"]).resolve())
     params = validate(values)
     out_dir = Path(out_dir)
     work = out_dir.with_name(out_dir.name + ".tmp")
     rendered = render_file(template, params)
-    if work.exists():
-        shutil.rmtree(work)  # a partial earlier attempt: never reused as if complete
-    work.mkdir(parents=True)
-    (work / "in.lammps").write_text(rendered)
-    (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
-    cmd = mpi_launcher(ranks) + lammps_executable() + ["-in", "in.lammps", "-log", "log.lammps",
+    resume = resume_point(work, rendered)
+    if resume is None:
+        if work.exists():
+            shutil.rmtree(work)  # a partial attempt that cannot be resumed: start again
+        work.mkdir(parents=True)
+        (work / "in.lammps").write_text(rendered)
+        (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
+        input_file, log_file = "in.lammps", "log.lammps"
+    else:
+        k, step = resume
+        truncate_relaxation(work, step)
+        (work / "in.resume.lammps").write_text(render_file(template, {**params, "resume_k": k}))
+        input_file, log_file = "in.resume.lammps", "log.resume.lammps"
+        if not quiet:
+            print(f"[{out_dir}] resuming the relaxation after checkpoint {k} (step {step})",
+                  flush=True)
+    cmd = mpi_launcher(ranks) + lammps_executable() + ["-in", input_file, "-log", log_file,
                                                        "-echo", "none", "-nocite"]
     env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"))
     start = time.time()
@@ -153,9 +169,14 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
     status_file = work / "status.txt"
     if rc != 0 or not status_file.exists():
         reason = "; ".join(errors) or f"LAMMPS exited with status {rc}"
-        raise RunError(f"run {work} failed: {reason}\n--- tail of {work / 'log.lammps'} ---\n"
-                       f"{_tail(work / 'log.lammps')}")
+        tail = _tail(work / log_file)
+        (work / "failure.json").write_text(json.dumps(
+            {"failed": True, "reason": reason, "exit_status": rc, "log_tail": tail,
+             "params": params, "wall_seconds": round(time.time() - start, 3)}, indent=1) + "\n")
+        raise RunError(f"run {work} failed: {reason}\n--- tail of {work / log_file} ---\n"
+                       f"{tail}")
     status = read_status(status_file)
+    check_relaxation_energy(work / "relax.dat", work)
     steps = status["n_grow"] + status["steps_relax"]
     record = {
         "params": params,
@@ -163,15 +184,101 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
         "wall_seconds": round(wall, 3),
         "atom_steps": steps * params["N"],
         "ranks": ranks,
+        "resumed_after_checkpoint": None if resume is None else resume[0],
         "command": " ".join(cmd[len(mpi_launcher(ranks)):]),
         "lammps_version": _lammps_version(work / "log.lammps"),
         "provenance": provenance(),
     }
+    for leftover in work.glob("relax.*.restart"):  # only needed to resume an unfinished run
+        leftover.unlink()
     (work / "run.json").write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
     if out_dir.exists():
         shutil.rmtree(out_dir)
     work.rename(out_dir)
     return record
+
+
+def record_failure(out_dir) -> dict:
+    """Turn the partial folder of a failed run into ``out_dir`` with a run.json that says so.
+
+    The report lists such runs instead of dropping them; delete the folder to try again.
+    """
+    out_dir = Path(out_dir)
+    work = out_dir.with_name(out_dir.name + ".tmp")
+    failure = json.loads((work / "failure.json").read_text())
+    record = {**failure, "provenance": provenance(), "status": {"stop_reason": "failed"}}
+    for leftover in work.glob("relax.*.restart"):  # only needed to resume an unfinished run
+        leftover.unlink()
+    (work / "run.json").write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
+    if out_dir.exists():
+        shutil.rmtree(out_dir)
+    work.rename(out_dir)
+    return record
+
+
+#: Relative growth of K + U between relaxation checkpoints that counts as a blow-up: the
+#: relaxation only dissipates, and velocity Verlet's energy error is far below this.
+ENERGY_GROWTH_TOLERANCE = 1e-3
+
+
+def check_relaxation_energy(series: Path, work: Path):
+    """Raise RunError if K or U is not finite, or K + U grew between checkpoints."""
+    if not series.exists():
+        return
+    rows = [l.split() for l in series.read_text().splitlines() if l and not l.startswith("#")]
+    if not rows:
+        return
+    try:
+        energy = [(int(r[0]), float(r[2]), float(r[3])) for r in rows]
+    except (ValueError, IndexError) as exc:
+        raise RunError(f"run {work} failed: unreadable relax.dat ({exc})") from exc
+    previous = None
+    for step, k, u in energy:
+        if not (math.isfinite(k) and math.isfinite(u)):
+            raise RunError(f"run {work} failed: K = {k}, U = {u} at step {step} (NaN or blow-up)")
+        if previous is not None and k + u > previous[1] * (1 + ENERGY_GROWTH_TOLERANCE) + 1e-300:
+            raise RunError(f"run {work} failed: K + U grew from {previous[1]:.6e} (step "
+                           f"{previous[0]}) to {k + u:.6e} (step {step}) during the relaxation "
+                           "(blow-up: time step too large?)")
+        previous = (step, k + u)
+
+
+def resume_point(work: Path, rendered: str):
+    """(checkpoint, step) to resume an interrupted relaxation in ``work``, or None.
+
+    Only a partial run of exactly the same input that got past a relaxation checkpoint (and
+    did not finish) is resumed; anything else starts again from scratch.
+    """
+    try:
+        if (work / "status.txt").exists() or (work / "in.lammps").read_text() != rendered:
+            return None
+        k, step = (int(v) for v in (work / "relax.resume").read_text().split()[:2])
+    except (OSError, ValueError):
+        return None
+    return (k, step) if k > 0 and (work / f"relax.{k}.restart").is_file() else None
+
+
+def truncate_relaxation(work: Path, step: int):
+    """Drop relaxation output written after ``step`` (by the attempt that was interrupted)."""
+    series = work / "relax.dat"
+    if series.exists():
+        lines = series.read_text().splitlines(keepends=True)
+        kept = [l for l in lines if l.startswith("#") or int(l.split()[0]) <= step]
+        series.write_text("".join(kept))
+    dump = work / "dump.relax.lammpstrj"
+    if dump.exists():
+        with open(dump, "r+b") as fh:
+            cut = None
+            while True:
+                start = fh.tell()
+                line = fh.readline()
+                if not line:
+                    break
+                if line.startswith(b"ITEM: TIMESTEP") and int(fh.readline()) > step:
+                    cut = start
+                    break
+            if cut is not None:
+                fh.truncate(cut)
 
 
 def parse_assignments(items) -> dict:
@@ -201,8 +308,12 @@ def main(argv=None) -> int:
     parser.add_argument("--np", type=int, default=1, help="MPI ranks (default 1)")
     parser.add_argument("--template", default=str(TEMPLATE), help="LAMMPS template")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    parser.add_argument("--keep-going", action="store_true",
+                        help="a LAMMPS failure is recorded as a failed run (run.json with "
+                             "failed: true) and the exit status is 0, so a campaign goes on")
     parser.add_argument("assignments", nargs="*", help="name=value pairs")
     args = parser.parse_args(argv)
+    values = {}
     try:
         if args.np < 1:
             raise ParameterError([f"NP = {args.np}: MPI ranks must be >= 1"])
@@ -213,13 +324,32 @@ def main(argv=None) -> int:
         print(f"error: invalid parameters for {args.out}:", file=sys.stderr)
         for message in exc.messages:
             print(f"  {message}", file=sys.stderr)
+        missing_branch = [m for m in exc.messages if m.startswith("RESTART_IN")]
+        if args.keep_going and missing_branch and len(exc.messages) == 1:
+            # the growth this branch needs failed: record the branch as failed too
+            work = Path(args.out).with_name(Path(args.out).name + ".tmp")
+            work.mkdir(parents=True, exist_ok=True)
+            (work / "failure.json").write_text(json.dumps(
+                {"failed": True, "reason": f"no branch to relax: {missing_branch[0]}",
+                 "exit_status": None, "log_tail": "", "params": values,
+                 "wall_seconds": 0.0}, indent=1) + "\n")
+            record_failure(args.out)
+            return 0
         return 2
     except RunError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        if args.keep_going:
+            record_failure(args.out)
+            print(f"[{args.out}] recorded as failed; the campaign goes on", file=sys.stderr)
+            return 0
         return 1
     st = record["status"]
-    print(f"[{args.out}] finished: relaxation stopped by {st['stop_reason']} at "
-          f"t = {st['t_end']:.4g}, {record['wall_seconds']:.1f} s wall", flush=True)
+    if st["stop_reason"] == "growth_only":
+        print(f"[{args.out}] finished: growth with branches, {record['wall_seconds']:.1f} s wall",
+              flush=True)
+    else:
+        print(f"[{args.out}] finished: relaxation stopped by {st['stop_reason']} at "
+              f"t = {st['t_end']:.4g}, {record['wall_seconds']:.1f} s wall", flush=True)
     return 0
 
 

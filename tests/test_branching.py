@@ -1,0 +1,59 @@
+"""Restart branching: one growth writes a restart at every target phi; each relaxation starts
+from one of them, rescaled to the paper's units (sigma_L = 1, m_L = 1 at the end of growth)."""
+import json
+
+import numpy as np
+import pytest
+
+from analysis.dumps import frame_data, open_dump
+from analysis.run_analysis import analyse_run
+from workflow.params import ParameterError, validate
+from workflow.run import run_simulation
+
+pytestmark = pytest.mark.lammps
+
+GROWTH = {"rho": 1.4, "N": 64, "seed": 5, "phi0": 0.40, "gr": 0.05, "phi": 0.88,
+          "branch_phis": "0.850 0.87 0.88"}  # restarts are named after the texts as given
+
+
+@pytest.fixture(scope="module")
+def growth(tmp_path_factory):
+    out = tmp_path_factory.mktemp("branch") / "growth"
+    run_simulation(out, GROWTH, quiet=True)
+    return out
+
+
+def test_growth_writes_a_restart_at_every_branch(growth):
+    rows = np.loadtxt(growth / "branches.dat", ndmin=2)
+    assert rows[:, 2] == pytest.approx([0.85, 0.87, 0.88])
+    assert rows[:, 3] == pytest.approx([0.85, 0.87, 0.88], abs=1e-13)  # phi exactly there
+    for phi in ("0.850", "0.87", "0.88"):
+        assert (growth / f"restart.phi-{phi}.bin").stat().st_size > 1000
+    run = json.loads((growth / "run.json").read_text())
+    assert run["status"]["stop_reason"] == "growth_only"
+    assert not (growth / "dump.final.lammpstrj").exists()
+
+
+def test_a_branch_relaxes_in_the_paper_units(growth, tmp_path):
+    out = tmp_path / "branch"
+    run = run_simulation(out, {**GROWTH, "branch_phis": 0, "phi": 0.87, "tmax": 1.0,
+                               "restart_in": str(growth / "restart.phi-0.87.bin")}, quiet=True)
+    assert run["atom_steps"] == run["status"]["steps_relax"] * 64  # no growth of its own
+    result = analyse_run(out)
+    assert result["checks"]["m_L"] == pytest.approx(1.0, rel=1e-12)
+    assert result["checks"]["sigma_L"] == pytest.approx(1.0, rel=1e-12)
+    assert result["static"]["phi"] == pytest.approx(0.87, rel=1e-12)
+    assert result["checks"]["mass_over_disc_mass_max_deviation"] < 1e-12
+    u = open_dump(out / "dump.final.lammpstrj")
+    f = frame_data(u.trajectory[-1], u.dump_path, types=u.atoms.types, trajectory=u.trajectory)
+    assert f.mass[f.types == 2] == pytest.approx(1 / 1.4 ** 2, rel=1e-12)
+    assert result["static"]["n_contacts"] > 64  # a jammed network came through the rescaling
+
+
+def test_branch_parameters_are_validated(tmp_path):
+    with pytest.raises(ParameterError, match="must lie in"):
+        validate({"phi": 0.88, "branch_phis": "0.85 0.87"})
+    with pytest.raises(ParameterError, match="ascending"):
+        validate({"phi": 0.88, "branch_phis": "0.87 0.85 0.88"})
+    with pytest.raises(ParameterError, match="no such restart file"):
+        validate({"restart_in": str(tmp_path / "missing.bin")})
