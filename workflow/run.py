@@ -189,6 +189,11 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
         "lammps_version": _lammps_version(work / "log.lammps"),
         "provenance": provenance(),
     }
+    return _finish(work, out_dir, record)
+
+
+def _finish(work: Path, out_dir: Path, record: dict) -> dict:
+    """Write run.json (last) and move the finished ``work`` folder to ``out_dir``."""
     for leftover in work.glob("relax.*.restart"):  # only needed to resume an unfinished run
         leftover.unlink()
     (work / "run.json").write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
@@ -207,13 +212,7 @@ def record_failure(out_dir) -> dict:
     work = out_dir.with_name(out_dir.name + ".tmp")
     failure = json.loads((work / "failure.json").read_text())
     record = {**failure, "provenance": provenance(), "status": {"stop_reason": "failed"}}
-    for leftover in work.glob("relax.*.restart"):  # only needed to resume an unfinished run
-        leftover.unlink()
-    (work / "run.json").write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
-    if out_dir.exists():
-        shutil.rmtree(out_dir)
-    work.rename(out_dir)
-    return record
+    return _finish(work, out_dir, record)
 
 
 #: Relative growth of K + U between relaxation checkpoints that counts as a blow-up: the
