@@ -16,15 +16,7 @@ from pathlib import Path
 from .compare import FLAG_SIGMAS
 from .critical import size_dispersity
 from .physics import disc_mass, restitution
-from .reproduction import KAPPA_DPHI_MAX, REFERENCE, reference_table
-
-
-def reference_table_any(name: str) -> list[dict]:
-    """Rows of inputs/reference/<name>.csv."""
-    import csv
-
-    with open(REFERENCE / f"{name}.csv") as fh:
-        return list(csv.DictReader(fh))
+from .reproduction import KAPPA_DPHI_MAX, reference_table
 
 
 def _paper_consistency() -> list[str]:
@@ -125,7 +117,7 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
               "![Fig. 3](fig3_relaxation.png)", "", "![Fig. 4](fig4_tau_beta.png)", ""]
     lines += ["## Independent values from the literature", "",
               "| quantity | rho | literature | ours | reference | note |", "|---|---|---|---|---|---|"]
-    for row in reference_table_any("literature"):
+    for row in reference_table("literature", prefix=""):
         ours = "-"
         key = f"{float(row['rho']):.1f}" if row["rho"] else None
         if row["quantity"].startswith("phi_J") and key in per_rho and "critical" in per_rho[key]:

@@ -31,9 +31,9 @@ KAPPA_DPHI_MAX = 1e-3
 KAPPA_MIN_RUNS = 4
 
 
-def reference_table(name: str) -> list[dict]:
-    """Rows of one of the paper's CSV tables (inputs/reference/paper-<name>.csv)."""
-    with open(REFERENCE / f"paper-{name}.csv") as fh:
+def reference_table(name: str, prefix: str = "paper-") -> list[dict]:
+    """Rows of a reference table, inputs/reference/<prefix><name>.csv (the paper's by default)."""
+    with open(REFERENCE / f"{prefix}{name}.csv") as fh:
         return list(csv.DictReader(fh))
 
 
