@@ -57,7 +57,7 @@ BRANCH ?= no
 # KEEP_GOING=yes (default): a failed LAMMPS run is recorded as failed and the campaign goes on
 KEEP_GOING ?= yes
 KEEP_GOING_FLAG := $(if $(filter yes,$(KEEP_GOING)),--keep-going)
-SIM_KEY := $(shell { printf '%s\n' $(SIM_CONFIG) $(if $(filter yes,$(BRANCH)),BRANCH=yes); cat $(TEMPLATE); } | md5sum | cut -c1-10)
+SIM_KEY := $(shell { printf '%s\n' $(SIM_CONFIG) $(if $(filter yes scan,$(BRANCH)),BRANCH=$(BRANCH)); cat $(TEMPLATE); } | md5sum | cut -c1-10)
 CAMPAIGN := $(BUILD)/$(PRESET)-$(SIM_KEY)
 
 VENV := .venv
@@ -65,20 +65,38 @@ PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.installed
 RUN_ANALYSIS_SRC := $(addprefix analysis/,__init__.py dumps.py contacts.py rdf.py relaxation.py \
   physics.py run_analysis.py) workflow/provenance.py
-REPORT_SRC := analysis/report.py
+REPORT_SRC := analysis/report.py analysis/critical.py
 PAPER_SRC := $(addprefix analysis/,fitting.py critical.py reproduction.py compare.py table1.py \
   table2.py figures.py paper_report.py) $(wildcard inputs/reference/*.csv)
 
+# BRANCH=scan: one growth per size ratio and seed writes a restart at every phi of a grid
+# (SCAN_<rho> = "lo hi" in steps of SCAN_STEP, plus hi + each of SCAN_FAR); a bisection over
+# these branches finds the jamming point of that packing history, and the branches SCAN_OFFSETS
+# grid steps above it and the far ones are relaxed (workflow/scan.py)
+SCAN_STEP ?= 2.5e-4
+SCAN_FAR ?= 0.01 0.02 0.04
+SCAN_OFFSETS ?= 1 3 7 15
+scan_far = $(shell awk -v hi=$(word 2,$(SCAN_$(1))) 'BEGIN{n=split("$(SCAN_FAR)",f," "); \
+  for(k=1;k<=n;k++) printf "%.5g ", hi+f[k]}')
+scan_grid = $(shell awk -v lo=$(word 1,$(SCAN_$(1))) -v hi=$(word 2,$(SCAN_$(1))) -v h=$(SCAN_STEP) \
+  'BEGIN{n=int((hi-lo)/h+0.5); for(k=0;k<=n;k++) printf "%.5g ", lo+k*h}') $(call scan_far,$(1))
+ifeq ($(BRANCH),scan)
+$(foreach r,$(ALL_RHOS),$(if $(SCAN_$(r)),$(eval PHIS_$(r) := $(call scan_grid,$(r)))))
+endif
 # the area fractions of size ratio R: PHIS_R if the preset sets it, else PHIS
 phis_for = $(or $(PHIS_$(1)),$(PHIS))
-ifeq ($(BRANCH),yes)
+ifeq ($(BRANCH),scan)
+phis_key = $(shell printf '%s\n' $(sort $(call phis_for,$(1))) | md5sum | cut -c1-8)
+run_dir = $(CAMPAIGN)/rho-$(1)/scan-$(call phis_key,$(1))/phi-$(2)/seed-$(3)
+scan_of = $(CAMPAIGN)/rho-$(1)/scan-$(call phis_key,$(1))/seed-$(2)/scan.json
+else ifeq ($(BRANCH),yes)
 # branched runs are keyed by the phi list their growth stopped at
 phis_key = $(shell printf '%s\n' $(sort $(call phis_for,$(1))) | md5sum | cut -c1-8)
 run_dir = $(CAMPAIGN)/rho-$(1)/branch-$(call phis_key,$(1))/phi-$(2)/seed-$(3)
 else ifeq ($(BRANCH),no)
 run_dir = $(CAMPAIGN)/rho-$(1)/phi-$(2)/seed-$(3)
 else
-$(error BRANCH=$(BRANCH): allowed values are yes and no)
+$(error BRANCH=$(BRANCH): allowed values are yes, no and scan)
 endif
 # the growth a branched relaxation starts from ("" for other runs)
 growth_of = $(if $(filter yes,$(BRANCH)),$(CAMPAIGN)/rho-$(call path_word,$(1),rho)/branch-$(call path_word,$(1),branch)/seed-$(call path_word,$(1),seed)/growth/run.json)
@@ -88,7 +106,12 @@ run_args = rho=$(call path_word,$(1),rho) seed=$(call path_word,$(1),seed) phi=$
 growth_args = rho=$(call path_word,$(1),rho) seed=$(call path_word,$(1),seed) \
   phi=$(lastword $(sort $(call phis_for,$(call path_word,$(1),rho)))) \
   "branch_phis=$(sort $(call phis_for,$(call path_word,$(1),rho)))"
+ifeq ($(BRANCH),scan)
+# a scan's result is its scan.json, which lists the result.json of every run it made
+results_of = $(foreach s,$(SEEDS),$(call scan_of,$(1),$(s)))
+else
 results_of = $(foreach p,$(call phis_for,$(1)),$(foreach s,$(SEEDS),$(call run_dir,$(1),$(p),$(s))/result.json))
+endif
 report_of = $(CAMPAIGN)/rho-$(1)/report/report.md
 PAPER := $(CAMPAIGN)/paper
 CAMPAIGN_RESULTS = $(foreach r,$(RHOS),$(call results_of,$(r)))
@@ -164,7 +187,9 @@ $(CAMPAIGN)/config.txt: FORCE
 	@python3 -m workflow.params --check $(SIM_CONFIG) "RHO=$(RUN_RHOS)" "PHIS=$(PHIS)" \
 	  $(foreach r,$(RUN_RHOS),"PHIS_$(r)=$(call phis_for,$(r))") "SEEDS=$(SEEDS)"
 	@mkdir -p $(@D)
-	@printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) $(if $(filter yes,$(BRANCH)),BRANCH=yes) > $@.tmp
+	@printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) $(if $(filter yes scan,$(BRANCH)),BRANCH=$(BRANCH)) \
+	  $(if $(filter scan,$(BRANCH)),"SCAN_STEP=$(SCAN_STEP)" "SCAN_FAR=$(SCAN_FAR)" "SCAN_OFFSETS=$(SCAN_OFFSETS)" \
+	  $(foreach r,$(RHOS),"SCAN_$(r)=$(SCAN_$(r))")) > $@.tmp
 	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
 $(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
 	@mkdir -p $(@D)
@@ -180,6 +205,14 @@ $(CAMPAIGN)/%/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt $$(call growth_of,$$*
 $(CAMPAIGN)/%/growth/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt | $(VENV_STAMP)
 	$(PY) -m workflow.run --out $(@D) --np $(NP) $(call growth_args,$*) \
 	  $(foreach v,$(SIM_VARS),$(v)=$($(v)))
+
+# the scan of one growth: bisection for its jamming point, then the points above it
+$(CAMPAIGN)/%/scan.json: $(CAMPAIGN)/%/growth/run.json $(RUN_ANALYSIS_SRC) workflow/scan.py \
+  analysis/critical.py $(CAMPAIGN)/analysis.txt | $(VENV_STAMP)
+	$(PY) -m workflow.scan --growth $(<D) --runs $(CAMPAIGN)/$(patsubst %/,%,$(dir $*)) \
+	  --out $@ --np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) --offsets "$(SCAN_OFFSETS)" \
+	  --always "$(call scan_far,$(call path_word,$*,rho))" \
+	  rho=$(call path_word,$*,rho) seed=$(call path_word,$*,seed) $(foreach v,$(SIM_VARS),$(v)=$($(v)))
 
 $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
 	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN)

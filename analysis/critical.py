@@ -6,7 +6,7 @@ Everything here is computed from those records alone.
 Methods (documented in the report):
 
 * a run is *jammed* if its final packing has a contact network (non-rattlers), did not stop
-  as unjammed (U = 0), and is at rest: K/U < 1e-6 (relaxed) or, for a run cut at TMAX,
+  as unjammed (U = 0) or as a fluid (K/U > KU_FLUID at t >= T_FLUID), and is at rest: K/U < 1e-6 (relaxed) or, for a run cut at TMAX,
   K/U < JAMMED_KU_MAX (a dense gas at TMAX has K/U of order one or more and only a
   transient network);
 * phi_c per rho, as the paper defines it (where <delta> starts to grow from zero and z jumps to
@@ -33,14 +33,16 @@ import numpy as np
 from .fitting import (Fit, fit_critical, fit_power_law, fit_power_tail,
                       fit_stretched_exponential)
 
-__all__ = ["size_dispersity", "load_runs", "is_jammed", "phi_c_brackets", "critical_point",
+__all__ = ["size_dispersity", "expand_results", "load_runs", "delta_phi", "is_jammed", "phi_c_brackets", "critical_point",
            "amplitudes",
-           "pooled_exponent", "relaxation_fits", "Z_ISOSTATIC", "TAIL_CHI", "JAMMED_KU_MAX"]
+           "pooled_exponent", "relaxation_fits", "Z_ISOSTATIC", "UNJAMMED_STOPS", "TAIL_CHI", "JAMMED_KU_MAX"]
 
 #: Isostatic coordination number of frictionless disks, z_c = 2d.
 Z_ISOSTATIC = 4.0
 #: The long-time tail is fitted where chi(t) < TAIL_CHI.
 TAIL_CHI = 1e-2
+#: Stop reasons of a relaxation that ended below jamming (no contact left; a dense fluid).
+UNJAMMED_STOPS = ("unjammed", "fluid")
 #: A run stopped at TMAX counts as jammed only if K/U had fallen below this.
 JAMMED_KU_MAX = 1e-2
 
@@ -52,10 +54,25 @@ def size_dispersity(rho: float) -> float:
     return math.sqrt(mean_sq - mean ** 2) / mean
 
 
-def load_runs(paths) -> list[dict]:
-    """Flat records (rho, phi, seed, static quantities, relaxation series) from result.json."""
-    runs = []
+def expand_results(paths) -> list[tuple[str, bool]]:
+    """(result.json path, made by a scan) for result files and scan records (scan.json)."""
+    out = []
     for path in paths:
+        if Path(path).name == "scan.json":
+            out += [(run["result"], True) for run in json.loads(Path(path).read_text())["runs"]]
+        else:
+            out.append((str(path), False))
+    return out
+
+
+def load_runs(paths) -> list[dict]:
+    """Flat records (rho, phi, seed, static quantities, relaxation series) from result.json.
+
+    ``paths`` may also name scan records (scan.json, :mod:`workflow.scan`): their runs are
+    loaded and marked ``scan: True``.
+    """
+    runs = []
+    for path, from_scan in expand_results(paths):
         r = json.loads(Path(path).read_text())
         if r.get("failed"):  # listed by the report, not fitted
             continue
@@ -68,13 +85,14 @@ def load_runs(paths) -> list[dict]:
             "rattler_fraction": s["rattler_fraction"], "K_over_U": s["K_over_U"],
             "time": np.asarray(r["relaxation"]["time"], float),
             "chi": np.asarray(r["relaxation"]["chi"], float), "path": str(path),
+            "scan": from_scan,
         })
     return sorted(runs, key=lambda x: (x["rho"], x["phi"], x["seed"]))
 
 
 def is_jammed(run) -> bool:
     """A contact network at rest (see the module docs)."""
-    if run["stop_reason"] == "unjammed" or run["n_backbone"] == 0 or run["mean_overlap"] <= 0:
+    if run["stop_reason"] in UNJAMMED_STOPS or run["n_backbone"] == 0 or run["mean_overlap"] <= 0:
         return False
     return run["stop_reason"] == "ku_stop" or run.get("K_over_U", 0.0) < JAMMED_KU_MAX
 
@@ -101,6 +119,20 @@ def phi_c_brackets(runs) -> dict:
     return brackets
 
 
+def delta_phi(run, crit) -> float:
+    """phi - phi_c of a run: against its own packing's phi_c when the critical point was
+    found per packing (scans), else against the size ratio's phi_c.
+
+    ``crit``: the record of :func:`critical_point`, or phi_c of the size ratio as a number.
+    """
+    if not isinstance(crit, dict):
+        return run["phi"] - float(crit)
+    per_seed = crit.get("phi_c_packing")
+    if per_seed is not None:
+        return run["phi"] - per_seed[str(run["seed"])]
+    return run["phi"] - crit["fit"]["values"]["phi_c"]
+
+
 def critical_point(runs) -> dict:
     """phi_c, B_delta, mu of one size ratio, with the cross-checks (see module docs).
 
@@ -111,6 +143,11 @@ def critical_point(runs) -> dict:
     since the seeds share one phi grid).  B_delta and mu then come from a power-law fit of
     <delta> against phi - phi_c (their errors do not include the error of phi_c).  A fit with
     phi_c free is kept as a cross-check (and used when no seed brackets phi_c).
+
+    When every run comes from a scan (a bisection per packing, :mod:`workflow.scan`) and
+    every seed's bracket is closed, delta phi is taken per packing: phi - phi_c(seed), with
+    phi_c(seed) the bracket midpoint (``phi_c_packing``), as for finite packings each jamming
+    point is its own (O'Hern et al. 2003); phi_c of the size ratio is still the seed mean.
     """
     jam = [r for r in runs if is_jammed(r)]
     out = {"n_runs": len(runs), "n_jammed": len(jam)}
@@ -127,13 +164,19 @@ def critical_point(runs) -> dict:
         phi_c = float(mids.mean())
         # the seeds share one phi grid, so the bracket widths do not average out
         phi_c_err = float(np.sqrt(scatter + np.mean(halves ** 2) / 3))
-        above = [r for r in jam if r["phi"] > phi_c]
-        law = fit_power_law([r["phi"] - phi_c for r in above], [r["mean_overlap"] for r in above])
+        per_packing = all(r.get("scan") for r in runs) and len(closed) == len(brackets)
+        if per_packing:
+            out["phi_c_packing"] = {seed: (lo + hi) / 2 for seed, (lo, hi) in brackets.items()}
+        out["delta_phi_reference"] = "per packing" if per_packing else "per size ratio"
+        ref = {"phi_c_packing": out.get("phi_c_packing"), "fit": {"values": {"phi_c": phi_c}}}
+        above = [r for r in jam if delta_phi(r, ref) > 0]
+        law = fit_power_law([delta_phi(r, ref) for r in above], [r["mean_overlap"] for r in above])
         out["fit"] = {"values": {"phi_c": phi_c, "B": law.values["A"], "mu": law.values["exponent"]},
                       "errors": {"phi_c": phi_c_err, "B": law.errors["A"],
                                  "mu": law.errors["exponent"]},
                       "n_points": law.n_points, "rms_residual": law.rms_residual,
-                      "method": f"bracket midpoints of {n} seed(s); power law at fixed phi_c"}
+                      "method": f"bracket midpoints of {n} seed(s); power law at fixed phi_c"
+                                + ("; delta phi per packing" if per_packing else "")}
     else:
         out["fit"] = free.as_dict() | {"method": "phi_c free (no seed brackets phi_c)"}
     phis = sorted({r["phi"] for r in runs})
@@ -142,9 +185,12 @@ def critical_point(runs) -> dict:
     return out
 
 
-def amplitudes(runs, phi_c: float, kn: float | None = None) -> dict:
-    """Power-law fits against <delta> of p/k_n, Delta z, g_+ and delta_m (Eqs. 6-9)."""
-    jam = [r for r in runs if is_jammed(r) and r["phi"] > phi_c]
+def amplitudes(runs, crit, kn: float | None = None) -> dict:
+    """Power-law fits against <delta> of p/k_n, Delta z, g_+ and delta_m (Eqs. 6-9).
+
+    ``crit``: :func:`critical_point`'s record or phi_c; jammed runs above phi_c are used.
+    """
+    jam = [r for r in runs if is_jammed(r) and delta_phi(r, crit) > 0]
     delta = np.array([r["mean_overlap"] for r in jam])
     kn = kn if kn is not None else (jam[0]["kn"] if jam else 1.0)
     quantities = {
@@ -189,13 +235,16 @@ def pooled_exponent(groups) -> Fit:
     return Fit(values, errors, len(b), float(np.sqrt(np.mean(resid ** 2))))
 
 
-def relaxation_fits(runs, phi_c: float) -> list[dict]:
-    """Stretched-exponential and tail fits of chi(t) for every jammed run."""
+def relaxation_fits(runs, crit) -> list[dict]:
+    """Stretched-exponential and tail fits of chi(t) for every jammed run.
+
+    ``crit``: :func:`critical_point`'s record or phi_c (for delta phi, ``dphi``).
+    """
     out = []
     for r in runs:
         if not is_jammed(r):
             continue
-        rec = {"phi": r["phi"], "seed": r["seed"], "dphi": r["phi"] - phi_c,
+        rec = {"phi": r["phi"], "seed": r["seed"], "dphi": delta_phi(r, crit),
                "mean_overlap": r["mean_overlap"], "stop_reason": r["stop_reason"]}
         try:
             rec["stretched"] = fit_stretched_exponential(r["time"], r["chi"]).as_dict()

@@ -21,6 +21,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .critical import UNJAMMED_STOPS, expand_results  # noqa: E402
+
 __all__ = ["load_results", "write_report", "main"]
 
 #: Columns of the static table: (key, header, format).
@@ -42,12 +44,14 @@ STOP_NOTES = {
     "ku_stop": "K/U fell below KU_STOP (relaxed, the paper's criterion)",
     "tmax": "maximum relaxation time TMAX reached before K/U < KU_STOP: NOT relaxed",
     "unjammed": "no contact left (U = 0): the packing is below jamming",
+    "fluid": "K/U above KU_FLUID at t >= T_FLUID: a dense fluid, below jamming",
 }
 
 
 def load_results(paths) -> tuple[list[dict], list[dict]]:
     """(analysed results, failed runs), each sorted by phi then seed."""
-    results = [json.loads(Path(p).read_text()) | {"_path": str(p)} for p in paths]
+    results = [json.loads(Path(p).read_text()) | {"_path": str(p)}
+               for p, _ in expand_results(paths)]
     results = sorted(results, key=lambda r: (r["phi"], r["seed"]))
     return [r for r in results if not r.get("failed")], [r for r in results if r.get("failed")]
 
@@ -83,6 +87,7 @@ def _figure_static(rows, path, rho):
     reason = np.array([r["stop_reason"] for r in rows])
     styles = [("ku_stop", "o", "C0", "relaxed (K/U < KU_STOP)"),
               ("unjammed", "s", "0.5", "unjammed (U = 0)"),
+              ("fluid", "^", "0.7", "fluid (K/U > KU_FLUID)"),
               ("tmax", "x", "C3", "not relaxed (TMAX)")]
     for ax, (key, label, logy) in zip(axes.flat, panels):
         y = np.array([r[key] for r in rows], dtype=float)
@@ -190,7 +195,7 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
               "![chi(t)](fig_chi.png)", "", "## Contact numbers and packings", "",
               "![contact numbers](fig_contacts.png)", ""]
     for r, name in pictures:
-        if r["stop_reason"] != "unjammed":
+        if r["stop_reason"] not in UNJAMMED_STOPS:
             lines += [f"![packing at phi = {r['phi']}, seed {r['seed']}]({name})", ""]
     lines += ["## Restitution coefficients (Eq. 3) for these parameters", "",
               "| pair | e_n | 1 - e_n |", "|---|---|---|"]

@@ -18,7 +18,8 @@ import numpy as np
 
 from workflow.provenance import provenance
 
-from .critical import (Z_ISOSTATIC, amplitudes, critical_point, is_jammed, load_runs,
+from .critical import (Z_ISOSTATIC, amplitudes, critical_point, delta_phi, expand_results,
+                       is_jammed, load_runs,
                        pooled_exponent, relaxation_fits, size_dispersity)
 from .fitting import fit_power_law
 
@@ -49,7 +50,7 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
     """Every fitted number of the campaign made of the result files ``paths``."""
     runs = load_runs(paths)
     failed = []
-    for path in paths:
+    for path, _ in expand_results(paths):
         rec = json.loads(Path(path).read_text())
         if rec.get("failed"):
             failed.append({k: rec[k] for k in ("rho", "phi", "seed", "reason")})
@@ -73,15 +74,16 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
             per_rho[key] = entry
             continue
         entry["critical"] = crit
-        phi_c = crit["fit"]["values"]["phi_c"]
-        amp = amplitudes(group, phi_c)
+        for point, r in zip(entry["points"], group):
+            point["dphi"] = delta_phi(r, crit)
+        amp = amplitudes(group, crit)
         entry["amplitudes"] = amp
         b_delta = crit["fit"]["values"]["B"]
         entry["A_m_over_B_delta"] = _value(amp.get("max_overlap"), "A") / b_delta
         per_rho[key] = entry
-        jam = [r for r in group if is_jammed(r) and r["phi"] > phi_c]
+        jam = [r for r in group if is_jammed(r) and delta_phi(r, crit) > 0]
         delta = np.array([r["mean_overlap"] for r in jam])
-        pooled_input["mu"][key] = (np.array([r["phi"] for r in jam]) - phi_c, delta)
+        pooled_input["mu"][key] = (np.array([delta_phi(r, crit) for r in jam]), delta)
         pooled_input["psi"][key] = (delta, np.array([r["pressure"] / r["kn"] for r in jam]))
         pooled_input["zeta"][key] = (delta, np.array([r["z"] for r in jam]) - Z_ISOSTATIC)
         pooled_input["eta_plus"][key] = (delta, np.array([r["g_plus"] for r in jam]))
@@ -100,8 +102,7 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
     relaxation = {"rho": relax_rho}
     key = _rho_key(relax_rho)
     if key in per_rho and "critical" in per_rho[key]:
-        phi_c = per_rho[key]["critical"]["fit"]["values"]["phi_c"]
-        fits = relaxation_fits(by_rho[key], phi_c)
+        fits = relaxation_fits(by_rho[key], per_rho[key]["critical"])
         series = {(r["phi"], r["seed"]): r for r in by_rho[key]}
         for f in fits:
             run = series[(f["phi"], f["seed"])]

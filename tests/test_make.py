@@ -90,3 +90,46 @@ def test_branched_campaign_through_make(tmp_path):
         assert result["checks"]["m_L"] == pytest.approx(1.0, rel=1e-12)
         assert result["params"]["restart_in"].endswith(f"restart.phi-{result['phi']:g}.bin")
     assert list(tmp_path.glob("smoke-*/rho-1.4/report/report.md"))
+
+
+SCAN = ("PRESET=smoke", "BRANCH=scan", "SCAN_1.4=0.83 0.86", "SCAN_STEP=5e-3", "SCAN_FAR=0.03",
+        "SCAN_OFFSETS=1 3", "N=64", "TMAX=10", "SEEDS=1")
+
+
+def test_scan_campaign_through_make(tmp_path):
+    """BRANCH=scan: one growth, a bisection over its branches, the points above phi_c."""
+    from analysis.critical import is_jammed, load_runs
+
+    proc = make("rho-1.4", *SCAN, build=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    (scan_file,) = tmp_path.glob("smoke-*/rho-1.4/scan-*/seed-1/scan.json")
+    scan = json.loads(scan_file.read_text())
+    grid = scan["grid"]
+    assert grid == ["0.83", "0.835", "0.84", "0.845", "0.85", "0.855", "0.86", "0.89"]
+    lo, hi = scan["bracket"]
+    assert hi is not None, "the grid reaches the jamming point of this packing"
+    if lo is not None:
+        assert grid.index(hi) == grid.index(lo) + 1
+    for run in scan["runs"]:  # the verdicts are the analysis' own
+        (record,) = load_runs([run["result"]])
+        assert run["jammed"] == is_jammed(record)
+        if run["phi"] in scan["probed"]:  # bisection: unjammed below the bracket, jammed above
+            assert run["jammed"] == (float(run["phi"]) >= float(hi))
+    relaxed = {run["phi"] for run in scan["runs"]}
+    assert "0.89" in relaxed and set(scan["probed"]) <= relaxed
+    assert len(scan["runs"]) < len(grid)  # the bisection did not relax every branch
+    assert list(tmp_path.glob("smoke-*/rho-1.4/report/report.md"))
+    # a scan resumes: an unfinished relaxation is made again, the others are kept
+    victim = scan_file.parent.parent / f"phi-{scan['probed'][-1]}" / "seed-1"
+    kept = {p: p.stat().st_mtime for p in scan_file.parent.parent.glob("phi-*/seed-1/run.json")
+            if p.parent != victim}
+    (victim / "run.json").unlink()  # as if killed while that relaxation ran
+    (victim / "result.json").unlink()
+    scan_file.unlink()
+    for made in tmp_path.glob("smoke-*/rho-1.4/report/*"):
+        made.unlink()
+    again = make("rho-1.4", *SCAN, build=tmp_path)
+    assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-3000:]
+    assert again.stdout.count("finished: relaxation") == 1
+    assert json.loads(scan_file.read_text())["runs"] == scan["runs"]
+    assert all(p.stat().st_mtime == t for p, t in kept.items())

@@ -76,6 +76,10 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
     _P("skin", "SKIN", float, 0.1, 0.0, 1.0, "neighbor-list skin [sigma_L]", lo_open=True),
     _P("ku_stop", "KU_STOP", float, 1.0e-6, 0.0, 1.0, "relaxation ends when K/U < ku_stop",
        lo_open=True, hi_open=True),
+    _P("ku_fluid", "KU_FLUID", float, 10.0, 0.0, 1.0e12,
+       "relaxation ends as a fluid when K/U > ku_fluid at t >= t_fluid (0: never)"),
+    _P("t_fluid", "T_FLUID", float, 1.0, 0.0, 1.0e9,
+       "earliest time of the fluid test [t_u]"),
     _P("tmax", "TMAX", float, 1.0e3, 0.0, 1.0e9, "maximum relaxation time [t_u]",
        lo_open=True),
     _P("t_first", "T_FIRST", float, 1.0e-2, 0.0, 1.0e6,
@@ -193,9 +197,15 @@ _PRESET_LINE = re.compile(r"^\s*([A-Z][A-Z0-9_]*(?:\.[0-9]+)?)\s*\?=\s*(.*?)\s*$
 #: Keys a preset may set besides the template parameters (campaign and analysis settings).
 PRESET_EXTRA_KEYS = {"PHIS": "list of target area fractions", "NP": "MPI ranks per run",
                      "GBIN": "bin width of g(xi)", "RHOS": "list of size ratios",
-                     "SEEDS": "list of insertion seeds", "RHO": "size ratio of 'make'"}
-#: PHIS_<rho> (e.g. PHIS_1.4) sets the area fractions of one size ratio.
-_PHIS_OF_RHO = re.compile(r"^PHIS_[0-9]+\.[0-9]+$")
+                     "SEEDS": "list of insertion seeds", "RHO": "size ratio of 'make'",
+                     "SCAN_STEP": "grid step of a scan's branches",
+                     "SCAN_FAR": "offsets above the scan window of the far branches",
+                     "SCAN_OFFSETS": "grid steps above phi_c relaxed by a scan"}
+#: Keys whose value is one word out of a list.
+PRESET_WORD_KEYS = {"BRANCH": ("no", "yes", "scan")}
+#: PHIS_<rho> (e.g. PHIS_1.4) sets the area fractions of one size ratio, SCAN_<rho> the
+#: window "lo hi" of its scan.
+_PHIS_OF_RHO = re.compile(r"^(PHIS|SCAN)_[0-9]+\.[0-9]+$")
 
 
 def load_preset(path) -> dict:
@@ -224,6 +234,11 @@ def load_preset(path) -> dict:
             except ParameterError as exc:
                 errors.extend(f"{path}:{lineno}: {m}" for m in exc.messages)
                 continue
+        elif key in PRESET_WORD_KEYS:
+            if value not in PRESET_WORD_KEYS[key]:
+                errors.append(f"{path}:{lineno}: {key} = {value!r}: allowed values are "
+                              f"{', '.join(PRESET_WORD_KEYS[key])}")
+                continue
         elif key in PRESET_EXTRA_KEYS or _PHIS_OF_RHO.match(key):
             try:
                 [float(v) for v in value.split()]
@@ -233,7 +248,7 @@ def load_preset(path) -> dict:
                 continue
         else:
             errors.append(f"{path}:{lineno}: unknown key {key}; allowed: "
-                          f"{', '.join(sorted(by_make) + sorted(PRESET_EXTRA_KEYS))}")
+                          f"{', '.join(sorted(by_make) + sorted(PRESET_EXTRA_KEYS) + sorted(PRESET_WORD_KEYS))}")
             continue
         out[key] = value
     if errors:

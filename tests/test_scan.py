@@ -1,0 +1,73 @@
+"""The jamming point per packing: bisection over branches, and delta phi per packing."""
+import math
+
+import numpy as np
+import pytest
+
+from analysis.critical import critical_point, delta_phi, is_jammed
+from workflow.scan import bisect_jamming
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 84])
+def test_bisection_finds_the_threshold_of_a_monotonic_verdict(n):
+    for threshold in range(n + 1):  # branches >= threshold are jammed
+        u, j, probed = bisect_jamming(n, lambda k: k >= threshold)
+        assert u == (threshold - 1 if threshold > 0 else None)
+        assert j == (threshold if threshold < n else None)
+        assert len(probed) == len(set(probed)) <= math.ceil(math.log2(n + 1))
+
+
+def test_bisection_on_a_non_monotonic_verdict_returns_neighbours_of_opposite_verdict():
+    verdicts = [False, False, True, False, False, True, True, False, True, True]
+    u, j, probed = bisect_jamming(len(verdicts), lambda k: verdicts[k])
+    assert j == u + 1 and not verdicts[u] and verdicts[j]
+    # every probe below the bracket was unjammed, every probe at or above it jammed
+    assert all(verdicts[k] == (k >= j) for k in probed)
+
+
+def scan_runs(phi_c_of_seed, step=2.5e-4, b=0.25, mu=1.0, noise=0.02):
+    """Runs of scans: a fine grid per seed around that seed's own jamming point."""
+    rng = np.random.default_rng(7)
+    runs = []
+    for seed, phi_c in phi_c_of_seed.items():
+        grid = np.round(np.arange(0.835, 0.86, step), 6)
+        below = grid[grid < phi_c][-1]
+        jammed_grid = grid[grid > phi_c]
+        chosen = [below - 4 * step, below] + [jammed_grid[k] for k in (0, 1, 3, 7, 15, 31)]
+        for phi in chosen:
+            dphi = phi - phi_c
+            jammed = dphi > 0
+            d = b * dphi ** mu * math.exp(rng.normal(0, noise)) if jammed else 0.0
+            runs.append({"rho": 1.4, "phi": float(phi), "seed": seed, "N": 256, "kn": 4e5,
+                         "stop_reason": "ku_stop" if jammed else "fluid", "mean_overlap": d,
+                         "max_overlap": 3 * d, "z": 4 + 5 * d ** 0.5 if jammed else 0.0,
+                         "pressure": 4e5 * 0.1 * d, "g_plus": 0.1 / d if jammed else math.nan,
+                         "n_backbone": 200 if jammed else 0, "K_over_U": 1e-7, "scan": True})
+    return runs
+
+
+def test_delta_phi_per_packing_recovers_the_exponent_that_a_common_phi_c_blurs():
+    # three packings whose jamming points differ by far more than the smallest delta phi
+    phi_c = {1: 0.84410, 2: 0.84790, 3: 0.85160}
+    runs = scan_runs(phi_c)
+    crit = critical_point(runs)
+    assert crit["delta_phi_reference"] == "per packing"
+    for seed, value in phi_c.items():  # each packing's jamming point to half a grid step
+        assert abs(crit["phi_c_packing"][str(seed)] - value) <= 2.5e-4 / 2 + 1e-12
+    fit = crit["fit"]
+    assert fit["values"]["mu"] == pytest.approx(1.0, abs=0.05)
+    assert fit["values"]["B"] == pytest.approx(0.25, rel=0.15)
+    assert fit["values"]["phi_c"] == pytest.approx(np.mean(list(phi_c.values())), abs=2e-4)
+    for r in runs:
+        if is_jammed(r):
+            assert delta_phi(r, crit) == pytest.approx(r["phi"] - crit["phi_c_packing"][str(r["seed"])])
+    # the same runs against one phi_c per size ratio: the law is visibly broken
+    common = critical_point([r | {"scan": False} for r in runs])
+    assert common["delta_phi_reference"] == "per size ratio"
+    assert abs(common["fit"]["values"]["mu"] - 1.0) > 0.3 and common["fit"]["rms_residual"] > 0.5
+
+
+def test_fluid_stop_counts_as_unjammed():
+    run = scan_runs({1: 0.845})[0]
+    assert run["stop_reason"] == "fluid" and not is_jammed(run | {"n_backbone": 10,
+                                                                   "mean_overlap": 1e-4})
