@@ -44,8 +44,8 @@ BUILD ?= build
 MAKEFLAGS += -j$(JOBS)
 
 # simulation parameters that key a campaign; rho, phi and seed name the run folders, and
-# branch_phis and restart_in follow from the layout (BRANCH), resume_k is the runner's
-SIM_VARS := $(filter-out RHO PHI SEED BRANCH_PHIS RESTART_IN RESUME_K,$(foreach kv,$(TEMPLATE_PARAMS),$(firstword $(subst =, ,$(kv)))))
+# branch_phis and restart_in follow from the layout (BRANCH), resume_k and resume_grow are the runner's
+SIM_VARS := $(filter-out RHO PHI SEED BRANCH_PHIS RESTART_IN RESUME_K RESUME_GROW,$(foreach kv,$(TEMPLATE_PARAMS),$(firstword $(subst =, ,$(kv)))))
 # a campaign folder is keyed by every simulation parameter except rho, phi and the seed (which
 # name the run folders inside it) and by the template's content: a changed parameter or an
 # edited template never overwrites or mixes with earlier results

@@ -69,7 +69,16 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
              "without the error of phi_c).  Cross-checks per rho: the same law with phi_c free, "
              "and where the seed-averaged z(phi) reaches z_c = 4.  A run counts as jammed if its "
              "final packing has a contact network and is at rest (K/U < 1e-6, or < 1e-2 for a "
-             "run cut at TMAX).",
+             "run cut at TMAX); a relaxation stopped as a fluid (K/U > KU_FLUID at t >= "
+             "T_FLUID) or with no contact left (U = 0) is unjammed.",
+             *(["* Scans (BRANCH = scan): each packing history (size ratio, seed) grew once, "
+                "writing a restart at every phi of a fine grid; a bisection over these restarts "
+                "found the neighbouring pair (unjammed, jammed), whose midpoint is the jamming "
+                "point phi_c of that packing, and delta phi = phi - phi_c(packing) in every fit "
+                "(finite packings each jam at their own phi_c; a common phi_c would mix the "
+                "seed-to-seed scatter into delta phi).  phi_c of a size ratio is the seed mean."]
+               if any(e.get("critical", {}).get("delta_phi_reference") == "per packing"
+                      for e in per_rho.values()) else []),
              "* Amplitudes and exponents per rho: power-law fits against <delta> (Eqs. 6-9); "
              "Table 2 pools the exponents: one exponent for all rho, one amplitude per rho.",
              f"* Relaxation: chi(t) of each jammed run fitted by Eq. (11) where 1e-3 < chi < 0.99, "

@@ -28,6 +28,9 @@ ROOT = TEMPLATE.parents[1]
     ("dtfactor", 0, "DTFACTOR (dtfactor) = 0 is outside the allowed range [5, 10000]"),
     ("seed", 0, "SEED (seed) = 0 is outside"),
     ("rho", "abc", "RHO (rho) = 'abc' is not a number"),
+    ("neigh_check", "sometimes", "NEIGH_CHECK (neigh_check) = 'sometimes': one of yes, no"),
+    ("grow_ckpt", -5, "GROW_CKPT (grow_ckpt) = -5 is outside"),
+    ("ku_fluid", -1, "KU_FLUID (ku_fluid) = -1 is outside"),
 ])
 def test_bad_value_is_named_with_its_range(name, value, expect):
     values = {p: p_.default for p, p_ in PARAMS.items()} | {name: value}
@@ -81,12 +84,15 @@ def test_presets_are_valid():
 
 def test_preset_with_unknown_key_or_wrong_type(tmp_path):
     bad = tmp_path / "bad.mk"
-    bad.write_text("N ?= 64\nGROWTH ?= 1\nGR ?= fast\nPHIS ?= 0.8 x\n")
+    bad.write_text("N ?= 64\nGROWTH ?= 1\nGR ?= fast\nPHIS ?= 0.8 x\nBRANCH ?= maybe\n"
+                   "SCAN_1.4 ?= 0.83 high\n")
     with pytest.raises(ParameterError) as err:
         load_preset(bad)
     text = str(err.value)
     assert "unknown key GROWTH" in text and "GR (gr) = 'fast' is not a number" in text
     assert "PHIS = '0.8 x' must be numbers" in text
+    assert "BRANCH = 'maybe': allowed values are no, yes, scan" in text
+    assert "SCAN_1.4 = '0.83 high' must be numbers" in text
 
 
 @pytest.mark.parametrize("args,expect", [

@@ -35,7 +35,7 @@ class Param:
 
     name: str
     make: str
-    kind: object  # int, float, "floats" (a list) or str
+    kind: object  # int, float, "floats" (a list), str, or a tuple of allowed words
     default: object
     lo: float
     hi: float
@@ -44,6 +44,8 @@ class Param:
     hi_open: bool = False
 
     def range_text(self) -> str:
+        if isinstance(self.kind, tuple):
+            return "one of " + ", ".join(self.kind)
         if self.kind is str:
             return "a file name without spaces, or none"
         left = "(" if self.lo_open else "["
@@ -74,6 +76,8 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
     _P("dtfactor", "DTFACTOR", float, 50.0, 5.0, 1.0e4,
        "time step dt = t_c(small-small)/dtfactor"),
     _P("skin", "SKIN", float, 0.1, 0.0, 1.0, "neighbor-list skin [sigma_L]", lo_open=True),
+    _P("neigh_check", "NEIGH_CHECK", ("yes", "no"), "yes", 0, 0,
+       "neighbor lists rebuilt when a disk moved skin/2 (yes) or every step (no)"),
     _P("ku_stop", "KU_STOP", float, 1.0e-6, 0.0, 1.0, "relaxation ends when K/U < ku_stop",
        lo_open=True, hi_open=True),
     _P("ku_fluid", "KU_FLUID", float, 10.0, 0.0, 1.0e12,
@@ -96,11 +100,19 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
        "relax this restart (a branch) instead of inserting and growing"),
     _P("resume_k", "RESUME_K", int, 0, 0, 1_000_000,
        "resume an interrupted relaxation after this checkpoint (set by the runner)"),
+    _P("grow_ckpt", "GROW_CKPT", int, 0, 0, 1_000_000_000_000,
+       "growth checkpoint (restart to resume from) at least every this many steps (0: none)"),
+    _P("resume_grow", "RESUME_GROW", int, 0, 0, 1_000_000_000_000,
+       "resume an interrupted growth from its checkpoint at this step (set by the runner)"),
 ]}
 
 
 def parse_value(param: Param, text):
     """Convert ``text`` to the parameter's type, or raise ParameterError naming it."""
+    if isinstance(param.kind, tuple):
+        if str(text) not in param.kind:
+            raise ParameterError([f"{param.make} ({param.name}) = {text!r}: {param.range_text()}"])
+        return str(text)
     if param.kind is str:
         text = str(text)
         if not text or any(c.isspace() for c in text):
@@ -145,7 +157,7 @@ def validate(values: dict) -> dict:
         except ParameterError as exc:
             errors.extend(exc.messages)
             continue
-        if param.kind is str or (param.kind == "floats" and value == 0):
+        if param.kind is str or isinstance(param.kind, tuple) or (param.kind == "floats" and value == 0):
             typed[name] = value
             continue
         if param.kind == "floats":
@@ -264,7 +276,8 @@ def make_help(current: dict | None = None) -> str:
     current = current or {}
     return "\n".join(f"  {p.make:<12} {p.doc}, {p.range_text()} [{current.get(p.make, p.default)}]"
                      for p in PARAMS.values()
-                     if p.name not in ("rho", "phi", "seed", "branch_phis", "restart_in", "resume_k"))
+                     if p.name not in ("rho", "phi", "seed", "branch_phis", "restart_in", "resume_k",
+                                        "resume_grow"))
 
 
 def check_campaign(settings: dict) -> list[str]:

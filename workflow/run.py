@@ -145,12 +145,13 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
         (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
         input_file, log_file = "in.lammps", "log.lammps"
     else:
-        k, step = resume
-        truncate_relaxation(work, step)
-        (work / "in.resume.lammps").write_text(render_file(template, {**params, "resume_k": k}))
+        stage, k, step = resume
+        truncate_outputs(work, stage, step)
+        resume_var = {"relaxation": "resume_k", "growth": "resume_grow"}[stage]
+        (work / "in.resume.lammps").write_text(render_file(template, {**params, resume_var: k}))
         input_file, log_file = "in.resume.lammps", "log.resume.lammps"
         if not quiet:
-            print(f"[{out_dir}] resuming the relaxation after checkpoint {k} (step {step})",
+            print(f"[{out_dir}] resuming the {stage} after checkpoint {k} (step {step})",
                   flush=True)
     cmd = mpi_launcher(ranks) + lammps_executable() + ["-in", input_file, "-log", log_file,
                                                        "-echo", "none", "-nocite"]
@@ -184,7 +185,8 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
         "wall_seconds": round(wall, 3),
         "atom_steps": steps * params["N"],
         "ranks": ranks,
-        "resumed_after_checkpoint": None if resume is None else resume[0],
+        "resumed_after_checkpoint": None if resume is None else resume[1],
+        "resumed_stage": None if resume is None else resume[0],
         "command": " ".join(cmd[len(mpi_launcher(ranks)):]),
         "lammps_version": _lammps_version(work / "log.lammps"),
         "provenance": provenance(),
@@ -194,8 +196,9 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
 
 def _finish(work: Path, out_dir: Path, record: dict) -> dict:
     """Write run.json (last) and move the finished ``work`` folder to ``out_dir``."""
-    for leftover in work.glob("relax.*.restart"):  # only needed to resume an unfinished run
-        leftover.unlink()
+    for pattern in ("relax.*.restart", "grow.*.restart"):  # only to resume an unfinished run
+        for leftover in work.glob(pattern):
+            leftover.unlink()
     (work / "run.json").write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
     if out_dir.exists():
         shutil.rmtree(out_dir)
@@ -243,28 +246,64 @@ def check_relaxation_energy(series: Path, work: Path):
 
 
 def resume_point(work: Path, rendered: str):
-    """(checkpoint, step) to resume an interrupted relaxation in ``work``, or None.
+    """(stage, checkpoint, step) to resume an interrupted run in ``work``, or None.
 
-    Only a partial run of exactly the same input that got past a relaxation checkpoint (and
-    did not finish) is resumed; anything else starts again from scratch.
+    Only a partial run of exactly the same input that got past a checkpoint (and did not
+    finish) is resumed; anything else starts again from scratch.  A relaxation checkpoint
+    (relax.resume: checkpoint k and its step) wins over a growth checkpoint (grow.resume:
+    its step, written with grow_ckpt > 0).
     """
     try:
         if (work / "status.txt").exists() or (work / "in.lammps").read_text() != rendered:
             return None
-        k, step = (int(v) for v in (work / "relax.resume").read_text().split()[:2])
-    except (OSError, ValueError):
+    except OSError:
         return None
-    return (k, step) if k > 0 and (work / f"relax.{k}.restart").is_file() else None
+    try:
+        k, step = (int(v) for v in (work / "relax.resume").read_text().split()[:2])
+        if k > 0 and (work / f"relax.{k}.restart").is_file():
+            return ("relaxation", k, step)
+    except (OSError, ValueError):
+        pass
+    try:
+        step = int((work / "grow.resume").read_text().split()[0])
+        if step > 0 and (work / f"grow.{step}.restart").is_file():
+            return ("growth", step, step)
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
 
 
-def truncate_relaxation(work: Path, step: int):
-    """Drop relaxation output written after ``step`` (by the attempt that was interrupted)."""
-    series = work / "relax.dat"
-    if series.exists():
+#: Per stage: the tables (first column: step) and dumps its interrupted attempt may have
+#: written past the checkpoint.  A resumed growth redoes the relaxation from its start.
+_STAGE_OUTPUTS = {
+    "relaxation": (("relax.dat",), ("dump.relax.lammpstrj",)),
+    "growth": (("grow.dat", "branches.dat", "relax.dat"),
+               ("dump.grow.lammpstrj", "dump.relax.lammpstrj")),
+}
+
+
+def truncate_outputs(work: Path, stage: str, step: int):
+    """Drop the output an interrupted attempt wrote after ``step`` of ``stage``."""
+    tables, dumps = _STAGE_OUTPUTS[stage]
+    for name in tables:
+        series = work / name
+        if not series.exists():
+            continue
+        if stage == "growth" and name == "relax.dat":
+            series.unlink()  # the relaxation starts again after the resumed growth
+            continue
         lines = series.read_text().splitlines(keepends=True)
         kept = [l for l in lines if l.startswith("#") or int(l.split()[0]) <= step]
         series.write_text("".join(kept))
-    dump = work / "dump.relax.lammpstrj"
+    for name in dumps:
+        if stage == "growth" and name == "dump.relax.lammpstrj":
+            (work / name).unlink(missing_ok=True)
+            continue
+        _truncate_dump(work / name, step)
+
+
+def _truncate_dump(dump: Path, step: int):
+    """Cut a LAMMPS text dump before its first frame with a timestep above ``step``."""
     if dump.exists():
         with open(dump, "r+b") as fh:
             cut = None

@@ -10,3 +10,6 @@ ETAN ?= 1.0
 DTFACTOR ?= 50
 TMAX ?= 1e5
 ADAPT_EVERY ?= 1
+# a growth checkpoint every 1e6 steps (about an hour of one core at N = 32768): a killed
+# growth resumes from it
+GROW_CKPT ?= 1000000
