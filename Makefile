@@ -83,8 +83,10 @@ scan_grid = $(shell awk -v lo=$(word 1,$(SCAN_$(1))) -v hi=$(word 2,$(SCAN_$(1))
 ifeq ($(BRANCH),scan)
 $(foreach r,$(ALL_RHOS),$(if $(SCAN_$(r)),$(eval PHIS_$(r) := $(call scan_grid,$(r)))))
 endif
-# the area fractions of size ratio R: PHIS_R if the preset sets it, else PHIS
+# the area fractions of size ratio R: PHIS_R if the preset sets it, else PHIS; its seeds:
+# SEEDS_R, else SEEDS
 phis_for = $(or $(PHIS_$(1)),$(PHIS))
+seeds_for = $(or $(SEEDS_$(1)),$(SEEDS))
 ifeq ($(BRANCH),scan)
 phis_key = $(shell printf '%s\n' $(sort $(call phis_for,$(1))) | md5sum | cut -c1-8)
 run_dir = $(CAMPAIGN)/rho-$(1)/scan-$(call phis_key,$(1))/phi-$(2)/seed-$(3)
@@ -108,9 +110,9 @@ growth_args = rho=$(call path_word,$(1),rho) seed=$(call path_word,$(1),seed) \
   "branch_phis=$(sort $(call phis_for,$(call path_word,$(1),rho)))"
 ifeq ($(BRANCH),scan)
 # a scan's result is its scan.json, which lists the result.json of every run it made
-results_of = $(foreach s,$(SEEDS),$(call scan_of,$(1),$(s)))
+results_of = $(foreach s,$(call seeds_for,$(1)),$(call scan_of,$(1),$(s)))
 else
-results_of = $(foreach p,$(call phis_for,$(1)),$(foreach s,$(SEEDS),$(call run_dir,$(1),$(p),$(s))/result.json))
+results_of = $(foreach p,$(call phis_for,$(1)),$(foreach s,$(call seeds_for,$(1)),$(call run_dir,$(1),$(p),$(s))/result.json))
 endif
 report_of = $(CAMPAIGN)/rho-$(1)/report/report.md
 PAPER := $(CAMPAIGN)/paper
@@ -122,7 +124,7 @@ RESULTS_DIR := $(RESULTS)/$(PRESET)
 path_word = $(patsubst $(2)-%,%,$(filter $(2)-%,$(subst /, ,$(1))))
 
 .PHONY: all help venv test test-fast clean-campaign rhos $(addprefix rho-,$(ALL_RHOS)) FORCE \
-  campaign table1 table2 figures report status
+  campaign table1 table2 figures report status bench estimate slurm print-campaign
 
 # the size ratios this invocation will run (for the up-front check)
 RUN_RHOS := $(or $(patsubst rho-%,%,$(filter rho-%,$(MAKECMDGOALS))),$(if $(filter rhos campaign table1 table2 figures report,$(MAKECMDGOALS)),$(RHOS)),$(RHO))
@@ -181,20 +183,25 @@ help:
 	@echo "Current campaign folder: $(CAMPAIGN)"
 
 # ---- bookkeeping -----------------------------------------------------------------------------
+# replace $@ by the shell's $tmp only if the content changed (a unique name per shell: several
+# makes, e.g. cluster jobs, may share one campaign folder)
+PUBLISH = if cmp -s $$tmp $@; then rm $$tmp; else mv $$tmp $@; fi
 # the configuration a campaign was made with, rewritten only when it changes
 # (every campaign parameter is validated here, before any run starts)
 $(CAMPAIGN)/config.txt: FORCE
 	@python3 -m workflow.params --check $(SIM_CONFIG) "RHO=$(RUN_RHOS)" "PHIS=$(PHIS)" \
-	  $(foreach r,$(RUN_RHOS),"PHIS_$(r)=$(call phis_for,$(r))") "SEEDS=$(SEEDS)"
+	  $(foreach r,$(RUN_RHOS),"PHIS_$(r)=$(call phis_for,$(r))" "SEEDS_$(r)=$(call seeds_for,$(r))") "SEEDS=$(SEEDS)"
 	@mkdir -p $(@D)
-	@printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) $(if $(filter yes scan,$(BRANCH)),BRANCH=$(BRANCH)) \
-	  $(if $(filter scan,$(BRANCH)),"SCAN_STEP=$(SCAN_STEP)" "SCAN_FAR=$(SCAN_FAR)" "SCAN_OFFSETS=$(SCAN_OFFSETS)" \
-	  $(foreach r,$(RHOS),"SCAN_$(r)=$(SCAN_$(r))")) > $@.tmp
-	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
+	@tmp=$@.$$$$.tmp; printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) $(if $(filter yes scan,$(BRANCH)),BRANCH=$(BRANCH)) \
+	  > $$tmp; $(PUBLISH)
+# the settings of the scans (the grid itself keys the scan-<key> folders; the offsets and far
+# points decide which branches a scan relaxes)
+$(CAMPAIGN)/scan.txt: FORCE | $(CAMPAIGN)/config.txt
+	@tmp=$@.$$$$.tmp; printf '%s\n' "SCAN_STEP=$(SCAN_STEP)" "SCAN_FAR=$(SCAN_FAR)" "SCAN_OFFSETS=$(SCAN_OFFSETS)" \
+	  $(foreach r,$(ALL_RHOS),"SCAN_$(r)=$(SCAN_$(r))") > $$tmp; $(PUBLISH)
 $(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
 	@mkdir -p $(@D)
-	@printf '%s\n' "GBIN=$(GBIN)" > $@.tmp
-	@if cmp -s $@.tmp $@; then rm $@.tmp; else mv $@.tmp $@; fi
+	@tmp=$@.$$$$.tmp; printf '%s\n' "GBIN=$(GBIN)" > $$tmp; $(PUBLISH)
 
 # ---- one run: simulate, then analyse ---------------------------------------------------------
 $(CAMPAIGN)/%/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt $$(call growth_of,$$*) | $(VENV_STAMP)
@@ -208,7 +215,7 @@ $(CAMPAIGN)/%/growth/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt | $(VENV_STAMP
 
 # the scan of one growth: bisection for its jamming point, then the points above it
 $(CAMPAIGN)/%/scan.json: $(CAMPAIGN)/%/growth/run.json $(RUN_ANALYSIS_SRC) workflow/scan.py \
-  analysis/critical.py $(CAMPAIGN)/analysis.txt | $(VENV_STAMP)
+  analysis/critical.py $(CAMPAIGN)/analysis.txt $(CAMPAIGN)/scan.txt | $(VENV_STAMP)
 	$(PY) -m workflow.scan --growth $(<D) --runs $(CAMPAIGN)/$(patsubst %/,%,$(dir $*)) \
 	  --out $@ --np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) --offsets "$(SCAN_OFFSETS)" \
 	  --always "$(call scan_far,$(call path_word,$*,rho))" \
@@ -242,6 +249,47 @@ $(RESULTS_DIR)/report.md: $(PAPER)/report.md
 ## status: what has run, what is pending, what failed (for the goals' runs: RHOS x PHIS x SEEDS)
 status:
 	@python3 -m workflow.status $(CAMPAIGN) $(patsubst %/result.json,%,$(CAMPAIGN_RESULTS))
+
+# ---- benchmarks and the cluster --------------------------------------------------------------
+BENCH := $(BUILD)/bench
+# the measured throughput that estimate and slurm use: the last make bench, else the committed one
+BENCH_JSON ?= $(firstword $(wildcard $(BENCH)/bench.json) $(wildcard results/bench/bench.json))
+# a finished scan or branched campaign whose cost bench accounts (BENCH_CAMPAIGN=build/quick-...)
+BENCH_CAMPAIGN ?= $(shell MAKEFLAGS= $(MAKE) -s --no-print-directory print-campaign PRESET=quick BUILD=$(BUILD))
+## bench: benchmarks, project against naive baselines side by side (about 15 min on an idle
+##        2-core machine); results in $(BUILD)/bench/bench.md and bench.json
+bench: $(VENV_STAMP)
+	rm -rf $(BENCH).tmp
+	$(PY) -m workflow.bench --out $(BENCH).tmp --jobs $(JOBS) \
+	  $(if $(wildcard $(BENCH_CAMPAIGN)/rho-*),--campaign $(BENCH_CAMPAIGN))
+	rm -rf $(BENCH) && mv $(BENCH).tmp $(BENCH)
+
+# relaxation length assumed per run by estimate and slurm [t_u]; cores of one cluster node
+RELAX_T ?= 1000
+CORES_PER_NODE ?= 32
+MAX_WALL_HOURS ?= 48
+PARTITION ?=
+CLUSTER_ARGS = --bench "$(BENCH_JSON)" --targets $(CAMPAIGN)/targets.txt --relax-t $(RELAX_T) \
+  --cores-per-node $(CORES_PER_NODE) $(if $(filter scan,$(BRANCH)),--scan-phi $(lastword $(sort $(foreach r,$(RHOS),$(call phis_for,$(r))))))
+$(CAMPAIGN)/targets.txt: FORCE | $(CAMPAIGN)/config.txt
+	@tmp=$@.$$$$.tmp; printf '%s\n' $(CAMPAIGN_RESULTS) > $$tmp; $(PUBLISH)
+## estimate: compute the campaign needs (core-hours, jobs, ranks) from measured throughput
+estimate: $(CAMPAIGN)/targets.txt
+	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
+	@$(PY) -m workflow.cluster estimate $(CLUSTER_ARGS) $(SIM_CONFIG)
+## slurm: SLURM array job scripts for the campaign in $(CAMPAIGN)/slurm/ (submit.sh submits
+##        them; make report with the same variables collects the results)
+slurm: $(CAMPAIGN)/targets.txt
+	@test "$(BRANCH)" != yes || { echo "error: BRANCH=yes shares one growth between jobs: use BRANCH=scan or BRANCH=no on a cluster" >&2; exit 2; }
+	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
+	$(PY) -m workflow.cluster slurm $(CLUSTER_ARGS) --out $(CAMPAIGN)/slurm \
+	  --max-wall-hours $(MAX_WALL_HOURS) $(if $(PARTITION),--partition $(PARTITION)) \
+	  --make-args "$(MAKE_ARGS)" $(SIM_CONFIG)
+# the variables a job passes to make to land in this very campaign folder
+MAKE_ARGS := PRESET=$(PRESET) $(filter-out PRESET=% BENCH_JSON=% PARTITION=% MAX_WALL_HOURS=%,$(MAKEOVERRIDES))
+## print-campaign: the campaign folder of these variables
+print-campaign:
+	@echo $(CAMPAIGN)
 
 ## clean-campaign: delete the current campaign folder (other campaigns are kept)
 clean-campaign:

@@ -57,3 +57,30 @@ def test_branch_parameters_are_validated(tmp_path):
         validate({"phi": 0.88, "branch_phis": "0.87 0.85 0.88"})
     with pytest.raises(ParameterError, match="no such restart file"):
         validate({"restart_in": str(tmp_path / "missing.bin")})
+
+
+@pytest.mark.slow
+def test_branched_and_unbranched_packings_have_the_same_statistics(tmp_path):
+    """Six packings each way at phi = 0.88: branched from a growth to 0.90 (rescaled) and
+    grown to 0.88 directly.  They are different packings, so the means are compared within
+    their standard errors (3 sigma)."""
+    base = {"rho": 1.4, "N": 128, "phi0": 0.40, "gr": 0.05, "tmax": 20.0}
+    values = {"direct": [], "branched": []}
+    for seed in range(1, 7):
+        direct = tmp_path / f"direct-{seed}"
+        run_simulation(direct, base | {"seed": seed, "phi": 0.88}, quiet=True)
+        growth = tmp_path / f"growth-{seed}"
+        run_simulation(growth, base | {"seed": seed, "phi": 0.90, "branch_phis": "0.88 0.90"},
+                       quiet=True)
+        branch = tmp_path / f"branch-{seed}"
+        run_simulation(branch, base | {"seed": seed, "phi": 0.88,
+                                       "restart_in": str(growth / "restart.phi-0.88.bin")},
+                       quiet=True)
+        for name, folder in (("direct", direct), ("branched", branch)):
+            values[name].append(analyse_run(folder)["static"])
+    for q in ("mean_overlap", "z", "pressure"):
+        a = np.array([s[q] for s in values["direct"]])
+        b = np.array([s[q] for s in values["branched"]])
+        err = np.hypot(a.std(ddof=1), b.std(ddof=1)) / np.sqrt(len(a))
+        assert abs(a.mean() - b.mean()) < 3 * err, (q, a.mean(), b.mean(), err)
+        assert err < 0.2 * abs(a.mean())  # the comparison has teeth: errors of a few per cent

@@ -216,8 +216,8 @@ PRESET_EXTRA_KEYS = {"PHIS": "list of target area fractions", "NP": "MPI ranks p
 #: Keys whose value is one word out of a list.
 PRESET_WORD_KEYS = {"BRANCH": ("no", "yes", "scan")}
 #: PHIS_<rho> (e.g. PHIS_1.4) sets the area fractions of one size ratio, SCAN_<rho> the
-#: window "lo hi" of its scan.
-_PHIS_OF_RHO = re.compile(r"^(PHIS|SCAN)_[0-9]+\.[0-9]+$")
+#: window "lo hi" of its scan, SEEDS_<rho> its seeds.
+_PHIS_OF_RHO = re.compile(r"^(PHIS|SCAN|SEEDS)_[0-9]+\.[0-9]+$")
 
 
 def load_preset(path) -> dict:
@@ -288,9 +288,10 @@ def check_campaign(settings: dict) -> list[str]:
     by_make = {p.make: p.name for p in PARAMS.values()}
     base = {by_make[k]: v for k, v in settings.items() if k in by_make and k not in ("RHO", "PHI")}
     rhos = settings.get("RHO", str(PARAMS["rho"].default)).split()
-    seeds = settings.get("SEEDS", settings.get("SEED", str(PARAMS["seed"].default))).split()
+    all_seeds = settings.get("SEEDS", settings.get("SEED", str(PARAMS["seed"].default))).split()
     errors = []
     for rho in rhos:
+        seeds = settings.get(f"SEEDS_{rho}", "").split() or all_seeds
         phis = settings.get(f"PHIS_{rho}", settings.get("PHIS", str(PARAMS["phi"].default))).split()
         if not phis:
             errors.append(f"PHIS (or PHIS_{rho}) is empty: give at least one target area fraction")

@@ -1,16 +1,20 @@
-# quick: the whole reproduction (7 size ratios x 3 seeds) on a 2-core laptop in about 90 min.
+# quick: the whole reproduction (7 size ratios, 2 seeds each, 3 for rho = 1.4 whose relaxation
+# is analysed as in the paper) on a 2-core laptop in about 90 min.
 # The jamming point of every packing history is found by bisection over restarts written
 # during one growth (BRANCH = scan, workflow/scan.py), so delta phi = phi - phi_c(packing)
 # reaches down to half a grid step (1.25e-4) without the seed-to-seed scatter of phi_c.
 # Trade-offs against the paper: N = 256 instead of 32768 (finite-size scatter of phi_c and
 # of every statistic, few contacts per packing), g_r = 1e-2 instead of 1e-4 (faster growth
 # jams lower and hotter), insertion at phi0 = 0.40, diameters updated every 10 steps,
-# relaxation capped at t = 100 (runs cut there are marked "tmax" in every table).
+# relaxation capped at t = 100 (runs cut there are marked "tmax" in every table).  Besides the
+# bisection's own probes (which land at roughly doubling distances above phi_c), each scan
+# relaxes the branches 1 and 3 grid steps above its jamming point and two far ones.
 # The scan windows SCAN_<rho> = "lo hi" were placed around the survey preset's phi_c
 # (results/survey/): a placement prior only, every number in the report comes from these runs.
 RHO ?= 1.4
 N ?= 256
-SEEDS ?= 1 2 3
+SEEDS ?= 1 2
+SEEDS_1.4 ?= 1 2 3
 PHI0 ?= 0.40
 GR ?= 1e-2
 TMAX ?= 100
@@ -18,7 +22,7 @@ ADAPT_EVERY ?= 10
 BRANCH ?= scan
 SCAN_STEP ?= 2.5e-4
 SCAN_FAR ?= 0.01 0.03
-SCAN_OFFSETS ?= 1 3 7 15
+SCAN_OFFSETS ?= 1 3
 SCAN_1.2 ?= 0.835 0.853
 SCAN_1.4 ?= 0.835 0.853
 SCAN_1.6 ?= 0.838 0.856

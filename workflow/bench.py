@@ -1,0 +1,404 @@
+"""Benchmarks: the project's settings against naive baselines, side by side in one run.
+
+    python -m workflow.bench --out BENCH_DIR [--campaign CAMPAIGN_DIR] [--jobs 2]
+
+Writes BENCH_DIR/bench.json (every number) and BENCH_DIR/bench.md (tables, targets met or
+missed by how much).  Sections:
+
+1. MD throughput (atom-steps per second), rho = 1.4, N = 4096, growth to phi = 0.85 and
+   relaxation there: the project's settings (fix adapt every ADAPT_EVERY steps, skin 0.1,
+   neighbor lists rebuilt when needed) against a naive baseline of the same physics
+   (diameters updated and lists rebuilt every step, LAMMPS' default skin 0.3, dt = t_c/50).
+   Pure MD rates come from LAMMPS' own "Loop time" of every `run` (setup, checkpoints and
+   dumps excluded); whole-run rates from the wall time of the run.
+2. Convergence of the speed settings: the relaxation from one restart with the project's
+   settings, with the baseline's (skin, rebuild) and with half the time step, compared on
+   <delta>, z, p and chi(t); the growth setting ADAPT_EVERY (10 against 1) over seeds.
+3. Campaign cost of restart branching (from a finished scan campaign's own records): the
+   atom-steps it spent against one growth per run.
+4. Analysis throughput on a 32768-disk frame (contacts, rattlers, overlaps, pressure, g_+)
+   against an MDAnalysis distance_array baseline; a relaxation series against the time
+   LAMMPS took to write it.
+5. Cost per atom-step against N (tiled copies of one packing) and MPI ranks 1 and 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import re
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from .provenance import provenance
+from .run import lammps_executable, run_simulation
+
+__all__ = ["loop_times", "md_rate", "main"]
+
+#: The physics of every benchmark run (rho = 1.4, the paper's k_n, eta_n and time step).
+BASE = {"rho": 1.4, "phi0": 0.40, "kn": 4.0e5, "etan": 1.0, "dtfactor": 50, "seed": 1,
+        "t_first": 0.01, "ppd": 8}
+#: The project's speed settings and the naive baseline's.
+PROJECT = {"adapt_every": 10, "skin": 0.1, "neigh_check": "yes"}
+NAIVE = {"adapt_every": 1, "skin": 0.3, "neigh_check": "no"}
+_LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
+
+
+def loop_times(log) -> list[tuple[float, int, int, int]]:
+    """(seconds, procs, steps, atoms) of every `run` in a LAMMPS log."""
+    out = []
+    for line in Path(log).read_text().splitlines():
+        m = _LOOP.match(line)
+        if m:
+            out.append((float(m.group(1)), int(m.group(2)), int(m.group(3)), int(m.group(4))))
+    return out
+
+
+def md_rate(log, first: int = 0) -> dict:
+    """Atom-steps per second of the MD loops of a log (runs from index ``first`` on)."""
+    runs = [r for r in loop_times(log) if r[2] > 0][first:]
+    seconds = sum(r[0] for r in runs)
+    atom_steps = sum(r[2] * r[3] for r in runs)
+    return {"seconds": seconds, "atom_steps": atom_steps,
+            "rate": atom_steps / seconds if seconds > 0 else float("nan"),
+            "runs": len(runs)}
+
+
+def _run(out: Path, values: dict, ranks: int = 1) -> dict:
+    """A run of the template (reused if already complete) with its rates."""
+    if (out / "run.json").exists():
+        record = json.loads((out / "run.json").read_text())
+    else:
+        record = run_simulation(out, values, ranks=ranks, quiet=True)
+    logs = [out / "log.lammps"]
+    md = md_rate(logs[0])
+    return {"folder": str(out), "wall_seconds": record["wall_seconds"],
+            "atom_steps": record["atom_steps"],
+            "whole_run_rate": record["atom_steps"] / record["wall_seconds"], "md": md,
+            "ranks": ranks, "stop_reason": record["status"]["stop_reason"]}
+
+
+def _analyse(folder) -> dict:
+    from analysis.run_analysis import analyse_run
+
+    path = Path(folder) / "result.json"
+    if path.exists():
+        return json.loads(path.read_text())
+    return analyse_run(folder)
+
+
+def _rel(a, b) -> float:
+    return abs(a - b) / abs(b) if b else float("nan")
+
+
+# ---- 1 + 2: MD throughput and convergence of the relaxation settings -------------------------
+def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
+                  tmax: float = 1.0) -> dict:
+    """Growth to phi and relaxation at phi: project against naive settings."""
+    growth = {**BASE, "N": n, "gr": gr, "phi": phi, "branch_phis": str(phi)}
+    rec = {"N": n, "phi": phi, "gr": gr, "relax_tmax": tmax}
+    for name, settings in (("project", PROJECT), ("naive", NAIVE)):
+        rec[f"growth_{name}"] = _run(out / f"growth-{name}", growth | settings)
+    restart = out / "growth-project" / f"restart.phi-{phi}.bin"
+    relax = {**BASE, "N": n, "gr": gr, "phi": phi, "restart_in": str(restart), "tmax": tmax}
+    variants = {"project": PROJECT, "naive": NAIVE, "project_half_dt": PROJECT | {"dtfactor": 100}}
+    for name, settings in variants.items():
+        rec[f"relax_{name}"] = _run(out / f"relax-{name}", relax | settings)
+    for stage in ("growth", "relax"):
+        p, b = rec[f"{stage}_project"], rec[f"{stage}_naive"]
+        rec[f"{stage}_speedup_md"] = p["md"]["rate"] / b["md"]["rate"]
+        rec[f"{stage}_speedup_wall"] = b["wall_seconds"] / p["wall_seconds"]
+    # convergence: the same start, the project's settings against the conservative ones
+    results = {name: _analyse(out / f"relax-{name}") for name in variants}
+    conv = {}
+    ref = results["project"]
+    for name in ("naive", "project_half_dt"):
+        other = results[name]
+        row = {q: _rel(ref["static"][q], other["static"][q])
+               for q in ("mean_overlap", "z", "pressure")}
+        t_a, c_a = (np.array(ref["relaxation"][k]) for k in ("time", "chi"))
+        t_b, c_b = (np.array(other["relaxation"][k]) for k in ("time", "chi"))
+        common = [t for t in t_a if t > 0 and np.any(np.isclose(t_b, t, rtol=1e-6))]
+        devs = [abs(c_a[np.isclose(t_a, t, rtol=1e-6)][0] / c_b[np.isclose(t_b, t, rtol=1e-6)][0] - 1)
+                for t in common]
+        row["chi_max_rel"] = float(max(devs)) if devs else float("nan")
+        row["chi_points"] = len(devs)
+        conv[f"project_vs_{name}"] = row
+    rec["relax_convergence"] = conv
+    return rec
+
+
+def adapt_convergence(out: Path, seeds=(1, 2, 3, 4), n: int = 256, phi: float = 0.86,
+                      gr: float = 1e-2, jobs: int = 2) -> dict:
+    """ADAPT_EVERY 10 against 1 (all else the project's), over seeds: final statistics."""
+    jobs_list = []
+    for every in (10, 1):
+        for seed in seeds:
+            values = {**BASE, **PROJECT, "N": n, "gr": gr, "phi": phi, "seed": seed,
+                      "adapt_every": every, "tmax": 100.0}
+            jobs_list.append((every, seed, out / f"adapt-{every}" / f"seed-{seed}", values))
+    with ThreadPoolExecutor(max_workers=jobs) as pool:
+        list(pool.map(lambda j: _run(j[2], j[3]), jobs_list))
+    rec = {"N": n, "phi": phi, "gr": gr, "seeds": list(seeds)}
+    for q in ("mean_overlap", "z", "pressure"):
+        stats = {}
+        for every in (10, 1):
+            vals = np.array([_analyse(j[2])["static"][q] for j in jobs_list if j[0] == every])
+            stats[every] = (float(vals.mean()), float(vals.std(ddof=1) / math.sqrt(len(vals))))
+        (m10, e10), (m1, e1) = stats[10], stats[1]
+        rec[q] = {"adapt_10": stats[10], "adapt_1": stats[1],
+                  "rel_diff": (m10 - m1) / m1 if m1 else float("nan"),
+                  "rel_err": math.hypot(e10, e1) / abs(m1) if m1 else float("nan")}
+    return rec
+
+
+# ---- 3: campaign cost of restart branching ---------------------------------------------------
+def branching_cost(campaign: Path) -> dict:
+    """Atom-steps of a scan/branched campaign against one growth per relaxation.
+
+    Unbranched, every relaxation would need its own growth from phi0 to its phi; that
+    growth's length is the step at which the branched growth wrote the branch
+    (branches.dat), so the comparison is exact in atom-steps.
+    """
+    growth_steps, relax_steps, unbranched, walls = 0, 0, 0, 0.0
+    n_growths = n_relax = 0
+    for growth in sorted(Path(campaign).glob("rho-*/*/seed-*/growth/run.json")):
+        rec = json.loads(growth.read_text())
+        n = rec["params"]["N"]
+        growth_steps += rec["atom_steps"]
+        walls += rec["wall_seconds"]
+        n_growths += 1
+        branch_step = {}
+        for line in (growth.parent / "branches.dat").read_text().splitlines():
+            parts = line.split()
+            if parts and not line.startswith("#"):
+                branch_step[parts[2]] = int(parts[0])
+        seed_dir = growth.parent.parent
+        for run_json in sorted(seed_dir.parent.glob(f"phi-*/{seed_dir.name}/run.json")):
+            run = json.loads(run_json.read_text())
+            if run.get("failed"):
+                continue
+            phi_text = run_json.parent.parent.name.removeprefix("phi-")
+            relax_steps += run["atom_steps"]
+            walls += run["wall_seconds"]
+            unbranched += run["atom_steps"] + branch_step[phi_text] * n
+            n_relax += 1
+    branched = growth_steps + relax_steps
+    return {"campaign": str(campaign), "growths": n_growths, "relaxations": n_relax,
+            "atom_steps_branched": branched, "atom_steps_growth": growth_steps,
+            "atom_steps_relaxation": relax_steps, "atom_steps_unbranched": unbranched,
+            "ratio": unbranched / branched if branched else float("nan"),
+            "lammps_wall_seconds_branched": walls}
+
+
+# ---- 4 + 5: tiled packings, analysis throughput, cost against N and ranks ---------------------
+def tile(restart: Path, k: int, out: Path) -> Path:
+    """A k x k periodic copy of a 2D restart (LAMMPS replicate), as a new restart."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    if not out.exists():
+        script = (f"read_restart {restart.resolve()}\nreplicate {k} {k} 1\n"
+                  f"write_restart {out.resolve()}\n")
+        subprocess.run(lammps_executable() + ["-log", "none", "-echo", "none", "-nocite"],
+                       input=script, text=True, check=True, capture_output=True)
+    return out
+
+
+def _analysis_timings(frame, kn, etan, repeats=3) -> dict:
+    from analysis.contacts import contact_statistics, find_contacts, remove_rattlers
+    from analysis.rdf import first_peak, scaled_rdf
+
+    def project():
+        stats = contact_statistics(frame, kn, etan)
+        contacts = find_contacts(frame.pos, frame.radius, frame.box)
+        keep, _ = remove_rattlers(frame.n, contacts.i, contacts.j)
+        centres, g = scaled_rdf(frame.pos, frame.radius, frame.box, mask=keep)
+        return stats, first_peak(centres, g)[0]
+
+    def baseline():
+        from MDAnalysis.lib.distances import distance_array
+
+        box = np.array([frame.box[0], frame.box[1], 1e3, 90, 90, 90], dtype=np.float64)
+        pos = np.column_stack([frame.pos, np.zeros(frame.n)])
+        n_contacts, overlap_sum = 0, 0.0
+        rows = 4096  # in blocks, to bound the memory of the n x n matrix
+        for a in range(0, frame.n, rows):
+            d = distance_array(pos[a:a + rows], pos, box=box)
+            s = frame.radius[a:a + rows, None] + frame.radius[None, :]
+            idx = np.arange(a, min(a + rows, frame.n))
+            mask = (d < s) & (idx[:, None] < np.arange(frame.n)[None, :])
+            n_contacts += int(mask.sum())
+            overlap_sum += float((s - d)[mask].sum())
+        return n_contacts, overlap_sum
+
+    out = {}
+    for name, fn in (("project", project), ("mdanalysis_distance_array", baseline)):
+        times = []
+        for _ in range(repeats if name == "project" else 1):
+            start = time.perf_counter()
+            value = fn()
+            times.append(time.perf_counter() - start)
+        out[name] = {"seconds": min(times), "repeats": len(times)}
+        if name == "project":
+            stats, g_plus = value
+            out["check"] = {"n_contacts_all": stats["n_contacts_all"], "z": stats["z"],
+                            "g_plus": g_plus}
+        else:
+            out["check"]["baseline_n_contacts"] = value[0]
+    out["speedup"] = out["mdanalysis_distance_array"]["seconds"] / out["project"]["seconds"]
+    return out
+
+
+def scaling(out: Path, base_n: int = 2048, phi: float = 0.85, gr: float = 5e-2,
+            tiles=(1, 2, 3, 4), small_n: int = 1024) -> dict:
+    """Cost per atom-step against N (tiles of one packing) and ranks; analysis timings."""
+    rec = {"base_N": base_n, "phi": phi, "points": []}
+    growths = {}
+    for n0 in (small_n, base_n):
+        growths[n0] = _run(out / f"scaling-growth-{n0}",
+                           {**BASE, **PROJECT, "N": n0, "gr": gr, "phi": phi,
+                            "branch_phis": str(phi)})
+    cases = [(small_n, 1, 1)] + [(base_n, k, 1) for k in tiles] + [(base_n, tiles[-1], 2)]
+    for n0, k, ranks in cases:
+        restart = Path(growths[n0]["folder"]) / f"restart.phi-{phi}.bin"
+        tiled = tile(restart, k, out / "tiles" / f"N{n0}x{k}.bin") if k > 1 else restart
+        n = n0 * k * k
+        run = _run(out / f"scaling-N{n}-np{ranks}",
+                   {**BASE, **PROJECT, "N": n, "gr": gr, "phi": phi, "restart_in": str(tiled),
+                    "tmax": 0.1, "ppd": 1}, ranks=ranks)
+        rec["points"].append({"N": n, "ranks": ranks, "md_rate": run["md"]["rate"],
+                              "ns_per_atom_step": 1e9 / run["md"]["rate"],
+                              "folder": run["folder"]})
+    # analysis throughput: the largest tiled frame, and a whole relaxation series
+    largest = [p for p in rec["points"] if p["ranks"] == 1][-1]
+    from analysis.dumps import frame_data, open_dump
+
+    dump = Path(largest["folder"]) / "dump.final.lammpstrj"
+    universe = open_dump(dump)
+    frame = frame_data(universe.trajectory[0], dump, n_atoms=universe.atoms.n_atoms,
+                       trajectory=universe.trajectory)
+    rec["analysis_frame"] = {"N": frame.n} | _analysis_timings(frame, BASE["kn"], BASE["etan"])
+    return rec
+
+
+def relaxation_series_timing(folder: Path) -> dict:
+    """run_analysis of a relaxation run against the wall time LAMMPS took for it."""
+    from analysis.run_analysis import analyse_run
+
+    record = json.loads((Path(folder) / "run.json").read_text())
+    start = time.perf_counter()
+    result = analyse_run(folder)
+    seconds = time.perf_counter() - start
+    return {"folder": str(folder), "frames": len(result["relaxation"]["time"]),
+            "N": record["params"]["N"], "analysis_seconds": seconds,
+            "lammps_seconds": record["wall_seconds"],
+            "ratio": seconds / record["wall_seconds"]}
+
+
+# ---- report -----------------------------------------------------------------------------------
+def _verdict(ok: bool) -> str:
+    return "met" if ok else "**missed**"
+
+
+def write_markdown(rec: dict, path: Path):
+    md = rec["md_throughput"]
+    lines = ["# Benchmarks", "", f"Machine: {rec['provenance']['platform']}; commit "
+             f"{rec['provenance'].get('git_commit', '?')}; {rec['wall_seconds']:.0f} s in all.", "",
+             "## 1. MD throughput (rho = 1.4, N = %d, phi = %g)" % (md["N"], md["phi"]), "",
+             "Project: adapt every 10 steps, skin 0.1, lists rebuilt when needed; naive: adapt "
+             "and rebuild every step, skin 0.3; both dt = t_c/50.  Pure MD rate from LAMMPS' "
+             "loop times; whole-run rate from wall time.", "",
+             "| stage | project [atom-steps/s] | naive [atom-steps/s] | speed-up (MD) | "
+             "speed-up (wall) | target 2x |", "|---|---|---|---|---|---|"]
+    for stage in ("growth", "relax"):
+        p, b = md[f"{stage}_project"], md[f"{stage}_naive"]
+        s = md[f"{stage}_speedup_md"]
+        lines.append(f"| {stage} | {p['md']['rate']:.3e} | {b['md']['rate']:.3e} | {s:.2f} | "
+                     f"{md[f'{stage}_speedup_wall']:.2f} | {_verdict(s >= 2)} |")
+    lines += ["", "## 2. Convergence of the speed settings", "",
+              "Relaxation from one restart for t = %g: relative differences of the project's "
+              "result from the conservative settings (target 1 %%):" % md["relax_tmax"], "",
+              "| against | <delta> | z | p | chi(t), max over %s checkpoints | within 1 %% |"
+              % "common", "|---|---|---|---|---|---|"]
+    for name, row in md["relax_convergence"].items():
+        worst = max(row["mean_overlap"], row["z"], row["pressure"], row["chi_max_rel"])
+        lines.append(f"| {name.removeprefix('project_vs_')} | {row['mean_overlap']:.2e} | "
+                     f"{row['z']:.2e} | {row['pressure']:.2e} | {row['chi_max_rel']:.2e} "
+                     f"({row['chi_points']}) | {_verdict(worst <= 0.01)} |")
+    ad = rec["adapt_convergence"]
+    lines += ["", f"Growth: ADAPT_EVERY = 10 against 1, N = {ad['N']}, g_r = {ad['gr']:g}, "
+              f"phi = {ad['phi']}, seeds {ad['seeds']} (different packings: the comparison is "
+              "statistical):", "", "| quantity | adapt 10 | adapt 1 | relative difference | "
+              "its standard error |", "|---|---|---|---|---|"]
+    for q in ("mean_overlap", "z", "pressure"):
+        r = ad[q]
+        lines.append(f"| {q} | {r['adapt_10'][0]:.4g} ± {r['adapt_10'][1]:.2g} | "
+                     f"{r['adapt_1'][0]:.4g} ± {r['adapt_1'][1]:.2g} | {r['rel_diff']:+.3f} | "
+                     f"{r['rel_err']:.3f} |")
+    br = rec.get("branching")
+    lines += ["", "## 3. Campaign cost of restart branching", ""]
+    if br:
+        lines += [f"Campaign {br['campaign']}: {br['growths']} growths, {br['relaxations']} "
+                  "relaxations.", "", "| | atom-steps |", "|---|---|",
+                  f"| branched (as run) | {br['atom_steps_branched']:.4e} |",
+                  f"| of which growth | {br['atom_steps_growth']:.4e} |",
+                  f"| one growth per run | {br['atom_steps_unbranched']:.4e} |",
+                  f"| ratio (target 5x) | {br['ratio']:.2f}: {_verdict(br['ratio'] >= 5)} |", ""]
+    else:
+        lines += ["(no finished campaign given: --campaign)", ""]
+    sc = rec["scaling"]
+    af = sc["analysis_frame"]
+    rs = rec["relaxation_series"]
+    lines += ["## 4. Analysis throughput", "",
+              f"One frame of N = {af['N']} disks (contacts, rattlers, overlaps, pressure, g_+): "
+              f"{af['project']['seconds']:.3f} s (target 0.2 s: "
+              f"{_verdict(af['project']['seconds'] < 0.2)}); MDAnalysis distance_array (contacts "
+              f"and overlaps only): {af['mdanalysis_distance_array']['seconds']:.2f} s, "
+              f"{af['speedup']:.0f}x slower; both find {af['check']['n_contacts_all']} / "
+              f"{af['check']['baseline_n_contacts']} contacts.", "",
+              f"A relaxation series ({rs['frames']} frames, N = {rs['N']}): analysed in "
+              f"{rs['analysis_seconds']:.2f} s, LAMMPS took {rs['lammps_seconds']:.2f} s "
+              f"({_verdict(rs['ratio'] < 1)}).", "",
+              "## 5. Cost per atom-step against N and MPI ranks (tiled copies of one packing, "
+              "relaxation)", "", "| N | ranks | atom-steps/s | ns per atom-step |", "|---|---|---|---|"]
+    for p in sc["points"]:
+        lines.append(f"| {p['N']} | {p['ranks']} | {p['md_rate']:.3e} | {p['ns_per_atom_step']:.1f} |")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True, help="benchmark folder")
+    parser.add_argument("--campaign", help="a finished scan or branched campaign folder")
+    parser.add_argument("--jobs", type=int, default=2, help="concurrent runs for section 2")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.time()
+    rec = {"provenance": provenance()}
+    steps = [("md_throughput", lambda: md_throughput(out)),
+             ("relaxation_series", lambda: relaxation_series_timing(out / "relax-project")),
+             ("scaling", lambda: scaling(out)),
+             ("adapt_convergence", lambda: adapt_convergence(out, jobs=args.jobs))]
+    if args.campaign:
+        steps.append(("branching", lambda: branching_cost(Path(args.campaign))))
+    for name, step in steps:
+        t0 = time.time()
+        print(f"[bench] {name} ...", flush=True)
+        rec[name] = step()
+        print(f"[bench] {name}: {time.time() - t0:.0f} s", flush=True)
+    rec["wall_seconds"] = time.time() - start
+    tmp = out / "bench.json.tmp"
+    tmp.write_text(json.dumps(rec, indent=1, default=float) + "\n")
+    tmp.rename(out / "bench.json")
+    write_markdown(rec, out / "bench.md")
+    print((out / "bench.md").read_text())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
