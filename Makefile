@@ -57,6 +57,9 @@ BRANCH ?= no
 # KEEP_GOING=yes (default): a failed LAMMPS run is recorded as failed and the campaign goes on
 KEEP_GOING ?= yes
 KEEP_GOING_FLAG := $(if $(filter yes,$(KEEP_GOING)),--keep-going)
+# VERBOSE=yes: progress bars over the frames of every analysis (MDAnalysis' verbose mode)
+VERBOSE ?= no
+VERBOSE_FLAG := $(if $(filter yes,$(VERBOSE)),--verbose)
 SIM_KEY := $(shell { printf '%s\n' $(SIM_CONFIG) $(if $(filter yes scan,$(BRANCH)),BRANCH=$(BRANCH)); cat $(TEMPLATE); } | md5sum | cut -c1-10)
 CAMPAIGN := $(BUILD)/$(PRESET)-$(SIM_KEY)
 
@@ -178,6 +181,10 @@ help:
 	@printf '  %-12s %s\n' "PHIS" "target area fractions [$(PHIS)]" "RHO" "size ratio of 'make' [$(RHO)]" \
 	  "SEED" "insertion seed [$(SEED)]" "GBIN" "bin width of g(xi) [$(GBIN)]" \
 	  "NP" "MPI ranks per LAMMPS run [$(NP)]" "JOBS" "runs at once [$(JOBS)]" \
+	  "BRANCH" "no, yes (branches of one growth) or scan (phi_c per packing) [$(BRANCH)]" \
+	  "SEEDS" "insertion seeds of a campaign (SEEDS_<rho> per size ratio) [$(SEEDS)]" \
+	  "VERBOSE" "yes: progress bars over the frames of each analysis [$(VERBOSE)]" \
+	  "KEEP_GOING" "yes: a failed run is recorded and the campaign goes on [$(KEEP_GOING)]" \
 	  "PRESET" "preset file inputs/presets/<name>.mk [$(PRESET)]" "BUILD" "output folder [$(BUILD)]"
 	@echo
 	@echo "Current campaign folder: $(CAMPAIGN)"
@@ -217,12 +224,12 @@ $(CAMPAIGN)/%/growth/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt | $(VENV_STAMP
 $(CAMPAIGN)/%/scan.json: $(CAMPAIGN)/%/growth/run.json $(RUN_ANALYSIS_SRC) workflow/scan.py \
   analysis/critical.py $(CAMPAIGN)/analysis.txt $(CAMPAIGN)/scan.txt | $(VENV_STAMP)
 	$(PY) -m workflow.scan --growth $(<D) --runs $(CAMPAIGN)/$(patsubst %/,%,$(dir $*)) \
-	  --out $@ --np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) --offsets "$(SCAN_OFFSETS)" \
+	  --out $@ --np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) $(VERBOSE_FLAG) --offsets "$(SCAN_OFFSETS)" \
 	  --always "$(call scan_far,$(call path_word,$*,rho))" \
 	  rho=$(call path_word,$*,rho) seed=$(call path_word,$*,seed) $(foreach v,$(SIM_VARS),$(v)=$($(v)))
 
 $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
-	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN)
+	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN) $(VERBOSE_FLAG)
 
 # ---- report per size ratio -------------------------------------------------------------------
 $(CAMPAIGN)/rho-%/report/report.md: $$(call results_of,$$*) $(REPORT_SRC)

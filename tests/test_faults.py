@@ -66,3 +66,70 @@ def test_not_a_dump(tmp_path):
     bad.write_text("hello\n")
     with pytest.raises(DumpError, match="not a LAMMPS dump"):
         open_dump(bad)
+
+
+@pytest.mark.lammps
+def test_a_blow_up_found_after_lammps_is_recorded_as_failed(tmp_path, monkeypatch):
+    """--keep-going: a run refused by the energy check becomes a failed run, not a crash."""
+    import json
+
+    from tests.conftest import TINY_RUN
+    from workflow import run as runner
+
+    def blow_up(series, work):
+        raise RunError(f"run {work} failed: K + U grew from 1 to 2 (blow-up)")
+
+    monkeypatch.setattr(runner, "check_relaxation_energy", blow_up)
+    out = tmp_path / "run"
+    args = [f"{k}={v}" for k, v in (TINY_RUN | {"grow_dump": 0}).items()]
+    assert runner.main(["--out", str(out), "--quiet", "--keep-going", *args]) == 0
+    record = json.loads((out / "run.json").read_text())
+    assert record["failed"] and "K + U grew" in record["reason"]
+
+
+@pytest.mark.lammps
+def test_killed_analysis_leaves_no_result_and_runs_again_identically(tiny_run, tmp_path):
+    import json
+    import os
+    import shutil
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    reference = json.loads((tiny_run / "result.json").read_text())
+    for delay in (0.3, 0.8, 1.5):  # kill -9 at several moments of the analysis
+        run = tmp_path / f"run-{delay}"
+        shutil.copytree(tiny_run, run)
+        (run / "result.json").unlink()
+        proc = subprocess.Popen([sys.executable, "-m", "analysis.run_analysis", str(run)],
+                                cwd=root, start_new_session=True, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+        time.sleep(delay)
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        if (run / "result.json").exists():  # finished before the kill: must be complete
+            assert json.loads((run / "result.json").read_text())["static"]
+        subprocess.run([sys.executable, "-m", "analysis.run_analysis", str(run)], cwd=root,
+                       check=True, capture_output=True)
+        again = json.loads((run / "result.json").read_text())
+        for key in ("static", "g_plus", "relaxation", "checks", "contact_numbers"):
+            assert again[key] == reference[key], key
+
+
+@pytest.mark.lammps
+def test_verbose_analysis_shows_progress_over_frames(tiny_run, tmp_path):
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    run = tmp_path / "run"
+    shutil.copytree(tiny_run, run)
+    proc = subprocess.run([sys.executable, "-m", "analysis.run_analysis", str(run), "--verbose"],
+                          cwd=Path(__file__).resolve().parents[1], capture_output=True, text=True,
+                          check=True)
+    n_frames = (run / "dump.relax.lammpstrj").read_text().count("ITEM: TIMESTEP")
+    assert f"{n_frames}/{n_frames}" in proc.stderr  # the bar over the relaxation frames

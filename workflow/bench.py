@@ -46,6 +46,15 @@ BASE = {"rho": 1.4, "phi0": 0.40, "kn": 4.0e5, "etan": 1.0, "dtfactor": 50, "see
 #: The project's speed settings and the naive baseline's.
 PROJECT = {"adapt_every": 10, "skin": 0.1, "neigh_check": "yes"}
 NAIVE = {"adapt_every": 1, "skin": 0.3, "neigh_check": "no"}
+#: Sizes of the benchmark systems: "full" for make bench, "tiny" for the tests of this code.
+SIZES = {
+    "full": {"md_N": 4096, "md_tmax": 1.0, "adapt_N": 256, "adapt_seeds": (1, 2, 3, 4),
+             "adapt_tmax": 100.0, "adapt_gr": 1e-2, "base_N": 2048, "small_N": 1024, "tiles": (1, 2, 3, 4),
+             "scaling_tmax": 0.1},
+    "tiny": {"md_N": 64, "md_tmax": 0.05, "adapt_N": 32, "adapt_seeds": (1, 2),
+             "adapt_tmax": 0.05, "adapt_gr": 0.1, "base_N": 32, "small_N": 16, "tiles": (1, 2),
+             "scaling_tmax": 0.02},
+}
 _LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 
 
@@ -133,14 +142,14 @@ def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
     return rec
 
 
-def adapt_convergence(out: Path, seeds=(1, 2, 3, 4), n: int = 256, phi: float = 0.86,
-                      gr: float = 1e-2, jobs: int = 2) -> dict:
+def adapt_convergence(out: Path, seeds=(1, 2, 3, 4), n: int = 256, phi: float = 0.87,
+                      gr: float = 1e-2, tmax: float = 100.0, jobs: int = 2) -> dict:
     """ADAPT_EVERY 10 against 1 (all else the project's), over seeds: final statistics."""
     jobs_list = []
     for every in (10, 1):
         for seed in seeds:
             values = {**BASE, **PROJECT, "N": n, "gr": gr, "phi": phi, "seed": seed,
-                      "adapt_every": every, "tmax": 100.0}
+                      "adapt_every": every, "tmax": tmax}
             jobs_list.append((every, seed, out / f"adapt-{every}" / f"seed-{seed}", values))
     with ThreadPoolExecutor(max_workers=jobs) as pool:
         list(pool.map(lambda j: _run(j[2], j[3]), jobs_list))
@@ -254,7 +263,7 @@ def _analysis_timings(frame, kn, etan, repeats=3) -> dict:
 
 
 def scaling(out: Path, base_n: int = 2048, phi: float = 0.85, gr: float = 5e-2,
-            tiles=(1, 2, 3, 4), small_n: int = 1024) -> dict:
+            tiles=(1, 2, 3, 4), small_n: int = 1024, tmax: float = 0.1) -> dict:
     """Cost per atom-step against N (tiles of one packing) and ranks; analysis timings."""
     rec = {"base_N": base_n, "phi": phi, "points": []}
     growths = {}
@@ -269,7 +278,7 @@ def scaling(out: Path, base_n: int = 2048, phi: float = 0.85, gr: float = 5e-2,
         n = n0 * k * k
         run = _run(out / f"scaling-N{n}-np{ranks}",
                    {**BASE, **PROJECT, "N": n, "gr": gr, "phi": phi, "restart_in": str(tiled),
-                    "tmax": 0.1, "ppd": 1}, ranks=ranks)
+                    "tmax": tmax, "ppd": 1}, ranks=ranks)
         rec["points"].append({"N": n, "ranks": ranks, "md_rate": run["md"]["rate"],
                               "ns_per_atom_step": 1e9 / run["md"]["rate"],
                               "folder": run["folder"]})
@@ -307,7 +316,8 @@ def _verdict(ok: bool) -> str:
 def write_markdown(rec: dict, path: Path):
     md = rec["md_throughput"]
     lines = ["# Benchmarks", "", f"Machine: {rec['provenance']['platform']}; commit "
-             f"{rec['provenance'].get('git_commit', '?')}; {rec['wall_seconds']:.0f} s in all.", "",
+             f"{rec['provenance'].get('git_commit', '?')}; sizes {rec['size']}; "
+             f"{rec['wall_seconds']:.0f} s in all.", "",
              "## 1. MD throughput (rho = 1.4, N = %d, phi = %g)" % (md["N"], md["phi"]), "",
              "Project: adapt every 10 steps, skin 0.1, lists rebuilt when needed; naive: adapt "
              "and rebuild every step, skin 0.3; both dt = t_c/50.  Pure MD rate from LAMMPS' "
@@ -375,15 +385,21 @@ def main(argv=None) -> int:
     parser.add_argument("--out", required=True, help="benchmark folder")
     parser.add_argument("--campaign", help="a finished scan or branched campaign folder")
     parser.add_argument("--jobs", type=int, default=2, help="concurrent runs for section 2")
+    parser.add_argument("--size", choices=sorted(SIZES), default="full",
+                        help="system sizes (tiny: to test this code in seconds)")
     args = parser.parse_args(argv)
+    z = SIZES[args.size]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     start = time.time()
-    rec = {"provenance": provenance()}
-    steps = [("md_throughput", lambda: md_throughput(out)),
+    rec = {"provenance": provenance(), "size": args.size}
+    steps = [("md_throughput", lambda: md_throughput(out, n=z["md_N"], tmax=z["md_tmax"])),
              ("relaxation_series", lambda: relaxation_series_timing(out / "relax-project")),
-             ("scaling", lambda: scaling(out)),
-             ("adapt_convergence", lambda: adapt_convergence(out, jobs=args.jobs))]
+             ("scaling", lambda: scaling(out, base_n=z["base_N"], small_n=z["small_N"],
+                                         tiles=z["tiles"], tmax=z["scaling_tmax"])),
+             ("adapt_convergence", lambda: adapt_convergence(
+                 out, seeds=z["adapt_seeds"], n=z["adapt_N"], tmax=z["adapt_tmax"], gr=z["adapt_gr"],
+                 jobs=args.jobs))]
     if args.campaign:
         steps.append(("branching", lambda: branching_cost(Path(args.campaign))))
     for name, step in steps:

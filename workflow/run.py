@@ -25,7 +25,7 @@ from .params import PARAMS, ParameterError, validate
 from .provenance import provenance
 from .render import render_file
 
-__all__ = ["run_simulation", "record_failure", "lammps_executable", "read_status", "RunError",
+__all__ = ["run_simulation", "write_failure", "record_failure", "lammps_executable", "read_status", "RunError",
            "main"]
 
 TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "jamming2d.lmp"
@@ -171,13 +171,15 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
     if rc != 0 or not status_file.exists():
         reason = "; ".join(errors) or f"LAMMPS exited with status {rc}"
         tail = _tail(work / log_file)
-        (work / "failure.json").write_text(json.dumps(
-            {"failed": True, "reason": reason, "exit_status": rc, "log_tail": tail,
-             "params": params, "wall_seconds": round(time.time() - start, 3)}, indent=1) + "\n")
+        write_failure(work, reason, params, rc, tail, wall)
         raise RunError(f"run {work} failed: {reason}\n--- tail of {work / log_file} ---\n"
                        f"{tail}")
     status = read_status(status_file)
-    check_relaxation_energy(work / "relax.dat", work)
+    try:
+        check_relaxation_energy(work / "relax.dat", work)
+    except RunError as exc:
+        write_failure(work, str(exc), params, rc, _tail(work / log_file), wall)
+        raise
     steps = status["n_grow"] + status["steps_relax"]
     record = {
         "params": params,
@@ -204,6 +206,15 @@ def _finish(work: Path, out_dir: Path, record: dict) -> dict:
         shutil.rmtree(out_dir)
     work.rename(out_dir)
     return record
+
+
+def write_failure(work: Path, reason: str, params: dict, exit_status=None, log_tail: str = "",
+                  wall: float = 0.0):
+    """failure.json in the partial folder ``work``: why the run failed (read by record_failure)."""
+    work.mkdir(parents=True, exist_ok=True)
+    (work / "failure.json").write_text(json.dumps(
+        {"failed": True, "reason": reason, "exit_status": exit_status, "log_tail": log_tail,
+         "params": params, "wall_seconds": round(wall, 3)}, indent=1) + "\n")
 
 
 def record_failure(out_dir) -> dict:
@@ -366,11 +377,7 @@ def main(argv=None) -> int:
         if args.keep_going and missing_branch and len(exc.messages) == 1:
             # the growth this branch needs failed: record the branch as failed too
             work = Path(args.out).with_name(Path(args.out).name + ".tmp")
-            work.mkdir(parents=True, exist_ok=True)
-            (work / "failure.json").write_text(json.dumps(
-                {"failed": True, "reason": f"no branch to relax: {missing_branch[0]}",
-                 "exit_status": None, "log_tail": "", "params": values,
-                 "wall_seconds": 0.0}, indent=1) + "\n")
+            write_failure(work, f"no branch to relax: {missing_branch[0]}", values)
             record_failure(args.out)
             return 0
         return 2

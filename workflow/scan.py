@@ -77,7 +77,8 @@ def _relax(phi: str, args, values: dict) -> Path:
             status = runner.main(argv)
             if status != 0:
                 raise RuntimeError(f"relaxation of branch phi = {phi} failed (exit {status})")
-        status = run_analysis.main([str(out), "--gbin", str(args.gbin)])
+        status = run_analysis.main([str(out), "--gbin", str(args.gbin)]
+                                   + (["--verbose"] if args.verbose else []))
         if status != 0:
             raise RuntimeError(f"analysis of {out} failed (exit {status})")
     return result
@@ -129,6 +130,7 @@ def main(argv=None) -> int:
     parser.add_argument("--always", default="", help="branches relaxed in any case (one quoted list)")
     parser.add_argument("--gbin", type=float, default=1e-3, help="bin width of g(xi)")
     parser.add_argument("--np", type=int, default=1, help="MPI ranks per run")
+    parser.add_argument("--verbose", action="store_true", help="progress bars of the analyses")
     parser.add_argument("--keep-going", action="store_true",
                         help="a failed relaxation is recorded (counted as not jammed)")
     parser.add_argument("assignments", nargs="*", help="name=value simulation parameters")

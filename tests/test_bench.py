@@ -1,0 +1,37 @@
+"""The benchmark code on tiny systems (make bench runs it at full size; no timing is tested)."""
+import json
+
+import pytest
+
+from workflow.bench import loop_times, main, md_rate
+
+pytestmark = pytest.mark.slow
+
+
+def test_loop_times_are_read_from_a_lammps_log(tmp_path):
+    log = tmp_path / "log.lammps"
+    log.write_text("Loop time of 0.5 on 2 procs for 1000 steps with 64 atoms\n\nx\n"
+                   "Loop time of 1e-06 on 2 procs for 0 steps with 64 atoms\n"
+                   "Loop time of 1.5 on 2 procs for 3000 steps with 64 atoms\n")
+    assert loop_times(log)[0] == (0.5, 2, 1000, 64)
+    rate = md_rate(log)
+    assert rate["runs"] == 2 and rate["rate"] == pytest.approx(64 * 4000 / 2.0)
+
+
+def test_tiny_bench_runs_and_reports(tmp_path):
+    assert main(["--out", str(tmp_path), "--size", "tiny", "--jobs", "1"]) == 0
+    rec = json.loads((tmp_path / "bench.json").read_text())
+    md = rec["md_throughput"]
+    for stage in ("growth", "relax"):
+        assert md[f"{stage}_project"]["md"]["rate"] > 0 and md[f"{stage}_naive"]["md"]["rate"] > 0
+    # the naive baseline rebuilt its lists every step, the project only when needed
+    inputs = {name: (tmp_path / f"relax-{name}" / "in.lammps").read_text()
+              for name in ("project", "naive")}
+    assert "variable neigh_check index no " in inputs["naive"]
+    assert "variable neigh_check index yes " in inputs["project"]
+    # the same start, integrated with other list settings: the same trajectory to round-off
+    assert md["relax_convergence"]["project_vs_naive"]["chi_max_rel"] < 1e-9
+    frame = rec["scaling"]["analysis_frame"]
+    assert frame["check"]["n_contacts_all"] == frame["check"]["baseline_n_contacts"]
+    assert {p["N"] for p in rec["scaling"]["points"]} == {16, 32, 128}
+    assert "## 5. Cost per atom-step" in (tmp_path / "bench.md").read_text()
