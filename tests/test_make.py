@@ -17,6 +17,8 @@ def make(*args, build):
 
 
 def test_smoke_campaign_produces_the_report(tmp_path):
+    before = make("status", "PRESET=smoke", "RHOS=1.4", build=tmp_path)
+    assert before.returncode == 0 and before.stdout.strip().endswith(": 2 pending"), before.stdout
     proc = make("rho-1.4", "PRESET=smoke", build=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     reports = list(tmp_path.glob("smoke-*/rho-1.4/report/report.md"))
@@ -33,6 +35,8 @@ def test_smoke_campaign_produces_the_report(tmp_path):
     # nothing left to do: a second make runs nothing
     again = make("rho-1.4", "PRESET=smoke", build=tmp_path)
     assert again.returncode == 0 and "workflow.run" not in again.stdout
+    after = make("status", "PRESET=smoke", "RHOS=1.4", build=tmp_path)
+    assert after.stdout.strip().endswith(": 2 analysed") and "stop=" in after.stdout
 
 
 @pytest.mark.parametrize("args,expect", [
@@ -119,6 +123,8 @@ def test_scan_campaign_through_make(tmp_path):
     assert "0.89" in relaxed and set(scan["probed"]) <= relaxed
     assert len(scan["runs"]) < len(grid)  # the bisection did not relax every branch
     assert list(tmp_path.glob("smoke-*/rho-1.4/report/report.md"))
+    status = make("status", *SCAN, "RHOS=1.4", build=tmp_path).stdout
+    assert "scan scanned" in status and "phi_c in" in status and "1 scans scanned" in status
     # a scan resumes: an unfinished relaxation is made again, the others are kept
     victim = scan_file.parent.parent / f"phi-{scan['probed'][-1]}" / "seed-1"
     kept = {p: p.stat().st_mtime for p in scan_file.parent.parent.glob("phi-*/seed-1/run.json")

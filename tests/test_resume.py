@@ -62,19 +62,23 @@ def _kill_when(out, args, ready):
     assert not out.exists(), "a killed run must not look finished"
 
 
+def _growth_checkpoint_past(step):
+    """A predicate on a run's work folder: its growth checkpoint is at ``step`` or later."""
+    def ready(work):
+        try:
+            return int((work / "grow.resume").read_text().split()[0]) >= step
+        except (OSError, ValueError, IndexError):
+            return False
+    return ready
+
+
 def test_killed_growth_resumes_from_its_checkpoint_bit_identically(tmp_path):
     run = RUN | {"tmax": 0.2, "grow_ckpt": 20000}
     reference = tmp_path / "reference"
     run_simulation(reference, run, quiet=True)
 
-    def two_checkpoints(work):
-        try:
-            return int((work / "grow.resume").read_text().split()[0]) >= 40000
-        except (OSError, ValueError, IndexError):
-            return False
-
     out = tmp_path / "killed"
-    _kill_when(out, [f"{k}={v}" for k, v in run.items()], two_checkpoints)
+    _kill_when(out, [f"{k}={v}" for k, v in run.items()], _growth_checkpoint_past(40000))
     record = run_simulation(out, run, quiet=True)
     assert record["resumed_stage"] == "growth" and record["resumed_after_checkpoint"] >= 40000
     assert record["resumed_after_checkpoint"] % 20000 == 0
@@ -109,14 +113,8 @@ def test_killed_branched_growth_resumes_with_the_same_branches(tmp_path):
     reference = tmp_path / "reference"
     run_simulation(reference, run, quiet=True)
 
-    def past_first_branch(work):  # checkpoint between the branches 0.6 and 0.7
-        try:
-            return int((work / "grow.resume").read_text().split()[0]) >= 100000
-        except (OSError, ValueError, IndexError):
-            return False
-
-    out = tmp_path / "killed"
-    _kill_when(out, [f"{k}={v}" for k, v in run.items()], past_first_branch)
+    out = tmp_path / "killed"  # killed after a checkpoint between the branches 0.6 and 0.7
+    _kill_when(out, [f"{k}={v}" for k, v in run.items()], _growth_checkpoint_past(100000))
     record = run_simulation(out, run, quiet=True)
     assert record["resumed_stage"] == "growth"
     for name in ("grow.dat", "branches.dat", "status.txt"):
