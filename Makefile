@@ -67,7 +67,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.installed
 RUN_ANALYSIS_SRC := $(addprefix analysis/,__init__.py dumps.py contacts.py rdf.py relaxation.py \
-  physics.py run_analysis.py) workflow/provenance.py
+  physics.py pictures.py run_analysis.py) workflow/provenance.py
 REPORT_SRC := analysis/report.py analysis/critical.py
 PAPER_SRC := $(addprefix analysis/,fitting.py critical.py reproduction.py compare.py table1.py \
   table2.py figures.py paper_report.py) $(wildcard inputs/reference/*.csv)
@@ -225,6 +225,7 @@ $(CAMPAIGN)/%/scan.json: $(CAMPAIGN)/%/growth/run.json $(RUN_ANALYSIS_SRC) workf
   analysis/critical.py $(CAMPAIGN)/analysis.txt $(CAMPAIGN)/scan.txt | $(VENV_STAMP)
 	$(PY) -m workflow.scan --growth $(<D) --runs $(CAMPAIGN)/$(patsubst %/,%,$(dir $*)) \
 	  --out $@ --np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) $(VERBOSE_FLAG) --offsets "$(SCAN_OFFSETS)" \
+	  --analysis-code "$(RUN_ANALYSIS_SRC)" \
 	  --always "$(call scan_far,$(call path_word,$*,rho))" \
 	  rho=$(call path_word,$*,rho) seed=$(call path_word,$*,seed) $(foreach v,$(SIM_VARS),$(v)=$($(v)))
 

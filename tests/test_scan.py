@@ -71,3 +71,32 @@ def test_fluid_stop_counts_as_unjammed():
     run = scan_runs({1: 0.845})[0]
     assert run["stop_reason"] == "fluid" and not is_jammed(run | {"n_backbone": 10,
                                                                    "mean_overlap": 1e-4})
+
+
+def test_a_scan_redoes_analyses_older_than_the_analysis_code(tmp_path, monkeypatch):
+    """A finished relaxation is reused, its analysis is redone when the code changed."""
+    import argparse
+    import json
+    import os
+
+    from workflow import scan
+
+    out = tmp_path / "phi-0.85" / "seed-1"
+    out.mkdir(parents=True)
+    (out / "run.json").write_text("{}")
+    (out / "result.json").write_text(json.dumps({"old": True}))
+    calls = []
+    monkeypatch.setattr(scan.run_analysis, "main", lambda argv: calls.append(argv) or 0)
+    monkeypatch.setattr(scan.runner, "main", lambda argv: pytest.fail("simulation re-run"))
+    code = tmp_path / "analysis_code.py"
+    code.write_text("# stands for the analysis code\n")
+    args = argparse.Namespace(runs=str(tmp_path), gbin=1e-3, verbose=False, growth=".",
+                              np=1, keep_going=False, analysis_code=[str(code)])
+    stamp = scan._analysis_stamp([code])
+    os.utime(out / "run.json", (stamp - 20, stamp - 20))
+    os.utime(out / "result.json", (stamp + 10, stamp + 10))
+    scan._relax("0.85", args, {"seed": 1})
+    assert calls == []  # up to date: nothing redone
+    os.utime(out / "result.json", (stamp - 10, stamp - 10))
+    scan._relax("0.85", args, {"seed": 1})
+    assert len(calls) == 1 and calls[0][0] == str(out)

@@ -63,13 +63,23 @@ def bisect_jamming(n: int, jammed) -> tuple[int | None, int | None, list[int]]:
     return (lo if lo >= 0 else None), (hi if hi < n else None), probed
 
 
+def _analysis_stamp(sources) -> float:
+    """Newest modification time of the analysis code files (0 if none are given)."""
+    return max((Path(p).stat().st_mtime for p in sources), default=0.0)
+
+
 def _relax(phi: str, args, values: dict) -> Path:
-    """Run (or reuse) and analyse the relaxation of branch ``phi``; return its result.json."""
+    """Run (or reuse) and analyse the relaxation of branch ``phi``; return its result.json.
+
+    A finished simulation is reused; its analysis is redone if older than the simulation or
+    than the analysis code (as Make does for the runs of an ordinary campaign).
+    """
     out = Path(args.runs) / f"phi-{phi}" / f"seed-{values['seed']}"
     result = out / "result.json"
     run_json = out / "run.json"
     if not (run_json.exists() and result.exists()
-            and result.stat().st_mtime >= run_json.stat().st_mtime):
+            and result.stat().st_mtime >= max(run_json.stat().st_mtime,
+                                               _analysis_stamp(args.analysis_code))):
         if not run_json.exists():
             restart = Path(args.growth).resolve() / f"restart.phi-{phi}.bin"
             argv = ["--out", str(out), "--np", str(args.np)] + (["--keep-going"] if args.keep_going else [])
@@ -131,6 +141,9 @@ def main(argv=None) -> int:
     parser.add_argument("--gbin", type=float, default=1e-3, help="bin width of g(xi)")
     parser.add_argument("--np", type=int, default=1, help="MPI ranks per run")
     parser.add_argument("--verbose", action="store_true", help="progress bars of the analyses")
+    parser.add_argument("--analysis-code", default="",
+                        help="the per-run analysis code (one quoted list of files): results "
+                             "older than any of them are analysed again")
     parser.add_argument("--keep-going", action="store_true",
                         help="a failed relaxation is recorded (counted as not jammed)")
     parser.add_argument("assignments", nargs="*", help="name=value simulation parameters")
@@ -138,6 +151,7 @@ def main(argv=None) -> int:
     try:
         args.offsets = [int(v) for v in args.offsets.split()]
         args.always = args.always.split()
+        args.analysis_code = args.analysis_code.split()
         values = runner.parse_assignments(args.assignments)
         if "rho" not in values or "seed" not in values:
             raise ParameterError(["rho=... and seed=... are required"])
