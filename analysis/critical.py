@@ -14,8 +14,8 @@ Methods (documented in the report):
   averaged over seeds; then <delta> = B_delta (phi - phi_c)^mu (Eq. 5) at that phi_c.
   Cross-checks: the same law with phi_c free, and phi where z(phi) reaches z_c = 4;
 * amplitudes and exponents per rho (Eqs. 6-9): power-law fits against <delta> of p (A_p,
-  psi), Delta z = z - 4 (A_z, zeta), g_+ (A_+, eta_+ with g_+ = A_+ <delta>^-eta_+) and
-  delta_m (A_m, lambda);
+  psi), Delta z = z - 4 (A_z, zeta), g_+ (A_+, eta_+ with g_+ = A_+ <delta>^-eta_+; g_+ with
+  a bin that resolves the contact peak, analysis.rdf) and delta_m (A_m, lambda);
 * pooled exponents (Table 2): one exponent shared by all rho, one amplitude per rho, least
   squares on the logarithms;
 * relaxation (Eqs. 11, 12): per run, chi(t) fitted by a stretched exponential (tau, beta)
@@ -81,7 +81,9 @@ def load_runs(paths) -> list[dict]:
             "rho": r["rho"], "phi": r["phi"], "seed": r["seed"], "N": r["N"],
             "kn": r["params"]["kn"], "stop_reason": r["stop_reason"],
             "mean_overlap": s["mean_overlap"], "max_overlap": s["max_overlap"], "z": s["z"],
-            "pressure": s["pressure"], "g_plus": r["g_plus"], "n_backbone": s["n_backbone"],
+            "pressure": s["pressure"], "n_backbone": s["n_backbone"],
+            # the resolved first peak where recorded (see analysis.rdf), else the fixed bin's
+            "g_plus": r.get("g_plus_resolved", r["g_plus"]), "g_plus_fixed_bin": r["g_plus"],
             "rattler_fraction": s["rattler_fraction"], "K_over_U": s["K_over_U"],
             "time": np.asarray(r["relaxation"]["time"], float),
             "chi": np.asarray(r["relaxation"]["chi"], float), "path": str(path),

@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .critical import TAIL_CHI  # noqa: E402
 from .reproduction import reference_table  # noqa: E402
 
 MARKERS = {"1.2": "o", "1.4": "s", "1.6": "^", "1.8": "v", "2.0": "D", "2.2": "<", "2.4": ">"}
@@ -75,29 +76,36 @@ def fig2(fits, out):
 
 def fig3(fits, out):
     """(a) chi(t) with the stretched-exponential fits; (b) chi/C_L with the long-time tail."""
-    runs = fits["relaxation"].get("runs", [])
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    runs = [r for r in fits["relaxation"].get("runs", []) if r["dphi"] > 0]
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11.5, 4.2), constrained_layout=True)
     cmap = plt.get_cmap("viridis")
-    for k, r in enumerate(sorted(runs, key=lambda r: r["dphi"])):
+    # colour by log10(delta phi), so that many runs (seeds x phi) stay readable
+    logs = np.log10([r["dphi"] for r in runs]) if runs else np.zeros(1)
+    norm = matplotlib.colors.Normalize(vmin=logs.min(), vmax=max(logs.max(), logs.min() + 1e-9))
+    for r in sorted(runs, key=lambda r: r["dphi"]):
         t, chi = np.array(r["time"]), np.array(r["chi"])
         ok = (t > 0) & np.isfinite(chi) & (chi > 0)
-        color = cmap(k / max(1, len(runs) - 1))
-        a.semilogx(t[ok], chi[ok], "o", ms=3, color=color, label=f"dphi = {r['dphi']:.1e}")
+        color = cmap(norm(np.log10(r["dphi"])))
+        marker = "x" if r.get("stop_reason") == "tmax" else "o"
+        a.semilogx(t[ok], chi[ok], marker, ms=3, color=color)
         if "values" in r["stretched"]:
             tau, beta = r["stretched"]["values"]["tau"], r["stretched"]["values"]["beta"]
             a.semilogx(t[ok], np.exp(-(t[ok] / tau) ** beta), ":", color=color)
         if "values" in r["tail"]:
             c_l, alpha = r["tail"]["values"]["C_L"], r["tail"]["values"]["alpha"]
             b.loglog(t[ok], chi[ok] / c_l, "o", ms=3, color=color)
-            b.loglog(t[ok], t[ok] ** -alpha, ":", color=color)
+            tail = ok & (chi < TAIL_CHI)  # the fitted window only
+            b.loglog(t[tail], t[tail] ** -alpha, "-", lw=0.8, color=color)
     a.set_xlabel("t [t_u]")
     a.set_ylabel("chi(t)")
     a.set_ylim(-0.05, 1.3)
-    a.legend(fontsize=6)
-    a.set_title(f"(a) rho = {fits['relaxation'].get('rho')}: Eq. (11) fits dotted")
+    a.set_title(f"(a) rho = {fits['relaxation'].get('rho')}: Eq. (11) fits dotted; "
+                "x: cut at TMAX", fontsize=9)
+    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=b,
+                 label="log10(delta phi)")
     b.set_xlabel("t [t_u]")
     b.set_ylabel("chi(t) / C_L")
-    b.set_title("(b) long-time tail, Eq. (12) fits dotted")
+    b.set_title(f"(b) long-time tail, Eq. (12) fits (lines) where chi < {TAIL_CHI:g}")
     _save(fig, out / "fig3_relaxation.png")
 
 

@@ -122,6 +122,13 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
                            f"{ex('max_overlap')} | {e['not_relaxed'] or '-'} |")
     lines += ["Exponents per size ratio:", ""] + per_rho_exp + [""]
     lines += ["## Table 2: exponents pooled over size ratios, and the relaxation", "", t2]
+    fixed = fits["pooled"].get("eta_plus_fixed_bin", {})
+    if "values" in fixed:
+        lines += [f"g_+ is the first peak of g(xi) measured with a bin that resolves the contact "
+                  f"peak (a tenth of the mean scaled overlap).  With the fixed bin GBIN instead, "
+                  f"the pooled eta_+ is {fixed['values']['exponent']:.3f} ± "
+                  f"{fixed['errors']['exponent']:.3f}: a bin wider than the overlaps caps g_+ "
+                  "near phi_c (the peak then sits in one bin), which flattens g_+(<delta>).", ""]
     lines += ["## Figures", "", "![Fig. 1](fig1_phi_c.png)", "", "![Fig. 2](fig2_scaling.png)", "",
               "![Fig. 3](fig3_relaxation.png)", "", "![Fig. 4](fig4_tau_beta.png)", ""]
     lines += ["## Independent values from the literature", "",
@@ -140,7 +147,8 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
     lines += ["", "## The paper's own numbers", ""] + _paper_consistency() + [""]
     lines += ["## Settings", "", "```", settings.strip(), "```", ""]
     prov = fits["provenance"]
-    lines += [f"Made with git commit `{prov['git_commit']}`, Python {prov['python']}, "
+    commits = ", ".join(f"`{c}`" for c in fits.get("result_commits", [])) or "unknown"
+    lines += [f"Runs analysed at git commit(s) {commits}; made with Python {prov['python']}, "
               + ", ".join(f"{k} {v}" for k, v in sorted(prov["packages"].items()) if v) + ".", ""]
     return "\n".join(lines)
 

@@ -6,8 +6,11 @@ mean); in xi all contacts sit at xi <= 1 and the first peak g_+ is a single one 
 Normalisation: the ideal-gas count of pairs with xi in [a, b) is
 pi (b^2 - a^2) / A * sum_{i<j} (r_i + r_j)^2 in 2D (4 pi/3 (b^3 - a^3) / V * sum (r_i + r_j)^3
 in 3D), so an uncorrelated configuration has g = 1.
-The height of the first peak depends on the bin width (contact overlaps near jamming are much
-narrower than any practical bin), so the bin width is a recorded parameter of every result.
+The height of the first peak depends on the bin width once the contact peak (width about the
+mean scaled overlap <delta/(r_i + r_j)>) is narrower than a bin: a fixed bin then caps g_+ at
+(number of contacts)/(bin) and hides its divergence.  So g_+ is also measured *resolved*, with
+a bin RESOLVE_BINS times narrower than the mean scaled overlap of the non-rattlers (never wider
+than the fixed bin); both, and both bin widths, are recorded.
 """
 from __future__ import annotations
 
@@ -19,12 +22,27 @@ from MDAnalysis.analysis.base import AnalysisBase
 from .contacts import find_contacts, find_pairs, remove_rattlers
 from .dumps import DumpAnalysis, ball_volume, frame_data
 
-__all__ = ["scaled_rdf", "first_peak", "ScaledRDF", "DEFAULT_BIN_WIDTH", "DEFAULT_XI_MAX"]
+__all__ = ["scaled_rdf", "first_peak", "resolved_bin_width", "ScaledRDF", "DEFAULT_BIN_WIDTH",
+           "DEFAULT_XI_MAX", "RESOLVE_BINS"]
 
 #: Default bin width of g(xi) (dimensionless).
 DEFAULT_BIN_WIDTH = 1.0e-3
 #: g(xi) is computed for 0 <= xi < DEFAULT_XI_MAX.
 DEFAULT_XI_MAX = 1.5
+#: Bins per mean scaled overlap for the resolved g_+.
+RESOLVE_BINS = 10
+#: The resolved g_+ is looked for in xi < PEAK_XI_MAX (the contact peak sits at xi <= 1).
+PEAK_XI_MAX = 1.2
+
+
+def resolved_bin_width(contacts, keep, radius, cap):
+    """Bin width RESOLVE_BINS times below the mean scaled overlap delta/(r_i + r_j) of the
+    contacts among the disks ``keep`` (non-rattlers), at most ``cap``."""
+    inside = keep[contacts.i] & keep[contacts.j]
+    if not inside.any():
+        return cap
+    scaled = contacts.overlap[inside] / (radius[contacts.i[inside]] + radius[contacts.j[inside]])
+    return float(min(cap, scaled.mean() / RESOLVE_BINS))
 
 
 def scaled_rdf(pos, radius, box, mask=None, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX):
@@ -78,6 +96,9 @@ class ScaledRDF(DumpAnalysis, AnalysisBase):
         Bin centres and g(xi), averaged over the analysed frames.
     results.g_plus, results.xi_plus : float
         Height and position of the first peak of the averaged g.
+    results.g_plus_resolved, results.bin_width_resolved : float
+        The first peak with a bin resolving the contact peak (:func:`resolved_bin_width`),
+        averaged over frames, and the mean of those bin widths.
     """
 
     def __init__(self, universe, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX,
@@ -91,15 +112,22 @@ class ScaledRDF(DumpAnalysis, AnalysisBase):
     def _prepare(self):
         self._sum = None
         self._frames = 0
+        self._resolved = []
+        self._resolved_bins = []
 
     def _single_frame(self):
         frame = frame_data(self._ts, self._path, trajectory=self._trajectory)
         mask = None
+        c = find_contacts(frame.pos, frame.radius, frame.box)
         if self.exclude_rattlers:
-            c = find_contacts(frame.pos, frame.radius, frame.box)
             mask, _ = remove_rattlers(frame.n, c.i, c.j)
         xi, g = scaled_rdf(frame.pos, frame.radius, frame.box, mask, self.bin_width,
                            self.xi_max)
+        keep = mask if mask is not None else np.ones(frame.n, dtype=bool)
+        width = resolved_bin_width(c, keep, frame.radius, self.bin_width)
+        xi_r, g_r = scaled_rdf(frame.pos, frame.radius, frame.box, mask, width, PEAK_XI_MAX)
+        self._resolved.append(first_peak(xi_r, g_r)[0])
+        self._resolved_bins.append(width)
         self._xi = xi
         self._sum = g if self._sum is None else self._sum + g
         self._frames += 1
@@ -109,3 +137,5 @@ class ScaledRDF(DumpAnalysis, AnalysisBase):
         self.results.g = self._sum / self._frames
         self.results.g_plus, self.results.xi_plus = first_peak(self.results.xi, self.results.g)
         self.results.bin_width = self.bin_width
+        self.results.g_plus_resolved = float(np.mean(self._resolved))
+        self.results.bin_width_resolved = float(np.mean(self._resolved_bins))

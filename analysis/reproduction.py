@@ -49,15 +49,17 @@ def _value(fit, name):
 def compute_fits(paths, relax_rho: float = 1.4) -> dict:
     """Every fitted number of the campaign made of the result files ``paths``."""
     runs = load_runs(paths)
-    failed = []
+    failed, commits = [], set()
     for path, _ in expand_results(paths):
         rec = json.loads(Path(path).read_text())
+        commits.add(rec.get("provenance", {}).get("git_commit", "unknown"))
         if rec.get("failed"):
             failed.append({k: rec[k] for k in ("rho", "phi", "seed", "reason")})
     by_rho = {}
     for r in runs:
         by_rho.setdefault(_rho_key(r["rho"]), []).append(r)
-    per_rho, pooled_input = {}, {k: {} for k in ("mu", "psi", "zeta", "eta_plus", "lambda")}
+    per_rho, pooled_input = {}, {k: {} for k in ("mu", "psi", "zeta", "eta_plus", "lambda",
+                                                  "eta_plus_fixed_bin")}
     for key, group in sorted(by_rho.items()):
         entry = {"rho": float(key), "R": size_dispersity(float(key)), "n_runs": len(group),
                  "n_jammed": sum(is_jammed(r) for r in group),
@@ -87,13 +89,15 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         pooled_input["psi"][key] = (delta, np.array([r["pressure"] / r["kn"] for r in jam]))
         pooled_input["zeta"][key] = (delta, np.array([r["z"] for r in jam]) - Z_ISOSTATIC)
         pooled_input["eta_plus"][key] = (delta, np.array([r["g_plus"] for r in jam]))
+        pooled_input["eta_plus_fixed_bin"][key] = (delta, np.array([r["g_plus_fixed_bin"]
+                                                                    for r in jam]))
         pooled_input["lambda"][key] = (delta, np.array([r["max_overlap"] for r in jam]))
     pooled = {}
     for name, groups in pooled_input.items():
         groups = {k: v for k, v in groups.items() if len(v[0]) >= 2}
         try:
             fit = pooled_exponent(groups).as_dict()
-            if name == "eta_plus":  # g_+ = A_+ <delta>^-eta_+
+            if name.startswith("eta_plus"):  # g_+ = A_+ <delta>^-eta_+
                 fit["values"]["exponent"] *= -1
             pooled[name] = fit
         except (ValueError, np.linalg.LinAlgError) as exc:
@@ -130,7 +134,8 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         betas = [f["stretched"]["values"]["beta"] for f in window]
         relaxation["beta_max_near_phi_c"] = float(max(betas)) if betas else float("nan")
     return {"per_rho": per_rho, "pooled": pooled, "relaxation": relaxation,
-            "n_results": len(runs), "failed": failed, "provenance": provenance()}
+            "n_results": len(runs), "failed": failed, "provenance": provenance(),
+            "result_commits": sorted(commits)}
 
 
 def _json_default(obj):

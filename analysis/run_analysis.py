@@ -111,6 +111,8 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
         "g_plus": rdf.results.g_plus if static["n_backbone"] > 0 else float("nan"),
         "xi_plus": rdf.results.xi_plus if static["n_backbone"] > 0 else float("nan"),
         "g_bin_width": bin_width,
+        "g_plus_resolved": rdf.results.g_plus_resolved if static["n_backbone"] > 0 else float("nan"),
+        "g_bin_width_resolved": rdf.results.bin_width_resolved,
         "restitution": _restitution_by_pair(frame, kn, etan),
         "checks": {
             "mass_over_disc_mass_max_deviation": float(np.max(np.abs(mass_ratio - 1.0))),

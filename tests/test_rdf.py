@@ -39,3 +39,27 @@ def test_uncorrelated_configuration_in_3d_has_g_equal_one():
     sel = xi > 0.8
     assert np.mean(g[sel]) == pytest.approx(1.0, abs=0.01)
     assert np.all(np.abs(g[sel] - 1.0) < 0.1)
+
+
+def test_resolved_bin_follows_the_overlap_and_uncovers_the_peak():
+    """A compressed lattice: every nearest pair overlaps by the same scaled amount eps.  A
+    fixed bin 100 times wider than eps caps g_+; the resolved bin (eps/RESOLVE_BINS) gives a
+    peak higher by the ratio of the bin widths, i.e. g_+ ~ 1/<delta> as the physics says."""
+    from analysis.contacts import find_contacts, remove_rattlers
+    from analysis.rdf import RESOLVE_BINS, resolved_bin_width
+
+    m = 20
+    for eps in (1e-5, 4e-5):
+        a = 1.0 / (1.0 + eps)  # 2r = 1: scaled overlap 1 - a
+        xs = (np.arange(m) + 0.5) * a
+        pos = np.array([[x, y] for x in xs for y in xs])
+        radius = np.full(m * m, 0.5)
+        box = np.array([m * a, m * a])
+        c = find_contacts(pos, radius, box)
+        keep, _ = remove_rattlers(len(pos), c.i, c.j)
+        width = resolved_bin_width(c, keep, radius, cap=1e-3)
+        assert width == pytest.approx((1 - a) / RESOLVE_BINS, rel=1e-9)
+        fixed = first_peak(*scaled_rdf(pos, radius, box, keep, 1e-3, 1.2))[0]
+        resolved = first_peak(*scaled_rdf(pos, radius, box, keep, width, 1.2))[0]
+        assert resolved / fixed == pytest.approx(1e-3 / width, rel=0.02)
+    assert resolved_bin_width(c, np.zeros(len(pos), bool), radius, cap=1e-3) == 1e-3
