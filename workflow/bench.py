@@ -115,7 +115,8 @@ def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
         rec[f"growth_{name}"] = _run(out / f"growth-{name}", growth | settings)
     restart = out / "growth-project" / f"restart.phi-{phi}.bin"
     relax = {**BASE, "N": n, "gr": gr, "phi": phi, "restart_in": str(restart), "tmax": tmax}
-    variants = {"project": PROJECT, "naive": NAIVE, "project_half_dt": PROJECT | {"dtfactor": 100}}
+    variants = {"project": PROJECT, "naive": NAIVE, "project_half_dt": PROJECT | {"dtfactor": 100},
+                "project_double_dt": PROJECT | {"dtfactor": 25}}
     for name, settings in variants.items():
         rec[f"relax_{name}"] = _run(out / f"relax-{name}", relax | settings)
     for stage in ("growth", "relax"):
@@ -126,7 +127,7 @@ def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
     results = {name: _analyse(out / f"relax-{name}") for name in variants}
     conv = {}
     ref = results["project"]
-    for name in ("naive", "project_half_dt"):
+    for name in ("naive", "project_half_dt", "project_double_dt"):
         other = results[name]
         row = {q: _rel(ref["static"][q], other["static"][q])
                for q in ("mean_overlap", "z", "pressure")}
@@ -139,6 +140,9 @@ def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
         row["chi_points"] = len(devs)
         conv[f"project_vs_{name}"] = row
     rec["relax_convergence"] = conv
+    # what a twice larger time step would buy (per time unit: atom-steps per simulated t_u)
+    rec["relax_double_dt_speedup"] = (rec["relax_project"]["wall_seconds"]
+                                      / rec["relax_project_double_dt"]["wall_seconds"])
     return rec
 
 
@@ -176,9 +180,14 @@ def branching_cost(campaign: Path) -> dict:
     """
     growth_steps, relax_steps, unbranched, walls = 0, 0, 0, 0.0
     n_growths = n_relax = 0
+    unused = []
     for growth in sorted(Path(campaign).glob("rho-*/*/seed-*/growth/run.json")):
         rec = json.loads(growth.read_text())
         n = rec["params"]["N"]
+        seed_dir = growth.parent.parent
+        if not list(seed_dir.parent.glob(f"phi-*/{seed_dir.name}/run.json")):
+            unused.append(str(growth.parent))  # grown, never branched (a dropped seed)
+            continue
         growth_steps += rec["atom_steps"]
         walls += rec["wall_seconds"]
         n_growths += 1
@@ -187,7 +196,6 @@ def branching_cost(campaign: Path) -> dict:
             parts = line.split()
             if parts and not line.startswith("#"):
                 branch_step[parts[2]] = int(parts[0])
-        seed_dir = growth.parent.parent
         for run_json in sorted(seed_dir.parent.glob(f"phi-*/{seed_dir.name}/run.json")):
             run = json.loads(run_json.read_text())
             if run.get("failed"):
@@ -198,7 +206,15 @@ def branching_cost(campaign: Path) -> dict:
             unbranched += run["atom_steps"] + branch_step[phi_text] * n
             n_relax += 1
     branched = growth_steps + relax_steps
+    # the span of the campaign's runs (first growth start to last result), against the sum of
+    # the runs' own wall times: how busy the cores were
+    starts = [p.stat().st_mtime - json.loads(p.read_text())["wall_seconds"]
+              for p in Path(campaign).glob("rho-*/*/seed-*/growth/run.json")]
+    ends = [p.stat().st_mtime for p in Path(campaign).glob("rho-*/*/phi-*/seed-*/result.json")]
+    span = max(ends) - min(starts) if starts and ends else float("nan")
     return {"campaign": str(campaign), "growths": n_growths, "relaxations": n_relax,
+            "unused_growths": unused,
+            "span_seconds": span, "busy_cores": walls / span if span == span else float("nan"),
             "atom_steps_branched": branched, "atom_steps_growth": growth_steps,
             "atom_steps_relaxation": relax_steps, "atom_steps_unbranched": unbranched,
             "ratio": unbranched / branched if branched else float("nan"),
@@ -335,10 +351,15 @@ def write_markdown(rec: dict, path: Path):
               "| against | <delta> | z | p | chi(t), max over %s checkpoints | within 1 %% |"
               % "common", "|---|---|---|---|---|---|"]
     for name, row in md["relax_convergence"].items():
-        worst = max(row["mean_overlap"], row["z"], row["pressure"], row["chi_max_rel"])
+        values = [row["mean_overlap"], row["z"], row["pressure"], row["chi_max_rel"]]
+        verdict = ("n/a (no contact network)" if any(v != v for v in values)
+                   else _verdict(max(values) <= 0.01))
         lines.append(f"| {name.removeprefix('project_vs_')} | {row['mean_overlap']:.2e} | "
                      f"{row['z']:.2e} | {row['pressure']:.2e} | {row['chi_max_rel']:.2e} "
-                     f"({row['chi_points']}) | {_verdict(worst <= 0.01)} |")
+                     f"({row['chi_points']}) | {verdict} |")
+    lines += ["", f"A twice larger time step (dt = t_c/25) would relax the same time "
+              f"{md['relax_double_dt_speedup']:.2f}x faster (wall); its deviations are in the "
+              "row double_dt above (the campaign keeps t_c/50).", ""]
     ad = rec["adapt_convergence"]
     lines += ["", f"Growth: ADAPT_EVERY = 10 against 1, N = {ad['N']}, g_r = {ad['gr']:g}, "
               f"phi = {ad['phi']}, seeds {ad['seeds']} (different packings: the comparison is "
@@ -357,7 +378,10 @@ def write_markdown(rec: dict, path: Path):
                   f"| branched (as run) | {br['atom_steps_branched']:.4e} |",
                   f"| of which growth | {br['atom_steps_growth']:.4e} |",
                   f"| one growth per run | {br['atom_steps_unbranched']:.4e} |",
-                  f"| ratio (target 5x) | {br['ratio']:.2f}: {_verdict(br['ratio'] >= 5)} |", ""]
+                  f"| ratio (target 5x) | {br['ratio']:.2f}: {_verdict(br['ratio'] >= 5)} |", "",
+                  f"The runs spanned {br['span_seconds'] / 60:.1f} min and took "
+                  f"{br['lammps_wall_seconds_branched'] / 60:.1f} min of LAMMPS wall time: "
+                  f"{br['busy_cores']:.2f} cores busy on average (analysis not counted).", ""]
     else:
         lines += ["(no finished campaign given: --campaign)", ""]
     sc = rec["scaling"]
