@@ -13,6 +13,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from .compare import FLAG_SIGMAS
 from .critical import size_dispersity
 from .physics import disc_mass, restitution
@@ -122,6 +124,22 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
                            f"{ex('max_overlap')} | {e['not_relaxed'] or '-'} |")
     lines += ["Exponents per size ratio:", ""] + per_rho_exp + [""]
     lines += ["## Table 2: exponents pooled over size ratios, and the relaxation", "", t2]
+    finite = fits["pooled"].get("zeta_finite_N", {})
+    jammed = [p for e in per_rho.values() for p in e.get("points", [])
+              if p["jammed"] and p.get("dphi", 0) > 0 and p.get("n_backbone")]
+    if "values" in finite and jammed:
+        n_med = float(np.median([p["n_backbone"] for p in jammed]))
+        positive = [p["z"] - 4.0 for p in jammed if p["z"] > 4.0]
+        at_or_below = len(jammed) - len(positive)
+        lines += [f"Delta z is taken against z_c = 4 as in the paper.  A packing of N' "
+                  f"non-rattlers in a periodic box is isostatic already at z = 4 - 2/N' "
+                  f"(d(N'-1) + 1 contacts; Goodrich, Liu & Nagel, PRL 109, 095704, 2012): "
+                  f"2/N' = {2 / n_med:.4f} at the median N' = {n_med:.0f} of these packings, "
+                  f"against a smallest positive Delta z of {min(positive):.4f}; "
+                  f"{at_or_below} of {len(jammed)} jammed packings have z <= 4 and drop out of "
+                  f"the fit against z_c = 4.  Against z = 4 - 2/N' the "
+                  f"pooled zeta is {finite['values']['exponent']:.3f} ± "
+                  f"{finite['errors']['exponent']:.3f} (finite-size cross-check).", ""]
     fixed = fits["pooled"].get("eta_plus_fixed_bin", {})
     if "values" in fixed:
         lines += [f"g_+ is the first peak of g(xi) measured with a bin that resolves the contact "

@@ -59,14 +59,14 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
     for r in runs:
         by_rho.setdefault(_rho_key(r["rho"]), []).append(r)
     per_rho, pooled_input = {}, {k: {} for k in ("mu", "psi", "zeta", "eta_plus", "lambda",
-                                                  "eta_plus_fixed_bin")}
+                                                  "eta_plus_fixed_bin", "zeta_finite_N")}
     for key, group in sorted(by_rho.items()):
         entry = {"rho": float(key), "R": size_dispersity(float(key)), "n_runs": len(group),
                  "n_jammed": sum(is_jammed(r) for r in group),
                  "seeds": sorted({r["seed"] for r in group}), "N": sorted({r["N"] for r in group}),
                  "not_relaxed": [[r["phi"], r["seed"]] for r in group if r["stop_reason"] == "tmax"],
                  "points": [{k: r[k] for k in ("phi", "seed", "mean_overlap", "max_overlap", "z",
-                                               "g_plus", "stop_reason")}
+                                               "g_plus", "stop_reason", "n_backbone")}
                             | {"p_over_kn": r["pressure"] / r["kn"], "jammed": is_jammed(r)}
                             for r in group]}
         try:
@@ -89,6 +89,10 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         pooled_input["psi"][key] = (delta, np.array([r["pressure"] / r["kn"] for r in jam]))
         pooled_input["zeta"][key] = (delta, np.array([r["z"] for r in jam]) - Z_ISOSTATIC)
         pooled_input["eta_plus"][key] = (delta, np.array([r["g_plus"] for r in jam]))
+        # Delta z against the isostatic value of a finite periodic packing of N' non-rattlers,
+        # z_iso = 2d - 2/N' in 2D (d(N'-1) + 1 contacts; Goodrich, Liu & Nagel 2012)
+        pooled_input["zeta_finite_N"][key] = (delta, np.array(
+            [r["z"] - (Z_ISOSTATIC - 2.0 / r["n_backbone"]) for r in jam]))
         pooled_input["eta_plus_fixed_bin"][key] = (delta, np.array([r["g_plus_fixed_bin"]
                                                                     for r in jam]))
         pooled_input["lambda"][key] = (delta, np.array([r["max_overlap"] for r in jam]))
