@@ -30,7 +30,7 @@ def test_tiny_bench_runs_and_reports(tmp_path):
     assert "variable neigh_check index no " in inputs["naive"]
     assert "variable neigh_check index yes " in inputs["project"]
     # the same start, integrated with other list settings: the same trajectory to round-off
-    assert md["relax_convergence"]["project_vs_naive"]["chi_max_rel"] < 1e-9
+    assert rec["relax_convergence"]["rows"]["project_vs_naive"]["chi_max_rel"] < 1e-9
     frame = rec["scaling"]["analysis_frame"]
     assert frame["check"]["n_contacts_all"] == frame["check"]["baseline_n_contacts"]
     assert {p["N"] for p in rec["scaling"]["points"]} == {16, 32, 128}

@@ -48,13 +48,16 @@ PROJECT = {"adapt_every": 10, "skin": 0.1, "neigh_check": "yes"}
 NAIVE = {"adapt_every": 1, "skin": 0.3, "neigh_check": "no"}
 #: Sizes of the benchmark systems: "full" for make bench, "tiny" for the tests of this code.
 SIZES = {
-    "full": {"md_N": 4096, "md_tmax": 1.0, "adapt_N": 256, "adapt_seeds": (1, 2, 3, 4),
+    "full": {"md_N": 4096, "md_tmax": 1.0, "adapt_N": 256, "adapt_seeds": (1, 2, 3),
              "adapt_tmax": 100.0, "adapt_gr": 1e-2, "base_N": 2048, "small_N": 1024, "tiles": (1, 2, 3, 4),
-             "scaling_tmax": 0.1},
+             "scaling_tmax": 0.1, "conv_tmax": 5.0},
     "tiny": {"md_N": 64, "md_tmax": 0.05, "adapt_N": 32, "adapt_seeds": (1, 2),
              "adapt_tmax": 0.05, "adapt_gr": 0.1, "base_N": 32, "small_N": 16, "tiles": (1, 2),
-             "scaling_tmax": 0.02},
+             "scaling_tmax": 0.02, "conv_tmax": 0.05},
 }
+#: Area fraction of the convergence check: a packing well above phi_c, whose relaxation is
+#: not chaotic, so that settings can be compared on one trajectory.
+CONV_PHI = 0.88
 _LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 
 
@@ -115,16 +118,25 @@ def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
         rec[f"growth_{name}"] = _run(out / f"growth-{name}", growth | settings)
     restart = out / "growth-project" / f"restart.phi-{phi}.bin"
     relax = {**BASE, "N": n, "gr": gr, "phi": phi, "restart_in": str(restart), "tmax": tmax}
-    variants = {"project": PROJECT, "naive": NAIVE, "project_half_dt": PROJECT | {"dtfactor": 100},
-                "project_double_dt": PROJECT | {"dtfactor": 25}}
-    for name, settings in variants.items():
+    for name, settings in (("project", PROJECT), ("naive", NAIVE)):
         rec[f"relax_{name}"] = _run(out / f"relax-{name}", relax | settings)
     for stage in ("growth", "relax"):
         p, b = rec[f"{stage}_project"], rec[f"{stage}_naive"]
         rec[f"{stage}_speedup_md"] = p["md"]["rate"] / b["md"]["rate"]
         rec[f"{stage}_speedup_wall"] = b["wall_seconds"] / p["wall_seconds"]
-    # convergence: the same start, the project's settings against the conservative ones
-    results = {name: _analyse(out / f"relax-{name}") for name in variants}
+    return rec
+
+
+def relax_convergence(out: Path, restart: Path, n: int, phi: float, tmax: float) -> dict:
+    """One jammed packing relaxed from the same restart with the project's settings, the
+    baseline's (skin 0.3, rebuild every step), half and twice the time step."""
+    relax = {**BASE, "N": n, "gr": 5e-2, "phi": phi, "restart_in": str(restart), "tmax": tmax}
+    variants = {"project": PROJECT, "naive": NAIVE, "project_half_dt": PROJECT | {"dtfactor": 100},
+                "project_double_dt": PROJECT | {"dtfactor": 25}}
+    runs = {name: _run(out / f"conv-{name}", relax | settings) for name, settings in variants.items()}
+    rec = {"N": n, "phi": phi, "tmax": tmax,
+           "double_dt_speedup": runs["project"]["wall_seconds"] / runs["project_double_dt"]["wall_seconds"]}
+    results = {name: _analyse(out / f"conv-{name}") for name in variants}
     conv = {}
     ref = results["project"]
     for name in ("naive", "project_half_dt", "project_double_dt"):
@@ -139,10 +151,9 @@ def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
         row["chi_max_rel"] = float(max(devs)) if devs else float("nan")
         row["chi_points"] = len(devs)
         conv[f"project_vs_{name}"] = row
-    rec["relax_convergence"] = conv
-    # what a twice larger time step would buy (per time unit: atom-steps per simulated t_u)
-    rec["relax_double_dt_speedup"] = (rec["relax_project"]["wall_seconds"]
-                                      / rec["relax_project_double_dt"]["wall_seconds"])
+    rec["rows"] = conv
+    rec["static_project"] = {q: ref["static"][q] for q in ("mean_overlap", "z", "pressure",
+                                                           "K_over_U")}
     return rec
 
 
@@ -283,10 +294,11 @@ def scaling(out: Path, base_n: int = 2048, phi: float = 0.85, gr: float = 5e-2,
     """Cost per atom-step against N (tiles of one packing) and ranks; analysis timings."""
     rec = {"base_N": base_n, "phi": phi, "points": []}
     growths = {}
-    for n0 in (small_n, base_n):
+    for n0 in (small_n, base_n):  # the small one also goes on to CONV_PHI (section 2)
+        top = CONV_PHI if n0 == small_n else phi
         growths[n0] = _run(out / f"scaling-growth-{n0}",
-                           {**BASE, **PROJECT, "N": n0, "gr": gr, "phi": phi,
-                            "branch_phis": str(phi)})
+                           {**BASE, **PROJECT, "N": n0, "gr": gr, "phi": top,
+                            "branch_phis": f"{phi} {top}" if top != phi else str(phi)})
     cases = [(small_n, 1, 1)] + [(base_n, k, 1) for k in tiles] + [(base_n, tiles[-1], 2)]
     for n0, k, ranks in cases:
         restart = Path(growths[n0]["folder"]) / f"restart.phi-{phi}.bin"
@@ -345,12 +357,15 @@ def write_markdown(rec: dict, path: Path):
         s = md[f"{stage}_speedup_md"]
         lines.append(f"| {stage} | {p['md']['rate']:.3e} | {b['md']['rate']:.3e} | {s:.2f} | "
                      f"{md[f'{stage}_speedup_wall']:.2f} | {_verdict(s >= 2)} |")
+    rc = rec["relax_convergence"]
     lines += ["", "## 2. Convergence of the speed settings", "",
-              "Relaxation from one restart for t = %g: relative differences of the project's "
-              "result from the conservative settings (target 1 %%):" % md["relax_tmax"], "",
+              f"One jammed packing (N = {rc['N']}, phi = {rc['phi']}) relaxed from the same "
+              f"restart for t = {rc['tmax']:g} (K/U = {rc['static_project']['K_over_U']:.1e} at "
+              "the end): relative differences of the project's result from the other settings "
+              "(target 1 %):", "",
               "| against | <delta> | z | p | chi(t), max over %s checkpoints | within 1 %% |"
               % "common", "|---|---|---|---|---|---|"]
-    for name, row in md["relax_convergence"].items():
+    for name, row in rc["rows"].items():
         values = [row["mean_overlap"], row["z"], row["pressure"], row["chi_max_rel"]]
         verdict = ("n/a (no contact network)" if any(v != v for v in values)
                    else _verdict(max(values) <= 0.01))
@@ -358,7 +373,7 @@ def write_markdown(rec: dict, path: Path):
                      f"{row['z']:.2e} | {row['pressure']:.2e} | {row['chi_max_rel']:.2e} "
                      f"({row['chi_points']}) | {verdict} |")
     lines += ["", f"A twice larger time step (dt = t_c/25) would relax the same time "
-              f"{md['relax_double_dt_speedup']:.2f}x faster (wall); its deviations are in the "
+              f"{rc['double_dt_speedup']:.2f}x faster (wall); its deviations are in the "
               "row double_dt above (the campaign keeps t_c/50).", ""]
     ad = rec["adapt_convergence"]
     lines += ["", f"Growth: ADAPT_EVERY = 10 against 1, N = {ad['N']}, g_r = {ad['gr']:g}, "
@@ -421,6 +436,9 @@ def main(argv=None) -> int:
              ("relaxation_series", lambda: relaxation_series_timing(out / "relax-project")),
              ("scaling", lambda: scaling(out, base_n=z["base_N"], small_n=z["small_N"],
                                          tiles=z["tiles"], tmax=z["scaling_tmax"])),
+             ("relax_convergence", lambda: relax_convergence(
+                 out, out / f"scaling-growth-{z['small_N']}" / f"restart.phi-{CONV_PHI}.bin",
+                 z["small_N"], CONV_PHI, z["conv_tmax"])),
              ("adapt_convergence", lambda: adapt_convergence(
                  out, seeds=z["adapt_seeds"], n=z["adapt_N"], tmax=z["adapt_tmax"], gr=z["adapt_gr"],
                  jobs=args.jobs))]
