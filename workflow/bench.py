@@ -58,6 +58,8 @@ SIZES = {
 #: Area fraction of the convergence check: a packing well above phi_c, whose relaxation is
 #: not chaotic, so that settings can be compared on one trajectory.
 CONV_PHI = 0.88
+#: chi(t) is compared where the reference's chi exceeds this (the decay, Eq. 11).
+CHI_DECAY = 1e-2
 _LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms")
 
 
@@ -81,10 +83,14 @@ def md_rate(log, first: int = 0) -> dict:
             "runs": len(runs)}
 
 
+REUSED: list[str] = []
+
+
 def _run(out: Path, values: dict, ranks: int = 1) -> dict:
     """A run of the template (reused if already complete) with its rates."""
     if (out / "run.json").exists():
         record = json.loads((out / "run.json").read_text())
+        REUSED.append(str(out))
     else:
         record = run_simulation(out, values, ranks=ranks, quiet=True)
     logs = [out / "log.lammps"]
@@ -145,11 +151,14 @@ def relax_convergence(out: Path, restart: Path, n: int, phi: float, tmax: float)
                for q in ("mean_overlap", "z", "pressure")}
         t_a, c_a = (np.array(ref["relaxation"][k]) for k in ("time", "chi"))
         t_b, c_b = (np.array(other["relaxation"][k]) for k in ("time", "chi"))
-        common = [t for t in t_a if t > 0 and np.any(np.isclose(t_b, t, rtol=1e-6))]
-        devs = [abs(c_a[np.isclose(t_a, t, rtol=1e-6)][0] / c_b[np.isclose(t_b, t, rtol=1e-6)][0] - 1)
-                for t in common]
-        row["chi_max_rel"] = float(max(devs)) if devs else float("nan")
-        row["chi_points"] = len(devs)
+        # chi at the checkpoints both runs share, over the decay (chi > CHI_DECAY of the
+        # reference); later chi is the ratio of two tiny, oscillating energies
+        pairs = [(c_a[k], c_b[np.isclose(t_b, t, rtol=1e-6)][0]) for k, t in enumerate(t_a)
+                 if t > 0 and np.any(np.isclose(t_b, t, rtol=1e-6))]
+        decay = [abs(a / b - 1) for a, b in pairs if a > CHI_DECAY]
+        row["chi_max_rel"] = float(max(decay)) if decay else float("nan")
+        row["chi_points"] = len(decay)
+        row["chi_max_abs_all"] = float(max(abs(a - b) for a, b in pairs)) if pairs else float("nan")
         conv[f"project_vs_{name}"] = row
     rec["rows"] = conv
     rec["static_project"] = {q: ref["static"][q] for q in ("mean_overlap", "z", "pressure",
@@ -345,7 +354,10 @@ def write_markdown(rec: dict, path: Path):
     md = rec["md_throughput"]
     lines = ["# Benchmarks", "", f"Machine: {rec['provenance']['platform']}; commit "
              f"{rec['provenance'].get('git_commit', '?')}; sizes {rec['size']}; "
-             f"{rec['wall_seconds']:.0f} s in all.", "",
+             f"{rec['wall_seconds']:.0f} s in all"
+             + (f" ({rec['runs_reused']} finished runs of an earlier invocation in this folder "
+                "reused: their rates are from their own logs)" if rec.get("runs_reused") else "")
+             + ".", "",
              "## 1. MD throughput (rho = 1.4, N = %d, phi = %g)" % (md["N"], md["phi"]), "",
              "Project: adapt every 10 steps, skin 0.1, lists rebuilt when needed; naive: adapt "
              "and rebuild every step, skin 0.3; both dt = t_c/50.  Pure MD rate from LAMMPS' "
@@ -363,15 +375,15 @@ def write_markdown(rec: dict, path: Path):
               f"restart for t = {rc['tmax']:g} (K/U = {rc['static_project']['K_over_U']:.1e} at "
               "the end): relative differences of the project's result from the other settings "
               "(target 1 %):", "",
-              "| against | <delta> | z | p | chi(t), max over %s checkpoints | within 1 %% |"
-              % "common", "|---|---|---|---|---|---|"]
+              f"| against | <delta> | z | p | chi(t) where chi > {CHI_DECAY:g} (checkpoints) | "
+              "max abs. chi difference, all checkpoints | within 1 % |", "|---|---|---|---|---|---|---|"]
     for name, row in rc["rows"].items():
         values = [row["mean_overlap"], row["z"], row["pressure"], row["chi_max_rel"]]
         verdict = ("n/a (no contact network)" if any(v != v for v in values)
                    else _verdict(max(values) <= 0.01))
         lines.append(f"| {name.removeprefix('project_vs_')} | {row['mean_overlap']:.2e} | "
                      f"{row['z']:.2e} | {row['pressure']:.2e} | {row['chi_max_rel']:.2e} "
-                     f"({row['chi_points']}) | {verdict} |")
+                     f"({row['chi_points']}) | {row['chi_max_abs_all']:.1e} | {verdict} |")
     lines += ["", f"A twice larger time step (dt = t_c/25) would relax the same time "
               f"{rc['double_dt_speedup']:.2f}x faster (wall); its deviations are in the "
               "row double_dt above (the campaign keeps t_c/50).", ""]
@@ -450,6 +462,7 @@ def main(argv=None) -> int:
         rec[name] = step()
         print(f"[bench] {name}: {time.time() - t0:.0f} s", flush=True)
     rec["wall_seconds"] = time.time() - start
+    rec["runs_reused"] = len(REUSED)
     tmp = out / "bench.json.tmp"
     tmp.write_text(json.dumps(rec, indent=1, default=float) + "\n")
     tmp.rename(out / "bench.json")
