@@ -125,3 +125,12 @@ def test_progress_estimates_time_left_from_growth_lines():
     assert "growth about 0:01:30 left" in progress.estimate("GROWTH step 2000/11000 (18%)")
     assert "t = 50" in progress.estimate("RELAXATION t=1 K=2 U=3")
     assert progress.estimate("something else") == ""
+
+
+def test_np_ranks_launch_lammps_through_mpirun():
+    """NP=4 (make) -> --np 4 (runner) -> mpirun -np 4 of the MPICH beside this Python."""
+    from workflow.run import mpi_launcher
+
+    assert mpi_launcher(1) == []
+    launcher = mpi_launcher(4)
+    assert launcher[0].endswith("mpirun") and launcher[1:] == ["-np", "4"]
