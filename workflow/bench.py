@@ -93,8 +93,7 @@ def _run(out: Path, values: dict, ranks: int = 1) -> dict:
         REUSED.append(str(out))
     else:
         record = run_simulation(out, values, ranks=ranks, quiet=True)
-    logs = [out / "log.lammps"]
-    md = md_rate(logs[0])
+    md = md_rate(out / "log.lammps")
     return {"folder": str(out), "wall_seconds": record["wall_seconds"],
             "atom_steps": record["atom_steps"],
             "whole_run_rate": record["atom_steps"] / record["wall_seconds"], "md": md,

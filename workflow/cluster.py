@@ -175,9 +175,7 @@ def main(argv=None) -> int:
         est = estimate(targets, base, bench, args.relax_t, args.cores_per_node,
                        args.scan_relaxations, args.scan_phi)
     except ParameterError as exc:
-        for message in exc.messages:
-            print(f"error: {message}", file=sys.stderr)
-        return 2
+        return exc.print()
     except (OSError, ValueError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +24,12 @@ class ParameterError(ValueError):
     def __init__(self, messages):
         self.messages = list(messages)
         super().__init__("\n".join(self.messages))
+
+    def print(self, file=None) -> int:
+        """Write one ``error: ...`` line per message (to stderr); return exit status 2."""
+        for message in self.messages:
+            print(f"error: {message}", file=file or sys.stderr)
+        return 2
 
 
 @dataclass(frozen=True)

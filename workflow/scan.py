@@ -157,9 +157,7 @@ def main(argv=None) -> int:
             raise ParameterError(["rho=... and seed=... are required"])
         record = run_scan(args, values)
     except ParameterError as exc:
-        for message in exc.messages:
-            print(f"error: {message}", file=sys.stderr)
-        return 2
+        return exc.print()
     except (OSError, ValueError, RuntimeError) as exc:
         print(f"error: scan of {args.growth}: {exc}", file=sys.stderr)
         return 1
