@@ -44,8 +44,9 @@ BUILD ?= build
 MAKEFLAGS += -j$(JOBS)
 
 # simulation parameters that key a campaign; rho, phi and seed name the run folders, and
-# branch_phis and restart_in follow from the layout (BRANCH), resume_k and resume_grow are the runner's
-SIM_VARS := $(filter-out RHO PHI SEED BRANCH_PHIS RESTART_IN RESUME_K RESUME_GROW,$(foreach kv,$(TEMPLATE_PARAMS),$(firstword $(subst =, ,$(kv)))))
+# branch_phis and restart_in follow from the layout (BRANCH), resume_k and resume_grow are the runner's,
+# plugin is the library below (its source, not its path, keys the campaign)
+SIM_VARS := $(filter-out RHO PHI SEED BRANCH_PHIS RESTART_IN RESUME_K RESUME_GROW PLUGIN,$(foreach kv,$(TEMPLATE_PARAMS),$(firstword $(subst =, ,$(kv)))))
 # a campaign folder is keyed by every simulation parameter except rho, phi and the seed (which
 # name the run folders inside it) and by the template's content: a changed parameter or an
 # edited template never overwrites or mixes with earlier results
@@ -60,7 +61,17 @@ KEEP_GOING_FLAG := $(if $(filter yes,$(KEEP_GOING)),--keep-going)
 # VERBOSE=yes: progress bars over the frames of every analysis (MDAnalysis' verbose mode)
 VERBOSE ?= no
 VERBOSE_FLAG := $(if $(filter yes,$(VERBOSE)),--verbose)
-SIM_KEY := $(shell { printf '%s\n' $(SIM_CONFIG) $(if $(filter yes scan,$(BRANCH)),BRANCH=$(BRANCH)); cat $(TEMPLATE); } | md5sum | cut -c1-10)
+# PAIR=disk (default): the contact law is the project's pair_style disk/hooke, a LAMMPS plugin
+# compiled from inputs/pair_disk_hooke/ into $(BUILD)/plugins/ under a key of its source and the
+# pinned LAMMPS version (workflow/plugin.py); PAIR=granular: LAMMPS' pair_style granular, the
+# reference it is tested against.  PAIR is a campaign parameter, so the two never mix.
+PLUGIN_SRC := $(wildcard inputs/pair_disk_hooke/*.cpp inputs/pair_disk_hooke/*.h)
+PLUGIN_LIB := $(shell python3 -m workflow.plugin path --build $(BUILD))
+PLUGIN_KEY := $(if $(filter disk,$(PAIR)),$(shell python3 -m workflow.plugin key))
+# what a run needs of the plugin: its path as a parameter, the library as a prerequisite
+PLUGIN_ARG := $(if $(PLUGIN_KEY),plugin=$(abspath $(PLUGIN_LIB)))
+PLUGIN_DEP := $(if $(PLUGIN_KEY),$(PLUGIN_LIB))
+SIM_KEY := $(shell { printf '%s\n' $(SIM_CONFIG) $(if $(filter yes scan,$(BRANCH)),BRANCH=$(BRANCH)) $(PLUGIN_KEY); cat $(TEMPLATE); } | md5sum | cut -c1-10)
 CAMPAIGN := $(BUILD)/$(PRESET)-$(SIM_KEY)
 
 VENV := .venv
@@ -127,7 +138,7 @@ RESULTS_DIR := $(RESULTS)/$(PRESET)
 path_word = $(patsubst $(2)-%,%,$(filter $(2)-%,$(subst /, ,$(1))))
 
 .PHONY: all help venv test test-fast clean-campaign rhos $(addprefix rho-,$(ALL_RHOS)) FORCE \
-  campaign table1 table2 figures report status bench estimate slurm print-campaign
+  campaign table1 table2 figures report status bench estimate slurm print-campaign plugin
 
 # the size ratios this invocation will run (for the up-front check)
 RUN_RHOS := $(or $(patsubst rho-%,%,$(filter rho-%,$(MAKECMDGOALS))),$(if $(filter rhos campaign table1 table2 figures report,$(MAKECMDGOALS)),$(RHOS)),$(RHO))
@@ -163,8 +174,13 @@ $(VENV_STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check -e .
 	touch $@
 
+## plugin: compile pair_style disk/hooke (done automatically by every target that needs it)
+plugin: $(PLUGIN_LIB)
+$(PLUGIN_LIB): $(PLUGIN_SRC) workflow/plugin.py pyproject.toml | $(VENV_STAMP)
+	$(PY) -m workflow.plugin build --out $@
+
 ## test: the test suite (small systems; a few minutes on 2 cores)
-test: $(VENV_STAMP)
+test: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m pytest -q
 
 ## test-fast: the tests that do not run LAMMPS
@@ -200,7 +216,7 @@ $(CAMPAIGN)/config.txt: FORCE
 	  $(foreach r,$(RUN_RHOS),"PHIS_$(r)=$(call phis_for,$(r))" "SEEDS_$(r)=$(call seeds_for,$(r))") "SEEDS=$(SEEDS)"
 	@mkdir -p $(@D)
 	@tmp=$@.$$$$.tmp; printf '%s\n' "PRESET=$(PRESET)" $(SIM_CONFIG) $(if $(filter yes scan,$(BRANCH)),BRANCH=$(BRANCH)) \
-	  > $$tmp; $(PUBLISH)
+	  $(if $(PLUGIN_KEY),PLUGIN_KEY=$(PLUGIN_KEY)) > $$tmp; $(PUBLISH)
 # the settings of the scans (the grid itself keys the scan-<key> folders; the offsets and far
 # points decide which branches a scan relaxes)
 $(CAMPAIGN)/scan.txt: FORCE | $(CAMPAIGN)/config.txt
@@ -211,23 +227,24 @@ $(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
 	@tmp=$@.$$$$.tmp; printf '%s\n' "GBIN=$(GBIN)" > $$tmp; $(PUBLISH)
 
 # ---- one run: simulate, then analyse ---------------------------------------------------------
-$(CAMPAIGN)/%/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt $$(call growth_of,$$*) | $(VENV_STAMP)
+$(CAMPAIGN)/%/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt $$(call growth_of,$$*) | $(VENV_STAMP) $(PLUGIN_DEP)
 	$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) $(call run_args,$*) \
-	  $(foreach v,$(SIM_VARS),$(v)=$($(v)))
+	  $(foreach v,$(SIM_VARS),$(v)=$($(v))) $(PLUGIN_ARG)
 
 # the growth of a branched campaign: one per size ratio and seed, restarts at every phi
-$(CAMPAIGN)/%/growth/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt | $(VENV_STAMP)
+$(CAMPAIGN)/%/growth/run.json: $(TEMPLATE) $(CAMPAIGN)/config.txt | $(VENV_STAMP) $(PLUGIN_DEP)
 	$(PY) -m workflow.run --out $(@D) --np $(NP) $(call growth_args,$*) \
-	  $(foreach v,$(SIM_VARS),$(v)=$($(v)))
+	  $(foreach v,$(SIM_VARS),$(v)=$($(v))) $(PLUGIN_ARG)
 
 # the scan of one growth: bisection for its jamming point, then the points above it
 $(CAMPAIGN)/%/scan.json: $(CAMPAIGN)/%/growth/run.json $(RUN_ANALYSIS_SRC) workflow/scan.py \
-  analysis/critical.py $(CAMPAIGN)/analysis.txt $(CAMPAIGN)/scan.txt | $(VENV_STAMP)
+  analysis/critical.py $(CAMPAIGN)/analysis.txt $(CAMPAIGN)/scan.txt | $(VENV_STAMP) $(PLUGIN_DEP)
 	$(PY) -m workflow.scan --growth $(<D) --runs $(CAMPAIGN)/$(patsubst %/,%,$(dir $*)) \
 	  --out $@ --np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) $(VERBOSE_FLAG) --offsets "$(SCAN_OFFSETS)" \
 	  --analysis-code "$(RUN_ANALYSIS_SRC)" \
 	  --always "$(call scan_far,$(call path_word,$*,rho))" \
-	  rho=$(call path_word,$*,rho) seed=$(call path_word,$*,seed) $(foreach v,$(SIM_VARS),$(v)=$($(v)))
+	  rho=$(call path_word,$*,rho) seed=$(call path_word,$*,seed) $(foreach v,$(SIM_VARS),$(v)=$($(v))) \
+	  $(PLUGIN_ARG)
 
 $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
 	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN) $(VERBOSE_FLAG)
@@ -266,7 +283,7 @@ BENCH_JSON ?= $(firstword $(wildcard $(BENCH)/bench.json) $(wildcard results/ben
 BENCH_CAMPAIGN ?= $(shell MAKEFLAGS= $(MAKE) -s --no-print-directory print-campaign PRESET=quick BUILD=$(BUILD))
 ## bench: benchmarks, project against naive baselines side by side (about 15 min on an idle
 ##        2-core machine); results in $(BUILD)/bench/bench.md and bench.json
-bench: $(VENV_STAMP)
+bench: $(VENV_STAMP) $(PLUGIN_LIB)
 	rm -rf $(BENCH).tmp
 	$(PY) -m workflow.bench --out $(BENCH).tmp --jobs $(JOBS) \
 	  $(if $(wildcard $(BENCH_CAMPAIGN)/rho-*),--campaign $(BENCH_CAMPAIGN))

@@ -24,6 +24,13 @@ def test_tiny_bench_runs_and_reports(tmp_path):
     md = rec["md_throughput"]
     for stage in ("growth", "relax"):
         assert md[f"{stage}_project"]["md"]["rate"] > 0 and md[f"{stage}_naive"]["md"]["rate"] > 0
+        # the two pair styles side by side, each with LAMMPS' timing breakdown
+        assert md[f"{stage}_project"]["pair"] == "disk"
+        assert md[f"{stage}_granular"]["pair"] == md[f"{stage}_naive"]["pair"] == "granular"
+        timing = md[f"{stage}_granular"]["timing"]
+        assert timing["runs_with_breakdown"] > 0 and timing["Pair"] > 0
+    assert {(p["pair"], p["ranks"]) for p in rec["scaling"]["points"] if p["N"] == 128} == \
+        {("disk", 1), ("disk", 2), ("granular", 2)}
     # the naive baseline rebuilt its lists every step, the project only when needed
     inputs = {name: (tmp_path / f"relax-{name}" / "in.lammps").read_text()
               for name in ("project", "naive")}

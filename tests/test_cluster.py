@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from workflow.cluster import growth_steps, ranks_for, run_cost
+from workflow.cluster import growth_steps, measured_rate, ranks_for, run_cost
 from workflow.params import validate
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -24,8 +24,23 @@ def fake_bench(tmp_path):
     """A bench.json with the fields the estimate reads (rates are inputs here, not claims)."""
     path = tmp_path / "bench.json"
     path.write_text(json.dumps({"scaling": {"points": [
-        {"N": 32768, "ranks": 1, "md_rate": 1.0e7}, {"N": 32768, "ranks": 2, "md_rate": 1.8e7}]}}))
+        {"N": 32768, "ranks": 1, "md_rate": 1.0e7, "pair": "disk"},
+        {"N": 32768, "ranks": 2, "md_rate": 1.8e7, "pair": "disk"},
+        {"N": 32768, "ranks": 2, "md_rate": 0.45e7, "pair": "granular"}]}}))
     return path
+
+
+def test_the_rate_is_that_of_the_campaign_s_pair_style(fake_bench):
+    bench = json.loads(fake_bench.read_text())
+    assert measured_rate(bench, "disk") == (1.0e7, 0.9, 32768)
+    # granular was measured on 2 ranks only: its 1-rank rate with disk's 2-rank efficiency
+    rate, efficiency, _ = measured_rate(bench, "granular")
+    assert efficiency == 0.9 and rate == pytest.approx(0.45e7 / 1.8)
+    # a bench from before the plugin (points without a style) measured granular
+    old = {"scaling": {"points": [{"N": 4096, "ranks": 1, "md_rate": 5e6}]}}
+    assert measured_rate(old, "granular")[0] == 5e6
+    with pytest.raises(ValueError, match="pair style disk"):
+        measured_rate(old, "disk")
 
 
 @pytest.mark.lammps

@@ -8,7 +8,7 @@ import math
 import pytest
 
 from analysis.physics import collision_time, disc_mass, restitution
-from workflow.contact_law import contact_law_commands
+from workflow.contact_law import PAIRS, contact_law_commands
 from workflow.lammps_session import open_lammps
 
 pytestmark = pytest.mark.lammps
@@ -16,7 +16,7 @@ pytestmark = pytest.mark.lammps
 KN, ETAN, RHO = 4.0e5, 1.0, 1.4
 
 
-def head_on(sig_i, sig_j, dtfactor=50, v0=0.1, kn=KN, etan=ETAN, law=None):
+def head_on(sig_i, sig_j, dtfactor=50, v0=0.1, kn=KN, etan=ETAN, law=None, pair="disk"):
     """Measured e_n = -(v_i - v_j)_after / (v_i - v_j)_before of two disks in LAMMPS."""
     mi, mj = disc_mass(sig_i), disc_mass(sig_j)
     tc = collision_time(kn, etan, mi, mj)
@@ -34,7 +34,7 @@ def head_on(sig_i, sig_j, dtfactor=50, v0=0.1, kn=KN, etan=ETAN, law=None):
                     f"set atom 1 diameter {sig_i!r}", f"set atom 2 diameter {sig_j!r}",
                     f"set group all density/disc {4 / math.pi!r}",
                     f"set atom 1 vx {v0 / 2!r}", f"set atom 2 vx {-v0 / 2!r}",
-                    *(law or contact_law_commands(kn, etan)), "neighbor 0.5 bin",
+                    *(law or contact_law_commands(kn, etan, pair=pair)), "neighbor 0.5 bin",
                     "fix 1 all nve/sphere disc", "fix 2 all enforce2d",
                     f"timestep {tc / dtfactor!r}", f"run {4 * int(dtfactor)}"]:
             lmp.command(cmd)
@@ -45,10 +45,11 @@ def head_on(sig_i, sig_j, dtfactor=50, v0=0.1, kn=KN, etan=ETAN, law=None):
     return -(v[0, 0] - v[1, 0]) / v0, m
 
 
+@pytest.mark.parametrize("style", PAIRS)
 @pytest.mark.parametrize("pair", ["LL", "LS", "SS"])
-def test_head_on_collision_matches_eq3(pair):
+def test_head_on_collision_matches_eq3(pair, style):
     sizes = {"L": 1.0, "S": 1.0 / RHO}
-    e_measured, masses = head_on(sizes[pair[0]], sizes[pair[1]])
+    e_measured, masses = head_on(sizes[pair[0]], sizes[pair[1]], pair=style)
     e_eq3 = restitution(KN, ETAN, masses[0], masses[1])
     assert abs((1 - e_measured) / (1 - e_eq3) - 1) < 0.01
     assert masses == pytest.approx([disc_mass(sizes[pair[0]]), disc_mass(sizes[pair[1]])])
@@ -57,7 +58,8 @@ def test_head_on_collision_matches_eq3(pair):
 def test_mass_scaled_damping_would_fail_this_test():
     # the older law eta_eff = eta * m_ij (damping mass_velocity) is not the paper's: for a
     # small-small pair (m_ij = 0.255) it dissipates a quarter as much and the test sees it
-    law = contact_law_commands(KN, ETAN)
+    law = contact_law_commands(KN, ETAN, pair="granular")
+    assert "damping velocity" in law[1]  # the template's law, which the mutant replaces
     law[1] = law[1].replace("damping velocity", "damping mass_velocity")
     e_measured, masses = head_on(1 / RHO, 1 / RHO, law=law)
     e_eq3 = restitution(KN, ETAN, masses[0], masses[1])

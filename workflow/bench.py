@@ -6,11 +6,16 @@ Writes BENCH_DIR/bench.json (every number) and BENCH_DIR/bench.md (tables, targe
 missed by how much).  Sections:
 
 1. MD throughput (atom-steps per second), rho = 1.4, N = 4096, growth to phi = 0.85 and
-   relaxation there: the project's settings (fix adapt every ADAPT_EVERY steps, skin 0.1,
-   neighbor lists rebuilt when needed) against a naive baseline of the same physics
-   (diameters updated and lists rebuilt every step, LAMMPS' default skin 0.3, dt = t_c/50).
-   Pure MD rates come from LAMMPS' own "Loop time" of every `run` (setup, checkpoints and
-   dumps excluded); whole-run rates from the wall time of the run.
+   relaxation there, one core: the contact law by the project's pair_style disk/hooke
+   (PAIR=disk) against LAMMPS' pair_style granular (PAIR=granular, the settings before the
+   plugin), both with the project's speed settings (fix adapt every ADAPT_EVERY steps, skin
+   0.1, neighbor lists rebuilt when needed), and a naive baseline of the same physics
+   (granular, diameters updated and lists rebuilt every step, LAMMPS' default skin 0.3).
+   Every relaxation starts from the same restart.  Pure MD rates come from LAMMPS' own
+   "Loop time" of every `run` (setup, checkpoints and dumps excluded); whole-run rates from
+   the wall time of the run; LAMMPS' timing breakdown (Pair, Neigh, Comm, Output, Modify,
+   Other) summed over the runs, and the time outside the MD loops (setup of every `run`,
+   checkpoints, energy measurements).
 2. Convergence of the speed settings: the relaxation from one restart with the project's
    settings, with the baseline's (skin, rebuild) and with half the time step, compared on
    <delta>, z, p and chi(t); the growth setting ADAPT_EVERY (10 against 1) over seeds.
@@ -19,7 +24,10 @@ missed by how much).  Sections:
 4. Analysis throughput on a 32768-disk frame (contacts, rattlers, overlaps, pressure, g_+)
    against an MDAnalysis distance_array baseline; a relaxation series against the time
    LAMMPS took to write it.
-5. Cost per atom-step against N (tiled copies of one packing) and MPI ranks 1 and 2.
+5. Cost per atom-step against N (tiled copies of one packing) and MPI ranks 1 and 2, and
+   the largest system (N = 32768 at full size) on 2 ranks with both pair styles.
+6. Whole-campaign wall time (a finished quick campaign, --campaign, and optionally the same
+   campaign made with the other pair style, --reference-campaign).
 """
 from __future__ import annotations
 
@@ -35,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .plugin import ensure_built
 from .provenance import provenance
 from .run import lammps_executable, run_simulation
 
@@ -44,8 +53,15 @@ __all__ = ["loop_times", "md_rate", "main"]
 BASE = {"rho": 1.4, "phi0": 0.40, "kn": 4.0e5, "etan": 1.0, "dtfactor": 50, "seed": 1,
         "t_first": 0.01, "ppd": 8}
 #: The project's speed settings and the naive baseline's.
-PROJECT = {"adapt_every": 10, "skin": 0.1, "neigh_check": "yes"}
-NAIVE = {"adapt_every": 1, "skin": 0.3, "neigh_check": "no"}
+PROJECT = {"adapt_every": 10, "skin": 0.1, "neigh_check": "yes", "pair": "disk"}
+NAIVE = {"adapt_every": 1, "skin": 0.3, "neigh_check": "no", "pair": "granular"}
+#: The implementations of the contact law compared side by side (section 1, 5).
+STYLES = {"disk": {"pair": "disk"}, "granular": {"pair": "granular"}}
+#: The speed-up targets of disk/hooke over granular (atom-steps per second).
+STYLE_TARGETS = {"growth": 2.0, "relax": 3.5}
+#: Sections of LAMMPS' timing breakdown.
+SECTIONS = ("Pair", "Neigh", "Comm", "Output", "Modify", "Other")
+_SECTION_ROW = re.compile(r"^(Pair|Neigh|Comm|Output|Modify|Other)\s+\|([^|]*)\|([^|]*)\|")
 #: Sizes of the benchmark systems: "full" for make bench, "tiny" for the tests of this code.
 SIZES = {
     "full": {"md_N": 4096, "md_tmax": 1.0, "adapt_N": 256, "adapt_seeds": (1, 2, 3),
@@ -83,6 +99,20 @@ def md_rate(log, first: int = 0) -> dict:
             "runs": len(runs)}
 
 
+def timing_breakdown(log) -> dict:
+    """Seconds per section of LAMMPS' timing breakdown (average over ranks), summed over the
+    runs of a log that printed one (``timing = yes``), and the loop time of those runs."""
+    out = {k: 0.0 for k in SECTIONS}
+    printed = 0
+    for line in Path(log).read_text().splitlines():
+        m = _SECTION_ROW.match(line)
+        if m:
+            out[m.group(1)] += float(m.group(3))
+            printed += m.group(1) == "Pair"
+    out["runs_with_breakdown"] = printed
+    return out
+
+
 REUSED: list[str] = []
 
 
@@ -97,7 +127,10 @@ def _run(out: Path, values: dict, ranks: int = 1) -> dict:
     return {"folder": str(out), "wall_seconds": record["wall_seconds"],
             "atom_steps": record["atom_steps"],
             "whole_run_rate": record["atom_steps"] / record["wall_seconds"], "md": md,
-            "ranks": ranks, "stop_reason": record["status"]["stop_reason"]}
+            "ranks": ranks, "stop_reason": record["status"]["stop_reason"],
+            "pair": record["params"]["pair"], "timing": timing_breakdown(out / "log.lammps"),
+            "outside_loops_seconds": record["wall_seconds"] - sum(
+                r[0] for r in loop_times(out / "log.lammps"))}
 
 
 def _analyse(folder) -> dict:
@@ -116,19 +149,25 @@ def _rel(a, b) -> float:
 # ---- 1 + 2: MD throughput and convergence of the relaxation settings -------------------------
 def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
                   tmax: float = 1.0) -> dict:
-    """Growth to phi and relaxation at phi: project against naive settings."""
-    growth = {**BASE, "N": n, "gr": gr, "phi": phi, "branch_phis": str(phi)}
+    """Growth to phi and relaxation at phi, one core: disk/hooke against granular (project
+    settings) and the naive baseline; every relaxation from the disk growth's restart."""
+    growth = {**BASE, "N": n, "gr": gr, "phi": phi, "branch_phis": str(phi), "timing": "yes"}
     rec = {"N": n, "phi": phi, "gr": gr, "relax_tmax": tmax}
-    for name, settings in (("project", PROJECT), ("naive", NAIVE)):
+    variants = {"project": PROJECT, "granular": PROJECT | STYLES["granular"], "naive": NAIVE}
+    for name, settings in variants.items():
         rec[f"growth_{name}"] = _run(out / f"growth-{name}", growth | settings)
     restart = out / "growth-project" / f"restart.phi-{phi}.bin"
-    relax = {**BASE, "N": n, "gr": gr, "phi": phi, "restart_in": str(restart), "tmax": tmax}
-    for name, settings in (("project", PROJECT), ("naive", NAIVE)):
+    relax = {**BASE, "N": n, "gr": gr, "phi": phi, "restart_in": str(restart), "tmax": tmax,
+             "timing": "yes"}
+    for name, settings in variants.items():
         rec[f"relax_{name}"] = _run(out / f"relax-{name}", relax | settings)
     for stage in ("growth", "relax"):
-        p, b = rec[f"{stage}_project"], rec[f"{stage}_naive"]
+        p, g, b = (rec[f"{stage}_{k}"] for k in ("project", "granular", "naive"))
         rec[f"{stage}_speedup_md"] = p["md"]["rate"] / b["md"]["rate"]
         rec[f"{stage}_speedup_wall"] = b["wall_seconds"] / p["wall_seconds"]
+        # the pair style alone: same settings, same start
+        rec[f"{stage}_style_speedup_md"] = p["md"]["rate"] / g["md"]["rate"]
+        rec[f"{stage}_style_speedup_wall"] = p["whole_run_rate"] / g["whole_run_rate"]
     return rec
 
 
@@ -240,13 +279,37 @@ def branching_cost(campaign: Path) -> dict:
             "lammps_wall_seconds_branched": walls}
 
 
+def _campaign_pair(campaign: Path) -> str:
+    config = Path(campaign) / "config.txt"
+    words = dict(l.split("=", 1) for l in config.read_text().split() if "=" in l) if config.exists() else {}
+    return words.get("PAIR", "granular")  # campaigns from before the plugin had no PAIR
+
+
+def campaign_wall(rows: list) -> list:
+    """One row per campaign: its pair style, relaxations, span and summed LAMMPS wall time."""
+    keep = ("campaign", "relaxations", "span_seconds", "lammps_wall_seconds_branched", "source")
+    return [{k: row[k] for k in keep} | {"pair": row.get("pair") or _campaign_pair(row["campaign"])}
+            for row in rows]
+
+
+def reference_wall(path: Path) -> dict:
+    """The other campaign of section 6: a campaign folder, measured now, or the branching
+    section of an earlier bench.json (its numbers as that bench measured them)."""
+    if path.suffix == ".json":
+        old = json.loads(path.read_text())
+        br = old["branching"]
+        return br | {"pair": "granular", "source": f"{path} (commit "
+                     f"{old['provenance'].get('git_commit', '?')[:10]}), not side by side"}
+    return branching_cost(path) | {"source": "this bench"}
+
+
 # ---- 4 + 5: tiled packings, analysis throughput, cost against N and ranks ---------------------
 def tile(restart: Path, k: int, out: Path) -> Path:
     """A k x k periodic copy of a 2D restart (LAMMPS replicate), as a new restart."""
     out.parent.mkdir(parents=True, exist_ok=True)
     if not out.exists():
-        script = (f"read_restart {restart.resolve()}\nreplicate {k} {k} 1\n"
-                  f"write_restart {out.resolve()}\n")
+        script = (f"plugin load {ensure_built()}\nread_restart {restart.resolve()}\n"
+                  f"replicate {k} {k} 1\nwrite_restart {out.resolve()}\n")
         subprocess.run(lammps_executable() + ["-log", "none", "-echo", "none", "-nocite"],
                        input=script, text=True, check=True, capture_output=True)
     return out
@@ -307,19 +370,21 @@ def scaling(out: Path, base_n: int = 2048, phi: float = 0.85, gr: float = 5e-2,
         growths[n0] = _run(out / f"scaling-growth-{n0}",
                            {**BASE, **PROJECT, "N": n0, "gr": gr, "phi": top,
                             "branch_phis": f"{phi} {top}" if top != phi else str(phi)})
-    cases = [(small_n, 1, 1)] + [(base_n, k, 1) for k in tiles] + [(base_n, tiles[-1], 2)]
-    for n0, k, ranks in cases:
+    cases = [(small_n, 1, 1, "disk")] + [(base_n, k, 1, "disk") for k in tiles] + \
+        [(base_n, tiles[-1], 2, style) for style in STYLES]
+    for n0, k, ranks, style in cases:
         restart = Path(growths[n0]["folder"]) / f"restart.phi-{phi}.bin"
         tiled = tile(restart, k, out / "tiles" / f"N{n0}x{k}.bin") if k > 1 else restart
         n = n0 * k * k
-        run = _run(out / f"scaling-N{n}-np{ranks}",
-                   {**BASE, **PROJECT, "N": n, "gr": gr, "phi": phi, "restart_in": str(tiled),
-                    "tmax": tmax, "ppd": 1}, ranks=ranks)
-        rec["points"].append({"N": n, "ranks": ranks, "md_rate": run["md"]["rate"],
+        suffix = "" if style == "disk" else f"-{style}"
+        run = _run(out / f"scaling-N{n}-np{ranks}{suffix}",
+                   {**BASE, **PROJECT, **STYLES[style], "N": n, "gr": gr, "phi": phi,
+                    "restart_in": str(tiled), "tmax": tmax, "ppd": 1}, ranks=ranks)
+        rec["points"].append({"N": n, "ranks": ranks, "pair": style, "md_rate": run["md"]["rate"],
                               "ns_per_atom_step": 1e9 / run["md"]["rate"],
                               "folder": run["folder"]})
     # analysis throughput: the largest tiled frame, and a whole relaxation series
-    largest = [p for p in rec["points"] if p["ranks"] == 1][-1]
+    largest = [p for p in rec["points"] if p["ranks"] == 1 and p["pair"] == "disk"][-1]
     from analysis.dumps import frame_data, open_dump
 
     dump = Path(largest["folder"]) / "dump.final.lammpstrj"
@@ -357,17 +422,34 @@ def write_markdown(rec: dict, path: Path):
              + (f" ({rec['runs_reused']} finished runs of an earlier invocation in this folder "
                 "reused: their rates are from their own logs)" if rec.get("runs_reused") else "")
              + ".", "",
-             "## 1. MD throughput (rho = 1.4, N = %d, phi = %g)" % (md["N"], md["phi"]), "",
-             "Project: adapt every 10 steps, skin 0.1, lists rebuilt when needed; naive: adapt "
-             "and rebuild every step, skin 0.3; both dt = t_c/50.  Pure MD rate from LAMMPS' "
-             "loop times; whole-run rate from wall time.", "",
-             "| stage | project [atom-steps/s] | naive [atom-steps/s] | speed-up (MD) | "
-             "speed-up (wall) | target 2x |", "|---|---|---|---|---|---|"]
+             "## 1. MD throughput (rho = 1.4, N = %d, phi = %g, one core)" % (md["N"], md["phi"]), "",
+             "disk: the project's pair_style disk/hooke; granular: LAMMPS' pair_style granular "
+             "with the same law (the settings before the plugin); both with the project's "
+             "settings (adapt every 10 steps, skin 0.1, lists rebuilt when needed).  naive: "
+             "granular, adapt and rebuild every step, skin 0.3.  All dt = t_c/50; every "
+             "relaxation from the same restart.  MD rate from LAMMPS' loop times; whole-run "
+             "rate from wall time.", "",
+             "| stage | disk [atom-steps/s] | granular [atom-steps/s] | naive [atom-steps/s] | "
+             "disk/granular (MD) | disk/granular (whole run) | target | disk/naive (MD) |",
+             "|---|---|---|---|---|---|---|---|"]
     for stage in ("growth", "relax"):
-        p, b = md[f"{stage}_project"], md[f"{stage}_naive"]
-        s = md[f"{stage}_speedup_md"]
-        lines.append(f"| {stage} | {p['md']['rate']:.3e} | {b['md']['rate']:.3e} | {s:.2f} | "
-                     f"{md[f'{stage}_speedup_wall']:.2f} | {_verdict(s >= 2)} |")
+        p, g, b = (md[f"{stage}_{k}"] for k in ("project", "granular", "naive"))
+        s_md, s_wall = md[f"{stage}_style_speedup_md"], md[f"{stage}_style_speedup_wall"]
+        target = STYLE_TARGETS[stage]
+        lines.append(f"| {stage} | {p['md']['rate']:.3e} | {g['md']['rate']:.3e} | "
+                     f"{b['md']['rate']:.3e} | {s_md:.2f} | {s_wall:.2f} | {target:g}x: "
+                     f"{_verdict(s_wall >= target)} | {md[f'{stage}_speedup_md']:.2f} |")
+    lines += ["", "Where the time goes (LAMMPS' timing breakdown summed over all runs of each "
+              "stage, seconds; outside: wall time of the run not in any MD loop: setup of each "
+              "`run`, checkpoints, energy measurements, dumps):", "",
+              "| stage | pair style | " + " | ".join(SECTIONS) + " | outside | wall |",
+              "|---|---|" + "---|" * (len(SECTIONS) + 2)]
+    for stage in ("growth", "relax"):
+        for name in ("project", "granular"):
+            r = md[f"{stage}_{name}"]
+            t = r["timing"]
+            lines.append(f"| {stage} | {r['pair']} | " + " | ".join(f"{t[k]:.2f}" for k in SECTIONS)
+                         + f" | {r['outside_loops_seconds']:.2f} | {r['wall_seconds']:.2f} |")
     rc = rec["relax_convergence"]
     lines += ["", "## 2. Convergence of the speed settings", "",
               f"One jammed packing (N = {rc['N']}, phi = {rc['phi']}) relaxed from the same "
@@ -424,9 +506,27 @@ def write_markdown(rec: dict, path: Path):
               f"{rs['analysis_seconds']:.2f} s, LAMMPS took {rs['lammps_seconds']:.2f} s "
               f"({_verdict(rs['ratio'] < 1)}).", "",
               "## 5. Cost per atom-step against N and MPI ranks (tiled copies of one packing, "
-              "relaxation)", "", "| N | ranks | atom-steps/s | ns per atom-step |", "|---|---|---|---|"]
+              "relaxation)", "", "| N | ranks | pair style | atom-steps/s | ns per atom-step |",
+              "|---|---|---|---|---|"]
     for p in sc["points"]:
-        lines.append(f"| {p['N']} | {p['ranks']} | {p['md_rate']:.3e} | {p['ns_per_atom_step']:.1f} |")
+        lines.append(f"| {p['N']} | {p['ranks']} | {p.get('pair', 'granular')} | {p['md_rate']:.3e} | "
+                     f"{p['ns_per_atom_step']:.1f} |")
+    big = {p.get("pair"): p for p in sc["points"] if p["ranks"] > 1}
+    if {"disk", "granular"} <= set(big):
+        lines += ["", f"N = {big['disk']['N']} on {big['disk']['ranks']} ranks: disk/hooke "
+                  f"{big['disk']['md_rate'] / big['granular']['md_rate']:.2f}x the atom-steps "
+                  "per second of granular."]
+    cw = rec.get("campaign_wall")
+    lines += ["", "## 6. Whole campaign wall time", ""]
+    if cw:
+        lines += ["| campaign | pair style | relaxations | span of the runs [min] | LAMMPS wall, "
+                  "summed [min] | source |", "|---|---|---|---|---|---|"]
+        for row in cw:
+            lines.append(f"| {row['campaign']} | {row['pair']} | {row['relaxations']} | "
+                         f"{row['span_seconds'] / 60:.1f} | "
+                         f"{row['lammps_wall_seconds_branched'] / 60:.1f} | {row['source']} |")
+    else:
+        lines += ["(no finished campaign given: --campaign)"]
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -434,6 +534,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", required=True, help="benchmark folder")
     parser.add_argument("--campaign", help="a finished scan or branched campaign folder")
+    parser.add_argument("--reference-campaign", help="the same campaign with the other pair "
+                        "style (section 6), or a bench.json whose campaign it measured")
     parser.add_argument("--jobs", type=int, default=2, help="concurrent runs for section 2")
     parser.add_argument("--size", choices=sorted(SIZES), default="full",
                         help="system sizes (tiny: to test this code in seconds)")
@@ -455,6 +557,9 @@ def main(argv=None) -> int:
                  jobs=args.jobs))]
     if args.campaign:
         steps.append(("branching", lambda: branching_cost(Path(args.campaign))))
+        steps.append(("campaign_wall", lambda: campaign_wall(
+            [rec["branching"] | {"source": "this bench"}]
+            + ([reference_wall(Path(args.reference_campaign))] if args.reference_campaign else []))))
     for name, step in steps:
         t0 = time.time()
         print(f"[bench] {name} ...", flush=True)

@@ -21,7 +21,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from .params import ParameterError, validate
+from .params import PARAMS, ParameterError, validate
 from .run import parse_assignments
 
 __all__ = ["growth_steps", "run_cost", "measured_rate", "ranks_for", "estimate", "write_slurm",
@@ -52,12 +52,19 @@ def run_cost(p: dict, relax_t: float, relaxations: int = 1) -> float:
     return p["N"] * (growth_steps(p) + relaxations * math.ceil(relax_t / _time_step(p)))
 
 
-def measured_rate(bench: dict) -> tuple[float, float, int]:
-    """(atom-steps/s on one rank at the largest N, 2-rank parallel efficiency, that N)."""
-    points = bench["scaling"]["points"]
+def measured_rate(bench: dict, pair: str = "disk") -> tuple[float, float, int]:
+    """(atom-steps/s on one rank at the largest N, 2-rank parallel efficiency, that N) of the
+    pair style ``pair``.  Benches before the plugin measured granular only (points without a
+    pair); a style measured on 2 ranks only there takes the 2-rank efficiency of disk."""
+    points = [p for p in bench["scaling"]["points"] if p.get("pair", "granular") == pair]
+    if not points:
+        raise ValueError(f"bench.json has no point measured with pair style {pair}: run make bench")
     n_max = max(p["N"] for p in points)
     one = [p["md_rate"] for p in points if p["N"] == n_max and p["ranks"] == 1]
     two = [p["md_rate"] for p in points if p["N"] == n_max and p["ranks"] == 2]
+    if not one and two and pair != "disk":
+        _, efficiency, _ = measured_rate(bench, "disk")
+        return two[0] / (2 * efficiency), efficiency, n_max
     if not one:
         raise ValueError("bench.json has no 1-rank point at its largest N")
     efficiency = min(1.0, two[0] / (2 * one[0])) if two else 1.0
@@ -83,7 +90,7 @@ def _target_params(target: str, base: dict) -> dict:
 def estimate(targets, base: dict, bench: dict, relax_t: float, cores_per_node: int,
              scan_relaxations: int = 12, scan_phi: float | None = None) -> dict:
     """Atom-steps, core-hours and per-job resources of every target."""
-    rate, efficiency, n_ref = measured_rate(bench)
+    rate, efficiency, n_ref = measured_rate(bench, str(base.get("pair", PARAMS["pair"].default)))
     jobs, total_steps, core_seconds = [], 0.0, 0.0
     for target in targets:
         p, relaxations = _target_params(target, base), 1

@@ -80,6 +80,9 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
        lo_open=True),
     _P("etan", "ETAN", float, 1.0, 0.0, 1.0e6, "normal viscosity eta_n [m_u/t_u]",
        lo_open=True),
+    _P("pair", "PAIR", ("disk", "granular"), "disk", 0, 0,
+       "contact law implementation: disk (the project's pair_style disk/hooke) or granular "
+       "(LAMMPS' pair_style granular, the reference), the same law Eq. 2"),
     _P("dtfactor", "DTFACTOR", float, 50.0, 5.0, 1.0e4,
        "time step dt = t_c(small-small)/dtfactor"),
     _P("skin", "SKIN", float, 0.1, 0.0, 1.0, "neighbor-list skin [sigma_L]", lo_open=True),
@@ -111,6 +114,10 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
        "growth checkpoint (restart to resume from) at least every this many steps (0: none)"),
     _P("resume_grow", "RESUME_GROW", int, 0, 0, 1_000_000_000_000,
        "resume an interrupted growth from its checkpoint at this step (set by the runner)"),
+    _P("timing", "TIMING", ("no", "yes"), "no", 0, 0,
+       "LAMMPS' timing breakdown after every MD run (profiling)"),
+    _P("plugin", "PLUGIN", str, "none", 0, 0,
+       "the pair_style disk/hooke library, needed by PAIR=disk (set by the workflow)"),
 ]}
 
 
@@ -195,6 +202,9 @@ def validate(values: dict) -> dict:
     if branches and typed.get("restart_in", "none") != "none":
         errors.append("BRANCH_PHIS and RESTART_IN exclude each other: a run either grows "
                       "(writing branches) or relaxes a branch")
+    plugin = typed.get("plugin", "none")
+    if plugin != "none" and not Path(plugin).is_file():
+        errors.append(f"PLUGIN (plugin) = {plugin}: no such library (make plugin builds it)")
     restart = typed.get("restart_in", "none")
     if restart != "none" and not Path(restart).is_file():
         errors.append(f"RESTART_IN (restart_in) = {restart}: no such restart file")
@@ -284,7 +294,7 @@ def make_help(current: dict | None = None) -> str:
     return "\n".join(f"  {p.make:<12} {p.doc}, {p.range_text()} [{current.get(p.make, p.default)}]"
                      for p in PARAMS.values()
                      if p.name not in ("rho", "phi", "seed", "branch_phis", "restart_in", "resume_k",
-                                        "resume_grow"))
+                                        "resume_grow", "plugin"))
 
 
 def check_campaign(settings: dict) -> list[str]:

@@ -21,6 +21,7 @@ import sys
 import time
 from pathlib import Path
 
+from . import plugin
 from .params import PARAMS, ParameterError, validate
 from .provenance import provenance
 from .render import render_file
@@ -132,6 +133,13 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
     values = dict(values)
     if values.get("restart_in", "none") != "none":  # LAMMPS runs in the run folder
         values["restart_in"] = str(Path(values["restart_in"]).resolve())
+    # pair_style disk/hooke is needed by PAIR=disk and by any run that reads a restart, which
+    # may name it; unless given, the library of the default build folder (built if missing)
+    if str(values.get("pair", PARAMS["pair"].default)) == "disk" or \
+            values.get("restart_in", "none") != "none":
+        if values.get("plugin", "none") == "none":
+            values["plugin"] = str(plugin.ensure_built())
+        values["plugin"] = str(Path(values["plugin"]).resolve())
     params = validate(values)
     out_dir = Path(out_dir)
     work = out_dir.with_name(out_dir.name + ".tmp")
@@ -380,6 +388,9 @@ def main(argv=None) -> int:
             write_failure(work, f"no branch to relax: {missing_branch[0]}", values)
             record_failure(args.out)
             return 0
+        return 2
+    except plugin.PluginError as exc:
+        print(f"error: {exc}", file=sys.stderr)
         return 2
     except RunError as exc:
         print(f"error: {exc}", file=sys.stderr)

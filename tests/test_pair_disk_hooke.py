@@ -1,0 +1,188 @@
+"""pair_style disk/hooke (the project's plugin) against LAMMPS' pair_style granular.
+
+Both implement Eq. (2), f = k_n delta - eta_n v_n along the normal with a constant eta_n.  On
+one grown packing with large random velocities (the damping is a sizeable part of every
+force), forces, per-atom and total virial and the elastic energy U must agree to 1e-12
+relative, with newton on and off and on 1 and 2 MPI ranks; U also equals the analysis' own
+sum k_n delta^2/2 and the harmonic/cut measurement the template uses with granular.
+"""
+import subprocess
+
+import numpy as np
+import pytest
+
+from analysis.contacts import contact_forces, elastic_energy, find_contacts
+from analysis.dumps import frame_data, open_dump
+from conftest import TINY_RUN
+from workflow.contact_law import contact_law_commands
+from workflow.plugin import ensure_built, plugin_key, plugin_path
+from workflow.run import lammps_executable, mpi_launcher, run_simulation
+
+pytestmark = pytest.mark.lammps
+KN, ETAN = 4.0e5, 1.0
+TOL = 1e-12
+
+
+def _frame(run_dir):
+    dump = run_dir / "dump.final.lammpstrj"
+    u = open_dump(dump)
+    return frame_data(u.trajectory[-1], dump, types=u.atoms.types, trajectory=u.trajectory)
+
+
+def _velocities(n, scale=300.0, seed=12345):
+    """Velocities that make eta_n v_n a sizeable fraction of k_n delta (delta ~ 1e-2)."""
+    return np.random.default_rng(seed).normal(0.0, scale, size=(n, 2))
+
+
+def _write_data(path, f, vel):
+    g = "{:.17g}".format
+    lines = ["packing with random velocities", "", f"{f.n} atoms", "2 atom types",
+             f"0 {g(f.box[0])} xlo xhi", f"0 {g(f.box[1])} ylo yhi", "-0.5 0.5 zlo zhi", "",
+             "Atoms # sphere", ""]
+    lines += [f"{i} {t} {g(2 * r)} 1.0 {g(x)} {g(y)} 0.0"
+              for i, t, r, (x, y) in zip(f.ids, f.types, f.radius, f.pos)]
+    lines += ["", "Velocities", ""]
+    lines += [f"{i} {g(vx)} {g(vy)} 0.0 0.0 0.0 0.0" for i, (vx, vy) in zip(f.ids, vel)]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _lammps_forces(folder, data, pair, newton, ranks, sig=(1.0, 1.0 / 1.4)):
+    """Forces, per-atom virial, total virial and U of one `run 0` on the data file."""
+    folder.mkdir(parents=True, exist_ok=True)
+    law = contact_law_commands(KN, ETAN, pair=pair)
+    script = ["units lj", "dimension 2", f"newton {newton}", "atom_style sphere 1",
+              "atom_modify map array", "boundary p p p", "comm_modify vel yes",
+              *[c for c in law if c.startswith("plugin")], f"read_data {data}",
+              *[c for c in law if not c.startswith("plugin")], "neighbor 0.1 bin",
+              "compute sa all stress/atom NULL virial", "compute pv all pressure NULL virial",
+              "thermo_style custom step pe c_pv[1] c_pv[2] c_pv[4]", "thermo_modify norm no",
+              "run 0",
+              "variable pv1 equal c_pv[1]", "variable pv2 equal c_pv[2]",
+              "variable pv4 equal c_pv[4]", "variable u equal pe",
+              'print "$(v_u:%.17g) $(v_pv1:%.17g) $(v_pv2:%.17g) $(v_pv4:%.17g)" file totals.txt',
+              "write_dump all custom forces.dump id fx fy c_sa[1] c_sa[2] c_sa[4] "
+              "modify sort id format float %.17g"]
+    if pair == "granular":
+        script += ["pair_style hybrid/scaled 1.0 granular 0.0 harmonic/cut",
+                   law[1].replace("pair_coeff * * ", "pair_coeff * * granular "),
+                   f"pair_coeff 1 1 harmonic/cut {0.5 * KN!r} {sig[0]!r}",
+                   f"pair_coeff 1 2 harmonic/cut {0.5 * KN!r} {0.5 * (sig[0] + sig[1])!r}",
+                   f"pair_coeff 2 2 harmonic/cut {0.5 * KN!r} {sig[1]!r}",
+                   "compute upair all pair harmonic/cut",
+                   "thermo_style custom step c_upair", "run 0",
+                   'print "$(c_upair:%.17g)" file energy.txt']
+    (folder / "in.lammps").write_text("\n".join(script) + "\n")
+    subprocess.run(mpi_launcher(ranks) + lammps_executable() + ["-in", "in.lammps", "-nocite"],
+                   cwd=folder, check=True, capture_output=True, text=True)
+    totals = np.array((folder / "totals.txt").read_text().split(), dtype=float)
+    rows = np.loadtxt(folder / "forces.dump", skiprows=9)
+    u = float((folder / "energy.txt").read_text()) if pair == "granular" else totals[0]
+    return {"ids": rows[:, 0], "force": rows[:, 1:3], "stress": rows[:, 3:6],
+            "virial": totals[1:], "U": u}
+
+
+def _close(a, b):
+    return np.abs(a - b).max() <= TOL * np.abs(b).max()
+
+
+@pytest.fixture(scope="module")
+def packing(tiny_run, tmp_path_factory):
+    f = _frame(tiny_run)
+    vel = _velocities(f.n)
+    data = tmp_path_factory.mktemp("packing") / "packing.data"
+    _write_data(data, f, vel)
+    return f, vel, data
+
+
+@pytest.fixture(scope="module")
+def reference(packing, tmp_path_factory):
+    """pair granular, newton on, one rank: the reference."""
+    return _lammps_forces(tmp_path_factory.mktemp("ref"), packing[2], "granular", "on", 1)
+
+
+@pytest.mark.parametrize("newton,ranks", [("on", 1), ("off", 1), ("on", 2), ("off", 2)])
+def test_disk_hooke_equals_granular(packing, reference, tmp_path, newton, ranks):
+    got = _lammps_forces(tmp_path / "disk", packing[2], "disk", newton, ranks)
+    assert np.array_equal(got["ids"], reference["ids"])
+    assert _close(got["force"], reference["force"])
+    assert _close(got["stress"], reference["stress"])
+    assert _close(got["virial"], reference["virial"])
+    assert got["U"] == pytest.approx(reference["U"], rel=TOL)
+
+
+@pytest.mark.parametrize("newton,ranks", [("off", 1), ("on", 2)])
+def test_granular_reference_is_itself_consistent(packing, reference, tmp_path, newton, ranks):
+    got = _lammps_forces(tmp_path / "gran", packing[2], "granular", newton, ranks)
+    assert _close(got["force"], reference["force"]) and _close(got["virial"], reference["virial"])
+
+
+def test_the_forces_are_eq2_with_damping(packing, reference):
+    """The reference itself is Eq. (2) with eta_n v_n, and the damping is not negligible in
+    it: leaving it out (or flipping its sign) moves the forces far beyond the tolerance."""
+    f, vel, _ = packing
+    c = find_contacts(f.pos, f.radius, f.box)
+    order = np.argsort(f.ids)
+
+    def net(v, etan):
+        force, _ = contact_forces(c, v, KN, etan)
+        fvec = force[:, None] * c.dvec / c.dist[:, None]
+        out = np.zeros_like(f.pos)
+        np.add.at(out, c.i, fvec)
+        np.add.at(out, c.j, -fvec)
+        return out[order]
+
+    assert np.abs(net(vel, ETAN) - reference["force"]).max() < 1e-9 * np.abs(reference["force"]).max()
+    without = net(vel, 0.0)
+    assert np.abs(without - reference["force"]).max() > 1e-2 * np.abs(reference["force"]).max()
+    assert reference["U"] == pytest.approx(elastic_energy(c, KN), rel=1e-12)
+    # the virial pressure (2D, LAMMPS: sum r.f / (2 L^2)): trace of the total virial
+    assert reference["virial"][0] + reference["virial"][1] != 0
+
+
+def test_a_branch_relaxed_with_both_styles_gives_the_same_packing(tmp_path):
+    """The same restart relaxed for t = 0.1 (2000 steps) with disk/hooke and with granular:
+    <delta>, z and p equal to 1e-9."""
+    from analysis.run_analysis import analyse_run
+
+    growth = {**TINY_RUN, "grow_dump": 0, "branch_phis": [0.86, 0.88]}
+    run_simulation(tmp_path / "growth", growth, quiet=True)
+    static = {}
+    for pair in ("disk", "granular"):
+        out = tmp_path / pair
+        run_simulation(out, {**TINY_RUN, "grow_dump": 0, "pair": pair, "tmax": 0.1,
+                             "restart_in": str(tmp_path / "growth" / "restart.phi-0.88.bin")},
+                       quiet=True)
+        static[pair] = analyse_run(out)["static"]
+        log = (out / "log.lammps").read_text()
+        # granular's energy measurement (harmonic/cut) shows which style ran
+        assert f"pair={pair} " in log and ("harmonic/cut" in log) == (pair == "granular")
+    assert static["disk"]["z"] > 4  # a jammed network
+    for key in ("mean_overlap", "max_overlap", "z", "pressure", "U"):
+        assert static["disk"][key] == pytest.approx(static["granular"][key], rel=1e-9), key
+
+
+def test_relaxation_energy_is_tallied_by_the_pair_style(tiny_run, tiny_result):
+    """With disk/hooke the template measures U by the style's own tally, without the
+    harmonic/cut stand-in that pair granular needs, and that U equals the analysis' sum
+    k_n delta^2/2 at every checkpoint."""
+    log = (tiny_run / "log.lammps").read_text()
+    assert "c_upair" in log and "harmonic/cut" not in log
+    assert tiny_result["checks"]["U_vs_lammps_max_relative_deviation"] < 1e-10
+
+
+def test_plugin_is_keyed_by_source_and_built_once(tmp_path):
+    path = ensure_built()
+    assert path == plugin_path() and path.is_file()
+    assert plugin_key() in path.name
+    mtime = path.stat().st_mtime_ns
+    assert ensure_built() == path and path.stat().st_mtime_ns == mtime  # not rebuilt
+
+
+def test_missing_compiler_names_the_fallback(tmp_path, monkeypatch):
+    from workflow import plugin
+
+    monkeypatch.setenv("CXX", "no-such-compiler")
+    monkeypatch.setenv("PATH", str(tmp_path))  # no g++ or c++ either
+    with pytest.raises(plugin.PluginError, match="PAIR=granular"):
+        plugin.build(tmp_path / "lib.so")
+    assert not (tmp_path / "lib.so").exists()
