@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from workflow.plugin import ensure_built
 from workflow.run import lammps_executable, run_simulation, truncate_outputs
 
 pytestmark = pytest.mark.lammps
@@ -124,8 +125,10 @@ def test_killed_branched_growth_resumes_with_the_same_branches(tmp_path):
     for phi in ("0.6", "0.7", "0.8", "0.87"):
         texts = []
         for folder in (reference, out):
-            subprocess.run([lammps_executable()[0], "-r2data", f"restart.phi-{phi}.bin",
-                            f"state-{phi}.data", "-log", "none", "-echo", "none"], cwd=folder,
-                           check=True, capture_output=True)
+            # -r2data, with the plugin that the restart's pair style needs loaded first
+            script = (f"plugin load {ensure_built()}\nread_restart restart.phi-{phi}.bin\n"
+                      f"write_data state-{phi}.data\n")
+            subprocess.run(lammps_executable() + ["-log", "none", "-echo", "none"], cwd=folder,
+                           input=script, text=True, check=True, capture_output=True)
             texts.append((folder / f"state-{phi}.data").read_text())
         assert texts[0] == texts[1], phi
