@@ -139,3 +139,17 @@ def test_scan_campaign_through_make(tmp_path):
     assert again.stdout.count("finished: relaxation") == 1
     assert json.loads(scan_file.read_text())["runs"] == scan["runs"]
     assert all(p.stat().st_mtime == t for p, t in kept.items())
+
+
+def test_pair_style_keys_the_campaign_and_the_plugin_is_a_prerequisite(tmp_path):
+    folders = {pair: make("print-campaign", "PRESET=smoke", f"PAIR={pair}", build=tmp_path).stdout.strip()
+               for pair in ("disk", "granular")}
+    assert folders["disk"] != folders["granular"]
+    # a dry run of a disk campaign builds the plugin first and passes its path to every run
+    dry = make("-n", "rho-1.4", "PRESET=smoke", "PAIR=disk", build=tmp_path).stdout
+    assert "workflow.plugin build --out" in dry
+    assert dry.count("plugin=") == dry.count("-m workflow.run") > 0
+    dry = make("-n", "rho-1.4", "PRESET=smoke", "PAIR=granular", build=tmp_path).stdout
+    assert "plugin=" not in dry and "workflow.plugin build" not in dry
+    bad = make("rho-1.4", "PRESET=smoke", "PAIR=lj", build=tmp_path)
+    assert bad.returncode != 0 and "PAIR (pair) = 'lj': one of disk, granular" in bad.stderr
