@@ -281,12 +281,16 @@ BENCH := $(BUILD)/bench
 BENCH_JSON ?= $(firstword $(wildcard $(BENCH)/bench.json) $(wildcard results/bench/bench.json))
 # a finished scan or branched campaign whose cost bench accounts (BENCH_CAMPAIGN=build/quick-...)
 BENCH_CAMPAIGN ?= $(shell MAKEFLAGS= $(MAKE) -s --no-print-directory print-campaign PRESET=quick BUILD=$(BUILD))
+# the same campaign made with LAMMPS' pair_style granular, for the wall time of both (section 6;
+# make campaign PRESET=quick PAIR=granular makes it)
+BENCH_REFERENCE_CAMPAIGN ?= $(shell MAKEFLAGS= $(MAKE) -s --no-print-directory print-campaign PRESET=quick PAIR=granular BUILD=$(BUILD))
 ## bench: benchmarks, project against naive baselines side by side (about 15 min on an idle
 ##        2-core machine); results in $(BUILD)/bench/bench.md and bench.json
 bench: $(VENV_STAMP) $(PLUGIN_LIB)
 	rm -rf $(BENCH).tmp
 	$(PY) -m workflow.bench --out $(BENCH).tmp --jobs $(JOBS) \
-	  $(if $(wildcard $(BENCH_CAMPAIGN)/rho-*),--campaign $(BENCH_CAMPAIGN))
+	  $(if $(wildcard $(BENCH_CAMPAIGN)/rho-*),--campaign $(BENCH_CAMPAIGN)) \
+	  $(if $(wildcard $(BENCH_REFERENCE_CAMPAIGN)/rho-*),--reference-campaign $(BENCH_REFERENCE_CAMPAIGN))
 	rm -rf $(BENCH) && mv $(BENCH).tmp $(BENCH)
 
 # relaxation length assumed per run by estimate and slurm [t_u]; cores of one cluster node

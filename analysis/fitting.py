@@ -48,7 +48,8 @@ def fit_power_law(x, y, min_points=3) -> Fit:
     if len(x) < min_points:
         raise ValueError(f"power-law fit needs >= {min_points} positive points, got {len(x)}")
     lx, ly = np.log(x), np.log(y)
-    coef, cov = np.polyfit(lx, ly, 1, cov=len(x) > 3)
+    # polyfit returns the covariance only when asked for it (and needs > 3 points for it)
+    coef, cov = np.polyfit(lx, ly, 1, cov=True) if len(x) > 3 else (np.polyfit(lx, ly, 1), None)
     slope, intercept = coef
     resid = ly - (slope * lx + intercept)
     if len(x) > 3:

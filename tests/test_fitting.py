@@ -54,3 +54,12 @@ def test_power_tail_with_noise():
     fit = fit_power_tail(t, noisy(chi, 0.05, 11), t_min=10.0)
     assert fit["alpha"] == pytest.approx(2.541, abs=0.05)
     assert fit.n_points == np.sum(t >= 10.0)
+
+
+@pytest.mark.parametrize("n", [3, 4])
+def test_power_tail_with_the_fewest_points(n):
+    """Three points (no scatter estimate) and four (the first with one) both fit."""
+    t = np.logspace(0, 1, n)
+    fit = fit_power_tail(t, 0.3 * t ** -2.5, t_min=1.0)
+    assert fit["alpha"] == pytest.approx(2.5, rel=1e-12) and fit["C_L"] == pytest.approx(0.3)
+    assert np.isnan(fit.errors["alpha"]) == (n == 3)
