@@ -34,23 +34,29 @@ def _velocities(n, scale=300.0, seed=12345):
     return np.random.default_rng(seed).normal(0.0, scale, size=(n, 2))
 
 
-def _write_data(path, f, vel):
+def _write_data(path, ids, types, radius, pos, vel, box):
+    """A LAMMPS data file (atom_style sphere) of disks (2D: pos, vel, box of 2 columns) or
+    spheres (3D)."""
     g = "{:.17g}".format
-    lines = ["packing with random velocities", "", f"{f.n} atoms", "2 atom types",
-             f"0 {g(f.box[0])} xlo xhi", f"0 {g(f.box[1])} ylo yhi", "-0.5 0.5 zlo zhi", "",
+    dim = pos.shape[1]
+    pos3 = np.column_stack([pos, np.zeros(len(pos))]) if dim == 2 else pos
+    vel3 = np.column_stack([vel, np.zeros(len(vel))]) if dim == 2 else vel
+    zlo, zhi = ("-0.5", "0.5") if dim == 2 else ("0", g(box[2]))
+    lines = ["packing with random velocities", "", f"{len(ids)} atoms", "2 atom types",
+             f"0 {g(box[0])} xlo xhi", f"0 {g(box[1])} ylo yhi", f"{zlo} {zhi} zlo zhi", "",
              "Atoms # sphere", ""]
-    lines += [f"{i} {t} {g(2 * r)} 1.0 {g(x)} {g(y)} 0.0"
-              for i, t, r, (x, y) in zip(f.ids, f.types, f.radius, f.pos)]
+    lines += [f"{i} {t} {g(2 * r)} 1.0 {g(x)} {g(y)} {g(z)}"
+              for i, t, r, (x, y, z) in zip(ids, types, radius, pos3)]
     lines += ["", "Velocities", ""]
-    lines += [f"{i} {g(vx)} {g(vy)} 0.0 0.0 0.0 0.0" for i, (vx, vy) in zip(f.ids, vel)]
+    lines += [f"{i} {g(vx)} {g(vy)} {g(vz)} 0.0 0.0 0.0" for i, (vx, vy, vz) in zip(ids, vel3)]
     path.write_text("\n".join(lines) + "\n")
 
 
-def _lammps_forces(folder, data, pair, newton, ranks, sig=(1.0, 1.0 / 1.4)):
+def _lammps_forces(folder, data, pair, newton, ranks, sig=(1.0, 1.0 / 1.4), dim=2):
     """Forces, per-atom virial, total virial and U of one `run 0` on the data file."""
     folder.mkdir(parents=True, exist_ok=True)
     law = contact_law_commands(KN, ETAN, pair=pair)
-    script = ["units lj", "dimension 2", f"newton {newton}", "atom_style sphere 1",
+    script = ["units lj", f"dimension {dim}", f"newton {newton}", "atom_style sphere 1",
               "atom_modify map array", "boundary p p p", "comm_modify vel yes",
               *[c for c in law if c.startswith("plugin")], f"read_data {data}",
               *[c for c in law if not c.startswith("plugin")], "neighbor 0.1 bin",
@@ -60,7 +66,7 @@ def _lammps_forces(folder, data, pair, newton, ranks, sig=(1.0, 1.0 / 1.4)):
               "variable pv1 equal c_pv[1]", "variable pv2 equal c_pv[2]",
               "variable pv4 equal c_pv[4]", "variable u equal pe",
               'print "$(v_u:%.17g) $(v_pv1:%.17g) $(v_pv2:%.17g) $(v_pv4:%.17g)" file totals.txt',
-              "write_dump all custom forces.dump id fx fy c_sa[1] c_sa[2] c_sa[4] "
+              "write_dump all custom forces.dump id fx fy fz c_sa[1] c_sa[2] c_sa[4] "
               "modify sort id format float %.17g"]
     if pair == "granular":
         script += ["pair_style hybrid/scaled 1.0 granular 0.0 harmonic/cut",
@@ -77,7 +83,7 @@ def _lammps_forces(folder, data, pair, newton, ranks, sig=(1.0, 1.0 / 1.4)):
     totals = np.array((folder / "totals.txt").read_text().split(), dtype=float)
     rows = np.loadtxt(folder / "forces.dump", skiprows=9)
     u = float((folder / "energy.txt").read_text()) if pair == "granular" else totals[0]
-    return {"ids": rows[:, 0], "force": rows[:, 1:3], "stress": rows[:, 3:6],
+    return {"ids": rows[:, 0], "force": rows[:, 1:4], "stress": rows[:, 4:7],
             "virial": totals[1:], "U": u}
 
 
@@ -90,7 +96,7 @@ def packing(tiny_run, tmp_path_factory):
     f = _frame(tiny_run)
     vel = _velocities(f.n)
     data = tmp_path_factory.mktemp("packing") / "packing.data"
-    _write_data(data, f, vel)
+    _write_data(data, f.ids, f.types, f.radius, f.pos, vel, f.box)
     return f, vel, data
 
 
@@ -108,6 +114,26 @@ def test_disk_hooke_equals_granular(packing, reference, tmp_path, newton, ranks)
     assert _close(got["stress"], reference["stress"])
     assert _close(got["virial"], reference["virial"])
     assert got["U"] == pytest.approx(reference["U"], rel=TOL)
+
+
+@pytest.mark.parametrize("newton,ranks", [("on", 1), ("off", 1), ("on", 2), ("off", 2)])
+def test_disk_hooke_equals_granular_in_3d(tmp_path, newton, ranks):
+    """Spheres: 120 of two sizes placed at random in a periodic cube (volume fraction 0.34,
+    many overlaps, some deep), with random velocities in all three directions."""
+    rng = np.random.default_rng(7)
+    n, side = 120, 5.0
+    types = np.repeat([1, 2], n // 2)
+    radius = np.where(types == 1, 0.5, 0.5 / 1.4)
+    pos = rng.uniform(0.0, side, size=(n, 3))
+    data = tmp_path / "spheres.data"
+    _write_data(data, np.arange(1, n + 1), types, radius, pos, rng.normal(0, 300, (n, 3)),
+                (side, side, side))
+    ref = _lammps_forces(tmp_path / "gran", data, "granular", "on", 1, dim=3)
+    got = _lammps_forces(tmp_path / "disk", data, "disk", newton, ranks, dim=3)
+    assert np.abs(ref["force"][:, 2]).max() > 0.1 * np.abs(ref["force"]).max()  # truly 3D
+    assert _close(got["force"], ref["force"]) and _close(got["stress"], ref["stress"])
+    assert _close(got["virial"], ref["virial"])
+    assert got["U"] == pytest.approx(ref["U"], rel=TOL) and got["U"] > 0
 
 
 @pytest.mark.parametrize("newton,ranks", [("off", 1), ("on", 2)])
@@ -131,6 +157,7 @@ def test_the_forces_are_eq2_with_damping(packing, reference):
         np.add.at(out, c.j, -fvec)
         return out[order]
 
+    reference = reference | {"force": reference["force"][:, :2]}
     assert np.abs(net(vel, ETAN) - reference["force"]).max() < 1e-9 * np.abs(reference["force"]).max()
     without = net(vel, 0.0)
     assert np.abs(without - reference["force"]).max() > 1e-2 * np.abs(reference["force"]).max()
