@@ -138,7 +138,7 @@ RESULTS_DIR := $(RESULTS)/$(PRESET)
 path_word = $(patsubst $(2)-%,%,$(filter $(2)-%,$(subst /, ,$(1))))
 
 .PHONY: all help venv test test-fast clean-campaign rhos $(addprefix rho-,$(ALL_RHOS)) FORCE \
-  campaign table1 table2 figures report status bench estimate slurm print-campaign plugin
+  campaign table1 table2 figures report status bench estimate slurm print-campaign plugin mutants
 
 # the size ratios this invocation will run (for the up-front check)
 RUN_RHOS := $(or $(patsubst rho-%,%,$(filter rho-%,$(MAKECMDGOALS))),$(if $(filter rhos campaign table1 table2 figures report,$(MAKECMDGOALS)),$(RHOS)),$(RHO))
@@ -182,6 +182,11 @@ $(PLUGIN_LIB): $(PLUGIN_SRC) workflow/plugin.py pyproject.toml | $(VENV_STAMP)
 ## test: the test suite (small systems; a few minutes on 2 cores)
 test: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m pytest -q
+
+## mutants: the mutation check of the tests: every physics mutant of tests/mutants.py must make
+##          one of its tests fail by an assertion (a few minutes); build/mutants/mutants.md
+mutants: $(VENV_STAMP) $(PLUGIN_LIB)
+	$(PY) -m workflow.mutants --out $(BUILD)/mutants
 
 ## test-fast: the tests that do not run LAMMPS
 test-fast: $(VENV_STAMP)

@@ -76,10 +76,8 @@ def test_iterative_rattler_removal_differs_from_a_single_pass():
     # Pass 1 removes 5 and 6; then 4 has 2 contacts and goes in pass 2; pass 3 changes nothing.
     i = np.array([0, 0, 0, 1, 1, 2, 4, 4, 4, 5])
     j = np.array([1, 2, 3, 2, 3, 3, 0, 1, 5, 6])
-    counts = np.bincount(i, minlength=7) + np.bincount(j, minlength=7)
-    single_pass = counts >= 3
     keep, iterations = remove_rattlers(7, i, j)
-    assert list(single_pass) == [True, True, True, True, True, False, False]
+    # a single pass would keep disk 4 (it has 3 contacts before 5 and 6 go)
     assert list(keep) == [True, True, True, True, False, False, False]
     assert iterations == 3
 

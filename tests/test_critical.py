@@ -78,8 +78,33 @@ def test_a_dense_gas_cut_at_tmax_is_not_jammed():
 
 
 def test_relaxation_fits_of_jammed_runs_only():
-    runs = synthetic_runs(1.4, 0.8475, seeds=(1,))
+    """Every jammed run gets its own fit: each has its own tau and beta here."""
+    runs = synthetic_runs(1.4, 0.8475, seeds=(1, 2))
+    truth = {}
+    for k, run in enumerate(runs):
+        tau, beta = 0.5 + 0.25 * k, 0.7 + 0.05 * (k % 12)
+        run["chi"] = np.exp(-(run["time"] / tau) ** beta)
+        truth[(run["phi"], run["seed"])] = (tau, beta)
     fits = relaxation_fits(runs, 0.8475)
-    assert len(fits) == sum(is_jammed(r) for r in runs)
-    assert fits[0]["stretched"]["values"]["beta"] == pytest.approx(1.2, rel=1e-6)
-    assert fits[0]["stretched"]["values"]["tau"] == pytest.approx(2.0, rel=1e-6)
+    assert len(fits) == sum(is_jammed(r) for r in runs) >= 10
+    for fit in fits:
+        tau, beta = truth[(fit["phi"], fit["seed"])]
+        assert fit["stretched"]["values"]["tau"] == pytest.approx(tau, rel=1e-6)
+        assert fit["stretched"]["values"]["beta"] == pytest.approx(beta, rel=1e-6)
+
+
+def test_relaxation_fits_give_the_tail_exponent_of_each_run():
+    """chi = (t/t_x)^-alpha beyond t_x (the long-time tail, Eq. 12): alpha > 0 recovered."""
+    runs = synthetic_runs(1.4, 0.8475, seeds=(1,))
+    truth = {}
+    for k, run in enumerate(runs):
+        alpha, t_x = 2.0 + 0.1 * k, 0.05
+        t = run["time"]
+        run["chi"] = np.where(t < t_x, 1.0, (t / t_x) ** -alpha)
+        truth[(run["phi"], run["seed"])] = alpha
+    fits = relaxation_fits(runs, 0.8475)
+    assert len(fits) >= 5
+    for fit in fits:
+        alpha = truth[(fit["phi"], fit["seed"])]
+        assert fit["tail"]["values"]["alpha"] == pytest.approx(alpha, rel=1e-9)
+        assert fit["tail"]["values"]["C_L"] == pytest.approx(0.05 ** alpha, rel=1e-9)

@@ -78,7 +78,9 @@ def test_template_with_an_undefined_variable_is_refused():
 
 
 def test_presets_are_valid():
-    for preset in (ROOT / "inputs" / "presets").glob("*.mk"):
+    presets = sorted((ROOT / "inputs" / "presets").glob("*.mk"))
+    assert {p.stem for p in presets} >= {"smoke", "quick", "survey", "paper"}
+    for preset in presets:
         assert load_preset(preset)
 
 

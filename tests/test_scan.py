@@ -57,7 +57,11 @@ def test_delta_phi_per_packing_recovers_the_exponent_that_a_common_phi_c_blurs()
     fit = crit["fit"]
     assert fit["values"]["mu"] == pytest.approx(1.0, abs=0.05)
     assert fit["values"]["B"] == pytest.approx(0.25, rel=0.15)
-    assert fit["values"]["phi_c"] == pytest.approx(np.mean(list(phi_c.values())), abs=2e-4)
+    # phi_c of the campaign: the mean of the brackets' midpoints, each half a step above the
+    # grid point just below that packing's jamming point
+    grid = np.round(np.arange(0.835, 0.86, 2.5e-4), 6)
+    mids = [grid[grid < value][-1] + 2.5e-4 / 2 for value in phi_c.values()]
+    assert fit["values"]["phi_c"] == pytest.approx(np.mean(mids), abs=1e-9)
     for r in runs:
         if is_jammed(r):
             assert delta_phi(r, crit) == pytest.approx(r["phi"] - crit["phi_c_packing"][str(r["seed"])])

@@ -1,0 +1,145 @@
+"""The backbone (rattlers removed) of real grown packings against independent computations.
+
+A brute-force pass over all pairs in plain Python (minimum image, iterative rattler removal
+with sets) gives the contacts, the rattlers, z, <delta>, delta_m and the virial pressure; LAMMPS
+gives the virial and the contact numbers once the rattlers are deleted from the packing.
+Both must equal the analysis' own result.
+"""
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from analysis.dumps import frame_data, open_dump
+from conftest import TINY_RUN
+from workflow.contact_law import contact_law_commands
+from workflow.lammps_session import open_lammps
+from workflow.run import run_simulation
+
+pytestmark = pytest.mark.lammps
+
+#: A packing close to its jamming point, so that rattlers are many and some are found only
+#: after others are removed (several passes).
+LOOSE_RUN = {**TINY_RUN, "grow_dump": 0, "phi": 0.855, "N": 128, "seed": 7, "tmax": 0.2}
+
+
+def _final_frame(run_dir):
+    dump = run_dir / "dump.final.lammpstrj"
+    u = open_dump(dump)
+    return frame_data(u.trajectory[-1], dump, types=u.atoms.types, trajectory=u.trajectory)
+
+
+def brute_force_backbone(f, kn, etan, min_contacts=3):
+    """Contacts of every pair (minimum image), rattlers removed until none is left."""
+    box = [float(b) for b in f.box]
+    contacts = []
+    for a, b in itertools.combinations(range(f.n), 2):
+        d = [float(f.pos[a][k] - f.pos[b][k]) for k in range(2)]
+        d = [x - box[k] * round(x / box[k]) for k, x in enumerate(d)]
+        r = math.hypot(*d)
+        overlap = float(f.radius[a] + f.radius[b]) - r
+        if overlap > 0:
+            vn = sum((float(f.vel[a][k]) - float(f.vel[b][k])) * d[k] / r for k in range(2))
+            contacts.append((a, b, r, overlap, kn * overlap - etan * vn))
+    alive, passes = set(range(f.n)), 0
+    while True:
+        passes += 1
+        count = dict.fromkeys(alive, 0)
+        for a, b, *_ in contacts:
+            if a in alive and b in alive:
+                count[a] += 1
+                count[b] += 1
+        rattlers = {k for k, c in count.items() if c < min_contacts}
+        if not rattlers:
+            break
+        alive -= rattlers
+    backbone = [c for c in contacts if c[0] in alive and c[1] in alive]
+    area = box[0] * box[1]
+    return {"alive": alive, "passes": passes, "n_contacts": len(backbone),
+            "z": 2 * len(backbone) / len(alive),
+            "mean_overlap": sum(c[3] for c in backbone) / len(backbone),
+            "max_overlap": max(c[3] for c in backbone),
+            "pressure": sum(c[2] * c[4] for c in backbone) / area,
+            "n_contacts_all": len(contacts)}
+
+
+@pytest.fixture(scope="module")
+def loose_run(tmp_path_factory):
+    from analysis.run_analysis import analyse_run
+
+    out = tmp_path_factory.mktemp("loose") / "run"
+    run_simulation(out, LOOSE_RUN, quiet=True)
+    return out, analyse_run(out)
+
+
+def test_backbone_of_a_grown_packing_equals_brute_force(loose_run):
+    out, result = loose_run
+    f = _final_frame(out)
+    kn, etan = result["params"]["kn"], result["params"]["etan"]
+    ref = brute_force_backbone(f, kn, etan)
+    s = result["static"]
+    # a packing whose rattlers need several passes, some of its contacts theirs
+    assert ref["passes"] >= 3 and ref["n_contacts"] < ref["n_contacts_all"]
+    assert s["n_rattlers"] == f.n - len(ref["alive"]) and s["rattler_iterations"] == ref["passes"]
+    assert s["n_contacts"] == ref["n_contacts"] and s["z"] == pytest.approx(ref["z"], rel=1e-14)
+    for key in ("mean_overlap", "max_overlap", "pressure"):
+        assert s[key] == pytest.approx(ref[key], rel=1e-10), key
+
+
+def test_backbone_pressure_equals_lammps_virial_without_rattlers(loose_run):
+    """The packing with its rattlers deleted, velocities kept: LAMMPS' virial pressure in 2D
+    is sum r.f / (2 L^2), the paper's p is sum r f / L^2, and LAMMPS' contact numbers give z."""
+    out, result = loose_run
+    f = _final_frame(out)
+    kn, etan = result["params"]["kn"], result["params"]["etan"]
+    alive = sorted(brute_force_backbone(f, kn, etan)["alive"])
+    rattler_ids = [int(f.ids[k]) for k in range(f.n) if k not in set(alive)]
+    lmp = open_lammps()
+    try:
+        for cmd in ["units lj", "dimension 2", "atom_style sphere 1", "boundary p p p",
+                    "comm_modify vel yes", "atom_modify map array",
+                    f"region box block 0 {float(f.box[0])!r} 0 {float(f.box[1])!r} -0.5 0.5",
+                    "create_box 2 box"]:
+            lmp.command(cmd)
+        x = np.column_stack([f.pos, np.zeros(f.n)])
+        v = np.column_stack([f.vel, np.zeros(f.n)])
+        lmp.create_atoms(f.n, f.ids.tolist(), f.types.tolist(), x.ravel().tolist(),
+                         v.ravel().tolist())
+        lmp.numpy.extract_atom("radius")[:] = f.radius
+        lmp.numpy.extract_atom("rmass")[:] = f.mass
+        lmp.command(f"group rattlers id {' '.join(map(str, rattler_ids))}")
+        lmp.command("delete_atoms group rattlers")
+        for cmd in [*contact_law_commands(kn, etan), "neighbor 0.1 bin",
+                    "compute pv all pressure NULL virial", "compute c all contact/atom",
+                    "compute nc all reduce sum c_c", "thermo_style custom step c_pv c_nc",
+                    "run 0"]:
+            lmp.command(cmd)
+        p_lammps = lmp.extract_compute("pv", 0, 0)
+        contact_ends = lmp.extract_compute("nc", 0, 0)
+        n_left = lmp.get_natoms()
+    finally:
+        lmp.close()
+    s = result["static"]
+    assert n_left == s["n_backbone"] and len(rattler_ids) == s["n_rattlers"] > 0
+    assert s["pressure"] == pytest.approx(2.0 * p_lammps, rel=1e-9)
+    assert s["z"] == pytest.approx(contact_ends / n_left, rel=1e-12)
+    assert s["pressure"] != pytest.approx(s["pressure_all"], rel=1e-6)  # rattlers mattered
+
+
+def test_insertion_leaves_no_overlap(tiny_run):
+    """The first growth frame (step 0, just after insertion at phi0) has no overlapping pair;
+    the large disks were placed at least sigma_L(0) apart and no closer."""
+    dump = tiny_run / "dump.grow.lammpstrj"
+    u = open_dump(dump)
+    f = frame_data(u.trajectory[0], dump, types=u.atoms.types, trajectory=u.trajectory)
+    assert f.step == 0
+    box = np.asarray(f.box, float)
+    d = f.pos[:, None, :] - f.pos[None, :, :]
+    d -= box * np.round(d / box)
+    gap = np.sqrt((d ** 2).sum(-1)) - (f.radius[:, None] + f.radius[None, :])
+    np.fill_diagonal(gap, np.inf)
+    assert gap.min() > 0
+    large = f.types == 1
+    sigma_l0 = 2 * f.radius[large].max()
+    assert sigma_l0 == pytest.approx(math.sqrt(TINY_RUN["phi0"] / TINY_RUN["phi"]), rel=1e-12)
