@@ -11,11 +11,7 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-#: A run small enough for seconds, dense enough for a rigid contact network: 64 disks grown
-#: fast to phi = 0.88, growth frames dumped with their forces.
-TINY_RUN = {"rho": 1.4, "phi": 0.88, "N": 64, "seed": 3, "phi0": 0.40, "gr": 0.05,
-            "dtfactor": 50, "tmax": 0.5, "t_first": 0.01, "ppd": 4, "adapt_every": 1,
-            "grow_dump": 2000}
+from builders import TINY_RUN  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -33,3 +29,11 @@ def tiny_run(tmp_path_factory):
 @pytest.fixture(scope="session")
 def tiny_result(tiny_run):
     return json.loads((tiny_run / "result.json").read_text())
+
+
+@pytest.fixture(scope="session")
+def synthetic_runs():
+    """Builder of synthetic run records with known phi_c, amplitudes and exponents."""
+    from builders import synthetic_runs as build
+
+    return build

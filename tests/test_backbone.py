@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from analysis.dumps import frame_data, open_dump
-from conftest import TINY_RUN
+from builders import TINY_RUN
 from workflow.contact_law import contact_law_commands
 from workflow.lammps_session import open_lammps
 from workflow.run import run_simulation

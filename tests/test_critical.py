@@ -8,35 +8,12 @@ from analysis.critical import (amplitudes, critical_point, is_jammed, pooled_exp
                                relaxation_fits, size_dispersity)
 
 
-def synthetic_runs(rho, phi_c, b=0.25, mu=1.0, a_p=0.06, psi=1.04, a_z=9.8, zeta=0.55,
-                   a_plus=0.11, eta=0.96, a_m=3.8, lam=0.976, seeds=(1, 2, 3), noise=0.02):
-    rng = np.random.default_rng(int(rho * 100))
-    runs = []
-    for seed in seeds:
-        for dphi in [-0.01, -0.003, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 4e-2]:
-            phi = phi_c + dphi
-            jammed = dphi > 0
-            e = lambda: math.exp(rng.normal(0, noise))
-            d = b * dphi ** mu * e() if jammed else 0.0
-            t = np.logspace(-2, 2, 40)
-            runs.append({
-                "rho": rho, "phi": phi, "seed": seed, "N": 1024, "kn": 4e5,
-                "stop_reason": "ku_stop" if jammed else "unjammed",
-                "mean_overlap": d, "max_overlap": a_m * d ** lam * e() if jammed else 0.0,
-                "z": 4 + a_z * d ** zeta * e() if jammed else 0.0,
-                "pressure": 4e5 * a_p * d ** psi * e() if jammed else 0.0,
-                "g_plus": a_plus * d ** -eta * e() if jammed else float("nan"),
-                "n_backbone": 1000 if jammed else 0, "rattler_fraction": 0.05,
-                "time": t, "chi": np.exp(-(t / 2.0) ** 1.2)})
-    return runs
-
-
 def test_size_dispersity_eq4():
     assert size_dispersity(1.0) == 0.0
     assert size_dispersity(1.4) == pytest.approx(0.4 / 2.4)
 
 
-def test_phi_c_and_amplitudes_are_recovered():
+def test_phi_c_and_amplitudes_are_recovered(synthetic_runs):
     runs = synthetic_runs(1.4, 0.8475)
     crit = critical_point(runs)
     # the paper's definition: the bracket (unjammed 0.8445, jammed 0.8477) of every seed
@@ -58,7 +35,7 @@ def test_phi_c_and_amplitudes_are_recovered():
     assert amp["max_overlap"]["values"]["exponent"] == pytest.approx(0.976, abs=0.02)
 
 
-def test_pooled_exponent_with_different_amplitudes():
+def test_pooled_exponent_with_different_amplitudes(synthetic_runs):
     rng = np.random.default_rng(5)
     groups = {}
     for rho, amp in [(1.2, 9.6), (1.8, 10.7), (2.4, 10.6)]:
@@ -69,7 +46,7 @@ def test_pooled_exponent_with_different_amplitudes():
     assert fit["A[1.8]"] == pytest.approx(10.7, rel=0.1)
 
 
-def test_a_dense_gas_cut_at_tmax_is_not_jammed():
+def test_a_dense_gas_cut_at_tmax_is_not_jammed(synthetic_runs):
     run = synthetic_runs(1.4, 0.8475, seeds=(1,))[5]
     assert is_jammed(run)
     gas = run | {"stop_reason": "tmax", "K_over_U": 3.0}
@@ -77,7 +54,7 @@ def test_a_dense_gas_cut_at_tmax_is_not_jammed():
     assert not is_jammed(gas) and is_jammed(settled)
 
 
-def test_relaxation_fits_of_jammed_runs_only():
+def test_relaxation_fits_of_jammed_runs_only(synthetic_runs):
     """Every jammed run gets its own fit: each has its own tau and beta here."""
     runs = synthetic_runs(1.4, 0.8475, seeds=(1, 2))
     truth = {}
@@ -93,7 +70,7 @@ def test_relaxation_fits_of_jammed_runs_only():
         assert fit["stretched"]["values"]["beta"] == pytest.approx(beta, rel=1e-6)
 
 
-def test_relaxation_fits_give_the_tail_exponent_of_each_run():
+def test_relaxation_fits_give_the_tail_exponent_of_each_run(synthetic_runs):
     """chi = (t/t_x)^-alpha beyond t_x (the long-time tail, Eq. 12): alpha > 0 recovered."""
     runs = synthetic_runs(1.4, 0.8475, seeds=(1,))
     truth = {}

@@ -73,7 +73,7 @@ def test_a_blow_up_found_after_lammps_is_recorded_as_failed(tmp_path, monkeypatc
     """--keep-going: a run refused by the energy check becomes a failed run, not a crash."""
     import json
 
-    from tests.conftest import TINY_RUN
+    from builders import TINY_RUN
     from workflow import run as runner
 
     def blow_up(series, work):

@@ -6,7 +6,7 @@ import pytest
 
 from analysis.contacts import contact_forces, contact_statistics, find_contacts
 from analysis.dumps import frame_data, open_dump
-from conftest import TINY_RUN
+from builders import TINY_RUN
 from workflow.contact_law import contact_law_commands
 from workflow.lammps_session import open_lammps
 from workflow.run import RunError, run_simulation

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import TINY_RUN
+from builders import TINY_RUN
 from workflow.run import run_simulation
 
 pytestmark = pytest.mark.lammps

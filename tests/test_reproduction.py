@@ -6,7 +6,6 @@ import pytest
 from analysis import figures, paper_report, table1, table2
 from analysis.compare import write_table
 from analysis.reproduction import compute_fits
-from test_critical import synthetic_runs
 
 
 def write_results(tmp_path, runs):
@@ -26,7 +25,7 @@ def write_results(tmp_path, runs):
 
 
 @pytest.fixture(scope="module")
-def fits(tmp_path_factory):
+def fits(tmp_path_factory, synthetic_runs):
     tmp = tmp_path_factory.mktemp("campaign")
     runs = synthetic_runs(1.4, 0.8475) + synthetic_runs(2.0, 0.8554, a_z=9.66)
     return compute_fits(write_results(tmp, runs))

@@ -1,0 +1,37 @@
+"""Builders shared by the tests: run parameters and synthetic campaign records.
+
+Tests import the parameter sets (``TINY_RUN``) and reach the builders through the fixtures
+of conftest.py (``tiny_run``, ``synthetic_runs``); this module is not a test module.
+"""
+import math
+
+import numpy as np
+
+#: A run small enough for seconds, dense enough for a rigid contact network: 64 disks grown
+#: fast to phi = 0.88, growth frames dumped with their forces.
+TINY_RUN = {"rho": 1.4, "phi": 0.88, "N": 64, "seed": 3, "phi0": 0.40, "gr": 0.05,
+            "dtfactor": 50, "tmax": 0.5, "t_first": 0.01, "ppd": 4, "adapt_every": 1,
+            "grow_dump": 2000}
+
+
+def synthetic_runs(rho, phi_c, b=0.25, mu=1.0, a_p=0.06, psi=1.04, a_z=9.8, zeta=0.55,
+                   a_plus=0.11, eta=0.96, a_m=3.8, lam=0.976, seeds=(1, 2, 3), noise=0.02):
+    rng = np.random.default_rng(int(rho * 100))
+    runs = []
+    for seed in seeds:
+        for dphi in [-0.01, -0.003, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 4e-2]:
+            phi = phi_c + dphi
+            jammed = dphi > 0
+            e = lambda: math.exp(rng.normal(0, noise))
+            d = b * dphi ** mu * e() if jammed else 0.0
+            t = np.logspace(-2, 2, 40)
+            runs.append({
+                "rho": rho, "phi": phi, "seed": seed, "N": 1024, "kn": 4e5,
+                "stop_reason": "ku_stop" if jammed else "unjammed",
+                "mean_overlap": d, "max_overlap": a_m * d ** lam * e() if jammed else 0.0,
+                "z": 4 + a_z * d ** zeta * e() if jammed else 0.0,
+                "pressure": 4e5 * a_p * d ** psi * e() if jammed else 0.0,
+                "g_plus": a_plus * d ** -eta * e() if jammed else float("nan"),
+                "n_backbone": 1000 if jammed else 0, "rattler_fraction": 0.05,
+                "time": t, "chi": np.exp(-(t / 2.0) ** 1.2)})
+    return runs
