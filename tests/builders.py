@@ -3,6 +3,7 @@
 Tests import the parameter sets (``TINY_RUN``) and reach the builders through the fixtures
 of conftest.py (``tiny_run``, ``synthetic_runs``); this module is not a test module.
 """
+import itertools
 import math
 
 import numpy as np
@@ -35,3 +36,37 @@ def synthetic_runs(rho, phi_c, b=0.25, mu=1.0, a_p=0.06, psi=1.04, a_z=9.8, zeta
                 "n_backbone": 1000 if jammed else 0, "rattler_fraction": 0.05,
                 "time": t, "chi": np.exp(-(t / 2.0) ** 1.2)})
     return runs
+
+
+def brute_force_backbone(f, kn, etan, min_contacts=3):
+    """Contacts of every pair (minimum image), rattlers removed until none is left."""
+    box = [float(b) for b in f.box]
+    contacts = []
+    for a, b in itertools.combinations(range(f.n), 2):
+        d = [float(f.pos[a][k] - f.pos[b][k]) for k in range(2)]
+        d = [x - box[k] * round(x / box[k]) for k, x in enumerate(d)]
+        r = math.hypot(*d)
+        overlap = float(f.radius[a] + f.radius[b]) - r
+        if overlap > 0:
+            vn = sum((float(f.vel[a][k]) - float(f.vel[b][k])) * d[k] / r for k in range(2))
+            contacts.append((a, b, r, overlap, kn * overlap - etan * vn))
+    alive, passes = set(range(f.n)), 0
+    while True:
+        passes += 1
+        count = dict.fromkeys(alive, 0)
+        for a, b, *_ in contacts:
+            if a in alive and b in alive:
+                count[a] += 1
+                count[b] += 1
+        rattlers = {k for k, c in count.items() if c < min_contacts}
+        if not rattlers:
+            break
+        alive -= rattlers
+    backbone = [c for c in contacts if c[0] in alive and c[1] in alive]
+    area = box[0] * box[1]
+    return {"alive": alive, "passes": passes, "n_contacts": len(backbone),
+            "z": 2 * len(backbone) / len(alive),
+            "mean_overlap": sum(c[3] for c in backbone) / len(backbone),
+            "max_overlap": max(c[3] for c in backbone),
+            "pressure": sum(c[2] * c[4] for c in backbone) / area,
+            "n_contacts_all": len(contacts)}

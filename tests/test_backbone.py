@@ -5,14 +5,13 @@ with sets) gives the contacts, the rattlers, z, <delta>, delta_m and the virial 
 gives the virial and the contact numbers once the rattlers are deleted from the packing.
 Both must equal the analysis' own result.
 """
-import itertools
 import math
 
 import numpy as np
 import pytest
 
 from analysis.dumps import frame_data, open_dump
-from builders import TINY_RUN
+from builders import TINY_RUN, brute_force_backbone
 from workflow.contact_law import contact_law_commands
 from workflow.lammps_session import open_lammps
 from workflow.run import run_simulation
@@ -28,40 +27,6 @@ def _final_frame(run_dir):
     dump = run_dir / "dump.final.lammpstrj"
     u = open_dump(dump)
     return frame_data(u.trajectory[-1], dump, types=u.atoms.types, trajectory=u.trajectory)
-
-
-def brute_force_backbone(f, kn, etan, min_contacts=3):
-    """Contacts of every pair (minimum image), rattlers removed until none is left."""
-    box = [float(b) for b in f.box]
-    contacts = []
-    for a, b in itertools.combinations(range(f.n), 2):
-        d = [float(f.pos[a][k] - f.pos[b][k]) for k in range(2)]
-        d = [x - box[k] * round(x / box[k]) for k, x in enumerate(d)]
-        r = math.hypot(*d)
-        overlap = float(f.radius[a] + f.radius[b]) - r
-        if overlap > 0:
-            vn = sum((float(f.vel[a][k]) - float(f.vel[b][k])) * d[k] / r for k in range(2))
-            contacts.append((a, b, r, overlap, kn * overlap - etan * vn))
-    alive, passes = set(range(f.n)), 0
-    while True:
-        passes += 1
-        count = dict.fromkeys(alive, 0)
-        for a, b, *_ in contacts:
-            if a in alive and b in alive:
-                count[a] += 1
-                count[b] += 1
-        rattlers = {k for k, c in count.items() if c < min_contacts}
-        if not rattlers:
-            break
-        alive -= rattlers
-    backbone = [c for c in contacts if c[0] in alive and c[1] in alive]
-    area = box[0] * box[1]
-    return {"alive": alive, "passes": passes, "n_contacts": len(backbone),
-            "z": 2 * len(backbone) / len(alive),
-            "mean_overlap": sum(c[3] for c in backbone) / len(backbone),
-            "max_overlap": max(c[3] for c in backbone),
-            "pressure": sum(c[2] * c[4] for c in backbone) / area,
-            "n_contacts_all": len(contacts)}
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,51 @@
+"""The analysis of a stored packing against its stored reference statistics.
+
+``tests/data/packing-128.lammpstrj`` is the final dump of a 128-disk packing near jamming
+(38 rattlers, removed over 7 passes); ``packing-128.json`` holds its statistics computed by
+the brute-force reference (tests/builders.py), made once by ``tests/data/make_reference.py``.
+The test reads only files: it checks the analysis whatever LAMMPS is installed.
+"""
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis.contacts import ContactStatistics, contact_statistics, find_contacts, remove_rattlers
+from analysis.dumps import frame_data, open_dump
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+@pytest.fixture(scope="module")
+def stored():
+    dump = DATA / "packing-128.lammpstrj"
+    u = open_dump(dump)
+    frame = frame_data(u.trajectory[-1], dump, types=u.atoms.types, trajectory=u.trajectory)
+    ref = json.loads((DATA / "packing-128.json").read_text())
+    return u, frame, ref["expected"], ref["made_by"]
+
+
+def test_backbone_statistics_equal_the_stored_reference(stored):
+    _u, f, expected, made_by = stored
+    s = contact_statistics(f, made_by["kn"], made_by["etan"])
+    assert s["n_contacts_all"] == expected["n_contacts_all"]
+    assert s["n_contacts"] == expected["n_contacts"]
+    assert s["rattler_iterations"] == expected["passes"]
+    for key in ("z", "mean_overlap", "max_overlap", "pressure"):
+        assert s[key] == pytest.approx(expected[key], rel=1e-10), key
+
+
+def test_rattlers_are_the_stored_ones(stored):
+    _u, f, expected, _ = stored
+    c = find_contacts(f.pos, f.radius, f.box)
+    keep, _ = remove_rattlers(f.n, c.i, c.j)
+    assert sorted(int(i) for i in f.ids[~keep]) == expected["rattler_ids"]
+
+
+def test_the_analysis_class_reads_the_same_from_the_dump(stored):
+    u, _f, expected, made_by = stored
+    res = ContactStatistics(u, made_by["kn"], made_by["etan"]).run().results
+    assert res.z[-1] == pytest.approx(expected["z"], rel=1e-10)
+    assert res.pressure[-1] == pytest.approx(expected["pressure"], rel=1e-10)
+    assert np.isfinite(res.mean_overlap).all()
