@@ -30,7 +30,11 @@ def test_tiny_bench_runs_and_reports(tmp_path):
         timing = md[f"{stage}_granular"]["timing"]
         assert timing["runs_with_breakdown"] > 0 and timing["Pair"] > 0
     assert {(p["pair"], p["ranks"]) for p in rec["scaling"]["points"] if p["N"] == 128} == \
-        {("disk", 1), ("disk", 2), ("granular", 2)}
+        {("disk", 1), ("disk", 2), ("granular", 2), ("before", 2)}
+    # the settings before the plugin: granular integrated by nve/sphere with enforce2d
+    before = (tmp_path / "relax-before" / "in.lammps").read_text()
+    assert "fix             integrate all nve/sphere disc" in before and "enforce2d" in before
+    assert md["relax_before"]["pair"] == "granular"
     # the naive baseline rebuilt its lists every step, the project only when needed
     inputs = {name: (tmp_path / f"relax-{name}" / "in.lammps").read_text()
               for name in ("project", "naive")}

@@ -57,6 +57,11 @@ PROJECT = {"adapt_every": 10, "skin": 0.1, "neigh_check": "yes", "pair": "disk"}
 NAIVE = {"adapt_every": 1, "skin": 0.3, "neigh_check": "no", "pair": "granular"}
 #: The implementations of the contact law compared side by side (section 1, 5).
 STYLES = {"disk": {"pair": "disk"}, "granular": {"pair": "granular"}}
+#: The settings before the plugin, which the speed-up targets are measured against: pair
+#: granular, integrated by fix nve/sphere disc with fix enforce2d (both give trajectories
+#: bit-identical to the template's fix nve alone), the template otherwise unchanged.
+BEFORE_EDIT = ("fix             integrate all nve\n",
+               "fix             integrate all nve/sphere disc\nfix             plane all enforce2d\n")
 #: The speed-up targets of disk/hooke over granular (atom-steps per second).
 STYLE_TARGETS = {"growth": 2.0, "relax": 3.5}
 #: Sections of LAMMPS' timing breakdown.
@@ -116,13 +121,14 @@ def timing_breakdown(log) -> dict:
 REUSED: list[str] = []
 
 
-def _run(out: Path, values: dict, ranks: int = 1) -> dict:
+def _run(out: Path, values: dict, ranks: int = 1, template=None) -> dict:
     """A run of the template (reused if already complete) with its rates."""
     if (out / "run.json").exists():
         record = json.loads((out / "run.json").read_text())
         REUSED.append(str(out))
     else:
-        record = run_simulation(out, values, ranks=ranks, quiet=True)
+        record = run_simulation(out, values, ranks=ranks, quiet=True,
+                                **({"template": template} if template else {}))
     md = md_rate(out / "log.lammps")
     return {"folder": str(out), "wall_seconds": record["wall_seconds"],
             "atom_steps": record["atom_steps"],
@@ -147,27 +153,46 @@ def _rel(a, b) -> float:
 
 
 # ---- 1 + 2: MD throughput and convergence of the relaxation settings -------------------------
+def before_template(out: Path) -> Path:
+    """The template with the integration of before the plugin (BEFORE_EDIT), in ``out``."""
+    from .run import TEMPLATE
+
+    text = TEMPLATE.read_text()
+    if text.count(BEFORE_EDIT[0]) != 1:
+        raise RuntimeError(f"{TEMPLATE}: the integrator line {BEFORE_EDIT[0]!r} is not there once")
+    path = out / "template-before.lmp"
+    out.mkdir(parents=True, exist_ok=True)
+    path.write_text(text.replace(*BEFORE_EDIT))
+    return path
+
+
 def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
                   tmax: float = 1.0) -> dict:
-    """Growth to phi and relaxation at phi, one core: disk/hooke against granular (project
-    settings) and the naive baseline; every relaxation from the disk growth's restart."""
+    """Growth to phi and relaxation at phi, one core: disk/hooke against granular (the same
+    template), the settings before the plugin and the naive baseline; every relaxation from
+    the disk growth's restart."""
     growth = {**BASE, "N": n, "gr": gr, "phi": phi, "branch_phis": str(phi), "timing": "yes"}
     rec = {"N": n, "phi": phi, "gr": gr, "relax_tmax": tmax}
-    variants = {"project": PROJECT, "granular": PROJECT | STYLES["granular"], "naive": NAIVE}
-    for name, settings in variants.items():
-        rec[f"growth_{name}"] = _run(out / f"growth-{name}", growth | settings)
+    before = before_template(out)
+    variants = {"project": (PROJECT, None), "granular": (PROJECT | STYLES["granular"], None),
+                "before": (PROJECT | STYLES["granular"], before), "naive": (NAIVE, before)}
+    for name, (settings, template) in variants.items():
+        rec[f"growth_{name}"] = _run(out / f"growth-{name}", growth | settings, template=template)
     restart = out / "growth-project" / f"restart.phi-{phi}.bin"
     relax = {**BASE, "N": n, "gr": gr, "phi": phi, "restart_in": str(restart), "tmax": tmax,
              "timing": "yes"}
-    for name, settings in variants.items():
-        rec[f"relax_{name}"] = _run(out / f"relax-{name}", relax | settings)
+    for name, (settings, template) in variants.items():
+        rec[f"relax_{name}"] = _run(out / f"relax-{name}", relax | settings, template=template)
     for stage in ("growth", "relax"):
-        p, g, b = (rec[f"{stage}_{k}"] for k in ("project", "granular", "naive"))
+        p, g, old, b = (rec[f"{stage}_{k}"] for k in ("project", "granular", "before", "naive"))
         rec[f"{stage}_speedup_md"] = p["md"]["rate"] / b["md"]["rate"]
         rec[f"{stage}_speedup_wall"] = b["wall_seconds"] / p["wall_seconds"]
-        # the pair style alone: same settings, same start
+        # the pair style alone: same template, same settings, same start
         rec[f"{stage}_style_speedup_md"] = p["md"]["rate"] / g["md"]["rate"]
         rec[f"{stage}_style_speedup_wall"] = p["whole_run_rate"] / g["whole_run_rate"]
+        # against the settings before the plugin (the targets)
+        rec[f"{stage}_before_speedup_md"] = p["md"]["rate"] / old["md"]["rate"]
+        rec[f"{stage}_before_speedup_wall"] = p["whole_run_rate"] / old["whole_run_rate"]
     return rec
 
 
@@ -371,16 +396,19 @@ def scaling(out: Path, base_n: int = 2048, phi: float = 0.85, gr: float = 5e-2,
                            {**BASE, **PROJECT, "N": n0, "gr": gr, "phi": top,
                             "branch_phis": f"{phi} {top}" if top != phi else str(phi)})
     cases = [(small_n, 1, 1, "disk")] + [(base_n, k, 1, "disk") for k in tiles] + \
-        [(base_n, tiles[-1], 2, style) for style in STYLES]
+        [(base_n, tiles[-1], 2, style) for style in (*STYLES, "before")]
+    before = before_template(out)
     for n0, k, ranks, style in cases:
         restart = Path(growths[n0]["folder"]) / f"restart.phi-{phi}.bin"
         tiled = tile(restart, k, out / "tiles" / f"N{n0}x{k}.bin") if k > 1 else restart
         n = n0 * k * k
         suffix = "" if style == "disk" else f"-{style}"
         run = _run(out / f"scaling-N{n}-np{ranks}{suffix}",
-                   {**BASE, **PROJECT, **STYLES[style], "N": n, "gr": gr, "phi": phi,
-                    "restart_in": str(tiled), "tmax": tmax, "ppd": 1}, ranks=ranks)
-        rec["points"].append({"N": n, "ranks": ranks, "pair": style, "md_rate": run["md"]["rate"],
+                   {**BASE, **PROJECT, **STYLES.get(style, STYLES["granular"]), "N": n, "gr": gr,
+                    "phi": phi, "restart_in": str(tiled), "tmax": tmax, "ppd": 1}, ranks=ranks,
+                   template=before if style == "before" else None)
+        rec["points"].append({"N": n, "ranks": ranks, "pair": style,
+                              "md_rate": run["md"]["rate"],
                               "ns_per_atom_step": 1e9 / run["md"]["rate"],
                               "folder": run["folder"]})
     # analysis throughput: the largest tiled frame, and a whole relaxation series
@@ -424,31 +452,36 @@ def write_markdown(rec: dict, path: Path):
              + ".", "",
              "## 1. MD throughput (rho = 1.4, N = %d, phi = %g, one core)" % (md["N"], md["phi"]), "",
              "disk: the project's pair_style disk/hooke; granular: LAMMPS' pair_style granular "
-             "with the same law (the settings before the plugin); both with the project's "
-             "settings (adapt every 10 steps, skin 0.1, lists rebuilt when needed).  naive: "
-             "granular, adapt and rebuild every step, skin 0.3.  All dt = t_c/50; every "
-             "relaxation from the same restart.  MD rate from LAMMPS' loop times; whole-run "
-             "rate from wall time.", "",
-             "| stage | disk [atom-steps/s] | granular [atom-steps/s] | naive [atom-steps/s] | "
-             "disk/granular (MD) | disk/granular (whole run) | target | disk/naive (MD) |",
-             "|---|---|---|---|---|---|---|---|"]
+             "with the same law and the same template (the pair style alone differs); before: "
+             "the settings before the plugin (granular, fix nve/sphere disc and fix enforce2d "
+             "instead of fix nve alone: the same trajectories), which the targets are measured "
+             "against.  All with the project's settings (adapt every 10 steps, skin 0.1, lists "
+             "rebuilt when needed).  naive: before, with adapt and rebuild every step and skin "
+             "0.3.  All dt = t_c/50; every relaxation from the same restart.  MD rate from "
+             "LAMMPS' loop times; whole-run rate from wall time.", "",
+             "| stage | disk [atom-steps/s] | granular | before | naive | disk/granular (MD) | "
+             "disk/before (MD) | disk/before (whole run) | target | disk/naive (MD) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for stage in ("growth", "relax"):
-        p, g, b = (md[f"{stage}_{k}"] for k in ("project", "granular", "naive"))
-        s_md, s_wall = md[f"{stage}_style_speedup_md"], md[f"{stage}_style_speedup_wall"]
+        p, g, old, b = (md[f"{stage}_{k}"] for k in ("project", "granular", "before", "naive"))
+        s_wall = md[f"{stage}_before_speedup_wall"]
         target = STYLE_TARGETS[stage]
         lines.append(f"| {stage} | {p['md']['rate']:.3e} | {g['md']['rate']:.3e} | "
-                     f"{b['md']['rate']:.3e} | {s_md:.2f} | {s_wall:.2f} | {target:g}x: "
-                     f"{_verdict(s_wall >= target)} | {md[f'{stage}_speedup_md']:.2f} |")
+                     f"{old['md']['rate']:.3e} | {b['md']['rate']:.3e} | "
+                     f"{md[f'{stage}_style_speedup_md']:.2f} | "
+                     f"{md[f'{stage}_before_speedup_md']:.2f} | {s_wall:.2f} | {target:g}x: "
+                     f"{_verdict(md[f'{stage}_before_speedup_md'] >= target)} | "
+                     f"{md[f'{stage}_speedup_md']:.2f} |")
     lines += ["", "Where the time goes (LAMMPS' timing breakdown summed over all runs of each "
               "stage, seconds; outside: wall time of the run not in any MD loop: setup of each "
               "`run`, checkpoints, energy measurements, dumps):", "",
-              "| stage | pair style | " + " | ".join(SECTIONS) + " | outside | wall |",
+              "| stage | variant | " + " | ".join(SECTIONS) + " | outside | wall |",
               "|---|---|" + "---|" * (len(SECTIONS) + 2)]
     for stage in ("growth", "relax"):
-        for name in ("project", "granular"):
+        for name in ("project", "granular", "before"):
             r = md[f"{stage}_{name}"]
             t = r["timing"]
-            lines.append(f"| {stage} | {r['pair']} | " + " | ".join(f"{t[k]:.2f}" for k in SECTIONS)
+            lines.append(f"| {stage} | {name} | " + " | ".join(f"{t[k]:.2f}" for k in SECTIONS)
                          + f" | {r['outside_loops_seconds']:.2f} | {r['wall_seconds']:.2f} |")
     rc = rec["relax_convergence"]
     lines += ["", "## 2. Convergence of the speed settings", "",
@@ -512,10 +545,11 @@ def write_markdown(rec: dict, path: Path):
         lines.append(f"| {p['N']} | {p['ranks']} | {p.get('pair', 'granular')} | {p['md_rate']:.3e} | "
                      f"{p['ns_per_atom_step']:.1f} |")
     big = {p.get("pair"): p for p in sc["points"] if p["ranks"] > 1}
-    if {"disk", "granular"} <= set(big):
+    if {"disk", "granular", "before"} <= set(big):
         lines += ["", f"N = {big['disk']['N']} on {big['disk']['ranks']} ranks: disk/hooke "
                   f"{big['disk']['md_rate'] / big['granular']['md_rate']:.2f}x the atom-steps "
-                  "per second of granular."]
+                  f"per second of granular, {big['disk']['md_rate'] / big['before']['md_rate']:.2f}x "
+                  "those of the settings before the plugin."]
     cw = rec.get("campaign_wall")
     lines += ["", "## 6. Whole campaign wall time", ""]
     if cw:
