@@ -6,6 +6,7 @@ gives the virial and the contact numbers once the rattlers are deleted from the 
 Both must equal the analysis' own result.
 """
 import math
+import subprocess
 
 import numpy as np
 import pytest
@@ -92,19 +93,29 @@ def test_backbone_pressure_equals_lammps_virial_without_rattlers(loose_run):
     assert s["pressure"] != pytest.approx(s["pressure_all"], rel=1e-6)  # rattlers mattered
 
 
-def test_insertion_leaves_no_overlap(tiny_run):
-    """The first growth frame (step 0, just after insertion at phi0) has no overlapping pair;
-    the large disks were placed at least sigma_L(0) apart and no closer."""
-    dump = tiny_run / "dump.grow.lammpstrj"
-    u = open_dump(dump)
-    f = frame_data(u.trajectory[0], dump, types=u.atoms.types, trajectory=u.trajectory)
-    assert f.step == 0
-    box = np.asarray(f.box, float)
-    d = f.pos[:, None, :] - f.pos[None, :, :]
+def test_insertion_leaves_no_overlap(tmp_path):
+    """The template's own insertion (every line before its contact-law section, run on its
+    own): no pair of the N disks overlaps at phi0, and the large disks have sigma_L(0)."""
+    from workflow.run import TEMPLATE, lammps_executable
+
+    text = TEMPLATE.read_text()
+    head = text[:text.index("# ============================== contact law")]
+    script = tmp_path / "insert.lmp"
+    script.write_text(head + "write_dump all custom inserted.dump id type x y z radius "
+                             "modify sort id format float %.17g\n")
+    n, phi0, phi = 64, 0.40, 0.88
+    subprocess.run(lammps_executable() + ["-in", script.name, "-var", "pair", "granular",
+                                          "-var", "N", str(n), "-var", "phi0", str(phi0),
+                                          "-var", "phi", str(phi), "-log", "none"],
+                   cwd=tmp_path, check=True, capture_output=True)
+    rows = np.loadtxt(tmp_path / "inserted.dump", skiprows=9)
+    box_lines = (tmp_path / "inserted.dump").read_text().splitlines()[5:7]
+    box = np.array([float(l.split()[1]) - float(l.split()[0]) for l in box_lines])
+    types, pos, radius = rows[:, 1], rows[:, 2:4], rows[:, 5]
+    assert len(rows) == n
+    d = pos[:, None, :] - pos[None, :, :]
     d -= box * np.round(d / box)
-    gap = np.sqrt((d ** 2).sum(-1)) - (f.radius[:, None] + f.radius[None, :])
+    gap = np.sqrt((d ** 2).sum(-1)) - (radius[:, None] + radius[None, :])
     np.fill_diagonal(gap, np.inf)
     assert gap.min() > 0
-    large = f.types == 1
-    sigma_l0 = 2 * f.radius[large].max()
-    assert sigma_l0 == pytest.approx(math.sqrt(TINY_RUN["phi0"] / TINY_RUN["phi"]), rel=1e-12)
+    assert 2 * radius[types == 1].max() == pytest.approx(math.sqrt(phi0 / phi), rel=1e-12)

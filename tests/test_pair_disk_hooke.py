@@ -7,6 +7,7 @@ relative, with newton on and off and on 1 and 2 MPI ranks; U also equals the ana
 sum k_n delta^2/2 and the harmonic/cut measurement the template uses with granular.
 """
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -92,8 +93,12 @@ def _close(a, b):
 
 
 @pytest.fixture(scope="module")
-def packing(tiny_run, tmp_path_factory):
-    f = _frame(tiny_run)
+def packing(tmp_path_factory):
+    """The stored grown packing (tests/data, 128 disks near jamming) with random velocities:
+    no LAMMPS run of the template is needed to make it."""
+    dump = Path(__file__).resolve().parent / "data" / "packing-128.lammpstrj"
+    u = open_dump(dump)
+    f = frame_data(u.trajectory[-1], dump, types=u.atoms.types, trajectory=u.trajectory)
     vel = _velocities(f.n)
     data = tmp_path_factory.mktemp("packing") / "packing.data"
     _write_data(data, f.ids, f.types, f.radius, f.pos, vel, f.box)

@@ -75,3 +75,22 @@ def test_checkpoints_lie_on_the_ppd_grid(stopping_run):
     # each checkpoint is the step nearest its grid time (one step = dt)
     assert np.abs(t - grid).max() <= 0.5 * dt * (1 + 1e-9)
     assert np.all(series[1:, 0] == np.round(grid / dt))
+
+
+#: A packing below jamming after a fast growth: a dense fluid, K/U stays large.
+FLUID_RUN = {**TINY_RUN, "grow_dump": 0, "phi": 0.80, "tmax": 30.0, "t_fluid": 1.0,
+             "ku_fluid": 10.0}
+
+
+def test_a_dense_fluid_ends_as_fluid(tmp_path):
+    out = tmp_path / "fluid"
+    run_simulation(out, FLUID_RUN, quiet=True)
+    status = json.loads((out / "run.json").read_text())["status"]
+    series = _lammps_series(out)
+    t, ku = series[:, 1], series[:, 4]
+    assert status["stop_reason"] == "fluid"
+    # the first checkpoint at t >= T_FLUID with K/U above KU_FLUID, none before it
+    late = t >= FLUID_RUN["t_fluid"]
+    assert late[-1] and ku[-1] > FLUID_RUN["ku_fluid"]
+    assert not np.any((ku[:-1] > FLUID_RUN["ku_fluid"]) & late[:-1])
+    assert status["t_end"] < FLUID_RUN["tmax"]

@@ -73,9 +73,10 @@ def _run_tests(scratch: Path, tests, junit: Path) -> dict:
             name = f"{case.get('classname')}::{case.get('name')}"
             for bad in list(case.findall("failure")) + list(case.findall("error")):
                 message = (bad.get("message") or "") + " " + (bad.text or "")[-300:]
+                head = (bad.get("message") or "").lstrip()
                 kind = "assert" if bad.tag == "failure" and (
-                    "AssertionError" in (bad.get("type") or "") or
-                    (bad.get("message") or "").startswith("assert")) else "other"
+                    head.startswith(("AssertionError", "assert")) or
+                    "AssertionError" in (bad.get("type") or "")) else "other"
                 (asserts if kind == "assert" else others).append(f"{name}: {message.strip()[:200]}")
     return {"returncode": code, "assertion_failures": asserts, "other_failures": others,
             "seconds": time.time() - start, "output": out}
@@ -83,6 +84,7 @@ def _run_tests(scratch: Path, tests, junit: Path) -> dict:
 
 def run_mutants(out: Path, only=None, root=ROOT) -> dict:
     mutants = [m for m in load_mutants(root) if not only or m.name in only]
+    out = Path(out).resolve()  # pytest runs in the scratch copy
     scratch = out / "work"
     _scratch_copy(root, scratch)
     needed = sorted({t for m in mutants for t in m.tests})
