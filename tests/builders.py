@@ -70,3 +70,18 @@ def brute_force_backbone(f, kn, etan, min_contacts=3):
             "max_overlap": max(c[3] for c in backbone),
             "pressure": sum(c[2] * c[4] for c in backbone) / area,
             "n_contacts_all": len(contacts)}
+
+
+def frame_into_lammps(lmp, f, velocities=True):
+    """Put a 2D frame (analysis.dumps.Frame) into an empty in-process LAMMPS: box, disks with
+    their radii and masses, and their velocities (or none)."""
+    for cmd in ["units lj", "dimension 2", "atom_style sphere 1", "boundary p p p",
+                "comm_modify vel yes", "atom_modify map array",
+                f"region box block 0 {float(f.box[0])!r} 0 {float(f.box[1])!r} -0.5 0.5",
+                "create_box 2 box"]:
+        lmp.command(cmd)
+    x = np.column_stack([f.pos, np.zeros(f.n)])
+    v = np.column_stack([f.vel if velocities else np.zeros_like(f.pos), np.zeros(f.n)])
+    lmp.create_atoms(f.n, f.ids.tolist(), f.types.tolist(), x.ravel().tolist(), v.ravel().tolist())
+    lmp.numpy.extract_atom("radius")[:] = f.radius
+    lmp.numpy.extract_atom("rmass")[:] = f.mass

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from analysis.dumps import frame_data, open_dump
-from builders import TINY_RUN, brute_force_backbone
+from builders import TINY_RUN, brute_force_backbone, frame_into_lammps
 from workflow.contact_law import contact_law_commands
 from workflow.lammps_session import open_lammps
 from workflow.run import run_simulation
@@ -63,17 +63,7 @@ def test_backbone_pressure_equals_lammps_virial_without_rattlers(loose_run):
     rattler_ids = [int(f.ids[k]) for k in range(f.n) if k not in set(alive)]
     lmp = open_lammps()
     try:
-        for cmd in ["units lj", "dimension 2", "atom_style sphere 1", "boundary p p p",
-                    "comm_modify vel yes", "atom_modify map array",
-                    f"region box block 0 {float(f.box[0])!r} 0 {float(f.box[1])!r} -0.5 0.5",
-                    "create_box 2 box"]:
-            lmp.command(cmd)
-        x = np.column_stack([f.pos, np.zeros(f.n)])
-        v = np.column_stack([f.vel, np.zeros(f.n)])
-        lmp.create_atoms(f.n, f.ids.tolist(), f.types.tolist(), x.ravel().tolist(),
-                         v.ravel().tolist())
-        lmp.numpy.extract_atom("radius")[:] = f.radius
-        lmp.numpy.extract_atom("rmass")[:] = f.mass
+        frame_into_lammps(lmp, f)
         lmp.command(f"group rattlers id {' '.join(map(str, rattler_ids))}")
         lmp.command("delete_atoms group rattlers")
         for cmd in [*contact_law_commands(kn, etan), "neighbor 0.1 bin",

@@ -6,7 +6,7 @@ import pytest
 
 from analysis.contacts import contact_forces, contact_statistics, find_contacts
 from analysis.dumps import frame_data, open_dump
-from builders import TINY_RUN
+from builders import TINY_RUN, frame_into_lammps
 from workflow.contact_law import contact_law_commands
 from workflow.lammps_session import open_lammps
 from workflow.run import RunError, run_simulation
@@ -44,15 +44,7 @@ def test_pressure_equals_lammps_virial_with_velocities_zeroed(tiny_run):
     kn, etan = TINY_RUN.get("kn", 4e5), TINY_RUN.get("etan", 1.0)
     lmp = open_lammps()
     try:
-        for cmd in ["units lj", "dimension 2", "atom_style sphere 1", "boundary p p p",
-                    "comm_modify vel yes", "atom_modify map array",
-                    f"region box block 0 {float(f.box[0])!r} 0 {float(f.box[1])!r} -0.5 0.5",
-                    "create_box 2 box"]:
-            lmp.command(cmd)
-        x = np.column_stack([f.pos, np.zeros(f.n)])
-        lmp.create_atoms(f.n, f.ids.tolist(), f.types.tolist(), x.ravel().tolist())
-        lmp.numpy.extract_atom("radius")[:] = f.radius
-        lmp.numpy.extract_atom("rmass")[:] = f.mass
+        frame_into_lammps(lmp, f, velocities=False)
         for cmd in [*contact_law_commands(kn, etan), "neighbor 0.1 bin",
                     "velocity all set 0.0 0.0 0.0", "compute pv all pressure NULL virial",
                     "thermo_style custom step c_pv", "run 0"]:
