@@ -24,12 +24,6 @@ KN, ETAN = 4.0e5, 1.0
 TOL = 1e-12
 
 
-def _frame(run_dir):
-    dump = run_dir / "dump.final.lammpstrj"
-    u = open_dump(dump)
-    return frame_data(u.trajectory[-1], dump, types=u.atoms.types, trajectory=u.trajectory)
-
-
 def _velocities(n, scale=300.0, seed=12345):
     """Velocities that make eta_n v_n a sizeable fraction of k_n delta (delta ~ 1e-2)."""
     return np.random.default_rng(seed).normal(0.0, scale, size=(n, 2))
