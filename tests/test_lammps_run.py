@@ -140,3 +140,28 @@ def test_failed_runs_appear_in_the_report(tmp_path, tiny_run):
     report = write_report(tmp_path / "report", 1.4, results, "test", bad)
     text = report.read_text()
     assert "Failed runs (1)" in text and "ERROR: Lost atoms" in text
+
+
+def test_a_disk_off_the_plane_stops_the_run(tmp_path):
+    """Without fix enforce2d the template guards z = 0 itself: a branch with one disk lifted
+    to z = 0.01 must stop at its first checkpoint with an error, not relax as if 2D."""
+    import subprocess
+
+    from workflow.plugin import ensure_built
+    from workflow.run import lammps_executable
+
+    run_simulation(tmp_path / "growth", {**TINY_RUN, "grow_dump": 0, "branch_phis": [0.88]},
+                   quiet=True)
+    lifted = tmp_path / "lifted.bin"
+    script = (f"plugin load {ensure_built()}\nread_restart {tmp_path / 'growth' / 'restart.phi-0.88.bin'}\n"
+              f"set atom 1 z 0.01\nwrite_restart {lifted}\n")
+    subprocess.run(lammps_executable() + ["-log", "none", "-echo", "none"], input=script,
+                   text=True, check=True, capture_output=True)
+    try:
+        run_simulation(tmp_path / "relax", {**TINY_RUN, "grow_dump": 0, "restart_in": str(lifted)},
+                       quiet=True)
+        stopped = None
+    except RunError as exc:
+        stopped = str(exc)
+    assert stopped is not None and "left the plane z = 0" in stopped
+    assert not (tmp_path / "relax").exists()

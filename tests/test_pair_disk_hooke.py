@@ -161,8 +161,11 @@ def test_the_forces_are_eq2_with_damping(packing, reference):
     without = net(vel, 0.0)
     assert np.abs(without - reference["force"]).max() > 1e-2 * np.abs(reference["force"]).max()
     assert reference["U"] == pytest.approx(elastic_energy(c, KN), rel=1e-12)
-    # the virial pressure (2D, LAMMPS: sum r.f / (2 L^2)): trace of the total virial
-    assert reference["virial"][0] + reference["virial"][1] != 0
+    # the virial: P_xx + P_yy of LAMMPS' compute pressure (virial only) = sum r_ij f_ij / L^2,
+    # the paper's p, from the same contacts (with the damping part of each force)
+    force, _ = contact_forces(c, vel, KN, ETAN)
+    p_paper = np.sum(c.dist * force) / np.prod(f.box)
+    assert reference["virial"][0] + reference["virial"][1] == pytest.approx(p_paper, rel=1e-9)
 
 
 def test_a_branch_relaxed_with_both_styles_gives_the_same_packing(tmp_path):
