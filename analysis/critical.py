@@ -24,11 +24,13 @@ Methods (documented in the report):
 """
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 
 import numpy as np
+
+from workflow import space
+from workflow.params import LEVELS, SET_BY_WORKFLOW
 
 from .fitting import (Fit, fit_critical, fit_power_law, fit_power_tail,
                       fit_stretched_exponential)
@@ -59,37 +61,63 @@ def expand_results(paths) -> list[tuple[str, bool]]:
     out = []
     for path in paths:
         if Path(path).name == "scan.json":
-            out += [(run["result"], True) for run in json.loads(Path(path).read_text())["runs"]]
+            out += [(run["result"], True) for run in space.read_scan(path)["runs"]]
         else:
             out.append((str(path), False))
     return out
 
 
-def load_runs(paths) -> list[dict]:
+def load_runs(paths, results: list | None = None) -> list[dict]:
     """Flat records (rho, phi, seed, static quantities, relaxation series) from result.json.
 
     ``paths`` may also name scan records (scan.json, :mod:`workflow.scan`): their runs are
-    loaded and marked ``scan: True``.
+    loaded and marked ``scan: True``.  Failed runs are left out (``results``, if given, receives
+    every record read, failed ones included, as :class:`workflow.space.Result`).  Runs that
+    differ in any simulation parameter besides rho, phi and seed (a sweep) are refused: fits
+    are made per sweep point (:func:`varying`).
     """
-    runs = []
+    runs, read = [], []
     for path, from_scan in expand_results(paths):
-        r = json.loads(Path(path).read_text())
-        if r.get("failed"):  # listed by the report, not fitted
+        r = space.read_result(path)
+        read.append(r)
+        if r.failed:  # listed by the report, not fitted
             continue
-        s = r["static"]
+        s = r.static
         runs.append({
-            "rho": r["rho"], "phi": r["phi"], "seed": r["seed"], "N": r["N"],
-            "kn": r["params"]["kn"], "stop_reason": r["stop_reason"],
+            "rho": r.rho, "phi": r.phi, "seed": r.seed, "N": r.N,
+            "kn": r.params["kn"], "stop_reason": r.stop_reason,
             "mean_overlap": s["mean_overlap"], "max_overlap": s["max_overlap"], "z": s["z"],
             "pressure": s["pressure"], "n_backbone": s["n_backbone"],
             # the resolved first peak where recorded (see analysis.rdf), else the fixed bin's
-            "g_plus": r.get("g_plus_resolved", r["g_plus"]), "g_plus_fixed_bin": r["g_plus"],
+            "g_plus": r.g_plus, "g_plus_fixed_bin": r.g_plus_fixed_bin,
             "rattler_fraction": s["rattler_fraction"], "K_over_U": s["K_over_U"],
-            "time": np.asarray(r["relaxation"]["time"], float),
-            "chi": np.asarray(r["relaxation"]["chi"], float), "path": str(path),
+            "time": np.asarray(r.relaxation["time"], float),
+            "chi": np.asarray(r.relaxation["chi"], float), "path": str(path),
             "scan": from_scan,
         })
+    mixed = varying(read)
+    if mixed:
+        raise ValueError("the runs differ in " + ", ".join(
+            f"{name} ({', '.join(map(str, values))})" for name, values in mixed.items())
+            + ": fit each sweep point on its own (make sweep)")
+    if results is not None:
+        results.extend(read)
     return sorted(runs, key=lambda x: (x["rho"], x["phi"], x["seed"]))
+
+
+#: Parameters that may differ between the runs of one fit.
+_PER_RUN = set(LEVELS) | set(SET_BY_WORKFLOW)
+
+
+def varying(results) -> dict:
+    """{parameter: sorted distinct values} of the simulation parameters (besides rho, phi,
+    seed and the runner's) that differ between ``results`` (workflow.space.Result)."""
+    values: dict = {}
+    for r in results:
+        for name, value in r.params.items():
+            if name not in _PER_RUN:
+                values.setdefault(name, set()).add(str(value))
+    return {k: sorted(v) for k, v in values.items() if len(v) > 1}
 
 
 def is_jammed(run) -> bool:
@@ -224,7 +252,7 @@ def pooled_exponent(groups) -> Fit:
             row[k], row[-1] = 1.0, lx
             rows.append(row)
             targets.append(ly)
-    a, b = np.array(rows), np.array(targets)
+    a, b = np.array(rows).reshape(len(rows), len(names) + 1), np.array(targets)
     if len(b) <= a.shape[1]:
         raise ValueError(f"pooled fit needs more than {a.shape[1]} points, got {len(b)}")
     coef, *_ = np.linalg.lstsq(a, b, rcond=None)

@@ -18,8 +18,7 @@ import numpy as np
 
 from workflow.provenance import provenance
 
-from .critical import (Z_ISOSTATIC, amplitudes, critical_point, delta_phi, expand_results,
-                       is_jammed, load_runs,
+from .critical import (Z_ISOSTATIC, amplitudes, critical_point, delta_phi, is_jammed, load_runs,
                        pooled_exponent, relaxation_fits, size_dispersity)
 from .fitting import fit_power_law
 
@@ -48,13 +47,11 @@ def _value(fit, name):
 
 def compute_fits(paths, relax_rho: float = 1.4) -> dict:
     """Every fitted number of the campaign made of the result files ``paths``."""
-    runs = load_runs(paths)
-    failed, commits = [], set()
-    for path, _ in expand_results(paths):
-        rec = json.loads(Path(path).read_text())
-        commits.add(rec.get("provenance", {}).get("git_commit", "unknown"))
-        if rec.get("failed"):
-            failed.append({k: rec[k] for k in ("rho", "phi", "seed", "reason")})
+    records = []
+    runs = load_runs(paths, records)
+    failed = [{"rho": r.rho, "phi": r.phi, "seed": r.seed, "reason": r.reason}
+              for r in records if r.failed]
+    commits = {r.data.get("provenance", {}).get("git_commit", "unknown") for r in records}
     by_rho = {}
     for r in runs:
         by_rho.setdefault(_rho_key(r["rho"]), []).append(r)

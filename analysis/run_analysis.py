@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from workflow.provenance import provenance
+from workflow.space import write_result
 
 from .contacts import ContactStatistics
 from .dumps import DumpError, frame_data, open_dump
@@ -71,14 +72,8 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
     record = json.loads((run_dir / "run.json").read_text())
     params, status = record["params"], record["status"]
     if record.get("failed"):  # kept, so that reports list it instead of dropping it
-        result = {"rho": params["rho"], "phi": params["phi"], "N": params["N"],
-                  "seed": params["seed"], "params": params, "failed": True,
-                  "stop_reason": "failed", "reason": record["reason"],
-                  "provenance": provenance()}
-        tmp = run_dir / "result.json.tmp"
-        tmp.write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
-        tmp.rename(run_dir / "result.json")
-        return result
+        return write_result(run_dir, {"params": params, "failed": True, "stop_reason": "failed",
+                                      "reason": record["reason"], "provenance": provenance()})
     kn, etan = params["kn"], params["etan"]
 
     final = open_dump(run_dir / "dump.final.lammpstrj")
@@ -101,7 +96,6 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
         u_dev = np.abs(u_ours - u_lammps) / np.where(u_lammps > 0, u_lammps, 1.0)
 
     result = {
-        "rho": params["rho"], "phi": params["phi"], "N": params["N"], "seed": params["seed"],
         "params": params,
         "stop_reason": status["stop_reason"],
         "t_relax": status["t_end"],
@@ -136,10 +130,7 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
     _write_csv(run_dir / "g_xi.csv", ["xi", "g"], [rdf.results.xi, rdf.results.g])
     _write_csv(run_dir / "relaxation.csv", ["time", "K", "U", "chi"],
                [rel.results.time, rel.results.K, rel.results.U, rel.results.chi])
-    tmp = run_dir / "result.json.tmp"
-    tmp.write_text(json.dumps(result, indent=1, sort_keys=True, default=float) + "\n")
-    tmp.rename(run_dir / "result.json")
-    return result
+    return write_result(run_dir, result)
 
 
 def main(argv=None) -> int:

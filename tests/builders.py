@@ -5,6 +5,7 @@ of conftest.py (``tiny_run``, ``synthetic_runs``); this module is not a test mod
 """
 import itertools
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -85,3 +86,24 @@ def frame_into_lammps(lmp, f, velocities=True):
     lmp.create_atoms(f.n, f.ids.tolist(), f.types.tolist(), x.ravel().tolist(), v.ravel().tolist())
     lmp.numpy.extract_atom("radius")[:] = f.radius
     lmp.numpy.extract_atom("rmass")[:] = f.mass
+
+
+def write_result_records(folder, runs) -> list:
+    """Write flat run records (as synthetic_runs makes them) as result.json files through the
+    one writer of result records (workflow.space.write_result); return their paths."""
+    from workflow.space import write_result
+
+    paths = []
+    for k, r in enumerate(runs):
+        run_dir = Path(folder) / f"run-{k}"
+        run_dir.mkdir(parents=True, exist_ok=True)
+        write_result(run_dir, {
+            "params": {"rho": r["rho"], "phi": r["phi"], "seed": r["seed"], "N": r["N"],
+                       "kn": r["kn"]},
+            "stop_reason": r["stop_reason"], "g_plus": r["g_plus"], "provenance": {},
+            "static": {k2: r[k2] for k2 in ("mean_overlap", "max_overlap", "z", "pressure",
+                                            "n_backbone", "rattler_fraction")}
+            | {"K_over_U": 1e-7 if r["stop_reason"] == "ku_stop" else float("inf")},
+            "relaxation": {"time": list(r["time"]), "chi": list(r["chi"])}})
+        paths.append(run_dir / "result.json")
+    return paths

@@ -19,6 +19,9 @@ class Mutant:
 
 
 TEMPLATE = "inputs/jamming2d.lmp"
+STAGE_RELAXATION = "inputs/jamming2d/relaxation.lmp"
+STAGE_RESCALE = "inputs/jamming2d/rescale.lmp"
+STAGE_SYSTEM = "inputs/jamming2d/system.lmp"
 PAIR = "inputs/pair_disk_hooke/pair_disk_hooke.cpp"
 
 MUTANTS = [
@@ -26,16 +29,16 @@ MUTANTS = [
            "ku / ku[0] if", "ku / ku[-1] if",
            ("tests/test_relaxation_run.py::test_chi_is_k_over_u_normalised_by_its_value_at_t0",),
            "Eq. (10) normalises by K/U at t = 0"),
-    Mutant("stop rule inverted", TEMPLATE,
+    Mutant("stop rule inverted", STAGE_RELAXATION,
            'if "${KU} < ${ku_stop}" then', 'if "${KU} > ${ku_stop}" then',
            ("tests/test_relaxation_run.py::test_a_relaxation_ends_at_the_first_checkpoint_below_ku_stop",),
            "the paper stops at K/U < 1e-6"),
-    Mutant("checkpoint spacing PPD ignored", TEMPLATE,
+    Mutant("checkpoint spacing PPD ignored", STAGE_RELAXATION,
            "variable        k_ckpt loop 100000\nvariable        t_ckpt equal ${t_first}*10^((v_k_ckpt-1)/${ppd})",
            "variable        k_ckpt loop 100000\nvariable        t_ckpt equal ${t_first}*10^((v_k_ckpt-1)/8)",
            ("tests/test_relaxation_run.py::test_checkpoints_lie_on_the_ppd_grid",),
            "checkpoints PPD per decade"),
-    Mutant("fluid stop inverted", TEMPLATE,
+    Mutant("fluid stop inverted", STAGE_RELAXATION,
            "${KU} > ${ku_fluid}\" then", "${KU} < ${ku_fluid}\" then",
            ("tests/test_relaxation_run.py::test_a_dense_fluid_ends_as_fluid",),
            "a fluid has K/U above KU_FLUID"),
@@ -83,7 +86,7 @@ MUTANTS = [
            ("tests/test_pair_disk_hooke.py::test_disk_hooke_equals_granular",
             "tests/test_lammps_run.py::test_no_contact_is_missed_during_growth"),
            "every overlapping pair must be in the neighbor list"),
-    Mutant("z = 0 check of the template disabled", TEMPLATE,
+    Mutant("z = 0 check of the template disabled", STAGE_RELAXATION,
            'if "${z_off} != 0.0" then "print \'ERROR: a disk left the plane z = 0 (z_off = ${z_off})\'" "quit 4"\n  if "${U} > 0.0"',
            'if "${z_off} != 0.0 && 0" then "print \'ERROR: a disk left the plane z = 0 (z_off = ${z_off})\'" "quit 4"\n  if "${U} > 0.0"',
            ("tests/test_lammps_run.py::test_a_disk_off_the_plane_stops_the_run",),
@@ -93,7 +96,7 @@ MUTANTS = [
            ("tests/test_lammps_collision.py::test_head_on_collision_matches_eq3",
             "tests/test_physics.py"),
            "eta_0 = eta_n / (2 m_ij)"),
-    Mutant("sphere masses instead of disc masses", TEMPLATE,
+    Mutant("sphere masses instead of disc masses", STAGE_SYSTEM,
            "set             group all density/disc ${dens}\nvelocity        all set 0.0 0.0 0.0",
            "set             group all density ${dens}\nvelocity        all set 0.0 0.0 0.0",
            ("tests/test_lammps_run.py::test_growth_ends_exactly_at_target_with_disc_masses",),
@@ -107,11 +110,11 @@ MUTANTS = [
            'out["phi_c_packing"] = {seed: hi for',
            ("tests/test_scan.py",),
            "phi_c of a packing is the midpoint of its bracket"),
-    Mutant("insertion distance of the large disks halved", TEMPLATE,
+    Mutant("insertion distance of the large disks halved", STAGE_SYSTEM,
            "NULL overlap $(v_sigL*v_scale0) maxtry", "NULL overlap $(0.5*v_sigL*v_scale0) maxtry",
            ("tests/test_backbone.py::test_insertion_leaves_no_overlap",),
            "disks are inserted without overlap"),
-    Mutant("branch masses not rescaled to m_L = 1", TEMPLATE,
+    Mutant("branch masses not rescaled to m_L = 1", STAGE_RESCALE,
            "set             group all density/disc ${dens}\nset             group all vx v_vx_new",
            "set             group all vx v_vx_new",
            ("tests/test_branching.py::test_a_branch_relaxes_in_the_paper_units",),

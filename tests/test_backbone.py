@@ -88,8 +88,10 @@ def test_insertion_leaves_no_overlap(tmp_path):
     own): no pair of the N disks overlaps at phi0, and the large disks have sigma_L(0)."""
     from workflow.run import TEMPLATE, lammps_executable
 
-    text = TEMPLATE.read_text()
-    head = text[:text.index("# ============================== contact law")]
+    from workflow.render import inline_stages
+
+    text = inline_stages(TEMPLATE.read_text(), TEMPLATE)
+    head = text[:text.index("# ---- begin inputs/jamming2d/contact_law.lmp ----")]
     script = tmp_path / "insert.lmp"
     script.write_text(head + "write_dump all custom inserted.dump id type x y z radius "
                              "modify sort id format float %.17g\n")

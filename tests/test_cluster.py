@@ -98,10 +98,25 @@ def test_array_tasks_run_a_campaign_that_make_report_collects(tmp_path, fake_ben
                              timeout=600)
         assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     assert len(list(tmp_path.glob("smoke-*/rho-1.4/phi-*/seed-1/result.json"))) == 2
-    collect = make("rho-1.4", *args, build=tmp_path)
+    collect = make("rhos", *args, build=tmp_path)
     assert collect.returncode == 0 and "workflow.run" not in collect.stdout, collect.stdout
 
 
 def test_slurm_refuses_shared_growths(tmp_path, fake_bench):
     proc = make("slurm", "PRESET=smoke", "BRANCH=yes", f"BENCH_JSON={fake_bench}", build=tmp_path)
     assert proc.returncode != 0 and "BRANCH=yes shares one growth" in proc.stderr
+
+
+def test_estimate_of_a_sweep_costs_each_point_at_its_own_size(tmp_path, fake_bench):
+    """make estimate SWEEP=...: the N of every job is its folder's, not the campaign's."""
+    def steps(*args):
+        proc = make("estimate", "PRESET=paper", "RHOS=1.4", f"BENCH_JSON={fake_bench}", *args,
+                    build=tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        jobs, atom_steps = re.search(r"^(\d+) jobs, (\S+) atom-steps", proc.stdout, re.M).groups()
+        return int(jobs), float(atom_steps)
+
+    small, large = steps("N=8192"), steps("N=32768")
+    swept = steps("SWEEP=N=8192,32768")
+    assert swept[0] == small[0] + large[0] == 20
+    assert swept[1] == pytest.approx(small[1] + large[1], rel=1e-3)

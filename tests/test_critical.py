@@ -85,3 +85,11 @@ def test_relaxation_fits_give_the_tail_exponent_of_each_run(synthetic_runs):
         alpha = truth[(fit["phi"], fit["seed"])]
         assert fit["tail"]["values"]["alpha"] == pytest.approx(alpha, rel=1e-9)
         assert fit["tail"]["values"]["C_L"] == pytest.approx(0.05 ** alpha, rel=1e-9)
+
+
+def test_pooled_exponent_without_points_is_a_clear_error():
+    """No size ratio with two jammed runs (a tiny sweep point): an error, not a crash."""
+    from analysis.critical import pooled_exponent
+
+    with pytest.raises(ValueError, match="needs more than 1 points, got 0"):
+        pooled_exponent({})

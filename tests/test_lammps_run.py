@@ -133,9 +133,11 @@ def test_a_failed_run_is_recorded_and_listed(tmp_path):
 
 def test_failed_runs_appear_in_the_report(tmp_path, tiny_run):
     from analysis.report import load_results, write_report
+    from workflow.space import write_result
+
+    write_result(tmp_path, {"params": {"rho": 1.4, "phi": 0.83, "N": 64, "seed": 9}, "failed": True,
+                            "stop_reason": "failed", "reason": "ERROR: Lost atoms", "provenance": {}})
     failed = tmp_path / "result.json"
-    failed.write_text(json.dumps({"rho": 1.4, "phi": 0.83, "seed": 9, "failed": True,
-                                  "stop_reason": "failed", "reason": "ERROR: Lost atoms"}))
     results, bad = load_results([tiny_run / "result.json", failed])
     report = write_report(tmp_path / "report", 1.4, results, "test", bad)
     text = report.read_text()

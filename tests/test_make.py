@@ -153,3 +153,32 @@ def test_pair_style_keys_the_campaign_and_the_plugin_is_a_prerequisite(tmp_path)
     assert "plugin=" not in dry and "workflow.plugin build" not in dry
     bad = make("rho-1.4", "PRESET=smoke", "PAIR=lj", build=tmp_path)
     assert bad.returncode != 0 and "PAIR (pair) = 'lj': one of disk, granular" in bad.stderr
+
+
+SWEEP = ("PRESET=smoke", "SWEEP=N=32,48", "RHOS=1.4", "SEEDS=1", "PHIS=0.84 0.88")
+
+
+def test_sweep_over_N_through_make(tmp_path):
+    """make sweep: one campaign, the swept N in the folders, fits per sweep point, never pooled."""
+    from analysis.critical import load_runs
+    from workflow import space
+
+    proc = make("sweep", *SWEEP, build=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    (campaign,) = tmp_path.glob("smoke-*")
+    results = space.find(campaign, "result")
+    assert len(results) == 4
+    for path in results:  # the folder names the swept value the run was made with
+        assert space.read_result(path).N == space.parse(path)["N"]
+    for n in (32, 48):
+        fits = json.loads((campaign / f"N-{n}" / "paper" / "fits.json").read_text())
+        assert fits["n_results"] == 2 and fits["per_rho"]["1.4"]["N"] == [n]
+    with pytest.raises(ValueError, match=r"differ in N \(32, 48\)"):
+        load_runs(results)  # the runs of two sweep points are never fitted together
+    report = (campaign / "sweep" / "report.md").read_text()
+    assert "# Sweep over N" in report
+    rows = [line for line in report.splitlines() if line.startswith("| 32 |") or line.startswith("| 48 |")]
+    assert len(rows) == 4  # one exponent row and one phi_c row per point
+    assert (campaign / "sweep" / "sweep_exponents.png").stat().st_size > 10_000
+    again = make("sweep", *SWEEP, build=tmp_path)
+    assert again.returncode == 0 and "workflow.run" not in again.stdout

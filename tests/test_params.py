@@ -4,7 +4,8 @@ import sys
 
 import pytest
 
-from workflow.params import PARAMS, ParameterError, load_preset, validate
+from workflow.params import PARAMS, ParameterError, validate
+from workflow.plan import read_preset
 from workflow.render import TemplateError, banner_variables, render
 from workflow.run import TEMPLATE, main as run_main
 
@@ -81,20 +82,7 @@ def test_presets_are_valid():
     presets = sorted((ROOT / "inputs" / "presets").glob("*.mk"))
     assert {p.stem for p in presets} >= {"smoke", "quick", "survey", "paper"}
     for preset in presets:
-        assert load_preset(preset)
-
-
-def test_preset_with_unknown_key_or_wrong_type(tmp_path):
-    bad = tmp_path / "bad.mk"
-    bad.write_text("N ?= 64\nGROWTH ?= 1\nGR ?= fast\nPHIS ?= 0.8 x\nBRANCH ?= maybe\n"
-                   "SCAN_1.4 ?= 0.83 high\n")
-    with pytest.raises(ParameterError) as err:
-        load_preset(bad)
-    text = str(err.value)
-    assert "unknown key GROWTH" in text and "GR (gr) = 'fast' is not a number" in text
-    assert "PHIS = '0.8 x' must be numbers" in text
-    assert "BRANCH = 'maybe': allowed values are no, yes, scan" in text
-    assert "SCAN_1.4 = '0.83 high' must be numbers" in text
+        assert read_preset(preset)  # every key known, every value valid
 
 
 @pytest.mark.parametrize("args,expect", [

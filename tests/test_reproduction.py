@@ -6,29 +6,14 @@ import pytest
 from analysis import figures, paper_report, table1, table2
 from analysis.compare import write_table
 from analysis.reproduction import compute_fits
-
-
-def write_results(tmp_path, runs):
-    paths = []
-    for k, r in enumerate(runs):
-        rec = {"rho": r["rho"], "phi": r["phi"], "seed": r["seed"], "N": r["N"],
-               "params": {"kn": r["kn"]}, "stop_reason": r["stop_reason"],
-               "g_plus": r["g_plus"],
-               "static": {k2: r[k2] for k2 in ("mean_overlap", "max_overlap", "z", "pressure",
-                                               "n_backbone", "rattler_fraction")}
-               | {"K_over_U": 1e-7 if r["stop_reason"] == "ku_stop" else float("inf")},
-               "relaxation": {"time": r["time"].tolist(), "chi": r["chi"].tolist()}}
-        path = tmp_path / f"r{k}.json"
-        path.write_text(json.dumps(rec))
-        paths.append(path)
-    return paths
+from builders import write_result_records
 
 
 @pytest.fixture(scope="module")
 def fits(tmp_path_factory, synthetic_runs):
     tmp = tmp_path_factory.mktemp("campaign")
     runs = synthetic_runs(1.4, 0.8475) + synthetic_runs(2.0, 0.8554, a_z=9.66)
-    return compute_fits(write_results(tmp, runs))
+    return compute_fits(write_result_records(tmp, runs))
 
 
 def test_campaign_fits_recover_the_inputs(fits):

@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import space
 from .plugin import ensure_built
 from .provenance import provenance
 from .run import lammps_executable, run_simulation
@@ -144,7 +145,7 @@ def _analyse(folder) -> dict:
 
     path = Path(folder) / "result.json"
     if path.exists():
-        return json.loads(path.read_text())
+        return space.read_result(path).data
     return analyse_run(folder)
 
 
@@ -155,9 +156,10 @@ def _rel(a, b) -> float:
 # ---- 1 + 2: MD throughput and convergence of the relaxation settings -------------------------
 def before_template(out: Path) -> Path:
     """The template with the integration of before the plugin (BEFORE_EDIT), in ``out``."""
+    from .render import inline_stages
     from .run import TEMPLATE
 
-    text = TEMPLATE.read_text()
+    text = inline_stages(TEMPLATE.read_text(), TEMPLATE)  # one file: renders on its own
     if text.count(BEFORE_EDIT[0]) != 1:
         raise RuntimeError(f"{TEMPLATE}: the integrator line {BEFORE_EDIT[0]!r} is not there once")
     path = out / "template-before.lmp"
@@ -264,11 +266,13 @@ def branching_cost(campaign: Path) -> dict:
     growth_steps, relax_steps, unbranched, walls = 0, 0, 0, 0.0
     n_growths = n_relax = 0
     unused = []
-    for growth in sorted(Path(campaign).glob("rho-*/*/seed-*/growth/run.json")):
+    for growth in space.find(campaign, "growth"):
         rec = json.loads(growth.read_text())
         n = rec["params"]["N"]
         seed_dir = growth.parent.parent
-        if not list(seed_dir.parent.glob(f"phi-*/{seed_dir.name}/run.json")):
+        runs = [run / "run.json" for run in space.scan_runs(seed_dir / "scan.json")
+                if (run / "run.json").is_file()]
+        if not runs:
             unused.append(str(growth.parent))  # grown, never branched (a dropped seed)
             continue
         growth_steps += rec["atom_steps"]
@@ -278,22 +282,21 @@ def branching_cost(campaign: Path) -> dict:
         for line in (growth.parent / "branches.dat").read_text().splitlines():
             parts = line.split()
             if parts and not line.startswith("#"):
-                branch_step[parts[2]] = int(parts[0])
-        for run_json in sorted(seed_dir.parent.glob(f"phi-*/{seed_dir.name}/run.json")):
+                branch_step[float(parts[2])] = int(parts[0])
+        for run_json in runs:
             run = json.loads(run_json.read_text())
             if run.get("failed"):
                 continue
-            phi_text = run_json.parent.parent.name.removeprefix("phi-")
             relax_steps += run["atom_steps"]
             walls += run["wall_seconds"]
-            unbranched += run["atom_steps"] + branch_step[phi_text] * n
+            unbranched += run["atom_steps"] + branch_step[float(run["params"]["phi"])] * n
             n_relax += 1
     branched = growth_steps + relax_steps
     # the span of the campaign's runs (first growth start to last result), against the sum of
     # the runs' own wall times: how busy the cores were
     starts = [p.stat().st_mtime - json.loads(p.read_text())["wall_seconds"]
-              for p in Path(campaign).glob("rho-*/*/seed-*/growth/run.json")]
-    ends = [p.stat().st_mtime for p in Path(campaign).glob("rho-*/*/phi-*/seed-*/result.json")]
+              for p in space.find(campaign, "growth")]
+    ends = [p.stat().st_mtime for p in space.find(campaign, "result")]
     span = max(ends) - min(starts) if starts and ends else float("nan")
     return {"campaign": str(campaign), "growths": n_growths, "relaxations": n_relax,
             "unused_growths": unused,

@@ -21,7 +21,8 @@ import shlex
 import sys
 from pathlib import Path
 
-from .params import PARAMS, ParameterError, validate
+from .params import PARAMS, ParameterError, growth_steps, time_step, validate
+from . import space
 from .run import parse_assignments
 
 __all__ = ["growth_steps", "run_cost", "measured_rate", "ranks_for", "estimate", "write_slurm",
@@ -33,23 +34,10 @@ ATOMS_PER_RANK = 4096
 WALL_SAFETY = 1.5
 
 
-def _time_step(p: dict) -> float:
-    """dt = t_c(small-small)/dtfactor of the template (Eq. 3, m_L = 1, sigma_L = 1)."""
-    m_ss = 0.5 * (1.0 / p["rho"]) ** 2
-    t_c = math.pi / math.sqrt(p["kn"] / m_ss - (p["etan"] / (2 * m_ss)) ** 2)
-    return t_c / p["dtfactor"]
-
-
-def growth_steps(p: dict) -> int:
-    """Steps of the growth from phi0 to phi (the template's n_grow)."""
-    t_grow = (math.sqrt(p["phi"] / p["phi0"]) - 1.0) / p["gr"]
-    return math.ceil(t_grow / _time_step(p))
-
-
 def run_cost(p: dict, relax_t: float, relaxations: int = 1) -> float:
     """Atom-steps of one growth to p['phi'] and ``relaxations`` relaxations of length relax_t."""
     relax_t = min(relax_t, p["tmax"])
-    return p["N"] * (growth_steps(p) + relaxations * math.ceil(relax_t / _time_step(p)))
+    return p["N"] * (growth_steps(p) + relaxations * math.ceil(relax_t / time_step(p)))
 
 
 def measured_rate(bench: dict, pair: str = "disk") -> tuple[float, float, int]:
@@ -77,14 +65,9 @@ def ranks_for(n: int, cores_per_node: int) -> int:
 
 
 def _target_params(target: str, base: dict) -> dict:
-    """Parameters of a Make target, from the rho-/phi-/seed- words of its path."""
-    words = {w.split("-", 1)[0]: w.split("-", 1)[1] for w in Path(target).parts if "-" in w}
-    p = dict(base)
-    p["rho"] = float(words["rho"])
-    p["seed"] = int(words["seed"])
-    if "phi" in words:
-        p["phi"] = float(words["phi"])
-    return p
+    """Parameters of a Make target: the campaign's, and those its folder names (workflow.space)."""
+    named = {k: v for k, v in space.parse(target).items() if k not in ("kind", "group")}
+    return dict(base) | named
 
 
 def estimate(targets, base: dict, bench: dict, relax_t: float, cores_per_node: int,

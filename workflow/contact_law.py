@@ -11,6 +11,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from .render import inline_stages
+
 from .run import TEMPLATE
 
 __all__ = ["contact_law_commands", "PAIRS"]
@@ -24,7 +26,7 @@ _SECTION = {"label law_granular": "granular", "label law_done": None}
 def _template_laws(template) -> dict:
     """{pair: {"pair_dynamics": ..., "coeff_dynamics": ...}} as the template writes them."""
     laws, section = {}, "disk"
-    for line in Path(template).read_text().splitlines():
+    for line in inline_stages(Path(template).read_text(), template).splitlines():
         line = " ".join(line.split())
         if line in _SECTION:
             section = _SECTION[line]

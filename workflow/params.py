@@ -15,7 +15,10 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["Param", "PARAMS", "ParameterError", "validate", "load_preset", "parse_value"]
+from analysis.physics import collision_time, disc_mass
+
+__all__ = ["Param", "PARAMS", "LEVELS", "SET_BY_WORKFLOW", "ParameterError", "validate",
+           "load_preset", "parse_value", "time_step", "growth_steps"]
 
 
 class ParameterError(ValueError):
@@ -121,6 +124,24 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
 ]}
 
 
+#: Parameters that name the levels of a campaign folder (RHOS x PHIS x SEEDS), not its key.
+LEVELS = ("rho", "phi", "seed")
+#: Parameters the workflow sets for each run (never a campaign variable).
+SET_BY_WORKFLOW = ("branch_phis", "restart_in", "resume_k", "resume_grow", "plugin")
+
+
+def time_step(p: dict) -> float:
+    """dt = t_c(small-small)/dtfactor [t_u], as the template derives it (Eq. 3, m_L = 1)."""
+    m_s = disc_mass(1.0 / p["rho"])
+    return collision_time(p["kn"], p["etan"], m_s, m_s) / p["dtfactor"]
+
+
+def growth_steps(p: dict) -> int:
+    """Steps of the growth from phi0 to phi (the template's n_grow)."""
+    t_grow = (math.sqrt(p["phi"] / p["phi0"]) - 1.0) / p["gr"]
+    return math.ceil(t_grow / time_step(p))
+
+
 def parse_value(param: Param, text):
     """Convert ``text`` to the parameter's type, or raise ParameterError naming it."""
     if isinstance(param.kind, tuple):
@@ -212,36 +233,25 @@ def validate(values: dict) -> dict:
         errors.append(f"T_FIRST (t_first) = {typed['t_first']} must be below TMAX = "
                       f"{typed['tmax']}")
     if all(k in typed for k in ("rho", "kn", "etan")):
-        m_small_pair = 0.5 / typed["rho"] ** 2  # reduced mass of two small disks, m_L = 1
-        if typed["kn"] / m_small_pair <= (typed["etan"] / (2 * m_small_pair)) ** 2:
+        m_small = disc_mass(1.0 / typed["rho"])
+        try:
+            collision_time(typed["kn"], typed["etan"], m_small, m_small)
+        except ValueError:  # the small-small contact has the lightest reduced mass
             errors.append(f"KN = {typed['kn']:g} with ETAN = {typed['etan']:g} is overdamped "
                           f"for small-small contacts: need KN > ETAN^2/(4 m_SS) = "
-                          f"{typed['etan'] ** 2 / (4 * m_small_pair):g}")
+                          f"{typed['etan'] ** 2 / (2 * m_small):g}")
     if errors:
         raise ParameterError(errors)
     return typed
 
 
 _PRESET_LINE = re.compile(r"^\s*([A-Z][A-Z0-9_]*(?:\.[0-9]+)?)\s*\?=\s*(.*?)\s*$")
-#: Keys a preset may set besides the template parameters (campaign and analysis settings).
-PRESET_EXTRA_KEYS = {"PHIS": "list of target area fractions", "NP": "MPI ranks per run",
-                     "GBIN": "bin width of g(xi)", "RHOS": "list of size ratios",
-                     "SEEDS": "list of insertion seeds", "RHO": "size ratio of 'make'",
-                     "SCAN_STEP": "grid step of a scan's branches",
-                     "SCAN_FAR": "offsets above the scan window of the far branches",
-                     "SCAN_OFFSETS": "grid steps above phi_c relaxed by a scan"}
-#: Keys whose value is one word out of a list.
-PRESET_WORD_KEYS = {"BRANCH": ("no", "yes", "scan")}
-#: PHIS_<rho> (e.g. PHIS_1.4) sets the area fractions of one size ratio, SCAN_<rho> the
-#: window "lo hi" of its scan, SEEDS_<rho> its seeds.
-_PHIS_OF_RHO = re.compile(r"^(PHIS|SCAN|SEEDS)_[0-9]+\.[0-9]+$")
-
-
-def load_preset(path) -> dict:
+def load_preset(path, check_other=None) -> dict:
     """Read a preset file (Make syntax, ``KEY ?= value`` lines, ``#`` comments).
 
-    Returns {MAKE_KEY: value string}.  Unknown keys, malformed lines and values of the wrong
-    type are errors naming the file and line.
+    Returns {MAKE_KEY: value string}.  Malformed lines and template parameters of the wrong
+    type are errors naming the file and line; the other keys are checked by workflow.plan
+    like the command line's: ``check_other(key, value)`` returns an error message or None.
     """
     path = Path(path)
     if not path.is_file():
@@ -263,75 +273,20 @@ def load_preset(path) -> dict:
             except ParameterError as exc:
                 errors.extend(f"{path}:{lineno}: {m}" for m in exc.messages)
                 continue
-        elif key in PRESET_WORD_KEYS:
-            if value not in PRESET_WORD_KEYS[key]:
-                errors.append(f"{path}:{lineno}: {key} = {value!r}: allowed values are "
-                              f"{', '.join(PRESET_WORD_KEYS[key])}")
+        elif check_other is not None:
+            message = check_other(key, value)
+            if message:
+                errors.append(f"{path}:{lineno}: {message}")
                 continue
-        elif key in PRESET_EXTRA_KEYS or _PHIS_OF_RHO.match(key):
-            try:
-                [float(v) for v in value.split()]
-            except ValueError:
-                errors.append(f"{path}:{lineno}: {key} = {value!r} must be numbers "
-                              f"({PRESET_EXTRA_KEYS.get(key, 'area fractions of one rho')})")
-                continue
-        else:
-            errors.append(f"{path}:{lineno}: unknown key {key}; allowed: "
-                          f"{', '.join(sorted(by_make) + sorted(PRESET_EXTRA_KEYS) + sorted(PRESET_WORD_KEYS))}")
-            continue
         out[key] = value
     if errors:
         raise ParameterError(errors)
     return out
 
 
-def make_help(current: dict | None = None) -> str:
-    """One line per campaign parameter: Make variable, meaning, allowed range, current value.
-
-    rho, phi and seed are left out: campaigns set them through RHO, PHIS and SEED.
-    """
-    current = current or {}
-    return "\n".join(f"  {p.make:<12} {p.doc}, {p.range_text()} [{current.get(p.make, p.default)}]"
-                     for p in PARAMS.values()
-                     if p.name not in ("rho", "phi", "seed", "branch_phis", "restart_in", "resume_k",
-                                        "resume_grow", "plugin"))
-
-
-def check_campaign(settings: dict) -> list[str]:
-    """Validate every run of a campaign given as Make variables (RHO, PHIS, SEED, N, ...).
-
-    Returns the list of error messages (empty when every run is valid).
-    """
-    by_make = {p.make: p.name for p in PARAMS.values()}
-    base = {by_make[k]: v for k, v in settings.items() if k in by_make and k not in ("RHO", "PHI")}
-    rhos = settings.get("RHO", str(PARAMS["rho"].default)).split()
-    all_seeds = settings.get("SEEDS", settings.get("SEED", str(PARAMS["seed"].default))).split()
-    errors = []
-    for rho in rhos:
-        seeds = settings.get(f"SEEDS_{rho}", "").split() or all_seeds
-        phis = settings.get(f"PHIS_{rho}", settings.get("PHIS", str(PARAMS["phi"].default))).split()
-        if not phis:
-            errors.append(f"PHIS (or PHIS_{rho}) is empty: give at least one target area fraction")
-        for phi in phis:
-            for seed in seeds or ["1"]:
-                try:
-                    validate(base | {"rho": rho, "phi": phi, "seed": seed})
-                except ParameterError as exc:
-                    errors.extend(m for m in exc.messages if m not in errors)
-    return errors
-
-
 if __name__ == "__main__":
     import sys
 
-    if sys.argv[1:2] == ["--make-help"]:
-        print(make_help(dict(a.split("=", 1) for a in sys.argv[2:])))
-    elif sys.argv[1:2] == ["--check"]:
-        problems = check_campaign(dict(a.split("=", 1) for a in sys.argv[2:]))
-        for message in problems:
-            print(f"error: {message}", file=sys.stderr)
-        sys.exit(2 if problems else 0)
-    else:
-        for path in sys.argv[1:]:
-            load_preset(path)
-            print(f"{path}: ok")
+    for path in sys.argv[1:]:
+        load_preset(path)
+        print(f"{path}: ok")

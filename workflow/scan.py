@@ -10,7 +10,7 @@ tables use).  Bisection over the grid finds the pair of neighbouring branches
 (phi_u unjammed, phi_j jammed), so phi_c of this packing lies in (phi_u, phi_j]; then the
 branches ``offsets`` grid steps above phi_j and the ``always`` ones are relaxed too, which
 puts points at delta phi = phi - phi_c from half a grid step up.  Every relaxation is an
-ordinary run folder ``RUNS_DIR/phi-<phi>/seed-<seed>`` made by :mod:`workflow.run` and
+ordinary run folder (``RUNS_DIR/phi-<phi>/seed-<seed>``, :mod:`workflow.space`) made by :mod:`workflow.run` and
 analysed by :mod:`analysis.run_analysis`, so a killed scan resumes: finished runs are kept,
 an interrupted relaxation resumes from its last checkpoint.
 
@@ -28,6 +28,7 @@ from analysis import run_analysis
 from analysis.critical import is_jammed, load_runs
 
 from . import run as runner
+from . import space
 from .params import ParameterError
 
 __all__ = ["read_branches", "bisect_jamming", "run_scan", "main"]
@@ -74,14 +75,14 @@ def _relax(phi: str, args, values: dict) -> Path:
     A finished simulation is reused; its analysis is redone if older than the simulation or
     than the analysis code (as Make does for the runs of an ordinary campaign).
     """
-    out = Path(args.runs) / f"phi-{phi}" / f"seed-{values['seed']}"
+    out = space.run_dir_below(args.runs, phi, values["seed"])
     result = out / "result.json"
     run_json = out / "run.json"
     if not (run_json.exists() and result.exists()
             and result.stat().st_mtime >= max(run_json.stat().st_mtime,
                                                _analysis_stamp(args.analysis_code))):
         if not run_json.exists():
-            restart = Path(args.growth).resolve() / f"restart.phi-{phi}.bin"
+            restart = space.restart_file(Path(args.growth).resolve(), phi)
             argv = ["--out", str(out), "--np", str(args.np)] + (["--keep-going"] if args.keep_going else [])
             argv += [f"{k}={v}" for k, v in (values | {"phi": phi, "restart_in": restart}).items()]
             status = runner.main(argv)

@@ -1,6 +1,6 @@
 """What has run, what is pending, what failed: ``make status``.
 
-    python -m workflow.status CAMPAIGN_DIR RUN_DIR|SCAN_JSON [...]
+    python -m workflow.status CAMPAIGN_DIR RUN_DIR|RESULT_JSON|SCAN_JSON [...]
 
 A run folder with ``result.json`` is analysed, with ``run.json`` only simulated; a
 ``<run>.tmp`` folder without a live LAMMPS is a failed or interrupted run (its log's last
@@ -9,9 +9,10 @@ scan) is finished once scan.json exists; its relaxations so far are listed under
 """
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
+
+from . import space
 
 __all__ = ["run_state", "main"]
 
@@ -19,10 +20,11 @@ __all__ = ["run_state", "main"]
 def run_state(run_dir: Path) -> tuple[str, str]:
     """(state, detail) of one run folder."""
     if (run_dir / "result.json").is_file():
-        r = json.loads((run_dir / "result.json").read_text())
-        if r.get("failed"):
-            return "failed", r.get("reason", "")
-        return "analysed", f"stop={r['stop_reason']} <delta>={r['static']['mean_overlap']:.3e} z={r['static']['z']:.3f}"
+        r = space.read_result(run_dir / "result.json")
+        if r.failed:
+            return "failed", r.reason
+        return "analysed", (f"stop={r.stop_reason} <delta>={r.static['mean_overlap']:.3e} "
+                            f"z={r.static['z']:.3f}")
     if (run_dir / "run.json").is_file():
         return "simulated", "analysis pending"
     tmp = run_dir.with_name(run_dir.name + ".tmp")
@@ -39,12 +41,9 @@ def run_state(run_dir: Path) -> tuple[str, str]:
 def scan_state(scan_file: Path) -> tuple[str, str, list[Path]]:
     """(state, detail, run folders so far) of one scan."""
     seed_dir = scan_file.parent
-    runs = sorted(p for p in seed_dir.parent.glob(f"phi-*/{seed_dir.name}") if p.is_dir())
-    runs += sorted(p.with_name(p.name.removesuffix(".tmp"))
-                   for p in seed_dir.parent.glob(f"phi-*/{seed_dir.name}.tmp")
-                   if not p.with_name(p.name.removesuffix(".tmp")).exists())
+    runs = space.scan_runs(scan_file)
     if scan_file.is_file():
-        scan = json.loads(scan_file.read_text())
+        scan = space.read_scan(scan_file)
         return "scanned", f"phi_c in {scan['bracket']}, {len(scan['runs'])} relaxations", runs
     if (seed_dir / "growth" / "run.json").is_file():
         return "scanning", f"growth done, {len(runs)} relaxation(s) so far", runs
@@ -64,6 +63,7 @@ def main(argv=None) -> int:
                 counts[run_st] = counts.get(run_st, 0) + 1
                 print(f"  {run_st:<22} {run} {run_detail}")
             continue
+        item = str(Path(item).parent) if item.endswith("result.json") else item
         state, detail = run_state(Path(item))
         counts[state] = counts.get(state, 0) + 1
         print(f"{state:<24} {item} {detail}")

@@ -1,0 +1,193 @@
+"""The sweep report: phi_c, Table 1's amplitudes, Table 2's exponents and the relaxation
+exponents of every sweep point, against the swept parameter(s).
+
+    python -m analysis.sweep_report --out DIR --sweep "N gr" [--settings CONFIG] POINT/paper/fits.json ...
+
+Each input is the FITS.json of one sweep point (:mod:`analysis.reproduction`, fitted on that
+point's runs alone); the point's swept values are read back from its folder words
+(:func:`workflow.space.parse`).  Writes DIR/report.md, DIR/sweep.csv (one row per point and
+size ratio) and DIR/sweep_exponents.png, DIR/sweep_phi_c.png (x: the first swept parameter,
+one series per value of the others).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from workflow import space  # noqa: E402
+
+from .compare import fmt_pm  # noqa: E402
+from .table1 import our_values  # noqa: E402
+
+__all__ = ["point_of", "rows_of", "build", "main"]
+
+#: Table 2's pooled exponents and the relaxation's, by their key in FITS.json.
+POOLED = ("mu", "psi", "zeta", "eta_plus", "lambda")
+RELAXATION = ("kappa", "nu")
+#: Table 1's columns (analysis.table1.our_values).
+AMPLITUDES = ("phi_c", "B_delta", "A_p_over_kn", "A_z", "A_plus", "A_m")
+
+
+def point_of(fits_path, names) -> dict:
+    """{swept name: value} of the sweep point whose paper folder holds ``fits_path``."""
+    words = space.parse(Path(fits_path).parent)
+    missing = [n for n in names if n not in words]
+    if missing:
+        raise ValueError(f"{fits_path}: no folder word for swept {', '.join(missing)}")
+    return {n: words[n] for n in names}
+
+
+def _fit(fit: dict, key: str = "exponent") -> tuple[float, float]:
+    if fit and "values" in fit:
+        return fit["values"][key], fit["errors"][key]
+    return math.nan, math.nan
+
+
+def rows_of(point: dict, fits: dict) -> tuple[dict, list[dict]]:
+    """(the point's exponents, one row per size ratio of phi_c and amplitudes)."""
+    summary = dict(point)
+    for name in POOLED:
+        summary[name], summary[f"{name}_err"] = _fit(fits["pooled"].get(name, {}))
+    for name in RELAXATION:
+        summary[name], summary[f"{name}_err"] = _fit(fits["relaxation"].get(name, {}))
+    summary["alpha"] = fits["relaxation"].get("alpha_mean", math.nan)
+    summary["alpha_sd"] = fits["relaxation"].get("alpha_std", math.nan)
+    summary["n_results"] = fits["n_results"]
+    per_rho = []
+    for key, entry in sorted(fits["per_rho"].items()):
+        row = dict(point) | {"rho": float(key), "n_runs": entry["n_runs"],
+                             "n_jammed": entry["n_jammed"]}
+        if "critical" in entry:
+            for column, (value, err) in our_values(entry).items():
+                if column in AMPLITUDES:
+                    row[column], row[f"{column}_err"] = value, err
+        else:
+            row["error"] = entry.get("error", "")
+        per_rho.append(row)
+    return summary, per_rho
+
+
+def _series(points, names):
+    """{label of the other swept values: [(x, summary), ...]} with x the first swept value."""
+    out: dict = {}
+    for summary in points:
+        label = ", ".join(f"{n} = {summary[n]}" for n in names[1:]) or "all"
+        out.setdefault(label, []).append((summary[names[0]], summary))
+    return {k: sorted(v, key=lambda item: item[0]) for k, v in out.items()}
+
+
+def _log_x(values) -> bool:
+    values = [v for v in values if isinstance(v, (int, float))]
+    return bool(values) and min(values) > 0 and max(values) / min(values) >= 8
+
+
+def figures(points, per_rho, names, out: Path):
+    """Exponents against the first swept parameter; phi_c(rho) per point."""
+    keys = POOLED + RELAXATION
+    fig, axes = plt.subplots(2, 4, figsize=(13, 6), constrained_layout=True)
+    for ax, name in zip(axes.flat, keys):
+        for label, items in _series(points, names).items():
+            xs = [x for x, _ in items]
+            ax.errorbar(xs, [s[name] for _, s in items], yerr=[s[f"{name}_err"] for _, s in items],
+                        marker="o", capsize=3, label=label)
+        ax.set_xlabel(names[0])
+        ax.set_ylabel(name)
+        if _log_x([s[names[0]] for s in points]):
+            ax.set_xscale("log")
+    axes.flat[-1].axis("off")
+    axes.flat[0].legend(fontsize=7)
+    fig.savefig(out / "sweep_exponents.png", dpi=110, metadata={"Software": None})
+    plt.close(fig)
+    fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
+    groups: dict = {}
+    for row in per_rho:
+        if "phi_c" in row:
+            label = ", ".join(f"{n} = {row[n]}" for n in names)
+            groups.setdefault(label, []).append(row)
+    for label, rows in groups.items():
+        ax.errorbar([r["rho"] for r in rows], [r["phi_c"] for r in rows],
+                    yerr=[r["phi_c_err"] for r in rows], marker="o", capsize=3, label=label)
+    ax.set_xlabel("size ratio rho")
+    ax.set_ylabel("phi_c")
+    ax.legend(fontsize=7)
+    fig.savefig(out / "sweep_phi_c.png", dpi=110, metadata={"Software": None})
+    plt.close(fig)
+
+
+def build(fits_paths, names, settings: str = "") -> tuple[list, list, str]:
+    """(point summaries, per-rho rows, markdown) of a sweep."""
+    points, per_rho = [], []
+    for path in fits_paths:
+        summary, rows = rows_of(point_of(path, names), json.loads(Path(path).read_text()))
+        points.append(summary)
+        per_rho += rows
+    points.sort(key=lambda s: tuple(s[n] for n in names))
+    per_rho.sort(key=lambda r: tuple(r[n] for n in names) + (r["rho"],))
+    md = ["# Sweep over " + ", ".join(names), "",
+          "Every fit is made on the runs of one sweep point alone (no pooling across swept "
+          "values); errors are one standard error of the fit.", ""]
+    if settings:
+        md += ["Fixed parameters (the campaign's config.txt):", "", "```", settings.strip(),
+               "```", ""]
+    head = names + ["runs"] + list(POOLED) + list(RELAXATION) + ["alpha (mean ± sd)"]
+    md += ["## Exponents (Table 2, relaxation) against the swept values", "",
+           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for s in points:
+        md.append("| " + " | ".join([str(s[n]) for n in names] + [str(s["n_results"])]
+                                    + [fmt_pm(s[k], s[f"{k}_err"]) for k in POOLED + RELAXATION]
+                                    + [fmt_pm(s["alpha"], s["alpha_sd"])]) + " |")
+    head = names + ["rho", "runs", "jammed"] + list(AMPLITUDES)
+    md += ["", "## phi_c and the amplitudes of Table 1", "",
+           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in per_rho:
+        cells = [str(r[n]) for n in names] + [f"{r['rho']:.1f}", str(r["n_runs"]),
+                                              str(r["n_jammed"])]
+        if "error" in r:
+            cells += [f"no fit: {r['error']}"] + [""] * (len(AMPLITUDES) - 1)
+        else:
+            cells += [fmt_pm(r[k], r[f"{k}_err"]) for k in AMPLITUDES]
+        md.append("| " + " | ".join(cells) + " |")
+    md += ["", "![exponents](sweep_exponents.png)", "", "![phi_c](sweep_phi_c.png)", ""]
+    return points, per_rho, "\n".join(md)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--sweep", required=True, help="the swept parameters' names, in order")
+    parser.add_argument("--settings", help="the campaign's config.txt")
+    parser.add_argument("fits", nargs="+")
+    args = parser.parse_args(argv)
+    names = args.sweep.split()
+    settings = Path(args.settings).read_text() if args.settings else ""
+    try:
+        points, per_rho, markdown = build(args.fits, names, settings)
+    except (ValueError, KeyError) as exc:
+        print(f"error: sweep report: {exc}", file=sys.stderr)
+        return 1
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    figures(points, per_rho, names, out)
+    columns = sorted({k for r in per_rho for k in r}, key=lambda k: (k not in names, k))
+    with open(out / "sweep.csv.tmp", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, columns)
+        writer.writeheader()
+        writer.writerows(per_rho)
+    (out / "sweep.csv.tmp").rename(out / "sweep.csv")
+    (out / "report.md.tmp").write_text(markdown)
+    (out / "report.md.tmp").rename(out / "report.md")
+    print(out / "report.md")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

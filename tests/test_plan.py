@@ -1,0 +1,187 @@
+"""The campaign planner and the run owner: every variable used or refused, one folder scheme."""
+import os
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from workflow import space
+from workflow.params import ParameterError
+from workflow.plan import plan, read_preset
+
+ROOT = Path(__file__).resolve().parents[1]
+PRESETS = ("smoke", "quick", "survey", "paper")
+SCAN_PRESETS = {p for p in PRESETS if read_preset(ROOT / f"inputs/presets/{p}.mk").get("BRANCH") == "scan"}
+
+
+def _plan(preset, given, goals=("rho-1.4",), build="build"):
+    return plan(preset, build, list(goals), dict(given))
+
+
+# ---- each list variable, under each preset: used as given, or refused with the reason --------
+LISTS = {"PHIS": "0.86 0.87", "PHIS_1.4": "0.861 0.871", "PHI": "0.865", "SEED": "7",
+         "SEEDS": "5 6", "SEEDS_1.4": "8 9", "SCAN_1.4": "0.84 0.845"}
+
+
+@pytest.mark.parametrize("preset", PRESETS)
+@pytest.mark.parametrize("name", LISTS)
+def test_a_list_given_is_used_or_refused(preset, name):
+    value = LISTS[name]
+    scan = preset in SCAN_PRESETS
+    if (name.startswith("PHI") and scan) or (name.startswith("SCAN") and not scan):
+        with pytest.raises(ParameterError) as err:
+            _plan(preset, {name: value})
+        message = str(err.value)
+        assert message.startswith(f"{name} is not used with BRANCH=")
+        assert ("BRANCH=no" in message) if scan else ("BRANCH=scan" in message)
+        return
+    campaign = _plan(preset, {name: value})
+    if name.startswith("PHI"):
+        assert campaign.phis["1.4"] == value.split()
+    elif name.startswith("SEED"):
+        assert campaign.seeds["1.4"] == value.split()
+    else:  # the scan grid starts at the window's lower end, ends at its upper end + far points
+        grid = campaign.phis["1.4"]
+        assert grid[0] == "0.84" and "0.845" in grid and grid.index("0.845") == 20
+
+
+def test_command_line_list_wins_over_the_presets_own_list():
+    survey = _plan("survey", {}, goals=("rho-2.0",))
+    assert survey.phis["2.0"][0] == "0.844"  # PHIS_2.0 of the preset
+    assert _plan("survey", {"PHIS": "0.85"}, goals=("rho-2.0",)).phis["2.0"] == ["0.85"]
+    assert _plan("quick", {"SEEDS": "4"}).seeds["1.4"] == ["4"]  # over SEEDS_1.4 = 1 2 3
+
+
+@pytest.mark.parametrize("given,expect", [
+    ({"BRANCH": "no", "PHIS": "-0.1"}, "PHI (phi) = -0.1 is outside the allowed range (0, 1)"),
+    ({"BRANCH": "no", "PHIS": "1.2"}, "PHI (phi) = 1.2 is outside the allowed range (0, 1)"),
+    ({"SEEDS": "-1"}, "SEED (seed) = -1 is outside the allowed range"),
+    ({"SEEDS": "1 1"}, "seeds of rho = 1.4 repeat a value"),
+    ({"GBIN": "0"}, "GBIN = 0 is outside the allowed range (0, 0.1]"),
+    ({"JOBS": "0"}, "JOBS = 0 is outside the allowed range [1, inf)"),
+    ({"NP": "abc"}, "NP = 'abc' is not a number"),
+    ({"NP": "1.5"}, "NP = '1.5' must be an integer"),
+    ({"VERBOSE": "maybe"}, "VERBOSE = 'maybe': allowed values are no, yes"),
+    ({"KEEP_GOING": "1"}, "KEEP_GOING = '1': allowed values are yes, no"),
+    ({"BRANCH": "sometimes"}, "BRANCH = 'sometimes': allowed values are no, yes, scan"),
+    ({"PHIZ": "0.8"}, "unknown variable PHIZ"),
+    ({"RESTART_IN": "x.bin"}, "RESTART_IN is set by the workflow for each run"),
+    ({"RHO": "2.0"}, "RHO is not used by make rho-1.4"),
+    ({"RHOS": "1.4 2.0"}, "RHOS is not used by make rho-1.4"),
+    ({"PHI": "0.85", "PHIS": "0.86", "BRANCH": "no"}, "PHI and PHIS are both given"),
+    ({"SEED": "1", "SEEDS": "2"}, "SEED and SEEDS are both given"),
+    ({"RELAX_T": "10"}, "RELAX_T is not used by make rho-1.4"),
+    ({"SCAN_1.4": "0.85 0.84"}, "SCAN_1.4 = '0.85 0.84': BRANCH=scan needs the scan window"),
+])
+def test_bad_or_unused_values_are_refused(given, expect):
+    with pytest.raises(ParameterError) as err:
+        _plan("quick", given)
+    assert expect in str(err.value)
+
+
+def test_tool_goals_take_no_campaign_variable():
+    with pytest.raises(ParameterError, match="N is not used by make test"):
+        _plan("quick", {"N": "512"}, goals=("test",))
+    assert _plan("quick", {"JOBS": "1"}, goals=("test",))
+
+
+def test_preset_keys_are_checked(tmp_path):
+    bad = tmp_path / "bad.mk"
+    bad.write_text("N ?= 64\nGROWTH ?= 1\nGR ?= fast\nPHIS ?= 0.8 x\nBRANCH ?= maybe\n"
+                   "SCAN_1.4 ?= 0.83 high\n")
+    with pytest.raises(ParameterError) as err:
+        read_preset(bad)
+    text = str(err.value)
+    assert "unknown key GROWTH" in text and "GR (gr) = 'fast' is not a number" in text
+    assert "PHIS = '0.8 x' is not a number" in text
+    assert "BRANCH = 'maybe': allowed values are no, yes, scan" in text
+    assert "SCAN_1.4 = '0.83 high' is not a number" in text
+
+
+# ---- sweeps ----------------------------------------------------------------------------------
+def test_sweep_points_are_the_product_and_name_the_folders():
+    c = _plan("smoke", {"SWEEP": "N=32,64 GR=1e-1,5e-2"}, goals=("campaign",))
+    assert c.points() == [{"N": "32", "gr": "0.1"}, {"N": "32", "gr": "0.05"},
+                          {"N": "64", "gr": "0.1"}, {"N": "64", "gr": "0.05"}]
+    assert "N" not in c.sim and "gr" not in c.sim
+    # the same sweep written differently is the same campaign; other swept names are not
+    same = _plan("smoke", {"SWEEP": "N=32.0,64 GR=0.1,0.05"}, goals=("campaign",))
+    other = _plan("smoke", {"SWEEP": "N=32,64"}, goals=("campaign",))
+    assert same.folder == c.folder != other.folder
+    assert other.folder != _plan("smoke", {}, goals=("campaign",)).folder
+
+
+@pytest.mark.parametrize("sweep,expect", [
+    ("RHO=1.2,1.4", "give RHOS instead"),
+    ("SEED=1,2", "give SEEDS instead"),
+    ("N=32,32", "repeated value"),
+    ("N=31,32", "N = 31 must be even"),
+    ("PLUGIN=a,b", "not a simulation parameter"),
+    ("N", "expected NAME=v1,v2"),
+])
+def test_bad_sweeps_are_refused(sweep, expect):
+    with pytest.raises(ParameterError) as err:
+        _plan("smoke", {"SWEEP": sweep}, goals=("sweep",))
+    assert expect in str(err.value)
+
+
+def test_a_parameter_given_alone_and_swept_is_refused():
+    with pytest.raises(ParameterError, match="N is given both alone and in SWEEP"):
+        _plan("smoke", {"SWEEP": "N=32,64", "N": "32"}, goals=("sweep",))
+    with pytest.raises(ParameterError, match="make sweep needs SWEEP"):
+        _plan("smoke", {}, goals=("sweep",))
+
+
+# ---- the folder scheme: one owner, parsed back --------------------------------------------
+@pytest.mark.parametrize("mode", ["no", "yes", "scan"])
+def test_folders_parse_back_to_their_parameters(mode, tmp_path):
+    point = {"N": "64", "gr": "0.05"}
+    group = space.group_word(mode, ["0.84", "0.85"])
+    run = space.run_dir(tmp_path, "1.4", "0.84175", "3", point, group)
+    assert space.parse(run / "result.json") == {"N": 64, "gr": 0.05, "rho": 1.4,
+                                                "phi": 0.84175, "seed": 3, "kind": "run"} | (
+        {"group": group} if group else {})
+    if group:
+        growth = space.growth_dir(tmp_path, "1.4", "3", group, point)
+        assert space.parse(growth) == {"N": 64, "gr": 0.05, "rho": 1.4, "seed": 3,
+                                       "group": group, "kind": "growth"}
+    assert space.parse(space.paper_dir(tmp_path, point))["kind"] == "paper"
+
+
+def test_the_plan_names_the_folders_the_scheme_names(tmp_path):
+    c = _plan("smoke", {"BRANCH": "yes", "SWEEP": "N=32,64", "SEEDS": "1 2"},
+              goals=("campaign",), build=str(tmp_path))
+    mk = Path(__import__("workflow.plan", fromlist=["write_mk"]).write_mk(c)).read_text()
+    group = c.group("1.4")
+    assert group.startswith("branch-")
+    for n in ("32", "64"):
+        for seed in ("1", "2"):
+            growth = space.growth_dir(c.folder, "1.4", seed, group, {"N": n})
+            assert f"{growth}/run.json:" in mk
+            for phi in c.phis["1.4"]:
+                run = space.run_dir(c.folder, "1.4", phi, seed, {"N": n}, group)
+                assert f"{run}/result.json" in mk and f"{run}/run.json:" in mk
+
+
+def test_result_record_written_and_read_by_one_owner(tmp_path):
+    params = {"rho": 1.4, "phi": 0.85, "N": 64, "seed": 2}
+    record = space.write_result(tmp_path, {"params": params, "failed": True, "stop_reason": "failed",
+                                           "reason": "insertion failed", "provenance": {}})
+    assert record["schema_version"] == space.RESULT_SCHEMA
+    read = space.read_result(tmp_path / "result.json")
+    assert read.failed and read.reason == "insertion failed" and read.N == 64
+    (tmp_path / "result.json").write_text('{"schema_version": 99}')
+    with pytest.raises(space.ResultError, match="newer than this code"):
+        space.read_result(tmp_path / "result.json")
+
+
+def test_refusal_through_make_is_quick_and_writes_nothing(tmp_path):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
+    start = time.monotonic()
+    proc = subprocess.run(["make", "--no-print-directory", f"BUILD={tmp_path}", "rho-1.4", "PHIS=1.2"],
+                          cwd=ROOT, capture_output=True, text=True, env=env, timeout=60)
+    elapsed = time.monotonic() - start
+    assert proc.returncode != 0 and "PHIS is not used with BRANCH=scan" in proc.stderr
+    assert elapsed < 1.0, elapsed
+    assert not [p for p in tmp_path.iterdir() if p.name != ".plan"]

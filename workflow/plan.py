@@ -1,0 +1,637 @@
+"""A campaign from Make's variables: every value used or refused, every run planned, Make rules.
+
+    python3 -m workflow.plan mk --build BUILD --preset NAME --goals "GOALS" [NAME=value ...]
+    python3 -m workflow.plan help --build BUILD --preset NAME [NAME=value ...]
+
+Make calls ``mk`` before it reads any rule, with the variables given on its command line.
+The value of a variable is, in this order, the command line's, the preset's
+(``inputs/presets/<name>.mk``), the default (workflow.params for the template's parameters,
+:data:`SETTINGS` for the others).  A size ratio's own lists (``PHIS_1.4``, ``SEEDS_1.4``,
+``SCAN_1.4``) win over the general ones (``PHIS``, ``SEEDS``, ``SCAN_*``) from the same
+source, and any list given on the command line wins over the preset's.
+
+Nothing given is silently ignored: a variable that the goals or the branching mode do not use
+is refused, with the reason and what to use instead; every value that is used is validated
+(every run of the campaign with workflow.params.validate) before anything runs.  On success
+``mk`` writes the plan as a Make file ``BUILD/.plan/<md5>.mk`` (the campaign folder, the
+target lists, one explicit rule per growth, run, scan, report) and prints its path; on
+refusal it prints ``error: ...`` lines to stderr, nothing to stdout, and exits with 2.
+
+A sweep, ``SWEEP="N=256,1024 GR=1e-2,1e-3"``, runs every combination of the listed values
+(the product, in the order given) as one campaign: the swept parameters leave the campaign
+key and become the first words of the run folders (``N-256/gr-0.01/rho-1.4/...``,
+:mod:`workflow.space`); every fit, table and figure is made per sweep point.
+
+Standard library only.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import os
+import re
+import shlex
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+from . import plugin as plugin_lib
+from . import space
+from .params import (LEVELS, PARAMS, SET_BY_WORKFLOW, ParameterError, load_preset,
+                     parse_value, validate)
+from .render import TEMPLATE, _fmt, template_files
+
+__all__ = ["SETTINGS", "ALL_RHOS", "Campaign", "plan", "write_mk", "main"]
+
+ROOT = Path(__file__).resolve().parents[1]
+#: The paper's seven size ratios (each has its make target rho-R).
+ALL_RHOS = ("1.2", "1.4", "1.6", "1.8", "2.0", "2.2", "2.4")
+#: Goals that plan and run a campaign (a file target below BUILD counts as one too).
+CAMPAIGN_GOALS = {"all", "rhos", "campaign", "table1", "table2", "figures", "report", "sweep",
+                  "status", "estimate", "slurm", "print-campaign", "clean-campaign"}
+#: Goals of the project's tools, which take no campaign variable.
+TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "mutants", "bench", "help"}
+#: Goals that take the campaign's list of size ratios RHOS.
+RHOS_GOALS = {"rhos", "campaign", "table1", "table2", "figures", "report", "sweep", "status",
+              "estimate", "slurm"}
+MODES = ("no", "yes", "scan")
+#: The settings the Makefile's own rules use (the others reach Make through the plan's rules).
+MK_SETTINGS = ("NP", "GBIN", "RESULTS", "RELAX_T", "CORES_PER_NODE", "MAX_WALL_HOURS",
+               "PARTITION", "BENCH_JSON", "BENCH_CAMPAIGN", "BENCH_REFERENCE_CAMPAIGN")
+_RHO_LIST = re.compile(r"^(PHIS|SEEDS|SCAN)_([0-9]+\.[0-9]+)$")
+
+
+@dataclass(frozen=True)
+class Setting:
+    """A Make variable that is not a template parameter.
+
+    kind: float, int, "floats", "ints", a tuple of words, or "text"; lo/hi: bounds (lo
+    excluded when lo_open); goals: the goals that use it (None: every campaign goal; "any":
+    every goal); modes: the BRANCH modes that use it (None: all).
+    """
+
+    make: str
+    kind: object
+    default: str
+    doc: str
+    lo: float = 0.0
+    hi: float = 1e300
+    lo_open: bool = False
+    goals: object = None
+    modes: tuple | None = None
+
+    def check(self, text: str) -> str | None:
+        """An error message for a bad value (None when fine)."""
+        if isinstance(self.kind, tuple):
+            return None if text in self.kind else \
+                f"{self.make} = {text!r}: allowed values are {', '.join(self.kind)}"
+        if self.kind == "text":
+            return None
+        words = text.split()
+        if self.kind in (float, int) and len(words) != 1:
+            return f"{self.make} = {text!r}: one number, {self.range_text()} ({self.doc})"
+        for word in words:
+            try:
+                value = float(word)
+            except ValueError:
+                return f"{self.make} = {text!r} is not a number: {self.doc}, {self.range_text()}"
+            if self.kind in (int, "ints") and value != int(value):
+                return f"{self.make} = {text!r} must be an integer, {self.range_text()} ({self.doc})"
+            if not ((value > self.lo) if self.lo_open else (value >= self.lo)) or value > self.hi:
+                return f"{self.make} = {word} is outside the allowed range {self.range_text()}: {self.doc}"
+        return None
+
+    def range_text(self) -> str:
+        if isinstance(self.kind, tuple):
+            return "one of " + ", ".join(self.kind)
+        hi = "inf" if self.hi >= 1e300 else f"{self.hi:g}"
+        return f"{'(' if self.lo_open else '['}{self.lo:g}, {hi}{')' if self.hi >= 1e300 else ']'}"
+
+
+_S = Setting
+#: The campaign's variables besides the template's parameters.
+SETTINGS: dict[str, Setting] = {s.make: s for s in [
+    _S("PRESET", "text", "quick", "preset file inputs/presets/<name>.mk", goals="any"),
+    _S("BUILD", "text", "build", "output folder", goals="any"),
+    _S("JOBS", int, "2", "runs at once (make -j)", lo=1, goals="any"),
+    _S("VENV", "text", ".venv", "the project's virtual environment", goals="any"),
+    _S("BRANCH", MODES, "no", "no (one growth per run, as in the paper), yes (branches of one "
+       "growth) or scan (phi_c per packing by bisection over branches)"),
+    _S("RHOS", "floats", " ".join(ALL_RHOS), "size ratios of the campaign", lo=1.0, hi=10.0),
+    # the values of PHIS and SEEDS are checked as PHI and SEED of every run (workflow.params)
+    _S("PHIS", "floats", "", "target area fractions", lo=-1e300, modes=("no", "yes")),
+    _S("SEEDS", "ints", "", "insertion seeds of a campaign", lo=-1e300),
+    _S("SWEEP", "text", "", "swept parameters, e.g. \"N=256,1024 GR=1e-2,1e-3\" (the product)"),
+    _S("SCAN_STEP", float, "2.5e-4", "grid step of a scan's branches", lo=0.0, lo_open=True,
+       hi=0.1, modes=("scan",)),
+    _S("SCAN_FAR", "floats", "0.01 0.02 0.04", "offsets above the scan window of its far "
+       "branches", lo=0.0, lo_open=True, hi=0.5, modes=("scan",)),
+    _S("SCAN_OFFSETS", "ints", "1 3 7 15", "grid steps above phi_c relaxed by a scan", lo=0,
+       hi=10_000, modes=("scan",)),
+    _S("GBIN", float, "1e-3", "bin width of g(xi)", lo=0.0, lo_open=True, hi=0.1),
+    _S("NP", int, "1", "MPI ranks per LAMMPS run", lo=1, hi=100_000),
+    _S("VERBOSE", ("no", "yes"), "no", "yes: progress bars over the frames of each analysis"),
+    _S("KEEP_GOING", ("yes", "no"), "yes", "yes: a failed run is recorded and the campaign "
+       "goes on"),
+    _S("RESULTS", "text", "results", "folder of the committed results (make report copies "
+       "there)", goals={"report"}),
+    _S("RELAX_T", float, "1000", "relaxation length assumed per run by estimate and slurm "
+       "[t_u]", lo=0.0, lo_open=True, goals={"estimate", "slurm"}),
+    _S("CORES_PER_NODE", int, "32", "cores of one cluster node", lo=1, hi=100_000,
+       goals={"estimate", "slurm"}),
+    _S("MAX_WALL_HOURS", float, "48", "longest wall time of a cluster job [h]", lo=0.0,
+       lo_open=True, goals={"slurm"}),
+    _S("PARTITION", "text", "", "SLURM partition (empty: the cluster's default)",
+       goals={"slurm"}),
+    _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
+       goals={"estimate", "slurm"}),
+    _S("BENCH_CAMPAIGN", "text", "", "the campaign whose cost make bench accounts",
+       goals={"bench"}),
+    _S("BENCH_REFERENCE_CAMPAIGN", "text", "", "the same campaign made with PAIR=granular",
+       goals={"bench"}),
+]}
+#: Per-size-ratio lists: PHIS_<rho>, SEEDS_<rho>, SCAN_<rho> ("lo hi", the scan window).
+PER_RHO = {"PHIS": SETTINGS["PHIS"], "SEEDS": SETTINGS["SEEDS"],
+           "SCAN": _S("SCAN", "floats", "", "the scan window \"lo hi\" of one size ratio",
+                      lo=0.0, lo_open=True, hi=1.0, modes=("scan",))}
+#: Template parameters a campaign sets (the others are the runner's or name the folders).
+SIM_PARAMS = [p for p in PARAMS.values() if p.name not in LEVELS + SET_BY_WORKFLOW]
+_BY_MAKE = {p.make: p for p in PARAMS.values()}
+
+
+def _goal_kind(goal: str) -> str:
+    if goal in TOOL_GOALS:
+        return goal
+    if goal in CAMPAIGN_GOALS or goal.startswith("rho-"):
+        return "campaign"
+    return "campaign"  # a file target (a run's result, a scan), as the cluster jobs ask
+
+
+def _users(goals: list[str], setting_goals) -> list[str]:
+    """The goals among ``goals`` that use a variable used by ``setting_goals``."""
+    if setting_goals == "any":
+        return goals
+    if setting_goals is None:
+        return [g for g in goals if _goal_kind(g) == "campaign" or g == "help"]
+    return [g for g in goals if g in setting_goals or g == "help"]
+
+
+@dataclass
+class Campaign:
+    """Everything one invocation plans: folder, sweep points, size ratios, lists, runs."""
+
+    preset: str
+    build: str
+    mode: str
+    sim: dict            # {template name: text} of the fixed simulation parameters
+    sweep: dict          # {template name: [value texts]}
+    rhos: list           # the size ratios this invocation runs
+    phis: dict           # {rho: [phi texts]} (scan: the grid)
+    seeds: dict          # {rho: [seed texts]}
+    far: dict            # {rho: [phi texts]} the far branches of a scan
+    settings: dict       # {make name: text} of every setting used
+    given: dict          # {make name: text} as given on the command line
+    plugin_key: str
+    key: str = ""
+
+    @property
+    def folder(self) -> str:
+        return f"{self.build}/{self.preset}-{self.key}"
+
+    def points(self) -> list[dict]:
+        """The sweep points ({name: value text}, in sweep order); [{}] without a sweep."""
+        names = list(self.sweep)
+        return [dict(zip(names, combo)) for combo in itertools.product(*self.sweep.values())]
+
+    def group(self, rho) -> str | None:
+        return space.group_word(self.mode, self.phis[rho])
+
+    def values(self, point: dict) -> dict:
+        """Template parameters (texts) of a sweep point, without rho, phi and seed."""
+        return self.sim | point
+
+    def config_lines(self) -> list[str]:
+        lines = [f"PRESET={self.preset}"] + [f"{PARAMS[n].make}={v}" for n, v in self.sim.items()]
+        if self.mode != "no":
+            lines.append(f"BRANCH={self.mode}")
+        if self.sweep:
+            lines.append("SWEEP=" + " ".join(f"{PARAMS[n].make}={','.join(v)}"
+                                             for n, v in self.sweep.items()))
+        if self.plugin_key:
+            lines.append(f"PLUGIN_KEY={self.plugin_key}")
+        return lines
+
+
+def _setting_of(name: str) -> Setting | None:
+    rho_list = _RHO_LIST.match(name)
+    return PER_RHO[rho_list.group(1)] if rho_list else SETTINGS.get(name)
+
+
+def _check_preset_key(name: str, text: str) -> str | None:
+    setting = _setting_of(name)
+    if setting is None:
+        return f"unknown key {name}; allowed: " + " ".join(
+            sorted(p.make for p in SIM_PARAMS) + sorted(SETTINGS) + ["RHO", "PHI", "SEED",
+                                                                     "PHIS_<rho>", "SEEDS_<rho>",
+                                                                     "SCAN_<rho>"])
+    message = setting.check(text)
+    return message.replace(setting.make, name, 1) if message else None
+
+
+def read_preset(path) -> dict:
+    """A preset's values ({make name: text}); every key known and every value valid."""
+    return load_preset(path, _check_preset_key)
+
+
+def _source(name, given, preset):
+    """(value text, "command line" | "preset" | None) of a variable."""
+    if name in given:
+        return given[name], "command line"
+    if name in preset:
+        return preset[name], "preset"
+    return None, None
+
+
+def _list_for(kind: str, single: str, rho: str, given: dict, preset: dict, default: str):
+    """A size ratio's list: the command line's (own list, general list, single value) before
+    the preset's (the same three), before ``default``."""
+    for source in (given, preset):
+        for name in (f"{kind}_{rho}", kind, single):
+            if name and source.get(name, "").split():
+                return source[name].split()
+    return default.split()
+
+
+def scan_grid(window: list[str], step: float, far: list[str]) -> tuple[list[str], list[str]]:
+    """The phis of a scan: "lo hi" in steps of ``step`` plus hi + each far offset (%.5g texts)."""
+    lo, hi = float(window[0]), float(window[1])
+    n = int((hi - lo) / step + 0.5)
+    grid = ["%.5g" % (lo + k * step) for k in range(n + 1)]
+    far_phis = ["%.5g" % (hi + float(f)) for f in far]
+    return grid + far_phis, far_phis
+
+
+def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaign:
+    """Validate the variables of one invocation and plan its campaign (ParameterError if not)."""
+    goals = goals or ["all"]
+    errors: list[str] = []
+    preset_file = ROOT / "inputs" / "presets" / f"{preset_name}.mk"
+    if not preset_file.is_file():
+        known = sorted(p.stem for p in (ROOT / "inputs" / "presets").glob("*.mk"))
+        raise ParameterError([f"PRESET={preset_name}: no preset file inputs/presets/"
+                              f"{preset_name}.mk; available: {' '.join(known)}"])
+    preset = read_preset(preset_file)
+    mode = given.get("BRANCH", preset.get("BRANCH", "no"))
+    kinds = {_goal_kind(g) for g in goals}
+    campaign_goal = "campaign" in kinds or "help" in goals
+    what = " and ".join(f"make {g}" for g in goals)
+
+    def refuse(name, why):
+        errors.append(f"{name} is not used {why}")
+
+    # ---- every variable given: known, used by these goals and this mode, valid ------------
+    for name, text in given.items():
+        if name in _BY_MAKE:
+            param = _BY_MAKE[name]
+            if param.name in SET_BY_WORKFLOW:
+                errors.append(f"{name} is set by the workflow for each run, not on the command "
+                              f"line ({param.doc})")
+                continue
+            if not campaign_goal:
+                refuse(name, f"by {what} (a campaign variable: use it with make, make rho-R, "
+                             "make campaign, make report, ...)")
+                continue
+            try:
+                parse_value(param, text)
+            except ParameterError as exc:
+                errors.extend(exc.messages)
+            continue
+        setting = _setting_of(name)
+        if setting is None:
+            known = sorted(set(_BY_MAKE) - {PARAMS[n].make for n in SET_BY_WORKFLOW}
+                           | set(SETTINGS)) + ["PHIS_<rho>", "SEEDS_<rho>", "SCAN_<rho>"]
+            errors.append(f"unknown variable {name}; the variables are: {' '.join(known)}")
+            continue
+        if not _users(goals, setting.goals):
+            uses = "every goal" if setting.goals == "any" else (
+                "the campaign goals" if setting.goals is None else
+                " and ".join(f"make {g}" for g in sorted(setting.goals)))
+            refuse(name, f"by {what}: it is a variable of {uses}")
+            continue
+        if setting.modes and mode not in setting.modes and mode in MODES:
+            if name.startswith("PHIS"):
+                refuse(name, f"with BRANCH={mode}: a scan's area fractions are its grid, "
+                             f"SCAN_<rho>=\"lo hi\" in steps of SCAN_STEP (e.g. SCAN_1.4=\"0.835 "
+                             "0.853\"); give BRANCH=no for a list of area fractions")
+            else:
+                refuse(name, f"with BRANCH={mode}: it sets the scans of BRANCH=scan")
+            continue
+        message = setting.check(text)
+        if message:
+            errors.append(message.replace(setting.make, name, 1))
+    for a, b in (("PHI", "PHIS"), ("SEED", "SEEDS")):
+        if a in given and b in given:
+            errors.append(f"{a} and {b} are both given: give one ({b} is the list)")
+    if "PHI" in given and mode == "scan":
+        refuse("PHI", f"with BRANCH={mode}: a scan's area fractions are its grid SCAN_<rho>; "
+                      "give BRANCH=no for one area fraction")
+    if "RHO" in given and campaign_goal and not ({"all", "help"} & set(goals)):
+        refuse("RHO", f"by {what}: RHO is the size ratio of plain make; make rho-R names it in "
+                      "the target, RHOS lists a campaign's")
+    # a file target (a run, a scan: what a cluster job asks for) is planned like a campaign
+    file_goals = [g for g in goals if g not in CAMPAIGN_GOALS | TOOL_GOALS and not g.startswith("rho-")]
+    if "RHOS" in given and not (RHOS_GOALS | {"help"}) & set(goals) and not file_goals:
+        refuse("RHOS", f"by {what}: the target names the size ratio (make rho-1.4), or use "
+                       "make rhos RHOS=...")
+    if "SWEEP" in given and "sweep" not in goals and not campaign_goal:
+        refuse("SWEEP", f"by {what}")
+    if "sweep" in goals and not given.get("SWEEP", preset.get("SWEEP", "")).strip():
+        errors.append("make sweep needs SWEEP=\"NAME=v1,v2 ...\" (e.g. SWEEP=\"N=256,1024\")")
+    if errors:
+        raise ParameterError(errors)
+
+    def setting(name):
+        text, _ = _source(name, given, preset)
+        return SETTINGS[name].default if text is None else text
+
+    # ---- the simulation parameters and the sweep ------------------------------------------
+    sweep: dict[str, list[str]] = {}
+    for item in setting("SWEEP").split():
+        name, sep, values = item.partition("=")
+        param = _BY_MAKE.get(name)
+        if not sep or not values:
+            errors.append(f"SWEEP item {item!r}: expected NAME=v1,v2,... (e.g. N=256,1024)")
+        elif param is None or param.name in SET_BY_WORKFLOW:
+            errors.append(f"SWEEP over {name}: not a simulation parameter; sweepable: "
+                          + " ".join(p.make for p in SIM_PARAMS))
+        elif param.name in LEVELS:
+            errors.append(f"SWEEP over {name}: the campaign lists it already, give "
+                          f"{ {'RHO': 'RHOS', 'PHI': 'PHIS', 'SEED': 'SEEDS'}[name] } instead")
+        elif name in given:
+            errors.append(f"{name} is given both alone and in SWEEP: give one")
+        elif param.name in sweep:
+            errors.append(f"SWEEP lists {name} twice")
+        else:
+            texts = []
+            for v in values.split(","):
+                try:
+                    texts.append(space.value_text(param.name, v))
+                except ParameterError as exc:
+                    errors.extend(f"SWEEP: {m}" for m in exc.messages)
+            if len(set(texts)) != len(texts):
+                errors.append(f"SWEEP {name}={values}: repeated value")
+            sweep[param.name] = texts
+    sim, as_given = {}, {}  # canonical texts (key, rules), and as given (for the messages)
+    for param in SIM_PARAMS:
+        if param.name in sweep:
+            continue
+        text, _ = _source(param.make, given, preset)
+        as_given[param.name] = _fmt(param.default) if text is None else text
+        sim[param.name] = _fmt(param.default) if text is None else _fmt(parse_value(param, text))
+
+    # ---- size ratios, area fractions, seeds -----------------------------------------------
+    rho_goals = [g.removeprefix("rho-") for g in goals if g.startswith("rho-")]
+    if rho_goals:
+        rhos = rho_goals
+    elif RHOS_GOALS & set(goals) or file_goals:
+        rhos = setting("RHOS").split()
+    else:
+        rhos = [_source("RHO", given, preset)[0] or _fmt(PARAMS["rho"].default)]
+    for rho in rhos:
+        if rho not in ALL_RHOS:
+            errors.append(f"no target rho-{rho}: the size ratios are {' '.join(ALL_RHOS)} "
+                          "(make rho-1.4, ...)")
+    if errors:
+        raise ParameterError(errors)
+    phis, seeds, far = {}, {}, {}
+    for rho in rhos:
+        seeds[rho] = _list_for("SEEDS", "SEED", rho, given, preset, _fmt(PARAMS["seed"].default))
+        if mode == "scan":
+            window = _list_for("SCAN", "", rho, given, preset, "")
+            if len(window) != 2 or float(window[0]) >= float(window[1]):
+                errors.append(f"SCAN_{rho} = {' '.join(window)!r}: BRANCH=scan needs the scan "
+                              f"window \"lo hi\" (lo < hi) of size ratio {rho}, e.g. "
+                              f"SCAN_{rho}=\"0.835 0.853\"")
+                continue
+            phis[rho], far[rho] = scan_grid(window, float(setting("SCAN_STEP")),
+                                            setting("SCAN_FAR").split())
+        else:
+            phis[rho] = _list_for("PHIS", "PHI", rho, given, preset, _fmt(PARAMS["phi"].default))
+            far[rho] = []
+        values = [float(p) for p in phis[rho]]
+        if len(set(values)) != len(values):
+            errors.append(f"area fractions of rho = {rho} repeat a value: {' '.join(phis[rho])}")
+        try:
+            if len({int(s) for s in seeds[rho]}) != len(seeds[rho]):
+                errors.append(f"seeds of rho = {rho} repeat a value: {' '.join(seeds[rho])}")
+        except ValueError:
+            pass  # validate names the seed that is not an integer
+    if errors:
+        raise ParameterError(errors)
+
+    used = {name: setting(name) for name in SETTINGS}
+    campaign = Campaign(preset=preset_name, build=setting("BUILD"), mode=mode, sim=sim,
+                        sweep=sweep, rhos=rhos, phis=phis, seeds=seeds, far=far, settings=used,
+                        given=dict(given),
+                        plugin_key=plugin_lib.plugin_key() if sim.get("pair") == "disk" or
+                        "disk" in sweep.get("pair", []) else "")
+    # ---- every run valid --------------------------------------------------------------------
+    for point in campaign.points():
+        base = as_given | point
+        for rho in rhos:
+            for phi in phis[rho]:
+                for seed in seeds[rho]:
+                    try:
+                        validate(base | {"rho": rho, "phi": phi, "seed": seed})
+                    except ParameterError as exc:
+                        errors.extend(m for m in exc.messages if m not in errors)
+    if errors:
+        raise ParameterError(errors)
+    key_text = "".join(line + "\n" for line in campaign.config_lines()[1:])
+    key_text += "".join(f.read_text() for f in template_files())
+    campaign.key = hashlib.md5(key_text.encode()).hexdigest()[:10]
+    return campaign
+
+
+# ---- the Make file of a plan ---------------------------------------------------------------
+
+def _q(text: str) -> str:
+    return shlex.quote(str(text))
+
+
+def _sim_args(campaign: Campaign, point: dict) -> str:
+    return " ".join(_q(f"{n}={v}") for n, v in campaign.values(point).items())
+
+
+def write_mk(campaign: Campaign) -> Path:
+    """Write the plan as Make rules (BUILD/.plan/<md5>.mk, kept if unchanged); return its path."""
+    c, s = campaign, campaign.settings
+    camp = c.folder
+    config = f"{camp}/config.txt"
+    flags = (" --keep-going" if s["KEEP_GOING"] == "yes" else "")
+    verbose = " --verbose" if s["VERBOSE"] == "yes" else ""
+    library = plugin_lib.plugin_path(c.build)
+    scan_phi = max((float(p) for rho in c.rhos for p in c.phis[rho]), default=0.0)
+    out = [f"# plan of {camp} (workflow.plan); goals' lists and one rule per product",
+           f"CAMPAIGN := {camp}", f"PLAN_RHOS := {' '.join(c.rhos)}", f"BRANCH := {c.mode}"]
+    out += [f"{k} := {s[k]}" for k in MK_SETTINGS]
+    out += [f"KEEP_GOING_FLAG :={flags}", f"VERBOSE_FLAG :={verbose}",
+            f"SWEEPING := {'yes' if c.sweep else ''}", f"PLUGIN_LIB := {library}",
+            f"PLUGIN_ARG := {('plugin=' + str(library.resolve())) if c.plugin_key else ''}",
+            f"PLUGIN_DEP := {library if c.plugin_key else ''}",
+            "SIM_ARGS := " + " ".join(_q(f"{PARAMS[n].make}={v}") for n, v in c.sim.items()),
+            f"SCAN_PHI := {scan_phi:g}" if c.mode == "scan" else "SCAN_PHI :=",
+           "MAKE_ARGS := " + " ".join(_q(f"{k}={v}") for k, v in c.given.items()
+                                      if k not in ("BENCH_JSON", "PARTITION", "MAX_WALL_HOURS",
+                                                   "PRESET", "JOBS", "NP"))
+           + f" PRESET={c.preset}",
+           "SCAN_SETTINGS := " + " ".join(_q(f"{k}={s[k]}") for k in
+                                          ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS")),
+           "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines()), ""]
+    rules, all_results, fits = [], [], []
+    reports = {rho: [] for rho in c.rhos}
+    plugin_arg = "$(PLUGIN_ARG)"
+    for point in c.points():
+        args = _sim_args(c, point)
+        point_results = []
+        for rho in c.rhos:
+            group = c.group(rho)
+            results = []
+            for seed in c.seeds[rho]:
+                if c.mode == "scan":
+                    growth = space.growth_dir(camp, rho, seed, group, point)
+                    record = space.scan_file(camp, rho, seed, group, point)
+                    runs = record.parent.parent
+                    rules += [
+                        f"{record}: {growth}/run.json $(RUN_ANALYSIS_SRC) workflow/scan.py "
+                        f"analysis/critical.py {camp}/analysis.txt {camp}/scan.txt "
+                        f"| $(VENV_STAMP) $(PLUGIN_DEP)",
+                        f"\t$(PY) -m workflow.scan --growth {growth} --runs {runs} --out $@ "
+                        f"--np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) $(VERBOSE_FLAG) "
+                        f"--offsets {_q(s['SCAN_OFFSETS'])} --analysis-code \"$(RUN_ANALYSIS_SRC)\" "
+                        f"--always {_q(' '.join(c.far[rho]))} rho={rho} seed={seed} {args} "
+                        f"{plugin_arg}", ""]
+                    results.append(str(record))
+                if c.mode in ("yes", "scan"):
+                    growth = space.growth_dir(camp, rho, seed, group, point)
+                    phis = " ".join(sorted(c.phis[rho]))
+                    rules += [f"{growth}/run.json: | {config} $(VENV_STAMP) $(PLUGIN_DEP)",
+                              f"\t$(PY) -m workflow.run --out $(@D) --np $(NP) rho={rho} "
+                              f"seed={seed} phi={sorted(c.phis[rho], key=float)[-1]} "
+                              f"{_q('branch_phis=' + phis)} {args} {plugin_arg}", ""]
+                if c.mode == "scan":
+                    continue
+                for phi in c.phis[rho]:
+                    folder = space.run_dir(camp, rho, phi, seed, point, group)
+                    restart = ""
+                    prereq = ""
+                    if c.mode == "yes":
+                        growth = space.growth_dir(camp, rho, seed, group, point)
+                        prereq = f" {growth}/run.json"
+                        restart = " restart_in=$(abspath " + str(space.restart_file(growth, phi)) + ")"
+                    rules += [f"{folder}/run.json:{prereq} | {config} $(VENV_STAMP) $(PLUGIN_DEP)",
+                              f"\t$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) "
+                              f"rho={rho} seed={seed} phi={phi}{restart} {args} {plugin_arg}", ""]
+                    results.append(f"{folder}/result.json")
+            report = space.report_dir(camp, rho, point)
+            rules += [f"{report}/report.md: {' '.join(results)} $(REPORT_SRC)",
+                      f"\t$(PY) -m analysis.report --out $(@D) --rho {rho} --campaign {camp} "
+                      "$(filter %.json,$^)", ""]
+            reports[rho].append(f"{report}/report.md")
+            point_results += results
+        paper = space.paper_dir(camp, point)
+        figures = " ".join(f"{paper}/{f}.png" for f in
+                           ("fig1_phi_c", "fig2_scaling", "fig3_relaxation", "fig4_tau_beta"))
+        rules += [f"{paper}/fits.json: {' '.join(point_results)} $(PAPER_SRC)",
+                  "\t@mkdir -p $(@D)",
+                  "\t$(PY) -m analysis.reproduction --out $@ $(filter %.json,$^)", "",
+                  f"{paper}/table1.md {paper}/table2.md: {paper}/table%.md: {paper}/fits.json",
+                  "\t$(PY) -m analysis.table$* $< $(@D)", "",
+                  f"{figures}: {paper}/fig%.png: {paper}/fits.json",
+                  "\t$(PY) -m analysis.figures $< $(@D) fig$(firstword $(subst _, ,$*))", "",
+                  f"{paper}/report.md: {paper}/table1.md {paper}/table2.md {figures} {config}",
+                  f"\t$(PY) -m analysis.paper_report {paper}/fits.json {paper} $@ "
+                  f"--settings {config}", ""]
+        fits.append(str(paper))
+        all_results += point_results
+    out += [f"CAMPAIGN_RESULTS := {' '.join(all_results)}",
+            f"PAPER_DIRS := {' '.join(fits)}"]
+    out += [f"REPORTS_{rho} := {' '.join(reports[rho])}" for rho in c.rhos]
+    out += [f"rho-{rho}: $(REPORTS_{rho})\n\t@printf 'report: %s\\n' $^" for rho in c.rhos]
+    if c.sweep:
+        sweep_dir = f"{camp}/sweep"
+        out += [f"SWEEP_REPORT := {sweep_dir}/report.md",
+                f"$(SWEEP_REPORT): $(addsuffix /fits.json,$(PAPER_DIRS)) $(SWEEP_SRC) {config}",
+                f"\t$(PY) -m analysis.sweep_report --out $(@D) --settings {config} "
+                f"--sweep {_q(' '.join(c.sweep))} $(addsuffix /fits.json,$(PAPER_DIRS))"]
+    out += ["", f"{config}:", "\t@mkdir -p $(@D)",
+            "\t@printf '%s\\n' $(CONFIG_LINES) > $@.tmp && mv $@.tmp $@", ""]
+    text = "\n".join(out + rules) + "\n"
+    path = Path(c.build) / ".plan" / (hashlib.md5(text.encode()).hexdigest()[:16] + ".mk")
+    if not path.is_file():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(text)
+        tmp.rename(path)
+    return path
+
+
+def help_text(campaign: Campaign) -> str:
+    """One line per variable with its meaning, range and the value this invocation uses."""
+    lines = ["Simulation parameters (the template's; campaign key unless swept):"]
+    for param in SIM_PARAMS:
+        value = campaign.sim.get(param.name, ",".join(campaign.sweep.get(param.name, [])))
+        lines.append(f"  {param.make:<14} {param.doc}, {param.range_text()} [{value}]")
+    lines.append("Campaign, analysis and execution:")
+    for setting in SETTINGS.values():
+        allowed = "" if setting.kind == "text" or setting.lo <= -1e300 else f", {setting.range_text()}"
+        lines.append(f"  {setting.make:<14} {setting.doc}{allowed} [{campaign.settings[setting.make]}]")
+    lines.append("  PHIS_<rho>, SEEDS_<rho>, SCAN_<rho>  a size ratio's own lists (e.g. "
+                 "SEEDS_1.4=\"1 2 3\")")
+    lines.append("  RHO            size ratio of plain make, PHI / SEED one area fraction / seed")
+    return "\n".join(lines)
+
+
+def _parse_given(items) -> dict:
+    given = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if sep:
+            given[name.strip()] = value.strip()
+    return given
+
+
+def main(argv=None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] not in ("mk", "help"):
+        print(__doc__)
+        return 2
+    action, rest = argv[0], argv[1:]
+    opts = {"--build": "build", "--preset": "quick", "--goals": ""}
+    items = []
+    while rest:
+        word = rest.pop(0)
+        if word in opts and rest:
+            opts[word] = rest.pop(0)
+        else:
+            items.append(word)
+    given = _parse_given(items)
+    # PRESET and BUILD arrive as options (Make's values); a command-line one is also in items
+    goals = opts["--goals"].split() or ["all"]
+    if action == "help":
+        goals = ["help"]
+    try:
+        campaign = plan(given.pop("PRESET", opts["--preset"]), opts["--build"], goals,
+                        given | ({"BUILD": opts["--build"]} if "BUILD" in given else {}))
+    except ParameterError as exc:
+        return exc.print()
+    if action == "help":
+        print(help_text(campaign))
+        print(f"\nCurrent campaign folder: {campaign.folder}")
+        return 0
+    print(write_mk(campaign))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
