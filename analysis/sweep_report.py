@@ -52,13 +52,21 @@ def _fit(fit: dict, key: str = "exponent") -> tuple[float, float]:
     return math.nan, math.nan
 
 
+def exponent_names(fits: dict) -> list[str]:
+    """Every pooled exponent of FITS.json (Table 2's first, then any other the fits add),
+    then the relaxation's: a new exponent in analysis.reproduction shows up here by itself."""
+    pooled = list(POOLED) + sorted(set(fits["pooled"]) - set(POOLED))
+    extra = sorted(k for k, v in fits["relaxation"].items() if k not in RELAXATION
+                   and isinstance(v, dict) and "exponent" in v.get("values", {}))
+    return pooled + list(RELAXATION) + extra
+
+
 def rows_of(point: dict, fits: dict) -> tuple[dict, list[dict]]:
     """(the point's exponents, one row per size ratio of phi_c and amplitudes)."""
     summary = dict(point)
-    for name in POOLED:
-        summary[name], summary[f"{name}_err"] = _fit(fits["pooled"].get(name, {}))
-    for name in RELAXATION:
-        summary[name], summary[f"{name}_err"] = _fit(fits["relaxation"].get(name, {}))
+    for name in exponent_names(fits):
+        source = fits["pooled"] if name in fits["pooled"] or name in POOLED else fits["relaxation"]
+        summary[name], summary[f"{name}_err"] = _fit(source.get(name, {}))
     summary["alpha"] = fits["relaxation"].get("alpha_mean", math.nan)
     summary["alpha_sd"] = fits["relaxation"].get("alpha_std", math.nan)
     summary["n_results"] = fits["n_results"]
@@ -90,10 +98,17 @@ def _log_x(values) -> bool:
     return bool(values) and min(values) > 0 and max(values) / min(values) >= 8
 
 
+def _exponents(points) -> list[str]:
+    """The exponents the point summaries hold, in their order."""
+    return [k for k in points[0] if f"{k}_err" in points[0]] if points else []
+
+
 def figures(points, per_rho, names, out: Path):
     """Exponents against the first swept parameter; phi_c(rho) per point."""
-    keys = POOLED + RELAXATION
-    fig, axes = plt.subplots(2, 4, figsize=(13, 6), constrained_layout=True)
+    keys = _exponents(points)
+    ncol = 4
+    fig, axes = plt.subplots((len(keys) + ncol - 1) // ncol, ncol, figsize=(13, 3 * ((len(keys) + ncol - 1) // ncol)),
+                             constrained_layout=True, squeeze=False)
     for ax, name in zip(axes.flat, keys):
         for label, items in _series(points, names).items():
             xs = [x for x, _ in items]
@@ -103,7 +118,8 @@ def figures(points, per_rho, names, out: Path):
         ax.set_ylabel(name)
         if _log_x([s[names[0]] for s in points]):
             ax.set_xscale("log")
-    axes.flat[-1].axis("off")
+    for ax in list(axes.flat)[len(keys):]:
+        ax.axis("off")
     axes.flat[0].legend(fontsize=7)
     fig.savefig(out / "sweep_exponents.png", dpi=110, metadata={"Software": None})
     plt.close(fig)
@@ -138,12 +154,13 @@ def build(fits_paths, names, settings: str = "") -> tuple[list, list, str]:
     if settings:
         md += ["Fixed parameters (the campaign's config.txt):", "", "```", settings.strip(),
                "```", ""]
-    head = names + ["runs"] + list(POOLED) + list(RELAXATION) + ["alpha (mean ± sd)"]
+    exponents = _exponents(points)
+    head = names + ["runs"] + exponents + ["alpha (mean ± sd)"]
     md += ["## Exponents (Table 2, relaxation) against the swept values", "",
            "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for s in points:
         md.append("| " + " | ".join([str(s[n]) for n in names] + [str(s["n_results"])]
-                                    + [fmt_pm(s[k], s[f"{k}_err"]) for k in POOLED + RELAXATION]
+                                    + [fmt_pm(s[k], s[f"{k}_err"]) for k in exponents]
                                     + [fmt_pm(s["alpha"], s["alpha_sd"])]) + " |")
     head = names + ["rho", "runs", "jammed"] + list(AMPLITUDES)
     md += ["", "## phi_c and the amplitudes of Table 1", "",

@@ -48,3 +48,30 @@ def test_comparison_report_flags_and_literature(fits, tmp_path):
     assert "Schreck" in text and "| phi_J | 1.4 | 0.84 | 0.84" in text
     assert "Table 1's R column is not Eq. (4) as printed" in text
     assert "dev/err" in text and "N=1024" in text
+
+
+def test_sweep_report_tabulates_each_point_s_own_fits(tmp_path, fits):
+    """Two sweep points: each row carries its own point's fitted values, and an exponent the
+    fits gain (here a made-up 'omega') appears without touching the sweep report."""
+    from analysis import sweep_report
+
+    paths = []
+    for n, scale in ((256, 1.0), (1024, 1.1)):
+        point = json.loads(json.dumps(fits))
+        point["pooled"]["mu"]["values"]["exponent"] *= scale
+        point["pooled"]["omega"] = {"values": {"exponent": 0.5 * scale}, "errors": {"exponent": 0.01}}
+        folder = tmp_path / f"N-{n}" / "paper"
+        folder.mkdir(parents=True)
+        (folder / "fits.json").write_text(json.dumps(point))
+        paths.append(folder / "fits.json")
+    assert sweep_report.main(["--out", str(tmp_path / "sweep"), "--sweep", "N", *map(str, paths)]) == 0
+    text = (tmp_path / "sweep" / "report.md").read_text()
+    mu = fits["pooled"]["mu"]["values"]["exponent"]
+    header = next(line for line in text.splitlines() if line.startswith("| N | runs | mu"))
+    assert " omega " in header.split("|")
+    column = header.split("|").index(" mu ")
+    for n, scale in (("256", 1.0), ("1024", 1.1)):
+        exponent_row = next(line for line in text.splitlines()
+                            if line.startswith(f"| {n} | {fits['n_results']} |"))
+        assert float(exponent_row.split("|")[column].split("±")[0]) == pytest.approx(mu * scale, abs=0.01)
+    assert (tmp_path / "sweep" / "sweep.csv").read_text().count("\n") == 1 + 2 * len(fits["per_rho"])

@@ -180,7 +180,7 @@ def md_throughput(out: Path, n: int = 4096, phi: float = 0.85, gr: float = 5e-2,
                 "before": (PROJECT | STYLES["granular"], before), "naive": (NAIVE, before)}
     for name, (settings, template) in variants.items():
         rec[f"growth_{name}"] = _run(out / f"growth-{name}", growth | settings, template=template)
-    restart = out / "growth-project" / f"restart.phi-{phi}.bin"
+    restart = space.restart_file(out / "growth-project", phi)
     relax = {**BASE, "N": n, "gr": gr, "phi": phi, "restart_in": str(restart), "tmax": tmax,
              "timing": "yes"}
     for name, (settings, template) in variants.items():
@@ -402,7 +402,7 @@ def scaling(out: Path, base_n: int = 2048, phi: float = 0.85, gr: float = 5e-2,
         [(base_n, tiles[-1], 2, style) for style in (*STYLES, "before")]
     before = before_template(out)
     for n0, k, ranks, style in cases:
-        restart = Path(growths[n0]["folder"]) / f"restart.phi-{phi}.bin"
+        restart = space.restart_file(growths[n0]["folder"], phi)
         tiled = tile(restart, k, out / "tiles" / f"N{n0}x{k}.bin") if k > 1 else restart
         n = n0 * k * k
         suffix = "" if style == "disk" else f"-{style}"
@@ -587,7 +587,7 @@ def main(argv=None) -> int:
              ("scaling", lambda: scaling(out, base_n=z["base_N"], small_n=z["small_N"],
                                          tiles=z["tiles"], tmax=z["scaling_tmax"])),
              ("relax_convergence", lambda: relax_convergence(
-                 out, out / f"scaling-growth-{z['small_N']}" / f"restart.phi-{CONV_PHI}.bin",
+                 out, space.restart_file(out / f"scaling-growth-{z['small_N']}", CONV_PHI),
                  z["small_N"], CONV_PHI, z["conv_tmax"])),
              ("adapt_convergence", lambda: adapt_convergence(
                  out, seeds=z["adapt_seeds"], n=z["adapt_N"], tmax=z["adapt_tmax"], gr=z["adapt_gr"],

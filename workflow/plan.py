@@ -193,6 +193,7 @@ class Campaign:
     given: dict          # {make name: text} as given on the command line
     plugin_key: str
     key: str = ""
+    as_given: dict = None  # {template name: text} as the preset or command line wrote it
 
     @property
     def folder(self) -> str:
@@ -210,8 +211,11 @@ class Campaign:
         """Template parameters (texts) of a sweep point, without rho, phi and seed."""
         return self.sim | point
 
-    def config_lines(self) -> list[str]:
-        lines = [f"PRESET={self.preset}"] + [f"{PARAMS[n].make}={v}" for n, v in self.sim.items()]
+    def config_lines(self, as_written: bool = False) -> list[str]:
+        """The campaign's parameters, one NAME=value line each: canonical values (the key),
+        or as the preset and command line wrote them (config.txt)."""
+        sim = self.as_given if as_written and self.as_given else self.sim
+        lines = [f"PRESET={self.preset}"] + [f"{PARAMS[n].make}={v}" for n, v in sim.items()]
         if self.mode != "no":
             lines.append(f"BRANCH={self.mode}")
         if self.sweep:
@@ -241,6 +245,13 @@ def _check_preset_key(name: str, text: str) -> str | None:
 def read_preset(path) -> dict:
     """A preset's values ({make name: text}); every key known and every value valid."""
     return load_preset(path, _check_preset_key)
+
+
+def _short(value) -> str:
+    """The shortest text of a default that reads back as the same value (for config.txt)."""
+    if isinstance(value, float) and float(f"{value:g}") == value:
+        return f"{value:g}"
+    return _fmt(value)
 
 
 def _source(name, given, preset):
@@ -386,7 +397,7 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
         if param.name in sweep:
             continue
         text, _ = _source(param.make, given, preset)
-        as_given[param.name] = _fmt(param.default) if text is None else text
+        as_given[param.name] = _short(param.default) if text is None else text
         sim[param.name] = _fmt(param.default) if text is None else _fmt(parse_value(param, text))
 
     # ---- size ratios, area fractions, seeds -----------------------------------------------
@@ -432,7 +443,7 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
     used = {name: setting(name) for name in SETTINGS}
     campaign = Campaign(preset=preset_name, build=setting("BUILD"), mode=mode, sim=sim,
                         sweep=sweep, rhos=rhos, phis=phis, seeds=seeds, far=far, settings=used,
-                        given=dict(given),
+                        given=dict(given), as_given=as_given,
                         plugin_key=plugin_lib.plugin_key() if sim.get("pair") == "disk" or
                         "disk" in sweep.get("pair", []) else "")
     # ---- every run valid --------------------------------------------------------------------
@@ -487,7 +498,7 @@ def write_mk(campaign: Campaign) -> Path:
            + f" PRESET={c.preset}",
            "SCAN_SETTINGS := " + " ".join(_q(f"{k}={s[k]}") for k in
                                           ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS")),
-           "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines()), ""]
+           "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines(as_written=True)), ""]
     rules, all_results, fits = [], [], []
     reports = {rho: [] for rho in c.rhos}
     plugin_arg = "$(PLUGIN_ARG)"
