@@ -43,12 +43,15 @@ SWEEP_SRC := analysis/sweep_report.py analysis/fitting.py
 PLUGIN_SRC := $(wildcard inputs/pair_disk_hooke/*.cpp inputs/pair_disk_hooke/*.h)
 # the command line's variables, passed on to the planner (a value must not hold a quote)
 PLAN_GIVEN := $(foreach v,$(.VARIABLES),$(if $(filter command,$(firstword $(origin $(v)))),'$(v)=$(value $(v))'))
-PLAN_MK := $(shell python3 -m workflow.plan mk --build '$(BUILD)' --preset '$(PRESET)' --goals '$(MAKECMDGOALS)' $(PLAN_GIVEN))
+# (make help alone plans nothing: it prints what it can, and the planner's errors)
+ifneq ($(MAKECMDGOALS),help)
+PLAN_MK := $(shell python3 -m workflow.plan mk --build '$(BUILD)' --preset '$(PRESET)' --goals '$(MAKECMDGOALS)' 'JOBS=$(JOBS)' $(PLAN_GIVEN))
 ifeq ($(PLAN_MK),)
 $(error refused: nothing was run (see the messages above))
 endif
 # CAMPAIGN, the target lists, PLUGIN_LIB/PLUGIN_ARG/PLUGIN_DEP and the rules of every product
 include $(PLAN_MK)
+endif
 MAKEFLAGS += -j$(JOBS)
 RESULTS_DIR := $(RESULTS)/$(PRESET)
 PAPER := $(firstword $(PAPER_DIRS))
@@ -57,6 +60,7 @@ FIGURES := fig1_phi_c fig2_scaling fig3_relaxation fig4_tau_beta
 .PHONY: all help venv test test-fast clean-campaign rhos FORCE campaign table1 table2 figures \
   report sweep status bench estimate slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
 
+## all (plain make): the per-size-ratio report of RHO (the preset's)
 all: $(addprefix rho-,$(PLAN_RHOS))
 
 ## rho-R: simulate, analyse and report size ratio R (1.2 ... 2.4): one report per sweep point
@@ -74,12 +78,19 @@ table2: $(addsuffix /table2.md,$(PAPER_DIRS))
 figures: $(foreach d,$(PAPER_DIRS),$(addprefix $(d)/,$(addsuffix .png,$(FIGURES))))
 ## report: the reproduction report, also copied to results/<preset>/ (committed); with SWEEP,
 ##         the report of every sweep point and the sweep report
+##         (copied only for the preset's own campaign, or when RESULTS is given)
 ifeq ($(SWEEPING),)
-report: $(RESULTS_DIR)/report.md
-	@echo "report: $(RESULTS_DIR)/report.md (made in $(PAPER))"
+REPORT_MADE := $(PAPER)/report.md
 else
+REPORT_MADE := $(SWEEP_REPORT)
+endif
+ifeq ($(COPY_RESULTS),)
 report: $(addsuffix /report.md,$(PAPER_DIRS)) $(SWEEP_REPORT)
 	@printf 'report: %s\n' $^
+	@echo "(not copied to $(RESULTS_DIR)/: this is not the preset's own campaign; give RESULTS=... to copy)"
+else
+report: $(RESULTS_DIR)/report.md
+	@echo "report: $(RESULTS_DIR)/report.md (made in $(dir $(REPORT_MADE)))"
 endif
 ## sweep: the sweep report (make sweep SWEEP="N=256,1024 GR=1e-2,1e-3"): phi_c, the amplitudes
 ##        and exponents of Tables 1-2 and the relaxation exponents against the swept values
@@ -103,7 +114,7 @@ test: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m pytest -q
 
 ## mutants: the mutation check of the tests: every physics mutant of tests/mutants.py must make
-##          one of its tests fail by an assertion (a few minutes); build/mutants/mutants.md
+##          one of its tests fail by an assertion (a few minutes); BUILD/mutants/mutants.md
 mutants: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m workflow.mutants --out $(BUILD)/mutants
 
@@ -117,7 +128,7 @@ help:
 	@grep -hE '^## ' $(MAKEFILE_LIST) | sed 's/^## /  /'
 	@echo
 	@echo "Variables (preset $(PRESET); command line > preset > default):"
-	@python3 -m workflow.plan help --build '$(BUILD)' --preset '$(PRESET)' $(PLAN_GIVEN)
+	@python3 -m workflow.plan help --build '$(BUILD)' --preset '$(PRESET)' 'JOBS=$(JOBS)' $(PLAN_GIVEN)
 
 # ---- bookkeeping -----------------------------------------------------------------------------
 # replace $@ by the shell's $tmp only if the content changed (a unique name per shell: several
@@ -134,10 +145,13 @@ $(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
 $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
 	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN) $(VERBOSE_FLAG)
 
-$(RESULTS_DIR)/report.md: $(PAPER)/report.md
+# the committed copy: the paper's tables and figures, or with SWEEP the sweep report (its
+# points' tables stay in the campaign)
+$(RESULTS_DIR)/report.md: $(REPORT_MADE)
 	@mkdir -p $(@D)
-	cp $(PAPER)/table1.md $(PAPER)/table1.csv $(PAPER)/table2.md $(PAPER)/table2.csv \
-	  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(@D)/
+	$(if $(SWEEPING),cp $(dir $<)sweep.csv $(dir $<)*.png $(@D)/,cp $(PAPER)/table1.md \
+	  $(PAPER)/table1.csv $(PAPER)/table2.md $(PAPER)/table2.csv \
+	  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(@D)/)
 	cp $< $@
 
 ## status: what has run, what is pending, what failed (for the goals' runs: RHOS x PHIS x SEEDS)
@@ -155,8 +169,8 @@ ifneq ($(filter bench,$(MAKECMDGOALS)),)
 BENCH_CAMPAIGN := $(or $(BENCH_CAMPAIGN),$(shell MAKEFLAGS= $(MAKE) -s --no-print-directory print-campaign PRESET=quick BUILD=$(BUILD)))
 BENCH_REFERENCE_CAMPAIGN := $(or $(BENCH_REFERENCE_CAMPAIGN),$(shell MAKEFLAGS= $(MAKE) -s --no-print-directory print-campaign PRESET=quick PAIR=granular BUILD=$(BUILD)))
 endif
-## bench: benchmarks, project against naive baselines side by side (about 15 min on an idle
-##        2-core machine); results in $(BUILD)/bench/bench.md and bench.json
+## bench: benchmarks, project against naive baselines side by side (13 min measured on an
+##        idle 2-core machine); results in BUILD/bench/bench.md and bench.json
 bench: $(VENV_STAMP) $(PLUGIN_LIB)
 	rm -rf $(BENCH).tmp
 	$(PY) -m workflow.bench --out $(BENCH).tmp --jobs $(JOBS) \
@@ -174,7 +188,7 @@ $(CAMPAIGN)/targets.txt: FORCE | $(CAMPAIGN)/config.txt
 estimate: $(CAMPAIGN)/targets.txt
 	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
 	@$(PY) -m workflow.cluster estimate $(CLUSTER_ARGS) $(SIM_ARGS)
-## slurm: SLURM array job scripts for the campaign in $(CAMPAIGN)/slurm/ (submit.sh submits
+## slurm: SLURM array job scripts for the campaign in CAMPAIGN/slurm/ (submit.sh submits
 ##        them; make report with the same variables collects the results)
 slurm: $(CAMPAIGN)/targets.txt
 	@test "$(BRANCH)" != yes || { echo "error: BRANCH=yes shares one growth between jobs: use BRANCH=scan or BRANCH=no on a cluster" >&2; exit 2; }

@@ -73,6 +73,19 @@ def test_command_line_list_wins_over_the_presets_own_list():
     ({"SEED": "1", "SEEDS": "2"}, "SEED and SEEDS are both given"),
     ({"RELAX_T": "10"}, "RELAX_T is not used by make rho-1.4"),
     ({"SCAN_1.4": "0.85 0.84"}, "SCAN_1.4 = '0.85 0.84': BRANCH=scan needs the scan window"),
+    ({"SEEDS": ""}, "SEEDS is given empty"),
+    ({"BRANCH": "no", "PHIS": " "}, "PHIS is given empty"),
+    ({"SCAN_2.0": "0.84 0.86"}, "SCAN_2.0 is not used by make rho-1.4: it sets size ratio 2.0"),
+    ({"SEEDS_1.40": "4"}, "SEEDS_1.40 is not used by make rho-1.4: it sets size ratio 1.40, which is not one of"),
+    ({"SEED": "7", "SEEDS_1.4": "1 2"}, "SEED is not used by make rho-1.4: every planned size ratio (1.4) has its own"),
+    ({"BRANCH": "no", "PHIS": "0.86", "PHIS_1.4": "0.85"}, "PHIS is not used by make rho-1.4"),
+    ({"SEEDS": "1 1.0"}, "seeds of rho = 1.4 repeat a value: 1 1"),
+    ({"SCAN_STEP": "0.05"}, "a bisection needs at least 3"),
+    ({"SCAN_STEP": "0.012"}, "hi - lo must be a multiple of SCAN_STEP"),
+    ({"SCAN_STEP": "1e-6"}, "finer than its 5-digit names"),
+    ({"SCAN_OFFSETS": "1 1 0"}, "SCAN_OFFSETS = '1 1 0' repeats a value"),
+    ({"BUILD": "a b"}, "BUILD = 'a b': no spaces or quotes"),
+    ({"PRESET": "../presets/quick"}, "PRESET = '../presets/quick': a name, not a path"),
 ])
 def test_bad_or_unused_values_are_refused(given, expect):
     with pytest.raises(ParameterError) as err:
@@ -185,3 +198,52 @@ def test_refusal_through_make_is_quick_and_writes_nothing(tmp_path):
     assert proc.returncode != 0 and "PHIS is not used with BRANCH=scan" in proc.stderr
     assert elapsed < 1.0, elapsed
     assert not [p for p in tmp_path.iterdir() if p.name != ".plan"]
+
+
+@pytest.mark.parametrize("goals,given,expect", [
+    (("estimate",), {"NP": "4"}, "NP is not used by make estimate"),
+    (("test",), {"PRESET": "paper"}, "PRESET is not used by make test"),
+    (("rhos",), {"RHOS": "1.4 1.4"}, "RHOS = '1.4 1.4' repeats a size ratio"),
+    (("rhos",), {"RHOS": ""}, "RHOS is given empty"),
+    (("rho-1.4",), {"RESULTS": "x"}, "RESULTS is not used by make rho-1.4"),
+])
+def test_variables_of_other_goals_are_refused(goals, given, expect):
+    with pytest.raises(ParameterError) as err:
+        _plan("quick", given, goals=goals)
+    assert expect in str(err.value)
+
+
+def test_goals_together_plan_the_union_of_their_size_ratios():
+    assert _plan("quick", {"RHOS": "1.4 2.0"}, goals=("rho-1.6", "rhos")).rhos == ["1.6", "1.4", "2.0"]
+    assert _plan("quick", {"RHO": "1.8"}, goals=("all", "rho-2.0")).rhos == ["2.0", "1.8"]
+    assert _plan("quick", {}, goals=("rho-1.4", "rho-1.4")).rhos == ["1.4"]
+
+
+def test_folder_words_are_canonical_and_branches_ascend(tmp_path):
+    from workflow.plan import write_mk
+
+    c = _plan("smoke", {"BRANCH": "yes", "PHIS": ".86 0.850", "SEEDS": "01 +2"}, build=str(tmp_path))
+    assert c.phis["1.4"] == ["0.86", "0.85"] and c.seeds["1.4"] == ["1", "2"]
+    mk = write_mk(c).read_text()
+    assert "'branch_phis=0.85 0.86'" in mk and "phi=0.86 " in mk
+
+
+def test_the_key_holds_the_swept_names_not_their_values():
+    one = _plan("smoke", {"SWEEP": "N=32,64"}, goals=("sweep",))
+    more = _plan("smoke", {"SWEEP": "N=64,32,128"}, goals=("sweep",))
+    assert one.folder == more.folder  # extending or reordering a sweep keeps its points' runs
+
+
+def test_cluster_jobs_get_only_the_variables_they_use(tmp_path):
+    from workflow.plan import write_mk
+
+    c = _plan("paper", {"RELAX_T": "500", "CORES_PER_NODE": "64", "RHOS": "1.4", "N": "8192"},
+              goals=("slurm",), build=str(tmp_path))
+    line = next(l for l in write_mk(c).read_text().splitlines() if l.startswith("MAKE_ARGS"))
+    assert "N=8192" in line and "RHOS=1.4" in line and "RELAX_T" not in line and "CORES" not in line
+
+
+def test_make_report_copies_only_the_presets_own_campaign():
+    assert _plan("quick", {"NP": "2"}, goals=("report",)).own_or_asked()
+    assert not _plan("quick", {"RHOS": "1.4"}, goals=("report",)).own_or_asked()
+    assert _plan("quick", {"RHOS": "1.4", "RESULTS": "elsewhere"}, goals=("report",)).own_or_asked()

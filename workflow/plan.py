@@ -51,6 +51,8 @@ CAMPAIGN_GOALS = {"all", "rhos", "campaign", "table1", "table2", "figures", "rep
                   "status", "estimate", "slurm", "print-campaign", "clean-campaign"}
 #: Goals of the project's tools, which take no campaign variable.
 TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "mutants", "bench", "help"}
+#: Campaign goals that run or analyse something (NP, GBIN, VERBOSE, KEEP_GOING matter there).
+RUN_GOALS = CAMPAIGN_GOALS - {"status", "estimate", "slurm", "print-campaign", "clean-campaign"}
 #: Goals that take the campaign's list of size ratios RHOS.
 RHOS_GOALS = {"rhos", "campaign", "table1", "table2", "figures", "report", "sweep", "status",
               "estimate", "slurm"}
@@ -87,6 +89,14 @@ class Setting:
                 f"{self.make} = {text!r}: allowed values are {', '.join(self.kind)}"
         if self.kind == "text":
             return None
+        if self.kind in ("word", "path"):
+            if any(c.isspace() for c in text) or "'" in text or '"' in text:
+                return f"{self.make} = {text!r}: no spaces or quotes ({self.doc})"
+            if self.kind == "word" and "/" in text:
+                return f"{self.make} = {text!r}: a name, not a path ({self.doc})"
+            if self.kind == "path" and not text:
+                return f"{self.make} is empty: {self.doc}"
+            return None
         words = text.split()
         if self.kind in (float, int) and len(words) != 1:
             return f"{self.make} = {text!r}: one number, {self.range_text()} ({self.doc})"
@@ -104,6 +114,10 @@ class Setting:
     def range_text(self) -> str:
         if isinstance(self.kind, tuple):
             return "one of " + ", ".join(self.kind)
+        if self.kind in ("word", "path", "text"):
+            return "a " + self.kind
+        if self.lo <= -1e300:
+            return "numbers"
         hi = "inf" if self.hi >= 1e300 else f"{self.hi:g}"
         return f"{'(' if self.lo_open else '['}{self.lo:g}, {hi}{')' if self.hi >= 1e300 else ']'}"
 
@@ -111,10 +125,10 @@ class Setting:
 _S = Setting
 #: The campaign's variables besides the template's parameters.
 SETTINGS: dict[str, Setting] = {s.make: s for s in [
-    _S("PRESET", "text", "quick", "preset file inputs/presets/<name>.mk", goals="any"),
-    _S("BUILD", "text", "build", "output folder", goals="any"),
+    _S("PRESET", "word", "quick", "preset file inputs/presets/<name>.mk"),
+    _S("BUILD", "path", "build", "output folder", goals="any"),
     _S("JOBS", int, "2", "runs at once (make -j)", lo=1, goals="any"),
-    _S("VENV", "text", ".venv", "the project's virtual environment", goals="any"),
+    _S("VENV", "path", ".venv", "the project's virtual environment", goals="any"),
     _S("BRANCH", MODES, "no", "no (one growth per run, as in the paper), yes (branches of one "
        "growth) or scan (phi_c per packing by bisection over branches)"),
     _S("RHOS", "floats", " ".join(ALL_RHOS), "size ratios of the campaign", lo=1.0, hi=10.0),
@@ -128,20 +142,23 @@ SETTINGS: dict[str, Setting] = {s.make: s for s in [
        "branches", lo=0.0, lo_open=True, hi=0.5, modes=("scan",)),
     _S("SCAN_OFFSETS", "ints", "1 3 7 15", "grid steps above phi_c relaxed by a scan", lo=0,
        hi=10_000, modes=("scan",)),
-    _S("GBIN", float, "1e-3", "bin width of g(xi)", lo=0.0, lo_open=True, hi=0.1),
-    _S("NP", int, "1", "MPI ranks per LAMMPS run", lo=1, hi=100_000),
-    _S("VERBOSE", ("no", "yes"), "no", "yes: progress bars over the frames of each analysis"),
+    _S("GBIN", float, "1e-3", "bin width of g(xi)", lo=0.0, lo_open=True, hi=0.1, goals="run"),
+    _S("NP", int, "1", "MPI ranks per LAMMPS run (estimate and slurm choose their own)", lo=1,
+       hi=100_000, goals="run"),
+    _S("VERBOSE", ("no", "yes"), "no", "yes: progress bars over the frames of each analysis",
+       goals="run"),
     _S("KEEP_GOING", ("yes", "no"), "yes", "yes: a failed run is recorded and the campaign "
-       "goes on"),
-    _S("RESULTS", "text", "results", "folder of the committed results (make report copies "
-       "there)", goals={"report"}),
+       "goes on", goals="run"),
+    _S("RESULTS", "path", "results", "folder of the committed results: make report copies the "
+       "preset's own campaign's report to RESULTS/<preset>/ (any campaign's if RESULTS is given)",
+       goals={"report", "sweep"}),
     _S("RELAX_T", float, "1000", "relaxation length assumed per run by estimate and slurm "
        "[t_u]", lo=0.0, lo_open=True, goals={"estimate", "slurm"}),
     _S("CORES_PER_NODE", int, "32", "cores of one cluster node", lo=1, hi=100_000,
        goals={"estimate", "slurm"}),
     _S("MAX_WALL_HOURS", float, "48", "longest wall time of a cluster job [h]", lo=0.0,
        lo_open=True, goals={"slurm"}),
-    _S("PARTITION", "text", "", "SLURM partition (empty: the cluster's default)",
+    _S("PARTITION", "word", "", "SLURM partition (empty: the cluster's default)",
        goals={"slurm"}),
     _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
        goals={"estimate", "slurm"}),
@@ -168,11 +185,15 @@ def _goal_kind(goal: str) -> str:
 
 
 def _users(goals: list[str], setting_goals) -> list[str]:
-    """The goals among ``goals`` that use a variable used by ``setting_goals``."""
+    """The goals among ``goals`` that use a variable used by ``setting_goals`` (None: every
+    campaign goal; "run": those that run or analyse; "any": every goal; else a set)."""
     if setting_goals == "any":
         return goals
     if setting_goals is None:
         return [g for g in goals if _goal_kind(g) == "campaign" or g == "help"]
+    if setting_goals == "run":
+        return [g for g in goals if g in RUN_GOALS or g == "help" or g.startswith("rho-")
+                or g not in CAMPAIGN_GOALS | TOOL_GOALS]
     return [g for g in goals if g in setting_goals or g == "help"]
 
 
@@ -211,6 +232,13 @@ class Campaign:
         """Template parameters (texts) of a sweep point, without rho, phi and seed."""
         return self.sim | point
 
+    def own_or_asked(self) -> bool:
+        """Whether make report copies to RESULTS/<preset>/: the preset's own campaign (nothing
+        given that changes its runs or analysis), or RESULTS given on the command line."""
+        changes = set(self.given) - {"PRESET", "BUILD", "JOBS", "VENV", "NP", "VERBOSE",
+                                     "KEEP_GOING", "RESULTS", "RHO"}
+        return "RESULTS" in self.given or not changes
+
     def config_lines(self, as_written: bool = False) -> list[str]:
         """The campaign's parameters, one NAME=value line each: canonical values (the key),
         or as the preset and command line wrote them (config.txt)."""
@@ -218,9 +246,8 @@ class Campaign:
         lines = [f"PRESET={self.preset}"] + [f"{PARAMS[n].make}={v}" for n, v in sim.items()]
         if self.mode != "no":
             lines.append(f"BRANCH={self.mode}")
-        if self.sweep:
-            lines.append("SWEEP=" + " ".join(f"{PARAMS[n].make}={','.join(v)}"
-                                             for n, v in self.sweep.items()))
+        if self.sweep:  # the names (and their order: the folder levels), not the values
+            lines.append("SWEEP=" + " ".join(PARAMS[n].make for n in self.sweep))
         if self.plugin_key:
             lines.append(f"PLUGIN_KEY={self.plugin_key}")
         return lines
@@ -264,20 +291,39 @@ def _source(name, given, preset):
 
 
 def _list_for(kind: str, single: str, rho: str, given: dict, preset: dict, default: str):
-    """A size ratio's list: the command line's (own list, general list, single value) before
-    the preset's (the same three), before ``default``."""
-    for source in (given, preset):
+    """A size ratio's list and the variable it came from: the command line's (own list,
+    general list, single value) before the preset's (the same three), before ``default``."""
+    for origin, source in (("command line", given), ("preset", preset)):
         for name in (f"{kind}_{rho}", kind, single):
             if name and source.get(name, "").split():
-                return source[name].split()
-    return default.split()
+                return source[name].split(), (origin, name)
+    return default.split(), (None, None)
+
+
+def _canonical(text: str, kind) -> str:
+    """One text per value for a folder word: 0.850 -> 0.85, 01 -> 1 (the value is unchanged)."""
+    try:
+        value = float(text)
+    except ValueError:
+        return text  # validate names it
+    if kind is int:
+        return str(int(value)) if value == int(value) else text
+    return f"{value:.10g}"
 
 
 def scan_grid(window: list[str], step: float, far: list[str]) -> tuple[list[str], list[str]]:
     """The phis of a scan: "lo hi" in steps of ``step`` plus hi + each far offset (%.5g texts)."""
     lo, hi = float(window[0]), float(window[1])
     n = int((hi - lo) / step + 0.5)
+    if n < 2:
+        raise ValueError(f"a grid of {n + 1} point(s): a bisection needs at least 3 (SCAN_STEP "
+                         f"<= (hi - lo)/2 = {(hi - lo) / 2:g})")
+    if abs(lo + n * step - hi) > 1e-9 * max(1.0, hi):
+        raise ValueError(f"the steps do not end at hi = {hi:g} (hi - lo must be a multiple of "
+                         "SCAN_STEP)")
     grid = ["%.5g" % (lo + k * step) for k in range(n + 1)]
+    if len(set(grid)) != len(grid):
+        raise ValueError("the grid is finer than its 5-digit names (SCAN_STEP >= 1e-5)")
     far_phis = ["%.5g" % (hi + float(f)) for f in far]
     return grid + far_phis, far_phis
 
@@ -286,6 +332,9 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
     """Validate the variables of one invocation and plan its campaign (ParameterError if not)."""
     goals = goals or ["all"]
     errors: list[str] = []
+    message = SETTINGS["PRESET"].check(preset_name)
+    if message or not preset_name:
+        raise ParameterError([message or "PRESET is empty: the name of a preset file"])
     preset_file = ROOT / "inputs" / "presets" / f"{preset_name}.mk"
     if not preset_file.is_file():
         known = sorted(p.stem for p in (ROOT / "inputs" / "presets").glob("*.mk"))
@@ -302,6 +351,10 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
 
     # ---- every variable given: known, used by these goals and this mode, valid ------------
     for name, text in given.items():
+        if not text.strip() and name not in ("PARTITION",) and (name in _BY_MAKE or _setting_of(name)):
+            errors.append(f"{name} is given empty: give a value (make help lists them) or leave "
+                          f"{name} out for the preset's")
+            continue
         if name in _BY_MAKE:
             param = _BY_MAKE[name]
             if param.name in SET_BY_WORKFLOW:
@@ -324,9 +377,10 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
             errors.append(f"unknown variable {name}; the variables are: {' '.join(known)}")
             continue
         if not _users(goals, setting.goals):
-            uses = "every goal" if setting.goals == "any" else (
-                "the campaign goals" if setting.goals is None else
-                " and ".join(f"make {g}" for g in sorted(setting.goals)))
+            uses = {"any": "every goal", None: "the campaign goals",
+                    "run": "the goals that run or analyse (make, rho-R, campaign, report, ...)"
+                    }.get(setting.goals) if not isinstance(setting.goals, set) else \
+                " and ".join(f"make {g}" for g in sorted(setting.goals))
             refuse(name, f"by {what}: it is a variable of {uses}")
             continue
         if setting.modes and mode not in setting.modes and mode in MODES:
@@ -401,33 +455,52 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
         sim[param.name] = _fmt(param.default) if text is None else _fmt(parse_value(param, text))
 
     # ---- size ratios, area fractions, seeds -----------------------------------------------
-    rho_goals = [g.removeprefix("rho-") for g in goals if g.startswith("rho-")]
-    if rho_goals:
-        rhos = rho_goals
-    elif RHOS_GOALS & set(goals) or file_goals:
-        rhos = setting("RHOS").split()
-    else:
-        rhos = [_source("RHO", given, preset)[0] or _fmt(PARAMS["rho"].default)]
+    rhos = [g.removeprefix("rho-") for g in goals if g.startswith("rho-")]
+    if RHOS_GOALS & set(goals) or file_goals:
+        rhos += setting("RHOS").split()
+    if "all" in goals or not rhos:
+        rhos.append(_source("RHO", given, preset)[0] or _fmt(PARAMS["rho"].default))
+    if "RHOS" in given and len(set(given["RHOS"].split())) != len(given["RHOS"].split()):
+        errors.append(f"RHOS = {given['RHOS']!r} repeats a size ratio")
+    rhos = list(dict.fromkeys(rhos))  # each once, in order
     for rho in rhos:
         if rho not in ALL_RHOS:
             errors.append(f"no target rho-{rho}: the size ratios are {' '.join(ALL_RHOS)} "
                           "(make rho-1.4, ...)")
+    for name in given:  # a size ratio's own list must belong to a planned size ratio
+        match = _RHO_LIST.match(name)
+        if match and match.group(2) not in rhos:
+            refuse(name, f"by {what}: it sets size ratio {match.group(2)}, which "
+                         f"{'is not one of ' + ' '.join(ALL_RHOS) if match.group(2) not in ALL_RHOS else 'this invocation does not run'} "
+                         f"(planned: {' '.join(rhos)})")
     if errors:
         raise ParameterError(errors)
-    phis, seeds, far = {}, {}, {}
+    phis, seeds, far, used_lists = {}, {}, {}, set()
     for rho in rhos:
-        seeds[rho] = _list_for("SEEDS", "SEED", rho, given, preset, _fmt(PARAMS["seed"].default))
+        seeds[rho], origin = _list_for("SEEDS", "SEED", rho, given, preset,
+                                       _fmt(PARAMS["seed"].default))
+        used_lists.add(origin)
+        seeds[rho] = [_canonical(s, int) for s in seeds[rho]]
         if mode == "scan":
-            window = _list_for("SCAN", "", rho, given, preset, "")
+            window, origin = _list_for("SCAN", "", rho, given, preset, "")
+            used_lists.add(origin)
             if len(window) != 2 or float(window[0]) >= float(window[1]):
                 errors.append(f"SCAN_{rho} = {' '.join(window)!r}: BRANCH=scan needs the scan "
                               f"window \"lo hi\" (lo < hi) of size ratio {rho}, e.g. "
                               f"SCAN_{rho}=\"0.835 0.853\"")
                 continue
-            phis[rho], far[rho] = scan_grid(window, float(setting("SCAN_STEP")),
-                                            setting("SCAN_FAR").split())
+            try:
+                phis[rho], far[rho] = scan_grid(window, float(setting("SCAN_STEP")),
+                                                setting("SCAN_FAR").split())
+            except ValueError as exc:
+                errors.append(f"SCAN_{rho} = {' '.join(window)!r} with SCAN_STEP = "
+                              f"{setting('SCAN_STEP')}: {exc}")
+                continue
         else:
-            phis[rho] = _list_for("PHIS", "PHI", rho, given, preset, _fmt(PARAMS["phi"].default))
+            phis[rho], origin = _list_for("PHIS", "PHI", rho, given, preset,
+                                          _fmt(PARAMS["phi"].default))
+            used_lists.add(origin)
+            phis[rho] = [_canonical(p, float) for p in phis[rho]]
             far[rho] = []
         values = [float(p) for p in phis[rho]]
         if len(set(values)) != len(values):
@@ -437,6 +510,16 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
                 errors.append(f"seeds of rho = {rho} repeat a value: {' '.join(seeds[rho])}")
         except ValueError:
             pass  # validate names the seed that is not an integer
+    for name in given:  # a general list given, but every planned size ratio has its own
+        if name in ("PHIS", "PHI", "SEEDS", "SEED") and ("command line", name) not in used_lists \
+                and not (mode == "scan" and name.startswith("PHI")):
+            refuse(name, f"by {what}: every planned size ratio ({' '.join(rhos)}) has its own "
+                         f"{'SEEDS' if name.startswith('SEED') else 'PHIS'}_<rho> on the command "
+                         "line")
+    for name in ("SCAN_OFFSETS", "SCAN_FAR"):
+        words = setting(name).split()
+        if len(set(float(w) for w in words)) != len(words):
+            errors.append(f"{name} = {setting(name)!r} repeats a value")
     if errors:
         raise ParameterError(errors)
 
@@ -456,6 +539,13 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
                         validate(base | {"rho": rho, "phi": phi, "seed": seed})
                     except ParameterError as exc:
                         errors.extend(m for m in exc.messages if m not in errors)
+            if mode in ("yes", "scan") and phis[rho]:
+                ordered = sorted(phis[rho], key=float)
+                try:  # the growth that writes the branches
+                    validate(base | {"rho": rho, "phi": ordered[-1], "seed": seeds[rho][0],
+                                     "branch_phis": " ".join(ordered)})
+                except ParameterError as exc:
+                    errors.extend(m for m in exc.messages if m not in errors)
     if errors:
         raise ParameterError(errors)
     key_text = "".join(line + "\n" for line in campaign.config_lines()[1:])
@@ -492,10 +582,13 @@ def write_mk(campaign: Campaign) -> Path:
             f"PLUGIN_DEP := {library if c.plugin_key else ''}",
             "SIM_ARGS := " + " ".join(_q(f"{PARAMS[n].make}={v}") for n, v in c.sim.items()),
             f"SCAN_PHI := {scan_phi:g}" if c.mode == "scan" else "SCAN_PHI :=",
+           # what a cluster job passes to make to land in this campaign: the given variables
+           # except the job's own (NP, JOBS) and those of estimate and slurm alone
            "MAKE_ARGS := " + " ".join(_q(f"{k}={v}") for k, v in c.given.items()
-                                      if k not in ("BENCH_JSON", "PARTITION", "MAX_WALL_HOURS",
-                                                   "PRESET", "JOBS", "NP"))
+                                      if k not in ("PRESET", "JOBS", "NP") and not isinstance(
+                                          getattr(_setting_of(k), "goals", None), set))
            + f" PRESET={c.preset}",
+           f"COPY_RESULTS := {'yes' if c.own_or_asked() else ''}",
            "SCAN_SETTINGS := " + " ".join(_q(f"{k}={s[k]}") for k in
                                           ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS")),
            "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines(as_written=True)), ""]
@@ -525,11 +618,11 @@ def write_mk(campaign: Campaign) -> Path:
                     results.append(str(record))
                 if c.mode in ("yes", "scan"):
                     growth = space.growth_dir(camp, rho, seed, group, point)
-                    phis = " ".join(sorted(c.phis[rho]))
+                    phis = sorted(c.phis[rho], key=float)
                     rules += [f"{growth}/run.json: | {config} $(VENV_STAMP) $(PLUGIN_DEP)",
-                              f"\t$(PY) -m workflow.run --out $(@D) --np $(NP) rho={rho} "
-                              f"seed={seed} phi={sorted(c.phis[rho], key=float)[-1]} "
-                              f"{_q('branch_phis=' + phis)} {args} {plugin_arg}", ""]
+                              f"\t$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) "
+                              f"rho={rho} seed={seed} phi={phis[-1]} "
+                              f"{_q('branch_phis=' + ' '.join(phis))} {args} {plugin_arg}", ""]
                 if c.mode == "scan":
                     continue
                 for phi in c.phis[rho]:
@@ -627,13 +720,18 @@ def main(argv=None) -> int:
         else:
             items.append(word)
     given = _parse_given(items)
+    # Make reads PRESET, BUILD, JOBS, VENV and RESULTS from the environment itself; any other
+    # variable there is not a campaign's: say so rather than ignore it silently
+    for name in sorted(set(os.environ) & (set(_BY_MAKE) | set(SETTINGS)) - set(given)
+                       - {"PRESET", "BUILD", "JOBS", "VENV", "RESULTS"}):
+        print(f"warning: {name}={os.environ[name]} in the environment is not used: give it on "
+              f"the command line (make ... {name}=...)", file=sys.stderr)
     # PRESET and BUILD arrive as options (Make's values); a command-line one is also in items
     goals = opts["--goals"].split() or ["all"]
     if action == "help":
         goals = ["help"]
     try:
-        campaign = plan(given.pop("PRESET", opts["--preset"]), opts["--build"], goals,
-                        given | ({"BUILD": opts["--build"]} if "BUILD" in given else {}))
+        campaign = plan(given.get("PRESET", opts["--preset"]), opts["--build"], goals, given)
     except ParameterError as exc:
         return exc.print()
     if action == "help":

@@ -97,6 +97,11 @@ def _relax(phi: str, args, values: dict) -> Path:
 
 def run_scan(args, values: dict) -> dict:
     """Bisection, then the points above phi_c; returns the SCAN.json record."""
+    growth = json.loads((Path(args.growth) / "run.json").read_text())
+    if growth.get("failed"):  # recorded (KEEP_GOING): the scan of a failed growth has no runs
+        return {"rho": float(values["rho"]), "seed": int(values["seed"]),
+                "growth": str(args.growth), "grid": [], "probed": [], "bracket": [None, None],
+                "runs": [], "failed": f"growth failed: {growth.get('reason', '')}"}
     phis = read_branches(args.growth)
     index = {p: k for k, p in enumerate(phis)}
     results: dict[int, Path] = {}

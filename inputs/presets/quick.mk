@@ -1,5 +1,5 @@
 # quick: the whole reproduction (7 size ratios, 2 seeds each, 3 for rho = 1.4 whose relaxation
-# is analysed as in the paper) on a 2-core laptop in about 90 min.
+# is analysed as in the paper) on a 2-core laptop: 13.9 min measured with PAIR=disk (results/bench).
 # The jamming point of every packing history is found by bisection over restarts written
 # during one growth (BRANCH = scan, workflow/scan.py), so delta phi = phi - phi_c(packing)
 # reaches down to half a grid step (1.25e-4) without the seed-to-seed scatter of phi_c.
