@@ -24,7 +24,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from workflow import space  # noqa: E402
+from workflow.params import PARAMS  # noqa: E402
 
+from . import scaling_report  # noqa: E402
 from .compare import fmt_pm  # noqa: E402
 from .table1 import our_values  # noqa: E402
 
@@ -139,13 +141,24 @@ def figures(points, per_rho, names, out: Path):
     plt.close(fig)
 
 
-def build(fits_paths, names, settings: str = "") -> tuple[list, list, str]:
-    """(point summaries, per-rho rows, markdown) of a sweep."""
-    points, per_rho = [], []
+def _kn(settings: str) -> float:
+    """k_n of the campaign, from its config.txt (the template's default if not listed)."""
+    for line in settings.splitlines():
+        if line.startswith("KN="):
+            return float(line.split("=", 1)[1])
+    return float(PARAMS["kn"].default)
+
+
+def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tuple[list, list, str]:
+    """(point summaries, per-rho rows, markdown) of a sweep; with ``out``, the sections toward
+    the paper's N, g_r and e_n (analysis.scaling_report) and their figures too."""
+    points, per_rho, raw = [], [], []
     for path in fits_paths:
-        summary, rows = rows_of(point_of(path, names), json.loads(Path(path).read_text()))
+        point, fits = point_of(path, names), json.loads(Path(path).read_text())
+        summary, rows = rows_of(point, fits)
         points.append(summary)
         per_rho += rows
+        raw.append((point, fits))
     points.sort(key=lambda s: tuple(s[n] for n in names))
     per_rho.sort(key=lambda r: tuple(r[n] for n in names) + (r["rho"],))
     md = ["# Sweep over " + ", ".join(names), "",
@@ -174,6 +187,8 @@ def build(fits_paths, names, settings: str = "") -> tuple[list, list, str]:
             cells += [fmt_pm(r[k], r[f"{k}_err"]) for k in AMPLITUDES]
         md.append("| " + " | ".join(cells) + " |")
     md += ["", "![exponents](sweep_exponents.png)", "", "![phi_c](sweep_phi_c.png)", ""]
+    if out is not None and set(names) & {"N", "gr", "etan"}:
+        md += scaling_report.sections(raw, names, out, _kn(settings))
     return points, per_rho, "\n".join(md)
 
 
@@ -187,12 +202,12 @@ def main(argv=None) -> int:
     names = args.sweep.split()
     settings = Path(args.settings).read_text() if args.settings else ""
     try:
-        points, per_rho, markdown = build(args.fits, names, settings)
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        points, per_rho, markdown = build(args.fits, names, settings, out)
     except (ValueError, KeyError) as exc:
         print(f"error: sweep report: {exc}", file=sys.stderr)
         return 1
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     figures(points, per_rho, names, out)
     columns = sorted({k for r in per_rho for k in r}, key=lambda k: (k not in names, k))
     with open(out / "sweep.csv.tmp", "w", newline="") as fh:

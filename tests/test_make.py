@@ -182,3 +182,22 @@ def test_sweep_over_N_through_make(tmp_path):
     assert (campaign / "sweep" / "sweep_exponents.png").stat().st_size > 10_000
     again = make("sweep", *SWEEP, build=tmp_path)
     assert again.returncode == 0 and "workflow.run" not in again.stdout
+
+
+def test_one_at_a_time_sweep_with_its_own_size_ratios_through_make(tmp_path):
+    """SWEEP parts (";"), each with its RHOS: the scaling preset's shape at the smoke scale;
+    the sweep report gains the finite-size and rate sections."""
+    from workflow import space
+
+    args = ("PRESET=smoke", "SWEEP=N=32,48 RHOS=1.4; GR=0.1,0.05 RHOS=1.4,2.0", "SEEDS=1",
+            "PHIS=0.84 0.88")
+    proc = make("sweep", *args, build=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    (campaign,) = tmp_path.glob("smoke-*")
+    ran = sorted((w["N"], w["gr"], w["rho"]) for w in map(space.parse, space.find(campaign, "result")))
+    # the base point (32, 0.1) runs both parts' size ratios, the others their part's only
+    assert ran == sorted([(32, 0.1, 1.4)] * 2 + [(32, 0.1, 2.0)] * 2 + [(48, 0.1, 1.4)] * 2
+                         + [(32, 0.05, 1.4)] * 2 + [(32, 0.05, 2.0)] * 2)
+    report = (campaign / "sweep" / "report.md").read_text()
+    assert "## Finite size: phi_c against N" in report and "## Growth rate: phi_c against g_r" in report
+    assert (campaign / "sweep" / "scaling_phi_c_N.png").is_file()

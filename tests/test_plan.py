@@ -247,3 +247,21 @@ def test_make_report_copies_only_the_presets_own_campaign():
     assert _plan("quick", {"NP": "2"}, goals=("report",)).own_or_asked()
     assert not _plan("quick", {"RHOS": "1.4"}, goals=("report",)).own_or_asked()
     assert _plan("quick", {"RHOS": "1.4", "RESULTS": "elsewhere"}, goals=("report",)).own_or_asked()
+
+
+def test_sweep_parts_vary_one_thing_each_around_the_base():
+    c = _plan("smoke", {"SWEEP": "N=32,64 RHOS=1.4,2.0; GR=0.1,0.05 RHOS=1.2"}, goals=("sweep",))
+    assert c.points() == [{"N": "32", "gr": "0.1"}, {"N": "64", "gr": "0.1"},
+                          {"N": "32", "gr": "0.05"}]
+    assert [c.point_rhos(p) for p in c.points()] == [["1.2", "1.4", "2.0"], ["1.4", "2.0"], ["1.2"]]
+    with pytest.raises(ParameterError, match="no sweep point of this campaign runs size ratio 1.6"):
+        _plan("smoke", {"SWEEP": "N=32,64 RHOS=1.4"}, goals=("rho-1.6",))
+    with pytest.raises(ParameterError, match="RHOS=1.3 must list distinct size ratios"):
+        _plan("smoke", {"SWEEP": "N=32,64 RHOS=1.3"}, goals=("sweep",))
+
+
+def test_the_scaling_presets_plan():
+    for preset, points in (("scaling", 10), ("scaling-quick", 6)):
+        c = _plan(preset, {}, goals=("report",))
+        assert len(c.points()) == points and c.mode == "scan"
+        assert {p["N"] for p in c.points()} >= {"256", "1024"}

@@ -205,7 +205,7 @@ class Campaign:
     build: str
     mode: str
     sim: dict            # {template name: text} of the fixed simulation parameters
-    sweep: dict          # {template name: [value texts]}
+    sweep: dict          # {template name: [value texts]} over all parts
     rhos: list           # the size ratios this invocation runs
     phis: dict           # {rho: [phi texts]} (scan: the grid)
     seeds: dict          # {rho: [seed texts]}
@@ -215,15 +215,28 @@ class Campaign:
     plugin_key: str
     key: str = ""
     as_given: dict = None  # {template name: text} as the preset or command line wrote it
+    parts: list = None   # [(point, its RHOS or None)] of every part's product (None: no sweep)
 
     @property
     def folder(self) -> str:
         return f"{self.build}/{self.preset}-{self.key}"
 
     def points(self) -> list[dict]:
-        """The sweep points ({name: value text}, in sweep order); [{}] without a sweep."""
-        names = list(self.sweep)
-        return [dict(zip(names, combo)) for combo in itertools.product(*self.sweep.values())]
+        """The sweep points ({name: value text} of every swept name), each once, in the order
+        of the parts; [{}] without a sweep."""
+        out = []
+        for point, _ in self.parts or [({}, None)]:
+            if point not in out:
+                out.append(point)
+        return out
+
+    def point_rhos(self, point: dict) -> list[str]:
+        """The planned size ratios a sweep point runs (its parts' RHOS, all if a part has none)."""
+        wanted: set = set()
+        for p, part_rhos in self.parts or [({}, None)]:
+            if p == point:
+                wanted |= set(part_rhos or self.rhos)
+        return [r for r in self.rhos if r in wanted]
 
     def group(self, rho) -> str | None:
         return space.group_word(self.mode, self.phis[rho])
@@ -420,39 +433,65 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
         return SETTINGS[name].default if text is None else text
 
     # ---- the simulation parameters and the sweep ------------------------------------------
-    sweep: dict[str, list[str]] = {}
-    for item in setting("SWEEP").split():
-        name, sep, values = item.partition("=")
-        param = _BY_MAKE.get(name)
-        if not sep or not values:
-            errors.append(f"SWEEP item {item!r}: expected NAME=v1,v2,... (e.g. N=256,1024)")
-        elif param is None or param.name in SET_BY_WORKFLOW:
-            errors.append(f"SWEEP over {name}: not a simulation parameter; sweepable: "
-                          + " ".join(p.make for p in SIM_PARAMS))
-        elif param.name in LEVELS:
-            errors.append(f"SWEEP over {name}: the campaign lists it already, give "
-                          f"{ {'RHO': 'RHOS', 'PHI': 'PHIS', 'SEED': 'SEEDS'}[name] } instead")
-        elif name in given:
-            errors.append(f"{name} is given both alone and in SWEEP: give one")
-        elif param.name in sweep:
-            errors.append(f"SWEEP lists {name} twice")
-        else:
-            texts = []
-            for v in values.split(","):
-                try:
-                    texts.append(space.value_text(param.name, v))
-                except ParameterError as exc:
-                    errors.extend(f"SWEEP: {m}" for m in exc.messages)
-            if len(set(texts)) != len(texts):
-                errors.append(f"SWEEP {name}={values}: repeated value")
-            sweep[param.name] = texts
-    sim, as_given = {}, {}  # canonical texts (key, rules), and as given (for the messages)
+    # SWEEP: parts separated by ";", each a product of NAME=v1,v2 items; RHOS=a,b restricts a
+    # part's size ratios.  A point sets every swept name: those its part does not vary keep
+    # the campaign's value.
+    sweep: dict[str, list[str]] = {}  # every swept name: its values over all parts
+    parts: list[tuple[dict, list | None]] = []
+    for part_text in (setting("SWEEP").split(";") if setting("SWEEP").strip() else []):
+        part, part_rhos = {}, None
+        for item in part_text.split():
+            name, sep, values = item.partition("=")
+            param = _BY_MAKE.get(name)
+            if not sep or not values:
+                errors.append(f"SWEEP item {item!r}: expected NAME=v1,v2,... (e.g. N=256,1024)")
+            elif name == "RHOS":
+                part_rhos = values.split(",")
+                bad = [r for r in part_rhos if r not in ALL_RHOS]
+                if bad or len(set(part_rhos)) != len(part_rhos):
+                    errors.append(f"SWEEP part {part_text.strip()!r}: RHOS={values} must list "
+                                  f"distinct size ratios of {' '.join(ALL_RHOS)}")
+            elif param is None or param.name in SET_BY_WORKFLOW:
+                errors.append(f"SWEEP over {name}: not a simulation parameter; sweepable: "
+                              + " ".join(p.make for p in SIM_PARAMS))
+            elif param.name in LEVELS:
+                errors.append(f"SWEEP over {name}: the campaign lists it already, give "
+                              f"{ {'RHO': 'RHOS', 'PHI': 'PHIS', 'SEED': 'SEEDS'}[name] } instead")
+            elif name in given:
+                errors.append(f"{name} is given both alone and in SWEEP: give one")
+            elif param.name in part:
+                errors.append(f"SWEEP lists {name} twice in one part")
+            else:
+                texts = []
+                for v in values.split(","):
+                    try:
+                        texts.append(space.value_text(param.name, v))
+                    except ParameterError as exc:
+                        errors.extend(f"SWEEP: {m}" for m in exc.messages)
+                if len(set(texts)) != len(texts):
+                    errors.append(f"SWEEP {name}={values}: repeated value")
+                part[param.name] = texts
+                sweep.setdefault(param.name, [])
+                sweep[param.name] += [v for v in texts if v not in sweep[param.name]]
+        if not part and not errors:
+            errors.append(f"SWEEP part {part_text.strip()!r} varies nothing")
+        parts.append((part, part_rhos))
+    sim, as_given, base = {}, {}, {}  # canonical texts (key, rules), as given (messages)
     for param in SIM_PARAMS:
-        if param.name in sweep:
-            continue
         text, _ = _source(param.make, given, preset)
+        if param.name in sweep:  # the value of the points whose part does not vary it
+            base[param.name] = space.value_text(param.name, param.default if text is None else text)
+            continue
         as_given[param.name] = _short(param.default) if text is None else text
         sim[param.name] = _fmt(param.default) if text is None else _fmt(parse_value(param, text))
+    if errors:
+        raise ParameterError(errors)
+    points: list[tuple[dict, list | None]] = []  # (point, its size ratios or None: all)
+    for part, part_rhos in parts:
+        names = list(part)
+        for combo in itertools.product(*part.values()):
+            point = {n: dict(zip(names, combo)).get(n, base[n]) for n in sweep}
+            points.append((point, part_rhos))
 
     # ---- size ratios, area fractions, seeds -----------------------------------------------
     rhos = [g.removeprefix("rho-") for g in goals if g.startswith("rho-")]
@@ -463,6 +502,13 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
     if "RHOS" in given and len(set(given["RHOS"].split())) != len(given["RHOS"].split()):
         errors.append(f"RHOS = {given['RHOS']!r} repeats a size ratio")
     rhos = list(dict.fromkeys(rhos))  # each once, in order
+    if points and all(r is not None for _, r in points):  # the sweep's parts name their rhos
+        run_by_points = {r for _, part_rhos in points for r in part_rhos}
+        for rho in [g.removeprefix("rho-") for g in goals if g.startswith("rho-")]:
+            if rho not in run_by_points:
+                errors.append(f"make rho-{rho}: no sweep point of this campaign runs size ratio "
+                              f"{rho} (the parts run {' '.join(sorted(run_by_points))})")
+        rhos = [r for r in rhos if r in run_by_points]
     for rho in rhos:
         if rho not in ALL_RHOS:
             errors.append(f"no target rho-{rho}: the size ratios are {' '.join(ALL_RHOS)} "
@@ -524,25 +570,26 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
         raise ParameterError(errors)
 
     used = {name: setting(name) for name in SETTINGS}
-    campaign = Campaign(preset=preset_name, build=setting("BUILD"), mode=mode, sim=sim,
-                        sweep=sweep, rhos=rhos, phis=phis, seeds=seeds, far=far, settings=used,
+    campaign = Campaign(preset=preset_name, build=given.get("BUILD", build), mode=mode, sim=sim,
+                        sweep=sweep, parts=points, rhos=rhos, phis=phis, seeds=seeds, far=far,
+                        settings=used,
                         given=dict(given), as_given=as_given,
                         plugin_key=plugin_lib.plugin_key() if sim.get("pair") == "disk" or
                         "disk" in sweep.get("pair", []) else "")
     # ---- every run valid --------------------------------------------------------------------
     for point in campaign.points():
-        base = as_given | point
-        for rho in rhos:
+        values = as_given | point
+        for rho in campaign.point_rhos(point):
             for phi in phis[rho]:
                 for seed in seeds[rho]:
                     try:
-                        validate(base | {"rho": rho, "phi": phi, "seed": seed})
+                        validate(values | {"rho": rho, "phi": phi, "seed": seed})
                     except ParameterError as exc:
                         errors.extend(m for m in exc.messages if m not in errors)
             if mode in ("yes", "scan") and phis[rho]:
                 ordered = sorted(phis[rho], key=float)
                 try:  # the growth that writes the branches
-                    validate(base | {"rho": rho, "phi": ordered[-1], "seed": seeds[rho][0],
+                    validate(values | {"rho": rho, "phi": ordered[-1], "seed": seeds[rho][0],
                                      "branch_phis": " ".join(ordered)})
                 except ParameterError as exc:
                     errors.extend(m for m in exc.messages if m not in errors)
@@ -598,7 +645,7 @@ def write_mk(campaign: Campaign) -> Path:
     for point in c.points():
         args = _sim_args(c, point)
         point_results = []
-        for rho in c.rhos:
+        for rho in c.point_rhos(point):
             group = c.group(rho)
             results = []
             for seed in c.seeds[rho]:

@@ -1,0 +1,281 @@
+"""The sections of the sweep report that look toward the paper's N and g_r (and e_n).
+
+Used by :mod:`analysis.sweep_report` when the sweep varies N, g_r or eta_n.  From the FITS.json
+of every sweep point:
+
+* the slice of each swept parameter: the points where every other swept parameter has its
+  most common value (the base of a one-at-a-time sweep);
+* phi_c(N) per size ratio with the finite-size form phi_inf - a N^-omega
+  (:func:`analysis.scaling.fit_finite_size`), omega against 1/(nu d) ~ 0.71, and phi_c at the
+  paper's N = 32768; phi_c(g_r) with phi_0 - b g_r^c and phi_c at the paper's g_r = 1e-4; the
+  two corrections added where a size ratio has both slices;
+* the exponents of Table 2 (and zeta against the finite-N isostatic value), the amplitude A_m
+  (an extreme value: expected to grow like log N), kappa, nu, alpha along each slice;
+* one summary table: every Table 1/2 quantity at the smallest and largest N, the paper's
+  value, and a verdict from the change along N against the errors;
+* e_n (Eq. 3, small-small and large-large pairs) along the eta_n slice.
+"""
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+import numpy as np
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+from .compare import fmt_pm  # noqa: E402
+from .physics import disc_mass, restitution  # noqa: E402
+from .reproduction import reference_table  # noqa: E402
+from .scaling import (OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_rate,  # noqa: E402
+                      predict, rate_form)
+from .table1 import our_values  # noqa: E402
+
+__all__ = ["base_point", "slices", "phi_c_of", "finite_size_section", "sections", "PAPER_N", "PAPER_GR"]
+
+PAPER_N = 32768
+PAPER_GR = 1e-4
+#: Sweep names of the size and of the rate (the template's).
+SIZE, RATE, DAMPING = "N", "gr", "etan"
+
+
+def base_point(points: list[tuple[dict, dict]], names: list[str]) -> dict:
+    """The most common value of every swept name (the base of a one-at-a-time sweep)."""
+    return {n: Counter(p[n] for p, _ in points).most_common(1)[0][0] for n in names}
+
+
+def slices(points: list[tuple[dict, dict]], names: list[str]) -> dict:
+    """{swept name: [(value, fits), ...] sorted by value} along the points where every other
+    swept name has its base value."""
+    base = base_point(points, names)
+    out = {}
+    for name in names:
+        along = [(p[name], f) for p, f in points
+                 if all(p[m] == base[m] for m in names if m != name)]
+        out[name] = sorted(along, key=lambda item: float(item[0]))
+    return out
+
+
+def phi_c_of(fits: dict, rho: str) -> tuple[float, float]:
+    """(phi_c, its error) of one size ratio of a FITS.json (nan if not fitted)."""
+    entry = fits["per_rho"].get(rho, {})
+    if "critical" not in entry:
+        return math.nan, math.nan
+    return our_values(entry)["phi_c"]
+
+
+def _rhos(items) -> list[str]:
+    return sorted({rho for _, fits in items for rho in fits["per_rho"]})
+
+
+def _paper_phi_c() -> dict:
+    return {f"{float(r['rho']):.1f}": float(r["phi_c"])
+            for r in reference_table("table1-critical-amplitudes")}
+
+
+def _form_fit(kind, items, rho):
+    """(fit or error text, xs, phi_c values, errors) of phi_c along a slice."""
+    xs, ys, es = [], [], []
+    for value, fits in items:
+        phi, err = phi_c_of(fits, rho)
+        if math.isfinite(phi):
+            xs.append(float(value))
+            ys.append(phi)
+            es.append(err)
+    try:
+        fit = (fit_finite_size if kind == SIZE else fit_rate)(xs, ys, es)
+    except (ValueError, RuntimeError) as exc:
+        fit = str(exc)
+    return fit, xs, ys, es
+
+
+def finite_size_section(items, form_kind=SIZE):
+    """Markdown lines, {rho: (fit, xs, ys, es)} and {rho: (extrapolated value, error)}."""
+    target, form = (PAPER_N, finite_size_form) if form_kind == SIZE else (PAPER_GR, rate_form)
+    names = ("phi_inf", "a", "omega") if form_kind == SIZE else ("phi_0", "b", "c")
+    law = "phi_inf - a N^-omega" if form_kind == SIZE else "phi_0 - b g_r^c"
+    lines = [f"| rho | points | {' | '.join(names)} | chi2/dof | phi_c at "
+             f"{'N' if form_kind == SIZE else 'g_r'} = {target:g} | paper |",
+             "|---|---|" + "---|" * len(names) + "---|---|---|"]
+    paper = _paper_phi_c()
+    fits, extrapolated = {}, {}
+    for rho in _rhos(items):
+        fit, xs, ys, es = _form_fit(form_kind, items, rho)
+        fits[rho] = (fit, xs, ys, es)
+        points = ", ".join(f"{x:g}: {fmt_pm(y, e)}" for x, y, e in zip(xs, ys, es))
+        if isinstance(fit, str):
+            lines.append(f"| {rho} | {points} | " + " | ".join(["-"] * len(names))
+                         + f" | - | no fit: {fit} | {paper.get(rho, '-')} |")
+            continue
+        value, err = predict(form, fit, target)
+        extrapolated[rho] = (value, err)
+        lines.append(f"| {rho} | {points} | " + " | ".join(
+            fmt_pm(fit.values[n], fit.errors[n]) for n in names)
+            + f" | {fit.chi2_dof:.2g} | {fmt_pm(value, err)} | {paper.get(rho, '-')} |")
+    header = [f"phi_c(packing) per size ratio against {'N' if form_kind == SIZE else 'g_r'}, "
+              f"fitted with {law} (weighted by the errors of phi_c; with as many points as "
+              "parameters the errors are those of the data propagated, chi2/dof undefined)"]
+    if form_kind == SIZE:
+        header.append(f"; the literature expects omega = 1/(nu d) = {OMEGA_LITERATURE:.2f} "
+                      "(nu ~ 0.7, O'Hern et al. 2003)")
+    return ["".join(header) + ".", ""] + lines, fits, extrapolated
+
+
+def _verdict(small, large, paper) -> str:
+    """From the change of a quantity between the smallest and the largest setting."""
+    (v0, e0), (v1, e1) = small, large
+    if not all(map(math.isfinite, (v0, v1, paper))):
+        return "cannot tell (no value)"
+    e0 = e0 if math.isfinite(e0) else 0.0
+    e1 = e1 if math.isfinite(e1) else 0.0
+    change, err = v1 - v0, math.hypot(e0, e1)
+    if abs(change) <= 2 * err:
+        return f"cannot tell: change {change:+.3g} within 2 errors ({err:.2g})"
+    toward = abs(v1 - paper) < abs(v0 - paper)
+    return (f"converges toward the paper (change {change:+.3g}, {abs(change) / err:.1f} errors)"
+            if toward else f"moves away from the paper (change {change:+.3g}, "
+                           f"{abs(change) / err:.1f} errors)")
+
+
+def _exponent(fits, name):
+    fit = fits["pooled"].get(name, fits["relaxation"].get(name, {}))
+    if isinstance(fit, dict) and "values" in fit:
+        return fit["values"]["exponent"], fit["errors"]["exponent"]
+    return math.nan, math.nan
+
+
+def summary_section(items) -> list[str]:
+    """Every Table 1/2 quantity at the smallest and the largest N, the paper's, a verdict."""
+    if len(items) < 2:
+        return []
+    (n0, f0), (n1, f1) = items[0], items[-1]
+    t2 = {r["exponent"]: float(r["value"]) for r in reference_table("table2-exponents")}
+    rel = {r["quantity"]: float(r["value"]) for r in reference_table("relaxation")
+           if r["quantity"] in ("kappa", "nu")}
+    t1 = {f"{float(r['rho']):.1f}": r for r in reference_table("table1-critical-amplitudes")}
+    lines = [f"| quantity | N = {n0:g} | N = {n1:g} | paper | verdict |", "|---|---|---|---|---|"]
+    for name in ("mu", "psi", "zeta", "eta_plus", "lambda"):
+        small, large = _exponent(f0, name), _exponent(f1, name)
+        lines.append(f"| {name} | {fmt_pm(*small)} | {fmt_pm(*large)} | {t2[name]} | "
+                     f"{_verdict(small, large, t2[name])} |")
+    for name in ("kappa", "nu"):
+        small, large = _exponent(f0, name), _exponent(f1, name)
+        lines.append(f"| {name} (rho = {f0['relaxation'].get('rho')}) | {fmt_pm(*small)} | "
+                     f"{fmt_pm(*large)} | {rel[name]} | {_verdict(small, large, rel[name])} |")
+    columns = {"phi_c": "phi_c", "B_delta": "B_delta", "A_p_over_kn": "A_p_over_kn",
+               "A_z": "A_z", "A_plus": "A_plus", "A_m": "A_m"}
+    for rho in sorted(set(f0["per_rho"]) & set(f1["per_rho"])):
+        e0, e1 = f0["per_rho"][rho], f1["per_rho"][rho]
+        if "critical" not in e0 or "critical" not in e1 or rho not in t1:
+            continue
+        ours0, ours1 = our_values(e0), our_values(e1)
+        for column, paper_column in columns.items():
+            paper = float(t1[rho][paper_column])
+            lines.append(f"| {column} (rho = {rho}) | {fmt_pm(*ours0[column])} | "
+                         f"{fmt_pm(*ours1[column])} | {paper:g} | "
+                         f"{_verdict(ours0[column], ours1[column], paper)} |")
+    return ["## Summary: the smallest and the largest system against the paper", "",
+            "A quantity 'converges toward the paper' if it changes by more than two combined "
+            "errors between the smallest and the largest N and ends closer to the paper's value; "
+            "'cannot tell' if the change is within two errors.", ""] + lines + [""]
+
+
+def _figure(fits_by_rho, form_kind, out, filename):
+    form = finite_size_form if form_kind == SIZE else rate_form
+    fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
+    for rho, (fit, xs, ys, es) in sorted(fits_by_rho.items()):
+        if not xs:
+            continue
+        line = ax.errorbar(xs, ys, yerr=es, marker="o", ls="none", capsize=3, label=f"rho = {rho}")
+        if not isinstance(fit, str):
+            grid = np.geomspace(min(xs), PAPER_N if form_kind == SIZE else PAPER_GR, 100) \
+                if form_kind == SIZE else np.geomspace(PAPER_GR, max(xs), 100)
+            ax.plot(grid, form(grid, *fit.values.values()), color=line[0].get_color(), lw=1)
+    ax.set_xscale("log")
+    ax.set_xlabel("N" if form_kind == SIZE else "g_r")
+    ax.set_ylabel("phi_c (packing)")
+    ax.axvline(PAPER_N if form_kind == SIZE else PAPER_GR, color="0.6", ls=":", lw=1)
+    ax.legend(fontsize=7)
+    fig.savefig(out / filename, dpi=110, metadata={"Software": None})
+    plt.close(fig)
+
+
+def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) -> list[str]:
+    """The Markdown sections for the swept N, g_r and eta_n (figures written to ``out``);
+    ``kn``: the campaign's k_n (for e_n)."""
+    lines: list[str] = []
+    along = slices(points, names)
+    base = base_point(points, names)
+    done = {}
+    for kind, title, filename in ((SIZE, "Finite size: phi_c against N", "scaling_phi_c_N.png"),
+                                  (RATE, "Growth rate: phi_c against g_r", "scaling_phi_c_gr.png")):
+        if kind not in names:
+            continue
+        items = [(float(v), f) for v, f in along[kind]]
+        md, fits_by_rho, extrapolated = finite_size_section(items, kind)
+        done[kind] = (items, fits_by_rho, extrapolated)
+        _figure(fits_by_rho, kind, out, filename)
+        lines += [f"## {title}", ""] + md + ["", f"![{kind}]({filename})", ""]
+    if SIZE in done and RATE in done:
+        paper = _paper_phi_c()
+        (n_items, n_fits, at_n), (g_items, g_fits, at_g) = done[SIZE], done[RATE]
+        n_base, g_base = float(base[SIZE]), float(base[RATE])
+        base_fits = next(f for v, f in n_items if v == n_base)
+        lines += ["## phi_c at the paper's N = 32768 and g_r = 1e-4", "",
+                  f"The size and rate corrections added to phi_c of the base point (N = "
+                  f"{n_base:g}, g_r = {g_base:g}): phi_c(base) + [phi_N(32768) - phi_N(N_base)] "
+                  "+ [phi_g(1e-4) - phi_g(g_base)], errors in quadrature.  An assumption: the "
+                  "cross term of size and rate is not measured.", "",
+                  "| rho | base phi_c | size correction | rate correction | phi_c (paper's N, g_r) "
+                  "| paper |", "|---|---|---|---|---|---|"]
+        for rho in sorted(set(at_n) & set(at_g)):
+            phi, err = phi_c_of(base_fits, rho)
+            dn = at_n[rho][0] - predict(finite_size_form, n_fits[rho][0], n_base)[0]
+            dg = at_g[rho][0] - predict(rate_form, g_fits[rho][0], g_base)[0]
+            total_err = math.sqrt(err ** 2 + at_n[rho][1] ** 2 + at_g[rho][1] ** 2)
+            lines.append(f"| {rho} | {fmt_pm(phi, err)} | {dn:+.4f} | {dg:+.4f} | "
+                         f"{fmt_pm(phi + dn + dg, total_err)} | {paper.get(rho, '-')} |")
+        lines.append("")
+    if SIZE in names:
+        items = along[SIZE]
+        rhos = _rhos(items)
+        lines += ["## Exponents and A_m against N", "",
+                  "zeta against z_c = 4 and against the finite-N isostatic value z = 4 - 2/N' "
+                  "(Goodrich, Liu & Nagel 2012); A_m is an extreme value (the largest overlap "
+                  "in the packing), expected to grow slowly (like log N) with the number of "
+                  "contacts sampled.", "",
+                  "| N | zeta | zeta (finite N) | mu | psi | eta_+ | lambda | kappa | nu | "
+                  + " | ".join(f"A_m (rho = {r})" for r in rhos) + " |",
+                  "|---|" + "---|" * (8 + len(rhos))]
+        for value, fits in items:
+            cells = [fmt_pm(*_exponent(fits, k)) for k in
+                     ("zeta", "zeta_finite_N", "mu", "psi", "eta_plus", "lambda", "kappa", "nu")]
+            for rho in rhos:
+                entry = fits["per_rho"].get(rho, {})
+                cells.append(fmt_pm(*our_values(entry)["A_m"]) if "critical" in entry else "-")
+            lines.append(f"| {value} | " + " | ".join(cells) + " |")
+        lines.append("")
+        lines += summary_section([(float(v), f) for v, f in items])
+    if DAMPING in names:
+        lines += ["## Restitution: phi_c and the relaxation against e_n", "",
+                  f"e_n from Eq. (3) with k_n = {kn:g} and the disc masses (m_L = 1).", "",
+                  "| eta_n | e_n (SS) | e_n (LL) | rho | phi_c | kappa | nu | alpha |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for value, fits in along[DAMPING]:
+            rel = fits["relaxation"]
+            for rho in sorted(fits["per_rho"]):
+                m_s, m_l = disc_mass(1 / float(rho)), disc_mass(1.0)
+                try:
+                    e_ss = restitution(kn, float(value), m_s, m_s)
+                    e_ll = restitution(kn, float(value), m_l, m_l)
+                except ValueError:  # overdamped
+                    e_ss = e_ll = math.nan
+                lines.append(f"| {value} | {e_ss:.3f} | {e_ll:.3f} | {rho} | "
+                             f"{fmt_pm(*phi_c_of(fits, rho))} | {fmt_pm(*_exponent(fits, 'kappa'))} | "
+                             f"{fmt_pm(*_exponent(fits, 'nu'))} | "
+                             f"{fmt_pm(rel.get('alpha_mean', math.nan), rel.get('alpha_std', math.nan))} |")
+        lines.append("")
+    return lines

@@ -1,0 +1,85 @@
+"""Finite-size and growth-rate fits of phi_c, their extrapolation, and the scaling report."""
+import json
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from analysis.scaling import (finite_size_form, fit_finite_size, fit_rate, predict,
+                              rate_form)
+
+N_VALUES = np.array([256, 512, 1024, 4096.0])
+N_ERRORS = 0.0015 * np.sqrt(256 / N_VALUES)  # the seed scatter of phi_c shrinks like N^-1/2
+TRUTH_N = (0.848, 0.08, 0.7)
+G_VALUES = np.array([1e-2, 3e-3, 1e-3, 3e-4])
+G_ERRORS = np.full(4, 0.0012)
+TRUTH_G = (0.850, 0.06, 0.5)
+
+
+def test_finite_size_fit_recovers_its_parameters():
+    fit = fit_finite_size(N_VALUES, finite_size_form(N_VALUES, *TRUTH_N), N_ERRORS * 1e-3)
+    for name, truth in zip(("phi_inf", "a", "omega"), TRUTH_N):
+        assert fit.values[name] == pytest.approx(truth, rel=1e-4)
+    rate = fit_rate(G_VALUES, rate_form(G_VALUES, *TRUTH_G), G_ERRORS * 1e-3)
+    for name, truth in zip(("phi_0", "b", "c"), TRUTH_G):
+        assert rate.values[name] == pytest.approx(truth, rel=1e-4)
+
+
+@pytest.mark.parametrize("form,fitter,x,err,truth,target", [
+    (finite_size_form, fit_finite_size, N_VALUES, N_ERRORS, TRUTH_N, 32768),
+    (rate_form, fit_rate, G_VALUES, G_ERRORS, TRUTH_G, 1e-4),
+])
+def test_extrapolation_error_covers_the_truth_in_about_95_percent(form, fitter, x, err, truth,
+                                                                   target):
+    """Noisy data (the errors of the campaign's phi_c): the 95 % interval of the value at the
+    paper's N (g_r) holds the true value in about 95 % of 300 draws."""
+    rng = np.random.default_rng(7)
+    true_value = form(target, *truth)
+    hits = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for _ in range(300):
+            fit = fitter(x, form(x, *truth) + rng.normal(0, err), err)
+            value, sigma = predict(form, fit, target)
+            hits.append(abs(value - true_value) < 1.96 * sigma)
+    assert 0.90 <= np.mean(hits) <= 0.995
+
+
+def test_too_few_points_is_a_clear_error():
+    with pytest.raises(ValueError, match="needs >= 3 points"):
+        fit_finite_size([256, 1024], [0.84, 0.845], [0.001, 0.001])
+
+
+def _fits(tmp_path, name, phi_c, synthetic_runs):
+    from analysis.reproduction import compute_fits
+    from builders import write_result_records
+
+    runs = synthetic_runs(1.4, phi_c)
+    return compute_fits(write_result_records(tmp_path / name, runs))
+
+
+def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_runs):
+    """A star sweep over N and g_r around (256, 0.01): phi_c(N) and phi_c(g_r) follow known
+    laws; the report extrapolates to N = 32768, g_r = 1e-4 as the sum of both corrections."""
+    from analysis import scaling_report
+
+    points = []
+    for n in N_VALUES:
+        points.append(({"N": int(n), "gr": 0.01},
+                       _fits(tmp_path, f"n{n}", float(finite_size_form(n, *TRUTH_N)), synthetic_runs)))
+    shift = float(rate_form(0.01, *TRUTH_G))  # phi_c(g_r) - phi_c(0.01) added to N = 256
+    for g in G_VALUES[1:]:
+        phi = float(finite_size_form(256, *TRUTH_N) + rate_form(g, *TRUTH_G) - shift)
+        points.append(({"N": 256, "gr": float(g)}, _fits(tmp_path, f"g{g}", phi, synthetic_runs)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        text = "\n".join(scaling_report.sections(points, ["N", "gr"], tmp_path, 4e5))
+    assert "## Finite size: phi_c against N" in text and (tmp_path / "scaling_phi_c_N.png").exists()
+    row = next(line for line in text.splitlines() if line.startswith("| 1.4 |") and "±" in line
+               and line.count("|") == 7)
+    combined = float(row.split("|")[5].split("±")[0])
+    truth = float(finite_size_form(32768, *TRUTH_N) + rate_form(1e-4, *TRUTH_G) - shift)
+    error = float(row.split("|")[5].split("±")[1])
+    assert abs(combined - truth) < 3 * error + 2e-4
+    assert "## Summary: the smallest and the largest system against the paper" in text
