@@ -124,20 +124,37 @@ def finite_size_section(items, form_kind=SIZE):
     return ["".join(header) + ".", ""] + lines, fits, extrapolated
 
 
-def _verdict(small, large, paper) -> str:
-    """From the change of a quantity between the smallest and the largest setting."""
+def _change(small, large, paper) -> tuple[str, str]:
+    """(kind, text) of the change of a quantity between two settings against the paper:
+    kind is "toward", "away" (more than two combined errors) or "flat"."""
     (v0, e0), (v1, e1) = small, large
     if not all(map(math.isfinite, (v0, v1, paper))):
-        return "cannot tell (no value)"
-    e0 = e0 if math.isfinite(e0) else 0.0
-    e1 = e1 if math.isfinite(e1) else 0.0
-    change, err = v1 - v0, math.hypot(e0, e1)
+        return "none", "no value"
+    err = math.hypot(e0 if math.isfinite(e0) else 0.0, e1 if math.isfinite(e1) else 0.0)
+    change = v1 - v0
     if abs(change) <= 2 * err:
-        return f"cannot tell: change {change:+.3g} within 2 errors ({err:.2g})"
-    toward = abs(v1 - paper) < abs(v0 - paper)
-    return (f"converges toward the paper (change {change:+.3g}, {abs(change) / err:.1f} errors)"
-            if toward else f"moves away from the paper (change {change:+.3g}, "
-                           f"{abs(change) / err:.1f} errors)")
+        return "flat", f"{change:+.3g} (within 2 errors, {err:.2g})"
+    kind = "toward" if abs(v1 - paper) < abs(v0 - paper) else "away"
+    return kind, f"{change:+.3g} ({abs(change) / err:.1f} errors, {kind} the paper)"
+
+
+def _verdict(base, paper, size, rate) -> str:
+    """Whether size, rate, both or neither explain a disagreement of ``base`` with the paper."""
+    value, err = base
+    if not (math.isfinite(value) and math.isfinite(paper)):
+        return "cannot tell (no value)"
+    if abs(value - paper) <= 2 * (err if math.isfinite(err) else 0.0):
+        return "agrees at the base point (within 2 errors)"
+    toward = [name for name, (kind, _) in (("size", size), ("rate", rate)) if kind == "toward"]
+    away = [name for name, (kind, _) in (("size", size), ("rate", rate)) if kind == "away"]
+    if toward:
+        return " and ".join(toward) + " move it toward the paper" + (
+            f"; {' and '.join(away)} away" if away else "")
+    if away:
+        return "neither: " + " and ".join(away) + " move it away from the paper"
+    measured = [name for name, (kind, _) in (("size", size), ("rate", rate)) if kind == "flat"]
+    return ("cannot tell at this span (" + " and ".join(measured) + " change it by less than "
+            "2 errors)") if measured else "cannot tell (no size or rate slice)"
 
 
 def _exponent(fits, name):
@@ -147,40 +164,60 @@ def _exponent(fits, name):
     return math.nan, math.nan
 
 
-def summary_section(items) -> list[str]:
-    """Every Table 1/2 quantity at the smallest and the largest N, the paper's, a verdict."""
-    if len(items) < 2:
-        return []
-    (n0, f0), (n1, f1) = items[0], items[-1]
-    t2 = {r["exponent"]: float(r["value"]) for r in reference_table("table2-exponents")}
-    rel = {r["quantity"]: float(r["value"]) for r in reference_table("relaxation")
-           if r["quantity"] in ("kappa", "nu")}
-    t1 = {f"{float(r['rho']):.1f}": r for r in reference_table("table1-critical-amplitudes")}
-    lines = [f"| quantity | N = {n0:g} | N = {n1:g} | paper | verdict |", "|---|---|---|---|---|"]
+def _quantities(fits) -> dict:
+    """{quantity: (value, error)} of every Table 1/2 quantity of one FITS.json."""
+    out = {}
     for name in ("mu", "psi", "zeta", "eta_plus", "lambda"):
-        small, large = _exponent(f0, name), _exponent(f1, name)
-        lines.append(f"| {name} | {fmt_pm(*small)} | {fmt_pm(*large)} | {t2[name]} | "
-                     f"{_verdict(small, large, t2[name])} |")
+        out[name] = _exponent(fits, name)
     for name in ("kappa", "nu"):
-        small, large = _exponent(f0, name), _exponent(f1, name)
-        lines.append(f"| {name} (rho = {f0['relaxation'].get('rho')}) | {fmt_pm(*small)} | "
-                     f"{fmt_pm(*large)} | {rel[name]} | {_verdict(small, large, rel[name])} |")
-    columns = {"phi_c": "phi_c", "B_delta": "B_delta", "A_p_over_kn": "A_p_over_kn",
-               "A_z": "A_z", "A_plus": "A_plus", "A_m": "A_m"}
-    for rho in sorted(set(f0["per_rho"]) & set(f1["per_rho"])):
-        e0, e1 = f0["per_rho"][rho], f1["per_rho"][rho]
-        if "critical" not in e0 or "critical" not in e1 or rho not in t1:
+        out[f"{name} (rho = {fits['relaxation'].get('rho')})"] = _exponent(fits, name)
+    for rho, entry in fits["per_rho"].items():
+        if "critical" in entry:
+            for column, value in our_values(entry).items():
+                if column != "A_m_over_B_delta":
+                    out[f"{column} (rho = {rho})"] = value
+    return out
+
+
+def _paper_values() -> dict:
+    out = {r["exponent"]: float(r["value"]) for r in reference_table("table2-exponents")}
+    relaxation = {r["quantity"]: float(r["value"]) for r in reference_table("relaxation")
+                  if r["quantity"] in ("kappa", "nu")}
+    for rho in ("1.2", "1.4", "1.6", "1.8", "2.0", "2.2", "2.4"):
+        for name, value in relaxation.items():
+            out[f"{name} (rho = {float(rho)})"] = value
+    for r in reference_table("table1-critical-amplitudes"):
+        rho = f"{float(r['rho']):.1f}"
+        for column in ("phi_c", "B_delta", "A_p_over_kn", "A_z", "A_plus", "A_m"):
+            out[f"{column} (rho = {rho})"] = float(r[column])
+    return out
+
+
+def summary_section(base_fits, size_items, rate_items) -> list[str]:
+    """Every Table 1/2 quantity at the base point, at the largest N and at the slowest g_r,
+    the paper's value, and whether size, rate or neither explains a disagreement."""
+    paper = _paper_values()
+    base = _quantities(base_fits)
+    large = _quantities(size_items[-1][1]) if len(size_items) > 1 else {}
+    slow = _quantities(rate_items[0][1]) if len(rate_items) > 1 else {}
+    n_text = f"N = {size_items[-1][0]:g}" if large else "largest N (not swept)"
+    g_text = f"g_r = {rate_items[0][0]:g}" if slow else "slowest g_r (not swept)"
+    lines = [f"| quantity | base | {n_text}: change | {g_text}: change | paper | verdict |",
+             "|---|---|---|---|---|---|"]
+    for name, value in base.items():
+        if name not in paper:
             continue
-        ours0, ours1 = our_values(e0), our_values(e1)
-        for column, paper_column in columns.items():
-            paper = float(t1[rho][paper_column])
-            lines.append(f"| {column} (rho = {rho}) | {fmt_pm(*ours0[column])} | "
-                         f"{fmt_pm(*ours1[column])} | {paper:g} | "
-                         f"{_verdict(ours0[column], ours1[column], paper)} |")
-    return ["## Summary: the smallest and the largest system against the paper", "",
-            "A quantity 'converges toward the paper' if it changes by more than two combined "
-            "errors between the smallest and the largest N and ends closer to the paper's value; "
-            "'cannot tell' if the change is within two errors.", ""] + lines + [""]
+        none = ("none", "-")
+        size = _change(value, large[name], paper[name]) if name in large else none
+        rate = _change(value, slow[name], paper[name]) if name in slow else none
+        lines.append(f"| {name} | {fmt_pm(*value)} | {size[1]} | {rate[1]} | {paper[name]:g} | "
+                     f"{_verdict(value, paper[name], size, rate)} |")
+    return ["## Summary: does size or rate explain the disagreements with the paper?", "",
+            "For every quantity of Tables 1 and 2: its value at the base point, its change to "
+            "the largest N and to the slowest growth (significant when beyond two combined "
+            "errors), the paper's value, and the verdict: which change moves it toward the "
+            "paper, or neither, or 'cannot tell' when the changes are within the errors.", ""] \
+        + lines + [""]
 
 
 def _figure(fits_by_rho, form_kind, out, filename):
@@ -258,7 +295,11 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
                 cells.append(fmt_pm(*our_values(entry)["A_m"]) if "critical" in entry else "-")
             lines.append(f"| {value} | " + " | ".join(cells) + " |")
         lines.append("")
-        lines += summary_section([(float(v), f) for v, f in items])
+    if SIZE in names or RATE in names:
+        size_items = [(float(v), f) for v, f in along.get(SIZE, [])]
+        rate_items = [(float(v), f) for v, f in along.get(RATE, [])]
+        base_fits = next(f for p, f in points if all(p[n] == base[n] for n in names))
+        lines += summary_section(base_fits, size_items, rate_items)
     if DAMPING in names:
         lines += ["## Restitution: phi_c and the relaxation against e_n", "",
                   f"e_n from Eq. (3) with k_n = {kn:g} and the disc masses (m_L = 1).", "",

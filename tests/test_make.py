@@ -177,8 +177,9 @@ def test_sweep_over_N_through_make(tmp_path):
         load_runs(results)  # the runs of two sweep points are never fitted together
     report = (campaign / "sweep" / "report.md").read_text()
     assert "# Sweep over N" in report
-    rows = [line for line in report.splitlines() if line.startswith("| 32 |") or line.startswith("| 48 |")]
-    assert len(rows) == 4  # one exponent row and one phi_c row per point
+    for n in (32, 48):  # one exponent row (2 runs) and one phi_c row (rho 1.4) per point
+        assert sum(line.startswith(f"| {n} | 2 |") for line in report.splitlines()) == 1
+        assert sum(line.startswith(f"| {n} | 1.4 |") for line in report.splitlines()) == 1
     assert (campaign / "sweep" / "sweep_exponents.png").stat().st_size > 10_000
     again = make("sweep", *SWEEP, build=tmp_path)
     assert again.returncode == 0 and "workflow.run" not in again.stdout

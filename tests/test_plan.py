@@ -265,3 +265,14 @@ def test_the_scaling_presets_plan():
         c = _plan(preset, {}, goals=("report",))
         assert len(c.points()) == points and c.mode == "scan"
         assert {p["N"] for p in c.points()} >= {"256", "1024"}
+
+
+def test_a_preset_may_start_from_another(tmp_path):
+    (tmp_path / "a.mk").write_text("N ?= 64\nGR ?= 0.05\n")
+    (tmp_path / "b.mk").write_text("BASE ?= a\nGR ?= 0.02\n")
+    assert read_preset(tmp_path / "b.mk") == {"N": "64", "GR": "0.02"}
+    (tmp_path / "c.mk").write_text("BASE ?= c\n")
+    with pytest.raises(ParameterError, match="includes itself"):
+        read_preset(tmp_path / "c.mk")
+    quick = read_preset(ROOT / "inputs/presets/scaling-quick.mk")
+    assert quick["SCAN_1.4"] == read_preset(ROOT / "inputs/presets/scaling.mk")["SCAN_1.4"]

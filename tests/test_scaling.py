@@ -82,4 +82,6 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
     truth = float(finite_size_form(32768, *TRUTH_N) + rate_form(1e-4, *TRUTH_G) - shift)
     error = float(row.split("|")[5].split("±")[1])
     assert abs(combined - truth) < 3 * error + 2e-4
-    assert "## Summary: the smallest and the largest system against the paper" in text
+    assert "## Summary: does size or rate explain the disagreements with the paper?" in text
+    phi_row = next(line for line in text.splitlines() if line.startswith("| phi_c (rho = 1.4) |"))
+    assert "toward the paper" in phi_row  # phi_c rises with N and with slower growth here

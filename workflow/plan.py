@@ -272,6 +272,9 @@ def _setting_of(name: str) -> Setting | None:
 
 
 def _check_preset_key(name: str, text: str) -> str | None:
+    if name == "BASE":  # the preset this one starts from (read_preset)
+        return None if text and "/" not in text and not any(c.isspace() for c in text) \
+            else f"BASE = {text!r}: the name of another preset"
     setting = _setting_of(name)
     if setting is None:
         return f"unknown key {name}; allowed: " + " ".join(
@@ -282,9 +285,22 @@ def _check_preset_key(name: str, text: str) -> str | None:
     return message.replace(setting.make, name, 1) if message else None
 
 
-def read_preset(path) -> dict:
-    """A preset's values ({make name: text}); every key known and every value valid."""
-    return load_preset(path, _check_preset_key)
+def read_preset(path, _seen=()) -> dict:
+    """A preset's values ({make name: text}); every key known and every value valid.
+
+    ``BASE ?= other`` starts from preset ``other`` (inputs/presets/other.mk); the preset's
+    own values override it."""
+    path = Path(path)
+    values = load_preset(path, _check_preset_key)
+    base = values.pop("BASE", None)
+    if base is None:
+        return values
+    if base in _seen or base == path.stem:
+        raise ParameterError([f"{path}: BASE = {base} includes itself"])
+    base_file = path.with_name(f"{base}.mk")
+    if not base_file.is_file():
+        raise ParameterError([f"{path}: BASE = {base}: no preset file {base_file.name}"])
+    return read_preset(base_file, _seen + (path.stem,)) | values
 
 
 def _short(value) -> str:

@@ -8,19 +8,12 @@
 # Cost, estimated from the quick campaign (16 scans at N = 256 in 13.9 min on 2 cores, about
 # 1.7 core-min per scan, growing like N, and like the growth time where g_r is small):
 # about 3 hours on 2 cores, most of it the 6 scans at N = 4096.  Resumable: `make report
-# PRESET=scaling` again continues where it stopped (finished runs are kept).
-BRANCH ?= scan
+# PRESET=scaling` again continues where it stopped (finished runs are kept).  Every other
+# setting is the quick preset's (N = 256, g_r = 1e-2, phi0 = 0.40, TMAX = 100, its scan grid).
+BASE ?= quick
 SWEEP ?= N=256,512,1024,4096 RHOS=1.4,2.0; GR=1e-2,3e-3,1e-3,3e-4 RHOS=1.2,1.4; ETAN=1,3,10,45 RHOS=1.4
 SEEDS ?= 1 2 3
-N ?= 256
-PHI0 ?= 0.40
-GR ?= 1e-2
-TMAX ?= 100
-ADAPT_EVERY ?= 10
-SCAN_STEP ?= 2.5e-4
-SCAN_FAR ?= 0.01 0.03
-SCAN_OFFSETS ?= 1 3
-# windows wide enough for the slowest growth (a slower growth jams denser)
+# windows wider than the quick preset's, for the slowest growth (a slower growth jams denser)
 SCAN_1.2 ?= 0.833 0.858
 SCAN_1.4 ?= 0.835 0.860
 SCAN_2.0 ?= 0.841 0.866
