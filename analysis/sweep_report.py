@@ -25,6 +25,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from workflow import space  # noqa: E402
 from workflow.params import PARAMS  # noqa: E402
+from workflow.provenance import provenance  # noqa: E402
 
 from . import scaling_report  # noqa: E402
 from .compare import fmt_pm  # noqa: E402
@@ -189,6 +190,16 @@ def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tup
     md += ["", "![exponents](sweep_exponents.png)", "", "![phi_c](sweep_phi_c.png)", ""]
     if out is not None and set(names) & {"N", "gr", "etan"}:
         md += scaling_report.sections(raw, names, out, _kn(settings))
+    md += ["## Provenance", "",
+           "Every number above comes from the FITS.json of its sweep point, made from that "
+           "point's run folders (below it) alone.", "",
+           "| point | fits | results | analysed at git commit(s) |", "|---|---|---|---|"]
+    for path, (point, fits) in zip(fits_paths, raw):
+        md.append(f"| {', '.join(f'{k} = {v}' for k, v in point.items())} | `{path}` | "
+                  f"{fits['n_results']} | {', '.join(c[:12] for c in fits.get('result_commits', []))} |")
+    made = provenance()
+    md += ["", f"Report made at git commit `{made['git_commit']}` with "
+           + ", ".join(f"{k} {v}" for k, v in made["packages"].items() if v) + ".", ""]
     return points, per_rho, "\n".join(md)
 
 
