@@ -220,6 +220,36 @@ def summary_section(base_fits, size_items, rate_items) -> list[str]:
         + lines + [""]
 
 
+def extreme_value_lines(items, rhos) -> list[str]:
+    """A_m against ln N: the largest overlap of a packing is the extreme of ~N contacts, so
+    for a distribution of overlaps with an exponential tail A_m grows like ln N.  The weighted
+    slope of A_m against ln N per size ratio, and whether the growth is seen (> 2 errors)."""
+    out = ["Expected: A_m grows like ln N (the largest of ~N overlaps with an exponential tail). "
+           "Weighted fit A_m = c + s ln N:", ""]
+    for rho in rhos:
+        xs, ys, es = [], [], []
+        for value, fits in items:
+            entry = fits["per_rho"].get(rho, {})
+            if "critical" in entry:
+                a, e = our_values(entry)["A_m"]
+                if math.isfinite(a) and math.isfinite(e) and e > 0:
+                    xs.append(math.log(float(value)))
+                    ys.append(a)
+                    es.append(e)
+        if len(xs) < 3:
+            out.append(f"* rho = {rho}: {len(xs)} point(s), no fit")
+            continue
+        w = 1 / np.asarray(es) ** 2
+        design = np.column_stack([np.ones(len(xs)), xs])
+        cov = np.linalg.inv(design.T @ (design * w[:, None]))
+        slope = (cov @ design.T @ (w * np.asarray(ys)))[1]
+        err = math.sqrt(cov[1, 1])
+        seen = "growth seen" if slope > 2 * err else (
+            "decrease seen" if slope < -2 * err else "no significant change")
+        out.append(f"* rho = {rho}: s = {fmt_pm(slope, err)} per unit ln N: {seen}")
+    return out
+
+
 def _figure(fits_by_rho, form_kind, out, filename):
     form = finite_size_form if form_kind == SIZE else rate_form
     fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
@@ -294,7 +324,7 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
                 entry = fits["per_rho"].get(rho, {})
                 cells.append(fmt_pm(*our_values(entry)["A_m"]) if "critical" in entry else "-")
             lines.append(f"| {value} | " + " | ".join(cells) + " |")
-        lines.append("")
+        lines += [""] + extreme_value_lines(items, rhos) + [""]
     if SIZE in names or RATE in names:
         size_items = [(float(v), f) for v, f in along.get(SIZE, [])]
         rate_items = [(float(v), f) for v, f in along.get(RATE, [])]

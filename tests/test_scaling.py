@@ -85,3 +85,20 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
     assert "## Summary: does size or rate explain the disagreements with the paper?" in text
     phi_row = next(line for line in text.splitlines() if line.startswith("| phi_c (rho = 1.4) |"))
     assert "toward the paper" in phi_row  # phi_c rises with N and with slower growth here
+
+
+def test_extreme_value_growth_of_a_m_is_detected(tmp_path, synthetic_runs):
+    """A_m rising like ln N is reported as growth; a constant A_m as no significant change."""
+    from analysis.scaling_report import extreme_value_lines
+    from analysis.reproduction import compute_fits
+    from builders import write_result_records
+
+    growing, flat = [], []
+    for n in (256, 1024, 4096):
+        rising = 3.0 + 0.5 * math.log(n / 256)
+        growing.append((n, compute_fits(write_result_records(
+            tmp_path / f"g{n}", synthetic_runs(1.4, 0.845, a_m=rising)))))
+        flat.append((n, compute_fits(write_result_records(
+            tmp_path / f"f{n}", synthetic_runs(1.4, 0.845, a_m=3.0)))))
+    assert "growth seen" in extreme_value_lines(growing, ["1.4"])[-1]
+    assert "no significant change" in extreme_value_lines(flat, ["1.4"])[-1]
