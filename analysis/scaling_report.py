@@ -148,10 +148,11 @@ def _verdict(base, paper, size, rate) -> str:
     toward = [name for name, (kind, _) in (("size", size), ("rate", rate)) if kind == "toward"]
     away = [name for name, (kind, _) in (("size", size), ("rate", rate)) if kind == "away"]
     if toward:
-        return " and ".join(toward) + " move it toward the paper" + (
-            f"; {' and '.join(away)} away" if away else "")
+        return " and ".join(toward) + (" move" if len(toward) > 1 else " moves") + \
+            " it toward the paper" + (f"; {' and '.join(away)} away" if away else "")
     if away:
-        return "neither: " + " and ".join(away) + " move it away from the paper"
+        return "neither: " + " and ".join(away) + (" move" if len(away) > 1 else " moves") + \
+            " it away from the paper"
     measured = [name for name, (kind, _) in (("size", size), ("rate", rate)) if kind == "flat"]
     return ("cannot tell at this span (" + " and ".join(measured) + " change it by less than "
             "2 errors)") if measured else "cannot tell (no size or rate slice)"
