@@ -150,7 +150,7 @@ $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN
 # points' tables stay in the campaign)
 $(RESULTS_DIR)/report.md: $(REPORT_MADE)
 	@mkdir -p $(@D)
-	$(if $(SWEEPING),cp $(dir $<)sweep.csv $(dir $<)*.png $(@D)/,cp $(PAPER)/table1.md \
+	$(if $(SWEEPING),rm -f $(@D)/*.png && cp $(dir $<)sweep.csv $(dir $<)*.png $(@D)/,cp $(PAPER)/table1.md \
 	  $(PAPER)/table1.csv $(PAPER)/table2.md $(PAPER)/table2.csv \
 	  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(@D)/)
 	cp $< $@

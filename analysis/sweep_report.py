@@ -6,8 +6,8 @@ exponents of every sweep point, against the swept parameter(s).
 Each input is the FITS.json of one sweep point (:mod:`analysis.reproduction`, fitted on that
 point's runs alone); the point's swept values are read back from its folder words
 (:func:`workflow.space.parse`).  Writes DIR/report.md, DIR/sweep.csv (one row per point and
-size ratio) and DIR/sweep_exponents.png, DIR/sweep_phi_c.png (x: the first swept parameter,
-one series per value of the others).
+size ratio), DIR/sweep_<name>.png (the exponents against each swept parameter, one series
+per value of the others) and DIR/sweep_phi_c.png.
 """
 from __future__ import annotations
 
@@ -87,13 +87,15 @@ def rows_of(point: dict, fits: dict) -> tuple[dict, list[dict]]:
     return summary, per_rho
 
 
-def _series(points, names):
-    """{label of the other swept values: [(x, summary), ...]} with x the first swept value."""
+def _series(points, names, x):
+    """{label of the other swept values: [(x value, summary), ...]} for the groups of points
+    that vary ``x`` with every other swept value fixed (at least two points each): all groups
+    of a product sweep, the base slice of a one-at-a-time sweep."""
     out: dict = {}
     for summary in points:
-        label = ", ".join(f"{n} = {summary[n]}" for n in names[1:]) or "all"
-        out.setdefault(label, []).append((summary[names[0]], summary))
-    return {k: sorted(v, key=lambda item: item[0]) for k, v in out.items()}
+        label = ", ".join(f"{n} = {summary[n]}" for n in names if n != x) or "all"
+        out.setdefault(label, []).append((summary[x], summary))
+    return {k: sorted(v, key=lambda item: item[0]) for k, v in out.items() if len(v) > 1}
 
 
 def _log_x(values) -> bool:
@@ -106,26 +108,34 @@ def _exponents(points) -> list[str]:
     return [k for k in points[0] if f"{k}_err" in points[0]] if points else []
 
 
-def figures(points, per_rho, names, out: Path):
-    """Exponents against the first swept parameter; phi_c(rho) per point."""
+def figures(points, per_rho, names, out: Path) -> list[str]:
+    """Exponents against each swept parameter (sweep_<name>.png), phi_c(rho) per point
+    (sweep_phi_c.png); returns the exponent figures' file names."""
     keys = _exponents(points)
     ncol = 4
-    fig, axes = plt.subplots((len(keys) + ncol - 1) // ncol, ncol, figsize=(13, 3 * ((len(keys) + ncol - 1) // ncol)),
-                             constrained_layout=True, squeeze=False)
-    for ax, name in zip(axes.flat, keys):
-        for label, items in _series(points, names).items():
-            xs = [x for x, _ in items]
-            ax.errorbar(xs, [s[name] for _, s in items], yerr=[s[f"{name}_err"] for _, s in items],
-                        marker="o", capsize=3, label=label)
-        ax.set_xlabel(names[0])
-        ax.set_ylabel(name)
-        if _log_x([s[names[0]] for s in points]):
-            ax.set_xscale("log")
-    for ax in list(axes.flat)[len(keys):]:
-        ax.axis("off")
-    axes.flat[0].legend(fontsize=7)
-    fig.savefig(out / "sweep_exponents.png", dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    nrow = (len(keys) + ncol - 1) // ncol
+    written = []
+    for x in names:
+        series = _series(points, names, x)
+        if not series:
+            continue
+        fig, axes = plt.subplots(nrow, ncol, figsize=(13, 3 * nrow), constrained_layout=True,
+                                 squeeze=False)
+        for ax, name in zip(axes.flat, keys):
+            for label, items in series.items():
+                ax.errorbar([v for v, _ in items], [s[name] for _, s in items],
+                            yerr=[s[f"{name}_err"] for _, s in items], marker="o", capsize=3,
+                            label=label)
+            ax.set_xlabel(x)
+            ax.set_ylabel(name)
+            if _log_x([v for items in series.values() for v, _ in items]):
+                ax.set_xscale("log")
+        for ax in list(axes.flat)[len(keys):]:
+            ax.axis("off")
+        axes.flat[0].legend(fontsize=7)
+        fig.savefig(out / f"sweep_{x}.png", dpi=110, metadata={"Software": None})
+        plt.close(fig)
+        written.append(f"sweep_{x}.png")
     fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
     groups: dict = {}
     for row in per_rho:
@@ -140,6 +150,7 @@ def figures(points, per_rho, names, out: Path):
     ax.legend(fontsize=7)
     fig.savefig(out / "sweep_phi_c.png", dpi=110, metadata={"Software": None})
     plt.close(fig)
+    return written
 
 
 def _kn(settings: str) -> float:
@@ -187,7 +198,8 @@ def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tup
         else:
             cells += [fmt_pm(r[k], r[f"{k}_err"]) for k in AMPLITUDES]
         md.append("| " + " | ".join(cells) + " |")
-    md += ["", "![exponents](sweep_exponents.png)", "", "![phi_c](sweep_phi_c.png)", ""]
+    md += [""] + [f"![exponents against {n}](sweep_{n}.png)" for n in names
+                  if _series(points, names, n)] + ["", "![phi_c](sweep_phi_c.png)", ""]
     if out is not None and set(names) & {"N", "gr", "etan"}:
         md += scaling_report.sections(raw, names, out, _kn(settings))
     md += ["## Provenance", "",
@@ -215,6 +227,8 @@ def main(argv=None) -> int:
     try:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
+        for old in [*out.glob("sweep_*.png"), *out.glob("scaling_*.png")]:
+            old.unlink()  # figures of an earlier sweep that this one may not make
         points, per_rho, markdown = build(args.fits, names, settings, out)
     except (ValueError, KeyError) as exc:
         print(f"error: sweep report: {exc}", file=sys.stderr)

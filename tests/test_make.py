@@ -180,7 +180,7 @@ def test_sweep_over_N_through_make(tmp_path):
     for n in (32, 48):  # one exponent row (2 runs) and one phi_c row (rho 1.4) per point
         assert sum(line.startswith(f"| {n} | 2 |") for line in report.splitlines()) == 1
         assert sum(line.startswith(f"| {n} | 1.4 |") for line in report.splitlines()) == 1
-    assert (campaign / "sweep" / "sweep_exponents.png").stat().st_size > 10_000
+    assert (campaign / "sweep" / "sweep_N.png").stat().st_size > 10_000
     again = make("sweep", *SWEEP, build=tmp_path)
     assert again.returncode == 0 and "workflow.run" not in again.stdout
 
