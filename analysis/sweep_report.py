@@ -161,6 +161,28 @@ def _kn(settings: str) -> float:
     return float(PARAMS["kn"].default)
 
 
+def point_cost(paper_dir) -> dict:
+    """LAMMPS runs, wall seconds and atom-steps of one sweep point: every run.json (growths
+    and relaxations) below the folder that holds its paper folder."""
+    records = [json.loads(p.read_text()) for p in Path(paper_dir).parent.rglob("run.json")]
+    return {"runs": len(records), "wall_seconds": sum(r.get("wall_seconds", 0.0) for r in records),
+            "atom_steps": sum(r.get("atom_steps", 0) for r in records)}
+
+
+def cost_lines(fits_paths, raw) -> list[str]:
+    """What each sweep point cost: LAMMPS wall time on one core each run, atom-steps."""
+    lines = ["## Cost", "", "LAMMPS wall time summed over every growth and relaxation of a point "
+             "(one core each; the campaign's wall time on J cores is about the total over J).", "",
+             "| point | LAMMPS runs | core-minutes | atom-steps |", "|---|---|---|---|"]
+    total = 0.0
+    for path, (point, _) in zip(fits_paths, raw):
+        cost = point_cost(Path(path).parent)
+        total += cost["wall_seconds"]
+        lines.append(f"| {', '.join(f'{k} = {v}' for k, v in point.items())} | {cost['runs']} | "
+                     f"{cost['wall_seconds'] / 60:.1f} | {cost['atom_steps']:.3g} |")
+    return lines + [f"| total | | {total / 60:.1f} | |", ""]
+
+
 def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tuple[list, list, str]:
     """(point summaries, per-rho rows, markdown) of a sweep; with ``out``, the sections toward
     the paper's N, g_r and e_n (analysis.scaling_report) and their figures too."""
@@ -202,6 +224,7 @@ def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tup
                   if _series(points, names, n)] + ["", "![phi_c](sweep_phi_c.png)", ""]
     if out is not None and set(names) & {"N", "gr", "etan"}:
         md += scaling_report.sections(raw, names, out, _kn(settings))
+    md += cost_lines(fits_paths, raw)
     md += ["## Provenance", "",
            "Every number above comes from the FITS.json of its sweep point, made from that "
            "point's run folders (below it) alone.", "",

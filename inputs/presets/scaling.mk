@@ -5,9 +5,10 @@
 #   size:        N = 256, 512, 1024, 4096 (16x) at g_r = 1e-2, rho = 1.4 and 2.0
 #   rate:        g_r = 1e-2, 3e-3, 1e-3, 3e-4 (33x) at N = 256, rho = 1.2 and 1.4
 #   restitution: eta_n = 1, 3, 10, 45 (e_n(SS) 0.995, 0.985, 0.95, 0.80) at N = 256, rho = 1.4
-# Cost, estimated from the quick campaign (16 scans at N = 256 in 13.9 min on 2 cores, about
-# 1.7 core-min per scan, growing like N, and like the growth time where g_r is small):
-# about 3 hours on 2 cores, most of it the 6 scans at N = 4096.  Resumable: `make report
+# Cost, estimated from the scans of scaling-quick (measured core-minutes per scan: 2.0 at
+# N = 256, 3.7 at 512, 4.9 at 1024, 3.2 at g_r = 1e-3; results/scaling-quick/ "Cost"), with
+# N = 4096 and g_r = 3e-4 extrapolated: about 250 core-minutes, 2 to 2.5 hours on 2 cores,
+# most of it the 6 scans at N = 4096.  Resumable: `make report
 # PRESET=scaling` again continues where it stopped (finished runs are kept).  Every other
 # setting is the quick preset's (N = 256, g_r = 1e-2, phi0 = 0.40, TMAX = 100, its scan grid).
 BASE ?= quick
