@@ -42,8 +42,9 @@ SWEEP_SRC := $(addprefix analysis/,sweep_report.py scaling_report.py scaling.py 
 # pinned LAMMPS version (workflow/plugin.py); PAIR=granular: LAMMPS' pair_style granular, the
 # reference it is tested against.  PAIR is a campaign parameter, so the two never mix.
 PLUGIN_SRC := $(wildcard inputs/pair_disk_hooke/*.cpp inputs/pair_disk_hooke/*.h)
-# the command line's variables, passed on to the planner (a value must not hold a quote)
-PLAN_GIVEN := $(foreach v,$(.VARIABLES),$(if $(filter command,$(firstword $(origin $(v)))),'$(v)=$(value $(v))'))
+# the command line's variables, passed on to the planner (single-quoted for the shell, a quote
+# inside a value escaped)
+PLAN_GIVEN := $(foreach v,$(.VARIABLES),$(if $(filter command,$(firstword $(origin $(v)))),'$(v)=$(subst ','"'"',$(value $(v)))'))
 # (make help alone plans nothing: it prints what it can, and the planner's errors)
 ifneq ($(MAKECMDGOALS),help)
 PLAN_MK := $(shell python3 -m workflow.plan mk --build '$(BUILD)' --preset '$(PRESET)' --goals '$(MAKECMDGOALS)' 'JOBS=$(JOBS)' $(PLAN_GIVEN))

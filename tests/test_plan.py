@@ -276,3 +276,11 @@ def test_a_preset_may_start_from_another(tmp_path):
         read_preset(tmp_path / "c.mk")
     quick = read_preset(ROOT / "inputs/presets/scaling-quick.mk")
     assert quick["SCAN_1.4"] == read_preset(ROOT / "inputs/presets/scaling.mk")["SCAN_1.4"]
+
+
+def test_a_quote_in_a_value_is_named_not_a_shell_error(tmp_path):
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
+    proc = subprocess.run(["make", "--no-print-directory", f"BUILD={tmp_path}", "rho-1.4",
+                           "BRANCH=no", "PHIS=0.8'5"], cwd=ROOT, capture_output=True, text=True,
+                          env=env, timeout=60)
+    assert proc.returncode != 0 and "PHIS = \"0.8'5\" is not a number" in proc.stderr
