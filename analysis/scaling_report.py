@@ -115,6 +115,8 @@ def finite_size_section(items, form_kind=SIZE):
         lines.append(f"| {rho} | {points} | " + " | ".join(
             fmt_pm(fit.values[n], fit.errors[n]) for n in names)
             + f" | {fit.chi2_dof:.2g} | {fmt_pm(value, err)} | {paper.get(rho, '-')} |")
+    if form_kind == SIZE:
+        lines += [""] + literature_lines(fits)
     header = [f"phi_c(packing) per size ratio against {'N' if form_kind == SIZE else 'g_r'}, "
               f"fitted with {law} (weighted by the errors of phi_c; with as many points as "
               "parameters the errors are those of the data propagated, chi2/dof undefined)"]
@@ -136,6 +138,27 @@ def _change(small, large, paper) -> tuple[str, str]:
         return "flat", f"{change:+.3g} (within 2 errors, {err:.2g})"
     kind = "toward" if abs(v1 - paper) < abs(v0 - paper) else "away"
     return kind, f"{change:+.3g} ({abs(change) / err:.1f} errors, {kind} the paper)"
+
+
+def literature_lines(fits_by_rho) -> list[str]:
+    """phi_inf of the finite-size fit against the large-system jamming densities of the
+    literature table (inputs/reference/literature.csv: phi_J of fast protocols to phi_J_max of
+    the slowest amorphous packings)."""
+    rows = reference_table("literature", prefix="")
+    out = []
+    for rho, (fit, *_rest) in sorted(fits_by_rho.items()):
+        found = {r["quantity"]: r for r in rows if r["rho"] and f"{float(r['rho']):.1f}" == rho}
+        if isinstance(fit, str) or not {"phi_J", "phi_J_max"} <= set(found):
+            continue
+        lo, hi = float(found["phi_J"]["value"]), float(found["phi_J_max"]["value"])
+        value, err = fit.values["phi_inf"], fit.errors["phi_inf"]
+        where = ("inside" if lo - 2 * err <= value <= hi + 2 * err else
+                 "below" if value < lo else "above")
+        out.append(f"rho = {rho}: phi_inf = {fmt_pm(value, err)} is {where} the literature's "
+                   f"large-system range phi_J = {lo:g} (fast protocols) to {hi:g} (slowest "
+                   f"amorphous packings) within 2 errors "
+                   f"({found['phi_J']['reference'].split(', Phys.')[0]}).")
+    return out
 
 
 def _verdict(base, paper, size, rate) -> str:

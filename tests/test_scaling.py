@@ -83,6 +83,7 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
     error = float(row.split("|")[5].split("±")[1])
     assert abs(combined - truth) < 3 * error + 2e-4
     assert "## Summary: does size or rate explain the disagreements with the paper?" in text
+    assert "is inside the literature's large-system range phi_J = 0.84" in text  # phi_inf 0.848
     phi_row = next(line for line in text.splitlines() if line.startswith("| phi_c (rho = 1.4) |"))
     assert "toward the paper" in phi_row  # phi_c rises with N and with slower growth here
 
