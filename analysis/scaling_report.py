@@ -116,7 +116,12 @@ def finite_size_section(items, form_kind=SIZE):
             fmt_pm(fit.values[n], fit.errors[n]) for n in names)
             + f" | {fit.chi2_dof:.2g} | {fmt_pm(value, err)} | {paper.get(rho, '-')} |")
     if form_kind == SIZE:
-        lines += [""] + literature_lines(fits)
+        lines += [""] + [f"rho = {rho}: omega = {fmt_pm(fit.values['omega'], fit.errors['omega'])}"
+                         f" is {abs(fit.values['omega'] - OMEGA_LITERATURE) / fit.errors['omega']:.1f}"
+                         f" errors from 1/(nu d) = {OMEGA_LITERATURE:.2f}."
+                         for rho, (fit, *_r) in sorted(fits.items())
+                         if not isinstance(fit, str) and fit.errors["omega"] > 0]
+        lines += literature_lines(fits)
     header = [f"phi_c(packing) per size ratio against {'N' if form_kind == SIZE else 'g_r'}, "
               f"fitted with {law} (weighted by the errors of phi_c; with as many points as "
               "parameters the errors are those of the data propagated, chi2/dof undefined)"]
