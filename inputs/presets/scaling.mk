@@ -12,6 +12,8 @@
 # PRESET=scaling` again continues where it stopped (finished runs are kept).  Every other
 # setting is the quick preset's (N = 256, g_r = 1e-2, phi0 = 0.40, TMAX = 100, its scan grid).
 BASE ?= quick
+# the base point's N, whatever the quick preset's is
+N ?= 256
 SWEEP ?= N=256,512,1024,4096 RHOS=1.4,2.0; GR=1e-2,3e-3,1e-3,3e-4 RHOS=1.2,1.4; ETAN=1,3,10,45 RHOS=1.4
 SEEDS ?= 1 2 3
 # windows wider than the quick preset's, for the slowest growth (a slower growth jams denser)
