@@ -1,10 +1,13 @@
 # quick: the whole reproduction (7 size ratios, 2 seeds each, 3 for rho = 1.4 whose relaxation
-# is analysed as in the paper) on a 2-core laptop: 13.9 min measured with PAIR=disk (results/bench).
+# is analysed as in the paper) on a 2-core laptop at N = 1024, the largest N whose `make report`
+# stays within an hour there: 47.8 min measured (N = 256 took 13.9 min, results/bench;
+# N = 2048 would take about twice as long as N = 1024, from the per-scan costs of
+# results/scaling-quick/).
 # The jamming point of every packing history is found by bisection over restarts written
 # during one growth (BRANCH = scan, workflow/scan.py), so delta phi = phi - phi_c(packing)
 # reaches down to half a grid step (1.25e-4) without the seed-to-seed scatter of phi_c.
-# Trade-offs against the paper: N = 256 instead of 32768 (finite-size scatter of phi_c and
-# of every statistic, few contacts per packing), g_r = 1e-2 instead of 1e-4 (faster growth
+# Trade-offs against the paper: N = 1024 instead of 32768 (finite-size scatter of phi_c and
+# of every statistic), g_r = 1e-2 instead of 1e-4 (faster growth
 # jams lower and hotter), insertion at phi0 = 0.40, diameters updated every 10 steps,
 # relaxation capped at t = 100 (runs cut there are marked "tmax" in every table).  Besides the
 # bisection's own probes (which land at roughly doubling distances above phi_c), each scan
@@ -12,7 +15,7 @@
 # The scan windows SCAN_<rho> = "lo hi" were placed around the survey preset's phi_c
 # (results/survey/): a placement prior only, every number in the report comes from these runs.
 RHO ?= 1.4
-N ?= 256
+N ?= 1024
 SEEDS ?= 1 2
 SEEDS_1.4 ?= 1 2 3
 PHI0 ?= 0.40
