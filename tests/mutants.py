@@ -25,6 +25,11 @@ STAGE_SYSTEM = "inputs/jamming2d/system.lmp"
 PAIR = "inputs/pair_disk_hooke/pair_disk_hooke.cpp"
 
 MUTANTS = [
+    Mutant("finite-size law with N^+omega", "analysis/scaling.py",
+           "return phi_inf - a * np.asarray(n, float) ** (-omega)",
+           "return phi_inf - a * np.asarray(n, float) ** (omega)",
+           ("tests/test_scaling.py::test_finite_size_fit_recovers_its_parameters",),
+           "phi_c(N) = phi_inf - a N^-omega approaches phi_inf from below"),
     Mutant("chi normalised by the last frame", "analysis/relaxation.py",
            "ku / ku[0] if", "ku / ku[-1] if",
            ("tests/test_relaxation_run.py::test_chi_is_k_over_u_normalised_by_its_value_at_t0",),

@@ -17,18 +17,32 @@ G_ERRORS = np.full(4, 0.0012)
 TRUTH_G = (0.850, 0.06, 0.5)
 
 
+def true_phi_c_of_n(n, phi_inf, a, omega):
+    """The finite-size law written out here, independently of analysis.scaling."""
+    return phi_inf - a * np.asarray(n, float) ** -omega
+
+
+def true_phi_c_of_rate(g, phi_0, b, c):
+    """The growth-rate law written out here, independently of analysis.scaling."""
+    return phi_0 - b * np.asarray(g, float) ** c
+
+
 def test_finite_size_fit_recovers_its_parameters():
-    fit = fit_finite_size(N_VALUES, finite_size_form(N_VALUES, *TRUTH_N), N_ERRORS * 1e-3)
+    fit = fit_finite_size(N_VALUES, true_phi_c_of_n(N_VALUES, *TRUTH_N), N_ERRORS * 1e-3)
     for name, truth in zip(("phi_inf", "a", "omega"), TRUTH_N):
         assert fit.values[name] == pytest.approx(truth, rel=1e-4)
-    rate = fit_rate(G_VALUES, rate_form(G_VALUES, *TRUTH_G), G_ERRORS * 1e-3)
+    rate = fit_rate(G_VALUES, true_phi_c_of_rate(G_VALUES, *TRUTH_G), G_ERRORS * 1e-3)
     for name, truth in zip(("phi_0", "b", "c"), TRUTH_G):
         assert rate.values[name] == pytest.approx(truth, rel=1e-4)
+    # the extrapolation to the paper's N and g_r, against the law written out
+    assert predict(finite_size_form, fit, 32768)[0] == pytest.approx(
+        0.848 - 0.08 * 32768 ** -0.7, abs=1e-7)
+    assert predict(rate_form, rate, 1e-4)[0] == pytest.approx(0.850 - 0.06 * 1e-4 ** 0.5, abs=1e-7)
 
 
 @pytest.mark.parametrize("form,fitter,x,err,truth,target", [
-    (finite_size_form, fit_finite_size, N_VALUES, N_ERRORS, TRUTH_N, 32768),
-    (rate_form, fit_rate, G_VALUES, G_ERRORS, TRUTH_G, 1e-4),
+    (true_phi_c_of_n, fit_finite_size, N_VALUES, N_ERRORS, TRUTH_N, 32768),
+    (true_phi_c_of_rate, fit_rate, G_VALUES, G_ERRORS, TRUTH_G, 1e-4),
 ])
 def test_extrapolation_error_covers_the_truth_in_about_95_percent(form, fitter, x, err, truth,
                                                                    target):
@@ -41,7 +55,8 @@ def test_extrapolation_error_covers_the_truth_in_about_95_percent(form, fitter, 
         warnings.simplefilter("ignore")
         for _ in range(300):
             fit = fitter(x, form(x, *truth) + rng.normal(0, err), err)
-            value, sigma = predict(form, fit, target)
+            value, sigma = predict(finite_size_form if fitter is fit_finite_size else rate_form,
+                                   fit, target)
             hits.append(abs(value - true_value) < 1.96 * sigma)
     assert 0.90 <= np.mean(hits) <= 0.995
 
@@ -67,10 +82,10 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
     points = []
     for n in N_VALUES:
         points.append(({"N": int(n), "gr": 0.01},
-                       _fits(tmp_path, f"n{n}", float(finite_size_form(n, *TRUTH_N)), synthetic_runs)))
-    shift = float(rate_form(0.01, *TRUTH_G))  # phi_c(g_r) - phi_c(0.01) added to N = 256
+                       _fits(tmp_path, f"n{n}", float(true_phi_c_of_n(n, *TRUTH_N)), synthetic_runs)))
+    shift = float(true_phi_c_of_rate(0.01, *TRUTH_G))  # phi_c(g_r) - phi_c(0.01) added to N = 256
     for g in G_VALUES[1:]:
-        phi = float(finite_size_form(256, *TRUTH_N) + rate_form(g, *TRUTH_G) - shift)
+        phi = float(true_phi_c_of_n(256, *TRUTH_N) + true_phi_c_of_rate(g, *TRUTH_G) - shift)
         points.append(({"N": 256, "gr": float(g)}, _fits(tmp_path, f"g{g}", phi, synthetic_runs)))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -79,7 +94,7 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
     row = next(line for line in text.splitlines() if line.startswith("| 1.4 |") and "±" in line
                and line.count("|") == 7)
     combined = float(row.split("|")[5].split("±")[0])
-    truth = float(finite_size_form(32768, *TRUTH_N) + rate_form(1e-4, *TRUTH_G) - shift)
+    truth = float(true_phi_c_of_n(32768, *TRUTH_N) + true_phi_c_of_rate(1e-4, *TRUTH_G) - shift)
     error = float(row.split("|")[5].split("±")[1])
     assert abs(combined - truth) < 3 * error + 2e-4
     assert "## Summary: does size or rate explain the disagreements with the paper?" in text
