@@ -181,23 +181,24 @@ bench: $(VENV_STAMP) $(PLUGIN_LIB)
 	  $(if $(wildcard $(BENCH_REFERENCE_CAMPAIGN)/rho-*),--reference-campaign $(BENCH_REFERENCE_CAMPAIGN))
 	rm -rf $(BENCH) && mv $(BENCH).tmp $(BENCH)
 
-# RELAX_T: relaxation length assumed per run by estimate and slurm [t_u]; CORES_PER_NODE,
-# MAX_WALL_HOURS, PARTITION: the cluster (make help)
-CLUSTER_ARGS = --bench "$(BENCH_JSON)" --targets $(CAMPAIGN)/targets.txt --relax-t $(RELAX_T) \
-  --cores-per-node $(CORES_PER_NODE) $(if $(SCAN_PHI),--scan-phi $(SCAN_PHI))
-$(CAMPAIGN)/targets.txt: FORCE | $(CAMPAIGN)/config.txt
-	@tmp=$@.$$$$.tmp; printf '%s\n' $(CAMPAIGN_RESULTS) > $$tmp; $(PUBLISH)
-## estimate: compute the campaign needs (core-hours, jobs, ranks) from measured throughput
-estimate: $(CAMPAIGN)/targets.txt
+# RELAX_T: relaxation length assumed per run by estimate and slurm [t_u]; CORES (of the
+# allocation), CORES_PER_NODE, MAX_WALL_HOURS, PARTITION, ACCOUNT, SLURM_SETUP: the cluster
+# (make help)
+# (the job graph, PLAN_GRAPH, is the plan's: workflow/cluster.py turns it into jobs)
+CLUSTER_ARGS = --bench "$(BENCH_JSON)" --graph $(PLAN_GRAPH) --relax-t $(RELAX_T) \
+  --cores-per-node $(CORES_PER_NODE) --cores $(CORES)
+## estimate: the campaign as cluster jobs from measured throughput: core-hours, the critical
+##           path of the job graph and the wall time on CORES cores
+estimate: | $(CAMPAIGN)/config.txt
 	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
 	@$(PY) -m workflow.cluster estimate $(CLUSTER_ARGS) $(SIM_ARGS)
-## slurm: SLURM array job scripts for the campaign in CAMPAIGN/slurm/ (submit.sh submits
-##        them; make report with the same variables collects the results)
-slurm: $(CAMPAIGN)/targets.txt
-	@test "$(BRANCH)" != yes || { echo "error: BRANCH=yes shares one growth between jobs: use BRANCH=scan or BRANCH=no on a cluster" >&2; exit 2; }
+## slurm: SLURM job scripts for the campaign in CAMPAIGN/slurm/ (submit.sh submits them, each
+##        after the jobs it waits for; make report with the same variables collects the results)
+slurm: | $(CAMPAIGN)/config.txt
 	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
 	$(PY) -m workflow.cluster slurm $(CLUSTER_ARGS) --out $(CAMPAIGN)/slurm \
 	  --max-wall-hours $(MAX_WALL_HOURS) $(if $(PARTITION),--partition $(PARTITION)) \
+	  $(if $(ACCOUNT),--account $(ACCOUNT)) $(if $(SLURM_SETUP),--setup '$(SLURM_SETUP)') \
 	  --make-args "$(MAKE_ARGS)" $(SIM_ARGS)
 ## print-campaign: the campaign folder of these variables
 print-campaign:

@@ -1,4 +1,5 @@
-"""Compute estimates and SLURM job scripts, tested without a cluster."""
+"""The campaign as cluster jobs: graph, cost, schedule and SLURM scripts (without a scheduler;
+tests/test_slurm.py runs them through one)."""
 import json
 import os
 import re
@@ -7,7 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from workflow.cluster import growth_steps, measured_rate, ranks_for, run_cost
+from workflow.cluster import (Job, critical_path, growth_steps, job_graph, measured_rate,
+                              ranks_for, run_cost, schedule)
+from workflow.scan import max_rounds
 from workflow.params import validate
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -59,7 +62,7 @@ def test_ranks_follow_the_system_size():
 def test_paper_preset_job_scripts(tmp_path, fake_bench):
     proc = make("slurm", "PRESET=paper", "RHOS=1.4 2.0", f"BENCH_JSON={fake_bench}", build=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    (script,) = tmp_path.glob("paper-*/slurm/jamming-np8.sbatch")
+    (script,) = tmp_path.glob("paper-*/slurm/runs-np8.sbatch")
     text = script.read_text()
     subprocess.run(["bash", "-n", str(script)], check=True)  # syntax
     sbatch = dict(re.findall(r"^#SBATCH --([a-z-]+)=(\S+)", text, re.M))
@@ -80,7 +83,8 @@ def test_paper_preset_job_scripts(tmp_path, fake_bench):
     assert dry.returncode == 0 and "workflow.run" in dry.stdout, dry.stderr
     estimate = make("estimate", "PRESET=paper", "RHOS=1.4 2.0", f"BENCH_JSON={fake_bench}",
                     build=tmp_path)
-    assert re.search(r"^20 jobs, .* core-hours", estimate.stdout), estimate.stdout
+    assert re.search(r"^1 jobs \(20 tasks\), .* core-hours", estimate.stdout), estimate.stdout
+    assert re.search(r"^critical path .* wall time on 64 cores", estimate.stdout, re.M)
 
 
 @pytest.mark.slow
@@ -89,7 +93,7 @@ def test_array_tasks_run_a_campaign_that_make_report_collects(tmp_path, fake_ben
     args = ("PRESET=smoke", "RHOS=1.4", "SEEDS=1", "PHIS=0.84 0.88")
     proc = make("slurm", *args, f"BENCH_JSON={fake_bench}", build=tmp_path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    (script,) = tmp_path.glob("smoke-*/slurm/jamming-np1.sbatch")
+    (script,) = tmp_path.glob("smoke-*/slurm/runs-np1.sbatch")
     n_tasks = len(script.with_suffix(".targets").read_text().split())
     for task in range(n_tasks):
         env = dict(os.environ, SLURM_ARRAY_TASK_ID=str(task), SLURM_NTASKS="1")
@@ -102,21 +106,86 @@ def test_array_tasks_run_a_campaign_that_make_report_collects(tmp_path, fake_ben
     assert collect.returncode == 0 and "workflow.run" not in collect.stdout, collect.stdout
 
 
-def test_slurm_refuses_shared_growths(tmp_path, fake_bench):
-    proc = make("slurm", "PRESET=smoke", "BRANCH=yes", f"BENCH_JSON={fake_bench}", build=tmp_path)
-    assert proc.returncode != 0 and "BRANCH=yes shares one growth" in proc.stderr
-
-
 def test_estimate_of_a_sweep_costs_each_point_at_its_own_size(tmp_path, fake_bench):
     """make estimate SWEEP=...: the N of every job is its folder's, not the campaign's."""
     def steps(*args):
         proc = make("estimate", "PRESET=paper", "RHOS=1.4", f"BENCH_JSON={fake_bench}", *args,
                     build=tmp_path)
         assert proc.returncode == 0, proc.stderr
-        jobs, atom_steps = re.search(r"^(\d+) jobs, (\S+) atom-steps", proc.stdout, re.M).groups()
+        jobs, atom_steps = re.search(r"^\d+ jobs \((\d+) tasks\), (\S+) atom-steps", proc.stdout,
+                                     re.M).groups()
         return int(jobs), float(atom_steps)
 
     small, large = steps("N=8192"), steps("N=32768")
     swept = steps("SWEEP=N=8192,32768")
     assert swept[0] == small[0] + large[0] == 20
     assert swept[1] == pytest.approx(small[1] + large[1], rel=1e-3)
+
+
+def _graph(mode, nodes, ways=1, offsets=(1, 3)):
+    return {"campaign": "c", "mode": mode, "ways": ways, "offsets": list(offsets), "nodes": nodes}
+
+
+BASE = {"N": 4096, "phi0": 0.4, "gr": 1e-2, "tmax": 100.0}
+
+
+def _values(rho, seed, phi):
+    return {"rho": rho, "seed": seed, "phi": phi}
+
+
+def test_shared_growths_start_their_branches_when_they_end(fake_bench):
+    """BRANCH=yes: a growth job, then one array of its relaxations waiting for it."""
+    nodes = []
+    for seed in (1, 2):
+        growth = f"c/rho-1.4/branch-k/seed-{seed}/growth/run.json"
+        nodes.append({"kind": "growth", "target": growth, "after": None,
+                      "values": _values("1.4", seed, "0.86")})
+        nodes += [{"kind": "run", "target": f"c/rho-1.4/branch-k/phi-{phi}/seed-{seed}/result.json",
+                   "after": growth, "values": _values("1.4", seed, phi)} for phi in ("0.85", "0.86")]
+    bench = json.loads(fake_bench.read_text())
+    jobs, _ = job_graph(_graph("yes", nodes), BASE, bench, 50.0, 32)
+    assert [j.kind for j in jobs] == ["growth", "runs", "growth", "runs"]
+    assert jobs[1].after == [jobs[0].name] and len(jobs[1].targets) == 2
+    p = validate(BASE | _values("1.4", 1, "0.86"))
+    assert jobs[0].atom_steps == [p["N"] * growth_steps(p)]  # the growth to the last branch
+    assert jobs[1].atom_steps[0] == run_cost(p, 50.0) - jobs[0].atom_steps[0]
+
+
+@pytest.mark.parametrize("ways", [1, 3])
+def test_a_scan_is_a_chain_of_rounds_of_side_by_side_relaxations(fake_bench, ways):
+    growth = "c/rho-1.4/scan-k/seed-1/growth/run.json"
+    nodes = [{"kind": "growth", "target": growth, "after": None, "values": _values("1.4", 1, "0.88")},
+             {"kind": "scan", "target": "c/rho-1.4/scan-k/seed-1/scan.json", "after": growth,
+              "values": _values("1.4", 1, "0.88"), "grid": 40, "always": 2}]
+    jobs, _ = job_graph(_graph("scan", nodes, ways), BASE, json.loads(fake_bench.read_text()),
+                        50.0, 32)
+    rounds = max_rounds(40, ways)
+    assert [j.kind for j in jobs] == ["growth"] + ["round"] * rounds + ["above", "record"]
+    assert all(j.after == [k.name] for k, j in zip(jobs, jobs[1:]))  # a chain
+    assert all(len(j.targets) == ways and j.task_var for j in jobs if j.kind == "round")
+    assert [j.make_vars for j in jobs[1:-1]] == [f"SCAN_ROUND={r}" for r in range(1, rounds + 2)]
+    assert len(jobs[-2].targets) == 2 + 2  # offsets 1 3 and the two far branches
+    length, chain = critical_path(jobs)
+    assert chain == [j.name for j in jobs]
+    assert length == pytest.approx(sum(j.longest for j in jobs))
+    assert schedule(jobs, 64) == pytest.approx(length)  # a chain takes its length on any cores
+
+
+def _job(name, seconds, ranks=1, after=()):
+    return Job(name, "runs", [name] * len(seconds), ranks, list(seconds), [0] * len(seconds),
+               after=list(after))
+
+
+def test_the_schedule_keeps_to_the_cores_and_the_order():
+    # independent tasks: 4 of 1 h on 2 cores take 2 h, on 4 cores 1 h
+    assert schedule([_job("a", [1.0] * 4)], 2) == pytest.approx(2.0)
+    assert schedule([_job("a", [1.0] * 4)], 4) == pytest.approx(1.0)
+    # a 2-rank task and two 1-rank ones on 2 cores: nothing runs beside the 2-rank one
+    assert schedule([_job("a", [1.0], ranks=2), _job("b", [1.0, 1.0])], 2) == pytest.approx(2.0)
+    # the longest chain first: b (3 h then c 3 h) before the short independent tasks
+    jobs = [_job("a", [1.0, 1.0]), _job("b", [3.0]), _job("c", [3.0], after=["b"])]
+    assert critical_path(jobs) == (6.0, ["b", "c"])
+    assert schedule(jobs, 2) == pytest.approx(6.0)
+    assert schedule(jobs, 1) == pytest.approx(8.0)  # one core: the sum
+    with pytest.raises(ValueError, match="CORES = 1: .* needs 2 ranks"):
+        schedule([_job("a", [1.0], ranks=2)], 1)

@@ -206,6 +206,10 @@ def test_refusal_through_make_is_quick_and_writes_nothing(tmp_path):
     (("rhos",), {"RHOS": "1.4 1.4"}, "RHOS = '1.4 1.4' repeats a size ratio"),
     (("rhos",), {"RHOS": ""}, "RHOS is given empty"),
     (("rho-1.4",), {"RESULTS": "x"}, "RESULTS is not used by make rho-1.4"),
+    # a cluster task's round belongs to one scan's file target, never to a report
+    (("report",), {"SCAN_ROUND": "1"}, "SCAN_ROUND is not used by make report"),
+    (("rho-1.4",), {"SCAN_WAYS": "0"}, "SCAN_WAYS = 0 is outside the allowed range [1, 64]"),
+    (("estimate",), {"CORES": "0"}, "CORES = 0 is outside the allowed range"),
 ])
 def test_variables_of_other_goals_are_refused(goals, given, expect):
     with pytest.raises(ParameterError) as err:

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from analysis.critical import critical_point, delta_phi, is_jammed
-from workflow.scan import bisect_jamming
+from workflow.scan import bisect_jamming, max_rounds, points_above, section_search
 
 
 @pytest.mark.parametrize("n", [1, 2, 7, 84])
@@ -15,6 +15,100 @@ def test_bisection_finds_the_threshold_of_a_monotonic_verdict(n):
         assert u == (threshold - 1 if threshold > 0 else None)
         assert j == (threshold if threshold < n else None)
         assert len(probed) == len(set(probed)) <= math.ceil(math.log2(n + 1))
+
+
+def _bisection_by_midpoints(n, jammed):
+    """The scan's search before it went in rounds: (lo + hi) // 2, a reference."""
+    lo, hi, probed = -1, n, []
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        probed.append(mid)
+        lo, hi = (lo, mid) if jammed(mid) else (mid, hi)
+    return probed
+
+
+@pytest.mark.parametrize("n", [3, 8, 85])
+def test_one_way_section_is_the_bisection_of_earlier_scans(n):
+    """ways = 1 probes exactly the branches earlier scans probed (their runs are reused)."""
+    for threshold in range(n + 1):
+        _, _, probed = bisect_jamming(n, lambda k: k >= threshold)
+        assert probed == _bisection_by_midpoints(n, lambda k: k >= threshold)
+
+
+@pytest.mark.parametrize("ways", [2, 3, 5])
+@pytest.mark.parametrize("n", [2, 8, 85, 161])
+def test_p_section_finds_the_threshold_in_fewer_rounds(n, ways):
+    bound = math.ceil(math.log(n + 1, ways + 1) - 1e-12)  # the bracket shrinks by ways + 1
+    worst = 0
+    for threshold in range(n + 1):
+        u, j, rounds = section_search(n, lambda ks: [k >= threshold for k in ks], ways)
+        assert u == (threshold - 1 if threshold > 0 else None)
+        assert j == (threshold if threshold < n else None)
+        flat = [k for r in rounds for k in r]
+        assert len(flat) == len(set(flat)) and all(1 <= len(r) <= ways for r in rounds)
+        worst = max(worst, len(rounds))
+    assert worst == max_rounds(n, ways) <= bound + 1
+    assert max_rounds(n, ways) <= max_rounds(n, 1)
+
+
+def test_p_section_on_a_non_monotonic_verdict_returns_neighbours_of_opposite_verdict():
+    verdicts = [False, True, False, False, True, False, True, True, False, True, True, False]
+    for ways in (1, 2, 3, 4):
+        u, j, rounds = section_search(len(verdicts), lambda ks: [verdicts[k] for k in ks], ways)
+        assert j == u + 1 and not verdicts[u] and verdicts[j], ways
+
+
+def test_points_above_the_bracket_stay_inside_the_grid_once_each():
+    assert points_above(10, 4, [1, 3, 7], [9, 5]) == [5, 7, 9]
+    assert points_above(10, None, [1, 3], [9]) == [9]
+
+
+def test_a_scan_made_round_by_round_relaxes_what_a_scan_in_one_go_does(tmp_path, monkeypatch):
+    """Cluster tasks (--round R --task K, tasks of a round in any order) relax the same
+    branches as the sequential scan, and refuse to run before their previous round."""
+    import argparse
+    import random
+    from pathlib import Path
+
+    from workflow import scan
+
+    phis = [f"0.{830 + k}" for k in range(23)]
+    growth = tmp_path / "growth"
+    growth.mkdir()
+    (growth / "run.json").write_text("{}")
+    (growth / "branches.dat").write_text("".join(f"{k} {k} {p} {p}\n" for k, p in enumerate(phis)))
+    jammed = {p for p in phis if float(p) >= 0.839} - {"0.843"}  # with a hole at 0.843
+
+    def relax(phi, args, values):
+        out = Path(args.runs) / f"phi-{phi}" / f"seed-{values['seed']}"
+        if not (out / "result.json").exists():
+            out.mkdir(parents=True)
+            (out / "result.json").write_text(phi)
+            relaxed.setdefault(args.runs, []).append(phi)
+        return out / "result.json"
+
+    monkeypatch.setattr(scan, "_relax", relax)
+    monkeypatch.setattr(scan, "_is_jammed", lambda result: result.read_text() in jammed)
+    relaxed = {}
+    for ways in (1, 2, 4):
+        def args(runs, **kw):
+            return argparse.Namespace(growth=str(growth), runs=str(runs), ways=ways,
+                                      offsets=[1, 3], always=["0.852"], **kw)
+
+        one_go = scan.run_scan(args(tmp_path / f"seq-{ways}"), {"rho": 1.4, "seed": 1})
+        runs, last = tmp_path / f"tasks-{ways}", max_rounds(len(phis), ways) + 1
+        with pytest.raises(RuntimeError, match="before round 1"):
+            scan.run_task(args(runs, round=2, task=0), {"rho": 1.4, "seed": 1})
+        for round_ in range(1, last + 1):
+            width = ways if round_ < last else 3
+            for task in random.Random(round_).sample(range(width + 1), width + 1):
+                scan.run_task(args(runs, round=round_, task=task), {"rho": 1.4, "seed": 1})
+        by_task = sorted(relaxed[str(runs)])
+        assert by_task == sorted(r["phi"] for r in one_go["runs"]), ways
+        assert len(by_task) == len(set(by_task))  # no branch relaxed twice
+        lo, hi = one_go["bracket"]
+        assert phis.index(hi) == phis.index(lo) + 1
+        assert len(one_go["rounds"]) <= last - 1
 
 
 def test_bisection_on_a_non_monotonic_verdict_returns_neighbours_of_opposite_verdict():
@@ -90,7 +184,9 @@ def test_a_scan_redoes_analyses_older_than_the_analysis_code(tmp_path, monkeypat
     (out / "run.json").write_text("{}")
     (out / "result.json").write_text(json.dumps({"old": True}))
     calls = []
-    monkeypatch.setattr(scan.run_analysis, "main", lambda argv: calls.append(argv) or 0)
+    from analysis import run_analysis
+
+    monkeypatch.setattr(run_analysis, "main", lambda argv: calls.append(argv) or 0)
     monkeypatch.setattr(scan.runner, "main", lambda argv: pytest.fail("simulation re-run"))
     code = tmp_path / "analysis_code.py"
     code.write_text("# stands for the analysis code\n")

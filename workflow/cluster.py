@@ -1,43 +1,66 @@
-"""Compute estimates and SLURM job scripts for a campaign, from measured throughput.
+"""A campaign as a graph of cluster jobs: its cost, its wall time on C cores, SLURM scripts.
 
-    python -m workflow.cluster estimate --bench BENCH.json --targets TARGETS.txt name=value ...
-    python -m workflow.cluster slurm --bench BENCH.json --targets TARGETS.txt --out DIR \
+    python -m workflow.cluster estimate --bench BENCH.json --graph GRAPH.json [--cores C] name=value ...
+    python -m workflow.cluster slurm --bench BENCH.json --graph GRAPH.json --out DIR \
         --make-args "PRESET=paper ..." name=value ...
 
-TARGETS.txt lists the campaign's result files (one Make target per line: a run's run.json,
-or a scan's scan.json).  Each becomes one SLURM array task that runs ``make <target>`` on
-``ranks`` MPI ranks, so the jobs use the very rules, parameters and campaign folder of a
-local ``make``; afterwards ``make report`` (same variables) collects everything into the
-report.  Wall times come from the atom-steps of each run (growth from the parameters,
-relaxation from RELAX_T) and the rate per rank measured by ``make bench`` (section 5: the
-rate at the largest N on 1 rank, and the 2-rank efficiency).
+GRAPH.json is the campaign's list of products and what each waits for, written by
+:mod:`workflow.plan` (``PLAN_GRAPH``).  It becomes a graph of jobs, each task of which runs
+``make <target>`` on ``ranks`` MPI ranks, so the jobs use the very rules, parameters and
+campaign folder of a local ``make``; afterwards ``make report`` (same variables) collects
+everything into the report.
+
+- BRANCH = no: every run (its own growth and relaxation) is a task of one array per rank count.
+- BRANCH = yes: a growth is one job; the relaxations branching from it are one array that
+  starts when the growth has ended (``afterok``).
+- BRANCH = scan: a growth; then the rounds of the scan's search (:mod:`workflow.scan`), each an
+  array of SCAN_WAYS relaxations side by side that starts after the previous round (task K of
+  round R: ``make SCAN.json SCAN_ROUND=R SCAN_TASK=K``, which decides from the verdicts on
+  disk which branch is its own); then the points above phi_c; then ``make SCAN.json``, which
+  finds every relaxation made and writes the record.  A search that ends early leaves its
+  later rounds nothing to do (their tasks end at once).
+
+Wall times come from the atom-steps of each task (growth from the parameters, relaxation from
+RELAX_T) and the rate per rank measured by ``make bench`` (the rate at the largest N on 1 rank,
+and the 2-rank efficiency).  The wall time on C cores is that of a list schedule of the tasks
+(the longest remaining chain first), never less than the graph's critical path.  A job cut
+by its wall time is resubmitted with the rest (``submit.sh`` again): finished products are up
+to date, an interrupted run resumes from its last checkpoint.
 """
 from __future__ import annotations
 
 import argparse
+import heapq
 import json
 import math
 import shlex
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from .params import PARAMS, ParameterError, growth_steps, time_step, validate
-from . import space
 from .run import parse_assignments
+from .scan import max_rounds
 
-__all__ = ["growth_steps", "run_cost", "measured_rate", "ranks_for", "estimate", "write_slurm",
-           "main"]
+__all__ = ["growth_steps", "run_cost", "measured_rate", "ranks_for", "Job", "job_graph",
+           "schedule", "estimate", "write_slurm", "main"]
 
 #: Disks per MPI rank below which more ranks stop paying (2D, short-ranged contacts).
 ATOMS_PER_RANK = 4096
 #: Safety factor on the estimated wall time of a job.
 WALL_SAFETY = 1.5
+#: Shortest wall time asked for a job [s] (start-up, analysis, the scan's record).
+MIN_WALL = 600.0
 
 
 def run_cost(p: dict, relax_t: float, relaxations: int = 1) -> float:
     """Atom-steps of one growth to p['phi'] and ``relaxations`` relaxations of length relax_t."""
-    relax_t = min(relax_t, p["tmax"])
-    return p["N"] * (growth_steps(p) + relaxations * math.ceil(relax_t / time_step(p)))
+    return p["N"] * growth_steps(p) + relaxations * relax_cost(p, relax_t)
+
+
+def relax_cost(p: dict, relax_t: float) -> float:
+    """Atom-steps of one relaxation of length relax_t [t_u] (at most TMAX)."""
+    return p["N"] * math.ceil(min(relax_t, p["tmax"]) / time_step(p))
 
 
 def measured_rate(bench: dict, pair: str = "disk") -> tuple[float, float, int]:
@@ -64,34 +87,175 @@ def ranks_for(n: int, cores_per_node: int) -> int:
     return max(1, min(cores_per_node, n // ATOMS_PER_RANK))
 
 
-def _target_params(target: str, base: dict) -> dict:
-    """Parameters of a Make target: the campaign's, and those its folder names (workflow.space)."""
-    named = {k: v for k, v in space.parse(target).items() if k not in ("kind", "group")}
-    return dict(base) | named
+@dataclass
+class Job:
+    """One cluster job: an array of tasks, each ``make <target> <make_vars>`` on ``ranks``."""
+
+    name: str
+    kind: str                  # runs, growth, round, above (the points above phi_c), record
+    targets: list              # the Make target of each task
+    ranks: int
+    seconds: list              # estimated wall time of each task [s]
+    atom_steps: list           # of each task
+    after: list = field(default_factory=list)   # names of the jobs it waits for (afterok)
+    make_vars: str = ""        # Make variables of every task (a scan round: SCAN_ROUND=R)
+    task_var: bool = False     # each task also gets SCAN_TASK=<its index>
+
+    @property
+    def longest(self) -> float:
+        return max(self.seconds, default=0.0)
 
 
-def estimate(targets, base: dict, bench: dict, relax_t: float, cores_per_node: int,
-             scan_relaxations: int = 12, scan_phi: float | None = None) -> dict:
-    """Atom-steps, core-hours and per-job resources of every target."""
+def _label(values: dict) -> str:
+    words = [f"{k}{v}" for k, v in values.items() if k not in ("phi",)]
+    return "-".join(words).replace(".", "p")
+
+
+def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
+              cores_per_node: int) -> tuple[list[Job], dict]:
+    """The jobs of a campaign's graph (workflow.plan's PLAN_GRAPH) with their estimated
+    cost; and the rates used."""
     rate, efficiency, n_ref = measured_rate(bench, str(base.get("pair", PARAMS["pair"].default)))
-    jobs, total_steps, core_seconds = [], 0.0, 0.0
-    for target in targets:
-        p, relaxations = _target_params(target, base), 1
-        if target.endswith("scan.json"):
-            p["phi"] = scan_phi if scan_phi is not None else p["phi"]
-            relaxations = scan_relaxations
-        p = validate(p)
-        steps = run_cost(p, relax_t, relaxations)
+
+    def seconds(steps, ranks):
+        return steps / (rate * ranks * (1.0 if ranks == 1 else efficiency))
+
+    jobs: list[Job] = []
+    by_growth: dict[str, Job] = {}
+    runs_by_ranks: dict[int, Job] = {}
+    for node in graph["nodes"]:
+        p = validate(dict(base) | node["values"])
         ranks = ranks_for(p["N"], cores_per_node)
-        eff = 1.0 if ranks == 1 else efficiency
-        seconds = steps / (rate * ranks * eff)
-        jobs.append({"target": target, "N": p["N"], "atom_steps": steps, "ranks": ranks,
-                     "seconds": seconds, "core_hours": seconds * ranks / 3600})
-        total_steps += steps
-        core_seconds += seconds * ranks
-    return {"rate_per_rank": rate, "rate_measured_at_N": n_ref, "efficiency_2_ranks": efficiency,
-            "relax_t": relax_t, "jobs": jobs, "atom_steps": total_steps,
-            "core_hours": core_seconds / 3600}
+        label = _label(node["values"])
+        relax = relax_cost(p, relax_t)
+        if node["kind"] == "growth":
+            steps = p["N"] * growth_steps(p)
+            job = Job(f"growth-{label}", "growth", [node["target"]], ranks,
+                      [seconds(steps, ranks)], [steps])
+            by_growth[node["target"]] = job
+            jobs.append(job)
+        elif node["kind"] == "run" and node["after"] is None:   # BRANCH = no
+            job = runs_by_ranks.get(ranks)
+            if job is None:
+                job = runs_by_ranks[ranks] = Job(f"runs-np{ranks}", "runs", [], ranks, [], [])
+                jobs.append(job)
+            steps = run_cost(p, relax_t)
+            job.targets.append(node["target"])
+            job.seconds.append(seconds(steps, ranks))
+            job.atom_steps.append(steps)
+        elif node["kind"] == "run":                                # BRANCH = yes
+            growth = by_growth[node["after"]]
+            name = growth.name.replace("growth-", "branches-", 1)
+            job = next((j for j in jobs if j.name == name), None)
+            if job is None:
+                job = Job(name, "runs", [], ranks, [], [], after=[growth.name])
+                jobs.append(job)
+            job.targets.append(node["target"])
+            job.seconds.append(seconds(relax, ranks))
+            job.atom_steps.append(relax)
+        elif node["kind"] == "scan":
+            previous = by_growth[node["after"]].name
+            ways = min(graph["ways"], node["grid"])
+            rounds = max_rounds(node["grid"], graph["ways"])
+            above = len(graph["offsets"]) + node["always"]
+            for r, width in [(r, ways) for r in range(1, rounds + 1)] + [(rounds + 1, above)]:
+                if width == 0:
+                    continue
+                kind = "round" if r <= rounds else "above"
+                job = Job(f"{kind}{r if kind == 'round' else ''}-{label}", kind,
+                          [node["target"]] * width, ranks, [seconds(relax, ranks)] * width,
+                          [relax] * width, after=[previous], make_vars=f"SCAN_ROUND={r}",
+                          task_var=True)
+                jobs.append(job)
+                previous = job.name
+            jobs.append(Job(f"record-{label}", "record", [node["target"]], 1, [0.0], [0.0],
+                            after=[previous]))
+        else:
+            raise ValueError(f"graph node of unknown kind {node['kind']!r}")
+    return jobs, {"rate_per_rank": rate, "rate_measured_at_N": n_ref,
+                  "efficiency_2_ranks": efficiency}
+
+
+def critical_path(jobs: list[Job]) -> tuple[float, list[str]]:
+    """Length [s] and names of the longest chain of jobs (each as long as its longest task)."""
+    by_name = {j.name: j for j in jobs}
+    finish: dict[str, tuple[float, list]] = {}
+    for job in jobs:  # the graph lists every job after the jobs it waits for
+        start, chain = max((finish[a] for a in job.after), default=(0.0, []))
+        finish[job.name] = (start + job.longest, chain + [job.name])
+    length, chain = max(finish.values(), default=(0.0, []))
+    assert all(a in by_name for j in jobs for a in j.after)
+    return length, chain
+
+
+def schedule(jobs: list[Job], cores: int) -> float:
+    """Wall time [s] of the tasks on ``cores`` cores: a list schedule (a task starts when every
+    task of the jobs it waits for has ended and its ranks are free; among ready tasks the one
+    with the longest chain after it first)."""
+    if any(j.ranks > cores for j in jobs):
+        big = max(jobs, key=lambda j: j.ranks)
+        raise ValueError(f"CORES = {cores}: a job of this campaign ({big.name}) needs "
+                         f"{big.ranks} ranks")
+    tail: dict[str, float] = {}
+    for job in reversed(jobs):  # the longest chain from a job's start to the end
+        after = [tail[d.name] for d in jobs if job.name in d.after]
+        tail[job.name] = job.longest + max(after, default=0.0)
+    waiting = {j.name: len(j.after) for j in jobs}
+    left = {j.name: len(j.targets) for j in jobs}
+    dependents: dict[str, list[Job]] = {j.name: [] for j in jobs}
+    for job in jobs:
+        for a in job.after:
+            dependents[a].append(job)
+    ready: list = []
+
+    def release(job):
+        for k, s in enumerate(job.seconds):
+            heapq.heappush(ready, (-tail[job.name], job.name, k, s, job))
+
+    for job in jobs:
+        if not job.after:
+            release(job)
+    now, free, running = 0.0, cores, []
+    while ready or running:
+        deferred = []
+        while ready:
+            item = heapq.heappop(ready)
+            job = item[4]
+            if job.ranks <= free:
+                free -= job.ranks
+                heapq.heappush(running, (now + item[3], job.name, item[2], job))
+            else:
+                deferred.append(item)
+        for item in deferred:
+            heapq.heappush(ready, item)
+        end, name, _, job = heapq.heappop(running)
+        now, free = end, free + job.ranks
+        left[name] -= 1
+        if left[name] == 0:
+            for d in dependents[name]:
+                waiting[d.name] -= 1
+                if waiting[d.name] == 0:
+                    release(d)
+    return now
+
+
+def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_node: int,
+             cores: int) -> tuple[dict, list[Job]]:
+    """(jobs, atom-steps, core-hours, the critical path and the wall time on ``cores``; the
+    jobs)."""
+    jobs, rates = job_graph(graph, base, bench, relax_t, cores_per_node)
+    path, chain = critical_path(jobs)
+    core_seconds = sum(s * j.ranks for j in jobs for s in j.seconds)
+    return rates | {
+        "relax_t": relax_t, "cores": cores, "mode": graph["mode"], "ways": graph["ways"],
+        "jobs": [{"name": j.name, "kind": j.kind, "tasks": len(j.targets), "ranks": j.ranks,
+                  "after": j.after, "longest_seconds": j.longest,
+                  "atom_steps": sum(j.atom_steps)} for j in jobs],
+        "tasks": sum(len(j.targets) for j in jobs),
+        "atom_steps": sum(sum(j.atom_steps) for j in jobs),
+        "core_hours": core_seconds / 3600, "critical_path_hours": path / 3600,
+        "critical_path": chain, "wall_hours": schedule(jobs, cores) / 3600,
+    }, jobs
 
 
 def _hms(seconds: float) -> str:
@@ -99,92 +263,125 @@ def _hms(seconds: float) -> str:
     return f"{seconds // 3600:02d}:{seconds % 3600 // 60:02d}:{seconds % 60:02d}"
 
 
-def write_slurm(est: dict, out: Path, make_args: str, repo: Path, max_wall_hours: float,
-                partition: str | None = None) -> list[Path]:
-    """One array job per distinct rank count; returns the scripts written (and submit.sh)."""
+def write_slurm(jobs: list[Job], est: dict, out: Path, make_args: str, repo: Path,
+                max_wall_hours: float, partition: str | None = None, account: str | None = None,
+                setup: str = "") -> list[Path]:
+    """One script per job and ``submit.sh``, which submits them in order, each waiting for
+    its jobs (afterok); returns the files written."""
     out.mkdir(parents=True, exist_ok=True)
-    groups: dict[int, list[dict]] = {}
-    for job in est["jobs"]:
-        groups.setdefault(job["ranks"], []).append(job)
+    for old in list(out.glob("*.sbatch")) + list(out.glob("*.targets")):
+        old.unlink()  # the scripts of an earlier plan
     scripts = []
-    for ranks, jobs in sorted(groups.items()):
-        name = f"jamming-np{ranks}"
-        targets = out / f"{name}.targets"
-        targets.write_text("".join(j["target"] + "\n" for j in jobs))
-        wall = min(max_wall_hours * 3600, max(600.0, WALL_SAFETY * max(j["seconds"] for j in jobs)))
-        capped = WALL_SAFETY * max(j["seconds"] for j in jobs) > max_wall_hours * 3600
-        lines = ["#!/bin/bash", f"#SBATCH --job-name={name}", f"#SBATCH --array=0-{len(jobs) - 1}",
-                 "#SBATCH --nodes=1", f"#SBATCH --ntasks={ranks}", "#SBATCH --cpus-per-task=1",
-                 f"#SBATCH --time={_hms(wall)}",
-                 f"#SBATCH --output={out.resolve()}/{name}-%A_%a.out"]
+    for job in jobs:
+        targets = out / f"{job.name}.targets"
+        targets.write_text("".join(t + "\n" for t in job.targets))
+        wanted = WALL_SAFETY * job.longest
+        wall = min(max_wall_hours * 3600, max(MIN_WALL, wanted))
+        lines = ["#!/bin/bash", f"#SBATCH --job-name={job.name}", "#SBATCH --nodes=1",
+                 f"#SBATCH --ntasks={job.ranks}", "#SBATCH --cpus-per-task=1",
+                 f"#SBATCH --time={_hms(wall)}"]
+        if len(job.targets) > 1:
+            lines += [f"#SBATCH --array=0-{len(job.targets) - 1}",
+                      f"#SBATCH --output={out.resolve()}/{job.name}-%A_%a.out"]
+        else:
+            lines.append(f"#SBATCH --output={out.resolve()}/{job.name}-%j.out")
         if partition:
             lines.append(f"#SBATCH --partition={partition}")
+        if account:
+            lines.append(f"#SBATCH --account={account}")
+        task = "${SLURM_ARRAY_TASK_ID:-0}"
         lines += [
-            f"# {len(jobs)} runs on {ranks} MPI rank(s) each; estimated "
-            f"{max(j['seconds'] for j in jobs) / 3600:.2f} h for the longest at "
+            f"# {job.kind}: {len(job.targets)} task(s) on {job.ranks} MPI rank(s) each; "
+            f"estimated {job.longest / 3600:.2f} h for the longest at "
             f"{est['rate_per_rank']:.3g} atom-steps/s per rank (make bench)"
-            + ("; capped at the maximum wall time: resubmit the array and every run resumes "
-               "from its last checkpoint" if capped else ""),
+            + ("; capped at the maximum wall time: submit again and every run resumes from "
+               "its last checkpoint" if wanted > max_wall_hours * 3600 else ""),
             "set -euo pipefail",
-            f"cd {shlex.quote(str(repo.resolve()))}",
-            f'target=$(sed -n "$((SLURM_ARRAY_TASK_ID + 1))p" {shlex.quote(str(targets.resolve()))})',
-            'echo "task ${SLURM_ARRAY_TASK_ID}: ${target} on ${SLURM_NTASKS} rank(s)"',
-            f"make --no-print-directory \"$target\" {make_args} NP=\"$SLURM_NTASKS\" JOBS=1",
-            ""]
-        script = out / f"{name}.sbatch"
+            f"cd {shlex.quote(str(repo.resolve()))}"]
+        lines += [line for line in setup.split(";") if line.strip()]
+        lines += [
+            f'target=$(sed -n "$(({task} + 1))p" {shlex.quote(str(targets.resolve()))})',
+            f'echo "{job.name} task {task}: ${{target}} on ${{SLURM_NTASKS:-1}} rank(s)"',
+            f"make --no-print-directory \"$target\" {make_args} NP=\"${{SLURM_NTASKS:-1}}\" "
+            f"JOBS=1 {job.make_vars}" + (f" SCAN_TASK={task}" if job.task_var else ""), ""]
+        script = out / f"{job.name}.sbatch"
         script.write_text("\n".join(lines))
         scripts.append(script)
+    ids = {job.name: f"j{k}" for k, job in enumerate(jobs)}
+    body = ["#!/bin/bash",
+            f"# submit the {len(jobs)} jobs of this campaign, each after the jobs it waits for;",
+            "# again after a job was cut or cancelled: what has finished is up to date, an",
+            "# interrupted run resumes from its checkpoint.  When the queue has drained:",
+            f"#   make report {make_args}",
+            "set -euo pipefail", 'here=$(cd "$(dirname "$0")" && pwd)',
+            'submit() { sbatch --parsable --kill-on-invalid-dep=yes "$@" | cut -d";" -f1; }',
+            ': > "$here/submitted.txt"']
+    for job in jobs:
+        dep = (" --dependency=afterok:" + ":".join(f"${ids[a]}" for a in job.after)
+               if job.after else "")
+        body += [f'{ids[job.name]}=$(submit{dep} "$here/{job.name}.sbatch")',
+                 f'echo "${ids[job.name]} {job.name}" >> "$here/submitted.txt"']
+    body.append(f'echo "{len(jobs)} jobs submitted (job ids in $here/submitted.txt)"')
     submit = out / "submit.sh"
-    submit.write_text("#!/bin/bash\n# submit every array job of this campaign; when all have "
-                      "finished, collect with: make report " + make_args + "\nset -euo pipefail\n"
-                      + "".join(f"sbatch {shlex.quote(str(s.resolve()))}\n" for s in scripts))
+    submit.write_text("\n".join(body) + "\n")
     submit.chmod(0o755)
     return scripts + [submit]
+
+
+def _duration(hours: float) -> str:
+    return f"{hours:.1f} h" if hours >= 1 else f"{hours * 60:.1f} min"
+
+
+def summary(est: dict) -> str:
+    """What make estimate prints."""
+    n_ranks = sorted({j["ranks"] for j in est["jobs"]})
+    scan = f", scans in {est['ways']} way(s) per round" if est["mode"] == "scan" else ""
+    return (f"{len(est['jobs'])} jobs ({est['tasks']} tasks{scan}), {est['atom_steps']:.3e} "
+            f"atom-steps, {est['core_hours']:.0f} core-hours at {est['rate_per_rank']:.3g} "
+            f"atom-steps/s per rank (measured at N = {est['rate_measured_at_N']}, 2-rank "
+            f"efficiency {est['efficiency_2_ranks']:.2f}), relaxations of {est['relax_t']:g} t_u "
+            f"assumed, every round of every scan counted; ranks per job {n_ranks}\n"
+            f"critical path {_duration(est['critical_path_hours'])} "
+            f"({' > '.join(est['critical_path'])}); wall time on {est['cores']} cores "
+            f"{_duration(est['wall_hours'])}")
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("action", choices=("estimate", "slurm"))
     parser.add_argument("--bench", required=True, help="bench.json of make bench")
-    parser.add_argument("--targets", required=True, help="file with one Make target per line")
+    parser.add_argument("--graph", required=True, help="the campaign's job graph (PLAN_GRAPH)")
     parser.add_argument("--relax-t", type=float, default=1000.0,
                         help="assumed relaxation length per run [t_u] (capped at TMAX)")
     parser.add_argument("--cores-per-node", type=int, default=32)
-    parser.add_argument("--scan-phi", type=float, help="growth end phi of a scan's targets")
-    parser.add_argument("--scan-relaxations", type=int, default=12)
+    parser.add_argument("--cores", type=int, default=64, help="cores of the allocation")
     parser.add_argument("--out", help="folder for the job scripts (slurm)")
     parser.add_argument("--make-args", default="", help="the Make variables of the campaign")
     parser.add_argument("--max-wall-hours", type=float, default=48.0)
     parser.add_argument("--partition")
+    parser.add_argument("--account")
+    parser.add_argument("--setup", default="", help="commands before make in every job (;-separated)")
     parser.add_argument("assignments", nargs="*", help="name=value campaign parameters")
     args = parser.parse_intermixed_args(argv)
     try:
         base = parse_assignments(args.assignments)
         bench = json.loads(Path(args.bench).read_text())
-        targets = [t for t in Path(args.targets).read_text().split() if t]
-        est = estimate(targets, base, bench, args.relax_t, args.cores_per_node,
-                       args.scan_relaxations, args.scan_phi)
+        graph = json.loads(Path(args.graph).read_text())
+        est, jobs = estimate(graph, base, bench, args.relax_t, args.cores_per_node, args.cores)
     except ParameterError as exc:
         return exc.print()
     except (OSError, ValueError, KeyError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    n_ranks = sorted({j["ranks"] for j in est["jobs"]})
-    print(f"{len(est['jobs'])} jobs, {est['atom_steps']:.3e} atom-steps, "
-          f"{est['core_hours']:.0f} core-hours at {est['rate_per_rank']:.3g} atom-steps/s per "
-          f"rank (measured at N = {est['rate_measured_at_N']}, 2-rank efficiency "
-          f"{est['efficiency_2_ranks']:.2f}), relaxations of {est['relax_t']:g} t_u assumed; "
-          f"ranks per job {n_ranks}; longest job "
-          f"{max(j['seconds'] for j in est['jobs']) / 3600:.1f} h")
+    print(summary(est))
     if args.action == "slurm":
         if not args.out:
             print("error: slurm needs --out", file=sys.stderr)
             return 2
-        written = write_slurm(est, Path(args.out), args.make_args, Path.cwd(),
-                              args.max_wall_hours, args.partition)
+        written = write_slurm(jobs, est, Path(args.out), args.make_args, Path.cwd(),
+                              args.max_wall_hours, args.partition, args.account, args.setup)
         (Path(args.out) / "estimate.json").write_text(json.dumps(est, indent=1) + "\n")
-        for path in written:
-            print(path)
+        print(f"{len(written) - 1} job scripts and {written[-1]}")
     return 0
 
 

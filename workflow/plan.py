@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import hashlib
 import itertools
+import json
 import os
 import re
 import shlex
@@ -58,8 +59,9 @@ RHOS_GOALS = {"rhos", "campaign", "table1", "table2", "figures", "report", "swee
               "estimate", "slurm"}
 MODES = ("no", "yes", "scan")
 #: The settings the Makefile's own rules use (the others reach Make through the plan's rules).
-MK_SETTINGS = ("NP", "GBIN", "RESULTS", "RELAX_T", "CORES_PER_NODE", "MAX_WALL_HOURS",
-               "PARTITION", "BENCH_JSON", "BENCH_CAMPAIGN", "BENCH_REFERENCE_CAMPAIGN")
+MK_SETTINGS = ("NP", "GBIN", "RESULTS", "RELAX_T", "CORES", "CORES_PER_NODE", "MAX_WALL_HOURS",
+               "PARTITION", "ACCOUNT", "SLURM_SETUP", "BENCH_JSON", "BENCH_CAMPAIGN",
+               "BENCH_REFERENCE_CAMPAIGN")
 _RHO_LIST = re.compile(r"^(PHIS|SEEDS|SCAN)_([0-9]+\.[0-9]+)$")
 
 
@@ -142,6 +144,14 @@ SETTINGS: dict[str, Setting] = {s.make: s for s in [
        "branches", lo=0.0, lo_open=True, hi=0.5, modes=("scan",)),
     _S("SCAN_OFFSETS", "ints", "1 3 7 15", "grid steps above phi_c relaxed by a scan", lo=0,
        hi=10_000, modes=("scan",)),
+    _S("SCAN_WAYS", int, "1", "branches a scan relaxes per round, side by side on a cluster "
+       "(the bracket shrinks by SCAN_WAYS + 1 per round; 1: bisection)", lo=1, hi=64,
+       modes=("scan",)),
+    _S("SCAN_ROUND", int, "0", "a cluster task's round of its scan (make SCAN.json "
+       "SCAN_ROUND=R SCAN_TASK=K relaxes one branch; 0: the whole scan)", lo=0, hi=10_000,
+       goals="file", modes=("scan",)),
+    _S("SCAN_TASK", int, "0", "a cluster task's branch within its round (with SCAN_ROUND)",
+       lo=0, hi=10_000, goals="file", modes=("scan",)),
     _S("GBIN", float, "1e-3", "bin width of g(xi)", lo=0.0, lo_open=True, hi=0.1, goals="run"),
     _S("NP", int, "1", "MPI ranks per LAMMPS run (estimate and slurm choose their own)", lo=1,
        hi=100_000, goals="run"),
@@ -156,10 +166,16 @@ SETTINGS: dict[str, Setting] = {s.make: s for s in [
        "[t_u]", lo=0.0, lo_open=True, goals={"estimate", "slurm"}),
     _S("CORES_PER_NODE", int, "32", "cores of one cluster node", lo=1, hi=100_000,
        goals={"estimate", "slurm"}),
+    _S("CORES", int, "64", "cores of the allocation that estimate gives the wall time for",
+       lo=1, hi=10_000_000, goals={"estimate", "slurm"}),
     _S("MAX_WALL_HOURS", float, "48", "longest wall time of a cluster job [h]", lo=0.0,
        lo_open=True, goals={"slurm"}),
     _S("PARTITION", "word", "", "SLURM partition (empty: the cluster's default)",
        goals={"slurm"}),
+    _S("ACCOUNT", "word", "", "SLURM account charged (empty: the cluster's default)",
+       goals={"slurm"}),
+    _S("SLURM_SETUP", "text", "", "commands every job runs before make, ;-separated (e.g. "
+       "\"module load gcc/12\")", goals={"slurm"}),
     _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
        goals={"estimate", "slurm"}),
     _S("BENCH_CAMPAIGN", "text", "", "the campaign whose cost make bench accounts",
@@ -186,11 +202,14 @@ def _goal_kind(goal: str) -> str:
 
 def _users(goals: list[str], setting_goals) -> list[str]:
     """The goals among ``goals`` that use a variable used by ``setting_goals`` (None: every
-    campaign goal; "run": those that run or analyse; "any": every goal; else a set)."""
+    campaign goal; "run": those that run or analyse; "file": a product's file target alone;
+    "any": every goal; else a set)."""
     if setting_goals == "any":
         return goals
     if setting_goals is None:
         return [g for g in goals if _goal_kind(g) == "campaign" or g == "help"]
+    if setting_goals == "file":  # a product's file target alone (a cluster task)
+        return [g for g in goals if g not in CAMPAIGN_GOALS | TOOL_GOALS and not g.startswith("rho-")]
     if setting_goals == "run":
         return [g for g in goals if g in RUN_GOALS or g == "help" or g.startswith("rho-")
                 or g not in CAMPAIGN_GOALS | TOOL_GOALS]
@@ -380,7 +399,7 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
 
     # ---- every variable given: known, used by these goals and this mode, valid ------------
     for name, text in given.items():
-        if not text.strip() and name not in ("PARTITION",) and (name in _BY_MAKE or _setting_of(name)):
+        if not text.strip() and name not in ("PARTITION", "ACCOUNT", "SLURM_SETUP") and (name in _BY_MAKE or _setting_of(name)):
             errors.append(f"{name} is given empty: give a value (make help lists them) or leave "
                           f"{name} out for the preset's")
             continue
@@ -407,8 +426,8 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
             continue
         if not _users(goals, setting.goals):
             uses = {"any": "every goal", None: "the campaign goals",
-                    "run": "the goals that run or analyse (make, rho-R, campaign, report, ...)"
-                    }.get(setting.goals) if not isinstance(setting.goals, set) else \
+                    "run": "the goals that run or analyse (make, rho-R, campaign, report, ...)",
+                    "file": "a cluster task (make <scan.json> alone)"}.get(setting.goals) if not isinstance(setting.goals, set) else \
                 " and ".join(f"make {g}" for g in sorted(setting.goals))
             refuse(name, f"by {what}: it is a variable of {uses}")
             continue
@@ -635,7 +654,6 @@ def write_mk(campaign: Campaign) -> Path:
     flags = (" --keep-going" if s["KEEP_GOING"] == "yes" else "")
     verbose = " --verbose" if s["VERBOSE"] == "yes" else ""
     library = plugin_lib.plugin_path(c.build)
-    scan_phi = max((float(p) for rho in c.rhos for p in c.phis[rho]), default=0.0)
     out = [f"# plan of {camp} (workflow.plan); goals' lists and one rule per product",
            f"CAMPAIGN := {camp}", f"PLAN_RHOS := {' '.join(c.rhos)}", f"BRANCH := {c.mode}"]
     out += [f"{k} := {s[k]}" for k in MK_SETTINGS]
@@ -644,7 +662,6 @@ def write_mk(campaign: Campaign) -> Path:
             f"PLUGIN_ARG := {('plugin=' + str(library.resolve())) if c.plugin_key else ''}",
             f"PLUGIN_DEP := {library if c.plugin_key else ''}",
             "SIM_ARGS := " + " ".join(_q(f"{PARAMS[n].make}={v}") for n, v in c.sim.items()),
-            f"SCAN_PHI := {scan_phi:g}" if c.mode == "scan" else "SCAN_PHI :=",
            # what a cluster job passes to make to land in this campaign: the given variables
            # except the job's own (NP, JOBS) and those of estimate and slurm alone
            "MAKE_ARGS := " + " ".join(_q(f"{k}={v}") for k, v in c.given.items()
@@ -653,11 +670,13 @@ def write_mk(campaign: Campaign) -> Path:
            + f" PRESET={c.preset}",
            f"COPY_RESULTS := {'yes' if c.own_or_asked() else ''}",
            "SCAN_SETTINGS := " + " ".join(_q(f"{k}={s[k]}") for k in
-                                          ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS")),
+                                          ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS",
+                                           "SCAN_WAYS")),
            "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines(as_written=True)), ""]
     rules, all_results, fits = [], [], []
     reports = {rho: [] for rho in c.rhos}
     plugin_arg = "$(PLUGIN_ARG)"
+    graph = []  # the job graph of the cluster (workflow.cluster): one node per product
     for point in c.points():
         args = _sim_args(c, point)
         point_results = []
@@ -665,7 +684,16 @@ def write_mk(campaign: Campaign) -> Path:
             group = c.group(rho)
             results = []
             for seed in c.seeds[rho]:
+                ident = {"rho": rho, "seed": seed} | point
+                if c.mode in ("yes", "scan"):
+                    growth_target = f"{space.growth_dir(camp, rho, seed, group, point)}/run.json"
+                    graph.append({"kind": "growth", "target": growth_target, "after": None,
+                                  "values": ident | {"phi": max(c.phis[rho], key=float)}})
                 if c.mode == "scan":
+                    graph.append({"kind": "scan", "target": str(space.scan_file(
+                        camp, rho, seed, group, point)), "after": growth_target,
+                        "values": ident | {"phi": max(c.phis[rho], key=float)},
+                        "grid": len(c.phis[rho]), "always": len(c.far[rho])})
                     growth = space.growth_dir(camp, rho, seed, group, point)
                     record = space.scan_file(camp, rho, seed, group, point)
                     runs = record.parent.parent
@@ -675,7 +703,9 @@ def write_mk(campaign: Campaign) -> Path:
                         f"| $(VENV_STAMP) $(PLUGIN_DEP)",
                         f"\t$(PY) -m workflow.scan --growth {growth} --runs {runs} --out $@ "
                         f"--np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) $(VERBOSE_FLAG) "
-                        f"--offsets {_q(s['SCAN_OFFSETS'])} --analysis-code \"$(RUN_ANALYSIS_SRC)\" "
+                        f"--offsets {_q(s['SCAN_OFFSETS'])} --ways {s['SCAN_WAYS']} "
+                        f"--round {s['SCAN_ROUND']} --task {s['SCAN_TASK']} "
+                        f"--analysis-code \"$(RUN_ANALYSIS_SRC)\" "
                         f"--always {_q(' '.join(c.far[rho]))} rho={rho} seed={seed} {args} "
                         f"{plugin_arg}", ""]
                     results.append(str(record))
@@ -696,6 +726,9 @@ def write_mk(campaign: Campaign) -> Path:
                         growth = space.growth_dir(camp, rho, seed, group, point)
                         prereq = f" {growth}/run.json"
                         restart = " restart_in=$(abspath " + str(space.restart_file(growth, phi)) + ")"
+                    graph.append({"kind": "run", "target": f"{folder}/result.json",
+                                  "after": growth_target if c.mode == "yes" else None,
+                                  "values": ident | {"phi": phi}})
                     rules += [f"{folder}/run.json:{prereq} | {config} $(VENV_STAMP) $(PLUGIN_DEP)",
                               f"\t$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) "
                               f"rho={rho} seed={seed} phi={phi}{restart} {args} {plugin_arg}", ""]
@@ -733,8 +766,16 @@ def write_mk(campaign: Campaign) -> Path:
                 f"--sweep {_q(' '.join(c.sweep))} $(addsuffix /fits.json,$(PAPER_DIRS))"]
     out += ["", f"{config}:", "\t@mkdir -p $(@D)",
             "\t@printf '%s\\n' $(CONFIG_LINES) > $@.tmp && mv $@.tmp $@", ""]
-    text = "\n".join(out + rules) + "\n"
-    path = Path(c.build) / ".plan" / (hashlib.md5(text.encode()).hexdigest()[:16] + ".mk")
+    graph_text = json.dumps({"campaign": camp, "mode": c.mode, "ways": int(s["SCAN_WAYS"]),
+                             "offsets": [int(v) for v in s["SCAN_OFFSETS"].split()],
+                             "nodes": graph}, indent=1) + "\n"
+    out.append(f"PLAN_GRAPH := {_publish(c.build, graph_text, '.graph.json')}")
+    return _publish(c.build, "\n".join(out + rules) + "\n", ".mk")
+
+
+def _publish(build, text: str, suffix: str) -> Path:
+    """BUILD/.plan/<md5 of text><suffix>, written once (via a temporary file); its path."""
+    path = Path(build) / ".plan" / (hashlib.md5(text.encode()).hexdigest()[:16] + suffix)
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
