@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from workflow.cluster import (Job, critical_path, growth_steps, job_graph, measured_rate,
-                              ranks_for, run_cost, schedule)
+                              ranks_for, run_cost, schedule, stage_rates)
 from workflow.scan import max_rounds
 from workflow.params import validate
 
@@ -44,6 +44,27 @@ def test_the_rate_is_that_of_the_campaign_s_pair_style(fake_bench):
     assert measured_rate(old, "granular")[0] == 5e6
     with pytest.raises(ValueError, match="pair style disk"):
         measured_rate(old, "disk")
+
+
+def test_growths_and_relaxations_cost_their_own_measured_rates(fake_bench):
+    """A bench with whole runs of both stages (section 1) gives each stage its own rate, the
+    2-rank efficiency still from the scaling points; without them both take the MD rate."""
+    bench = json.loads(fake_bench.read_text())
+    assert stage_rates(bench, "disk") == {
+        "growth": 1.0e7, "relaxation": 1.0e7, "efficiency_2_ranks": 0.9,
+        "source": "MD loops at N = 32768 on 1 rank (make bench, section 5)"}
+    bench["md_throughput"] = {"N": 4096, "phi": 0.85,
+                              "growth_project": {"whole_run_rate": 4e7, "ranks": 1},
+                              "relax_project": {"whole_run_rate": 1.5e7, "ranks": 1}}
+    rates = stage_rates(bench, "disk")
+    assert (rates["growth"], rates["relaxation"], rates["efficiency_2_ranks"]) == (4e7, 1.5e7, 0.9)
+    growth = "c/rho-1.4/branch-k/seed-1/growth/run.json"
+    nodes = [{"kind": "growth", "target": growth, "after": None, "values": _values("1.4", 1, "0.86")},
+             {"kind": "run", "target": "c/rho-1.4/branch-k/phi-0.86/seed-1/result.json",
+              "after": growth, "values": _values("1.4", 1, "0.86")}]
+    jobs, _ = job_graph(_graph("yes", nodes), BASE, bench, 50.0, 32)
+    assert jobs[0].seconds[0] == pytest.approx(jobs[0].atom_steps[0] / 4e7)
+    assert jobs[1].seconds[0] == pytest.approx(jobs[1].atom_steps[0] / 1.5e7)
 
 
 @pytest.mark.lammps

@@ -21,11 +21,12 @@ everything into the report.
   later rounds nothing to do (their tasks end at once).
 
 Wall times come from the atom-steps of each task (growth from the parameters, relaxation from
-RELAX_T) and the rate per rank measured by ``make bench`` (the rate at the largest N on 1 rank,
-and the 2-rank efficiency).  The wall time on C cores is that of a list schedule of the tasks
-(the longest remaining chain first), never less than the graph's critical path.  A job cut
-by its wall time is resubmitted with the rest (``submit.sh`` again): finished products are up
-to date, an interrupted run resumes from its last checkpoint.
+RELAX_T) and the rates per rank measured by ``make bench`` (:func:`stage_rates`: a growth's
+and a relaxation's whole-run rate on 1 rank, and the 2-rank efficiency).  The wall time on
+C cores is that of a list schedule of the tasks (the longest remaining chain first), never
+less than the graph's critical path.  A job cut by its wall time is resubmitted with the rest
+(``submit.sh`` again): finished products are up to date, an interrupted run resumes from its
+last checkpoint.
 """
 from __future__ import annotations
 
@@ -42,7 +43,7 @@ from .params import PARAMS, ParameterError, growth_steps, time_step, validate
 from .run import parse_assignments
 from .scan import max_rounds
 
-__all__ = ["growth_steps", "run_cost", "measured_rate", "ranks_for", "Job", "job_graph",
+__all__ = ["growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "ranks_for", "Job", "job_graph",
            "schedule", "estimate", "write_slurm", "main"]
 
 #: Disks per MPI rank below which more ranks stop paying (2D, short-ranged contacts).
@@ -82,6 +83,28 @@ def measured_rate(bench: dict, pair: str = "disk") -> tuple[float, float, int]:
     return one[0], efficiency, n_max
 
 
+#: The runs of make bench's section 1 (whole runs, checkpoints and output included) by pair style.
+_BENCH_RUNS = {"disk": "project", "granular": "granular"}
+
+
+def stage_rates(bench: dict, pair: str = "disk") -> dict:
+    """Atom-steps/s on one rank of a growth and of a relaxation, the 2-rank efficiency, and
+    where they come from.  The whole-run rates of make bench's growth and relaxation (section
+    1: a jammed relaxation costs about 3 times a growth per atom-step, checkpoints included);
+    a bench without them gives the MD-loop rate at its largest N (section 5) to both."""
+    rate, efficiency, n_ref = measured_rate(bench, pair)
+    runs = bench.get("md_throughput", {})
+    tag = _BENCH_RUNS.get(pair)
+    growth, relax = runs.get(f"growth_{tag}"), runs.get(f"relax_{tag}")
+    if growth and relax and growth.get("ranks", 1) == 1 and relax.get("ranks", 1) == 1:
+        return {"growth": growth["whole_run_rate"], "relaxation": relax["whole_run_rate"],
+                "efficiency_2_ranks": efficiency,
+                "source": f"whole runs at N = {runs['N']}, phi = {runs['phi']} on 1 rank "
+                          f"(make bench, section 1); 2-rank efficiency at N = {n_ref}"}
+    return {"growth": rate, "relaxation": rate, "efficiency_2_ranks": efficiency,
+            "source": f"MD loops at N = {n_ref} on 1 rank (make bench, section 5)"}
+
+
 def ranks_for(n: int, cores_per_node: int) -> int:
     """MPI ranks for N disks: about ATOMS_PER_RANK disks per rank, at most one node."""
     return max(1, min(cores_per_node, n // ATOMS_PER_RANK))
@@ -115,10 +138,11 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
               cores_per_node: int) -> tuple[list[Job], dict]:
     """The jobs of a campaign's graph (workflow.plan's PLAN_GRAPH) with their estimated
     cost; and the rates used."""
-    rate, efficiency, n_ref = measured_rate(bench, str(base.get("pair", PARAMS["pair"].default)))
+    rates = stage_rates(bench, str(base.get("pair", PARAMS["pair"].default)))
 
-    def seconds(steps, ranks):
-        return steps / (rate * ranks * (1.0 if ranks == 1 else efficiency))
+    def seconds(steps, ranks, stage):
+        eff = 1.0 if ranks == 1 else rates["efficiency_2_ranks"]
+        return steps / (rates[stage] * ranks * eff)
 
     jobs: list[Job] = []
     by_growth: dict[str, Job] = {}
@@ -131,7 +155,7 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
         if node["kind"] == "growth":
             steps = p["N"] * growth_steps(p)
             job = Job(f"growth-{label}", "growth", [node["target"]], ranks,
-                      [seconds(steps, ranks)], [steps])
+                      [seconds(steps, ranks, "growth")], [steps])
             by_growth[node["target"]] = job
             jobs.append(job)
         elif node["kind"] == "run" and node["after"] is None:   # BRANCH = no
@@ -139,10 +163,10 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
             if job is None:
                 job = runs_by_ranks[ranks] = Job(f"runs-np{ranks}", "runs", [], ranks, [], [])
                 jobs.append(job)
-            steps = run_cost(p, relax_t)
+            grow = p["N"] * growth_steps(p)
             job.targets.append(node["target"])
-            job.seconds.append(seconds(steps, ranks))
-            job.atom_steps.append(steps)
+            job.seconds.append(seconds(grow, ranks, "growth") + seconds(relax, ranks, "relaxation"))
+            job.atom_steps.append(grow + relax)
         elif node["kind"] == "run":                                # BRANCH = yes
             growth = by_growth[node["after"]]
             name = growth.name.replace("growth-", "branches-", 1)
@@ -151,7 +175,7 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
                 job = Job(name, "runs", [], ranks, [], [], after=[growth.name])
                 jobs.append(job)
             job.targets.append(node["target"])
-            job.seconds.append(seconds(relax, ranks))
+            job.seconds.append(seconds(relax, ranks, "relaxation"))
             job.atom_steps.append(relax)
         elif node["kind"] == "scan":
             previous = by_growth[node["after"]].name
@@ -163,7 +187,8 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
                     continue
                 kind = "round" if r <= rounds else "above"
                 job = Job(f"{kind}{r if kind == 'round' else ''}-{label}", kind,
-                          [node["target"]] * width, ranks, [seconds(relax, ranks)] * width,
+                          [node["target"]] * width, ranks,
+                          [seconds(relax, ranks, "relaxation")] * width,
                           [relax] * width, after=[previous], make_vars=f"SCAN_ROUND={r}",
                           task_var=True)
                 jobs.append(job)
@@ -172,8 +197,8 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
                             after=[previous]))
         else:
             raise ValueError(f"graph node of unknown kind {node['kind']!r}")
-    return jobs, {"rate_per_rank": rate, "rate_measured_at_N": n_ref,
-                  "efficiency_2_ranks": efficiency}
+    return jobs, {"rate_growth": rates["growth"], "rate_relaxation": rates["relaxation"],
+                  "efficiency_2_ranks": rates["efficiency_2_ranks"], "rates_from": rates["source"]}
 
 
 def critical_path(jobs: list[Job]) -> tuple[float, list[str]]:
@@ -293,7 +318,8 @@ def write_slurm(jobs: list[Job], est: dict, out: Path, make_args: str, repo: Pat
         lines += [
             f"# {job.kind}: {len(job.targets)} task(s) on {job.ranks} MPI rank(s) each; "
             f"estimated {job.longest / 3600:.2f} h for the longest at "
-            f"{est['rate_per_rank']:.3g} atom-steps/s per rank (make bench)"
+            f"{est['rate_growth']:.3g} (growth) and {est['rate_relaxation']:.3g} (relaxation) "
+            f"atom-steps/s per rank (make bench)"
             + ("; capped at the maximum wall time: submit again and every run resumes from "
                "its last checkpoint" if wanted > max_wall_hours * 3600 else ""),
             "set -euo pipefail",
@@ -337,10 +363,11 @@ def summary(est: dict) -> str:
     n_ranks = sorted({j["ranks"] for j in est["jobs"]})
     scan = f", scans in {est['ways']} way(s) per round" if est["mode"] == "scan" else ""
     return (f"{len(est['jobs'])} jobs ({est['tasks']} tasks{scan}), {est['atom_steps']:.3e} "
-            f"atom-steps, {est['core_hours']:.0f} core-hours at {est['rate_per_rank']:.3g} "
-            f"atom-steps/s per rank (measured at N = {est['rate_measured_at_N']}, 2-rank "
-            f"efficiency {est['efficiency_2_ranks']:.2f}), relaxations of {est['relax_t']:g} t_u "
-            f"assumed, every round of every scan counted; ranks per job {n_ranks}\n"
+            f"atom-steps, {est['core_hours']:.0f} core-hours at {est['rate_growth']:.3g} "
+            f"(growth) and {est['rate_relaxation']:.3g} (relaxation) atom-steps/s per rank "
+            f"({est['rates_from']}: {est['efficiency_2_ranks']:.2f}), relaxations of "
+            f"{est['relax_t']:g} t_u assumed, every round of every scan counted; ranks per job "
+            f"{n_ranks}\n"
             f"critical path {_duration(est['critical_path_hours'])} "
             f"({' > '.join(est['critical_path'])}); wall time on {est['cores']} cores "
             f"{_duration(est['wall_hours'])}")
