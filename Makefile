@@ -134,15 +134,15 @@ help:
 	@python3 -m workflow.plan help --build '$(BUILD)' --preset '$(PRESET)' 'JOBS=$(JOBS)' $(PLAN_GIVEN)
 
 # ---- bookkeeping -----------------------------------------------------------------------------
-# replace $@ by the shell's $tmp only if the content changed (a unique name per shell: several
-# makes, e.g. cluster jobs, may share one campaign folder)
+# replace $@ by the shell's $tmp only if the content changed (a unique name per host and shell:
+# several makes, e.g. cluster jobs on several nodes, may share one campaign folder)
 PUBLISH = if cmp -s $$tmp $@; then rm $$tmp; else mv $$tmp $@; fi
 # the settings of the scans (the grid itself keys the scan-<key> folders; the offsets and far
 # points decide which branches a scan relaxes) and of the analysis, rewritten when they change
 $(CAMPAIGN)/scan.txt: FORCE | $(CAMPAIGN)/config.txt
-	@tmp=$@.$$$$.tmp; printf '%s\n' $(SCAN_SETTINGS) > $$tmp; $(PUBLISH)
+	@tmp=$@.$$(uname -n).$$$$.tmp; printf '%s\n' $(SCAN_SETTINGS) > $$tmp; $(PUBLISH)
 $(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
-	@tmp=$@.$$$$.tmp; printf '%s\n' "GBIN=$(GBIN)" > $$tmp; $(PUBLISH)
+	@tmp=$@.$$(uname -n).$$$$.tmp; printf '%s\n' "GBIN=$(GBIN)" > $$tmp; $(PUBLISH)
 
 # ---- analysis of one run (the simulation rules are the plan's) -------------------------------
 $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
@@ -194,12 +194,12 @@ estimate: | $(CAMPAIGN)/config.txt
 	@$(PY) -m workflow.cluster estimate $(CLUSTER_ARGS) $(SIM_ARGS)
 ## slurm: SLURM job scripts for the campaign in CAMPAIGN/slurm/ (submit.sh submits them, each
 ##        after the jobs it waits for; make report with the same variables collects the results)
-slurm: | $(CAMPAIGN)/config.txt
+slurm: $(VENV_STAMP) $(PLUGIN_DEP) | $(CAMPAIGN)/config.txt
 	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
 	$(PY) -m workflow.cluster slurm $(CLUSTER_ARGS) --out $(CAMPAIGN)/slurm \
 	  --max-wall-hours $(MAX_WALL_HOURS) $(if $(PARTITION),--partition $(PARTITION)) \
-	  $(if $(ACCOUNT),--account $(ACCOUNT)) $(if $(SLURM_SETUP),--setup '$(SLURM_SETUP)') \
-	  --make-args "$(MAKE_ARGS)" $(SIM_ARGS)
+	  $(if $(ACCOUNT),--account $(ACCOUNT)) --setup $(SLURM_SETUP_WORD) \
+	  --make-args $(MAKE_ARGS_WORD) $(SIM_ARGS)
 ## print-campaign: the campaign folder of these variables
 print-campaign:
 	@echo $(CAMPAIGN)

@@ -208,5 +208,29 @@ def test_the_schedule_keeps_to_the_cores_and_the_order():
     assert critical_path(jobs) == (6.0, ["b", "c"])
     assert schedule(jobs, 2) == pytest.approx(6.0)
     assert schedule(jobs, 1) == pytest.approx(8.0)  # one core: the sum
-    with pytest.raises(ValueError, match="CORES = 1: .* needs 2 ranks"):
+    with pytest.raises(ValueError, match="CORES = 1 in nodes of 1: .* needs 2 ranks"):
         schedule([_job("a", [1.0], ranks=2)], 1)
+    # a job waits for every task of the jobs before it, the longest included
+    assert schedule([_job("a", [1.0, 3.0]), _job("b", [1.0], after=["a"])], 4) == pytest.approx(4.0)
+    # a task runs on one node: three 20-rank tasks on 2 nodes of 32 cores take two rounds
+    three = [_job("a", [1.0] * 3, ranks=20)]
+    assert schedule(three, 64) == pytest.approx(1.0)  # one node of 64
+    assert schedule(three, 64, cores_per_node=32) == pytest.approx(2.0)
+    with pytest.raises(ValueError, match="needs 40 ranks on one node"):
+        schedule([_job("a", [1.0], ranks=40)], 64, cores_per_node=32)
+
+
+def test_job_setup_and_campaign_variables_reach_the_scripts_as_written(tmp_path, fake_bench):
+    setup = 'export TAG="a b"; echo "$HOME" # a comment'
+    proc = make("slurm", "PRESET=smoke", "RHOS=1.4", "PHIS=0.84", f"SLURM_SETUP={setup}",
+                "ACCOUNT=proj1", f"BENCH_JSON={fake_bench}", build=tmp_path)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    (script,) = tmp_path.glob("smoke-*/slurm/runs-np1.sbatch")
+    text = script.read_text()
+    lines = text.splitlines()
+    assert setup in lines and lines.index(setup) < lines.index("set -euo pipefail")
+    assert "#SBATCH --account=proj1" in lines
+    subprocess.run(["bash", "-n", str(script)], check=True)
+    submit = script.with_name("submit.sh")
+    subprocess.run(["bash", "-n", str(submit)], check=True)
+    assert "--hold" in submit.read_text() and "scontrol release" in submit.read_text()

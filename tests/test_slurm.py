@@ -8,6 +8,7 @@ installs them, so CI always runs these tests).
 """
 import json
 import os
+import re
 import subprocess
 import time
 from pathlib import Path
@@ -102,6 +103,11 @@ YES = ("PRESET=smoke", "BRANCH=yes", "RHOS=1.4", "SEEDS=1 2", "PHIS=0.84 0.86 0.
 def test_branches_wait_for_their_growth_through_slurm(slurm, bench, tmp_path):
     states = through_slurm(slurm, tmp_path / "slurm", bench, YES)
     assert len(states) == 2 * (1 + 3)  # per seed: the growth, then an array of 3 branches
+    growth_logs = list((tmp_path / "slurm").glob("smoke-*/slurm/growth-*.out"))
+    branch_logs = list((tmp_path / "slurm").glob("smoke-*/slurm/branches-*.out"))
+    assert len(growth_logs) == 2 and all("finished: growth" in p.read_text() for p in growth_logs)
+    assert all("finished: relaxation" in p.read_text() and "finished: growth" not in p.read_text()
+               for p in branch_logs) and len(branch_logs) == 6
     make(tmp_path / "slurm", "rhos", *YES)
     make(tmp_path / "plain", "rhos", *YES)
     assert same_results(tmp_path / "slurm", tmp_path / "plain",
@@ -130,6 +136,12 @@ def test_a_scan_in_rounds_through_slurm_equals_the_scan_of_plain_make(slurm, ben
         assert a[key] == b[key], key
     assert [(r["phi"], r["jammed"]) for r in a["runs"]] == [(r["phi"], r["jammed"]) for r in b["runs"]]
     assert a["bracket"][1] is not None and len(a["rounds"]) <= rounds
+    # the rounds' tasks made every relaxation side by side, the record job none
+    logs = (tmp_path / "slurm").glob("smoke-*/slurm/*.out")
+    relaxed = [m.group(1) for p in logs for m in re.finditer(r"phi = (\S+) relaxed", p.read_text())]
+    assert sorted(relaxed) == sorted(r["phi"] for r in a["runs"])
+    (record_log,) = (tmp_path / "slurm").glob("smoke-*/slurm/record-*.out")
+    assert "finished: relaxation" not in record_log.read_text()
     assert same_results(tmp_path / "slurm", tmp_path / "plain",
                         "smoke-*/rho-1.4/scan-*/phi-*/seed-*/result.json") == len(a["runs"])
 

@@ -213,14 +213,17 @@ def critical_path(jobs: list[Job]) -> tuple[float, list[str]]:
     return length, chain
 
 
-def schedule(jobs: list[Job], cores: int) -> float:
-    """Wall time [s] of the tasks on ``cores`` cores: a list schedule (a task starts when every
-    task of the jobs it waits for has ended and its ranks are free; among ready tasks the one
-    with the longest chain after it first)."""
-    if any(j.ranks > cores for j in jobs):
+def schedule(jobs: list[Job], cores: int, cores_per_node: int | None = None) -> float:
+    """Wall time [s] of the tasks on ``cores`` cores in nodes of ``cores_per_node`` (default:
+    one node): a list schedule (a task starts when every task of the jobs it waits for has
+    ended and one node has its ranks free; among ready tasks the one with the longest chain
+    after it first)."""
+    per_node = min(cores, cores_per_node or cores)
+    nodes = [per_node] * (cores // per_node) + ([cores % per_node] if cores % per_node else [])
+    if any(j.ranks > per_node for j in jobs):
         big = max(jobs, key=lambda j: j.ranks)
-        raise ValueError(f"CORES = {cores}: a job of this campaign ({big.name}) needs "
-                         f"{big.ranks} ranks")
+        raise ValueError(f"CORES = {cores} in nodes of {per_node}: a job of this campaign "
+                         f"({big.name}) needs {big.ranks} ranks on one node")
     tail: dict[str, float] = {}
     for job in reversed(jobs):  # the longest chain from a job's start to the end
         after = [tail[d.name] for d in jobs if job.name in d.after]
@@ -240,27 +243,30 @@ def schedule(jobs: list[Job], cores: int) -> float:
     for job in jobs:
         if not job.after:
             release(job)
-    now, free, running = 0.0, cores, []
+    now, free, running = 0.0, list(nodes), []
     while ready or running:
         deferred = []
         while ready:
             item = heapq.heappop(ready)
             job = item[4]
-            if job.ranks <= free:
-                free -= job.ranks
-                heapq.heappush(running, (now + item[3], job.name, item[2], job))
+            node = next((k for k, f in enumerate(free) if f >= job.ranks), None)
+            if node is not None:
+                free[node] -= job.ranks
+                heapq.heappush(running, (now + item[3], job.name, item[2], node, job))
             else:
                 deferred.append(item)
         for item in deferred:
             heapq.heappush(ready, item)
-        end, name, _, job = heapq.heappop(running)
-        now, free = end, free + job.ranks
-        left[name] -= 1
-        if left[name] == 0:
-            for d in dependents[name]:
-                waiting[d.name] -= 1
-                if waiting[d.name] == 0:
-                    release(d)
+        now = running[0][0]
+        while running and running[0][0] == now:  # every task that ends now, then start more
+            _, name, _, node, job = heapq.heappop(running)
+            free[node] += job.ranks
+            left[name] -= 1
+            if left[name] == 0:
+                for d in dependents[name]:
+                    waiting[d.name] -= 1
+                    if waiting[d.name] == 0:
+                        release(d)
     return now
 
 
@@ -279,7 +285,8 @@ def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_nod
         "tasks": sum(len(j.targets) for j in jobs),
         "atom_steps": sum(sum(j.atom_steps) for j in jobs),
         "core_hours": core_seconds / 3600, "critical_path_hours": path / 3600,
-        "critical_path": chain, "wall_hours": schedule(jobs, cores) / 3600,
+        "critical_path": chain, "cores_per_node": cores_per_node,
+        "wall_hours": schedule(jobs, cores, cores_per_node) / 3600,
     }, jobs
 
 
@@ -322,10 +329,11 @@ def write_slurm(jobs: list[Job], est: dict, out: Path, make_args: str, repo: Pat
             f"atom-steps/s per rank (make bench)"
             + ("; capped at the maximum wall time: submit again and every run resumes from "
                "its last checkpoint" if wanted > max_wall_hours * 3600 else ""),
-            "set -euo pipefail",
             f"cd {shlex.quote(str(repo.resolve()))}"]
-        lines += [line for line in setup.split(";") if line.strip()]
+        if setup.strip():  # before set -u: module and conda scripts read unset variables
+            lines += ["# SLURM_SETUP", setup]
         lines += [
+            "set -euo pipefail",
             f'target=$(sed -n "$(({task} + 1))p" {shlex.quote(str(targets.resolve()))})',
             f'echo "{job.name} task {task}: ${{target}} on ${{SLURM_NTASKS:-1}} rank(s)"',
             f"make --no-print-directory \"$target\" {make_args} NP=\"${{SLURM_NTASKS:-1}}\" "
@@ -339,15 +347,26 @@ def write_slurm(jobs: list[Job], est: dict, out: Path, make_args: str, repo: Pat
             "# again after a job was cut or cancelled: what has finished is up to date, an",
             "# interrupted run resumes from its checkpoint.  When the queue has drained:",
             f"#   make report {make_args}",
+            "# Every job is submitted held and released at the end, so none can end (and be",
+            "# forgotten by the controller) before the jobs that wait for it are submitted.",
             "set -euo pipefail", 'here=$(cd "$(dirname "$0")" && pwd)',
-            'submit() { sbatch --parsable --kill-on-invalid-dep=yes "$@" | cut -d";" -f1; }',
-            ': > "$here/submitted.txt"']
+            'if [ -s "$here/submitted.txt" ]; then  # two jobs must never work on one run',
+            '  alive=$(squeue -h -o %F | sort -u | grep -Fxf <(cut -d" " -f1 "$here/submitted.txt") || true)',
+            '  if [ -n "$alive" ]; then',
+            '    echo "error: jobs of the last submission are still queued or running:" $alive >&2',
+            '    echo "wait for them, or scancel them, then submit again" >&2; exit 1',
+            '  fi',
+            'fi',
+            'submit() { sbatch --parsable --hold --kill-on-invalid-dep=yes "$@" | cut -d";" -f1; }',
+            ': > "$here/submitted.txt.tmp"']
     for job in jobs:
         dep = (" --dependency=afterok:" + ":".join(f"${ids[a]}" for a in job.after)
                if job.after else "")
         body += [f'{ids[job.name]}=$(submit{dep} "$here/{job.name}.sbatch")',
-                 f'echo "${ids[job.name]} {job.name}" >> "$here/submitted.txt"']
-    body.append(f'echo "{len(jobs)} jobs submitted (job ids in $here/submitted.txt)"')
+                 f'echo "${ids[job.name]} {job.name}" >> "$here/submitted.txt.tmp"']
+    body += ['mv "$here/submitted.txt.tmp" "$here/submitted.txt"',
+             'scontrol release $(cut -d" " -f1 "$here/submitted.txt" | paste -sd, -)',
+             f'echo "{len(jobs)} jobs submitted (job ids in $here/submitted.txt)"']
     submit = out / "submit.sh"
     submit.write_text("\n".join(body) + "\n")
     submit.chmod(0o755)
@@ -387,7 +406,7 @@ def main(argv=None) -> int:
     parser.add_argument("--max-wall-hours", type=float, default=48.0)
     parser.add_argument("--partition")
     parser.add_argument("--account")
-    parser.add_argument("--setup", default="", help="commands before make in every job (;-separated)")
+    parser.add_argument("--setup", default="", help="shell commands before make in every job")
     parser.add_argument("assignments", nargs="*", help="name=value campaign parameters")
     args = parser.parse_intermixed_args(argv)
     try:

@@ -32,6 +32,7 @@ import json
 import os
 import re
 import shlex
+import socket
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -174,8 +175,8 @@ SETTINGS: dict[str, Setting] = {s.make: s for s in [
        goals={"slurm"}),
     _S("ACCOUNT", "word", "", "SLURM account charged (empty: the cluster's default)",
        goals={"slurm"}),
-    _S("SLURM_SETUP", "text", "", "commands every job runs before make, ;-separated (e.g. "
-       "\"module load gcc/12\")", goals={"slurm"}),
+    _S("SLURM_SETUP", "text", "", "shell commands every job runs before make (e.g. "
+       "\"module load gcc/12; source $HOME/env.sh\")", goals={"slurm"}),
     _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
        goals={"estimate", "slurm"}),
     _S("BENCH_CAMPAIGN", "text", "", "the campaign whose cost make bench accounts",
@@ -646,6 +647,19 @@ def _sim_args(campaign: Campaign, point: dict) -> str:
     return " ".join(_q(f"{n}={v}") for n, v in campaign.values(point).items())
 
 
+def _make_args(c: Campaign) -> str:
+    """What a cluster job passes to make to land in this campaign: the given variables except
+    the job's own (NP, JOBS) and those of estimate and slurm alone (shell words)."""
+    return " ".join(_q(f"{k}={v}") for k, v in c.given.items()
+                    if k not in ("PRESET", "JOBS", "NP") and not isinstance(
+                        getattr(_setting_of(k), "goals", None), set)) + f" PRESET={c.preset}"
+
+
+def _mk_text(text: str) -> str:
+    """``text`` as the literal value of a Make variable ($ and # escaped)."""
+    return text.replace("$", "$$").replace("#", "\\#")
+
+
 def write_mk(campaign: Campaign) -> Path:
     """Write the plan as Make rules (BUILD/.plan/<md5>.mk, kept if unchanged); return its path."""
     c, s = campaign, campaign.settings
@@ -664,10 +678,10 @@ def write_mk(campaign: Campaign) -> Path:
             "SIM_ARGS := " + " ".join(_q(f"{PARAMS[n].make}={v}") for n, v in c.sim.items()),
            # what a cluster job passes to make to land in this campaign: the given variables
            # except the job's own (NP, JOBS) and those of estimate and slurm alone
-           "MAKE_ARGS := " + " ".join(_q(f"{k}={v}") for k, v in c.given.items()
-                                      if k not in ("PRESET", "JOBS", "NP") and not isinstance(
-                                          getattr(_setting_of(k), "goals", None), set))
-           + f" PRESET={c.preset}",
+           f"MAKE_ARGS := {_make_args(c)}",
+           # the same and the setup of the jobs as one shell word each, for make slurm's recipe
+           f"MAKE_ARGS_WORD := {_mk_text(_q(_make_args(c)))}",
+           f"SLURM_SETUP_WORD := {_mk_text(_q(s['SLURM_SETUP']))}",
            f"COPY_RESULTS := {'yes' if c.own_or_asked() else ''}",
            "SCAN_SETTINGS := " + " ".join(_q(f"{k}={s[k]}") for k in
                                           ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS",
@@ -703,8 +717,9 @@ def write_mk(campaign: Campaign) -> Path:
                         f"| $(VENV_STAMP) $(PLUGIN_DEP)",
                         f"\t$(PY) -m workflow.scan --growth {growth} --runs {runs} --out $@ "
                         f"--np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) $(VERBOSE_FLAG) "
-                        f"--offsets {_q(s['SCAN_OFFSETS'])} --ways {s['SCAN_WAYS']} "
-                        f"--round {s['SCAN_ROUND']} --task {s['SCAN_TASK']} "
+                        f"--offsets {_q(s['SCAN_OFFSETS'])} --ways {int(float(s['SCAN_WAYS']))} "
+                        f"--round {int(float(s['SCAN_ROUND']))} "
+                        f"--task {int(float(s['SCAN_TASK']))} "
                         f"--analysis-code \"$(RUN_ANALYSIS_SRC)\" "
                         f"--always {_q(' '.join(c.far[rho]))} rho={rho} seed={seed} {args} "
                         f"{plugin_arg}", ""]
@@ -778,7 +793,7 @@ def _publish(build, text: str, suffix: str) -> Path:
     path = Path(build) / ".plan" / (hashlib.md5(text.encode()).hexdigest()[:16] + suffix)
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f"{path.name}.{os.getpid()}.tmp")
+        tmp = path.with_name(f"{path.name}.{socket.gethostname()}.{os.getpid()}.tmp")
         tmp.write_text(text)
         tmp.rename(path)
     return path

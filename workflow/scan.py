@@ -226,10 +226,11 @@ def run_scan(args, values: dict) -> dict:
     }
 
 
-def run_task(args, values: dict) -> str | None:
+def run_task(args, values: dict) -> tuple[str, bool] | None:
     """Relax the branch of task ``args.task`` of round ``args.round`` (a cluster job's share of
-    a scan); returns its phi, or None when that task has nothing to do (the search ended in
-    fewer rounds, the round has fewer branches, or it was done before).
+    a scan); returns (its phi, whether it was relaxed now rather than reused), or None when
+    that task has nothing to do (the search ended in fewer rounds, or the round has fewer
+    branches).
 
     The rounds before it must be finished (a cluster job depends on its previous round).
     """
@@ -258,10 +259,12 @@ def run_task(args, values: dict) -> str | None:
             raise RuntimeError(f"round {last} (the points above phi_c) started before the "
                                f"search of {args.growth} had ended")
         todo = points_above(n, j, args.offsets, _always_indices(args, phis))
-    if args.task >= len(todo) or todo[args.task] in known:
+    if args.task >= len(todo):
         return None
-    _relax(phis[todo[args.task]], args, values)
-    return phis[todo[args.task]]
+    phi = phis[todo[args.task]]
+    made = not (space.run_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
+    _relax(phi, args, values)  # a finished run is reused (analysed again if stale)
+    return phi, made
 
 
 def main(argv=None) -> int:
@@ -299,9 +302,10 @@ def main(argv=None) -> int:
         if "rho" not in values or "seed" not in values:
             raise ParameterError(["rho=... and seed=... are required"])
         if args.round:
-            phi = run_task(args, values)
+            done = run_task(args, values)
             print(f"[scan {args.growth}] round {args.round} task {args.task}: "
-                  + (f"phi = {phi} relaxed" if phi else "nothing to do"), flush=True)
+                  + (f"phi = {done[0]} {'relaxed' if done[1] else 'reused'}" if done
+                     else "nothing to do"), flush=True)
             return 0
         record = run_scan(args, values)
     except ParameterError as exc:
