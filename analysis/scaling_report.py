@@ -131,18 +131,25 @@ def finite_size_section(items, form_kind=SIZE):
     return ["".join(header) + ".", ""] + lines, fits, extrapolated
 
 
-def _change(small, large, paper) -> tuple[str, str]:
-    """(kind, text) of the change of a quantity between two settings against the paper:
-    kind is "toward", "away" (more than two combined errors) or "flat"."""
+def _change(small, large, paper) -> tuple[str, str, float]:
+    """(kind, text, reach) of the change of a quantity between two settings against the paper:
+    kind is "toward", "away" (more than two combined errors) or "flat"; reach is the largest
+    change the two values allow (|change| + 2 combined errors)."""
     (v0, e0), (v1, e1) = small, large
     if not all(map(math.isfinite, (v0, v1, paper))):
-        return "none", "no value"
+        return "none", "no value", math.nan
     err = math.hypot(e0 if math.isfinite(e0) else 0.0, e1 if math.isfinite(e1) else 0.0)
     change = v1 - v0
+    reach = abs(change) + 2 * err
     if abs(change) <= 2 * err:
-        return "flat", f"{change:+.3g} (within 2 errors, {err:.2g})"
+        return "flat", f"{change:+.3g} (within 2 errors, {err:.2g})", reach
     kind = "toward" if abs(v1 - paper) < abs(v0 - paper) else "away"
-    return kind, f"{change:+.3g} ({abs(change) / err:.1f} errors, {kind} the paper)"
+    text = f"{change:+.3g} ({abs(change) / err:.1f} errors, {kind} the paper"
+    if kind == "toward":
+        gap = abs(v0 - paper)
+        text += (f", {100 * abs(change) / gap:.0f} % of the gap" if abs(change) <= gap else
+                 ", past it")
+    return kind, text + ")", reach
 
 
 def literature_lines(fits_by_rho) -> list[str]:
@@ -167,23 +174,36 @@ def literature_lines(fits_by_rho) -> list[str]:
 
 
 def _verdict(base, paper, size, rate) -> str:
-    """Whether size, rate, both or neither explain a disagreement of ``base`` with the paper."""
+    """Whether size, rate, both or neither explain a disagreement of ``base`` with the paper.
+
+    A change within its errors still bounds what that setting can do over the span: when the
+    gap to the paper is larger than every such bound (|change| + 2 errors), neither explains
+    it at this span; otherwise the span cannot tell."""
     value, err = base
     if not (math.isfinite(value) and math.isfinite(paper)):
         return "cannot tell (no value)"
-    if abs(value - paper) <= 2 * (err if math.isfinite(err) else 0.0):
+    gap = abs(value - paper)
+    if gap <= 2 * (err if math.isfinite(err) else 0.0):
         return "agrees at the base point (within 2 errors)"
-    toward = [name for name, (kind, _) in (("size", size), ("rate", rate)) if kind == "toward"]
-    away = [name for name, (kind, _) in (("size", size), ("rate", rate)) if kind == "away"]
+    named = (("size", size), ("rate", rate))
+    toward = [name for name, change in named if change[0] == "toward"]
+    away = [name for name, change in named if change[0] == "away"]
     if toward:
         return " and ".join(toward) + (" move" if len(toward) > 1 else " moves") + \
             " it toward the paper" + (f"; {' and '.join(away)} away" if away else "")
     if away:
         return "neither: " + " and ".join(away) + (" move" if len(away) > 1 else " moves") + \
             " it away from the paper"
-    measured = [name for name, (kind, _) in (("size", size), ("rate", rate)) if kind == "flat"]
-    return ("cannot tell at this span (" + " and ".join(measured) + " change it by less than "
-            "2 errors)") if measured else "cannot tell (no size or rate slice)"
+    flat = [(name, change[2]) for name, change in named if change[0] == "flat"]
+    if not flat:
+        return "cannot tell (no size or rate slice)"
+    names = " and ".join(name for name, _ in flat)
+    reach = max(bound for _, bound in flat)
+    if gap > reach:
+        return (f"neither at this span: {names} change it by at most {reach:.2g}, the gap to "
+                f"the paper is {gap:.2g}")
+    return (f"cannot tell at this span ({names} change it by less than 2 errors, at most "
+            f"{reach:.2g}, against a gap of {gap:.2g})")
 
 
 def _exponent(fits, name):
@@ -236,7 +256,7 @@ def summary_section(base_fits, size_items, rate_items) -> list[str]:
     for name, value in base.items():
         if name not in paper:
             continue
-        none = ("none", "-")
+        none = ("none", "-", math.nan)
         size = _change(value, large[name], paper[name]) if name in large else none
         rate = _change(value, slow[name], paper[name]) if name in slow else none
         lines.append(f"| {name} | {fmt_pm(*value)} | {size[1]} | {rate[1]} | {paper[name]:g} | "
@@ -245,8 +265,14 @@ def summary_section(base_fits, size_items, rate_items) -> list[str]:
             "For every quantity of Tables 1 and 2: its value at the base point, its change to "
             "the largest N and to the slowest growth (significant when beyond two combined "
             "errors), the paper's value, and the verdict: which change moves it toward the "
-            "paper, or neither, or 'cannot tell' when the changes are within the errors.", ""] \
-        + lines + [""]
+            "paper (and how much of the gap it closes), or neither (a change away from it, or "
+            "changes within their errors whose largest possible size, |change| + 2 errors, is "
+            "smaller than the gap), or 'cannot tell' when that bound reaches the paper.", ""] \
+        + lines + ["", "A_p/k_n is not like for like: ours is of order 2 as a contact network "
+                   "of z ≈ 4 implies, the paper's about 40 times smaller, a normalisation of "
+                   "its pressure that its text does not state (the reproduction report, "
+                   "\"The paper's own numbers\"); its row tests only whether size or rate "
+                   "could close a gap of that size.", ""]
 
 
 def extreme_value_lines(items, rhos) -> list[str]:

@@ -118,3 +118,23 @@ def test_extreme_value_growth_of_a_m_is_detected(tmp_path, synthetic_runs):
             tmp_path / f"f{n}", synthetic_runs(1.4, 0.845, a_m=3.0)))))
     assert "growth seen" in extreme_value_lines(growing, ["1.4"])[-1]
     assert "no significant change" in extreme_value_lines(flat, ["1.4"])[-1]
+
+
+def test_verdict_separates_toward_neither_and_cannot_tell():
+    """The summary's verdict: a significant change toward the paper names its setting; flat
+    changes whose largest possible size is below the gap mean neither; otherwise cannot tell."""
+    from analysis.scaling_report import _change, _verdict
+
+    base, paper = (1.00, 0.01), 1.20
+    toward = _change(base, (1.10, 0.01), paper)
+    assert toward[0] == "toward" and "50 % of the gap" in toward[1]
+    assert _verdict(base, paper, toward, _change(base, (1.0, 0.01), paper)) \
+        == "size moves it toward the paper"
+    small_flat = _change(base, (1.01, 0.01), paper)  # reach 0.01 + 2 * 0.014 < gap 0.2
+    assert _verdict(base, paper, small_flat, small_flat).startswith("neither at this span")
+    wide_flat = _change(base, (1.05, 0.2), paper)  # reach 0.05 + 2 * 0.2 > gap 0.2
+    assert _verdict(base, paper, wide_flat, ("none", "-", float("nan"))).startswith(
+        "cannot tell at this span (size")
+    away = _change(base, (0.9, 0.01), paper)
+    assert _verdict(base, paper, away, small_flat) == "neither: size moves it away from the paper"
+    assert _verdict((1.19, 0.01), paper, away, away).startswith("agrees at the base point")
