@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 from .fitting import Fit
 
 __all__ = ["ScalingFit", "finite_size_form", "rate_form", "fit_finite_size", "fit_rate", "predict",
-           "OMEGA_LITERATURE"]
+           "pooled_scatter_errors", "OMEGA_LITERATURE"]
 
 #: 1/(nu d) with nu ~ 0.7 in d = 2 (O'Hern et al. 2003).
 OMEGA_LITERATURE = 1.0 / (0.7 * 2)
@@ -37,6 +37,8 @@ class ScalingFit(Fit):
 
     covariance: list = field(default_factory=list)
     chi2_dof: float = math.nan
+    #: parameters held fixed (not fitted, no error), passed to the form by name
+    fixed: dict = field(default_factory=dict)
 
 
 def finite_size_form(n, phi_inf, a, omega):
@@ -49,28 +51,87 @@ def rate_form(g, phi_0, b, c):
     return phi_0 - b * np.asarray(g, float) ** c
 
 
-def _fit(form, x, y, err, p0, names, bounds, min_points=3) -> ScalingFit:
+def _fit(form, x, y, err, p0, names, bounds, min_points=3, fixed=None) -> ScalingFit:
+    fixed = dict(fixed or {})
     x, y, err = (np.asarray(v, float) for v in (x, y, err))
     ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(err) & (err > 0)
     x, y, err = x[ok], y[ok], err[ok]
     if len(x) < min_points:
         raise ValueError(f"{form.__name__} needs >= {min_points} points with errors, got {len(x)}")
-    popt, pcov = curve_fit(form, x, y, p0=p0, sigma=err, absolute_sigma=True, bounds=bounds,
+
+    def model(xv, *params):
+        return form(xv, *params, **fixed)
+
+    popt, pcov = curve_fit(model, x, y, p0=p0, sigma=err, absolute_sigma=True, bounds=bounds,
                            maxfev=20000)
-    resid = (y - form(x, *popt)) / err
+    resid = (y - model(x, *popt)) / err
     errors = np.sqrt(np.clip(np.diag(pcov), 0, None))
     dof = len(x) - len(popt)
     return ScalingFit(dict(zip(names, map(float, popt))), dict(zip(names, map(float, errors))),
                       len(x), float(np.sqrt(np.mean(resid ** 2))), pcov.tolist(),
-                      float(np.sum(resid ** 2) / dof) if dof > 0 else math.nan)
+                      float(np.sum(resid ** 2) / dof) if dof > 0 else math.nan, fixed)
 
 
-def fit_finite_size(n, phi_c, err) -> Fit:
-    """phi_inf, a, omega of phi_c(N) = phi_inf - a N^-omega, weighted by ``err``."""
+def fit_finite_size(n, phi_c, err, omega=None) -> Fit:
+    """phi_inf, a, omega of phi_c(N) = phi_inf - a N^-omega, weighted by ``err``; with
+    ``omega`` given, only phi_inf and a are fitted (from >= 2 points) at that omega."""
     n, phi_c = np.asarray(n, float), np.asarray(phi_c, float)
+    if omega is not None:
+        if not 0.05 <= omega <= 3.0:
+            raise ValueError(f"omega = {omega} is outside 0.05 ... 3")
+        return _fit(finite_size_form, n, phi_c, err, (float(np.max(phi_c)) + 0.005, 0.05),
+                    ("phi_inf", "a"), ([0.5, -10.0], [1.0, 10.0]), min_points=2,
+                    fixed={"omega": float(omega)})
     p0 = (float(np.max(phi_c)) + 0.005, 0.05, 0.7)
     return _fit(finite_size_form, n, phi_c, err, p0, ("phi_inf", "a", "omega"),
                 ([0.5, -10.0, 0.05], [1.0, 10.0, 3.0]))
+
+
+def pooled_scatter_errors(sizes, per_packing, resolution, exponent=0.5):
+    """Standard errors of the mean phi_c of each point from the seed scatter pooled over the
+    points, instead of each point's own few seeds.
+
+    The scatter of phi_c between packings of N disks is modelled as s (N / N_0)^-exponent
+    (exponent 1/2, a central-limit assumption: phi_c of a packing averages over ~N regions; a
+    width falling like N^-1/(nu d) = N^-0.71 would give smaller errors at large N, so 1/2 is
+    the cautious choice; 0 for points at one N).  s^2 is the pooled variance
+    sum_i sum_k (phi_ik - mean_i)^2 (N_i / N_0)^(2 exponent) / sum_i (n_i - 1).  The error of
+    point i adds the grid's resolution (bracket width / sqrt 12 per packing) in quadrature:
+    sqrt((s^2 (N_0 / N_i)^(2 exponent) + resolution_i^2 / 12) / n_i).
+
+    Parameters
+    ----------
+    sizes : sequence of float
+        N of each point (N_0 is the first).
+    per_packing : sequence of sequence of float
+        phi_c of each packing (seed) of each point.
+    resolution : sequence of float
+        the bracket width (grid step) of each point.
+    exponent : float
+        the scatter's power of N.
+
+    Returns
+    -------
+    errors : numpy.ndarray
+        one standard error per point (nan where a point has no packing).
+    s : float
+        the pooled scatter at N_0 (nan without a point of >= 2 packings).
+    dof : int
+        the degrees of freedom of s.
+    """
+    sizes = np.asarray(sizes, float)
+    n0 = sizes[0]
+    squares, dof = 0.0, 0
+    for size, values in zip(sizes, per_packing):
+        values = np.asarray(values, float)
+        if len(values) >= 2:
+            squares += float(np.sum((values - values.mean()) ** 2)) * (size / n0) ** (2 * exponent)
+            dof += len(values) - 1
+    s2 = squares / dof if dof else math.nan
+    errors = np.array([math.sqrt((s2 * (n0 / size) ** (2 * exponent) + step ** 2 / 12) / len(v))
+                       if len(v) else math.nan
+                       for size, v, step in zip(sizes, per_packing, resolution)])
+    return errors, math.sqrt(s2), dof
 
 
 def fit_rate(g, phi_c, err) -> Fit:
@@ -82,15 +143,17 @@ def fit_rate(g, phi_c, err) -> Fit:
 
 
 def predict(form, fit: Fit, x) -> tuple[float, float]:
-    """(value, standard error) of ``form`` at ``x`` with the fitted parameters (delta method)."""
+    """(value, standard error) of ``form`` at ``x`` with the fitted parameters (delta method;
+    the fit's fixed parameters passed by name, without error)."""
     p = np.array(list(fit.values.values()), float)
     cov = np.asarray(fit.covariance, float)
-    value = float(form(x, *p))
+    fixed = getattr(fit, "fixed", {}) or {}
+    value = float(form(x, *p, **fixed))
     grad = np.zeros_like(p)
     for k in range(len(p)):
         h = 1e-6 * max(abs(p[k]), 1e-3)
         up, down = p.copy(), p.copy()
         up[k] += h
         down[k] -= h
-        grad[k] = (form(x, *up) - form(x, *down)) / (2 * h)
+        grad[k] = (form(x, *up, **fixed) - form(x, *down, **fixed)) / (2 * h)
     return value, float(math.sqrt(max(grad @ cov @ grad, 0.0)))

@@ -7,7 +7,8 @@ of every sweep point:
   most common value (the base of a one-at-a-time sweep);
 * phi_c(N) per size ratio with the finite-size form phi_inf - a N^-omega
   (:func:`analysis.scaling.fit_finite_size`), omega against 1/(nu d) ~ 0.71, and phi_c at the
-  paper's N = 32768; phi_c(g_r) with phi_0 - b g_r^c and phi_c at the paper's g_r = 1e-4; the
+  paper's N = 32768 (from the fit at omega = 0.71 where the free fit leaves omega
+  undetermined); points weighted by the seed scatter pooled over the slice; phi_c(g_r) with phi_0 - b g_r^c and phi_c at the paper's g_r = 1e-4; the
   two corrections added where a size ratio has both slices;
 * the exponents of Table 2 (and zeta against the finite-N isostatic value), the amplitude A_m
   (an extreme value: expected to grow like log N), kappa, nu, alpha along each slice;
@@ -31,7 +32,7 @@ from .compare import fmt_pm  # noqa: E402
 from .physics import disc_mass, restitution  # noqa: E402
 from .reproduction import reference_table  # noqa: E402
 from .scaling import (OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_rate,  # noqa: E402
-                      predict, rate_form)
+                      pooled_scatter_errors, predict, rate_form)
 from .table1 import our_values  # noqa: E402
 
 __all__ = ["base_point", "slices", "phi_c_of", "finite_size_section", "sections", "PAPER_N", "PAPER_GR"]
@@ -76,58 +77,112 @@ def _paper_phi_c() -> dict:
             for r in reference_table("table1-critical-amplitudes")}
 
 
-def _form_fit(kind, items, rho):
-    """(fit or error text, xs, phi_c values, errors) of phi_c along a slice."""
-    xs, ys, es = [], [], []
+def _packings(fits: dict, rho: str) -> tuple[list[float], float]:
+    """(phi_c of each packing, the bracket width) of one size ratio of a FITS.json."""
+    crit = fits["per_rho"].get(rho, {}).get("critical", {})
+    values = [float(v) for v in crit.get("phi_c_packing", {}).values()]
+    widths = [hi - lo for lo, hi in crit.get("brackets", {}).values()]
+    return values, (max(widths) if widths else 0.0)
+
+
+def _form_fit(kind, items, rho, omega=None):
+    """(fit or error text, xs, phi_c values, errors) of phi_c along a slice, and the seeds' own
+    standard errors.  The errors are those of the seed scatter pooled over the slice
+    (:func:`analysis.scaling.pooled_scatter_errors`; ~ N^-1/2 along N, constant along g_r):
+    with 3 seeds per point a point's own standard error is itself uncertain by ~50 % and can
+    fall to the grid's resolution by chance, which would let one point decide a fit."""
+    xs, ys, own, packings, widths = [], [], [], [], []
     for value, fits in items:
         phi, err = phi_c_of(fits, rho)
+        values, width = _packings(fits, rho)
         if math.isfinite(phi):
             xs.append(float(value))
             ys.append(phi)
-            es.append(err)
+            own.append(err)
+            packings.append(values)
+            widths.append(width)
+    if xs and all(packings):
+        es = list(pooled_scatter_errors(xs, packings, widths, 0.5 if kind == SIZE else 0.0)[0])
+    else:  # phi_c fitted over packings (BRANCH = no or yes): the fit's own errors
+        es = list(own)
     try:
-        fit = (fit_finite_size if kind == SIZE else fit_rate)(xs, ys, es)
+        if kind == SIZE:
+            fit = fit_finite_size(xs, ys, es, omega=omega)
+        else:
+            fit = fit_rate(xs, ys, es)
     except (ValueError, RuntimeError) as exc:
         fit = str(exc)
-    return fit, xs, ys, es
+    return (fit, xs, ys, es), own
+
+
+def _resolved(fit) -> bool:
+    """Whether a free finite-size fit determines omega (its error below half its value)."""
+    return not isinstance(fit, str) and fit.errors["omega"] < 0.5 * fit.values["omega"]
 
 
 def finite_size_section(items, form_kind=SIZE):
-    """Markdown lines, {rho: (fit, xs, ys, es)} and {rho: (extrapolated value, error)}."""
+    """Markdown lines, {rho: (fit, xs, ys, es)} and {rho: (extrapolated value, error)}.
+
+    Along N, the free fit (omega fitted) is used for the extrapolation where it determines
+    omega (:func:`_resolved`); otherwise the fit at omega = 1/(nu d) of the literature, and
+    the table says which."""
     target, form = (PAPER_N, finite_size_form) if form_kind == SIZE else (PAPER_GR, rate_form)
     names = ("phi_inf", "a", "omega") if form_kind == SIZE else ("phi_0", "b", "c")
     law = "phi_inf - a N^-omega" if form_kind == SIZE else "phi_0 - b g_r^c"
-    lines = [f"| rho | points | {' | '.join(names)} | chi2/dof | phi_c at "
-             f"{'N' if form_kind == SIZE else 'g_r'} = {target:g} | paper |",
-             "|---|---|" + "---|" * len(names) + "---|---|---|"]
+    lines = [f"| rho | points (pooled error; seeds' own) | fit | {' | '.join(names)} | chi2/dof "
+             f"| phi_c at {'N' if form_kind == SIZE else 'g_r'} = {target:g} | paper |",
+             "|---|---|---|" + "---|" * len(names) + "---|---|---|"]
     paper = _paper_phi_c()
-    fits, extrapolated = {}, {}
+    fits, extrapolated, notes, free = {}, {}, [], {}
     for rho in _rhos(items):
-        fit, xs, ys, es = _form_fit(form_kind, items, rho)
-        fits[rho] = (fit, xs, ys, es)
-        points = ", ".join(f"{x:g}: {fmt_pm(y, e)}" for x, y, e in zip(xs, ys, es))
-        if isinstance(fit, str):
-            lines.append(f"| {rho} | {points} | " + " | ".join(["-"] * len(names))
-                         + f" | - | no fit: {fit} | {paper.get(rho, '-')} |")
-            continue
-        value, err = predict(form, fit, target)
-        extrapolated[rho] = (value, err)
-        lines.append(f"| {rho} | {points} | " + " | ".join(
-            fmt_pm(fit.values[n], fit.errors[n]) for n in names)
-            + f" | {fit.chi2_dof:.2g} | {fmt_pm(value, err)} | {paper.get(rho, '-')} |")
+        entry, own = _form_fit(form_kind, items, rho)
+        fit, xs, ys, es = entry
+        free[rho] = fit
+        variants = [("free", entry)]
+        if form_kind == SIZE:
+            variants.append((f"omega = {OMEGA_LITERATURE:.2f}",
+                             _form_fit(form_kind, items, rho, omega=OMEGA_LITERATURE)[0]))
+            chosen = variants[0] if _resolved(fit) else variants[1]
+        else:
+            chosen = variants[0]
+        fits[rho] = chosen[1]
+        points = ", ".join(f"{x:g}: {fmt_pm(y, e)} ({o:.2g})"
+                           for x, y, e, o in zip(xs, ys, es, own))
+        for label, (variant, *_rest) in variants:
+            mark = " (used)" if label == chosen[0] and len(variants) > 1 else ""
+            if isinstance(variant, str):
+                lines.append(f"| {rho} | {points} | {label} | " + " | ".join(["-"] * len(names))
+                             + f" | - | no fit: {variant} | {paper.get(rho, '-')} |")
+                continue
+            value, err = predict(form, variant, target)
+            if label == chosen[0]:
+                extrapolated[rho] = (value, err)
+            cells = [fmt_pm(variant.values[n], variant.errors[n]) if n in variant.values
+                     else f"{variant.fixed[n]:.2f} (fixed)" for n in names]
+            lines.append(f"| {rho} | {points} | {label}{mark} | " + " | ".join(cells)
+                         + f" | {variant.chi2_dof:.2g} | {fmt_pm(value, err)} | "
+                         f"{paper.get(rho, '-')} |")
+        if form_kind == SIZE and not isinstance(fit, str) and not _resolved(fit):
+            notes.append(f"rho = {rho}: the free fit leaves omega undetermined "
+                         f"({fmt_pm(fit.values['omega'], fit.errors['omega'])}); the "
+                         f"extrapolation uses omega = {OMEGA_LITERATURE:.2f}.")
     if form_kind == SIZE:
         lines += [""] + [f"rho = {rho}: omega = {fmt_pm(fit.values['omega'], fit.errors['omega'])}"
                          f" is {abs(fit.values['omega'] - OMEGA_LITERATURE) / fit.errors['omega']:.1f}"
                          f" errors from 1/(nu d) = {OMEGA_LITERATURE:.2f}."
-                         for rho, (fit, *_r) in sorted(fits.items())
-                         if not isinstance(fit, str) and fit.errors["omega"] > 0]
+                         for rho, fit in sorted(free.items())
+                         if not isinstance(fit, str) and fit.errors["omega"] > 0] + notes
         lines += literature_lines(fits)
     header = [f"phi_c(packing) per size ratio against {'N' if form_kind == SIZE else 'g_r'}, "
-              f"fitted with {law} (weighted by the errors of phi_c; with as many points as "
-              "parameters the errors are those of the data propagated, chi2/dof undefined)"]
+              f"fitted with {law}, weighted by errors from the seed scatter pooled over the "
+              "slice (each point's mean phi_c: pooled error, and in brackets the standard error "
+              "of its own seeds, which with 3 seeds is itself uncertain by about 50 %; "
+              "analysis.scaling.pooled_scatter_errors).  With as many points as parameters "
+              "the errors are those of the data propagated and chi2/dof is undefined"]
     if form_kind == SIZE:
         header.append(f"; the literature expects omega = 1/(nu d) = {OMEGA_LITERATURE:.2f} "
-                      "(nu ~ 0.7, O'Hern et al. 2003)")
+                      "(nu ~ 0.7, O'Hern et al. 2003), and where the free fit leaves omega "
+                      "undetermined the fit at that omega extrapolates")
     return ["".join(header) + ".", ""] + lines, fits, extrapolated
 
 
@@ -144,7 +199,8 @@ def _change(small, large, paper) -> tuple[str, str, float]:
     if abs(change) <= 2 * err:
         return "flat", f"{change:+.3g} (within 2 errors, {err:.2g})", reach
     kind = "toward" if abs(v1 - paper) < abs(v0 - paper) else "away"
-    text = f"{change:+.3g} ({abs(change) / err:.1f} errors, {kind} the paper"
+    text = f"{change:+.3g} ({abs(change) / err:.1f} errors, " + \
+        ("toward the paper" if kind == "toward" else "away from the paper")
     if kind == "toward":
         gap = abs(v0 - paper)
         text += (f", {100 * abs(change) / gap:.0f} % of the gap" if abs(change) <= gap else
@@ -198,12 +254,13 @@ def _verdict(base, paper, size, rate) -> str:
     if not flat:
         return "cannot tell (no size or rate slice)"
     names = " and ".join(name for name, _ in flat)
+    verb = "change" if len(flat) > 1 else "changes"
     reach = max(bound for _, bound in flat)
     if gap > reach:
-        return (f"neither at this span: {names} change it by at most {reach:.2g}, the gap to "
-                f"the paper is {gap:.2g}")
-    return (f"cannot tell at this span ({names} change it by less than 2 errors, at most "
-            f"{reach:.2g}, against a gap of {gap:.2g})")
+        return (f"neither at this span: {names} {verb} it by at most {reach:.3g}, the gap to "
+                f"the paper is {gap:.3g}")
+    return (f"cannot tell at this span ({names} {verb} it by less than 2 errors, at most "
+            f"{reach:.3g}, against a gap of {gap:.3g})")
 
 
 def _exponent(fits, name):
@@ -315,7 +372,8 @@ def _figure(fits_by_rho, form_kind, out, filename):
         if not isinstance(fit, str):
             grid = np.geomspace(min(xs), PAPER_N if form_kind == SIZE else PAPER_GR, 100) \
                 if form_kind == SIZE else np.geomspace(PAPER_GR, max(xs), 100)
-            ax.plot(grid, form(grid, *fit.values.values()), color=line[0].get_color(), lw=1)
+            ax.plot(grid, form(grid, *fit.values.values(), **fit.fixed), color=line[0].get_color(),
+                    lw=1)
     ax.set_xscale("log")
     ax.set_xlabel("N" if form_kind == SIZE else "g_r")
     ax.set_ylabel("phi_c (packing)")

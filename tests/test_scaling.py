@@ -6,8 +6,10 @@ import warnings
 import numpy as np
 import pytest
 
-from analysis.scaling import (finite_size_form, fit_finite_size, fit_rate, predict,
-                              rate_form)
+from analysis.scaling import (OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_rate,
+                              pooled_scatter_errors, predict, rate_form)
+
+PAPER_N = 32768
 
 N_VALUES = np.array([256, 512, 1024, 4096.0])
 N_ERRORS = 0.0015 * np.sqrt(256 / N_VALUES)  # the seed scatter of phi_c shrinks like N^-1/2
@@ -138,3 +140,74 @@ def test_verdict_separates_toward_neither_and_cannot_tell():
     away = _change(base, (0.9, 0.01), paper)
     assert _verdict(base, paper, away, small_flat) == "neither: size moves it away from the paper"
     assert _verdict((1.19, 0.01), paper, away, away).startswith("agrees at the base point")
+
+
+def test_fit_at_fixed_omega_recovers_phi_inf_and_covers_the_truth():
+    """omega held at its literature value: phi_inf and a from two or more points; the 95 %
+    interval at N = 32768 holds the truth in about 95 % of noisy draws."""
+    truth = (0.848, 0.08, OMEGA_LITERATURE)
+    exact = fit_finite_size(N_VALUES[:2], true_phi_c_of_n(N_VALUES[:2], *truth), N_ERRORS[:2],
+                            omega=OMEGA_LITERATURE)
+    assert exact.values == pytest.approx({"phi_inf": 0.848, "a": 0.08}, rel=1e-5)
+    assert exact.fixed == {"omega": OMEGA_LITERATURE}
+    rng = np.random.default_rng(11)
+    true_value = true_phi_c_of_n(PAPER_N, *truth)
+    hits = []
+    for _ in range(300):
+        fit = fit_finite_size(N_VALUES, true_phi_c_of_n(N_VALUES, *truth)
+                              + rng.normal(0, N_ERRORS), N_ERRORS, omega=OMEGA_LITERATURE)
+        value, sigma = predict(finite_size_form, fit, PAPER_N)
+        hits.append(abs(value - true_value) < 1.96 * sigma)
+    assert 0.90 <= np.mean(hits) <= 0.99
+    with pytest.raises(ValueError, match="omega = 5.0 is outside 0.05 ... 3"):
+        fit_finite_size(N_VALUES, true_phi_c_of_n(N_VALUES, *truth), N_ERRORS, omega=5.0)
+
+
+def test_pooled_scatter_recovers_a_scatter_falling_like_root_n():
+    """Three seeds per N with a scatter 0.002 (N/256)^-1/2: the pooled scatter is within 15 %
+    of 0.002 on average over draws, each point's error follows N^-1/2, and the grid's
+    resolution enters in quadrature."""
+    rng = np.random.default_rng(3)
+    sizes = [256, 512, 1024, 4096]
+    pooled = []
+    for _ in range(400):
+        packings = [0.845 + rng.normal(0, 0.002 * (n / 256) ** -0.5, 3) for n in sizes]
+        errors, s, dof = pooled_scatter_errors(sizes, packings, [0.0] * 4)
+        pooled.append(s)
+        assert dof == 8
+        assert errors == pytest.approx(s * (np.array(sizes) / 256.0) ** -0.5 / np.sqrt(3))
+    assert np.mean(pooled) == pytest.approx(0.002, rel=0.15)
+    errors, s, _ = pooled_scatter_errors([256, 256], [[0.84, 0.84], [0.85, 0.85]], [3e-3, 3e-3],
+                                         exponent=0.0)
+    assert s == 0.0 and errors == pytest.approx([3e-3 / math.sqrt(12 * 2)] * 2)
+
+
+def test_scan_points_are_weighted_by_the_pooled_scatter(tmp_path, synthetic_runs):
+    """With per-packing phi_c (scans), a point whose three seeds agree by chance gets the
+    pooled error, not its own tiny one; and the fit at omega = 0.71 extrapolates when the free
+    fit cannot determine omega."""
+    from analysis.scaling_report import _form_fit, _resolved, finite_size_section
+
+    items = []
+    seeds = {256: [0.842, 0.844, 0.846], 512: [0.8431, 0.8431, 0.8432],
+             1024: [0.8425, 0.8433, 0.8441]}
+    for n, values in seeds.items():
+        fits = _fits(tmp_path, f"p{n}", float(np.mean(values)), synthetic_runs)
+        crit = fits["per_rho"]["1.4"]["critical"]
+        crit["phi_c_packing"] = {str(k + 1): v for k, v in enumerate(values)}
+        crit["brackets"] = {str(k + 1): [v - 1.25e-4, v + 1.25e-4] for k, v in enumerate(values)}
+        crit["fit"]["values"]["phi_c"] = float(np.mean(values))
+        crit["fit"]["errors"]["phi_c"] = float(np.std(values, ddof=1) / math.sqrt(3))
+        items.append((n, fits))
+    (fit, xs, ys, es), own = _form_fit("N", items, "1.4")
+    expected, _s, dof = pooled_scatter_errors(list(seeds), list(seeds.values()), [2.5e-4] * 3)
+    assert dof == 6 and es == pytest.approx(expected)
+    assert own[1] < 0.2 * es[1]  # the chance agreement of N = 512's seeds is not its weight
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lines, chosen, _ = finite_size_section(items)
+    text = "\n".join(lines)
+    # phi_c not monotonic in N: the free fit cannot determine omega, the fixed one is used
+    assert not _resolved(fit)
+    assert "omega = 0.71 (used)" in text and "the free fit leaves omega undetermined" in text
+    assert chosen["1.4"][0].fixed == {"omega": OMEGA_LITERATURE}
