@@ -299,29 +299,36 @@ def _paper_values() -> dict:
     return out
 
 
-def summary_section(base_fits, size_items, rate_items) -> list[str]:
+def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> list[str]:
     """Every Table 1/2 quantity at the base point, at the largest N and at the slowest g_r,
-    the paper's value, and whether size, rate or neither explains a disagreement."""
+    its extrapolation to the paper's N and g_r where a form is fitted (``extrapolated``:
+    {quantity: ((value, error), how)}), the paper's value, and whether size, rate or neither
+    explains a disagreement."""
+    extrapolated = extrapolated or {}
     paper = _paper_values()
     base = _quantities(base_fits)
     large = _quantities(size_items[-1][1]) if len(size_items) > 1 else {}
     slow = _quantities(rate_items[0][1]) if len(rate_items) > 1 else {}
     n_text = f"N = {size_items[-1][0]:g}" if large else "largest N (not swept)"
     g_text = f"g_r = {rate_items[0][0]:g}" if slow else "slowest g_r (not swept)"
-    lines = [f"| quantity | base | {n_text}: change | {g_text}: change | paper | verdict |",
-             "|---|---|---|---|---|---|"]
+    lines = [f"| quantity | base | {n_text}: change | {g_text}: change | extrapolated | paper "
+             "| verdict |", "|---|---|---|---|---|---|---|"]
     for name, value in base.items():
         if name not in paper:
             continue
         none = ("none", "-", math.nan)
         size = _change(value, large[name], paper[name]) if name in large else none
         rate = _change(value, slow[name], paper[name]) if name in slow else none
-        lines.append(f"| {name} | {fmt_pm(*value)} | {size[1]} | {rate[1]} | {paper[name]:g} | "
-                     f"{_verdict(value, paper[name], size, rate)} |")
+        far = extrapolated.get(name)
+        far_text = "-" if far is None else f"{fmt_pm(*far[0])} ({far[1]})"
+        lines.append(f"| {name} | {fmt_pm(*value)} | {size[1]} | {rate[1]} | {far_text} | "
+                     f"{paper[name]:g} | {_verdict(value, paper[name], size, rate)} |")
     return ["## Summary: does size or rate explain the disagreements with the paper?", "",
             "For every quantity of Tables 1 and 2: its value at the base point, its change to "
             "the largest N and to the slowest growth (significant when beyond two combined "
-            "errors), the paper's value, and the verdict: which change moves it toward the "
+            "errors), its extrapolation to the paper's N = 32768 and g_r = 1e-4 where a form "
+            "is fitted (phi_c only: no form is fitted to the other quantities), the paper's "
+            "value, and the verdict: which change moves it toward the "
             "paper (and how much of the gap it closes), or neither (a change away from it, or "
             "changes within their errors whose largest possible size, |change| + 2 errors, is "
             "smaller than the gap), or 'cannot tell' when that bound reaches the paper.", ""] \
@@ -389,7 +396,7 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
     lines: list[str] = []
     along = slices(points, names)
     base = base_point(points, names)
-    done = {}
+    done, far = {}, {}
     for kind, title, filename in ((SIZE, "Finite size: phi_c against N", "scaling_phi_c_N.png"),
                                   (RATE, "Growth rate: phi_c against g_r", "scaling_phi_c_gr.png")):
         if kind not in names:
@@ -397,6 +404,10 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
         items = [(float(v), f) for v, f in along[kind]]
         md, fits_by_rho, extrapolated = finite_size_section(items, kind)
         done[kind] = (items, fits_by_rho, extrapolated)
+        for rho, value in extrapolated.items():  # one correction alone; both added below
+            far.setdefault(f"phi_c (rho = {rho})", (value, f"N = {PAPER_N}" if kind == SIZE else
+                                                    f"g_r = {PAPER_GR:g} at N = {base[SIZE]}"
+                                                    if SIZE in base else f"g_r = {PAPER_GR:g}"))
         _figure(fits_by_rho, kind, out, filename)
         lines += [f"## {title}", ""] + md + ["", f"![{kind}]({filename})", ""]
     if SIZE in done and RATE in done:
@@ -418,6 +429,8 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
             total_err = math.sqrt(err ** 2 + at_n[rho][1] ** 2 + at_g[rho][1] ** 2)
             lines.append(f"| {rho} | {fmt_pm(phi, err)} | {dn:+.4f} | {dg:+.4f} | "
                          f"{fmt_pm(phi + dn + dg, total_err)} | {paper.get(rho, '-')} |")
+            far[f"phi_c (rho = {rho})"] = ((phi + dn + dg, total_err),
+                                           f"N = {PAPER_N}, g_r = {PAPER_GR:g}")
         lines.append("")
     if SIZE in names:
         items = along[SIZE]
@@ -442,7 +455,7 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
         size_items = [(float(v), f) for v, f in along.get(SIZE, [])]
         rate_items = [(float(v), f) for v, f in along.get(RATE, [])]
         base_fits = next(f for p, f in points if all(p[n] == base[n] for n in names))
-        lines += summary_section(base_fits, size_items, rate_items)
+        lines += summary_section(base_fits, size_items, rate_items, far)
     if DAMPING in names:
         lines += ["## Restitution: phi_c and the relaxation against e_n", "",
                   f"e_n from Eq. (3) with k_n = {kn:g} and the disc masses (m_L = 1).", "",
