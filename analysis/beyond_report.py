@@ -51,19 +51,48 @@ def skewness(sigma) -> float:
     return float(np.mean((sigma - sigma.mean()) ** 3) / sd ** 3) if sd > 0 else 0.0
 
 
-def _order_of(paper_dir: Path, rho: float) -> dict:
-    """Mean psi6_global and the fraction of crystallised runs over the runs of one size ratio
-    of a sweep point (analysis.order; 2D only)."""
-    values, flags = [], []
-    for path in sorted((paper_dir.parent / f"rho-{rho}").rglob("result.json")):
-        order = json.loads(path.read_text()).get("order")
+#: Largest difference of R between two rows compared "at the same R" (the quantile diameters
+#: reproduce a given R to O(1/N); 0.005 is about 3 % of the smallest R compared, 1/11).
+R_MATCH = 0.005
+
+
+def _results_of(paper_dir: Path, rho: float) -> list[dict]:
+    """The result.json of every run of one size ratio of a sweep point."""
+    return [json.loads(path.read_text())
+            for path in sorted((paper_dir.parent / f"rho-{rho}").rglob("result.json"))]
+
+
+def _order_of(results: list[dict]) -> dict:
+    """Mean psi6_global over the runs of one size ratio, and how many of its packings
+    (seeds) have a crystallised run (analysis.order; 2D only)."""
+    values, crystallised, seeds = [], set(), set()
+    for result in results:
+        order = result.get("order")
         if order:
             values.append(order["psi6_global"])
-            flags.append(bool(order["crystallised"]))
+            seeds.add(result.get("seed"))
+            if order["crystallised"]:
+                crystallised.add(result.get("seed"))
     if not values:
         return {}
-    return {"psi6_global": float(np.mean(values)), "crystallised": int(sum(flags)),
-            "runs": len(flags)}
+    return {"psi6_global": float(np.mean(values)), "crystallised": len(crystallised),
+            "runs": len(seeds)}
+
+
+def _sizes_of(results: list[dict], dist: str, n: int, rho: float, point: dict) -> tuple:
+    """(R, skewness) of the diameters the runs used: R as the runs recorded it (sizes.R in
+    result.json, the same for every run of a point), the skewness of the diameters rebuilt
+    with the runs' own x_large and R_poly (the point's words where a run did not record
+    them)."""
+    params = next((r.get("params", {}) for r in results), {})
+    x_large = float(params.get("x_large", point.get("x_large", 0.5)))
+    r_poly = float(params.get("R_poly", point.get("R_poly", 0.0)))
+    sigma = sizes.diameters(dist, n, rho=rho, x_large=x_large, R=r_poly)
+    recorded = {round(r["sizes"]["R"], 12) for r in results if "R" in r.get("sizes", {})}
+    if len(recorded) > 1:
+        raise ValueError(f"the runs of {dist}, rho = {rho} recorded different R: "
+                         f"{sorted(recorded)}")
+    return (recorded.pop() if recorded else sizes.relative_std(sigma)), skewness(sigma)
 
 
 def phi_c_rows(raw, fits_paths, n_default: int) -> list[dict]:
@@ -73,42 +102,49 @@ def phi_c_rows(raw, fits_paths, n_default: int) -> list[dict]:
     for (point, fits), path in zip(raw, fits_paths):
         dist = point.get("dist", "bidisperse")
         n = int(float(point.get("N", n_default)))
-        r_poly = float(point.get("R_poly", 0.0))
         for key, entry in sorted(fits["per_rho"].items()):
             rho = float(key)
-            sigma = sizes.diameters(dist, n, rho=rho, R=r_poly)
-            row = {"dist": dist, "rho": rho, "R": sizes.relative_std(sigma),
-                   "skewness": skewness(sigma), "n_runs": entry["n_runs"],
+            results = _results_of(Path(path).parent, key)
+            r_value, skew = _sizes_of(results, dist, n, rho, point)
+            row = {"dist": dist, "rho": rho, "R": r_value,
+                   "skewness": skew, "n_runs": entry["n_runs"],
                    "phi_c": math.nan, "phi_c_err": math.nan,
                    "point": ", ".join(f"{k} = {v}" for k, v in point.items())}
             if "critical" in entry:
                 row["phi_c"], row["phi_c_err"] = our_values(entry)["phi_c"]
-            row |= _order_of(Path(path).parent, key)
+            row |= _order_of(results)
             rows.append(row)
     return rows
 
 
 def same_R_test(rows) -> dict:
-    """{dist: {"deltas": [(rho, d phi_c, err)], "chi2", "dof", "p"}} of every distribution
-    against the bidisperse phi_c at the same size ratio (the same R)."""
+    """{dist: {"deltas": [(rho, d phi_c, err)], "chi2", "dof", "p", "mismatched"}} of every
+    distribution against the bidisperse phi_c at the same size ratio, compared only where the
+    two R agree within R_MATCH (the others listed as mismatched: (rho, R, R of bidisperse))."""
     bi = {r["rho"]: r for r in rows if r["dist"] == "bidisperse" and math.isfinite(r["phi_c"])}
     out = {}
     for dist in ("uniform", "lognormal"):
-        deltas = []
+        deltas, mismatched, seen = [], [], 0
         for r in rows:
             if r["dist"] == dist and r["rho"] in bi and math.isfinite(r["phi_c"]):
+                seen += 1
                 b = bi[r["rho"]]
+                if abs(r["R"] - b["R"]) > R_MATCH:
+                    mismatched.append((r["rho"], r["R"], b["R"]))
+                    continue
                 err = math.hypot(r["phi_c_err"], b["phi_c_err"])
-                deltas.append((r["rho"], r["phi_c"] - b["phi_c"], err))
-        if deltas:
-            chi2 = float(sum((d / e) ** 2 for _, d, e in deltas if e > 0))
-            dof = sum(1 for _, _, e in deltas if e > 0)
-            mean = float(np.average([d for _, d, _ in deltas],
-                                    weights=[1 / e ** 2 for _, _, e in deltas]))
-            mean_err = float(1 / math.sqrt(sum(1 / e ** 2 for _, _, e in deltas)))
-            out[dist] = {"deltas": deltas, "chi2": chi2, "dof": dof,
+                if err > 0:
+                    deltas.append((r["rho"], r["phi_c"] - b["phi_c"], err))
+        if seen:
+            chi2 = float(sum((d / e) ** 2 for _, d, e in deltas))
+            dof = len(deltas)
+            weights = [1 / e ** 2 for _, _, e in deltas]
+            out[dist] = {"deltas": deltas, "chi2": chi2, "dof": dof, "mismatched": mismatched,
                          "p": float(stats.chi2.sf(chi2, dof)) if dof else math.nan,
-                         "mean_delta": mean, "mean_delta_err": mean_err}
+                         "mean_delta": float(np.average([d for _, d, _ in deltas],
+                                                        weights=weights)) if dof else math.nan,
+                         "mean_delta_err": float(1 / math.sqrt(sum(weights))) if dof
+                         else math.nan}
     return out
 
 
@@ -131,6 +167,12 @@ def _figure(rows, path: Path) -> None:
 def _verdict(test: dict) -> list[str]:
     lines = []
     for dist, t in test.items():
+        skipped = "".join(f"  Not compared (R differs by more than {R_MATCH}): rho = {rho:g}, "
+                          f"R = {r:.4f} against {rb:.4f}." for rho, r, rb in t["mismatched"])
+        if not t["dof"]:
+            lines.append(f"* **{dist} against bidisperse at the same R**: no size ratio to "
+                         "compare, so no verdict." + skipped)
+            continue
         consistent = t["p"] >= 0.05
         lines.append(
             f"* **{dist} against bidisperse at the same R**: chi^2 = {t['chi2']:.1f} for "
@@ -139,7 +181,7 @@ def _verdict(test: dict) -> list[str]:
             + ("Consistent with R alone deciding phi_c at this size and rate."
                if consistent else
                "R alone does **not** decide phi_c: the distributions differ beyond their "
-               "errors."))
+               "errors.") + skipped)
     return lines
 
 
@@ -160,9 +202,10 @@ def sections(raw, fits_paths, out: Path, n_default: int = 256) -> list[str]:
           "(same N, g_r, protocol).  The continuous distributions are drawn at the R of each "
           "size ratio's 50:50 mixture (POLY_R = 0), so each size ratio compares three "
           "distributions at one R.  R and skewness are those of the diameters the runs used.  "
-          "psi6_global: the mean over the size ratio's runs of |<psi_6>| (analysis.order); a "
-          "run counts as crystallised above 0.45.", "",
-          "| distribution | rho | R | skewness | runs | phi_c | psi6_global | crystallised |",
+          "psi6_global: the mean over the size ratio's runs of |<psi_6>| (analysis.order); "
+          "crystallised: the packings (seeds) with a crystallised run.", "",
+          "| distribution | rho | R | skewness | runs | phi_c | psi6_global | crystallised "
+          "packings |",
           "|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["R"], r["dist"])):
         phi = (f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f}" if math.isfinite(r["phi_c"])
@@ -177,7 +220,7 @@ def sections(raw, fits_paths, out: Path, n_default: int = 256) -> list[str]:
     mono = [r for r in rows if r["dist"] == "mono" and math.isfinite(r["phi_c"])]
     for r in mono:
         md.append(f"* **monodisperse** (R = 0): phi_c = {r['phi_c']:.4f} ± {r['phi_c_err']:.4f}"
-                  + (f"; {r['crystallised']} of {r['runs']} runs crystallised (psi6_global "
+                  + (f"; {r['crystallised']} of {r['runs']} packings crystallised (psi6_global "
                      f"{r['psi6_global']:.3f} on average)" if "runs" in r else ""))
     md += ["", "Expectation from the literature (Desmond & Weeks, PRE 90, 022204, 2014, for "
            "3D random close packing): at equal R, phi_c rises with the skewness of the size "
