@@ -3,7 +3,8 @@
 * finite size: phi_c(N) = phi_inf - a N^(-omega) (omega free).  For the 2D bidisperse
   packings the literature expects omega = 1/(nu d) with nu ~ 0.7 (O'Hern et al. 2003), i.e.
   omega ~ 0.71 in d = 2;
-* growth rate: phi_c(g_r) = phi_0 - b g_r^c (c free): a slower growth jams denser;
+* growth rate: phi_c(g_r) = phi_0 - b g_r^c (c free): a slower growth jams denser; where c is
+  not resolved, its first order in c, phi_1 - s ln g_r;
 * extrapolation to the paper's N = 32768 and g_r = 1e-4, assuming the two corrections add:
   phi_c(N, g_r) = phi_c(N_0, g_0) + [phi_N(N) - phi_N(N_0)] + [phi_g(g_r) - phi_g(g_0)].
 
@@ -24,7 +25,7 @@ from dataclasses import dataclass, field
 from .fitting import Fit
 
 __all__ = ["ScalingFit", "finite_size_form", "rate_form", "fit_finite_size", "fit_rate", "predict",
-           "pooled_scatter_errors", "OMEGA_LITERATURE"]
+           "pooled_scatter_errors", "rate_log_form", "fit_rate_log", "OMEGA_LITERATURE"]
 
 #: 1/(nu d) with nu ~ 0.7 in d = 2 (O'Hern et al. 2003).
 OMEGA_LITERATURE = 1.0 / (0.7 * 2)
@@ -49,6 +50,12 @@ def finite_size_form(n, phi_inf, a, omega):
 def rate_form(g, phi_0, b, c):
     """phi_c(g_r) = phi_0 - b g_r^c."""
     return phi_0 - b * np.asarray(g, float) ** c
+
+
+def rate_log_form(g, phi_1, s):
+    """phi_c(g_r) = phi_1 - s ln g_r: the rate form to first order in c (g^c ~ 1 + c ln g,
+    phi_1 = phi_0 - b, s = b c), for a slice whose exponent c is not resolved."""
+    return phi_1 - s * np.log(np.asarray(g, float))
 
 
 def _fit(form, x, y, err, p0, names, bounds, min_points=3, fixed=None) -> ScalingFit:
@@ -140,6 +147,14 @@ def fit_rate(g, phi_c, err) -> Fit:
     p0 = (float(np.max(phi_c)) + 0.002, 0.05, 0.5)
     return _fit(rate_form, g, phi_c, err, p0, ("phi_0", "b", "c"),
                 ([0.5, -10.0, 0.05], [1.0, 10.0, 3.0]))
+
+
+def fit_rate_log(g, phi_c, err) -> Fit:
+    """phi_1, s of phi_c(g_r) = phi_1 - s ln g_r (:func:`rate_log_form`), weighted by ``err``,
+    from >= 2 points."""
+    g, phi_c = np.asarray(g, float), np.asarray(phi_c, float)
+    return _fit(rate_log_form, g, phi_c, err, (float(np.mean(phi_c)), 0.0), ("phi_1", "s"),
+                ([0.5, -1.0], [1.0, 1.0]), min_points=2)
 
 
 def predict(form, fit: Fit, x) -> tuple[float, float]:

@@ -32,7 +32,7 @@ from .compare import fmt_pm  # noqa: E402
 from .physics import disc_mass, restitution  # noqa: E402
 from .reproduction import reference_table  # noqa: E402
 from .scaling import (OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_rate,  # noqa: E402
-                      pooled_scatter_errors, predict, rate_form)
+                      fit_rate_log, pooled_scatter_errors, predict, rate_form, rate_log_form)
 from .table1 import our_values  # noqa: E402
 
 __all__ = ["base_point", "slices", "phi_c_of", "finite_size_section", "sections", "PAPER_N", "PAPER_GR"]
@@ -85,7 +85,7 @@ def _packings(fits: dict, rho: str) -> tuple[list[float], float]:
     return values, (max(widths) if widths else 0.0)
 
 
-def _form_fit(kind, items, rho, omega=None):
+def _form_fit(kind, items, rho, omega=None, log=False):
     """(fit or error text, xs, phi_c values, errors) of phi_c along a slice, and the seeds' own
     standard errors.  The errors are those of the seed scatter pooled over the slice
     (:func:`analysis.scaling.pooled_scatter_errors`; ~ N^-1/2 along N, constant along g_r):
@@ -109,15 +109,23 @@ def _form_fit(kind, items, rho, omega=None):
         if kind == SIZE:
             fit = fit_finite_size(xs, ys, es, omega=omega)
         else:
-            fit = fit_rate(xs, ys, es)
+            fit = (fit_rate_log if log else fit_rate)(xs, ys, es)
     except (ValueError, RuntimeError) as exc:
         fit = str(exc)
     return (fit, xs, ys, es), own
 
 
-def _resolved(fit) -> bool:
-    """Whether a free finite-size fit determines omega (its error below half its value)."""
-    return not isinstance(fit, str) and fit.errors["omega"] < 0.5 * fit.values["omega"]
+def _resolved(fit, name="omega") -> bool:
+    """Whether a free fit determines its exponent (omega, or c of the rate form): its error
+    below half its value."""
+    return not isinstance(fit, str) and fit.errors[name] < 0.5 * abs(fit.values[name])
+
+
+def _form_of(fit):
+    """The law a fit of this module was made with."""
+    if "s" in fit.values:
+        return rate_log_form
+    return finite_size_form if "phi_inf" in fit.values else rate_form
 
 
 def finite_size_section(items, form_kind=SIZE):
@@ -126,7 +134,7 @@ def finite_size_section(items, form_kind=SIZE):
     Along N, the free fit (omega fitted) is used for the extrapolation where it determines
     omega (:func:`_resolved`); otherwise the fit at omega = 1/(nu d) of the literature, and
     the table says which."""
-    target, form = (PAPER_N, finite_size_form) if form_kind == SIZE else (PAPER_GR, rate_form)
+    target = PAPER_N if form_kind == SIZE else PAPER_GR
     names = ("phi_inf", "a", "omega") if form_kind == SIZE else ("phi_0", "b", "c")
     law = "phi_inf - a N^-omega" if form_kind == SIZE else "phi_0 - b g_r^c"
     lines = [f"| rho | points (pooled error; seeds' own) | fit | {' | '.join(names)} | chi2/dof "
@@ -144,7 +152,8 @@ def finite_size_section(items, form_kind=SIZE):
                              _form_fit(form_kind, items, rho, omega=OMEGA_LITERATURE)[0]))
             chosen = variants[0] if _resolved(fit) else variants[1]
         else:
-            chosen = variants[0]
+            variants.append(("phi_1 - s ln g_r", _form_fit(form_kind, items, rho, log=True)[0]))
+            chosen = variants[0] if _resolved(fit, "c") else variants[1]
         fits[rho] = chosen[1]
         points = ", ".join(f"{x:g}: {fmt_pm(y, e)} ({o:.2g})"
                            for x, y, e, o in zip(xs, ys, es, own))
@@ -154,11 +163,15 @@ def finite_size_section(items, form_kind=SIZE):
                 lines.append(f"| {rho} | {points} | {label} | " + " | ".join(["-"] * len(names))
                              + f" | - | no fit: {variant} | {paper.get(rho, '-')} |")
                 continue
-            value, err = predict(form, variant, target)
+            value, err = predict(_form_of(variant), variant, target)
             if label == chosen[0]:
                 extrapolated[rho] = (value, err)
-            cells = [fmt_pm(variant.values[n], variant.errors[n]) if n in variant.values
-                     else f"{variant.fixed[n]:.2f} (fixed)" for n in names]
+            if "s" in variant.values:  # the log form: phi_1 and s in the columns of phi_0, b
+                cells = [f"phi_1 = {fmt_pm(variant.values['phi_1'], variant.errors['phi_1'])}",
+                         f"s = {fmt_pm(variant.values['s'], variant.errors['s'])}", "-"]
+            else:
+                cells = [fmt_pm(variant.values[n], variant.errors[n]) if n in variant.values
+                         else f"{variant.fixed[n]:.2f} (fixed)" for n in names]
             lines.append(f"| {rho} | {points} | {label}{mark} | " + " | ".join(cells)
                          + f" | {variant.chi2_dof:.2g} | {fmt_pm(value, err)} | "
                          f"{paper.get(rho, '-')} |")
@@ -166,6 +179,12 @@ def finite_size_section(items, form_kind=SIZE):
             notes.append(f"rho = {rho}: the free fit leaves omega undetermined "
                          f"({fmt_pm(fit.values['omega'], fit.errors['omega'])}); the "
                          f"extrapolation uses omega = {OMEGA_LITERATURE:.2f}.")
+        if form_kind == RATE and not isinstance(fit, str) and not _resolved(fit, "c"):
+            notes.append(f"rho = {rho}: the free fit leaves c undetermined "
+                         f"({fmt_pm(fit.values['c'], fit.errors['c'])}); the extrapolation "
+                         "uses the form to first order in c, phi_1 - s ln g_r.")
+    if form_kind == RATE and notes:
+        lines += [""] + notes
     if form_kind == SIZE:
         lines += [""] + [f"rho = {rho}: omega = {fmt_pm(fit.values['omega'], fit.errors['omega'])}"
                          f" is {abs(fit.values['omega'] - OMEGA_LITERATURE) / fit.errors['omega']:.1f}"
@@ -179,6 +198,9 @@ def finite_size_section(items, form_kind=SIZE):
               "of its own seeds, which with 3 seeds is itself uncertain by about 50 %; "
               "analysis.scaling.pooled_scatter_errors).  With as many points as parameters "
               "the errors are those of the data propagated and chi2/dof is undefined"]
+    if form_kind == RATE:
+        header.append("; where the free fit leaves c undetermined, the form to first order "
+                      "in c, phi_1 - s ln g_r (phi_1 = phi_0 - b, s = b c), extrapolates")
     if form_kind == SIZE:
         header.append(f"; the literature expects omega = 1/(nu d) = {OMEGA_LITERATURE:.2f} "
                       "(nu ~ 0.7, O'Hern et al. 2003), and where the free fit leaves omega "
@@ -370,7 +392,6 @@ def extreme_value_lines(items, rhos) -> list[str]:
 
 
 def _figure(fits_by_rho, form_kind, out, filename):
-    form = finite_size_form if form_kind == SIZE else rate_form
     fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
     for rho, (fit, xs, ys, es) in sorted(fits_by_rho.items()):
         if not xs:
@@ -379,8 +400,8 @@ def _figure(fits_by_rho, form_kind, out, filename):
         if not isinstance(fit, str):
             grid = np.geomspace(min(xs), PAPER_N if form_kind == SIZE else PAPER_GR, 100) \
                 if form_kind == SIZE else np.geomspace(PAPER_GR, max(xs), 100)
-            ax.plot(grid, form(grid, *fit.values.values(), **fit.fixed), color=line[0].get_color(),
-                    lw=1)
+            ax.plot(grid, _form_of(fit)(grid, *fit.values.values(), **fit.fixed),
+                    color=line[0].get_color(), lw=1)
     ax.set_xscale("log")
     ax.set_xlabel("N" if form_kind == SIZE else "g_r")
     ax.set_ylabel("phi_c (packing)")
@@ -424,8 +445,8 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
                   "| paper |", "|---|---|---|---|---|---|"]
         for rho in sorted(set(at_n) & set(at_g)):
             phi, err = phi_c_of(base_fits, rho)
-            dn = at_n[rho][0] - predict(finite_size_form, n_fits[rho][0], n_base)[0]
-            dg = at_g[rho][0] - predict(rate_form, g_fits[rho][0], g_base)[0]
+            dn = at_n[rho][0] - predict(_form_of(n_fits[rho][0]), n_fits[rho][0], n_base)[0]
+            dg = at_g[rho][0] - predict(_form_of(g_fits[rho][0]), g_fits[rho][0], g_base)[0]
             total_err = math.sqrt(err ** 2 + at_n[rho][1] ** 2 + at_g[rho][1] ** 2)
             lines.append(f"| {rho} | {fmt_pm(phi, err)} | {dn:+.4f} | {dg:+.4f} | "
                          f"{fmt_pm(phi + dn + dg, total_err)} | {paper.get(rho, '-')} |")

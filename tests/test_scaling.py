@@ -214,3 +214,28 @@ def test_scan_points_are_weighted_by_the_pooled_scatter(tmp_path, synthetic_runs
     assert not _resolved(fit)
     assert "omega = 0.71 (used)" in text and "the free fit leaves omega undetermined" in text
     assert chosen["1.4"][0].fixed == {"omega": OMEGA_LITERATURE}
+
+
+def test_rate_slice_without_a_resolved_exponent_extrapolates_to_first_order(tmp_path,
+                                                                           synthetic_runs):
+    """phi_c rising like s ln(1/g_r) (c -> 0 of the rate form): the free fit cannot resolve c,
+    the first-order form phi_1 - s ln g_r is used, and it extrapolates to g_r = 1e-4 within
+    its error."""
+    from analysis.scaling import fit_rate_log, rate_log_form
+    from analysis.scaling_report import finite_size_section
+
+    exact = fit_rate_log(G_VALUES, 0.840 - 0.001 * np.log(G_VALUES), G_ERRORS)
+    assert exact.values == pytest.approx({"phi_1": 0.840, "s": 0.001}, rel=1e-6)
+    assert predict(rate_log_form, exact, 1e-4)[0] == pytest.approx(0.840 - 0.001 * np.log(1e-4))
+    items = []
+    for g in G_VALUES:
+        phi = float(0.840 - 0.001 * np.log(g))
+        items.append((float(g), _fits(tmp_path, f"r{g}", phi, synthetic_runs)))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        lines, chosen, at = finite_size_section(items, "gr")
+    text = "\n".join(lines)
+    assert "phi_1 - s ln g_r (used)" in text and "the free fit leaves c undetermined" in text
+    assert set(chosen["1.4"][0].values) == {"phi_1", "s"}
+    truth = 0.840 - 0.001 * np.log(1e-4)
+    assert abs(at["1.4"][0] - truth) < 3 * at["1.4"][1] + 2e-4
