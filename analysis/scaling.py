@@ -40,6 +40,8 @@ class ScalingFit(Fit):
     chi2_dof: float = math.nan
     #: parameters held fixed (not fitted, no error), passed to the form by name
     fixed: dict = field(default_factory=dict)
+    #: the law fitted (finite_size_form, rate_form or rate_log_form)
+    form: object = None
 
 
 def finite_size_form(n, phi_inf, a, omega):
@@ -76,7 +78,7 @@ def _fit(form, x, y, err, p0, names, bounds, min_points=3, fixed=None) -> Scalin
     dof = len(x) - len(popt)
     return ScalingFit(dict(zip(names, map(float, popt))), dict(zip(names, map(float, errors))),
                       len(x), float(np.sqrt(np.mean(resid ** 2))), pcov.tolist(),
-                      float(np.sum(resid ** 2) / dof) if dof > 0 else math.nan, fixed)
+                      float(np.sum(resid ** 2) / dof) if dof > 0 else math.nan, fixed, form)
 
 
 def fit_finite_size(n, phi_c, err, omega=None) -> Fit:

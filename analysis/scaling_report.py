@@ -8,8 +8,9 @@ of every sweep point:
 * phi_c(N) per size ratio with the finite-size form phi_inf - a N^-omega
   (:func:`analysis.scaling.fit_finite_size`), omega against 1/(nu d) ~ 0.71, and phi_c at the
   paper's N = 32768 (from the fit at omega = 0.71 where the free fit leaves omega
-  undetermined); points weighted by the seed scatter pooled over the slice; phi_c(g_r) with phi_0 - b g_r^c and phi_c at the paper's g_r = 1e-4; the
-  two corrections added where a size ratio has both slices;
+  undetermined); phi_c(g_r) with phi_0 - b g_r^c (or its first order in c, phi_1 - s ln g_r,
+  where c is undetermined) and phi_c at the paper's g_r = 1e-4; points weighted by the seed
+  scatter pooled over the slice; the two corrections added where a size ratio has both slices;
 * the exponents of Table 2 (and zeta against the finite-N isostatic value), the amplitude A_m
   (an extreme value: expected to grow like log N), kappa, nu, alpha along each slice;
 * one summary table: every Table 1/2 quantity at the smallest and largest N, the paper's
@@ -31,8 +32,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 from .compare import fmt_pm  # noqa: E402
 from .physics import disc_mass, restitution  # noqa: E402
 from .reproduction import reference_table  # noqa: E402
-from .scaling import (OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_rate,  # noqa: E402
-                      fit_rate_log, pooled_scatter_errors, predict, rate_form, rate_log_form)
+from .scaling import (OMEGA_LITERATURE, fit_finite_size, fit_rate, fit_rate_log,  # noqa: E402
+                      pooled_scatter_errors, predict)
 from .table1 import our_values  # noqa: E402
 
 __all__ = ["base_point", "slices", "phi_c_of", "finite_size_section", "sections", "PAPER_N", "PAPER_GR"]
@@ -85,12 +86,13 @@ def _packings(fits: dict, rho: str) -> tuple[list[float], float]:
     return values, (max(widths) if widths else 0.0)
 
 
-def _form_fit(kind, items, rho, omega=None, log=False):
-    """(fit or error text, xs, phi_c values, errors) of phi_c along a slice, and the seeds' own
-    standard errors.  The errors are those of the seed scatter pooled over the slice
+def _slice_points(kind, items, rho):
+    """(xs, phi_c values, errors, the seeds' own standard errors) of one size ratio along a
+    slice.  The errors are those of the seed scatter pooled over the slice
     (:func:`analysis.scaling.pooled_scatter_errors`; ~ N^-1/2 along N, constant along g_r):
     with 3 seeds per point a point's own standard error is itself uncertain by ~50 % and can
-    fall to the grid's resolution by chance, which would let one point decide a fit."""
+    fall to the grid's resolution by chance, which would let one point decide a fit.  Without
+    per-packing phi_c (BRANCH = no or yes) the errors are the fits' own."""
     xs, ys, own, packings, widths = [], [], [], [], []
     for value, fits in items:
         phi, err = phi_c_of(fits, rho)
@@ -103,29 +105,23 @@ def _form_fit(kind, items, rho, omega=None, log=False):
             widths.append(width)
     if xs and all(packings):
         es = list(pooled_scatter_errors(xs, packings, widths, 0.5 if kind == SIZE else 0.0)[0])
-    else:  # phi_c fitted over packings (BRANCH = no or yes): the fit's own errors
+    else:
         es = list(own)
+    return xs, ys, es, own
+
+
+def _fit_or_reason(fitter, xs, ys, es, **kw):
+    """The fit, or the reason it could not be made (text)."""
     try:
-        if kind == SIZE:
-            fit = fit_finite_size(xs, ys, es, omega=omega)
-        else:
-            fit = (fit_rate_log if log else fit_rate)(xs, ys, es)
+        return fitter(xs, ys, es, **kw)
     except (ValueError, RuntimeError) as exc:
-        fit = str(exc)
-    return (fit, xs, ys, es), own
+        return str(exc)
 
 
 def _resolved(fit, name="omega") -> bool:
     """Whether a free fit determines its exponent (omega, or c of the rate form): its error
     below half its value."""
     return not isinstance(fit, str) and fit.errors[name] < 0.5 * abs(fit.values[name])
-
-
-def _form_of(fit):
-    """The law a fit of this module was made with."""
-    if "s" in fit.values:
-        return rate_log_form
-    return finite_size_form if "phi_inf" in fit.values else rate_form
 
 
 def finite_size_section(items, form_kind=SIZE):
@@ -143,27 +139,28 @@ def finite_size_section(items, form_kind=SIZE):
     paper = _paper_phi_c()
     fits, extrapolated, notes, free = {}, {}, [], {}
     for rho in _rhos(items):
-        entry, own = _form_fit(form_kind, items, rho)
-        fit, xs, ys, es = entry
-        free[rho] = fit
-        variants = [("free", entry)]
+        xs, ys, es, own = _slice_points(form_kind, items, rho)
         if form_kind == SIZE:
-            variants.append((f"omega = {OMEGA_LITERATURE:.2f}",
-                             _form_fit(form_kind, items, rho, omega=OMEGA_LITERATURE)[0]))
+            fit = _fit_or_reason(fit_finite_size, xs, ys, es)
+            variants = [("free", fit), (f"omega = {OMEGA_LITERATURE:.2f}", _fit_or_reason(
+                fit_finite_size, xs, ys, es, omega=OMEGA_LITERATURE))]
             chosen = variants[0] if _resolved(fit) else variants[1]
         else:
-            variants.append(("phi_1 - s ln g_r", _form_fit(form_kind, items, rho, log=True)[0]))
+            fit = _fit_or_reason(fit_rate, xs, ys, es)
+            variants = [("free", fit), ("phi_1 - s ln g_r",
+                                        _fit_or_reason(fit_rate_log, xs, ys, es))]
             chosen = variants[0] if _resolved(fit, "c") else variants[1]
-        fits[rho] = chosen[1]
+        free[rho] = fit
+        fits[rho] = (chosen[1], xs, ys, es)
         points = ", ".join(f"{x:g}: {fmt_pm(y, e)} ({o:.2g})"
                            for x, y, e, o in zip(xs, ys, es, own))
-        for label, (variant, *_rest) in variants:
+        for label, variant in variants:
             mark = " (used)" if label == chosen[0] and len(variants) > 1 else ""
             if isinstance(variant, str):
                 lines.append(f"| {rho} | {points} | {label} | " + " | ".join(["-"] * len(names))
                              + f" | - | no fit: {variant} | {paper.get(rho, '-')} |")
                 continue
-            value, err = predict(_form_of(variant), variant, target)
+            value, err = predict(variant.form, variant, target)
             if label == chosen[0]:
                 extrapolated[rho] = (value, err)
             if "s" in variant.values:  # the log form: phi_1 and s in the columns of phi_0, b
@@ -400,7 +397,7 @@ def _figure(fits_by_rho, form_kind, out, filename):
         if not isinstance(fit, str):
             grid = np.geomspace(min(xs), PAPER_N if form_kind == SIZE else PAPER_GR, 100) \
                 if form_kind == SIZE else np.geomspace(PAPER_GR, max(xs), 100)
-            ax.plot(grid, _form_of(fit)(grid, *fit.values.values(), **fit.fixed),
+            ax.plot(grid, fit.form(grid, *fit.values.values(), **fit.fixed),
                     color=line[0].get_color(), lw=1)
     ax.set_xscale("log")
     ax.set_xlabel("N" if form_kind == SIZE else "g_r")
@@ -425,10 +422,9 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
         items = [(float(v), f) for v, f in along[kind]]
         md, fits_by_rho, extrapolated = finite_size_section(items, kind)
         done[kind] = (items, fits_by_rho, extrapolated)
+        how = f"N = {PAPER_N}" if kind == SIZE else f"g_r = {PAPER_GR:g}"
         for rho, value in extrapolated.items():  # one correction alone; both added below
-            far.setdefault(f"phi_c (rho = {rho})", (value, f"N = {PAPER_N}" if kind == SIZE else
-                                                    f"g_r = {PAPER_GR:g} at N = {base[SIZE]}"
-                                                    if SIZE in base else f"g_r = {PAPER_GR:g}"))
+            far.setdefault(f"phi_c (rho = {rho})", (value, how))
         _figure(fits_by_rho, kind, out, filename)
         lines += [f"## {title}", ""] + md + ["", f"![{kind}]({filename})", ""]
     if SIZE in done and RATE in done:
@@ -445,8 +441,8 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
                   "| paper |", "|---|---|---|---|---|---|"]
         for rho in sorted(set(at_n) & set(at_g)):
             phi, err = phi_c_of(base_fits, rho)
-            dn = at_n[rho][0] - predict(_form_of(n_fits[rho][0]), n_fits[rho][0], n_base)[0]
-            dg = at_g[rho][0] - predict(_form_of(g_fits[rho][0]), g_fits[rho][0], g_base)[0]
+            dn = at_n[rho][0] - predict(n_fits[rho][0].form, n_fits[rho][0], n_base)[0]
+            dg = at_g[rho][0] - predict(g_fits[rho][0].form, g_fits[rho][0], g_base)[0]
             total_err = math.sqrt(err ** 2 + at_n[rho][1] ** 2 + at_g[rho][1] ** 2)
             lines.append(f"| {rho} | {fmt_pm(phi, err)} | {dn:+.4f} | {dg:+.4f} | "
                          f"{fmt_pm(phi + dn + dg, total_err)} | {paper.get(rho, '-')} |")

@@ -152,7 +152,7 @@ def test_fit_at_fixed_omega_recovers_phi_inf_and_covers_the_truth():
     exact = fit_finite_size(N_VALUES[:2], true_phi_c_of_n(N_VALUES[:2], *truth), N_ERRORS[:2],
                             omega=OMEGA_LITERATURE)
     assert exact.values == pytest.approx({"phi_inf": 0.848, "a": 0.08}, rel=1e-5)
-    assert exact.fixed == {"omega": OMEGA_LITERATURE}
+    assert exact.fixed == {"omega": OMEGA_LITERATURE} and exact.form is finite_size_form
     rng = np.random.default_rng(11)
     true_value = true_phi_c_of_n(PAPER_N, *truth)
     hits = []
@@ -189,7 +189,7 @@ def test_scan_points_are_weighted_by_the_pooled_scatter(tmp_path, synthetic_runs
     """With per-packing phi_c (scans), a point whose three seeds agree by chance gets the
     pooled error, not its own tiny one; and the fit at omega = 0.71 extrapolates when the free
     fit cannot determine omega."""
-    from analysis.scaling_report import _form_fit, _resolved, finite_size_section
+    from analysis.scaling_report import _fit_or_reason, _resolved, _slice_points, finite_size_section
 
     items = []
     seeds = {256: [0.842, 0.844, 0.846], 512: [0.8431, 0.8431, 0.8432],
@@ -202,7 +202,8 @@ def test_scan_points_are_weighted_by_the_pooled_scatter(tmp_path, synthetic_runs
         crit["fit"]["values"]["phi_c"] = float(np.mean(values))
         crit["fit"]["errors"]["phi_c"] = float(np.std(values, ddof=1) / math.sqrt(3))
         items.append((n, fits))
-    (fit, xs, ys, es), own = _form_fit("N", items, "1.4")
+    xs, ys, es, own = _slice_points("N", items, "1.4")
+    fit = _fit_or_reason(fit_finite_size, xs, ys, es)
     expected, _s, dof = pooled_scatter_errors(list(seeds), list(seeds.values()), [2.5e-4] * 3)
     assert dof == 6 and es == pytest.approx(expected)
     assert own[1] < 0.2 * es[1]  # the chance agreement of N = 512's seeds is not its weight
