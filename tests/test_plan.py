@@ -1,7 +1,6 @@
 """The campaign planner and the run owner: every variable used or refused, one folder scheme."""
 import os
 import subprocess
-import time
 from pathlib import Path
 
 import pytest
@@ -189,14 +188,14 @@ def test_result_record_written_and_read_by_one_owner(tmp_path):
         space.read_result(tmp_path / "result.json")
 
 
-def test_refusal_through_make_is_quick_and_writes_nothing(tmp_path):
+def test_refusal_through_make_comes_before_any_recipe_and_writes_nothing(tmp_path):
+    # refused while Make reads the plan: no recipe (venv, plugin, run) has started, so make
+    # printed no command, and nothing but the plan folder is in BUILD
     env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
-    start = time.monotonic()
     proc = subprocess.run(["make", "--no-print-directory", f"BUILD={tmp_path}", "rho-1.4", "PHIS=1.2"],
                           cwd=ROOT, capture_output=True, text=True, env=env, timeout=60)
-    elapsed = time.monotonic() - start
     assert proc.returncode != 0 and "PHIS is not used with BRANCH=scan" in proc.stderr
-    assert elapsed < 1.0, elapsed
+    assert proc.stdout == ""
     assert not [p for p in tmp_path.iterdir() if p.name != ".plan"]
 
 
