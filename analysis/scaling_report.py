@@ -248,18 +248,40 @@ def literature_lines(fits_by_rho) -> list[str]:
     return out
 
 
-def _verdict(base, paper, size, rate) -> str:
+def _verdict(base, paper, size, rate, far=None) -> str:
     """Whether size, rate, both or neither explain a disagreement of ``base`` with the paper.
 
-    A change within its errors still bounds what that setting can do over the span: when the
-    gap to the paper is larger than every such bound (|change| + 2 errors), neither explains
-    it at this span; otherwise the span cannot tell."""
+    Where the quantity is extrapolated to the paper's setting (``far``: ((value, error), how),
+    how naming N and/or g_r), the extrapolation decides: within 2 of its errors of the paper,
+    the extrapolated settings explain the gap; otherwise they do not, and the distance left is
+    stated.  Else the changes over the span decide: a change within its errors still bounds
+    what that setting can do over the span: when the gap to the paper is larger than every
+    such bound (|change| + 2 errors), neither explains it at this span; otherwise the span
+    cannot tell."""
     value, err = base
     if not (math.isfinite(value) and math.isfinite(paper)):
         return "cannot tell (no value)"
     gap = abs(value - paper)
     if gap <= 2 * (err if math.isfinite(err) else 0.0):
         return "agrees at the base point (within 2 errors)"
+    along = _along_span(gap, size, rate)
+    if far is None or not all(map(math.isfinite, far[0])):
+        return along
+    (v_far, e_far), how = far
+    settings = " and ".join(name for name, word in (("size", "N ="), ("rate", "g_r =")) if word in how)
+    plural = " and " in settings
+    left = abs(v_far - paper)
+    if left <= 2 * e_far:
+        return (f"{settings} explain{'' if plural else 's'} it: extrapolated to {how}, within 2 "
+                f"errors of the paper; along the spans alone: {along}")
+    side = "below" if v_far < paper else "above"
+    return (f"{settings} do{'' if plural else 'es'} not explain it: extrapolated to {how}, still "
+            f"{left:.3g} ({left / e_far:.0f} errors) {side} the paper, {100 * left / gap:.0f} % "
+            f"of the base point's gap; along the spans alone: {along}")
+
+
+def _along_span(gap, size, rate) -> str:
+    """The verdict from the changes along the spans alone (see :func:`_verdict`)."""
     named = (("size", size), ("rate", rate))
     toward = [name for name, change in named if change[0] == "toward"]
     away = [name for name, change in named if change[0] == "away"]
@@ -341,13 +363,16 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
         far = extrapolated.get(name)
         far_text = "-" if far is None else f"{fmt_pm(*far[0])} ({far[1]})"
         lines.append(f"| {name} | {fmt_pm(*value)} | {size[1]} | {rate[1]} | {far_text} | "
-                     f"{paper[name]:g} | {_verdict(value, paper[name], size, rate)} |")
+                     f"{paper[name]:g} | {_verdict(value, paper[name], size, rate, far)} |")
     return ["## Summary: does size or rate explain the disagreements with the paper?", "",
             "For every quantity of Tables 1 and 2: its value at the base point, its change to "
             "the largest N and to the slowest growth (significant when beyond two combined "
             "errors), its extrapolation to the paper's N = 32768 and g_r = 1e-4 where a form "
             "is fitted (phi_c only: no form is fitted to the other quantities), the paper's "
-            "value, and the verdict: which change moves it toward the "
+            "value, and the verdict.  Where an extrapolation exists it decides: the extrapolated "
+            "settings explain the gap if the extrapolation is within 2 of its errors of the "
+            "paper, and do not otherwise (the distance left is given).  Elsewhere the changes "
+            "decide: which change moves it toward the "
             "paper (and how much of the gap it closes), or neither (a change away from it, or "
             "changes within their errors whose largest possible size, |change| + 2 errors, is "
             "smaller than the gap), or 'cannot tell' when that bound reaches the paper.", ""] \

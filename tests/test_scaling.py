@@ -145,6 +145,24 @@ def test_verdict_separates_toward_neither_and_cannot_tell():
     assert _verdict((1.19, 0.01), paper, away, away).startswith("agrees at the base point")
 
 
+def test_verdict_follows_the_extrapolation_where_there_is_one():
+    """An extrapolation to the paper's setting decides: far from the paper (in its own errors)
+    the extrapolated settings do not explain the gap, even if the span alone could not tell;
+    within 2 errors they do."""
+    from analysis.scaling_report import _change, _verdict
+
+    base, paper = (1.00, 0.01), 1.20
+    wide_flat = _change(base, (1.05, 0.2), paper)  # the span alone: cannot tell
+    none = ("none", "-", float("nan"))
+    short = _verdict(base, paper, wide_flat, none, ((1.02, 0.01), "N = 32768"))
+    assert short.startswith("size does not explain it") and "18 errors) below" in short \
+        and "90 % of the base point's gap" in short and "cannot tell at this span" in short
+    both = _verdict(base, paper, wide_flat, wide_flat, ((1.19, 0.01), "N = 32768, g_r = 0.0001"))
+    assert both.startswith("size and rate explain it")
+    assert _verdict(base, paper, wide_flat, none, ((float("nan"), 0.01), "N = 32768")) \
+        .startswith("cannot tell at this span")
+
+
 def test_fit_at_fixed_omega_recovers_phi_inf_and_covers_the_truth():
     """omega held at its literature value: phi_inf and a from two or more points; the 95 %
     interval at N = 32768 holds the truth in about 95 % of noisy draws."""
