@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 from .fitting import Fit
 
-__all__ = ["ScalingFit", "finite_size_form", "rate_form", "fit_finite_size", "fit_rate", "predict",
+__all__ = ["ScalingFit", "finite_size_form", "rate_form", "fit_finite_size", "fit_rate", "predict", "predict_change",
            "pooled_scatter_errors", "rate_log_form", "fit_rate_log", "OMEGA_LITERATURE"]
 
 #: 1/(nu d) with nu ~ 0.7 in d = 2 (O'Hern et al. 2003).
@@ -159,11 +159,9 @@ def fit_rate_log(g, phi_c, err) -> Fit:
                 ([0.5, -1.0], [1.0, 1.0]), min_points=2)
 
 
-def predict(form, fit: Fit, x) -> tuple[float, float]:
-    """(value, standard error) of ``form`` at ``x`` with the fitted parameters (delta method;
-    the fit's fixed parameters passed by name, without error)."""
+def _value_and_gradient(form, fit: Fit, x):
+    """form at x with the fitted parameters, and its gradient in them (central differences)."""
     p = np.array(list(fit.values.values()), float)
-    cov = np.asarray(fit.covariance, float)
     fixed = getattr(fit, "fixed", {}) or {}
     value = float(form(x, *p, **fixed))
     grad = np.zeros_like(p)
@@ -173,4 +171,22 @@ def predict(form, fit: Fit, x) -> tuple[float, float]:
         up[k] += h
         down[k] -= h
         grad[k] = (form(x, *up, **fixed) - form(x, *down, **fixed)) / (2 * h)
+    return value, grad
+
+
+def predict(form, fit: Fit, x) -> tuple[float, float]:
+    """(value, standard error) of ``form`` at ``x`` with the fitted parameters (delta method;
+    the fit's fixed parameters passed by name, without error)."""
+    value, grad = _value_and_gradient(form, fit, x)
+    cov = np.asarray(fit.covariance, float)
     return value, float(math.sqrt(max(grad @ cov @ grad, 0.0)))
+
+
+def predict_change(form, fit: Fit, x_from, x_to) -> tuple[float, float]:
+    """(value, standard error) of form(x_to) - form(x_from): the correction the fitted law
+    makes between two settings, its error from the parameter covariance (delta method on the
+    difference, so the parameters' common uncertainty cancels)."""
+    v0, g0 = _value_and_gradient(form, fit, x_from)
+    v1, g1 = _value_and_gradient(form, fit, x_to)
+    grad, cov = g1 - g0, np.asarray(fit.covariance, float)
+    return v1 - v0, float(math.sqrt(max(grad @ cov @ grad, 0.0)))

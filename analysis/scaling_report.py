@@ -33,7 +33,7 @@ from .compare import fmt_pm  # noqa: E402
 from .physics import disc_mass, restitution  # noqa: E402
 from .reproduction import reference_table  # noqa: E402
 from .scaling import (OMEGA_LITERATURE, fit_finite_size, fit_rate, fit_rate_log,  # noqa: E402
-                      pooled_scatter_errors, predict)
+                      pooled_scatter_errors, predict, predict_change)
 from .table1 import our_values  # noqa: E402
 
 __all__ = ["base_point", "slices", "phi_c_of", "finite_size_section", "sections", "PAPER_N", "PAPER_GR"]
@@ -248,16 +248,15 @@ def literature_lines(fits_by_rho) -> list[str]:
     return out
 
 
-def _verdict(base, paper, size, rate, far=None) -> str:
+def _verdict(base, paper, size, rate, far=()) -> str:
     """Whether size, rate, both or neither explain a disagreement of ``base`` with the paper.
 
-    Where the quantity is extrapolated to the paper's setting (``far``: ((value, error), how),
-    how naming N and/or g_r), the extrapolation decides: within 2 of its errors of the paper,
-    the extrapolated settings explain the gap; otherwise they do not, and the distance left is
-    stated.  Else the changes over the span decide: a change within its errors still bounds
-    what that setting can do over the span: when the gap to the paper is larger than every
-    such bound (|change| + 2 errors), neither explains it at this span; otherwise the span
-    cannot tell."""
+    Every extrapolation to the paper's setting (``far``: [((value, error), how), ...], how
+    naming N and/or g_r) gives a clause for the settings it extrapolates (see
+    :func:`_extrapolation_clause`).  Then the changes over the spans: a change within its
+    errors still bounds what that setting can do over the span: when the gap to the paper is
+    larger than every such bound (|change| + 2 errors), neither explains it at this span;
+    otherwise the span cannot tell."""
     value, err = base
     if not (math.isfinite(value) and math.isfinite(paper)):
         return "cannot tell (no value)"
@@ -265,19 +264,32 @@ def _verdict(base, paper, size, rate, far=None) -> str:
     if gap <= 2 * (err if math.isfinite(err) else 0.0):
         return "agrees at the base point (within 2 errors)"
     along = _along_span(gap, size, rate)
-    if far is None or not all(map(math.isfinite, far[0])):
+    clauses = [_extrapolation_clause(value, paper, extrapolation)
+               for extrapolation in far or () if all(map(math.isfinite, extrapolation[0]))]
+    if not clauses:
         return along
-    (v_far, e_far), how = far
+    return "; ".join(clauses) + f"; along the spans alone: {along}"
+
+
+def _extrapolation_clause(value, paper, extrapolation) -> str:
+    """Does the extrapolation ((v, e), how) of the settings named in ``how`` explain the gap
+    between the base value and the paper?  It does not if v is more than 2 e from the paper;
+    it does if v is within 2 e of the paper and moved significantly (more than 2 e) from the
+    base value; otherwise it cannot tell (within 2 e of the paper only by its own error)."""
+    (v, e), how = extrapolation
     settings = " and ".join(name for name, word in (("size", "N ="), ("rate", "g_r =")) if word in how)
     plural = " and " in settings
-    left = abs(v_far - paper)
-    if left <= 2 * e_far:
-        return (f"{settings} explain{'' if plural else 's'} it: extrapolated to {how}, within 2 "
-                f"errors of the paper; along the spans alone: {along}")
-    side = "below" if v_far < paper else "above"
-    return (f"{settings} do{'' if plural else 'es'} not explain it: extrapolated to {how}, still "
-            f"{left:.3g} ({left / e_far:.0f} errors) {side} the paper, {100 * left / gap:.0f} % "
-            f"of the base point's gap; along the spans alone: {along}")
+    left, shift = abs(v - paper), v - value
+    if left > 2 * e:
+        side = "below" if v < paper else "above"
+        return (f"{settings} do{'' if plural else 'es'} not explain it (extrapolated to {how}: "
+                f"{fmt_pm(v, e)}, {left:.3g} = {left / e:.0f} errors {side} the paper)")
+    if abs(shift) > 2 * e:
+        return (f"{settings} explain{'' if plural else 's'} it (extrapolated to {how}: "
+                f"{fmt_pm(v, e)}, within 2 errors of the paper)")
+    return (f"{settings}: cannot tell (extrapolated to {how}: {fmt_pm(v, e)}, within 2 errors "
+            f"of the paper only because its error is as large as the gap; it moved by "
+            f"{shift:+.3g} from the base value)")
 
 
 def _along_span(gap, size, rate) -> str:
@@ -343,7 +355,7 @@ def _paper_values() -> dict:
 def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> list[str]:
     """Every Table 1/2 quantity at the base point, at the largest N and at the slowest g_r,
     its extrapolation to the paper's N and g_r where a form is fitted (``extrapolated``:
-    {quantity: ((value, error), how)}), the paper's value, and whether size, rate or neither
+    {quantity: [((value, error), how), ...]}), the paper's value, and whether size, rate or neither
     explains a disagreement."""
     extrapolated = extrapolated or {}
     paper = _paper_values()
@@ -360,8 +372,8 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
         none = ("none", "-", math.nan)
         size = _change(value, large[name], paper[name]) if name in large else none
         rate = _change(value, slow[name], paper[name]) if name in slow else none
-        far = extrapolated.get(name)
-        far_text = "-" if far is None else f"{fmt_pm(*far[0])} ({far[1]})"
+        far = extrapolated.get(name, [])
+        far_text = "; ".join(f"{fmt_pm(*v)} ({how})" for v, how in far) or "-"
         lines.append(f"| {name} | {fmt_pm(*value)} | {size[1]} | {rate[1]} | {far_text} | "
                      f"{paper[name]:g} | {_verdict(value, paper[name], size, rate, far)} |")
     return ["## Summary: does size or rate explain the disagreements with the paper?", "",
@@ -369,10 +381,11 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
             "the largest N and to the slowest growth (significant when beyond two combined "
             "errors), its extrapolation to the paper's N = 32768 and g_r = 1e-4 where a form "
             "is fitted (phi_c only: no form is fitted to the other quantities), the paper's "
-            "value, and the verdict.  Where an extrapolation exists it decides: the extrapolated "
-            "settings explain the gap if the extrapolation is within 2 of its errors of the "
-            "paper, and do not otherwise (the distance left is given).  Elsewhere the changes "
-            "decide: which change moves it toward the "
+            "value, and the verdict.  Each extrapolation (size alone, rate alone, both) "
+            "gives a clause: its settings do not explain the gap if it is more than 2 of its "
+            "errors from the paper; they do if it is within 2 errors and moved significantly "
+            "from the base value; otherwise it cannot tell.  Then the changes along the spans "
+            "alone: which change moves it toward the "
             "paper (and how much of the gap it closes), or neither (a change away from it, or "
             "changes within their errors whose largest possible size, |change| + 2 errors, is "
             "smaller than the gap), or 'cannot tell' when that bound reaches the paper.", ""] \
@@ -448,8 +461,8 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
         md, fits_by_rho, extrapolated = finite_size_section(items, kind)
         done[kind] = (items, fits_by_rho, extrapolated)
         how = f"N = {PAPER_N}" if kind == SIZE else f"g_r = {PAPER_GR:g}"
-        for rho, value in extrapolated.items():  # one correction alone; both added below
-            far.setdefault(f"phi_c (rho = {rho})", (value, how))
+        for rho, value in extrapolated.items():  # one setting alone; both together below
+            far.setdefault(f"phi_c (rho = {rho})", []).append((value, how))
         _figure(fits_by_rho, kind, out, filename)
         lines += [f"## {title}", ""] + md + ["", f"![{kind}]({filename})", ""]
     if SIZE in done and RATE in done:
@@ -458,21 +471,23 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
         n_base, g_base = float(base[SIZE]), float(base[RATE])
         base_fits = next(f for v, f in n_items if v == n_base)
         lines += ["## phi_c at the paper's N = 32768 and g_r = 1e-4", "",
-                  f"The size and rate corrections added to phi_c of the base point (N = "
-                  f"{n_base:g}, g_r = {g_base:g}): phi_c(base) + [phi_N(32768) - phi_N(N_base)] "
-                  "+ [phi_g(1e-4) - phi_g(g_base)], errors in quadrature.  An assumption: the "
-                  "cross term of size and rate is not measured.", "",
-                  "| rho | base phi_c | size correction | rate correction | phi_c (paper's N, g_r) "
-                  "| paper |", "|---|---|---|---|---|---|"]
+                  f"The size fit's phi_c at N = {PAPER_N} (at g_r = {g_base:g}) plus the rate "
+                  f"fit's correction from g_r = {g_base:g} to {PAPER_GR:g} (at N = {n_base:g}), "
+                  "phi_N(32768) + [phi_g(1e-4) - phi_g(g_base)], the correction's error from "
+                  "the rate fit's covariance, errors in quadrature.  An assumption: the cross "
+                  "term of size and rate is not measured.", "",
+                  "| rho | base phi_c | phi_c at N = 32768 | rate correction | "
+                  "phi_c (paper's N, g_r) | paper |", "|---|---|---|---|---|---|"]
         for rho in sorted(set(at_n) & set(at_g)):
-            phi, err = phi_c_of(base_fits, rho)
-            dn = at_n[rho][0] - predict(n_fits[rho][0].form, n_fits[rho][0], n_base)[0]
-            dg = at_g[rho][0] - predict(g_fits[rho][0].form, g_fits[rho][0], g_base)[0]
-            total_err = math.sqrt(err ** 2 + at_n[rho][1] ** 2 + at_g[rho][1] ** 2)
-            lines.append(f"| {rho} | {fmt_pm(phi, err)} | {dn:+.4f} | {dg:+.4f} | "
-                         f"{fmt_pm(phi + dn + dg, total_err)} | {paper.get(rho, '-')} |")
-            far[f"phi_c (rho = {rho})"] = ((phi + dn + dg, total_err),
-                                           f"N = {PAPER_N}, g_r = {PAPER_GR:g}")
+            g_fit = g_fits[rho][0]
+            dg, dg_err = predict_change(g_fit.form, g_fit, g_base, PAPER_GR)
+            value = at_n[rho][0] + dg
+            total_err = math.hypot(at_n[rho][1], dg_err)
+            lines.append(f"| {rho} | {fmt_pm(*phi_c_of(base_fits, rho))} | {fmt_pm(*at_n[rho])} | "
+                         f"{fmt_pm(dg, dg_err)} | {fmt_pm(value, total_err)} | "
+                         f"{paper.get(rho, '-')} |")
+            far[f"phi_c (rho = {rho})"].append(((value, total_err),
+                                                f"N = {PAPER_N}, g_r = {PAPER_GR:g}"))
         lines.append("")
     if SIZE in names:
         items = along[SIZE]

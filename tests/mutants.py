@@ -156,7 +156,7 @@ MUTANTS = [
            ("tests/test_cluster.py::test_the_schedule_keeps_to_the_cores_and_the_order",),
            "the wall time respects the job graph's dependencies"),
     Mutant("the summary verdict blind to the extrapolation", "analysis/scaling_report.py",
-           "    if far is None or not all(map(math.isfinite, far[0])):\n        return along\n",
+           "    if not clauses:\n        return along\n",
            "    if True:\n        return along\n",
            ("tests/test_scaling.py::test_verdict_follows_the_extrapolation_where_there_is_one",),
            "phi_c extrapolated 13 errors below the paper is not explained by size, whatever the "

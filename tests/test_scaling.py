@@ -146,21 +146,37 @@ def test_verdict_separates_toward_neither_and_cannot_tell():
 
 
 def test_verdict_follows_the_extrapolation_where_there_is_one():
-    """An extrapolation to the paper's setting decides: far from the paper (in its own errors)
-    the extrapolated settings do not explain the gap, even if the span alone could not tell;
-    within 2 errors they do."""
+    """Each extrapolation to the paper's setting gives its settings' clause: far from the paper
+    (in its own errors) they do not explain the gap, even if the span alone could not tell;
+    within 2 errors and moved significantly they do; within 2 errors only by a large error,
+    cannot tell."""
     from analysis.scaling_report import _change, _verdict
 
     base, paper = (1.00, 0.01), 1.20
     wide_flat = _change(base, (1.05, 0.2), paper)  # the span alone: cannot tell
     none = ("none", "-", float("nan"))
-    short = _verdict(base, paper, wide_flat, none, ((1.02, 0.01), "N = 32768"))
-    assert short.startswith("size does not explain it") and "18 errors) below" in short \
-        and "90 % of the base point's gap" in short and "cannot tell at this span" in short
-    both = _verdict(base, paper, wide_flat, wide_flat, ((1.19, 0.01), "N = 32768, g_r = 0.0001"))
-    assert both.startswith("size and rate explain it")
-    assert _verdict(base, paper, wide_flat, none, ((float("nan"), 0.01), "N = 32768")) \
+    short = _verdict(base, paper, wide_flat, none, [((1.02, 0.01), "N = 32768")])
+    assert short.startswith("size does not explain it") and "18 errors below" in short \
+        and "along the spans alone: cannot tell at this span" in short
+    both = _verdict(base, paper, wide_flat, wide_flat,
+                    [((1.02, 0.01), "N = 32768"), ((1.19, 0.01), "N = 32768, g_r = 0.0001")])
+    assert both.startswith("size does not explain it") and "; size and rate explain it" in both
+    vague = _verdict(base, paper, wide_flat, none, [((1.1, 0.1), "g_r = 0.0001")])
+    assert vague.startswith("rate: cannot tell") and "+0.1 from the base value" in vague
+    assert _verdict(base, paper, wide_flat, none, [((float("nan"), 0.01), "N = 32768")]) \
         .startswith("cannot tell at this span")
+
+
+def test_the_change_a_fit_predicts_carries_the_covariance():
+    """predict_change: the difference of a law between two settings; a shift of the level
+    alone (phi_1) cancels from its error, the slope's error scales with the log distance."""
+    from analysis.scaling import ScalingFit, predict_change, rate_log_form
+
+    fit = ScalingFit(values={"phi_1": 0.84, "s": 0.001}, errors={"phi_1": 0.01, "s": 0.0002}, n_points=4, rms_residual=0.0,
+                     covariance=[[1e-4, 0.0], [0.0, 4e-8]], form=rate_log_form)
+    change, err = predict_change(rate_log_form, fit, 1e-2, 1e-4)
+    assert change == pytest.approx(0.001 * np.log(100), rel=1e-6)
+    assert err == pytest.approx(0.0002 * np.log(100), rel=1e-4)
 
 
 def test_fit_at_fixed_omega_recovers_phi_inf_and_covers_the_truth():

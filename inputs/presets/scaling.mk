@@ -5,14 +5,13 @@
 #   size:        N = 256, 512, 1024, 4096 (16x) at g_r = 1e-2, rho = 1.4 and 2.0
 #   rate:        g_r = 1e-2, 3e-3, 1e-3, 3e-4 (33x) at N = 256, rho = 1.2 and 1.4
 #   restitution: eta_n = 1, 3, 10, 45 (e_n(SS) 0.995, 0.985, 0.95, 0.80) at N = 256, rho = 1.4
-# Cost, in atom-steps (machine-independent): 1.1e11 for the growths (5.8e9 for one N = 4096
-# growth at rho = 2.0, 8.4e9 for one at g_r = 3e-4) and about 4.9e11 for the relaxations
-# (measured per scan: 2.9e9 at N = 256, 6.2e9 at 512, 1.2e10 at 1024, each about 10
-# relaxations; about 4.6e10 expected at 4096, so more than half of it is the 6 scans at
-# N = 4096).  In wall time that is 2.7 hours on 2 cores at the 32 ns per atom-step this
-# machine gave on 2026-12-14 (results/bench, section 6), but 7 to 9 hours at the 83-106 ns it
-# gave on 2026-12-15 with the same code and inputs (the machine's speed varied by ~3x
-# between sessions; growth and relaxation alike).  Resumable: `make report PRESET=scaling` again
+# Cost, measured (results/scaling/report.md, section Cost): 6.1e11 atom-steps in 640 LAMMPS
+# runs, 1033 core-minutes (17 core-hours) at the 70-130 ns per atom-step this machine gave on
+# 2026-12-15 with both cores busy; more than half of it (548 core-minutes, 3.2e11 atom-steps)
+# is the 6 scans at N = 4096.  That is about 8.6 hours on 2 cores; at the 32 ns per atom-step
+# the same code gave on 2026-12-14 (results/bench, section 6) it would be about 3 hours
+# (the machine's speed varied by ~3x between sessions; growth and relaxation alike).
+# Resumable: `make report PRESET=scaling` again
 # continues where it stopped (finished runs are kept, interrupted ones resume).  Every other
 # setting is the quick preset's (g_r = 1e-2, phi0 = 0.40, TMAX = 100, its scan grid; N is set here).
 BASE ?= quick
