@@ -103,7 +103,9 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
     assert "is inside the literature's large-system range phi_J = 0.84" in text  # phi_inf 0.848
     phi_row = next(line for line in text.splitlines() if line.startswith("| phi_c (rho = 1.4) |"))
     assert "toward the paper" in phi_row  # phi_c rises with N and with slower growth here
-    far = phi_row.split("|")[5]  # the summary's extrapolation: the combined value above
+    # the summary's extrapolations: size alone, rate alone, and last the combined value above
+    alone_n, alone_g, far = phi_row.split("|")[5].split("; ")
+    assert "(N = 32768)" in alone_n and "(g_r = 0.0001)" in alone_g
     assert "(N = 32768, g_r = 0.0001)" in far
     assert float(far.split("±")[0]) == pytest.approx(combined, abs=1e-4)
 
