@@ -427,11 +427,18 @@ def extreme_value_lines(items, rhos) -> list[str]:
 
 
 def _figure(fits_by_rho, form_kind, out, filename):
+    """phi_c against N (or g_r) per size ratio with the fitted law, and the paper's phi_c
+    (Table 1) as a star at the paper's N (or g_r)."""
     fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
+    paper = _paper_phi_c()
+    target = PAPER_N if form_kind == SIZE else PAPER_GR
     for rho, (fit, xs, ys, es) in sorted(fits_by_rho.items()):
         if not xs:
             continue
         line = ax.errorbar(xs, ys, yerr=es, marker="o", ls="none", capsize=3, label=f"rho = {rho}")
+        if rho in paper:
+            ax.plot([target], [paper[rho]], marker="*", ms=10, ls="none",
+                    color=line[0].get_color(), label=f"paper, rho = {rho}")
         if not isinstance(fit, str):
             grid = np.geomspace(min(xs), PAPER_N if form_kind == SIZE else PAPER_GR, 100) \
                 if form_kind == SIZE else np.geomspace(PAPER_GR, max(xs), 100)
