@@ -251,8 +251,8 @@ def literature_lines(fits_by_rho) -> list[str]:
 def _verdict(base, paper, size, rate, far=()) -> str:
     """Whether size, rate, both or neither explain a disagreement of ``base`` with the paper.
 
-    Every extrapolation to the paper's setting (``far``: [((value, error), how), ...], how
-    naming N and/or g_r) gives a clause for the settings it extrapolates (see
+    Every extrapolation to the paper's setting (``far``: [((value, error), how, settings),
+    ...], settings "size", "rate" or "size and rate") gives a clause for those settings (see
     :func:`_extrapolation_clause`).  Then the changes over the spans: a change within its
     errors still bounds what that setting can do over the span: when the gap to the paper is
     larger than every such bound (|change| + 2 errors), neither explains it at this span;
@@ -272,12 +272,11 @@ def _verdict(base, paper, size, rate, far=()) -> str:
 
 
 def _extrapolation_clause(value, paper, extrapolation) -> str:
-    """Does the extrapolation ((v, e), how) of the settings named in ``how`` explain the gap
+    """Does the extrapolation ((v, e), how, settings) of ``settings`` explain the gap
     between the base value and the paper?  It does not if v is more than 2 e from the paper;
     it does if v is within 2 e of the paper and moved significantly (more than 2 e) from the
     base value; otherwise it cannot tell (within 2 e of the paper only by its own error)."""
-    (v, e), how = extrapolation
-    settings = " and ".join(name for name, word in (("size", "N ="), ("rate", "g_r =")) if word in how)
+    (v, e), how, settings = extrapolation
     plural = " and " in settings
     left, shift = abs(v - paper), v - value
     if left > 2 * e:
@@ -355,7 +354,7 @@ def _paper_values() -> dict:
 def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> list[str]:
     """Every Table 1/2 quantity at the base point, at the largest N and at the slowest g_r,
     its extrapolation to the paper's N and g_r where a form is fitted (``extrapolated``:
-    {quantity: [((value, error), how), ...]}), the paper's value, and whether size, rate or neither
+    {quantity: [((value, error), how, settings), ...]}), the paper's value, and whether size, rate or neither
     explains a disagreement."""
     extrapolated = extrapolated or {}
     paper = _paper_values()
@@ -373,7 +372,7 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
         size = _change(value, large[name], paper[name]) if name in large else none
         rate = _change(value, slow[name], paper[name]) if name in slow else none
         far = extrapolated.get(name, [])
-        far_text = "; ".join(f"{fmt_pm(*v)} ({how})" for v, how in far) or "-"
+        far_text = "; ".join(f"{fmt_pm(*v)} ({how})" for v, how, _settings in far) or "-"
         lines.append(f"| {name} | {fmt_pm(*value)} | {size[1]} | {rate[1]} | {far_text} | "
                      f"{paper[name]:g} | {_verdict(value, paper[name], size, rate, far)} |")
     return ["## Summary: does size or rate explain the disagreements with the paper?", "",
@@ -440,14 +439,14 @@ def _figure(fits_by_rho, form_kind, out, filename):
             ax.plot([target], [paper[rho]], marker="*", ms=10, ls="none",
                     color=line[0].get_color(), label=f"paper, rho = {rho}")
         if not isinstance(fit, str):
-            grid = np.geomspace(min(xs), PAPER_N if form_kind == SIZE else PAPER_GR, 100) \
-                if form_kind == SIZE else np.geomspace(PAPER_GR, max(xs), 100)
+            grid = np.geomspace(min(xs), target, 100) if form_kind == SIZE else \
+                np.geomspace(target, max(xs), 100)
             ax.plot(grid, fit.form(grid, *fit.values.values(), **fit.fixed),
                     color=line[0].get_color(), lw=1)
     ax.set_xscale("log")
     ax.set_xlabel("N" if form_kind == SIZE else "g_r")
     ax.set_ylabel("phi_c (packing)")
-    ax.axvline(PAPER_N if form_kind == SIZE else PAPER_GR, color="0.6", ls=":", lw=1)
+    ax.axvline(target, color="0.6", ls=":", lw=1)
     ax.legend(fontsize=7)
     fig.savefig(out / filename, dpi=110, metadata={"Software": None})
     plt.close(fig)
@@ -467,9 +466,11 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
         items = [(float(v), f) for v, f in along[kind]]
         md, fits_by_rho, extrapolated = finite_size_section(items, kind)
         done[kind] = (items, fits_by_rho, extrapolated)
-        how = f"N = {PAPER_N}" if kind == SIZE else f"g_r = {PAPER_GR:g}"
+        how, settings = ((f"N = {PAPER_N}", "size") if kind == SIZE else
+                         (f"g_r = {PAPER_GR:g}" + (f" at N = {base[SIZE]}" if SIZE in base else ""),
+                          "rate"))
         for rho, value in extrapolated.items():  # one setting alone; both together below
-            far.setdefault(f"phi_c (rho = {rho})", []).append((value, how))
+            far.setdefault(f"phi_c (rho = {rho})", []).append((value, how, settings))
         _figure(fits_by_rho, kind, out, filename)
         lines += [f"## {title}", ""] + md + ["", f"![{kind}]({filename})", ""]
     if SIZE in done and RATE in done:
@@ -494,7 +495,8 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
                          f"{fmt_pm(dg, dg_err)} | {fmt_pm(value, total_err)} | "
                          f"{paper.get(rho, '-')} |")
             far[f"phi_c (rho = {rho})"].append(((value, total_err),
-                                                f"N = {PAPER_N}, g_r = {PAPER_GR:g}"))
+                                                f"N = {PAPER_N}, g_r = {PAPER_GR:g}",
+                                                "size and rate"))
         lines.append("")
     if SIZE in names:
         items = along[SIZE]

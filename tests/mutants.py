@@ -161,6 +161,11 @@ MUTANTS = [
            ("tests/test_scaling.py::test_verdict_follows_the_extrapolation_where_there_is_one",),
            "phi_c extrapolated 13 errors below the paper is not explained by size, whatever the "
            "span alone allows"),
+    Mutant("the rate correction's error as the error of its end value", "analysis/scaling.py",
+           "grad, cov = g1 - g0, np.asarray(fit.covariance, float)",
+           "grad, cov = g1, np.asarray(fit.covariance, float)",
+           ("tests/test_scaling.py::test_the_change_a_fit_predicts_carries_the_covariance",),
+           "the level's uncertainty cancels from a correction between two settings"),
     Mutant("the pooled seed scatter without its N^-1/2", "analysis/scaling.py",
            "squares += float(np.sum((values - values.mean()) ** 2)) * (size / n0) ** (2 * exponent)",
            "squares += float(np.sum((values - values.mean()) ** 2))",

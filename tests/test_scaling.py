@@ -105,7 +105,7 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
     assert "toward the paper" in phi_row  # phi_c rises with N and with slower growth here
     # the summary's extrapolations: size alone, rate alone, and last the combined value above
     alone_n, alone_g, far = phi_row.split("|")[5].split("; ")
-    assert "(N = 32768)" in alone_n and "(g_r = 0.0001)" in alone_g
+    assert "(N = 32768)" in alone_n and "(g_r = 0.0001 at N = 256)" in alone_g
     assert "(N = 32768, g_r = 0.0001)" in far
     assert float(far.split("±")[0]) == pytest.approx(combined, abs=1e-4)
 
@@ -157,15 +157,16 @@ def test_verdict_follows_the_extrapolation_where_there_is_one():
     base, paper = (1.00, 0.01), 1.20
     wide_flat = _change(base, (1.05, 0.2), paper)  # the span alone: cannot tell
     none = ("none", "-", float("nan"))
-    short = _verdict(base, paper, wide_flat, none, [((1.02, 0.01), "N = 32768")])
+    short = _verdict(base, paper, wide_flat, none, [((1.02, 0.01), "N = 32768", "size")])
     assert short.startswith("size does not explain it") and "18 errors below" in short \
         and "along the spans alone: cannot tell at this span" in short
     both = _verdict(base, paper, wide_flat, wide_flat,
-                    [((1.02, 0.01), "N = 32768"), ((1.19, 0.01), "N = 32768, g_r = 0.0001")])
+                    [((1.02, 0.01), "N = 32768", "size"),
+                     ((1.19, 0.01), "N = 32768, g_r = 0.0001", "size and rate")])
     assert both.startswith("size does not explain it") and "; size and rate explain it" in both
-    vague = _verdict(base, paper, wide_flat, none, [((1.1, 0.1), "g_r = 0.0001")])
+    vague = _verdict(base, paper, wide_flat, none, [((1.1, 0.1), "g_r = 0.0001 at N = 256", "rate")])
     assert vague.startswith("rate: cannot tell") and "+0.1 from the base value" in vague
-    assert _verdict(base, paper, wide_flat, none, [((float("nan"), 0.01), "N = 32768")]) \
+    assert _verdict(base, paper, wide_flat, none, [((float("nan"), 0.01), "N = 32768", "size")]) \
         .startswith("cannot tell at this span")
 
 
