@@ -40,6 +40,7 @@ def runs(tmp_path_factory):
         "uniform": SHORT | {"dist": "uniform", "phi": 0.86},  # R of rho = 1.4
         "mono": SHORT | {"dist": "mono", "phi": 0.88},
         "quarter": SHORT | {"x_large": 0.25},
+        "bidisperse_mean": SHORT | {"unit_length": "mean", "rho": 2.0, "adapt_every": 10},
         "spheres": SHORT | {"dim": 3, "phi0": 0.30, "phi": 0.68, "N": 128},
     }
 
@@ -102,6 +103,29 @@ def test_bidisperse_number_fraction(runs):
     assert f.phi == pytest.approx(p["phi"], rel=1e-13)
 
 
+def test_bidisperse_in_mean_units(runs):
+    """UNITS = mean: a 50:50 mixture at rho = 2 with mean diameter 1 (4/3 and 2/3), inserted
+    by the workflow with its two types, m = 1 for the mean particle, dt of the small pair."""
+    out, p = runs("bidisperse_mean")
+    f = last_frame(out / "dump.final.lammpstrj")
+    large = f.types == 1
+    assert large.sum() == (~large).sum() == p["N"] // 2
+    assert 2 * f.radius[large] == pytest.approx(4.0 / 3.0, rel=1e-12)
+    assert 2 * f.radius[~large] == pytest.approx(2.0 / 3.0, rel=1e-12)
+    assert (2 * f.radius).mean() == pytest.approx(1.0, abs=1e-12)
+    assert f.mass == pytest.approx((2 * f.radius) ** 2, rel=1e-11)  # m(<sigma> = 1) = 1
+    assert f.phi == pytest.approx(p["phi"], rel=1e-12)
+    inserted = sizes.read_data(out / "insert.data")
+    assert sizes.read_types(out / "insert.data") == list(f.types)  # by atom id
+    assert inserted.min_gap() >= 0.0  # no pair overlaps at insertion
+    status = json.loads((out / "run.json").read_text())["status"]
+    assert status["dt"] == pytest.approx(time_step(p), rel=1e-12)
+    result = json.loads((out / "result.json").read_text())
+    assert result["sizes"]["R"] == pytest.approx(1.0 / 3.0, rel=1e-12)
+    assert result["sizes"]["units"] == "mean"
+    assert result["checks"]["U_vs_lammps_max_relative_deviation"] < 1e-9
+
+
 def test_spheres_in_3d(runs):
     out, p = runs("spheres")
     f = last_frame(out / "dump.final.lammpstrj")
@@ -126,8 +150,9 @@ def test_spheres_in_3d(runs):
 
 
 @pytest.mark.parametrize("extra", [{"dist": "lognormal", "R_poly": 0.3},
+                                   {"unit_length": "mean", "rho": 2.0},
                                    {"dim": 3, "phi0": 0.30, "N": 128}],
-                         ids=["lognormal", "spheres"])
+                         ids=["lognormal", "bidisperse_mean", "spheres"])
 def test_branch_of_a_continuous_or_3d_growth_is_rescaled_to_the_units(tmp_path, extra):
     """A growth with branch_phis, then one branch relaxed: the branch comes back with mean
     diameter (sigma_L) 1 and exactly the branch's fraction."""
@@ -141,7 +166,7 @@ def test_branch_of_a_continuous_or_3d_growth_is_rescaled_to_the_units(tmp_path, 
     run_simulation(tmp_path / "branch", branch, quiet=True)
     f = last_frame(tmp_path / "branch" / "dump.final.lammpstrj")
     d = 2 * f.radius
-    if extra.get("dist") == "lognormal":
+    if extra.get("dist") == "lognormal" or extra.get("unit_length") == "mean":
         assert d.mean() == pytest.approx(1.0, abs=1e-12)
     else:
         assert d.max() == pytest.approx(1.0, rel=1e-14)

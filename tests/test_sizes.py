@@ -141,9 +141,68 @@ def test_time_step_is_that_of_the_smallest_particles():
     ({"x_large": 1.0}, "XL (x_large) = 1.0 is outside the allowed range (0, 1)"),
     ({"dim": 3, "phi0": 0.4}, "PHI0 (phi0) = 0.4 with DIM = 3: allowed range (0, 0.3]"),
     ({"dim": 4}, "DIM (dim) = 4 is outside the allowed range [2, 3]"),
-    ({"insert_file": "x.data"}, "only DIST = uniform or lognormal read an insertion file"),
+    ({"insert_file": "x.data"}, "only runs in mean units (DIST = uniform or lognormal, or "
+                                "UNITS = mean) read an insertion file"),
+    ({"unit_length": "small"}, "UNITS (unit_length) = 'small': one of auto, large, mean"),
+    ({"dist": "uniform", "unit_length": "large"}, "UNITS (unit_length) = large with DIST = "
+                                                  "uniform: a continuous distribution has no"),
+    ({"unit_length": "mean", "pair": "granular"}, "DIST = bidisperse needs PAIR = disk in mean "
+                                                  "units (UNITS = mean)"),
+    ({"dist": "mono", "R_poly": 0.2}, "POLY_R (R_poly) = 0.2 with DIST = mono: only DIST = "
+                                      "uniform or lognormal use it"),
+    ({"dist": "bidisperse", "R_poly": 0.2}, "POLY_R (R_poly) = 0.2 with DIST = bidisperse"),
+    ({"dist": "lognormal", "x_large": 0.3}, "XL (x_large) = 0.3 with DIST = lognormal: only "
+                                            "DIST = bidisperse uses it"),
+    # R_poly = 0 takes the R of rho: (10 - 1)/(10 + 1) = 0.82, above POLY_R's range
+    ({"dist": "lognormal", "rho": 10.0}, "would take the R of RHO, 0.8182, above POLY_R's "
+                                         "allowed range [0, 0.5]"),
 ])
 def test_bad_size_parameters_are_named(values, expect):
     with pytest.raises(ParameterError) as err:
         validate(values)
     assert expect in str(err.value)
+
+
+def test_bidisperse_R_follows_its_number_fraction():
+    """R (Eq. 4) of x large of diameter 1 and 1 - x small of 1/rho, against the sample's."""
+    for rho, x in ((1.4, 0.5), (2.0, 0.25), (2.4, 0.8), (1.2, 0.1)):
+        n = 1000
+        sigma = sizes.diameters("bidisperse", n, rho=rho, x_large=x)
+        assert sizes.dispersity("bidisperse", rho, x_large=x) == pytest.approx(
+            sizes.relative_std(sigma), rel=1e-12)
+    assert sizes.dispersity("bidisperse", 2.0) == pytest.approx(1.0 / 3.0, rel=1e-15)
+
+
+@pytest.mark.parametrize("dist", ["bidisperse", "mono", "uniform", "lognormal"])
+def test_mean_units_give_every_distribution_mean_diameter_one(dist):
+    sigma = sizes.diameters(dist, 256, rho=2.0, units="mean")
+    assert sum(sigma) / 256 == pytest.approx(1.0, abs=1e-14)
+    if dist == "bidisperse":  # 50:50 at rho = 2: 4/3 and 2/3, ratio 2
+        assert sorted(set(round(d, 12) for d in sigma)) == [round(2 / 3, 12), round(4 / 3, 12)]
+    large = sizes.diameters(dist, 256, rho=2.0, units="auto")
+    # the units rescale, they do not change the shape: R is the same in both
+    assert sizes.relative_std(sigma) == pytest.approx(sizes.relative_std(large), abs=1e-14)
+    assert sizes.inserted_by_workflow(dist, "mean")
+    assert sizes.inserted_by_workflow(dist, "auto") == (dist in sizes.CONTINUOUS)
+
+
+def test_mean_units_time_step_is_that_of_the_smallest_of_the_mean_unit_diameters():
+    """rho = 2, 50:50 in mean units: the small disks are 2/3 (not 1/2), so dt is longer."""
+    large = validate({"rho": 2.0})
+    mean = validate({"rho": 2.0, "unit_length": "mean"})
+    assert smallest_diameter(large) == pytest.approx(0.5)
+    assert smallest_diameter(mean) == pytest.approx(2.0 / 3.0, rel=1e-14)
+    # t_c ~ sqrt(m) ~ sigma (disc masses): the ratio of the smallest diameters
+    assert time_step(mean) / time_step(large) == pytest.approx(4.0 / 3.0, rel=1e-3)
+
+
+def test_bidisperse_data_file_keeps_large_and_small_types(tmp_path):
+    sigma = sizes.diameters("bidisperse", 64, rho=1.4, units="mean")
+    packing = sizes.insert(sigma, 0.3, 0.85, seed=3)
+    types = sizes.particle_types("bidisperse", 64)
+    sizes.write_data(tmp_path / "b.data", packing, types=types)
+    assert sizes.read_types(tmp_path / "b.data") == types == [1] * 32 + [2] * 32
+    back = sizes.read_data(tmp_path / "b.data")
+    # the large particles (type 1) are the large diameters
+    assert np.all(back.diameter[:32] > back.diameter[32:])
+    assert back.min_gap() >= 0.0

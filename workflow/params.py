@@ -5,7 +5,9 @@ declared here once, with the Make variable that sets it and the range it may tak
 workflow validates a full parameter set *before* LAMMPS starts, so bad input ends with a
 message that names the parameter and its allowed range, and nothing is computed.
 
-Units are those of the paper after growth: sigma_L = 1, m_L = 1, eta_n = 1 (t_u = m_L/eta_n).
+Units are those of the paper after growth: sigma_L = 1, m_L = 1, eta_n = 1 (t_u = m_L/eta_n);
+with UNITS = mean (and for the continuous distributions) the mean diameter and the mass of a
+particle of that diameter are 1 (workflow/sizes.py).
 """
 from __future__ import annotations
 
@@ -17,7 +19,8 @@ from pathlib import Path
 
 from analysis.physics import collision_time, particle_mass
 
-from .sizes import CONTINUOUS, DISTRIBUTIONS, UNIFORM_R_MAX, diameters, dispersity
+from .sizes import (CONTINUOUS, DISTRIBUTIONS, UNIFORM_R_MAX, UNITS, diameters, dispersity,
+                    inserted_by_workflow)
 
 __all__ = ["Param", "PARAMS", "LEVELS", "SET_BY_WORKFLOW", "ParameterError", "validate",
            "load_preset", "parse_value", "time_step", "growth_steps"]
@@ -81,6 +84,10 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
     _P("dist", "DIST", DISTRIBUTIONS, "bidisperse", 0, 0,
        "size distribution: bidisperse (RHO, XL), mono, or uniform, lognormal (POLY_R; mean "
        "diameter 1)"),
+    _P("unit_length", "UNITS", UNITS, "auto", 0, 0,
+       "unit length after growth: large (sigma_L = 1, the paper's; bidisperse, mono), mean "
+       "(the mean diameter = 1, any distribution), auto (large for bidisperse and mono, mean "
+       "for uniform and lognormal)"),
     _P("x_large", "XL", float, 0.5, 0.0, 1.0,
        "bidisperse: number fraction of large particles (the paper: 0.5)", lo_open=True,
        hi_open=True),
@@ -153,10 +160,10 @@ def _get(p: dict, name: str):
 
 
 def smallest_diameter(p: dict) -> float:
-    """The smallest diameter at t0 [l_u]: 1/rho (bidisperse), or the distribution's smallest."""
-    if _get(p, "dist") in CONTINUOUS:
-        return min(diameters(_get(p, "dist"), p["N"], rho=p["rho"], R=_get(p, "R_poly")))
-    return 1.0 if _get(p, "dist") == "mono" else 1.0 / p["rho"]
+    """The smallest diameter at t0 [l_u]: 1/rho (bidisperse in large units), or the smallest
+    of the distribution in its units (workflow.sizes.diameters)."""
+    return min(diameters(_get(p, "dist"), p["N"], rho=p["rho"], x_large=_get(p, "x_large"),
+                         R=_get(p, "R_poly"), units=_get(p, "unit_length")))
 
 
 def time_step(p: dict) -> float:
@@ -248,14 +255,32 @@ def validate(values: dict) -> dict:
                           else f"N = {typed['N']} with XL (x_large) = {typed['x_large']}: N x XL "
                           "must be a whole number of large particles, at least one large and "
                           "one small")
+    units = typed.get("unit_length", "auto")
+    if units == "large" and dist in CONTINUOUS:
+        errors.append(f"UNITS (unit_length) = large with DIST = {dist}: a continuous "
+                      "distribution has no large particles; allowed: mean or auto")
+    if dist not in CONTINUOUS and typed.get("R_poly", 0.0) != 0.0:
+        errors.append(f"POLY_R (R_poly) = {typed['R_poly']} with DIST = {dist}: only DIST = "
+                      "uniform or lognormal use it (bidisperse: RHO and XL set R)")
+    if dist != "bidisperse" and typed.get("x_large", 0.5) != 0.5:
+        errors.append(f"XL (x_large) = {typed['x_large']} with DIST = {dist}: only DIST = "
+                      "bidisperse uses it")
+    # runs in mean units: the workflow inserts them, the template reads its data file
+    mean_units = dist in DISTRIBUTIONS and units in UNITS and \
+        not (units == "large" and dist in CONTINUOUS) and inserted_by_workflow(dist, units)
+    if mean_units and typed.get("pair") == "granular":
+        errors.append(f"DIST = {dist} needs PAIR = disk in mean units (UNITS = {units}): "
+                      "with granular the elastic energy is measured per pair of types, on "
+                      "the template's large-unit path only")
     if dist in CONTINUOUS:
-        if typed.get("pair") == "granular":
-            errors.append(f"DIST = {dist} needs PAIR = disk: with granular the elastic energy is "
-                          "measured per pair of types, and a continuous distribution has one")
         R = dispersity(dist, typed.get("rho", 1.4), typed.get("R_poly", 0.0))
         if not R > 0:
             errors.append(f"POLY_R (R_poly) = 0 with RHO = {typed.get('rho')}: DIST = {dist} "
                           "needs R > 0 (POLY_R = 0 takes the R of RHO, 0 for RHO = 1)")
+        elif typed.get("R_poly", 0.0) == 0.0 and R > PARAMS["R_poly"].hi:
+            errors.append(f"RHO (rho) = {typed.get('rho')} with POLY_R = 0: DIST = {dist} would "
+                          f"take the R of RHO, {R:.4f}, above POLY_R's allowed range "
+                          f"{PARAMS['R_poly'].range_text()}")
         if dist == "uniform" and R >= UNIFORM_R_MAX:
             errors.append(f"POLY_R (R_poly) = {typed['R_poly']}: DIST = uniform needs R < "
                           f"1/sqrt(3) = {UNIFORM_R_MAX:.4f} (a positive smallest diameter)")
@@ -263,9 +288,9 @@ def validate(values: dict) -> dict:
         errors.append(f"PHI0 (phi0) = {typed['phi0']} with DIM = 3: allowed range (0, "
                       f"{PHI0_MAX_3D}] (random insertion of spheres jams at 0.38)")
     insert_file = typed.get("insert_file", "none")
-    if insert_file != "none" and dist not in CONTINUOUS:
-        errors.append(f"INSERT_FILE (insert_file) = {insert_file}: only DIST = uniform or "
-                      "lognormal read an insertion file")
+    if insert_file != "none" and not mean_units:
+        errors.append(f"INSERT_FILE (insert_file) = {insert_file}: only runs in mean units "
+                      "(DIST = uniform or lognormal, or UNITS = mean) read an insertion file")
     if "phi" in typed and "phi0" in typed and typed["phi"] <= typed["phi0"]:
         errors.append(f"PHI (phi) = {typed['phi']} must exceed the insertion area fraction "
                       f"PHI0 = {typed['phi0']}: allowed range (PHI0, 1)")
@@ -286,10 +311,12 @@ def validate(values: dict) -> dict:
     if "t_first" in typed and "tmax" in typed and typed["t_first"] >= typed["tmax"]:
         errors.append(f"T_FIRST (t_first) = {typed['t_first']} must be below TMAX = "
                       f"{typed['tmax']}")
-    sizes_ok = dist not in CONTINUOUS or \
-        0 < dispersity(dist, typed.get("rho", 1.4), typed.get("R_poly", 0.0)) < \
-        (UNIFORM_R_MAX if dist == "uniform" else math.inf)
-    if sizes_ok and all(k in typed for k in ("rho", "kn", "etan", "N", "dim", "dist", "R_poly")):
+    sizes_ok = (dist not in CONTINUOUS or
+                0 < dispersity(dist, typed.get("rho", 1.4), typed.get("R_poly", 0.0)) <
+                (UNIFORM_R_MAX if dist == "uniform" else math.inf)) and \
+        not (units == "large" and dist in CONTINUOUS)
+    if sizes_ok and all(k in typed for k in ("rho", "kn", "etan", "N", "dim", "dist", "R_poly",
+                                             "x_large", "unit_length")):
         m_small = particle_mass(smallest_diameter(typed), typed["dim"])
         try:
             collision_time(typed["kn"], typed["etan"], m_small, m_small)

@@ -144,10 +144,11 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
             values["plugin"] = str(plugin.ensure_built())
         values["plugin"] = str(Path(values["plugin"]).resolve())
     params = validate(values)
-    # a continuous size distribution is inserted by the workflow (workflow/sizes.py) into the
-    # run folder, unless the run relaxes a branch (its growth did) or names its own file
-    inserts = params["dist"] in sizes.CONTINUOUS and params["restart_in"] == "none" and \
-        params["insert_file"] == "none"
+    # a run in mean units (every continuous distribution; UNITS = mean) is inserted by the
+    # workflow (workflow/sizes.py) into the run folder, unless the run relaxes a branch (its
+    # growth did) or names its own file
+    inserts = sizes.inserted_by_workflow(params["dist"], params["unit_length"]) and \
+        params["restart_in"] == "none" and params["insert_file"] == "none"
     if inserts:
         params["insert_file"] = INSERT_FILE
     elif params["insert_file"] != "none":
@@ -162,7 +163,8 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
             try:
                 insertion = sizes.insert(
                     sizes.diameters(params["dist"], params["N"], rho=params["rho"],
-                                    R=params["R_poly"]),
+                                    x_large=params["x_large"], R=params["R_poly"],
+                                    units=params["unit_length"]),
                     params["phi0"], params["phi"], params["seed"], params["dim"],
                     params["maxtry"])
             except sizes.InsertionError as exc:  # bad input (PHI0 too high): nothing has run
@@ -171,10 +173,14 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
             shutil.rmtree(work)  # a partial attempt that cannot be resumed: start again
         work.mkdir(parents=True)
         if insertion is not None:
+            R = sizes.dispersity(params["dist"], params["rho"], params["R_poly"],
+                                 params["x_large"])
             sizes.write_data(work / INSERT_FILE, insertion,
-                             f"dist={params['dist']} R={sizes.dispersity(params['dist'], params['rho'], params['R_poly'])} N={params['N']} "
-                             f"phi0={params['phi0']} phi={params['phi']} seed={params['seed']} "
-                             f"dim={params['dim']}")
+                             f"dist={params['dist']} units={params['unit_length']} R={R} "
+                             f"N={params['N']} phi0={params['phi0']} phi={params['phi']} "
+                             f"seed={params['seed']} dim={params['dim']}",
+                             types=sizes.particle_types(params["dist"], params["N"],
+                                                        params["x_large"]))
         (work / "in.lammps").write_text(rendered)
         (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
         input_file, log_file = "in.lammps", "log.lammps"

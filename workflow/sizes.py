@@ -17,10 +17,17 @@ The owner of every size distribution the template runs:
   in R (the sample's R is within O(1/N) of the given one, and is recorded), the randomness
   of a seed is all in the positions.
 
-Units after growth, for every distribution: the unit length is sigma_L for ``bidisperse``
-(the large particles; monodisperse: every particle) and the mean diameter <sigma> for the
-continuous ones; the unit mass m_u is the mass of a particle of unit diameter at the
-workflow's fixed mass density (disc masses in 2D, sphere masses in 3D); eta_n = 1.
+Units after growth (:data:`UNITS`, the template's ``unit_length``, Make's ``UNITS``): the unit
+length is sigma_L (``large``: the large particles; monodisperse: every particle; the paper's,
+and the default for ``bidisperse`` and ``mono``) or the mean diameter <sigma> (``mean``: any
+distribution, and always the continuous ones); the unit mass m_u is the mass of a particle of
+unit diameter at the workflow's fixed mass density (disc masses in 2D, sphere masses in 3D);
+eta_n = 1.  The choice matters when distributions are compared at the same k_n, eta_n and g_r
+numbers: in large units a bidisperse mixture's mean particle is lighter than 1, so its damping
+time m/eta_n is shorter by ((1 + 1/rho)/2)^2 than that of a continuous distribution's mean
+particle (0.73 at rho = 1.4).  ``UNITS = mean`` runs every distribution in the same units.
+Runs in mean units are inserted by the workflow (:func:`insert`; bidisperse: large type 1,
+small type 2), the others by the template's ``create_atoms``.
 
 Insertion (:func:`insert`) is random sequential addition in the periodic box, largest
 particle first, every pair at a centre distance >= r_i + r_j (its own pair distance, minimum
@@ -49,13 +56,18 @@ try:
 except ImportError:  # pragma: no cover - the project's environment has it
     np = None
 
-__all__ = ["DISTRIBUTIONS", "CONTINUOUS", "InsertionError", "diameters", "relative_std",
+__all__ = ["DISTRIBUTIONS", "CONTINUOUS", "UNITS", "InsertionError", "unit_of",
+           "inserted_by_workflow", "particle_types", "diameters", "relative_std",
            "box_side", "matching_R", "dispersity", "insert", "Packing", "write_data", "read_data",
+           "read_types",
            "main"]
 
 #: The size distributions; the continuous ones are inserted by :func:`insert`.
 DISTRIBUTIONS = ("bidisperse", "mono", "uniform", "lognormal")
 CONTINUOUS = ("uniform", "lognormal")
+#: The unit length after growth: ``large`` (sigma_L = 1), ``mean`` (<sigma> = 1), ``auto``
+#: (large for bidisperse and mono, mean for the continuous distributions).
+UNITS = ("auto", "large", "mean")
 #: The largest R of the uniform distribution: its smallest diameter 1 - sqrt(3) R stays > 0.
 UNIFORM_R_MAX = 1.0 / math.sqrt(3.0)
 
@@ -64,34 +76,67 @@ class InsertionError(RuntimeError):
     """N particles could not be placed without overlap; the message names N, phi0, maxtry."""
 
 
+def unit_of(dist: str, units: str = "auto") -> str:
+    """The unit length of a run: ``large`` (sigma_L = 1) or ``mean`` (<sigma> = 1)."""
+    if units not in UNITS:
+        raise ValueError(f"UNITS = {units!r}: one of {', '.join(UNITS)}")
+    if units == "auto":
+        return "mean" if dist in CONTINUOUS else "large"
+    if units == "large" and dist in CONTINUOUS:
+        raise ValueError(f"UNITS = large with DIST = {dist}: a continuous distribution has no "
+                         "large particles; use UNITS = mean or auto")
+    return units
+
+
+def inserted_by_workflow(dist: str, units: str = "auto") -> bool:
+    """Whether the workflow inserts the particles (:func:`insert`, a data file): every run in
+    mean units; the template inserts the others (``create_atoms``)."""
+    return unit_of(dist, units) == "mean"
+
+
+def particle_types(dist: str, n: int, x_large: float = 0.5) -> list[int]:
+    """LAMMPS types of the particles of :func:`diameters`, in its order: bidisperse large 1,
+    small 2; every particle of a continuous or monodisperse distribution type 1."""
+    if dist == "bidisperse":
+        n_large = int(round(x_large * n))
+        return [1] * n_large + [2] * (n - n_large)
+    return [1] * n
+
+
 def matching_R(rho: float) -> float:
     """R (Eq. 4) of the 50:50 bidisperse mixture of size ratio rho: (rho - 1)/(rho + 1)."""
     return (rho - 1.0) / (rho + 1.0)
 
 
-def dispersity(dist: str, rho: float, R: float = 0.0) -> float:
+def dispersity(dist: str, rho: float, R: float = 0.0, x_large: float = 0.5) -> float:
     """The R a run's diameters are drawn with: R as given, or matching_R(rho) if R = 0 for a
-    continuous distribution; for bidisperse (50:50) and mono their own R."""
+    continuous distribution; mono 0; bidisperse with a number fraction x of large particles
+    sqrt(x (1 - x)) (1 - 1/rho)/(x + (1 - x)/rho) (x = 1/2: matching_R(rho))."""
     if dist == "mono":
         return 0.0
     if dist in CONTINUOUS:
         return R if R > 0 else matching_R(rho)
-    return matching_R(rho)
+    x, small = x_large, 1.0 / rho
+    return math.sqrt(x * (1.0 - x)) * (1.0 - small) / (x + (1.0 - x) * small)
 
 
 def diameters(dist: str, n: int, rho: float = 1.4, x_large: float = 0.5,
-              R: float = 0.0) -> list[float]:
+              R: float = 0.0, units: str = "auto") -> list[float]:
     """The n diameters at the end of growth, in the units above, sorted largest first.
 
     bidisperse: round(x_large n) of 1 and the rest 1/rho; mono: n of 1; uniform, lognormal:
     the quantiles (k + 1/2)/n of the distribution with mean 1 and relative standard deviation
-    R (R = 0: matching_R(rho)), rescaled to a mean of exactly 1.
+    R (R = 0: matching_R(rho)), rescaled to a mean of exactly 1.  In mean units
+    (:func:`unit_of`) bidisperse diameters are divided by their mean (at rho = 2, 50:50:
+    4/3 and 2/3).
     """
-    if dist == "bidisperse":
-        n_large = int(round(x_large * n))
-        return [1.0] * n_large + [1.0 / rho] * (n - n_large)
-    if dist == "mono":
-        return [1.0] * n
+    if dist in ("bidisperse", "mono"):
+        n_large = int(round(x_large * n)) if dist == "bidisperse" else n
+        out = [1.0] * n_large + [1.0 / rho] * (n - n_large)
+        if unit_of(dist, units) == "mean":
+            mean = math.fsum(out) / n
+            out = [d / mean for d in out]
+        return out
     if dist not in CONTINUOUS:
         raise ValueError(f"dist = {dist!r}: one of {', '.join(DISTRIBUTIONS)}")
     R = dispersity(dist, rho, R)
@@ -198,10 +243,11 @@ def insert(sigma, phi0: float, phi: float, seed: int, dim: int = 2,
     return Packing(pos=pos, diameter=d0, L=L)
 
 
-def write_data(path, packing: Packing, comment: str = "") -> None:
+def write_data(path, packing: Packing, comment: str = "", types=None) -> None:
     """A LAMMPS data file (atom_style sphere: id type diameter density x y z) of ``packing``.
 
-    Every particle of type 1 (type 2, the template's small species, stays empty); every density is the workflow's (analysis.physics.mass_density), which the template
+    ``types`` (:func:`particle_types`; None: every particle of type 1, type 2 stays empty);
+    every density is the workflow's (analysis.physics.mass_density), which the template
     sets again with ``set density/disc`` (2D) or ``set density`` (3D).  Written to
     ``path.tmp`` and renamed.
     """
@@ -212,9 +258,12 @@ def write_data(path, packing: Packing, comment: str = "") -> None:
              f"{len(packing.diameter)} atoms", "2 atom types", "",
              f"0 {L!r} xlo xhi", f"0 {L!r} ylo yhi",
              ("-0.5 0.5 zlo zhi" if dim == 2 else f"0 {L!r} zlo zhi"), "", "Atoms # sphere", ""]
-    for k, (x, d) in enumerate(zip(packing.pos, packing.diameter), 1):
+    types = [1] * len(packing.diameter) if types is None else [int(v) for v in types]
+    if len(types) != len(packing.diameter) or not set(types) <= {1, 2}:
+        raise ValueError(f"types: {len(packing.diameter)} values of 1 or 2 needed")
+    for k, (x, d, kind) in enumerate(zip(packing.pos, packing.diameter, types), 1):
         z = 0.0 if dim == 2 else x[2]
-        lines.append(f"{k} 1 {float(d)!r} {density!r} {float(x[0])!r} {float(x[1])!r} "
+        lines.append(f"{k} {kind} {float(d)!r} {density!r} {float(x[0])!r} {float(x[1])!r} "
                      f"{float(z)!r}")
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text("\n".join(lines) + "\n")
@@ -230,13 +279,25 @@ def read_data(path, dim: int = 2) -> Packing:
     return Packing(pos=rows[:, 4:4 + dim].copy(), diameter=rows[:, 2].copy(), L=L)
 
 
+def read_types(path) -> list[int]:
+    """The particle types of a data file written by :func:`write_data`."""
+    text = Path(path).read_text().splitlines()
+    start = text.index("Atoms # sphere") + 2
+    return [int(line.split()[1]) for line in text[start:] if line.strip()]
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--dist", choices=CONTINUOUS, required=True)
+    parser.add_argument("--dist", choices=DISTRIBUTIONS, required=True)
+    parser.add_argument("--units", choices=UNITS, default="mean",
+                        help="unit length (the workflow inserts runs in mean units)")
     parser.add_argument("--R", type=float, default=0.0,
                         help="relative standard deviation (0: that of --rho)")
     parser.add_argument("--rho", type=float, default=1.4,
-                        help="size ratio whose 50:50 mixture's R is taken if --R is 0")
+                        help="size ratio (bidisperse), or whose 50:50 mixture's R is taken if "
+                             "--R is 0")
+    parser.add_argument("--x-large", type=float, default=0.5,
+                        help="bidisperse: number fraction of large particles")
     parser.add_argument("--N", type=int, required=True)
     parser.add_argument("--phi0", type=float, required=True)
     parser.add_argument("--phi", type=float, required=True)
@@ -246,13 +307,16 @@ def main(argv=None) -> int:
     parser.add_argument("--out", required=True)
     args = parser.parse_args(argv)
     try:
-        sigma = diameters(args.dist, args.N, rho=args.rho, R=args.R)
+        sigma = diameters(args.dist, args.N, rho=args.rho, x_large=args.x_large, R=args.R,
+                          units=args.units)
         packing = insert(sigma, args.phi0, args.phi, args.seed, args.dim, args.maxtry)
     except (ValueError, InsertionError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    write_data(args.out, packing, f"dist={args.dist} R={args.R} N={args.N} phi0={args.phi0} "
-                                  f"phi={args.phi} seed={args.seed} dim={args.dim}")
+    write_data(args.out, packing, f"dist={args.dist} units={args.units} R={args.R} N={args.N} "
+                                  f"phi0={args.phi0} phi={args.phi} seed={args.seed} "
+                                  f"dim={args.dim}",
+               types=particle_types(args.dist, args.N, args.x_large))
     return 0
 
 

@@ -11,7 +11,15 @@
 # Cost: estimated from the quick preset's scans at N = 256 (2 core-minutes each,
 # results/scaling-quick) and the continuous distributions' smaller time step (up to 1.5x):
 # about 150 core-minutes for 66 scans, 75 minutes on 2 cores (measured: see results/beyond/).
+# Every distribution in the same units (UNITS = mean: mean diameter 1, m = 1 for a particle of
+# that diameter), so that the damping time of the mean particle is the same for all of them
+# (in the paper's units, sigma_L = 1, a bidisperse mixture's mean particle is lighter).
+# The grid step 5e-4 resolves phi_c to +-2.5e-4 per packing, well below the scatter of phi_c
+# between packings at N = 256 (about 2e-3); one point above phi_c (2 steps) and the far ones.
 BASE ?= quick
+UNITS ?= mean
+SCAN_STEP ?= 5e-4
+SCAN_OFFSETS ?= 2
 N ?= 256
 SEEDS ?= 1 2 3
 SWEEP ?= DIST=bidisperse,uniform,lognormal; DIST=mono RHOS=1.2
