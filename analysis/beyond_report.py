@@ -8,7 +8,10 @@ workflow.sizes), and monodisperse packings, each sweep point fitted on its own r
 R on the x axis is that of the diameters the runs used (deterministic quantiles,
 workflow.sizes.diameters), not the nominal one.  The test of "R alone decides phi_c": for
 every size ratio, the difference of a distribution's phi_c from the bidisperse one at the
-same R, in units of their combined standard error; chi^2 = sum of their squares over the size
+same R, in units of their combined standard error (each point's error from the seed scatter
+of phi_c pooled over the size ratios of its distribution, analysis.scaling.pooled_scatter_errors:
+with 3 seeds a point's own error is itself uncertain by ~50 % and may fall to the grid's
+resolution by chance); chi^2 = sum of their squares over the size
 ratios, against the chi^2 distribution with that many degrees of freedom (p-value).  A
 monodisperse packing may crystallise: its runs' bond-orientational order (analysis.order)
 is reported beside its phi_c.  The literature's expectation (Desmond & Weeks, PRE 90, 022204,
@@ -31,6 +34,8 @@ from scipy import stats  # noqa: E402
 
 from workflow import sizes  # noqa: E402
 
+from .scaling import pooled_scatter_errors  # noqa: E402
+from .scaling_report import _packings  # noqa: E402
 from .table1 import our_values  # noqa: E402
 
 __all__ = ["applies", "phi_c_rows", "same_R_test", "sections", "skewness"]
@@ -63,20 +68,22 @@ def _results_of(paper_dir: Path, rho: float) -> list[dict]:
 
 
 def _order_of(results: list[dict]) -> dict:
-    """Mean psi6_global over the runs of one size ratio, and how many of its packings
-    (seeds) have a crystallised run (analysis.order; 2D only)."""
-    values, crystallised, seeds = [], set(), set()
+    """Mean psi6_global and crystalline fraction over the runs of one size ratio, and how
+    many of its packings (seeds) have a crystallised run (analysis.order; 2D only)."""
+    values, fractions, crystallised, seeds = [], [], set(), set()
     for result in results:
         order = result.get("order")
         if order:
+            seed = result["params"]["seed"]
             values.append(order["psi6_global"])
-            seeds.add(result.get("seed"))
+            fractions.append(order["crystalline_fraction"])
+            seeds.add(seed)
             if order["crystallised"]:
-                crystallised.add(result.get("seed"))
+                crystallised.add(seed)
     if not values:
         return {}
     return {"psi6_global": float(np.mean(values)), "crystallised": len(crystallised),
-            "runs": len(seeds)}
+            "runs": len(seeds), "crystalline_fraction": float(np.mean(fractions))}
 
 
 def _sizes_of(results: list[dict], dist: str, n: int, rho: float, point: dict) -> tuple:
@@ -112,9 +119,27 @@ def phi_c_rows(raw, fits_paths, n_default: int) -> list[dict]:
                    "point": ", ".join(f"{k} = {v}" for k, v in point.items())}
             if "critical" in entry:
                 row["phi_c"], row["phi_c_err"] = our_values(entry)["phi_c"]
+                row["phi_c_err_own"] = row["phi_c_err"]
+                row["packings"], row["bracket_width"] = _packings(fits, key)
             row |= _order_of(results)
             rows.append(row)
+    _pool_errors(rows)
     return rows
+
+
+def _pool_errors(rows) -> None:
+    """Replace each row's phi_c error by that of its distribution's seed scatter pooled over
+    its size ratios (one N: the scatter is taken as constant across them); rows whose phi_c
+    has no per-packing values keep their own error.  The pooled scatter and its degrees of
+    freedom are kept in each row (``scatter``, ``scatter_dof``)."""
+    for dist in {r["dist"] for r in rows}:
+        mine = [r for r in rows if r["dist"] == dist and r.get("packings")]
+        if not mine or sum(len(r["packings"]) - 1 for r in mine) < 2:
+            continue
+        errors, s, dof = pooled_scatter_errors([1.0] * len(mine), [r["packings"] for r in mine],
+                                               [r["bracket_width"] for r in mine], 0.0)
+        for r, e in zip(mine, errors):
+            r["phi_c_err"], r["scatter"], r["scatter_dof"] = float(e), float(s), int(dof)
 
 
 def same_R_test(rows) -> dict:
@@ -190,8 +215,8 @@ def sections(raw, fits_paths, out: Path, n_default: int = 256) -> list[str]:
     rows = phi_c_rows(raw, fits_paths, n_default)
     out = Path(out)
     _figure(rows, out / "fig1_extended.png")
-    keys = ["dist", "rho", "R", "skewness", "n_runs", "phi_c", "phi_c_err", "psi6_global",
-            "crystallised", "runs"]
+    keys = ["dist", "rho", "R", "skewness", "n_runs", "phi_c", "phi_c_err", "phi_c_err_own",
+            "psi6_global", "crystalline_fraction", "crystallised", "runs"]
     tmp = out / "phi_c_vs_R.csv.tmp"
     tmp.write_text(",".join(keys) + "\n" + "".join(
         ",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows))
@@ -202,18 +227,23 @@ def sections(raw, fits_paths, out: Path, n_default: int = 256) -> list[str]:
           "(same N, g_r, protocol).  The continuous distributions are drawn at the R of each "
           "size ratio's 50:50 mixture (POLY_R = 0), so each size ratio compares three "
           "distributions at one R.  R and skewness are those of the diameters the runs used.  "
+          "phi_c's error is that of the seed scatter pooled over the size ratios of its "
+          "distribution (in brackets the point's own).  "
           "psi6_global: the mean over the size ratio's runs of |<psi_6>| (analysis.order); "
-          "crystallised: the packings (seeds) with a crystallised run.", "",
-          "| distribution | rho | R | skewness | runs | phi_c | psi6_global | crystallised "
-          "packings |",
-          "|---|---|---|---|---|---|---|---|"]
+          "crystalline: the mean fraction of disks with |psi_6,i| > 0.7; crystallised: the "
+          "packings (seeds) with a crystallised run (one crystal, psi6_global > 0.45, or a "
+          "polycrystal, more than half of the disks crystalline).", "",
+          "| distribution | rho | R | skewness | runs | phi_c | psi6_global | crystalline | "
+          "crystallised packings |",
+          "|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(rows, key=lambda r: (r["R"], r["dist"])):
-        phi = (f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f}" if math.isfinite(r["phi_c"])
-               else "no fit")
+        phi = (f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f} ({r['phi_c_err_own']:.4f})"
+               if math.isfinite(r["phi_c"]) else "no fit")
         psi = f"{r['psi6_global']:.3f}" if "psi6_global" in r else "-"
+        frac = f"{r['crystalline_fraction']:.2f}" if "crystalline_fraction" in r else "-"
         cry = f"{r['crystallised']}/{r['runs']}" if "runs" in r else "-"
         md.append(f"| {r['dist']} | {r['rho']:.1f} | {r['R']:.4f} | {r['skewness']:+.3f} | "
-                  f"{r['n_runs']} | {phi} | {psi} | {cry} |")
+                  f"{r['n_runs']} | {phi} | {psi} | {frac} | {cry} |")
     md += ["", "![phi_c against R](fig1_extended.png)", "", "### Verdict", ""]
     md += _verdict(test) or ["* No distribution besides the bidisperse one has a phi_c: "
                              "nothing to compare."]

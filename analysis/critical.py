@@ -108,6 +108,8 @@ def load_runs(paths, results: list | None = None) -> list[dict]:
             "mean_overlap": s["mean_overlap"], "max_overlap": s["max_overlap"], "z": s["z"],
             "pressure": s["pressure"], "n_backbone": s["n_backbone"],
             "dim": _run_dimension(r),
+            # R (Eq. 4) of the diameters the run used (None: recorded before it was)
+            "R": r.data.get("sizes", {}).get("R"),
             # the resolved first peak where recorded (see analysis.rdf), else the fixed bin's
             "g_plus": r.g_plus, "g_plus_fixed_bin": r.g_plus_fixed_bin,
             "rattler_fraction": s["rattler_fraction"], "K_over_U": s["K_over_U"],

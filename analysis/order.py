@@ -33,7 +33,8 @@ from scipy.spatial import Voronoi
 from .dumps import DumpAnalysis, DumpError
 
 __all__ = ["Neighbours", "voronoi_neighbours", "psi6", "order_statistics", "BondOrder",
-           "CRYSTALLINE_PSI6", "CRYSTALLISED_PSI6_GLOBAL", "EDGE_TOLERANCE"]
+           "CRYSTALLINE_PSI6", "CRYSTALLISED_PSI6_GLOBAL", "CRYSTALLISED_FRACTION",
+           "EDGE_TOLERANCE"]
 
 #: A disk is crystalline when |psi_6,i| exceeds this.  0.7 is a customary cut in studies of
 #: 2D colloidal and granular crystallisation; it lies above the mean local order of a
@@ -41,7 +42,8 @@ __all__ = ["Neighbours", "voronoi_neighbours", "psi6", "order_statistics", "Bond
 #: 128-disk bidisperse jammed packing of tests/data) and below that of a disk in a crystal
 #: with thermal or jamming disorder (|psi_6,i| > 0.9).  The tail of a disordered packing
 #: still passes it (10-14 % of random points, 27 % of the jammed packing): the fraction is
-#: a descriptor, the crystallisation flag is :data:`CRYSTALLISED_PSI6_GLOBAL`.
+#: a descriptor; a packing is flagged by :data:`CRYSTALLISED_PSI6_GLOBAL` or by
+#: :data:`CRYSTALLISED_FRACTION`.
 CRYSTALLINE_PSI6 = 0.7
 
 #: A packing is crystallised when psi6_global exceeds this.  Without long-range orientational
@@ -52,6 +54,13 @@ CRYSTALLINE_PSI6 = 0.7
 #: whereas a single crystal (one orientation over the box) has psi6_global close to its
 #: psi6_local, above 0.7.  0.45 sits far from both.
 CRYSTALLISED_PSI6_GLOBAL = 0.45
+
+#: A packing is also crystallised when more than this fraction of its disks is crystalline
+#: (:data:`CRYSTALLINE_PSI6`): a polycrystal, whose grains of different orientation cancel in
+#: psi6_global.  Disordered packings have 10-27 % (above); two monodisperse N = 256 packings
+#: grown at g_r = 1e-2 to phi = 0.86 had 81 % and 79 % with psi6_global 0.20 and 0.85, so the
+#: global test alone missed the first.
+CRYSTALLISED_FRACTION = 0.5
 
 #: Voronoi edges shorter than this fraction of the mean spacing sqrt(L_x L_y / n) are
 #: degenerate (cocircular points, e.g. the square lattice): the two cells meet at a vertex,
@@ -244,16 +253,18 @@ def order_statistics(pos, box, weighted=True) -> dict:
         ``psi6_local``: mean over disks of |psi_6,i|; ``psi6_global``: |mean over disks of
         psi_6,i| (0 <= psi6_global <= psi6_local <= 1); ``crystalline_fraction``: fraction of
         disks with |psi_6,i| > :data:`CRYSTALLINE_PSI6`; ``crystallised``: psi6_global >
-        :data:`CRYSTALLISED_PSI6_GLOBAL`.
+        :data:`CRYSTALLISED_PSI6_GLOBAL` (one crystal) or crystalline_fraction >
+        :data:`CRYSTALLISED_FRACTION` (a polycrystal).
     """
     values = psi6(pos, box, weighted=weighted)
     modulus = np.abs(values)
     glob = float(np.abs(values.mean()))
+    fraction = float(np.mean(modulus > CRYSTALLINE_PSI6))
     return {
         "psi6_local": float(modulus.mean()),
         "psi6_global": glob,
-        "crystalline_fraction": float(np.mean(modulus > CRYSTALLINE_PSI6)),
-        "crystallised": bool(glob > CRYSTALLISED_PSI6_GLOBAL),
+        "crystalline_fraction": fraction,
+        "crystallised": bool(glob > CRYSTALLISED_PSI6_GLOBAL or fraction > CRYSTALLISED_FRACTION),
     }
 
 

@@ -189,8 +189,21 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
                   "near phi_c (the peak then sits in one bin), which flattens g_+(<delta>).", ""]
     lines += ["## Figures", "", "![Fig. 1](fig1_phi_c.png)", "", "![Fig. 2](fig2_scaling.png)", "",
               "![Fig. 3](fig3_relaxation.png)", "", "![Fig. 4](fig4_tau_beta.png)", ""]
-    lines += ["## Independent values from the literature", "",
-              "| quantity | rho | literature | ours | reference | note |", "|---|---|---|---|---|---|"]
+    if dim == 2:  # disk literature and the paper's 2D table: a 3D report has its own section
+        lines += _literature_2d(per_rho, fits)
+    lines += ["## Settings", "", "```", settings.strip(), "```", ""]
+    prov = fits["provenance"]
+    commits = ", ".join(f"`{c}`" for c in fits.get("result_commits", [])) or "unknown"
+    lines += [f"Runs analysed at git commit(s) {commits}; made with Python {prov['python']}, "
+              + ", ".join(f"{k} {v}" for k, v in sorted(prov["packages"].items()) if v) + ".", ""]
+    return "\n".join(lines)
+
+
+def _literature_2d(per_rho: dict, fits: dict) -> list[str]:
+    """The independent 2D (disk) values of the literature beside ours, and the paper's own
+    numbers."""
+    lines = ["## Independent values from the literature", "",
+             "| quantity | rho | literature | ours | reference | note |", "|---|---|---|---|---|---|"]
     for row in reference_table("literature", prefix=""):
         ours = "-"
         key = f"{float(row['rho']):.1f}" if row["rho"] else None
@@ -202,13 +215,7 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
             ours = f"{z['values']['exponent']:.3f} ± {z['errors']['exponent']:.3f}"
         lines.append(f"| {row['quantity']} | {row['rho'] or 'all'} | {row['value']} | {ours} | "
                      f"{row['reference']} | {row['note']} |")
-    lines += ["", "## The paper's own numbers", ""] + _paper_consistency() + [""]
-    lines += ["## Settings", "", "```", settings.strip(), "```", ""]
-    prov = fits["provenance"]
-    commits = ", ".join(f"`{c}`" for c in fits.get("result_commits", [])) or "unknown"
-    lines += [f"Runs analysed at git commit(s) {commits}; made with Python {prov['python']}, "
-              + ", ".join(f"{k} {v}" for k, v in sorted(prov["packages"].items()) if v) + ".", ""]
-    return "\n".join(lines)
+    return lines + ["", "## The paper's own numbers", ""] + _paper_consistency() + [""]
 
 
 def main(argv=None) -> int:

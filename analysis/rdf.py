@@ -19,7 +19,7 @@ from math import comb
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
-from .contacts import find_contacts, find_pairs, remove_rattlers
+from .contacts import find_contacts, find_pairs, rattler_threshold, remove_rattlers
 from .dumps import DumpAnalysis, ball_volume, frame_data
 
 __all__ = ["scaled_rdf", "first_peak", "resolved_bin_width", "ScaledRDF", "DEFAULT_BIN_WIDTH",
@@ -88,7 +88,8 @@ class ScaledRDF(DumpAnalysis, AnalysisBase):
     xi_max : float
         Upper end of the histogram.
     exclude_rattlers : bool
-        Remove rattlers (fewer than 3 contacts, iteratively) before counting pairs.
+        Remove rattlers (fewer than d + 1 contacts: 3 for disks, 4 for spheres, iteratively)
+        before counting pairs.
 
     Attributes
     ----------
@@ -120,7 +121,8 @@ class ScaledRDF(DumpAnalysis, AnalysisBase):
         mask = None
         c = find_contacts(frame.pos, frame.radius, frame.box)
         if self.exclude_rattlers:
-            mask, _ = remove_rattlers(frame.n, c.i, c.j)
+            # the same backbone as z, p and <delta>: fewer than d + 1 contacts is a rattler
+            mask, _ = remove_rattlers(frame.n, c.i, c.j, rattler_threshold(frame.dim))
         xi, g = scaled_rdf(frame.pos, frame.radius, frame.box, mask, self.bin_width,
                            self.xi_max)
         keep = mask if mask is not None else np.ones(frame.n, dtype=bool)

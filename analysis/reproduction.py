@@ -58,7 +58,11 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
     per_rho, pooled_input = {}, {k: {} for k in ("mu", "psi", "zeta", "eta_plus", "lambda",
                                                   "eta_plus_fixed_bin", "zeta_finite_N")}
     for key, group in sorted(by_rho.items()):
-        entry = {"rho": float(key), "R": size_dispersity(float(key)), "n_runs": len(group),
+        recorded = [r["R"] for r in group if r.get("R") is not None]
+        # R of the diameters the runs used (a monodisperse or continuous point is not the
+        # 50:50 mixture its size-ratio label names); Eq. (4) of rho for old records
+        R = float(np.mean(recorded)) if recorded else size_dispersity(float(key))
+        entry = {"rho": float(key), "R": R, "n_runs": len(group),
                  "n_jammed": sum(is_jammed(r) for r in group),
                  "seeds": sorted({r["seed"] for r in group}), "N": sorted({r["N"] for r in group}),
                  "not_relaxed": [[r["phi"], r["seed"]] for r in group if r["stop_reason"] == "tmax"],

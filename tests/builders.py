@@ -104,6 +104,7 @@ def write_result_records(folder, runs) -> list:
             "static": {k2: r[k2] for k2 in ("mean_overlap", "max_overlap", "z", "pressure",
                                             "n_backbone", "rattler_fraction")}
             | {"K_over_U": 1e-7 if r["stop_reason"] == "ku_stop" else float("inf")},
-            "relaxation": {"time": list(r["time"]), "chi": list(r["chi"])}})
+            "relaxation": {"time": list(r["time"]), "chi": list(r["chi"])}}
+            | ({"sizes": {"R": r["R"]}} if "R" in r else {}))
         paths.append(run_dir / "result.json")
     return paths

@@ -29,3 +29,39 @@ def test_rows_are_compared_only_at_the_same_R():
                          _row("uniform", 1.4, 1 / 6, 0.846, err=0.0)])
     assert exact["uniform"]["dof"] == 0 and math.isnan(exact["uniform"]["p"])
     assert "no size ratio to compare, so no verdict" in _verdict(exact)[0]
+
+
+def test_crystallised_is_counted_per_packing():
+    """Two seeds, three relaxed branches each; seed 2 crystallised in one branch."""
+    from analysis.beyond_report import _order_of
+
+    def result(seed, crystallised, psi, frac):
+        return {"params": {"seed": seed}, "order": {"psi6_global": psi, "crystallised":
+                                                    crystallised, "crystalline_fraction": frac}}
+    results = [result(1, False, 0.1, 0.2)] * 3 + [result(2, False, 0.1, 0.2)] * 2 \
+        + [result(2, True, 0.7, 0.8)]
+    order = _order_of(results)
+    assert order["runs"] == 2 and order["crystallised"] == 1
+    assert math.isclose(order["psi6_global"], 1.2 / 6, rel_tol=1e-12)
+    assert math.isclose(order["crystalline_fraction"], 1.8 / 6, rel_tol=1e-12)
+
+
+def test_errors_are_pooled_over_the_size_ratios_of_a_distribution():
+    """Three seeds per point; one point's seeds agree by chance: its pooled error is that of
+    the scatter of all points, not its own near-zero one."""
+    from analysis.beyond_report import _pool_errors
+
+    rows = [_row("uniform", 1.2, 0.09, 0.842, err=0.002) | {"packings": [0.840, 0.842, 0.844]},
+            _row("uniform", 1.4, 0.17, 0.845, err=0.0001) | {"packings": [0.845, 0.845, 0.8451]},
+            _row("uniform", 2.0, 0.33, 0.850, err=0.003) | {"packings": [0.847, 0.850, 0.853]},
+            _row("bidisperse", 1.4, 0.17, 0.845, err=0.001)]  # no packings: keeps its own
+    for r in rows[:3]:
+        r["bracket_width"] = 0.0
+    _pool_errors(rows)
+    ss = sum((v - sum(p) / 3) ** 2 for p in ([0.840, 0.842, 0.844], [0.845, 0.845, 0.8451],
+                                             [0.847, 0.850, 0.853]) for v in p)
+    s = math.sqrt(ss / 6)  # 3 points x (3 - 1) degrees of freedom
+    for r in rows[:3]:
+        assert math.isclose(r["phi_c_err"], s / math.sqrt(3), rel_tol=1e-9)
+        assert r["scatter_dof"] == 6
+    assert rows[3]["phi_c_err"] == 0.001

@@ -464,3 +464,24 @@ def test_random_spheres_against_lammps(tmp_path):
     res = ContactStatistics(u, KN, ETAN).run().results
     assert res["min_contacts"][0] == 4 and res["n_rattlers"][0] == s["n_rattlers"]
     assert res["pressure_virial_all"][0] == s["pressure_virial_all"]
+
+
+def test_g_xi_in_3d_excludes_the_rattlers_of_the_3d_threshold(tmp_path):
+    """g(xi) is counted over the same backbone as z, p and <delta>: in 3D the tetrahedron
+    (3 contacts each) and the chain are rattlers, only the octahedron's pairs count."""
+    from analysis.rdf import ScaledRDF, scaled_rdf
+
+    f, s = _octahedron_with_chain_and_tetrahedron()
+    f.vel = np.zeros_like(f.pos)
+    _write_dump(tmp_path / "dump.lammpstrj", [f])
+    u = open_dump(tmp_path / "dump.lammpstrj")
+    res = ScaledRDF(u).run().results
+    c = find_contacts(f.pos, f.radius, f.box)
+    octahedron = np.arange(f.n) < 6
+    keep4, _ = remove_rattlers(f.n, c.i, c.j, 4)
+    assert np.array_equal(keep4, octahedron)
+    _, g4 = scaled_rdf(f.pos, f.radius, f.box, octahedron, res.bin_width)
+    keep3, _ = remove_rattlers(f.n, c.i, c.j, 3)
+    _, g3 = scaled_rdf(f.pos, f.radius, f.box, keep3, res.bin_width)
+    assert np.array_equal(res.g, g4)
+    assert not np.array_equal(res.g, g3)  # the 2D threshold keeps the tetrahedron's pairs

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from analysis.dumps import DumpError, frame_data, open_dump
-from analysis.order import (CRYSTALLISED_PSI6_GLOBAL, BondOrder, order_statistics, psi6,
+from analysis.order import (CRYSTALLISED_FRACTION, CRYSTALLISED_PSI6_GLOBAL, BondOrder, order_statistics, psi6,
                             voronoi_neighbours)
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -245,3 +245,31 @@ def test_bond_order_refuses_a_3d_dump(tmp_path):
     with pytest.raises(DumpError, match="3D") as err:
         BondOrder(open_dump(dump)).run()
     assert isinstance(err.value, ValueError) and "dump3d.lammpstrj" in str(err.value)
+
+
+def two_grains(a=1.0):
+    """A periodic polycrystal of two grains of equal size: the triangular lattice with bonds
+    along x (x < 16 a, 30 rows), and beside it the lattice turned by 90 degrees (bonds along
+    y, 18 columns of 26 disks, squeezed by 0.08 % in y to share the period), psi_6 = +1 and
+    -1 in their interiors; a gap of a at each of the two grain boundaries."""
+    h = a * math.sqrt(3) / 2
+    ly = 30 * h
+    grain_a = [[(c + 0.5 * (r % 2)) * a, r * h] for r in range(30) for c in range(16)]
+    x0 = 16 * a + 0.5 * a
+    grain_b = [[x0 + r * h, (c + 0.5 * (r % 2)) * a * ly / (26 * a)]
+               for r in range(18) for c in range(26)]
+    box = np.array([x0 + 17 * h + a, ly])
+    return wrap(np.array(grain_a + grain_b), box), box
+
+
+def test_a_polycrystal_is_flagged_although_its_grains_cancel_in_psi6_global():
+    pos, box = two_grains()
+    s = order_statistics(pos, box)
+    # the two orientations cancel: 480 disks at +1 against 468 at -1
+    assert s["psi6_global"] < 0.1 < CRYSTALLISED_PSI6_GLOBAL
+    # most disks sit inside a grain, where |psi_6,i| = 1
+    assert s["crystalline_fraction"] > 0.8 > CRYSTALLISED_FRACTION
+    assert s["crystallised"] is True
+    # one of the grains alone is one crystal: flagged by both
+    single = order_statistics(*triangular(16, 30))
+    assert single["psi6_global"] > CRYSTALLISED_PSI6_GLOBAL and single["crystallised"]

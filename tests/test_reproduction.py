@@ -27,6 +27,14 @@ def test_campaign_fits_recover_the_inputs(fits):
     assert fits["relaxation"]["beta_max_near_phi_c"] == pytest.approx(1.2, rel=1e-6)
 
 
+def test_table1_R_is_that_of_the_diameters_the_runs_used(fits, tmp_path, synthetic_runs):
+    """Eq. (4) of the size-ratio label for old records; the runs' own R where recorded (a
+    monodisperse point labelled rho = 1.2 has R = 0, not 1/11)."""
+    assert fits["per_rho"]["1.4"]["R"] == pytest.approx(0.4 / 2.4, rel=1e-12)
+    mono = [r | {"R": 0.0} for r in synthetic_runs(1.2, 0.84)]
+    assert compute_fits(write_result_records(tmp_path, mono))["per_rho"]["1.2"]["R"] == 0.0
+
+
 def test_tables_and_figures_are_written(fits, tmp_path):
     rows, md = table1.build(fits)
     assert "| 1.4 |" in md and "| 2.0 |" in md
@@ -48,6 +56,24 @@ def test_comparison_report_flags_and_literature(fits, tmp_path):
     assert "Schreck" in text and "| phi_J | 1.4 | 0.84 | 0.84" in text
     assert "Table 1's R column is not Eq. (4) as printed" in text
     assert "dev/err" in text and "N=1024" in text
+    assert "## 3D" not in text
+
+
+def test_a_3d_report_shows_the_3d_literature_not_the_disk_one(fits, tmp_path):
+    """Spheres: the O'Hern et al. comparison, and neither the disk literature (phi_J = 0.84)
+    nor the paper's 2D consistency notes beside a sphere phi_c."""
+    rows1, md1 = table1.build(fits)
+    rows2, md2 = table2.build(fits)
+    write_table(tmp_path, "table1", rows1, md1, ["rho", "quantity"])
+    write_table(tmp_path, "table2", rows2, md2, ["quantity"])
+    spheres = json.loads(json.dumps(fits))
+    for entry in spheres["per_rho"].values():
+        entry["critical"]["dim"] = 3
+    text = paper_report.build(spheres, tmp_path, "DIM=3")
+    assert "## 3D: against the literature" in text and "O'Hern" in text
+    assert "Schreck" not in text and "Independent values from the literature" not in text
+    assert "The paper's own numbers" not in text
+    assert "DIM=3" in text and "Runs analysed at git commit" in text
 
 
 def test_sweep_report_tabulates_each_point_s_own_fits(tmp_path, fits):

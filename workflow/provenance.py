@@ -7,7 +7,7 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-__all__ = ["provenance", "git_commit"]
+__all__ = ["provenance", "git_commit", "git_changed_files"]
 
 PACKAGES = ("lammps", "MDAnalysis", "numpy", "scipy", "matplotlib", "mpich")
 
@@ -25,6 +25,19 @@ def git_commit(repo: Path | None = None) -> str:
         return "unknown"
 
 
+def git_changed_files(repo: Path | None = None) -> list[str]:
+    """The tracked files that differ from HEAD in the checkout (what '-dirty' stands for),
+    sorted; [] for a clean checkout or outside git."""
+    repo = repo or Path(__file__).resolve().parents[1]
+    try:
+        out = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                             cwd=repo, capture_output=True, text=True, check=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        return []
+    # "XY path" or "XY old -> new" (a rename: the new path)
+    return sorted(line[3:].split(" -> ")[-1] for line in out.splitlines() if line.strip())
+
+
 def provenance() -> dict:
     """Versions of Python and of the packages the results depend on, and the git commit."""
     versions = {}
@@ -33,5 +46,9 @@ def provenance() -> dict:
             versions[name] = metadata.version(name)
         except metadata.PackageNotFoundError:
             versions[name] = None
-    return {"python": sys.version.split()[0], "platform": platform.platform(),
-            "packages": versions, "git_commit": git_commit()}
+    commit = git_commit()
+    out = {"python": sys.version.split()[0], "platform": platform.platform(),
+           "packages": versions, "git_commit": commit}
+    if commit.endswith("-dirty"):  # which files a reader must know differed from the commit
+        out["git_changed_files"] = git_changed_files()
+    return out
