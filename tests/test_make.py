@@ -210,7 +210,7 @@ def test_size_distribution_sweep_through_make(tmp_path):
     from workflow import sizes, space
 
     args = ("PRESET=smoke", "SWEEP=DIST=bidisperse,lognormal,mono", "RHOS=1.4", "SEEDS=1",
-            "PHIS=0.84 0.88")
+            "PHIS=0.84 0.88", "UNITS=mean")
     proc = make("sweep", *args, build=tmp_path)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     (campaign,) = tmp_path.glob("smoke-*")
@@ -220,7 +220,10 @@ def test_size_distribution_sweep_through_make(tmp_path):
     for path in results:
         record = space.read_result(path)
         assert record.params["dist"] == space.parse(path)["dist"]
-        assert (Path(path).parent / "insert.data").exists() == (record.params["dist"] == "lognormal")
+        # UNITS = mean: every distribution inserted by the workflow, with mean diameter 1
+        assert record.params["unit_length"] == "mean"
+        assert (Path(path).parent / "insert.data").exists()
+        assert record.data["sizes"]["mean_diameter"] == pytest.approx(1.0, abs=1e-12)
         measured = record.data["sizes"]["R"]
         expected = sizes.relative_std(sizes.diameters(record.params["dist"], 32, rho=1.4))
         assert measured == pytest.approx(expected, rel=1e-9)
