@@ -128,12 +128,13 @@ def phi_c_rows(raw, fits_paths, n_default: int) -> list[dict]:
 
 
 def _pool_errors(rows) -> None:
-    """Replace each row's phi_c error by that of its distribution's seed scatter pooled over
-    its size ratios (one N: the scatter is taken as constant across them); rows whose phi_c
+    """Replace each row's phi_c error by that of its sweep point's seed scatter pooled over
+    its size ratios (one distribution at one N: the scatter is taken as constant across
+    them); rows whose phi_c
     has no per-packing values keep their own error.  The pooled scatter and its degrees of
     freedom are kept in each row (``scatter``, ``scatter_dof``)."""
-    for dist in {r["dist"] for r in rows}:
-        mine = [r for r in rows if r["dist"] == dist and r.get("packings")]
+    for point in {r["point"] for r in rows}:  # a sweep point: one distribution, N, rate
+        mine = [r for r in rows if r["point"] == point and r.get("packings")]
         if not mine or sum(len(r["packings"]) - 1 for r in mine) < 2:
             continue
         errors, s, dof = pooled_scatter_errors([1.0] * len(mine), [r["packings"] for r in mine],

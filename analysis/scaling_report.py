@@ -79,10 +79,12 @@ def _paper_phi_c() -> dict:
 
 
 def _packings(fits: dict, rho: str) -> tuple[list[float], float]:
-    """(phi_c of each packing, the bracket width) of one size ratio of a FITS.json."""
+    """(phi_c of each packing, the widest closed bracket) of one size ratio of a FITS.json
+    (a packing jammed at its window's bottom, or not at its top, has an open bracket)."""
     crit = fits["per_rho"].get(rho, {}).get("critical", {})
     values = [float(v) for v in crit.get("phi_c_packing", {}).values()]
-    widths = [hi - lo for lo, hi in crit.get("brackets", {}).values()]
+    widths = [hi - lo for lo, hi in crit.get("brackets", {}).values()
+              if lo is not None and hi is not None]
     return values, (max(widths) if widths else 0.0)
 
 

@@ -4,8 +4,9 @@ import math
 from analysis.beyond_report import R_MATCH, _verdict, same_R_test
 
 
-def _row(dist, rho, R, phi_c, err=0.001):
-    return {"dist": dist, "rho": rho, "R": R, "phi_c": phi_c, "phi_c_err": err}
+def _row(dist, rho, R, phi_c, err=0.001, point=None):
+    return {"dist": dist, "rho": rho, "R": R, "phi_c": phi_c, "phi_c_err": err,
+            "point": point or f"dist = {dist}"}
 
 
 def test_rows_are_compared_only_at_the_same_R():
@@ -65,3 +66,25 @@ def test_errors_are_pooled_over_the_size_ratios_of_a_distribution():
         assert math.isclose(r["phi_c_err"], s / math.sqrt(3), rel_tol=1e-9)
         assert r["scatter_dof"] == 6
     assert rows[3]["phi_c_err"] == 0.001
+
+    # another sweep point of the same distribution (another N) is pooled on its own
+    other = [_row("uniform", 1.4, 0.17, 0.846, point="dist = uniform, N = 1024")
+             | {"packings": [0.846, 0.8461], "bracket_width": 0.0},
+             _row("uniform", 2.0, 0.33, 0.851, point="dist = uniform, N = 1024")
+             | {"packings": [0.850, 0.852], "bracket_width": 0.0}]
+    _pool_errors(rows + other)
+    assert math.isclose(rows[1]["phi_c_err"], s / math.sqrt(3), rel_tol=1e-9)
+    s_other = math.sqrt(((0.846 - 0.84605) ** 2 * 2 + 0.001 ** 2 * 2) / 2)
+    assert math.isclose(other[0]["phi_c_err"], s_other / math.sqrt(2), rel_tol=1e-9)
+
+
+def test_an_open_bracket_is_no_width():
+    """A packing jammed at the bottom of its window has the bracket [None, lo]: the others'
+    widths are the resolution, and nothing fails."""
+    from analysis.scaling_report import _packings
+
+    fits = {"per_rho": {"1.4": {"critical": {
+        "phi_c_packing": {"1": 0.8451, "2": 0.8462},
+        "brackets": {"1": [0.845, 0.8455], "2": [0.846, 0.8465], "3": [None, 0.835]}}}}}
+    values, width = _packings(fits, "1.4")
+    assert values == [0.8451, 0.8462] and math.isclose(width, 5e-4, rel_tol=1e-9)

@@ -96,6 +96,8 @@ def test_monodisperse_run_is_flagged_by_its_order(runs):
 
 def test_bidisperse_number_fraction(runs):
     out, p = runs("quarter")
+    # the paper's units (UNITS = auto): inserted by the template, no data file
+    assert not (out / "insert.data").exists() and not (runs("mono")[0] / "insert.data").exists()
     f = last_frame(out / "dump.final.lammpstrj")
     assert (f.types == 1).sum() == 16 and (f.types == 2).sum() == 48
     assert f.radius[f.types == 1] == pytest.approx(0.5, rel=1e-14)

@@ -280,7 +280,8 @@ def validate(values: dict) -> dict:
         elif typed.get("R_poly", 0.0) == 0.0 and R > PARAMS["R_poly"].hi:
             errors.append(f"RHO (rho) = {typed.get('rho')} with POLY_R = 0: DIST = {dist} would "
                           f"take the R of RHO, {R:.4f}, above POLY_R's allowed range "
-                          f"{PARAMS['R_poly'].range_text()}")
+                          f"{PARAMS['R_poly'].range_text()}; allowed: RHO <= 3 with POLY_R = "
+                          "0, or give POLY_R")
         if dist == "uniform" and R >= UNIFORM_R_MAX:
             errors.append(f"POLY_R (R_poly) = {typed['R_poly']}: DIST = uniform needs R < "
                           f"1/sqrt(3) = {UNIFORM_R_MAX:.4f} (a positive smallest diameter)")

@@ -24,8 +24,8 @@ distribution, and always the continuous ones); the unit mass m_u is the mass of 
 unit diameter at the workflow's fixed mass density (disc masses in 2D, sphere masses in 3D);
 eta_n = 1.  The choice matters when distributions are compared at the same k_n, eta_n and g_r
 numbers: in large units a bidisperse mixture's mean particle is lighter than 1, so its damping
-time m/eta_n is shorter by ((1 + 1/rho)/2)^2 than that of a continuous distribution's mean
-particle (0.73 at rho = 1.4).  ``UNITS = mean`` runs every distribution in the same units.
+time m/eta_n is shorter by ((1 + 1/rho)/2)^d than that of a continuous distribution's mean
+particle (0.73 at rho = 1.4 in 2D).  ``UNITS = mean`` runs every distribution in the same units.
 Runs in mean units are inserted by the workflow (:func:`insert`; bidisperse: large type 1,
 small type 2), the others by the template's ``create_atoms``.
 
@@ -116,6 +116,8 @@ def dispersity(dist: str, rho: float, R: float = 0.0, x_large: float = 0.5) -> f
         return 0.0
     if dist in CONTINUOUS:
         return R if R > 0 else matching_R(rho)
+    if x_large == 0.5:  # the same number as matching_R, to the last bit
+        return matching_R(rho)
     x, small = x_large, 1.0 / rho
     return math.sqrt(x * (1.0 - x)) * (1.0 - small) / (x + (1.0 - x) * small)
 
@@ -313,7 +315,8 @@ def main(argv=None) -> int:
     except (ValueError, InsertionError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    write_data(args.out, packing, f"dist={args.dist} units={args.units} R={args.R} N={args.N} "
+    R = dispersity(args.dist, args.rho, args.R, args.x_large)
+    write_data(args.out, packing, f"dist={args.dist} units={args.units} R={R} N={args.N} "
                                   f"phi0={args.phi0} phi={args.phi} seed={args.seed} "
                                   f"dim={args.dim}",
                types=particle_types(args.dist, args.N, args.x_large))
