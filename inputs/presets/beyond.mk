@@ -1,8 +1,10 @@
 # beyond: the paper's "future study" in 2D.  Does the size dispersity R alone decide phi_c?
 # One campaign, one sweep point per size distribution, all at the same N, g_r and protocol:
-#   DIST = bidisperse (the paper's 50:50 mixtures), uniform and lognormal (continuous, at the
-#   R of each size ratio's 50:50 mixture: POLY_R = 0), for the seven size ratios; and
-#   DIST = mono (R = 0; rho is not used, so it runs at one size ratio only, rho-1.2).
+#   DIST = bidisperse (the paper's 50:50 mixtures) at the seven size ratios; uniform and
+#   lognormal (continuous, at the R of a size ratio's 50:50 mixture: POLY_R = 0) at four of
+#   them, 1.2, 1.6, 2.0 and 2.4 (R = 0.091 ... 0.412, the span of Fig. 1; their small
+#   particles make them the costly points, and RHOS=... or a SWEEP with more size ratios
+#   extends the same campaign); and DIST = mono (R = 0; rho is not used: rho-1.2 only).
 # phi_c per packing by the scan bisection (as the quick preset), 3 seeds per point.  The scan
 # windows are wider than the quick preset's: the continuous distributions may jam elsewhere.
 # The sweep report (make report PRESET=beyond) gains the section "does R alone decide
@@ -22,7 +24,7 @@ SCAN_STEP ?= 5e-4
 SCAN_OFFSETS ?= 2
 N ?= 256
 SEEDS ?= 1 2 3
-SWEEP ?= DIST=bidisperse,uniform,lognormal; DIST=mono RHOS=1.2
+SWEEP ?= DIST=bidisperse; DIST=uniform,lognormal RHOS=1.2,1.6,2.0,2.4; DIST=mono RHOS=1.2
 SCAN_1.2 ?= 0.825 0.865
 SCAN_1.4 ?= 0.825 0.865
 SCAN_1.6 ?= 0.828 0.868
