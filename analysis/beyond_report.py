@@ -144,19 +144,25 @@ def _pool_errors(rows) -> None:
 
 
 def same_R_test(rows) -> dict:
-    """{dist: {"deltas": [(rho, d phi_c, err)], "chi2", "dof", "p", "mismatched"}} of every
-    distribution against the bidisperse phi_c at the same size ratio, compared only where the
-    two R agree within R_MATCH (the others listed as mismatched: (rho, R, R of bidisperse))."""
+    """{dist: {"deltas": [(rho, d phi_c, err)], "chi2", "dof", "p", "mismatched",
+    "crystallised", "mean_delta", "mean_delta_err"}} of every distribution against the
+    bidisperse phi_c at the same size ratio, compared only where the two R agree within
+    R_MATCH (the others listed as mismatched: (rho, R, R of bidisperse)) and neither has a
+    crystallised packing (analysis.order; listed as crystallised: rho): a crystallised
+    packing's phi_c is not that of an amorphous one."""
     bi = {r["rho"]: r for r in rows if r["dist"] == "bidisperse" and math.isfinite(r["phi_c"])}
     out = {}
     for dist in ("uniform", "lognormal"):
-        deltas, mismatched, seen = [], [], 0
+        deltas, mismatched, crystallised, seen = [], [], [], 0
         for r in rows:
             if r["dist"] == dist and r["rho"] in bi and math.isfinite(r["phi_c"]):
                 seen += 1
                 b = bi[r["rho"]]
                 if abs(r["R"] - b["R"]) > R_MATCH:
                     mismatched.append((r["rho"], r["R"], b["R"]))
+                    continue
+                if r.get("crystallised", 0) or b.get("crystallised", 0):
+                    crystallised.append(r["rho"])
                     continue
                 err = math.hypot(r["phi_c_err"], b["phi_c_err"])
                 if err > 0:
@@ -166,6 +172,7 @@ def same_R_test(rows) -> dict:
             dof = len(deltas)
             weights = [1 / e ** 2 for _, _, e in deltas]
             out[dist] = {"deltas": deltas, "chi2": chi2, "dof": dof, "mismatched": mismatched,
+                         "crystallised": crystallised,
                          "p": float(stats.chi2.sf(chi2, dof)) if dof else math.nan,
                          "mean_delta": float(np.average([d for _, d, _ in deltas],
                                                         weights=weights)) if dof else math.nan,
@@ -191,15 +198,24 @@ def _figure(rows, path: Path) -> None:
 
 
 def _verdict(test: dict) -> list[str]:
+    """One line per distribution: consistent with bidisperse at the same R when neither the
+    chi^2 over the size ratios (p >= 0.05) nor the weighted mean difference (more than 2 of
+    its errors from 0: a common shift, which chi^2 weighs less) says otherwise."""
     lines = []
     for dist, t in test.items():
         skipped = "".join(f"  Not compared (R differs by more than {R_MATCH}): rho = {rho:g}, "
                           f"R = {r:.4f} against {rb:.4f}." for rho, r, rb in t["mismatched"])
+        if t.get("crystallised"):
+            skipped += ("  Not compared (crystallised packings): rho = "
+                        + ", ".join(f"{rho:g}" for rho in t["crystallised"]) + ".")
         if not t["dof"]:
             lines.append(f"* **{dist} against bidisperse at the same R**: no size ratio to "
                          "compare, so no verdict." + skipped)
             continue
-        consistent = t["p"] >= 0.05
+        shift = abs(t["mean_delta"]) > 2 * t["mean_delta_err"]
+        consistent = t["p"] >= 0.05 and not shift
+        apart = [f"rho = {rho:g} ({d:+.4f} ± {e:.4f})" for rho, d, e in t["deltas"]
+                 if abs(d) > 2 * e]
         lines.append(
             f"* **{dist} against bidisperse at the same R**: chi^2 = {t['chi2']:.1f} for "
             f"{t['dof']} size ratios (p = {t['p']:.2g}); weighted mean difference "
@@ -207,7 +223,8 @@ def _verdict(test: dict) -> list[str]:
             + ("Consistent with R alone deciding phi_c at this size and rate."
                if consistent else
                "R alone does **not** decide phi_c: the distributions differ beyond their "
-               "errors.") + skipped)
+               "errors" + (f" ({'; '.join(apart)} more than 2 errors apart)" if apart else
+                           " (a common shift)") + ".") + skipped)
     return lines
 
 

@@ -196,4 +196,8 @@ MUTANTS = [
            "glob > CRYSTALLISED_PSI6_GLOBAL",
            ("tests/test_order.py::test_a_polycrystal_is_flagged_although_its_grains_cancel_in_psi6_global",),
            "grains of different orientation cancel in psi6_global; most disks are still crystalline"),
+    Mutant("crystallised packings compared as amorphous", "analysis/beyond_report.py",
+           'if r.get("crystallised", 0) or b.get("crystallised", 0):', "if False:",
+           ("tests/test_beyond_report.py::test_crystallised_size_ratios_are_not_compared_and_a_common_shift_is_a_difference",),
+           "a crystallised packing's phi_c is not that of an amorphous one"),
 ]

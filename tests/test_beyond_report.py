@@ -88,3 +88,26 @@ def test_an_open_bracket_is_no_width():
         "brackets": {"1": [0.845, 0.8455], "2": [0.846, 0.8465], "3": [None, 0.835]}}}}}
     values, width = _packings(fits, "1.4")
     assert values == [0.8451, 0.8462] and math.isclose(width, 5e-4, rel_tol=1e-9)
+
+
+def test_crystallised_size_ratios_are_not_compared_and_a_common_shift_is_a_difference():
+    """rho = 1.2 crystallised on one side: left out.  The other three differ by 1.5 errors
+    each, the same sign: chi^2 = 6.75 for 3 (p = 0.08) alone would pass, but the mean shift
+    is 1.5 sqrt(3) = 2.6 of its errors."""
+    e = 0.001 / math.sqrt(2)  # combined error 0.001
+    rows = [_row("bidisperse", 1.2, 0.0909, 0.840, err=e) | {"crystallised": 2},
+            _row("uniform", 1.2, 0.0909, 0.850, err=e) | {"crystallised": 0}]
+    for rho, R in ((1.6, 0.2308), (2.0, 1 / 3), (2.4, 0.4118)):
+        rows += [_row("bidisperse", rho, R, 0.85, err=e), _row("uniform", rho, R, 0.8485, err=e)]
+    test = same_R_test(rows)["uniform"]
+    assert test["crystallised"] == [1.2] and [d[0] for d in test["deltas"]] == [1.6, 2.0, 2.4]
+    assert math.isclose(test["chi2"], 6.75, rel_tol=1e-9) and test["p"] > 0.05
+    assert math.isclose(test["mean_delta"] / test["mean_delta_err"], -1.5 * math.sqrt(3),
+                        rel_tol=1e-9)
+    line = _verdict({"uniform": test})[0]
+    assert "R alone does **not** decide phi_c" in line and "(a common shift)" in line
+    assert "Not compared (crystallised packings): rho = 1.2." in line
+    # one size ratio far off: named
+    rows[-1]["phi_c"] = 0.845
+    line = _verdict(same_R_test(rows))[0]
+    assert "rho = 2.4 (-0.0050 ± 0.0010) more than 2 errors apart" in line
