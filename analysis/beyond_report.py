@@ -184,11 +184,14 @@ def same_R_test(rows) -> dict:
 def _figure(rows, path: Path) -> None:
     fig, ax = plt.subplots(figsize=(6, 4.2), constrained_layout=True)
     for dist, (marker, color) in MARKERS.items():
-        mine = [r for r in rows if r["dist"] == dist and math.isfinite(r["phi_c"])]
-        if mine:
-            ax.errorbar([r["R"] for r in mine], [r["phi_c"] for r in mine],
-                        yerr=[r["phi_c_err"] for r in mine], fmt=marker, color=color,
-                        capsize=2, label=dist)
+        for crystal in (False, True):  # open markers: a crystallised packing among the seeds
+            mine = [r for r in rows if r["dist"] == dist and math.isfinite(r["phi_c"])
+                    and bool(r.get("crystallised", 0)) == crystal]
+            if mine:
+                ax.errorbar([r["R"] for r in mine], [r["phi_c"] for r in mine],
+                            yerr=[r["phi_c_err"] for r in mine], fmt=marker, color=color,
+                            mfc="none" if crystal else color, capsize=2,
+                            label=f"{dist} (crystallised)" if crystal else dist)
     ax.set_xlabel("R (Eq. 4, of the diameters used)")
     ax.set_ylabel("phi_c")
     ax.legend(fontsize=8)

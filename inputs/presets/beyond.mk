@@ -10,9 +10,10 @@
 # The sweep report (make report PRESET=beyond) gains the section "does R alone decide
 # phi_c?" (analysis/beyond_report.py): Fig. 1 extended, the same-R test, psi_6 of the
 # monodisperse packings.  3D spheres are the preset beyond3d (their own scan window).
-# Cost: estimated from the quick preset's scans at N = 256 (2 core-minutes each,
-# results/scaling-quick) and the continuous distributions' smaller time step (up to 1.5x):
-# about 150 core-minutes for 66 scans, 75 minutes on 2 cores (measured: see results/beyond/).
+# Cost, measured (results/beyond/, section Cost): 45 scans, 505 LAMMPS runs, 1.5e11
+# atom-steps, 215 core-minutes (bidisperse 79, uniform 64, lognormal 68, mono 5), with the
+# cores shared part of the time; the campaign took 1 h 54 min of wall time on 2 cores,
+# beyond3d included (which ran beside it).
 # Every distribution in the same units (UNITS = mean: mean diameter 1, m = 1 for a particle of
 # that diameter), so that the damping time of the mean particle is the same for all of them
 # (in the paper's units, sigma_L = 1, a bidisperse mixture's mean particle is lighter).

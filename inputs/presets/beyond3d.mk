@@ -3,8 +3,8 @@
 # insertion at volume fraction 0.30 at g_r = 1e-2, relaxed, phi_c per packing by the scan
 # bisection; Tables 1-2 for one size ratio (z_c = 6, rattlers with fewer than 4 contacts,
 # the virial pressure over the volume).  Sphere masses at fixed density (m_L = 1).
-# Cost: estimated at about 25 core-minutes (3 scans of N = 512 spheres); measured: see
-# results/beyond3d/.
+# Cost, measured: 3 scans, 38 LAMMPS runs, 1.4e10 atom-steps, 28 core-minutes (29 minutes of
+# wall time on 1 job beside the beyond campaign); results/beyond3d/.
 BASE ?= quick
 DIM ?= 3
 N ?= 512
