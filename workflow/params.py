@@ -20,7 +20,7 @@ from pathlib import Path
 from analysis.physics import collision_time, particle_mass
 
 from .sizes import (CONTINUOUS, DISTRIBUTIONS, UNIFORM_R_MAX, UNITS, diameters, dispersity,
-                    inserted_by_workflow)
+                    unit_of)
 
 __all__ = ["Param", "PARAMS", "LEVELS", "SET_BY_WORKFLOW", "ParameterError", "validate",
            "load_preset", "parse_value", "time_step", "growth_steps"]
@@ -256,9 +256,13 @@ def validate(values: dict) -> dict:
                           "must be a whole number of large particles, at least one large and "
                           "one small")
     units = typed.get("unit_length", "auto")
-    if units == "large" and dist in CONTINUOUS:
-        errors.append(f"UNITS (unit_length) = large with DIST = {dist}: a continuous "
-                      "distribution has no large particles; allowed: mean or auto")
+    unit = None  # the run's unit length, large or mean (workflow.sizes.unit_of), if valid
+    if dist in DISTRIBUTIONS and units in UNITS:
+        try:
+            unit = unit_of(dist, units)
+        except ValueError:
+            errors.append(f"UNITS (unit_length) = large with DIST = {dist}: a continuous "
+                          "distribution has no large particles; allowed: mean or auto")
     if dist not in CONTINUOUS and typed.get("R_poly", 0.0) != 0.0:
         errors.append(f"POLY_R (R_poly) = {typed['R_poly']} with DIST = {dist}: only DIST = "
                       "uniform or lognormal use it (bidisperse: RHO and XL set R)")
@@ -266,8 +270,7 @@ def validate(values: dict) -> dict:
         errors.append(f"XL (x_large) = {typed['x_large']} with DIST = {dist}: only DIST = "
                       "bidisperse uses it")
     # runs in mean units: the workflow inserts them, the template reads its data file
-    mean_units = dist in DISTRIBUTIONS and units in UNITS and \
-        not (units == "large" and dist in CONTINUOUS) and inserted_by_workflow(dist, units)
+    mean_units = unit == "mean"
     if mean_units and typed.get("pair") == "granular":
         errors.append(f"DIST = {dist} needs PAIR = disk in mean units (UNITS = {units}): "
                       "with granular the elastic energy is measured per pair of types, on "
@@ -312,10 +315,10 @@ def validate(values: dict) -> dict:
     if "t_first" in typed and "tmax" in typed and typed["t_first"] >= typed["tmax"]:
         errors.append(f"T_FIRST (t_first) = {typed['t_first']} must be below TMAX = "
                       f"{typed['tmax']}")
-    sizes_ok = (dist not in CONTINUOUS or
-                0 < dispersity(dist, typed.get("rho", 1.4), typed.get("R_poly", 0.0)) <
-                (UNIFORM_R_MAX if dist == "uniform" else math.inf)) and \
-        not (units == "large" and dist in CONTINUOUS)
+    sizes_ok = unit is not None and (
+        dist not in CONTINUOUS or
+        0 < dispersity(dist, typed.get("rho", 1.4), typed.get("R_poly", 0.0)) <
+        (UNIFORM_R_MAX if dist == "uniform" else math.inf))
     if sizes_ok and all(k in typed for k in ("rho", "kn", "etan", "N", "dim", "dist", "R_poly",
                                              "x_large", "unit_length")):
         m_small = particle_mass(smallest_diameter(typed), typed["dim"])
