@@ -39,6 +39,9 @@ PAPER_SRC := $(call DEPS,analysis.reproduction analysis.table1 analysis.table2 a
   analysis.paper_report) $(wildcard inputs/reference/*.csv)
 SWEEP_SRC := $(call DEPS,analysis.sweep_report) $(wildcard inputs/reference/*.csv)
 DISAGREEMENTS_SRC := $(call DEPS,analysis.disagreements) $(wildcard inputs/reference/*.csv)
+# the protocol study's findings (committed), the causes in every reproduction report's table of
+# disagreements with the paper
+FINDINGS := $(RESULTS)/protocol/findings.json
 # PAIR=disk (default): the contact law is the project's pair_style disk/hooke, a LAMMPS plugin
 # compiled from inputs/pair_disk_hooke/ into $(BUILD)/plugins/ under a key of its source and the
 # pinned LAMMPS version (workflow/plugin.py); PAIR=granular: LAMMPS' pair_style granular, the
@@ -61,7 +64,7 @@ RESULTS_DIR := $(RESULTS)/$(PRESET)
 PAPER := $(firstword $(PAPER_DIRS))
 FIGURES := fig1_phi_c fig2_scaling fig3_relaxation fig4_tau_beta
 
-.PHONY: all help venv test test-fast disagreements clean-campaign rhos FORCE campaign table1 table2 figures \
+.PHONY: all help venv test test-fast clean-campaign rhos FORCE campaign table1 table2 figures \
   report sweep status bench estimate slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
 
 ## all (plain make): the per-size-ratio report of RHO (the preset's)
@@ -171,22 +174,9 @@ $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN
 $(RESULTS_DIR)/report.md: $(REPORT_MADE)
 	@mkdir -p $(@D)
 	$(if $(SWEEPING),rm -f $(@D)/*.png && cp $(dir $<)sweep.csv $(wildcard $(addprefix $(dir $<),protocol.csv findings.json phi_c_vs_R.csv)) $(dir $<)*.png $(@D)/,cp $(PAPER)/table1.md \
-	  $(PAPER)/table1.csv $(PAPER)/table2.md $(PAPER)/table2.csv \
+	  $(PAPER)/table1.csv $(PAPER)/table2.md $(PAPER)/table2.csv $(wildcard $(PAPER)/disagreements.md) \
 	  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(@D)/)
 	cp $< $@
-
-## disagreements: the table of disagreements with the paper (quantity, ours, paper, cause
-##                measured, status) from the committed reproduction tables and the protocol
-##                study's findings, written to results/quick/disagreements.md
-# (the committed tables, not remade here; report.md, whose alpha it also reads, is left out:
-# with PRESET=quick it is the target of the campaign's copy rule, and a prerequisite would
-# run the whole campaign)
-DISAGREEMENTS_IN := $(RESULTS)/quick/table1.csv $(RESULTS)/quick/table2.csv
-disagreements: $(RESULTS)/quick/disagreements.md
-$(RESULTS)/quick/disagreements.md: $(DISAGREEMENTS_IN) $(wildcard $(RESULTS)/protocol/findings.json) \
-  $(DISAGREEMENTS_SRC) | $(VENV_STAMP)
-	$(PY) -m analysis.disagreements --tables $(RESULTS)/quick \
-	  $(if $(wildcard $(RESULTS)/protocol/findings.json),--findings $(RESULTS)/protocol/findings.json) --out $@
 
 ## status: what has run, what is pending, what failed (for the goals' runs: RHOS x PHIS x SEEDS)
 status:

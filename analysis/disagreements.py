@@ -1,10 +1,10 @@
 """The disagreements with the paper, one row per quantity: ours, the paper's, the cause
 measured, and a status (agrees / explained / not explained).
 
-    python -m analysis.disagreements --tables results/quick --findings results/protocol/findings.json --out results/quick/disagreements.md
+    python -m analysis.disagreements --tables PAPER_DIR --findings results/protocol/findings.json --out PAPER_DIR/disagreements.md
 
-Reads the reproduction's committed tables (table1.csv, table2.csv and the relaxation's alpha
-in report.md) and the protocol study's findings.json (analysis.protocol_report).  A row is
+Reads a reproduction's tables (table1.csv, table2.csv and the relaxation's alpha in
+table2.md; the campaign's paper folder, whose report.md includes the result) and the protocol study's findings.json (analysis.protocol_report).  A row is
 *agrees* when no size ratio deviates by more than two errors; *explained* only where an
 experiment of the findings (or a derivation in this module, stated in the row) closes the
 gap within two errors; otherwise *not explained*, with what was measured.
@@ -50,8 +50,9 @@ def _read_csv(path: Path) -> list[dict]:
         return list(csv.DictReader(fh))
 
 
-def _alpha(report: Path):
-    match = re.search(r"\| alpha \| ([0-9.]+) ± ([0-9.]+) .*? \| ([0-9.]+) \|", report.read_text())
+def _alpha(table2: Path):
+    """(ours, sd, paper) of the relaxation's tail exponent, from Table 2's markdown."""
+    match = re.search(r"\| alpha \| ([0-9.]+) ± ([0-9.]+) .*? \| ([0-9.]+) \|", table2.read_text())
     return tuple(float(x) for x in match.groups()) if match else None
 
 
@@ -326,7 +327,7 @@ def rows(tables: Path, findings: dict | None) -> list[dict]:
                 row["status"] = "explained"
                 row["cause"] += f"  Within 2 errors of {r['paper']}: {', '.join(close)}."
         out.append(row)
-    alpha = _alpha(tables / "report.md")
+    alpha = _alpha(tables / "table2.md")
     if alpha:
         ours, sd, paper = alpha
         out.append({"quantity": "alpha", "ours": f"{ours:.3g} ± {sd:.2g} (sd over runs)",
@@ -363,14 +364,14 @@ def markdown(table: list[dict], sources: list[str]) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tables", required=True, help="folder of table1.csv, table2.csv, report.md")
+    parser.add_argument("--tables", required=True, help="folder of table1.csv, table2.csv, table2.md")
     parser.add_argument("--findings", help="the protocol study's findings.json")
     parser.add_argument("--out", required=True)
     args = parser.parse_args(argv)
     tables = Path(args.tables)
     findings = json.loads(Path(args.findings).read_text()) if args.findings else None
-    sources = [str(tables / "table1.csv"), str(tables / "table2.csv")] + (
-        [args.findings] if args.findings else [])
+    # the tables by name: they sit beside this table, in the campaign and in its committed copy
+    sources = ["table1.csv", "table2.csv"] + ([args.findings] if args.findings else [])
     out = Path(args.out)
     tmp = out.with_name(out.name + ".tmp")
     tmp.write_text(markdown(rows(tables, findings), sources))

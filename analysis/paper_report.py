@@ -1,6 +1,7 @@
 """The reproduction report: Tables 1, 2, Figures 1-4 and the comparison with the paper.
 
-    python -m analysis.paper_report FITS.json TABLES_DIR OUT.md --settings CONFIG.txt
+    python -m analysis.paper_report FITS.json TABLES_DIR OUT.md --settings CONFIG.txt \
+        [--disagreements DISAGREEMENTS.md]
 
 Made from FITS.json (itself made from the runs' results) and the paper's published numbers
 in inputs/reference/; no number is typed in here.  Flags mark deviations beyond
@@ -87,7 +88,9 @@ def three_d_section(per_rho: dict, fits: dict) -> list[str]:
     return lines + [""]
 
 
-def build(fits: dict, tables_dir: Path, settings: str) -> str:
+def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") -> str:
+    """The report's markdown; *disagreements*, the table of analysis.disagreements (made from
+    the same tables), becomes its own section after Table 2."""
     t1 = (tables_dir / "table1.md").read_text()
     t2 = (tables_dir / "table2.md").read_text()
     per_rho = fits["per_rho"]
@@ -191,6 +194,8 @@ def build(fits: dict, tables_dir: Path, settings: str) -> str:
                   f"the pooled eta_+ is {fixed['values']['exponent']:.3f} ± "
                   f"{fixed['errors']['exponent']:.3f}: a bin wider than the overlaps caps g_+ "
                   "near phi_c (the peak then sits in one bin), which flattens g_+(<delta>).", ""]
+    if disagreements:
+        lines += [disagreements.strip(), ""]
     lines += ["## Figures", "", "![Fig. 1](fig1_phi_c.png)", "", "![Fig. 2](fig2_scaling.png)", "",
               "![Fig. 3](fig3_relaxation.png)", "", "![Fig. 4](fig4_tau_beta.png)", ""]
     if dim == 2:  # disk literature and the paper's 2D table: a 3D report has its own section
@@ -228,10 +233,13 @@ def main(argv=None) -> int:
     parser.add_argument("tables_dir")
     parser.add_argument("out")
     parser.add_argument("--settings", default=None)
+    parser.add_argument("--disagreements", default=None,
+                        help="the table of analysis.disagreements, included as a section")
     args = parser.parse_args(argv)
     fits = json.loads(Path(args.fits).read_text())
     settings = Path(args.settings).read_text() if args.settings else ""
-    text = build(fits, Path(args.tables_dir), settings)
+    disagreements = Path(args.disagreements).read_text() if args.disagreements else ""
+    text = build(fits, Path(args.tables_dir), settings, disagreements)
     tmp = Path(args.out + ".tmp")
     tmp.write_text(text)
     tmp.rename(args.out)

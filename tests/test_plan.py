@@ -176,6 +176,22 @@ def test_the_plan_names_the_folders_the_scheme_names(tmp_path):
                 assert f"{run}/result.json" in mk and f"{run}/run.json:" in mk
 
 
+def test_a_report_on_the_papers_disks_has_the_disagreements_and_a_3d_one_not(tmp_path):
+    """The reproduction report of 2D bidisperse disks includes the table of disagreements
+    with the paper, made from its own tables and the protocol study's findings; spheres are
+    not the paper's system and get none."""
+    write_mk = __import__("workflow.plan", fromlist=["write_mk"]).write_mk
+    c = _plan("smoke", {}, goals=("report",), build=str(tmp_path))
+    paper = space.paper_dir(c.folder, {})
+    mk = Path(write_mk(c)).read_text()
+    report = next(line for line in mk.splitlines() if line.startswith(f"{paper}/report.md:"))
+    assert f"{paper}/disagreements.md" in report
+    assert f"{paper}/disagreements.md: {paper}/table1.md {paper}/table2.md" in mk
+    assert f"--tables {paper} $(if $(wildcard $(FINDINGS)),--findings $(FINDINGS))" in mk
+    c3 = _plan("beyond3d", {}, goals=("report",), build=str(tmp_path))
+    assert "disagreements" not in Path(write_mk(c3)).read_text()
+
+
 def test_result_record_written_and_read_by_one_owner(tmp_path):
     params = {"rho": 1.4, "phi": 0.85, "N": 64, "seed": 2}
     record = space.write_result(tmp_path, {"params": params, "failed": True, "stop_reason": "failed",

@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from analysis import figures, paper_report, table1, table2
+from analysis import disagreements, figures, paper_report, table1, table2
 from analysis.compare import write_table
 from analysis.reproduction import compute_fits
 from builders import write_result_records
@@ -53,6 +53,13 @@ def test_comparison_report_flags_and_literature(fits, tmp_path):
     write_table(tmp_path, "table1", rows1, md1, ["rho", "quantity"])
     write_table(tmp_path, "table2", rows2, md2, ["quantity"])
     text = paper_report.build(fits, tmp_path, "N=1024")
+    assert "Disagreements" not in text
+    # the table of analysis.disagreements, made from these tables, is a section after Table 2
+    table = disagreements.markdown(disagreements.rows(tmp_path, None), ["table1.csv"])
+    with_it = paper_report.build(fits, tmp_path, "N=1024", table)
+    assert (with_it.index("## Table 2") < with_it.index("## Disagreements with the paper")
+            < with_it.index("## Figures"))
+    assert "| phi_c |" in with_it and "| alpha |" in with_it
     assert "Schreck" in text and "| phi_J | 1.4 | 0.84 | 0.84" in text
     assert "Table 1's R column is not Eq. (4) as printed" in text
     assert "dev/err" in text and "N=1024" in text

@@ -780,6 +780,8 @@ def write_mk(campaign: Campaign) -> Path:
             reports[rho].append(f"{report}/report.md")
             point_results += results
         paper = space.paper_dir(camp, point)
+        # the paper's own system (2D bidisperse disks): its report has the disagreements table
+        against_paper = c.values(point)["dim"] == "2" and c.values(point)["dist"] == "bidisperse"
         figures = " ".join(f"{paper}/{f}.png" for f in
                            ("fig1_phi_c", "fig2_scaling", "fig3_relaxation", "fig4_tau_beta"))
         rules += [f"{paper}/fits.json: {' '.join(point_results)} $(PAPER_SRC)",
@@ -789,9 +791,17 @@ def write_mk(campaign: Campaign) -> Path:
                   "\t$(PY) -m analysis.table$* $< $(@D)", "",
                   f"{figures}: {paper}/fig%.png: {paper}/fits.json",
                   "\t$(PY) -m analysis.figures $< $(@D) fig$(firstword $(subst _, ,$*))", "",
-                  f"{paper}/report.md: {paper}/table1.md {paper}/table2.md {figures} {config}",
+                  f"{paper}/report.md: {paper}/table1.md {paper}/table2.md {figures} {config}"
+                  + (f" {paper}/disagreements.md" if against_paper else ""),
                   f"\t$(PY) -m analysis.paper_report {paper}/fits.json {paper} $@ "
-                  f"--settings {config}", ""]
+                  f"--settings {config}"
+                  + (f" --disagreements {paper}/disagreements.md" if against_paper else ""), ""]
+        if against_paper:
+            # every quantity against the paper, with the causes the protocol study measured
+            rules += [f"{paper}/disagreements.md: {paper}/table1.md {paper}/table2.md "
+                      "$(DISAGREEMENTS_SRC) $(wildcard $(FINDINGS))",
+                      f"\t$(PY) -m analysis.disagreements --tables {paper} "
+                      "$(if $(wildcard $(FINDINGS)),--findings $(FINDINGS)) --out $@", ""]
         fits.append(str(paper))
         all_results += point_results
     out += [f"CAMPAIGN_RESULTS := {' '.join(all_results)}",
