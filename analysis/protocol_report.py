@@ -197,24 +197,32 @@ def _paper_phi_c_at(rho_key: str):
     return None
 
 
-def size_ratio_rows(raw, fits_paths=None) -> list[dict]:
-    """Every protocol against the literal protocol at the same size ratio, g_r and PHI0, at
-    each size ratio of Table 1's grid where both ran: the shift, and the gap of either to the
-    paper's row.  One row per (protocol, g_r, rho).  ``crystallised``: packings (seeds) of
-    the protocol and of the literal protocol with a crystallised run (analysis.order, from
-    the runs beside ``fits_paths``): such a size ratio is no test of amorphous jamming."""
+def _phi_c_per_point(raw, fits_paths=None, grid_only=True) -> dict:
+    """phi_c of every (protocol family, g_r, size ratio) of the sweep: (phi_c, error, Table 1's
+    phi_c or None, packings with a crystallised run, R of the diameters).  ``grid_only``: only
+    the size ratios of Table 1's grid."""
     found = {}
     for k, (point, fits) in enumerate(raw):
         for key, entry in fits["per_rho"].items():
             paper = _paper_phi_c_at(key)
-            if paper is None or "critical" not in entry:
+            if (grid_only and paper is None) or "critical" not in entry:
                 continue
             phi, err = our_values(entry)["phi_c"]
             if math.isfinite(phi):
                 order = (order_of(results_of(Path(fits_paths[k]).parent, key))
                          if fits_paths else {})
                 found[(_family(point), float(point.get("gr", math.nan)), key)] = (
-                    phi, err, paper, order.get("crystallised", 0))
+                    phi, err, paper, order.get("crystallised", 0), entry.get("R", math.nan))
+    return found
+
+
+def size_ratio_rows(raw, fits_paths=None) -> list[dict]:
+    """Every protocol against the literal protocol at the same size ratio, g_r and PHI0, at
+    each size ratio of Table 1's grid where both ran: the shift, and the gap of either to the
+    paper's row.  One row per (protocol, g_r, rho).  ``crystallised``: packings (seeds) of
+    the protocol and of the literal protocol with a crystallised run (analysis.order, from
+    the runs beside ``fits_paths``): such a size ratio is no test of amorphous jamming."""
+    found = {k: v[:4] for k, v in _phi_c_per_point(raw, fits_paths).items()}
     rows = []
     for (family, gr, key), (phi, err, paper, crystallised) in sorted(found.items()):
         if family[:3] == (0.0, 1.0, 0.0):
@@ -264,6 +272,57 @@ def size_ratio_verdict(rows) -> list[str]:
             + (f"  Left out, crystallised packings (analysis.order): rho {', '.join(left)}."
                if left else ""))
     return lines or ["* No protocol ran beside the literal one at a size ratio of Table 1."]
+
+
+def rate_rows(raw, fits_paths=None) -> list[dict]:
+    """The rate dependence of each protocol at each size ratio where it ran at two g_r or
+    more: phi_c at the slowest minus the fastest growth.  One row per (protocol, rho), with
+    R (Eq. 4, of the diameters used) and the crystallised packings at either rate (the
+    paper blames crystallisation for the strong rate dependence at small R)."""
+    found = _phi_c_per_point(raw, fits_paths, grid_only=False)
+    by = {}
+    for (family, gr, key), value in found.items():
+        by.setdefault((family, key), []).append((gr, value))
+    rows = []
+    for (family, key), group in sorted(by.items(), key=lambda kv: (kv[0][0], float(kv[0][1]))):
+        if len(group) < 2:
+            continue
+        (slow_gr, slow), (fast_gr, fast) = min(group), max(group)
+        point = dict(zip(("T_start", "grow_damping", "t_equil", "phi0"), family))
+        rows.append({"family": family, "label": _label(point, family[3]), "rho": float(key),
+                     "R": fast[4], "slow_gr": slow_gr, "fast_gr": fast_gr,
+                     "slow": slow[0], "slow_err": slow[1], "fast": fast[0], "fast_err": fast[1],
+                     "change": slow[0] - fast[0], "change_err": math.hypot(slow[1], fast[1]),
+                     "crystallised": [slow[3], fast[3]]})
+    return rows
+
+
+def rate_verdict(rows) -> list[str]:
+    """Per protocol measured at two rates at two size ratios or more: does its rate
+    dependence grow towards small R, as the paper describes (its Fig. 1 discussion)?"""
+    groups = {}
+    for r in rows:
+        groups.setdefault(r["family"], []).append(r)
+    lines = []
+    for family, group in groups.items():
+        if len(group) < 2:
+            continue
+        small, large = min(group, key=lambda r: r["R"]), max(group, key=lambda r: r["R"])
+        diff = small["change"] - large["change"]
+        err = math.hypot(small["change_err"], large["change_err"])
+        grows = diff > SIGNIFICANT * err
+        lines.append(
+            f"* **{group[0]['label']}**: the rise of phi_c from g_r = {small['fast_gr']:g} to "
+            f"{small['slow_gr']:g} is {small['change']:+.4f} ± {small['change_err']:.4f} at the "
+            f"smallest R ({small['R']:.3f}, rho = {small['rho']:g}) and {large['change']:+.4f} ± "
+            f"{large['change_err']:.4f} at the largest ({large['R']:.3f}, rho = "
+            f"{large['rho']:g}): difference {diff:+.4f} ± {err:.4f}, "
+            + ("the rate dependence grows towards small R, as the paper describes."
+               if grows else "no significant growth towards small R.")
+            + (f"  Crystallised packings at small R (slow, fast): {small['crystallised'][0]}, "
+               f"{small['crystallised'][1]}." if any(small["crystallised"]) else ""))
+    return lines or ["* No protocol ran at two rates at two size ratios: the rate dependence "
+                     "against R is untested."]
 
 
 #: The growths whose collision overlap sqrt(T/k_n) is at most this [sigma_L] count as near-hard
@@ -372,13 +431,16 @@ def _control_figure(controls, literal, path: Path) -> None:
     plt.close(fig)
 
 
-def mixture_rows(raw) -> list[dict]:
-    """The second hypothesis: the literal protocol's size ratios off the paper's grid, each
-    against the paper's row of the nearest R (Table 1's R column), every Table 1 column."""
+def mixture_rows(raw, protocol=is_literal) -> list[dict]:
+    """The second hypothesis: the size ratios off the paper's grid of the sweep points that
+    ``protocol(point)`` selects (the literal protocol), each against the paper's row of the
+    nearest R (Table 1's R column), every Table 1 column."""
     paper = _paper_rows()
+    phi0s = [_family(point)[3] for point, _ in raw]
+    common = max(set(phi0s), key=phi0s.count) if phi0s else None
     rows = []
     for point, fits in raw:
-        if not is_literal(point):
+        if not protocol(point):
             continue
         for key, entry in sorted(fits["per_rho"].items(), key=lambda kv: float(kv[0])):
             if "critical" not in entry:
@@ -386,7 +448,8 @@ def mixture_rows(raw) -> list[dict]:
             ref = min(paper, key=lambda p: abs(float(p["R"]) - entry["R"]))
             if abs(float(ref["R"]) - entry["R"]) > R_MATCH:
                 continue  # no Table 1 row has this R (e.g. rho = 1.4 itself: 0.167)
-            row = {"rho": float(key), "R": entry["R"], "paper_rho": float(ref["rho"]),
+            row = {"label": _label(point, common), "rho": float(key), "R": entry["R"],
+                   "paper_rho": float(ref["rho"]),
                    "paper_R": float(ref["R"]), "gr": float(point.get("gr", math.nan)),
                    "n_runs": entry["n_runs"], "columns": {}}
             for col, pcol, head in COLUMNS:
@@ -663,6 +726,18 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
            f"{r['shift_err']:.4f} | {r['paper']:.6f} | {r['gap']:+.4f} | "
            f"{r['crystallised'][0]}, {r['crystallised'][1]} |" for r in ratios]
     md += [""] + size_ratio_verdict(ratios)
+    rates = rate_rows(raw, fits_paths)
+    md += ["", "### The rate dependence against R", "",
+           "phi_c at the slowest minus the fastest g_r of each protocol, at each size ratio "
+           "where it ran at both (R: Eq. 4 of the diameters used).  The paper finds phi_c "
+           "depending on g_r, strongly at small R, where its packings crystallise.", "",
+           "| protocol | rho | R | g_r fast, slow | phi_c fast | phi_c slow | rise | "
+           "crystallised packings (slow, fast) |", "|---|---|---|---|---|---|---|---|"]
+    md += [f"| {r['label']} | {r['rho']:g} | {r['R']:.3f} | {r['fast_gr']:g}, {r['slow_gr']:g} | "
+           f"{r['fast']:.4f} ± {r['fast_err']:.4f} | {r['slow']:.4f} ± {r['slow_err']:.4f} | "
+           f"{r['change']:+.4f} ± {r['change_err']:.4f} | {r['crystallised'][0]}, "
+           f"{r['crystallised'][1]} |" for r in rates]
+    md += [""] + rate_verdict(rates)
     controls = control_rows(rows)
     pairs = control_pairs(controls)
     literal_here = [r for r in rows if is_literal(r["point"]) and math.isfinite(r["phi_c"])
@@ -701,6 +776,19 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
                   f"{r['gr']:g} | {r['n_runs']} | " + " | ".join(cells) + " |")
     md += ["", "### Verdict on the second hypothesis (the mixtures)", ""]
     md += mixture_verdict(mixtures)
+    others = mixture_rows(raw, lambda point: not is_literal(point))
+    for label in dict.fromkeys(r["label"] for r in others):
+        mine = [r for r in others if r["label"] == label]
+        md += ["", f"The same mixtures grown by **{label}** (both hypotheses at once: a "
+               "protocol that reaches Table 1 at the paper's rho should overshoot it here):", "",
+               "| rho | R | paper's row (rho, R) | g_r | runs | phi_c ours ± error / paper "
+               "((ours - paper)/error) |", "|---|---|---|---|---|---|"]
+        for r in mine:
+            v, e, p = r["columns"]["phi_c"]
+            md.append(f"| {r['rho']:g} | {r['R']:.3f} | {r['paper_rho']:g}, {r['paper_R']:.3f} | "
+                      f"{r['gr']:g} | {r['n_runs']} | {v:.4f} ± {e:.4f} / {p:.4f} "
+                      f"({_n_sigma(v, e, p):+.1f}) |")
+        md += [""] + mixture_verdict(mine)
     md += ["", "## What the verdicts rest on", ""]
     counts = evidence["counts"]
     md += ["| stop reason | verdict | runs |", "|---|---|---|"]
@@ -726,13 +814,14 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
     md += ["", "![relaxation lengths](relaxation_lengths.png)", ""]
     found = convention_fits(raw, fits_paths)
     md += convention_lines(found)
+    sizes = sorted({n for _, fits in raw for e in fits["per_rho"].values() for n in e.get("N", [])})
     write_findings(out / "findings.json", rows, mixtures, evidence, found, ratios, controls,
-                   pairs)
+                   pairs, rates, sizes)
     return md
 
 
 def write_findings(path: Path, rows, mixtures, evidence, found, ratios=(), controls=(),
-                   pairs=()) -> None:
+                   pairs=(), rates=(), sizes=()) -> None:
     """The study's numbers, machine-readable, for the disagreements table
     (analysis.disagreements): one record per protocol, per mixture, the conventions' fits
     and the evidence's summary."""
@@ -740,6 +829,7 @@ def write_findings(path: Path, rows, mixtures, evidence, found, ratios=(), contr
     shares = [t["rattler_share"] for t in evidence["tmax"] if math.isfinite(t["rattler_share"])]
     record = {
         "paper_phi_c": paper, "rho": float(PROTOCOL_RHO), "significant": SIGNIFICANT,
+        "N": [int(n) for n in sizes],
         "protocols": [{k: r[k] for k in ("label", "gr", "n_runs", "n_undecided", "phi_c",
                                          "phi_c_err", "phi_c_undecided_jammed",
                                          "phi_c_undecided_jammed_err", "shift", "shift_err", "rate_change",
@@ -755,6 +845,9 @@ def write_findings(path: Path, rows, mixtures, evidence, found, ratios=(), contr
                                            "literal_err", "paper", "shift", "shift_err", "gap",
                                            "crystallised", "amorphous")}
                         | {"family": list(r["family"])} for r in ratios],
+        "rates": [{k: r[k] for k in ("label", "rho", "R", "fast_gr", "slow_gr", "fast", "fast_err",
+                                     "slow", "slow_err", "change", "change_err", "crystallised")}
+                  for r in rates],
         "controls": [{k: c[k] for k in ("T", "gr", "control", "softness", "phi_c", "phi_c_err")}
                      for c in controls],
         "control_pairs": [{"a": [p["a"]["T"], p["a"]["gr"]], "b": [p["b"]["T"], p["b"]["gr"]],

@@ -150,3 +150,43 @@ def test_crystallised_size_ratios_are_left_out_of_the_protocol_verdict():
     assert "at 1 size ratios (1.4)" in text and "Left out, crystallised packings (analysis.order): rho 1.2" in text
     only = "\n".join(pr.size_ratio_verdict(rows[:1]))
     assert "has crystallised packings: no test" in only
+
+
+def test_the_rate_dependence_against_R(tmp_path):
+    """phi_c(slowest g_r) - phi_c(fastest) per protocol and size ratio, and whether it grows
+    towards small R: at rho = 1.2 (R = 0.091) the hot start rises by 0.0030 +- 0.0005, at
+    2.4 (R = 0.412) by 0.0005 +- 0.0005: 0.0025 +- 0.0007 more at small R."""
+    R12, R24 = 0.0911, 0.4121
+    raw, paths = _sweep(tmp_path, [
+        (HOT | {"gr": "0.01"}, {"1.2": _entry(0.8480, 0.0003, R=R12),
+                                "2.4": _entry(0.8620, 0.0004, R=R24)}),
+        (HOT | {"gr": "0.001"}, {"1.2": _entry(0.8510, 0.0004, R=R12),
+                                 "2.4": _entry(0.8625, 0.0003, R=R24)}),
+        (LITERAL | {"gr": "0.01"}, {"1.2": _entry(0.8400, 0.0005, R=R12)}),  # one rate only
+    ])
+    rows = pr.rate_rows(raw, paths)
+    assert [(r["label"].startswith("hot"), r["rho"]) for r in rows] == [(True, 1.2), (True, 2.4)]
+    small = rows[0]
+    assert (small["fast_gr"], small["slow_gr"]) == (0.01, 0.001) and small["R"] == R12
+    assert small["change"] == pytest.approx(0.0030)
+    assert small["change_err"] == pytest.approx(0.0005)
+    text = "\n".join(pr.rate_verdict(rows))
+    assert "difference +0.0025 ± 0.0007" in text and "grows towards small R" in text
+    # the same rise at both R: no growth
+    flat = [dict(r, change=0.0010) for r in rows]
+    assert "no significant growth towards small R" in "\n".join(pr.rate_verdict(flat))
+    # one size ratio: untested
+    assert "untested" in "\n".join(pr.rate_verdict(rows[:1]))
+
+
+def test_a_protocol_other_than_the_literal_one_at_the_mixtures(tmp_path):
+    R = (1.597 - 1) / (1.597 + 1)
+    raw, paths = _sweep(tmp_path, [
+        (LITERAL | {"gr": "0.01"}, {"1.597": _entry(0.8475, 0.0003, R=R)}),
+        (HOT | {"gr": "0.01"}, {"1.597": _entry(0.8530, 0.0003, R=R)})])
+    literal = pr.mixture_rows(raw)
+    hot = pr.mixture_rows(raw, lambda point: not pr.is_literal(point))
+    assert [r["columns"]["phi_c"][0] for r in literal] == [0.8475]
+    assert [r["columns"]["phi_c"][0] for r in hot] == [0.8530]
+    assert hot[0]["label"].startswith("hot") and not literal[0]["label"].startswith("hot")
+    assert "0 of 1 size ratios within 2 errors" in "\n".join(pr.mixture_verdict(hot))
