@@ -39,9 +39,9 @@ PAPER_SRC := $(call DEPS,analysis.reproduction analysis.table1 analysis.table2 a
   analysis.paper_report) $(wildcard inputs/reference/*.csv)
 SWEEP_SRC := $(call DEPS,analysis.sweep_report) $(wildcard inputs/reference/*.csv)
 DISAGREEMENTS_SRC := $(call DEPS,analysis.disagreements) $(wildcard inputs/reference/*.csv)
-# the protocol study's findings (committed), the causes in every reproduction report's table of
-# disagreements with the paper
-FINDINGS := $(RESULTS)/protocol/findings.json
+# the protocol study's findings (committed, one per campaign: N = 256 and its larger-N
+# confirmations), the causes in every reproduction report's table of disagreements with the paper
+FINDINGS := $(wildcard $(RESULTS)/protocol/findings.json $(RESULTS)/protocol/*/findings.json)
 # PAIR=disk (default): the contact law is the project's pair_style disk/hooke, a LAMMPS plugin
 # compiled from inputs/pair_disk_hooke/ into $(BUILD)/plugins/ under a key of its source and the
 # pinned LAMMPS version (workflow/plugin.py); PAIR=granular: LAMMPS' pair_style granular, the

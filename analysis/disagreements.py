@@ -1,7 +1,8 @@
 """The disagreements with the paper, one row per quantity: ours, the paper's, the cause
 measured, and a status (agrees / explained / not explained).
 
-    python -m analysis.disagreements --tables PAPER_DIR --findings results/protocol/findings.json --out PAPER_DIR/disagreements.md
+    python -m analysis.disagreements --tables PAPER_DIR --findings results/protocol/findings.json \
+        results/protocol/n1024/findings.json --out PAPER_DIR/disagreements.md
 
 Reads a reproduction's tables (table1.csv, table2.csv and the relaxation's alpha in
 table2.md; the campaign's paper folder, whose report.md includes the result) and the protocol study's findings.json (analysis.protocol_report).  A row is
@@ -27,7 +28,7 @@ from workflow.sizes import dispersity
 from .protocol_report import is_literal
 from .reproduction import reference_table
 
-__all__ = ["rows", "markdown", "main", "max_bidisperse_R"]
+__all__ = ["rows", "markdown", "main", "max_bidisperse_R", "merge_findings"]
 
 TABLE1 = [("phi_c", "phi_c"), ("B_delta", "B_delta"), ("A_p_over_kn", "A_p/k_n"),
           ("A_z", "A_z"), ("A_plus", "A_+"), ("A_m", "A_m"), ("A_m_over_B_delta", "A_m/B_delta")]
@@ -80,10 +81,10 @@ def _phi_c_cause(f):
             f"{f['paper_phi_c']:.6f}); protocols whose phi_c rises significantly as g_r "
             f"slows: {len({p['label'] for p in rate})}.")
     matched = f["mixtures"]  # only rows of the paper's R (analysis.protocol_report.R_MATCH)
-    agree = [m for m in matched if abs(m["columns"]["phi_c"][0] - m["columns"]["phi_c"][2])
-             <= f["significant"] * m["columns"]["phi_c"][1]]
+    agree = [m for m in matched if _agrees(m["columns"]["phi_c"], f["significant"])]
     if matched:
-        text += (f"  Mixtures at the paper's R (literal protocol): {len(agree)} of "
+        at = f", N = {', '.join(map(str, f['mixtures_N']))}" if f.get("mixtures_N") else ""
+        text += (f"  Mixtures at the paper's R (literal protocol{at}): {len(agree)} of "
                  f"{len(matched)} rows within 2 errors of the paper's phi_c.")
     # a cause needs several size ratios: a protocol (one set of parameters, none tuned per
     # size ratio) must reach the paper's row at MIN_SIZE_RATIOS of them, at every one it ran
@@ -103,10 +104,34 @@ def _phi_c_cause(f):
     if reaches and rate and not holds:
         text += (f"  A lead, not a cause: no protocol reaches the paper at {MIN_SIZE_RATIOS} "
                  "size ratios or more and at every size ratio it ran.")
+    text += _rates_against_R(f)
     # ... and bring the paper's dependence on g_r (measured at rho = 1.4) with it
     rising = {p["label"] for p in rate}
     explained = any(label in rising for label, _ in holds) or _mixtures_hold(f)
     return text, explained
+
+
+def _rates_against_R(f) -> str:
+    """The protocol study's rate dependence at the smallest and the largest R a protocol ran
+    at two rates (analysis.protocol_report.rate_rows), as a sentence of the phi_c row."""
+    groups = {}
+    for r in f.get("rates", []):
+        groups.setdefault(r["label"], []).append(r)
+    text = ""
+    for label, group in groups.items():
+        if len(group) < 2:
+            continue
+        small, large = min(group, key=lambda r: r["R"]), max(group, key=lambda r: r["R"])
+        diff = small["change"] - large["change"]
+        err = math.hypot(small["change_err"], large["change_err"])
+        text += (f"  Rate dependence of {label} (phi_c at g_r = {small['slow_gr']:g} minus "
+                 f"{small['fast_gr']:g}): {small['change']:+.4f} ± {small['change_err']:.4f} at "
+                 f"R = {small['R']:.3f}, {large['change']:+.4f} ± {large['change_err']:.4f} at "
+                 f"R = {large['R']:.3f}; "
+                 + ("it grows towards small R, as the paper describes."
+                    if diff > f["significant"] * err else
+                    f"no significant growth towards small R ({diff:+.4f} ± {err:.4f})."))
+    return text
 
 
 def _protocol_groups(f) -> dict:
@@ -140,11 +165,15 @@ def _mixture_cause(f, head):
     matched = f["mixtures"]  # only rows of the paper's R (analysis.protocol_report.R_MATCH)
     if not matched:
         return "", False
-    agree = [m for m in matched if math.isfinite(m["columns"][head][0]) and
-             abs(m["columns"][head][0] - m["columns"][head][2]) <= f["significant"] * m["columns"][head][1]]
+    agree = [m for m in matched if _agrees(m["columns"][head], f["significant"])]
+    at = f" at N = {', '.join(map(str, f['mixtures_N']))}" if f.get("mixtures_N") else ""
+    text = (f"Mixtures at the paper's R (results/protocol{at}): {len(agree)} of {len(matched)} "
+            "rows within 2 errors.")
+    if head == "phi_c":
+        text += "".join(f"  At N = {', '.join(map(str, o['N'] or []))}: {o['agree']} of "
+                        f"{o['rows']}." for o in f.get("mixtures_other", []))
     # a column is explained by the mixtures only where the hypothesis itself holds (phi_c)
-    return (f"Mixtures at the paper's R (results/protocol): {len(agree)} of {len(matched)} "
-            "rows within 2 errors.", len(agree) == len(matched) and _mixtures_hold(f))
+    return text, len(agree) == len(matched) and _mixtures_hold(f)
 
 
 def _window_cause(windows: dict, paper: float, significant: float):
@@ -250,6 +279,32 @@ def _exponent_cause(f, quantity):
             f"analysis.conventions.amplitudes_at_exponents): {sum(agree)} of {len(agree)} "
             f"within 2 errors ({'; '.join(cells)})"
             + (": the amplitude's disagreement is its exponent's." if held else "."), held)
+
+
+def merge_findings(studies: list[dict]) -> dict | None:
+    """One findings record from the protocol study's campaigns (each a findings.json of
+    analysis.protocol_report, with the sizes N it ran): the study is the campaign with the
+    most protocol rows at Table 1's size ratios; the mixtures (the second hypothesis) are
+    those of the largest N that ran them, finite-size scatter being smaller there, with the
+    other sizes' counts kept in ``mixtures_other``."""
+    if not studies:
+        return None
+    base = max(studies, key=lambda f: (len(f.get("size_ratios", [])), len(f.get("protocols", []))))
+    with_mixtures = [f for f in studies if f.get("mixtures")]
+    if not with_mixtures:
+        return base
+    largest = max(with_mixtures, key=lambda f: max(f.get("N") or [0]))
+    others = [{"N": f.get("N"), "rows": len(f["mixtures"]),
+               "agree": sum(_agrees(m["columns"]["phi_c"], f["significant"]) for m in f["mixtures"])}
+              for f in with_mixtures if f is not largest]
+    return base | {"mixtures": largest["mixtures"], "mixtures_N": largest.get("N"),
+                   "mixtures_other": others}
+
+
+def _agrees(cell, significant) -> bool:
+    """A (ours, error, paper) cell within ``significant`` errors."""
+    value, err, paper = cell
+    return math.isfinite(value) and abs(value - paper) <= significant * err
 
 
 def rows(tables: Path, findings: dict | None) -> list[dict]:
@@ -365,13 +420,14 @@ def markdown(table: list[dict], sources: list[str]) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tables", required=True, help="folder of table1.csv, table2.csv, table2.md")
-    parser.add_argument("--findings", help="the protocol study's findings.json")
+    parser.add_argument("--findings", nargs="*", default=[],
+                        help="the protocol study's findings.json, one per campaign (N)")
     parser.add_argument("--out", required=True)
     args = parser.parse_args(argv)
     tables = Path(args.tables)
-    findings = json.loads(Path(args.findings).read_text()) if args.findings else None
+    findings = merge_findings([json.loads(Path(f).read_text()) for f in args.findings])
     # the tables by name: they sit beside this table, in the campaign and in its committed copy
-    sources = ["table1.csv", "table2.csv"] + ([args.findings] if args.findings else [])
+    sources = ["table1.csv", "table2.csv"] + list(args.findings)
     out = Path(args.out)
     tmp = out.with_name(out.name + ".tmp")
     tmp.write_text(markdown(rows(tables, findings), sources))

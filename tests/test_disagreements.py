@@ -146,3 +146,30 @@ def test_an_amplitude_explained_by_its_exponent_needs_three_size_ratios():
     assert not dis._exponent_cause(findings(["1.2", "1.4"]), "B_delta")[1]
     # 3 % off with 1 % errors: not explained
     assert not dis._exponent_cause(findings(["1.2", "1.4", "2.0"], off=0.03), "B_delta")[1]
+
+
+def test_the_mixtures_of_the_largest_N_decide_and_the_smaller_are_named():
+    """Two campaigns of the protocol study: the study (N = 256, with the protocols at every
+    size ratio) and a confirmation of the mixtures at N = 1024."""
+    small = _findings(0.8440) | {"N": [256], "size_ratios": [{"label": "hot"}]}
+    large = _findings(0.8470) | {"N": [1024], "protocols": []}
+    merged = dis.merge_findings([large, small])
+    assert merged["protocols"] == small["protocols"]  # the study: the one with size ratios
+    assert merged["mixtures"] == large["mixtures"] and merged["mixtures_N"] == [1024]
+    assert merged["mixtures_other"] == [{"N": [256], "rows": 3, "agree": 0}]
+    text, ok = dis._mixture_cause(merged, "phi_c")
+    assert "at N = 1024): 3 of 3 rows within 2 errors" in text and "At N = 256: 0 of 3." in text
+    assert ok
+    assert dis.merge_findings([]) is None
+    one = dis.merge_findings([small])
+    assert one["mixtures"] == small["mixtures"] and one["mixtures_other"] == []
+
+
+def test_the_rate_dependence_against_R_in_the_phi_c_row():
+    rates = [{"label": "hot", "rho": rho, "R": R, "fast_gr": 0.01, "slow_gr": 0.001,
+              "change": change, "change_err": 0.0004} for rho, R, change in
+             ((1.2, 0.091, 0.0030), (2.4, 0.412, 0.0005))]
+    text = dis._rates_against_R({"rates": rates, "significant": 2.0})
+    assert "+0.0030 ± 0.0004 at R = 0.091" in text and "grows towards small R" in text
+    flat = [dict(r, change=0.001) for r in rates]
+    assert "no significant growth" in dis._rates_against_R({"rates": flat, "significant": 2.0})

@@ -187,7 +187,7 @@ def test_a_report_on_the_papers_disks_has_the_disagreements_and_a_3d_one_not(tmp
     report = next(line for line in mk.splitlines() if line.startswith(f"{paper}/report.md:"))
     assert f"{paper}/disagreements.md" in report
     assert f"{paper}/disagreements.md: {paper}/table1.md {paper}/table2.md" in mk
-    assert f"--tables {paper} $(if $(wildcard $(FINDINGS)),--findings $(FINDINGS))" in mk
+    assert f"--tables {paper} $(if $(FINDINGS),--findings $(FINDINGS))" in mk
     c3 = _plan("beyond3d", {}, goals=("report",), build=str(tmp_path))
     assert "disagreements" not in Path(write_mk(c3)).read_text()
 

@@ -799,9 +799,9 @@ def write_mk(campaign: Campaign) -> Path:
         if against_paper:
             # every quantity against the paper, with the causes the protocol study measured
             rules += [f"{paper}/disagreements.md: {paper}/table1.md {paper}/table2.md "
-                      "$(DISAGREEMENTS_SRC) $(wildcard $(FINDINGS))",
+                      "$(DISAGREEMENTS_SRC) $(FINDINGS)",
                       f"\t$(PY) -m analysis.disagreements --tables {paper} "
-                      "$(if $(wildcard $(FINDINGS)),--findings $(FINDINGS)) --out $@", ""]
+                      "$(if $(FINDINGS),--findings $(FINDINGS)) --out $@", ""]
         fits.append(str(paper))
         all_results += point_results
     out += [f"CAMPAIGN_RESULTS := {' '.join(all_results)}",
