@@ -17,7 +17,9 @@ import ast
 import sys
 from pathlib import Path
 
-__all__ = ["PACKAGES", "module_file", "imported_names", "source_files", "main"]
+__all__ = ["PACKAGES", "LAYERS", "BEFORE_ENVIRONMENT", "module_file", "imported_names",
+           "layer_of", "project_imports", "upward_imports", "import_cycle", "source_files",
+           "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The project's own packages; imports of anything else (numpy, MDAnalysis, ...) are not files
@@ -51,6 +53,84 @@ def imported_names(name: str, path: Path):
                 module = node.module
             yield module
             yield from (f"{module}.{alias.name}" for alias in node.names)
+
+
+#: The layers of the house, bottom first: a module may import its own layer and those below,
+#: never one above (tests/test_layers.py).  Physics and file formats; the analysis of one run;
+#: the fits over a campaign; the reports; the pipeline (planning, templates, runs, scans,
+#: cluster jobs); the developer tools (benchmarks, mutants, probes), which use everything.
+LAYERS = (
+    ("physics and formats", ("analysis", "analysis.physics", "analysis.fitting", "analysis.dumps",
+                             "workflow", "workflow.params", "workflow.sizes", "workflow.space",
+                             "workflow.provenance")),
+    ("analysis of a run", ("analysis.contacts", "analysis.rdf", "analysis.order",
+                           "analysis.relaxation", "analysis.pictures", "analysis.run_analysis")),
+    ("campaign fits", ("analysis.critical", "analysis.compare", "analysis.reproduction",
+                       "analysis.scaling", "analysis.conventions")),
+    ("reports", ("analysis.report", "analysis.table1", "analysis.table2", "analysis.figures",
+                 "analysis.paper_report", "analysis.scaling_report", "analysis.beyond_report",
+                 "analysis.protocol_report", "analysis.sweep_report", "analysis.disagreements")),
+    ("pipeline", ("workflow.render", "workflow.plugin", "workflow.run", "workflow.scan",
+                  "workflow.plan", "workflow.cluster", "workflow.status", "workflow.deps")),
+    ("developer tools", ("workflow.bench", "workflow.contact_law", "workflow.lammps_session",
+                         "workflow.mutants")),
+)
+#: The modules Make runs with the system's python3, before the project's environment exists:
+#: they and every project module they import use the standard library only.
+BEFORE_ENVIRONMENT = ("workflow.deps", "workflow.plan", "workflow.status")
+
+
+def layer_of(module: str) -> int:
+    """The index in :data:`LAYERS` of a project module (ValueError if it has none)."""
+    for k, (_, names) in enumerate(LAYERS):
+        if module in names:
+            return k
+    raise ValueError(f"module {module} is in no layer of workflow.deps.LAYERS")
+
+
+def project_imports(root: Path = ROOT, packages=PACKAGES) -> dict[str, set[str]]:
+    """Every project module (its dotted name) and the project modules it imports directly."""
+    root = Path(root)
+    graph = {}
+    for package in packages:
+        for path in sorted((root / package).glob("*.py")):
+            name = package if path.name == "__init__.py" else f"{package}.{path.stem}"
+            graph[name] = {m for m in imported_names(name, path)
+                           if m.split(".")[0] in packages and module_file(m, root) is not None
+                           and m != name}
+    return graph
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[str]:
+    """The imports of ``graph`` (project_imports) that run from a layer to one above it."""
+    return [f"{a} ({LAYERS[layer_of(a)][0]}) imports {b} ({LAYERS[layer_of(b)][0]})"
+            for a, imported in sorted(graph.items()) for b in sorted(imported)
+            if layer_of(b) > layer_of(a)]
+
+
+def import_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of imports in ``graph`` (the modules along it, the first repeated at the
+    end), or None."""
+    state: dict[str, str] = {}
+
+    def visit(module, path):
+        state[module] = "open"
+        for other in sorted(graph.get(module, ())):
+            if state.get(other) == "open":
+                return path[path.index(other):] + [other] if other in path else [module, other]
+            if other not in state:
+                found = visit(other, path + [other])
+                if found:
+                    return found
+        state[module] = "done"
+        return None
+
+    for module in sorted(graph):
+        if module not in state:
+            found = visit(module, [module])
+            if found:
+                return found
+    return None
 
 
 def source_files(modules, root: Path = ROOT, packages=PACKAGES) -> list[Path]:
