@@ -64,7 +64,7 @@ RESULTS_DIR := $(RESULTS)/$(PRESET)
 PAPER := $(firstword $(PAPER_DIRS))
 FIGURES := fig1_phi_c fig2_scaling fig3_relaxation fig4_tau_beta
 
-.PHONY: all help venv test test-fast clean-campaign rhos FORCE campaign table1 table2 figures \
+.PHONY: all help venv test test-fast analyse clean-campaign rhos FORCE campaign table1 table2 figures \
   report sweep status bench estimate slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
 
 ## all (plain make): the per-size-ratio report of RHO (the preset's)
@@ -177,6 +177,14 @@ $(RESULTS_DIR)/report.md: $(REPORT_MADE)
 	  $(PAPER)/table1.csv $(PAPER)/table2.md $(PAPER)/table2.csv $(wildcard $(PAPER)/disagreements.md) \
 	  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(@D)/)
 	cp $< $@
+
+## analyse: the analysis of any LAMMPS text dump (make analyse DUMP=path [FRAME=-1] [DIM=2|3]
+##          [KN=...] [ETAN=...]): contacts, rattlers, z, overlaps, pressure, g(xi), psi_6 and
+##          the packing's picture, in DUMP.analysis/ (analysis/any_dump.py)
+analyse: | $(VENV_STAMP)
+	@test -n "$(DUMP)" || { echo "error: make analyse needs DUMP=<a LAMMPS text dump>" >&2; exit 2; }
+	$(PY) -m analysis $(DUMP) $(if $(FRAME),--frame $(FRAME)) $(if $(DIM),--dim $(DIM)) \
+	  $(if $(KN),--kn $(KN)) $(if $(ETAN),--etan $(ETAN)) --gbin $(GBIN)
 
 ## status: what has run, what is pending, what failed (for the goals' runs: RHOS x PHIS x SEEDS)
 status:

@@ -58,7 +58,12 @@ def _alpha(table2: Path):
 
 
 def _table1_summary(t1, quantity):
-    mine = [r for r in t1 if r["quantity"] == quantity]
+    """Ours against the paper over the size ratios that measured ``quantity`` (None if
+    none did: a campaign too small for the fit)."""
+    mine = [r for r in t1 if r["quantity"] == quantity and r.get("ours", "") not in ("", "nan")
+            and math.isfinite(float(r["ours"]))]
+    if not mine:
+        return None
     ours = [float(r["ours"]) for r in mine]
     paper = [float(r["paper"]) for r in mine]
     flagged = [r["rho"] for r in mine if r["flag"] == "True"]
@@ -314,6 +319,10 @@ def rows(tables: Path, findings: dict | None) -> list[dict]:
     out = []
     for quantity, head in TABLE1:
         s = _table1_summary(t1, quantity)
+        if s is None:
+            out.append({"quantity": head, "ours": "-", "paper": "-", "status": "not measured",
+                        "cause": "No size ratio of this campaign has the fit."})
+            continue
         row = {"quantity": head, "ours": s["ours"], "paper": s["paper"],
                "cause": f"{len(s['flagged'])} of {s['n']} size ratios beyond 2 errors; median "
                         f"ours/paper {s['ratio']:.3g}.", "status": "agrees" if not s["flagged"]
@@ -349,7 +358,11 @@ def rows(tables: Path, findings: dict | None) -> list[dict]:
             row["status"] = "explained" if ok else "not explained"
         out.append(row)
     for quantity, head in TABLE2:
-        r = t2[quantity]
+        r = t2.get(quantity)
+        if r is None or r.get("ours", "") in ("", "nan") or not math.isfinite(float(r["ours"])):
+            out.append({"quantity": head, "ours": "-", "paper": r["paper"] if r else "-",
+                        "status": "not measured", "cause": "No fit in this campaign."})
+            continue
         flagged = r["flag"] == "True"
         row = {"quantity": head, "ours": f"{float(r['ours']):.4g} ± {float(r['error']):.2g}",
                "paper": r["paper"], "cause": f"{float(r['n_sigma']):+.1f} errors.",

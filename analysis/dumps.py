@@ -7,16 +7,25 @@ v_fy64`` in the final dump); MDAnalysis reads them as ``additional_columns`` int
 ``ts.data`` as float64, and :func:`frame_data` takes positions from there.  Frames are 2D
 (the z column and the thin z extent of the templates are ignored) unless the dump carries a
 ``v_z64`` column, in which case they are 3D: nothing below the template assumes two dimensions.
+
+A dump written by any other LAMMPS input (``id type x y z radius``, or ``diameter``; ``xu`` or
+``xs`` positions; optional ``mass``, ``vx vy vz``, ``fx fy fz``) is read too: its numbers are
+taken from the text as written, in double precision, and :attr:`Frame.resolution` records the
+coarsest position digit written (a dump written with LAMMPS' default ``%g`` format keeps six
+significant digits: 1e-4 l_u in a box of side 30, far above the overlaps near jamming).  Its
+dimension is 2 when every z is the same, else 3; a missing mass is the workflow's (a disc or
+sphere of unit density, :func:`analysis.physics.particle_mass`), a missing velocity zero.
 """
 from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
 import numpy as np
 
-from .physics import particle_volume
+from .physics import particle_mass, particle_volume
 
 # the dumps carry no time (t = step * dt from the run record) and the optional columns are not
 # in every dump: both MDAnalysis warnings are expected here
@@ -24,12 +33,20 @@ warnings.filterwarnings("ignore", message="Reader has no dt information")
 warnings.filterwarnings("ignore", message="Some of the additional columns are not present")
 
 __all__ = ["DumpError", "DumpAnalysis", "Frame", "open_dump", "frame_data", "box_lengths", "ball_volume",
-           "REQUIRED", "OPTIONAL"]
+           "text_frame", "REQUIRED", "OPTIONAL", "FOREIGN_COLUMNS"]
 
 #: Columns every frame must have (beyond id, type, x, y, z, which MDAnalysis parses).
 REQUIRED = ("radius", "mass", "v_x64", "v_y64", "v_vx64", "v_vy64")
 #: Columns read when present.
 OPTIONAL = ("v_fx64", "v_fy64", "c_contacts", "v_z64", "v_vz64", "v_fz64")
+#: Columns of a dump from outside the workflow that the reader understands (besides id, type
+#: and the positions x/xu/xs): one of radius or diameter, the rest optional.
+FOREIGN_COLUMNS = ("radius", "diameter", "mass", "vx", "vy", "vz", "fx", "fy", "fz")
+#: Position columns, in the order they are preferred: unscaled, unwrapped, scaled.
+_POSITIONS = (("x", "y", "z", False), ("xu", "yu", "zu", False), ("xs", "ys", "zs", True),
+              ("xsu", "ysu", "zsu", True))
+#: Position values whose written digits are sampled for the dump's resolution.
+_RESOLUTION_SAMPLE = 2000
 
 
 class DumpError(ValueError):
@@ -43,6 +60,9 @@ class Frame:
     ids, types: (n,) int; pos, vel: (n, d) [l_u, l_u/t_u], wrapped into [0, L); radius,
     mass: (n,) [l_u, m_u]; box: (d,) side lengths [l_u]; step: LAMMPS timestep;
     force: (n, d) or None (LAMMPS' total force); contacts: (n,) or None (compute contact/atom).
+    resolution: None for the workflow's double-precision columns, else the coarsest position
+    digit the dump's text carries [l_u]; assumed: what the reader filled in for a dump from
+    outside the workflow (``mass``, ``velocity``).
     """
 
     ids: np.ndarray
@@ -55,6 +75,8 @@ class Frame:
     step: int
     force: np.ndarray | None = None
     contacts: np.ndarray | None = None
+    resolution: float | None = None
+    assumed: tuple = ()
 
     @property
     def n(self) -> int:
@@ -93,12 +115,17 @@ def _check_file(path: Path):
         raise DumpError(f"{path}: not a LAMMPS dump (first line {head.strip()!r})")
 
 
-def open_dump(path):
-    """An MDAnalysis Universe on a LAMMPS text dump, with the columns this project needs."""
+def open_dump(path, dim: int | None = None):
+    """An MDAnalysis Universe on a LAMMPS text dump, with the columns this project needs.
+
+    ``dim`` (2 or 3) fixes the dimension of a dump from outside the workflow (default: 2 when
+    every z of the frame is the same); the workflow's own dumps say theirs."""
     import MDAnalysis as mda
 
     path = Path(path)
     _check_file(path)
+    if dim not in (None, 2, 3):
+        raise DumpError(f"{path}: dimension {dim} is not supported: allowed 2 or 3")
     try:
         universe = mda.Universe(str(path), format="LAMMPSDUMP", topology_format="LAMMPSDUMP",
                                 additional_columns=list(REQUIRED + OPTIONAL),
@@ -106,6 +133,7 @@ def open_dump(path):
     except (ValueError, IndexError, EOFError, OSError) as exc:
         raise DumpError(f"{path}: frame 0: cannot be read as a LAMMPS dump ({exc})") from exc
     universe.dump_path = path
+    universe.dump_dim = dim
     _check_frames(path, universe)
     return universe
 
@@ -149,7 +177,8 @@ class DumpAnalysis:
         kept for the others: the box is fixed during a relaxation)."""
         frame = frame_data(self._ts, self._path, types=self._universe.atoms.types,
                            n_atoms=self._universe.atoms.n_atoms, box=self._box,
-                           trajectory=self._trajectory)
+                           trajectory=self._trajectory,
+                           dim=getattr(self._universe, "dump_dim", None))
         self._box = frame.box
         return frame
 
@@ -189,16 +218,131 @@ def box_lengths(path, trajectory, frame: int, dim: int = 2) -> np.ndarray:
     return np.array([hi - lo for lo, hi in bounds[:dim]])
 
 
+def _resolution(texts) -> float:
+    """The place value of the last digit the dump's format keeps, coarsest over ``texts``
+    (numbers as written) [their unit]: the format's significant digits S are the most any
+    number shows (``%g`` drops trailing zeros), and a number v is known to 10^(floor(log10
+    |v|) - S + 1)."""
+    numbers = []
+    for text in texts:
+        try:
+            d = Decimal(text)
+        except (InvalidOperation, TypeError):
+            continue
+        if d.is_finite() and d != 0:
+            numbers.append(d)
+    if not numbers:
+        return float("nan")
+    digits = max(len(d.as_tuple().digits) for d in numbers)
+    return float(max(10.0 ** (d.adjusted() - digits + 1) for d in numbers))
+
+
+def text_frame(path, offset: int = 0) -> dict:
+    """One frame of a LAMMPS text dump read from its text at byte ``offset``: ``step``,
+    ``bounds`` ((lo, hi) per axis), ``columns`` (name -> float64 values as written, in atom-id
+    order) and ``resolution`` (the coarsest digit of the positions' text, in the positions'
+    unit; scaled positions give it as a fraction of the box side)."""
+    path = Path(path)
+    with open(path) as fh:
+        fh.seek(offset)
+        head = [fh.readline() for _ in range(4)]
+        if not head[0].startswith("ITEM: TIMESTEP") or not head[2].startswith("ITEM: NUMBER"):
+            raise DumpError(f"{path}: corrupt frame header at byte {offset}")
+        step, n = int(head[1]), int(head[3])
+        line = fh.readline()
+        if not line.startswith("ITEM: BOX BOUNDS"):
+            raise DumpError(f"{path}: step {step}: no BOX BOUNDS header")
+        if len(line.split()) > 6:
+            raise DumpError(f"{path}: step {step}: triclinic boxes are not supported")
+        bounds = [tuple(map(float, fh.readline().split()[:2])) for _ in range(3)]
+        line = fh.readline()
+        if not line.startswith("ITEM: ATOMS"):
+            raise DumpError(f"{path}: step {step}: no ATOMS header")
+        names = line.split()[2:]
+        rows = [fh.readline().split() for _ in range(n)]
+    if any(len(r) != len(names) for r in rows):
+        raise DumpError(f"{path}: step {step}: truncated or ragged atom lines")
+    if "id" not in names:
+        raise DumpError(f"{path}: step {step}: no id column")
+    table = np.array(rows, dtype=object)
+    order = np.argsort(table[:, names.index("id")].astype(float))
+    columns = {name: table[order, k].astype(float) for k, name in enumerate(names)}
+    pos_names = next((p for p in _POSITIONS if all(a in names for a in p[:2])), None)
+    sample = ([] if pos_names is None else
+              [t for a in pos_names[:2] for t in table[:_RESOLUTION_SAMPLE, names.index(a)]])
+    return {"step": step, "bounds": bounds, "columns": columns, "names": names,
+            "positions": pos_names, "resolution": _resolution(sample)}
+
+
+def _foreign_frame(ts, path, trajectory, dim, where) -> Frame:
+    """A :class:`Frame` of a dump from outside the workflow, from its text."""
+    offsets = getattr(trajectory, "_offsets", None)
+    if offsets is None:  # pragma: no cover - other MDAnalysis versions
+        raise DumpError(f"{where}: this MDAnalysis gives no frame offsets")
+    raw = text_frame(path, offsets[ts.frame])
+    cols, names = raw["columns"], raw["positions"]
+    if names is None:
+        raise DumpError(f"{where}: no position columns (x y [z], xu yu, xs ys): columns "
+                        f"{' '.join(raw['names'])}")
+    if "radius" not in cols and "diameter" not in cols:
+        raise DumpError(f"{where}: missing column radius (or diameter): columns "
+                        f"{' '.join(raw['names'])}")
+    lo = np.array([b[0] for b in raw["bounds"]])
+    side = np.array([b[1] - b[0] for b in raw["bounds"]])
+    if dim is None:
+        z = cols.get(names[2])
+        dim = 2 if z is None or np.ptp(z) == 0 else 3
+    axes = names[:dim]
+    if any(a not in cols for a in axes):
+        raise DumpError(f"{where}: missing column(s) {', '.join(a for a in axes if a not in cols)}")
+    scaled = names[3]
+    pos = np.column_stack([cols[a] for a in axes])
+    lengths = side[:dim]
+    pos = pos * lengths if scaled else pos - lo[:dim]
+    resolution = raw["resolution"] * (float(lengths.max()) if scaled else 1.0)
+    radius = cols["radius"] if "radius" in cols else 0.5 * cols["diameter"]
+    assumed = []
+    if "mass" in cols:
+        mass = cols["mass"]
+    else:
+        mass = particle_mass(2.0 * radius, dim)
+        assumed.append("mass")
+    vel_names = ("vx", "vy", "vz")[:dim]
+    if all(v in cols for v in vel_names):
+        vel = np.column_stack([cols[v] for v in vel_names])
+    else:
+        vel = np.zeros_like(pos)
+        assumed.append("velocity")
+    force_names = ("fx", "fy", "fz")[:dim]
+    force = (np.column_stack([cols[f] for f in force_names])
+             if all(f in cols for f in force_names) else None)
+    types = cols["type"].astype(int) if "type" in cols else np.ones(len(radius), int)
+    return Frame(ids=cols["id"].astype(int), types=types, pos=pos, vel=vel, radius=radius,
+                 mass=mass, box=lengths, step=raw["step"], force=force, contacts=None,
+                 resolution=resolution, assumed=tuple(assumed))
+
+
 def frame_data(ts, path="dump", types=None, n_atoms: int | None = None, box=None,
-               trajectory=None) -> Frame:
+               trajectory=None, dim: int | None = None) -> Frame:
     """A :class:`Frame` from an MDAnalysis timestep; raise DumpError naming file and frame.
 
     ``types`` (per atom, in id order) is taken from the Universe's topology.
     ``trajectory`` (the reader) gives access to the dump header for a double-precision box.
     ``n_atoms`` and ``box``, when given, must match (a dump whose atom count or box changes
-    is refused).
+    is refused).  A dump without the workflow's ``v_x64`` column is read from its text
+    (``dim``: its dimension, default from its z column; see the module docs).
     """
     where = f"{path}: frame {ts.frame} (step {ts.data.get('step', '?')})"
+    if "v_x64" not in ts.data and trajectory is not None:
+        frame = _foreign_frame(ts, path, trajectory, dim, where)
+        if n_atoms is not None and frame.n != n_atoms:
+            raise DumpError(f"{where}: {frame.n} atoms, expected {n_atoms}")
+        if box is not None and not np.allclose(frame.box, box, rtol=1e-12, atol=0):
+            raise DumpError(f"{where}: box {frame.box} differs from {np.asarray(box)}")
+        _check_values(where, frame.pos, frame.vel, frame.radius, frame.mass)
+        frame.pos = np.mod(frame.pos, frame.box)
+        frame.pos[frame.pos >= frame.box] = 0.0
+        return frame
     missing = [c for c in REQUIRED if c not in ts.data]
     if missing:
         raise DumpError(f"{where}: missing column(s) {', '.join(missing)}")
@@ -221,12 +365,7 @@ def frame_data(ts, path="dump", types=None, n_atoms: int | None = None, box=None
     vel = np.column_stack([ts.data[f"v_v{a}64"] for a in axes])
     radius = np.asarray(ts.data["radius"], dtype=float)
     mass = np.asarray(ts.data["mass"], dtype=float)
-    arrays = {"position": pos, "velocity": vel, "radius": radius, "mass": mass}
-    for name, arr in arrays.items():
-        if not np.all(np.isfinite(arr)):
-            raise DumpError(f"{where}: non-finite {name} values")
-    if np.any(radius <= 0) or np.any(mass <= 0):
-        raise DumpError(f"{where}: radius and mass must be positive")
+    _check_values(where, pos, vel, radius, mass)
     pos = np.mod(pos, lengths)
     pos[pos >= lengths] = 0.0  # mod of a tiny negative number can round to L
     force = None
@@ -238,3 +377,12 @@ def frame_data(ts, path="dump", types=None, n_atoms: int | None = None, box=None
     return Frame(ids=ids, types=types, pos=pos, vel=vel, radius=radius, mass=mass, box=lengths,
                  step=int(ts.data.get("step", ts.frame)), force=force,
                  contacts=None if contacts is None else np.asarray(contacts, dtype=int))
+
+
+def _check_values(where, pos, vel, radius, mass) -> None:
+    arrays = {"position": pos, "velocity": vel, "radius": radius, "mass": mass}
+    for name, arr in arrays.items():
+        if not np.all(np.isfinite(arr)):
+            raise DumpError(f"{where}: non-finite {name} values")
+    if np.any(radius <= 0) or np.any(mass <= 0):
+        raise DumpError(f"{where}: radius and mass must be positive")

@@ -137,7 +137,8 @@ class ScaledRDF(DumpAnalysis, AnalysisBase):
         self._resolved_bins = []
 
     def _single_frame(self):
-        frame = frame_data(self._ts, self._path, trajectory=self._trajectory)
+        frame = frame_data(self._ts, self._path, trajectory=self._trajectory,
+                           dim=getattr(self._universe, "dump_dim", None))
         mask = None
         c = find_contacts(frame.pos, frame.radius, frame.box)
         if self.exclude_rattlers:

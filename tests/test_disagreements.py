@@ -173,3 +173,21 @@ def test_the_rate_dependence_against_R_in_the_phi_c_row():
     assert "+0.0030 ± 0.0004 at R = 0.091" in text and "grows towards small R" in text
     flat = [dict(r, change=0.001) for r in rates]
     assert "no significant growth" in dis._rates_against_R({"rates": flat, "significant": 2.0})
+
+
+def test_a_campaign_too_small_for_a_fit_is_not_measured(tmp_path):
+    """A quantity no size ratio measured (a smoke campaign) is a row 'not measured', not a
+    failure of the report."""
+    for name in ("table1.csv", "table2.csv", "table2.md"):
+        text = (TABLES / name).read_text()
+        if name == "table1.csv":
+            text = "\n".join(l for l in text.splitlines() if ",B_delta," not in l) + "\n"
+        if name == "table2.csv":
+            text = "\n".join(l if not l.startswith("zeta,") else
+                             ",".join(["zeta", "nan"] + l.split(",")[2:])
+                             for l in text.splitlines()) + "\n"
+        (tmp_path / name).write_text(text)
+    got = {r["quantity"]: r for r in dis.rows(tmp_path, None)}
+    assert got["B_delta"]["status"] == "not measured" and got["B_delta"]["ours"] == "-"
+    assert got["zeta"]["status"] == "not measured"
+    assert got["phi_c"]["status"] == "not explained"

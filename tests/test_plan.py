@@ -303,3 +303,12 @@ def test_a_quote_in_a_value_is_named_not_a_shell_error(tmp_path):
                            "BRANCH=no", "PHIS=0.8'5"], cwd=ROOT, capture_output=True, text=True,
                           env=env, timeout=60)
     assert proc.returncode != 0 and "PHIS = \"0.8'5\" is not a number" in proc.stderr
+
+
+def test_make_analyse_takes_its_dump_and_the_contact_law_and_nothing_of_a_campaign():
+    _plan("quick", {"DUMP": "some.dump", "FRAME": "-1", "KN": "1000", "ETAN": "5", "DIM": "3"},
+          goals=("analyse",))
+    with pytest.raises(ParameterError, match="N is not used by make analyse"):
+        _plan("quick", {"DUMP": "some.dump", "N": "64"}, goals=("analyse",))
+    with pytest.raises(ParameterError, match="DUMP is not used by make report"):
+        _plan("quick", {"DUMP": "some.dump"}, goals=("report",))

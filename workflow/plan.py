@@ -53,7 +53,10 @@ CAMPAIGN_GOALS = {"all", "rhos", "campaign", "table1", "table2", "figures", "rep
                   "status", "estimate", "slurm", "print-campaign", "clean-campaign",
                   "report-so-far"}
 #: Goals of the project's tools, which take no campaign variable.
-TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "mutants", "bench", "help"}
+TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "mutants", "bench", "help", "analyse"}
+#: The template parameters that make analyse also takes (the contact law and the dimension of
+#: a dump from outside the workflow).
+ANALYSE_PARAMS = ("kn", "etan", "dim")
 #: Campaign goals that run or analyse something (NP, GBIN, VERBOSE, KEEP_GOING matter there).
 RUN_GOALS = CAMPAIGN_GOALS - {"status", "estimate", "slurm", "print-campaign", "clean-campaign",
                               "report-so-far"}
@@ -181,6 +184,10 @@ SETTINGS: dict[str, Setting] = {s.make: s for s in [
        "\"module load gcc/12; source $HOME/env.sh\")", goals={"slurm"}),
     _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
        goals={"estimate", "slurm"}),
+    _S("DUMP", "path", "", "a LAMMPS text dump for make analyse (id, positions, radius or "
+       "diameter)", goals={"analyse"}),
+    _S("FRAME", int, "-1", "the frame of DUMP that make analyse reads (-1: the last)",
+       lo=-1e9, hi=1e9, goals={"analyse"}),
     _S("BENCH_CAMPAIGN", "text", "", "the campaign whose cost make bench accounts",
        goals={"bench"}),
     _S("BENCH_REFERENCE_CAMPAIGN", "text", "", "the same campaign made with PAIR=granular",
@@ -420,7 +427,7 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
                 errors.append(f"{name} is set by the workflow for each run, not on the command "
                               f"line ({param.doc})")
                 continue
-            if not campaign_goal:
+            if not campaign_goal and not ("analyse" in goals and param.name in ANALYSE_PARAMS):
                 refuse(name, f"by {what} (a campaign variable: use it with make, make rho-R, "
                              "make campaign, make report, ...)")
                 continue
