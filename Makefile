@@ -133,7 +133,7 @@ plugin: $(PLUGIN_LIB)
 $(PLUGIN_LIB): $(PLUGIN_SRC) workflow/plugin.py pyproject.toml | $(VENV_STAMP)
 	$(PY) -m workflow.plugin build --out $@
 
-## test: the test suite (small systems; 8 to 15 minutes on 2 cores)
+## test: the test suite (small systems; about 10 minutes on an idle 2-core machine, up to 15 busy)
 test: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m pytest -q
 
