@@ -37,3 +37,30 @@ def synthetic_runs():
     from builders import synthetic_runs as build
 
     return build
+
+
+#: Fixtures that start LAMMPS: a test using one is a LAMMPS test whatever its own marks say.
+LAMMPS_FIXTURES = {"tiny_run", "tiny_result"}
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark every test that uses a LAMMPS fixture with ``lammps``, so that ``make
+    test-fast`` (-m "not lammps and not slow") never starts LAMMPS."""
+    for item in items:
+        if LAMMPS_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.lammps)
+
+
+@pytest.fixture(autouse=True)
+def _lammps_only_where_marked(request, monkeypatch):
+    """A test without the lammps or slow mark that starts LAMMPS in this process fails,
+    naming the mark it lacks."""
+    if request.node.get_closest_marker("lammps") or request.node.get_closest_marker("slow"):
+        return
+
+    def refuse(*args, **kwargs):
+        raise AssertionError(f"{request.node.nodeid} starts LAMMPS: mark it "
+                             "@pytest.mark.lammps (make test-fast runs without LAMMPS)")
+
+    import workflow.run
+    monkeypatch.setattr(workflow.run, "lammps_executable", refuse)

@@ -102,6 +102,7 @@ def _brute_force(path, dim):
                                                  * overlap[np.triu(touching, 1)]) / side ** dim)}
 
 
+@pytest.mark.lammps
 def test_a_plain_lammps_dump_gives_the_brute_force_contact_statistics(plain):
     record = any_dump.analyse_dump(plain / "full.dump", kn=1000.0, etan=5.0)
     hand = _brute_force(plain / "full.dump", 2)
@@ -121,6 +122,7 @@ def test_a_plain_lammps_dump_gives_the_brute_force_contact_statistics(plain):
     assert (plain / "full.dump.analysis" / "g_xi.csv").is_file()
 
 
+@pytest.mark.lammps
 def test_scaled_positions_and_diameters_in_lammps_default_format(plain):
     """xs ys zs and diameter, written with %g (6 digits): the same network; the overlaps to
     the digits written; masses and velocities filled in and said so."""
@@ -134,6 +136,7 @@ def test_scaled_positions_and_diameters_in_lammps_default_format(plain):
     assert p["warning"] is None and record["assumed"] == ["mass", "velocity"]
 
 
+@pytest.mark.lammps
 def test_too_few_digits_are_warned_about(plain):
     record = any_dump.analyse_dump(plain / "coarse.dump", kn=1000.0, etan=5.0)
     p = record["precision"]
@@ -143,6 +146,7 @@ def test_too_few_digits_are_warned_about(plain):
     assert p["digits_per_overlap"] < 1 / any_dump.RESOLVED_FRACTION
 
 
+@pytest.mark.lammps
 def test_spheres_are_3d_with_four_contacts_to_hold_one(plain):
     record = any_dump.analyse_dump(plain / "spheres.dump", kn=1000.0, etan=5.0)
     hand = _brute_force(plain / "spheres.dump", 3)
@@ -154,6 +158,7 @@ def test_spheres_are_3d_with_four_contacts_to_hold_one(plain):
     assert record["order"] is None
 
 
+@pytest.mark.lammps
 @pytest.mark.parametrize("args, expect", [
     (["--frame", "5"], "FRAME = 5 outside the allowed range [-1, 0]"),
     (["--dim", "4"], "DIM = 4 outside the allowed values 2, 3"),
