@@ -27,6 +27,7 @@ import numpy as np
 from workflow.params import PARAMS
 from workflow.provenance import provenance
 from workflow.sizes import relative_std
+from workflow.files import temporary
 from workflow.space import write_result
 
 from .contacts import ContactStatistics
@@ -118,10 +119,9 @@ def analyse_dump(dump, frame: int = -1, dim: int | None = None, kn: float | None
         packing_figure(one, kn, etan, out / "packing.png",
                        title=f"{dump.name}, frame {k}: force chains (width ~ force), "
                              "rattlers orange")
-    tmp = out / "g_xi.csv.tmp"
-    np.savetxt(tmp, np.column_stack([rdf.results.xi, rdf.results.g]), delimiter=",",
-               header="xi,g", comments="", fmt="%.10g")
-    tmp.replace(out / "g_xi.csv")
+    with temporary(out / "g_xi.csv") as tmp:
+        np.savetxt(tmp, np.column_stack([rdf.results.xi, rdf.results.g]), delimiter=",",
+                   header="xi,g", comments="", fmt="%.10g")
     return write_result(out, record)
 
 

@@ -33,6 +33,7 @@ import numpy as np  # noqa: E402
 from scipy import stats  # noqa: E402
 
 from workflow import sizes  # noqa: E402
+from workflow.files import write_atomic  # noqa: E402
 
 from .scaling import pooled_scatter_errors  # noqa: E402
 from .scaling_report import _packings  # noqa: E402
@@ -238,10 +239,8 @@ def sections(raw, fits_paths, out: Path, n_default: int = 256) -> list[str]:
     _figure(rows, out / "fig1_extended.png")
     keys = ["dist", "rho", "R", "skewness", "n_runs", "phi_c", "phi_c_err", "phi_c_err_own",
             "psi6_global", "crystalline_fraction", "crystallised", "runs"]
-    tmp = out / "phi_c_vs_R.csv.tmp"
-    tmp.write_text(",".join(keys) + "\n" + "".join(
+    write_atomic(out / "phi_c_vs_R.csv", ",".join(keys) + "\n" + "".join(
         ",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows))
-    tmp.replace(out / "phi_c_vs_R.csv")
     test = same_R_test(rows)
     md = ["## Beyond the paper: does R alone decide phi_c?", "",
           "phi_c as in Table 1 (analysis.critical), each distribution a sweep point of its own "

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import chi2 as chi2_dist
 
+from workflow.files import write_atomic
 from workflow.sizes import dispersity
 
 from .protocol_report import is_literal
@@ -442,9 +443,7 @@ def main(argv=None) -> int:
     # the tables by name: they sit beside this table, in the campaign and in its committed copy
     sources = ["table1.csv", "table2.csv"] + list(args.findings)
     out = Path(args.out)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(markdown(rows(tables, findings), sources))
-    tmp.replace(out)
+    write_atomic(out, markdown(rows(tables, findings), sources))
     print(out)
     return 0
 

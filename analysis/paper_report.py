@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from workflow.files import write_atomic
+
 from .compare import FLAG_SIGMAS
 from .critical import size_dispersity
 from .physics import disc_mass, isostatic_z, restitution
@@ -240,9 +242,7 @@ def main(argv=None) -> int:
     settings = Path(args.settings).read_text() if args.settings else ""
     disagreements = Path(args.disagreements).read_text() if args.disagreements else ""
     text = build(fits, Path(args.tables_dir), settings, disagreements)
-    tmp = Path(args.out + ".tmp")
-    tmp.write_text(text)
-    tmp.rename(args.out)
+    write_atomic(args.out, text)
     print(args.out)
     return 0
 

@@ -32,6 +32,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from workflow.files import write_atomic  # noqa: E402
 from workflow.params import PARAMS  # noqa: E402
 
 from . import conventions  # noqa: E402
@@ -681,11 +682,9 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
     keys = ["label", "gr", "n_runs", "n_undecided", "phi_c", "phi_c_err", "phi_c_undecided_jammed",
             "phi_c_undecided_jammed_err", "shift", "shift_err",
             "rate_change", "rate_change_err", "psi6_global", "crystallised", "runs"]
-    tmp = out / "protocol.csv.tmp"
-    tmp.write_text(",".join(keys) + "\n" + "".join(
+    write_atomic(out / "protocol.csv", ",".join(keys) + "\n" + "".join(
         ",".join(f'"{r.get(k, "")}"' if k == "label" else str(r.get(k, "")) for k in keys)
         + "\n" for r in rows))
-    tmp.replace(out / "protocol.csv")
     md = ["## Why phi_c is low: the growth protocol", "",
           f"phi_c at rho = {PROTOCOL_RHO} for each growth protocol (analysis.protocol_report; "
           "T_START, GROW_DAMPING, T_EQUIL, PHI0 are template parameters, workflow.params).  "
@@ -858,6 +857,4 @@ def write_findings(path: Path, rows, mixtures, evidence, found, ratios=(), contr
                      "rattler_share_median": float(np.median(shares)) if shares else None,
                      "verdicts": [[s, v, n] for (s, v), n in sorted(evidence["counts"].items())]},
     }
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(record, indent=1, default=float) + "\n")
-    tmp.replace(path)
+    write_atomic(path, json.dumps(record, indent=1, default=float) + "\n")

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from workflow.files import write_atomic
 from workflow.provenance import provenance
 
 from .critical import (amplitudes, isostatic_z, isostatic_z_finite, critical_point, delta_phi, is_jammed, load_runs, run_verdict,
@@ -168,9 +169,7 @@ def main(argv=None) -> int:
     parser.add_argument("results", nargs="+")
     args = parser.parse_args(argv)
     fits = compute_fits(args.results)
-    tmp = Path(args.out + ".tmp")
-    tmp.write_text(json.dumps(fits, indent=1, sort_keys=True, default=_json_default) + "\n")
-    tmp.rename(args.out)
+    write_atomic(args.out, json.dumps(fits, indent=1, sort_keys=True, default=_json_default) + "\n")
     print(args.out)
     return 0
 

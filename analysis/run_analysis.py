@@ -18,6 +18,7 @@ import numpy as np
 
 from workflow.provenance import provenance
 from workflow.sizes import dispersity, relative_std
+from workflow.files import temporary
 from workflow.space import write_result
 
 from .contacts import ContactStatistics
@@ -62,10 +63,9 @@ def _restitution_by_pair(frame, kn, etan):
 
 
 def _write_csv(path, header, columns):
-    tmp = Path(str(path) + ".tmp")
-    np.savetxt(tmp, np.column_stack(columns), delimiter=",", header=",".join(header),
-               comments="", fmt="%.10g")
-    tmp.rename(path)
+    with temporary(path) as tmp:
+        np.savetxt(tmp, np.column_stack(columns), delimiter=",", header=",".join(header),
+                   comments="", fmt="%.10g")
 
 
 def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:

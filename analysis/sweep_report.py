@@ -24,6 +24,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from workflow import space  # noqa: E402
+from workflow.files import temporary, write_atomic  # noqa: E402
 from workflow.params import PARAMS  # noqa: E402
 from workflow.provenance import provenance  # noqa: E402
 
@@ -271,13 +272,11 @@ def main(argv=None) -> int:
         return 1
     figures(points, per_rho, names, out)
     columns = sorted({k for r in per_rho for k in r}, key=lambda k: (k not in names, k))
-    with open(out / "sweep.csv.tmp", "w", newline="") as fh:
+    with temporary(out / "sweep.csv") as tmp, open(tmp, "w", newline="") as fh:
         writer = csv.DictWriter(fh, columns)
         writer.writeheader()
         writer.writerows(per_rho)
-    (out / "sweep.csv.tmp").rename(out / "sweep.csv")
-    (out / "report.md.tmp").write_text(markdown)
-    (out / "report.md.tmp").rename(out / "report.md")
+    write_atomic(out / "report.md", markdown)
     print(out / "report.md")
     return 0
 

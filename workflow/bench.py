@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from . import space
+from .files import write_atomic
 from .plugin import ensure_built
 from .provenance import provenance
 from .run import lammps_executable, run_simulation
@@ -604,9 +605,7 @@ def main(argv=None) -> int:
         print(f"[bench] {name}: {time.time() - t0:.0f} s", flush=True)
     rec["wall_seconds"] = time.time() - start
     rec["runs_reused"] = len(REUSED)
-    tmp = out / "bench.json.tmp"
-    tmp.write_text(json.dumps(rec, indent=1, default=float) + "\n")
-    tmp.rename(out / "bench.json")
+    write_atomic(out / "bench.json", json.dumps(rec, indent=1, default=float) + "\n")
     write_markdown(rec, out / "bench.md")
     print((out / "bench.md").read_text())
     return 0

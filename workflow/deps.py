@@ -61,7 +61,8 @@ def imported_names(name: str, path: Path):
 #: cluster jobs); the developer tools (benchmarks, mutants, probes), which use everything.
 LAYERS = (
     ("physics and formats", ("analysis", "analysis.physics", "analysis.fitting", "analysis.dumps",
-                             "workflow", "workflow.params", "workflow.sizes", "workflow.space",
+                             "workflow", "workflow.files", "workflow.params", "workflow.sizes",
+                             "workflow.space",
                              "workflow.provenance")),
     ("analysis of a run", ("analysis.contacts", "analysis.rdf", "analysis.order",
                            "analysis.relaxation", "analysis.pictures", "analysis.run_analysis",

@@ -36,6 +36,7 @@ from pathlib import Path
 
 from . import run as runner
 from . import space
+from .files import write_atomic
 from .params import ParameterError
 
 __all__ = ["read_branches", "section_points", "section_search", "bisect_jamming",
@@ -314,9 +315,7 @@ def main(argv=None) -> int:
         print(f"error: scan of {args.growth}: {exc}", file=sys.stderr)
         return 1
     out = Path(args.out)
-    tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(json.dumps(record, indent=1) + "\n")
-    tmp.rename(out)
+    write_atomic(out, json.dumps(record, indent=1) + "\n")
     print(f"[scan {args.growth}] bracket {record['bracket']}, {len(record['runs'])} relaxations",
           flush=True)
     return 0

@@ -49,6 +49,8 @@ from pathlib import Path
 
 from analysis.physics import mass_density, particle_volume
 
+from .files import write_atomic
+
 # the distributions are plain Python (the planner validates and costs runs with the system's
 # Python, before the project's environment exists); numpy is needed for the insertion only
 try:
@@ -267,9 +269,7 @@ def write_data(path, packing: Packing, comment: str = "", types=None) -> None:
         z = 0.0 if dim == 2 else x[2]
         lines.append(f"{k} {kind} {float(d)!r} {density!r} {float(x[0])!r} {float(x[1])!r} "
                      f"{float(z)!r}")
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text("\n".join(lines) + "\n")
-    tmp.replace(path)
+    write_atomic(path, "\n".join(lines) + "\n")
 
 
 def read_data(path, dim: int = 2) -> Packing:

@@ -14,7 +14,8 @@ the growth itself is ``.../<grid word>/seed-<seed>/growth`` and a scan's record
 
 :func:`parse` reads any such path back into typed parameters (the inverse of the folder
 functions); :data:`RUN_FILES` names every file a run folder holds; :func:`write_result` and
-:func:`read_result` are the only writer and reader of ``result.json`` (schema versioned).
+:func:`read_result` are the only writer and reader of ``result.json`` (schema versioned),
+written whole or not at all (:mod:`workflow.files`).
 
 Standard library only: Make calls this module before the project's environment exists.
 """
@@ -26,6 +27,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from .files import write_atomic
 from .params import PARAMS, parse_value
 
 __all__ = ["RUN_FILES", "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word",
@@ -235,7 +237,7 @@ def write_result(run_dir_, record: dict) -> dict:
     """Write ``record`` (a run's analysis, or its failure) as RUN_DIR/result.json.
 
     Adds the schema version and the identity fields (rho, phi, N, seed from ``params``);
-    written to result.json.tmp, then renamed.  Returns the record as written.
+    written whole or not at all (workflow.files.write_atomic).  Returns the record as written.
     """
     for key in ("params", "stop_reason", "provenance"):
         if key not in record:
@@ -243,9 +245,8 @@ def write_result(run_dir_, record: dict) -> dict:
     params = record["params"]
     record = {"schema_version": RESULT_SCHEMA, "failed": False} | record | {
         k: params[k] for k in ("rho", "phi", "N", "seed")}
-    tmp = Path(run_dir_) / "result.json.tmp"
-    tmp.write_text(json.dumps(record, indent=1, sort_keys=True, default=float) + "\n")
-    tmp.rename(Path(run_dir_) / "result.json")
+    write_atomic(Path(run_dir_) / "result.json",
+                 json.dumps(record, indent=1, sort_keys=True, default=float) + "\n")
     return record
 
 

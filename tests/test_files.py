@@ -1,0 +1,34 @@
+"""Files written whole or not at all, under a temporary name unique to host and process."""
+import os
+import socket
+
+import pytest
+
+from workflow.files import temporary, write_atomic
+
+
+def test_a_write_replaces_the_file_whole(tmp_path):
+    target = tmp_path / "result.json"
+    target.write_text("old")
+    write_atomic(target, "new")
+    assert target.read_text() == "new" and sorted(p.name for p in tmp_path.iterdir()) == ["result.json"]
+    write_atomic(target, b"\x00bytes")
+    assert target.read_bytes() == b"\x00bytes"
+
+
+def test_a_failed_write_keeps_the_old_file_and_leaves_no_temporary(tmp_path):
+    target = tmp_path / "scan.json"
+    target.write_text("finished before")
+    with pytest.raises(RuntimeError):
+        with temporary(target) as tmp:
+            tmp.write_text("half")
+            raise RuntimeError("killed mid-write")
+    assert target.read_text() == "finished before"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["scan.json"]
+
+
+def test_the_temporary_name_is_unique_to_host_and_process(tmp_path):
+    with temporary(tmp_path / "fits.json") as tmp:
+        assert tmp.parent == tmp_path
+        assert tmp.name == f"fits.json.{socket.gethostname()}.{os.getpid()}.tmp"
+        tmp.write_text("{}")
