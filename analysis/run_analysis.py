@@ -9,7 +9,6 @@ the relaxation checkpoints).  Outputs are written to ``*.tmp`` and renamed when 
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -19,7 +18,7 @@ import numpy as np
 from workflow.provenance import provenance
 from workflow.sizes import dispersity, relative_std
 from workflow.files import temporary
-from workflow.space import write_result
+from workflow.space import read_run, write_result
 
 from .contacts import ContactStatistics
 from .dumps import DumpError, frame_data, open_dump
@@ -71,7 +70,7 @@ def _write_csv(path, header, columns):
 def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
     """Analyse ``run_dir``; write and return its result record."""
     run_dir = Path(run_dir)
-    record = json.loads((run_dir / "run.json").read_text())
+    record = read_run(run_dir)
     params, status = record["params"], record["status"]
     if record.get("failed"):  # kept, so that reports list it instead of dropping it
         return write_result(run_dir, {"params": params, "failed": True, "stop_reason": "failed",

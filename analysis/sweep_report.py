@@ -172,7 +172,7 @@ def _kn(settings: str) -> float:
 def point_cost(paper_dir) -> dict:
     """LAMMPS runs, wall seconds and atom-steps of one sweep point: every run.json (growths
     and relaxations) below the folder that holds its paper folder."""
-    records = [json.loads(p.read_text()) for p in Path(paper_dir).parent.rglob("run.json")]
+    records = [space.read_run(p) for p in Path(paper_dir).parent.rglob("run.json")]
     return {"runs": len(records), "wall_seconds": sum(r.get("wall_seconds", 0.0) for r in records),
             "atom_steps": sum(r.get("atom_steps", 0) for r in records)}
 

@@ -32,3 +32,22 @@ def test_the_temporary_name_is_unique_to_host_and_process(tmp_path):
         assert tmp.parent == tmp_path
         assert tmp.name == f"fits.json.{socket.gethostname()}.{os.getpid()}.tmp"
         tmp.write_text("{}")
+
+
+def test_run_and_scan_records_carry_their_version_and_older_ones_still_read(tmp_path):
+    from workflow import space
+
+    record = {"params": {"rho": 1.4}, "status": {"stop_reason": "ku_stop"}}
+    written = space.write_run(tmp_path, record)
+    assert written["schema_version"] == space.RUN_SCHEMA
+    assert space.read_run(tmp_path) == written == space.read_run(tmp_path / "run.json")
+    (tmp_path / "run.json").write_text('{"params": {}, "status": {}}')  # before versions
+    assert space.read_run(tmp_path)["params"] == {}
+    (tmp_path / "run.json").write_text('{"schema_version": 99, "params": {}, "status": {}}')
+    with pytest.raises(space.ResultError, match="newer than this code"):
+        space.read_run(tmp_path)
+    (tmp_path / "run.json").write_text('{"failed": true, "params": {}}')
+    with pytest.raises(space.ResultError, match="lacks 'reason'"):
+        space.read_run(tmp_path)
+    scan = space.write_scan(tmp_path / "scan.json", {"bracket": [0.84, 0.845], "runs": []})
+    assert space.read_scan(tmp_path / "scan.json") == scan and scan["schema_version"] == 2

@@ -75,7 +75,7 @@ def test_a_scan_made_round_by_round_relaxes_what_a_scan_in_one_go_does(tmp_path,
     phis = [f"0.{830 + k}" for k in range(23)]
     growth = tmp_path / "growth"
     growth.mkdir()
-    (growth / "run.json").write_text("{}")
+    (growth / "run.json").write_text('{"params": {}, "status": {}}')  # a finished growth
     (growth / "branches.dat").write_text("".join(f"{k} {k} {p} {p}\n" for k, p in enumerate(phis)))
     jammed = {p for p in phis if float(p) >= 0.839} - {"0.843"}  # with a hole at 0.843
 

@@ -126,7 +126,7 @@ REUSED: list[str] = []
 def _run(out: Path, values: dict, ranks: int = 1, template=None) -> dict:
     """A run of the template (reused if already complete) with its rates."""
     if (out / "run.json").exists():
-        record = json.loads((out / "run.json").read_text())
+        record = space.read_run(out)
         REUSED.append(str(out))
     else:
         record = run_simulation(out, values, ranks=ranks, quiet=True,
@@ -431,7 +431,7 @@ def relaxation_series_timing(folder: Path) -> dict:
     """run_analysis of a relaxation run against the wall time LAMMPS took for it."""
     from analysis.run_analysis import analyse_run
 
-    record = json.loads((Path(folder) / "run.json").read_text())
+    record = space.read_run(folder)
     start = time.perf_counter()
     result = analyse_run(folder)
     seconds = time.perf_counter() - start

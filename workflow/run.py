@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import plugin, sizes
+from . import plugin, sizes, space
 from .params import PARAMS, ParameterError, validate
 from .provenance import provenance
 from .render import render_file
@@ -241,7 +241,7 @@ def _finish(work: Path, out_dir: Path, record: dict) -> dict:
     for pattern in ("relax.*.restart", "relax.*.ku", "grow.*.restart"):  # only to resume an unfinished run
         for leftover in work.glob(pattern):
             leftover.unlink()
-    (work / "run.json").write_text(json.dumps(record, indent=1, sort_keys=True) + "\n")
+    record = space.write_run(work, record)
     if out_dir.exists():
         shutil.rmtree(out_dir)
     work.rename(out_dir)

@@ -36,7 +36,6 @@ from pathlib import Path
 
 from . import run as runner
 from . import space
-from .files import write_atomic
 from .params import ParameterError
 
 __all__ = ["read_branches", "section_points", "section_search", "bisect_jamming",
@@ -176,7 +175,7 @@ def _is_jammed(result: Path) -> bool:
 
 
 def _failed_growth(args, values: dict) -> dict | None:
-    growth = json.loads((Path(args.growth) / "run.json").read_text())
+    growth = space.read_run(args.growth)
     if not growth.get("failed"):
         return None
     # recorded (KEEP_GOING): the scan of a failed growth has no runs
@@ -315,7 +314,7 @@ def main(argv=None) -> int:
         print(f"error: scan of {args.growth}: {exc}", file=sys.stderr)
         return 1
     out = Path(args.out)
-    write_atomic(out, json.dumps(record, indent=1) + "\n")
+    space.write_scan(out, record)
     print(f"[scan {args.growth}] bracket {record['bracket']}, {len(record['runs'])} relaxations",
           flush=True)
     return 0

@@ -32,7 +32,8 @@ from .params import PARAMS, parse_value
 
 __all__ = ["RUN_FILES", "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word",
            "point_words", "run_dir", "run_dir_below", "growth_dir", "scan_file", "report_dir", "paper_dir",
-           "restart_file", "parse", "scan_runs", "read_scan", "find", "write_result", "read_result",
+           "restart_file", "parse", "scan_runs", "read_scan", "write_scan", "read_run", "write_run",
+           "RUN_SCHEMA", "SCAN_SCHEMA", "find", "write_result", "read_result",
            "value_text"]
 
 #: What a finished run folder holds (written by the template, workflow.run, run_analysis).
@@ -58,6 +59,10 @@ RUN_FILES = {
 RESTART_NAME = "restart.phi-{phi}.bin"
 #: Version of the result record; read_result upgrades older ones.
 RESULT_SCHEMA = 3
+#: Versions of a run's record (run.json, workflow.run) and of a scan's (scan.json,
+#: workflow.scan); 1: the records before they carried a version (read as they are).
+RUN_SCHEMA = 2
+SCAN_SCHEMA = 2
 #: Parameters that name the levels of a campaign folder rather than its key.
 LEVEL_NAMES = ("rho", "phi", "seed")
 #: Words of a grid shared by the runs of one growth, by branching mode.
@@ -173,10 +178,46 @@ def scan_runs(scan) -> list[Path]:
     return sorted(found)
 
 
+def _versioned(path, schema: int, what: str) -> dict:
+    data = json.loads(Path(path).read_text())
+    version = data.get("schema_version", 1)
+    if version > schema:
+        raise ResultError(f"{path}: {what} schema {version} is newer than this code's "
+                          f"({schema}): update the checkout")
+    return data
+
+
+def write_run(folder, record: dict) -> dict:
+    """Write a run's record as FOLDER/run.json (the last file of a finished run), with its
+    schema version; return it as written."""
+    record = {"schema_version": RUN_SCHEMA} | record
+    write_atomic(Path(folder) / "run.json", json.dumps(record, indent=1, sort_keys=True) + "\n")
+    return record
+
+
+def read_run(folder) -> dict:
+    """A run's record (FOLDER/run.json, or the path itself): its parameters, how LAMMPS ended
+    (``status``) or why it failed (``failed``, ``reason``), its cost and provenance."""
+    path = Path(folder)
+    path = path / "run.json" if path.is_dir() else path
+    data = _versioned(path, RUN_SCHEMA, "run record")
+    for key in ("params",) + (("reason",) if data.get("failed") else ("status",)):
+        if key not in data:
+            raise ResultError(f"{path}: run record lacks {key!r}")
+    return data
+
+
+def write_scan(path, record: dict) -> dict:
+    """Write a scan's record (scan.json) with its schema version; return it as written."""
+    record = {"schema_version": SCAN_SCHEMA} | record
+    write_atomic(path, json.dumps(record, indent=1) + "\n")
+    return record
+
+
 def read_scan(path) -> dict:
     """A scan's record (scan.json, written by workflow.scan): the bracket of its packing's
     jamming point and its runs (each with its verdict and result file)."""
-    data = json.loads(Path(path).read_text())
+    data = _versioned(path, SCAN_SCHEMA, "scan record")
     for key in ("bracket", "runs"):
         if key not in data:
             raise ResultError(f"{path}: scan record lacks {key!r}")
