@@ -108,3 +108,17 @@ def test_growth_only_and_relaxation_write_the_same_status_keys(tmp_path):
     assert grown["n_grow"] > 0 and relaxed["n_grow"] == 0  # a branch grows nothing itself
     assert relaxed["stop_reason"] == "tmax" and relaxed["steps_relax"] > 0
     assert set(grow["status"]) == set(relax["status"]) == STATUS_KEYS  # run.json too
+
+
+def test_the_log_prints_every_parameter_of_the_table():
+    """The PARAMETERS print block of the template names every template parameter of
+    workflow.params once, each as name=${name}: the log shows every value a run used."""
+    from workflow.params import PARAMS
+
+    text = TEMPLATE.read_text()
+    printed = re.findall(r"(\w+)=\$\{(\w+)\}",
+                         "\n".join(l for l in text.splitlines() if l.startswith("PARAMETERS ")))
+    assert all(a == b for a, b in printed)
+    names = [a for a, _ in printed]
+    assert len(names) == len(set(names))
+    assert sorted(names) == sorted(PARAMS)
