@@ -39,6 +39,7 @@ PAPER_SRC := $(call DEPS,analysis.reproduction analysis.table1 analysis.table2 a
   analysis.paper_report) $(wildcard inputs/reference/*.csv)
 SWEEP_SRC := $(call DEPS,analysis.sweep_report) $(wildcard inputs/reference/*.csv)
 DISAGREEMENTS_SRC := $(call DEPS,analysis.disagreements) $(wildcard inputs/reference/*.csv)
+SCAN_SRC := $(call DEPS,workflow.scan)
 # the protocol study's findings (committed, one per campaign: N = 256 and its larger-N
 # confirmations), the causes in every reproduction report's table of disagreements with the paper
 FINDINGS := $(wildcard $(RESULTS)/protocol/findings.json $(RESULTS)/protocol/*/findings.json)
@@ -56,7 +57,8 @@ PLAN_MK := $(shell python3 -m workflow.plan mk --build '$(BUILD)' --preset '$(PR
 ifeq ($(PLAN_MK),)
 $(error refused: nothing was run (see the messages above))
 endif
-# CAMPAIGN, the target lists, PLUGIN_LIB/PLUGIN_ARG/PLUGIN_DEP and the rules of every product
+# CAMPAIGN, the lists of products, PLUGIN_LIB/PLUGIN_ARG/PLUGIN_DEP and each product's own
+# prerequisites and arguments (the recipes are below)
 include $(PLAN_MK)
 endif
 MAKEFLAGS += -j$(JOBS)
@@ -71,7 +73,6 @@ FIGURES := fig1_phi_c fig2_scaling fig3_relaxation fig4_tau_beta
 all: $(addprefix rho-,$(PLAN_RHOS))
 
 ## rho-R: simulate, analyse and report size ratio R (1.2 ... 2.4): one report per sweep point
-##        (the rules rho-R are the plan's)
 ## rhos: the per-size-ratio reports of all RHOS
 rhos: $(addprefix rho-,$(PLAN_RHOS))
 
@@ -165,9 +166,62 @@ $(CAMPAIGN)/scan.txt: FORCE | $(CAMPAIGN)/config.txt
 $(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
 	@tmp=$@.$$(uname -n).$$$$.tmp; printf '%s\n' "GBIN=$(GBIN)" > $$tmp; $(PUBLISH)
 
-# ---- analysis of one run (the simulation rules are the plan's) -------------------------------
+# ---- the campaign's products ------------------------------------------------------------------
+# The plan (workflow/plan.py) gives the lists of products and, per product, its own
+# prerequisites and arguments (RUN_ARGS, SCAN_ARGS, ...); every recipe is here.
+# the configuration a campaign was made with (its key's parameters, as given)
+$(CAMPAIGN)/config.txt:
+	@mkdir -p $(@D)
+	@tmp=$@.$$(uname -n).$$$$.tmp; printf '%s\n' $(CONFIG_LINES) > $$tmp && mv $$tmp $@
+
+# a growth (BRANCH = yes or scan: its restarts are the branches) or a run: one LAMMPS run
+$(PLAN_GROWTHS) $(PLAN_RUNS): %/run.json: | $(CAMPAIGN)/config.txt $(VENV_STAMP) $(PLUGIN_DEP)
+	$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) $(RUN_ARGS) $(PLUGIN_ARG)
+
+# the analysis of one run
 $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
 	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN) $(VERBOSE_FLAG)
+
+# a scan: the bisection over one growth's restarts (it runs and analyses its relaxations)
+$(PLAN_SCANS): %/scan.json: $(RUN_ANALYSIS_SRC) $(SCAN_SRC) $(CAMPAIGN)/analysis.txt \
+  $(CAMPAIGN)/scan.txt | $(VENV_STAMP) $(PLUGIN_DEP)
+	$(PY) -m workflow.scan --growth $(SCAN_GROWTH) --runs $(SCAN_RUNS) --out $@ \
+	  --np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) $(VERBOSE_FLAG) $(SCAN_ARGS) \
+	  --analysis-code "$(RUN_ANALYSIS_SRC)" $(SCAN_POINT) $(PLUGIN_ARG)
+
+# the report of one size ratio (and sweep point)
+$(PLAN_RHO_REPORTS): %/report.md: $(REPORT_SRC)
+	$(PY) -m analysis.report --out $(@D) $(REPORT_ARGS) $(filter %.json,$^)
+
+# the paper's fits, tables, figures, disagreements and report (per sweep point)
+$(addsuffix /fits.json,$(PAPER_DIRS)): %/fits.json: $(PAPER_SRC)
+	@mkdir -p $(@D)
+	$(PY) -m analysis.reproduction --out $@ $(filter %.json,$^)
+$(addsuffix /table1.md,$(PAPER_DIRS)): %/table1.md: %/fits.json
+	$(PY) -m analysis.table1 $< $(@D)
+$(addsuffix /table2.md,$(PAPER_DIRS)): %/table2.md: %/fits.json
+	$(PY) -m analysis.table2 $< $(@D)
+$(foreach f,$(FIGURES),$(addsuffix /$(f).png,$(PAPER_DIRS))): %.png: $$(@D)/fits.json
+	$(PY) -m analysis.figures $< $(@D) $(firstword $(subst _, ,$(notdir $*)))
+$(addsuffix /disagreements.md,$(PAPERS_AGAINST_PAPER)): %/disagreements.md: %/table1.md \
+  %/table2.md $(DISAGREEMENTS_SRC) $(FINDINGS)
+	$(PY) -m analysis.disagreements --tables $* $(if $(FINDINGS),--findings $(FINDINGS)) --out $@
+$(addsuffix /report.md,$(PAPERS_AGAINST_PAPER)): %/report.md: %/disagreements.md
+$(addsuffix /report.md,$(PAPER_DIRS)): %/report.md: %/table1.md %/table2.md \
+  $$(addprefix $$(@D)/,$$(addsuffix .png,$$(FIGURES))) $(CAMPAIGN)/config.txt
+	$(PY) -m analysis.paper_report $*/fits.json $* $@ --settings $(CAMPAIGN)/config.txt \
+	  $(if $(filter $*,$(PAPERS_AGAINST_PAPER)),--disagreements $*/disagreements.md)
+
+# the sweep report: every sweep point's fits against the swept values
+ifneq ($(SWEEPING),)
+$(SWEEP_REPORT): $(addsuffix /fits.json,$(PAPER_DIRS)) $(SWEEP_SRC) $(CAMPAIGN)/config.txt
+	$(PY) -m analysis.sweep_report --out $(@D) --settings $(CAMPAIGN)/config.txt \
+	  --sweep $(SWEEP_NAMES_WORD) $(addsuffix /fits.json,$(PAPER_DIRS))
+endif
+
+# plain make and make rho-R: the reports of one size ratio
+$(addprefix rho-,$(PLAN_RHOS)):
+	@printf 'report: %s\n' $^
 
 # the committed copy: the paper's tables and figures, or with SWEEP the sweep report (its
 # points' tables stay in the campaign)

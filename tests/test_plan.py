@@ -178,18 +178,30 @@ def test_the_plan_names_the_folders_the_scheme_names(tmp_path):
 
 def test_a_report_on_the_papers_disks_has_the_disagreements_and_a_3d_one_not(tmp_path):
     """The reproduction report of 2D bidisperse disks includes the table of disagreements
-    with the paper, made from its own tables and the protocol study's findings; spheres are
-    not the paper's system and get none."""
+    with the paper (the plan lists its paper folder in PAPERS_AGAINST_PAPER, whose rules are
+    the Makefile's); spheres are not the paper's system and get none."""
     write_mk = __import__("workflow.plan", fromlist=["write_mk"]).write_mk
     c = _plan("smoke", {}, goals=("report",), build=str(tmp_path))
     paper = space.paper_dir(c.folder, {})
     mk = Path(write_mk(c)).read_text()
-    report = next(line for line in mk.splitlines() if line.startswith(f"{paper}/report.md:"))
-    assert f"{paper}/disagreements.md" in report
-    assert f"{paper}/disagreements.md: {paper}/table1.md {paper}/table2.md" in mk
-    assert f"--tables {paper} $(if $(FINDINGS),--findings $(FINDINGS))" in mk
+    assert f"PAPERS_AGAINST_PAPER := {paper}" in mk
     c3 = _plan("beyond3d", {}, goals=("report",), build=str(tmp_path))
-    assert "disagreements" not in Path(write_mk(c3)).read_text()
+    assert "PAPERS_AGAINST_PAPER := \n" in Path(write_mk(c3)).read_text()
+    made = subprocess.run(["make", "-n", "report", "PRESET=smoke", f"BUILD={tmp_path}", "JOBS=1"],
+                          cwd=ROOT, capture_output=True, text=True).stdout.replace("\\\n", " ")
+    line = next(l for l in made.splitlines() if "analysis.paper_report" in l)
+    assert f"--disagreements {paper}/disagreements.md" in line
+    assert f"analysis.disagreements --tables {paper}" in made
+
+
+def test_the_plan_writes_no_recipe(tmp_path):
+    """Every recipe is the Makefile's: the plan writes lists, prerequisites and per-product
+    arguments only (no line of it starts with a tab)."""
+    write_mk = __import__("workflow.plan", fromlist=["write_mk"]).write_mk
+    for preset, given in (("smoke", {"BRANCH": "yes", "SWEEP": "N=32,64"}), ("quick", {}),
+                          ("smoke", {"BRANCH": "no"})):
+        mk = Path(write_mk(_plan(preset, given, goals=("report",), build=str(tmp_path)))).read_text()
+        assert not [l for l in mk.splitlines() if l.startswith("\t")], preset
 
 
 def test_result_record_written_and_read_by_one_owner(tmp_path):

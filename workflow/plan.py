@@ -719,9 +719,11 @@ def write_mk(campaign: Campaign) -> Path:
                                           ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS",
                                            "SCAN_WAYS")),
            "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines(as_written=True)), ""]
-    rules, all_results, fits = [], [], []
+    # the products' lists and, per product, its own prerequisites and arguments (private:
+    # not passed on to its prerequisites); every recipe is the Makefile's
+    rules, all_results, fits, against = [], [], [], []
+    lists = {"PLAN_GROWTHS": [], "PLAN_RUNS": [], "PLAN_SCANS": [], "PLAN_RHO_REPORTS": []}
     reports = {rho: [] for rho in c.rhos}
-    plugin_arg = "$(PLUGIN_ARG)"
     graph = []  # the job graph of the cluster (workflow.cluster): one node per product
     for point in c.points():
         args = _sim_args(c, point)
@@ -743,86 +745,63 @@ def write_mk(campaign: Campaign) -> Path:
                     growth = space.growth_dir(camp, rho, seed, group, point)
                     record = space.scan_file(camp, rho, seed, group, point)
                     runs = record.parent.parent
-                    rules += [
-                        f"{record}: {growth}/run.json $(RUN_ANALYSIS_SRC) workflow/scan.py "
-                        f"analysis/critical.py {camp}/analysis.txt {camp}/scan.txt "
-                        f"| $(VENV_STAMP) $(PLUGIN_DEP)",
-                        f"\t$(PY) -m workflow.scan --growth {growth} --runs {runs} --out $@ "
-                        f"--np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) $(VERBOSE_FLAG) "
-                        f"--offsets {_q(s['SCAN_OFFSETS'])} --ways {int(float(s['SCAN_WAYS']))} "
-                        f"--round {int(float(s['SCAN_ROUND']))} "
-                        f"--task {int(float(s['SCAN_TASK']))} "
-                        f"--analysis-code \"$(RUN_ANALYSIS_SRC)\" "
-                        f"--always {_q(' '.join(c.far[rho]))} rho={rho} seed={seed} {args} "
-                        f"{plugin_arg}", ""]
+                    lists["PLAN_SCANS"].append(str(record))
+                    rules += [f"{record}: {growth}/run.json",
+                              f"{record}: private SCAN_GROWTH := {growth}",
+                              f"{record}: private SCAN_RUNS := {runs}",
+                              f"{record}: private SCAN_ARGS := --offsets {_q(s['SCAN_OFFSETS'])} "
+                              f"--ways {int(float(s['SCAN_WAYS']))} "
+                              f"--round {int(float(s['SCAN_ROUND']))} "
+                              f"--task {int(float(s['SCAN_TASK']))}",
+                              f"{record}: private SCAN_POINT := --always {_q(' '.join(c.far[rho]))} "
+                              f"rho={rho} seed={seed} {args}"]
                     results.append(str(record))
                 if c.mode in ("yes", "scan"):
                     growth = space.growth_dir(camp, rho, seed, group, point)
                     phis = sorted(c.phis[rho], key=float)
-                    rules += [f"{growth}/run.json: | {config} $(VENV_STAMP) $(PLUGIN_DEP)",
-                              f"\t$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) "
-                              f"rho={rho} seed={seed} phi={phis[-1]} "
-                              f"{_q('branch_phis=' + ' '.join(phis))} {args} {plugin_arg}", ""]
+                    lists["PLAN_GROWTHS"].append(f"{growth}/run.json")
+                    rules += [f"{growth}/run.json: private RUN_ARGS := rho={rho} seed={seed} "
+                              f"phi={phis[-1]} {_q('branch_phis=' + ' '.join(phis))} {args}"]
                 if c.mode == "scan":
                     continue
                 for phi in c.phis[rho]:
                     folder = space.run_dir(camp, rho, phi, seed, point, group)
                     restart = ""
-                    prereq = ""
                     if c.mode == "yes":
                         growth = space.growth_dir(camp, rho, seed, group, point)
-                        prereq = f" {growth}/run.json"
+                        rules.append(f"{folder}/run.json: {growth}/run.json")
                         restart = " restart_in=$(abspath " + str(space.restart_file(growth, phi)) + ")"
                     graph.append({"kind": "run", "target": f"{folder}/result.json",
                                   "after": growth_target if c.mode == "yes" else None,
                                   "values": ident | {"phi": phi}})
-                    rules += [f"{folder}/run.json:{prereq} | {config} $(VENV_STAMP) $(PLUGIN_DEP)",
-                              f"\t$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) "
-                              f"rho={rho} seed={seed} phi={phi}{restart} {args} {plugin_arg}", ""]
+                    lists["PLAN_RUNS"].append(f"{folder}/run.json")
+                    rules.append(f"{folder}/run.json: private RUN_ARGS := rho={rho} seed={seed} "
+                                 f"phi={phi}{restart} {args}")
                     results.append(f"{folder}/result.json")
             report = space.report_dir(camp, rho, point)
-            rules += [f"{report}/report.md: {' '.join(results)} $(REPORT_SRC)",
-                      f"\t$(PY) -m analysis.report --out $(@D) --rho {rho} --campaign {camp} "
-                      "$(filter %.json,$^)", ""]
+            lists["PLAN_RHO_REPORTS"].append(f"{report}/report.md")
+            rules += [f"{report}/report.md: {' '.join(results)}",
+                      f"{report}/report.md: private REPORT_ARGS := --rho {rho} --campaign {camp}"]
             reports[rho].append(f"{report}/report.md")
             point_results += results
         paper = space.paper_dir(camp, point)
+        rules.append(f"{paper}/fits.json: {' '.join(point_results)}")
         # the paper's own system (2D bidisperse disks): its report has the disagreements table
-        against_paper = c.values(point)["dim"] == "2" and c.values(point)["dist"] == "bidisperse"
-        figures = " ".join(f"{paper}/{f}.png" for f in
-                           ("fig1_phi_c", "fig2_scaling", "fig3_relaxation", "fig4_tau_beta"))
-        rules += [f"{paper}/fits.json: {' '.join(point_results)} $(PAPER_SRC)",
-                  "\t@mkdir -p $(@D)",
-                  "\t$(PY) -m analysis.reproduction --out $@ $(filter %.json,$^)", "",
-                  f"{paper}/table1.md {paper}/table2.md: {paper}/table%.md: {paper}/fits.json",
-                  "\t$(PY) -m analysis.table$* $< $(@D)", "",
-                  f"{figures}: {paper}/fig%.png: {paper}/fits.json",
-                  "\t$(PY) -m analysis.figures $< $(@D) fig$(firstword $(subst _, ,$*))", "",
-                  f"{paper}/report.md: {paper}/table1.md {paper}/table2.md {figures} {config}"
-                  + (f" {paper}/disagreements.md" if against_paper else ""),
-                  f"\t$(PY) -m analysis.paper_report {paper}/fits.json {paper} $@ "
-                  f"--settings {config}"
-                  + (f" --disagreements {paper}/disagreements.md" if against_paper else ""), ""]
-        if against_paper:
-            # every quantity against the paper, with the causes the protocol study measured
-            rules += [f"{paper}/disagreements.md: {paper}/table1.md {paper}/table2.md "
-                      "$(DISAGREEMENTS_SRC) $(FINDINGS)",
-                      f"\t$(PY) -m analysis.disagreements --tables {paper} "
-                      "$(if $(FINDINGS),--findings $(FINDINGS)) --out $@", ""]
+        if c.values(point)["dim"] == "2" and c.values(point)["dist"] == "bidisperse":
+            against.append(str(paper))
         fits.append(str(paper))
         all_results += point_results
+    out += [f"{name} := {' '.join(items)}" for name, items in lists.items()]
     out += [f"CAMPAIGN_RESULTS := {' '.join(all_results)}",
-            f"PAPER_DIRS := {' '.join(fits)}"]
+            f"PAPER_DIRS := {' '.join(fits)}",
+            # the papers whose report has the table of disagreements with the paper
+            f"PAPERS_AGAINST_PAPER := {' '.join(against)}"]
     out += [f"REPORTS_{rho} := {' '.join(reports[rho])}" for rho in c.rhos]
-    out += [f"rho-{rho}: $(REPORTS_{rho})\n\t@printf 'report: %s\\n' $^" for rho in c.rhos]
+    out += [f"rho-{rho}: $(REPORTS_{rho})" for rho in c.rhos]
     if c.sweep:
-        sweep_dir = f"{camp}/sweep"
-        out += [f"SWEEP_REPORT := {sweep_dir}/report.md", f"SWEEP_NAMES := {' '.join(c.sweep)}",
-                f"$(SWEEP_REPORT): $(addsuffix /fits.json,$(PAPER_DIRS)) $(SWEEP_SRC) {config}",
-                f"\t$(PY) -m analysis.sweep_report --out $(@D) --settings {config} "
-                f"--sweep {_q(' '.join(c.sweep))} $(addsuffix /fits.json,$(PAPER_DIRS))"]
-    out += ["", f"{config}:", "\t@mkdir -p $(@D)",
-            "\t@printf '%s\\n' $(CONFIG_LINES) > $@.tmp && mv $@.tmp $@", ""]
+        out += [f"SWEEP_REPORT := {camp}/sweep/report.md", f"SWEEP_NAMES := {' '.join(c.sweep)}",
+                f"SWEEP_NAMES_WORD := {_mk_text(_q(' '.join(c.sweep)))}"]
+    out.append("")
     graph_text = json.dumps({"campaign": camp, "mode": c.mode, "ways": int(s["SCAN_WAYS"]),
                              "offsets": [int(v) for v in s["SCAN_OFFSETS"].split()],
                              "nodes": graph}, indent=1) + "\n"
