@@ -61,3 +61,54 @@ def test_make_asks_the_imports_for_the_analysis_of_a_run():
     files = line.split(":=", 1)[1].split()
     assert files == [str(p) for p in source_files(["analysis.run_analysis"])]
     assert "workflow/params.py" in files
+
+
+@pytest.mark.slow
+def test_an_indirect_edit_remakes_a_result_and_an_unrelated_one_nothing(tmp_path):
+    """Through Make on a copy of the project: a run whose result.json is newer than every
+    file is up to date; editing a function of workflow/params.py (which the analysis of a
+    run imports only through workflow.sizes and workflow.space) makes Make analyse it again;
+    editing a report module it does not import makes nothing."""
+    import os
+    import shutil
+    import time
+
+    copy = tmp_path / "project"
+    shutil.copytree(ROOT, copy, ignore=shutil.ignore_patterns(".git", ".venv", "build", "results",
+                                                              "__pycache__", "*.egg-info"))
+    build = tmp_path / "build"
+    make = ["make", "--no-print-directory", "-C", str(copy), "PRESET=smoke", "BRANCH=no", f"BUILD={build}",
+            f"VENV={ROOT / '.venv'}", "JOBS=1"]
+    campaign = subprocess.run(make + ["print-campaign"], capture_output=True, text=True,
+                              check=True).stdout.split()[-1]
+    run = Path(campaign) / "rho-1.4" / "phi-0.86" / "seed-1"
+    run.mkdir(parents=True)
+    (run / "run.json").write_text("{}")
+    target = str(run / "result.json")
+    subprocess.run(make + [f"{campaign}/analysis.txt"], check=True, capture_output=True)
+
+    def up_to_date():
+        stamp = time.time() + 5  # newer than every source file
+        (run / "result.json").write_text("{}")
+        os.utime(run / "result.json", (stamp, stamp))
+
+    def make_result():
+        return subprocess.run(make + [target], capture_output=True, text=True)
+
+    def edit(module, marker):
+        path = copy / module
+        text = path.read_text()
+        assert marker in text
+        path.write_text(text.replace(marker, marker + "\n    _edited = True  # a test's edit", 1))
+        stamp = time.time() + 10
+        os.utime(path, (stamp, stamp))
+
+    up_to_date()
+    quiet = make_result()
+    assert quiet.returncode == 0 and "run_analysis" not in quiet.stdout + quiet.stderr
+    edit("analysis/table1.py", "def our_values(entry: dict) -> dict:")  # not imported by it
+    unrelated = make_result()
+    assert unrelated.returncode == 0 and "run_analysis" not in unrelated.stdout
+    edit("workflow/params.py", "def validate(values: dict) -> dict:")  # through workflow.sizes
+    remade = make_result()
+    assert "analysis.run_analysis" in remade.stdout  # Make analyses the run again
