@@ -107,7 +107,6 @@ sweep: $(SWEEP_REPORT)
 ## report-so-far: the sweep report of the runs finished so far, nothing simulated (a campaign
 ##                still running, or one cut short): per sweep point the fits of its finished
 ##                scans and runs, then CAMPAIGN/sweep-so-far/report.md
-SO_FAR := $(CAMPAIGN)/sweep-so-far
 report-so-far: $(SWEEP_SRC) $(PAPER_SRC) | $(VENV_STAMP)
 	@test -n "$(SWEEPING)" || { echo "error: make report-so-far needs a SWEEP (the sweep report)" >&2; exit 2; }
 	@rm -rf $(SO_FAR).tmp && mkdir -p $(SO_FAR).tmp
@@ -118,7 +117,7 @@ report-so-far: $(SWEEP_SRC) $(PAPER_SRC) | $(VENV_STAMP)
 	  mkdir -p $$paper && $(PY) -m analysis.reproduction --out $$paper/fits-so-far.json $$files > /dev/null || exit 1; \
 	  echo $$paper/fits-so-far.json >> $(SO_FAR).tmp/fits.txt; done
 	@test -s $(SO_FAR).tmp/fits.txt || { echo "error: no sweep point has finished runs" >&2; exit 2; }
-	$(PY) -m analysis.sweep_report --out $(SO_FAR).tmp --settings $(CAMPAIGN)/config.txt \
+	$(PY) -m analysis.sweep_report --out $(SO_FAR).tmp --settings $(CONFIG_TXT) \
 	  --sweep '$(SWEEP_NAMES)' $$(cat $(SO_FAR).tmp/fits.txt)
 	@rm -rf $(SO_FAR) && mv $(SO_FAR).tmp $(SO_FAR) && echo "report: $(SO_FAR)/report.md"
 
@@ -161,30 +160,30 @@ help:
 PUBLISH = if cmp -s $$tmp $@; then rm $$tmp; else mv $$tmp $@; fi
 # the settings of the scans (the grid itself keys the scan-<key> folders; the offsets and far
 # points decide which branches a scan relaxes) and of the analysis, rewritten when they change
-$(CAMPAIGN)/scan.txt: FORCE | $(CAMPAIGN)/config.txt
+$(SCAN_TXT): FORCE | $(CONFIG_TXT)
 	@tmp=$@.$$(uname -n).$$$$.tmp; printf '%s\n' $(SCAN_SETTINGS) > $$tmp; $(PUBLISH)
-$(CAMPAIGN)/analysis.txt: FORCE | $(CAMPAIGN)/config.txt
+$(ANALYSIS_TXT): FORCE | $(CONFIG_TXT)
 	@tmp=$@.$$(uname -n).$$$$.tmp; printf '%s\n' "GBIN=$(GBIN)" > $$tmp; $(PUBLISH)
 
 # ---- the campaign's products ------------------------------------------------------------------
 # The plan (workflow/plan.py) gives the lists of products and, per product, its own
 # prerequisites and arguments (RUN_ARGS, SCAN_ARGS, ...); every recipe is here.
 # the configuration a campaign was made with (its key's parameters, as given)
-$(CAMPAIGN)/config.txt:
+$(CONFIG_TXT):
 	@mkdir -p $(@D)
 	@tmp=$@.$$(uname -n).$$$$.tmp; printf '%s\n' $(CONFIG_LINES) > $$tmp && mv $$tmp $@
 
 # a growth (BRANCH = yes or scan: its restarts are the branches) or a run: one LAMMPS run
-$(PLAN_GROWTHS) $(PLAN_RUNS): %/run.json: | $(CAMPAIGN)/config.txt $(VENV_STAMP) $(PLUGIN_DEP)
+$(PLAN_GROWTHS) $(PLAN_RUNS): %/run.json: | $(CONFIG_TXT) $(VENV_STAMP) $(PLUGIN_DEP)
 	$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) $(RUN_ARGS) $(PLUGIN_ARG)
 
 # the analysis of one run
-$(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(CAMPAIGN)/analysis.txt
+$(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(ANALYSIS_TXT)
 	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN) $(VERBOSE_FLAG)
 
 # a scan: the bisection over one growth's restarts (it runs and analyses its relaxations)
-$(PLAN_SCANS): %/scan.json: $(RUN_ANALYSIS_SRC) $(SCAN_SRC) $(CAMPAIGN)/analysis.txt \
-  $(CAMPAIGN)/scan.txt | $(VENV_STAMP) $(PLUGIN_DEP)
+$(PLAN_SCANS): %/scan.json: $(RUN_ANALYSIS_SRC) $(SCAN_SRC) $(ANALYSIS_TXT) \
+  $(SCAN_TXT) | $(VENV_STAMP) $(PLUGIN_DEP)
 	$(PY) -m workflow.scan --growth $(SCAN_GROWTH) --runs $(SCAN_RUNS) --out $@ \
 	  --np $(NP) $(KEEP_GOING_FLAG) --gbin $(GBIN) $(VERBOSE_FLAG) $(SCAN_ARGS) \
 	  --analysis-code "$(RUN_ANALYSIS_SRC)" $(SCAN_POINT) $(PLUGIN_ARG)
@@ -208,14 +207,14 @@ $(addsuffix /disagreements.md,$(PAPERS_AGAINST_PAPER)): %/disagreements.md: %/ta
 	$(PY) -m analysis.disagreements --tables $* $(if $(FINDINGS),--findings $(FINDINGS)) --out $@
 $(addsuffix /report.md,$(PAPERS_AGAINST_PAPER)): %/report.md: %/disagreements.md
 $(addsuffix /report.md,$(PAPER_DIRS)): %/report.md: %/table1.md %/table2.md \
-  $$(addprefix $$(@D)/,$$(addsuffix .png,$$(FIGURES))) $(CAMPAIGN)/config.txt
-	$(PY) -m analysis.paper_report $*/fits.json $* $@ --settings $(CAMPAIGN)/config.txt \
+  $$(addprefix $$(@D)/,$$(addsuffix .png,$$(FIGURES))) $(CONFIG_TXT)
+	$(PY) -m analysis.paper_report $*/fits.json $* $@ --settings $(CONFIG_TXT) \
 	  $(if $(filter $*,$(PAPERS_AGAINST_PAPER)),--disagreements $*/disagreements.md)
 
 # the sweep report: every sweep point's fits against the swept values
 ifneq ($(SWEEPING),)
-$(SWEEP_REPORT): $(addsuffix /fits.json,$(PAPER_DIRS)) $(SWEEP_SRC) $(CAMPAIGN)/config.txt
-	$(PY) -m analysis.sweep_report --out $(@D) --settings $(CAMPAIGN)/config.txt \
+$(SWEEP_REPORT): $(addsuffix /fits.json,$(PAPER_DIRS)) $(SWEEP_SRC) $(CONFIG_TXT)
+	$(PY) -m analysis.sweep_report --out $(@D) --settings $(CONFIG_TXT) \
 	  --sweep $(SWEEP_NAMES_WORD) $(addsuffix /fits.json,$(PAPER_DIRS))
 endif
 
@@ -272,14 +271,14 @@ CLUSTER_ARGS = --bench "$(BENCH_JSON)" --graph $(PLAN_GRAPH) --relax-t $(RELAX_T
   --cores-per-node $(CORES_PER_NODE) --cores $(CORES)
 ## estimate: the campaign as cluster jobs from measured throughput: core-hours, the critical
 ##           path of the job graph and the wall time on CORES cores
-estimate: $(VENV_STAMP) | $(CAMPAIGN)/config.txt
+estimate: $(VENV_STAMP) | $(CONFIG_TXT)
 	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
 	@$(PY) -m workflow.cluster estimate $(CLUSTER_ARGS) $(SIM_ARGS)
 ## slurm: SLURM job scripts for the campaign in CAMPAIGN/slurm/ (submit.sh submits them, each
 ##        after the jobs it waits for; make report with the same variables collects the results)
-slurm: $(VENV_STAMP) $(PLUGIN_DEP) | $(CAMPAIGN)/config.txt
+slurm: $(VENV_STAMP) $(PLUGIN_DEP) | $(CONFIG_TXT)
 	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
-	$(PY) -m workflow.cluster slurm $(CLUSTER_ARGS) --out $(CAMPAIGN)/slurm \
+	$(PY) -m workflow.cluster slurm $(CLUSTER_ARGS) --out $(SLURM_DIR) \
 	  --max-wall-hours $(MAX_WALL_HOURS) $(if $(PARTITION),--partition $(PARTITION)) \
 	  $(if $(ACCOUNT),--account $(ACCOUNT)) --setup $(SLURM_SETUP_WORD) \
 	  --make-args $(MAKE_ARGS_WORD) $(SIM_ARGS)

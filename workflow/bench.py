@@ -309,7 +309,7 @@ def branching_cost(campaign: Path) -> dict:
 
 
 def _campaign_pair(campaign: Path) -> str:
-    config = Path(campaign) / "config.txt"
+    config = space.campaign_file(campaign, "config")
     words = dict(l.split("=", 1) for l in config.read_text().split() if "=" in l) if config.exists() else {}
     return words.get("PAIR", "granular")  # campaigns from before the plugin had no PAIR
 

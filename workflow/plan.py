@@ -696,12 +696,18 @@ def write_mk(campaign: Campaign) -> Path:
     """Write the plan as Make rules (BUILD/.plan/<md5>.mk, kept if unchanged); return its path."""
     c, s = campaign, campaign.settings
     camp = c.folder
-    config = f"{camp}/config.txt"
+    config = space.campaign_file(camp, "config")
     flags = (" --keep-going" if s["KEEP_GOING"] == "yes" else "")
     verbose = " --verbose" if s["VERBOSE"] == "yes" else ""
     library = plugin_lib.plugin_path(c.build)
-    out = [f"# plan of {camp} (workflow.plan); goals' lists and one rule per product",
-           f"CAMPAIGN := {camp}", f"PLAN_RHOS := {' '.join(c.rhos)}", f"BRANCH := {c.mode}"]
+    out = [f"# plan of {camp} (workflow.plan): the lists of products, each product's own "
+           "prerequisites and arguments", f"CAMPAIGN := {camp}",
+           # the campaign's own files (workflow.space.CAMPAIGN_FILES)
+           f"CONFIG_TXT := {config}", f"ANALYSIS_TXT := {space.campaign_file(camp, 'analysis')}",
+           f"SCAN_TXT := {space.campaign_file(camp, 'scan')}",
+           f"SO_FAR := {space.campaign_file(camp, 'so_far')}",
+           f"SLURM_DIR := {space.campaign_file(camp, 'slurm')}",
+           f"PLAN_RHOS := {' '.join(c.rhos)}", f"BRANCH := {c.mode}"]
     out += [f"{k} := {s[k]}" for k in MK_SETTINGS]
     out += [f"KEEP_GOING_FLAG :={flags}", f"VERBOSE_FLAG :={verbose}",
             f"SWEEPING := {'yes' if c.sweep else ''}", f"PLUGIN_LIB := {library}",
@@ -799,7 +805,8 @@ def write_mk(campaign: Campaign) -> Path:
     out += [f"REPORTS_{rho} := {' '.join(reports[rho])}" for rho in c.rhos]
     out += [f"rho-{rho}: $(REPORTS_{rho})" for rho in c.rhos]
     if c.sweep:
-        out += [f"SWEEP_REPORT := {camp}/sweep/report.md", f"SWEEP_NAMES := {' '.join(c.sweep)}",
+        out += [f"SWEEP_REPORT := {space.campaign_file(camp, 'sweep')}",
+                f"SWEEP_NAMES := {' '.join(c.sweep)}",
                 f"SWEEP_NAMES_WORD := {_mk_text(_q(' '.join(c.sweep)))}"]
     out.append("")
     graph_text = json.dumps({"campaign": camp, "mode": c.mode, "ways": int(s["SCAN_WAYS"]),

@@ -30,11 +30,23 @@ from pathlib import Path
 from .files import write_atomic
 from .params import PARAMS, parse_value
 
-__all__ = ["RUN_FILES", "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word",
+__all__ = ["RUN_FILES", "CAMPAIGN_FILES", "campaign_file", "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word",
            "point_words", "run_dir", "run_dir_below", "growth_dir", "scan_file", "report_dir", "paper_dir",
            "restart_file", "parse", "scan_runs", "read_scan", "write_scan", "read_run", "write_run",
            "RUN_SCHEMA", "SCAN_SCHEMA", "find", "write_result", "read_result",
            "value_text"]
+
+#: The files of a campaign folder besides its runs: the configuration it was made with, the
+#: settings of its analysis and of its scans (rewritten when they change), the sweep report,
+#: the sweep report of the runs finished so far, and the SLURM job scripts.
+CAMPAIGN_FILES = {"config": "config.txt", "analysis": "analysis.txt", "scan": "scan.txt",
+                  "sweep": "sweep/report.md", "so_far": "sweep-so-far", "slurm": "slurm"}
+
+
+def campaign_file(campaign, what: str) -> Path:
+    """The path of ``what`` (a key of :data:`CAMPAIGN_FILES`) in a campaign folder."""
+    return Path(campaign) / CAMPAIGN_FILES[what]
+
 
 #: What a finished run folder holds (written by the template, workflow.run, run_analysis).
 RUN_FILES = {
