@@ -267,7 +267,11 @@ bench: $(VENV_STAMP) $(PLUGIN_LIB)
 # allocation), CORES_PER_NODE, MAX_WALL_HOURS, PARTITION, ACCOUNT, SLURM_SETUP: the cluster
 # (make help)
 # (the job graph, PLAN_GRAPH, is the plan's: workflow/cluster.py turns it into jobs)
+# the measured relaxation lengths (analysis.relaxation_lengths) that estimate and slurm use
+# instead of RELAX_T: the committed model, or RELAX_MODEL=...
+RELAX_MODEL := $(or $(RELAX_MODEL),$(wildcard results/relaxation/model.json))
 CLUSTER_ARGS = --bench "$(BENCH_JSON)" --graph $(PLAN_GRAPH) --relax-t $(RELAX_T) \
+  $(if $(RELAX_MODEL),--relax-model $(RELAX_MODEL)) \
   --cores-per-node $(CORES_PER_NODE) --cores $(CORES)
 ## estimate: the campaign as cluster jobs from measured throughput: core-hours, the critical
 ##           path of the job graph and the wall time on CORES cores

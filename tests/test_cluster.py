@@ -234,3 +234,40 @@ def test_job_setup_and_campaign_variables_reach_the_scripts_as_written(tmp_path,
     submit = script.with_name("submit.sh")
     subprocess.run(["bash", "-n", str(submit)], check=True)
     assert "--hold" in submit.read_text() and "scontrol release" in submit.read_text()
+
+
+MODEL = {"a": 2.0, "b": -0.5, "c": 0.25, "dphi_ref": 1e-3, "N_ref": 1024, "dphi_min": 1e-4,
+         "unjammed_t": 5.0, "sizes": [256, 1024], "scatter_decades": 0.2}
+
+
+def test_measured_relaxation_lengths_replace_the_assumed_one(fake_bench):
+    """With the model of analysis.relaxation_lengths, every relaxation lasts what the model
+    gives at its expected delta phi (capped at TMAX); without it, RELAX_T."""
+    from workflow.cluster import RelaxationLengths, relax_cost
+
+    lengths = RelaxationLengths(50.0, MODEL)
+    base = BASE | {"tmax": 1e4}
+    p = validate(base | _values("1.4", 1, "0.86"))
+    # 100 t_u at delta phi = 1e-3 and N = 1024; N = 4096 is 4^0.25 = sqrt(2) longer
+    assert lengths.jammed(p, 1e-3) == pytest.approx(100 * 2 ** 0.5)
+    assert lengths.jammed(p, 1e-5) == lengths.jammed(p, 1e-4)  # below dphi_min: its value
+    assert lengths.jammed(validate(base | {"tmax": 50.0} | _values("1.4", 1, "0.86")), 1e-3) == 50.0
+    assert lengths.run(p, 0.87) == 5.0  # below its expected phi_c: unjammed
+    assert RelaxationLengths(50.0).run(p, 0.85) == 50.0
+    growth = "c/rho-1.4/scan-k/seed-1/growth/run.json"
+    nodes = [{"kind": "growth", "target": growth, "after": None, "values": _values("1.4", 1, "0.88")},
+             {"kind": "scan", "target": "c/rho-1.4/scan-k/seed-1/scan.json", "after": growth,
+              "values": _values("1.4", 1, "0.88"), "grid": 17, "always": 1,
+              "window": [0.84, 0.844], "step": 2.5e-4, "far": [0.854]}]
+    jobs, _ = job_graph(_graph("scan", nodes), base, json.loads(fake_bench.read_text()),
+                        lengths, 32)
+    rounds = [j for j in jobs if j.kind == "round"]
+    # round r probes at |delta phi| = 0.004 / 2^(r + 1), jammed or not with equal odds
+    for r, job in enumerate(rounds, 1):
+        t = 0.5 * (lengths.jammed(p, 0.004 / 2 ** (r + 1)) + 5.0)
+        assert job.atom_steps == [relax_cost(p, t)]
+    above = next(j for j in jobs if j.kind == "above")
+    expected = [lengths.jammed(p, 1.5 * 2.5e-4), lengths.jammed(p, 3.5 * 2.5e-4),
+                lengths.jammed(p, 0.854 - 0.842)]
+    assert above.atom_steps == [relax_cost(p, t) for t in expected]
+    assert "measured model" in lengths.describe()

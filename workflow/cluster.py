@@ -134,10 +134,76 @@ def _label(values: dict) -> str:
     return "-".join(words).replace(".", "p")
 
 
-def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
+@dataclass
+class RelaxationLengths:
+    """How long each planned relaxation runs [t_u]: the model of analysis.relaxation_lengths
+    (results/relaxation/model.json) at the relaxation's expected delta phi, or, without a
+    model, the one assumed length RELAX_T; every length capped at TMAX.
+
+    The expected delta phi: for a run, phi minus Table 1's phi_c at its size ratio; for a
+    scan, against the middle of its window (where the preset expects phi_c).  The bisection's
+    round r probes at |delta phi| = W / 2^(r + 1) (W the window's width), jammed or not with
+    equal odds: a jammed probe takes the model's length, an unjammed one the median time to
+    its verdict (``unjammed_t`` of the model).  The probes above phi_c (SCAN_OFFSETS steps)
+    and the far ones are jammed."""
+
+    assumed: float
+    model: dict | None = None
+
+    def describe(self) -> str:
+        if self.model is None:
+            return f"relaxations of {self.assumed:g} t_u assumed"
+        m = self.model
+        return (f"relaxation lengths from the measured model t = {10 ** m['a']:.0f} t_u "
+                f"(delta phi / {m['dphi_ref']:g})^{m['b']:.2f} (N / {m['N_ref']})^{m['c']:.2f} "
+                f"(N = {', '.join(map(str, m['sizes']))}; {m['scatter_decades']:.2f} decades "
+                f"scatter), unjammed ones {m['unjammed_t']:.1f} t_u")
+
+    def jammed(self, p: dict, dphi: float) -> float:
+        if self.model is None or not math.isfinite(dphi):
+            return min(self.assumed, p["tmax"])
+        m = self.model
+        t = 10 ** (m["a"] + m["b"] * math.log10(max(dphi, m["dphi_min"]) / m["dphi_ref"])
+                   + m["c"] * math.log10(p["N"] / m["N_ref"]))
+        return min(t, p["tmax"])
+
+    def unjammed(self, p: dict) -> float:
+        return min(self.assumed if self.model is None else self.model["unjammed_t"], p["tmax"])
+
+    def run(self, p: dict, phi_c: float | None) -> float:
+        if self.model is None or phi_c is None:  # no model, or no expected phi_c: assumed
+            return min(self.assumed, p["tmax"])
+        dphi = p["phi"] - phi_c
+        return self.jammed(p, dphi) if dphi > 0 else self.unjammed(p)
+
+    def probe(self, p: dict, dphi: float) -> float:
+        """A bisection probe at |delta phi|: jammed or unjammed with equal odds."""
+        if self.model is None:
+            return self.jammed(p, dphi)
+        return 0.5 * (self.jammed(p, dphi) + self.unjammed(p))
+
+
+def load_lengths(relax_t: float, model_path: str | None) -> RelaxationLengths:
+    """The relaxation lengths of an estimate: the model file if given and present."""
+    if model_path and Path(model_path).is_file():
+        return RelaxationLengths(relax_t, json.loads(Path(model_path).read_text())["model"])
+    return RelaxationLengths(relax_t)
+
+
+def _table1_phi_c(rho) -> float | None:
+    from analysis.reproduction import reference_table
+
+    for row in reference_table("table1-critical-amplitudes"):
+        if abs(float(row["rho"]) - float(rho)) < 1e-9:
+            return float(row["phi_c"])
+    return None
+
+
+def job_graph(graph: dict, base: dict, bench: dict, relax_t,
               cores_per_node: int) -> tuple[list[Job], dict]:
     """The jobs of a campaign's graph (workflow.plan's PLAN_GRAPH) with their estimated
-    cost; and the rates used."""
+    cost; and the rates used.  ``relax_t``: a RelaxationLengths, or one length [t_u]."""
+    lengths = relax_t if isinstance(relax_t, RelaxationLengths) else RelaxationLengths(relax_t)
     rates = stage_rates(bench, str(base.get("pair", PARAMS["pair"].default)))
 
     def seconds(steps, ranks, stage):
@@ -151,7 +217,8 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
         p = validate(dict(base) | node["values"])
         ranks = ranks_for(p["N"], cores_per_node)
         label = _label(node["values"])
-        relax = relax_cost(p, relax_t)
+        if node["kind"] == "run":
+            relax = relax_cost(p, lengths.run(p, _table1_phi_c(p["rho"])))
         if node["kind"] == "growth":
             steps = p["N"] * growth_steps(p)
             job = Job(f"growth-{label}", "growth", [node["target"]], ranks,
@@ -182,14 +249,25 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t: float,
             ways = min(graph["ways"], node["grid"])
             rounds = max_rounds(node["grid"], graph["ways"])
             above = len(graph["offsets"]) + node["always"]
+            lo, hi = node.get("window", (math.nan, math.nan))
+            middle, width_phi = 0.5 * (lo + hi), hi - lo
+            step = node.get("step", math.nan)
+            above_lengths = ([lengths.jammed(p, (k + 0.5) * step) for k in graph["offsets"]]
+                             + [lengths.jammed(p, f - middle) for f in node.get("far", [])])
             for r, width in [(r, ways) for r in range(1, rounds + 1)] + [(rounds + 1, above)]:
                 if width == 0:
                     continue
                 kind = "round" if r <= rounds else "above"
+                if kind == "round":
+                    each = [relax_cost(p, lengths.probe(p, width_phi / 2 ** (r + 1)))] * width
+                elif len(above_lengths) == width:
+                    each = [relax_cost(p, t) for t in above_lengths]
+                else:
+                    each = [relax_cost(p, lengths.jammed(p, math.nan))] * width
                 job = Job(f"{kind}{r if kind == 'round' else ''}-{label}", kind,
                           [node["target"]] * width, ranks,
-                          [seconds(relax, ranks, "relaxation")] * width,
-                          [relax] * width, after=[previous], make_vars=f"SCAN_ROUND={r}",
+                          [seconds(e, ranks, "relaxation") for e in each],
+                          each, after=[previous], make_vars=f"SCAN_ROUND={r}",
                           task_var=True)
                 jobs.append(job)
                 previous = job.name
@@ -274,11 +352,14 @@ def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_nod
              cores: int) -> tuple[dict, list[Job]]:
     """(jobs, atom-steps, core-hours, the critical path and the wall time on ``cores``; the
     jobs)."""
-    jobs, rates = job_graph(graph, base, bench, relax_t, cores_per_node)
+    lengths = relax_t if isinstance(relax_t, RelaxationLengths) else RelaxationLengths(relax_t)
+    jobs, rates = job_graph(graph, base, bench, lengths, cores_per_node)
     path, chain = critical_path(jobs)
     core_seconds = sum(s * j.ranks for j in jobs for s in j.seconds)
     return rates | {
-        "relax_t": relax_t, "cores": cores, "mode": graph["mode"], "ways": graph["ways"],
+        "relax_t": lengths.assumed, "relaxation_lengths": lengths.describe(),
+        "relaxation_model": lengths.model, "cores": cores, "mode": graph["mode"],
+        "ways": graph["ways"],
         "jobs": [{"name": j.name, "kind": j.kind, "tasks": len(j.targets), "ranks": j.ranks,
                   "after": j.after, "longest_seconds": j.longest,
                   "atom_steps": sum(j.atom_steps)} for j in jobs],
@@ -384,8 +465,9 @@ def summary(est: dict) -> str:
     return (f"{len(est['jobs'])} jobs ({est['tasks']} tasks{scan}), {est['atom_steps']:.3e} "
             f"atom-steps, {est['core_hours']:.0f} core-hours at {est['rate_growth']:.3g} "
             f"(growth) and {est['rate_relaxation']:.3g} (relaxation) atom-steps/s per rank "
-            f"({est['rates_from']}: {est['efficiency_2_ranks']:.2f}), relaxations of "
-            f"{est['relax_t']:g} t_u assumed, every round of every scan counted; ranks per job "
+            f"({est['rates_from']}: {est['efficiency_2_ranks']:.2f}), "
+            f"{est.get('relaxation_lengths', str(est['relax_t']) + ' t_u assumed')}, every "
+            f"round of every scan counted; ranks per job "
             f"{n_ranks}\n"
             f"critical path {_duration(est['critical_path_hours'])} "
             f"({' > '.join(est['critical_path'])}); wall time on {est['cores']} cores "
@@ -399,6 +481,8 @@ def main(argv=None) -> int:
     parser.add_argument("--graph", required=True, help="the campaign's job graph (PLAN_GRAPH)")
     parser.add_argument("--relax-t", type=float, default=1000.0,
                         help="assumed relaxation length per run [t_u] (capped at TMAX)")
+    parser.add_argument("--relax-model", default=None,
+                        help="model.json of analysis.relaxation_lengths (else --relax-t)")
     parser.add_argument("--cores-per-node", type=int, default=32)
     parser.add_argument("--cores", type=int, default=64, help="cores of the allocation")
     parser.add_argument("--out", help="folder for the job scripts (slurm)")
@@ -413,7 +497,8 @@ def main(argv=None) -> int:
         base = parse_assignments(args.assignments)
         bench = json.loads(Path(args.bench).read_text())
         graph = json.loads(Path(args.graph).read_text())
-        est, jobs = estimate(graph, base, bench, args.relax_t, args.cores_per_node, args.cores)
+        lengths = load_lengths(args.relax_t, args.relax_model)
+        est, jobs = estimate(graph, base, bench, lengths, args.cores_per_node, args.cores)
     except ParameterError as exc:
         return exc.print()
     except (OSError, ValueError, KeyError) as exc:

@@ -68,7 +68,7 @@ LAYERS = (
                            "analysis.relaxation", "analysis.pictures", "analysis.run_analysis",
                            "analysis.any_dump", "analysis.__main__")),
     ("campaign fits", ("analysis.critical", "analysis.compare", "analysis.reproduction",
-                       "analysis.scaling", "analysis.conventions")),
+                       "analysis.scaling", "analysis.conventions", "analysis.relaxation_lengths")),
     ("reports", ("analysis.report", "analysis.table1", "analysis.table2", "analysis.figures",
                  "analysis.paper_report", "analysis.scaling_report", "analysis.beyond_report",
                  "analysis.protocol_report", "analysis.sweep_report", "analysis.disagreements")),

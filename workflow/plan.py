@@ -182,6 +182,9 @@ SETTINGS: dict[str, Setting] = {s.make: s for s in [
        goals={"slurm"}),
     _S("SLURM_SETUP", "text", "", "shell commands every job runs before make (e.g. "
        "\"module load gcc/12; source $HOME/env.sh\")", goals={"slurm"}),
+    _S("RELAX_MODEL", "text", "", "model.json of the measured relaxation lengths that "
+       "estimate and slurm use instead of RELAX_T (default: results/relaxation/model.json)",
+       goals={"estimate", "slurm"}),
     _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
        goals={"estimate", "slurm"}),
     _S("DUMP", "path", "", "a LAMMPS text dump for make analyse (id, positions, radius or "
@@ -747,7 +750,11 @@ def write_mk(campaign: Campaign) -> Path:
                     graph.append({"kind": "scan", "target": str(space.scan_file(
                         camp, rho, seed, group, point)), "after": growth_target,
                         "values": ident | {"phi": max(c.phis[rho], key=float)},
-                        "grid": len(c.phis[rho]), "always": len(c.far[rho])})
+                        "grid": len(c.phis[rho]), "always": len(c.far[rho]),
+                        # where the scan looks (workflow.cluster's relaxation lengths)
+                        "window": [min(float(v) for v in c.phis[rho] if v not in c.far[rho]),
+                                   max(float(v) for v in c.phis[rho] if v not in c.far[rho])],
+                        "step": float(s["SCAN_STEP"]), "far": [float(v) for v in c.far[rho]]})
                     growth = space.growth_dir(camp, rho, seed, group, point)
                     record = space.scan_file(camp, rho, seed, group, point)
                     runs = record.parent.parent

@@ -1,0 +1,53 @@
+"""Relaxation lengths (analysis.relaxation_lengths): measured, extrapolated along the run's own
+tail, and the model with its hold-out check, on records with known answers."""
+import math
+
+import numpy as np
+import pytest
+
+from analysis import relaxation_lengths as rl
+
+
+def _record(time, K, U, verdict="jammed", t_ku=math.nan, t_relax=None):
+    return {"verdict": verdict, "t_relax": t_relax if t_relax is not None else time[-1],
+            "evidence": {"t_KU_paper": t_ku},
+            "relaxation": {"time": list(time), "K": list(K), "U": list(U)}}
+
+
+def test_a_cut_run_is_extrapolated_along_its_own_tail():
+    """K = 1e-2 t^-2 at U = 1 reaches K/U = 1e-6 at t = 100; cut at t = 50 (K/U = 4e-6), the
+    extrapolated length is 50 * 4^(1/2) = 100."""
+    t = np.logspace(0, math.log10(50), 20)
+    length, how = rl.relaxation_length(_record(t, 1e-2 * t ** -2.0, np.ones_like(t)))
+    assert how == "extrapolated" and length == pytest.approx(100.0, rel=1e-6)
+    assert rl.tail_exponent(t, 1e-2 * t ** -2.0) == pytest.approx(2.0)
+    measured = rl.relaxation_length(_record(t, 1e-2 * t ** -2.0, np.ones_like(t), t_ku=42.0))
+    assert measured == (42.0, "measured")
+    assert rl.relaxation_length(_record(t, t, t, verdict="unjammed", t_relax=3.0)) == (3.0, "verdict")
+    assert rl.relaxation_length(_record(t, t, t, verdict="undecided"))[1] == "undecided"
+
+
+def _rows(n, b, c, a=1.8, noise=0.0, seed=1):
+    rng = np.random.default_rng(seed)
+    dphi = np.logspace(-3.5, -1, 40)
+    length = 10 ** (a + b * np.log10(dphi / 1e-3) + c * np.log10(n / 1024)
+                    + noise * rng.standard_normal(dphi.size))
+    return [{"N": n, "dphi": d, "verdict": "jammed", "length": t, "how": "measured"}
+            for d, t in zip(dphi, length)] + [
+        {"N": n, "dphi": -1e-3, "verdict": "unjammed", "length": 4.0, "how": "verdict"}]
+
+
+def test_the_model_recovers_known_exponents_and_predicts_a_held_out_size():
+    rows = _rows(256, -0.4, 0.3) + _rows(1024, -0.4, 0.3) + _rows(4096, -0.4, 0.3)
+    model = rl.fit_model(rows)
+    assert model["b"] == pytest.approx(-0.4, abs=1e-9) and model["c"] == pytest.approx(0.3, abs=1e-9)
+    assert 10 ** model["a"] == pytest.approx(10 ** 1.8) and model["unjammed_t"] == 4.0
+    assert rl.predict(model, 1e-3, 1024) == pytest.approx(10 ** 1.8)
+    check = rl.hold_out(rows, 4096)
+    assert check["fitted_on"] == [256, 1024] and abs(check["median_residual_decades"]) < 1e-9
+    # noisy lengths: the errors cover the truth
+    noisy = rl.fit_model(_rows(256, -0.4, 0.3, noise=0.2) + _rows(1024, -0.4, 0.3, noise=0.2, seed=2))
+    assert abs(noisy["b"] + 0.4) < 3 * noisy["b_err"] and abs(noisy["c"] - 0.3) < 3 * noisy["c_err"]
+    # one size: no N term
+    single = rl.fit_model(_rows(256, -0.4, 0.0))
+    assert single["c"] == 0.0 and math.isnan(single["c_err"]) and rl.hold_out(_rows(256, -0.4, 0), 256) is None
