@@ -26,7 +26,7 @@ from scipy.stats import chi2 as chi2_dist
 from workflow.files import write_atomic
 from workflow.sizes import dispersity
 
-from .protocol_report import is_literal
+from .protocol_report import is_literal, rate_growth
 from .reproduction import reference_table
 
 __all__ = ["rows", "markdown", "main", "max_bidisperse_R", "merge_findings"]
@@ -125,17 +125,16 @@ def _rates_against_R(f) -> str:
         groups.setdefault(r["label"], []).append(r)
     text = ""
     for label, group in groups.items():
-        if len(group) < 2:
+        g = rate_growth(group, f["significant"])
+        if g is None:
             continue
-        small, large = min(group, key=lambda r: r["R"]), max(group, key=lambda r: r["R"])
-        diff = small["change"] - large["change"]
-        err = math.hypot(small["change_err"], large["change_err"])
+        small, large, diff, err = g["small"], g["large"], g["diff"], g["err"]
         text += (f"  Rate dependence of {label} (phi_c at g_r = {small['slow_gr']:g} minus "
                  f"{small['fast_gr']:g}): {small['change']:+.4f} ± {small['change_err']:.4f} at "
                  f"R = {small['R']:.3f}, {large['change']:+.4f} ± {large['change_err']:.4f} at "
                  f"R = {large['R']:.3f}; "
                  + ("it grows towards small R, as the paper describes."
-                    if diff > f["significant"] * err else
+                    if g["grows"] else
                     f"no significant growth towards small R ({diff:+.4f} ± {err:.4f})."))
     return text
 

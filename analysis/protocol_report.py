@@ -298,6 +298,20 @@ def rate_rows(raw, fits_paths=None) -> list[dict]:
     return rows
 
 
+def rate_growth(group, significant: float = SIGNIFICANT) -> dict | None:
+    """One protocol's rate dependence (rows of :func:`rate_rows`, or the findings' records of
+    them) at its smallest and its largest R: ``small``, ``large``, the difference of their
+    rises ``diff`` +- ``err``, and whether it ``grows`` towards small R beyond
+    ``significant`` errors; None below two size ratios."""
+    if len(group) < 2:
+        return None
+    small, large = min(group, key=lambda r: r["R"]), max(group, key=lambda r: r["R"])
+    diff = small["change"] - large["change"]
+    err = math.hypot(small["change_err"], large["change_err"])
+    return {"small": small, "large": large, "diff": diff, "err": err,
+            "grows": diff > significant * err}
+
+
 def rate_verdict(rows) -> list[str]:
     """Per protocol measured at two rates at two size ratios or more: does its rate
     dependence grow towards small R, as the paper describes (its Fig. 1 discussion)?"""
@@ -306,12 +320,10 @@ def rate_verdict(rows) -> list[str]:
         groups.setdefault(r["family"], []).append(r)
     lines = []
     for family, group in groups.items():
-        if len(group) < 2:
+        g = rate_growth(group)
+        if g is None:
             continue
-        small, large = min(group, key=lambda r: r["R"]), max(group, key=lambda r: r["R"])
-        diff = small["change"] - large["change"]
-        err = math.hypot(small["change_err"], large["change_err"])
-        grows = diff > SIGNIFICANT * err
+        small, large, diff, err, grows = g["small"], g["large"], g["diff"], g["err"], g["grows"]
         lines.append(
             f"* **{group[0]['label']}**: the rise of phi_c from g_r = {small['fast_gr']:g} to "
             f"{small['slow_gr']:g} is {small['change']:+.4f} ± {small['change_err']:.4f} at the "
