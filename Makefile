@@ -40,6 +40,7 @@ PAPER_SRC := $(call DEPS,analysis.reproduction analysis.table1 analysis.table2 a
 SWEEP_SRC := $(call DEPS,analysis.sweep_report) $(wildcard inputs/reference/*.csv)
 DISAGREEMENTS_SRC := $(call DEPS,analysis.disagreements) $(wildcard inputs/reference/*.csv)
 SCAN_SRC := $(call DEPS,workflow.scan)
+RELAX_LENGTHS_SRC := $(call DEPS,analysis.relaxation_lengths)
 # the protocol study's findings (committed, one per campaign: N = 256 and its larger-N
 # confirmations), the causes in every reproduction report's table of disagreements with the paper
 FINDINGS := $(wildcard $(RESULTS)/protocol/findings.json $(RESULTS)/protocol/*/findings.json)
@@ -66,7 +67,7 @@ RESULTS_DIR := $(RESULTS)/$(PRESET)
 PAPER := $(firstword $(PAPER_DIRS))
 FIGURES := fig1_phi_c fig2_scaling fig3_relaxation fig4_tau_beta
 
-.PHONY: all help venv test test-fast analyse clean-campaign rhos FORCE campaign table1 table2 figures \
+.PHONY: all help venv test test-fast analyse relaxation-lengths clean-campaign rhos FORCE campaign table1 table2 figures \
   report sweep status bench estimate slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
 
 ## all (plain make): the per-size-ratio report of RHO (the preset's)
@@ -238,6 +239,13 @@ analyse: | $(VENV_STAMP)
 	@test -n "$(DUMP)" || { echo "error: make analyse needs DUMP=<a LAMMPS text dump>" >&2; exit 2; }
 	$(PY) -m analysis $(DUMP) $(if $(FRAME),--frame $(FRAME)) $(if $(DIM),--dim $(DIM)) \
 	  $(if $(KN),--kn $(KN)) $(if $(ETAN),--etan $(ETAN)) --gbin $(GBIN)
+
+## relaxation-lengths: the time to K/U < 1e-6 of every scan's relaxations against delta phi and
+##                     N, and its model with a held-out check (analysis/relaxation_lengths.py),
+##                     in results/relaxation/ (the model make estimate and make slurm use)
+relaxation-lengths: $(RELAX_LENGTHS_SRC) | $(VENV_STAMP)
+	$(PY) -m analysis.relaxation_lengths --out $(RESULTS)/relaxation \
+	  $(or $(LENGTH_CAMPAIGNS),$(patsubst %/,%,$(dir $(wildcard $(BUILD)/*/config.txt))))
 
 ## status: what has run, what is pending, what failed (for the goals' runs: RHOS x PHIS x SEEDS)
 status:

@@ -53,7 +53,8 @@ CAMPAIGN_GOALS = {"all", "rhos", "campaign", "table1", "table2", "figures", "rep
                   "status", "estimate", "slurm", "print-campaign", "clean-campaign",
                   "report-so-far"}
 #: Goals of the project's tools, which take no campaign variable.
-TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "mutants", "bench", "help", "analyse"}
+TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "mutants", "bench", "help", "analyse",
+              "relaxation-lengths"}
 #: The template parameters that make analyse also takes (the contact law and the dimension of
 #: a dump from outside the workflow).
 ANALYSE_PARAMS = ("kn", "etan", "dim")
@@ -182,6 +183,8 @@ SETTINGS: dict[str, Setting] = {s.make: s for s in [
        goals={"slurm"}),
     _S("SLURM_SETUP", "text", "", "shell commands every job runs before make (e.g. "
        "\"module load gcc/12; source $HOME/env.sh\")", goals={"slurm"}),
+    _S("LENGTH_CAMPAIGNS", "text", "", "the campaign folders whose scans make relaxation-lengths "
+       "measures (default: every campaign in BUILD)", goals={"relaxation-lengths"}),
     _S("RELAX_MODEL", "text", "", "model.json of the measured relaxation lengths that "
        "estimate and slurm use instead of RELAX_T (default: results/relaxation/model.json)",
        goals={"estimate", "slurm"}),
