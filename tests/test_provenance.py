@@ -28,5 +28,25 @@ def test_a_dirty_checkout_records_its_changed_files(tmp_path):
     assert git_changed_files(tmp_path) == ["a.py", "c.lmp", "d.py"]
 
 
+def test_a_change_of_the_committed_results_alone_is_not_dirty(tmp_path):
+    """Re-made results waiting to be committed are not a change of the code that makes them
+    (they are still listed)."""
+    _git(tmp_path, "init", "-q")
+    _git(tmp_path, "config", "user.email", "t@example.org")
+    _git(tmp_path, "config", "user.name", "t")
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / "table1.csv").write_text("x\n")
+    (tmp_path / "a.py").write_text("x\n")
+    _git(tmp_path, "add", ".")
+    _git(tmp_path, "commit", "-q", "-m", "c")
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=tmp_path, capture_output=True,
+                          text=True, check=True).stdout.strip()
+    (tmp_path / "results" / "table1.csv").write_text("y\n")
+    assert git_commit(tmp_path) == head
+    assert git_changed_files(tmp_path) == ["results/table1.csv"]
+    (tmp_path / "a.py").write_text("y\n")
+    assert git_commit(tmp_path) == head + "-dirty"
+
+
 def test_outside_git_nothing_is_claimed(tmp_path):
     assert git_commit(tmp_path) == "unknown" and git_changed_files(tmp_path) == []

@@ -12,17 +12,22 @@ __all__ = ["provenance", "git_commit", "git_changed_files"]
 PACKAGES = ("lammps", "MDAnalysis", "numpy", "scipy", "matplotlib", "mpich")
 
 
+#: The committed results (what the code makes, not what makes it): a change there alone does
+#: not make a checkout dirty.
+RESULTS_FOLDER = "results/"
+
+
 def git_commit(repo: Path | None = None) -> str:
-    """HEAD commit of the project checkout, with '-dirty' if tracked files changed."""
+    """HEAD commit of the project checkout, with '-dirty' if tracked files other than the
+    committed results (RESULTS_FOLDER) changed."""
     repo = repo or Path(__file__).resolve().parents[1]
     try:
         head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True,
                               text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=repo, capture_output=True, text=True, check=True).stdout
-        return head + ("-dirty" if dirty.strip() else "")
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
+    code = [f for f in git_changed_files(repo) if not f.startswith(RESULTS_FOLDER)]
+    return head + ("-dirty" if code else "")
 
 
 def git_changed_files(repo: Path | None = None) -> list[str]:
@@ -49,6 +54,7 @@ def provenance() -> dict:
     commit = git_commit()
     out = {"python": sys.version.split()[0], "platform": platform.platform(),
            "packages": versions, "git_commit": commit}
-    if commit.endswith("-dirty"):  # which files a reader must know differed from the commit
-        out["git_changed_files"] = git_changed_files()
+    changed = git_changed_files()
+    if changed:  # which files a reader must know differed from the commit
+        out["git_changed_files"] = changed
     return out
