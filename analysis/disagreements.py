@@ -135,6 +135,9 @@ def _rates_against_R(f) -> str:
                  f"R = {large['R']:.3f}; "
                  + ("it grows towards small R, as the paper describes."
                     if g["grows"] else
+                    f"it shrinks towards small R ({diff:+.4f} ± {err:.4f}), against the paper's "
+                    "description: this protocol does not reproduce the paper's rate dependence."
+                    if g["shrinks"] else
                     f"no significant growth towards small R ({diff:+.4f} ± {err:.4f})."))
     return text
 

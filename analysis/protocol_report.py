@@ -301,7 +301,7 @@ def rate_rows(raw, fits_paths=None) -> list[dict]:
 def rate_growth(group, significant: float = SIGNIFICANT) -> dict | None:
     """One protocol's rate dependence (rows of :func:`rate_rows`, or the findings' records of
     them) at its smallest and its largest R: ``small``, ``large``, the difference of their
-    rises ``diff`` +- ``err``, and whether it ``grows`` towards small R beyond
+    rises ``diff`` +- ``err``, and whether it ``grows`` or ``shrinks`` towards small R beyond
     ``significant`` errors; None below two size ratios."""
     if len(group) < 2:
         return None
@@ -309,7 +309,7 @@ def rate_growth(group, significant: float = SIGNIFICANT) -> dict | None:
     diff = small["change"] - large["change"]
     err = math.hypot(small["change_err"], large["change_err"])
     return {"small": small, "large": large, "diff": diff, "err": err,
-            "grows": diff > significant * err}
+            "grows": diff > significant * err, "shrinks": diff < -significant * err}
 
 
 def rate_verdict(rows) -> list[str]:
@@ -331,7 +331,9 @@ def rate_verdict(rows) -> list[str]:
             f"{large['change_err']:.4f} at the largest ({large['R']:.3f}, rho = "
             f"{large['rho']:g}): difference {diff:+.4f} ± {err:.4f}, "
             + ("the rate dependence grows towards small R, as the paper describes."
-               if grows else "no significant growth towards small R.")
+               if grows else "the rate dependence shrinks towards small R, against the "
+               "paper's description." if g["shrinks"] else
+               "no significant growth towards small R.")
             + (f"  Crystallised packings at small R (slow, fast): {small['crystallised'][0]}, "
                f"{small['crystallised'][1]}." if any(small["crystallised"]) else ""))
     return lines or ["* No protocol ran at two rates at two size ratios: the rate dependence "

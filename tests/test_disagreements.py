@@ -173,6 +173,9 @@ def test_the_rate_dependence_against_R_in_the_phi_c_row():
     assert "+0.0030 ± 0.0004 at R = 0.091" in text and "grows towards small R" in text
     flat = [dict(r, change=0.001) for r in rates]
     assert "no significant growth" in dis._rates_against_R({"rates": flat, "significant": 2.0})
+    inverted = [dict(rates[0], change=0.0005), dict(rates[1], change=0.0045)]
+    assert "does not reproduce the paper's rate dependence" in dis._rates_against_R(
+        {"rates": inverted, "significant": 2.0})
 
 
 def test_a_campaign_too_small_for_a_fit_is_not_measured(tmp_path):

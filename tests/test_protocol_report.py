@@ -175,6 +175,9 @@ def test_the_rate_dependence_against_R(tmp_path):
     # the same rise at both R: no growth
     flat = [dict(r, change=0.0010) for r in rows]
     assert "no significant growth towards small R" in "\n".join(pr.rate_verdict(flat))
+    # a larger rise at large R: against the paper
+    inverted = [dict(rows[0], change=0.0005), dict(rows[1], change=0.0030)]
+    assert "shrinks towards small R, against the paper" in "\n".join(pr.rate_verdict(inverted))
     # one size ratio: untested
     assert "untested" in "\n".join(pr.rate_verdict(rows[:1]))
 
