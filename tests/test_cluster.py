@@ -81,7 +81,8 @@ def test_ranks_follow_the_system_size():
 
 @pytest.mark.slow
 def test_paper_preset_job_scripts(tmp_path, fake_bench):
-    proc = make("slurm", "PRESET=paper", "RHOS=1.4 2.0", f"BENCH_JSON={fake_bench}", build=tmp_path)
+    proc = make("slurm", "PRESET=paper", "RHOS=1.4 2.0", f"BENCH_JSON={fake_bench}",
+                "RELAX_MODEL=none", build=tmp_path)  # RELAX_T = 1000 t_u assumed
     assert proc.returncode == 0, proc.stdout + proc.stderr
     (script,) = tmp_path.glob("paper-*/slurm/runs-np8.sbatch")
     text = script.read_text()
@@ -106,6 +107,11 @@ def test_paper_preset_job_scripts(tmp_path, fake_bench):
                     build=tmp_path)
     assert re.search(r"^1 jobs \(20 tasks\), .* core-hours", estimate.stdout), estimate.stdout
     assert re.search(r"^critical path .* wall time on 64 cores", estimate.stdout, re.M)
+    # by default the committed model of the measured relaxation lengths, said so
+    assert "relaxation lengths from the measured model" in estimate.stdout
+    missing = make("estimate", "PRESET=paper", f"BENCH_JSON={fake_bench}",
+                   "RELAX_MODEL=no-such.json", build=tmp_path)
+    assert missing.returncode != 0 and "RELAX_MODEL = no-such.json: no such file" in missing.stderr
 
 
 @pytest.mark.slow

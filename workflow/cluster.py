@@ -184,10 +184,14 @@ class RelaxationLengths:
 
 
 def load_lengths(relax_t: float, model_path: str | None) -> RelaxationLengths:
-    """The relaxation lengths of an estimate: the model file if given and present."""
-    if model_path and Path(model_path).is_file():
-        return RelaxationLengths(relax_t, json.loads(Path(model_path).read_text())["model"])
-    return RelaxationLengths(relax_t)
+    """The relaxation lengths of an estimate: the model file if given (``none``: the assumed
+    RELAX_T); ValueError naming RELAX_MODEL if the file is missing."""
+    if not model_path or model_path == "none":
+        return RelaxationLengths(relax_t)
+    if not Path(model_path).is_file():
+        raise ValueError(f"RELAX_MODEL = {model_path}: no such file (a model.json of make "
+                         "relaxation-lengths, or none for RELAX_T)")
+    return RelaxationLengths(relax_t, json.loads(Path(model_path).read_text())["model"])
 
 
 def _table1_phi_c(rho) -> float | None:

@@ -186,7 +186,8 @@ SETTINGS: dict[str, Setting] = {s.make: s for s in [
     _S("LENGTH_CAMPAIGNS", "text", "", "the campaign folders whose scans make relaxation-lengths "
        "measures (default: every campaign in BUILD)", goals={"relaxation-lengths"}),
     _S("RELAX_MODEL", "text", "", "model.json of the measured relaxation lengths that "
-       "estimate and slurm use instead of RELAX_T (default: results/relaxation/model.json)",
+       "estimate and slurm use instead of RELAX_T (default: results/relaxation/model.json; none: "
+       "RELAX_T)",
        goals={"estimate", "slurm"}),
     _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
        goals={"estimate", "slurm"}),
