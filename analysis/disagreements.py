@@ -293,7 +293,8 @@ def merge_findings(studies: list[dict]) -> dict | None:
     """One findings record from the protocol study's campaigns (each a findings.json of
     analysis.protocol_report, with the sizes N it ran): the study is the campaign with the
     most protocol rows at Table 1's size ratios; the mixtures (the second hypothesis) are
-    those of the largest N that ran them, finite-size scatter being smaller there, with the
+    those of the largest N that ran enough of them to decide (MIN_SIZE_RATIOS rows; else of
+    the campaign with the most rows), finite-size scatter being smaller there, with the
     other sizes' counts kept in ``mixtures_other``."""
     if not studies:
         return None
@@ -301,7 +302,9 @@ def merge_findings(studies: list[dict]) -> dict | None:
     with_mixtures = [f for f in studies if f.get("mixtures")]
     if not with_mixtures:
         return base
-    largest = max(with_mixtures, key=lambda f: max(f.get("N") or [0]))
+    enough = [f for f in with_mixtures if len(f["mixtures"]) >= MIN_SIZE_RATIOS]
+    largest = (max(enough, key=lambda f: max(f.get("N") or [0])) if enough else
+               max(with_mixtures, key=lambda f: len(f["mixtures"])))
     others = [{"N": f.get("N"), "rows": len(f["mixtures"]),
                "agree": sum(_agrees(m["columns"]["phi_c"], f["significant"]) for m in f["mixtures"])}
               for f in with_mixtures if f is not largest]

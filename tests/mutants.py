@@ -348,8 +348,8 @@ MUTANTS = [
            ("tests/test_protocol_report.py::test_the_rate_dependence_against_R",),
            "the rate dependence is phi_c(slowest g_r) - phi_c(fastest g_r)"),
     Mutant("mixtures of the smallest N decide", "analysis/disagreements.py",
-           'largest = max(with_mixtures, key=lambda f: max(f.get("N") or [0]))',
-           'largest = min(with_mixtures, key=lambda f: max(f.get("N") or [0]))',
+           'largest = (max(enough, key=lambda f: max(f.get("N") or [0])) if enough else',
+           'largest = (min(enough, key=lambda f: max(f.get("N") or [0])) if enough else',
            ("tests/test_disagreements.py::test_the_mixtures_of_the_largest_N_decide_and_the_smaller_are_named",),
            "finite-size scatter of phi_c is smallest at the largest N"),
 ]

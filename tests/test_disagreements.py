@@ -161,6 +161,11 @@ def test_the_mixtures_of_the_largest_N_decide_and_the_smaller_are_named():
     assert "at N = 1024): 3 of 3 rows within 2 errors" in text and "At N = 256: 0 of 3." in text
     assert ok
     assert dis.merge_findings([]) is None
+    # a larger N with too few mixtures to decide: the smaller N decides, the larger is named
+    partial = _findings(0.8470, rows=1) | {"N": [1024], "protocols": []}
+    merged = dis.merge_findings([partial, small])
+    assert merged["mixtures_N"] == [256]
+    assert merged["mixtures_other"] == [{"N": [1024], "rows": 1, "agree": 1}]
     one = dis.merge_findings([small])
     assert one["mixtures"] == small["mixtures"] and one["mixtures_other"] == []
 
