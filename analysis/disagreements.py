@@ -91,7 +91,11 @@ def _phi_c_cause(f):
     if matched:
         at = f", N = {', '.join(map(str, f['mixtures_N']))}" if f.get("mixtures_N") else ""
         text += (f"  Mixtures at the paper's R (literal protocol{at}): {len(agree)} of "
-                 f"{len(matched)} rows within 2 errors of the paper's phi_c.")
+                 f"{len(matched)} rows within 2 errors of the paper's phi_c"
+                 + "".join(f"; at N = {', '.join(map(str, o['N'] or []))}"
+                           + (", too few to decide yet" if o["rows"] < MIN_SIZE_RATIOS else "")
+                           + f": {o['agree']} of {o['rows']}" for o in f.get("mixtures_other", []))
+                 + ".")
     # a cause needs several size ratios: a protocol (one set of parameters, none tuned per
     # size ratio) must reach the paper's row at MIN_SIZE_RATIOS of them, at every one it ran
     holds = _protocols_hold(f)
