@@ -170,7 +170,7 @@ def main(argv=None) -> int:
           f"{result['g_plus']:.3g}, rattlers {s['n_rattlers']:.0f} -> {out}/result.json")
     if result["assumed"]:
         print(f"note: no {' or '.join(result['assumed'])} column: the workflow's "
-              + ", ".join({"mass": "disc/sphere masses of unit density",
+              + ", ".join({"mass": "masses sigma^d (unit diameter, unit mass)",
                            "velocity": "zero velocities (no dashpot forces, K = 0)"}[a]
                           for a in result["assumed"]), file=sys.stderr)
     if p["warning"]:

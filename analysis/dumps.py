@@ -13,8 +13,9 @@ A dump written by any other LAMMPS input (``id type x y z radius``, or ``diamete
 taken from the text as written, in double precision, and :attr:`Frame.resolution` records the
 coarsest position digit written (a dump written with LAMMPS' default ``%g`` format keeps six
 significant digits: 1e-4 l_u in a box of side 30, far above the overlaps near jamming).  Its
-dimension is 2 when every z is the same, else 3; a missing mass is the workflow's (a disc or
-sphere of unit density, :func:`analysis.physics.particle_mass`), a missing velocity zero.
+dimension is 2 when every z is the same, else 3; a missing mass is the workflow's (sigma^d:
+a particle of unit diameter has unit mass, :func:`analysis.physics.particle_mass`), a
+missing velocity zero.
 """
 from __future__ import annotations
 

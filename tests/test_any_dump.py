@@ -134,6 +134,15 @@ def test_scaled_positions_and_diameters_in_lammps_default_format(plain):
     assert s["z"] == full["z"] and s["n_backbone"] == full["n_backbone"]
     assert s["mean_overlap"] == pytest.approx(full["mean_overlap"], abs=4 * p["resolution"])
     assert p["warning"] is None and record["assumed"] == ["mass", "velocity"]
+    # the masses filled in are the workflow's: unit diameter, unit mass (m = sigma^2 in 2D:
+    # 1.96 for the large disks, 1 for the small), against LAMMPS' own pi r^2 rho of full.dump
+    from analysis.dumps import frame_data, open_dump
+
+    u = open_dump(plain / "scaled.dump")
+    frame = frame_data(u.trajectory[0], plain / "scaled.dump", trajectory=u.trajectory)
+    assert frame.mass == pytest.approx((2 * frame.radius) ** 2, rel=1e-12)
+    assert sorted(set(np.round(frame.mass, 12))) == [1.0, 1.96]
+    assert s["K"] == 0.0 and full["K"] > 0
 
 
 @pytest.mark.lammps

@@ -31,6 +31,7 @@ last checkpoint.
 from __future__ import annotations
 
 import argparse
+import functools
 import heapq
 import json
 import math
@@ -194,7 +195,9 @@ def load_lengths(relax_t: float, model_path: str | None) -> RelaxationLengths:
     return RelaxationLengths(relax_t, json.loads(Path(model_path).read_text())["model"])
 
 
+@functools.lru_cache(maxsize=None)
 def _table1_phi_c(rho) -> float | None:
+    """Table 1's phi_c at size ratio ``rho`` (None off its grid), read once per size ratio."""
     from analysis.reproduction import reference_table
 
     for row in reference_table("table1-critical-amplitudes"):
