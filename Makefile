@@ -141,7 +141,7 @@ test: $(VENV_STAMP) $(PLUGIN_LIB)
 ## mutants: the mutation check of the tests: every physics mutant of tests/mutants.py must make
 ##          one of its tests fail by an assertion (about 10 minutes); BUILD/mutants/mutants.md
 mutants: $(VENV_STAMP) $(PLUGIN_LIB)
-	$(PY) -m workflow.mutants --out $(BUILD)/mutants
+	$(PY) -m tests.tools.mutants --out $(BUILD)/mutants
 
 ## test-fast: the tests that do not run LAMMPS
 test-fast: $(VENV_STAMP)
@@ -266,7 +266,7 @@ endif
 ##        idle 2-core machine); results in BUILD/bench/bench.md and bench.json
 bench: $(VENV_STAMP) $(PLUGIN_LIB)
 	rm -rf $(BENCH).tmp
-	$(PY) -m workflow.bench --out $(BENCH).tmp --jobs $(JOBS) \
+	$(PY) -m tests.tools.bench --out $(BENCH).tmp --jobs $(JOBS) \
 	  $(if $(wildcard $(BENCH_CAMPAIGN)/rho-*),--campaign $(BENCH_CAMPAIGN)) \
 	  $(if $(wildcard $(BENCH_REFERENCE_CAMPAIGN)/rho-*),--reference-campaign $(BENCH_REFERENCE_CAMPAIGN))
 	rm -rf $(BENCH) && mv $(BENCH).tmp $(BENCH)

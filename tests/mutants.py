@@ -2,7 +2,7 @@
 
 Each mutant replaces one exact text (which must occur exactly once) in one source or template
 file and names the tests that must fail on it by a failed assertion, not by a crash or a
-timeout.  ``workflow/mutants.py`` applies them one at a time in a scratch copy of the project.
+timeout.  ``tests/tools/mutants.py`` applies them one at a time in a scratch copy of the project.
 This file is data, not a test module (pytest collects ``test_*.py`` only).
 """
 from dataclasses import dataclass

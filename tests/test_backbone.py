@@ -13,8 +13,8 @@ import pytest
 
 from analysis.dumps import frame_data, open_dump
 from builders import TINY_RUN, brute_force_backbone, frame_into_lammps
-from workflow.contact_law import contact_law_commands
-from workflow.lammps_session import open_lammps
+from tests.tools.contact_law import contact_law_commands
+from tests.tools.lammps_session import open_lammps
 from workflow.run import run_simulation
 
 pytestmark = pytest.mark.lammps

@@ -3,7 +3,7 @@ import json
 
 import pytest
 
-from workflow.bench import loop_times, main, md_rate
+from tests.tools.bench import loop_times, main, md_rate
 
 pytestmark = pytest.mark.slow
 

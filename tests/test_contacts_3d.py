@@ -382,8 +382,8 @@ def test_random_spheres_against_lammps(tmp_path):
     virial) and the force on every sphere of LAMMPS' pair granular with the template's law,
     on random overlapping spheres moving at random velocities, read back from a dump; then
     the pressure of the non-rattler network against LAMMPS with the rattlers deleted."""
-    from workflow.contact_law import contact_law_commands
-    from workflow.lammps_session import open_lammps
+    from tests.tools.contact_law import contact_law_commands
+    from tests.tools.lammps_session import open_lammps
 
     rng = np.random.default_rng(2024)
     pos, radius, side = _random_spheres(rng)

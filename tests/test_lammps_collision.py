@@ -8,8 +8,8 @@ import math
 import pytest
 
 from analysis.physics import collision_time, disc_mass, restitution
-from workflow.contact_law import PAIRS, contact_law_commands
-from workflow.lammps_session import open_lammps
+from tests.tools.contact_law import PAIRS, contact_law_commands
+from tests.tools.lammps_session import open_lammps
 from workflow.sizes import diameters
 
 pytestmark = pytest.mark.lammps

@@ -7,8 +7,8 @@ import pytest
 from analysis.contacts import contact_forces, contact_statistics, find_contacts
 from analysis.dumps import frame_data, open_dump
 from builders import TINY_RUN, frame_into_lammps
-from workflow.contact_law import contact_law_commands
-from workflow.lammps_session import open_lammps
+from tests.tools.contact_law import contact_law_commands
+from tests.tools.lammps_session import open_lammps
 from workflow.run import RunError, run_simulation
 
 pytestmark = pytest.mark.lammps

@@ -69,3 +69,18 @@ def test_what_make_runs_before_the_environment_uses_the_standard_library(entry):
                if name.split(".")[0] not in ("analysis", "workflow", "__future__")
                and name.split(".")[0] not in sys.stdlib_module_names]
     assert not foreign, foreign
+
+
+def test_nothing_of_the_product_imports_the_developer_tools():
+    """The developer tools (tests.tools) sit above the product: an import of them from
+    analysis/ or workflow/, even inside a function, is an arrow running back up."""
+    from workflow.deps import PACKAGES, TOOLS, imported_names
+
+    found = [f"{package}/{path.name} imports {name}"
+             for package in PACKAGES for path in sorted((ROOT / package).glob("*.py"))
+             for name in imported_names(f"{package}.{path.stem}", path)
+             if name == TOOLS.split(".")[0] or name.startswith(TOOLS.split(".")[0] + ".")]
+    assert not found, found
+    assert (ROOT / TOOLS.replace(".", "/") / "__init__.py").is_file()
+    assert not [p for p in (ROOT / "workflow").glob("*.py")
+                if p.stem in ("bench", "mutants", "contact_law", "lammps_session")]

@@ -15,7 +15,7 @@ import pytest
 from analysis.contacts import contact_forces, elastic_energy, find_contacts
 from analysis.dumps import frame_data, open_dump
 from builders import TINY_RUN
-from workflow.contact_law import contact_law_commands
+from tests.tools.contact_law import contact_law_commands
 from workflow.plugin import ensure_built, plugin_key, plugin_path
 from workflow.run import lammps_executable, mpi_launcher, run_simulation
 

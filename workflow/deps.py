@@ -17,7 +17,7 @@ import ast
 import sys
 from pathlib import Path
 
-__all__ = ["PACKAGES", "LAYERS", "BEFORE_ENVIRONMENT", "module_file", "imported_names",
+__all__ = ["PACKAGES", "TOOLS", "LAYERS", "BEFORE_ENVIRONMENT", "module_file", "imported_names",
            "layer_of", "project_imports", "upward_imports", "import_cycle", "source_files",
            "main"]
 
@@ -25,6 +25,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: The project's own packages; imports of anything else (numpy, MDAnalysis, ...) are not files
 #: of the project.
 PACKAGES = ("analysis", "workflow")
+#: The package of the developer tools, above the product's layers.
+TOOLS = "tests.tools"
 
 
 def module_file(name: str, root: Path = ROOT) -> Path | None:
@@ -58,7 +60,9 @@ def imported_names(name: str, path: Path):
 #: The layers of the house, bottom first: a module may import its own layer and those below,
 #: never one above (tests/test_layers.py).  Physics and file formats; the analysis of one run;
 #: the fits over a campaign; the reports; the pipeline (planning, templates, runs, scans,
-#: cluster jobs); the developer tools (benchmarks, mutants, probes), which use everything.
+#: cluster jobs).  The developer tools (benchmarks, mutants, LAMMPS helpers of the tests) are
+#: outside the product, in :data:`TOOLS`: they may use everything, and nothing of the product
+#: imports them.
 LAYERS = (
     ("physics and formats", ("analysis", "analysis.physics", "analysis.fitting", "analysis.dumps",
                              "workflow", "workflow.files", "workflow.params", "workflow.sizes",
@@ -74,8 +78,6 @@ LAYERS = (
                  "analysis.protocol_report", "analysis.sweep_report", "analysis.disagreements")),
     ("pipeline", ("workflow.render", "workflow.plugin", "workflow.run", "workflow.scan",
                   "workflow.plan", "workflow.cluster", "workflow.status", "workflow.deps")),
-    ("developer tools", ("workflow.bench", "workflow.contact_law", "workflow.lammps_session",
-                         "workflow.mutants")),
 )
 #: The modules Make runs with the system's python3, before the project's environment exists:
 #: they and every project module they import use the standard library only.

@@ -11,9 +11,9 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from .render import inline_stages
+from workflow.render import inline_stages
 
-from .run import TEMPLATE
+from workflow.run import TEMPLATE
 
 __all__ = ["contact_law_commands", "PAIRS"]
 

@@ -1,6 +1,6 @@
 """Benchmarks: the project's settings against naive baselines, side by side in one run.
 
-    python -m workflow.bench --out BENCH_DIR [--campaign CAMPAIGN_DIR] [--jobs 2]
+    python -m tests.tools.bench --out BENCH_DIR [--campaign CAMPAIGN_DIR] [--jobs 2]
 
 Writes BENCH_DIR/bench.json (every number) and BENCH_DIR/bench.md (tables, targets met or
 missed by how much).  Sections:
@@ -43,11 +43,11 @@ from pathlib import Path
 
 import numpy as np
 
-from . import space
-from .files import write_atomic
-from .plugin import ensure_built
-from .provenance import provenance
-from .run import lammps_executable, run_simulation
+from workflow import space
+from workflow.files import write_atomic
+from workflow.plugin import ensure_built
+from workflow.provenance import provenance
+from workflow.run import lammps_executable, run_simulation
 
 __all__ = ["loop_times", "md_rate", "main"]
 
@@ -157,8 +157,8 @@ def _rel(a, b) -> float:
 # ---- 1 + 2: MD throughput and convergence of the relaxation settings -------------------------
 def before_template(out: Path) -> Path:
     """The template with the integration of before the plugin (BEFORE_EDIT), in ``out``."""
-    from .render import inline_stages
-    from .run import TEMPLATE
+    from workflow.render import inline_stages
+    from workflow.run import TEMPLATE
 
     text = inline_stages(TEMPLATE.read_text(), TEMPLATE)  # one file: renders on its own
     if text.count(BEFORE_EDIT[0]) != 1:

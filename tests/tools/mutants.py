@@ -1,6 +1,6 @@
 """Mutation check of the test suite: would the tests notice a broken observable?
 
-    python -m workflow.mutants [--out build/mutants] [--only NAME ...] [--list]
+    python -m tests.tools.mutants [--out build/mutants] [--only NAME ...] [--list]
 
 For every mutant of ``tests/mutants.py`` (a deliberate bug: one exact text of a source or
 template file replaced), in a scratch copy of the project: apply it, run the tests it names,
@@ -23,7 +23,7 @@ from pathlib import Path
 
 __all__ = ["load_mutants", "run_mutants", "main"]
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 #: Seconds a mutant's tests may take; beyond that it counts as not caught (a timeout).
 TIMEOUT = 300
 
