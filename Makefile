@@ -23,11 +23,13 @@ MAKEFLAGS += --no-builtin-rules
 # line (each one used or refused, every value validated, before anything runs), and writes the
 # campaign's rules (its folder, the target lists, one rule per growth, run, scan and report) as
 # a Make file that is included below.  `make help` lists the variables and their values.
-PRESET ?= quick
-BUILD ?= build
-JOBS ?= 2
-RESULTS ?= results
-VENV ?= .venv
+# The defaults of the variables Make needs before it plans (PRESET, BUILD, JOBS, RESULTS, VENV)
+# come from the one table of variables, workflow/params.py; the command line's and the
+# environment's values win.
+$(foreach d,$(shell python3 -m workflow.params make-defaults),$(eval $(subst =, ?= ,$(d))))
+ifeq ($(and $(PRESET),$(BUILD),$(JOBS),$(RESULTS),$(VENV)),)
+$(error python3 -m workflow.params make-defaults gave no defaults for PRESET BUILD JOBS RESULTS VENV)
+endif
 PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.installed
 # the code each product is made by: the entry module and every project module it imports,

@@ -1,4 +1,5 @@
 """Bad input is refused before any compute, with the parameter and its allowed range named."""
+import os
 import subprocess
 import sys
 
@@ -151,3 +152,26 @@ def test_a_box_too_small_for_the_analysis_is_refused():
     validate({"dim": 3, "phi0": 0.3, "phi": 0.84, "N": 64})
     # disks: 16 + 16 of area (pi/4)(16 + 16/1.4^2) = 18.98 / 0.84: side 4.75 > 3
     validate({"phi": 0.84, "N": 32})
+
+
+def test_one_table_of_variables_owns_every_default_the_makefile_uses():
+    """Template parameters and campaign settings are one table (VARIABLES, one Make name
+    each); the Makefile restates none of its own defaults but reads them from the table, and
+    Make ends up with the table's values."""
+    import re
+    import subprocess
+
+    from workflow.params import BEFORE_PLAN, PARAMS, SETTINGS, VARIABLES
+
+    assert set(VARIABLES) == {p.make for p in PARAMS.values()} | set(SETTINGS)
+    assert not set(SETTINGS) & {p.make for p in PARAMS.values()}
+    makefile = (ROOT / "Makefile").read_text()
+    for name in BEFORE_PLAN:
+        assert not re.search(rf"^{name}\s*[?:]?=", makefile, re.M), f"the Makefile sets {name}"
+    probe = " ".join(f"{n}=$({n})" for n in BEFORE_PLAN)
+    out = subprocess.run(["make", "-s", "--no-print-directory", "-f", "Makefile",
+                          "--eval", f"probe-defaults: ; @echo '{probe}'", "probe-defaults"], cwd=ROOT, capture_output=True, text=True,
+                         env={k: v for k, v in os.environ.items()
+                              if k not in BEFORE_PLAN and not k.startswith("MAKE")})
+    assert out.stdout.strip().splitlines()[-1] == " ".join(
+        f"{n}={SETTINGS[n].default}" for n in BEFORE_PLAN), out.stderr

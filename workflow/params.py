@@ -22,7 +22,8 @@ from analysis.physics import RDF_XI_MAX, collision_time, particle_mass
 from .sizes import (CONTINUOUS, DISTRIBUTIONS, UNIFORM_R_MAX, UNITS, box_side, diameters,
                     dispersity, unit_of)
 
-__all__ = ["Param", "PARAMS", "LEVELS", "SET_BY_WORKFLOW", "ParameterError", "validate",
+__all__ = ["Variable", "VARIABLES", "PARAMS", "SETTINGS", "PER_RHO", "ALL_RHOS", "MODES",
+           "BEFORE_PLAN", "LEVELS", "SET_BY_WORKFLOW", "ParameterError", "validate",
            "load_preset", "parse_value", "time_step", "growth_steps"]
 
 
@@ -41,41 +42,97 @@ class ParameterError(ValueError):
 
 
 @dataclass(frozen=True)
-class Param:
-    """One template parameter.
+class Variable:
+    """One variable of the workflow, as Make and the template know it: a template parameter
+    (``name``, the LAMMPS variable of the banner of ``inputs/jamming2d.lmp``) or a campaign
+    setting (``name`` None: a variable of the plan, the Makefile or the cluster tools).
 
-    name: LAMMPS variable in the template banner; make: the Make variable that sets it;
-    kind: int or float; lo/hi: bounds; lo_open/hi_open: whether a bound is excluded.
+    make: the Make variable that sets it; kind: int, float, "floats" (numbers), "ints", str (a
+    file name), "word" (a name), "path", "text", or a tuple of allowed words; default: a
+    template parameter's value, a setting's text; lo/hi: bounds (excluded when lo_open/hi_open);
+    goals: the goals that use a setting (None: every campaign goal; "any": every goal; "run":
+    the goals that run something; "file": a file target); modes: the BRANCH modes that use it
+    (None: all).
     """
 
-    name: str
     make: str
-    kind: object  # int, float, "floats" (a list), str, or a tuple of allowed words
+    kind: object
     default: object
-    lo: float
-    hi: float
     doc: str
+    lo: float = 0.0
+    hi: float = 1e300
     lo_open: bool = False
     hi_open: bool = False
+    name: str | None = None
+    goals: object = None
+    modes: tuple | None = None
 
     def range_text(self) -> str:
+        """The allowed values, as the error messages and make help print them."""
         if isinstance(self.kind, tuple):
             return "one of " + ", ".join(self.kind)
         if self.kind is str:
             return "a file name without spaces, or none"
+        if self.kind in ("word", "path", "text"):
+            return "a " + self.kind
+        if self.lo <= -1e300:
+            return "numbers"
+        hi = "inf" if self.hi >= 1e300 else f"{self.hi:g}"
         left = "(" if self.lo_open else "["
-        right = ")" if self.hi_open else "]"
-        return f"{left}{self.lo:g}, {self.hi:g}{right}"
+        right = ")" if self.hi_open or self.hi >= 1e300 else "]"
+        return f"{left}{self.lo:g}, {hi}{right}"
 
     def in_range(self, value) -> bool:
         above = value > self.lo if self.lo_open else value >= self.lo
         below = value < self.hi if self.hi_open else value <= self.hi
         return above and below
 
+    def check(self, text: str) -> str | None:
+        """A setting's error message for the text ``text`` (None when fine)."""
+        if isinstance(self.kind, tuple):
+            return None if text in self.kind else \
+                f"{self.make} = {text!r}: allowed values are {', '.join(self.kind)}"
+        if self.kind == "text":
+            return None
+        if self.kind in ("word", "path"):
+            if any(c.isspace() for c in text) or "'" in text or '"' in text:
+                return f"{self.make} = {text!r}: no spaces or quotes ({self.doc})"
+            if self.kind == "word" and "/" in text:
+                return f"{self.make} = {text!r}: a name, not a path ({self.doc})"
+            if self.kind == "path" and not text:
+                return f"{self.make} is empty: {self.doc}"
+            return None
+        words = text.split()
+        if self.kind in (float, int) and len(words) != 1:
+            return f"{self.make} = {text!r}: one number, {self.range_text()} ({self.doc})"
+        for word in words:
+            try:
+                value = float(word)
+            except ValueError:
+                return f"{self.make} = {text!r} is not a number: {self.doc}, {self.range_text()}"
+            if self.kind in (int, "ints") and value != int(value):
+                return f"{self.make} = {text!r} must be an integer, {self.range_text()} ({self.doc})"
+            if not self.in_range(value):
+                return f"{self.make} = {word} is outside the allowed range {self.range_text()}: {self.doc}"
+        return None
 
-_P = Param
-#: The template's parameters, in banner order.  Defaults equal the template's own.
-PARAMS: dict[str, Param] = {p.name: p for p in [
+
+def _P(name, make, kind, default, lo, hi, doc, **more) -> Variable:
+    """A template parameter: the LAMMPS variable ``name``, set by the Make variable ``make``."""
+    return Variable(make, kind, default, doc, lo, hi, name=name, **more)
+
+
+def _S(make, kind, default, doc, **more) -> Variable:
+    """A campaign setting (default: its text)."""
+    return Variable(make, kind, default, doc, **more)
+
+
+#: The paper's seven size ratios (each has its make target rho-R).
+ALL_RHOS = ("1.2", "1.4", "1.6", "1.8", "2.0", "2.2", "2.4")
+#: The branching modes of a campaign (BRANCH).
+MODES = ("no", "yes", "scan")
+_VARIABLES = [
+    # ---- the template's parameters, in banner order; defaults equal the template's own
     _P("rho", "RHO", float, 1.4, 1.0, 10.0, "size ratio sigma_L/sigma_S"),
     _P("phi", "PHI", float, 0.85, 0.0, 1.0, "target area fraction after growth",
        lo_open=True, hi_open=True),
@@ -151,7 +208,88 @@ PARAMS: dict[str, Param] = {p.name: p for p in [
        "LAMMPS' timing breakdown after every MD run (profiling)"),
     _P("plugin", "PLUGIN", str, "none", 0, 0,
        "the pair_style disk/hooke library, needed by PAIR=disk (set by the workflow)"),
-]}
+    # ---- the campaign's settings
+    _S("PRESET", "word", "quick", "preset file inputs/presets/<name>.mk"),
+    _S("BUILD", "path", "build", "output folder", goals="any"),
+    _S("JOBS", int, "2", "runs at once (make -j)", lo=1, goals="any"),
+    _S("VENV", "path", ".venv", "the project's virtual environment", goals="any"),
+    _S("BRANCH", MODES, "no", "no (one growth per run, as in the paper), yes (branches of one "
+       "growth) or scan (phi_c per packing by bisection over branches)"),
+    _S("RHOS", "floats", " ".join(ALL_RHOS), "size ratios of the campaign", lo=1.0, hi=10.0),
+    # the values of PHIS and SEEDS are checked as PHI and SEED of every run (workflow.params)
+    _S("PHIS", "floats", "", "target area fractions", lo=-1e300, modes=("no", "yes")),
+    _S("SEEDS", "ints", "", "insertion seeds of a campaign", lo=-1e300),
+    _S("SWEEP", "text", "", "swept parameters, e.g. \"N=256,1024 GR=1e-2,1e-3\" (the product)"),
+    _S("SCAN_STEP", float, "2.5e-4", "grid step of a scan's branches", lo=0.0, lo_open=True,
+       hi=0.1, modes=("scan",)),
+    _S("SCAN_FAR", "floats", "0.01 0.02 0.04", "offsets above the scan window of its far "
+       "branches", lo=0.0, lo_open=True, hi=0.5, modes=("scan",)),
+    _S("SCAN_OFFSETS", "ints", "1 3 7 15", "grid steps above phi_c relaxed by a scan", lo=0,
+       hi=10_000, modes=("scan",)),
+    _S("SCAN_WAYS", int, "1", "branches a scan relaxes per round, side by side on a cluster "
+       "(the bracket shrinks by SCAN_WAYS + 1 per round; 1: bisection)", lo=1, hi=64,
+       modes=("scan",)),
+    _S("SCAN_ROUND", int, "0", "a cluster task's round of its scan (make SCAN.json "
+       "SCAN_ROUND=R SCAN_TASK=K relaxes one branch; 0: the whole scan)", lo=0, hi=10_000,
+       goals="file", modes=("scan",)),
+    _S("SCAN_TASK", int, "0", "a cluster task's branch within its round (with SCAN_ROUND)",
+       lo=0, hi=10_000, goals="file", modes=("scan",)),
+    _S("GBIN", float, "1e-3", "bin width of g(xi)", lo=0.0, lo_open=True, hi=0.1, goals="run"),
+    _S("NP", int, "1", "MPI ranks per LAMMPS run (estimate and slurm choose their own)", lo=1,
+       hi=100_000, goals="run"),
+    _S("VERBOSE", ("no", "yes"), "no", "yes: progress bars over the frames of each analysis",
+       goals="run"),
+    _S("KEEP_GOING", ("yes", "no"), "yes", "yes: a failed run is recorded and the campaign "
+       "goes on", goals="run"),
+    _S("RESULTS", "path", "results", "folder of the committed results: make report copies the "
+       "preset's own campaign's report to RESULTS/<preset>/ (any campaign's if RESULTS is given)",
+       goals={"report", "sweep"}),
+    _S("RELAX_T", float, "1000", "relaxation length assumed per run by estimate and slurm "
+       "[t_u]", lo=0.0, lo_open=True, goals={"estimate", "slurm"}),
+    _S("CORES_PER_NODE", int, "32", "cores of one cluster node", lo=1, hi=100_000,
+       goals={"estimate", "slurm"}),
+    _S("CORES", int, "64", "cores of the allocation that estimate gives the wall time for",
+       lo=1, hi=10_000_000, goals={"estimate", "slurm"}),
+    _S("MAX_WALL_HOURS", float, "48", "longest wall time of a cluster job [h]", lo=0.0,
+       lo_open=True, goals={"slurm"}),
+    _S("PARTITION", "word", "", "SLURM partition (empty: the cluster's default)",
+       goals={"slurm"}),
+    _S("ACCOUNT", "word", "", "SLURM account charged (empty: the cluster's default)",
+       goals={"slurm"}),
+    _S("SLURM_SETUP", "text", "", "shell commands every job runs before make (e.g. "
+       "\"module load gcc/12; source $HOME/env.sh\")", goals={"slurm"}),
+    _S("LENGTH_CAMPAIGNS", "text", "", "the campaign folders whose scans make relaxation-lengths "
+       "measures (default: every campaign in BUILD)", goals={"relaxation-lengths"}),
+    _S("RELAX_MODEL", "text", "", "model.json of the measured relaxation lengths that "
+       "estimate and slurm use instead of RELAX_T (default: results/relaxation/model.json; none: "
+       "RELAX_T)",
+       goals={"estimate", "slurm"}),
+    _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
+       goals={"estimate", "slurm"}),
+    _S("DUMP", "path", "", "a LAMMPS text dump for make analyse (id, positions, radius or "
+       "diameter)", goals={"analyse"}),
+    _S("FRAME", int, "-1", "the frame of DUMP that make analyse reads (-1: the last)",
+       lo=-1e9, hi=1e9, goals={"analyse"}),
+    _S("BENCH_CAMPAIGN", "text", "", "the campaign whose cost make bench accounts",
+       goals={"bench"}),
+    _S("BENCH_REFERENCE_CAMPAIGN", "text", "", "the same campaign made with PAIR=granular",
+       goals={"bench"}),
+]
+#: The one table of the workflow's variables, by Make name: it drives validation, the banner
+#: and PARAMETERS checks of the template, make help, the plan and the Makefile's own defaults.
+VARIABLES: dict[str, Variable] = {v.make: v for v in _VARIABLES}
+assert len(VARIABLES) == len(_VARIABLES), "a Make name twice in the table of variables"
+#: The template's parameters by LAMMPS name, in banner order.
+PARAMS: dict[str, Variable] = {v.name: v for v in _VARIABLES if v.name}
+#: The campaign's settings (the variables that are not template parameters), by Make name.
+SETTINGS: dict[str, Variable] = {v.make: v for v in _VARIABLES if not v.name}
+#: Per-size-ratio lists: PHIS_<rho>, SEEDS_<rho>, SCAN_<rho> ("lo hi", the scan window).
+PER_RHO = {"PHIS": SETTINGS["PHIS"], "SEEDS": SETTINGS["SEEDS"],
+           "SCAN": _S("SCAN", "floats", "", "the scan window \"lo hi\" of one size ratio",
+                      lo=0.0, lo_open=True, hi=1.0, modes=("scan",))}
+#: The settings the Makefile needs before it plans (it reads their defaults from here:
+#: ``python3 -m workflow.params make-defaults``).
+BEFORE_PLAN = ("PRESET", "BUILD", "JOBS", "RESULTS", "VENV")
 
 
 #: Parameters that name the levels of a campaign folder (RHOS x PHIS x SEEDS), not its key.
@@ -191,7 +329,7 @@ def growth_steps(p: dict) -> int:
     return math.ceil(t_grow / time_step(p))
 
 
-def parse_value(param: Param, text):
+def parse_value(param: Variable, text):
     """Convert ``text`` to the parameter's type, or raise ParameterError naming it."""
     if isinstance(param.kind, tuple):
         if str(text) not in param.kind:
@@ -408,9 +546,18 @@ def load_preset(path, check_other=None) -> dict:
     return out
 
 
-if __name__ == "__main__":
-    import sys
-
-    for path in sys.argv[1:]:
+def main(argv=None) -> int:
+    """``make-defaults``: the defaults of :data:`BEFORE_PLAN`, as NAME=value words, for the
+    Makefile; else check the preset files given."""
+    args = sys.argv[1:] if argv is None else argv
+    if args[:1] == ["make-defaults"]:
+        print(" ".join(f"{name}={SETTINGS[name].default}" for name in BEFORE_PLAN))
+        return 0
+    for path in args:
         load_preset(path)
         print(f"{path}: ok")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -5,8 +5,8 @@
 
 Make calls ``mk`` before it reads any rule, with the variables given on its command line.
 The value of a variable is, in this order, the command line's, the preset's
-(``inputs/presets/<name>.mk``), the default (workflow.params for the template's parameters,
-:data:`SETTINGS` for the others).  A size ratio's own lists (``PHIS_1.4``, ``SEEDS_1.4``,
+(``inputs/presets/<name>.mk``), the default (the one table of variables,
+:data:`workflow.params.VARIABLES`: the template's parameters and the campaign's settings).  A size ratio's own lists (``PHIS_1.4``, ``SEEDS_1.4``,
 ``SCAN_1.4``) win over the general ones (``PHIS``, ``SEEDS``, ``SCAN_*``) from the same
 source, and any list given on the command line wins over the preset's.
 
@@ -39,15 +39,14 @@ from pathlib import Path
 
 from . import plugin as plugin_lib
 from . import space
-from .params import (LEVELS, PARAMS, PHI0_MAX_3D, SET_BY_WORKFLOW, ParameterError, load_preset,
+from .params import (ALL_RHOS, LEVELS, MODES, PARAMS, PER_RHO, PHI0_MAX_3D, SET_BY_WORKFLOW,
+                     SETTINGS, ParameterError, Variable, load_preset,
                      parse_value, validate)
 from .render import TEMPLATE, _fmt, template_files
 
 __all__ = ["SETTINGS", "ALL_RHOS", "Campaign", "plan", "write_mk", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The paper's seven size ratios (each has its make target rho-R).
-ALL_RHOS = ("1.2", "1.4", "1.6", "1.8", "2.0", "2.2", "2.4")
 #: Goals that plan and run a campaign (a file target below BUILD counts as one too).
 CAMPAIGN_GOALS = {"all", "rhos", "campaign", "table1", "table2", "figures", "report", "sweep",
                   "status", "estimate", "slurm", "print-campaign", "clean-campaign",
@@ -64,7 +63,6 @@ RUN_GOALS = CAMPAIGN_GOALS - {"status", "estimate", "slurm", "print-campaign", "
 #: Goals that take the campaign's list of size ratios RHOS.
 RHOS_GOALS = {"rhos", "campaign", "table1", "table2", "figures", "report", "sweep", "status",
               "estimate", "slurm", "report-so-far"}
-MODES = ("no", "yes", "scan")
 #: The settings the Makefile's own rules use (the others reach Make through the plan's rules).
 MK_SETTINGS = ("NP", "GBIN", "RESULTS", "RELAX_T", "CORES", "CORES_PER_NODE", "MAX_WALL_HOURS",
                "PARTITION", "ACCOUNT", "SLURM_SETUP", "BENCH_JSON", "BENCH_CAMPAIGN",
@@ -72,138 +70,6 @@ MK_SETTINGS = ("NP", "GBIN", "RESULTS", "RELAX_T", "CORES", "CORES_PER_NODE", "M
 _RHO_LIST = re.compile(r"^(PHIS|SEEDS|SCAN)_([0-9]+\.[0-9]+)$")
 
 
-@dataclass(frozen=True)
-class Setting:
-    """A Make variable that is not a template parameter.
-
-    kind: float, int, "floats", "ints", a tuple of words, or "text"; lo/hi: bounds (lo
-    excluded when lo_open); goals: the goals that use it (None: every campaign goal; "any":
-    every goal); modes: the BRANCH modes that use it (None: all).
-    """
-
-    make: str
-    kind: object
-    default: str
-    doc: str
-    lo: float = 0.0
-    hi: float = 1e300
-    lo_open: bool = False
-    goals: object = None
-    modes: tuple | None = None
-
-    def check(self, text: str) -> str | None:
-        """An error message for a bad value (None when fine)."""
-        if isinstance(self.kind, tuple):
-            return None if text in self.kind else \
-                f"{self.make} = {text!r}: allowed values are {', '.join(self.kind)}"
-        if self.kind == "text":
-            return None
-        if self.kind in ("word", "path"):
-            if any(c.isspace() for c in text) or "'" in text or '"' in text:
-                return f"{self.make} = {text!r}: no spaces or quotes ({self.doc})"
-            if self.kind == "word" and "/" in text:
-                return f"{self.make} = {text!r}: a name, not a path ({self.doc})"
-            if self.kind == "path" and not text:
-                return f"{self.make} is empty: {self.doc}"
-            return None
-        words = text.split()
-        if self.kind in (float, int) and len(words) != 1:
-            return f"{self.make} = {text!r}: one number, {self.range_text()} ({self.doc})"
-        for word in words:
-            try:
-                value = float(word)
-            except ValueError:
-                return f"{self.make} = {text!r} is not a number: {self.doc}, {self.range_text()}"
-            if self.kind in (int, "ints") and value != int(value):
-                return f"{self.make} = {text!r} must be an integer, {self.range_text()} ({self.doc})"
-            if not ((value > self.lo) if self.lo_open else (value >= self.lo)) or value > self.hi:
-                return f"{self.make} = {word} is outside the allowed range {self.range_text()}: {self.doc}"
-        return None
-
-    def range_text(self) -> str:
-        if isinstance(self.kind, tuple):
-            return "one of " + ", ".join(self.kind)
-        if self.kind in ("word", "path", "text"):
-            return "a " + self.kind
-        if self.lo <= -1e300:
-            return "numbers"
-        hi = "inf" if self.hi >= 1e300 else f"{self.hi:g}"
-        return f"{'(' if self.lo_open else '['}{self.lo:g}, {hi}{')' if self.hi >= 1e300 else ']'}"
-
-
-_S = Setting
-#: The campaign's variables besides the template's parameters.
-SETTINGS: dict[str, Setting] = {s.make: s for s in [
-    _S("PRESET", "word", "quick", "preset file inputs/presets/<name>.mk"),
-    _S("BUILD", "path", "build", "output folder", goals="any"),
-    _S("JOBS", int, "2", "runs at once (make -j)", lo=1, goals="any"),
-    _S("VENV", "path", ".venv", "the project's virtual environment", goals="any"),
-    _S("BRANCH", MODES, "no", "no (one growth per run, as in the paper), yes (branches of one "
-       "growth) or scan (phi_c per packing by bisection over branches)"),
-    _S("RHOS", "floats", " ".join(ALL_RHOS), "size ratios of the campaign", lo=1.0, hi=10.0),
-    # the values of PHIS and SEEDS are checked as PHI and SEED of every run (workflow.params)
-    _S("PHIS", "floats", "", "target area fractions", lo=-1e300, modes=("no", "yes")),
-    _S("SEEDS", "ints", "", "insertion seeds of a campaign", lo=-1e300),
-    _S("SWEEP", "text", "", "swept parameters, e.g. \"N=256,1024 GR=1e-2,1e-3\" (the product)"),
-    _S("SCAN_STEP", float, "2.5e-4", "grid step of a scan's branches", lo=0.0, lo_open=True,
-       hi=0.1, modes=("scan",)),
-    _S("SCAN_FAR", "floats", "0.01 0.02 0.04", "offsets above the scan window of its far "
-       "branches", lo=0.0, lo_open=True, hi=0.5, modes=("scan",)),
-    _S("SCAN_OFFSETS", "ints", "1 3 7 15", "grid steps above phi_c relaxed by a scan", lo=0,
-       hi=10_000, modes=("scan",)),
-    _S("SCAN_WAYS", int, "1", "branches a scan relaxes per round, side by side on a cluster "
-       "(the bracket shrinks by SCAN_WAYS + 1 per round; 1: bisection)", lo=1, hi=64,
-       modes=("scan",)),
-    _S("SCAN_ROUND", int, "0", "a cluster task's round of its scan (make SCAN.json "
-       "SCAN_ROUND=R SCAN_TASK=K relaxes one branch; 0: the whole scan)", lo=0, hi=10_000,
-       goals="file", modes=("scan",)),
-    _S("SCAN_TASK", int, "0", "a cluster task's branch within its round (with SCAN_ROUND)",
-       lo=0, hi=10_000, goals="file", modes=("scan",)),
-    _S("GBIN", float, "1e-3", "bin width of g(xi)", lo=0.0, lo_open=True, hi=0.1, goals="run"),
-    _S("NP", int, "1", "MPI ranks per LAMMPS run (estimate and slurm choose their own)", lo=1,
-       hi=100_000, goals="run"),
-    _S("VERBOSE", ("no", "yes"), "no", "yes: progress bars over the frames of each analysis",
-       goals="run"),
-    _S("KEEP_GOING", ("yes", "no"), "yes", "yes: a failed run is recorded and the campaign "
-       "goes on", goals="run"),
-    _S("RESULTS", "path", "results", "folder of the committed results: make report copies the "
-       "preset's own campaign's report to RESULTS/<preset>/ (any campaign's if RESULTS is given)",
-       goals={"report", "sweep"}),
-    _S("RELAX_T", float, "1000", "relaxation length assumed per run by estimate and slurm "
-       "[t_u]", lo=0.0, lo_open=True, goals={"estimate", "slurm"}),
-    _S("CORES_PER_NODE", int, "32", "cores of one cluster node", lo=1, hi=100_000,
-       goals={"estimate", "slurm"}),
-    _S("CORES", int, "64", "cores of the allocation that estimate gives the wall time for",
-       lo=1, hi=10_000_000, goals={"estimate", "slurm"}),
-    _S("MAX_WALL_HOURS", float, "48", "longest wall time of a cluster job [h]", lo=0.0,
-       lo_open=True, goals={"slurm"}),
-    _S("PARTITION", "word", "", "SLURM partition (empty: the cluster's default)",
-       goals={"slurm"}),
-    _S("ACCOUNT", "word", "", "SLURM account charged (empty: the cluster's default)",
-       goals={"slurm"}),
-    _S("SLURM_SETUP", "text", "", "shell commands every job runs before make (e.g. "
-       "\"module load gcc/12; source $HOME/env.sh\")", goals={"slurm"}),
-    _S("LENGTH_CAMPAIGNS", "text", "", "the campaign folders whose scans make relaxation-lengths "
-       "measures (default: every campaign in BUILD)", goals={"relaxation-lengths"}),
-    _S("RELAX_MODEL", "text", "", "model.json of the measured relaxation lengths that "
-       "estimate and slurm use instead of RELAX_T (default: results/relaxation/model.json; none: "
-       "RELAX_T)",
-       goals={"estimate", "slurm"}),
-    _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
-       goals={"estimate", "slurm"}),
-    _S("DUMP", "path", "", "a LAMMPS text dump for make analyse (id, positions, radius or "
-       "diameter)", goals={"analyse"}),
-    _S("FRAME", int, "-1", "the frame of DUMP that make analyse reads (-1: the last)",
-       lo=-1e9, hi=1e9, goals={"analyse"}),
-    _S("BENCH_CAMPAIGN", "text", "", "the campaign whose cost make bench accounts",
-       goals={"bench"}),
-    _S("BENCH_REFERENCE_CAMPAIGN", "text", "", "the same campaign made with PAIR=granular",
-       goals={"bench"}),
-]}
-#: Per-size-ratio lists: PHIS_<rho>, SEEDS_<rho>, SCAN_<rho> ("lo hi", the scan window).
-PER_RHO = {"PHIS": SETTINGS["PHIS"], "SEEDS": SETTINGS["SEEDS"],
-           "SCAN": _S("SCAN", "floats", "", "the scan window \"lo hi\" of one size ratio",
-                      lo=0.0, lo_open=True, hi=1.0, modes=("scan",))}
 #: Template parameters a campaign sets (the others are the runner's or name the folders).
 SIM_PARAMS = [p for p in PARAMS.values() if p.name not in LEVELS + SET_BY_WORKFLOW]
 _BY_MAKE = {p.make: p for p in PARAMS.values()}
@@ -302,7 +168,7 @@ class Campaign:
         return lines
 
 
-def _setting_of(name: str) -> Setting | None:
+def _setting_of(name: str) -> Variable | None:
     rho_list = _RHO_LIST.match(name)
     return PER_RHO[rho_list.group(1)] if rho_list else SETTINGS.get(name)
 
