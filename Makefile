@@ -67,7 +67,6 @@ endif
 MAKEFLAGS += -j$(JOBS)
 RESULTS_DIR := $(RESULTS)/$(PRESET)
 PAPER := $(firstword $(PAPER_DIRS))
-FIGURES := fig1_phi_c fig2_scaling fig3_relaxation fig4_tau_beta
 
 .PHONY: all help venv test test-fast analyse relaxation-lengths clean-campaign rhos FORCE campaign table1 table2 figures \
   report sweep status bench estimate slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))

@@ -16,6 +16,7 @@ import numpy as np  # noqa: E402
 
 from .critical import TAIL_CHI  # noqa: E402
 from .reproduction import reference_table  # noqa: E402
+from workflow.space import PAPER_FIGURES  # noqa: E402
 
 MARKERS = {"1.2": "o", "1.4": "s", "1.6": "^", "1.8": "v", "2.0": "D", "2.2": "<", "2.4": ">"}
 
@@ -39,7 +40,7 @@ def fig1(fits, out):
     ax.set_ylabel("phi_c")
     ax.legend(fontsize=8)
     ax.set_title("Fig. 1: critical area fraction")
-    _save(fig, out / "fig1_phi_c.png")
+    _save(fig, out / PAPER_FIGURES["fig1"])
 
 
 def fig2(fits, out):
@@ -71,7 +72,7 @@ def fig2(fits, out):
         ax.set_ylabel(label)
         ax.legend(fontsize=6)
     fig.suptitle("Fig. 2: critical scaling against the mean overlap")
-    _save(fig, out / "fig2_scaling.png")
+    _save(fig, out / PAPER_FIGURES["fig2"])
 
 
 def fig3(fits, out):
@@ -106,7 +107,7 @@ def fig3(fits, out):
     b.set_xlabel("t [t_u]")
     b.set_ylabel("chi(t) / C_L")
     b.set_title(f"(b) long-time tail, Eq. (12) fits (lines) where chi < {TAIL_CHI:g}")
-    _save(fig, out / "fig3_relaxation.png")
+    _save(fig, out / PAPER_FIGURES["fig3"])
 
 
 def fig4(fits, out):
@@ -129,10 +130,12 @@ def fig4(fits, out):
         ax.set_xlabel("<delta>")
         ax.set_ylabel(par)
     fig.suptitle("Fig. 4: relaxation time and stretching exponent")
-    _save(fig, out / "fig4_tau_beta.png")
+    _save(fig, out / PAPER_FIGURES["fig4"])
 
 
+#: One function per figure of workflow.space.PAPER_FIGURES.
 FIGURES = {"fig1": fig1, "fig2": fig2, "fig3": fig3, "fig4": fig4}
+assert set(FIGURES) == set(PAPER_FIGURES)
 
 
 def main(argv=None) -> int:

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from workflow.files import write_atomic
+from workflow.space import PAPER_FIGURES
 
 from .compare import FLAG_SIGMAS
 from .critical import size_dispersity
@@ -198,8 +199,9 @@ def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") 
                   "near phi_c (the peak then sits in one bin), which flattens g_+(<delta>).", ""]
     if disagreements:
         lines += [disagreements.strip(), ""]
-    lines += ["## Figures", "", "![Fig. 1](fig1_phi_c.png)", "", "![Fig. 2](fig2_scaling.png)", "",
-              "![Fig. 3](fig3_relaxation.png)", "", "![Fig. 4](fig4_tau_beta.png)", ""]
+    lines += ["## Figures", ""]
+    for key, name in PAPER_FIGURES.items():
+        lines += [f"![Fig. {key.removeprefix('fig')}]({name})", ""]
     if dim == 2:  # disk literature and the paper's 2D table: a 3D report has its own section
         lines += _literature_2d(per_rho, fits)
     lines += ["## Settings", "", "```", settings.strip(), "```", ""]

@@ -677,6 +677,8 @@ def write_mk(campaign: Campaign) -> Path:
     out += [f"{name} := {' '.join(items)}" for name, items in lists.items()]
     out += [f"CAMPAIGN_RESULTS := {' '.join(all_results)}",
             f"PAPER_DIRS := {' '.join(fits)}",
+            # the paper's figures of every paper folder (workflow.space.PAPER_FIGURES)
+            "FIGURES := " + " ".join(Path(f).stem for f in space.PAPER_FIGURES.values()),
             # the papers whose report has the table of disagreements with the paper
             f"PAPERS_AGAINST_PAPER := {' '.join(against)}"]
     out += [f"REPORTS_{rho} := {' '.join(reports[rho])}" for rho in c.rhos]

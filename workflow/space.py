@@ -30,7 +30,7 @@ from pathlib import Path
 from .files import write_atomic
 from .params import PARAMS, parse_value
 
-__all__ = ["RUN_FILES", "CAMPAIGN_FILES", "campaign_file", "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word",
+__all__ = ["RUN_FILES", "CAMPAIGN_FILES", "PAPER_FIGURES", "campaign_file", "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word",
            "point_words", "run_dir", "run_dir_below", "growth_dir", "scan_file", "report_dir", "paper_dir",
            "restart_file", "parse", "scan_runs", "read_scan", "write_scan", "read_run", "write_run",
            "RUN_SCHEMA", "SCAN_SCHEMA", "find", "write_result", "read_result",
@@ -41,6 +41,12 @@ __all__ = ["RUN_FILES", "CAMPAIGN_FILES", "campaign_file", "RESULT_SCHEMA", "Res
 #: the sweep report of the runs finished so far, and the SLURM job scripts.
 CAMPAIGN_FILES = {"config": "config.txt", "analysis": "analysis.txt", "scan": "scan.txt",
                   "sweep": "sweep/report.md", "so_far": "sweep-so-far", "slurm": "slurm"}
+
+
+#: The paper's figures in the paper folder of every sweep point (analysis.figures draws them;
+#: the reproduction report shows them; Make's FIGURES lists them): key -> file name.
+PAPER_FIGURES = {"fig1": "fig1_phi_c.png", "fig2": "fig2_scaling.png",
+                 "fig3": "fig3_relaxation.png", "fig4": "fig4_tau_beta.png"}
 
 
 def campaign_file(campaign, what: str) -> Path:
