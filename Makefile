@@ -71,8 +71,10 @@ PAPER := $(firstword $(PAPER_DIRS))
 .PHONY: all help venv test test-fast analyse relaxation-lengths clean-campaign rhos FORCE campaign table1 table2 figures \
   report sweep status bench estimate slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
 
-## all (plain make): the per-size-ratio report of RHO (the preset's)
+## all (plain make): the per-size-ratio report of RHO (the preset's; of its first FIRST_SEEDS
+##      seeds, a first report in minutes)
 all: $(addprefix rho-,$(PLAN_RHOS))
+	@$(if $(FIRST_REPORT_NOTE),echo "make: $(FIRST_REPORT_NOTE)",:)
 
 ## rho-R: simulate, analyse and report size ratio R (1.2 ... 2.4): one report per sweep point
 ## rhos: the per-size-ratio reports of all RHOS

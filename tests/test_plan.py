@@ -324,3 +324,23 @@ def test_make_analyse_takes_its_dump_and_the_contact_law_and_nothing_of_a_campai
         _plan("quick", {"DUMP": "some.dump", "N": "64"}, goals=("analyse",))
     with pytest.raises(ParameterError, match="DUMP is not used by make report"):
         _plan("quick", {"DUMP": "some.dump"}, goals=("report",))
+
+
+def test_plain_make_runs_the_first_seeds_of_the_campaign_that_make_report_completes(tmp_path):
+    """FIRST_SEEDS (the quick preset: 2): plain make plans the first seeds of RHO only, in the
+    same campaign folder and the same run folders as make report, which plans them all; other
+    goals refuse FIRST_SEEDS, and 0 plans every seed."""
+    write_mk = __import__("workflow.plan", fromlist=["write_mk"]).write_mk
+    first = _plan("quick", {}, goals=("all",), build=str(tmp_path))
+    full = _plan("quick", {}, goals=("report",), build=str(tmp_path))
+    assert first.seeds["1.4"] == ["1", "2"] and full.seeds["1.4"] == ["1", "2", "3"]
+    assert first.folder == full.folder and first.group("1.4") == full.group("1.4")
+    first_mk, full_mk = Path(write_mk(first)).read_text(), Path(write_mk(full)).read_text()
+    scans = [space.scan_file(first.folder, "1.4", s, first.group("1.4")) for s in ("1", "2", "3")]
+    assert all(f"{s}:" in full_mk for s in scans)
+    assert all(f"{s}:" in first_mk for s in scans[:2]) and f"{scans[2]}:" not in first_mk
+    assert "first 2 seed(s)" in first_mk and "FIRST_REPORT_NOTE := \n" in full_mk
+    assert _plan("quick", {"FIRST_SEEDS": "0"}, goals=("all",), build=str(tmp_path)).seeds["1.4"] \
+        == ["1", "2", "3"]
+    with pytest.raises(ParameterError, match="FIRST_SEEDS is not used by make rho-1.4"):
+        _plan("quick", {"FIRST_SEEDS": "1"}, goals=("rho-1.4",), build=str(tmp_path))

@@ -219,6 +219,9 @@ _VARIABLES = [
     # the values of PHIS and SEEDS are checked as PHI and SEED of every run (workflow.params)
     _S("PHIS", "floats", "", "target area fractions", lo=-1e300, modes=("no", "yes")),
     _S("SEEDS", "ints", "", "insertion seeds of a campaign", lo=-1e300),
+    _S("FIRST_SEEDS", int, "0", "plain make (goal all) runs only the first this many seeds of "
+       "each size ratio, for a first report within minutes; make report, rho-R and campaign "
+       "run them all (0: all)", lo=0, hi=10_000, goals={"all"}),
     _S("SWEEP", "text", "", "swept parameters, e.g. \"N=256,1024 GR=1e-2,1e-3\" (the product)"),
     _S("SCAN_STEP", float, "2.5e-4", "grid step of a scan's branches", lo=0.0, lo_open=True,
        hi=0.1, modes=("scan",)),

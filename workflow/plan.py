@@ -118,6 +118,7 @@ class Campaign:
     key: str = ""
     as_given: dict = None  # {template name: text} as the preset or command line wrote it
     parts: list = None   # [(point, its RHOS or None)] of every part's product (None: no sweep)
+    first_seeds: int = 0  # plain make with FIRST_SEEDS: the seeds run of each size ratio
 
     @property
     def folder(self) -> str:
@@ -497,6 +498,11 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
                 errors.append(f"seeds of rho = {rho} repeat a value: {' '.join(seeds[rho])}")
         except ValueError:
             pass  # validate names the seed that is not an integer
+    first = int(setting("FIRST_SEEDS") or 0) if goals == ["all"] else 0
+    if first and any(len(s) > first for s in seeds.values()):
+        seeds = {rho: s[:first] for rho, s in seeds.items()}  # plain make: a first report
+    else:
+        first = 0
     for name in given:  # a general list given, but every planned size ratio has its own
         if name in ("PHIS", "PHI", "SEEDS", "SEED") and ("command line", name) not in used_lists \
                 and not (mode == "scan" and name.startswith("PHI")):
@@ -513,7 +519,7 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
     used = {name: setting(name) for name in SETTINGS}
     campaign = Campaign(preset=preset_name, build=given.get("BUILD", build), mode=mode, sim=sim,
                         sweep=sweep, parts=points, rhos=rhos, phis=phis, seeds=seeds, far=far,
-                        settings=used,
+                        settings=used, first_seeds=first,
                         given=dict(given), as_given=as_given,
                         plugin_key=plugin_lib.plugin_key() if sim.get("pair") == "disk" or
                         "disk" in sweep.get("pair", []) else "")
@@ -683,6 +689,9 @@ def write_mk(campaign: Campaign) -> Path:
             f"PAPERS_AGAINST_PAPER := {' '.join(against)}"]
     out += [f"REPORTS_{rho} := {' '.join(reports[rho])}" for rho in c.rhos]
     out += [f"rho-{rho}: $(REPORTS_{rho})" for rho in c.rhos]
+    out.append("FIRST_REPORT_NOTE := " + (
+        f"a first report, from the first {c.first_seeds} seed(s) of each size ratio "
+        "(FIRST_SEEDS); make report runs the whole campaign" if c.first_seeds else ""))
     if c.sweep:
         out += [f"SWEEP_REPORT := {space.campaign_file(camp, 'sweep')}",
                 f"SWEEP_NAMES := {' '.join(c.sweep)}",

@@ -18,6 +18,9 @@ RHO ?= 1.4
 N ?= 1024
 SEEDS ?= 1 2
 SEEDS_1.4 ?= 1 2 3
+# plain make: the first report of RHO from seeds 1 and 2 (one scan per core, in minutes);
+# make report runs the third seed too
+FIRST_SEEDS ?= 2
 PHI0 ?= 0.40
 GR ?= 1e-2
 TMAX ?= 100
