@@ -1,5 +1,6 @@
 """The campaign planner and the run owner: every variable used or refused, one folder scheme."""
 import os
+import re
 import subprocess
 from pathlib import Path
 
@@ -344,3 +345,40 @@ def test_plain_make_runs_the_first_seeds_of_the_campaign_that_make_report_comple
         == ["1", "2", "3"]
     with pytest.raises(ParameterError, match="FIRST_SEEDS is not used by make rho-1.4"):
         _plan("quick", {"FIRST_SEEDS": "1"}, goals=("rho-1.4",), build=str(tmp_path))
+
+
+#: Arguments that a documented target needs to plan anything (the others plan with none).
+_TARGET_ARGS = {"rho-R": ["rho-1.4"], "table1, table2, figures": ["table1", "table2", "figures"],
+                "sweep": ["sweep", "SWEEP=N=32,64", "PRESET=smoke"],
+                "report-so-far": ["report-so-far", "SWEEP=N=32,64", "PRESET=smoke"],
+                "analyse": ["analyse", "DUMP=some.lammpstrj"]}
+#: Targets that run no project Python (the system's python3 only, or nothing).
+_NO_ENVIRONMENT = {"help", "status", "print-campaign", "clean-campaign"}
+
+
+def _documented_targets():
+    text = (ROOT / "Makefile").read_text()
+    names = re.findall(r"^## ([a-zA-Z0-9, -]+?)(?: \(plain make\))?:", text, re.M)
+    return [n for n in names if n not in _NO_ENVIRONMENT]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("target", _documented_targets())
+def test_every_documented_target_makes_the_environment_first_on_a_fresh_clone(target, tmp_path):
+    """On a fresh clone (no environment, no build folder), every documented target that runs
+    the project's Python creates the environment before it, and every one that runs LAMMPS
+    compiles the plugin before it (make -n: the commands in order)."""
+    venv, build = tmp_path / "venv", tmp_path / "build"
+    args = _TARGET_ARGS.get(target, [] if target == "all" else [target])
+    out = subprocess.run(["make", "-n", *args, f"VENV={venv}", f"BUILD={build}", "JOBS=1"],
+                         cwd=ROOT, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    python = [k for k, l in enumerate(lines) if f"{venv}/bin/python -m" in l]
+    assert python, f"make -n {' '.join(args)} runs no project Python"
+    install = [k for k, l in enumerate(lines) if f"{venv}/bin/python -m pip install" in l]
+    assert install and install[0] == python[0], lines[:python[0] + 1]
+    assert any(f"python3 -m venv {venv}" in l for l in lines[:install[0]])
+    lammps = [k for k, l in enumerate(lines) if "-m workflow.run " in l or "-m workflow.scan " in l]
+    plugin = [k for k, l in enumerate(lines) if "-m workflow.plugin build" in l]
+    assert not lammps or (plugin and plugin[0] < lammps[0])
