@@ -42,6 +42,7 @@ import numpy as np
 
 from .critical import pooled_exponent
 from .physics import isostatic_z
+from .relaxation import CUT_STOPS
 
 __all__ = ["g_plus_conventions", "mu_conventions", "mu_bias", "exponent_windows",
            "amplitudes_at_exponents", "AMPLITUDES",
@@ -177,7 +178,7 @@ def mu_conventions(per_rho: dict, brackets: dict) -> dict:
         {rho: [r for r in runs if (rho, r["seed"]) in half and
                r["dphi"] > DPHI_FLOOR_HALF_WIDTHS * half[(rho, r["seed"])]]
          for rho, runs in per_rho.items()}))
-    out["relaxed only"] = _fit(_mu_groups(per_rho, lambda r: r["stop_reason"] != "tmax"))
+    out["relaxed only"] = _fit(_mu_groups(per_rho, lambda r: r["stop_reason"] not in CUT_STOPS))
     # phi_c floated within each bracket: coordinate descent over the packings, from the
     # midpoints, each packing's phi_c on a grid across its bracket (the loosest jammed run
     # bounds it from above, so every delta phi stays positive)

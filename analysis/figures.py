@@ -15,6 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .critical import TAIL_CHI  # noqa: E402
+from .relaxation import CUT_STOPS  # noqa: E402
 from .reproduction import reference_table  # noqa: E402
 from workflow.space import PAPER_FIGURES  # noqa: E402
 
@@ -87,7 +88,7 @@ def fig3(fits, out):
         t, chi = np.array(r["time"]), np.array(r["chi"])
         ok = (t > 0) & np.isfinite(chi) & (chi > 0)
         color = cmap(norm(np.log10(r["dphi"])))
-        marker = "x" if r.get("stop_reason") == "tmax" else "o"
+        marker = "x" if r.get("stop_reason") in CUT_STOPS else "o"
         a.semilogx(t[ok], chi[ok], marker, ms=3, color=color)
         if "values" in r["stretched"]:
             tau, beta = r["stretched"]["values"]["tau"], r["stretched"]["values"]["beta"]

@@ -15,8 +15,8 @@ from .contacts import (elastic_energy, find_contacts, kinetic_energy, rattler_th
                        remove_rattlers)
 from .dumps import DumpAnalysis, frame_data
 
-__all__ = ["EnergyRelaxation", "plateau_evidence", "relaxation_verdict", "U_PLATEAU_RTOL",
-           "KU_PAPER", "UNJAMMED_STOPS"]
+__all__ = ["EnergyRelaxation", "plateau_evidence", "plateau_stop", "relaxation_verdict",
+           "U_PLATEAU_RTOL", "KU_PAPER", "UNJAMMED_STOPS", "CUT_STOPS"]
 
 #: A relaxation's elastic energy has a plateau if it changed by less than this fraction of
 #: its final value over the last decade of time, t_end/10 ... t_end.  Jammed packings cut at
@@ -27,6 +27,9 @@ U_PLATEAU_RTOL = 1e-3
 KU_PAPER = 1e-6
 #: Stop reasons of a relaxation that ended below jamming (no contact left; a dense fluid).
 UNJAMMED_STOPS = ("unjammed", "fluid")
+#: Stop reasons of a relaxation cut before the paper's criterion K/U < 1e-6: at TMAX, or on
+#: its U plateau (U_PLATEAU > 0, :func:`plateau_stop`).  Its chi(t) does not reach the end.
+CUT_STOPS = ("tmax", "plateau")
 
 
 class EnergyRelaxation(DumpAnalysis, AnalysisBase):
@@ -137,14 +140,50 @@ def plateau_evidence(time, U, K, n_backbone, rtol=U_PLATEAU_RTOL) -> dict:
             "U_plateau_rtol": rtol}
 
 
+def plateau_stop(time, U, ppd: int, rtol: float, t_min: float) -> int | None:
+    """The checkpoint at which a relaxation with U_PLATEAU = ``rtol`` ends on its U plateau:
+    the template's rule (inputs/jamming2d/relaxation.lmp), applied to a recorded series.
+
+    Parameters
+    ----------
+    time, U : array_like
+        Time [t_u] and elastic energy [m_u l_u^2/t_u^2] of every checkpoint, from t = 0
+        (frame 0; frame i >= 1 at T_FIRST 10^(i/PPD), or TMAX), as LAMMPS prints them
+        (relax.dat).
+    ppd : int
+        Checkpoints per decade of time.
+    rtol : float
+        U_PLATEAU (> 0).
+    t_min : float
+        T_FLUID: the earliest time of the test [t_u].  Before a damping time or so, U barely
+        moves because nothing has had time to move yet, not because the packing is at rest.
+
+    Returns
+    -------
+    int or None
+        The first frame i >= ppd + 2 with t_i >= t_min, U_i > 0 and U_i within rtol U_i of both U_(i-ppd)
+        (a decade earlier) and U_(i-ppd-1) (a decade and one checkpoint earlier; so that the
+        last decade before t_i, as :func:`plateau_evidence` takes it, is inside), or None.
+        A relaxation stopped there is the recorded one up to frame i, to the bit: the rule
+        only ends it.
+    """
+    time, U = np.asarray(time, float), np.asarray(U, float)
+    for i in range(ppd + 2, len(U)):
+        if time[i] >= t_min and U[i] > 0 and abs(U[i] - U[i - ppd]) < rtol * U[i] \
+                and abs(U[i] - U[i - ppd - 1]) < rtol * U[i]:
+            return i
+    return None
+
+
 def relaxation_verdict(stop_reason: str, n_backbone: int, mean_overlap: float,
                        evidence: dict | None) -> str:
     """jammed, unjammed or undecided, from how the relaxation ended and its evidence.
 
     unjammed: stopped with U = 0 or as a fluid, or no backbone or no overlap at the end;
-    jammed: relaxed to the paper's K/U < 1e-6 (stop ku_stop), or cut at TMAX with a U
-    plateau and a network that holds (:func:`plateau_evidence`); undecided: cut at TMAX
-    without that evidence (never counted as jammed).
+    jammed: relaxed to the paper's K/U < 1e-6 (stop ku_stop), or cut at TMAX or on its U
+    plateau (CUT_STOPS) with a U plateau and a network that holds (:func:`plateau_evidence`,
+    which decides for a plateau stop as for any other); undecided: cut without that evidence
+    (never counted as jammed).
     """
     if stop_reason in UNJAMMED_STOPS or n_backbone == 0 or not mean_overlap > 0:
         return "unjammed"

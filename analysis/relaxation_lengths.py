@@ -38,7 +38,8 @@ from workflow import space  # noqa: E402
 from workflow.files import write_atomic  # noqa: E402
 from workflow.provenance import provenance  # noqa: E402
 
-from .relaxation import KU_PAPER  # noqa: E402
+from .relaxation import (KU_PAPER, U_PLATEAU_RTOL, plateau_evidence, plateau_stop,  # noqa: E402
+                         relaxation_verdict)
 
 __all__ = ["tail_exponent", "relaxation_length", "collect", "fit_model", "predict", "main",
            "DPHI_REF", "N_REF"]
@@ -48,6 +49,11 @@ DPHI_REF, N_REF = 1e-3, 1024
 #: Jammed runs closer to phi_c than this are left out of the fit (below half a scan step the
 #: packing's own phi_c is not resolved).
 DPHI_MIN = 1e-4
+#: The early stop replayed on every recorded relaxation: U_PLATEAU = the verdict's own plateau
+#: tolerance (analysis.relaxation.U_PLATEAU_RTOL).
+EARLY_STOP_RTOL = U_PLATEAU_RTOL
+#: The statics compared at the early stop and at the end of the recorded relaxation.
+EARLY_STOP_STATICS = ("z", "mean_overlap", "max_overlap", "pressure", "n_backbone")
 
 
 def tail_exponent(time, K) -> float:
@@ -79,9 +85,49 @@ def relaxation_length(result: dict) -> tuple[float, str]:
     return float(rel["time"][-1] * max(K / U / KU_PAPER, 1.0) ** (1.0 / a)), "extrapolated"
 
 
-def collect(campaigns) -> list[dict]:
+def early_stop(run_dir, result: dict, rtol: float = EARLY_STOP_RTOL) -> dict:
+    """The recorded relaxation of ``run_dir`` as it would have ended with U_PLATEAU = ``rtol``
+    (:func:`analysis.relaxation.plateau_stop` on LAMMPS' own U series, relax.dat): up to its
+    stop it is the recorded trajectory, to the bit, so this is the early-stopped run itself.
+
+    Returns ``t_stop`` [t_u] and ``steps_saved`` (nan and 0 when the rule does not end it
+    before it ended), ``steps_end``; for a stop before the end also the verdict the run would
+    have had (``verdict_stop``) and the relative change of each of EARLY_STOP_STATICS between
+    the stop and the end (``dev_<name>``; rattlers removed as in the result record).
+    """
+    from .contacts import ContactStatistics
+    from .dumps import open_dump
+
+    run_dir = Path(run_dir)
+    series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
+    steps, time, U = series[:, 0], series[:, 1], series[:, 3]
+    i = plateau_stop(time, U, int(result["params"]["ppd"]), rtol,
+                     float(result["params"]["t_fluid"]))
+    out = {"t_stop": math.nan, "steps_end": int(steps[-1]), "steps_saved": 0}
+    if i is None or i >= len(U) - 1:
+        return out
+    out |= {"t_stop": float(time[i]), "steps_saved": int(steps[-1] - steps[i])}
+    rel = result["relaxation"]
+    stats = ContactStatistics(open_dump(run_dir / "dump.relax.lammpstrj"),
+                              result["params"]["kn"], result["params"]["etan"]).run(
+        start=i, stop=i + 1)
+    at_stop = {k: float(v[-1]) for k, v in stats.results.items()}
+    evidence = plateau_evidence(rel["time"][:i + 1], rel["U"][:i + 1], rel["K"][:i + 1],
+                                rel["n_backbone"][:i + 1])
+    out["verdict_stop"] = relaxation_verdict("plateau", int(at_stop["n_backbone"]),
+                                             at_stop["mean_overlap"], evidence)
+    final = result["static"]
+    for name in EARLY_STOP_STATICS:
+        out[f"dev_{name}"] = (at_stop[name] - final[name]) / final[name] if final[name] \
+            else at_stop[name] - final[name]
+    return out
+
+
+def collect(campaigns, with_early_stop: bool = True) -> list[dict]:
     """One row per relaxation of every scan in ``campaigns``: N, rho, g_r, delta phi (against
-    its packing's phi_c, the bracket's midpoint), verdict, length and how it was obtained."""
+    its packing's phi_c, the bracket's midpoint), verdict, length and how it was obtained;
+    with ``with_early_stop`` the replayed early stop too (:func:`early_stop`) and
+    ``length_stop``, the length with it."""
     rows = []
     for campaign in campaigns:
         for scan_path in space.find(campaign, "scan"):
@@ -99,35 +145,41 @@ def collect(campaigns) -> list[dict]:
                     continue
                 length, how = relaxation_length(result)
                 p = result["params"]
-                rows.append({"campaign": Path(campaign).name, "N": int(p["N"]),
-                             "rho": float(p["rho"]), "gr": float(p["gr"]),
-                             "T_start": float(p.get("T_start", 0.0)),
-                             "dphi": float(run["phi"]) - phi_c, "verdict": result["verdict"],
-                             "stop": result["stop_reason"], "t_end": float(result["t_relax"]),
-                             "length": length, "how": how})
+                row = {"campaign": Path(campaign).name, "N": int(p["N"]),
+                       "rho": float(p["rho"]), "gr": float(p["gr"]),
+                       "T_start": float(p.get("T_start", 0.0)),
+                       "dphi": float(run["phi"]) - phi_c, "verdict": result["verdict"],
+                       "stop": result["stop_reason"], "t_end": float(result["t_relax"]),
+                       "length": length, "how": how}
+                row |= early_stop(path.parent, result) if with_early_stop else {}
+                if with_early_stop:  # the length with the early stop: the stop, if sooner
+                    row["length_stop"] = min(length, row["t_stop"]) \
+                        if math.isfinite(row["t_stop"]) else length
+                rows.append(row)
     return rows
 
 
-def _design(rows):
+def _design(rows, key="length"):
     x = np.column_stack([np.ones(len(rows)),
                          np.log10([r["dphi"] / DPHI_REF for r in rows]),
                          np.log10([r["N"] / N_REF for r in rows])])
-    y = np.log10([r["length"] for r in rows])
+    y = np.log10([r[key] for r in rows])
     return x, y
 
 
-def fittable(rows) -> list[dict]:
-    """The jammed runs above phi_c whose length is measured or extrapolated."""
+def fittable(rows, key="length") -> list[dict]:
+    """The jammed runs above phi_c whose length (``key``: length, or length_stop with the
+    early stop) is measured or extrapolated."""
     return [r for r in rows if r["verdict"] == "jammed" and r["dphi"] >= DPHI_MIN
-            and math.isfinite(r["length"]) and r["length"] > 0
+            and math.isfinite(r[key]) and r[key] > 0
             and r["how"] in ("measured", "extrapolated")]
 
 
-def fit_model(rows) -> dict:
-    """The least-squares model (module docs) on ``fittable(rows)``; with a single N the N
-    term is left out (c = 0, no error)."""
-    use = fittable(rows)
-    x, y = _design(use)
+def fit_model(rows, key="length") -> dict:
+    """The least-squares model (module docs) of ``key`` on ``fittable(rows, key)``; with a
+    single N the N term is left out (c = 0, no error)."""
+    use = fittable(rows, key)
+    x, y = _design(use, key)
     sizes = sorted({r["N"] for r in use})
     if len(sizes) < 2:
         x = x[:, :2]
@@ -154,6 +206,51 @@ def predict(model: dict, dphi, n) -> np.ndarray:
     dphi = np.maximum(np.asarray(dphi, float), model["dphi_min"])
     return 10 ** (model["a"] + model["b"] * np.log10(dphi / model["dphi_ref"])
                   + model["c"] * np.log10(np.asarray(n, float) / model["N_ref"]))
+
+
+def growth_atom_steps(campaign) -> int:
+    """The atom-steps of every scan's growth in ``campaign`` (their run records)."""
+    total = 0
+    for scan_path in space.find(campaign, "scan"):
+        growth = Path(scan_path).parent / "growth"
+        if (growth / "run.json").is_file():
+            total += int(space.read_run(growth).get("atom_steps", 0))
+    return total
+
+
+def early_stop_summary(rows, campaigns) -> dict:
+    """What the early stop (U_PLATEAU = EARLY_STOP_RTOL) would have saved and changed, per
+    campaign and over all: the relaxations it ends sooner, their atom-steps saved as a share
+    of the campaign's relaxations and of all its atom-steps (growths included), the verdicts
+    it changes, and the largest change of each static at the stop; and the model of the
+    length with it (:func:`fit_model` of length_stop)."""
+    per = []
+    for campaign in campaigns:
+        name = Path(campaign).name
+        mine = [r for r in rows if r["campaign"] == name]
+        if not mine:
+            continue
+        relax = sum(r["N"] * r["steps_end"] for r in mine)
+        saved = sum(r["N"] * r["steps_saved"] for r in mine)
+        total = relax + growth_atom_steps(campaign)
+        per.append({"campaign": name, "runs": len(mine),
+                    "stopped_early": sum(math.isfinite(r["t_stop"]) for r in mine),
+                    "relaxation_share_saved": saved / relax if relax else 0.0,
+                    "total_share_saved": saved / total if total else 0.0})
+    early = [r for r in rows if math.isfinite(r["t_stop"])]
+    changed = [r for r in early if r.get("verdict_stop") != r["verdict"]]
+    jammed = [r for r in early if r["verdict"] == "jammed"]
+    statics = {name: {"max_abs": float(np.max(np.abs([r[f"dev_{name}"] for r in jammed]))),
+                      "p95_abs": float(np.percentile(np.abs([r[f"dev_{name}"] for r in jammed]), 95)),
+                      "median_abs": float(np.median(np.abs([r[f"dev_{name}"] for r in jammed])))}
+               for name in EARLY_STOP_STATICS} if jammed else {}
+    return {"rtol": EARLY_STOP_RTOL, "per_campaign": per, "runs": len(rows),
+            "stopped_early": len(early), "jammed_stopped_early": len(jammed),
+            "verdicts_changed": len(changed),
+            "changed": [{k: r[k] for k in ("campaign", "N", "rho", "dphi", "verdict",
+                                           "verdict_stop", "t_stop")} for r in changed],
+            "statics": statics,
+            "model": fit_model(rows, "length_stop") if fittable(rows, "length_stop") else None}
 
 
 def hold_out(rows, n_out: int) -> dict | None:
@@ -191,7 +288,7 @@ def _figure(rows, model, path: Path) -> None:
     plt.close(fig)
 
 
-def report(rows, model, check) -> str:
+def report(rows, model, check, stop=None) -> str:
     """The markdown of the measurement, the model and its check."""
     counts = {}
     for r in rows:
@@ -225,7 +322,44 @@ def report(rows, model, check) -> str:
     else:
         md += ["No check on held-out runs: a single N.", ""]
     md += ["![relaxation lengths](relaxation_lengths.png)", ""]
+    if stop:
+        md += _early_stop_md(stop)
     return "\n".join(md)
+
+
+def _early_stop_md(stop: dict) -> list[str]:
+    md = ["## An early stop on the U plateau", "",
+          f"Replayed on every recorded relaxation: with U_PLATEAU = {stop['rtol']:g} a "
+          "relaxation ends at the first checkpoint at t >= T_FLUID (1 t_u here: about a damping "
+          "time) whose U lies within that fraction of U a decade and a decade plus one "
+          "checkpoint earlier (`analysis.relaxation.plateau_stop`, "
+          "the template's rule; `tests/test_plateau_stop.py` checks that LAMMPS stops there and "
+          "that the stopped run is the full one, to the bit, up to its stop).  So these numbers "
+          "are those of the early-stopped runs themselves.", "",
+          f"It ends {stop['stopped_early']} of {stop['runs']} relaxations sooner "
+          f"({stop['jammed_stopped_early']} of them jammed) and changes "
+          f"**{stop['verdicts_changed']}** verdicts.", "",
+          "| campaign | relaxations | ended sooner | relaxation atom-steps saved | "
+          "all atom-steps saved (growths included) |", "|---|---|---|---|---|"]
+    md += [f"| {c['campaign']} | {c['runs']} | {c['stopped_early']} | "
+           f"{100 * c['relaxation_share_saved']:.1f} % | {100 * c['total_share_saved']:.1f} % |"
+           for c in stop["per_campaign"]]
+    if stop["statics"]:
+        md += ["", "The statics at the stop against the end of the recorded relaxation (jammed "
+               "runs ended sooner; relative change, rattlers removed):", "",
+               "| static | median | 95 % | largest |", "|---|---|---|---|"]
+        md += [f"| {name} | {s['median_abs']:.1e} | {s['p95_abs']:.1e} | {s['max_abs']:.1e} |"
+               for name, s in stop["statics"].items()]
+    model = stop["model"]
+    if model:
+        md += ["", f"The length with the early stop, fitted as above on {model['n_runs']} jammed "
+               f"runs: t = {10 ** model['a']:.0f} t_u (delta phi / {DPHI_REF:g})^"
+               f"({model['b']:.3f} ± {model['b_err']:.3f}) (N / {N_REF})^({model['c']:.2f} ± "
+               f"{model['c_err']:.2f}), scatter {model['scatter_decades']:.2f} decades (runs cut "
+               "at TMAX before either the stop or K/U < 1e-6 enter with their extrapolated "
+               "length: an upper bound).  `make estimate` uses it for campaigns with "
+               f"U_PLATEAU = {stop['rtol']:g}.", ""]
+    return md
 
 
 def main(argv=None) -> int:
@@ -244,15 +378,17 @@ def main(argv=None) -> int:
     model = fit_model(rows)
     sizes = sorted({r["N"] for r in fittable(rows)})
     check = hold_out(rows, args.hold_out_N or sizes[-1]) if len(sizes) > 1 else None
+    stop = early_stop_summary(rows, args.campaigns)
     keys = ["campaign", "N", "rho", "gr", "T_start", "dphi", "verdict", "stop", "t_end",
-            "length", "how"]
+            "length", "how", "t_stop", "length_stop", "verdict_stop",
+            *(f"dev_{name}" for name in EARLY_STOP_STATICS)]
     write_atomic(out / "lengths.csv", ",".join(keys) + "\n" + "".join(
-        ",".join(str(r[k]) for k in keys) + "\n" for r in rows))
+        ",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows))
     write_atomic(out / "model.json", json.dumps(
-        {"model": model, "check": check, "provenance": provenance()}, indent=1,
-        default=float) + "\n")
+        {"model": model, "check": check, "early_stop": stop, "provenance": provenance()},
+        indent=1, default=float) + "\n")
     _figure(rows, model, out / "relaxation_lengths.png")
-    write_atomic(out / "report.md", report(rows, model, check))
+    write_atomic(out / "report.md", report(rows, model, check, stop))
     print(out / "report.md")
     return 0
 

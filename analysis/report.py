@@ -33,6 +33,7 @@ from workflow import space  # noqa: E402
 
 from .critical import (UNJAMMED_STOPS, Z_ISOSTATIC, critical_point, delta_phi, isostatic_z,  # noqa: E402
                        expand_results, is_jammed, load_runs)
+from .relaxation import CUT_STOPS  # noqa: E402
 
 __all__ = ["load_results", "phi_reference", "phi_decimals", "write_report", "main"]
 
@@ -57,6 +58,8 @@ CSV_COLUMNS = ["phi", "seed", "phi_c", "dphi", "jammed"] + [c[0] for c in COLUMN
 STOP_NOTES = {
     "ku_stop": "K/U fell below KU_STOP (relaxed, the paper's criterion)",
     "tmax": "maximum relaxation time TMAX reached before K/U < KU_STOP: NOT relaxed",
+    "plateau": "ended on its U plateau (U_PLATEAU) before K/U < KU_STOP: statics converged, "
+               "chi(t) NOT relaxed",
     "unjammed": "no contact left (U = 0): the packing is below jamming",
     "fluid": "K/U above KU_FLUID at t >= T_FLUID: a dense fluid, below jamming",
 }
@@ -190,7 +193,8 @@ def _figure_static(rows, path, rho, phi_c=None):
     styles = [("ku_stop", "o", "C0", "relaxed (K/U < KU_STOP)"),
               ("unjammed", "s", "0.5", "unjammed (U = 0)"),
               ("fluid", "^", "0.7", "fluid (K/U > KU_FLUID)"),
-              ("tmax", "x", "C3", "not relaxed (TMAX)")]
+              ("tmax", "x", "C3", "not relaxed (TMAX)"),
+              ("plateau", "+", "C1", "U plateau (U_PLATEAU)")]
     for ax, (key, label, logy) in zip(axes.flat, panels):
         y = np.array([r[key] for r in rows], dtype=float)
         ok = np.isfinite(y) & ((y > 0) if logy else True)
@@ -234,7 +238,7 @@ def _figure_static_dphi(rows, path, rho, crit):
                          dtype=float)
             ok = np.isfinite(y) & ((y > 0) if logy else True)
             dropped += int((~ok).sum())
-            cut = np.array([r["stop_reason"] == "tmax" for r in mine], dtype=bool)
+            cut = np.array([r["stop_reason"] in CUT_STOPS for r in mine], dtype=bool)
             marker, color = SEED_MARKERS[k % len(SEED_MARKERS)], f"C{k % 10}"
             for sel, face, text in ((ok & ~cut, color, f"seed {seed}"),
                                     (ok & cut, "none", f"seed {seed}, cut at TMAX")):
@@ -413,9 +417,12 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
                  "bin's." if fixed_only else ""), ""]
     stops = sorted({r["stop_reason"] for r in results})
     lines += ["Stop reasons: " + "; ".join(f"**{s}**: {STOP_NOTES.get(s, s)}" for s in stops), ""]
-    not_relaxed = [r for r in results if r["stop_reason"] == "tmax"]
+    not_relaxed = [r for r in results if r["stop_reason"] in CUT_STOPS]
     if not_relaxed:
-        lines += [f"**Warning**: {len(not_relaxed)} run(s) hit TMAX before K/U < KU_STOP: "
+        lines += [f"**Warning**: {len(not_relaxed)} run(s) "
+                  + ("hit TMAX" if {r["stop_reason"] for r in not_relaxed} == {"tmax"} else
+                     "hit TMAX or ended on their U plateau")
+                  + " before K/U < KU_STOP: "
                   + ", ".join(f"phi = {r['phi']:.{phi_dec}f} (seed {r['seed']})"
                               for r in not_relaxed) + ".", ""]
     if failed:

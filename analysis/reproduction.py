@@ -22,6 +22,7 @@ from workflow.provenance import provenance
 from .critical import (amplitudes, isostatic_z, isostatic_z_finite, critical_point, delta_phi, is_jammed, load_runs, run_verdict,
                        pooled_exponent, relaxation_fits, size_dispersity)
 from .fitting import fit_power_law
+from .relaxation import CUT_STOPS
 
 __all__ = ["compute_fits", "reference_table", "paper_exponents", "REFERENCE", "main"]
 
@@ -76,7 +77,7 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
                  "n_jammed": sum(is_jammed(r) for r in group),
                  "n_undecided": sum(run_verdict(r) == "undecided" for r in group),
                  "seeds": sorted({r["seed"] for r in group}), "N": sorted({r["N"] for r in group}),
-                 "not_relaxed": [[r["phi"], r["seed"]] for r in group if r["stop_reason"] == "tmax"],
+                 "not_relaxed": [[r["phi"], r["seed"]] for r in group if r["stop_reason"] in CUT_STOPS],
                  "points": [{k: r[k] for k in ("phi", "seed", "mean_overlap", "max_overlap", "z",
                                                "g_plus", "stop_reason", "n_backbone")}
                             | {"p_over_kn": r["pressure"] / r["kn"], "jammed": is_jammed(r),

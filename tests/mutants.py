@@ -364,4 +364,12 @@ MUTANTS = [
            "mass = particle_mass(2.0 * radius, dim)", "mass = np.pi * radius ** 2",
            ("tests/test_any_dump.py::test_scaled_positions_and_diameters_in_lammps_default_format",),
            "the workflow's masses: a particle of unit diameter has unit mass"),
+    Mutant("the U plateau rule of LAMMPS compares signed changes", STAGE_RELAXATION,
+           '&& $(abs(v_U-v_U_decade1)) < $(v_u_plateau*v_U)', '&& $(v_U-v_U_decade1) < $(v_u_plateau*v_U)',
+           ("tests/test_plateau_stop.py::test_lammps_stops_where_the_python_rule_says_and_the_run_is_the_full_one_up_to_there",),
+           "U falls during a relaxation: a signed change is always below the tolerance"),
+    Mutant("the U plateau rule looks back one decade only", "analysis/relaxation.py",
+           "and abs(U[i] - U[i - ppd - 1]) < rtol * U[i]:", ":",
+           ("tests/test_plateau_stop.py::test_the_rule_needs_a_decade_and_one_checkpoint_both_within_rtol_after_t_min",),
+           "the last decade before t_i, as the verdict's evidence takes it, reaches one checkpoint further back"),
 ]

@@ -108,7 +108,7 @@ def test_paper_preset_job_scripts(tmp_path, fake_bench):
     assert re.search(r"^1 jobs \(20 tasks\), .* core-hours", estimate.stdout), estimate.stdout
     assert re.search(r"^critical path .* wall time on 64 cores", estimate.stdout, re.M)
     # by default the committed model of the measured relaxation lengths, said so
-    assert "relaxation lengths from the measured model" in estimate.stdout
+    assert "relaxation lengths to K/U < 1e-6 from the measured model" in estimate.stdout
     missing = make("estimate", "PRESET=paper", f"BENCH_JSON={fake_bench}",
                    "RELAX_MODEL=no-such.json", build=tmp_path)
     assert missing.returncode != 0 and "RELAX_MODEL = no-such.json: no such file" in missing.stderr
@@ -244,6 +244,26 @@ def test_job_setup_and_campaign_variables_reach_the_scripts_as_written(tmp_path,
 
 MODEL = {"a": 2.0, "b": -0.5, "c": 0.25, "dphi_ref": 1e-3, "N_ref": 1024, "dphi_min": 1e-4,
          "unjammed_t": 5.0, "sizes": [256, 1024], "scatter_decades": 0.2}
+
+
+def test_the_early_stop_model_shortens_only_relaxations_with_its_own_u_plateau():
+    """A campaign with U_PLATEAU equal to the replayed tolerance takes the shorter of the two
+    models (the early stop's, fitted separately, may lie above the full one somewhere); with
+    another U_PLATEAU, or none, the full model."""
+    from workflow.cluster import RelaxationLengths
+
+    early = {"rtol": 1e-3, "model": MODEL | {"a": 1.5, "b": -1.5}}
+    lengths = RelaxationLengths(50.0, MODEL, early)
+    base = BASE | {"tmax": 1e4}
+    p = validate(base | _values("1.4", 1, "0.86"))
+    stopped = validate(base | {"u_plateau": 1e-3} | _values("1.4", 1, "0.86"))
+    other = validate(base | {"u_plateau": 1e-4} | _values("1.4", 1, "0.86"))
+    # at delta phi = 1e-3 the early model gives 10^1.5 t_u against 10^2, both times sqrt(2)
+    assert lengths.jammed(stopped, 1e-3) == pytest.approx(10 ** 1.5 * 2 ** 0.5)
+    assert lengths.jammed(p, 1e-3) == lengths.jammed(other, 1e-3) == pytest.approx(100 * 2 ** 0.5)
+    # at delta phi = 1e-4 the early model (steeper) lies above the full one: the full one
+    assert lengths.jammed(stopped, 1e-4) == lengths.jammed(p, 1e-4)
+    assert "early stop" in lengths.describe(stopped) and "upper bound" in lengths.describe(other)
 
 
 def test_measured_relaxation_lengths_replace_the_assumed_one(fake_bench):

@@ -146,26 +146,49 @@ class RelaxationLengths:
     round r probes at |delta phi| = W / 2^(r + 1) (W the window's width), jammed or not with
     equal odds: a jammed probe takes the model's length, an unjammed one the median time to
     its verdict (``unjammed_t`` of the model).  The probes above phi_c (SCAN_OFFSETS steps)
-    and the far ones are jammed."""
+    and the far ones are jammed.
+
+    A campaign with U_PLATEAU equal to the tolerance the early stop was replayed with
+    (``early``: the model.json's ``early_stop``) takes the model of the length with that
+    stop for its jammed relaxations, where it is the shorter of the two (the two models are
+    fitted separately, and a stop never makes a run longer); with another U_PLATEAU, the
+    full length (an upper bound)."""
 
     assumed: float
     model: dict | None = None
+    early: dict | None = None
 
-    def describe(self) -> str:
+    def _early_model(self, p: dict) -> dict | None:
+        u = float(p.get("u_plateau", 0.0))
+        if u > 0 and self.early and self.early.get("model") and u == self.early["rtol"]:
+            return self.early["model"]
+        return None
+
+    def describe(self, p: dict | None = None) -> str:
         if self.model is None:
             return f"relaxations of {self.assumed:g} t_u assumed"
-        m = self.model
-        return (f"relaxation lengths from the measured model t = {10 ** m['a']:.0f} t_u "
+        early = self._early_model(p or {})
+        m = early or self.model
+        what = (f"with the early stop on the U plateau (U_PLATEAU = {self.early['rtol']:g}, "
+                "replayed on the recorded relaxations)" if early else
+                "to K/U < 1e-6" + (f" (U_PLATEAU = {float(p['u_plateau']):g} has no replayed model: "
+                                   "the full length, an upper bound)"
+                                   if p and float(p.get("u_plateau", 0.0)) > 0 else ""))
+        return (f"relaxation lengths {what} from the measured model t = {10 ** m['a']:.0f} t_u "
                 f"(delta phi / {m['dphi_ref']:g})^{m['b']:.2f} (N / {m['N_ref']})^{m['c']:.2f} "
                 f"(N = {', '.join(map(str, m['sizes']))}; {m['scatter_decades']:.2f} decades "
-                f"scatter), unjammed ones {m['unjammed_t']:.1f} t_u")
+                f"scatter), unjammed ones {self.model['unjammed_t']:.1f} t_u")
 
     def jammed(self, p: dict, dphi: float) -> float:
         if self.model is None or not math.isfinite(dphi):
             return min(self.assumed, p["tmax"])
-        m = self.model
-        t = 10 ** (m["a"] + m["b"] * math.log10(max(dphi, m["dphi_min"]) / m["dphi_ref"])
-                   + m["c"] * math.log10(p["N"] / m["N_ref"]))
+        def length(m):
+            return 10 ** (m["a"] + m["b"] * math.log10(max(dphi, m["dphi_min"]) / m["dphi_ref"])
+                          + m["c"] * math.log10(p["N"] / m["N_ref"]))
+
+        early = self._early_model(p)
+        # a stop only ends a relaxation sooner: never longer than the full one's model
+        t = length(self.model) if early is None else min(length(early), length(self.model))
         return min(t, p["tmax"])
 
     def unjammed(self, p: dict) -> float:
@@ -192,7 +215,8 @@ def load_lengths(relax_t: float, model_path: str | None) -> RelaxationLengths:
     if not Path(model_path).is_file():
         raise ValueError(f"RELAX_MODEL = {model_path}: no such file (a model.json of make "
                          "relaxation-lengths, or none for RELAX_T)")
-    return RelaxationLengths(relax_t, json.loads(Path(model_path).read_text())["model"])
+    data = json.loads(Path(model_path).read_text())
+    return RelaxationLengths(relax_t, data["model"], data.get("early_stop"))
 
 
 @functools.lru_cache(maxsize=None)
@@ -364,7 +388,7 @@ def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_nod
     path, chain = critical_path(jobs)
     core_seconds = sum(s * j.ranks for j in jobs for s in j.seconds)
     return rates | {
-        "relax_t": lengths.assumed, "relaxation_lengths": lengths.describe(),
+        "relax_t": lengths.assumed, "relaxation_lengths": lengths.describe(base),
         "relaxation_model": lengths.model, "cores": cores, "mode": graph["mode"],
         "ways": graph["ways"],
         "jobs": [{"name": j.name, "kind": j.kind, "tasks": len(j.targets), "ranks": j.ranks,

@@ -183,7 +183,11 @@ _VARIABLES = [
     _P("ku_fluid", "KU_FLUID", float, 10.0, 0.0, 1.0e12,
        "relaxation ends as a fluid when K/U > ku_fluid at t >= t_fluid (0: never)"),
     _P("t_fluid", "T_FLUID", float, 1.0, 0.0, 1.0e9,
-       "earliest time of the fluid test [t_u]"),
+       "earliest time of the fluid test and of the U plateau test (U_PLATEAU) [t_u]"),
+    _P("u_plateau", "U_PLATEAU", float, 0.0, 0.0, 1.0,
+       "relaxation ends on its U plateau (stop reason plateau) at the first checkpoint at t >= "
+       "T_FLUID whose U lies within this fraction of U one decade and one decade plus one "
+       "checkpoint earlier (0: never; the paper's criterion is K/U < KU_STOP)", hi_open=True),
     _P("tmax", "TMAX", float, 1.0e3, 0.0, 1.0e9, "maximum relaxation time [t_u]",
        lo_open=True),
     _P("t_first", "T_FIRST", float, 1.0e-2, 0.0, 1.0e6,
