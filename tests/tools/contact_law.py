@@ -55,7 +55,7 @@ def contact_law_commands(kn: float, etan: float, pair: str = "disk", template=TE
     commands = [re.sub(r"\$\{(\w+)\}", lambda m: subst[m.group(1)], law[k])
                 for k in ("pair_dynamics", "coeff_dynamics")]
     if pair == "disk":
-        from .plugin import ensure_built
+        from workflow.plugin import ensure_built
 
         commands.insert(0, f"plugin load {Path(plugin or ensure_built()).resolve()}")
     return commands
