@@ -84,3 +84,24 @@ def test_nothing_of_the_product_imports_the_developer_tools():
     assert (ROOT / TOOLS.replace(".", "/") / "__init__.py").is_file()
     assert not [p for p in (ROOT / "workflow").glob("*.py")
                 if p.stem in ("bench", "mutants", "contact_law", "lammps_session")]
+
+
+def test_every_project_import_names_a_module_that_exists():
+    """Every import of a project module (analysis, workflow, tests.tools), lazy ones inside
+    functions included, names a module that exists: a module moved to another package leaves
+    no import behind that only fails when its function first runs (as ``from .plugin`` in the
+    tools did after the tools moved)."""
+    from workflow.deps import PACKAGES, TOOLS, import_statements, module_file
+
+    packages = PACKAGES + (TOOLS,)
+    roots = {p.split(".")[0] for p in packages}
+    missing = []
+    for package in packages:
+        for path in sorted(ROOT.joinpath(*package.split(".")).glob("*.py")):
+            name = package if path.name == "__init__.py" else f"{package}.{path.stem}"
+            for node, module in import_statements(name, path):
+                # import x.y: each alias a module; from x import y: x a module (y may be a name)
+                for m in [a.name for a in node.names] if module is None else [module]:
+                    if m.split(".")[0] in roots and module_file(m) is None:
+                        missing.append(f"{path.relative_to(ROOT)}:{node.lineno} imports {m}")
+    assert not missing, missing

@@ -42,10 +42,22 @@ def imported_names(name: str, path: Path):
     """Every module name the import statements of ``path`` (module ``name``) may load: for
     ``from x import y`` both ``x`` and ``x.y`` (y may be a submodule); relative imports
     resolved against the module's package."""
+    for node, module in import_statements(name, path):
+        if isinstance(node, ast.Import):
+            yield from (alias.name for alias in node.names)
+        else:
+            yield module
+            yield from (f"{module}.{alias.name}" for alias in node.names)
+
+
+def import_statements(name: str, path: Path):
+    """Every import statement of ``path`` (module ``name``), lazy ones included, with the
+    module it loads for certain: ``from x import y`` gives x (relative imports resolved
+    against the module's package), ``import x`` gives None (its names are the aliases)."""
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
         if isinstance(node, ast.Import):
-            yield from (alias.name for alias in node.names)
+            yield node, None
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 parts = package.split(".")
@@ -53,8 +65,7 @@ def imported_names(name: str, path: Path):
                 module = ".".join(base + ([node.module] if node.module else []))
             else:
                 module = node.module
-            yield module
-            yield from (f"{module}.{alias.name}" for alias in node.names)
+            yield node, module
 
 
 #: The layers of the house, bottom first: a module may import its own layer and those below,
