@@ -46,3 +46,9 @@ def test_tiny_bench_runs_and_reports(tmp_path):
     assert frame["check"]["n_contacts_all"] == frame["check"]["baseline_n_contacts"]
     assert {p["N"] for p in rec["scaling"]["points"]} == {16, 32, 128}
     assert "## 5. Cost per atom-step" in (tmp_path / "bench.md").read_text()
+    # section 7: the same tiled packing on 1 rank, on 2, and as two 1-rank runs at once
+    mc = rec["mpi_ceiling"]
+    assert mc["N"] == 128 and len(mc["folders"]) == 4
+    assert mc["rate_1_rank"] > 0 and mc["rate_2_ranks"] > 0 and mc["rate_two_1_rank_runs"] > 0
+    assert mc["efficiency_2_ranks"] == mc["rate_2_ranks"] / (2 * mc["rate_1_rank"])
+    assert "## 7. What two cores give" in (tmp_path / "bench.md").read_text()

@@ -427,6 +427,45 @@ def scaling(out: Path, base_n: int = 2048, phi: float = 0.85, gr: float = 5e-2,
     return rec
 
 
+def mpi_ceiling(out: Path, restart: Path, n: int, tmax: float, phi: float = 0.85,
+                gr: float = 5e-2) -> dict:
+    """What two cores give at all: the relaxation of one tiled packing (N disks) on 1 rank
+    alone, on 2 ranks, and as two independent 1-rank runs at the same time (the machine's
+    ceiling for two processes: shared memory bandwidth, caches, a shared host).  The 2-rank
+    efficiency against that ceiling is the part that MPI settings could still win."""
+    values = {**BASE, **PROJECT, "N": n, "gr": gr, "phi": phi, "restart_in": str(restart),
+              "tmax": tmax, "ppd": 1, "timing": "yes"}
+    one = _run(out / f"mpi-N{n}-np1", values)
+    two = _run(out / f"mpi-N{n}-np2", values, ranks=2)
+    with ThreadPoolExecutor(2) as pool:  # two runs at once, each on one rank
+        pair = list(pool.map(lambda k: _run(out / f"mpi-N{n}-np1-concurrent{k}", values),
+                             (1, 2)))
+    r1, r2 = one["md"]["rate"], two["md"]["rate"]
+    both = sum(r["md"]["rate"] for r in pair)
+    return {"N": n, "tmax": tmax, "rate_1_rank": r1, "rate_2_ranks": r2,
+            "rate_two_1_rank_runs": both, "efficiency_2_ranks": r2 / (2 * r1),
+            "ceiling_two_processes": both / (2 * r1), "efficiency_against_ceiling": r2 / both,
+            "comm_share_2_ranks": (two["timing"]["Comm"] / sum(two["timing"].values())
+                                   if sum(two["timing"].values()) else float("nan")),
+            "folders": [one["folder"], two["folder"]] + [r["folder"] for r in pair]}
+
+
+def mpi_markdown(mc: dict) -> list[str]:
+    return ["", "## 7. What two cores give: MPI against two independent runs", "",
+            f"The relaxation of one packing of N = {mc['N']} (tiled, t = {mc['tmax']:g}), "
+            "measured in one invocation: on 1 rank alone, on 2 ranks, and as two independent "
+            "1-rank runs at once (the ceiling of two processes on this machine).", "",
+            "| | atom-steps/s | per core against 1 rank alone |", "|---|---|---|",
+            f"| 1 rank alone | {mc['rate_1_rank']:.3e} | 1 |",
+            f"| 2 ranks | {mc['rate_2_ranks']:.3e} | {mc['efficiency_2_ranks']:.2f} |",
+            f"| two 1-rank runs at once (sum) | {mc['rate_two_1_rank_runs']:.3e} | "
+            f"{mc['ceiling_two_processes']:.2f} |", "",
+            f"2-rank efficiency {mc['efficiency_2_ranks']:.2f} (target 0.85: "
+            f"{_verdict(mc['efficiency_2_ranks'] >= 0.85)}); against the ceiling of two "
+            f"processes {mc['efficiency_against_ceiling']:.2f}; Comm is "
+            f"{100 * mc['comm_share_2_ranks']:.0f} % of the 2-rank loop time."]
+
+
 def relaxation_series_timing(folder: Path) -> dict:
     """run_analysis of a relaxation run against the wall time LAMMPS took for it."""
     from analysis.run_analysis import analyse_run
@@ -565,7 +604,30 @@ def write_markdown(rec: dict, path: Path):
                          f"{row['lammps_wall_seconds_branched'] / 60:.1f} | {row['source']} |")
     else:
         lines += ["(no finished campaign given: --campaign)"]
+    if rec.get("mpi_ceiling"):
+        lines += mpi_markdown(rec["mpi_ceiling"])
     path.write_text("\n".join(lines) + "\n")
+
+
+def _mpi_step(out: Path, z: dict) -> dict:
+    """Section 7 on the largest tiled packing of section 5 (grown and tiled if missing)."""
+    n0, k = z["base_N"], z["tiles"][-1]
+    growth = _run(out / f"scaling-growth-{n0}", {**BASE, **PROJECT, "N": n0, "gr": 5e-2,
+                                                 "phi": 0.85, "branch_phis": "0.85"})
+    tiled = tile(space.restart_file(growth["folder"], 0.85), k, out / "tiles" / f"N{n0}x{k}.bin")
+    return mpi_ceiling(out, tiled, n0 * k * k, 10 * z["scaling_tmax"])
+
+
+def mpi_only(out: Path, z: dict) -> int:
+    rec = {"provenance": provenance(), "mpi_ceiling": _mpi_step(out, z)}
+    write_atomic(out / "mpi.json", json.dumps(rec, indent=1, default=float) + "\n")
+    text = "\n".join(["# Benchmark: MPI on two cores", "", f"Machine: "
+                      f"{rec['provenance']['platform']}; commit "
+                      f"{rec['provenance'].get('git_commit', '?')}."]
+                     + mpi_markdown(rec["mpi_ceiling"])) + "\n"
+    write_atomic(out / "mpi.md", text)
+    print(text)
+    return 0
 
 
 def main(argv=None) -> int:
@@ -577,10 +639,14 @@ def main(argv=None) -> int:
     parser.add_argument("--jobs", type=int, default=2, help="concurrent runs for section 2")
     parser.add_argument("--size", choices=sorted(SIZES), default="full",
                         help="system sizes (tiny: to test this code in seconds)")
+    parser.add_argument("--only", choices=("mpi",), help="section 7 alone, into mpi.json "
+                        "and mpi.md (with its own growth and tiling)")
     args = parser.parse_args(argv)
     z = SIZES[args.size]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.only == "mpi":
+        return mpi_only(out, z)
     start = time.time()
     rec = {"provenance": provenance(), "size": args.size}
     steps = [("md_throughput", lambda: md_throughput(out, n=z["md_N"], tmax=z["md_tmax"])),
@@ -592,7 +658,8 @@ def main(argv=None) -> int:
                  z["small_N"], CONV_PHI, z["conv_tmax"])),
              ("adapt_convergence", lambda: adapt_convergence(
                  out, seeds=z["adapt_seeds"], n=z["adapt_N"], tmax=z["adapt_tmax"], gr=z["adapt_gr"],
-                 jobs=args.jobs))]
+                 jobs=args.jobs)),
+             ("mpi_ceiling", lambda: _mpi_step(out, z))]
     if args.campaign:
         steps.append(("branching", lambda: branching_cost(Path(args.campaign))))
         steps.append(("campaign_wall", lambda: campaign_wall(
