@@ -81,7 +81,8 @@ def test_ranks_follow_the_system_size():
 
 @pytest.mark.slow
 def test_paper_preset_job_scripts(tmp_path, fake_bench):
-    proc = make("slurm", "PRESET=paper", "RHOS=1.4 2.0", f"BENCH_JSON={fake_bench}",
+    # the paper's protocol to the letter (a growth per run; the preset shares its growths)
+    proc = make("slurm", "PRESET=paper", "RHOS=1.4 2.0", "BRANCH=no", f"BENCH_JSON={fake_bench}",
                 "RELAX_MODEL=none", build=tmp_path)  # RELAX_T = 1000 t_u assumed
     assert proc.returncode == 0, proc.stdout + proc.stderr
     (script,) = tmp_path.glob("paper-*/slurm/runs-np8.sbatch")
@@ -103,12 +104,20 @@ def test_paper_preset_job_scripts(tmp_path, fake_bench):
     dry = subprocess.run(f"make -n {targets[0]} {command} BUILD={tmp_path}", shell=True,
                          cwd=ROOT, capture_output=True, text=True)
     assert dry.returncode == 0 and "workflow.run" in dry.stdout, dry.stderr
-    estimate = make("estimate", "PRESET=paper", "RHOS=1.4 2.0", f"BENCH_JSON={fake_bench}",
-                    build=tmp_path)
-    assert re.search(r"^1 jobs \(20 tasks\), .* core-hours", estimate.stdout), estimate.stdout
+    estimate = make("estimate", "PRESET=paper", "RHOS=1.4 2.0", "BRANCH=no",
+                    f"BENCH_JSON={fake_bench}", build=tmp_path)
+    assert re.search(r"^costed BRANCH=no \(command line\): every run grows its own",
+                     estimate.stdout, re.M), estimate.stdout
+    assert re.search(r"^1 jobs \(20 tasks\), .* core-hours", estimate.stdout, re.M), estimate.stdout
     assert re.search(r"^critical path .* wall time on 64 cores", estimate.stdout, re.M)
     # by default the committed model of the measured relaxation lengths, said so
     assert "relaxation lengths to K/U < 1e-6 from the measured model" in estimate.stdout
+    # the preset's own mode: shared growths, said so, one growth job per size ratio and seed
+    shared = make("estimate", "PRESET=paper", "RHOS=1.4 2.0", f"BENCH_JSON={fake_bench}",
+                  build=tmp_path)
+    assert re.search(r"^costed BRANCH=yes \(preset paper\): one growth per size ratio",
+                     shared.stdout, re.M), shared.stdout
+    assert re.search(r"^4 jobs \(22 tasks\)", shared.stdout, re.M), shared.stdout
     missing = make("estimate", "PRESET=paper", f"BENCH_JSON={fake_bench}",
                    "RELAX_MODEL=no-such.json", build=tmp_path)
     assert missing.returncode != 0 and "RELAX_MODEL = no-such.json: no such file" in missing.stderr
@@ -136,7 +145,8 @@ def test_array_tasks_run_a_campaign_that_make_report_collects(tmp_path, fake_ben
 def test_estimate_of_a_sweep_costs_each_point_at_its_own_size(tmp_path, fake_bench):
     """make estimate SWEEP=...: the N of every job is its folder's, not the campaign's."""
     def steps(*args):
-        proc = make("estimate", "PRESET=paper", "RHOS=1.4", f"BENCH_JSON={fake_bench}", *args,
+        proc = make("estimate", "PRESET=paper", "RHOS=1.4", "BRANCH=no", f"BENCH_JSON={fake_bench}",
+                    *args,
                     build=tmp_path)
         assert proc.returncode == 0, proc.stderr
         jobs, atom_steps = re.search(r"^\d+ jobs \((\d+) tasks\), (\S+) atom-steps", proc.stdout,

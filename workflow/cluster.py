@@ -390,6 +390,7 @@ def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_nod
     return rates | {
         "relax_t": lengths.assumed, "relaxation_lengths": lengths.describe(base),
         "relaxation_model": lengths.model, "cores": cores, "mode": graph["mode"],
+        "mode_from": graph.get("mode_from", "default"),
         "ways": graph["ways"],
         "jobs": [{"name": j.name, "kind": j.kind, "tasks": len(j.targets), "ranks": j.ranks,
                   "after": j.after, "longest_seconds": j.longest,
@@ -489,11 +490,25 @@ def _duration(hours: float) -> str:
     return f"{hours:.1f} h" if hours >= 1 else f"{hours * 60:.1f} min"
 
 
+#: What each branching mode costs, as make estimate says it.
+MODE_COSTS = {
+    "no": "every run grows its own packing (the paper's protocol taken literally; every "
+          "growth paid again for each area fraction)",
+    "yes": "one growth per size ratio and seed, each area fraction relaxed from the restart "
+           "the growth wrote as it passed it (the same relaxations; the growth ran with k_n "
+           "and g_r a few per cent below a separate growth's, see docs/campaigns.md)",
+    "scan": "one growth per size ratio and seed, the jamming point found by bisection from "
+            "its restarts (only the area fractions the search needs are relaxed)",
+}
+
+
 def summary(est: dict) -> str:
     """What make estimate prints."""
     n_ranks = sorted({j["ranks"] for j in est["jobs"]})
     scan = f", scans in {est['ways']} way(s) per round" if est["mode"] == "scan" else ""
-    return (f"{len(est['jobs'])} jobs ({est['tasks']} tasks{scan}), {est['atom_steps']:.3e} "
+    return (f"costed BRANCH={est['mode']} ({est.get('mode_from', 'default')}): "
+            f"{MODE_COSTS[est['mode']]}\n"
+            f"{len(est['jobs'])} jobs ({est['tasks']} tasks{scan}), {est['atom_steps']:.3e} "
             f"atom-steps, {est['core_hours']:.0f} core-hours at {est['rate_growth']:.3g} "
             f"(growth) and {est['rate_relaxation']:.3g} (relaxation) atom-steps/s per rank "
             f"({est['rates_from']}: {est['efficiency_2_ranks']:.2f}), "

@@ -119,6 +119,7 @@ class Campaign:
     as_given: dict = None  # {template name: text} as the preset or command line wrote it
     parts: list = None   # [(point, its RHOS or None)] of every part's product (None: no sweep)
     first_seeds: int = 0  # plain make with FIRST_SEEDS: the seeds run of each size ratio
+    mode_from: str = "default"  # where BRANCH came from: command line, preset NAME, default
 
     @property
     def folder(self) -> str:
@@ -520,6 +521,8 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
     campaign = Campaign(preset=preset_name, build=given.get("BUILD", build), mode=mode, sim=sim,
                         sweep=sweep, parts=points, rhos=rhos, phis=phis, seeds=seeds, far=far,
                         settings=used, first_seeds=first,
+                        mode_from="command line" if "BRANCH" in given else
+                        f"preset {preset_name}" if "BRANCH" in preset else "default",
                         given=dict(given), as_given=as_given,
                         plugin_key=plugin_lib.plugin_key() if sim.get("pair") == "disk" or
                         "disk" in sweep.get("pair", []) else "")
@@ -697,7 +700,8 @@ def write_mk(campaign: Campaign) -> Path:
                 f"SWEEP_NAMES := {' '.join(c.sweep)}",
                 f"SWEEP_NAMES_WORD := {_mk_text(_q(' '.join(c.sweep)))}"]
     out.append("")
-    graph_text = json.dumps({"campaign": camp, "mode": c.mode, "ways": int(s["SCAN_WAYS"]),
+    graph_text = json.dumps({"campaign": camp, "mode": c.mode, "mode_from": c.mode_from,
+                             "ways": int(s["SCAN_WAYS"]),
                              "offsets": [int(v) for v in s["SCAN_OFFSETS"].split()],
                              "nodes": graph}, indent=1) + "\n"
     out.append(f"PLAN_GRAPH := {_publish(c.build, graph_text, '.graph.json')}")
