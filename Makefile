@@ -146,9 +146,9 @@ test: $(VENV_STAMP) $(PLUGIN_LIB)
 mutants: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m tests.tools.mutants --out $(BUILD)/mutants
 
-## test-fast: the tests that do not run LAMMPS
+## test-fast: the tests that do not run LAMMPS, on JOBS processes (under a minute on 2 cores)
 test-fast: $(VENV_STAMP)
-	$(PY) -m pytest -q -m "not lammps and not slow"
+	$(PY) -m pytest -q -n $(JOBS) -m "not lammps and not slow"
 
 ## help: targets and variables
 help:
