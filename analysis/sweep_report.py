@@ -221,7 +221,7 @@ def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tup
     md += ["", "## phi_c and the amplitudes of Table 1", "",
            "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in per_rho:
-        cells = [str(r[n]) for n in names] + [f"{r['rho']:.1f}", str(r["n_runs"]),
+        cells = [str(r[n]) for n in names] + [f"{r['rho']:g}", str(r["n_runs"]),
                                               str(r["n_jammed"])]
         if "error" in r:
             cells += [f"no fit: {r['error']}"] + [""] * (len(AMPLITUDES) - 1)
