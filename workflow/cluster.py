@@ -502,6 +502,11 @@ MODE_COSTS = {
 }
 
 
+def _core_hours(hours: float) -> str:
+    """Whole core-hours from 10 on, two digits below (a small campaign is not 0)."""
+    return f"{hours:.0f}" if hours >= 10 else f"{hours:.2g}"
+
+
 def summary(est: dict) -> str:
     """What make estimate prints."""
     n_ranks = sorted({j["ranks"] for j in est["jobs"]})
@@ -509,7 +514,7 @@ def summary(est: dict) -> str:
     return (f"costed BRANCH={est['mode']} ({est.get('mode_from', 'default')}): "
             f"{MODE_COSTS[est['mode']]}\n"
             f"{len(est['jobs'])} jobs ({est['tasks']} tasks{scan}), {est['atom_steps']:.3e} "
-            f"atom-steps, {est['core_hours']:.0f} core-hours at {est['rate_growth']:.3g} "
+            f"atom-steps, {_core_hours(est['core_hours'])} core-hours at {est['rate_growth']:.3g} "
             f"(growth) and {est['rate_relaxation']:.3g} (relaxation) atom-steps/s per rank "
             f"({est['rates_from']}: {est['efficiency_2_ranks']:.2f}), "
             f"{est.get('relaxation_lengths', str(est['relax_t']) + ' t_u assumed')}, every "
