@@ -303,7 +303,7 @@ def merge_findings(studies: list[dict]) -> dict | None:
     if not studies:
         return None
     base = max(studies, key=lambda f: (len(f.get("size_ratios", [])), len(f.get("protocols", []))))
-    with_mixtures = [f for f in studies if f.get("mixtures")]
+    with_mixtures = _mixtures_by_size([f for f in studies if f.get("mixtures")])
     if not with_mixtures:
         return base
     enough = [f for f in with_mixtures if len(f["mixtures"]) >= MIN_SIZE_RATIOS]
@@ -314,6 +314,21 @@ def merge_findings(studies: list[dict]) -> dict | None:
               for f in with_mixtures if f is not largest]
     return base | {"mixtures": largest["mixtures"], "mixtures_N": largest.get("N"),
                    "mixtures_other": others}
+
+
+def _mixtures_by_size(studies: list[dict]) -> list[dict]:
+    """The studies with mixtures, those of one N made one: their mixtures joined by size
+    ratio (campaigns that ran different mixtures at the same N; of a size ratio run twice,
+    the later study's row), ``significant`` the first's."""
+    merged: dict[tuple, dict] = {}
+    for f in studies:
+        key = tuple(f.get("N") or [])
+        if key not in merged:
+            merged[key] = dict(f)
+            continue
+        rows = {m["rho"]: m for m in merged[key]["mixtures"]} | {m["rho"]: m for m in f["mixtures"]}
+        merged[key]["mixtures"] = [rows[rho] for rho in sorted(rows)]
+    return list(merged.values())
 
 
 def _agrees(cell, significant) -> bool:

@@ -168,6 +168,16 @@ def test_the_mixtures_of_the_largest_N_decide_and_the_smaller_are_named():
     assert merged["mixtures_other"] == [{"N": [1024], "rows": 1, "agree": 1}]
     one = dis.merge_findings([small])
     assert one["mixtures"] == small["mixtures"] and one["mixtures_other"] == []
+    # two campaigns at N = 1024 with different mixtures decide together: 1 + 2 rows
+    first = _findings(0.8470, rows=1) | {"N": [1024], "protocols": []}
+    second = _findings(0.8400, rows=1) | {"N": [1024], "protocols": []}
+    second["mixtures"] = [m | {"rho": rho} for m, rho in zip(second["mixtures"] * 2, (2.231, 2.54))]
+    merged = dis.merge_findings([first, small, second])
+    assert [m["rho"] for m in merged["mixtures"]] == [1.597, 2.231, 2.54]
+    assert merged["mixtures_N"] == [1024]
+    assert merged["mixtures_other"] == [{"N": [256], "rows": 3, "agree": 0}]
+    text, _ = dis._mixture_cause(merged, "phi_c")
+    assert "1 of 3 rows within 2 errors" in text, text
 
 
 def test_the_rate_dependence_against_R_in_the_phi_c_row():
