@@ -69,7 +69,7 @@ RESULTS_DIR := $(RESULTS)/$(PRESET)
 PAPER := $(firstword $(PAPER_DIRS))
 
 .PHONY: all help venv test test-fast analyse relaxation-lengths clean-campaign rhos FORCE campaign table1 table2 figures \
-  report sweep status bench estimate slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
+  report sweep status bench estimate estimate-check slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
 
 ## all (plain make): the per-size-ratio report of RHO (the preset's; of its first FIRST_SEEDS
 ##      seeds, a first report in minutes)
@@ -248,6 +248,7 @@ analyse: | $(VENV_STAMP)
 ##                     in results/relaxation/ (the model make estimate and make slurm use)
 relaxation-lengths: $(RELAX_LENGTHS_SRC) | $(VENV_STAMP)
 	$(PY) -m analysis.relaxation_lengths --out $(RESULTS)/relaxation \
+	  $(foreach rows,$(LENGTH_ROWS),--rows $(rows)) \
 	  $(or $(LENGTH_CAMPAIGNS),$(patsubst %/,%,$(dir $(wildcard $(BUILD)/*/config.txt))))
 
 ## status: what has run, what is pending, what failed (for the goals' runs: RHOS x PHIS x SEEDS)
@@ -289,6 +290,13 @@ CLUSTER_ARGS = --bench "$(BENCH_JSON)" --graph $(PLAN_GRAPH) --relax-t $(RELAX_T
 estimate: $(VENV_STAMP) | $(CONFIG_TXT)
 	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
 	@$(PY) -m workflow.cluster estimate $(CLUSTER_ARGS) $(SIM_ARGS)
+## estimate-check: the estimate of the campaign against what its finished runs cost (their
+##                 run.json): atom-steps of growth and relaxation within the model's error,
+##                 core-hours as a ratio; in CAMPAIGN/estimate-check.json
+estimate-check: $(VENV_STAMP) | $(CONFIG_TXT)
+	@test -n "$(BENCH_JSON)" || { echo "error: no bench.json: run make bench (or BENCH_JSON=...)" >&2; exit 2; }
+	@$(PY) -m workflow.cluster check $(CLUSTER_ARGS) --campaign $(CAMPAIGN) \
+	  --out $(CAMPAIGN)/estimate-check.json $(SIM_ARGS)
 ## slurm: SLURM job scripts for the campaign in CAMPAIGN/slurm/ (submit.sh submits them, each
 ##        after the jobs it waits for; make report with the same variables collects the results)
 slurm: $(VENV_STAMP) $(PLUGIN_DEP) | $(CONFIG_TXT)

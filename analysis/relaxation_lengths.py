@@ -2,6 +2,7 @@
 every scan of the campaigns given, modelled, checked on runs the model was not fitted on.
 
     python -m analysis.relaxation_lengths --out DIR CAMPAIGN [CAMPAIGN ...] [--hold-out-N 1024]
+        [--rows LENGTHS.csv] ...
 
 A jammed run's *relaxation length* is the time to K/U < 1e-6 (KU_PAPER). A run that reached
 it has it measured (to its checkpoint, PPD per decade). A jammed run cut at TMAX before it
@@ -19,6 +20,10 @@ with the standard errors of a, b, c and the scatter of the residuals (in decades
 fits on every size but ``hold_out_N`` and predicts the held-out runs: their median residual
 and its spread. DIR gets ``model.json``, ``lengths.csv``, ``relaxation_lengths.png`` and
 ``report.md``.
+
+``--rows`` joins the rows of an earlier ``lengths.csv`` (campaigns whose folders are gone: their
+rows name them): they enter the model and the check as measured then; the early-stop replay
+needs the run folders, so rows without it (t_stop empty) are left out of the early-stop model.
 """
 from __future__ import annotations
 
@@ -159,6 +164,34 @@ def collect(campaigns, with_early_stop: bool = True) -> list[dict]:
     return rows
 
 
+#: The columns of lengths.csv and how to read them back (read_rows); the rest are text.
+_INT_COLUMNS = ("N",)
+_TEXT_COLUMNS = ("campaign", "verdict", "stop", "how", "verdict_stop")
+
+
+def read_rows(path) -> list[dict]:
+    """The rows of a lengths.csv written by :func:`main`, typed as :func:`collect` makes them
+    (missing or empty early-stop fields: nan, so those rows have no early stop)."""
+    import csv
+
+    rows = []
+    with open(path, newline="") as handle:
+        for raw in csv.DictReader(handle):
+            row = {}
+            for key, text in raw.items():
+                if key in _TEXT_COLUMNS:
+                    row[key] = text
+                elif key in _INT_COLUMNS:
+                    row[key] = int(text)
+                else:
+                    row[key] = float(text) if text not in ("", None) else math.nan
+            row.setdefault("t_stop", math.nan)
+            if not math.isfinite(row.get("length_stop", math.nan)):
+                row["length_stop"] = math.nan  # no replay on record: not in the stop's model
+            rows.append(row)
+    return rows
+
+
 def _design(rows, key="length"):
     x = np.column_stack([np.ones(len(rows)),
                          np.log10([r["dphi"] / DPHI_REF for r in rows]),
@@ -237,7 +270,7 @@ def early_stop_summary(rows, campaigns) -> dict:
                     "stopped_early": sum(math.isfinite(r["t_stop"]) for r in mine),
                     "relaxation_share_saved": saved / relax if relax else 0.0,
                     "total_share_saved": saved / total if total else 0.0})
-    early = [r for r in rows if math.isfinite(r["t_stop"])]
+    early = [r for r in rows if math.isfinite(r.get("t_stop", math.nan))]
     changed = [r for r in early if r.get("verdict_stop") != r["verdict"]]
     jammed = [r for r in early if r["verdict"] == "jammed"]
     statics = {name: {"max_abs": float(np.max(np.abs([r[f"dev_{name}"] for r in jammed]))),
@@ -364,12 +397,17 @@ def _early_stop_md(stop: dict) -> list[str]:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("campaigns", nargs="+", help="campaign folders with scans")
+    parser.add_argument("campaigns", nargs="*", help="campaign folders with scans")
+    parser.add_argument("--rows", action="append", default=[], metavar="CSV",
+                        help="a lengths.csv of an earlier measurement to join (repeatable)")
     parser.add_argument("--out", required=True)
     parser.add_argument("--hold-out-N", type=int, default=None,
                         help="the N predicted from the others (default: the largest)")
     args = parser.parse_args(argv)
     rows = collect(args.campaigns)
+    here = {Path(c).name for c in args.campaigns}
+    for csv_path in args.rows:  # a campaign measured here now is not taken twice
+        rows += [r for r in read_rows(csv_path) if r["campaign"] not in here]
     if not fittable(rows):
         print("error: no jammed relaxation with a length in these campaigns", file=sys.stderr)
         return 2

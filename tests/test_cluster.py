@@ -307,3 +307,53 @@ def test_measured_relaxation_lengths_replace_the_assumed_one(fake_bench):
                 lengths.jammed(p, 0.854 - 0.842)]
     assert above.atom_steps == [relax_cost(p, t) for t in expected]
     assert "measured model" in lengths.describe()
+
+
+def test_the_model_error_of_a_sum_of_relaxations():
+    """n equal relaxations: the relative error of their sum is that of one over sqrt(n); a
+    measured sum inside two of them agrees, outside does not; growth must match exactly."""
+    import math
+
+    from workflow.cluster import check_estimate
+
+    est = {"atom_steps_growth": 1e9, "atom_steps_relaxation": 4e9, "core_hours": 1.0,
+           "relaxation_atom_steps": [1e9] * 4}
+    s2 = (0.3 * math.log(10)) ** 2
+    one = math.sqrt((math.exp(s2) - 1) * math.exp(s2))
+    cost = {"atom_steps_growth": 1e9, "atom_steps_relaxation": 4e9 * (1 + 1.9 * one / 2),
+            "core_seconds": 3600.0, "relaxations": 4}
+    check = check_estimate(est, cost, 0.3)
+    assert check["relaxation_rel_error"] == pytest.approx(one / 2)
+    assert check["growth_ok"] and check["relaxation_ok"]
+    assert not check_estimate(est, cost | {"atom_steps_relaxation": 4e9 * (1 + 2.1 * one / 2)},
+                              0.3)["relaxation_ok"]
+    assert not check_estimate(est, cost | {"atom_steps_growth": 1.01e9}, 0.3)["growth_ok"]
+    assert check_estimate(est, cost, None)["relaxation_ok"] is None  # RELAX_T: no error
+
+
+#: A small campaign the relaxation-length model was not fitted on (seed 7; the model's runs
+#: are seeds 1-3), at the quick preset's physics and an N the model spans: one scan of 11
+#: branches, 4 rounds of bisection, 2 points above phi_c and 2 far ones.
+SMALL = ("PRESET=quick", "N=256", "RHOS=1.4", "SEEDS=7", "SCAN_1.4=0.838 0.848",
+         "SCAN_STEP=1e-3", "SCAN_FAR=0.01 0.03", "SCAN_OFFSETS=1 3", "CORES=2")
+
+
+@pytest.mark.slow
+def test_the_estimate_of_a_small_campaign_matches_what_it_cost(tmp_path):
+    """make estimate-check after a real campaign: its growths cost what the estimate says to
+    the step, its relaxations within the model's error (results/relaxation/model.json),
+    and the estimate counts at least as many relaxations as the scan made (every round)."""
+    ran = make("campaign", *SMALL, "JOBS=1", build=tmp_path)
+    assert ran.returncode == 0, ran.stdout[-3000:] + ran.stderr[-3000:]
+    proc = make("estimate-check", *SMALL, build=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    (record,) = tmp_path.glob("quick-*/estimate-check.json")
+    rec = json.loads(record.read_text())
+    check, measured = rec["check"], rec["measured"]
+    assert measured["growths"] == 1 and measured["relaxations"] >= 5 and not measured["failed"]
+    assert check["growth_ok"], check
+    assert 0 < check["relaxation_rel_error"] < 0.5, check  # a check that can fail
+    assert check["relaxation_ok"], (check, proc.stdout)
+    assert check["relaxations_measured"] <= check["relaxations_estimated"]
+    assert "relaxation atom-steps: measured / estimated" in proc.stdout
+    assert rec["estimate"]["relaxation_model"]["sizes"], "the measured model was used"

@@ -51,3 +51,31 @@ def test_the_model_recovers_known_exponents_and_predicts_a_held_out_size():
     # one size: no N term
     single = rl.fit_model(_rows(256, -0.4, 0.0))
     assert single["c"] == 0.0 and math.isnan(single["c_err"]) and rl.hold_out(_rows(256, -0.4, 0), 256) is None
+
+
+def test_rows_of_an_earlier_lengths_csv_join_the_model_as_they_were(tmp_path):
+    """--rows: the rows of a lengths.csv (campaign folders gone) read back typed, fit the model
+    they fitted, have no early stop, and a campaign measured now is not taken twice."""
+    rows = [r | {"campaign": "old", "rho": 1.4, "gr": 0.01, "T_start": 0.0, "stop": "ku",
+                 "t_end": r["length"]} for r in _rows(256, -0.4, 0.3) + _rows(1024, -0.4, 0.3)]
+    keys = ["campaign", "N", "rho", "gr", "T_start", "dphi", "verdict", "stop", "t_end",
+            "length", "how"]
+    path = tmp_path / "lengths.csv"
+    path.write_text(",".join(keys) + "\n" + "".join(
+        ",".join(repr(float(r[k])) if isinstance(r[k], float) else str(r[k]) for k in keys) + "\n"
+        for r in rows))
+    back = rl.read_rows(path)
+    assert [r["N"] for r in back] == [r["N"] for r in rows] and isinstance(back[0]["N"], int)
+    assert [r["dphi"] for r in back] == [r["dphi"] for r in rows]
+    assert all(math.isnan(r["t_stop"]) and math.isnan(r["length_stop"]) for r in back)
+    assert rl.fit_model(back)["b"] == pytest.approx(rl.fit_model(rows)["b"], abs=1e-12)
+    assert not rl.fittable(back, "length_stop")  # no replay on record: no early-stop model
+    out = tmp_path / "out"
+    assert rl.main(["--out", str(out), "--rows", str(path)]) == 0
+    again = rl.read_rows(out / "lengths.csv")
+    assert len(again) == len(rows) and again[0]["campaign"] == "old"
+    assert rl.main(["--out", str(tmp_path / "twice"), "--rows", str(path), "--rows", str(path)]) == 0
+    assert len(rl.read_rows(tmp_path / "twice" / "lengths.csv")) == 2 * len(rows)  # as asked
+    old = tmp_path / "old"
+    old.mkdir()  # a campaign folder of that name, measured now: its CSV rows are dropped
+    assert rl.main(["--out", str(tmp_path / "now"), "--rows", str(path), str(old)]) == 2

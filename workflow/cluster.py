@@ -40,12 +40,15 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from . import space
+from .files import write_atomic
 from .params import PARAMS, ParameterError, growth_steps, time_step, validate
+from .provenance import provenance
 from .run import parse_assignments
 from .scan import max_rounds
 
 __all__ = ["growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "ranks_for", "Job", "job_graph",
-           "schedule", "estimate", "write_slurm", "main"]
+           "schedule", "estimate", "write_slurm", "campaign_cost", "check_estimate", "main"]
 
 #: Disks per MPI rank below which more ranks stop paying (2D, short-ranged contacts).
 ATOMS_PER_RANK = 4096
@@ -244,6 +247,7 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
     jobs: list[Job] = []
     by_growth: dict[str, Job] = {}
     runs_by_ranks: dict[int, Job] = {}
+    growth_total, relaxations = 0.0, []   # atom-steps of the growths; of each relaxation
     for node in graph["nodes"]:
         p = validate(dict(base) | node["values"])
         ranks = ranks_for(p["N"], cores_per_node)
@@ -252,6 +256,7 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
             relax = relax_cost(p, lengths.run(p, _table1_phi_c(p["rho"])))
         if node["kind"] == "growth":
             steps = p["N"] * growth_steps(p)
+            growth_total += steps
             job = Job(f"growth-{label}", "growth", [node["target"]], ranks,
                       [seconds(steps, ranks, "growth")], [steps])
             by_growth[node["target"]] = job
@@ -262,6 +267,8 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
                 job = runs_by_ranks[ranks] = Job(f"runs-np{ranks}", "runs", [], ranks, [], [])
                 jobs.append(job)
             grow = p["N"] * growth_steps(p)
+            growth_total += grow
+            relaxations.append(relax)
             job.targets.append(node["target"])
             job.seconds.append(seconds(grow, ranks, "growth") + seconds(relax, ranks, "relaxation"))
             job.atom_steps.append(grow + relax)
@@ -275,6 +282,7 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
             job.targets.append(node["target"])
             job.seconds.append(seconds(relax, ranks, "relaxation"))
             job.atom_steps.append(relax)
+            relaxations.append(relax)
         elif node["kind"] == "scan":
             previous = by_growth[node["after"]].name
             ways = min(graph["ways"], node["grid"])
@@ -301,13 +309,16 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
                           each, after=[previous], make_vars=f"SCAN_ROUND={r}",
                           task_var=True)
                 jobs.append(job)
+                relaxations += each
                 previous = job.name
             jobs.append(Job(f"record-{label}", "record", [node["target"]], 1, [0.0], [0.0],
                             after=[previous]))
         else:
             raise ValueError(f"graph node of unknown kind {node['kind']!r}")
     return jobs, {"rate_growth": rates["growth"], "rate_relaxation": rates["relaxation"],
-                  "efficiency_2_ranks": rates["efficiency_2_ranks"], "rates_from": rates["source"]}
+                  "efficiency_2_ranks": rates["efficiency_2_ranks"], "rates_from": rates["source"],
+                  "atom_steps_growth": growth_total, "atom_steps_relaxation": sum(relaxations),
+                  "relaxation_atom_steps": relaxations}
 
 
 def critical_path(jobs: list[Job]) -> tuple[float, list[str]]:
@@ -401,6 +412,83 @@ def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_nod
         "critical_path": chain, "cores_per_node": cores_per_node,
         "wall_hours": schedule(jobs, cores, cores_per_node) / 3600,
     }, jobs
+
+
+def campaign_cost(campaign) -> dict:
+    """What the finished runs of a campaign folder cost, from their run records (run.json):
+    atom-steps of growth and of relaxation (a BRANCH = no run has both), LAMMPS' core-seconds
+    (wall time x ranks) and the number of growths and relaxations.  Failed runs are counted
+    apart (``failed``): their cost is not on record."""
+    cost = {"atom_steps_growth": 0, "atom_steps_relaxation": 0, "core_seconds": 0.0,
+            "growths": 0, "relaxations": 0, "failed": 0}
+    for path in space.find(campaign, "growth") + space.find(campaign, "run"):
+        rec = space.read_run(path)
+        if rec.get("failed"):
+            cost["failed"] += 1
+            continue
+        n, status = int(rec["params"]["N"]), rec["status"]
+        cost["atom_steps_growth"] += n * int(status["n_grow"])
+        cost["atom_steps_relaxation"] += n * int(status["steps_relax"])
+        cost["core_seconds"] += float(rec["wall_seconds"]) * int(rec.get("ranks", 1))
+        cost["growths"] += int(status["n_grow"]) > 0
+        cost["relaxations"] += int(status["steps_relax"]) > 0
+    return cost
+
+
+#: A campaign's growth atom-steps follow from its parameters alone (Eq. 1): the estimate's
+#: must equal the runs' to this relative tolerance (the ceiling of one step per growth).
+GROWTH_RTOL = 1e-3
+
+
+def check_estimate(est: dict, cost: dict, scatter_decades: float | None) -> dict:
+    """The estimate ``est`` of a campaign against what it cost (:func:`campaign_cost`).
+
+    Growth atom-steps must agree to GROWTH_RTOL.  The relaxation atom-steps carry the
+    model's error: each relaxation's length scatters about the model by ``scatter_decades``
+    (log-normal, independent from run to run), so the sum of the estimated relaxations
+    e_i has the relative standard error sqrt((e^(s^2) - 1) e^(s^2)) sqrt(sum e_i^2) / sum e_i,
+    s = scatter_decades ln 10 (the spread of a log-normal about its median, which the model
+    predicts); the measured sum agrees when it is within two of them.  Without a model
+    (RELAX_T assumed) there is no error to compare with: ``relaxation_ok`` is None.
+    Core-hours are compared as a ratio only: they also carry the machine's speed against
+    the bench's."""
+    est_g, est_r = est["atom_steps_growth"], est["atom_steps_relaxation"]
+    out = {"growth_ratio": cost["atom_steps_growth"] / est_g if est_g else math.nan,
+           "relaxation_ratio": cost["atom_steps_relaxation"] / est_r if est_r else math.nan,
+           "relaxations_estimated": len(est["relaxation_atom_steps"]),
+           "relaxations_measured": cost["relaxations"],
+           "core_hours_estimated": est["core_hours"],
+           "core_hours_measured": cost["core_seconds"] / 3600}
+    out["growth_ok"] = abs(out["growth_ratio"] - 1.0) <= GROWTH_RTOL
+    if scatter_decades is None or not est_r:
+        out |= {"relaxation_rel_error": math.nan, "relaxation_ok": None}
+        return out
+    s2 = (scatter_decades * math.log(10)) ** 2
+    steps = est["relaxation_atom_steps"]
+    rel = math.sqrt((math.exp(s2) - 1) * math.exp(s2)) * math.sqrt(sum(e * e for e in steps)) / est_r
+    out["relaxation_rel_error"] = rel
+    out["relaxation_ok"] = abs(out["relaxation_ratio"] - 1.0) <= 2 * rel
+    return out
+
+
+def check_summary(check: dict, campaign) -> str:
+    """What make estimate-check prints."""
+    def verdict(ok):
+        return "n/a (no model)" if ok is None else ("agrees" if ok else "DISAGREES")
+
+    rel = check["relaxation_rel_error"]
+    return "\n".join([
+        f"estimate against campaign {campaign}:",
+        f"  growth atom-steps: measured / estimated = {check['growth_ratio']:.4f} "
+        f"(tolerance {GROWTH_RTOL:g}): {verdict(check['growth_ok'])}",
+        f"  relaxation atom-steps: measured / estimated = {check['relaxation_ratio']:.3f} "
+        f"(model error of the sum: {rel:.2f}, agreement within 2 of it; "
+        f"{check['relaxations_measured']} relaxations run, {check['relaxations_estimated']} "
+        f"costed): {verdict(check['relaxation_ok'])}",
+        f"  core-hours: measured {check['core_hours_measured']:.3g}, estimated "
+        f"{check['core_hours_estimated']:.3g} (ratio "
+        f"{check['core_hours_measured'] / check['core_hours_estimated']:.2f}: the machine's "
+        "speed against make bench's, and the relaxation lengths)"])
 
 
 def _hms(seconds: float) -> str:
@@ -527,7 +615,7 @@ def summary(est: dict) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("action", choices=("estimate", "slurm"))
+    parser.add_argument("action", choices=("estimate", "slurm", "check"))
     parser.add_argument("--bench", required=True, help="bench.json of make bench")
     parser.add_argument("--graph", required=True, help="the campaign's job graph (PLAN_GRAPH)")
     parser.add_argument("--relax-t", type=float, default=1000.0,
@@ -536,7 +624,9 @@ def main(argv=None) -> int:
                         help="model.json of analysis.relaxation_lengths (else --relax-t)")
     parser.add_argument("--cores-per-node", type=int, default=32)
     parser.add_argument("--cores", type=int, default=64, help="cores of the allocation")
-    parser.add_argument("--out", help="folder for the job scripts (slurm)")
+    parser.add_argument("--out", help="folder for the job scripts (slurm); check: the JSON "
+                        "record of the comparison")
+    parser.add_argument("--campaign", help="check: the campaign folder whose runs are compared")
     parser.add_argument("--make-args", default="", help="the Make variables of the campaign")
     parser.add_argument("--max-wall-hours", type=float, default=48.0)
     parser.add_argument("--partition")
@@ -556,6 +646,24 @@ def main(argv=None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     print(summary(est))
+    if args.action == "check":
+        if not args.campaign or not Path(args.campaign).is_dir():
+            print(f"error: check needs --campaign, a campaign folder (got {args.campaign})",
+                  file=sys.stderr)
+            return 2
+        cost = campaign_cost(args.campaign)
+        if not cost["growths"] and not cost["relaxations"]:
+            print(f"error: campaign {args.campaign} has no finished run to compare with",
+                  file=sys.stderr)
+            return 2
+        model = lengths.model
+        check = check_estimate(est, cost, model["scatter_decades"] if model else None)
+        print(check_summary(check, args.campaign))
+        if args.out:
+            rec = {"estimate": {k: v for k, v in est.items() if k != "relaxation_atom_steps"},
+                   "measured": cost, "check": check, "provenance": provenance()}
+            write_atomic(Path(args.out), json.dumps(rec, indent=1) + "\n")
+        return 0
     if args.action == "slurm":
         if not args.out:
             print("error: slurm needs --out", file=sys.stderr)

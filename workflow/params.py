@@ -252,11 +252,11 @@ _VARIABLES = [
        "preset's own campaign's report to RESULTS/<preset>/ (any campaign's if RESULTS is given)",
        goals={"report", "sweep"}),
     _S("RELAX_T", float, "1000", "relaxation length assumed per run by estimate and slurm "
-       "[t_u]", lo=0.0, lo_open=True, goals={"estimate", "slurm"}),
+       "[t_u]", lo=0.0, lo_open=True, goals={"estimate", "estimate-check", "slurm"}),
     _S("CORES_PER_NODE", int, "32", "cores of one cluster node", lo=1, hi=100_000,
-       goals={"estimate", "slurm"}),
+       goals={"estimate", "estimate-check", "slurm"}),
     _S("CORES", int, "64", "cores of the allocation that estimate gives the wall time for",
-       lo=1, hi=10_000_000, goals={"estimate", "slurm"}),
+       lo=1, hi=10_000_000, goals={"estimate", "estimate-check", "slurm"}),
     _S("MAX_WALL_HOURS", float, "48", "longest wall time of a cluster job [h]", lo=0.0,
        lo_open=True, goals={"slurm"}),
     _S("PARTITION", "word", "", "SLURM partition (empty: the cluster's default)",
@@ -267,12 +267,15 @@ _VARIABLES = [
        "\"module load gcc/12; source $HOME/env.sh\")", goals={"slurm"}),
     _S("LENGTH_CAMPAIGNS", "text", "", "the campaign folders whose scans make relaxation-lengths "
        "measures (default: every campaign in BUILD)", goals={"relaxation-lengths"}),
+    _S("LENGTH_ROWS", "text", "", "lengths.csv files of earlier measurements that "
+       "relaxation-lengths joins (campaigns whose folders are gone; their rows name them)",
+       goals={"relaxation-lengths"}),
     _S("RELAX_MODEL", "text", "", "model.json of the measured relaxation lengths that "
        "estimate and slurm use instead of RELAX_T (default: results/relaxation/model.json; none: "
        "RELAX_T)",
-       goals={"estimate", "slurm"}),
+       goals={"estimate", "estimate-check", "slurm"}),
     _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
-       goals={"estimate", "slurm"}),
+       goals={"estimate", "estimate-check", "slurm"}),
     _S("DUMP", "path", "", "a LAMMPS text dump for make analyse (id, positions, radius or "
        "diameter)", goals={"analyse"}),
     _S("FRAME", int, "-1", "the frame of DUMP that make analyse reads (-1: the last)",

@@ -49,8 +49,8 @@ __all__ = ["SETTINGS", "ALL_RHOS", "Campaign", "plan", "write_mk", "main"]
 ROOT = Path(__file__).resolve().parents[1]
 #: Goals that plan and run a campaign (a file target below BUILD counts as one too).
 CAMPAIGN_GOALS = {"all", "rhos", "campaign", "table1", "table2", "figures", "report", "sweep",
-                  "status", "estimate", "slurm", "print-campaign", "clean-campaign",
-                  "report-so-far"}
+                  "status", "estimate", "estimate-check", "slurm", "print-campaign",
+                  "clean-campaign", "report-so-far"}
 #: Goals of the project's tools, which take no campaign variable.
 TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "mutants", "bench", "help", "analyse",
               "relaxation-lengths"}
@@ -58,11 +58,11 @@ TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "mutants", "bench", "help",
 #: a dump from outside the workflow).
 ANALYSE_PARAMS = ("kn", "etan", "dim")
 #: Campaign goals that run or analyse something (NP, GBIN, VERBOSE, KEEP_GOING matter there).
-RUN_GOALS = CAMPAIGN_GOALS - {"status", "estimate", "slurm", "print-campaign", "clean-campaign",
-                              "report-so-far"}
+RUN_GOALS = CAMPAIGN_GOALS - {"status", "estimate", "estimate-check", "slurm", "print-campaign",
+                              "clean-campaign", "report-so-far"}
 #: Goals that take the campaign's list of size ratios RHOS.
 RHOS_GOALS = {"rhos", "campaign", "table1", "table2", "figures", "report", "sweep", "status",
-              "estimate", "slurm", "report-so-far"}
+              "estimate", "estimate-check", "slurm", "report-so-far"}
 #: The settings the Makefile's own rules use (the others reach Make through the plan's rules).
 MK_SETTINGS = ("NP", "GBIN", "RESULTS", "RELAX_T", "CORES", "CORES_PER_NODE", "MAX_WALL_HOURS",
                "PARTITION", "ACCOUNT", "SLURM_SETUP", "BENCH_JSON", "BENCH_CAMPAIGN",
