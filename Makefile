@@ -282,7 +282,11 @@ bench: $(VENV_STAMP) $(PLUGIN_LIB)
 # the measured relaxation lengths (analysis.relaxation_lengths) that estimate and slurm use
 # instead of RELAX_T: the committed model, or RELAX_MODEL=...
 RELAX_MODEL := $(or $(RELAX_MODEL),$(wildcard results/relaxation/model.json))
+# the 2-rank efficiency of section 7 where BENCH_JSON has none: the committed repeats
+# (BENCH_MPI=none: section 5's figure)
+BENCH_MPI_FILES := $(if $(filter none,$(BENCH_MPI)),,$(or $(BENCH_MPI),$(wildcard results/bench/mpi/*.json)))
 CLUSTER_ARGS = --bench "$(BENCH_JSON)" --graph $(PLAN_GRAPH) --relax-t $(RELAX_T) \
+  $(foreach mpi,$(BENCH_MPI_FILES),--mpi $(mpi)) \
   $(if $(RELAX_MODEL),--relax-model $(RELAX_MODEL)) \
   --cores-per-node $(CORES_PER_NODE) --cores $(CORES)
 ## estimate: the campaign as cluster jobs from measured throughput: core-hours, the critical

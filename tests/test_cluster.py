@@ -52,7 +52,8 @@ def test_growths_and_relaxations_cost_their_own_measured_rates(fake_bench):
     bench = json.loads(fake_bench.read_text())
     assert stage_rates(bench, "disk") == {
         "growth": 1.0e7, "relaxation": 1.0e7, "efficiency_2_ranks": 0.9,
-        "source": "MD loops at N = 32768 on 1 rank (make bench, section 5)"}
+        "source": "MD loops at N = 32768 on 1 rank (make bench, section 5); "
+                  "2-rank efficiency at N = 32768 (section 5)"}
     bench["md_throughput"] = {"N": 4096, "phi": 0.85,
                               "growth_project": {"whole_run_rate": 4e7, "ranks": 1},
                               "relax_project": {"whole_run_rate": 1.5e7, "ranks": 1}}
@@ -83,7 +84,8 @@ def test_ranks_follow_the_system_size():
 def test_paper_preset_job_scripts(tmp_path, fake_bench):
     # the paper's protocol to the letter (a growth per run; the preset shares its growths)
     proc = make("slurm", "PRESET=paper", "RHOS=1.4 2.0", "BRANCH=no", f"BENCH_JSON={fake_bench}",
-                "RELAX_MODEL=none", build=tmp_path)  # RELAX_T = 1000 t_u assumed
+                "RELAX_MODEL=none", "BENCH_MPI=none",  # RELAX_T = 1000 t_u assumed; and
+                build=tmp_path)                        # the fake bench's 2-rank efficiency
     assert proc.returncode == 0, proc.stdout + proc.stderr
     (script,) = tmp_path.glob("paper-*/slurm/runs-np8.sbatch")
     text = script.read_text()
@@ -110,8 +112,10 @@ def test_paper_preset_job_scripts(tmp_path, fake_bench):
                      estimate.stdout, re.M), estimate.stdout
     assert re.search(r"^1 jobs \(20 tasks\), .* core-hours", estimate.stdout, re.M), estimate.stdout
     assert re.search(r"^critical path .* wall time on 64 cores", estimate.stdout, re.M)
-    # by default the committed model of the measured relaxation lengths, said so
+    # by default the committed model of the measured relaxation lengths, said so, and the
+    # committed section-7 efficiency (results/bench/mpi/) where the bench has none
     assert "relaxation lengths to K/U < 1e-6 from the measured model" in estimate.stdout
+    assert "over 1 t_u (section 7, median of 3 runs)" in estimate.stdout, estimate.stdout
     # the preset's own mode: shared growths, said so, one growth job per size ratio and seed
     shared = make("estimate", "PRESET=paper", "RHOS=1.4 2.0", f"BENCH_JSON={fake_bench}",
                   build=tmp_path)
@@ -357,3 +361,24 @@ def test_the_estimate_of_a_small_campaign_matches_what_it_cost(tmp_path):
     assert check["relaxations_measured"] <= check["relaxations_estimated"]
     assert "relaxation atom-steps: measured / estimated" in proc.stdout
     assert rec["estimate"]["relaxation_model"]["sizes"], "the measured model was used"
+
+
+def test_the_two_rank_efficiency_of_section_7_replaces_section_5_s(fake_bench):
+    """Section 7 (t >= 1 t_u: MPI's start-up not counted as running cost) over section 5's
+    short run: the bench's own record first, else the median of the joined records; a
+    granular campaign keeps its own section-5 figure (section 7 measures disk/hooke)."""
+    from workflow.cluster import two_rank_efficiency
+
+    bench = json.loads(fake_bench.read_text())
+    assert stage_rates(bench, "disk")["efficiency_2_ranks"] == pytest.approx(0.9)
+    assert two_rank_efficiency(bench) is None
+    rec = {"N": 32768, "tmax": 1.0}
+    joined = bench | {"mpi_records": [rec | {"efficiency_2_ranks": e} for e in (1.06, 0.84, 0.70)]}
+    rates = stage_rates(joined, "disk")
+    assert rates["efficiency_2_ranks"] == pytest.approx(0.84)  # the median
+    assert "section 7, median of 3 runs" in rates["source"]
+    own = joined | {"mpi_ceiling": rec | {"efficiency_2_ranks": 0.5}}
+    assert stage_rates(own, "disk")["efficiency_2_ranks"] == pytest.approx(0.5)
+    assert two_rank_efficiency(joined | {"mpi_records": [rec | {"efficiency_2_ranks": 1.2}]})[0] == 1.0
+    granular = stage_rates(joined, "granular")["efficiency_2_ranks"]
+    assert granular == pytest.approx(0.9) and "section 5" in stage_rates(joined, "granular")["source"]

@@ -47,7 +47,7 @@ from .provenance import provenance
 from .run import parse_assignments
 from .scan import max_rounds
 
-__all__ = ["growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "ranks_for", "Job", "job_graph",
+__all__ = ["growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "two_rank_efficiency", "ranks_for", "Job", "job_graph",
            "schedule", "estimate", "write_slurm", "campaign_cost", "check_estimate", "main"]
 
 #: Disks per MPI rank below which more ranks stop paying (2D, short-ranged contacts).
@@ -97,6 +97,10 @@ def stage_rates(bench: dict, pair: str = "disk") -> dict:
     1: a jammed relaxation costs about 3 times a growth per atom-step, checkpoints included);
     a bench without them gives the MD-loop rate at its largest N (section 5) to both."""
     rate, efficiency, n_ref = measured_rate(bench, pair)
+    eff_source = f"2-rank efficiency at N = {n_ref} (section 5)"
+    section7 = two_rank_efficiency(bench) if pair == "disk" else None
+    if section7:
+        efficiency, eff_source = section7
     runs = bench.get("md_throughput", {})
     tag = _BENCH_RUNS.get(pair)
     growth, relax = runs.get(f"growth_{tag}"), runs.get(f"relax_{tag}")
@@ -104,9 +108,25 @@ def stage_rates(bench: dict, pair: str = "disk") -> dict:
         return {"growth": growth["whole_run_rate"], "relaxation": relax["whole_run_rate"],
                 "efficiency_2_ranks": efficiency,
                 "source": f"whole runs at N = {runs['N']}, phi = {runs['phi']} on 1 rank "
-                          f"(make bench, section 1); 2-rank efficiency at N = {n_ref}"}
+                          f"(make bench, section 1); {eff_source}"}
     return {"growth": rate, "relaxation": rate, "efficiency_2_ranks": efficiency,
-            "source": f"MD loops at N = {n_ref} on 1 rank (make bench, section 5)"}
+            "source": f"MD loops at N = {n_ref} on 1 rank (make bench, section 5); {eff_source}"}
+
+
+def two_rank_efficiency(bench: dict) -> tuple[float, str] | None:
+    """(2-rank efficiency, where from) of make bench's section 7 (pair_style disk/hooke, a
+    relaxation of t >= 1 t_u, so MPI's start-up is not counted as its running cost): the
+    bench's own ``mpi_ceiling``, else the median of the section-7 records joined as
+    ``mpi_records`` (results/bench/mpi/, BENCH_MPI); None without any."""
+    records = [bench["mpi_ceiling"]] if bench.get("mpi_ceiling") else bench.get("mpi_records", [])
+    if not records:
+        return None
+    effs = sorted(float(r["efficiency_2_ranks"]) for r in records)
+    k = len(effs)
+    median = effs[k // 2] if k % 2 else 0.5 * (effs[k // 2 - 1] + effs[k // 2])
+    n = records[0]["N"]
+    return min(1.0, median), (f"2-rank efficiency at N = {n} over {records[0]['tmax']:g} t_u "
+                              f"(section 7{f', median of {k} runs' if k > 1 else ''})")
 
 
 def ranks_for(n: int, cores_per_node: int) -> int:
@@ -618,6 +638,9 @@ def main(argv=None) -> int:
     parser.add_argument("action", choices=("estimate", "slurm", "check"))
     parser.add_argument("--bench", required=True, help="bench.json of make bench")
     parser.add_argument("--graph", required=True, help="the campaign's job graph (PLAN_GRAPH)")
+    parser.add_argument("--mpi", action="append", default=[], metavar="MPI_JSON",
+                        help="a section-7 record (make bench --only mpi) whose 2-rank "
+                        "efficiency is used where the bench has none (repeatable: the median)")
     parser.add_argument("--relax-t", type=float, default=1000.0,
                         help="assumed relaxation length per run [t_u] (capped at TMAX)")
     parser.add_argument("--relax-model", default=None,
@@ -637,6 +660,7 @@ def main(argv=None) -> int:
     try:
         base = parse_assignments(args.assignments)
         bench = json.loads(Path(args.bench).read_text())
+        bench["mpi_records"] = [json.loads(Path(f).read_text())["mpi_ceiling"] for f in args.mpi]
         graph = json.loads(Path(args.graph).read_text())
         lengths = load_lengths(args.relax_t, args.relax_model)
         est, jobs = estimate(graph, base, bench, lengths, args.cores_per_node, args.cores)

@@ -274,6 +274,10 @@ _VARIABLES = [
        "estimate and slurm use instead of RELAX_T (default: results/relaxation/model.json; none: "
        "RELAX_T)",
        goals={"estimate", "estimate-check", "slurm"}),
+    _S("BENCH_MPI", "text", "", "section-7 records of make bench (mpi.json) whose median 2-rank "
+       "efficiency estimate and slurm use where BENCH_JSON has none (default: results/bench/mpi/; "
+       "none: section 5's)",
+       goals={"estimate", "estimate-check", "slurm"}),
     _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
        goals={"estimate", "estimate-check", "slurm"}),
     _S("DUMP", "path", "", "a LAMMPS text dump for make analyse (id, positions, radius or "

@@ -65,7 +65,7 @@ RHOS_GOALS = {"rhos", "campaign", "table1", "table2", "figures", "report", "swee
               "estimate", "estimate-check", "slurm", "report-so-far"}
 #: The settings the Makefile's own rules use (the others reach Make through the plan's rules).
 MK_SETTINGS = ("NP", "GBIN", "RESULTS", "RELAX_T", "CORES", "CORES_PER_NODE", "MAX_WALL_HOURS",
-               "PARTITION", "ACCOUNT", "SLURM_SETUP", "BENCH_JSON", "BENCH_CAMPAIGN",
+               "PARTITION", "ACCOUNT", "SLURM_SETUP", "BENCH_JSON", "BENCH_MPI", "BENCH_CAMPAIGN",
                "BENCH_REFERENCE_CAMPAIGN")
 _RHO_LIST = re.compile(r"^(PHIS|SEEDS|SCAN)_([0-9]+\.[0-9]+)$")
 
