@@ -1,5 +1,6 @@
 """The benchmark code on tiny systems (make bench runs it at full size; no timing is tested)."""
 import json
+import re
 
 import pytest
 
@@ -52,3 +53,28 @@ def test_tiny_bench_runs_and_reports(tmp_path):
     assert mc["rate_1_rank"] > 0 and mc["rate_2_ranks"] > 0 and mc["rate_two_1_rank_runs"] > 0
     assert mc["efficiency_2_ranks"] == mc["rate_2_ranks"] / (2 * mc["rate_1_rank"])
     assert "## 7. What two cores give" in (tmp_path / "bench.md").read_text()
+    # section 8: both pair styles alone on one packing, the same forces
+    po = rec["pair_only"]
+    assert po["force_max_rel_diff"] < 1e-12 and len(po["rates"]["disk"]) == po["repeats"] == 3
+    assert po["speedup_md"] == pytest.approx(po["rate_disk"] / po["rate_granular"])
+    assert "pair_style granular" in (tmp_path / "pair-only" / "granular-0" / "in.lammps").read_text()
+    assert "pair_style disk/hooke" in (tmp_path / "pair-only" / "disk-0" / "in.lammps").read_text()
+    # section 9: each branch relaxed in full and with the early stop, from the same restart
+    es = rec["early_stop"]
+    assert [r["phi"] for r in es["rows"]] == [0.86, 0.88] and es["rtol"] == 1e-3
+    for row in es["rows"]:
+        assert row["early_atom_steps"] <= row["full_atom_steps"]
+    inputs = {name: (tmp_path / f"early-{name}-0.88" / "in.lammps").read_text()
+              for name in ("full", "early")}
+    assert re.search(r"^variable u_plateau\s+index 0\.001\s", inputs["early"], re.M)
+    assert re.search(r"^variable u_plateau\s+index 0\.0\s", inputs["full"], re.M)
+    md_text = (tmp_path / "bench.md").read_text()
+    assert "## 8. The pair style alone" in md_text and "## 9. The early stop" in md_text
+
+
+def test_one_section_alone(tmp_path):
+    """--only early_stop: section 9 with its own growth, into early_stop.json and .md."""
+    assert main(["--out", str(tmp_path), "--size", "tiny", "--only", "early_stop"]) == 0
+    rec = json.loads((tmp_path / "early_stop.json").read_text())
+    assert rec["early_stop"]["N"] == 64 and "git_commit" in rec["provenance"]
+    assert "## 9. The early stop" in (tmp_path / "early_stop.md").read_text()

@@ -28,6 +28,18 @@ missed by how much).  Sections:
    the largest system (N = 32768 at full size) on 2 ranks with both pair styles.
 6. Whole-campaign wall time (a finished quick campaign, --campaign, and optionally the same
    campaign made with the other pair style, --reference-campaign).
+7. What two cores give: the relaxation of the largest tiled packing (t = 1 t_u) on 1 rank, on
+   2 ranks and as two independent 1-rank runs at once (the 2-rank efficiency that make
+   estimate uses).
+8. The pair style alone: disk/hooke against granular in an input with nothing else (pair
+   style, fix nve, neighbor list) on section 2's jammed packing, interleaved repeats; the
+   forces of both at the first step.
+9. The early stop (U_PLATEAU = 1e-3) against the full relaxation, side by side from the same
+   restarts of one growth near phi_c (the quick preset's physics): verdicts, statics,
+   atom-steps and wall time.
+
+``--only mpi|pair_only|early_stop`` runs section 7, 8 or 9 alone (with the growths it needs)
+into <name>.json and <name>.md.
 """
 from __future__ import annotations
 
@@ -73,10 +85,13 @@ _SECTION_ROW = re.compile(r"^(Pair|Neigh|Comm|Output|Modify|Other)\s+\|([^|]*)\|
 SIZES = {
     "full": {"md_N": 4096, "md_tmax": 1.0, "adapt_N": 256, "adapt_seeds": (1, 2, 3),
              "adapt_tmax": 100.0, "adapt_gr": 1e-2, "base_N": 2048, "small_N": 1024, "tiles": (1, 2, 3, 4),
-             "scaling_tmax": 0.1, "conv_tmax": 5.0},
+             "scaling_tmax": 0.1, "conv_tmax": 5.0, "pair_only_steps": 50000,
+             "early_N": 1024, "early_phis": (0.8445, 0.847, 0.853), "early_tmax": 100.0,
+             "early_gr": 1e-2},
     "tiny": {"md_N": 64, "md_tmax": 0.05, "adapt_N": 32, "adapt_seeds": (1, 2),
              "adapt_tmax": 0.05, "adapt_gr": 0.1, "base_N": 32, "small_N": 16, "tiles": (1, 2),
-             "scaling_tmax": 0.02, "conv_tmax": 0.05},
+             "scaling_tmax": 0.02, "conv_tmax": 0.05, "pair_only_steps": 100,
+             "early_N": 64, "early_phis": (0.86, 0.88), "early_tmax": 3.0, "early_gr": 0.1},
 }
 #: Area fraction of the convergence check: a packing well above phi_c, whose relaxation is
 #: not chaotic, so that settings can be compared on one trajectory.
@@ -480,6 +495,164 @@ def relaxation_series_timing(folder: Path) -> dict:
             "ratio": seconds / record["wall_seconds"]}
 
 
+# ---- 8: the pair style alone, in a pair-only input ------------------------------------------
+#: The pair-only throughput target of disk/hooke over granular (issue: at least 4x).
+PAIR_ONLY_TARGET = 4.0
+
+
+def _pair_only_input(restart: Path, style: str, dt: float, steps: int, forces: Path) -> str:
+    from tests.tools.contact_law import contact_law_commands
+
+    law = contact_law_commands(BASE["kn"], BASE["etan"], style)
+    plugin = f"plugin load {Path(ensure_built()).resolve()}"  # the restart names disk/hooke
+    law = [c for c in law if not c.startswith("plugin load")]
+    return "\n".join([plugin, "comm_modify vel yes", f"read_restart {Path(restart).resolve()}", *law,
+                      f"neighbor {PROJECT['skin']} bin", "neigh_modify every 1 delay 0 check yes",
+                      "fix integrate all nve", f"timestep {dt!r}", "thermo 0", "run 0",
+                      f"write_dump all custom {forces} id fx fy modify sort id format float %.17g",
+                      f"run {steps}", ""])
+
+
+def pair_only(out: Path, restart: Path, n: int, phi: float, steps: int, repeats: int = 3) -> dict:
+    """disk/hooke against granular with nothing but the pair style, fix nve and the neighbor
+    list (no fix adapt, checkpoints or output), on one jammed packing: the forces of both at
+    its first step, and the MD rate and Pair-section rate of ``repeats`` runs of each,
+    interleaved (disk, granular, disk, ...) so that both see the same machine."""
+    from workflow.params import time_step, validate
+
+    dt = time_step(validate({**BASE, **PROJECT, "N": n, "phi": phi}))
+    out.mkdir(parents=True, exist_ok=True)
+    rates = {style: [] for style in STYLES}
+    pair_rates = {style: [] for style in STYLES}
+    for k in range(repeats):
+        for style in STYLES:
+            folder = out / f"{style}-{k}"
+            folder.mkdir(exist_ok=True)
+            (folder / "in.lammps").write_text(
+                _pair_only_input(restart, style, dt, steps, Path("forces.txt")))
+            subprocess.run(lammps_executable() + ["-in", "in.lammps", "-log", "log.lammps",
+                                                  "-screen", "none"],
+                           cwd=folder, check=True, capture_output=True)
+            seconds, _, nsteps, atoms = loop_times(folder / "log.lammps")[-1]
+            rates[style].append(nsteps * atoms / seconds)
+            pair = _last_pair_seconds(folder / "log.lammps")
+            pair_rates[style].append(nsteps * atoms / pair if pair > 0 else float("nan"))
+    forces = {style: np.loadtxt(out / f"{style}-0" / "forces.txt", skiprows=9)
+              for style in STYLES}
+    f_disk, f_gran = forces["disk"][:, 1:], forces["granular"][:, 1:]
+    rec = {"N": n, "phi": phi, "steps": steps, "repeats": repeats, "dt": dt,
+           "force_max_rel_diff": float(np.max(np.abs(f_disk - f_gran)) / np.max(np.abs(f_gran))),
+           "rates": rates, "pair_rates": pair_rates}
+    med = {style: float(np.median(v)) for style, v in rates.items()}
+    pmed = {style: float(np.median(v)) for style, v in pair_rates.items()}
+    rec |= {"rate_disk": med["disk"], "rate_granular": med["granular"],
+            "speedup_md": med["disk"] / med["granular"],
+            "speedup_pair_section": pmed["disk"] / pmed["granular"],
+            "speedups_md": [a / b for a, b in zip(rates["disk"], rates["granular"])]}
+    return rec
+
+
+def _last_pair_seconds(log: Path) -> float:
+    """The Pair row's average time of the last timing breakdown in a log."""
+    last = float("nan")
+    for line in Path(log).read_text().splitlines():
+        m = _SECTION_ROW.match(line)
+        if m and m.group(1) == "Pair":
+            last = float(m.group(3))
+    return last
+
+
+def pair_only_markdown(po: dict) -> list[str]:
+    return ["", "## 8. The pair style alone", "",
+            f"One jammed packing (N = {po['N']}, phi = {po['phi']}, rho = 1.4) in an input with "
+            "nothing but the pair style, fix nve and the neighbor list (skin 0.1), "
+            f"{po['steps']} steps, {po['repeats']} runs of each style interleaved (medians; "
+            "MD rate from LAMMPS' loop time, Pair from its timing breakdown).  The forces of "
+            f"the two styles at the first step differ by at most {po['force_max_rel_diff']:.1e} "
+            "of the largest force.", "",
+            "| | disk/hooke | granular | disk/granular |", "|---|---|---|---|",
+            f"| MD rate [atom-steps/s] | {po['rate_disk']:.3e} | {po['rate_granular']:.3e} | "
+            f"{po['speedup_md']:.2f} |",
+            f"| Pair section alone | | | {po['speedup_pair_section']:.2f} |", "",
+            f"Each repeat's MD ratio: {', '.join(f'{r:.2f}' for r in po['speedups_md'])}.  "
+            f"Target {PAIR_ONLY_TARGET:g}x: {_verdict(po['speedup_md'] >= PAIR_ONLY_TARGET)}."]
+
+
+# ---- 9: the early stop on the U plateau, side by side with the full relaxation ---------------
+#: The early stop measured (U_PLATEAU): the verdict's own plateau tolerance.
+EARLY_RTOL = 1e-3
+#: The statics compared between the early-stopped and the full relaxation, and the relative
+#: tolerance they must agree to (section 2's target for the speed settings).
+EARLY_STATICS = ("z", "mean_overlap", "pressure")
+EARLY_STATICS_RTOL = 1e-2
+
+
+def early_stop(out: Path, n: int, phis, tmax: float, gr: float = 1e-2, seed: int = 1) -> dict:
+    """The relaxation of each branch in ``phis`` of one growth (the quick preset's physics:
+    g_r = 1e-2, phi0 = 0.40) to the paper's criterion K/U < 1e-6 or TMAX, and with the early
+    stop U_PLATEAU = EARLY_RTOL, side by side (full, early, full, ...): verdicts, the statics
+    and the atom-steps and wall time each took."""
+    top = max(phis)
+    growth = _run(out / f"early-growth-{n}", {**BASE, **PROJECT, "N": n, "gr": gr, "seed": seed,
+                                               "phi": top, "branch_phis": " ".join(map(str, phis))})
+    rows = []
+    for phi in phis:
+        restart = space.restart_file(growth["folder"], phi)
+        relax = {**BASE, **PROJECT, "N": n, "gr": gr, "seed": seed, "phi": phi,
+                 "restart_in": str(restart), "tmax": tmax}
+        runs = {name: _run(out / f"early-{name}-{phi}", relax | {"u_plateau": u})
+                for name, u in (("full", 0.0), ("early", EARLY_RTOL))}
+        res = {name: _analyse(run["folder"]) for name, run in runs.items()}
+        row = {"phi": phi, **{f"{name}_{key}": runs[name][key]
+                              for name in runs for key in ("atom_steps", "wall_seconds",
+                                                           "stop_reason")}}
+        row |= {f"{name}_jammed": res[name]["verdict"] == "jammed" for name in runs}
+        row |= {f"{name}_verdict": res[name]["verdict"] for name in runs}
+        row |= {f"{name}_t_end": res[name]["t_relax"] for name in runs}
+        row |= {f"dev_{q}": _rel(res["early"]["static"][q], res["full"]["static"][q])
+                for q in EARLY_STATICS}
+        rows.append(row)
+    full = sum(r["full_atom_steps"] for r in rows)
+    early = sum(r["early_atom_steps"] for r in rows)
+    return {"N": n, "gr": gr, "seed": seed, "tmax": tmax, "rtol": EARLY_RTOL,
+            "statics_rtol": EARLY_STATICS_RTOL, "rows": rows,
+            "growth_atom_steps": growth["atom_steps"],
+            "atom_steps_full": full, "atom_steps_early": early,
+            "wall_full": sum(r["full_wall_seconds"] for r in rows),
+            "wall_early": sum(r["early_wall_seconds"] for r in rows),
+            "verdicts_same": all(r["full_jammed"] == r["early_jammed"] for r in rows),
+            "statics_within": all(r[f"dev_{q}"] <= EARLY_STATICS_RTOL for r in rows
+                                  for q in EARLY_STATICS if r["full_jammed"])}
+
+
+def early_stop_markdown(es: dict) -> list[str]:
+    lines = ["", "## 9. The early stop on the U plateau against the full relaxation", "",
+             f"One growth (N = {es['N']}, rho = 1.4, g_r = {es['gr']:g}, seed {es['seed']}); each "
+             f"branch relaxed from the same restart to K/U < 1e-6 or t = {es['tmax']:g} (full) and "
+             f"with U_PLATEAU = {es['rtol']:g} (early), side by side.  Statics: relative "
+             f"difference of the early stop from the full run (rattlers removed; tolerance "
+             f"{es['statics_rtol']:g} for jammed runs).", "",
+             "| phi | full: stop, t | early: stop, t | verdicts | atom-steps saved | wall saved | "
+             + " | ".join(f"d {q}" for q in EARLY_STATICS) + " |",
+             "|---|---|---|---|---|---|" + "---|" * len(EARLY_STATICS)]
+    for r in es["rows"]:
+        saved = 1 - r["early_atom_steps"] / r["full_atom_steps"]
+        wall = 1 - r["early_wall_seconds"] / r["full_wall_seconds"]
+        lines.append(f"| {r['phi']} | {r['full_stop_reason']}, {r['full_t_end']:.3g} | "
+                     f"{r['early_stop_reason']}, {r['early_t_end']:.3g} | {r['full_verdict']} / "
+                     f"{r['early_verdict']} | {100 * saved:.0f} % | {100 * wall:.0f} % | "
+                     + " | ".join(f"{r[f'dev_{q}']:.1e}" for q in EARLY_STATICS) + " |")
+    total = 1 - es["atom_steps_early"] / es["atom_steps_full"]
+    with_growth = 1 - ((es["atom_steps_early"] + es["growth_atom_steps"])
+                       / (es["atom_steps_full"] + es["growth_atom_steps"]))
+    lines += ["", f"Relaxations: {100 * total:.0f} % of the atom-steps saved "
+              f"({100 * with_growth:.0f} % with the growth), "
+              f"{100 * (1 - es['wall_early'] / es['wall_full']):.0f} % of the wall time; "
+              f"verdicts the same: {_verdict(es['verdicts_same'])}; statics within "
+              f"{es['statics_rtol']:g}: {_verdict(es['statics_within'])}."]
+    return lines
+
+
 # ---- report -----------------------------------------------------------------------------------
 def _verdict(ok: bool) -> str:
     return "met" if ok else "**missed**"
@@ -606,6 +779,10 @@ def write_markdown(rec: dict, path: Path):
         lines += ["(no finished campaign given: --campaign)"]
     if rec.get("mpi_ceiling"):
         lines += mpi_markdown(rec["mpi_ceiling"])
+    if rec.get("pair_only"):
+        lines += pair_only_markdown(rec["pair_only"])
+    if rec.get("early_stop"):
+        lines += early_stop_markdown(rec["early_stop"])
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -618,14 +795,36 @@ def _mpi_step(out: Path, z: dict) -> dict:
     return mpi_ceiling(out, tiled, n0 * k * k, 10 * z["scaling_tmax"])
 
 
-def mpi_only(out: Path, z: dict) -> int:
-    rec = {"provenance": provenance(), "mpi_ceiling": _mpi_step(out, z)}
-    write_atomic(out / "mpi.json", json.dumps(rec, indent=1, default=float) + "\n")
-    text = "\n".join(["# Benchmark: MPI on two cores", "", f"Machine: "
+def _pair_only_step(out: Path, z: dict) -> dict:
+    """Section 8 on section 2's packing (the small growth of section 5 at CONV_PHI)."""
+    n0 = z["small_N"]
+    growth = _run(out / f"scaling-growth-{n0}",
+                  {**BASE, **PROJECT, "N": n0, "gr": 5e-2, "phi": CONV_PHI,
+                   "branch_phis": f"0.85 {CONV_PHI}"})
+    return pair_only(out / "pair-only", space.restart_file(growth["folder"], CONV_PHI), n0,
+                     CONV_PHI, z["pair_only_steps"])
+
+
+def _early_stop_step(out: Path, z: dict) -> dict:
+    return early_stop(out, z["early_N"], z["early_phis"], z["early_tmax"], gr=z["early_gr"])
+
+
+#: The sections make bench can run alone (--only): (record key, its step, its markdown, title).
+ONLY = {"mpi": ("mpi_ceiling", _mpi_step, mpi_markdown, "MPI on two cores"),
+        "pair_only": ("pair_only", _pair_only_step, pair_only_markdown, "the pair style alone"),
+        "early_stop": ("early_stop", _early_stop_step, early_stop_markdown,
+                       "the early stop against the full relaxation")}
+
+
+def only(name: str, out: Path, z: dict) -> int:
+    key, step, markdown, title = ONLY[name]
+    rec = {"provenance": provenance(), key: step(out, z)}
+    write_atomic(out / f"{name}.json", json.dumps(rec, indent=1, default=float) + "\n")
+    text = "\n".join([f"# Benchmark: {title}", "", f"Machine: "
                       f"{rec['provenance']['platform']}; commit "
                       f"{rec['provenance'].get('git_commit', '?')}."]
-                     + mpi_markdown(rec["mpi_ceiling"])) + "\n"
-    write_atomic(out / "mpi.md", text)
+                     + markdown(rec[key])) + "\n"
+    write_atomic(out / f"{name}.md", text)
     print(text)
     return 0
 
@@ -639,14 +838,15 @@ def main(argv=None) -> int:
     parser.add_argument("--jobs", type=int, default=2, help="concurrent runs for section 2")
     parser.add_argument("--size", choices=sorted(SIZES), default="full",
                         help="system sizes (tiny: to test this code in seconds)")
-    parser.add_argument("--only", choices=("mpi",), help="section 7 alone, into mpi.json "
-                        "and mpi.md (with its own growth and tiling)")
+    parser.add_argument("--only", choices=tuple(ONLY), help="one section alone (with the "
+                        "growths it needs), into <name>.json and <name>.md: mpi (7), "
+                        "pair_only (8), early_stop (9)")
     args = parser.parse_args(argv)
     z = SIZES[args.size]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    if args.only == "mpi":
-        return mpi_only(out, z)
+    if args.only:
+        return only(args.only, out, z)
     start = time.time()
     rec = {"provenance": provenance(), "size": args.size}
     steps = [("md_throughput", lambda: md_throughput(out, n=z["md_N"], tmax=z["md_tmax"])),
@@ -659,7 +859,9 @@ def main(argv=None) -> int:
              ("adapt_convergence", lambda: adapt_convergence(
                  out, seeds=z["adapt_seeds"], n=z["adapt_N"], tmax=z["adapt_tmax"], gr=z["adapt_gr"],
                  jobs=args.jobs)),
-             ("mpi_ceiling", lambda: _mpi_step(out, z))]
+             ("mpi_ceiling", lambda: _mpi_step(out, z)),
+             ("pair_only", lambda: _pair_only_step(out, z)),
+             ("early_stop", lambda: _early_stop_step(out, z))]
     if args.campaign:
         steps.append(("branching", lambda: branching_cost(Path(args.campaign))))
         steps.append(("campaign_wall", lambda: campaign_wall(
