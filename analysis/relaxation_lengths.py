@@ -128,15 +128,44 @@ def early_stop(run_dir, result: dict, rtol: float = EARLY_STOP_RTOL) -> dict:
     return out
 
 
+def _scans(campaign):
+    """Every scan of a campaign as {bracket, runs, state}: the finished ones (scan.json), and
+    the unfinished ones (a growth with relaxations but no scan.json yet: a scan stopped or
+    still running), whose bracket is that of the verdicts so far, from the highest unjammed
+    branch below the lowest jammed one to it (wider than a grid step until the scan ends;
+    ``bracket_width`` on every row says how wide)."""
+    for scan_path in space.find(campaign, "scan"):
+        yield space.read_scan(scan_path) | {"state": "finished"}
+    for growth in space.find(campaign, "growth"):
+        seed_dir = growth.parent.parent
+        if (seed_dir / "scan.json").exists() or \
+                not seed_dir.parent.name.startswith(f"{space.GROUP_WORDS['scan']}-"):
+            continue  # finished, or the growth of BRANCH = yes (its area fractions are chosen)
+        runs = []
+        for run_dir in space.scan_runs(seed_dir / "scan.json"):
+            result = run_dir / "result.json"
+            if result.is_file() and (run_dir / "run.json").is_file():
+                record = json.loads(result.read_text())
+                if not record.get("failed") and record.get("verdict") in ("jammed", "unjammed"):
+                    runs.append({"phi": run_dir.parent.name.removeprefix("phi-"),
+                                 "jammed": record["verdict"] == "jammed", "result": str(result)})
+        jammed = [float(r["phi"]) for r in runs if r["jammed"]]
+        hi = min(jammed, default=None)
+        below = [float(r["phi"]) for r in runs if not r["jammed"] and hi is not None
+                 and float(r["phi"]) < hi]
+        lo = max(below, default=None)
+        yield {"bracket": [lo, hi], "runs": runs, "state": "unfinished"}
+
+
 def collect(campaigns, with_early_stop: bool = True) -> list[dict]:
-    """One row per relaxation of every scan in ``campaigns``: N, rho, g_r, delta phi (against
-    its packing's phi_c, the bracket's midpoint), verdict, length and how it was obtained;
+    """One row per relaxation of every scan in ``campaigns`` (finished or not, :func:`_scans`):
+    N, rho, g_r, delta phi (against its packing's phi_c, the bracket's midpoint), the bracket's
+    width, verdict, length and how it was obtained;
     with ``with_early_stop`` the replayed early stop too (:func:`early_stop`) and
     ``length_stop``, the length with it."""
     rows = []
     for campaign in campaigns:
-        for scan_path in space.find(campaign, "scan"):
-            scan = space.read_scan(scan_path)
+        for scan in _scans(campaign):
             lo, hi = scan["bracket"]
             if lo is None or hi is None:
                 continue
@@ -155,7 +184,8 @@ def collect(campaigns, with_early_stop: bool = True) -> list[dict]:
                        "T_start": float(p.get("T_start", 0.0)),
                        "dphi": float(run["phi"]) - phi_c, "verdict": result["verdict"],
                        "stop": result["stop_reason"], "t_end": float(result["t_relax"]),
-                       "length": length, "how": how}
+                       "length": length, "how": how,
+                       "bracket_width": float(hi) - float(lo), "scan": scan["state"]}
                 row |= early_stop(path.parent, result) if with_early_stop else {}
                 if with_early_stop:  # the length with the early stop: the stop, if sooner
                     row["length_stop"] = min(length, row["t_stop"]) \
@@ -166,7 +196,7 @@ def collect(campaigns, with_early_stop: bool = True) -> list[dict]:
 
 #: The columns of lengths.csv and how to read them back (read_rows); the rest are text.
 _INT_COLUMNS = ("N",)
-_TEXT_COLUMNS = ("campaign", "verdict", "stop", "how", "verdict_stop")
+_TEXT_COLUMNS = ("campaign", "verdict", "stop", "how", "verdict_stop", "scan")
 
 
 def read_rows(path) -> list[dict]:
@@ -334,6 +364,14 @@ def report(rows, model, check, stop=None) -> str:
           "at TMAX.", "",
           "| N | verdict | length | runs |", "|---|---|---|---|"]
     md += [f"| {n} | {v} | {h} | {c} |" for (n, v, h), c in sorted(counts.items())]
+    unfinished = [r for r in rows if r.get("scan") == "unfinished"]
+    if unfinished:
+        widths = sorted({round(r["bracket_width"], 6) for r in unfinished})
+        md += ["", f"{len(unfinished)} of these runs (N = "
+               f"{', '.join(map(str, sorted({r['N'] for r in unfinished})))}) come from scans "
+               "not finished yet: their delta phi is against the midpoint of the bracket of "
+               f"their verdicts so far, {', '.join(f'{w:g}' for w in widths)} wide (a finished "
+               "scan's is one grid step)."]
     md += ["", "## The model", "",
            f"log10 t = a + b log10(delta phi / {DPHI_REF:g}) + c log10(N / {N_REF}), on "
            f"{model['n_runs']} jammed runs with delta phi >= {DPHI_MIN:g} "
@@ -418,7 +456,7 @@ def main(argv=None) -> int:
     check = hold_out(rows, args.hold_out_N or sizes[-1]) if len(sizes) > 1 else None
     stop = early_stop_summary(rows, args.campaigns)
     keys = ["campaign", "N", "rho", "gr", "T_start", "dphi", "verdict", "stop", "t_end",
-            "length", "how", "t_stop", "length_stop", "verdict_stop",
+            "length", "how", "bracket_width", "scan", "t_stop", "length_stop", "verdict_stop",
             *(f"dev_{name}" for name in EARLY_STOP_STATICS)]
     write_atomic(out / "lengths.csv", ",".join(keys) + "\n" + "".join(
         ",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows))

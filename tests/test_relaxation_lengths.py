@@ -79,3 +79,43 @@ def test_rows_of_an_earlier_lengths_csv_join_the_model_as_they_were(tmp_path):
     old = tmp_path / "old"
     old.mkdir()  # a campaign folder of that name, measured now: its CSV rows are dropped
     assert rl.main(["--out", str(tmp_path / "now"), "--rows", str(path), str(old)]) == 2
+
+
+def _fake_run(folder, phi, verdict, t):
+    import json
+
+    folder.mkdir(parents=True)
+    (folder / "run.json").write_text("{}")
+    (folder / "result.json").write_text(json.dumps({
+        "params": {"N": 4096, "rho": 1.4, "gr": 0.01}, "verdict": verdict,
+        "stop_reason": "ku_stop" if verdict == "jammed" else "fluid", "t_relax": t,
+        "evidence": {"t_KU_paper": t if verdict == "jammed" else None}}))
+
+
+def test_an_unfinished_scan_gives_the_bracket_of_its_verdicts_so_far(tmp_path):
+    """A scan without scan.json (stopped, or still running): its relaxations enter with the
+    bracket of the verdicts so far, flagged unfinished with its width; a BRANCH = yes growth
+    (no scan) does not, nor does a scan with no unjammed branch below its lowest jammed one."""
+    scan = tmp_path / "camp" / "rho-1.4" / "scan-abcd1234"
+    (scan / "seed-1" / "growth").mkdir(parents=True)
+    (scan / "seed-1" / "growth" / "run.json").write_text("{}")
+    for phi, verdict, t in (("0.843", "unjammed", 5.0), ("0.845", "jammed", 90.0),
+                            ("0.8565", "jammed", 30.0), ("0.8415", "unjammed", 4.0)):
+        _fake_run(scan / f"phi-{phi}" / "seed-1", phi, verdict, t)
+    (scan / "phi-0.844" / "seed-1.tmp").mkdir(parents=True)  # a relaxation under way
+    branch = tmp_path / "camp" / "rho-1.4" / "branch-abcd1234"
+    (branch / "seed-1" / "growth").mkdir(parents=True)
+    (branch / "seed-1" / "growth" / "run.json").write_text("{}")
+    _fake_run(branch / "phi-0.84" / "seed-1", "0.84", "unjammed", 3.0)
+    _fake_run(branch / "phi-0.86" / "seed-1", "0.86", "jammed", 20.0)
+    rows = rl.collect([tmp_path / "camp"], with_early_stop=False)
+    assert len(rows) == 4 and {r["scan"] for r in rows} == {"unfinished"}
+    assert all(r["bracket_width"] == pytest.approx(0.002) for r in rows)
+    by_dphi = sorted((round(r["dphi"], 6), r["length"], r["how"]) for r in rows)
+    assert by_dphi == [(-0.0025, 4.0, "verdict"), (-0.001, 5.0, "verdict"),
+                       (0.001, 90.0, "measured"), (0.0125, 30.0, "measured")]
+    (scan / "phi-0.843").rename(tmp_path / "gone")  # no unjammed branch below 0.845 ... but
+    rows = rl.collect([tmp_path / "camp"], with_early_stop=False)
+    assert {round(r["bracket_width"], 6) for r in rows} == {0.0035}  # 0.8415 still is
+    (scan / "phi-0.8415").rename(tmp_path / "gone2")
+    assert rl.collect([tmp_path / "camp"], with_early_stop=False) == []
