@@ -86,7 +86,7 @@ SIZES = {
     "full": {"md_N": 4096, "md_tmax": 1.0, "adapt_N": 256, "adapt_seeds": (1, 2, 3),
              "adapt_tmax": 100.0, "adapt_gr": 1e-2, "base_N": 2048, "small_N": 1024, "tiles": (1, 2, 3, 4),
              "scaling_tmax": 0.1, "conv_tmax": 5.0, "pair_only_steps": 50000,
-             "early_N": 1024, "early_phis": (0.8445, 0.847, 0.853), "early_tmax": 100.0,
+             "early_N": 1024, "early_phis": (0.8435, 0.844, 0.8445, 0.847, 0.853), "early_tmax": 100.0,
              "early_gr": 1e-2},
     "tiny": {"md_N": 64, "md_tmax": 0.05, "adapt_N": 32, "adapt_seeds": (1, 2),
              "adapt_tmax": 0.05, "adapt_gr": 0.1, "base_N": 32, "small_N": 16, "tiles": (1, 2),
