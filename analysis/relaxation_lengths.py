@@ -46,7 +46,8 @@ from workflow.provenance import provenance  # noqa: E402
 from .relaxation import (KU_PAPER, U_PLATEAU_RTOL, plateau_evidence, plateau_stop,  # noqa: E402
                          relaxation_verdict)
 
-__all__ = ["tail_exponent", "relaxation_length", "collect", "fit_model", "predict", "main",
+__all__ = ["tail_exponent", "relaxation_length", "collect", "fit_model", "predict",
+           "choose_model", "read_rows", "FORMS", "main",
            "DPHI_REF", "N_REF"]
 
 #: The model's reference point: delta phi = 1e-3, N = 1024.
@@ -222,12 +223,11 @@ def read_rows(path) -> list[dict]:
     return rows
 
 
-def _design(rows, key="length"):
-    x = np.column_stack([np.ones(len(rows)),
-                         np.log10([r["dphi"] / DPHI_REF for r in rows]),
-                         np.log10([r["N"] / N_REF for r in rows])])
-    y = np.log10([r[key] for r in rows])
-    return x, y
+def _design(rows, key="length", form="power"):
+    x = np.log10([r["dphi"] / DPHI_REF for r in rows])
+    n = np.log10([r["N"] / N_REF for r in rows])
+    columns = [np.ones(len(rows)), x, n] + ([x * n] if form == "interaction" else [])
+    return np.column_stack(columns), np.log10([r[key] for r in rows])
 
 
 def fittable(rows, key="length") -> list[dict]:
@@ -238,24 +238,35 @@ def fittable(rows, key="length") -> list[dict]:
             and r["how"] in ("measured", "extrapolated")]
 
 
-def fit_model(rows, key="length") -> dict:
-    """The least-squares model (module docs) of ``key`` on ``fittable(rows, key)``; with a
-    single N the N term is left out (c = 0, no error)."""
+#: The forms of the model: ``power``, log10 t = a + b x + c n (x = log10(delta phi / 1e-3),
+#: n = log10(N / 1024)), and ``interaction``, which adds d x n (the critical slowing down's
+#: exponent b + d n changes with N).  main() fits both and uses the one that predicts the
+#: held-out largest N better.
+FORMS = ("power", "interaction")
+
+
+def fit_model(rows, key="length", form="power") -> dict:
+    """The least-squares model (module docs, ``form`` one of FORMS) of ``key`` on
+    ``fittable(rows, key)``; with a single N the N terms are left out (c = d = 0, no error),
+    with two the interaction term too."""
+    if form not in FORMS:
+        raise ValueError(f"form = {form!r}: one of {', '.join(FORMS)}")
     use = fittable(rows, key)
-    x, y = _design(use, key)
+    x, y = _design(use, key, form)
     sizes = sorted({r["N"] for r in use})
-    if len(sizes) < 2:
-        x = x[:, :2]
+    keep = {1: 2, 2: 3}.get(len(sizes), x.shape[1])  # the terms the sizes determine
+    x = x[:, :keep]
     coef, *_ = np.linalg.lstsq(x, y, rcond=None)
     resid = y - x @ coef
     dof = max(len(y) - x.shape[1], 1)
     s2 = float(resid @ resid / dof)
     cov = s2 * np.linalg.inv(x.T @ x)
     err = np.sqrt(np.diag(cov))
-    if len(sizes) < 2:
-        coef, err = np.append(coef, 0.0), np.append(err, math.nan)
+    coef = np.append(coef, [0.0] * (4 - keep))
+    err = np.append(err, [math.nan] * (4 - keep))
     unjammed = [r["length"] for r in rows if r["how"] == "verdict" and math.isfinite(r["length"])]
-    return {"a": float(coef[0]), "b": float(coef[1]), "c": float(coef[2]),
+    return {"form": form, "a": float(coef[0]), "b": float(coef[1]), "c": float(coef[2]),
+            "d": float(coef[3]), "d_err": float(err[3]),
             # the median time an unjammed relaxation takes to its verdict (fluid rule, U = 0)
             "unjammed_t": float(np.median(unjammed)) if unjammed else math.nan,
             "a_err": float(err[0]), "b_err": float(err[1]), "c_err": float(err[2]),
@@ -265,10 +276,11 @@ def fit_model(rows, key="length") -> dict:
 
 
 def predict(model: dict, dphi, n) -> np.ndarray:
-    """The model's relaxation length [t_u] at delta phi = ``dphi`` (> 0) and N = ``n``."""
-    dphi = np.maximum(np.asarray(dphi, float), model["dphi_min"])
-    return 10 ** (model["a"] + model["b"] * np.log10(dphi / model["dphi_ref"])
-                  + model["c"] * np.log10(np.asarray(n, float) / model["N_ref"]))
+    """The model's relaxation length [t_u] at delta phi = ``dphi`` (> 0; below dphi_min, at
+    dphi_min) and N = ``n``: the one formula of the model, which make estimate uses too."""
+    x = np.log10(np.maximum(np.asarray(dphi, float), model["dphi_min"]) / model["dphi_ref"])
+    y = np.log10(np.asarray(n, float) / model["N_ref"])
+    return 10 ** (model["a"] + model["b"] * x + model["c"] * y + model.get("d", 0.0) * x * y)
 
 
 def growth_atom_steps(campaign) -> int:
@@ -316,19 +328,37 @@ def early_stop_summary(rows, campaigns) -> dict:
             "model": fit_model(rows, "length_stop") if fittable(rows, "length_stop") else None}
 
 
-def hold_out(rows, n_out: int) -> dict | None:
-    """Fit on every N but ``n_out``, predict the runs of ``n_out``: their residuals (in
-    decades, measured minus predicted)."""
+def hold_out(rows, n_out: int, form: str = "power") -> dict | None:
+    """Fit (``form``) on every N but ``n_out``, predict the runs of ``n_out``: their residuals
+    (in decades, measured minus predicted)."""
     train = [r for r in rows if r["N"] != n_out]
     test = fittable([r for r in rows if r["N"] == n_out])
     if not test or not fittable(train):
         return None
-    model = fit_model(train)
+    model = fit_model(train, form=form)
     resid = np.log10([r["length"] for r in test]) - np.log10(
         predict(model, [r["dphi"] for r in test], [r["N"] for r in test]))
-    return {"N": n_out, "fitted_on": model["sizes"], "runs": len(test),
+    return {"N": n_out, "form": form, "fitted_on": model["sizes"], "runs": len(test),
             "median_residual_decades": float(np.median(resid)),
+            "rms_residual_decades": float(np.sqrt(np.mean(resid ** 2))),
             "spread_decades": float(np.std(resid)), "model": model}
+
+
+def choose_model(rows, hold_out_n=None) -> tuple[dict, dict | None, list]:
+    """(model, its held-out check, every form's fit and check): each of FORMS fitted on all
+    the runs and checked on the largest N (``hold_out_n``) fitted on the others; the form
+    whose held-out runs lie closest to its prediction (root mean square, in decades) is the
+    model; with fewer than three sizes (the interaction is not determined, nor checked with
+    a size left out) the power form."""
+    sizes = sorted({r["N"] for r in fittable(rows)})
+    n_out = hold_out_n or sizes[-1]
+    alternatives = []
+    for form in FORMS if len(sizes) >= 3 else FORMS[:1]:
+        alternatives.append({"form": form, "model": fit_model(rows, form=form),
+                             "check": hold_out(rows, n_out, form) if len(sizes) > 1 else None})
+    best = min(alternatives, key=lambda alt: alt["check"]["rms_residual_decades"]
+               if alt["check"] else math.inf)
+    return best["model"], best["check"], alternatives
 
 
 def _figure(rows, model, path: Path) -> None:
@@ -351,7 +381,7 @@ def _figure(rows, model, path: Path) -> None:
     plt.close(fig)
 
 
-def report(rows, model, check, stop=None) -> str:
+def report(rows, model, check, stop=None, alternatives=()) -> str:
     """The markdown of the measurement, the model and its check."""
     counts = {}
     for r in rows:
@@ -372,8 +402,11 @@ def report(rows, model, check, stop=None) -> str:
                "not finished yet: their delta phi is against the midpoint of the bracket of "
                f"their verdicts so far, {', '.join(f'{w:g}' for w in widths)} wide (a finished "
                "scan's is one grid step)."]
+    inter = model.get("form") == "interaction"
     md += ["", "## The model", "",
-           f"log10 t = a + b log10(delta phi / {DPHI_REF:g}) + c log10(N / {N_REF}), on "
+           f"log10 t = a + b log10(delta phi / {DPHI_REF:g}) + c log10(N / {N_REF})"
+           + (f" + d log10(delta phi / {DPHI_REF:g}) log10(N / {N_REF})" if inter else "")
+           + ", on "
            f"{model['n_runs']} jammed runs with delta phi >= {DPHI_MIN:g} "
            f"({model['extrapolated']} of them extrapolated), N = "
            f"{', '.join(map(str, model['sizes']))}:", "",
@@ -381,10 +414,27 @@ def report(rows, model, check, stop=None) -> str:
            f"delta phi = {DPHI_REF:g}, N = {N_REF};",
            f"* b = {model['b']:.3f} ± {model['b_err']:.3f} (the critical slowing down: "
            f"t ~ delta phi^{model['b']:.2f});",
-           f"* c = {model['c']:.3f} ± {model['c_err']:.3f} (t ~ N^{model['c']:.2f});",
+           f"* c = {model['c']:.3f} ± {model['c_err']:.3f} (t ~ N^{model['c']:.2f}"
+           + (" at delta phi = 1e-3);" if inter else ");"),
+           *([f"* d = {model['d']:.3f} ± {model['d_err']:.3f} (the exponent of delta phi is "
+              f"b + d log10(N / {N_REF}): {model['b'] + model['d'] * math.log10(32768 / N_REF):.2f} "
+              f"at N = 32768);"] if inter else []),
            f"* scatter of the runs about it: {model['scatter_decades']:.2f} decades.", "",
            f"An unjammed relaxation reaches its verdict (the fluid rule, or U = 0) after a "
            f"median {model['unjammed_t']:.1f} t_u.", ""]
+    if len(alternatives) > 1:
+        md += ["Both forms, each checked on the largest N fitted on the others (residuals "
+               "of the held-out runs, measured minus predicted, in decades); the model is the "
+               "form that predicts them better:", "",
+               "| form | b | c | d | scatter | held out | median residual | rms |",
+               "|---|---|---|---|---|---|---|---|"]
+        for alt in alternatives:
+            m, c = alt["model"], alt["check"]
+            md.append(f"| {alt['form']} | {m['b']:.3f} | {m['c']:.3f} | "
+                      f"{m['d']:.3f} | {m['scatter_decades']:.2f} | N = {c['N']} ({c['runs']} "
+                      f"runs) | {c['median_residual_decades']:+.2f} | "
+                      f"{c['rms_residual_decades']:.2f} |" if c else f"| {alt['form']} | - |")
+        md.append("")
     if check:
         md += [f"Check on runs it was not fitted on: fitted on N = "
                f"{', '.join(map(str, check['fitted_on']))}, the {check['runs']} jammed runs of "
@@ -451,9 +501,7 @@ def main(argv=None) -> int:
         return 2
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    model = fit_model(rows)
-    sizes = sorted({r["N"] for r in fittable(rows)})
-    check = hold_out(rows, args.hold_out_N or sizes[-1]) if len(sizes) > 1 else None
+    model, check, alternatives = choose_model(rows, args.hold_out_N)
     stop = early_stop_summary(rows, args.campaigns)
     keys = ["campaign", "N", "rho", "gr", "T_start", "dphi", "verdict", "stop", "t_end",
             "length", "how", "bracket_width", "scan", "t_stop", "length_stop", "verdict_stop",
@@ -461,10 +509,11 @@ def main(argv=None) -> int:
     write_atomic(out / "lengths.csv", ",".join(keys) + "\n" + "".join(
         ",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows))
     write_atomic(out / "model.json", json.dumps(
-        {"model": model, "check": check, "early_stop": stop, "provenance": provenance()},
+        {"model": model, "check": check, "alternatives": alternatives, "early_stop": stop,
+         "provenance": provenance()},
         indent=1, default=float) + "\n")
     _figure(rows, model, out / "relaxation_lengths.png")
-    write_atomic(out / "report.md", report(rows, model, check, stop))
+    write_atomic(out / "report.md", report(rows, model, check, stop, alternatives))
     print(out / "report.md")
     return 0
 

@@ -119,3 +119,37 @@ def test_an_unfinished_scan_gives_the_bracket_of_its_verdicts_so_far(tmp_path):
     assert {round(r["bracket_width"], 6) for r in rows} == {0.0035}  # 0.8415 still is
     (scan / "phi-0.8415").rename(tmp_path / "gone2")
     assert rl.collect([tmp_path / "camp"], with_early_stop=False) == []
+
+
+def _rows_d(n, b, c, d, a=1.8, noise=0.05, seed=1):
+    rng = np.random.default_rng(seed + n)
+    dphi = np.logspace(-3.5, -1, 40)
+    x, y = np.log10(dphi / 1e-3), np.log10(n / 1024)
+    length = 10 ** (a + b * x + c * y + d * x * y + noise * rng.standard_normal(dphi.size))
+    return [{"N": n, "dphi": p, "verdict": "jammed", "length": t, "how": "measured"}
+            for p, t in zip(dphi, length)]
+
+
+def test_the_held_out_size_chooses_the_form_and_make_estimate_uses_its_formula():
+    """Lengths whose dphi exponent changes with N: the interaction form recovers d and wins
+    the held-out check; lengths without it: d is zero within its error; two sizes: the power
+    form; the estimate's length is predict()'s, capped at TMAX."""
+    from workflow.cluster import RelaxationLengths
+
+    sizes = (256, 1024, 4096, 16384)
+    bent = sum((_rows_d(n, -0.4, -0.2, 0.25) for n in sizes), [])
+    model, check, alts = rl.choose_model(bent)
+    assert model["form"] == "interaction" and check["N"] == 16384
+    assert model["d"] == pytest.approx(0.25, abs=3 * model["d_err"] + 1e-3)
+    assert [a["form"] for a in alts] == ["power", "interaction"]
+    assert alts[0]["check"]["rms_residual_decades"] > check["rms_residual_decades"]
+    straight = sum((_rows_d(n, -0.4, -0.2, 0.0, noise=0.3) for n in sizes), [])
+    flat = rl.fit_model(straight, form="interaction")  # no interaction: d within its error
+    assert abs(flat["d"]) < 3 * flat["d_err"] and flat["b"] == pytest.approx(-0.4, abs=0.05)
+    two = _rows_d(256, -0.4, -0.2, 0.25) + _rows_d(1024, -0.4, -0.2, 0.25)
+    assert rl.choose_model(two)[0]["form"] == "power"  # two sizes cannot determine d
+    lengths = RelaxationLengths(1000.0, model)
+    p = {"N": 32768, "tmax": 1e5}
+    assert lengths.jammed(p, 0.02) == pytest.approx(float(rl.predict(model, 0.02, 32768)))
+    assert lengths.jammed(p | {"tmax": 1.0}, 0.02) == 1.0
+    assert "log10(delta phi / 0.001)" in lengths.describe()

@@ -197,17 +197,20 @@ class RelaxationLengths:
                 "to K/U < 1e-6" + (f" (U_PLATEAU = {float(p['u_plateau']):g} has no replayed model: "
                                    "the full length, an upper bound)"
                                    if p and float(p.get("u_plateau", 0.0)) > 0 else ""))
+        inter = (f" x (N / {m['N_ref']})^({m['d']:.2f} log10(delta phi / {m['dphi_ref']:g}))"
+                 if m.get("d") else "")
         return (f"relaxation lengths {what} from the measured model t = {10 ** m['a']:.0f} t_u "
-                f"(delta phi / {m['dphi_ref']:g})^{m['b']:.2f} (N / {m['N_ref']})^{m['c']:.2f} "
+                f"(delta phi / {m['dphi_ref']:g})^{m['b']:.2f} (N / {m['N_ref']})^{m['c']:.2f}{inter} "
                 f"(N = {', '.join(map(str, m['sizes']))}; {m['scatter_decades']:.2f} decades "
                 f"scatter), unjammed ones {self.model['unjammed_t']:.1f} t_u")
 
     def jammed(self, p: dict, dphi: float) -> float:
         if self.model is None or not math.isfinite(dphi):
             return min(self.assumed, p["tmax"])
-        def length(m):
-            return 10 ** (m["a"] + m["b"] * math.log10(max(dphi, m["dphi_min"]) / m["dphi_ref"])
-                          + m["c"] * math.log10(p["N"] / m["N_ref"]))
+        def length(m):  # the model's own formula (analysis.relaxation_lengths.predict)
+            from analysis.relaxation_lengths import predict
+
+            return float(predict(m, dphi, p["N"]))
 
         early = self._early_model(p)
         # a stop only ends a relaxation sooner: never longer than the full one's model
