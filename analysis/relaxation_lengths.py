@@ -129,6 +129,16 @@ def early_stop(run_dir, result: dict, rtol: float = EARLY_STOP_RTOL) -> dict:
     return out
 
 
+def _in_campaign(campaign, recorded) -> Path:
+    """A file a scan recorded (relative to the checkout that ran it) in the campaign folder as
+    it is given here: the same path below the folder of the campaign's name."""
+    path = Path(recorded)
+    if path.is_file() or Path(campaign).name not in path.parts:
+        return path
+    parts = path.parts
+    return Path(campaign).joinpath(*parts[parts.index(Path(campaign).name) + 1:])
+
+
 def _scans(campaign):
     """Every scan of a campaign as {bracket, runs, state}: the finished ones (scan.json), and
     the unfinished ones (a growth with relaxations but no scan.json yet: a scan stopped or
@@ -172,7 +182,7 @@ def collect(campaigns, with_early_stop: bool = True) -> list[dict]:
                 continue
             phi_c = 0.5 * (float(lo) + float(hi))
             for run in scan["runs"]:
-                path = Path(run["result"])
+                path = _in_campaign(campaign, run["result"])
                 if not path.is_file():
                     continue
                 result = json.loads(path.read_text())

@@ -153,3 +153,14 @@ def test_the_held_out_size_chooses_the_form_and_make_estimate_uses_its_formula()
     assert lengths.jammed(p, 0.02) == pytest.approx(float(rl.predict(model, 0.02, 32768)))
     assert lengths.jammed(p | {"tmax": 1.0}, 0.02) == 1.0
     assert "log10(delta phi / 0.001)" in lengths.describe()
+
+
+def test_a_scan_s_recorded_result_paths_are_found_in_the_campaign_where_it_is_now(tmp_path):
+    """scan.json records its result files relative to the checkout that ran it: read from
+    elsewhere (another worktree, a copied campaign), they are found below the campaign."""
+    result = tmp_path / "copy" / "quick-abc" / "rho-1.4" / "phi-0.85" / "seed-1" / "result.json"
+    result.parent.mkdir(parents=True)
+    result.write_text("{}")
+    found = rl._in_campaign(tmp_path / "copy" / "quick-abc",
+                            "build/quick-abc/rho-1.4/phi-0.85/seed-1/result.json")
+    assert found == result and found.is_file()
