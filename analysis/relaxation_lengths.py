@@ -322,14 +322,15 @@ def early_stop_summary(rows, campaigns) -> dict:
                     "stopped_early": sum(math.isfinite(r["t_stop"]) for r in mine),
                     "relaxation_share_saved": saved / relax if relax else 0.0,
                     "total_share_saved": saved / total if total else 0.0})
-    early = [r for r in rows if math.isfinite(r.get("t_stop", math.nan))]
+    replayed = [r for r in rows if "steps_end" in r]  # rows read back (--rows) have no replay
+    early = [r for r in replayed if math.isfinite(r["t_stop"])]
     changed = [r for r in early if r.get("verdict_stop") != r["verdict"]]
     jammed = [r for r in early if r["verdict"] == "jammed"]
     statics = {name: {"max_abs": float(np.max(np.abs([r[f"dev_{name}"] for r in jammed]))),
                       "p95_abs": float(np.percentile(np.abs([r[f"dev_{name}"] for r in jammed]), 95)),
                       "median_abs": float(np.median(np.abs([r[f"dev_{name}"] for r in jammed])))}
                for name in EARLY_STOP_STATICS} if jammed else {}
-    return {"rtol": EARLY_STOP_RTOL, "per_campaign": per, "runs": len(rows),
+    return {"rtol": EARLY_STOP_RTOL, "per_campaign": per, "runs": len(replayed),
             "stopped_early": len(early), "jammed_stopped_early": len(jammed),
             "verdicts_changed": len(changed),
             "changed": [{k: r[k] for k in ("campaign", "N", "rho", "dphi", "verdict",
@@ -460,7 +461,8 @@ def report(rows, model, check, stop=None, alternatives=()) -> str:
 
 def _early_stop_md(stop: dict) -> list[str]:
     md = ["## An early stop on the U plateau", "",
-          f"Replayed on every recorded relaxation: with U_PLATEAU = {stop['rtol']:g} a "
+          f"Replayed on every relaxation whose run folder was read (rows joined from an earlier "
+          f"lengths.csv carry no replay): with U_PLATEAU = {stop['rtol']:g} a "
           "relaxation ends at the first checkpoint at t >= T_FLUID (1 t_u here: about a damping "
           "time) whose U lies within that fraction of U a decade and a decade plus one "
           "checkpoint earlier (`analysis.relaxation.plateau_stop`, "
