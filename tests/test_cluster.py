@@ -339,7 +339,7 @@ def test_the_model_error_of_a_sum_of_relaxations():
 #: are seeds 1-3), at the quick preset's physics and an N the model spans: one scan of 11
 #: branches, 4 rounds of bisection, 2 points above phi_c and 2 far ones.
 SMALL = ("PRESET=quick", "N=256", "RHOS=1.4", "SEEDS=7", "SCAN_1.4=0.838 0.848",
-         "SCAN_STEP=1e-3", "SCAN_FAR=0.01 0.03", "SCAN_OFFSETS=1 3", "CORES=2")
+         "SCAN_STEP=1e-3", "SCAN_FAR=0.01 0.03", "SCAN_OFFSETS=1 3")
 
 
 @pytest.mark.slow
@@ -349,7 +349,7 @@ def test_the_estimate_of_a_small_campaign_matches_what_it_cost(tmp_path):
     and the estimate counts at least as many relaxations as the scan made (every round)."""
     ran = make("campaign", *SMALL, "JOBS=1", build=tmp_path)
     assert ran.returncode == 0, ran.stdout[-3000:] + ran.stderr[-3000:]
-    proc = make("estimate-check", *SMALL, build=tmp_path)
+    proc = make("estimate-check", *SMALL, "CORES=2", build=tmp_path)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     (record,) = tmp_path.glob("quick-*/estimate-check.json")
     rec = json.loads(record.read_text())
