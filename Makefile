@@ -267,7 +267,7 @@ BENCH_CAMPAIGN := $(or $(BENCH_CAMPAIGN),$(shell MAKEFLAGS= $(MAKE) -s --no-prin
 BENCH_REFERENCE_CAMPAIGN := $(or $(BENCH_REFERENCE_CAMPAIGN),$(shell MAKEFLAGS= $(MAKE) -s --no-print-directory print-campaign PRESET=quick PAIR=granular BUILD=$(BUILD)))
 endif
 ## bench: benchmarks, project against naive baselines side by side (sections 1-7: 13 min
-##        measured on an idle 2-core machine; section 8 took 1 min, section 9 27 min with both
+##        measured on an idle 2-core machine; section 8 took 1 min, section 9 18 min with both
 ##        cores busy);
 ##        results in BUILD/bench/bench.md and bench.json
 bench: $(VENV_STAMP) $(PLUGIN_LIB)
