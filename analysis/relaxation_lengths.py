@@ -28,6 +28,7 @@ needs the run folders, so rows without it (t_stop empty) are left out of the ear
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import math
 import sys
@@ -213,8 +214,6 @@ _TEXT_COLUMNS = ("campaign", "verdict", "stop", "how", "verdict_stop", "scan")
 def read_rows(path) -> list[dict]:
     """The rows of a lengths.csv written by :func:`main`, typed as :func:`collect` makes them
     (missing or empty early-stop fields: nan, so those rows have no early stop)."""
-    import csv
-
     rows = []
     with open(path, newline="") as handle:
         for raw in csv.DictReader(handle):
@@ -257,14 +256,13 @@ FORMS = ("power", "interaction")
 
 def fit_model(rows, key="length", form="power") -> dict:
     """The least-squares model (module docs, ``form`` one of FORMS) of ``key`` on
-    ``fittable(rows, key)``; with a single N the N terms are left out (c = d = 0, no error),
-    with two the interaction term too."""
+    ``fittable(rows, key)``; with a single N the N terms are left out (c = d = 0, no error)."""
     if form not in FORMS:
         raise ValueError(f"form = {form!r}: one of {', '.join(FORMS)}")
     use = fittable(rows, key)
     x, y = _design(use, key, form)
     sizes = sorted({r["N"] for r in use})
-    keep = {1: 2, 2: 3}.get(len(sizes), x.shape[1])  # the terms the sizes determine
+    keep = 2 if len(sizes) < 2 else x.shape[1]  # one size determines no N term
     x = x[:, :keep]
     coef, *_ = np.linalg.lstsq(x, y, rcond=None)
     resid = y - x @ coef
@@ -293,16 +291,6 @@ def predict(model: dict, dphi, n) -> np.ndarray:
     return 10 ** (model["a"] + model["b"] * x + model["c"] * y + model.get("d", 0.0) * x * y)
 
 
-def growth_atom_steps(campaign) -> int:
-    """The atom-steps of every scan's growth in ``campaign`` (their run records)."""
-    total = 0
-    for scan_path in space.find(campaign, "scan"):
-        growth = Path(scan_path).parent / "growth"
-        if (growth / "run.json").is_file():
-            total += int(space.read_run(growth).get("atom_steps", 0))
-    return total
-
-
 def early_stop_summary(rows, campaigns) -> dict:
     """What the early stop (U_PLATEAU = EARLY_STOP_RTOL) would have saved and changed, per
     campaign and over all: the relaxations it ends sooner, their atom-steps saved as a share
@@ -317,7 +305,7 @@ def early_stop_summary(rows, campaigns) -> dict:
             continue
         relax = sum(r["N"] * r["steps_end"] for r in mine)
         saved = sum(r["N"] * r["steps_saved"] for r in mine)
-        total = relax + growth_atom_steps(campaign)
+        total = relax + space.campaign_cost(campaign)["atom_steps_growth"]
         per.append({"campaign": name, "runs": len(mine),
                     "stopped_early": sum(math.isfinite(r["t_stop"]) for r in mine),
                     "relaxation_share_saved": saved / relax if relax else 0.0,
@@ -359,8 +347,8 @@ def choose_model(rows, hold_out_n=None) -> tuple[dict, dict | None, list]:
     """(model, its held-out check, every form's fit and check): each of FORMS fitted on all
     the runs and checked on the largest N (``hold_out_n``) fitted on the others; the form
     whose held-out runs lie closest to its prediction (root mean square, in decades) is the
-    model; with fewer than three sizes (the interaction is not determined, nor checked with
-    a size left out) the power form."""
+    model; with fewer than three sizes the power form (the interaction could not be checked:
+    a size left out leaves one to fit it on)."""
     sizes = sorted({r["N"] for r in fittable(rows)})
     n_out = hold_out_n or sizes[-1]
     alternatives = []

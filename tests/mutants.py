@@ -295,10 +295,16 @@ MUTANTS = [
            "independent errors of n relaxations add in quadrature: the sum's relative error "
            "falls as 1/sqrt(n)"),
     Mutant("the 2-rank efficiency of section 7 taken as its largest repeat", "workflow/cluster.py",
-           "    median = effs[k // 2] if k % 2 else 0.5 * (effs[k // 2 - 1] + effs[k // 2])",
-           "    median = effs[-1]",
+           "median = statistics.median(float(r[\"efficiency_2_ranks\"]) for r in records)",
+           "median = max(float(r[\"efficiency_2_ranks\"]) for r in records)",
            ("tests/test_cluster.py::test_the_two_rank_efficiency_of_section_7_replaces_section_5_s",),
            "one fast repeat on a noisy machine must not set the estimate"),
+    Mutant("the relaxation length blind to the N dependence of its delta phi exponent",
+           "analysis/relaxation_lengths.py",
+           ' + model.get("d", 0.0) * x * y)', ")",
+           ("tests/test_relaxation_lengths.py::test_the_held_out_size_chooses_the_form_and_make_estimate_uses_its_formula",),
+           "at N = 16384 the critical slowing down flattens: the fitted d must enter every "
+           "predicted length, make estimate's too"),
     Mutant("the summary verdict blind to the extrapolation", "analysis/scaling_report.py",
            "    if not clauses:\n        return along\n",
            "    if True:\n        return along\n",

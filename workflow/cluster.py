@@ -36,6 +36,7 @@ import heapq
 import json
 import math
 import shlex
+import statistics
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -48,7 +49,7 @@ from .run import parse_assignments
 from .scan import max_rounds
 
 __all__ = ["growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "two_rank_efficiency", "ranks_for", "Job", "job_graph",
-           "schedule", "estimate", "write_slurm", "campaign_cost", "check_estimate", "main"]
+           "schedule", "estimate", "write_slurm", "check_estimate", "main"]
 
 #: Disks per MPI rank below which more ranks stop paying (2D, short-ranged contacts).
 ATOMS_PER_RANK = 4096
@@ -121,11 +122,10 @@ def two_rank_efficiency(bench: dict) -> tuple[float, str] | None:
     records = [bench["mpi_ceiling"]] if bench.get("mpi_ceiling") else bench.get("mpi_records", [])
     if not records:
         return None
-    effs = sorted(float(r["efficiency_2_ranks"]) for r in records)
-    k = len(effs)
-    median = effs[k // 2] if k % 2 else 0.5 * (effs[k // 2 - 1] + effs[k // 2])
-    n = records[0]["N"]
-    return min(1.0, median), (f"2-rank efficiency at N = {n} over {records[0]['tmax']:g} t_u "
+    k = len(records)
+    median = statistics.median(float(r["efficiency_2_ranks"]) for r in records)
+    return min(1.0, median), (f"2-rank efficiency at N = {records[0]['N']} over "
+                              f"{records[0]['tmax']:g} t_u "
                               f"(section 7{f', median of {k} runs' if k > 1 else ''})")
 
 
@@ -207,9 +207,9 @@ class RelaxationLengths:
     def jammed(self, p: dict, dphi: float) -> float:
         if self.model is None or not math.isfinite(dphi):
             return min(self.assumed, p["tmax"])
-        def length(m):  # the model's own formula (analysis.relaxation_lengths.predict)
-            from analysis.relaxation_lengths import predict
+        from analysis.relaxation_lengths import predict  # the model's own formula
 
+        def length(m):
             return float(predict(m, dphi, p["N"]))
 
         early = self._early_model(p)
@@ -437,34 +437,13 @@ def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_nod
     }, jobs
 
 
-def campaign_cost(campaign) -> dict:
-    """What the finished runs of a campaign folder cost, from their run records (run.json):
-    atom-steps of growth and of relaxation (a BRANCH = no run has both), LAMMPS' core-seconds
-    (wall time x ranks) and the number of growths and relaxations.  Failed runs are counted
-    apart (``failed``): their cost is not on record."""
-    cost = {"atom_steps_growth": 0, "atom_steps_relaxation": 0, "core_seconds": 0.0,
-            "growths": 0, "relaxations": 0, "failed": 0}
-    for path in space.find(campaign, "growth") + space.find(campaign, "run"):
-        rec = space.read_run(path)
-        if rec.get("failed"):
-            cost["failed"] += 1
-            continue
-        n, status = int(rec["params"]["N"]), rec["status"]
-        cost["atom_steps_growth"] += n * int(status["n_grow"])
-        cost["atom_steps_relaxation"] += n * int(status["steps_relax"])
-        cost["core_seconds"] += float(rec["wall_seconds"]) * int(rec.get("ranks", 1))
-        cost["growths"] += int(status["n_grow"]) > 0
-        cost["relaxations"] += int(status["steps_relax"]) > 0
-    return cost
-
-
 #: A campaign's growth atom-steps follow from its parameters alone (Eq. 1): the estimate's
 #: must equal the runs' to this relative tolerance (the ceiling of one step per growth).
 GROWTH_RTOL = 1e-3
 
 
 def check_estimate(est: dict, cost: dict, scatter_decades: float | None) -> dict:
-    """The estimate ``est`` of a campaign against what it cost (:func:`campaign_cost`).
+    """The estimate ``est`` of a campaign against what it cost (:func:`workflow.space.campaign_cost`).
 
     Growth atom-steps must agree to GROWTH_RTOL.  The relaxation atom-steps carry the
     model's error: each relaxation's length scatters about the model by ``scatter_decades``
@@ -678,7 +657,7 @@ def main(argv=None) -> int:
             print(f"error: check needs --campaign, a campaign folder (got {args.campaign})",
                   file=sys.stderr)
             return 2
-        cost = campaign_cost(args.campaign)
+        cost = space.campaign_cost(args.campaign)
         if not cost["growths"] and not cost["relaxations"]:
             print(f"error: campaign {args.campaign} has no finished run to compare with",
                   file=sys.stderr)

@@ -30,7 +30,7 @@ from pathlib import Path
 from .files import write_atomic
 from .params import PARAMS, parse_value
 
-__all__ = ["RUN_FILES", "CAMPAIGN_FILES", "PAPER_FIGURES", "campaign_file", "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word",
+__all__ = ["RUN_FILES", "CAMPAIGN_FILES", "PAPER_FIGURES", "campaign_file", "campaign_cost", "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word",
            "point_words", "run_dir", "run_dir_below", "growth_dir", "scan_file", "report_dir", "paper_dir",
            "restart_file", "parse", "scan_runs", "read_scan", "write_scan", "read_run", "write_run",
            "RUN_SCHEMA", "SCAN_SCHEMA", "find", "write_result", "read_result",
@@ -249,6 +249,28 @@ def find(campaign, what: str) -> list[Path]:
                "growth": "seed-*/growth/run.json", "scan": "seed-*/scan.json"}[what]
     return sorted(p for p in Path(campaign).rglob(pattern.rsplit("/", 1)[1])
                   if p.match(pattern))
+
+
+def campaign_cost(campaign) -> dict:
+    """What the finished runs of a campaign folder cost, from their run records (run.json):
+    atom-steps of growth and of relaxation (a BRANCH = no run has both), LAMMPS' core-seconds
+    (wall time x ranks) and the number of growths and relaxations.  Failed runs are counted
+    apart (``failed``): their cost is not on record."""
+    cost = {"atom_steps_growth": 0, "atom_steps_relaxation": 0, "core_seconds": 0.0,
+            "growths": 0, "relaxations": 0, "failed": 0}
+    for path in find(campaign, "growth") + find(campaign, "run"):
+        rec = read_run(path)
+        if rec.get("failed"):
+            cost["failed"] += 1
+            continue
+        n, status = int(rec["params"]["N"]), rec["status"]
+        cost["atom_steps_growth"] += n * int(status["n_grow"])
+        cost["atom_steps_relaxation"] += n * int(status["steps_relax"])
+        cost["core_seconds"] += float(rec["wall_seconds"]) * int(rec.get("ranks", 1))
+        cost["growths"] += int(status["n_grow"]) > 0
+        cost["relaxations"] += int(status["steps_relax"]) > 0
+    return cost
+
 
 
 # ---- the result record ---------------------------------------------------------------------
