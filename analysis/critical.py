@@ -108,6 +108,8 @@ def load_runs(paths, results: list | None = None) -> list[dict]:
             "chi": np.asarray(r.relaxation["chi"], float), "path": str(path),
             # the evidence of the verdict (analysis.relaxation.plateau_evidence)
             "evidence": r.data.get("evidence"),
+            # the quench of a cut relaxation's final state (workflow.decide)
+            "minimised": r.data.get("minimised"),
             "scan": from_scan,
         })
     mixed = varying(read)
@@ -160,7 +162,7 @@ def run_verdict(run) -> str:
     """jammed, unjammed or undecided (see the module docs): the rule of
     :func:`analysis.relaxation.relaxation_verdict` on the run's recorded evidence."""
     return relaxation_verdict(run["stop_reason"], run["n_backbone"], run["mean_overlap"],
-                              run.get("evidence"))
+                              run.get("evidence"), run.get("minimised"))
 
 
 def is_jammed(run) -> bool:

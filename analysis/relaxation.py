@@ -8,6 +8,8 @@ neither it is *undecided* (:func:`relaxation_verdict`).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
@@ -16,7 +18,8 @@ from .contacts import (elastic_energy, find_contacts, kinetic_energy, rattler_th
 from .dumps import DumpAnalysis, frame_data
 
 __all__ = ["EnergyRelaxation", "plateau_evidence", "plateau_stop", "relaxation_verdict",
-           "U_PLATEAU_RTOL", "KU_PAPER", "UNJAMMED_STOPS", "CUT_STOPS"]
+           "minimised_verdict", "decided_by", "U_PLATEAU_RTOL", "KU_PAPER", "UNJAMMED_STOPS", "CUT_STOPS",
+           "U_JAMMED", "KU_DECIDE"]
 
 #: A relaxation's elastic energy has a plateau if it changed by less than this fraction of
 #: its final value over the last decade of time, t_end/10 ... t_end.  Jammed packings cut at
@@ -27,9 +30,20 @@ U_PLATEAU_RTOL = 1e-3
 KU_PAPER = 1e-6
 #: Stop reasons of a relaxation that ended below jamming (no contact left; a dense fluid).
 UNJAMMED_STOPS = ("unjammed", "fluid")
-#: Stop reasons of a relaxation cut before the paper's criterion K/U < 1e-6: at TMAX, or on
-#: its U plateau (U_PLATEAU > 0, :func:`plateau_stop`).  Its chi(t) does not reach the end.
-CUT_STOPS = ("tmax", "plateau")
+#: Stop reasons of a relaxation cut before the paper's criterion K/U < 1e-6: at TMAX, on its
+#: U plateau (U_PLATEAU > 0, :func:`plateau_stop`), or near rest as a scan's probe (KU_DECIDE,
+#: stop reason decide).  Its chi(t) does not reach the end; its final state is quenched for
+#: the verdict (workflow.decide, :func:`minimised_verdict`).
+CUT_STOPS = ("tmax", "plateau", "decide")
+#: A quenched packing is jammed if its elastic energy per particle at the minimum stays above
+#: this [k_n sigma_L^2] (the field's 1e-16: O'Hern et al., PRE 68, 011306, 2003; JaxDEM).  A
+#: packing delta phi above its jamming point keeps U/N of order (delta phi)^2 / 10, so this
+#: resolves delta phi of about 3e-8; an unjammed one loses every overlap (U = 0 exactly).
+U_JAMMED = 1e-16
+#: The minimiser decides a relaxation cut with K/U below this only: from a state still moving
+#: faster, a quench finds the jamming point of a fast quench, not the relaxation's
+#: (tests/tools/decider_agreement.py measures where the two stop agreeing).
+KU_DECIDE = 1e-3
 
 
 class EnergyRelaxation(DumpAnalysis, AnalysisBase):
@@ -175,15 +189,46 @@ def plateau_stop(time, U, ppd: int, rtol: float, t_min: float) -> int | None:
     return None
 
 
+def minimised_verdict(minimised: dict | None, ku_cut: float | None = KU_DECIDE) -> str:
+    """jammed, unjammed or undecided, from the quench of a cut relaxation's final state
+    (workflow.decide: FIRE at eta_n = 0).
+
+    jammed: U/N at the minimum above U_JAMMED k_n sigma_L^2; unjammed: at or below it, the
+    quench converged; undecided: no quench, one that did not converge with U/N above the
+    threshold, or (unless ``ku_cut`` is None) a state at K/U >= ``ku_cut`` when cut.
+    """
+    if minimised is None:
+        return "undecided"
+    if ku_cut is not None and not minimised.get("K_over_U_start", math.inf) < ku_cut:
+        return "undecided"
+    if minimised["U_per_particle"] > U_JAMMED:
+        return "jammed" if minimised["converged"] else "undecided"
+    return "unjammed"
+
+
+def decided_by(stop_reason: str, evidence: dict | None, minimised: dict | None,
+               verdict: str) -> str:
+    """What decided a verdict: the relaxation (K/U < 1e-6, U = 0, a fluid), its U plateau, the
+    quench of its final state, or nothing (undecided)."""
+    if verdict == "undecided":
+        return "nothing"
+    if stop_reason not in CUT_STOPS:
+        return "relaxation"
+    if evidence is not None and evidence.get("plateau"):
+        return "plateau"
+    return "minimiser" if minimised is not None else "relaxation"
+
+
 def relaxation_verdict(stop_reason: str, n_backbone: int, mean_overlap: float,
-                       evidence: dict | None) -> str:
+                       evidence: dict | None, minimised: dict | None = None) -> str:
     """jammed, unjammed or undecided, from how the relaxation ended and its evidence.
 
     unjammed: stopped with U = 0 or as a fluid, or no backbone or no overlap at the end;
     jammed: relaxed to the paper's K/U < 1e-6 (stop ku_stop), or cut at TMAX or on its U
     plateau (CUT_STOPS) with a U plateau and a network that holds (:func:`plateau_evidence`,
     which decides for a plateau stop as for any other); undecided: cut without that evidence
-    (never counted as jammed).
+    (never counted as jammed) unless the quench of its final state decides it
+    (``minimised``, :func:`minimised_verdict`).
     """
     if stop_reason in UNJAMMED_STOPS or n_backbone == 0 or not mean_overlap > 0:
         return "unjammed"
@@ -191,4 +236,4 @@ def relaxation_verdict(stop_reason: str, n_backbone: int, mean_overlap: float,
         return "jammed"
     if evidence is not None and evidence.get("plateau"):
         return "jammed"
-    return "undecided"
+    return minimised_verdict(minimised)

@@ -60,6 +60,8 @@ STOP_NOTES = {
     "tmax": "maximum relaxation time TMAX reached before K/U < KU_STOP: NOT relaxed",
     "plateau": "ended on its U plateau (U_PLATEAU) before K/U < KU_STOP: statics converged, "
                "chi(t) NOT relaxed",
+    "decide": "a scan's probe, ended near rest (K/U < KU_DECIDE): verdict by the quench of its "
+              "state, statics NOT relaxed",
     "unjammed": "no contact left (U = 0): the packing is below jamming",
     "fluid": "K/U above KU_FLUID at t >= T_FLUID: a dense fluid, below jamming",
 }
@@ -194,7 +196,8 @@ def _figure_static(rows, path, rho, phi_c=None):
               ("unjammed", "s", "0.5", "unjammed (U = 0)"),
               ("fluid", "^", "0.7", "fluid (K/U > KU_FLUID)"),
               ("tmax", "x", "C3", "not relaxed (TMAX)"),
-              ("plateau", "+", "C1", "U plateau (U_PLATEAU)")]
+              ("plateau", "+", "C1", "U plateau (U_PLATEAU)"),
+              ("decide", "d", "C2", "probe (KU_DECIDE)")]
     for ax, (key, label, logy) in zip(axes.flat, panels):
         y = np.array([r[key] for r in rows], dtype=float)
         ok = np.isfinite(y) & ((y > 0) if logy else True)

@@ -9,6 +9,7 @@ the relaxation checkpoints).  Outputs are written to ``*.tmp`` and renamed when 
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
@@ -26,7 +27,7 @@ from .order import order_statistics
 from .physics import particle_mass, restitution
 from .pictures import contact_number_counts, packing_figure
 from .rdf import DEFAULT_BIN_WIDTH, ScaledRDF
-from .relaxation import EnergyRelaxation, plateau_evidence, relaxation_verdict
+from .relaxation import EnergyRelaxation, decided_by, plateau_evidence, relaxation_verdict
 
 __all__ = ["analyse_run", "chi_crossing_time", "main"]
 
@@ -102,13 +103,20 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
 
     evidence = plateau_evidence(rel.results.time, rel.results.U, rel.results.K,
                                 rel.results.n_backbone)
+    # a relaxation cut before the paper's criterion: the quench of its final state
+    # (workflow.decide), the evidence that decides it
+    quench = run_dir / "minimised.json"
+    minimised = json.loads(quench.read_text()) if quench.exists() else None
+    verdict = relaxation_verdict(status["stop_reason"], static["n_backbone"],
+                                 static["mean_overlap"], evidence, minimised)
     result = {
         "params": params,
         "stop_reason": status["stop_reason"],
         # jammed, unjammed or undecided, on the evidence (analysis.relaxation)
-        "verdict": relaxation_verdict(status["stop_reason"], static["n_backbone"],
-                                      static["mean_overlap"], evidence),
+        "verdict": verdict,
+        "decided_by": decided_by(status["stop_reason"], evidence, minimised, verdict),
         "evidence": evidence,
+        "minimised": minimised,
         "t_relax": status["t_end"],
         "tau_e": chi_crossing_time(rel.results.time, rel.results.chi),
         "static": static,

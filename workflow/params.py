@@ -188,6 +188,10 @@ _VARIABLES = [
        "relaxation ends on its U plateau (stop reason plateau) at the first checkpoint at t >= "
        "T_FLUID whose U lies within this fraction of U one decade and one decade plus one "
        "checkpoint earlier (0: never; the paper's criterion is K/U < KU_STOP)", hi_open=True),
+    _P("ku_decide", "KU_DECIDE", float, 0.0, 0.0, 1.0,
+       "a scan's probe ends (stop reason decide) at the first checkpoint at t >= T_FLUID with "
+       "K/U below this, and its final state is quenched for its verdict (0: never; set by the "
+       "scan)", hi_open=True),
     _P("tmax", "TMAX", float, 1.0e3, 0.0, 1.0e9, "maximum relaxation time [t_u]",
        lo_open=True),
     _P("t_first", "T_FIRST", float, 1.0e-2, 0.0, 1.0e6,
@@ -310,7 +314,7 @@ BEFORE_PLAN = ("PRESET", "BUILD", "JOBS", "RESULTS", "VENV")
 LEVELS = ("rho", "phi", "seed")
 #: Parameters the workflow sets for each run (never a campaign variable).
 SET_BY_WORKFLOW = ("branch_phis", "restart_in", "resume_k", "resume_grow", "plugin",
-                   "insert_file")
+                   "insert_file", "ku_decide")
 #: Above this N the box always holds the analysis' g(xi) range (and the diameters are not
 #: listed to check it).
 BOX_CHECK_N_MAX = 100_000

@@ -21,7 +21,9 @@ import sys
 import time
 from pathlib import Path
 
-from . import plugin, sizes, space
+from analysis.relaxation import CUT_STOPS
+
+from . import decide, plugin, sizes, space
 from .params import PARAMS, ParameterError, validate
 from .provenance import provenance
 from .render import render_file
@@ -130,8 +132,15 @@ def _lammps_version(log) -> str:
 
 
 def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
-                   quiet: bool = False) -> dict:
-    """Run the template with ``values`` into ``out_dir``; return the run record (run.json)."""
+                   quiet: bool = False, grow_from: tuple | None = None) -> dict:
+    """Run the template with ``values`` into ``out_dir``; return the run record (run.json).
+
+    ``grow_from`` = (restart, step): a growth that starts from a state of the same growth (a
+    branch restart written at ``step``) instead of an insertion, as a growth resumed from its
+    checkpoint there (bit-identical to the growth that wrote it; workflow.scan's regrowth).
+    A relaxation cut before the paper's criterion (analysis.relaxation.CUT_STOPS) has its
+    final state quenched (workflow.decide): minimised.json, its verdict's evidence.
+    """
     values = dict(values)
     if values.get("restart_in", "none") != "none":  # LAMMPS runs in the run folder
         values["restart_in"] = str(Path(values["restart_in"]).resolve())
@@ -156,6 +165,15 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
     out_dir = Path(out_dir)
     work = out_dir.with_name(out_dir.name + ".tmp")
     rendered = render_file(template, params)
+    if grow_from is not None and resume_point(work, rendered) is None:
+        restart, step = grow_from
+        if work.exists():
+            shutil.rmtree(work)
+        work.mkdir(parents=True)
+        (work / "in.lammps").write_text(rendered)
+        (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
+        shutil.copyfile(restart, work / f"grow.{int(step)}.restart")
+        (work / "grow.resume").write_text(f"{int(step)}\n")
     resume = resume_point(work, rendered)
     if resume is None:
         insertion = None
@@ -220,6 +238,14 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
     except RunError as exc:
         write_failure(work, str(exc), params, rc, _tail(work / log_file), wall)
         raise
+    if status["stop_reason"] in CUT_STOPS:
+        try:  # the verdict's evidence: the quench of the state at the cut
+            decide.decide_run(work, lib=params["plugin"] if params["plugin"] != "none" else None,
+                              params=params, status=status)
+        except (OSError, ValueError, RuntimeError) as exc:
+            write_failure(work, f"the quench of the final state failed: {exc}", params, rc,
+                          _tail(work / log_file), wall)
+            raise RunError(f"run {work}: the quench of its final state failed: {exc}") from None
     steps = status["n_grow"] + status["steps_relax"]
     record = {
         "params": params,

@@ -1,0 +1,140 @@
+"""Where the minimiser's verdict agrees with the paper's relaxation: the agreement table.
+
+    python -m tests.tools.decider_agreement --out DIR CAMPAIGN_DIR ... [--every 2] [--t-min 1]
+
+For every relaxation of the campaigns whose verdict the paper's relaxation itself decided
+(relaxed to K/U < 1e-6: jammed; U = 0 or a fluid: unjammed), each checkpoint frame from
+``t_min`` on (every ``every``-th) is quenched by :func:`workflow.decide.minimise_frame` as if
+the relaxation had been cut there, and the minimiser's verdict
+(:func:`analysis.relaxation.minimised_verdict` without its K/U range) is set against the
+relaxation's.  DIR/agreement.csv has one row per quench; DIR/agreement.md the table by K/U of
+the state quenched (a cut at that K/U), per N: where the two verdicts stop agreeing is the
+range the decider may be used in (analysis.relaxation.KU_DECIDE).  Undecided runs (cut at
+TMAX) have no reference verdict and are counted, not quenched.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from analysis.dumps import frame_data, open_dump
+from analysis.relaxation import U_JAMMED, minimised_verdict
+from workflow import plugin
+from workflow.decide import minimise_frame
+from workflow.files import temporary
+
+#: The K/U bins of the table (edges).
+EDGES = [0.0, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, math.inf]
+
+
+def reference_verdict(result: dict) -> str | None:
+    """The verdict the paper's relaxation gave itself: jammed (K/U < 1e-6), unjammed (U = 0,
+    a fluid), or None (cut: no reference)."""
+    stop = result.get("stop_reason")
+    if stop == "ku_stop" and result["static"]["n_backbone"] > 0:
+        return "jammed"
+    if stop in ("unjammed", "fluid"):
+        return "unjammed"
+    return None
+
+
+def quench_run(run_dir: Path, every: int, t_min: float, lib: str) -> list[dict]:
+    """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict)."""
+    result = json.loads((run_dir / "result.json").read_text())
+    reference = reference_verdict(result)
+    params = result["params"]
+    run = json.loads((run_dir / "run.json").read_text())
+    series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
+    universe = open_dump(run_dir / "dump.relax.lammpstrj")
+    rows = []
+    picked = [k for k, row in enumerate(series) if row[1] >= t_min][::every]
+    for k in picked:
+        ts = universe.trajectory[k]
+        frame = frame_data(ts, universe.dump_path, types=universe.atoms.types,
+                           trajectory=universe.trajectory)
+        if int(frame.step) != int(series[k, 0]):
+            raise RuntimeError(f"{run_dir}: frame {k} is step {frame.step}, relax.dat says "
+                               f"{int(series[k, 0])}")
+        m = minimise_frame(frame, float(params["kn"]), dt=float(run["status"]["dt"]), lib=lib)
+        rows.append({"run": str(run_dir), "N": params["N"], "rho": params["rho"],
+                     "phi": params["phi"], "seed": params["seed"],
+                     "stop_reason": result["stop_reason"], "reference": reference,
+                     "t": float(series[k, 1]), "K_over_U": float(series[k, 4]),
+                     "U_per_particle": m["U_per_particle"], "converged": m["converged"],
+                     "iterations": m["iterations"],
+                     "minimised": minimised_verdict(m, ku_cut=None)})
+    return rows
+
+
+def table(rows, undecided: dict) -> str:
+    """The agreement table (Markdown) by N and K/U bin."""
+    out = ["# The minimiser's verdict against the paper's relaxation", "",
+           f"Each row: checkpoint states of relaxations that the paper's own criterion decided, "
+           f"quenched by FIRE at eta_n = 0 to max |f| < 1e-13 k_n sigma_L (jammed: U/N > "
+           f"{U_JAMMED:g} k_n sigma_L^2 at the minimum).  A state at K/U = x stands for a "
+           f"relaxation cut at that K/U.", "",
+           "| N | K/U of the state | quenched | runs | agree | jammed runs called unjammed "
+           "| unjammed runs called jammed | not converged |",
+           "|---|---|---|---|---|---|---|---|"]
+    for n in sorted({r["N"] for r in rows}):
+        mine = [r for r in rows if r["N"] == n]
+        for lo, hi in zip(EDGES[:-1], EDGES[1:]):
+            b = [r for r in mine if lo <= r["K_over_U"] < hi]
+            if not b:
+                continue
+            agree = sum(r["minimised"] == r["reference"] for r in b)
+            j_as_u = sum(r["reference"] == "jammed" and r["minimised"] == "unjammed" for r in b)
+            u_as_j = sum(r["reference"] == "unjammed" and r["minimised"] == "jammed" for r in b)
+            conv = sum(not r["converged"] for r in b)
+            out.append(f"| {n} | [{lo:g}, {hi:g}) | {len(b)} | {len({r['run'] for r in b})} "
+                       f"| {agree} | {j_as_u} | {u_as_j} | {conv} |")
+    out += ["", "Runs with a reference verdict: "
+            + ", ".join(f"N = {n}: {len({r['run'] for r in rows if r['N'] == n and r['reference'] == v})} {v}"
+                        for n in sorted({r['N'] for r in rows}) for v in ("jammed", "unjammed")),
+            "Runs cut at TMAX (no reference, not quenched): "
+            + ", ".join(f"N = {n}: {c}" for n, c in sorted(undecided.items()))]
+    return "\n".join(out) + "\n"
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("campaigns", nargs="+", help="campaign folders (their run folders below)")
+    parser.add_argument("--out", required=True)
+    parser.add_argument("--every", type=int, default=2, help="quench every k-th checkpoint")
+    parser.add_argument("--t-min", type=float, default=1.0, help="earliest checkpoint [t_u]")
+    args = parser.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    lib = str(plugin.ensure_built())
+    rows, undecided = [], {}
+    results = sorted(p for c in args.campaigns for p in Path(c).rglob("result.json"))
+    for k, path in enumerate(results):
+        result = json.loads(path.read_text())
+        if result.get("failed"):
+            continue
+        if reference_verdict(result) is None:
+            n = result["params"]["N"]
+            undecided[n] = undecided.get(n, 0) + 1
+            continue
+        rows += quench_run(path.parent, args.every, args.t_min, lib)
+        print(f"[{k + 1}/{len(results)}] {path.parent}", flush=True)
+    fields = list(rows[0]) if rows else ["run"]
+    with temporary(out / "agreement.csv") as tmp:
+        with open(tmp, "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=fields)
+            writer.writeheader()
+            writer.writerows(rows)
+    with temporary(out / "agreement.md") as tmp:
+        Path(tmp).write_text(table(rows, undecided))
+    print(f"agreement: {out / 'agreement.md'} ({len(rows)} quenches)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

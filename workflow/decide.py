@@ -1,0 +1,190 @@
+"""The decision of a relaxation cut before the paper's criterion: an energy minimisation.
+
+    python -m workflow.decide RUN_DIR [--frame -1] [--ftol 1e-13] [--maxiter 200000]
+
+A relaxation cut at TMAX (or on its U plateau) without the paper's K/U < 1e-6 is decided by
+quenching its final state: FIRE (LAMMPS ``min_style fire``, ``inputs/minimise.lmp``) under
+the elastic part of the contact law (eta_n = 0), until the largest force on any particle is
+below ``ftol`` k_n sigma_L.  The rule that turns the minimum into a verdict, and the range of
+K/U at the cut inside which it agrees with the paper's relaxation, belong to
+:func:`analysis.relaxation.minimised_verdict`; this module runs LAMMPS and keeps the record.
+
+RUN_DIR/minimised.json (written last, via a temporary file) holds the minimum: U/N at the
+start and at the end [k_n sigma_L^2], the largest force at the end [k_n sigma_L], the
+iterations, the contacts left, whether the quench converged, K/U of the state it started
+from, the tolerances, the wall time and the provenance.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from analysis.dumps import DumpError, frame_data, open_dump
+
+from . import plugin
+from .files import temporary
+from .provenance import provenance
+
+__all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "write_state", "minimise_frame",
+           "decide_run", "main"]
+
+MINIMISE_TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "minimise.lmp"
+#: The force tolerance of the quench [k_n sigma_L]: the largest force component of any
+#: particle (min_modify norm max).  A contact at delta phi = 1e-8 carries about 3e-9 k_n.
+FTOL_KN = 1e-13
+#: FIRE iterations at most.
+MAXITER = 200_000
+#: The record a decision writes in its run folder.
+RECORD = "minimised.json"
+
+
+def write_state(frame, path) -> None:
+    """A LAMMPS data file (atom_style sphere) of ``frame``: its box, types, diameters,
+    masses (as densities of disks or spheres) and positions, to 17 digits."""
+    n, dim = frame.n, frame.dim
+    box = np.asarray(frame.box, float)
+    pos = np.mod(np.asarray(frame.pos, float), box)  # inside [0, L) of the periodic box
+    diameter = 2.0 * np.asarray(frame.radius, float)
+    # atom_style sphere reads a density: per area in 2D (LAMMPS' disc masses with dimension 2
+    # are set by `set density/disc`; the quench's masses only pace FIRE, not its minimum)
+    volume = np.pi / 4 * diameter ** 2 if dim == 2 else np.pi / 6 * diameter ** 3
+    density = np.asarray(frame.mass, float) / volume
+    ntypes = int(np.max(frame.types))
+    zlo, zhi = (-0.5, 0.5) if dim == 2 else (0.0, box[2])
+    lines = [f"state for inputs/minimise.lmp (step {frame.step})", "",
+             f"{n} atoms", f"{ntypes} atom types", "",
+             f"0 {box[0]:.17g} xlo xhi", f"0 {box[1]:.17g} ylo yhi", f"{zlo:.17g} {zhi:.17g} zlo zhi",
+             "", "Atoms # sphere", ""]
+    z = np.zeros(n) if dim == 2 else pos[:, 2]
+    for i in range(n):
+        lines.append(f"{int(frame.ids[i])} {int(frame.types[i])} {diameter[i]:.17g} "
+                     f"{density[i]:.17g} {pos[i, 0]:.17g} {pos[i, 1]:.17g} {z[i]:.17g}")
+    Path(path).write_text("\n".join(lines) + "\n")
+
+
+def _read_keys(path: Path) -> dict:
+    out = {}
+    for line in path.read_text().splitlines():
+        key, _, value = line.partition(" ")
+        out[key] = float(value)
+    return out
+
+
+def minimise_frame(frame, kn: float, ftol_kn: float = FTOL_KN, maxiter: int = MAXITER,
+                   dt: float = 1e-4, lib: str | None = None, work: Path | None = None) -> dict:
+    """Quench ``frame`` (analysis.dumps.Frame) by FIRE at eta_n = 0; return the minimum.
+
+    U per particle in units of k_n sigma_L^2 (sigma_L = 1 in the runs' units), the largest
+    force in units of k_n sigma_L; ``converged``: the force tolerance was reached (else the
+    iterations ran out).
+    """
+    if not 0 < ftol_kn < 1e-3:
+        raise ValueError(f"ftol = {ftol_kn} k_n sigma_L outside the allowed range (0, 1e-3)")
+    if not 1 <= maxiter <= 10**8:
+        raise ValueError(f"maxiter = {maxiter} outside the allowed range [1, 1e8]")
+    lib = lib or str(plugin.ensure_built())
+    own = work is None
+    work = Path(tempfile.mkdtemp(prefix="minimise-")) if own else Path(work)
+    work.mkdir(parents=True, exist_ok=True)
+    try:
+        write_state(frame, work / "state.data")
+        from .run import lammps_executable
+        cmd = lammps_executable() + [
+            "-in", str(MINIMISE_TEMPLATE), "-log", "log.lammps", "-echo", "none", "-nocite",
+            "-var", "data", "state.data", "-var", "dim", str(frame.dim),
+            "-var", "kn", repr(float(kn)), "-var", "ftol_kn", repr(float(ftol_kn)),
+            "-var", "maxiter", str(int(maxiter)), "-var", "dt", repr(float(dt)),
+            "-var", "plugin", lib]
+        env = dict(os.environ, OMP_NUM_THREADS="1")
+        start = time.time()
+        proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, env=env)
+        wall = time.time() - start
+        if proc.returncode != 0 or not (work / "minimise.txt").exists():
+            tail = "\n".join((proc.stdout + proc.stderr).splitlines()[-15:])
+            raise RuntimeError(f"the minimisation failed (exit {proc.returncode}):\n{tail}")
+        keys = _read_keys(work / "minimise.txt")
+        log = (work / "log.lammps").read_text()
+        found = re.findall(r"Stopping criterion = (.+)", log)
+    finally:
+        if own:
+            shutil.rmtree(work, ignore_errors=True)
+    n = keys["n_atoms"]
+    fmax = keys["fmax_end"] / kn
+    return {
+        "U_start_per_particle": keys["U_start"] / n / kn,
+        "U_per_particle": keys["U_end"] / n / kn,
+        "fmax": fmax,
+        "iterations": int(keys["iterations"]),
+        "contacts": int(keys["contacts_end"]),
+        "converged": bool(fmax < ftol_kn or keys["U_end"] == 0.0),
+        "stopping_criterion": found[-1].strip() if found else "",
+        "ftol": ftol_kn, "maxiter": int(maxiter),
+        "units": "U per particle [k_n sigma_L^2], fmax [k_n sigma_L]",
+        "wall_seconds": round(wall, 3),
+    }
+
+
+def decide_run(run_dir, frame: int = -1, ftol_kn: float = FTOL_KN, maxiter: int = MAXITER,
+               lib: str | None = None, params: dict | None = None,
+               status: dict | None = None) -> dict:
+    """Quench frame ``frame`` of RUN_DIR's relaxation dump (the last: the state at the cut);
+    write and return RUN_DIR/minimised.json.  ``params``, ``status``: the run's (read from
+    its run.json when not given: a finished run)."""
+    run_dir = Path(run_dir)
+    if params is None or status is None:
+        record = json.loads((run_dir / "run.json").read_text())
+        params, status = record["params"], record["status"]
+    universe = open_dump(run_dir / "dump.relax.lammpstrj")
+    nframes = len(universe.trajectory)
+    if not -nframes <= frame < nframes:
+        raise ValueError(f"--frame {frame}: the relaxation has frames 0 ... {nframes - 1}")
+    ts = universe.trajectory[frame]
+    state = frame_data(ts, universe.dump_path, types=universe.atoms.types,
+                       trajectory=universe.trajectory)
+    kn = float(params["kn"])
+    series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
+    row = series[series[:, 0] == state.step]
+    ku_start = float(row[0, 4]) if len(row) else float("nan")
+    result = minimise_frame(state, kn, ftol_kn, maxiter, dt=float(status["dt"]), lib=lib)
+    result.update({"step": int(state.step), "time": float(row[0, 1]) if len(row) else None,
+                   "K_over_U_start": ku_start, "frame": frame % nframes,
+                   "atom_steps": result["iterations"] * state.n,
+                   "provenance": provenance()})
+    with temporary(run_dir / RECORD) as tmp:
+        Path(tmp).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
+    return result
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run_dir")
+    parser.add_argument("--frame", type=int, default=-1,
+                        help="the relaxation frame to quench (default: the last)")
+    parser.add_argument("--ftol", type=float, default=FTOL_KN,
+                        help="force tolerance [k_n sigma_L] (default %(default)g)")
+    parser.add_argument("--maxiter", type=int, default=MAXITER,
+                        help="FIRE iterations at most (default %(default)d)")
+    args = parser.parse_args(argv)
+    try:
+        r = decide_run(args.run_dir, args.frame, args.ftol, args.maxiter)
+    except (OSError, ValueError, RuntimeError, DumpError) as exc:
+        print(f"error: decide {args.run_dir}: {exc}", file=sys.stderr)
+        return 1
+    print(f"[{args.run_dir}] quenched from K/U = {r['K_over_U_start']:.3g}: "
+          f"U/N = {r['U_per_particle']:.3e} k_n sigma_L^2, fmax = {r['fmax']:.2e} k_n sigma_L, "
+          f"{r['iterations']} iterations, {r['contacts']} contacts")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
