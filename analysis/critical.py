@@ -45,7 +45,8 @@ from .relaxation import UNJAMMED_STOPS, relaxation_verdict
 __all__ = ["size_dispersity", "expand_results", "load_runs", "delta_phi", "is_jammed", "phi_c_brackets", "critical_point",
            "amplitudes",
            "pooled_exponent", "relaxation_fits", "isostatic_z", "isostatic_z_finite", "runs_dimension", "Z_ISOSTATIC",
-           "UNJAMMED_STOPS", "TAIL_CHI", "run_verdict"]
+           "UNJAMMED_STOPS", "TAIL_CHI", "run_verdict", "resolved", "RESOLUTION_WIDTHS",
+           "FINITE_SIZE_DPHI_N2"]
 
 
 def isostatic_z_finite(dim: int, n_backbone: int) -> float:
@@ -68,12 +69,21 @@ def size_dispersity(rho: float) -> float:
 
 def expand_results(paths) -> list[tuple[str, bool]]:
     """(result.json path, made by a scan) for result files and scan records (scan.json)."""
+    return [(path, bool(bracket)) for path, bracket in _expand(paths)]
+
+
+def _expand(paths) -> list[tuple[str, object]]:
+    """(result.json path, the certified bracket of its packing or True for a scan without
+    one, or None: not a scan's run)."""
     out = []
     for path in paths:
         if Path(path).name == "scan.json":
-            out += [(run["result"], True) for run in space.read_scan(path)["runs"]]
+            scan = space.read_scan(path)
+            certified = scan.get("phi_tol") is not None and None not in scan["bracket"]
+            mark = [float(v) for v in scan["bracket"]] if certified else True
+            out += [(run["result"], mark) for run in scan["runs"]]
         else:
-            out.append((str(path), False))
+            out.append((str(path), None))
     return out
 
 
@@ -87,7 +97,8 @@ def load_runs(paths, results: list | None = None) -> list[dict]:
     are made per sweep point (:func:`varying`).
     """
     runs, read = [], []
-    for path, from_scan in expand_results(paths):
+    for path, mark in _expand(paths):
+        from_scan = mark is not None
         r = space.read_result(path)
         read.append(r)
         if r.failed:  # listed by the report, not fitted
@@ -111,6 +122,8 @@ def load_runs(paths, results: list | None = None) -> list[dict]:
             # the quench of a cut relaxation's final state (workflow.decide)
             "minimised": r.data.get("minimised"),
             "scan": from_scan,
+            # the certified bracket of the packing's jamming point (a scan to PHI_TOL)
+            "packing_bracket": mark if isinstance(mark, list) else None,
         })
     mixed = varying(read)
     if mixed:
@@ -181,15 +194,45 @@ def _z_crossing(phi, z, level=Z_ISOSTATIC):
 
 
 def phi_c_brackets(runs) -> dict:
-    """Per seed: (densest unjammed phi below the loosest jammed one, loosest jammed phi)."""
+    """Per seed: (densest unjammed phi below the loosest jammed one, loosest jammed phi), or
+    the certified bracket of its scan where every run of the seed carries one."""
     brackets = {}
     for seed in sorted({r["seed"] for r in runs}):
         mine = [r for r in runs if r["seed"] == seed]
+        if all(r.get("packing_bracket") for r in mine):
+            brackets[str(seed)] = list(mine[0]["packing_bracket"])
+            continue
         above = [r["phi"] for r in mine if is_jammed(r)]
         hi = min(above) if above else None
         below = [r["phi"] for r in mine if not is_jammed(r) and (hi is None or r["phi"] < hi)]
         brackets[str(seed)] = [max(below) if below else None, hi]
     return brackets
+
+
+#: Points closer to phi_c than this many bracket widths of their packing are left out of the
+#: power laws (phi_c is not known better than the bracket).
+RESOLUTION_WIDTHS = 10
+#: ... and points with delta phi N^2 below this: the finite-size regime, where Delta z no
+#: longer follows delta phi^(1/2) (Goodrich, Liu & Nagel, PRL 109, 095704, 2012).
+FINITE_SIZE_DPHI_N2 = 1.0
+#: Draws of phi_c inside each packing's bracket for the error its bracket gives mu.
+PHI_C_DRAWS = 200
+#: The seed of those draws (recorded with the fit).
+PHI_C_DRAWS_SEED = 20121038
+
+
+def resolved(run, crit) -> str | None:
+    """Why a point is left out of the power laws (None: it is used): closer to phi_c than
+    RESOLUTION_WIDTHS widths of its packing's bracket, or delta phi N^2 < FINITE_SIZE_DPHI_N2."""
+    dphi = delta_phi(run, crit)
+    widths = crit.get("bracket_widths", {}) if isinstance(crit, dict) else {}
+    width = widths.get(str(run["seed"]))
+    if width is not None and dphi < RESOLUTION_WIDTHS * width:
+        return f"delta phi {dphi:.2e} < {RESOLUTION_WIDTHS} bracket widths ({width:.1e})"
+    n = run.get("N")
+    if n is not None and dphi * n ** 2 < FINITE_SIZE_DPHI_N2:
+        return f"delta phi N^2 = {dphi * n ** 2:.2g} < {FINITE_SIZE_DPHI_N2:g}"
+    return None
 
 
 def delta_phi(run, crit) -> float:
@@ -242,16 +285,28 @@ def critical_point(runs) -> dict:
         per_packing = all(r.get("scan") for r in runs) and len(closed) == len(brackets)
         if per_packing:
             out["phi_c_packing"] = {seed: (lo + hi) / 2 for seed, (lo, hi) in brackets.items()}
+            out["bracket_widths"] = {seed: hi - lo for seed, (lo, hi) in brackets.items()}
         out["delta_phi_reference"] = "per packing" if per_packing else "per size ratio"
-        ref = {"phi_c_packing": out.get("phi_c_packing"), "fit": {"values": {"phi_c": phi_c}}}
+        out["certified"] = all(r.get("packing_bracket") for r in runs)
+        ref = {"phi_c_packing": out.get("phi_c_packing"), "fit": {"values": {"phi_c": phi_c}},
+               "bracket_widths": out.get("bracket_widths", {})}
         above = [r for r in jam if delta_phi(r, ref) > 0]
-        law = fit_power_law([delta_phi(r, ref) for r in above], [r["mean_overlap"] for r in above])
+        used = [r for r in above if resolved(r, ref) is None]
+        out["left_out"] = [{"phi": r["phi"], "seed": r["seed"], "why": resolved(r, ref)}
+                           for r in above if resolved(r, ref) is not None]
+        law = fit_power_law([delta_phi(r, ref) for r in used], [r["mean_overlap"] for r in used])
+        spread = _mu_spread_from_brackets(used, brackets if per_packing else None, phi_c, phi_c_err)
         out["fit"] = {"values": {"phi_c": phi_c, "B": law.values["A"], "mu": law.values["exponent"]},
                       "errors": {"phi_c": phi_c_err, "B": law.errors["A"],
-                                 "mu": law.errors["exponent"]},
+                                 "mu": float(math.hypot(law.errors["exponent"], spread)),
+                                 "mu_fit": law.errors["exponent"], "mu_phi_c": spread},
                       "n_points": law.n_points, "rms_residual": law.rms_residual,
                       "method": f"bracket midpoints of {n} seed(s); power law at fixed phi_c"
-                                + ("; delta phi per packing" if per_packing else "")}
+                                + ("; delta phi per packing" if per_packing else "")
+                                + f"; points within {RESOLUTION_WIDTHS} bracket widths of phi_c "
+                                  f"or with delta phi N^2 < {FINITE_SIZE_DPHI_N2:g} left out; "
+                                  f"the error of mu includes phi_c drawn inside each bracket "
+                                  f"({PHI_C_DRAWS} draws, seed {PHI_C_DRAWS_SEED})"}
     else:
         out["fit"] = free.as_dict() | {"method": "phi_c free (no seed brackets phi_c)"}
     phis = sorted({r["phi"] for r in runs})
@@ -263,13 +318,36 @@ def critical_point(runs) -> dict:
     return out
 
 
+def _mu_spread_from_brackets(used, brackets, phi_c, phi_c_err) -> float:
+    """The standard deviation of mu over draws of phi_c: uniform inside each packing's bracket
+    (``brackets``), else normal about the size ratio's phi_c with its error."""
+    if len(used) < 3:
+        return 0.0
+    rng = np.random.default_rng(PHI_C_DRAWS_SEED)
+    y = np.array([r["mean_overlap"] for r in used])
+    phis = np.array([r["phi"] for r in used])
+    seeds = [str(r["seed"]) for r in used]
+    mus = []
+    for _ in range(PHI_C_DRAWS):
+        if brackets:
+            draw = {s: rng.uniform(*brackets[s]) for s in set(seeds)}
+            x = phis - np.array([draw[s] for s in seeds])
+        else:
+            x = phis - rng.normal(phi_c, phi_c_err)
+        ok = x > 0
+        if ok.sum() >= 3:
+            mus.append(np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0])
+    return float(np.std(mus)) if len(mus) > 1 else 0.0
+
+
 def amplitudes(runs, crit, kn: float | None = None) -> dict:
     """Power-law fits against <delta> of p/k_n, Delta z = z - z_c, g_+ and delta_m (Eqs. 6-9).
 
     ``crit``: :func:`critical_point`'s record or phi_c; jammed runs above phi_c are used.
     z_c = 2d with d the runs' dimension (:func:`runs_dimension`).
     """
-    jam = [r for r in runs if is_jammed(r) and delta_phi(r, crit) > 0]
+    jam = [r for r in runs if is_jammed(r) and delta_phi(r, crit) > 0
+           and resolved(r, crit) is None]
     delta = np.array([r["mean_overlap"] for r in jam])
     kn = kn if kn is not None else (jam[0]["kn"] if jam else 1.0)
     quantities = {

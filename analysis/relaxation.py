@@ -36,10 +36,13 @@ UNJAMMED_STOPS = ("unjammed", "fluid")
 #: the verdict (workflow.decide, :func:`minimised_verdict`).
 CUT_STOPS = ("tmax", "plateau", "decide")
 #: A quenched packing is jammed if its elastic energy per particle at the minimum stays above
-#: this [k_n sigma_L^2] (the field's 1e-16: O'Hern et al., PRE 68, 011306, 2003; JaxDEM).  A
-#: packing delta phi above its jamming point keeps U/N of order (delta phi)^2 / 10, so this
-#: resolves delta phi of about 3e-8; an unjammed one loses every overlap (U = 0 exactly).
-U_JAMMED = 1e-16
+#: this [k_n sigma_L^2].  A packing delta phi above its jamming point keeps overlaps of about
+#: delta phi sigma / 4, so U/N of order (delta phi)^2 / 10: the field's 1e-16 (O'Hern et al.,
+#: PRE 68, 011306, 2003; JaxDEM) resolves delta phi of only about 3e-8 (a triangular lattice
+#: 8.5e-9 above pi/(2 sqrt 3) keeps U/N = 3e-17: tests/test_certify.py).  An unjammed packing
+#: loses every overlap (U = 0, or residual overlaps of the force tolerance, 1e-13 sigma_L,
+#: U/N < 1e-26), so 1e-20 separates the two down to delta phi of about 3e-10.
+U_JAMMED = 1e-20
 #: The minimiser decides a relaxation cut with K/U below this only: from a state still moving
 #: faster, a quench finds the jamming point of a fast quench, not the relaxation's
 #: (tests/tools/decider_agreement.py measures where the two stop agreeing).

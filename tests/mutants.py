@@ -106,7 +106,7 @@ MUTANTS = [
            ("tests/test_contacts_3d.py::test_three_contacts_hold_a_disk_in_2d_but_not_a_sphere_in_3d",),
            "a disk needs d + 1 = 3 contacts to be held"),
     Mutant("a run cut at TMAX jammed without evidence", "analysis/relaxation.py",
-           '    if evidence is not None and evidence.get("plateau"):\n        return "jammed"\n    return "undecided"',
+           '    if evidence is not None and evidence.get("plateau"):\n        return "jammed"\n    return minimised_verdict(minimised)',
            '    return "jammed"',
            ("tests/test_critical.py::test_a_run_cut_at_tmax_is_jammed_on_evidence_only",),
            "a run cut at TMAX without a plateau is undecided"),

@@ -50,4 +50,4 @@ def test_run_and_scan_records_carry_their_version_and_older_ones_still_read(tmp_
     with pytest.raises(space.ResultError, match="lacks 'reason'"):
         space.read_run(tmp_path)
     scan = space.write_scan(tmp_path / "scan.json", {"bracket": [0.84, 0.845], "runs": []})
-    assert space.read_scan(tmp_path / "scan.json") == scan and scan["schema_version"] == 2
+    assert space.read_scan(tmp_path / "scan.json") == scan and scan["schema_version"] == 3

@@ -64,8 +64,9 @@ def test_points_above_the_bracket_stay_inside_the_grid_once_each():
 
 
 def test_a_scan_made_round_by_round_relaxes_what_a_scan_in_one_go_does(tmp_path, monkeypatch):
-    """Cluster tasks (--round R --task K, tasks of a round in any order) relax the same
-    branches as the sequential scan, and refuse to run before their previous round."""
+    """Cluster tasks (--round R --task K, tasks of a round in any order) probe and relax the
+    same states as the sequential scan (the grid's rounds, the refinement's, the statics
+    points), and refuse to run before their previous round."""
     import argparse
     import random
     from pathlib import Path
@@ -75,40 +76,63 @@ def test_a_scan_made_round_by_round_relaxes_what_a_scan_in_one_go_does(tmp_path,
     phis = [f"0.{830 + k}" for k in range(23)]
     growth = tmp_path / "growth"
     growth.mkdir()
-    (growth / "run.json").write_text('{"params": {}, "status": {}}')  # a finished growth
+    (growth / "run.json").write_text('{"params": {"N": 64}, "status": {}}')  # a finished growth
     (growth / "branches.dat").write_text("".join(f"{k} {k} {p} {p}\n" for k, p in enumerate(phis)))
-    jammed = {p for p in phis if float(p) >= 0.839} - {"0.843"}  # with a hole at 0.843
 
-    def relax(phi, args, values):
-        out = Path(args.runs) / f"phi-{phi}" / f"seed-{values['seed']}"
+    def jammed(phi):  # jammed from 0.838731 on, with a hole at 0.843
+        return float(phi) >= 0.838731 and phi != "0.843"
+
+    def relax(phi, args, values, restart=None, probe=False):
+        where = scan.space.probe_dir_below if probe else scan.space.run_dir_below
+        out = where(args.runs, phi, values["seed"])
         if not (out / "result.json").exists():
             out.mkdir(parents=True)
             (out / "result.json").write_text(phi)
-            relaxed.setdefault(args.runs, []).append(phi)
+            relaxed.setdefault(args.runs, []).append((phi, probe, restart is not None))
         return out / "result.json"
 
     monkeypatch.setattr(scan, "_relax", relax)
-    monkeypatch.setattr(scan, "_is_jammed", lambda result: result.read_text() in jammed)
+    monkeypatch.setattr(scan, "regrow", lambda args, values, lo, phi: (Path(f"regrown-{phi}"), 10))
+    monkeypatch.setattr(scan, "_verdict",
+                        lambda result: "jammed" if jammed(result.read_text()) else "unjammed")
+    monkeypatch.setattr(scan, "_is_jammed", lambda result: jammed(result.read_text()))
     relaxed = {}
     for ways in (1, 2, 4):
         def args(runs, **kw):
             return argparse.Namespace(growth=str(growth), runs=str(runs), ways=ways,
-                                      offsets=[1, 3], always=["0.852"], **kw)
+                                      offsets=[1, 3], always=["0.852"], phi_tol=1e-5,
+                                      dphis=[2e-5, 1e-3, 5e-3], step=1e-3, np=1, **kw)
 
         one_go = scan.run_scan(args(tmp_path / f"seq-{ways}"), {"rho": 1.4, "seed": 1})
-        runs, last = tmp_path / f"tasks-{ways}", max_rounds(len(phis), ways) + 1
+        grid_rounds, fine = scan.scan_rounds(len(phis), ways, 1e-3, 1e-5)
+        runs, last = tmp_path / f"tasks-{ways}", grid_rounds + fine + 1
         with pytest.raises(RuntimeError, match="before round 1"):
             scan.run_task(args(runs, round=2, task=0), {"rho": 1.4, "seed": 1})
         for round_ in range(1, last + 1):
-            width = ways if round_ < last else 3
+            width = ways if round_ <= grid_rounds else 1 if round_ < last else 6
             for task in random.Random(round_).sample(range(width + 1), width + 1):
                 scan.run_task(args(runs, round=round_, task=task), {"rho": 1.4, "seed": 1})
         by_task = sorted(relaxed[str(runs)])
-        assert by_task == sorted(r["phi"] for r in one_go["runs"]), ways
-        assert len(by_task) == len(set(by_task))  # no branch relaxed twice
+        assert by_task == sorted(relaxed[str(tmp_path / f"seq-{ways}")]), ways
+        assert len(by_task) == len(set(by_task))  # nothing relaxed twice
         lo, hi = one_go["bracket"]
-        assert phis.index(hi) == phis.index(lo) + 1
-        assert len(one_go["rounds"]) <= last - 1
+        assert not jammed(lo) and jammed(hi) and float(hi) - float(lo) <= 1e-5
+        if ways < 4:  # four ways land on the hole at 0.843 and find the crossing above it
+            assert float(lo) < 0.838731 <= float(hi)
+            assert one_go["grid_bracket"] == ["0.838", "0.839"]
+        assert len(one_go["refined"]) == fine == 7
+        # the refinement's probes are regrown, the grid's are not; the statics points are
+        # full relaxations at phi_c + each delta phi (regrown), then the grid steps above
+        assert not any(regrown for phi, probe, regrown in by_task if probe and phi in phis)
+        assert {phi for phi, probe, regrown in by_task if probe and regrown} == set(one_go["refined"])
+        statics = [float(r["phi"]) for r in one_go["runs"]]
+        phi_c = 0.5 * (float(lo) + float(hi))
+        for d in (2e-5, 1e-3, 5e-3):
+            assert any(abs(p - phi_c - d) < 1e-6 for p in statics)
+        # a verdict above the bracket that is not jammed is listed (the hole at 0.843)
+        every = [r["phi"] for r in one_go["runs"]] + [p["phi"] for p in one_go["probes"]]
+        assert one_go["non_monotonic"] == sorted(
+            (p for p in set(every) if float(p) > float(hi) and not jammed(p)), key=float)
 
 
 def test_bisection_on_a_non_monotonic_verdict_returns_neighbours_of_opposite_verdict():

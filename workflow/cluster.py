@@ -46,7 +46,7 @@ from .files import write_atomic
 from .params import PARAMS, ParameterError, growth_steps, time_step, validate
 from .provenance import provenance
 from .run import parse_assignments
-from .scan import max_rounds
+from .scan import scan_rounds
 
 __all__ = ["growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "two_rank_efficiency", "ranks_for", "Job", "job_graph",
            "schedule", "estimate", "write_slurm", "check_estimate", "main"]
@@ -309,18 +309,30 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
         elif node["kind"] == "scan":
             previous = by_growth[node["after"]].name
             ways = min(graph["ways"], node["grid"])
-            rounds = max_rounds(node["grid"], graph["ways"])
-            above = len(graph["offsets"]) + node["always"]
+            step = node.get("step", math.nan)
+            dphis = graph.get("dphis", [])
+            rounds, fine = scan_rounds(node["grid"], graph["ways"], step,
+                                       graph.get("phi_tol", 0.0))
+            above = len(dphis) + len(graph["offsets"]) + node["always"]
             lo, hi = node.get("window", (math.nan, math.nan))
             middle, width_phi = 0.5 * (lo + hi), hi - lo
-            step = node.get("step", math.nan)
-            above_lengths = ([lengths.jammed(p, (k + 0.5) * step) for k in graph["offsets"]]
+            above_lengths = ([lengths.jammed(p, d) for d in dphis]
+                             + [lengths.jammed(p, (k + 0.5) * step) for k in graph["offsets"]]
                              + [lengths.jammed(p, f - middle) for f in node.get("far", [])])
-            for r, width in [(r, ways) for r in range(1, rounds + 1)] + [(rounds + 1, above)]:
+            # the grid's rounds, then the refinement's (one probe each, a regrowth and a
+            # relaxation to near rest, costed as a full one: an upper bound), then the
+            # statics points
+            plan = ([(r, ways) for r in range(1, rounds + 1)]
+                    + [(r, 1) for r in range(rounds + 1, rounds + fine + 1)]
+                    + [(rounds + fine + 1, above)])
+            for r, width in plan:
                 if width == 0:
                     continue
-                kind = "round" if r <= rounds else "above"
-                if kind == "round":
+                kind = "round" if r <= rounds + fine else "above"
+                if kind == "round" and r > rounds:
+                    dphi_r = step / 2 ** (r - rounds + 1)
+                    each = [relax_cost(p, lengths.probe(p, dphi_r))]
+                elif kind == "round":
                     each = [relax_cost(p, lengths.probe(p, width_phi / 2 ** (r + 1)))] * width
                 elif len(above_lengths) == width:
                     each = [relax_cost(p, t) for t in above_lengths]

@@ -29,14 +29,15 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.dumps import DumpError, frame_data, open_dump
+from analysis.dumps import DumpError, Frame, frame_data, open_dump
 
 from . import plugin
+from .lammps import lammps_executable
 from .files import temporary
 from .provenance import provenance
 
-__all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "write_state", "minimise_frame",
-           "decide_run", "main"]
+__all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "write_state", "read_state",
+           "minimise_frame", "decompression_jamming_point", "decide_run", "main"]
 
 MINIMISE_TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "minimise.lmp"
 #: The force tolerance of the quench [k_n sigma_L]: the largest force component of any
@@ -80,13 +81,53 @@ def _read_keys(path: Path) -> dict:
     return out
 
 
+def read_state(path) -> Frame:
+    """The state of a data file written by :func:`write_state` or by inputs/minimise.lmp
+    (``out_data``: LAMMPS' write_data, atom_style sphere) as a Frame (at rest, step 0)."""
+    lines = Path(path).read_text().splitlines()
+    box, dim = [], 2
+    for line in lines:
+        words = line.split()
+        if len(words) == 4 and words[2:] in (["xlo", "xhi"], ["ylo", "yhi"], ["zlo", "zhi"]):
+            box.append((float(words[0]), float(words[1])))
+    start = next(k for k, line in enumerate(lines) if line.startswith("Atoms"))
+    rows = []
+    for line in lines[start + 1:]:
+        words = line.split()
+        if not words:
+            if rows:
+                break
+            continue
+        if not words[0].lstrip("-").isdigit():
+            break
+        rows.append(words[:7])
+    a = np.array(rows, dtype=float)
+    order = np.argsort(a[:, 0])
+    a = a[order]
+    lo = np.array([b[0] for b in box])
+    if box[2][1] - box[2][0] <= 1.0 + 1e-12 and np.all(a[:, 6] == 0.0):
+        dim = 2
+    else:
+        dim = 3
+    sides = np.array([b[1] - b[0] for b in box])[:dim]
+    diameter = a[:, 2]
+    volume = np.pi / 4 * diameter ** 2 if dim == 2 else np.pi / 6 * diameter ** 3
+    pos = np.mod(a[:, 4:4 + dim] - lo[:dim], sides)
+    return Frame(ids=a[:, 0].astype(int), types=a[:, 1].astype(int), pos=pos,
+                 vel=np.zeros_like(pos), radius=diameter / 2, mass=a[:, 3] * volume,
+                 box=sides, step=0)
+
+
 def minimise_frame(frame, kn: float, ftol_kn: float = FTOL_KN, maxiter: int = MAXITER,
-                   dt: float = 1e-4, lib: str | None = None, work: Path | None = None) -> dict:
+                   dt: float = 1e-4, lib: str | None = None, work: Path | None = None,
+                   scale: float = 1.0, out_data: Path | None = None) -> dict:
     """Quench ``frame`` (analysis.dumps.Frame) by FIRE at eta_n = 0; return the minimum.
 
     U per particle in units of k_n sigma_L^2 (sigma_L = 1 in the runs' units), the largest
     force in units of k_n sigma_L; ``converged``: the force tolerance was reached (else the
-    iterations ran out).
+    iterations ran out); ``phi``: the area (volume) fraction quenched at.  ``scale``: every
+    diameter multiplied by it first (positions and box kept: a decompression if < 1);
+    ``out_data``: the minimised state written there (a data file, :func:`read_state`).
     """
     if not 0 < ftol_kn < 1e-3:
         raise ValueError(f"ftol = {ftol_kn} k_n sigma_L outside the allowed range (0, 1e-3)")
@@ -98,12 +139,14 @@ def minimise_frame(frame, kn: float, ftol_kn: float = FTOL_KN, maxiter: int = MA
     work.mkdir(parents=True, exist_ok=True)
     try:
         write_state(frame, work / "state.data")
-        from .run import lammps_executable
         cmd = lammps_executable() + [
             "-in", str(MINIMISE_TEMPLATE), "-log", "log.lammps", "-echo", "none", "-nocite",
             "-var", "data", "state.data", "-var", "dim", str(frame.dim),
             "-var", "kn", repr(float(kn)), "-var", "ftol_kn", repr(float(ftol_kn)),
             "-var", "maxiter", str(int(maxiter)), "-var", "dt", repr(float(dt)),
+            "-var", "scale", repr(float(scale)),
+            "-var", "write_out", "1" if out_data else "0",
+            "-var", "out_data", str(Path(out_data).resolve()) if out_data else "minimised.data",
             "-var", "plugin", lib]
         env = dict(os.environ, OMP_NUM_THREADS="1")
         start = time.time()
@@ -128,10 +171,48 @@ def minimise_frame(frame, kn: float, ftol_kn: float = FTOL_KN, maxiter: int = MA
         "contacts": int(keys["contacts_end"]),
         "converged": bool(fmax < ftol_kn or keys["U_end"] == 0.0),
         "stopping_criterion": found[-1].strip() if found else "",
+        "phi": keys["phi"], "scale": float(scale),
         "ftol": ftol_kn, "maxiter": int(maxiter),
         "units": "U per particle [k_n sigma_L^2], fmax [k_n sigma_L]",
         "wall_seconds": round(wall, 3),
     }
+
+
+def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: float | None = None,
+                                lib: str | None = None, **quench) -> dict:
+    """The jamming point of one configuration by decompression (O'Hern et al., PRE 68,
+    011306, 2003): its diameters scaled at fixed positions to each trial phi, quenched, and
+    the phi where U/N at the minimum leaves zero bisected to ``tol``.
+
+    ``frame``: a jammed state (its own phi is the upper end unless ``hi`` is given); ``lo``:
+    an area fraction at which it is unjammed.  Returns {bracket: [lo, hi], trials: [(phi,
+    verdict)], phi_J: the bracket's middle}.  The verdict is analysis.relaxation's
+    :func:`minimised_verdict` (its K/U range does not apply: the state is at rest).
+    """
+    from analysis.relaxation import minimised_verdict
+
+    phi0 = frame.phi
+    hi = phi0 if hi is None else hi
+    if not 0 < lo < hi:
+        raise ValueError(f"decompression bracket ({lo}, {hi}]: needs 0 < lo < hi")
+    trials = []
+
+    def verdict(phi):
+        m = minimise_frame(frame, kn, lib=lib, scale=(phi / phi0) ** (1.0 / frame.dim), **quench)
+        v = minimised_verdict(m, ku_cut=None)
+        trials.append((phi, v, m["U_per_particle"]))
+        return v
+
+    if verdict(hi) != "jammed":
+        raise ValueError(f"decompression: the state is not jammed at its upper end phi = {hi}")
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if verdict(mid) == "jammed":
+            hi = mid
+        else:
+            lo = mid
+    return {"bracket": [lo, hi], "phi_J": 0.5 * (lo + hi), "tol": tol,
+            "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u in trials]}
 
 
 def decide_run(run_dir, frame: int = -1, ftol_kn: float = FTOL_KN, maxiter: int = MAXITER,

@@ -87,7 +87,7 @@ LAYERS = (
     ("reports", ("analysis.report", "analysis.table1", "analysis.table2", "analysis.figures",
                  "analysis.paper_report", "analysis.scaling_report", "analysis.beyond_report",
                  "analysis.protocol_report", "analysis.sweep_report", "analysis.disagreements")),
-    ("pipeline", ("workflow.render", "workflow.plugin", "workflow.run", "workflow.scan",
+    ("pipeline", ("workflow.render", "workflow.plugin", "workflow.lammps", "workflow.decide", "workflow.run", "workflow.scan",
                   "workflow.plan", "workflow.cluster", "workflow.status", "workflow.deps")),
 )
 #: The modules Make runs with the system's python3, before the project's environment exists:

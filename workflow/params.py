@@ -203,7 +203,8 @@ _VARIABLES = [
     _P("grow_dump", "GROW_DUMP", int, 0, 0, 1_000_000_000,
        "dump growth frames every this many steps (0: none)"),
     _P("branch_phis", "BRANCH_PHIS", "floats", 0, 0.0, 1.0,
-       "growth only: area fractions at which restarts are written (ascending, last = phi; 0: none)"),
+       "growth only: area fractions at which restarts are written (ascending, the growth "
+       "ends at the last, at most phi; 0: none)"),
     _P("restart_in", "RESTART_IN", str, "none", 0, 0,
        "relax this restart (a branch) instead of inserting and growing"),
     _P("resume_k", "RESUME_K", int, 0, 0, 1_000_000,
@@ -237,6 +238,12 @@ _VARIABLES = [
        "branches", lo=0.0, lo_open=True, hi=0.5, modes=("scan",)),
     _S("SCAN_OFFSETS", "ints", "1 3 7 15", "grid steps above phi_c relaxed by a scan", lo=0,
        hi=10_000, modes=("scan",)),
+    _S("PHI_TOL", float, "1e-6", "a scan's bracket of its packing's jamming point is bisected "
+       "below the grid (regrowing from the branch below) until at most this wide (0: the "
+       "grid's step)", lo=0.0, hi=1e-3, modes=("scan",)),
+    _S("SCAN_DPHI", "floats", "", "delta phi above each packing's jamming point of a scan's "
+       "statics points (the paper's relaxation, regrown from the branch below)", lo=0.0,
+       lo_open=True, hi=0.5, modes=("scan",)),
     _S("SCAN_WAYS", int, "1", "branches a scan relaxes per round, side by side on a cluster "
        "(the bracket shrinks by SCAN_WAYS + 1 per round; 1: bisection)", lo=1, hi=64,
        modes=("scan",)),
@@ -468,9 +475,11 @@ def validate(values: dict) -> dict:
                       f"PHI0 = {typed['phi0']}: allowed range (PHI0, 1)")
     branches = typed.get("branch_phis", 0)
     if branches and "phi" in typed and "phi0" in typed:
-        if float(branches[-1]) != typed["phi"] or float(branches[0]) <= typed["phi0"]:
+        # a growth ends at its last branch: PHI itself, or below it for a regrowth (the
+        # growth law of PHI's units grown on from one of its branches, workflow.scan)
+        if float(branches[-1]) > typed["phi"] or float(branches[0]) <= typed["phi0"]:
             errors.append(f"BRANCH_PHIS (branch_phis) = {branches}: must lie in (PHI0, PHI] = "
-                          f"({typed['phi0']}, {typed['phi']}] and end at PHI")
+                          f"({typed['phi0']}, {typed['phi']}]")
     if branches and typed.get("restart_in", "none") != "none":
         errors.append("BRANCH_PHIS and RESTART_IN exclude each other: a run either grows "
                       "(writing branches) or relaxes a branch")

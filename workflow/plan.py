@@ -510,7 +510,7 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
             refuse(name, f"by {what}: every planned size ratio ({' '.join(rhos)}) has its own "
                          f"{'SEEDS' if name.startswith('SEED') else 'PHIS'}_<rho> on the command "
                          "line")
-    for name in ("SCAN_OFFSETS", "SCAN_FAR"):
+    for name in ("SCAN_OFFSETS", "SCAN_FAR", "SCAN_DPHI"):
         words = setting(name).split()
         if len(set(float(w) for w in words)) != len(words):
             errors.append(f"{name} = {setting(name)!r} repeats a value")
@@ -605,7 +605,7 @@ def write_mk(campaign: Campaign) -> Path:
            f"COPY_RESULTS := {'yes' if c.own_or_asked() else ''}",
            "SCAN_SETTINGS := " + " ".join(_q(f"{k}={s[k]}") for k in
                                           ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS",
-                                           "SCAN_WAYS")),
+                                           "SCAN_WAYS", "PHI_TOL", "SCAN_DPHI")),
            "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines(as_written=True)), ""]
     # the products' lists and, per product, its own prerequisites and arguments (private:
     # not passed on to its prerequisites); every recipe is the Makefile's
@@ -642,6 +642,8 @@ def write_mk(campaign: Campaign) -> Path:
                               f"{record}: private SCAN_GROWTH := {growth}",
                               f"{record}: private SCAN_RUNS := {runs}",
                               f"{record}: private SCAN_ARGS := --offsets {_q(s['SCAN_OFFSETS'])} "
+                              f"--phi-tol {float(s['PHI_TOL']):g} --dphis {_q(s['SCAN_DPHI'])} "
+                              f"--step {float(s['SCAN_STEP']):g} "
                               f"--ways {int(float(s['SCAN_WAYS']))} "
                               f"--round {int(float(s['SCAN_ROUND']))} "
                               f"--task {int(float(s['SCAN_TASK']))}",
@@ -703,6 +705,8 @@ def write_mk(campaign: Campaign) -> Path:
     graph_text = json.dumps({"campaign": camp, "mode": c.mode, "mode_from": c.mode_from,
                              "ways": int(s["SCAN_WAYS"]),
                              "offsets": [int(v) for v in s["SCAN_OFFSETS"].split()],
+                             "phi_tol": float(s["PHI_TOL"]),
+                             "dphis": [float(v) for v in s["SCAN_DPHI"].split()],
                              "nodes": graph}, indent=1) + "\n"
     out.append(f"PLAN_GRAPH := {_publish(c.build, graph_text, '.graph.json')}")
     return _publish(c.build, "\n".join(out + rules) + "\n", ".mk")

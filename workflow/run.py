@@ -24,6 +24,7 @@ from pathlib import Path
 from analysis.relaxation import CUT_STOPS
 
 from . import decide, plugin, sizes, space
+from .lammps import RunError, lammps_executable, mpi_launcher
 from .params import PARAMS, ParameterError, validate
 from .provenance import provenance
 from .render import render_file
@@ -36,29 +37,6 @@ TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "jamming2d.lmp"
 INSERT_FILE = "insert.data"
 #: Lines of LAMMPS' screen output passed on to the user as progress.
 PROGRESS_PREFIXES = ("GROWTH", "BRANCH", "RELAXATION", "DONE", "ERROR", "WARNING: Only inserted")
-
-
-class RunError(RuntimeError):
-    """LAMMPS failed; the message gives the run folder, the reason and the tail of the log."""
-
-
-def lammps_executable() -> list[str]:
-    """The ``lmp`` console script of the lammps wheel installed beside this Python."""
-    here = Path(sys.executable).parent / "lmp"
-    if here.exists():
-        return [str(here)]
-    found = shutil.which("lmp")
-    if not found:
-        raise RunError("no 'lmp' executable found: install the project (make venv)")
-    return [found]
-
-
-def mpi_launcher(ranks: int) -> list[str]:
-    """``mpirun -np ranks`` from the MPICH wheel beside this Python (empty for one rank)."""
-    if ranks <= 1:
-        return []
-    here = Path(sys.executable).parent / "mpirun"
-    return [str(here) if here.exists() else "mpirun", "-np", str(ranks)]
 
 
 class Progress:

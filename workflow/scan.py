@@ -31,15 +31,20 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
+
+from analysis.relaxation import KU_DECIDE
 
 from . import run as runner
 from . import space
 from .params import ParameterError
 
-__all__ = ["read_branches", "section_points", "section_search", "bisect_jamming",
-           "max_rounds", "points_above", "replay", "run_scan", "run_task", "main"]
+__all__ = ["read_branches", "branch_steps", "section_points", "section_search", "bisect_jamming",
+           "max_rounds", "refine_rounds", "scan_rounds", "refine", "phi_text", "statics_points",
+           "non_monotonic", "nearest_branch_below", "regrow", "points_above", "replay",
+           "run_scan", "run_task", "main"]
 
 
 def read_branches(growth_dir) -> list[str]:
@@ -138,27 +143,72 @@ def _analysis_stamp(sources) -> float:
     return max((Path(p).stat().st_mtime for p in sources), default=0.0)
 
 
-def _relax(phi: str, args, values: dict) -> Path:
-    """Run (or reuse) and analyse the relaxation of branch ``phi``; return its result.json.
+def branch_steps(growth_dir) -> dict[str, int]:
+    """{phi as written: the growth step its restart was written at} (``branches.dat``)."""
+    rows = [line.split() for line in (Path(growth_dir) / "branches.dat").read_text().splitlines()
+            if line.strip() and not line.startswith("#")]
+    return {row[2]: int(row[0]) for row in rows}
+
+
+def phi_text(value: float, tol: float) -> str:
+    """phi as a folder word: rounded to two digits below ``tol`` (trailing zeros dropped)."""
+    decimals = max(4, int(math.ceil(-math.log10(tol))) + 2)
+    return f"{value:.{decimals}f}".rstrip("0").rstrip(".")
+
+
+def nearest_branch_below(phis: list[str], phi: str) -> str | None:
+    """The grid's branch at or below ``phi`` nearest to it (None below the grid)."""
+    below = [p for p in phis if float(p) <= float(phi)]
+    return max(below, key=float) if below else None
+
+
+def regrow(args, values: dict, phi_from: str, phi: str) -> tuple[Path, int]:
+    """The packing's state at ``phi``: its growth grown on from the branch at ``phi_from``
+    (a growth resumed from that restart: the growth's own trajectory), in a regrowth folder
+    (:func:`workflow.space.regrowth_dir`).  Returns (its restart at phi, the growth steps it
+    took); a finished regrowth is reused."""
+    out = space.regrowth_dir(args.growth, phi)
+    start = branch_steps(args.growth)[phi_from]
+    if not (out / "run.json").exists():
+        growth = space.read_run(args.growth)
+        grown = {k: v for k, v in growth["params"].items()
+                 if k not in ("resume_grow", "resume_k", "restart_in")}
+        grown["branch_phis"] = f"{phi_from} {phi}"
+        runner.run_simulation(out, grown, ranks=args.np, quiet=True,
+                              grow_from=(space.restart_file(args.growth, phi_from), start))
+    end = branch_steps(out)[phi]
+    return space.restart_file(out, phi), end - start
+
+
+def _relax(phi: str, args, values: dict, restart: Path | None = None,
+           probe: bool = False) -> Path:
+    """Run (or reuse) and analyse the relaxation of the state at ``phi`` (the grid's branch,
+    or ``restart``); return its result.json.  A probe (verdict only) ends near rest
+    (KU_DECIDE) and lives in a probe folder; a statics point relaxes to the paper's criterion
+    or TMAX.
 
     A finished simulation is reused; its analysis is redone if older than the simulation or
     than the analysis code (as Make does for the runs of an ordinary campaign).
     """
     from analysis import run_analysis
 
-    out = space.run_dir_below(args.runs, phi, values["seed"])
+    where = space.probe_dir_below if probe else space.run_dir_below
+    out = where(args.runs, phi, values["seed"])
     result = out / "result.json"
     run_json = out / "run.json"
     if not (run_json.exists() and result.exists()
             and result.stat().st_mtime >= max(run_json.stat().st_mtime,
                                                _analysis_stamp(args.analysis_code))):
         if not run_json.exists():
-            restart = space.restart_file(Path(args.growth).resolve(), phi)
+            restart = restart or space.restart_file(Path(args.growth).resolve(), phi)
             argv = ["--out", str(out), "--np", str(args.np)] + (["--keep-going"] if args.keep_going else [])
-            argv += [f"{k}={v}" for k, v in (values | {"phi": phi, "restart_in": restart}).items()]
+            extra = {"phi": phi, "restart_in": str(Path(restart).resolve())}
+            if probe:
+                extra["ku_decide"] = repr(KU_DECIDE)
+            argv += [f"{k}={v}" for k, v in (values | extra).items()]
             status = runner.main(argv)
             if status != 0:
-                raise RuntimeError(f"relaxation of branch phi = {phi} failed (exit {status})")
+                raise RuntimeError(f"relaxation of phi = {phi} failed (exit {status})")
         status = run_analysis.main([str(out), "--gbin", str(args.gbin)]
                                    + (["--verbose"] if args.verbose else []))
         if status != 0:
@@ -166,12 +216,19 @@ def _relax(phi: str, args, values: dict) -> Path:
     return result
 
 
-def _is_jammed(result: Path) -> bool:
-    """The verdict of an analysed relaxation (a failed run counts as unjammed)."""
-    from analysis.critical import is_jammed, load_runs
+def _verdict(result: Path) -> str:
+    """jammed, unjammed or undecided: the verdict of an analysed relaxation (a failed run
+    counts as unjammed)."""
+    from analysis.critical import load_runs, run_verdict
 
     runs = load_runs([result])
-    return bool(runs) and is_jammed(runs[0])
+    return run_verdict(runs[0]) if runs else "unjammed"
+
+
+def _is_jammed(result: Path) -> bool:
+    """The verdict of an analysed relaxation as the search uses it: jammed or not (an
+    undecided run is not jammed, and is listed)."""
+    return _verdict(result) == "jammed"
 
 
 def _failed_growth(args, values: dict) -> dict | None:
@@ -181,7 +238,7 @@ def _failed_growth(args, values: dict) -> dict | None:
     # recorded (KEEP_GOING): the scan of a failed growth has no runs
     return {"rho": float(values["rho"]), "seed": int(values["seed"]),
             "growth": str(args.growth), "grid": [], "probed": [], "rounds": [],
-            "ways": args.ways, "bracket": [None, None], "runs": [],
+            "ways": args.ways, "bracket": [None, None], "runs": [], "probes": [],
             "failed": f"growth failed: {growth.get('reason', '')}"}
 
 
@@ -194,76 +251,214 @@ def _always_indices(args, phis) -> list[int]:
     return [index[phi] for phi in args.always]
 
 
+def refine_rounds(step: float, tol: float) -> int:
+    """Bisection steps that take one grid interval (``step`` wide) below ``tol``."""
+    return max(0, int(math.ceil(math.log2(step / tol - 1e-9)))) if step > tol else 0
+
+
+def refine(lo: str, hi: str, tol: float, jammed) -> tuple[str, str, list[str]]:
+    """Bisection of (lo, hi] (lo unjammed, hi jammed; phi as text) until hi - lo <= tol,
+    each trial phi rounded by :func:`phi_text`; ``jammed(phi) -> bool``.  Returns the
+    bracket and the trials in order."""
+    trials = []
+    while float(hi) - float(lo) > tol:
+        mid = phi_text(0.5 * (float(lo) + float(hi)), tol)
+        if mid in (lo, hi):  # the rounding cannot split the bracket further
+            break
+        trials.append(mid)
+        if jammed(mid):
+            hi = mid
+        else:
+            lo = mid
+    return lo, hi, trials
+
+
+def statics_points(phis: list[str], bracket, dphis, tol: float) -> list[str]:
+    """The area fractions of the statics points: phi_c + delta phi for each of ``dphis``
+    (phi_c the bracket's middle), inside the growth's grid (at most its last branch)."""
+    lo, hi = (float(v) for v in bracket)
+    top = max(float(p) for p in phis)
+    wanted = [phi_text(0.5 * (lo + hi) + d, tol) for d in dphis]
+    return list(dict.fromkeys(p for p in wanted if float(hi) < float(p) <= top))
+
+
+def non_monotonic(verdicts: dict[str, str], bracket) -> list[str]:
+    """The area fractions above the certified bracket whose verdict is not jammed."""
+    return sorted((p for p, v in verdicts.items()
+                   if bracket[1] is not None and float(p) > float(bracket[1]) and v != "jammed"),
+                  key=float)
+
+
 def run_scan(args, values: dict) -> dict:
-    """The search, then the points above phi_c; returns the SCAN.json record."""
+    """The search over the grid, its refinement below the grid to PHI_TOL and the statics
+    points; returns the SCAN.json record.
+
+    1. The grid search (:func:`section_search`) over the growth's branches, each a probe: a
+       relaxation that ends near rest (K/U < KU_DECIDE) and is decided by the quench of its
+       state (workflow.decide), or ends unjammed (U = 0, a fluid).
+    2. The refinement: bisection of the grid's bracket (phi_u, phi_j] down to PHI_TOL, each
+       trial phi regrown from the nearest branch below (:func:`regrow`) and probed.
+    3. The statics points: the paper's relaxation (to K/U < 1e-6 or TMAX, a cut decided by
+       the quench) at phi_c + each of ``dphis``, regrown from the nearest branch below, then
+       ``offsets`` grid steps above phi_j and the branches ``always``.
+    Verdicts along the growth that are not monotonic in phi are listed (``non_monotonic``):
+    phi_c is bracketed by the lowest jammed probe and the highest unjammed one below it.
+    """
     failed = _failed_growth(args, values)
     if failed:
         return failed
     phis = read_branches(args.growth)
     always = _always_indices(args, phis)
-    results: dict[int, Path] = {}
-    verdict: dict[int, bool] = {}
+    probes: dict[str, dict] = {}
+    regrown_steps = 0
 
-    def jammed(k: int) -> bool:
-        if k not in verdict:
-            results[k] = _relax(phis[k], args, values)
-            verdict[k] = _is_jammed(results[k])
-            print(f"[scan {args.growth}] phi = {phis[k]}: "
-                  f"{'jammed' if verdict[k] else 'not jammed'}", flush=True)
-        return verdict[k]
+    def probe(phi: str) -> bool:
+        nonlocal regrown_steps
+        if phi not in probes:
+            restart = None
+            if phi not in phis:
+                restart, steps = regrow(args, values, nearest_branch_below(phis, phi), phi)
+                regrown_steps += steps
+            result = _relax(phi, args, values, restart=restart, probe=True)
+            verdict = _verdict(result)
+            probes[phi] = {"phi": phi, "verdict": verdict, "jammed": verdict == "jammed",
+                           "regrown": restart is not None, "result": str(result)}
+            print(f"[scan {args.growth}] probe phi = {phi}: {verdict}", flush=True)
+        return probes[phi]["jammed"]
 
-    u, j, rounds = section_search(len(phis), lambda ks: [jammed(k) for k in ks], args.ways)
-    for k in points_above(len(phis), j, args.offsets, always):
-        jammed(k)
+    u, j, rounds = section_search(len(phis), lambda ks: [probe(phis[k]) for k in ks], args.ways)
+    grid_bracket = [phis[u] if u is not None else None, phis[j] if j is not None else None]
+    bracket, trials = list(grid_bracket), []
+    if u is not None and j is not None and args.phi_tol > 0:
+        lo, hi, trials = refine(phis[u], phis[j], args.phi_tol, probe)
+        bracket = [lo, hi]
+    points = []
+    if None not in bracket:
+        points = statics_points(phis, bracket, args.dphis, args.phi_tol or float(args.step))
+    points += [phis[k] for k in points_above(len(phis), j, args.offsets, always)]
+    runs: dict[str, dict] = {}
+    for phi in dict.fromkeys(points):
+        restart = None
+        if phi not in phis:
+            restart, steps = regrow(args, values, nearest_branch_below(phis, phi), phi)
+            regrown_steps += steps
+        result = _relax(phi, args, values, restart=restart)
+        verdict = _verdict(result)
+        runs[phi] = {"phi": phi, "verdict": verdict, "jammed": verdict == "jammed",
+                     "regrown": restart is not None, "result": str(result)}
+        print(f"[scan {args.growth}] statics point phi = {phi}: {verdict}", flush=True)
+    every = {p: r["verdict"] for p, r in probes.items()} | {p: r["verdict"] for p, r in runs.items()}
+    width = (float(bracket[1]) - float(bracket[0])) if None not in bracket else None
     return {
         "rho": float(values["rho"]), "seed": int(values["seed"]), "growth": str(args.growth),
         "grid": phis, "ways": args.ways,
-        "rounds": [[phis[k] for k in probes] for probes in rounds],
-        "probed": [phis[k] for probes in rounds for k in probes],
-        "bracket": [phis[u] if u is not None else None, phis[j] if j is not None else None],
-        "runs": [{"phi": phis[k], "jammed": verdict[k], "result": str(results[k])}
-                 for k in sorted(verdict)],
+        "rounds": [[phis[k] for k in probes_k] for probes_k in rounds],
+        "probed": [phis[k] for probes_k in rounds for k in probes_k] + trials,
+        "refined": trials,
+        "grid_bracket": grid_bracket,
+        # the jamming point of this packing: phi_c in (bracket[0], bracket[1]]
+        "bracket": bracket, "bracket_width": width, "phi_tol": args.phi_tol,
+        "bracket_definition": "the lowest jammed probe and the highest probe below it, "
+                              "unjammed (the grid search, then bisection by regrowth)",
+        "decider": {"probes": f"relaxation to K/U < {KU_DECIDE:g} at t >= T_FLUID, then the "
+                              "quench of its state (workflow.decide), or U = 0, or a fluid",
+                    "statics points": "the paper's relaxation; a cut decided by the quench"},
+        "non_monotonic": non_monotonic(every, bracket),
+        "undecided": sorted((p for p, v in every.items() if v == "undecided"), key=float),
+        "regrowth_atom_steps": regrown_steps * _growth_n(args),
+        "probes": [probes[p] for p in sorted(probes, key=float)],
+        "runs": [runs[p] for p in sorted(runs, key=float)],
     }
 
 
-def run_task(args, values: dict) -> tuple[str, bool] | None:
-    """Relax the branch of task ``args.task`` of round ``args.round`` (a cluster job's share of
-    a scan); returns (its phi, whether it was relaxed now rather than reused), or None when
-    that task has nothing to do (the search ended in fewer rounds, or the round has fewer
-    branches).
+def _growth_n(args) -> int:
+    return int(space.read_run(args.growth)["params"]["N"])
 
-    The rounds before it must be finished (a cluster job depends on its previous round).
+
+def scan_rounds(n: int, ways: int, step: float, tol: float) -> tuple[int, int]:
+    """(rounds of the grid search at most, rounds of the refinement): a cluster's scan runs
+    them in this order, then one round of the statics points."""
+    return max_rounds(n, ways), refine_rounds(step, tol) if tol > 0 else 0
+
+
+def run_task(args, values: dict) -> tuple[str, bool] | None:
+    """Relax the state of task ``args.task`` of round ``args.round`` (a cluster job's share
+    of a scan); returns (its phi, whether it was relaxed now rather than reused), or None
+    when that task has nothing to do (the search ended in fewer rounds, or the round has
+    fewer states).
+
+    Rounds 1 ... G are the grid search (``ways`` probes each), G + 1 ... G + F the refinement
+    (one probe each), G + F + 1 the statics points.  The rounds before it must be finished
+    (a cluster job depends on its previous round).
     """
     if _failed_growth(args, values):
         return None
     phis = read_branches(args.growth)
-    n, last = len(phis), max_rounds(len(phis), args.ways) + 1
+    n = len(phis)
+    grid_rounds, fine_rounds = scan_rounds(n, args.ways, float(args.step), args.phi_tol)
+    last = grid_rounds + fine_rounds + 1
     if not 1 <= args.round <= last:
         raise ValueError(f"--round {args.round}: a scan of {n} branches in {args.ways} way(s) "
-                         f"has rounds 1 ... {last - 1} and {last} (the points above phi_c)")
+                         f"has rounds 1 ... {grid_rounds} (the grid), {grid_rounds + 1} ... "
+                         f"{grid_rounds + fine_rounds} (the refinement) and {last} (the "
+                         "statics points)")
     known = {}
     for k, phi in enumerate(phis):
-        result = space.run_dir_below(args.runs, phi, values["seed"]) / "result.json"
+        result = space.probe_dir_below(args.runs, phi, values["seed"]) / "result.json"
         if result.exists():
             known[k] = _is_jammed(result)
-    done, pending, _, j = replay(n, known, args.ways)
-    if args.round < last:
+    done, pending, u, j = replay(n, known, args.ways)
+    if args.round <= grid_rounds:
         if pending is None or args.round <= len(done):
             return None
         if args.round > len(done) + 1:
             raise RuntimeError(f"round {args.round} started before round {len(done) + 1} "
                                f"of the scan of {args.growth} had finished")
-        todo = pending
+        phi = phis[pending[args.task]] if args.task < len(pending) else None
+        if phi is None:
+            return None
+        made = not (space.probe_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
+        _relax(phi, args, values, probe=True)
+        return phi, made
+    if pending is not None:
+        raise RuntimeError(f"round {args.round} started before the grid search of "
+                           f"{args.growth} had ended")
+    if u is None or j is None:
+        lo = hi = None
+        trials: list[str] = []
     else:
-        if pending is not None:
-            raise RuntimeError(f"round {last} (the points above phi_c) started before the "
-                               f"search of {args.growth} had ended")
-        todo = points_above(n, j, args.offsets, _always_indices(args, phis))
+        # the refinement as far as its probes are known
+        def known_probe(phi):
+            result = space.probe_dir_below(args.runs, phi, values["seed"]) / "result.json"
+            if not result.exists():
+                raise _Pending([phi])
+            return _is_jammed(result)
+        try:
+            lo, hi, trials = refine(phis[u], phis[j], args.phi_tol, known_probe)
+            pending_phi = None
+        except _Pending as exc:
+            pending_phi, trials = exc.probes[0], None
+    if args.round < last:
+        if args.task > 0 or u is None or j is None or trials is not None:
+            return None  # one probe per refinement round; the refinement has ended
+        phi = pending_phi
+        made = not (space.probe_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
+        restart, _ = regrow(args, values, nearest_branch_below(phis, phi), phi)
+        _relax(phi, args, values, restart=restart, probe=True)
+        return phi, made
+    if u is not None and j is not None and trials is None:
+        raise RuntimeError(f"round {last} (the statics points) started before the refinement "
+                           f"of {args.growth} had ended")
+    todo = (statics_points(phis, [lo, hi], args.dphis, args.phi_tol or float(args.step))
+            if lo is not None else [])
+    todo += [phis[k] for k in points_above(n, j, args.offsets, _always_indices(args, phis))]
+    todo = list(dict.fromkeys(todo))
     if args.task >= len(todo):
         return None
-    phi = phis[todo[args.task]]
+    phi = todo[args.task]
     made = not (space.run_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
-    _relax(phi, args, values)  # a finished run is reused (analysed again if stale)
+    restart = None if phi in phis else regrow(args, values, nearest_branch_below(phis, phi), phi)[0]
+    _relax(phi, args, values, restart=restart)  # a finished run is reused (analysed again if stale)
     return phi, made
 
 
@@ -278,6 +473,14 @@ def main(argv=None) -> int:
                         help="grid steps above the loosest jammed branch to relax as well "
                              "(one quoted list)")
     parser.add_argument("--always", default="", help="branches relaxed in any case (one quoted list)")
+    parser.add_argument("--phi-tol", type=float, default=1e-6,
+                        help="the refinement below the grid ends when the bracket is at most "
+                             "this wide (0: no refinement)")
+    parser.add_argument("--dphis", default="",
+                        help="delta phi above the bracket's middle of the statics points "
+                             "(one quoted list)")
+    parser.add_argument("--step", type=float, default=2.5e-4,
+                        help="the grid's step (the refinement's rounds on a cluster)")
     parser.add_argument("--round", type=int, default=0,
                         help="only one relaxation: of this round (1 ...), with --task")
     parser.add_argument("--task", type=int, default=0, help="the branch of the round (0 ...)")
@@ -297,6 +500,10 @@ def main(argv=None) -> int:
                                   "ways >= 1, round >= 0 (0: the whole scan), task >= 0"])
         args.offsets = [int(v) for v in args.offsets.split()]
         args.always = args.always.split()
+        args.dphis = [float(v) for v in args.dphis.split()]
+        if not 0 <= args.phi_tol < 0.01 or any(not 0 < d < 0.5 for d in args.dphis):
+            raise ParameterError([f"--phi-tol {args.phi_tol} --dphis {args.dphis}: PHI_TOL in "
+                                  "[0, 0.01), each delta phi in (0, 0.5)"])
         args.analysis_code = args.analysis_code.split()
         values = runner.parse_assignments(args.assignments)
         if "rho" not in values or "seed" not in values:
@@ -315,7 +522,8 @@ def main(argv=None) -> int:
         return 1
     out = Path(args.out)
     space.write_scan(out, record)
-    print(f"[scan {args.growth}] bracket {record['bracket']}, {len(record['runs'])} relaxations",
+    print(f"[scan {args.growth}] bracket {record['bracket']} (grid {record.get('grid_bracket')}), "
+          f"{len(record.get('probes', []))} probes, {len(record['runs'])} statics points",
           flush=True)
     return 0
 

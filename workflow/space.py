@@ -80,7 +80,7 @@ RESULT_SCHEMA = 3
 #: Versions of a run's record (run.json, workflow.run) and of a scan's (scan.json,
 #: workflow.scan); 1: the records before they carried a version (read as they are).
 RUN_SCHEMA = 2
-SCAN_SCHEMA = 2
+SCAN_SCHEMA = 3
 #: Parameters that name the levels of a campaign folder rather than its key.
 LEVEL_NAMES = ("rho", "phi", "seed")
 #: Words of a grid shared by the runs of one growth, by branching mode.
@@ -138,6 +138,18 @@ def growth_dir(campaign, rho, seed, group, point=None) -> Path:
 def scan_file(campaign, rho, seed, group, point=None) -> Path:
     """The record of the scan of one growth (BRANCH = scan)."""
     return _base(campaign, point, rho) / group / f"seed-{seed}" / "scan.json"
+
+
+def probe_dir_below(group_dir, phi, seed) -> Path:
+    """Folder of a scan's probe at phi (a verdict-only relaxation, stop reason decide) below
+    the folder of its growth's grid word: not a statics point (``find`` skips it)."""
+    return Path(group_dir) / f"probe-{phi}" / f"seed-{seed}"
+
+
+def regrowth_dir(growth, phi) -> Path:
+    """Folder of the growth of one packing grown on from a branch of its growth to ``phi``
+    (workflow.scan: a phi between the grid's branches), beside the growth's folder."""
+    return Path(growth).parent / "regrowth" / f"phi-{phi}"
 
 
 def restart_file(growth, phi) -> Path:

@@ -44,7 +44,8 @@ def reference_verdict(result: dict) -> str | None:
     return None
 
 
-def quench_run(run_dir: Path, every: int, t_min: float, lib: str) -> list[dict]:
+def quench_run(run_dir: Path, every: int, t_min: float, lib: str,
+               ku_range=(0.0, math.inf)) -> list[dict]:
     """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict)."""
     result = json.loads((run_dir / "result.json").read_text())
     reference = reference_verdict(result)
@@ -53,7 +54,8 @@ def quench_run(run_dir: Path, every: int, t_min: float, lib: str) -> list[dict]:
     series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
     universe = open_dump(run_dir / "dump.relax.lammpstrj")
     rows = []
-    picked = [k for k, row in enumerate(series) if row[1] >= t_min][::every]
+    picked = [k for k, row in enumerate(series)
+              if row[1] >= t_min and ku_range[0] <= row[4] < ku_range[1]][::every]
     for k in picked:
         ts = universe.trajectory[k]
         frame = frame_data(ts, universe.dump_path, types=universe.atoms.types,
@@ -69,6 +71,49 @@ def quench_run(run_dir: Path, every: int, t_min: float, lib: str) -> list[dict]:
                      "U_per_particle": m["U_per_particle"], "converged": m["converged"],
                      "iterations": m["iterations"],
                      "minimised": minimised_verdict(m, ku_cut=None)})
+    return rows
+
+
+def fluid_check(results, count: int, scratch: Path) -> list[dict]:
+    """The fluid rule tested: the ``count`` fluid stops nearest above in phi to a jammed run of
+    the same packing, relaxed again from the same state without the rule (KU_FLUID = 0) to
+    the paper's criterion, U = 0 or TMAX (a cut decided by the quench)."""
+    from analysis.relaxation import relaxation_verdict
+    from workflow.run import run_simulation
+
+    fluid, jammed = [], {}
+    for path in results:
+        r = json.loads(path.read_text())
+        if r.get("failed"):
+            continue
+        key = (r["params"]["rho"], r["params"]["seed"], r["params"]["N"], str(path.parents[2]))
+        if r.get("stop_reason") == "fluid":
+            fluid.append((key, r, path))
+        elif r.get("verdict") == "jammed":
+            jammed.setdefault(key, []).append(r["params"]["phi"])
+    def gap(item):
+        key, r, _ = item
+        above = [p for p in jammed.get(key, []) if p > r["params"]["phi"]]
+        return min(above) - r["params"]["phi"] if above else math.inf
+    chosen = sorted(fluid, key=gap)[:count]
+    rows = []
+    for key, r, path in chosen:
+        run = json.loads((path.parent / "run.json").read_text())
+        values = dict(run["params"]) | {"ku_fluid": 0.0}
+        out = scratch / f"{key[2]}-{key[0]}-{key[1]}-{r['params']['phi']}"
+        if not (out / "run.json").exists():
+            run_simulation(out, values, quiet=True)
+        status = json.loads((out / "run.json").read_text())["status"]
+        quench = out / "minimised.json"
+        minimised = json.loads(quench.read_text()) if quench.exists() else None
+        u_end = float(status["U_end"])
+        verdict = relaxation_verdict(status["stop_reason"], 1 if u_end > 0 else 0,
+                                     1.0 if u_end > 0 else 0.0, None, minimised)
+        rows.append({"run": str(path.parent), "N": key[2], "rho": key[0], "seed": key[1],
+                     "phi": r["params"]["phi"], "gap_to_jammed": gap((key, r, path)),
+                     "t_fluid_stop": r["t_relax"], "stop_without_rule": status["stop_reason"],
+                     "t_end": float(status["t_end"]), "verdict_without_rule": verdict})
+        print(f"fluid check {out}: {status['stop_reason']} -> {verdict}", flush=True)
     return rows
 
 
@@ -108,13 +153,28 @@ def main(argv=None) -> int:
     parser.add_argument("--out", required=True)
     parser.add_argument("--every", type=int, default=2, help="quench every k-th checkpoint")
     parser.add_argument("--t-min", type=float, default=1.0, help="earliest checkpoint [t_u]")
+    parser.add_argument("--ku-range", type=float, nargs=2, default=[0.0, math.inf],
+                        help="quench only checkpoints with K/U in [lo, hi)")
+    parser.add_argument("--fluid-check", type=int, default=0,
+                        help="relax this many fluid stops again without the fluid rule")
+    parser.add_argument("--no-quench", action="store_true", help="only the fluid check")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     lib = str(plugin.ensure_built())
     rows, undecided = [], {}
     results = sorted(p for c in args.campaigns for p in Path(c).rglob("result.json"))
-    for k, path in enumerate(results):
+    if args.fluid_check:
+        checked = fluid_check(results, args.fluid_check, out / "fluid-check")
+        with temporary(out / "fluid_check.csv") as tmp:
+            with open(tmp, "w", newline="") as fh:
+                writer = csv.DictWriter(fh, fieldnames=list(checked[0]) if checked else ["run"])
+                writer.writeheader()
+                writer.writerows(checked)
+        wrong = [c for c in checked if c["verdict_without_rule"] == "jammed"]
+        print(f"fluid check: {len(checked)} fluid stops relaxed without the rule, "
+              f"{len(wrong)} jammed", flush=True)
+    for k, path in enumerate([] if args.no_quench else results):
         result = json.loads(path.read_text())
         if result.get("failed"):
             continue
@@ -122,7 +182,7 @@ def main(argv=None) -> int:
             n = result["params"]["N"]
             undecided[n] = undecided.get(n, 0) + 1
             continue
-        rows += quench_run(path.parent, args.every, args.t_min, lib)
+        rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range))
         print(f"[{k + 1}/{len(results)}] {path.parent}", flush=True)
     fields = list(rows[0]) if rows else ["run"]
     with temporary(out / "agreement.csv") as tmp:

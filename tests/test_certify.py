@@ -1,0 +1,227 @@
+"""Every run decided and each packing's jamming point certified: the decider (a quench of the
+state at the cut), the bisection below the grid by regrowth, the non-monotonic verdicts and
+the known answers (a triangular lattice, a stored packing from two brackets)."""
+import math
+
+import numpy as np
+import pytest
+
+from analysis.dumps import Frame
+from analysis.relaxation import KU_DECIDE, U_JAMMED, minimised_verdict, relaxation_verdict
+from workflow import scan
+
+#: The jamming point of a triangular lattice of equal disks: pi / (2 sqrt 3).
+PHI_TRIANGULAR = math.pi / (2.0 * math.sqrt(3.0))
+
+
+# ---- the verdict of a quench -------------------------------------------------------------
+
+def _quench(u, converged=True, ku=1e-5):
+    return {"U_per_particle": u, "converged": converged, "K_over_U_start": ku}
+
+
+def test_a_quench_is_jammed_above_the_energy_threshold_and_unjammed_at_or_below_it():
+    assert minimised_verdict(_quench(10 * U_JAMMED)) == "jammed"
+    assert minimised_verdict(_quench(0.1 * U_JAMMED)) == "unjammed"
+    assert minimised_verdict(_quench(0.0)) == "unjammed"
+    # a quench that ran out of iterations with energy left decides nothing
+    assert minimised_verdict(_quench(10 * U_JAMMED, converged=False)) == "undecided"
+    assert minimised_verdict(None) == "undecided"
+
+
+def test_a_quench_decides_only_a_state_near_rest():
+    assert minimised_verdict(_quench(1e-8, ku=0.5 * KU_DECIDE)) == "jammed"
+    assert minimised_verdict(_quench(1e-8, ku=2.0 * KU_DECIDE)) == "undecided"
+    assert minimised_verdict(_quench(0.0, ku=2.0 * KU_DECIDE)) == "undecided"
+    # a state at rest (a decompression) is decided whatever its K/U was
+    assert minimised_verdict(_quench(1e-8, ku=1.0), ku_cut=None) == "jammed"
+
+
+def test_a_cut_run_is_decided_by_its_quench_and_the_paper_criterion_needs_none():
+    no_plateau = {"plateau": False}
+    assert relaxation_verdict("tmax", 900, 1e-5, no_plateau) == "undecided"
+    assert relaxation_verdict("tmax", 900, 1e-5, no_plateau, _quench(1e-9)) == "jammed"
+    assert relaxation_verdict("decide", 900, 1e-5, no_plateau, _quench(0.0)) == "unjammed"
+    assert relaxation_verdict("ku_stop", 900, 1e-5, no_plateau) == "jammed"
+    assert relaxation_verdict("fluid", 0, 0.0, no_plateau, _quench(1e-9)) == "unjammed"
+
+
+# ---- the bisection below the grid ----------------------------------------------------------
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-8])
+@pytest.mark.parametrize("threshold", [0.8420000001, 0.84213, 0.8422499])
+def test_the_refinement_brackets_a_threshold_to_the_tolerance(tol, threshold):
+    lo, hi, trials = scan.refine("0.842", "0.84225", tol, lambda p: float(p) >= threshold)
+    assert float(lo) < threshold <= float(hi)
+    assert float(hi) - float(lo) <= tol
+    # bisection: each trial halves the bracket, so log2(width / tol) rounded up of them
+    assert len(trials) == math.ceil(math.log2(2.5e-4 / tol))
+    assert len(trials) == scan.refine_rounds(2.5e-4, tol)
+
+
+def test_trial_area_fractions_are_words_with_enough_digits():
+    assert scan.phi_text(0.842125, 1e-6) == "0.842125"
+    assert scan.phi_text(0.8421250000004, 1e-6) == "0.842125"
+    assert float(scan.phi_text(0.84212345678, 1e-8)) == pytest.approx(0.84212345678, abs=1e-10)
+
+
+def test_statics_points_sit_at_the_asked_distances_above_the_jamming_point():
+    grid = [f"{0.835 + 2.5e-4 * k:.5f}".rstrip("0") for k in range(73)] + ["0.883"]
+    points = scan.statics_points(grid, ["0.8421", "0.8421005"], [1e-5, 1e-3, 3e-2, 0.2], 1e-6)
+    phi_c = 0.84210025
+    assert [float(p) - phi_c for p in points] == pytest.approx([1e-5, 1e-3, 3e-2], abs=1e-8)
+    assert scan.nearest_branch_below(grid, points[0]) == "0.842"
+    assert scan.nearest_branch_below(grid, "0.834") is None
+
+
+def test_verdicts_that_are_not_monotonic_along_a_growth_are_listed():
+    verdicts = {"0.84": "unjammed", "0.8421": "jammed", "0.843": "unjammed", "0.85": "jammed",
+                "0.86": "undecided"}
+    assert scan.non_monotonic(verdicts, ["0.8419", "0.8421"]) == ["0.843", "0.86"]
+    assert scan.non_monotonic({"0.84": "unjammed", "0.85": "jammed"}, ["0.84", "0.85"]) == []
+
+
+# ---- known answers through LAMMPS ----------------------------------------------------------
+
+def triangular_lattice(nx: int, ny: int, phi: float, jitter: float = 0.0, seed: int = 0) -> Frame:
+    """nx x ny equal disks on a triangular lattice (ny even) in the periodic box that fits it
+    (L_x = nx a, L_y = ny a sqrt(3)/2), at area fraction phi; positions jittered by
+    ``jitter`` lattice spacings."""
+    a = 1.0
+    pos = np.array([[(i + 0.5 * (j % 2)) * a, j * a * math.sqrt(3) / 2]
+                    for j in range(ny) for i in range(nx)])
+    box = np.array([nx * a, ny * a * math.sqrt(3) / 2])
+    n = nx * ny
+    radius = np.full(n, math.sqrt(phi * box.prod() / (n * math.pi)))
+    pos = pos + jitter * np.random.default_rng(seed).uniform(-1, 1, pos.shape)
+    return Frame(ids=np.arange(1, n + 1), types=np.ones(n, int), pos=np.mod(pos, box),
+                 vel=np.zeros_like(pos), radius=radius, mass=np.pi * radius ** 2, box=box,
+                 step=0)
+
+
+@pytest.mark.lammps
+@pytest.mark.parametrize("tol", [1e-6, 1e-8])
+def test_a_triangular_lattice_jams_at_pi_over_2_sqrt3(tol):
+    from workflow.decide import decompression_jamming_point
+
+    lattice = triangular_lattice(8, 8, 0.92, jitter=1e-12)
+    found = decompression_jamming_point(lattice, 4e5, tol, lo=0.88)
+    lo, hi = found["bracket"]
+    assert lo < PHI_TRIANGULAR <= hi
+    assert hi - lo <= tol
+    assert abs(found["phi_J"] - 0.9068997) < 1e-7
+
+
+@pytest.mark.lammps
+def test_a_stored_packing_jams_at_one_point_whatever_the_starting_bracket(tmp_path):
+    from workflow.decide import decompression_jamming_point, minimise_frame, read_state
+
+    rng = np.random.default_rng(7)
+    n, phi = 32, 0.9
+    diameter = np.where(np.arange(n) < n // 2, 1.0, 1.0 / 1.4)
+    side = math.sqrt(np.sum(math.pi / 4 * diameter ** 2) / phi)
+    random = Frame(ids=np.arange(1, n + 1), types=1 + (np.arange(n) >= n // 2),
+                   pos=rng.uniform(0, side, (n, 2)), vel=np.zeros((n, 2)), radius=diameter / 2,
+                   mass=diameter ** 2, box=np.array([side, side]), step=0)
+    minimise_frame(random, 4e5, out_data=tmp_path / "stored.data")
+    stored = read_state(tmp_path / "stored.data")
+    assert stored.phi == pytest.approx(phi, rel=1e-12)
+    tol = 1e-6
+    wide = decompression_jamming_point(stored, 4e5, tol, lo=0.78)
+    lo, hi = wide["bracket"]
+    narrow = decompression_jamming_point(stored, 4e5, tol, lo=lo - 3e-3, hi=hi + 1e-3)
+    assert 0.75 < wide["phi_J"] < 0.89
+    assert abs(narrow["phi_J"] - wide["phi_J"]) <= tol
+
+
+def _state_text(folder, restart):
+    """The state a restart holds (positions, velocities, radii, masses to the last bit), as
+    a data file: -r2data with the pair style's plugin loaded."""
+    import subprocess
+
+    from workflow.plugin import ensure_built
+    from workflow.run import lammps_executable
+
+    script = f"plugin load {ensure_built()}\nread_restart {restart}\nwrite_data state.data\n"
+    subprocess.run(lammps_executable() + ["-log", "none", "-echo", "none"], cwd=folder,
+                   input=script, text=True, check=True, capture_output=True)
+    return (folder / "state.data").read_text()
+
+
+@pytest.mark.lammps
+def test_a_regrowth_to_a_grid_point_reproduces_the_growths_own_restart_there(tmp_path):
+    import argparse
+
+    from workflow.run import run_simulation
+
+    growth = tmp_path / "seed-1" / "growth"
+    run_simulation(growth, {"rho": 1.4, "phi": 0.86, "N": 64, "seed": 3, "phi0": 0.40,
+                            "gr": 0.05, "adapt_every": 10, "branch_phis": "0.80 0.83 0.86"},
+                   quiet=True)
+    args = argparse.Namespace(growth=str(growth), np=1)
+    restart, steps = scan.regrow(args, {"seed": 3}, "0.80", "0.83")
+    assert steps == scan.branch_steps(growth)["0.83"] - scan.branch_steps(growth)["0.80"] > 0
+    assert restart.parent != growth
+    assert _state_text(restart.parent, restart.name) == \
+        _state_text(growth, "restart.phi-0.83.bin")
+    # a regrowth to a phi between the branches ends there, in the growth's own units
+    between, _ = scan.regrow(args, {"seed": 3}, "0.80", "0.8123")
+    assert "0.8123" in (between.parent / "branches.dat").read_text()
+
+
+# ---- fits that know their resolution --------------------------------------------------------
+
+def _certified_runs(width, n=1024, dphis=(3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2),
+                    offset=0.0, seed_of_noise=3):
+    """Runs of three certified packings: <delta> = 0.3 delta phi exactly (mu = 1), each
+    packing's bracket ``width`` wide around its jamming point; ``offset``: the true jamming
+    point sits this far below the bracket's middle."""
+    rng = np.random.default_rng(seed_of_noise)
+    runs = []
+    for seed, phi_j in {1: 0.8431, 2: 0.8442, 3: 0.8419}.items():
+        bracket = [phi_j + offset - width / 2, phi_j + offset + width / 2]
+        for d in dphis:
+            delta = 0.3 * d * math.exp(rng.normal(0, 0.01))
+            runs.append({"rho": 1.4, "phi": phi_j + d, "seed": seed, "N": n, "kn": 4e5,
+                         "stop_reason": "ku_stop", "mean_overlap": delta, "max_overlap": 3 * delta,
+                         "z": 4 + 3 * delta ** 0.5, "pressure": 4e5 * 0.1 * delta,
+                         "g_plus": 0.1 / delta, "n_backbone": n - 50, "K_over_U": 1e-7,
+                         "scan": True, "packing_bracket": bracket})
+    return runs
+
+
+def test_points_inside_the_resolution_are_left_out_and_mu_is_recovered():
+    from analysis.critical import critical_point
+
+    crit = critical_point(_certified_runs(1e-6, n=256))
+    left = {(round(r["phi"] - {1: 0.8431, 2: 0.8442, 3: 0.8419}[r["seed"]], 9)) for r in crit["left_out"]}
+    # 3e-6 lies within ten bracket widths (1e-5); 1e-5 has delta phi N^2 = 0.66 < 1 at N = 256
+    assert left == {3e-6, 1e-5}
+    assert crit["fit"]["n_points"] == 3 * 7
+    assert crit["fit"]["values"]["mu"] == pytest.approx(1.0, abs=0.01)
+    # at N = 1024, 1e-5 N^2 = 10.5: only the point inside the bracket's resolution is left out
+    assert len(critical_point(_certified_runs(1e-6))["left_out"]) == 3
+
+
+def test_the_error_of_mu_includes_the_uncertainty_of_each_jamming_point():
+    from analysis.critical import critical_point
+
+    wide = critical_point(_certified_runs(2.5e-4, dphis=(1e-3, 3e-3, 1e-2, 3e-2)))["fit"]["errors"]
+    narrow = critical_point(_certified_runs(1e-6, dphis=(1e-3, 3e-3, 1e-2, 3e-2)))["fit"]["errors"]
+    # phi_c anywhere inside a 2.5e-4 bracket moves the smallest delta phi (1e-3) by up to
+    # 12 %, and mu by a few per cent; inside a 1e-6 bracket by nothing visible
+    assert wide["mu_phi_c"] > 5 * narrow["mu_phi_c"] and wide["mu_phi_c"] > 0.003
+    assert wide["mu"] == pytest.approx(math.hypot(wide["mu_fit"], wide["mu_phi_c"]))
+    assert wide["mu"] > wide["mu_fit"]
+
+
+def test_a_jamming_point_set_too_high_bends_mu_below_one():
+    """The issue's artefact, by hand: each packing's phi_c 5e-4 too high (the bracket's middle
+    above the true point) makes the law bend at small delta phi, mu well below 1."""
+    from analysis.critical import critical_point
+
+    dphis = (6e-4, 1e-3, 3e-3, 1e-2, 3e-2)
+    biased = critical_point(_certified_runs(1e-6, dphis=dphis, offset=5e-4))
+    true = critical_point(_certified_runs(1e-6, dphis=dphis))
+    assert true["fit"]["values"]["mu"] == pytest.approx(1.0, abs=0.01)
+    assert biased["fit"]["values"]["mu"] < 0.9
