@@ -44,9 +44,12 @@ CUT_STOPS = ("tmax", "plateau", "decide")
 #: U/N < 1e-26), so 1e-20 separates the two down to delta phi of about 3e-10.
 U_JAMMED = 1e-20
 #: The minimiser decides a relaxation cut with K/U below this only: from a state still moving
-#: faster, a quench finds the jamming point of a fast quench, not the relaxation's
-#: (tests/tools/decider_agreement.py measures where the two stop agreeing).
-KU_DECIDE = 1e-3
+#: faster, a quench finds the jamming point of a fast quench, not the relaxation's.  Measured
+#: (tests/tools/decider_agreement.py, results/decider/): states of relaxations the paper's
+#: criterion decided, quenched, agree with it in every one of 139 states with K/U < 0.1 at
+#: N = 256, and disagree in 6 of 29 at 0.1 ... 1 (unjammed ones found jammed); a decade of
+#: margin below the first disagreement.
+KU_DECIDE = 1e-2
 
 
 class EnergyRelaxation(DumpAnalysis, AnalysisBase):

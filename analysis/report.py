@@ -148,7 +148,13 @@ def phi_reference(paths, results) -> dict:
         out["scans"].append({
             "seed": scan["seed"], "bracket": [lo, hi], "phi_c_scan": mid, "phi_c": used,
             "agrees": None if mid is None or used is None else math.isclose(mid, used, abs_tol=1e-12),
-            "n_runs": len(scan["runs"]), "path": str(path)})
+            "n_runs": len(scan["runs"]), "path": str(path),
+            # the certification (scan records of schema 3): the grid's bracket, the probes,
+            # verdicts that are not monotonic, undecided ones
+            "grid_bracket": scan.get("grid_bracket"), "width": scan.get("bracket_width"),
+            "n_probes": len(scan.get("probes", [])),
+            "non_monotonic": scan.get("non_monotonic", []),
+            "undecided": scan.get("undecided", [])})
     return out
 
 
@@ -379,12 +385,20 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
               + (f", from {len(ref['scans'])} scan(s)" if ref["scans"] else "") + ".", ""]
     if ref["scans"]:
         lines += ["## Jamming point of each packing (scans)", "",
-                  "| seed | scan bracket (phi_u, phi_j] | phi_c (packing) | runs relaxed |",
-                  "|---|---|---|---|"]
+                  "Each probe is a relaxation that ends near rest and is decided by the quench "
+                  "of its state (or ends unjammed); the grid's bracket is bisected below the "
+                  "grid by regrowth from the branch below.", "",
+                  "| seed | bracket (phi_u, phi_j] | width | grid bracket | phi_c (packing) | "
+                  "probes | statics points | not monotonic above | undecided |",
+                  "|---|---|---|---|---|---|---|---|---|"]
         for s in sorted(ref["scans"], key=lambda s: s["seed"]):
             lo, hi = s["bracket"]
-            lines.append(f"| {s['seed']} | ({lo}, {hi}] | {_fnum(s['phi_c'], pc_dec)} | "
-                         f"{s['n_runs']} |")
+            grid = s.get("grid_bracket") or [lo, hi]
+            width = f"{s['width']:.1e}" if s.get("width") is not None else "-"
+            lines.append(f"| {s['seed']} | ({lo}, {hi}] | {width} | ({grid[0]}, {grid[1]}] | "
+                         f"{_fnum(s['phi_c'], pc_dec)} | {s.get('n_probes', '-')} | "
+                         f"{s['n_runs']} | {', '.join(s.get('non_monotonic') or []) or 'none'} | "
+                         f"{', '.join(s.get('undecided') or []) or 'none'} |")
         lines.append("")
         bad = [s for s in ref["scans"] if s["agrees"] is False]
         if bad:

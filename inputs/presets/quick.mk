@@ -4,14 +4,17 @@
 # N = 2048 would take about twice as long as N = 1024, from the per-scan costs of
 # results/scaling-quick/).
 # The jamming point of every packing history is found by bisection over restarts written
-# during one growth (BRANCH = scan, workflow/scan.py), so delta phi = phi - phi_c(packing)
-# reaches down to half a grid step (1.25e-4) without the seed-to-seed scatter of phi_c.
+# during one growth (BRANCH = scan, workflow/scan.py), then below the grid by regrowth to
+# PHI_TOL = 1e-6, every probe decided (a quench of its state near rest), so delta phi =
+# phi - phi_c(packing) is known to 1e-6, without the seed-to-seed scatter of phi_c.
 # Trade-offs against the paper: N = 1024 instead of 32768 (finite-size scatter of phi_c and
 # of every statistic), g_r = 1e-2 instead of 1e-4 (faster growth
 # jams lower and hotter), insertion at phi0 = 0.40, diameters updated every 10 steps,
-# relaxation capped at t = 100 (runs cut there are marked "tmax" in every table).  Besides the
-# bisection's own probes (which land at roughly doubling distances above phi_c), each scan
-# relaxes the branches 1 and 3 grid steps above its jamming point and two far ones.
+# relaxation capped at t = 100 (runs cut there are marked "tmax" in every table, and decided
+# by the quench of their final state).  The statics come from the paper's relaxation at
+# SCAN_DPHI above each packing's jamming point, two per decade from 1e-5 (ten bracket
+# widths, about 1/N^2 at N = 1024) to 3e-2, as the paper's Fig. 3 spans, and at one far
+# branch (0.03 above the window).
 # The scan windows SCAN_<rho> = "lo hi" were placed around the survey preset's phi_c
 # (results/survey/): a placement prior only, every number in the report comes from these runs.
 RHO ?= 1.4
@@ -27,8 +30,10 @@ TMAX ?= 100
 ADAPT_EVERY ?= 10
 BRANCH ?= scan
 SCAN_STEP ?= 2.5e-4
-SCAN_FAR ?= 0.01 0.03
-SCAN_OFFSETS ?= 1 3
+SCAN_FAR ?= 0.03
+SCAN_OFFSETS ?=
+PHI_TOL ?= 1e-6
+SCAN_DPHI ?= 1e-5 3e-5 1e-4 3e-4 1e-3 3e-3 1e-2 3e-2
 SCAN_1.2 ?= 0.835 0.853
 SCAN_1.4 ?= 0.835 0.853
 SCAN_1.6 ?= 0.838 0.856
