@@ -63,11 +63,15 @@ def precision_note(resolution: float | None, mean_overlap: float) -> dict:
             "digits_per_overlap": ratio, "warning": warning}
 
 
+#: The frame analysed unless one is named: the last (of a growth or a relaxation, the packing).
+DEFAULT_FRAME = -1
+
+
 def _out_dir(dump: Path) -> Path:
     return dump.with_name(dump.name + ".analysis")
 
 
-def analyse_dump(dump, frame: int = -1, dim: int | None = None, kn: float | None = None,
+def analyse_dump(dump, frame: int = DEFAULT_FRAME, dim: int | None = None, kn: float | None = None,
                  etan: float | None = None, bin_width: float = DEFAULT_BIN_WIDTH,
                  out=None) -> dict:
     """Analyse frame ``frame`` of ``dump``; write and return its result record (see the
@@ -129,7 +133,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="python -m analysis",
                                      description=__doc__.splitlines()[0])
     parser.add_argument("dump", help="a LAMMPS text dump (id, positions, radius or diameter)")
-    parser.add_argument("--frame", type=int, default=-1, help="frame index (default: the last)")
+    parser.add_argument("--frame", type=int, default=DEFAULT_FRAME,
+                        help="frame index (default: the last)")
     parser.add_argument("--dim", type=int, default=None, help="2 or 3 (default: 2 if every z "
                         "is the same)")
     parser.add_argument("--kn", type=float, default=None,

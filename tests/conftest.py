@@ -64,3 +64,26 @@ def _lammps_only_where_marked(request, monkeypatch):
 
     import workflow.run
     monkeypatch.setattr(workflow.run, "lammps_executable", refuse)
+
+
+def pytest_addoption(parser):
+    parser.addoption("--draw", type=int, default=0, metavar="K",
+                     help="shift the seed of every numpy.random.default_rng(seed) of the tests "
+                          "by K: a test must hold for any draw (python -m pytest --draw 7 ...)")
+
+
+@pytest.fixture(autouse=True)
+def _any_draw(request, monkeypatch):
+    """With --draw K, every seeded numpy generator draws another sequence (seed + 1000003 K)."""
+    k = request.config.getoption("--draw")
+    if not k:
+        return
+    import numpy as np
+
+    plain = np.random.default_rng
+
+    def shifted(seed=None):
+        return plain(seed if seed is None or not isinstance(seed, (int, np.integer))
+                     else int(seed) + 1000003 * k)
+
+    monkeypatch.setattr(np.random, "default_rng", shifted)

@@ -2,6 +2,7 @@
 input, not the project's template, writes bidisperse disks (and spheres) in its own columns,
 and the contact statistics must equal a brute-force count over the same numbers."""
 import json
+import math
 import subprocess
 import sys
 
@@ -189,3 +190,73 @@ def test_a_dump_without_radii_is_refused_by_name(tmp_path):
     done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
                           text=True)
     assert done.returncode == 1 and "missing column radius (or diameter)" in done.stderr
+
+
+def _triangular_lattice(columns=6, rows=6):
+    """Centres of a triangular lattice of unit spacing in its periodic box (rows even)."""
+    j, i = np.divmod(np.arange(columns * rows), columns)
+    pos = np.column_stack([i + 0.5 * (j % 2), j * math.sqrt(3) / 2])
+    return pos, np.array([columns, rows * math.sqrt(3) / 2])
+
+
+def _write_dump(path, frames, names):
+    """A LAMMPS text dump of ``frames`` (step, box sides, {column: values}), columns in
+    ``names`` order, every number with 17 digits."""
+    lines = []
+    for step, box, cols in frames:
+        n = len(cols["id"])
+        lines += ["ITEM: TIMESTEP", str(step), "ITEM: NUMBER OF ATOMS", str(n),
+                  "ITEM: BOX BOUNDS pp pp pp", f"0 {float(box[0])!r}", f"0 {float(box[1])!r}", "-0.5 0.5",
+                  "ITEM: ATOMS " + " ".join(names)]
+        lines += [" ".join(repr(float(cols[c][k])) if c not in ("id", "type") else
+                           str(int(cols[c][k])) for c in names) for k in range(n)]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_without_options_the_last_frame_is_analysed(tmp_path):
+    """A gas (step 0) then a packing (step 12000): analysed without options, the packing.
+    Triangular lattice of unit spacing, diameter 1.02: each disk touches its 6 nearest
+    neighbours (the next are sqrt(3) away), 3 N contacts, z = 6."""
+    pos, box = _triangular_lattice()
+    n = len(pos)
+    cols = {"id": np.arange(1, n + 1), "type": np.ones(n), "x": pos[:, 0], "y": pos[:, 1],
+            "z": np.zeros(n)}
+    dump = tmp_path / "growth.dump"
+    _write_dump(dump, [(0, box, cols | {"radius": np.full(n, 0.3)}),
+                       (12000, box, cols | {"radius": np.full(n, 0.51)})],
+                ["id", "type", "x", "y", "z", "radius"])
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
+                          text=True)
+    assert done.returncode == 0, done.stderr
+    assert f"[{dump}] frame 1:" in done.stdout and "z = 6.000" in done.stdout
+    record = json.loads((tmp_path / "growth.dump.analysis" / "result.json").read_text())
+    assert (record["params"]["frame"], record["params"]["step"]) == (1, 12000)
+    assert record["static"]["n_contacts"] == 3 * n and record["static"]["z"] == 6.0
+    assert record["static"]["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
+    # the function's default is the command's
+    again = any_dump.analyse_dump(dump, out=tmp_path / "again")
+    assert again["params"]["step"] == 12000 and again["static"]["n_contacts"] == 3 * n
+
+
+def test_diameter_and_scaled_columns_are_converted(tmp_path):
+    """``xs ys zs`` (fractions of the sides) and ``diameter``: the lattice of diameter 1.02 in
+    scaled form has radius 0.51, overlap 0.02 and z = 6 (as a radius, 1.02 would reach the
+    next neighbours at sqrt(3) and 2: z = 18), phi = N pi 0.51^2 / (L_x L_y)."""
+    from analysis.dumps import frame_data, open_dump
+
+    pos, box = _triangular_lattice()
+    n = len(pos)
+    dump = tmp_path / "scaled.dump"
+    _write_dump(dump, [(500, box, {"id": np.arange(1, n + 1), "type": np.ones(n),
+                                   "xs": pos[:, 0] / box[0], "ys": pos[:, 1] / box[1],
+                                   "zs": np.full(n, 0.5), "diameter": np.full(n, 1.02)})],
+                ["id", "type", "xs", "ys", "zs", "diameter"])
+    u = open_dump(dump)
+    frame = frame_data(u.trajectory[0], dump, trajectory=u.trajectory)
+    assert frame.dim == 2 and np.all(frame.radius == 0.51)
+    assert frame.pos == pytest.approx(pos, abs=1e-12)
+    assert frame.phi == pytest.approx(n * math.pi * 0.51 ** 2 / (6 * 3 * math.sqrt(3)), rel=1e-12)
+    s = any_dump.analyse_dump(dump)["static"]
+    assert s["n_contacts"] == 3 * n and s["z"] == 6.0
+    assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
+    assert s["max_overlap"] == pytest.approx(0.02, rel=1e-9)
