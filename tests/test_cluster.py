@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from workflow.cluster import (Job, critical_path, growth_steps, job_graph, measured_rate,
-                              ranks_for, run_cost, schedule, stage_rates)
+from workflow.cluster import (Job, core_hours, critical_path, estimate, growth_steps, job_graph,
+                              measured_rate, ranks_for, run_cost, schedule, stage_rates)
 from workflow.scan import max_rounds
 from workflow.params import validate
 
@@ -215,6 +215,27 @@ def test_a_scan_is_a_chain_of_rounds_of_side_by_side_relaxations(fake_bench, way
 def _job(name, seconds, ranks=1, after=()):
     return Job(name, "runs", [name] * len(seconds), ranks, list(seconds), [0] * len(seconds),
                after=list(after))
+
+
+def test_core_hours_are_ranks_times_wall_time_summed_over_the_tasks():
+    # by hand: 2 ranks x (1 h + 0.5 h) + 4 ranks x 0.25 h + 1 rank x 2 h = 3 + 1 + 2 = 6
+    jobs = [_job("a", [3600, 1800], ranks=2), _job("b", [900], ranks=4), _job("c", [7200])]
+    assert core_hours(jobs) == pytest.approx(6.0, rel=1e-12)
+
+
+def test_a_multi_rank_campaign_costs_its_atom_steps_at_the_one_rank_rate_over_the_efficiency(fake_bench):
+    """BRANCH = no at N = 8192 (2 ranks) and 16384 (4 ranks, ATOMS_PER_RANK = 4096): a task on
+    r ranks runs at r x 0.9 x 1e7 atom-steps/s (the bench's rate and 2-rank efficiency), so
+    its wall time is steps / (0.9e7 r) and its core time steps / 0.9e7, whatever r."""
+    nodes = [{"kind": "run", "target": f"c/rho-1.4/N{n}/phi-0.86/seed-1/result.json",
+              "after": None, "values": {"N": n} | _values("1.4", 1, "0.86")}
+             for n in (8192, 16384)]
+    est, jobs = estimate(_graph("no", nodes), BASE, json.loads(fake_bench.read_text()), 50.0,
+                         32, 64)
+    assert sorted(j["ranks"] for j in est["jobs"]) == [2, 4]
+    for j in est["jobs"]:
+        assert j["longest_seconds"] == pytest.approx(j["atom_steps"] / (0.9e7 * j["ranks"]), rel=1e-12)
+    assert est["core_hours"] == pytest.approx(est["atom_steps"] / 0.9e7 / 3600, rel=1e-12)
 
 
 def test_the_schedule_keeps_to_the_cores_and_the_order():

@@ -48,7 +48,7 @@ from .provenance import provenance
 from .run import parse_assignments
 from .scan import max_rounds
 
-__all__ = ["growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "two_rank_efficiency", "ranks_for", "Job", "job_graph",
+__all__ = ["core_hours", "growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "two_rank_efficiency", "ranks_for", "Job", "job_graph",
            "schedule", "estimate", "write_slurm", "check_estimate", "main"]
 
 #: Disks per MPI rank below which more ranks stop paying (2D, short-ranged contacts).
@@ -413,6 +413,11 @@ def schedule(jobs: list[Job], cores: int, cores_per_node: int | None = None) -> 
     return now
 
 
+def core_hours(jobs: list[Job]) -> float:
+    """Core-hours of the jobs: the sum over their tasks of ranks x wall time [h]."""
+    return sum(s * j.ranks for j in jobs for s in j.seconds) / 3600
+
+
 def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_node: int,
              cores: int) -> tuple[dict, list[Job]]:
     """(jobs, atom-steps, core-hours, the critical path and the wall time on ``cores``; the
@@ -420,7 +425,6 @@ def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_nod
     lengths = relax_t if isinstance(relax_t, RelaxationLengths) else RelaxationLengths(relax_t)
     jobs, rates = job_graph(graph, base, bench, lengths, cores_per_node)
     path, chain = critical_path(jobs)
-    core_seconds = sum(s * j.ranks for j in jobs for s in j.seconds)
     return rates | {
         "relax_t": lengths.assumed, "relaxation_lengths": lengths.describe(base),
         "relaxation_model": lengths.model, "cores": cores, "mode": graph["mode"],
@@ -431,7 +435,7 @@ def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_nod
                   "atom_steps": sum(j.atom_steps)} for j in jobs],
         "tasks": sum(len(j.targets) for j in jobs),
         "atom_steps": sum(sum(j.atom_steps) for j in jobs),
-        "core_hours": core_seconds / 3600, "critical_path_hours": path / 3600,
+        "core_hours": core_hours(jobs), "critical_path_hours": path / 3600,
         "critical_path": chain, "cores_per_node": cores_per_node,
         "wall_hours": schedule(jobs, cores, cores_per_node) / 3600,
     }, jobs
