@@ -89,8 +89,9 @@ def frame_into_lammps(lmp, f, velocities=True):
 
 
 def write_result_records(folder, runs) -> list:
-    """Write flat run records (as synthetic_runs makes them) as result.json files through the
-    one writer of result records (workflow.space.write_result); return their paths."""
+    """Write flat run records (as synthetic_runs makes them; ``evidence`` where given) as
+    result.json files through the one writer of result records (workflow.space.write_result);
+    return their paths."""
     from workflow.space import write_result
 
     paths = []
@@ -105,6 +106,7 @@ def write_result_records(folder, runs) -> list:
                                             "n_backbone", "rattler_fraction")}
             | {"K_over_U": 1e-7 if r["stop_reason"] == "ku_stop" else float("inf")},
             "relaxation": {"time": list(r["time"]), "chi": list(r["chi"])}}
-            | ({"sizes": {"R": r["R"]}} if "R" in r else {}))
+            | ({"sizes": {"R": r["R"]}} if "R" in r else {})
+            | ({"evidence": r["evidence"]} if "evidence" in r else {}))
         paths.append(run_dir / "result.json")
     return paths

@@ -200,3 +200,44 @@ def test_a_scan_redoes_analyses_older_than_the_analysis_code(tmp_path, monkeypat
     os.utime(out / "result.json", (stamp - 10, stamp - 10))
     scan._relax("0.85", args, {"seed": 1})
     assert len(calls) == 1 and calls[0][0] == str(out)
+
+
+def _stored(phi, stop_reason, plateau=None):
+    """A flat run record at ``phi``: no network (unjammed), or a network with overlaps that
+    stopped as ``stop_reason`` with a U plateau (``plateau``) or without one."""
+    networked = stop_reason != "unjammed"
+    return {"rho": 1.4, "phi": phi, "seed": 1, "N": 256, "kn": 4e5, "stop_reason": stop_reason,
+            "mean_overlap": 1e-4 if networked else 0.0, "max_overlap": 5e-4 if networked else 0.0,
+            "z": 4.1 if networked else 0.0, "pressure": 10.0 if networked else 0.0,
+            "g_plus": float("nan"), "n_backbone": 240 if networked else 0,
+            "rattler_fraction": 0.06, "time": [0.0, 1.0], "chi": [1.0, 0.5]} | (
+        {} if plateau is None else {"evidence": {"plateau": plateau, "network_holds": plateau,
+                                                 "U_change_last_decade": 1e-5 if plateau else 0.1}})
+
+
+def test_a_run_cut_at_tmax_counts_as_jammed_only_on_evidence(tmp_path, monkeypatch):
+    """The scan's verdict on stored result records: cut at TMAX without a U plateau is
+    undecided, not jammed; with one, jammed; the bracket lies where the evidence starts."""
+    from builders import write_result_records
+    from workflow import scan
+
+    phis = [f"0.{840 + k}" for k in range(10)]
+    records = ([_stored(float(p), "unjammed") for p in phis[:5]]
+               + [_stored(float(p), "tmax", plateau=False) for p in phis[5:7]]
+               + [_stored(float(p), "tmax", plateau=True) for p in phis[7:9]]
+               + [_stored(float(phis[9]), "ku_stop")])
+    paths = dict(zip(phis, write_result_records(tmp_path / "runs", records)))
+    assert [scan._is_jammed(paths[p]) for p in phis] == [False] * 7 + [True] * 3
+    # the same records met by a scan: the search brackets phi_c between 0.846 and 0.847
+    growth = tmp_path / "growth"
+    growth.mkdir()
+    (growth / "run.json").write_text('{"params": {}, "status": {}}')  # a finished growth
+    (growth / "branches.dat").write_text("".join(f"{k} {k} {p} {p}\n" for k, p in enumerate(phis)))
+    monkeypatch.setattr(scan, "_relax", lambda phi, args, values: paths[phi])
+    import argparse
+
+    args = argparse.Namespace(growth=str(growth), runs=str(tmp_path / "runs"), ways=1,
+                              offsets=[], always=[])
+    record = scan.run_scan(args, {"rho": 1.4, "seed": 1})
+    assert record["bracket"] == ["0.846", "0.847"]
+    assert all(r["jammed"] == (float(r["phi"]) >= 0.847) for r in record["runs"])
