@@ -92,6 +92,35 @@ def test_hot_start_velocities_follow_the_seed(hot_gas, tmp_path):
     assert f"seed {GAS['seed'] + 104729}" in log_value(hot_gas, "HOT START")
 
 
+def _redrawn(first, seed):
+    """The hot start's draw repeated in a LAMMPS of its own on the inserted disks of
+    ``first`` (positions, radii, masses): velocities by id."""
+    from builders import frame_into_lammps
+    from tests.tools.lammps_session import open_lammps
+
+    lmp = open_lammps()
+    try:
+        frame_into_lammps(lmp, first, velocities=False)
+        lmp.command(f"velocity all create {T_HOT!r} {seed} dist gaussian mom yes rot no loop geom")
+        order = np.argsort(lmp.numpy.extract_atom("id"))
+        return np.array(lmp.numpy.extract_atom("v"))[order, :2]
+    finally:
+        lmp.close()
+
+
+def test_the_hot_start_draws_its_velocities_with_the_insertion_seed(hot_gas):
+    """The step-0 velocities are the draw of SEED + 104729 at the inserted positions (loop
+    geom: a particle's velocity follows from the seed and its position), and another seed
+    gives others at the same positions."""
+    first = frames(hot_gas / "dump.grow.lammpstrj")[0]
+    assert first.step == 0
+    same = _redrawn(first, GAS["seed"] + 104729)
+    assert same == pytest.approx(first.vel, rel=1e-12, abs=1e-14)
+    other = _redrawn(first, GAS["seed"] + 104730)
+    # independent draws: the correlation of the components is ~ 1/sqrt(2 N) = 0.04
+    assert abs(np.corrcoef(other.ravel(), first.vel.ravel())[0, 1]) < 0.3
+
+
 #: A hot gas at PHI0 = 0.4 equilibrated for 2 t_u (about ten collisions per disk at this
 #: temperature) before a short growth.
 EQUIL = {**GAS, "N": 128, "T_start": T_HOT, "t_equil": 2.0, "grow_dump": 0}
