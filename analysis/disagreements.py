@@ -407,7 +407,7 @@ def rows(tables: Path, findings: dict | None) -> list[dict]:
         if flagged and quantity == "mu" and findings and findings.get("conventions"):
             m = findings["conventions"]["mu"]
             close = [n for n, fit in m.items() if "exponent" in fit and
-                     abs(fit["exponent"] - float(r["paper"])) <= 2 * fit["exponent_err"]]
+                     abs(fit["exponent"] - float(r["paper"])) <= findings["significant"] * fit["exponent_err"]]
             row["cause"] += ("  Conventions on the protocol study's literal runs: "
                              + "; ".join(f"{n} {fit['exponent']:.3f} ± {fit['exponent_err']:.3f}"
                                          for n, fit in m.items() if "exponent" in fit))

@@ -209,3 +209,48 @@ def test_a_campaign_too_small_for_a_fit_is_not_measured(tmp_path):
     assert got["B_delta"]["status"] == "not measured" and got["B_delta"]["ours"] == "-"
     assert got["zeta"]["status"] == "not measured"
     assert got["phi_c"]["status"] == "not explained"
+
+
+def _tables(folder, mu, b_delta, err=0.02):
+    """Table 1 (B_delta at rho = 1.4) and Table 2 (mu) of ``mu`` and ``b_delta`` +- ``err``
+    against the paper's 1.006 and 0.25, flagged by analysis.compare."""
+    from analysis.compare import comparison, write_table
+
+    write_table(folder, "table1", [{"rho": 1.4, "quantity": "B_delta"} | comparison(b_delta, err, 0.25)],
+                "", ["rho", "quantity"])
+    write_table(folder, "table2", [{"quantity": "mu"} | comparison(mu, err, 1.006)], "", ["quantity"])
+    return folder
+
+
+@pytest.mark.parametrize("errors, flagged", [(2.5, True), (-2.5, True), (1.9, False), (-1.9, False)])
+def test_a_value_beyond_two_errors_is_flagged_and_within_is_not(tmp_path, errors, flagged):
+    """Two errors, on both sides: 2.5 errors from the paper is a disagreement, 1.9 is not."""
+    from analysis.compare import comparison
+
+    c = comparison(1.006 + errors * 0.02, 0.02, 1.006)
+    assert c["flag"] is flagged and c["n_sigma"] == pytest.approx(errors)
+    table = {r["quantity"]: r for r in dis.rows(_tables(tmp_path, 1.006 + errors * 0.02,
+                                                        0.25 + errors * 0.02), None)}
+    status = "not explained" if flagged else "agrees"
+    assert table["mu"]["status"] == status and table["B_delta"]["status"] == status
+
+
+@pytest.mark.parametrize("errors, explained", [(2.5, False), (-2.5, False), (1.9, True), (-1.9, True)])
+def test_a_convention_explains_mu_only_within_two_of_its_errors(tmp_path, errors, explained):
+    """Ours 0.74 +- 0.02 against the paper's 1.006 (13 errors): a convention whose mu is 2.5
+    of its errors (0.01) from 1.006 explains nothing, one 1.9 errors away does."""
+    f = _findings(0.8440) | {"conventions": {"mu": {
+        "default": {"exponent": 0.74, "exponent_err": 0.01},
+        "another": {"exponent": 1.006 + errors * 0.01, "exponent_err": 0.01}}}}
+    row = {r["quantity"]: r for r in dis.rows(_tables(tmp_path, 0.74, 0.25), f)}["mu"]
+    assert row["status"] == ("explained" if explained else "not explained")
+    assert ("Within 2 errors of 1.006: another." in row["cause"]) is explained
+
+
+@pytest.mark.parametrize("errors, agree", [(2.5, False), (-2.5, False), (1.9, True), (-1.9, True)])
+def test_the_findings_cells_agree_within_their_two_errors(errors, agree):
+    """A mixture's cell and an amplitude at the paper's exponents: within the findings' two
+    errors (significant = 2), on both sides."""
+    assert dis._agrees((1.0 + errors * 0.1, 0.1, 1.0), 2.0) is agree
+    f = _findings(0.847454 + errors * 0.0004)
+    assert dis._mixtures_hold(f) is agree
