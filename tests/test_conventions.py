@@ -23,14 +23,26 @@ def _packings(mu=1.0, b=0.25, half=1.25e-4, seeds=(1, 2, 3, 4, 5, 6), rng=None):
 
 
 def test_floating_phi_c_within_its_bracket_recovers_mu():
-    per_rho, brackets = _packings()
-    fits = mu_conventions(per_rho, brackets)
-    # exact power laws about the true phi_c: the midpoint fit is off by the runs nearest
-    # phi_c; the floated fit finds the true phi_c on its grid (1/20 of a bracket)
-    assert abs(fits["default"]["exponent"] - 1) > 0.02
-    assert fits["phi_c floated"]["exponent"] == pytest.approx(1.0, abs=0.015)
-    # above 4 half-widths the midpoint's error matters less
-    assert abs(fits["delta phi floor"]["exponent"] - 1) < abs(fits["default"]["exponent"] - 1)
+    """Over 20 draws of the true phi_c (uniform in each bracket): the midpoint fit is off by
+    the runs nearest phi_c; the floated fit lowers the rms of every draw (its descent starts
+    at the midpoints) and the error of mu on average; the floor above 4 half-widths more.
+    One draw decides nothing: the midpoint's error is within 0.01 in 1 draw of 5, and the
+    floated fit (a coordinate descent on a grid of 1/20 of a bracket) is the worse one in 1 of
+    6.  The bounds are those of the means of 20 draws: over 200 draws |mu - 1| averaged
+    0.054 (default), 0.027 (floated), 0.007 (floor); resampled 20 at a time, the mean of the
+    default stays above 0.0275, the floated/default ratio of the means below 1 and the
+    floor/default ratio below 0.25, each but once in 1e3 to 1e4."""
+    errors = {"default": [], "phi_c floated": [], "delta phi floor": []}
+    for draw in range(20):
+        per_rho, brackets = _packings(rng=np.random.default_rng(draw))
+        fits = mu_conventions(per_rho, brackets)
+        assert fits["phi_c floated"]["rms"] <= fits["default"]["rms"]
+        for name, e in errors.items():
+            e.append(abs(fits[name]["exponent"] - 1))
+    mean = {name: float(np.mean(e)) for name, e in errors.items()}
+    assert mean["default"] > 0.02
+    assert mean["phi_c floated"] < mean["default"]
+    assert mean["delta phi floor"] < 0.5 * mean["default"]
     # the relaxed-only fit drops the runs cut at TMAX
     cut = {"1.4": [r | {"stop_reason": "tmax"} if r["dphi"] < 1e-3 else r
                    for r in per_rho["1.4"]]}

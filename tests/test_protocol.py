@@ -121,8 +121,8 @@ def test_the_hot_start_draws_its_velocities_with_the_insertion_seed(hot_gas):
     assert abs(np.corrcoef(other.ravel(), first.vel.ravel())[0, 1]) < 0.3
 
 
-#: A hot gas at PHI0 = 0.4 equilibrated for 2 t_u (about ten collisions per disk at this
-#: temperature) before a short growth.
+#: A hot gas at PHI0 = 0.4 equilibrated for 2 t_u (about one collision per disk at this
+#: temperature, see E_RTOL) before a short growth.
 EQUIL = {**GAS, "N": 128, "T_start": T_HOT, "t_equil": 2.0, "grow_dump": 0}
 
 
@@ -130,20 +130,48 @@ def _equilibrated_k(run_dir):
     return float(log_value(run_dir, "EQUILIBRATION").split("K = ")[1])
 
 
+def _equilibrated_energy(run_dir):
+    """(K, U) at the end of the equilibration, from the growth's first frame (its step 0):
+    K = sum m v^2 / 2 and U = sum k_n delta^2 / 2 over every overlapping pair (minimum
+    image), by hand; K is the one the log printed."""
+    f = frames(run_dir / "dump.grow.lammpstrj")[0]
+    kn = json.loads((run_dir / "run.json").read_text())["params"]["kn"]
+    d = f.pos[:, None, :] - f.pos[None, :, :]
+    d -= f.box * np.round(d / f.box)
+    overlap = f.radius[:, None] + f.radius[None, :] - np.sqrt((d ** 2).sum(-1))
+    delta = overlap[np.triu_indices(f.n, 1)]
+    k, u = kinetic(f), 0.5 * kn * float(np.sum(delta[delta > 0] ** 2))
+    assert f.step == 0 and k == pytest.approx(_equilibrated_k(run_dir), rel=1e-9)
+    return k, u
+
+
+#: The equilibration's energy balance, E = K + U against K0 (E0 = K0: no overlap at
+#: insertion).  K alone is not conserved: the contacts of the moment hold part of it as U.
+#: A 2D gas at phi0 = 0.4 and T = 0.05 collides ~0.6 times per disk and t_u (2 n sigma
+#: sqrt(pi T / m) g(sigma), n = 0.35, g = 1.9): ~80 collisions in 2 t_u, each lasting
+#: t_c = pi sqrt(m_red / k_n) = 3.5e-3 t_u, so a contact is open ~15 % of the time (3 of
+#: seeds 1-20 end with one) and then holds up to its impact energy, ~T = 0.8 % of K0 = 127 T
+#: (K alone: -0.7 % at seed 3).  E is conserved up to velocity Verlet's error, at most
+#: ~(omega dt)^2 T = (pi/50)^2 T = 4e-3 T per collision, of random sign: sqrt(80) 4e-3 T =
+#: 3e-4 K0 (measured for seeds 1-20: rms 6e-5 K0, largest 1.5e-4 K0).  The tolerance:
+E_RTOL = 1e-3
+
+
 def test_elastic_equilibration_conserves_the_gas_energy_and_damping_dissipates_it(tmp_path):
     k0 = 0.5 * 2 * (EQUIL["N"] - 1) * T_HOT
-    run_simulation(tmp_path / "elastic", {**EQUIL, "grow_damping": 0.0}, quiet=True)
-    run_simulation(tmp_path / "damped", {**EQUIL, "grow_damping": 1.0}, quiet=True)
-    run_simulation(tmp_path / "strong", {**EQUIL, "grow_damping": 10.0}, quiet=True)
-    elastic, damped, strong = (_equilibrated_k(tmp_path / name)
-                               for name in ("elastic", "damped", "strong"))
-    # elastic contacts: K is conserved up to the elastic energy of the contacts of the moment
-    # (a few of 128 disks, each overlap ~ v t_c ~ 1e-3: U/K < 1e-3)
-    assert elastic == pytest.approx(k0, rel=2e-3)
-    # eta_n = 1 (e_n ~ 0.99): each collision loses ~ 1 - e_n^2 ~ 2 % of its normal energy
-    assert damped < 0.995 * k0
+    base = {**EQUIL, "grow_dump": 10 ** 8}  # the growth's first frame: the equilibrated gas
+    energy = {}
+    for name, damping in (("elastic", 0.0), ("damped", 1.0), ("strong", 10.0)):
+        run_simulation(tmp_path / name, {**base, "grow_damping": damping}, quiet=True)
+        energy[name] = sum(_equilibrated_energy(tmp_path / name))
+    # elastic contacts: E = K + U conserved (see E_RTOL)
+    assert energy["elastic"] == pytest.approx(k0, rel=E_RTOL)
+    # eta_n = 1 (e_n ~ 0.99): each of the ~80 collisions loses ~ 1 - e_n^2 ~ 2 % of its
+    # normal energy ~T: 1.6 T = 1.3 % of K0 (measured 1.1 ... 1.7 %, seeds 1-20), its number
+    # known to sqrt(80) ~ 11 % (0.14 % of K0): beyond 5 E_RTOL = 0.5 % by 5 of those
+    assert energy["damped"] < (1 - 5 * E_RTOL) * k0
     # ten times the damping dissipates more
-    assert strong < damped
+    assert energy["strong"] < energy["damped"]
 
 
 def test_equilibration_delays_the_growth_but_not_its_law(tmp_path):
