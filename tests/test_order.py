@@ -121,20 +121,23 @@ def test_square_lattice_has_four_neighbours_and_no_hexatic_order():
 
 
 def test_edge_weighting_makes_psi6_continuous():
-    # a 1e-7 perturbation breaks the degeneracy: every square splits along one diagonal,
-    # the two diagonal neighbours share an edge of length ~1e-7 and contribute exp(6 i pi/4)
-    # = -i or exp(6 i 3pi/4) = +i.  With weights = edge lengths psi_6 stays O(1e-7); counting
-    # every neighbour the same it jumps to |n_+ - n_-| / (4 + n_+ + n_-) for a disk with n_+
-    # (n_-) diagonal neighbours at +i (-i): 0 or 1/7 ... 1/2.
+    # a perturbation of sd s breaks the degeneracy: every square splits along one diagonal,
+    # the two diagonal neighbours share an edge of length ~s and contribute exp(6 i pi/4)
+    # = -i or exp(6 i 3pi/4) = +i.  With weights = edge lengths psi_6 stays O(s) (largest
+    # over 300 draws: 16 s); counting every neighbour the same it jumps to |n_+ - n_-| /
+    # (4 + n_+ + n_-) for a disk with n_+ (n_-) diagonal neighbours at +i (-i): 0 or 1/7 ...
+    # 1/2.  s = 3e-4: a smaller s leaves some square unsplit within qhull's precision (at
+    # s = 1e-7 in 16 draws of 100, 1e-6 in 2, 1e-4 in none of 300: the chance falls as 1/s).
+    s = 3e-4
     pos, box = square()
     rng = np.random.default_rng(3)
-    perturbed = wrap(pos + rng.normal(0.0, 1e-7, pos.shape), box)
+    perturbed = wrap(pos + rng.normal(0.0, s, pos.shape), box)
     nb = voronoi_neighbours(perturbed, box)
     assert nb.counts().mean() == pytest.approx(6.0, abs=1e-12)  # general position again
-    assert np.abs(psi6(perturbed, box, weighted=True)).max() < 1e-5
+    assert np.abs(psi6(perturbed, box, weighted=True)).max() < 50 * s
     unweighted = np.abs(psi6(perturbed, box, weighted=False))
     assert unweighted.max() > 0.19
-    assert np.all((unweighted < 1e-5) | (unweighted > 1 / 7 - 1e-5))
+    assert np.all((unweighted < 50 * s) | (unweighted > 1 / 7 - 50 * s))
 
 
 # ---------------------------------------------------------------- random points

@@ -38,8 +38,16 @@ def test_uncorrelated_configuration_in_3d_has_g_equal_one():
     radius = np.where(np.arange(n) < n // 2, 0.5, 0.3)
     xi, g = scaled_rdf(pos, radius, box, bin_width=0.1, xi_max=2.0)
     sel = xi > 0.8
-    assert np.mean(g[sel]) == pytest.approx(1.0, abs=0.01)
-    assert np.all(np.abs(g[sel] - 1.0) < 0.1)
+    # the ideal-gas pair count of each bin by hand: pairs of radius sum s at distance
+    # xi s, 3000 disks of each radius (0.5 + 0.5, 0.3 + 0.3 within a species, 0.8 across);
+    # uniform points on a torus: the counts are Poisson, g of a bin has the error
+    # 1/sqrt(count), and their mean sqrt(sum 1/count)/bins (0.0057; measured 0.0053)
+    edges = np.arange(0.0, 2.05, 0.1)
+    h = n // 2
+    count = sum(m * 4 * np.pi / 3 * s ** 3 * (edges[1:] ** 3 - edges[:-1] ** 3) / np.prod(box)
+                for s, m in ((1.0, h * (h - 1) / 2), (0.6, h * (h - 1) / 2), (0.8, h * h)))[sel]
+    assert np.mean(g[sel]) == pytest.approx(1.0, abs=5 * np.sqrt(np.sum(1 / count)) / sel.sum())
+    assert np.all(np.abs(g[sel] - 1.0) < 5 / np.sqrt(count))
 
 
 def test_resolved_bin_follows_the_overlap_and_uncovers_the_peak():
