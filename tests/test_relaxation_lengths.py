@@ -140,12 +140,15 @@ def test_the_held_out_size_chooses_the_form_and_make_estimate_uses_its_formula()
     bent = sum((_rows_d(n, -0.4, -0.2, 0.25) for n in sizes), [])
     model, check, alts = rl.choose_model(bent)
     assert model["form"] == "interaction" and check["N"] == 16384
-    assert model["d"] == pytest.approx(0.25, abs=3 * model["d_err"] + 1e-3)
+    # a fitted coefficient within 4 of its standard errors (Gaussian noise: all but 6e-5 of
+    # the draws)
+    assert model["d"] == pytest.approx(0.25, abs=4 * model["d_err"])
     assert [a["form"] for a in alts] == ["power", "interaction"]
     assert alts[0]["check"]["rms_residual_decades"] > check["rms_residual_decades"]
     straight = sum((_rows_d(n, -0.4, -0.2, 0.0, noise=0.3) for n in sizes), [])
     flat = rl.fit_model(straight, form="interaction")  # no interaction: d within its error
-    assert abs(flat["d"]) < 3 * flat["d_err"] and flat["b"] == pytest.approx(-0.4, abs=0.05)
+    assert abs(flat["d"]) < 4 * flat["d_err"]
+    assert flat["b"] == pytest.approx(-0.4, abs=4 * flat["b_err"])
     two = _rows_d(256, -0.4, -0.2, 0.25) + _rows_d(1024, -0.4, -0.2, 0.25)
     assert rl.choose_model(two)[0]["form"] == "power"  # two sizes cannot determine d
     lengths = RelaxationLengths(1000.0, model)

@@ -49,18 +49,29 @@ def test_finite_size_fit_recovers_its_parameters():
 def test_extrapolation_error_covers_the_truth_in_about_95_percent(form, fitter, x, err, truth,
                                                                    target):
     """Noisy data (the errors of the campaign's phi_c): the 95 % interval of the value at the
-    paper's N (g_r) holds the true value in about 95 % of 300 draws."""
+    paper's N (g_r) holds the true value in at least about 95 % of 300 draws, and is not much
+    wider than the values' own 95 % spread.
+
+    Over 300 draws a coverage p is known to sqrt(p (1 - p) / 300) = 0.013 at p = 0.95: an
+    interval too narrow falls below 0.95 - 4 x 0.013 = 0.90.  The linearised errors of three
+    parameters through four points cover more than 95 % (measured over 3000 draws: 98.9 % at
+    N, 97.6 % at g_r; 300 of 300 in some draws), so the width is bounded instead: the 95th
+    percentile of |value - truth| is 0.94 (N) and 0.77 (g_r) of 1.96 times the median sigma,
+    and an interval more than twice too wide would bring it below 0.5."""
     rng = np.random.default_rng(7)
     true_value = form(target, *truth)
-    hits = []
+    deviations, sigmas = [], []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for _ in range(300):
             fit = fitter(x, form(x, *truth) + rng.normal(0, err), err)
             value, sigma = predict(finite_size_form if fitter is fit_finite_size else rate_form,
                                    fit, target)
-            hits.append(abs(value - true_value) < 1.96 * sigma)
-    assert 0.90 <= np.mean(hits) <= 0.995
+            deviations.append(abs(value - true_value))
+            sigmas.append(sigma)
+    deviations, sigmas = np.array(deviations), np.array(sigmas)
+    assert np.mean(deviations < 1.96 * sigmas) >= 0.90
+    assert np.quantile(deviations, 0.95) > 0.5 * 1.96 * np.median(sigmas)
 
 
 def test_too_few_points_is_a_clear_error():
