@@ -35,6 +35,7 @@ from scipy import stats  # noqa: E402
 from workflow import sizes  # noqa: E402
 from workflow.files import write_atomic  # noqa: E402
 
+from .compare import FLAG_SIGMAS  # noqa: E402
 from .scaling import pooled_scatter_errors  # noqa: E402
 from .scaling_report import _packings  # noqa: E402
 from .table1 import our_values  # noqa: E402
@@ -216,10 +217,10 @@ def _verdict(test: dict) -> list[str]:
             lines.append(f"* **{dist} against bidisperse at the same R**: no size ratio to "
                          "compare, so no verdict." + skipped)
             continue
-        shift = abs(t["mean_delta"]) > 2 * t["mean_delta_err"]
+        shift = abs(t["mean_delta"]) > FLAG_SIGMAS * t["mean_delta_err"]
         consistent = t["p"] >= 0.05 and not shift
         apart = [f"rho = {rho:g} ({d:+.4f} ± {e:.4f})" for rho, d, e in t["deltas"]
-                 if abs(d) > 2 * e]
+                 if abs(d) > FLAG_SIGMAS * e]
         lines.append(
             f"* **{dist} against bidisperse at the same R**: chi^2 = {t['chi2']:.1f} for "
             f"{t['dof']} size ratios (p = {t['p']:.2g}); weighted mean difference "
@@ -227,7 +228,7 @@ def _verdict(test: dict) -> list[str]:
             + ("Consistent with R alone deciding phi_c at this size and rate."
                if consistent else
                "R alone does **not** decide phi_c: the distributions differ beyond their "
-               "errors" + (f" ({'; '.join(apart)} more than 2 errors apart)" if apart else
+               "errors" + (f" ({'; '.join(apart)} more than {FLAG_SIGMAS:g} errors apart)" if apart else
                            " (a common shift)") + ".") + skipped)
     return lines
 

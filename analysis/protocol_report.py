@@ -36,6 +36,7 @@ from workflow.files import write_atomic  # noqa: E402
 from workflow.params import PARAMS  # noqa: E402
 
 from . import conventions  # noqa: E402
+from .compare import FLAG_SIGMAS  # noqa: E402
 from .beyond_report import order_of, results_of  # noqa: E402
 from .reproduction import paper_exponents, reference_table  # noqa: E402
 from .scaling_report import PAPER_GR  # noqa: E402
@@ -44,8 +45,9 @@ from .table1 import COLUMNS, our_values  # noqa: E402
 __all__ = ["applies", "protocol_rows", "mixture_rows", "evidence_summary", "sections",
            "SIGNIFICANT"]
 
-#: A difference is significant beyond this many combined standard errors.
-SIGNIFICANT = 2.0
+#: A difference is significant beyond this many combined standard errors: the comparisons'
+#: (analysis.compare.FLAG_SIGMAS), recorded in the findings as ``significant``.
+SIGNIFICANT = FLAG_SIGMAS
 #: Largest difference of R between a mixture and the Table 1 row it is compared with (the
 #: size ratios (1 + R)/(1 - R) are rounded to three decimals: R within 3e-4 of the row's).
 R_MATCH = 0.01
@@ -394,7 +396,7 @@ def control_verdict(controls, pairs) -> list[str]:
                      f"{a['gr']:g} gives {a['phi_c']:.4f} ± {a['phi_c_err']:.4f}, T = {b['T']:g} at "
                      f"g_r = {b['gr']:g} gives {b['phi_c']:.4f} ± {b['phi_c_err']:.4f}: difference "
                      f"{p['diff']:+.4f} ± {p['err']:.4f}, "
-                     + ("the same within 2 errors: the growth is the hard-disk one."
+                     + (f"the same within {SIGNIFICANT:g} errors: the growth is the hard-disk one."
                         if p["same"] else "different: the scaling does not hold here."))
     if not pairs:
         lines.append("* No two hot elastic growths share a control parameter: the scaling is "
@@ -408,14 +410,14 @@ def control_verdict(controls, pairs) -> list[str]:
     reach = [c for c in hard if abs(c["phi_c"] - paper) <= SIGNIFICANT * c["phi_c_err"]]
     if reach:
         lo, hi = min(c["control"] for c in reach), max(c["control"] for c in reach)
-        lines.append(f"* The paper's phi_c ({paper:.6f}) within 2 errors at control parameters "
+        lines.append(f"* The paper's phi_c ({paper:.6f}) within {SIGNIFICANT:g} errors at control parameters "
                      f"{lo:.3g} … {hi:.3g} (of {hard[0]['control']:.3g} … "
                      f"{hard[-1]['control']:.3g} measured): at the paper's g_r = "
                      f"{PAPER_GR:g}, a gas temperature T = (g_r / control)^2 = "
                      f"{(PAPER_GR / hi) ** 2:.2g} … {(PAPER_GR / lo) ** 2:.2g} (m_u l_u^2/t_u^2), "
                      "a value the paper does not state.")
     else:
-        lines.append(f"* No hot elastic growth gives the paper's phi_c within 2 errors.")
+        lines.append(f"* No hot elastic growth gives the paper's phi_c within {SIGNIFICANT:g} errors.")
     slow = controls[0]
     lines.append(f"* The smallest control parameter measured, {slow['control']:.3g} (T = "
                  f"{slow['T']:g}, g_r = {slow['gr']:g}; collision overlap about "

@@ -29,7 +29,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from .compare import fmt_pm  # noqa: E402
+from .compare import FLAG_SIGMAS, fmt_pm  # noqa: E402
 from .physics import disc_mass, restitution  # noqa: E402
 from .reproduction import paper_exponents, reference_table  # noqa: E402
 from .scaling import (OMEGA_LITERATURE, fit_finite_size, fit_rate, fit_rate_log,  # noqa: E402
@@ -216,9 +216,9 @@ def _change(small, large, paper) -> tuple[str, str, float]:
         return "none", "no value", math.nan
     err = math.hypot(e0 if math.isfinite(e0) else 0.0, e1 if math.isfinite(e1) else 0.0)
     change = v1 - v0
-    reach = abs(change) + 2 * err
-    if abs(change) <= 2 * err:
-        return "flat", f"{change:+.3g} (within 2 errors, {err:.2g})", reach
+    reach = abs(change) + FLAG_SIGMAS * err
+    if abs(change) <= FLAG_SIGMAS * err:
+        return "flat", f"{change:+.3g} (within {FLAG_SIGMAS:g} errors, {err:.2g})", reach
     kind = "toward" if abs(v1 - paper) < abs(v0 - paper) else "away"
     text = f"{change:+.3g} ({abs(change) / err:.1f} errors, " + \
         ("toward the paper" if kind == "toward" else "away from the paper")
@@ -241,11 +241,11 @@ def literature_lines(fits_by_rho) -> list[str]:
             continue
         lo, hi = float(found["phi_J"]["value"]), float(found["phi_J_max"]["value"])
         value, err = fit.values["phi_inf"], fit.errors["phi_inf"]
-        where = ("inside" if lo - 2 * err <= value <= hi + 2 * err else
+        where = ("inside" if lo - FLAG_SIGMAS * err <= value <= hi + FLAG_SIGMAS * err else
                  "below" if value < lo else "above")
         out.append(f"rho = {rho}: phi_inf = {fmt_pm(value, err)} is {where} the literature's "
                    f"large-system range phi_J = {lo:g} (fast protocols) to {hi:g} (slowest "
-                   f"amorphous packings) within 2 errors "
+                   f"amorphous packings) within {FLAG_SIGMAS:g} errors "
                    f"({found['phi_J']['reference'].split(', Phys.')[0]}).")
     return out
 
@@ -263,8 +263,8 @@ def _verdict(base, paper, size, rate, far=()) -> str:
     if not (math.isfinite(value) and math.isfinite(paper)):
         return "cannot tell (no value)"
     gap = abs(value - paper)
-    if gap <= 2 * (err if math.isfinite(err) else 0.0):
-        return "agrees at the base point (within 2 errors)"
+    if gap <= FLAG_SIGMAS * (err if math.isfinite(err) else 0.0):
+        return f"agrees at the base point (within {FLAG_SIGMAS:g} errors)"
     along = _along_span(gap, size, rate)
     clauses = [_extrapolation_clause(value, paper, extrapolation)
                for extrapolation in far or () if all(map(math.isfinite, extrapolation[0]))]
@@ -281,14 +281,14 @@ def _extrapolation_clause(value, paper, extrapolation) -> str:
     (v, e), how, settings = extrapolation
     plural = " and " in settings
     left, shift = abs(v - paper), v - value
-    if left > 2 * e:
+    if left > FLAG_SIGMAS * e:
         side = "below" if v < paper else "above"
         return (f"{settings} do{'' if plural else 'es'} not explain it (extrapolated to {how}: "
                 f"{fmt_pm(v, e)}, {left:.3g} = {left / e:.0f} errors {side} the paper)")
-    if abs(shift) > 2 * e:
+    if abs(shift) > FLAG_SIGMAS * e:
         return (f"{settings} explain{'' if plural else 's'} it (extrapolated to {how}: "
-                f"{fmt_pm(v, e)}, within 2 errors of the paper)")
-    return (f"{settings}: cannot tell (extrapolated to {how}: {fmt_pm(v, e)}, within 2 errors "
+                f"{fmt_pm(v, e)}, within {FLAG_SIGMAS:g} errors of the paper)")
+    return (f"{settings}: cannot tell (extrapolated to {how}: {fmt_pm(v, e)}, within {FLAG_SIGMAS:g} errors "
             f"of the paper only because its error is as large as the gap; it moved by "
             f"{shift:+.3g} from the base value)")
 
@@ -313,7 +313,7 @@ def _along_span(gap, size, rate) -> str:
     if gap > reach:
         return (f"neither at this span: {names} {verb} it by at most {reach:.3g}, the gap to "
                 f"the paper is {gap:.3g}")
-    return (f"cannot tell at this span ({names} {verb} it by less than 2 errors, at most "
+    return (f"cannot tell at this span ({names} {verb} it by less than {FLAG_SIGMAS:g} errors, at most "
             f"{reach:.3g}, against a gap of {gap:.3g})")
 
 
@@ -383,12 +383,12 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
             "errors), its extrapolation to the paper's N = 32768 and g_r = 1e-4 where a form "
             "is fitted (phi_c only: no form is fitted to the other quantities), the paper's "
             "value, and the verdict.  Each extrapolation (size alone, rate alone, both) "
-            "gives a clause: its settings do not explain the gap if it is more than 2 of its "
-            "errors from the paper; they do if it is within 2 errors and moved significantly "
+            f"gives a clause: its settings do not explain the gap if it is more than {FLAG_SIGMAS:g} of its "
+            f"errors from the paper; they do if it is within {FLAG_SIGMAS:g} errors and moved significantly "
             "from the base value; otherwise it cannot tell.  Then the changes along the spans "
             "alone: which change moves it toward the "
             "paper (and how much of the gap it closes), or neither (a change away from it, or "
-            "changes within their errors whose largest possible size, |change| + 2 errors, is "
+            f"changes within their errors whose largest possible size, |change| + {FLAG_SIGMAS:g} errors, is "
             "smaller than the gap), or 'cannot tell' when that bound reaches the paper.", ""] \
         + lines + ["", "A_p/k_n is not like for like: ours is of order 2 as a contact network "
                    "of z ≈ 4 implies, the paper's about 40 times smaller, a normalisation of "
@@ -421,8 +421,8 @@ def extreme_value_lines(items, rhos) -> list[str]:
         cov = np.linalg.inv(design.T @ (design * w[:, None]))
         slope = (cov @ design.T @ (w * np.asarray(ys)))[1]
         err = math.sqrt(cov[1, 1])
-        seen = "growth seen" if slope > 2 * err else (
-            "decrease seen" if slope < -2 * err else "no significant change")
+        seen = "growth seen" if slope > FLAG_SIGMAS * err else (
+            "decrease seen" if slope < -FLAG_SIGMAS * err else "no significant change")
         out.append(f"* rho = {rho}: s = {fmt_pm(slope, err)} per unit ln N: {seen}")
     return out
 

@@ -1,6 +1,8 @@
 """The same-R test of the beyond report: distributions compared only at matching R."""
 import math
 
+import pytest
+
 from analysis.beyond_report import R_MATCH, _verdict, same_R_test
 
 
@@ -111,3 +113,15 @@ def test_crystallised_size_ratios_are_not_compared_and_a_common_shift_is_a_diffe
     rows[-1]["phi_c"] = 0.845
     line = _verdict(same_R_test(rows))[0]
     assert "rho = 2.4 (-0.0050 ± 0.0010) more than 2 errors apart" in line
+
+
+@pytest.mark.parametrize("errors", [2.5, -2.5, 1.9, -1.9])
+def test_a_distribution_differs_from_bidisperse_beyond_two_errors(errors):
+    """A common shift and one size ratio's difference 2.5 errors from 0: R alone does not
+    decide phi_c; 1.9 errors: consistent (chi^2's p = 0.9 says nothing either way)."""
+    test = {"uniform": {"mismatched": [], "dof": 3, "chi2": 1.0, "p": 0.9,
+                        "mean_delta": errors * 0.001, "mean_delta_err": 0.001,
+                        "deltas": [(1.4, errors * 0.002, 0.002)]}}
+    line = _verdict(test)[0]
+    assert ("does **not** decide" in line) is (abs(errors) > 2)
+    assert ("rho = 1.4" in line and "more than 2 errors apart" in line) is (abs(errors) > 2)

@@ -193,3 +193,15 @@ def test_a_protocol_other_than_the_literal_one_at_the_mixtures(tmp_path):
     assert [r["columns"]["phi_c"][0] for r in hot] == [0.8530]
     assert hot[0]["label"].startswith("hot") and not literal[0]["label"].startswith("hot")
     assert "0 of 1 size ratios within 2 errors" in "\n".join(pr.mixture_verdict(hot))
+
+
+@pytest.mark.parametrize("errors", [2.5, -2.5, 1.9, -1.9])
+def test_a_rate_dependence_grows_or_shrinks_beyond_two_errors(errors):
+    """The rises at the smallest and the largest R, 0.0006 and 0.0008 errors (combined
+    0.001), 2.5 errors apart: grows (or shrinks); 1.9: neither."""
+    from analysis.protocol_report import rate_growth
+
+    g = rate_growth([{"R": 0.1, "change": 0.002 + errors * 0.001, "change_err": 0.0006},
+                     {"R": 0.2, "change": 0.002, "change_err": 0.0008}])
+    assert g["diff"] == pytest.approx(errors * 0.001) and g["err"] == pytest.approx(0.001)
+    assert g["grows"] is (errors > 2) and g["shrinks"] is (errors < -2)

@@ -288,3 +288,25 @@ def test_rate_slice_without_a_resolved_exponent_extrapolates_to_first_order(tmp_
     assert set(chosen["1.4"][0].values) == {"phi_1", "s"}
     truth = 0.840 - 0.001 * np.log(1e-4)
     assert abs(at["1.4"][0] - truth) < 3 * at["1.4"][1] + 2e-4
+
+
+@pytest.mark.parametrize("errors", [2.5, -2.5, 1.9, -1.9])
+def test_the_scaling_verdicts_take_two_errors_on_both_sides(errors):
+    """A change, a gap at the base point and an extrapolation's distance to the paper: 2.5
+    errors apart is significant, 1.9 is not (errors 0.006 and 0.008 combine to 0.01)."""
+    from analysis.scaling_report import _change, _extrapolation_clause, _verdict
+
+    beyond = abs(errors) > 2
+    kind, _, reach = _change((1.0, 0.006), (1.0 + errors * 0.01, 0.008), 0.5)
+    assert (kind != "flat") is beyond
+    assert reach == pytest.approx(abs(errors) * 0.01 + 2 * 0.01)
+    none = ("none", "no value", float("nan"))
+    agrees = _verdict((1.0 + errors * 0.01, 0.01), 1.0, none, none).startswith("agrees")
+    assert agrees is not beyond
+    # an extrapolation 2.5 of its errors from the paper does not explain the gap, 1.9 does
+    # (it moved 30 errors from the base value 1.3)
+    clause = _extrapolation_clause(1.3, 1.0, ((1.0 + errors * 0.01, 0.01), "N", "size"))
+    assert ("does not explain" in clause) is beyond and ("explains it" in clause) is not beyond
+    # at the paper, moved 2.5 errors from the base value: explains; moved 1.9: cannot tell
+    clause = _extrapolation_clause(1.0 - errors * 0.01, 1.0, ((1.0, 0.01), "N", "size"))
+    assert ("explains it" in clause) is beyond and ("cannot tell" in clause) is not beyond
