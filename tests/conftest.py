@@ -72,11 +72,13 @@ def pytest_addoption(parser):
                           "by K: a test must hold for any draw (python -m pytest --draw 7 ...)")
 
 
-@pytest.fixture(autouse=True)
-def _any_draw(request, monkeypatch):
-    """With --draw K, every seeded numpy generator draws another sequence (seed + 1000003 K)."""
+@pytest.fixture(autouse=True, scope="session")
+def _any_draw(request):
+    """With --draw K, every seeded numpy generator draws another sequence (seed + 1000003 K),
+    in module and session fixtures too (this one is set up before them)."""
     k = request.config.getoption("--draw")
     if not k:
+        yield
         return
     import numpy as np
 
@@ -86,4 +88,6 @@ def _any_draw(request, monkeypatch):
         return plain(seed if seed is None or not isinstance(seed, (int, np.integer))
                      else int(seed) + 1000003 * k)
 
-    monkeypatch.setattr(np.random, "default_rng", shifted)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(np.random, "default_rng", shifted)
+        yield
