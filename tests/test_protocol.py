@@ -74,12 +74,16 @@ def test_hot_start_is_a_maxwell_gas_of_the_given_temperature(hot_gas):
     # each component sqrt(m/T) v is a standard normal (Maxwell), for both species
     reduced = (np.sqrt(first.mass / T_HOT)[:, None] * first.vel).ravel()
     assert stats.kstest(reduced, "norm").pvalue > 1e-3
-    # and its excess kurtosis 0 (a uniform one: -1.2), within 3 of its standard errors
-    # sqrt(24/n) = 0.22 for n = 512
-    assert abs(stats.kurtosis(reduced)) < 3 * math.sqrt(24 / reduced.size)
+    # and its excess kurtosis 0 (a uniform one: -1.2), within 4 of its standard errors
+    # sqrt(24/n) = 0.22 for n = 512 (all but 6e-5 of the draws; the uniform's is 5.5 away)
+    assert abs(stats.kurtosis(reduced)) < 4 * math.sqrt(24 / reduced.size)
     for species in (1, 2):
+        # each species at T: the mean of m v^2 over its n disks' 2n components is T chi^2(2n)
+        # / (2n), of relative error 1/sqrt(n) (0.09 for n = 128; seeds 1-20: up to 0.16);
+        # within 5 of them
         sel = first.types == species
-        assert np.mean(first.mass[sel, None] * first.vel[sel] ** 2) == pytest.approx(T_HOT, rel=0.2)
+        assert np.mean(first.mass[sel, None] * first.vel[sel] ** 2) == pytest.approx(
+            T_HOT, rel=5 / math.sqrt(sel.sum()))
 
 
 def test_hot_start_velocities_follow_the_seed(hot_gas, tmp_path):
