@@ -377,6 +377,30 @@ def _random_spheres(rng, n=80, phi=0.9, rho=1.4):
 
 
 @pytest.mark.lammps
+def _has_the_rattlers_of_the_test(pos, radius, side) -> bool:
+    """The network the test below needs, by brute force over every pair (minimum image): z
+    above 6 with 3D rattlers among a backbone of more than half, found in 3 passes or more
+    (the last one finding none), some of which the 2D threshold (3 contacts) would keep."""
+    d = pos[:, None, :] - pos[None, :, :]
+    d -= side * np.round(d / side)
+    touching = radius[:, None] + radius[None, :] - np.sqrt((d ** 2).sum(-1)) > 0
+    np.fill_diagonal(touching, False)
+
+    def rattlers(least):
+        keep, passes = np.ones(len(pos), bool), 0
+        while True:
+            passes += 1
+            held = keep & ((touching & keep[None, :]).sum(1) >= least)
+            if np.array_equal(held, keep):
+                return len(pos) - keep.sum(), passes
+            keep = held
+
+    (r4, passes), (r3, _) = rattlers(4), rattlers(3)
+    n = len(pos)
+    return touching.sum() / 2 > 3 * n and touching.sum(1).min() < 4 and passes >= 3 and \
+        0 < r3 < r4 and n - r4 > n // 2
+
+
 def test_random_spheres_against_lammps(tmp_path):
     """Contact numbers (compute contact/atom), the virial pressure (compute pressure NULL
     virial) and the force on every sphere of LAMMPS' pair granular with the template's law,
@@ -387,6 +411,8 @@ def test_random_spheres_against_lammps(tmp_path):
 
     rng = np.random.default_rng(2024)
     pos, radius, side = _random_spheres(rng)
+    while not _has_the_rattlers_of_the_test(pos, radius, side):  # ~1 draw in 5: draw again
+        pos, radius, side = _random_spheres(rng)
     n = len(pos)
     vel = rng.normal(0, 100.0, (n, 3))  # eta_n v_n ~ 1e2 against k_n delta ~ 1e4..1e5
     law = contact_law_commands(KN, ETAN, pair="granular")
