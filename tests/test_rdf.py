@@ -6,6 +6,24 @@ import pytest
 from analysis.rdf import first_peak, scaled_rdf
 
 
+def _ideal_pairs(n, radii, box, width, xi_max=2.0):
+    """The ideal-gas pair count of each bin of xi by hand, n/2 disks (spheres) of each of the
+    two radii: pairs of radius sum s at distance xi s, in the shell of the bin."""
+    dim, h = len(box), n // 2
+    edges = np.arange(0.0, xi_max + 0.5 * width, width)
+    ball = np.pi * edges ** 2 if dim == 2 else 4 * np.pi / 3 * edges ** 3
+    (a, b) = radii
+    pairs = ((2 * a, h * (h - 1) / 2), (2 * b, h * (h - 1) / 2), (a + b, h * h))
+    return sum(m * s ** dim * np.diff(ball) / np.prod(box) for s, m in pairs)
+
+
+def _assert_g_is_one(g, count):
+    """Uniform points on a torus: the pair counts are Poisson, g of a bin has the error
+    1/sqrt(count), their mean sqrt(sum 1/count)/bins; within 5 of them."""
+    assert np.mean(g) == pytest.approx(1.0, abs=5 * np.sqrt(np.sum(1 / count)) / len(count))
+    assert np.all(np.abs(g - 1.0) < 5 / np.sqrt(count))
+
+
 def test_uncorrelated_bidisperse_configuration_has_g_equal_one():
     rng = np.random.default_rng(12345)
     n, box = 4000, np.array([60.0, 60.0])
@@ -13,8 +31,7 @@ def test_uncorrelated_bidisperse_configuration_has_g_equal_one():
     radius = np.where(np.arange(n) < n // 2, 0.5, 0.5 / 1.4)
     xi, g = scaled_rdf(pos, radius, box, bin_width=0.05, xi_max=2.0)
     sel = xi > 0.8  # >= 1000 ideal pairs per bin: relative noise <= 3 %
-    assert np.mean(g[sel]) == pytest.approx(1.0, abs=0.01)
-    assert np.all(np.abs(g[sel] - 1.0) < 0.15)
+    _assert_g_is_one(g[sel], _ideal_pairs(n, (0.5, 0.5 / 1.4), box, 0.05)[sel])
 
 
 def test_first_peak_of_a_lattice_sits_at_contact():
@@ -37,17 +54,8 @@ def test_uncorrelated_configuration_in_3d_has_g_equal_one():
     pos = rng.uniform(0, 1, (n, 3)) * box
     radius = np.where(np.arange(n) < n // 2, 0.5, 0.3)
     xi, g = scaled_rdf(pos, radius, box, bin_width=0.1, xi_max=2.0)
-    sel = xi > 0.8
-    # the ideal-gas pair count of each bin by hand: pairs of radius sum s at distance
-    # xi s, 3000 disks of each radius (0.5 + 0.5, 0.3 + 0.3 within a species, 0.8 across);
-    # uniform points on a torus: the counts are Poisson, g of a bin has the error
-    # 1/sqrt(count), and their mean sqrt(sum 1/count)/bins (0.0057; measured 0.0053)
-    edges = np.arange(0.0, 2.05, 0.1)
-    h = n // 2
-    count = sum(m * 4 * np.pi / 3 * s ** 3 * (edges[1:] ** 3 - edges[:-1] ** 3) / np.prod(box)
-                for s, m in ((1.0, h * (h - 1) / 2), (0.6, h * (h - 1) / 2), (0.8, h * h)))[sel]
-    assert np.mean(g[sel]) == pytest.approx(1.0, abs=5 * np.sqrt(np.sum(1 / count)) / sel.sum())
-    assert np.all(np.abs(g[sel] - 1.0) < 5 / np.sqrt(count))
+    sel = xi > 0.8  # (0.0057 the error of the mean; measured 0.0053 over 20 draws)
+    _assert_g_is_one(g[sel], _ideal_pairs(n, (0.5, 0.3), box, 0.1)[sel])
 
 
 def test_resolved_bin_follows_the_overlap_and_uncovers_the_peak():
