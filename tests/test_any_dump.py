@@ -213,6 +213,7 @@ def _write_dump(path, frames, names):
     path.write_text("\n".join(lines) + "\n")
 
 
+@pytest.mark.filterwarnings("ignore:Guessed all Masses")  # no mass column: the reader's
 def test_without_options_the_last_frame_is_analysed(tmp_path):
     """A gas (step 0) then a packing (step 12000): analysed without options, the packing.
     Triangular lattice of unit spacing, diameter 1.02: each disk touches its 6 nearest
@@ -238,6 +239,7 @@ def test_without_options_the_last_frame_is_analysed(tmp_path):
     assert again["params"]["step"] == 12000 and again["static"]["n_contacts"] == 3 * n
 
 
+@pytest.mark.filterwarnings("ignore:Guessed all Masses")  # no mass column: the reader's
 def test_diameter_and_scaled_columns_are_converted(tmp_path):
     """``xs ys zs`` (fractions of the sides) and ``diameter``: the lattice of diameter 1.02 in
     scaled form has radius 0.51, overlap 0.02 and z = 6 (as a radius, 1.02 would reach the
