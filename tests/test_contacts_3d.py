@@ -376,7 +376,6 @@ def _random_spheres(rng, n=80, phi=0.9, rho=1.4):
     return pos, radius, side
 
 
-@pytest.mark.lammps
 def _has_the_rattlers_of_the_test(pos, radius, side) -> bool:
     """The network the test below needs, by brute force over every pair (minimum image): z
     above 6 with 3D rattlers among a backbone of more than half, found in 3 passes or more
@@ -401,6 +400,7 @@ def _has_the_rattlers_of_the_test(pos, radius, side) -> bool:
         0 < r3 < r4 and n - r4 > n // 2
 
 
+@pytest.mark.lammps
 def test_random_spheres_against_lammps(tmp_path):
     """Contact numbers (compute contact/atom), the virial pressure (compute pressure NULL
     virial) and the force on every sphere of LAMMPS' pair granular with the template's law,
