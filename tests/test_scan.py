@@ -257,11 +257,13 @@ def test_a_run_cut_at_tmax_counts_as_jammed_only_on_evidence(tmp_path, monkeypat
     growth.mkdir()
     (growth / "run.json").write_text('{"params": {}, "status": {}}')  # a finished growth
     (growth / "branches.dat").write_text("".join(f"{k} {k} {p} {p}\n" for k, p in enumerate(phis)))
-    monkeypatch.setattr(scan, "_relax", lambda phi, args, values: paths[phi])
+    monkeypatch.setattr(scan, "_relax",
+                        lambda phi, args, values, restart=None, probe=False: paths[phi])
     import argparse
 
     args = argparse.Namespace(growth=str(growth), runs=str(tmp_path / "runs"), ways=1,
-                              offsets=[], always=[])
+                              offsets=[2], always=[], phi_tol=0.0, dphis=[], step=1e-3)
     record = scan.run_scan(args, {"rho": 1.4, "seed": 1})
     assert record["bracket"] == ["0.846", "0.847"]
-    assert all(r["jammed"] == (float(r["phi"]) >= 0.847) for r in record["runs"])
+    assert all(r["jammed"] == (float(r["phi"]) >= 0.847) for r in record["probes"] + record["runs"])
+    assert record["undecided"] == sorted({"0.845", "0.846"} & {r["phi"] for r in record["probes"]})

@@ -227,8 +227,12 @@ def _verdict(result: Path) -> str:
 
 def _is_jammed(result: Path) -> bool:
     """The verdict of an analysed relaxation as the search uses it: jammed or not (an
-    undecided run is not jammed, and is listed)."""
-    return _verdict(result) == "jammed"
+    undecided run is not jammed, and is listed): :func:`analysis.critical.is_jammed`, the
+    rule of the tables."""
+    from analysis.critical import is_jammed, load_runs
+
+    runs = load_runs([result])
+    return bool(runs) and is_jammed(runs[0])
 
 
 def _failed_growth(args, values: dict) -> dict | None:
@@ -321,7 +325,7 @@ def run_scan(args, values: dict) -> dict:
                 regrown_steps += steps
             result = _relax(phi, args, values, restart=restart, probe=True)
             verdict = _verdict(result)
-            probes[phi] = {"phi": phi, "verdict": verdict, "jammed": verdict == "jammed",
+            probes[phi] = {"phi": phi, "verdict": verdict, "jammed": _is_jammed(result),
                            "regrown": restart is not None, "result": str(result)}
             print(f"[scan {args.growth}] probe phi = {phi}: {verdict}", flush=True)
         return probes[phi]["jammed"]
@@ -344,7 +348,7 @@ def run_scan(args, values: dict) -> dict:
             regrown_steps += steps
         result = _relax(phi, args, values, restart=restart)
         verdict = _verdict(result)
-        runs[phi] = {"phi": phi, "verdict": verdict, "jammed": verdict == "jammed",
+        runs[phi] = {"phi": phi, "verdict": verdict, "jammed": _is_jammed(result),
                      "regrown": restart is not None, "result": str(result)}
         print(f"[scan {args.growth}] statics point phi = {phi}: {verdict}", flush=True)
     every = {p: r["verdict"] for p, r in probes.items()} | {p: r["verdict"] for p, r in runs.items()}
@@ -365,7 +369,7 @@ def run_scan(args, values: dict) -> dict:
                     "statics points": "the paper's relaxation; a cut decided by the quench"},
         "non_monotonic": non_monotonic(every, bracket),
         "undecided": sorted((p for p, v in every.items() if v == "undecided"), key=float),
-        "regrowth_atom_steps": regrown_steps * _growth_n(args),
+        "regrowth_atom_steps": regrown_steps * _growth_n(args) if regrown_steps else 0,
         "probes": [probes[p] for p in sorted(probes, key=float)],
         "runs": [runs[p] for p in sorted(runs, key=float)],
     }
