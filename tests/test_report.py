@@ -153,7 +153,7 @@ def test_scan_report_phi_c_and_delta_phi_per_packing(tmp_path, figures):
     # the per-packing section lists each scan's bracket and phi_c
     # (a scan record without the certification: no width, no probes)
     assert "| 1 | (0.8415, 0.84175] | - | (0.8415, 0.84175] | 0.841625 | 0 | 7 | none | none |" in text
-    assert "| 2 | (0.842, 0.84225] | 0.842125 | 7 |" in text
+    assert "| 2 | (0.842, 0.84225] | - | (0.842, 0.84225] | 0.842125 | 0 | 7 | none | none |" in text
     assert "Warning" not in text.split("## Static")[0]
 
 
