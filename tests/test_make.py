@@ -98,11 +98,12 @@ def test_branched_campaign_through_make(tmp_path):
 
 
 SCAN = ("PRESET=smoke", "BRANCH=scan", "SCAN_1.4=0.83 0.86", "SCAN_STEP=5e-3", "SCAN_FAR=0.03",
-        "SCAN_OFFSETS=1 3", "N=64", "TMAX=30", "SEEDS=1")
+        "SCAN_OFFSETS=1", "PHI_TOL=1e-3", "SCAN_DPHI=2e-3 2e-2", "N=64", "TMAX=30", "SEEDS=1")
 
 
 def test_scan_campaign_through_make(tmp_path):
-    """BRANCH=scan: one growth, a bisection over its branches, the points above phi_c."""
+    """BRANCH=scan: one growth, a bisection over its branches (probes decided near rest),
+    the refinement below the grid by regrowth, the statics points above phi_c."""
     from analysis.critical import is_jammed, load_runs
 
     proc = make("rho-1.4", *SCAN, build=tmp_path)
@@ -112,23 +113,32 @@ def test_scan_campaign_through_make(tmp_path):
     grid = scan["grid"]
     assert grid == ["0.83", "0.835", "0.84", "0.845", "0.85", "0.855", "0.86", "0.89"]
     lo, hi = scan["bracket"]
+    glo, ghi = scan["grid_bracket"]
     assert hi is not None, "the grid reaches the jamming point of this packing"
-    if lo is not None:
-        assert grid.index(hi) == grid.index(lo) + 1
-    for run in scan["runs"]:  # the verdicts are the analysis' own
+    if glo is not None:
+        assert grid.index(ghi) == grid.index(glo) + 1
+        # refined below the grid: 5e-3 halved three times is within PHI_TOL = 1e-3
+        assert float(glo) <= float(lo) < float(hi) <= float(ghi)
+        assert float(hi) - float(lo) <= 1e-3 and len(scan["refined"]) == 3
+    for run in scan["runs"] + scan["probes"]:  # the verdicts are the analysis' own
         (record,) = load_runs([run["result"]])
         assert run["jammed"] == is_jammed(record)
         if run["phi"] in scan["probed"]:  # bisection: unjammed below the bracket, jammed above
-            assert run["jammed"] == (float(run["phi"]) >= float(hi))
+            assert run["jammed"] == (float(run["phi"]) >= float(hi)) or \
+                run["phi"] in scan["non_monotonic"]
+    assert {p["phi"] for p in scan["probes"]} == set(scan["probed"])
+    assert all(json.loads(open(p["result"]).read())["stop_reason"] != "tmax"
+               or json.loads(open(p["result"]).read())["decided_by"] == "minimiser"
+               for p in scan["probes"])
     relaxed = {run["phi"] for run in scan["runs"]}
-    assert "0.89" in relaxed and set(scan["probed"]) <= relaxed
-    assert len(scan["runs"]) < len(grid)  # the bisection did not relax every branch
+    assert "0.89" in relaxed and len(relaxed) == 4  # two delta phi, one grid step, the far one
+    assert len(scan["probes"]) < len(grid) + 3  # the bisection did not probe every branch
     assert list(tmp_path.glob("smoke-*/rho-1.4/report/report.md"))
     status = make("status", *SCAN, "RHOS=1.4", build=tmp_path).stdout
     assert "scan scanned" in status and "phi_c in" in status and "1 scans scanned" in status
     # a scan resumes: an unfinished relaxation is made again, the others are kept
-    victim = scan_file.parent.parent / f"phi-{scan['probed'][-1]}" / "seed-1"
-    kept = {p: p.stat().st_mtime for p in scan_file.parent.parent.glob("phi-*/seed-1/run.json")
+    victim = scan_file.parent.parent / f"phi-{scan['runs'][0]['phi']}" / "seed-1"
+    kept = {p: p.stat().st_mtime for p in scan_file.parent.parent.glob("*/seed-1/run.json")
             if p.parent != victim}
     (victim / "run.json").unlink()  # as if killed while that relaxation ran
     (victim / "result.json").unlink()

@@ -116,30 +116,34 @@ def test_branches_wait_for_their_growth_through_slurm(slurm, bench, tmp_path):
 
 SCAN = ("PRESET=smoke", "BRANCH=scan", "RHOS=1.4", "SEEDS=1", "SCAN_1.4=0.83 0.86",
         "SCAN_STEP=2.5e-3", "SCAN_FAR=0.03", "SCAN_OFFSETS=1 3", "SCAN_WAYS=2", "N=64",
-        "TMAX=30")
+        "TMAX=30", "PHI_TOL=1e-3", "SCAN_DPHI=2e-2")
 
 
 def test_a_scan_in_rounds_through_slurm_equals_the_scan_of_plain_make(slurm, bench, tmp_path):
-    from workflow.scan import max_rounds
+    from workflow.scan import scan_rounds
 
     states = through_slurm(slurm, tmp_path / "slurm", bench, SCAN)
     grid = 13 + 1  # 0.83 ... 0.86 in steps of 2.5e-3, and the far branch
-    rounds = max_rounds(grid, 2)
-    # the growth, `rounds` arrays of 2, the points above phi_c (2 offsets, 1 far), the record
-    assert len(states) == 1 + 2 * rounds + 3 + 1
+    rounds, fine = scan_rounds(grid, 2, 2.5e-3, 1e-3)
+    assert fine == 2  # 2.5e-3 halved twice is within PHI_TOL = 1e-3
+    # the growth, `rounds` arrays of 2, the refinement's rounds of 1, the statics points
+    # (1 delta phi, 2 offsets, 1 far), the record
+    assert len(states) == 1 + 2 * rounds + fine + 4 + 1
     make(tmp_path / "slurm", "rhos", *SCAN)
     make(tmp_path / "plain", "rhos", *SCAN)
     (scan_a,) = (tmp_path / "slurm").glob("smoke-*/rho-1.4/scan-*/seed-1/scan.json")
     (scan_b,) = (tmp_path / "plain").glob("smoke-*/rho-1.4/scan-*/seed-1/scan.json")
     a, b = json.loads(scan_a.read_text()), json.loads(scan_b.read_text())
-    for key in ("grid", "rounds", "bracket", "probed"):
+    for key in ("grid", "rounds", "bracket", "probed", "refined"):
         assert a[key] == b[key], key
     assert [(r["phi"], r["jammed"]) for r in a["runs"]] == [(r["phi"], r["jammed"]) for r in b["runs"]]
+    assert [(r["phi"], r["jammed"]) for r in a["probes"]] == \
+        [(r["phi"], r["jammed"]) for r in b["probes"]]
     assert a["bracket"][1] is not None and len(a["rounds"]) <= rounds
     # the rounds' tasks made every relaxation side by side, the record job none
     logs = (tmp_path / "slurm").glob("smoke-*/slurm/*.out")
     relaxed = [m.group(1) for p in logs for m in re.finditer(r"phi = (\S+) relaxed", p.read_text())]
-    assert sorted(relaxed) == sorted(r["phi"] for r in a["runs"])
+    assert sorted(relaxed) == sorted(r["phi"] for r in a["runs"] + a["probes"])
     (record_log,) = (tmp_path / "slurm").glob("smoke-*/slurm/record-*.out")
     assert "finished: relaxation" not in record_log.read_text()
     assert same_results(tmp_path / "slurm", tmp_path / "plain",
