@@ -225,6 +225,11 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
                           _tail(work / log_file), wall)
             raise RunError(f"run {work}: the quench of its final state failed: {exc}") from None
     steps = status["n_grow"] + status["steps_relax"]
+    regrowth = None
+    if grow_from is not None:  # a regrowth: the steps from its branch to its last one
+        last = (work / "branches.dat").read_text().split("\n")
+        regrowth = int([line for line in last if line.strip()][-1].split()[0]) - int(grow_from[1])
+        steps = regrowth + status["steps_relax"]
     record = {
         "params": params,
         "status": status,
@@ -233,6 +238,9 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
         "ranks": ranks,
         "resumed_after_checkpoint": None if resume is None else resume[1],
         "resumed_stage": None if resume is None else resume[0],
+        # a regrowth (grow_from): the growth steps it took from its branch
+        **({"regrowth_steps": regrowth, "regrown_from_step": int(grow_from[1])}
+           if regrowth is not None else {}),
         "command": " ".join(cmd[len(mpi_launcher(ranks)):]),
         "lammps_version": _lammps_version(work / "log.lammps"),
         "provenance": provenance(),

@@ -255,34 +255,51 @@ def read_scan(path) -> dict:
 
 
 def find(campaign, what: str) -> list[Path]:
-    """Every ``run`` (run.json), ``result`` (result.json), ``growth`` (growth/run.json) or
-    ``scan`` (scan.json) below a campaign folder, at any sweep depth."""
+    """Every ``run`` (run.json), ``result`` (result.json), ``growth`` (growth/run.json),
+    ``scan`` (scan.json), scan ``probe`` (probe-*/seed-*/run.json) or ``regrowth``
+    (regrowth/phi-*/run.json) below a campaign folder, at any sweep depth."""
     pattern = {"run": "phi-*/seed-*/run.json", "result": "phi-*/seed-*/result.json",
-               "growth": "seed-*/growth/run.json", "scan": "seed-*/scan.json"}[what]
+               "growth": "seed-*/growth/run.json", "scan": "seed-*/scan.json",
+               "probe": "probe-*/seed-*/run.json",
+               "regrowth": "seed-*/regrowth/phi-*/run.json"}[what]
     return sorted(p for p in Path(campaign).rglob(pattern.rsplit("/", 1)[1])
                   if p.match(pattern))
 
 
 def campaign_cost(campaign) -> dict:
     """What the finished runs of a campaign folder cost, from their run records (run.json):
-    atom-steps of growth and of relaxation (a BRANCH = no run has both), LAMMPS' core-seconds
-    (wall time x ranks) and the number of growths and relaxations.  Failed runs are counted
-    apart (``failed``): their cost is not on record."""
-    cost = {"atom_steps_growth": 0, "atom_steps_relaxation": 0, "core_seconds": 0.0,
-            "growths": 0, "relaxations": 0, "failed": 0}
-    for path in find(campaign, "growth") + find(campaign, "run"):
+    atom-steps of growth (regrowths of scans included: the steps they took) and of relaxation
+    (a BRANCH = no run has both; scan probes included), of the quenches that decided cut
+    relaxations (minimised.json: FIRE iterations x N), LAMMPS' core-seconds (wall time x
+    ranks) and the number of growths, regrowths, relaxations and probes.  Failed runs are
+    counted apart (``failed``): their cost is not on record."""
+    cost = {"atom_steps_growth": 0, "atom_steps_relaxation": 0, "atom_steps_quench": 0,
+            "core_seconds": 0.0, "growths": 0, "regrowths": 0, "relaxations": 0, "probes": 0,
+            "failed": 0}
+    kinds = ([(p, "growth") for p in find(campaign, "growth")]
+             + [(p, "regrowth") for p in find(campaign, "regrowth")]
+             + [(p, "run") for p in find(campaign, "run")]
+             + [(p, "probe") for p in find(campaign, "probe")])
+    for path, kind in kinds:
         rec = read_run(path)
         if rec.get("failed"):
             cost["failed"] += 1
             continue
         n, status = int(rec["params"]["N"]), rec["status"]
-        cost["atom_steps_growth"] += n * int(status["n_grow"])
+        if kind == "regrowth":
+            cost["atom_steps_growth"] += n * int(rec.get("regrowth_steps", 0))
+            cost["regrowths"] += 1
+        else:
+            cost["atom_steps_growth"] += n * int(status["n_grow"])
+            cost["growths"] += int(status["n_grow"]) > 0
         cost["atom_steps_relaxation"] += n * int(status["steps_relax"])
         cost["core_seconds"] += float(rec["wall_seconds"]) * int(rec.get("ranks", 1))
-        cost["growths"] += int(status["n_grow"]) > 0
-        cost["relaxations"] += int(status["steps_relax"]) > 0
+        cost["relaxations"] += kind == "run" and int(status["steps_relax"]) > 0
+        cost["probes"] += kind == "probe"
+        quench = Path(path).parent / "minimised.json"
+        if quench.exists():
+            cost["atom_steps_quench"] += int(json.loads(quench.read_text())["atom_steps"])
     return cost
-
 
 
 # ---- the result record ---------------------------------------------------------------------

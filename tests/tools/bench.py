@@ -37,6 +37,9 @@ missed by how much).  Sections:
 9. The early stop (U_PLATEAU = 1e-3) against the full relaxation, side by side from the same
    restarts of one growth near phi_c (the quick preset's physics): verdicts, statics,
    atom-steps and wall time.
+10. The certified jamming point (probes near rest, the refinement by regrowth to PHI_TOL, the
+   statics points) against the grid scan of the same packings, in atom-steps per packing
+   from two finished campaigns' records (``--only certified_cost``).
 
 ``--only mpi|pair_only|early_stop`` runs section 7, 8 or 9 alone (with the growths it needs)
 into <name>.json and <name>.md.
@@ -809,16 +812,75 @@ def _early_stop_step(out: Path, z: dict) -> dict:
     return early_stop(out, z["early_N"], z["early_phis"], z["early_tmax"], gr=z["early_gr"])
 
 
+def certified_cost(campaign: Path, reference: Path) -> dict:
+    """Section 10: what the certified search (the grid's probes near rest, the refinement by
+    regrowth, the statics points) costs per packing against the grid scan of a reference
+    campaign with the same packings (the same growths), from both campaigns' run records:
+    atom-steps of relaxation, regrowth and quench, and probes and relaxations per packing.
+    Atom-steps are counts, not timings: the two need not run side by side."""
+    out = {}
+    for name, folder in (("certified", campaign), ("grid scan", reference)):
+        cost = space.campaign_cost(folder)
+        scans = [space.read_scan(p) for p in space.find(folder, "scan")]
+        regrown = sum(int(s.get("regrowth_atom_steps", 0)) for s in scans)
+        packings = len(scans)
+        growth_full = cost["atom_steps_growth"] - (regrown if not cost["regrowths"] else 0)
+        out[name] = {"campaign": str(folder), "packings": packings,
+                     "atom_steps_growth": growth_full,
+                     "atom_steps_regrowth": regrown,
+                     "atom_steps_relaxation": cost["atom_steps_relaxation"],
+                     "atom_steps_quench": cost["atom_steps_quench"],
+                     "probes": cost["probes"], "relaxations": cost["relaxations"],
+                     "widths": [s.get("bracket_width") or
+                                (float(s["bracket"][1]) - float(s["bracket"][0])
+                                 if None not in s["bracket"] else None) for s in scans]}
+        o = out[name]
+        o["search_atom_steps_per_packing"] = ((o["atom_steps_relaxation"] + o["atom_steps_regrowth"]
+                                               + o["atom_steps_quench"]) / packings
+                                              if packings else math.nan)
+    ref = out["grid scan"]["search_atom_steps_per_packing"]
+    out["ratio"] = out["certified"]["search_atom_steps_per_packing"] / ref if ref else math.nan
+    return out
+
+
+def certified_cost_markdown(c: dict) -> list[str]:
+    rows = ["", "## 10. The certified jamming point against the grid scan (atom-steps per packing)", "",
+            "| search | packings | bracket width (median) | probes | relaxations | relaxation | "
+            "regrowth | quench | all, per packing |", "|---|---|---|---|---|---|---|---|---|"]
+    for name in ("grid scan", "certified"):
+        o = c[name]
+        widths = sorted(w for w in o["widths"] if w is not None)
+        med = widths[len(widths) // 2] if widths else math.nan
+        rows.append(f"| {name} | {o['packings']} | {med:.1e} | {o['probes']} | "
+                    f"{o['relaxations']} | {o['atom_steps_relaxation']:.3g} | "
+                    f"{o['atom_steps_regrowth']:.3g} | {o['atom_steps_quench']:.3g} | "
+                    f"{o['search_atom_steps_per_packing']:.3g} |")
+    rows += ["", f"The certified search costs {c['ratio']:.2f} times the grid scan's atom-steps "
+             "per packing (relaxations, regrowths and quenches; the shared growths not counted).",
+             f"Campaigns: {c['certified']['campaign']} against {c['grid scan']['campaign']}."]
+    return rows
+
+
+def _certified_cost_step(out: Path, z: dict, args=None) -> dict:
+    if not (args and args.campaign and args.reference_campaign):
+        raise SystemExit("--only certified_cost needs --campaign (certified) and "
+                         "--reference-campaign (the grid scan of the same packings)")
+    return certified_cost(Path(args.campaign), Path(args.reference_campaign))
+
+
 #: The sections make bench can run alone (--only): (record key, its step, its markdown, title).
 ONLY = {"mpi": ("mpi_ceiling", _mpi_step, mpi_markdown, "MPI on two cores"),
         "pair_only": ("pair_only", _pair_only_step, pair_only_markdown, "the pair style alone"),
         "early_stop": ("early_stop", _early_stop_step, early_stop_markdown,
-                       "the early stop against the full relaxation")}
+                       "the early stop against the full relaxation"),
+        "certified_cost": ("certified_cost", _certified_cost_step, certified_cost_markdown,
+                           "the certified jamming point against the grid scan")}
 
 
-def only(name: str, out: Path, z: dict) -> int:
+def only(name: str, out: Path, z: dict, args=None) -> int:
     key, step, markdown, title = ONLY[name]
-    rec = {"provenance": provenance(), key: step(out, z)}
+    rec = {"provenance": provenance(),
+           key: step(out, z, args) if name == "certified_cost" else step(out, z)}
     write_atomic(out / f"{name}.json", json.dumps(rec, indent=1, default=float) + "\n")
     text = "\n".join([f"# Benchmark: {title}", "", f"Machine: "
                       f"{rec['provenance']['platform']}; commit "
@@ -840,13 +902,14 @@ def main(argv=None) -> int:
                         help="system sizes (tiny: to test this code in seconds)")
     parser.add_argument("--only", choices=tuple(ONLY), help="one section alone (with the "
                         "growths it needs), into <name>.json and <name>.md: mpi (7), "
-                        "pair_only (8), early_stop (9)")
+                        "pair_only (8), early_stop (9), certified_cost (10: --campaign, the "
+                        "certified campaign, against --reference-campaign)")
     args = parser.parse_args(argv)
     z = SIZES[args.size]
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.only:
-        return only(args.only, out, z)
+        return only(args.only, out, z, args)
     start = time.time()
     rec = {"provenance": provenance(), "size": args.size}
     steps = [("md_throughput", lambda: md_throughput(out, n=z["md_N"], tmax=z["md_tmax"])),

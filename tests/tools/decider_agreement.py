@@ -112,7 +112,9 @@ def fluid_check(results, count: int, scratch: Path) -> list[dict]:
         rows.append({"run": str(path.parent), "N": key[2], "rho": key[0], "seed": key[1],
                      "phi": r["params"]["phi"], "gap_to_jammed": gap((key, r, path)),
                      "t_fluid_stop": r["t_relax"], "stop_without_rule": status["stop_reason"],
-                     "t_end": float(status["t_end"]), "verdict_without_rule": verdict})
+                     "t_end": float(status["t_end"]),
+                     "K_over_U_end": float(status["K_over_U_end"]),
+                     "verdict_without_rule": verdict})
         print(f"fluid check {out}: {status['stop_reason']} -> {verdict}", flush=True)
     return rows
 
