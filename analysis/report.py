@@ -154,6 +154,7 @@ def phi_reference(paths, results) -> dict:
             "grid_bracket": scan.get("grid_bracket"), "width": scan.get("bracket_width"),
             "n_probes": len(scan.get("probes", [])),
             "non_monotonic": scan.get("non_monotonic", []),
+            "decompression": scan.get("decompression"),
             "undecided": scan.get("undecided", [])})
     return out
 
@@ -400,6 +401,14 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
                          f"{s['n_runs']} | {', '.join(s.get('non_monotonic') or []) or 'none'} | "
                          f"{', '.join(s.get('undecided') or []) or 'none'} |")
         lines.append("")
+        dec = [(s["decompression"]["phi_J"], s["phi_c"]) for s in ref["scans"]
+               if (s.get("decompression") or {}).get("phi_J") is not None and s["phi_c"]]
+        if dec:
+            diff = sorted(d - c for d, c in dec)
+            lines += [f"An independent estimate: the loosest jammed probe of each packing, "
+                      f"quenched and decompressed to its own jamming point (O'Hern et al. 2003), "
+                      f"lies {np.median(diff):+.2e} from the bisection's phi_c (median of "
+                      f"{len(diff)}; from {diff[0]:+.2e} to {diff[-1]:+.2e}).", ""]
         bad = [s for s in ref["scans"] if s["agrees"] is False]
         if bad:
             lines += ["**Warning**: the bracket the runs give (analysis.critical) differs from "

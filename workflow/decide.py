@@ -37,7 +37,8 @@ from .files import temporary
 from .provenance import provenance
 
 __all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "write_state", "read_state",
-           "minimise_frame", "decompression_jamming_point", "decide_run", "main"]
+           "minimise_frame", "decompression_jamming_point", "decompress_run", "decide_run",
+           "main"]
 
 MINIMISE_TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "minimise.lmp"
 #: The force tolerance of the quench [k_n sigma_L]: the largest force component of any
@@ -215,6 +216,31 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
             "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u in trials]}
 
 
+def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None) -> dict:
+    """The jamming point of the configuration a run ended in, by decompression: its final
+    state quenched (:func:`minimise_frame`), then :func:`decompression_jamming_point` from
+    (``lo``, its phi].  Writes and returns RUN_DIR/decompressed.json."""
+    run_dir = Path(run_dir)
+    record = json.loads((run_dir / "run.json").read_text())
+    kn = float(record["params"]["kn"])
+    universe = open_dump(run_dir / "dump.relax.lammpstrj")
+    state = frame_data(universe.trajectory[-1], universe.dump_path, types=universe.atoms.types,
+                       trajectory=universe.trajectory)
+    with tempfile.TemporaryDirectory(prefix="decompress-") as tmp:
+        minimise_frame(state, kn, lib=lib, dt=float(record["status"]["dt"]),
+                       out_data=Path(tmp) / "minimised.data")
+        quenched = read_state(Path(tmp) / "minimised.data")
+    found = decompression_jamming_point(quenched, kn, tol, lo=lo, lib=lib,
+                                        dt=float(record["status"]["dt"]))
+    found |= {"phi_run": float(record["params"]["phi"]), "phi_quenched": quenched.phi,
+              "method": "the final state quenched at its phi, its diameters scaled down at "
+                        "fixed positions, each quenched; bisection of the phi where U/N at the "
+                        "minimum leaves zero (O'Hern et al. 2003)", "provenance": provenance()}
+    with temporary(run_dir / "decompressed.json") as tmp:
+        Path(tmp).write_text(json.dumps(found, indent=1, sort_keys=True) + "\n")
+    return found
+
+
 def decide_run(run_dir, frame: int = -1, ftol_kn: float = FTOL_KN, maxiter: int = MAXITER,
                lib: str | None = None, params: dict | None = None,
                status: dict | None = None) -> dict:
@@ -255,8 +281,18 @@ def main(argv=None) -> int:
                         help="force tolerance [k_n sigma_L] (default %(default)g)")
     parser.add_argument("--maxiter", type=int, default=MAXITER,
                         help="FIRE iterations at most (default %(default)d)")
+    parser.add_argument("--decompress", type=float, metavar="LO",
+                        help="instead: the jamming point of the run's final configuration by "
+                             "decompression, bisected from (LO, its phi] (decompressed.json)")
+    parser.add_argument("--tol", type=float, default=1e-6, help="the decompression's tolerance")
     args = parser.parse_args(argv)
     try:
+        if args.decompress is not None:
+            d = decompress_run(args.run_dir, args.decompress, args.tol)
+            print(f"[{args.run_dir}] phi_J by decompression: {d['phi_J']:.8f} "
+                  f"(bracket {d['bracket'][0]:.8f} ... {d['bracket'][1]:.8f}; run at phi = "
+                  f"{d['phi_run']})")
+            return 0
         r = decide_run(args.run_dir, args.frame, args.ftol, args.maxiter)
     except (OSError, ValueError, RuntimeError, DumpError) as exc:
         print(f"error: decide {args.run_dir}: {exc}", file=sys.stderr)

@@ -336,6 +336,16 @@ def run_scan(args, values: dict) -> dict:
     if u is not None and j is not None and args.phi_tol > 0:
         lo, hi, trials = refine(phis[u], phis[j], args.phi_tol, probe)
         bracket = [lo, hi]
+    decompression = None
+    if None not in bracket and bracket[1] in probes and args.phi_tol > 0:
+        # an independent estimate: the loosest jammed configuration's own jamming point
+        from .decide import decompress_run
+        try:
+            decompression = decompress_run(Path(probes[bracket[1]]["result"]).parent,
+                                           lo=float(bracket[1]) - 0.01, tol=args.phi_tol)
+            decompression = {k: decompression[k] for k in ("phi_J", "bracket", "phi_run")}
+        except (OSError, ValueError, RuntimeError) as exc:
+            decompression = {"error": str(exc)}
     points = []
     if None not in bracket:
         points = statics_points(phis, bracket, args.dphis, args.phi_tol or float(args.step))
@@ -368,6 +378,9 @@ def run_scan(args, values: dict) -> dict:
                               "quench of its state (workflow.decide), or U = 0, or a fluid",
                     "statics points": "the paper's relaxation; a cut decided by the quench"},
         "non_monotonic": non_monotonic(every, bracket),
+        # the loosest jammed probe's configuration decompressed to its own jamming point
+        # (O'Hern et al. 2003): phi_J, its bracket, the probe's phi
+        "decompression": decompression,
         "undecided": sorted((p for p, v in every.items() if v == "undecided"), key=float),
         "regrowth_atom_steps": regrown_steps * _growth_n(args) if regrown_steps else 0,
         "probes": [probes[p] for p in sorted(probes, key=float)],
