@@ -53,7 +53,7 @@ DPHI_FLOOR_HALF_WIDTHS = 4
 #: Candidate phi_c per packing across its bracket in the floated fit.
 FLOAT_STEPS = 21
 #: The delta phi windows of the local exponents: one decade each.
-WINDOWS = ((1e-4, 1e-3), (1e-3, 1e-2), (1e-2, 1e-1))
+WINDOWS = ((1e-5, 1e-4), (1e-4, 1e-3), (1e-3, 1e-2), (1e-2, 1e-1))
 #: Table 2's exponents of the statics: (name, x, y, sign), y = A x^(sign * exponent); x and y
 #: keys of the runs' points (``delta_z``: z - z_c).
 EXPONENTS = (("mu", "dphi", "mean_overlap", 1.0), ("psi", "mean_overlap", "p_over_kn", 1.0),
@@ -111,9 +111,10 @@ def amplitudes_at_exponents(per_rho: dict, exponents: dict, dim: int = 2) -> dic
         e = sign * float(exponents[exp_name])
         row = {}
         for rho, runs in per_rho.items():
-            x = np.array([r[xk] for r in runs if r["dphi"] > 0], float)
+            x = np.array([r[xk] for r in runs if r["dphi"] > 0 and not r.get("left_out")],
+                         float)
             y = np.array([r["z"] - z_c if yk == "delta_z" else r[yk] for r in runs
-                          if r["dphi"] > 0], float)
+                          if r["dphi"] > 0 and not r.get("left_out")], float)
             ok = np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
             if ok.sum() < 2:
                 continue
@@ -143,7 +144,8 @@ def exponent_windows(per_rho: dict, dim: int = 2) -> dict:
             groups = {}
             for rho, runs in per_rho.items():
                 pts = [(r[xk], r["z"] - z_c if yk == "delta_z" else r[yk]) for r in runs
-                       if r["dphi"] > 0 and (lo is None or lo <= r["dphi"] < hi)]
+                       if r["dphi"] > 0 and not r.get("left_out")
+                       and (lo is None or lo <= r["dphi"] < hi)]
                 if pts:
                     groups[rho] = tuple(np.array(a, float) for a in zip(*pts))
             row[window_name(lo, hi)] = _fit(groups, flip=sign < 0)

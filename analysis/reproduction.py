@@ -20,7 +20,7 @@ from workflow.files import write_atomic
 from workflow.provenance import provenance
 
 from .critical import (amplitudes, isostatic_z, isostatic_z_finite, critical_point, delta_phi, is_jammed, load_runs, run_verdict,
-                       pooled_exponent, relaxation_fits, size_dispersity)
+                       pooled_exponent, relaxation_fits, resolved, size_dispersity)
 from .fitting import fit_power_law
 from .relaxation import CUT_STOPS
 
@@ -92,12 +92,15 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         entry["critical"] = crit
         for point, r in zip(entry["points"], group):
             point["dphi"] = delta_phi(r, crit)
+            # inside the resolution of phi_c (analysis.critical.resolved): not fitted
+            point["left_out"] = resolved(r, crit) if point["dphi"] > 0 else None
         amp = amplitudes(group, crit)
         entry["amplitudes"] = amp
         b_delta = crit["fit"]["values"]["B"]
         entry["A_m_over_B_delta"] = _value(amp.get("max_overlap"), "A") / b_delta
         per_rho[key] = entry
-        jam = [r for r in group if is_jammed(r) and delta_phi(r, crit) > 0]
+        jam = [r for r in group if is_jammed(r) and delta_phi(r, crit) > 0
+               and resolved(r, crit) is None]
         delta = np.array([r["mean_overlap"] for r in jam])
         pooled_input["mu"][key] = (np.array([delta_phi(r, crit) for r in jam]), delta)
         pooled_input["psi"][key] = (delta, np.array([r["pressure"] / r["kn"] for r in jam]))

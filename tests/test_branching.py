@@ -52,7 +52,9 @@ def test_a_branch_relaxes_in_the_paper_units(growth, tmp_path):
 
 def test_branch_parameters_are_validated(tmp_path):
     with pytest.raises(ParameterError, match="must lie in"):
-        validate({"phi": 0.88, "branch_phis": "0.85 0.87"})
+        validate({"phi": 0.86, "branch_phis": "0.85 0.87"})
+    # a growth may end at its last branch below phi (a regrowth, in phi's units)
+    assert validate({"phi": 0.88, "branch_phis": "0.85 0.87"})["branch_phis"]
     with pytest.raises(ParameterError, match="ascending"):
         validate({"phi": 0.88, "branch_phis": "0.87 0.85 0.88"})
     with pytest.raises(ParameterError, match="no such restart file"):

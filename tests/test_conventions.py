@@ -105,6 +105,9 @@ def test_local_exponents_per_decade_of_delta_phi():
     assert 0.9 < w["mu"]["all"]["exponent"] < 1.2
     for name, value in (("psi", 1.04), ("zeta", 0.55), ("eta_plus", 0.96), ("lambda", 0.98)):
         for window, fit in w[name].items():
+            if window == "1e-05..1e-04":  # no point below delta phi = 1.26e-4: no fit
+                assert "exponent" not in fit
+                continue
             assert fit["exponent"] == pytest.approx(value, abs=1e-9), (name, window)
 
 
