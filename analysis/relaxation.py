@@ -45,10 +45,10 @@ CUT_STOPS = ("tmax", "plateau", "decide")
 U_JAMMED = 1e-20
 #: The minimiser decides a relaxation cut with K/U below this only: from a state still moving
 #: faster, a quench finds the jamming point of a fast quench, not the relaxation's.  Measured
-#: (tests/tools/decider_agreement.py, results/decider/): states of relaxations the paper's
-#: criterion decided, quenched, agree with it in every one of 139 states with K/U < 0.1 at
-#: N = 256, and disagree in 6 of 29 at 0.1 ... 1 (unjammed ones found jammed); a decade of
-#: margin below the first disagreement.
+#: (tests/tools/decider_agreement.py, results/decider/): checkpoint states of the 99
+#: relaxations that the paper's criterion decided (N = 256 and 1024, quick preset), quenched,
+#: agree with it in all 249 states with K/U < 0.1, and call an unjammed run jammed in 11 of
+#: 268 at K/U = 0.1 ... 10: a decade of margin below the first disagreement.
 KU_DECIDE = 1e-2
 
 

@@ -160,9 +160,30 @@ def main(argv=None) -> int:
     parser.add_argument("--fluid-check", type=int, default=0,
                         help="relax this many fluid stops again without the fluid rule")
     parser.add_argument("--no-quench", action="store_true", help="only the fluid check")
+    parser.add_argument("--from-csv", nargs="*", default=[],
+                        help="instead: the table of earlier agreement.csv files, joined")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.from_csv:
+        rows = []
+        for path in args.from_csv:
+            with open(path) as fh:
+                for r in csv.DictReader(fh):
+                    rows.append(r | {"N": int(r["N"]), "K_over_U": float(r["K_over_U"]),
+                                     "converged": r["converged"] == "True"})
+        results = sorted(p for c in args.campaigns for p in Path(c).rglob("result.json"))
+        undecided = {}
+        for path in results:
+            result = json.loads(path.read_text())
+            if not result.get("failed") and reference_verdict(result) is None \
+                    and result.get("stop_reason") == "tmax":
+                n = result["params"]["N"]
+                undecided[n] = undecided.get(n, 0) + 1
+        with temporary(out / "agreement.md") as tmp:
+            Path(tmp).write_text(table(rows, undecided))
+        print(f"agreement: {out / 'agreement.md'} ({len(rows)} quenches)")
+        return 0
     lib = str(plugin.ensure_built())
     rows, undecided = [], {}
     results = sorted(p for c in args.campaigns for p in Path(c).rglob("result.json"))
