@@ -472,4 +472,9 @@ MUTANTS = [
            '        if verdict(mid) == "jammed":\n            lo = mid\n        else:\n            hi = mid',
            ("tests/test_certify.py::test_a_triangular_lattice_jams_at_pi_over_2_sqrt3",),
            "the decompressed configuration is jammed above its phi_J"),
+    Mutant("a regrowth costed as the whole growth", "workflow/space.py",
+           '            cost["atom_steps_growth"] += n * int(rec.get("regrowth_steps", 0))',
+           '            cost["atom_steps_growth"] += n * int(status["n_grow"])',
+           ("tests/test_certify.py::test_a_campaigns_cost_counts_the_probes_regrowths_and_quenches_of_its_scans",),
+           "a regrowth grows from its branch, not from the insertion"),
 ]

@@ -225,3 +225,32 @@ def test_a_jamming_point_set_too_high_bends_mu_below_one():
     true = critical_point(_certified_runs(1e-6, dphis=dphis))
     assert true["fit"]["values"]["mu"] == pytest.approx(1.0, abs=0.01)
     assert biased["fit"]["values"]["mu"] < 0.9
+
+
+def test_a_campaigns_cost_counts_the_probes_regrowths_and_quenches_of_its_scans(tmp_path):
+    """campaign_cost by hand: a growth of 1000 steps, a regrowth of 37 steps, a probe of 200
+    relaxation steps quenched in 50 iterations, a statics point of 3000 steps, N = 64."""
+    import json
+
+    from workflow import space
+
+    def record(folder, n_grow, steps_relax, extra=None, quench=None):
+        folder.mkdir(parents=True)
+        space.write_run(folder, {"params": {"N": 64}, "wall_seconds": 2.0, "ranks": 2,
+                                 "status": {"n_grow": n_grow, "steps_relax": steps_relax}}
+                        | (extra or {}))
+        if quench is not None:
+            (folder / "minimised.json").write_text(json.dumps({"atom_steps": quench * 64}))
+
+    seed = tmp_path / "rho-1.4" / "scan-abc" / "seed-1"
+    record(seed / "growth", 1000, 0)
+    # a regrowth's status names the whole growth's steps; the runner records what it took
+    record(seed / "regrowth" / "phi-0.8421", 1000, 0, {"regrowth_steps": 37})
+    record(tmp_path / "rho-1.4" / "scan-abc" / "probe-0.8421" / "seed-1", 0, 200, quench=50)
+    record(tmp_path / "rho-1.4" / "scan-abc" / "phi-0.8431" / "seed-1", 0, 3000)
+    cost = space.campaign_cost(tmp_path)
+    assert cost["atom_steps_growth"] == 64 * (1000 + 37)
+    assert cost["atom_steps_relaxation"] == 64 * (200 + 3000)
+    assert cost["atom_steps_quench"] == 64 * 50
+    assert (cost["growths"], cost["regrowths"], cost["probes"], cost["relaxations"]) == (1, 1, 1, 1)
+    assert cost["core_seconds"] == 4 * 2.0 * 2
