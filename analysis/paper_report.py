@@ -21,9 +21,9 @@ from workflow.files import write_atomic
 from workflow.space import PAPER_FIGURES
 
 from .compare import FLAG_SIGMAS
-from .critical import size_dispersity
+from .critical import FINITE_SIZE_DPHI_N2, RESOLUTION_WIDTHS, size_dispersity
 from .physics import disc_mass, isostatic_z, restitution
-from .relaxation import U_PLATEAU_RTOL
+from .relaxation import KU_DECIDE, U_JAMMED, U_PLATEAU_RTOL
 from .reproduction import KAPPA_DPHI_MAX, reference_table
 
 
@@ -116,15 +116,23 @@ def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") 
              "final packing has a contact network and relaxed to K/U < 1e-6 or, cut at TMAX, its "
              f"U changed by less than {U_PLATEAU_RTOL:g} over the last decade of time with its "
              "network held (analysis.relaxation); cut at TMAX without that evidence it is "
-             "undecided and not counted as jammed; a relaxation stopped as a fluid (K/U > "
-             "KU_FLUID at t >= T_FLUID and still growing) or with no contact left (U = 0) is "
-             "unjammed.",
+             "decided by the quench of its final state (FIRE at eta_n = 0: jammed if U/N "
+             f"stays above {U_JAMMED:g} k_n sigma_L^2), where K/U < {KU_DECIDE:g} at the cut "
+             "(the range where the quench agrees with the relaxation, results/decider/), and "
+             "undecided and not counted as jammed otherwise; a relaxation stopped as a fluid "
+             "(K/U > KU_FLUID at t >= T_FLUID and still growing) or with no contact left (U = 0) "
+             "is unjammed.",
              *(["* Scans (BRANCH = scan): each packing history (size ratio, seed) grew once, "
                 "writing a restart at every phi of a fine grid; a bisection over these restarts "
-                "found the neighbouring pair (unjammed, jammed), whose midpoint is the jamming "
+                "found the neighbouring pair (unjammed, jammed), bisected on below the grid "
+                "(each trial regrown from the restart below) where the scan was certified "
+                "(PHI_TOL); the bracket's midpoint is the jamming "
                 "point phi_c of that packing, and delta phi = phi - phi_c(packing) in every fit "
                 "(finite packings each jam at their own phi_c; a common phi_c would mix the "
-                "seed-to-seed scatter into delta phi).  phi_c of a size ratio is the seed mean."]
+                "seed-to-seed scatter into delta phi).  phi_c of a size ratio is the seed mean.  "
+                f"Points within {RESOLUTION_WIDTHS} bracket widths of phi_c or with delta phi "
+                f"N^2 < {FINITE_SIZE_DPHI_N2:g} are left out of the power laws; the error of mu "
+                "includes phi_c drawn inside each packing's bracket."]
                if any(e.get("critical", {}).get("delta_phi_reference") == "per packing"
                       for e in per_rho.values()) else []),
              "* Amplitudes and exponents per rho: power-law fits against <delta> (Eqs. 6-9); "
