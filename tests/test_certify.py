@@ -114,6 +114,8 @@ def test_a_triangular_lattice_jams_at_pi_over_2_sqrt3(tol):
 
 @pytest.mark.lammps
 def test_a_stored_packing_jams_at_one_point_whatever_the_starting_bracket(tmp_path):
+    """A bidisperse packing stored 2e-3 above its jamming point, decompressed quasi-statically
+    from two different brackets, jams at one phi_J to PHI_TOL (checked for draws 1 ... 20)."""
     from workflow.decide import decompression_jamming_point, minimise_frame, read_state
 
     rng = np.random.default_rng(7)
@@ -123,15 +125,23 @@ def test_a_stored_packing_jams_at_one_point_whatever_the_starting_bracket(tmp_pa
     random = Frame(ids=np.arange(1, n + 1), types=1 + (np.arange(n) >= n // 2),
                    pos=rng.uniform(0, side, (n, 2)), vel=np.zeros((n, 2)), radius=diameter / 2,
                    mass=diameter ** 2, box=np.array([side, side]), step=0)
-    minimise_frame(random, 4e5, out_data=tmp_path / "stored.data")
+    minimise_frame(random, 4e5, out_data=tmp_path / "quenched.data")
+    quenched = read_state(tmp_path / "quenched.data")
+    assert quenched.phi == pytest.approx(phi, rel=1e-12)
+    # the packing to store: its jamming point roughly (1e-4), then 2e-3 above it, quenched
+    rough = decompression_jamming_point(quenched, 4e5, 1e-4, lo=0.78, out_data=tmp_path / "near.data")
+    near = read_state(tmp_path / "near.data")
+    minimise_frame(near, 4e5, scale=((rough["bracket"][1] + 2e-3) / near.phi) ** 0.5,
+                   out_data=tmp_path / "stored.data")
     stored = read_state(tmp_path / "stored.data")
-    assert stored.phi == pytest.approx(phi, rel=1e-12)
     tol = 1e-6
-    wide = decompression_jamming_point(stored, 4e5, tol, lo=0.78)
-    lo, hi = wide["bracket"]
-    narrow = decompression_jamming_point(stored, 4e5, tol, lo=lo - 3e-3, hi=hi + 1e-3)
-    assert 0.75 < wide["phi_J"] < 0.89
+    wide = decompression_jamming_point(stored, 4e5, tol, lo=stored.phi - 0.01)
+    narrow = decompression_jamming_point(stored, 4e5, tol, lo=stored.phi - 3e-3,
+                                         hi=stored.phi - 5e-4)
+    assert 0.80 < wide["phi_J"] < 0.88
+    assert wide["bracket"][1] - wide["bracket"][0] <= tol
     assert abs(narrow["phi_J"] - wide["phi_J"]) <= tol
+    assert abs(wide["phi_J"] - rough["phi_J"]) < 1e-3
 
 
 def _state_text(folder, restart):

@@ -180,38 +180,47 @@ def minimise_frame(frame, kn: float, ftol_kn: float = FTOL_KN, maxiter: int = MA
 
 
 def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: float | None = None,
-                                lib: str | None = None, **quench) -> dict:
-    """The jamming point of one configuration by decompression (O'Hern et al., PRE 68,
-    011306, 2003): its diameters scaled at fixed positions to each trial phi, quenched, and
-    the phi where U/N at the minimum leaves zero bisected to ``tol``.
+                                lib: str | None = None, out_data: Path | None = None,
+                                **quench) -> dict:
+    """The jamming point of one configuration by quasi-static decompression (O'Hern et al.,
+    PRE 68, 011306, 2003): from the jammed state at the upper end, each trial phi is the
+    lowest jammed state so far with its diameters scaled down at fixed positions, quenched;
+    a jammed trial becomes the new upper end (and the state the next trial starts from), an
+    unjammed one the lower end, until the bracket is at most ``tol`` wide.
 
     ``frame``: a jammed state (its own phi is the upper end unless ``hi`` is given); ``lo``:
     an area fraction at which it is unjammed.  Returns {bracket: [lo, hi], trials: [(phi,
-    verdict)], phi_J: the bracket's middle}.  The verdict is analysis.relaxation's
-    :func:`minimised_verdict` (its K/U range does not apply: the state is at rest).
+    verdict)], phi_J: the bracket's middle}; ``out_data``: the jammed state at the upper end
+    written there.  The verdict is analysis.relaxation's :func:`minimised_verdict` (its K/U
+    range does not apply: the state is at rest).
     """
     from analysis.relaxation import minimised_verdict
 
-    phi0 = frame.phi
-    hi = phi0 if hi is None else hi
+    hi = frame.phi if hi is None else hi
     if not 0 < lo < hi:
         raise ValueError(f"decompression bracket ({lo}, {hi}]: needs 0 < lo < hi")
     trials = []
+    with tempfile.TemporaryDirectory(prefix="decompress-") as tmp:
+        def verdict(state, phi):
+            out = Path(tmp) / "trial.data"
+            m = minimise_frame(state, kn, lib=lib, scale=(phi / state.phi) ** (1.0 / state.dim),
+                               out_data=out, **quench)
+            v = minimised_verdict(m, ku_cut=None)
+            trials.append((phi, v, m["U_per_particle"]))
+            return v, (read_state(out) if v == "jammed" else None)
 
-    def verdict(phi):
-        m = minimise_frame(frame, kn, lib=lib, scale=(phi / phi0) ** (1.0 / frame.dim), **quench)
-        v = minimised_verdict(m, ku_cut=None)
-        trials.append((phi, v, m["U_per_particle"]))
-        return v
-
-    if verdict(hi) != "jammed":
-        raise ValueError(f"decompression: the state is not jammed at its upper end phi = {hi}")
-    while hi - lo > tol:
-        mid = 0.5 * (lo + hi)
-        if verdict(mid) == "jammed":
-            hi = mid
-        else:
-            lo = mid
+        v, state = verdict(frame, hi)
+        if v != "jammed":
+            raise ValueError(f"decompression: the state is not jammed at its upper end phi = {hi}")
+        while hi - lo > tol:
+            mid = 0.5 * (lo + hi)
+            v, quenched = verdict(state, mid)
+            if v == "jammed":
+                hi, state = mid, quenched
+            else:
+                lo = mid
+        if out_data is not None:
+            write_state(state, out_data)
     return {"bracket": [lo, hi], "phi_J": 0.5 * (lo + hi), "tol": tol,
             "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u in trials]}
 
