@@ -225,10 +225,11 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
             "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u in trials]}
 
 
-def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None) -> dict:
+def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None,
+                   out: Path | None = None) -> dict:
     """The jamming point of the configuration a run ended in, by decompression: its final
     state quenched (:func:`minimise_frame`), then :func:`decompression_jamming_point` from
-    (``lo``, its phi].  Writes and returns RUN_DIR/decompressed.json."""
+    (``lo``, its phi].  Writes and returns RUN_DIR/decompressed.json (or ``out``)."""
     run_dir = Path(run_dir)
     record = json.loads((run_dir / "run.json").read_text())
     kn = float(record["params"]["kn"])
@@ -241,11 +242,12 @@ def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None) -> di
         quenched = read_state(Path(tmp) / "minimised.data")
     found = decompression_jamming_point(quenched, kn, tol, lo=lo, lib=lib,
                                         dt=float(record["status"]["dt"]))
-    found |= {"phi_run": float(record["params"]["phi"]), "phi_quenched": quenched.phi,
+    found |= {"run": str(run_dir), "phi_run": float(record["params"]["phi"]),
+              "phi_quenched": quenched.phi,
               "method": "the final state quenched at its phi, its diameters scaled down at "
                         "fixed positions, each quenched; bisection of the phi where U/N at the "
                         "minimum leaves zero (O'Hern et al. 2003)", "provenance": provenance()}
-    with temporary(run_dir / "decompressed.json") as tmp:
+    with temporary(Path(out) if out else run_dir / "decompressed.json") as tmp:
         Path(tmp).write_text(json.dumps(found, indent=1, sort_keys=True) + "\n")
     return found
 
@@ -294,10 +296,11 @@ def main(argv=None) -> int:
                         help="instead: the jamming point of the run's final configuration by "
                              "decompression, bisected from (LO, its phi] (decompressed.json)")
     parser.add_argument("--tol", type=float, default=1e-6, help="the decompression's tolerance")
+    parser.add_argument("--out", help="the decompression's record (default RUN_DIR/decompressed.json)")
     args = parser.parse_args(argv)
     try:
         if args.decompress is not None:
-            d = decompress_run(args.run_dir, args.decompress, args.tol)
+            d = decompress_run(args.run_dir, args.decompress, args.tol, out=args.out)
             print(f"[{args.run_dir}] phi_J by decompression: {d['phi_J']:.8f} "
                   f"(bracket {d['bracket'][0]:.8f} ... {d['bracket'][1]:.8f}; run at phi = "
                   f"{d['phi_run']})")
