@@ -124,6 +124,9 @@ def load_runs(paths, results: list | None = None) -> list[dict]:
             "scan": from_scan,
             # the certified bracket of the packing's jamming point (a scan to PHI_TOL)
             "packing_bracket": mark if isinstance(mark, list) else None,
+            # the jamming point of the configuration the run ended in, by decompression
+            # (workflow.decide: decompressed.json beside the result), where measured
+            "phi_J_configuration": _configuration_phi_j(path),
         })
     mixed = varying(read)
     if mixed:
@@ -133,6 +136,17 @@ def load_runs(paths, results: list | None = None) -> list[dict]:
     if results is not None:
         results.extend(read)
     return sorted(runs, key=lambda x: (x["rho"], x["phi"], x["seed"]))
+
+
+def _configuration_phi_j(result_path) -> float | None:
+    """phi_J of a run's final configuration by decompression (decompressed.json beside its
+    result.json), or None."""
+    record = Path(result_path).parent / "decompressed.json"
+    if not record.exists():
+        return None
+    import json
+
+    return float(json.loads(record.read_text())["phi_J"])
 
 
 #: Parameters that may differ between the runs of one fit.
@@ -309,6 +323,19 @@ def critical_point(runs) -> dict:
                                   f"({PHI_C_DRAWS} draws, seed {PHI_C_DRAWS_SEED})"}
     else:
         out["fit"] = free.as_dict() | {"method": "phi_c free (no seed brackets phi_c)"}
+    # a cross-check: delta phi against each configuration's own jamming point (decompression,
+    # O'Hern et al. 2003), where measured
+    own = [r for r in jam if r.get("phi_J_configuration") is not None
+           and r["phi"] - r["phi_J_configuration"] > 0]
+    if len(own) >= 3:
+        law = fit_power_law([r["phi"] - r["phi_J_configuration"] for r in own],
+                            [r["mean_overlap"] for r in own])
+        out["configuration_fit"] = law.as_dict() | {
+            "method": "<delta> = B (phi - phi_J)^mu, phi_J of each run's own final configuration "
+                      "by quasi-static decompression (workflow.decide)",
+            "offsets": [r["phi_J_configuration"] - (out.get("phi_c_packing") or {}).get(
+                str(r["seed"]), out.get("fit", {}).get("values", {}).get("phi_c", math.nan))
+                for r in own]}
     phis = sorted({r["phi"] for r in runs})
     zbar = [np.mean([r["z"] if is_jammed(r) else 0.0 for r in runs if r["phi"] == p]) for p in phis]
     # phi where z reaches z_c = 2d (the key keeps its 2D name, z_c = 4, in every dimension)

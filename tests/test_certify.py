@@ -264,3 +264,32 @@ def test_a_campaigns_cost_counts_the_probes_regrowths_and_quenches_of_its_scans(
     assert cost["atom_steps_quench"] == 64 * 50
     assert (cost["growths"], cost["regrowths"], cost["probes"], cost["relaxations"]) == (1, 1, 1, 1)
     assert cost["core_seconds"] == 4 * 2.0 * 2
+
+
+def test_delta_phi_against_each_configurations_own_jamming_point_recovers_mu():
+    """The cause measured at N = 1024: each statics point ends in a configuration whose own
+    jamming point (decompression) lies up to 2e-4 below the packing's; <delta> = 0.35
+    (phi - phi_J(configuration)) exactly.  Against the packing's phi_c the law bends at small
+    delta phi (mu well below 1); against each configuration's own it is linear."""
+    from analysis.critical import critical_point
+
+    runs = _certified_runs(1e-6, dphis=(3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2))
+    rng = np.random.default_rng(11)
+    phi_j = {1: 0.8431, 2: 0.8442, 3: 0.8419}
+    for r in runs:
+        r["phi_J_configuration"] = phi_j[r["seed"]] - rng.uniform(0.0, 2e-4)
+        r["mean_overlap"] = 0.35 * (r["phi"] - r["phi_J_configuration"])
+    crit = critical_point(runs)
+    assert crit["configuration_fit"]["values"]["exponent"] == pytest.approx(1.0, abs=1e-9)
+    assert crit["configuration_fit"]["values"]["A"] == pytest.approx(0.35, rel=1e-9)
+    assert crit["fit"]["values"]["mu"] < 0.9
+    assert max(abs(o) for o in crit["configuration_fit"]["offsets"]) <= 2e-4 + 1e-6
+
+
+@pytest.mark.lammps
+def test_a_decompression_refuses_a_lower_end_that_is_still_jammed():
+    from workflow.decide import decompression_jamming_point
+
+    lattice = triangular_lattice(4, 4, 0.95)
+    with pytest.raises(ValueError, match="still jammed at its lower end"):
+        decompression_jamming_point(lattice, 4e5, 1e-3, lo=0.92)

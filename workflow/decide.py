@@ -212,6 +212,10 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
         v, state = verdict(frame, hi)
         if v != "jammed":
             raise ValueError(f"decompression: the state is not jammed at its upper end phi = {hi}")
+        v_lo, _ = verdict(state, lo)
+        if v_lo == "jammed":
+            raise ValueError(f"decompression: the state is still jammed at its lower end "
+                             f"phi = {lo}: give a lower one")
         while hi - lo > tol:
             mid = 0.5 * (lo + hi)
             v, quenched = verdict(state, mid)

@@ -360,6 +360,9 @@ def run_scan(args, values: dict) -> dict:
         verdict = _verdict(result)
         runs[phi] = {"phi": phi, "verdict": verdict, "jammed": _is_jammed(result),
                      "regrown": restart is not None, "result": str(result)}
+        if runs[phi]["jammed"] and None not in bracket and args.phi_tol > 0:
+            runs[phi]["phi_J_configuration"] = _configuration_jamming_point(
+                Path(result).parent, float(bracket[0]) - 0.01, args.phi_tol)
         print(f"[scan {args.growth}] statics point phi = {phi}: {verdict}", flush=True)
     every = {p: r["verdict"] for p, r in probes.items()} | {p: r["verdict"] for p, r in runs.items()}
     width = (float(bracket[1]) - float(bracket[0])) if None not in bracket else None
@@ -386,6 +389,21 @@ def run_scan(args, values: dict) -> dict:
         "probes": [probes[p] for p in sorted(probes, key=float)],
         "runs": [runs[p] for p in sorted(runs, key=float)],
     }
+
+
+def _configuration_jamming_point(run_dir: Path, lo: float, tol: float) -> float | None:
+    """The jamming point of the configuration a statics point ended in, by decompression
+    (RUN_DIR/decompressed.json, reused when there); None where it cannot be found."""
+    from .decide import decompress_run
+
+    record = run_dir / "decompressed.json"
+    try:
+        found = json.loads(record.read_text()) if record.exists() else \
+            decompress_run(run_dir, lo=lo, tol=tol)
+    except (OSError, ValueError, RuntimeError) as exc:
+        print(f"[scan] decompression of {run_dir}: {exc}", flush=True)
+        return None
+    return float(found["phi_J"])
 
 
 def _growth_n(args) -> int:
