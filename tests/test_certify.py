@@ -259,7 +259,7 @@ def test_a_campaigns_cost_counts_the_probes_regrowths_and_quenches_of_its_scans(
     record(tmp_path / "rho-1.4" / "scan-abc" / "probe-0.8421" / "seed-1", 0, 200, quench=50)
     record(tmp_path / "rho-1.4" / "scan-abc" / "phi-0.8431" / "seed-1", 0, 3000)
     cost = space.campaign_cost(tmp_path)
-    assert cost["atom_steps_growth"] == 64 * (1000 + 37)
+    assert cost["atom_steps_growth"] == 64 * 1000 and cost["atom_steps_regrowth"] == 64 * 37
     assert cost["atom_steps_relaxation"] == 64 * (200 + 3000)
     assert cost["atom_steps_quench"] == 64 * 50
     assert (cost["growths"], cost["regrowths"], cost["probes"], cost["relaxations"]) == (1, 1, 1, 1)

@@ -268,12 +268,13 @@ def find(campaign, what: str) -> list[Path]:
 
 def campaign_cost(campaign) -> dict:
     """What the finished runs of a campaign folder cost, from their run records (run.json):
-    atom-steps of growth (regrowths of scans included: the steps they took) and of relaxation
-    (a BRANCH = no run has both; scan probes included), of the quenches that decided cut
+    atom-steps of growth, of the regrowths of scans (the steps they took from their branch)
+    and of relaxation (a BRANCH = no run has both; scan probes included), of the quenches that decided cut
     relaxations (minimised.json: FIRE iterations x N), LAMMPS' core-seconds (wall time x
     ranks) and the number of growths, regrowths, relaxations and probes.  Failed runs are
     counted apart (``failed``): their cost is not on record."""
-    cost = {"atom_steps_growth": 0, "atom_steps_relaxation": 0, "atom_steps_quench": 0,
+    cost = {"atom_steps_growth": 0, "atom_steps_regrowth": 0, "atom_steps_relaxation": 0,
+            "atom_steps_quench": 0,
             "core_seconds": 0.0, "growths": 0, "regrowths": 0, "relaxations": 0, "probes": 0,
             "failed": 0}
     kinds = ([(p, "growth") for p in find(campaign, "growth")]
@@ -287,7 +288,7 @@ def campaign_cost(campaign) -> dict:
             continue
         n, status = int(rec["params"]["N"]), rec["status"]
         if kind == "regrowth":
-            cost["atom_steps_growth"] += n * int(rec.get("regrowth_steps", 0))
+            cost["atom_steps_regrowth"] += n * int(rec.get("regrowth_steps", 0))
             cost["regrowths"] += 1
         else:
             cost["atom_steps_growth"] += n * int(status["n_grow"])

@@ -822,11 +822,12 @@ def certified_cost(campaign: Path, reference: Path) -> dict:
     for name, folder in (("certified", campaign), ("grid scan", reference)):
         cost = space.campaign_cost(folder)
         scans = [space.read_scan(p) for p in space.find(folder, "scan")]
-        regrown = sum(int(s.get("regrowth_atom_steps", 0)) for s in scans)
+        # regrowths recorded by their runs, else by their scans (records before the runner's)
+        regrown = cost["atom_steps_regrowth"] or sum(int(s.get("regrowth_atom_steps", 0))
+                                                     for s in scans)
         packings = len(scans)
-        growth_full = cost["atom_steps_growth"] - (regrown if not cost["regrowths"] else 0)
         out[name] = {"campaign": str(folder), "packings": packings,
-                     "atom_steps_growth": growth_full,
+                     "atom_steps_growth": cost["atom_steps_growth"],
                      "atom_steps_regrowth": regrown,
                      "atom_steps_relaxation": cost["atom_steps_relaxation"],
                      "atom_steps_quench": cost["atom_steps_quench"],
