@@ -206,7 +206,8 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
             m = minimise_frame(state, kn, lib=lib, scale=(phi / state.phi) ** (1.0 / state.dim),
                                out_data=out, **quench)
             v = minimised_verdict(m, ku_cut=None)
-            trials.append((phi, v, m["U_per_particle"]))
+            trials.append((phi, v, m["U_per_particle"], m["atom_steps"] if "atom_steps" in m
+                           else m["iterations"] * state.n))
             return v, (read_state(out) if v == "jammed" else None)
 
         v, state = verdict(frame, hi)
@@ -226,7 +227,8 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
         if out_data is not None:
             write_state(state, out_data)
     return {"bracket": [lo, hi], "phi_J": 0.5 * (lo + hi), "tol": tol,
-            "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u in trials]}
+            "atom_steps": int(sum(t[3] for t in trials)),
+            "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u, _ in trials]}
 
 
 def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None,

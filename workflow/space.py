@@ -297,9 +297,10 @@ def campaign_cost(campaign) -> dict:
         cost["core_seconds"] += float(rec["wall_seconds"]) * int(rec.get("ranks", 1))
         cost["relaxations"] += kind == "run" and int(status["steps_relax"]) > 0
         cost["probes"] += kind == "probe"
-        quench = Path(path).parent / "minimised.json"
-        if quench.exists():
-            cost["atom_steps_quench"] += int(json.loads(quench.read_text())["atom_steps"])
+        for name in ("minimised.json", "decompressed.json"):  # the quenches, where recorded
+            quench = Path(path).parent / name
+            if quench.exists():
+                cost["atom_steps_quench"] += int(json.loads(quench.read_text()).get("atom_steps", 0))
     return cost
 
 
