@@ -107,6 +107,8 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
     # (workflow.decide), the evidence that decides it
     quench = run_dir / "minimised.json"
     minimised = json.loads(quench.read_text()) if quench.exists() else None
+    if minimised is not None:  # the quench's physics (its timing and provenance stay beside)
+        minimised = {k: v for k, v in minimised.items() if k not in ("wall_seconds", "provenance")}
     verdict = relaxation_verdict(status["stop_reason"], static["n_backbone"],
                                  static["mean_overlap"], evidence, minimised)
     result = {
