@@ -290,6 +290,9 @@ def test_delta_phi_against_each_configurations_own_jamming_point_recovers_mu():
 def test_a_decompression_refuses_a_lower_end_that_is_still_jammed():
     from workflow.decide import decompression_jamming_point
 
-    lattice = triangular_lattice(4, 4, 0.95)
-    with pytest.raises(ValueError, match="still jammed at its lower end"):
-        decompression_jamming_point(lattice, 4e5, 1e-3, lo=0.92)
+    lattice = triangular_lattice(4, 4, 0.95)  # jammed down to pi/(2 sqrt 3) = 0.9069
+    try:
+        found, refused = decompression_jamming_point(lattice, 4e5, 1e-3, lo=0.92), ""
+    except ValueError as exc:
+        found, refused = None, str(exc)
+    assert found is None and "still jammed at its lower end" in refused
