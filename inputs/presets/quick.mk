@@ -1,8 +1,9 @@
 # quick: the whole reproduction (7 size ratios, 2 seeds each, 3 for rho = 1.4 whose relaxation
-# is analysed as in the paper) on a 2-core laptop at N = 1024, the largest N whose `make report`
-# stays within an hour there: 47.8 min measured (N = 256 took 13.9 min, results/bench;
-# N = 2048 would take about twice as long as N = 1024, from the per-scan costs of
-# results/scaling-quick/).
+# is analysed as in the paper) on a 2-core laptop at N = 1024: 47.8 min measured with the grid
+# scan (N = 256 took 13.9 min, results/bench; N = 2048 would take about twice as long as
+# N = 1024, from the per-scan costs of results/scaling-quick/); the certified scan costs 1.6
+# times the grid scan's atom-steps per packing at rho = 1.4 (results/certified/): 77 min if
+# that ratio held at every rho (not measured).
 # The jamming point of every packing history is found by bisection over restarts written
 # during one growth (BRANCH = scan, workflow/scan.py), then below the grid by regrowth to
 # PHI_TOL = 1e-6, every probe decided (a quench of its state near rest), so delta phi =
