@@ -296,3 +296,18 @@ def test_a_decompression_refuses_a_lower_end_that_is_still_jammed():
     except ValueError as exc:
         found, refused = None, str(exc)
     assert found is None and "still jammed at its lower end" in refused
+
+
+@pytest.mark.lammps
+def test_the_quench_of_a_compressed_lattice_has_the_energy_worked_out_by_hand():
+    """A triangular lattice at phi = 0.92, above pi/(2 sqrt 3): every disk touches 6
+    neighbours at spacing a = 1 with overlap delta = 2r - a, so the minimum is the lattice
+    itself with 3N contacts and U/N = 3 (k_n/2) delta^2 / k_n = 1.5 delta^2 (sigma = 1)."""
+    from workflow.decide import minimise_frame
+
+    lattice = triangular_lattice(8, 8, 0.92)
+    delta = 2 * lattice.radius[0] - 1.0
+    m = minimise_frame(lattice, 4e5)
+    assert m["contacts"] == 3 * lattice.n
+    assert m["U_per_particle"] == pytest.approx(1.5 * delta ** 2, rel=1e-9)
+    assert m["phi"] == pytest.approx(0.92, rel=1e-12) and m["converged"]
