@@ -488,8 +488,8 @@ MUTANTS = [
            '        if False:\n',
            ("tests/test_certify.py::test_a_decompression_refuses_a_lower_end_that_is_still_jammed",),
            "a bisection needs an unjammed lower end"),
-    Mutant("the quench with twice the spring constant", "inputs/minimise.lmp",
-           "pair_style      disk/hooke ${kn} 0.0", "pair_style      disk/hooke $(2.0*${kn}) 0.0",
+    Mutant("the quench with twice the spring constant", "workflow/decide.py",
+           '"-var", "kn", repr(float(kn)),', '"-var", "kn", repr(2.0 * float(kn)),',
            ("tests/test_certify.py::test_the_quench_of_a_compressed_lattice_has_the_energy_worked_out_by_hand",),
            "the quench's energy is sum k_n delta^2 / 2 with the runs' own k_n"),
 ]
