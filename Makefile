@@ -46,6 +46,9 @@ RELAX_LENGTHS_SRC := $(call DEPS,analysis.relaxation_lengths)
 # the protocol study's findings (committed, one per campaign: N = 256 and its larger-N
 # confirmations), the causes in every reproduction report's table of disagreements with the paper
 FINDINGS := $(wildcard $(RESULTS)/protocol/findings.json $(RESULTS)/protocol/*/findings.json)
+# the scaling campaign's committed report and sweep (N = 256 ... 4096): the finite-size
+# evidence of the disagreements
+SCALING_EVIDENCE := $(wildcard $(RESULTS)/scaling/report.md $(RESULTS)/scaling/sweep.csv)
 # PAIR=disk (default): the contact law is the project's pair_style disk/hooke, a LAMMPS plugin
 # compiled from inputs/pair_disk_hooke/ into $(BUILD)/plugins/ under a key of its source and the
 # pinned LAMMPS version (workflow/plugin.py); PAIR=granular: LAMMPS' pair_style granular, the
@@ -207,8 +210,10 @@ $(addsuffix /table2.md,$(PAPER_DIRS)): %/table2.md: %/fits.json
 $(foreach f,$(FIGURES),$(addsuffix /$(f).png,$(PAPER_DIRS))): %.png: $$(@D)/fits.json
 	$(PY) -m analysis.figures $< $(@D) $(firstword $(subst _, ,$(notdir $*)))
 $(addsuffix /disagreements.md,$(PAPERS_AGAINST_PAPER)): %/disagreements.md: %/table1.md \
-  %/table2.md $(DISAGREEMENTS_SRC) $(FINDINGS)
-	$(PY) -m analysis.disagreements --tables $* $(if $(FINDINGS),--findings $(FINDINGS)) --out $@
+  %/table2.md %/fits.json $(DISAGREEMENTS_SRC) $(FINDINGS) $(SCALING_EVIDENCE)
+	$(PY) -m analysis.disagreements --tables $* --fits $*/fits.json \
+	  $(if $(FINDINGS),--findings $(FINDINGS)) \
+	  $(if $(SCALING_EVIDENCE),--scaling $(RESULTS)/scaling) --out $@
 $(addsuffix /report.md,$(PAPERS_AGAINST_PAPER)): %/report.md: %/disagreements.md
 $(addsuffix /report.md,$(PAPER_DIRS)): %/report.md: %/table1.md %/table2.md \
   $$(addprefix $$(@D)/,$$(addsuffix .png,$$(FIGURES))) $(CONFIG_TXT)

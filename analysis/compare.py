@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["comparison", "fmt_pm", "write_table", "table_main", "FLAG_SIGMAS"]
+__all__ = ["comparison", "fmt_pm", "write_table", "table_main", "larger_error", "FLAG_SIGMAS"]
 
 #: A deviation larger than this many of our standard errors is flagged.
 FLAG_SIGMAS = 2.0
@@ -17,6 +17,17 @@ def comparison(ours: float, error: float, paper: float) -> dict:
     return {"ours": ours, "error": error, "paper": paper, "deviation": dev,
             "relative_deviation": dev / paper if paper else float("nan"),
             "n_sigma": n_sigma, "flag": flag}
+
+
+def larger_error(fit_err: float, spread_err: float | None,
+                 spread: str = "spread over the campaign's packings") -> tuple[float, str]:
+    """The error a comparison takes: the larger of a fit's own error and the spread of
+    equivalent campaigns (other seeds, other runs of a campaign: e.g. a jackknife over its
+    packings), and which one it is.  A fit error smaller than that spread understates what
+    another campaign of the same physics would find."""
+    if spread_err is not None and math.isfinite(spread_err) and spread_err > fit_err:
+        return float(spread_err), spread
+    return float(fit_err), "fit error"
 
 
 def fmt_pm(value: float, error: float, digits: int = 2) -> str:
@@ -40,10 +51,12 @@ def write_table(out_dir, name: str, rows: list[dict], markdown: str, id_keys: li
     out.mkdir(parents=True, exist_ok=True)
     (out / f"{name}.md").write_text(markdown)
     keys = id_keys + COMPARISON_KEYS
+    keys += [k for row in rows for k in row if k not in keys]  # extra columns, e.g. error_source
+    keys = list(dict.fromkeys(keys))
     with open(out / f"{name}.csv", "w") as fh:
         fh.write(",".join(keys) + "\n")
         for row in rows:
-            fh.write(",".join(str(row[k]) for k in keys) + "\n")
+            fh.write(",".join(str(row.get(k, "")) for k in keys) + "\n")
     return out / f"{name}.md"
 
 

@@ -1,14 +1,19 @@
-"""The disagreements with the paper, one row per quantity: ours, the paper's, the cause
-measured, and a status (agrees / explained / not explained).
+"""The disagreements with the paper, one row per quantity: ours, the paper's, the evidence
+measured, and the status that evidence earns (:data:`DEFINITIONS`, :func:`status`).
 
-    python -m analysis.disagreements --tables PAPER_DIR --findings results/protocol/findings.json \
-        results/protocol/n1024/findings.json --out PAPER_DIR/disagreements.md
+    python -m analysis.disagreements --tables PAPER_DIR --fits PAPER_DIR/fits.json \
+        --findings results/protocol/findings.json ... --scaling results/scaling \
+        --out PAPER_DIR/disagreements.md
 
-Reads a reproduction's tables (table1.csv, table2.csv and the relaxation's alpha in
-table2.md; the campaign's paper folder, whose report.md includes the result) and the protocol study's findings.json (analysis.protocol_report).  A row is
-*agrees* when no size ratio deviates by more than two errors; *explained* only where an
-experiment of the findings (or a derivation in this module, stated in the row) closes the
-gap within two errors; otherwise *not explained*, with what was measured.
+Reads a reproduction's tables (table1.csv, table2.csv), its FITS.json (the N of its runs, its
+amplitudes at the paper's exponents, its local exponents per decade of delta phi), the
+protocol study's findings.json (analysis.protocol_report) and the scaling campaign's report
+and sweep.csv (finite size).  Each status has a rule, strongest first: *not determined*,
+*reproduced*, *reproduced with a fitted parameter*, *explained*, *depends on an unstated
+choice*, *not explained*.  An amplitude is compared at a stated exponent (the paper's where
+the runs give it); a row's error is the larger of its fit error and the spread over the
+campaign's packings (analysis.compare.larger_error), and every row names the N of ours and of
+its evidence.
 """
 from __future__ import annotations
 
@@ -26,10 +31,14 @@ from scipy.stats import chi2 as chi2_dist
 from workflow.files import write_atomic
 from workflow.sizes import dispersity
 
+from .compare import FLAG_SIGMAS, fmt_pm
+from .conventions import AMPLITUDES
 from .protocol_report import is_literal, rate_growth
 from .reproduction import reference_table
+from .scaling import OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_log_size, predict_change
 
-__all__ = ["rows", "markdown", "main", "max_bidisperse_R", "merge_findings"]
+__all__ = ["rows", "markdown", "main", "max_bidisperse_R", "merge_findings", "status", "within",
+           "undetermined", "DEFINITIONS", "finite_size", "read_markdown_table", "at_paper_exponent"]
 
 TABLE1 = [("phi_c", "phi_c"), ("B_delta", "B_delta"), ("A_p_over_kn", "A_p/k_n"),
           ("A_z", "A_z"), ("A_plus", "A_+"), ("A_m", "A_m"), ("A_m_over_B_delta", "A_m/B_delta")]
@@ -39,6 +48,73 @@ TABLE2 = [("mu", "mu"), ("psi", "psi"), ("zeta", "zeta"), ("eta_plus", "eta_+"),
 HEADS = dict(TABLE1)
 #: A cause of a Table 1 disagreement must hold at this many size ratios at least.
 MIN_SIZE_RATIOS = 3
+
+#: The statuses a row can earn, strongest first, each with the rule it must meet
+#: (:func:`status`).  A row takes the first whose rule its evidence meets.
+NOT_DETERMINED = "not determined"
+REPRODUCED = "reproduced"
+FITTED = "reproduced with a fitted parameter"
+EXPLAINED = "explained"
+CHOICE = "depends on an unstated choice"
+NOT_EXPLAINED = "not explained"
+NOT_MEASURED = "not measured"
+DEFINITIONS = {
+    NOT_DETERMINED: "its error is as large as its value, or equivalent campaigns disagree "
+                    "beyond their errors: no comparison can be made",
+    REPRODUCED: "within 2 combined errors (ours, the paper's where it gives one) of the "
+                "paper's value at every size ratio, with nothing fitted to that row",
+    FITTED: "within 2 combined errors at every size ratio and rate the row covers, with "
+            "one value of a parameter chosen to match (named in the row) serving all of them",
+    EXPLAINED: "a measured cause (a finite-size extrapolation, a convention with its "
+               "derivation, ...) moves ours to within 2 combined errors of the paper's value "
+               "at every size ratio it applies to, at 3 size ratios or more for Table 1",
+    CHOICE: "the value moves beyond its error with a choice the paper does not state (the "
+            "delta phi window inside the range its Fig. 3 allows, or an analysis "
+            "convention), the paper's value lies within that range, and no rule above holds",
+    NOT_EXPLAINED: "none of the above",
+}
+#: The delta phi windows the paper's data allow (its phi range 0.8 ... 0.9 and its Fig. 3):
+#: local exponents of windows starting below PAPER_DPHI_MIN are not an unstated choice of the
+#: paper's.
+PAPER_DPHI_MIN = 1e-4
+#: The paper's system size.
+PAPER_N = 32768
+
+
+def within(value: float, err: float, paper: float, paper_err: float = 0.0) -> bool:
+    """|ours - paper| within FLAG_SIGMAS combined errors (ours and the paper's in quadrature)."""
+    return (math.isfinite(value) and math.isfinite(err)
+            and abs(value - paper) <= FLAG_SIGMAS * math.hypot(err, paper_err))
+
+
+def undetermined(value: float, err: float) -> bool:
+    """An error as large as the value: the quantity is not determined."""
+    return not math.isfinite(err) or err >= abs(value)
+
+
+def status(cells, *, undetermined_because: str | None = None, fitted: dict | None = None,
+           causes=(), choice: dict | None = None) -> str:
+    """The status a row's evidence earns (:data:`DEFINITIONS`, strongest first).
+
+    ``cells``: (ours, error, paper, paper's error) per size ratio (one for Table 2), at the
+    comparison's stated exponent; ``fitted``: {"cells": ..., "one_value": bool} of a parameter
+    chosen to match; ``causes``: [{"cells": ..., "complete": bool}], each a measured cause,
+    its cells ours moved by it, ``complete`` when it covers every size ratio it applies to (at
+    least MIN_SIZE_RATIOS for Table 1); ``choice``: {"moves": bool, "inside": bool}."""
+    cells = list(cells)
+    if not cells:
+        return NOT_MEASURED
+    if undetermined_because:
+        return NOT_DETERMINED
+    if all(within(*c) for c in cells):
+        return REPRODUCED
+    if fitted and fitted["one_value"] and fitted["cells"] and all(within(*c) for c in fitted["cells"]):
+        return FITTED
+    if any(c["complete"] and c["cells"] and all(within(*x) for x in c["cells"]) for c in causes):
+        return EXPLAINED
+    if choice and choice["moves"] and choice["inside"]:
+        return CHOICE
+    return NOT_EXPLAINED
 
 
 def max_bidisperse_R(rho: float) -> float:
@@ -50,27 +126,6 @@ def max_bidisperse_R(rho: float) -> float:
 def _read_csv(path: Path) -> list[dict]:
     with open(path) as fh:
         return list(csv.DictReader(fh))
-
-
-def _alpha(table2: Path):
-    """(ours, sd, paper) of the relaxation's tail exponent, from Table 2's markdown."""
-    match = re.search(r"\| alpha \| ([0-9.]+) ± ([0-9.]+) .*? \| ([0-9.]+) \|", table2.read_text())
-    return tuple(float(x) for x in match.groups()) if match else None
-
-
-def _table1_summary(t1, quantity):
-    """Ours against the paper over the size ratios that measured ``quantity`` (None if
-    none did: a campaign too small for the fit)."""
-    mine = [r for r in t1 if r["quantity"] == quantity and r.get("ours", "") not in ("", "nan")
-            and math.isfinite(float(r["ours"]))]
-    if not mine:
-        return None
-    ours = [float(r["ours"]) for r in mine]
-    paper = [float(r["paper"]) for r in mine]
-    flagged = [r["rho"] for r in mine if r["flag"] == "True"]
-    ratio = float(np.median(np.array(ours) / np.array(paper)))
-    return {"ours": f"{min(ours):.4g} … {max(ours):.4g}", "paper": f"{min(paper):.4g} … {max(paper):.4g}",
-            "flagged": flagged, "n": len(mine), "ratio": ratio}
 
 
 def _phi_c_cause(f):
@@ -188,28 +243,28 @@ def _mixture_cause(f, head):
     return text, len(agree) == len(matched) and _mixtures_hold(f)
 
 
-def _window_cause(windows: dict, paper: float, significant: float):
-    """Does the exponent drift with the window of delta phi (two decades' local exponents
-    apart by more than ``significant`` combined errors), and does the paper's value lie
-    within the local exponents' span (each widened by ``significant`` errors)?  Then the
-    disagreement is the paper's unstated window: explained."""
-    local = {k: f for k, f in windows.items() if k != "all" and "exponent" in f}
+def _window_cause(windows: dict, paper: float, significant: float, at: str = ""):
+    """Does the exponent move with the window of delta phi (two decades' local exponents,
+    among the windows the paper's data allow, from PAPER_DPHI_MIN on, apart by more than
+    ``significant`` combined errors), and does the paper's value lie within the local
+    exponents' span (each widened by ``significant`` errors)?  (text, moves, inside): both,
+    and the exponent depends on a window the paper does not state."""
+    local = {k: f for k, f in windows.items() if k != "all" and "exponent" in f
+             and float(k.split("..")[0]) >= PAPER_DPHI_MIN * (1 - 1e-9)}
     if len(local) < 2:
-        return "Local exponents: fewer than two decades of delta phi fitted.", False
+        return "Local exponents: fewer than two decades of delta phi fitted.", False, False
     fits = list(local.values())
     drift = max(abs(a["exponent"] - b["exponent"]) - significant * math.hypot(
         a["exponent_err"], b["exponent_err"]) for a in fits for b in fits) > 0
     lo = min(f["exponent"] - significant * f["exponent_err"] for f in fits)
     hi = max(f["exponent"] + significant * f["exponent_err"] for f in fits)
     inside = lo <= paper <= hi
-    text = ("Local exponents per decade of delta phi (protocol study's literal runs, "
-            "analysis.conventions.exponent_windows): " + "; ".join(
-                f"{k} {f['exponent']:.3f} ± {f['exponent_err']:.3f}" for k, f in local.items())
-            + f": {'a significant' if drift else 'no significant'} drift; the paper's {paper:g} "
-            + ("within" if inside else "outside") + f" their span widened by {significant:g} errors"
-            + (" (the exponent is its window's; the paper does not state its window)."
-               if drift and inside else "."))
-    return text, drift and inside
+    text = (f"Local exponents per decade of delta phi ({at + ', ' if at else ''}"
+            "analysis.conventions.exponent_windows, the decades the paper's data allow): "
+            + "; ".join(f"{k} {f['exponent']:.3f} ± {f['exponent_err']:.3f}" for k, f in local.items())
+            + f": {'a significant' if drift else 'no significant'} drift, range {lo:.3f} … "
+            f"{hi:.3f}; the paper's {paper:g} " + ("within" if inside else "outside") + " it.")
+    return text, drift, inside
 
 
 #: Two campaigns of the same protocol disagree when the chi^2 of their values about the
@@ -217,18 +272,22 @@ def _window_cause(windows: dict, paper: float, significant: float):
 CONSISTENT_P = 0.01
 
 
-def _campaigns_cause(quantity, ours, err, paper, f):
+def _campaigns_cause(quantity, ours, err, paper, f, scaling=None, sizes=()):
     """A relaxation exponent (kappa, nu) of the reproduction against the same exponent of the
     protocol study's literal-protocol points (rho = 1.4, other N and g_r; the literal
     protocol's phi_c does not depend on them): do these equivalent campaigns agree within their
-    fit errors (chi^2 p-value >= CONSISTENT_P), and does the paper's value lie within their
-    spread (each widened by two errors)?  Equivalent campaigns that disagree and bracket the
-    paper: the fit error understates the exponent's error, explained."""
+    fit errors (chi^2 p-value >= CONSISTENT_P)?  (text, consistent), consistent None without
+    an equivalent campaign.  Campaigns that disagree leave the exponent not determined."""
     values = [("reproduction", ours, err)] + [
         (f"literal protocol, g_r = {p['gr']:g}", p[quantity], p[quantity + "_err"])
         for p in f["protocols"] if quantity in p and is_literal(p.get("point", {}))]
+    if scaling and len(sizes) == 1:  # the scaling campaign's literal protocol at our N
+        for r in read_markdown_table(scaling["report"], SCALING_HEADING):
+            v, e = _pm(r.get(quantity, "-"))
+            if r.get("N") == str(sizes[0]) and math.isfinite(v):
+                values.append((f"results/scaling, N = {sizes[0]}", v, e))
     if len(values) < 2:
-        return "No equivalent campaign to compare with.", False
+        return "No equivalent campaign to compare with.", None
     v = np.array([x[1] for x in values])
     e = np.array([x[2] for x in values])
     w = 1 / e ** 2
@@ -238,16 +297,16 @@ def _campaigns_cause(quantity, ours, err, paper, f):
     lo, hi = float(np.min(v - f["significant"] * e)), float(np.max(v + f["significant"] * e))
     agree = p_value >= CONSISTENT_P
     inside = lo <= paper <= hi
-    text = ("Equivalent campaigns (results/quick, N = 1024; the protocol study's literal "
-            "protocol at rho = 1.4, N = 256): " + "; ".join(
+    text = ("Equivalent campaigns (ours; the protocol study's literal protocol at rho = 1.4, "
+            f"{_n_text(f.get('N'))}; the scaling campaign at our N): " + "; ".join(
                 f"{n} {x:.3f} ± {y:.3f}" for n, x, y in values)
             + f": chi^2 = {chi2:.1f} for {len(v) - 1} degrees of freedom (p = {p_value:.2g}), "
             + ("consistent" if agree else "inconsistent beyond their fit errors")
             + f"; the paper's {paper:g} " + ("within" if inside else "outside")
             + " their spread.")
-    if not agree and inside:
-        text += "  The fit error understates the exponent's error: the disagreement is not significant."
-    return text, (not agree) and inside
+    if not agree:
+        text += "  Equivalent campaigns disagree beyond their errors: the exponent is not determined."
+    return text, agree
 
 
 def _at_paper_exponents(f, quantity) -> dict:
@@ -268,29 +327,6 @@ def _at_paper_exponents(f, quantity) -> dict:
         if rho in grid:
             out.setdefault(rho, []).append(value)
     return out
-
-
-def _exponent_cause(f, quantity):
-    """Does the amplitude agree with the paper's at every size ratio of its grid once the
-    exponents are the paper's (at MIN_SIZE_RATIOS size ratios or more)?  Then the disagreement
-    follows the exponents': explained."""
-    values = _at_paper_exponents(f, quantity)
-    if not values:
-        return "", False
-    grid = {f"{float(r['rho']):.1f}": r for r in reference_table("table1-critical-amplitudes")}
-    cells, agree = [], []
-    for rho, fits in sorted(values.items(), key=lambda kv: float(kv[0])):
-        paper = float(grid[rho][quantity])
-        for a, e in fits:
-            ok = abs(a - paper) <= f["significant"] * e
-            agree.append(ok)
-            cells.append(f"rho {rho}: {a:.3g} ± {e:.2g} / {paper:.3g}")
-    rhos = len(values)
-    held = all(agree) and rhos >= MIN_SIZE_RATIOS
-    return (f"With the paper's exponents (protocol study's literal runs, N = 256; "
-            f"analysis.conventions.amplitudes_at_exponents): {sum(agree)} of {len(agree)} "
-            f"within 2 errors ({'; '.join(cells)})"
-            + (": the amplitude's disagreement is its exponent's." if held else "."), held)
 
 
 def merge_findings(studies: list[dict]) -> dict | None:
@@ -337,95 +373,322 @@ def _agrees(cell, significant) -> bool:
     return math.isfinite(value) and abs(value - paper) <= significant * err
 
 
-def rows(tables: Path, findings: dict | None) -> list[dict]:
-    """One row per quantity (see the module docs)."""
+def _paper_rows() -> dict:
+    return {f"{float(r['rho']):.1f}": r for r in reference_table("table1-critical-amplitudes")}
+
+
+def campaign_N(fits: dict | None) -> list[int]:
+    """The system sizes N of a reproduction's runs (FITS.json), [] without it."""
+    if not fits:
+        return []
+    return sorted({int(n) for e in fits.get("per_rho", {}).values() for n in e.get("N", [])})
+
+
+def _n_text(sizes) -> str:
+    return f"N = {', '.join(map(str, sizes))}" if sizes else "N not recorded"
+
+
+def at_paper_exponent(fits: dict | None, quantity: str) -> dict:
+    """{rho key: (amplitude, error)} of a Table 1 amplitude with its exponent fixed at the
+    paper's (analysis.conventions.amplitudes_at_exponents on the reproduction's own runs,
+    FITS.json ``conventions``); A_m/B_delta as the ratio, errors in quadrature."""
+    table = (fits or {}).get("conventions", {}).get("at_paper_exponents", {})
+    if quantity == "A_m_over_B_delta":
+        m, b = table.get("A_m", {}), table.get("B_delta", {})
+        return {k: (m[k][0] / b[k][0], m[k][0] / b[k][0] * math.hypot(m[k][1] / m[k][0], b[k][1] / b[k][0]))
+                for k in m if k in b}
+    return {k: tuple(v) for k, v in table.get(quantity, {}).items()}
+
+
+#: The exponent each amplitude is fitted with (analysis.conventions.AMPLITUDES).
+AMPLITUDE_EXPONENT = dict(AMPLITUDES) | {"A_m_over_B_delta": "lambda and mu"}
+
+
+def _table1_cells(t1, quantity, fits):
+    """(cells, rho keys, the exponent they are compared at): at the paper's exponent where
+    the reproduction's runs give it, else the table's (ours fitted with our exponent)."""
+    if quantity != "phi_c":
+        fixed = at_paper_exponent(fits, quantity)
+        paper = _paper_rows()
+        keys = [k for k in sorted(fixed, key=float) if k in paper]
+        if keys:
+            cells = [(fixed[k][0], fixed[k][1], float(paper[k][quantity]), 0.0) for k in keys]
+            return cells, keys, f"at the paper's exponent ({AMPLITUDE_EXPONENT[quantity]} of Table 2)"
+    mine = [r for r in t1 if r["quantity"] == quantity and r.get("ours", "") not in ("", "nan")
+            and math.isfinite(float(r["ours"]))]
+    cells = [(float(r["ours"]), float(r["error"]), float(r["paper"]), 0.0) for r in mine]
+    at = "" if quantity == "phi_c" else f"at our own exponent ({AMPLITUDE_EXPONENT[quantity]} fitted with it)"
+    return cells, [r["rho"] for r in mine], at
+
+
+def _cells_text(cells, keys, digits=4) -> str:
+    return "; ".join(f"rho {k}: {fmt_pm(v, e)} / {p:.{digits}g}" for k, (v, e, p, _) in zip(keys, cells))
+
+
+def _fitted_protocol(f) -> tuple[dict | None, str]:
+    """The protocol closest to the paper's phi_c is one of many (its T_START and damping
+    chosen among them): a fitted parameter.  Its cells: every size ratio and every g_r it ran
+    at Table 1's size ratios (crystallised packings left out); one value serves them only if
+    it holds at all of them, at MIN_SIZE_RATIOS size ratios or more."""
+    groups = _protocol_groups(f)
+    if not groups:
+        return None, ""
+    by_label = {}
+    for (label, gr), group in groups.items():
+        by_label.setdefault(label, []).extend(group)
+    label, rows_ = max(by_label.items(), key=lambda kv: sum(
+        abs(r["gap"]) <= f["significant"] * r["phi_c_err"] for r in kv[1]))
+    cells = [(r["phi_c"], r["phi_c_err"], r["paper"], 0.0) for r in rows_]
+    rhos = {r["rho"] for r in rows_}
+    one = len(rhos) >= MIN_SIZE_RATIOS and all(within(*c) for c in cells)
+    n_protocols = len({p["label"] for p in f.get("protocols", [])})
+    points = ", ".join(f"rho {r['rho']:g} g_r {r['gr']:g} {r['gap']:+.4f}" for r in rows_)
+    text = (f"Fitted parameter: {label} (chosen among the study's {n_protocols} protocols, "
+            f"{_n_text(f.get('N'))}): within 2 errors at "
+            f"{sum(within(*c) for c in cells)} of {len(cells)} (size ratio, g_r) points "
+            f"({points})"
+            + ("; one value serves every size ratio and rate." if one else
+               "; no one value serves every size ratio and rate it ran."))
+    return {"cells": cells, "one_value": one}, text
+
+
+def read_markdown_table(text: str, heading: str) -> list[dict]:
+    """The rows of the first Markdown table after ``heading`` (a line of a report), as
+    {column head: cell}: committed reports whose numbers have no other record."""
+    lines = text.splitlines()
+    try:
+        start = next(i for i, line in enumerate(lines) if line.strip() == heading.strip())
+    except StopIteration:
+        return []
+    table = []
+    for line in lines[start + 1:]:
+        if line.startswith("|"):
+            table.append([c.strip() for c in line.strip().strip("|").split("|")])
+        elif table:
+            break
+    if len(table) < 3:
+        return []
+    return [dict(zip(table[0], row)) for row in table[2:]]
+
+
+def _pm(cell: str) -> tuple[float, float]:
+    """'0.594 ± 0.010' -> (0.594, 0.010); '-' -> (nan, nan)."""
+    match = re.match(r"\s*([-+0-9.eE]+)\s*±\s*([0-9.eE]+)", cell)
+    return (float(match.group(1)), float(match.group(2))) if match else (math.nan, math.nan)
+
+
+#: The section of the scaling report with Table 2's exponents and A_m against N.
+SCALING_HEADING = "## Exponents and A_m against N"
+
+
+def finite_size(scaling: dict | None, quantity: str, sizes: list[int]) -> dict | None:
+    """A quantity's change from our N to the paper's N = 32768, measured along N in the
+    scaling campaign (results/scaling: its report's exponents against N, its sweep.csv's
+    amplitudes at g_r = 1e-2, e_n = 1).
+
+    Exponents (zeta, lambda, ...): x(N) = x_inf - a N^-omega (analysis.scaling
+    .fit_finite_size; omega fixed at the literature's where the free fit leaves it
+    undetermined).  A_m, A_z per size ratio: c + s ln N (extreme-value growth,
+    analysis.scaling.fit_log_size), A_z the same form as a first-order trend.  Returns
+    {"change": {rho key or "all": (change, error)}, "text": ...} or None."""
+    if not scaling or len(sizes) != 1:
+        return None
+    n_ours = sizes[0]
+    if quantity in FINITE_SIZE_EXPONENTS:
+        rows_ = read_markdown_table(scaling["report"], SCALING_HEADING)
+        head = dict(TABLE2).get(quantity, quantity)
+        pts = [(float(r["N"]), *_pm(r.get(head, "-"))) for r in rows_ if "N" in r]
+        pts = [p for p in pts if math.isfinite(p[1])]
+        if len(pts) < 3:
+            return None
+        n, y, e = (np.array(a, float) for a in zip(*pts))
+        fit = fit_finite_size(n, y, e, limits=(0.0, 5.0))
+        how = "free omega"
+        if not fit.errors["omega"] < fit.values["omega"]:
+            fit = fit_finite_size(n, y, e, omega=OMEGA_LITERATURE, limits=(0.0, 5.0))
+            how = f"omega = {OMEGA_LITERATURE:.2f} fixed: the free fit leaves it undetermined"
+        change = predict_change(finite_size_form, fit, n_ours, PAPER_N)
+        text = (f"Finite size (results/scaling, N = {', '.join(f'{x:g}' for x in n)}: "
+                + ", ".join(f"{v:.4g}" for v in y) + f"): x_inf - a N^-omega ({how}) moves it "
+                f"by {change[0]:+.4f} ± {change[1]:.4f} from N = {n_ours} to {PAPER_N}")
+        return {"change": {"all": change}, "text": text}
+    if quantity not in ("A_m", "A_z"):
+        return None
+    by_rho = {}
+    for r in scaling["sweep"]:
+        if float(r.get("gr", "nan")) == 0.01 and float(r.get("etan", "nan")) == 1.0:
+            a, e = float(r[quantity]), float(r[quantity + "_err"])
+            if math.isfinite(a) and math.isfinite(e) and e > 0:
+                by_rho.setdefault(f"{float(r['rho']):.1f}", []).append((float(r["N"]), a, e))
+    slopes = {}
+    for rho, pts in by_rho.items():
+        if len({p[0] for p in pts}) >= 3:
+            n, y, e = (np.array(a, float) for a in zip(*pts))
+            fit = fit_log_size(n, y, e)
+            slopes[rho] = (fit.values["s"], fit.errors["s"])
+    if not slopes:
+        return None
+    s = np.array([v for v, _ in slopes.values()])
+    w = 1 / np.array([e for _, e in slopes.values()]) ** 2
+    s_mean, s_err = float(np.sum(w * s) / np.sum(w)), float(1 / math.sqrt(np.sum(w)))
+    span = math.log(PAPER_N / n_ours)
+    change = (s_mean * span, s_err * span)
+    text = (f"Finite size (results/scaling, g_r = 1e-2): {quantity} = c + s ln N, s = "
+            + "; ".join(f"{fmt_pm(v, e)} at rho {k}" for k, (v, e) in sorted(slopes.items()))
+            + f"; their weighted mean {fmt_pm(s_mean, s_err)} (an assumption where not "
+            f"measured: the same s at every size ratio) moves it by {change[0]:+.3f} ± "
+            f"{change[1]:.3f} from N = {n_ours} to {PAPER_N}")
+    return {"change": {k: change for k in _paper_rows()}, "text": text}
+
+
+#: The exponents taken along N (those against <delta>, whose phi_c does not enter).
+FINITE_SIZE_EXPONENTS = ("zeta", "lambda")
+
+
+def _moved(cells, keys, change) -> list:
+    """The cells with ours moved by ``change`` ({rho key or "all": (change, error)})."""
+    out = []
+    for k, (v, e, p, pe) in zip(keys, cells):
+        d = change.get(k, change.get("all"))
+        if d is not None:
+            out.append((v + d[0], math.hypot(e, d[1]), p, pe))
+    return out
+
+
+def _table1_row(quantity, head, t1, findings, fits, scaling, sizes) -> dict:
+    cells, keys, at = _table1_cells(t1, quantity, fits)
+    if not cells:
+        return {"quantity": head, "ours": "-", "paper": "-", "status": NOT_MEASURED,
+                "cause": "No size ratio of this campaign has the fit."}
+    beyond = [k for k, c in zip(keys, cells) if not within(*c)]
+    values = [c[0] for c in cells]
+    rel = float(np.median([c[1] / abs(c[0]) for c in cells if c[0]]))
+    cause = [f"Compared {at + ' ' if at else ''}at {_n_text(sizes)}: {len(beyond)} of "
+             f"{len(cells)} size ratios beyond 2 errors ({_cells_text(cells, keys)})."]
+    fitted, causes, undetermined_because = None, [], None
+    if rel >= 1:
+        undetermined_because = f"median error {rel:.2g} of the value"
+        cause.append(f"Not determined: the {undetermined_because}.")
+    if beyond and findings:
+        if quantity == "phi_c":
+            text, _ = _phi_c_cause(findings)
+            cause.append(text)
+            fitted, text = _fitted_protocol(findings)
+            if text:
+                cause.append(text)
+        text, complete = _mixture_cause(findings, head)
+        if text:
+            m = [tuple(x) + (0.0,) for x in (tuple(r["columns"][head]) for r in findings["mixtures"])]
+            causes.append({"cells": m, "complete": complete})
+            cause.append(text)
+    if beyond and quantity == "A_plus" and at.startswith("at the paper"):
+        # the ideal-gas pair count with diameters, not radii: every g(xi) / 2^d exactly
+        moved = [(v / 4, e / 4, p, pe) for v, e, p, pe in cells]
+        ok = [within(*c) for c in moved]
+        causes.append({"cells": moved, "complete": len(moved) >= MIN_SIZE_RATIOS})
+        cause.append("Convention (analysis.conventions, a derivation): ideal-gas pairs counted "
+                     "with diameters divide every g(xi) by 4; then ours / 4 against the paper's: "
+                     + "; ".join(f"rho {k} {c[0] / c[2]:.2f}" for k, c in zip(keys, moved))
+                     + f" (within 2 errors at {sum(ok)} of {len(ok)}).")
+    if beyond and quantity in ("A_m", "A_z"):
+        fs = finite_size(scaling, quantity, sizes)
+        if fs:
+            moved = _moved(cells, keys, fs["change"])
+            ok = [within(*c) for c in moved]
+            causes.append({"cells": moved, "complete": len(moved) >= MIN_SIZE_RATIOS})
+            cause.append(fs["text"] + f": within 2 errors of the paper at {sum(ok)} of "
+                         f"{len(ok)} size ratios ({_cells_text(moved, keys)}).")
+    if beyond and quantity == "A_m" and at.startswith("at the paper"):
+        free = [r for r in t1 if r["quantity"] == quantity]
+        cause.append("Free lambda: " + "; ".join(
+            f"rho {r['rho']}: {fmt_pm(float(r['ours']), float(r['error']))}" for r in free) + ".")
+    if beyond and quantity == "A_p_over_kn":
+        cause.append("Derivation (results/quick/report.md): p ≈ (n z/2) <r_ij> k_n <delta> "
+                     "makes A_p/k_n of order 2-4 for these mixtures, as ours; the paper's 0.06 "
+                     "carries an unstated normalisation (not a measured cause).")
+    st = status(cells, undetermined_because=undetermined_because, fitted=fitted, causes=causes)
+    return {"quantity": head, "ours": f"{min(values):.4g} … {max(values):.4g}",
+            "paper": f"{min(c[2] for c in cells):.4g} … {max(c[2] for c in cells):.4g}",
+            "n": _n_text(sizes), "cause": "  ".join(cause), "status": st}
+
+
+def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
+    if r is None or r.get("ours", "") in ("", "nan") or not math.isfinite(float(r["ours"])):
+        return {"quantity": head, "ours": "-", "paper": r["paper"] if r else "-",
+                "status": NOT_MEASURED, "cause": "No fit in this campaign."}
+    value, err, paper = float(r["ours"]), float(r["error"]), float(r["paper"])
+    paper_err = PAPER_ERRORS.get(quantity, 0.0)
+    source = r.get("error_source") or "fit error"
+    cell = (value, err, paper, paper_err)
+    combined = math.hypot(err, paper_err)
+    cause = [f"{(value - paper) / combined:+.1f} combined errors (ours: {source}; the "
+             f"paper's ± {paper_err:g}) at {_n_text(sizes)}."]
+    undetermined_because, causes, choice = None, [], None
+    if undetermined(value, err):
+        undetermined_because = "error as large as the value"
+        cause.append("Not determined: its error is as large as its value.")
+    if quantity in ("kappa", "nu") and findings:
+        text, consistent = _campaigns_cause(quantity, value, err, paper, findings, scaling, sizes)
+        cause.append(text)
+        if consistent is False:
+            undetermined_because = undetermined_because or "equivalent campaigns disagree"
+    windows = (fits or {}).get("conventions", {}).get("windows", {}).get(quantity)
+    if windows and not within(*cell):
+        text, moves, inside = _window_cause(windows, paper, FLAG_SIGMAS, _n_text(sizes))
+        choice = {"moves": moves, "inside": inside}
+        cause.append(text)
+    if not within(*cell):
+        fs = finite_size(scaling, quantity, sizes)
+        if fs:
+            moved = _moved([cell], ["all"], fs["change"])
+            causes.append({"cells": moved, "complete": True})
+            cause.append(fs["text"] + f": {moved[0][0]:.4f} ± {moved[0][1]:.4f} at N = {PAPER_N}"
+                         f" ({'within' if within(*moved[0]) else 'beyond'} 2 errors of the paper).")
+    if quantity == "mu" and not within(*cell) and findings and findings.get("conventions"):
+        m = findings["conventions"]["mu"]
+        close = [n for n, fit in m.items() if "exponent" in fit and
+                 abs(fit["exponent"] - paper) <= findings["significant"] * fit["exponent_err"]]
+        cause.append(f"Conventions on the protocol study's literal runs ({_n_text(findings.get('N'))}): "
+                     + "; ".join(f"{n} {fit['exponent']:.3f} ± {fit['exponent_err']:.3f}"
+                                 for n, fit in m.items() if "exponent" in fit)
+                     + (f"; within 2 errors of {paper:g}: {', '.join(close)}" if close else "")
+                     + ".")
+        if close and choice is None:
+            choice = {"moves": True, "inside": True}
+    st = status([cell], undetermined_because=undetermined_because, causes=causes, choice=choice)
+    return {"quantity": head, "ours": fmt_pm(value, err), "paper": f"{paper:g} ± {paper_err:g}",
+            "n": _n_text(sizes), "cause": "  ".join(cause), "status": st}
+
+
+#: The paper's own errors of Table 2 and the relaxation exponents (inputs/reference).
+PAPER_ERRORS = ({r["exponent"]: float(r["deviation"]) for r in reference_table("table2-exponents")}
+                | {r["quantity"]: float(r["deviation"]) for r in reference_table("relaxation")
+                   if r["deviation"]})
+
+
+def rows(tables: Path, findings: dict | None, fits: dict | None = None,
+         scaling: dict | None = None) -> list[dict]:
+    """One row per quantity (see the module docs).
+
+    ``tables``: the folder of table1.csv and table2.csv; ``findings``: the protocol study's
+    (:func:`merge_findings`); ``fits``: the reproduction's FITS.json (its N, its amplitudes at
+    the paper's exponents and its local exponents); ``scaling``: {"report": text, "sweep":
+    rows} of results/scaling (finite size)."""
     t1 = _read_csv(tables / "table1.csv")
     t2 = {r["quantity"]: r for r in _read_csv(tables / "table2.csv")}
-    out = []
-    for quantity, head in TABLE1:
-        s = _table1_summary(t1, quantity)
-        if s is None:
-            out.append({"quantity": head, "ours": "-", "paper": "-", "status": "not measured",
-                        "cause": "No size ratio of this campaign has the fit."})
-            continue
-        row = {"quantity": head, "ours": s["ours"], "paper": s["paper"],
-               "cause": f"{len(s['flagged'])} of {s['n']} size ratios beyond 2 errors; median "
-                        f"ours/paper {s['ratio']:.3g}.", "status": "agrees" if not s["flagged"]
-               else "not explained"}
-        if s["flagged"] and findings:
-            if quantity == "phi_c":
-                text, ok = _phi_c_cause(findings)
-            else:
-                text, ok = _mixture_cause(findings, head)
-                more, fixed = _exponent_cause(findings, quantity)
-                text, ok = (text + "  " + more).strip(), ok or fixed
-            if quantity == "A_plus" and findings.get("conventions"):
-                g = findings["conventions"]["g_plus"]
-                res, dia = g.get("resolved", {}), g.get("diameters", {})
-                if "amplitudes" in dia:
-                    paper_a = float(next(r for r in reference_table("table1-critical-amplitudes")
-                                         if f"{float(r['rho']):.1f}" == "1.4")["A_plus"])
-                    ratios = {k: v[0] / paper_a for k, v in dia["amplitudes"].items()
-                              if k.startswith("1.4 ")}
-                    text += (f"  Convention (analysis.conventions, derivation): counting the "
-                             f"ideal-gas pairs with diameters divides every g(xi) by 4; then "
-                             f"A_+(rho = 1.4) / paper = "
-                             + ", ".join(f"{v:.2f} ({k})" for k, v in sorted(ratios.items()))
-                             + f"; the smoothed peak gives eta_+ = "
-                             f"{g['smoothed'].get('exponent', math.nan):.3f} against the "
-                             f"resolved {res.get('exponent', math.nan):.3f}.")
-                    ok = ok or bool(ratios) and all(0.8 < v < 1.25 for v in ratios.values())
-            if quantity == "A_p_over_kn":
-                text += ("  Derivation (results/quick/report.md): p ≈ (n z/2) <r_ij> k_n "
-                         "<delta> makes A_p/k_n of order 2-4 for these mixtures, as ours; the "
-                         "paper's 0.06 carries an unstated normalisation.")
-            row["cause"] += "  " + text
-            row["status"] = "explained" if ok else "not explained"
-        out.append(row)
-    for quantity, head in TABLE2:
-        r = t2.get(quantity)
-        if r is None or r.get("ours", "") in ("", "nan") or not math.isfinite(float(r["ours"])):
-            out.append({"quantity": head, "ours": "-", "paper": r["paper"] if r else "-",
-                        "status": "not measured", "cause": "No fit in this campaign."})
-            continue
-        flagged = r["flag"] == "True"
-        row = {"quantity": head, "ours": f"{float(r['ours']):.4g} ± {float(r['error']):.2g}",
-               "paper": r["paper"], "cause": f"{float(r['n_sigma']):+.1f} errors.",
-               "status": "not explained" if flagged else "agrees"}
-        if flagged and findings and quantity in findings.get("conventions", {}).get("windows", {}):
-            text, ok = _window_cause(findings["conventions"]["windows"][quantity],
-                                     float(r["paper"]), findings["significant"])
-            row["cause"] += "  " + text
-            if ok:
-                row["status"] = "explained"
-        if flagged and findings and quantity in ("kappa", "nu"):
-            text, ok = _campaigns_cause(quantity, float(r["ours"]), float(r["error"]),
-                                        float(r["paper"]), findings)
-            row["cause"] += "  " + text
-            if ok:
-                row["status"] = "explained"
-        if flagged and quantity == "mu" and findings and findings.get("conventions"):
-            m = findings["conventions"]["mu"]
-            close = [n for n, fit in m.items() if "exponent" in fit and
-                     abs(fit["exponent"] - float(r["paper"])) <= findings["significant"] * fit["exponent_err"]]
-            row["cause"] += ("  Conventions on the protocol study's literal runs: "
-                             + "; ".join(f"{n} {fit['exponent']:.3f} ± {fit['exponent_err']:.3f}"
-                                         for n, fit in m.items() if "exponent" in fit))
-            if "mu_bias" in findings["conventions"]:
-                b = findings["conventions"]["mu_bias"]
-                row["cause"] += (f"; the midpoint estimator's bias on synthetic packings "
-                                 f"{b['bias']:+.3f} (up, not down)")
-            row["cause"] += "."
-            if close:
-                row["status"] = "explained"
-                row["cause"] += f"  Within 2 errors of {r['paper']}: {', '.join(close)}."
-        out.append(row)
-    alpha = _alpha(tables / "table2.md")
+    sizes = campaign_N(fits)
+    out = [_table1_row(q, h, t1, findings, fits, scaling, sizes) for q, h in TABLE1]
+    out += [_table2_row(q, h, t2.get(q), findings, fits, scaling, sizes) for q, h in TABLE2]
+    alpha = t2.get("alpha")
     if alpha:
-        ours, sd, paper = alpha
-        out.append({"quantity": "alpha", "ours": f"{ours:.3g} ± {sd:.2g} (sd over runs)",
-                    "paper": f"{paper:g}", "cause": "within one sd of the runs.",
-                    "status": "agrees" if abs(ours - paper) <= sd else "not explained"})
+        value, err, paper = float(alpha["ours"]), float(alpha["error"]), float(alpha["paper"])
+        cell = (value, err, paper, 0.0)
+        out.append({"quantity": "alpha", "ours": fmt_pm(value, err) + " (error of the mean)",
+                    "paper": f"{paper:g}", "n": _n_text(sizes),
+                    "cause": f"{float(alpha['n_sigma']):+.1f} errors of the mean over the runs "
+                             f"({alpha.get('error_source') or 'error of the mean'}).",
+                    "status": status([cell], undetermined_because="error as large as the value"
+                                     if undetermined(value, err) else None)})
     r_max = max_bidisperse_R(1.4)
     cause = (f"Derivation: no bidisperse mixture of rho = 1.4 has R above {r_max:.3f} (any "
              "number fraction, workflow.sizes.dispersity), so Table 1's R is not Eq. 4 of the "
@@ -438,20 +701,27 @@ def rows(tables: Path, findings: dict | None) -> list[dict]:
         cause += "  " + text
         explained = _mixtures_hold(findings)
     out.append({"quantity": "R (Eq. 4)", "ours": f"{dispersity('bidisperse', 1.4):.3f} at rho = 1.4",
-                "paper": "0.230 at rho = 1.4", "cause": cause,
-                "status": "explained" if explained else "not explained"})
+                "paper": "0.230 at rho = 1.4", "n": "-", "cause": cause,
+                "status": EXPLAINED if explained else NOT_EXPLAINED})
     return out
 
 
 def markdown(table: list[dict], sources: list[str]) -> str:
     md = ["## Disagreements with the paper", "",
           "One row per quantity of Tables 1-2 and the relaxation (analysis.disagreements): "
-          "ours (the range over size ratios for Table 1), the paper's, the cause measured "
-          "and its status.  Nothing is marked explained without an experiment or a "
-          "derivation in the repository behind it.  Sources: " + ", ".join(sources) + ".", "",
-          "| quantity | ours | paper | cause measured | status |", "|---|---|---|---|---|"]
-    md += [f"| {r['quantity']} | {r['ours']} | {r['paper']} | {r['cause']} | {r['status']} |"
-           for r in table]
+          "ours (the range over size ratios for Table 1) at the N of our runs, the paper's "
+          "(N = 32768), the evidence with its own N, and the status the evidence earns.  "
+          "Sources: " + ", ".join(sources) + ".", "",
+          "A row takes the first status whose rule its evidence meets:", ""]
+    md += [f"- *{name}*: {rule}." for name, rule in DEFINITIONS.items()]
+    md += ["", "| quantity | ours | paper | N (ours) | evidence | status |",
+           "|---|---|---|---|---|---|"]
+    md += [f"| {r['quantity']} | {r['ours']} | {r['paper']} | {r.get('n', '-')} | {r['cause']} "
+           f"| {r['status']} |" for r in table]
+    counts = {}
+    for r in table:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    md += ["", "Rows per status: " + ", ".join(f"{k} {v}" for k, v in counts.items()) + "."]
     return "\n".join(md) + "\n"
 
 
@@ -460,14 +730,27 @@ def main(argv=None) -> int:
     parser.add_argument("--tables", required=True, help="folder of table1.csv, table2.csv, table2.md")
     parser.add_argument("--findings", nargs="*", default=[],
                         help="the protocol study's findings.json, one per campaign (N)")
+    parser.add_argument("--fits", help="the reproduction's FITS.json (its N, amplitudes at the "
+                        "paper's exponents, local exponents)")
+    parser.add_argument("--scaling", help="the scaling campaign's results folder (report.md, "
+                        "sweep.csv): finite size")
     parser.add_argument("--out", required=True)
     args = parser.parse_args(argv)
     tables = Path(args.tables)
     findings = merge_findings([json.loads(Path(f).read_text()) for f in args.findings])
     # the tables by name: they sit beside this table, in the campaign and in its committed copy
     sources = ["table1.csv", "table2.csv"] + list(args.findings)
+    fits = json.loads(Path(args.fits).read_text()) if args.fits else None
+    if fits:
+        sources.append("fits.json")
+    scaling = None
+    if args.scaling:
+        folder = Path(args.scaling)
+        scaling = {"report": (folder / "report.md").read_text(),
+                   "sweep": _read_csv(folder / "sweep.csv")}
+        sources += [str(folder / "report.md"), str(folder / "sweep.csv")]
     out = Path(args.out)
-    write_atomic(out, markdown(rows(tables, findings), sources))
+    write_atomic(out, markdown(rows(tables, findings, fits, scaling), sources))
     print(out)
     return 0
 

@@ -19,12 +19,13 @@ import numpy as np
 from workflow.files import write_atomic
 from workflow.provenance import provenance
 
+from .conventions import amplitudes_at_exponents, exponent_windows
 from .critical import (amplitudes, isostatic_z, isostatic_z_finite, critical_point, delta_phi, is_jammed, load_runs, run_verdict,
                        pooled_exponent, relaxation_fits, resolved, size_dispersity)
 from .fitting import fit_power_law
 from .relaxation import CUT_STOPS
 
-__all__ = ["compute_fits", "reference_table", "paper_exponents", "REFERENCE", "main"]
+__all__ = ["compute_fits", "jackknife_over_packings", "reference_table", "paper_exponents", "REFERENCE", "main"]
 
 REFERENCE = Path(__file__).resolve().parents[1] / "inputs" / "reference"
 #: The paper fits tau and beta against <delta> for 0 < delta phi < KAPPA_DPHI_MAX.
@@ -66,6 +67,7 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
     by_rho = {}
     for r in runs:
         by_rho.setdefault(_rho_key(r["rho"]), []).append(r)
+    packings = {}  # {rho key: the seed (packing) of each point of pooled_input}
     per_rho, pooled_input = {}, {k: {} for k in ("mu", "psi", "zeta", "eta_plus", "lambda",
                                                   "eta_plus_fixed_bin", "zeta_finite_N")}
     for key, group in sorted(by_rho.items()):
@@ -101,6 +103,7 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         per_rho[key] = entry
         jam = [r for r in group if is_jammed(r) and delta_phi(r, crit) > 0
                and resolved(r, crit) is None]
+        packings[key] = np.array([r["seed"] for r in jam])
         delta = np.array([r["mean_overlap"] for r in jam])
         pooled_input["mu"][key] = (np.array([delta_phi(r, crit) for r in jam]), delta)
         pooled_input["psi"][key] = (delta, np.array([r["pressure"] / r["kn"] for r in jam]))
@@ -120,6 +123,8 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
             fit = pooled_exponent(groups).as_dict()
             if name.startswith("eta_plus"):  # g_+ = A_+ <delta>^-eta_+
                 fit["values"]["exponent"] *= -1
+            fit["jackknife"] = jackknife_over_packings(groups, packings,
+                                                       -1.0 if name.startswith("eta_plus") else 1.0)
             pooled[name] = fit
         except (ValueError, np.linalg.LinAlgError) as exc:
             pooled[name] = {"error": str(exc)}
@@ -155,8 +160,52 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         betas = [f["stretched"]["values"]["beta"] for f in window]
         relaxation["beta_max_near_phi_c"] = float(max(betas)) if betas else float("nan")
     return {"per_rho": per_rho, "pooled": pooled, "relaxation": relaxation,
-            "n_results": len(runs), "failed": failed, "provenance": provenance(),
+            "conventions": _conventions(per_rho), "n_results": len(runs), "failed": failed, "provenance": provenance(),
             "result_commits": sorted(commits)}
+
+
+def jackknife_over_packings(groups: dict, packings: dict, sign: float = 1.0) -> dict:
+    """The pooled exponent's spread over the campaign's packings: delete-one-packing
+    jackknife (each packing, one growth history of one size ratio and seed, left out in turn),
+    error sqrt((n - 1)/n sum (e_k - mean)^2) over the n packings.  What an equivalent campaign
+    with other seeds would scatter by, from this campaign's own packings.
+
+    ``groups``: {rho key: (x, y)} of :func:`analysis.critical.pooled_exponent`; ``packings``:
+    {rho key: seed of each point}; ``sign``: -1 for an exponent quoted negated (eta_+)."""
+    keys = [(rho, seed) for rho in groups for seed in sorted(set(packings[rho].tolist()))]
+    values = []
+    for rho_out, seed_out in keys:
+        kept = {}
+        for rho, (x, y) in groups.items():
+            keep = ~((packings[rho] == seed_out) & (rho == rho_out))
+            if keep.sum() >= 2:
+                kept[rho] = (np.asarray(x)[keep], np.asarray(y)[keep])
+        try:
+            values.append(sign * pooled_exponent(kept).values["exponent"])
+        except (ValueError, np.linalg.LinAlgError):
+            continue
+    n = len(values)
+    if n < 3:
+        return {"error": f"{n} packings: too few for a jackknife"}
+    v = np.array(values)
+    return {"exponent_err": float(np.sqrt((n - 1) / n * np.sum((v - v.mean()) ** 2))),
+            "packings": n}
+
+
+def _conventions(per_rho: dict) -> dict:
+    """Table 2's exponents per decade of delta phi (analysis.conventions.exponent_windows) and
+    Table 1's amplitudes at the paper's exponents (amplitudes_at_exponents), over this
+    campaign's jammed, resolved runs above phi_c: what a comparison with the paper at a
+    stated exponent and window needs, at this campaign's N."""
+    runs = {key: [p for p in entry["points"] if p["jammed"] and p.get("dphi", 0) > 0
+                  and not p.get("left_out")]
+            for key, entry in per_rho.items() if "critical" in entry}
+    runs = {k: v for k, v in runs.items() if v}
+    if not runs:
+        return {}
+    return {"windows": exponent_windows(runs),
+            "at_paper_exponents": amplitudes_at_exponents(runs, paper_exponents()),
+            "N": sorted({n for e in per_rho.values() for n in e["N"]})}
 
 
 def _json_default(obj):

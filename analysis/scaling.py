@@ -25,7 +25,8 @@ from dataclasses import dataclass, field
 from .fitting import Fit
 
 __all__ = ["ScalingFit", "finite_size_form", "rate_form", "fit_finite_size", "fit_rate", "predict", "predict_change",
-           "pooled_scatter_errors", "rate_log_form", "fit_rate_log", "OMEGA_LITERATURE"]
+           "pooled_scatter_errors", "rate_log_form", "fit_rate_log", "log_size_form", "fit_log_size",
+           "OMEGA_LITERATURE"]
 
 #: 1/(nu d) with nu ~ 0.7 in d = 2 (O'Hern et al. 2003).
 OMEGA_LITERATURE = 1.0 / (0.7 * 2)
@@ -81,19 +82,23 @@ def _fit(form, x, y, err, p0, names, bounds, min_points=3, fixed=None) -> Scalin
                       float(np.sum(resid ** 2) / dof) if dof > 0 else math.nan, fixed, form)
 
 
-def fit_finite_size(n, phi_c, err, omega=None) -> Fit:
+def fit_finite_size(n, phi_c, err, omega=None, limits=(0.5, 1.0)) -> Fit:
     """phi_inf, a, omega of phi_c(N) = phi_inf - a N^-omega, weighted by ``err``; with
-    ``omega`` given, only phi_inf and a are fitted (from >= 2 points) at that omega."""
+    ``omega`` given, only phi_inf and a are fitted (from >= 2 points) at that omega.
+    ``limits``: the range of phi_inf (an area fraction's by default; any quantity's
+    x_inf of the same form, e.g. an exponent's, with its own)."""
     n, phi_c = np.asarray(n, float), np.asarray(phi_c, float)
+    lo, hi = limits
+    start = float(np.clip(np.max(phi_c) + 0.005, lo, hi))
     if omega is not None:
         if not 0.05 <= omega <= 3.0:
             raise ValueError(f"omega = {omega} is outside 0.05 ... 3")
-        return _fit(finite_size_form, n, phi_c, err, (float(np.max(phi_c)) + 0.005, 0.05),
-                    ("phi_inf", "a"), ([0.5, -10.0], [1.0, 10.0]), min_points=2,
+        return _fit(finite_size_form, n, phi_c, err, (start, 0.05),
+                    ("phi_inf", "a"), ([lo, -10.0], [hi, 10.0]), min_points=2,
                     fixed={"omega": float(omega)})
-    p0 = (float(np.max(phi_c)) + 0.005, 0.05, 0.7)
+    p0 = (start, 0.05, 0.7)
     return _fit(finite_size_form, n, phi_c, err, p0, ("phi_inf", "a", "omega"),
-                ([0.5, -10.0, 0.05], [1.0, 10.0, 3.0]))
+                ([lo, -10.0, 0.05], [hi, 10.0, 3.0]))
 
 
 def pooled_scatter_errors(sizes, per_packing, resolution, exponent=0.5):
@@ -149,6 +154,19 @@ def fit_rate(g, phi_c, err) -> Fit:
     p0 = (float(np.max(phi_c)) + 0.002, 0.05, 0.5)
     return _fit(rate_form, g, phi_c, err, p0, ("phi_0", "b", "c"),
                 ([0.5, -10.0, 0.05], [1.0, 10.0, 3.0]))
+
+
+def log_size_form(n, c, s):
+    """c + s ln N: an extreme value (the largest of ~N overlaps with an exponential tail)."""
+    return c + s * np.log(np.asarray(n, float))
+
+
+def fit_log_size(n, y, err) -> Fit:
+    """c, s of y(N) = c + s ln N (:func:`log_size_form`), weighted by ``err``, from >= 3
+    points."""
+    n, y = np.asarray(n, float), np.asarray(y, float)
+    return _fit(log_size_form, n, y, err, (float(np.mean(y)), 0.0), ("c", "s"),
+                ([-1e3, -1e3], [1e3, 1e3]), min_points=3)
 
 
 def fit_rate_log(g, phi_c, err) -> Fit:

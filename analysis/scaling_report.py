@@ -32,7 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from .compare import FLAG_SIGMAS, fmt_pm  # noqa: E402
 from .physics import disc_mass, restitution  # noqa: E402
 from .reproduction import paper_exponents, reference_table  # noqa: E402
-from .scaling import (OMEGA_LITERATURE, fit_finite_size, fit_rate, fit_rate_log,  # noqa: E402
+from .scaling import (OMEGA_LITERATURE, fit_finite_size, fit_log_size, fit_rate, fit_rate_log,  # noqa: E402
                       pooled_scatter_errors, predict, predict_change)
 from .table1 import our_values  # noqa: E402
 
@@ -416,11 +416,8 @@ def extreme_value_lines(items, rhos) -> list[str]:
         if len(xs) < 3:
             out.append(f"* rho = {rho}: {len(xs)} point(s), no fit")
             continue
-        w = 1 / np.asarray(es) ** 2
-        design = np.column_stack([np.ones(len(xs)), xs])
-        cov = np.linalg.inv(design.T @ (design * w[:, None]))
-        slope = (cov @ design.T @ (w * np.asarray(ys)))[1]
-        err = math.sqrt(cov[1, 1])
+        fit = fit_log_size(np.exp(xs), ys, es)
+        slope, err = fit.values["s"], fit.errors["s"]
         seen = "growth seen" if slope > FLAG_SIGMAS * err else (
             "decrease seen" if slope < -FLAG_SIGMAS * err else "no significant change")
         out.append(f"* rho = {rho}: s = {fmt_pm(slope, err)} per unit ln N: {seen}")
