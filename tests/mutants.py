@@ -352,7 +352,7 @@ MUTANTS = [
            "hard-disk scaling: v -> lambda v, g_r -> lambda g_r, T -> lambda^2 T leaves g_r/sqrt(T)"),
     Mutant("crystallised size ratios counted in the protocol's cause", "analysis/disagreements.py",
            'if r.get("amorphous", True):  # crystallised', 'if True:  # crystallised',
-           ("tests/test_disagreements.py::test_a_protocol_explains_phi_c_only_at_every_size_ratio_it_ran",),
+           ("tests/test_disagreements.py::test_a_protocol_reproduces_phi_c_with_its_parameter_only_at_every_size_ratio_and_rate",),
            "a crystallised packing tests no amorphous jamming"),
     Mutant("crystallised packings compared as amorphous", "analysis/beyond_report.py",
            'if r.get("crystallised", 0) or b.get("crystallised", 0):', "if False:",
