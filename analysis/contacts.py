@@ -4,8 +4,10 @@ coordination, pressure.
 Conventions (all in the paper's units, sigma_L = 1, m_L = 1, eta_n = 1), in d = 2 or 3
 dimensions (the frame's ``dim``):
 
-* a contact is a pair with overlap delta_ij = r_i + r_j - |x_i - x_j| > 0 (minimum image in
-  the periodic L_x x L_y (x L_z) box), exactly LAMMPS' granular contact test;
+* a contact is a pair with overlap delta_ij = r_i + r_j - |x_i - x_j| > 0, exactly LAMMPS'
+  granular contact test, with the minimum image across every periodic axis of the box and
+  no image across a fixed or shrink-wrapped one (``f``, ``s``, ``m``); the box may be tilted
+  (LAMMPS' triclinic box, :class:`analysis.dumps.Cell`);
 * the normal force on i is F_ij n_ij with n_ij = (x_i - x_j)/|x_i - x_j| and
   F_ij = k_n delta_ij - eta_n v_n, v_n = (v_i - v_j) . n_ij (Eq. 2);
 * rattlers are particles with fewer than ``min_contacts`` contacts, by default d + 1 (3 for
@@ -27,12 +29,14 @@ dimensions (the frame's ``dim``):
 """
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 from scipy.spatial import cKDTree
 
 from .physics import isostatic_z
-from .dumps import DumpAnalysis, Frame
+from .dumps import Cell, DumpAnalysis, Frame
 
 __all__ = ["Contacts", "find_contacts", "find_pairs", "remove_rattlers", "contact_forces",
            "contact_statistics", "ContactStatistics", "kinetic_energy", "elastic_energy",
@@ -62,11 +66,18 @@ class Contacts:
 
 
 def find_pairs(pos, box, cutoff):
-    """All pairs i < j closer than ``cutoff`` in the periodic box: (i, j, dvec, dist).
+    """All pairs i < j closer than ``cutoff``: (i, j, dvec, dist), dvec = x_i - x_j' with x_j'
+    the nearest image of j.
 
-    pos: (n, d) in [0, L); box: (d,); cutoff must be below half the smaller box side.
+    pos: (n, d) [l_u]; box: periodic side lengths (d,), pos in [0, L), or a
+    :class:`analysis.dumps.Cell` (any boundary, tilted or not; pos wrapped by
+    :meth:`Cell.wrap`).  ``cutoff`` must be below half the box width along every periodic axis.
     """
     pos = np.asarray(pos, dtype=float)
+    if isinstance(box, Cell):
+        if not box.orthogonal_periodic:
+            return _find_pairs_cell(pos, box, float(cutoff))
+        box = box.lengths
     box = np.asarray(box, dtype=float)
     if cutoff >= 0.5 * box.min():
         raise ValueError(f"cutoff {cutoff:g} must be below half the box side {box.min():g}")
@@ -82,6 +93,47 @@ def find_pairs(pos, box, cutoff):
     dvec -= box * np.round(dvec / box)
     dist = np.sqrt(np.einsum("ij,ij->i", dvec, dvec))
     return i, j, dvec, dist
+
+
+def _find_pairs_cell(pos, cell: Cell, cutoff):
+    """:func:`find_pairs` in a box with non-periodic axes or tilted edges: the periodic images
+    within ``cutoff`` of a face (a distance measured normal to the face) are added as ghosts,
+    shifted by the edge vectors, and a tree without periodicity finds the pairs."""
+    n, d = pos.shape
+    per = np.array(cell.periodic, bool)
+    widths = cell.widths
+    if np.any(per & (cutoff >= 0.5 * widths)):
+        raise ValueError(f"cutoff {cutoff:g} must be below half the box width "
+                         f"{widths[per].min():g} of a periodic axis")
+    frac = pos @ np.linalg.inv(cell.matrix).T
+    reach = cutoff / widths  # the cutoff in fractions of each axis
+    points, source = [pos], [np.arange(n)]
+    axes = np.nonzero(per)[0]
+    for shift in itertools.product((-1, 0, 1), repeat=len(axes)):
+        if not any(shift):
+            continue
+        near = np.ones(n, dtype=bool)
+        vector = np.zeros(d)
+        for k, m in zip(axes, shift):
+            if m == 1:  # the image one edge further sits within reach of the lower face
+                near &= frac[:, k] < reach[k]
+            elif m == -1:
+                near &= frac[:, k] >= 1.0 - reach[k]
+            vector[k] = m
+        idx = np.nonzero(near)[0]
+        points.append(pos[idx] + cell.matrix @ vector)
+        source.append(idx)
+    points, source = np.vstack(points), np.concatenate(source)
+    pairs = cKDTree(points).query_pairs(cutoff, output_type="ndarray")
+    if len(pairs):
+        a, b = pairs.min(axis=1), pairs.max(axis=1)
+        # a pair with an image appears twice (i with j's image, j with i's): keep i < j
+        keep = (a < n) & ((b < n) | (a < source[b]))
+        a, b = a[keep], b[keep]
+    else:
+        a = b = np.zeros(0, dtype=np.intp)
+    dvec = points[a] - points[b]
+    return a, source[b], dvec, np.sqrt(np.einsum("ij,ij->i", dvec, dvec))
 
 
 def find_contacts(pos, radius, box) -> Contacts:
@@ -134,12 +186,12 @@ def elastic_energy(contacts: Contacts, kn) -> float:
 
 
 def contact_statistics(frame: Frame, kn: float, etan: float,
-                       min_contacts: int | None = None) -> dict:
+                       min_contacts: int | None = None, contacts: Contacts | None = None) -> dict:
     """Static statistics of one frame, rattlers excluded where the paper excludes them.
 
     ``min_contacts``: particles with fewer contacts are rattlers; None (default) means
     d + 1 from ``frame.dim`` (3 in 2D, the paper's; 4 in 3D); an explicit value is used as
-    given.
+    given.  ``contacts``: the frame's contacts if already found (:func:`find_contacts`).
 
     Returns a dict: n, phi, dim, z_iso (= 2d), min_contacts (the threshold used),
     n_contacts_all, n_rattlers, rattler_fraction, rattler_iterations, n_backbone
@@ -153,7 +205,8 @@ def contact_statistics(frame: Frame, kn: float, etan: float,
     dim = frame.dim
     if min_contacts is None:
         min_contacts = rattler_threshold(dim)
-    contacts = find_contacts(frame.pos, frame.radius, frame.box)
+    if contacts is None:
+        contacts = find_contacts(frame.pos, frame.radius, frame.space)
     force, _vn = contact_forces(contacts, frame.vel, kn, etan)
     keep, iterations = remove_rattlers(frame.n, contacts.i, contacts.j, min_contacts)
     backbone = keep[contacts.i] & keep[contacts.j]

@@ -13,12 +13,13 @@ from .contacts import contact_forces, find_contacts, rattler_threshold, remove_r
 __all__ = ["packing_figure", "contact_number_counts"]
 
 
-def contact_number_counts(frame, min_contacts=None, max_z=12):
+def contact_number_counts(frame, min_contacts=None, max_z=12, contacts=None):
     """Histogram of contact numbers: (all particles, non-rattlers among themselves), 0..max_z;
-    rattlers have fewer than ``min_contacts`` contacts (None: d + 1)."""
+    rattlers have fewer than ``min_contacts`` contacts (None: d + 1); ``contacts``: the
+    frame's, if already found."""
     if min_contacts is None:
         min_contacts = rattler_threshold(frame.dim)
-    c = find_contacts(frame.pos, frame.radius, frame.box)
+    c = contacts if contacts is not None else find_contacts(frame.pos, frame.radius, frame.space)
     per_disk = np.bincount(c.i, minlength=frame.n) + np.bincount(c.j, minlength=frame.n)
     keep, _ = remove_rattlers(frame.n, c.i, c.j, min_contacts)
     live = keep[c.i] & keep[c.j]
@@ -41,10 +42,11 @@ def _segments(pos, dvec, i, box):
     return segs, crossing
 
 
-def packing_figure(frame, kn, etan, path, title="", min_contacts=3):
-    """Draw ``frame`` (2D) to ``path``: disks to scale (rattlers in orange), force chains
-    between centres with line width proportional to the normal contact force."""
-    c = find_contacts(frame.pos, frame.radius, frame.box)
+def packing_figure(frame, kn, etan, path, title="", min_contacts=3, contacts=None):
+    """Draw ``frame`` (2D, an orthogonal box) to ``path``: disks to scale (rattlers in orange),
+    force chains between centres with line width proportional to the normal contact force
+    (``contacts``: the frame's, if already found)."""
+    c = contacts if contacts is not None else find_contacts(frame.pos, frame.radius, frame.space)
     force, _ = contact_forces(c, frame.vel, kn, etan)
     keep, _ = remove_rattlers(frame.n, c.i, c.j, min_contacts)
     size = 6.0

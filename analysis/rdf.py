@@ -20,10 +20,10 @@ import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
 from .contacts import find_contacts, find_pairs, rattler_threshold, remove_rattlers
-from .dumps import DumpAnalysis, ball_volume, frame_data
+from .dumps import DumpAnalysis, ball_volume, box_volume, frame_data
 from .physics import RDF_XI_MAX
 
-__all__ = ["scaled_rdf", "first_peak", "smoothed_peak", "resolved_bin_width", "ScaledRDF",
+__all__ = ["scaled_rdf", "frame_rdf", "first_peak", "smoothed_peak", "resolved_bin_width", "ScaledRDF",
            "DEFAULT_BIN_WIDTH", "DEFAULT_XI_MAX", "RESOLVE_BINS", "SMOOTH_BINS"]
 
 #: Default bin width of g(xi) (dimensionless).
@@ -72,8 +72,30 @@ def scaled_rdf(pos, radius, box, mask=None, bin_width=DEFAULT_BIN_WIDTH, xi_max=
     all_pairs = sum(comb(dim, k) * power_sums[k] * power_sums[dim - k] for k in range(dim + 1))
     pair_sd = 0.5 * (all_pairs - 2 ** dim * power_sums[dim])
     shell = ball_volume(edges[1:], dim) - ball_volume(edges[:-1], dim)
-    ideal = shell * pair_sd / np.prod(box)
+    ideal = shell * pair_sd / box_volume(box)
     return centres, counts / ideal
+
+
+def frame_rdf(frame, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX, exclude_rattlers=True,
+              contacts=None) -> dict:
+    """g(xi) of one frame, rattlers excluded, and its resolved and smoothed first peaks.
+
+    ``contacts``: the frame's contacts if already found.  Returns ``xi``, ``g`` (bins of
+    ``bin_width`` up to ``xi_max``), ``g_plus_resolved``, ``g_plus_smoothed`` and
+    ``bin_width_resolved`` (:func:`resolved_bin_width`).  Raises ValueError when the box is
+    narrower than twice xi_max times the largest diameter along a periodic axis.
+    """
+    c = contacts if contacts is not None else find_contacts(frame.pos, frame.radius, frame.space)
+    mask = None
+    if exclude_rattlers:
+        # the same backbone as z, p and <delta>: fewer than d + 1 contacts is a rattler
+        mask, _ = remove_rattlers(frame.n, c.i, c.j, rattler_threshold(frame.dim))
+    xi, g = scaled_rdf(frame.pos, frame.radius, frame.space, mask, bin_width, xi_max)
+    keep = mask if mask is not None else np.ones(frame.n, dtype=bool)
+    width = resolved_bin_width(c, keep, frame.radius, bin_width)
+    xi_r, g_r = scaled_rdf(frame.pos, frame.radius, frame.space, mask, width, PEAK_XI_MAX)
+    return {"xi": xi, "g": g, "g_plus_resolved": first_peak(xi_r, g_r)[0],
+            "g_plus_smoothed": smoothed_peak(xi_r, g_r), "bin_width_resolved": width}
 
 
 def smoothed_peak(centres, g, bins=SMOOTH_BINS, xi_window=(0.8, 1.2)):
@@ -139,21 +161,12 @@ class ScaledRDF(DumpAnalysis, AnalysisBase):
     def _single_frame(self):
         frame = frame_data(self._ts, self._path, trajectory=self._trajectory,
                            dim=getattr(self._universe, "dump_dim", None))
-        mask = None
-        c = find_contacts(frame.pos, frame.radius, frame.box)
-        if self.exclude_rattlers:
-            # the same backbone as z, p and <delta>: fewer than d + 1 contacts is a rattler
-            mask, _ = remove_rattlers(frame.n, c.i, c.j, rattler_threshold(frame.dim))
-        xi, g = scaled_rdf(frame.pos, frame.radius, frame.box, mask, self.bin_width,
-                           self.xi_max)
-        keep = mask if mask is not None else np.ones(frame.n, dtype=bool)
-        width = resolved_bin_width(c, keep, frame.radius, self.bin_width)
-        xi_r, g_r = scaled_rdf(frame.pos, frame.radius, frame.box, mask, width, PEAK_XI_MAX)
-        self._resolved.append(first_peak(xi_r, g_r)[0])
-        self._smoothed.append(smoothed_peak(xi_r, g_r))
-        self._resolved_bins.append(width)
-        self._xi = xi
-        self._sum = g if self._sum is None else self._sum + g
+        one = frame_rdf(frame, self.bin_width, self.xi_max, self.exclude_rattlers)
+        self._resolved.append(one["g_plus_resolved"])
+        self._smoothed.append(one["g_plus_smoothed"])
+        self._resolved_bins.append(one["bin_width_resolved"])
+        self._xi = one["xi"]
+        self._sum = one["g"] if self._sum is None else self._sum + one["g"]
         self._frames += 1
 
     def _conclude(self):

@@ -90,7 +90,7 @@ class EnergyRelaxation(DumpAnalysis, AnalysisBase):
         frame = frame_data(self._ts, self._path, n_atoms=self._n, box=self._box,
                            trajectory=self._trajectory)
         self._box = frame.box
-        contacts = find_contacts(frame.pos, frame.radius, frame.box)
+        contacts = find_contacts(frame.pos, frame.radius, frame.space)
         backbone, _ = remove_rattlers(frame.n, contacts.i, contacts.j,
                                       rattler_threshold(frame.dim))
         k_each = 0.5 * frame.mass * np.sum(frame.vel ** 2, axis=1)
