@@ -37,10 +37,9 @@ from workflow import space
 from workflow.sizes import matching_R
 from workflow.params import LEVELS, SET_BY_WORKFLOW
 
-from .fitting import (Fit, fit_critical, fit_power_law, fit_power_tail,
-                      fit_stretched_exponential)
+from .fitting import Fit, fit_critical, fit_power_law
 from .physics import isostatic_z
-from .relaxation import UNJAMMED_STOPS, relaxation_verdict
+from .relaxation import TAIL_CHI, UNJAMMED_STOPS, chi_fits, relaxation_verdict
 
 __all__ = ["size_dispersity", "expand_results", "load_runs", "delta_phi", "is_jammed", "phi_c_brackets", "critical_point",
            "amplitudes",
@@ -57,8 +56,7 @@ def isostatic_z_finite(dim: int, n_backbone: int) -> float:
 
 #: Isostatic coordination number of frictionless disks, z_c = 2d = 4 (2D, the paper's).
 Z_ISOSTATIC = isostatic_z(2)
-#: The long-time tail is fitted where chi(t) < TAIL_CHI.
-TAIL_CHI = 1e-2
+# TAIL_CHI, the window of the long-time tail, is analysis.relaxation's (chi_fits)
 
 
 def size_dispersity(rho: float) -> float:
@@ -430,15 +428,5 @@ def relaxation_fits(runs, crit) -> list[dict]:
             continue
         rec = {"phi": r["phi"], "seed": r["seed"], "dphi": delta_phi(r, crit),
                "mean_overlap": r["mean_overlap"], "stop_reason": r["stop_reason"]}
-        try:
-            rec["stretched"] = fit_stretched_exponential(r["time"], r["chi"]).as_dict()
-        except (ValueError, RuntimeError) as exc:
-            rec["stretched"] = {"error": str(exc)}
-        tail = r["time"][(r["chi"] < TAIL_CHI) & (r["time"] > 0)]
-        try:
-            rec["tail"] = fit_power_tail(r["time"], r["chi"], t_min=float(tail.min())).as_dict() \
-                if len(tail) >= 3 else {"error": f"fewer than 3 points with chi < {TAIL_CHI}"}
-        except ValueError as exc:
-            rec["tail"] = {"error": str(exc)}
-        out.append(rec)
+        out.append(rec | chi_fits(r["time"], r["chi"]))
     return out

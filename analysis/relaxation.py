@@ -16,8 +16,9 @@ from MDAnalysis.analysis.base import AnalysisBase
 from .contacts import (elastic_energy, find_contacts, kinetic_energy, rattler_threshold,
                        remove_rattlers)
 from .dumps import DumpAnalysis, frame_data
+from .fitting import fit_power_tail, fit_stretched_exponential
 
-__all__ = ["EnergyRelaxation", "plateau_evidence", "plateau_stop", "relaxation_verdict",
+__all__ = ["EnergyRelaxation", "chi_of", "chi_fits", "TAIL_CHI", "plateau_evidence", "plateau_stop", "relaxation_verdict",
            "minimised_verdict", "decided_by", "U_PLATEAU_RTOL", "KU_PAPER", "UNJAMMED_STOPS", "CUT_STOPS",
            "U_JAMMED", "KU_DECIDE"]
 
@@ -50,6 +51,37 @@ U_JAMMED = 1e-20
 #: agree with it in all 249 states with K/U < 0.1, and call an unjammed run jammed in 11 of
 #: 268 at K/U = 0.1 ... 10: a decade of margin below the first disagreement.
 KU_DECIDE = 1e-2
+#: The long-time tail (Eq. 12) is fitted where chi(t) < TAIL_CHI.
+TAIL_CHI = 1e-2
+
+
+def chi_of(K, U) -> np.ndarray:
+    """chi(t) = (K/U)(t) / (K/U)(0) (Eq. 10) of a series of kinetic and elastic energies, the
+    first entry t = 0 (all nan when K/U(0) is not a positive number; K/U = inf where U = 0)."""
+    K, U = np.asarray(K, float), np.asarray(U, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ku = np.where(U > 0, K / U, np.inf)
+    return ku / ku[0] if len(ku) and np.isfinite(ku[0]) and ku[0] > 0 \
+        else np.full_like(ku, np.nan)
+
+
+def chi_fits(time, chi) -> dict:
+    """The fits of one relaxation's chi(t): ``stretched``, exp(-(t/tau)^beta) (Eq. 11,
+    :func:`analysis.fitting.fit_stretched_exponential`) and ``tail``, C_L t^-alpha (Eq. 12)
+    where chi < TAIL_CHI; each a Fit's dict, or {"error": why}.  time [t_u] from 0."""
+    time, chi = np.asarray(time, float), np.asarray(chi, float)
+    out = {}
+    try:
+        out["stretched"] = fit_stretched_exponential(time, chi).as_dict()
+    except (ValueError, RuntimeError) as exc:
+        out["stretched"] = {"error": str(exc)}
+    tail = time[(chi < TAIL_CHI) & (time > 0)]
+    try:
+        out["tail"] = fit_power_tail(time, chi, t_min=float(tail.min())).as_dict() \
+            if len(tail) >= 3 else {"error": f"fewer than 3 points with chi < {TAIL_CHI}"}
+    except ValueError as exc:
+        out["tail"] = {"error": str(exc)}
+    return out
 
 
 class EnergyRelaxation(DumpAnalysis, AnalysisBase):
@@ -108,10 +140,8 @@ class EnergyRelaxation(DumpAnalysis, AnalysisBase):
         self.results.K_rattlers = rows[:, 1] - rows[:, 3]
         self.results.n_backbone = rows[:, 4].astype(int)
         with np.errstate(divide="ignore", invalid="ignore"):
-            ku = np.where(rows[:, 2] > 0, rows[:, 1] / rows[:, 2], np.inf)
-        self.results.K_over_U = ku
-        self.results.chi = ku / ku[0] if len(ku) and np.isfinite(ku[0]) and ku[0] > 0 \
-            else np.full_like(ku, np.nan)
+            self.results.K_over_U = np.where(rows[:, 2] > 0, rows[:, 1] / rows[:, 2], np.inf)
+        self.results.chi = chi_of(rows[:, 1], rows[:, 2])
 
 
 def plateau_evidence(time, U, K, n_backbone, rtol=U_PLATEAU_RTOL) -> dict:
