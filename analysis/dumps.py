@@ -152,9 +152,13 @@ def open_dump(path, dim: int | None = None):
     if dim not in (None, 2, 3):
         raise DumpError(f"{path}: dimension {dim} is not supported: allowed 2 or 3")
     try:
-        universe = mda.Universe(str(path), format="LAMMPSDUMP", topology_format="LAMMPSDUMP",
-                                additional_columns=list(REQUIRED + OPTIONAL),
-                                convert_units=False)
+        with warnings.catch_warnings():
+            # the analysis takes masses and types from the dump's columns, not the topology's
+            warnings.filterwarnings("ignore", message="Guessed all Masses")
+            warnings.filterwarnings("ignore", message="Set all atom types")
+            universe = mda.Universe(str(path), format="LAMMPSDUMP", topology_format="LAMMPSDUMP",
+                                    additional_columns=list(REQUIRED + OPTIONAL),
+                                    convert_units=False)
     except (ValueError, IndexError, EOFError, OSError) as exc:
         raise DumpError(f"{path}: frame 0: cannot be read as a LAMMPS dump ({exc})") from exc
     universe.dump_path = path
