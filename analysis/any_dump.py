@@ -196,8 +196,12 @@ def _box_record(frame) -> dict:
 
 def _frame_static(frame, law, contacts=None):
     """contact_statistics with the frame's contacts found once."""
-    contacts = contacts if contacts is not None else find_contacts(frame.pos, frame.radius,
-                                                                   frame.space)
+    if contacts is None:
+        try:
+            contacts = find_contacts(frame.pos, frame.radius, frame.space)
+        except ValueError as exc:
+            raise DumpError(f"frame at step {frame.step}: box too small for the contact search "
+                            f"({exc})") from exc
     return contact_statistics(frame, law["kn"], law["etan"], contacts=contacts), contacts
 
 

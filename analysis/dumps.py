@@ -541,6 +541,8 @@ class DumpReader:
 
     def _outside(self, k, n):
         cut = f"; {self.truncated}" if self.truncated else ""
+        if n == 0:
+            return f"{self.path}: no complete frame{cut.replace(';', ':')}"
         return (f"{self.path}: FRAME = {k} outside the allowed range [{-n}, {n - 1}] of its {n} "
                 f"complete frame(s){cut}")
 

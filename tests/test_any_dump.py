@@ -262,3 +262,332 @@ def test_diameter_and_scaled_columns_are_converted(tmp_path):
     assert s["n_contacts"] == 3 * n and s["z"] == 6.0
     assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
     assert s["max_overlap"] == pytest.approx(0.02, rel=1e-9)
+
+
+# ---- issue 35: every boundary, the contact law stated, the common variants, trajectories ----
+
+H = math.sqrt(3) / 2  # row spacing of the triangular lattice of unit spacing
+KN = 1000.0
+
+
+def _dump_text(frames):
+    """LAMMPS dump text of ``frames``: dicts with step, cols ({name: values}, written in
+    order, ids and types as integers, the rest with 17 digits), bounds (three lines as
+    LAMMPS writes them), flags (``pp pp pp``), and optionally tilt (xy xz yz: a tilted
+    box), time and units headers."""
+    lines = []
+    for f in frames:
+        n = len(f["cols"]["id"])
+        if f.get("units"):
+            lines += ["ITEM: UNITS", f["units"]]
+        if f.get("time") is not None:
+            lines += ["ITEM: TIME", repr(float(f["time"]))]
+        tilt = "xy xz yz " if f.get("tilt") else ""
+        lines += ["ITEM: TIMESTEP", str(f["step"]), "ITEM: NUMBER OF ATOMS", str(n),
+                  f"ITEM: BOX BOUNDS {tilt}{f.get('flags', 'pp pp pp')}", *f["bounds"],
+                  "ITEM: ATOMS " + " ".join(f["cols"])]
+        lines += [" ".join(str(int(v[k])) if c in ("id", "type") else repr(float(v[k]))
+                           for c, v in f["cols"].items()) for k in range(n)]
+    return "\n".join(lines) + "\n"
+
+
+def _orthogonal(lo, hi):
+    return [f"{float(a)!r} {float(b)!r}" for a, b in zip(lo, hi)]
+
+
+def _lattice_cols(pos, radius, extra=None):
+    n = len(pos)
+    cols = {"id": np.arange(1, n + 1), "type": np.ones(n), "x": pos[:, 0], "y": pos[:, 1]}
+    if pos.shape[1] == 3:
+        cols["z"] = pos[:, 2]
+    return cols | {"radius": np.full(n, radius)} | (extra or {})
+
+
+def _brute_contacts(pos, radius, lengths, periodic):
+    """Pairs in contact counted over all pairs, minimum image along the periodic axes only."""
+    d = pos[:, None, :] - pos[None, :, :]
+    for k, per in enumerate(periodic):
+        if per:
+            d[..., k] -= lengths[k] * np.round(d[..., k] / lengths[k])
+    dist = np.sqrt((d ** 2).sum(-1))
+    return int(np.triu(dist < 2 * radius, 1).sum())
+
+
+def _analyse(tmp_path, text, name="lattice.dump", **kw):
+    dump = tmp_path / name
+    dump.write_text(text)
+    return any_dump.analyse_dump(dump, out=tmp_path / (name + ".out"), **kw)
+
+
+@pytest.mark.parametrize("flags", ["pp ff pp", "pp ss pp", "pp fm pp", "pp sm pp"])
+def test_a_lattice_against_flat_walls_has_no_contact_across_them(tmp_path, flags):
+    """A triangular lattice (6 x 6, spacing 1, radius 0.51) between walls at y = 0 and y =
+    6 H: the rows at the walls have no partner across them.  3 C R contacts in a periodic
+    box, 2 C fewer (the bonds from the top row up) against walls: z = 2 (3 C R - 2 C)/(C R),
+    and p = sum r F / V = n_c k_n 0.02 / V with V the box the dump gives."""
+    pos, box = _triangular_lattice()
+    pos[:, 1] += 0.5 * H  # rows at (j + 1/2) H: a wall half a row away on both sides
+    c, r = 6, 6
+    record = _analyse(tmp_path, _dump_text([{"step": 0, "flags": flags,
+                                             "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                                             "cols": _lattice_cols(pos, 0.51)}]), kn=KN, etan=0.0)
+    s = record["static"]
+    n_c = 3 * c * r - 2 * c
+    assert s["n_contacts_all"] == n_c == s["n_contacts"] and s["n_rattlers"] == 0
+    assert s["z"] == pytest.approx(2 * n_c / (c * r), rel=1e-15)
+    assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
+    volume = c * r * H
+    assert record["box"]["volume"] == pytest.approx(volume, rel=1e-15)
+    assert record["params"]["phi"] == pytest.approx(c * r * math.pi * 0.51 ** 2 / volume, rel=1e-12)
+    assert s["pressure"] == pytest.approx(n_c * KN * 0.02 / volume, rel=1e-9)
+    assert record["params"]["boundary"] == flags and record["box"]["periodic"] == [True, False]
+    if "s" in flags or "m" in flags:
+        assert "shrink-wrapped along y" in record["box"]["volume_note"]
+
+
+def test_walls_on_both_axes_against_a_brute_force_count(tmp_path):
+    """ff ff: no image along either axis; the count over all pairs without images."""
+    pos, box = _triangular_lattice(8, 6)
+    pos += [0.25, 0.25 * H]
+    record = _analyse(tmp_path, _dump_text([{"step": 0, "flags": "ff ff pp",
+                                             "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                                             "cols": _lattice_cols(pos, 0.51)}]), kn=KN)
+    hand = _brute_contacts(pos, 0.51, box, (False, False))
+    assert _brute_contacts(pos, 0.51, box, (True, True)) == 3 * len(pos)  # the count's check
+    assert hand < 3 * len(pos) and record["static"]["n_contacts_all"] == hand
+
+
+def _tilted_bounds(lx, ly, xy, xlo=0.0, ylo=0.0):
+    """LAMMPS' dump lines of a tilted 2D box: the bounding box in x, then the tilt factor."""
+    lx, ly, xy = float(lx), float(ly), float(xy)
+    return [f"{xlo + min(0.0, xy)!r} {xlo + lx + max(0.0, xy)!r} {xy!r}",
+            f"{ylo!r} {ylo + ly!r} 0.0", "-0.5 0.5 0.0"]
+
+
+@pytest.mark.parametrize("shift", [0, 1, -2])
+@pytest.mark.parametrize("scaled", [False, True])
+def test_a_sheared_triangular_lattice_in_a_tilted_box(tmp_path, shift, scaled):
+    """A triangular lattice spanned by a1 = (1, 0) and a2 = (1/2, H), C = 6 columns and R = 5
+    rows (odd: no orthogonal periodic box holds it), in the tilted box a = C a1, b = R a2 +
+    shift a1 (tilt xy = R/2 + shift, sheared further by whole columns).  Every disk touches
+    its 6 neighbours: 3 N contacts, z = 6, <delta> = 0.02, p = 3 N k_n 0.02 / (C R H).  Read
+    as an orthogonal box, the rows meeting across y would be out of register."""
+    c, r = 6, 5
+    i, j = np.meshgrid(np.arange(c), np.arange(r), indexing="ij")
+    i, j = i.ravel(), j.ravel()
+    pos = np.column_stack([i + 0.5 * j, H * j])
+    xy = 0.5 * r + shift
+    n = len(pos)
+    if scaled:  # LAMMPS' scaled positions of a tilted box are fractions of its edge vectors
+        frac = np.column_stack([i / c + (j * 0.5 - j / r * xy) / c, j / r])
+        cols = {"id": np.arange(1, n + 1), "xs": frac[:, 0], "ys": frac[:, 1],
+                "zs": np.full(n, 0.5), "radius": np.full(n, 0.51)}
+    else:
+        cols = _lattice_cols(pos, 0.51)
+    record = _analyse(tmp_path, _dump_text([{"step": 0, "tilt": True, "flags": "pp pp pp",
+                                             "bounds": _tilted_bounds(c, r * H, xy),
+                                             "cols": cols}]), kn=KN)
+    s = record["static"]
+    assert record["box"]["tilted"] and record["box"]["matrix"][0][1] == pytest.approx(xy)
+    assert s["n_contacts_all"] == 3 * n and s["z"] == 6.0 and s["n_rattlers"] == 0
+    assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
+    assert s["max_overlap"] == pytest.approx(0.02, rel=1e-9)
+    assert s["pressure"] == pytest.approx(3 * n * KN * 0.02 / (c * r * H), rel=1e-9)
+    assert record["params"]["phi"] == pytest.approx(n * math.pi * 0.51 ** 2 / (c * r * H), rel=1e-12)
+    assert record["picture"] == "not drawn: a tilted box"
+
+
+@pytest.mark.parametrize("column", ["x", "xu"])
+def test_a_lattice_across_every_periodic_face(tmp_path, column):
+    """The triangular lattice moved by (0.37, 0.61) in a box whose lower corner is (-3.3,
+    -1.7), written with positions outside the box (unwrapped, xu, or beyond the faces): 3 N
+    contacts, every one of the same overlap, whatever face it crosses."""
+    pos, box = _triangular_lattice()
+    lo = np.array([-3.3, -1.7])
+    shifted = pos + lo + [0.37, 0.61]
+    shifted[::3] += box * [1, -1]  # a third of them one box away, across a face
+    shifted[1::5] += box * [-2, 1]
+    n = len(pos)
+    cols = {"id": np.arange(1, n + 1), column: shifted[:, 0], column[0].replace("x", "y") +
+            column[1:]: shifted[:, 1], "radius": np.full(n, 0.51)}
+    record = _analyse(tmp_path, _dump_text([{"step": 0, "bounds": _orthogonal(
+        (*lo, -0.5), (*(lo + box), 0.5)), "cols": cols}]), kn=KN)
+    s = record["static"]
+    assert s["n_contacts_all"] == 3 * n and s["z"] == 6.0
+    assert s["max_overlap"] == pytest.approx(0.02, rel=1e-9)
+    assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
+    assert record["params"]["dim_reason"].startswith("2: no ")
+
+
+def test_a_cubic_lattice_in_3d_across_every_face_and_against_walls(tmp_path):
+    """Simple cubic, spacing 1, radius 0.51, 4 x 5 x 6 in a box moved off the origin: 3 N
+    contacts when periodic (6 each, the next at sqrt 2), 4 x 5 fewer with walls in z."""
+    g = np.stack(np.meshgrid(np.arange(4), np.arange(5), np.arange(6), indexing="ij"), -1)
+    pos = g.reshape(-1, 3) + 0.5 - [7.0, 0.2, 3.1]
+    lo = np.array([-7.0, 0.0, -3.0])
+    n = len(pos)
+    for flags, expect in (("pp pp pp", 3 * n), ("pp pp fs", 3 * n - 4 * 5)):
+        record = _analyse(tmp_path, _dump_text([{"step": 0, "flags": flags, "bounds": _orthogonal(
+            lo, lo + [4, 5, 6]), "cols": _lattice_cols(pos, 0.51)}]), kn=KN)
+        s = record["static"]
+        assert record["params"]["dim"] == 3 and s["n_contacts_all"] == expect, flags
+        assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
+
+
+def _lattice_text(radius=0.51, **frame):
+    pos, box = _triangular_lattice()
+    return _dump_text([{"step": 100, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                        "cols": _lattice_cols(pos, radius, frame.pop("extra", None))} | frame])
+
+
+def test_the_contact_law_is_stated_never_assumed_silently(tmp_path):
+    """Without --kn the forces are computed with the workflow's k_n and the record and the
+    screen say so; with --kn 1000 p and U follow from it by hand: p = 3 N k_n delta / V,
+    U = 3 N k_n delta^2 / 2.  eta_n is assumed only where velocities make it matter."""
+    n, volume = 36, 6 * 6 * H
+    dump = tmp_path / "lattice.dump"
+    dump.write_text(_lattice_text())
+    default = any_dump.analyse_dump(dump, out=tmp_path / "a")
+    assert default["assumed"] == ["mass", "velocity", "k_n"]
+    assert default["contact_law"]["kn_source"].startswith("assumed")
+    assert "not used" in default["contact_law"]["etan_source"]
+    given = any_dump.analyse_dump(dump, kn=KN, out=tmp_path / "b")
+    assert "k_n" not in given["assumed"] and given["contact_law"]["note"] is None
+    assert given["static"]["pressure"] == pytest.approx(3 * n * KN * 0.02 / volume, rel=1e-9)
+    assert given["static"]["U"] == pytest.approx(3 * n * KN * 0.02 ** 2 / 2, rel=1e-9)
+    ratio = default["static"]["U"] / given["static"]["U"]
+    assert ratio == pytest.approx(any_dump.PARAMS["kn"].default / KN, rel=1e-12)
+    moving = tmp_path / "moving.dump"
+    moving.write_text(_lattice_text(extra={"vx": np.full(n, 0.1), "vy": np.zeros(n)}))
+    rec = any_dump.analyse_dump(moving, kn=KN, out=tmp_path / "c")
+    assert rec["assumed"] == ["mass", "eta_n"] and "eta_n" in rec["contact_law"]["note"]
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--out",
+                           str(tmp_path / "d")], capture_output=True, text=True)
+    assert done.returncode == 0 and "k_n = 400000 (assumed" in done.stderr
+    assert "(assumed k_n)" in done.stdout
+
+
+@pytest.mark.parametrize("variant", ["time-units", "no-z", "gz", "bz2", "xz", "noisy-z",
+                                     "columns"])
+def test_the_common_dump_variants_give_the_lattice(tmp_path, variant):
+    """ITEM: TIME and ITEM: UNITS headers (dump_modify time yes units yes), 2D dumps without
+    z, compressed dumps, z with noise of 1e-9 (2D, and said why), columns in another order
+    with extra ones: each is the lattice of 3 N contacts at overlap 0.02."""
+    import bz2
+    import gzip
+    import lzma
+
+    n = 36
+    rng = np.random.default_rng(35)
+    pos, box = _triangular_lattice()
+    cols = _lattice_cols(pos, 0.51)
+    frame = {"step": 100, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5))}
+    if variant == "time-units":
+        frame |= {"time": 0.25, "units": "lj"}
+    if variant == "no-z":
+        cols.pop("type")
+    if variant in ("noisy-z", "columns", "gz", "bz2", "xz"):
+        cols["z"] = 1e-9 * rng.standard_normal(n) if variant == "noisy-z" else np.zeros(n)
+    if variant == "columns":
+        cols = {"radius": cols["radius"], "c_extra": rng.random(n), "y": cols["y"],
+                "z": cols["z"], "id": cols["id"], "vx": np.zeros(n), "x": cols["x"],
+                "type": cols["type"], "vy": np.zeros(n)}
+    text = _dump_text([frame | {"cols": cols}])
+    name = "lattice.dump"
+    dump = tmp_path / name
+    if variant in ("gz", "bz2", "xz"):
+        opener = {"gz": gzip.open, "bz2": bz2.open, "xz": lzma.open}[variant]
+        dump = tmp_path / f"{name}.{variant}"
+        with opener(dump, "wt") as fh:
+            fh.write(text)
+    else:
+        dump.write_text(text)
+    record = any_dump.analyse_dump(dump, kn=KN, out=tmp_path / "out")
+    s = record["static"]
+    assert record["params"]["dim"] == 2
+    assert s["n_contacts_all"] == 3 * n and s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
+    if variant == "time-units":
+        assert record["params"]["time"] == 0.25 and record["params"]["units"] == "lj"
+    if variant == "noisy-z":
+        assert "spread" in record["params"]["dim_reason"]
+        assert record["params"]["dim_reason"].startswith("2:")
+
+
+def test_repeated_ids_are_refused_by_name(tmp_path):
+    pos, box = _triangular_lattice()
+    cols = _lattice_cols(pos, 0.51)
+    cols["id"] = cols["id"].copy()
+    cols["id"][5] = 3
+    dump = tmp_path / "twice.dump"
+    dump.write_text(_dump_text([{"step": 0, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                                 "cols": cols}]))
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
+                          text=True)
+    assert done.returncode == 1
+    assert "frame 0 (step 0): 1 atom id(s) appear more than once (id 3: 2 times)" in done.stderr
+
+
+def _two_frames(tmp_path, cut):
+    """A gas of radius 0.3 (step 0), the lattice of radius 0.51 (step 10), and a third frame
+    cut ``cut`` characters before its end (being written)."""
+    pos, box = _triangular_lattice()
+    frames = [{"step": s, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+               "cols": _lattice_cols(pos, r)} for s, r in ((0, 0.3), (10, 0.51), (20, 0.52))]
+    text = _dump_text(frames)
+    dump = tmp_path / "growing.dump"
+    dump.write_text(text[:len(text) - cut])
+    return dump
+
+
+@pytest.mark.parametrize("cut", [1, 40, 700])
+def test_a_truncated_dump_says_so_and_its_complete_frames_are_analysed(tmp_path, cut):
+    dump = _two_frames(tmp_path, cut)
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--kn", "1000",
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "warning: truncated: frame 2" in done.stderr and "frame 1:" in done.stdout
+    record = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert record["params"]["frame"] == 1 and record["params"]["step"] == 10
+    assert record["static"]["n_contacts_all"] == 108
+    assert record["truncated"].startswith("frame 2 (step 20) has")
+    bad = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--frame", "2"],
+                         capture_output=True, text=True)
+    assert bad.returncode == 1 and "FRAME = 2 outside the allowed range [-2, 1]" in bad.stderr
+    assert "frame 2 (step 20) has" in bad.stderr
+
+
+def test_a_corrupt_header_names_its_frame_from_0(tmp_path):
+    pos, box = _triangular_lattice()
+    text = _dump_text([{"step": 0, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                        "cols": _lattice_cols(pos, 0.51)}])
+    dump = tmp_path / "bad.dump"
+    dump.write_text(text.replace("ITEM: NUMBER OF ATOMS\n36", "ITEM: NUMBER OF ATOMS\nmany"))
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
+                          text=True)
+    assert done.returncode == 1 and "frame 0 (step 0): ITEM: NUMBER OF ATOMS 'many'" in done.stderr
+    dump.write_text("ITEM: UNITS\nlj\n" + text.split("ITEM: ATOMS")[0])
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
+                          text=True)
+    assert done.returncode == 1 and "no complete frame: the file ends in the header of frame 0" in done.stderr
+
+
+def test_a_box_too_small_for_g_xi_keeps_the_contact_statistics(tmp_path):
+    """A square lattice 6 x 3 (spacing 1, radius 0.51): half its height, 1.5, holds the
+    contact search (pairs within 1.02) but not g(xi) (pairs out to xi = 1.5: 1.53).  Its
+    2 N contacts (4 each, the diagonal at sqrt 2) are written, g(xi) marked unavailable; a
+    box too small for the contacts themselves is refused by name."""
+    i, j = np.meshgrid(np.arange(6), np.arange(3), indexing="ij")
+    pos = np.column_stack([i.ravel(), j.ravel()]) + 0.5
+    text = _dump_text([{"step": 0, "bounds": _orthogonal((0, 0, -0.5), (6, 3, 0.5)),
+                        "cols": _lattice_cols(pos, 0.51)}])
+    record = _analyse(tmp_path, text, kn=KN)
+    s = record["static"]
+    assert s["n_contacts_all"] == 2 * len(pos) and s["z"] == 4.0
+    assert "g(xi) unavailable" in record["g_note"] and math.isnan(record["g_plus"])
+    assert json.loads((tmp_path / "lattice.dump.out" / "result.json").read_text())["static"]["z"] == 4.0
+    assert not (tmp_path / "lattice.dump.out" / "g_xi.csv").exists()
+    dump = tmp_path / "tiny.dump"
+    dump.write_text(text.replace("0.0 3.0", "0.0 2.0"))
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
+                          text=True)
+    assert done.returncode == 1 and "box too small for the contact search" in done.stderr
