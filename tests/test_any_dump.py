@@ -591,3 +591,147 @@ def test_a_box_too_small_for_g_xi_keeps_the_contact_statistics(tmp_path):
     done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
                           text=True)
     assert done.returncode == 1 and "box too small for the contact search" in done.stderr
+
+
+def test_an_output_that_cannot_be_written_is_refused_before_any_compute(tmp_path):
+    dump = tmp_path / "lattice.dump"
+    dump.write_text(_lattice_text())
+    taken = tmp_path / "taken"
+    taken.write_text("a file, not a folder")
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--out", str(taken)],
+                          capture_output=True, text=True)
+    assert done.returncode == 2 and f"OUT = {taken}: exists and is not a folder" in done.stderr
+    assert "Traceback" not in done.stderr and taken.read_text() == "a file, not a folder"
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--out",
+                           str(tmp_path / "no" / "such" / "out")], capture_output=True, text=True)
+    assert done.returncode == 2 and "does not exist" in done.stderr
+
+
+@pytest.mark.parametrize("how", ["error", "sigterm"])
+def test_a_failed_or_killed_analysis_leaves_no_half_folder(tmp_path, monkeypatch, how):
+    """The outputs are written in a hidden temporary folder and renamed when complete: a
+    failure (or SIGTERM) in the middle of writing leaves neither the folder nor the
+    temporary one, and an earlier complete analysis stays as it was."""
+    import os
+    import signal
+
+    dump = tmp_path / "lattice.dump"
+    dump.write_text(_lattice_text())
+    out = tmp_path / "lattice.dump.analysis"
+
+    def broken(*args, **kwargs):
+        assert any(p.name.endswith(".tmp") for p in tmp_path.iterdir())  # staged, not in place
+        if how == "sigterm":
+            os.kill(os.getpid(), signal.SIGTERM)
+        raise RuntimeError("killed while drawing")
+
+    monkeypatch.setattr(any_dump, "packing_figure", broken)
+    with pytest.raises((RuntimeError, SystemExit)):
+        any_dump.analyse_dump(dump, kn=KN)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lattice.dump"]
+    monkeypatch.undo()
+    any_dump.analyse_dump(dump, kn=KN)
+    before = (out / "result.json").read_text()
+    monkeypatch.setattr(any_dump, "packing_figure", broken)
+    with pytest.raises((RuntimeError, SystemExit)):
+        any_dump.analyse_dump(dump, kn=2 * KN)
+    assert (out / "result.json").read_text() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["lattice.dump", out.name]
+
+
+def test_no_third_party_warning_on_a_plain_run(tmp_path):
+    dump = tmp_path / "lattice.dump"
+    dump.write_text(_lattice_text().replace(" radius", " diameter").replace(" 0.51\n", " 1.02\n"))
+    done = subprocess.run([sys.executable, "-W", "default", "-m", "analysis", str(dump), "--kn",
+                           "1000"], capture_output=True, text=True)
+    assert done.returncode == 0 and "z = 6.000" in done.stdout
+    assert "Warning" not in done.stderr and "Guessed" not in done.stderr
+    assert done.stderr.startswith("note: no mass or velocity column")
+
+
+#: The relaxation of the trajectory test: chi(t) = exp(-(t/TAU)^BETA) (Eq. 11).
+TAU, BETA = 1.3, 0.7
+TIMES = np.array([0, 0.05, 0.1, 0.2, 0.4, 0.7, 1.0, 1.5, 2.0, 3.0, 4.5, 6.0])
+
+
+def _relaxing_lattice(tmp_path):
+    """Frames of the triangular lattice (N = 36, unit masses) whose overlap shrinks, delta_k
+    = 0.02 (1 - 0.03 k), so that U_k = 3 N k_n delta_k^2 / 2, and whose disks move at one
+    speed in random directions, K_k = chi_k (K/U)_0 U_k with (K/U)_0 = 0.3: chi_k is known
+    by construction.  Times in ITEM: TIME."""
+    rng = np.random.default_rng(3)
+    pos, box = _triangular_lattice()
+    n = len(pos)
+    chi = np.exp(-(TIMES / TAU) ** BETA)
+    delta = 0.02 * (1 - 0.03 * np.arange(len(TIMES)))
+    U = 3 * n * KN * delta ** 2 / 2
+    K = chi * 0.3 * U
+    frames = []
+    for k, t in enumerate(TIMES):
+        speed = math.sqrt(2 * K[k] / n)
+        angle = rng.uniform(0, 2 * math.pi, n)
+        frames.append({"step": 1000 * k, "time": t, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                       "cols": _lattice_cols(pos, 0.5 + delta[k] / 2, {
+                           "mass": np.ones(n), "vx": speed * np.cos(angle),
+                           "vy": speed * np.sin(angle)})})
+    dump = tmp_path / "relax.dump"
+    dump.write_text(_dump_text(frames))
+    return dump, chi, delta, U, K
+
+
+def test_a_trajectory_gives_its_table_and_the_relaxation_curve_known_by_construction(tmp_path):
+    dump, chi, delta, U, K = _relaxing_lattice(tmp_path)
+    record = any_dump.analyse_dump(dump, frames="all", kn=KN, etan=1.0, out=tmp_path / "all")
+    traj, rel = record["trajectory"], record["relaxation"]
+    assert traj["frames"] == len(TIMES) and traj["time_unit"] == "t_u"
+    assert rel["time"] == pytest.approx(TIMES, abs=1e-15)
+    assert rel["chi"] == pytest.approx(chi, rel=1e-9)
+    fit = rel["stretched"]["values"]
+    assert fit["tau"] == pytest.approx(TAU, rel=1e-6) and fit["beta"] == pytest.approx(BETA, rel=1e-6)
+    table = np.genfromtxt(tmp_path / "all" / "frames.csv", delimiter=",", names=True)
+    assert list(table.dtype.names) == list(any_dump.TABLE_COLUMNS)
+    assert np.all(table["z"] == 6.0) and np.all(table["n_backbone"] == 36)
+    assert table["mean_overlap"] == pytest.approx(delta, rel=1e-9)
+    assert table["U"] == pytest.approx(U, rel=1e-9) and table["K"] == pytest.approx(K, rel=1e-9)
+    assert table["step"].tolist() == [1000 * k for k in range(len(TIMES))]
+    # a slice: every third frame from frame 2, chi normalised by frame 2
+    part = any_dump.analyse_dump(dump, frames="2:9:3", kn=KN, etan=1.0, out=tmp_path / "part")
+    assert part["relaxation"]["chi"] == pytest.approx(chi[[2, 5, 8]] / chi[2], rel=1e-9)
+    assert part["relaxation"]["time"] == pytest.approx(TIMES[[2, 5, 8]] - TIMES[2], abs=1e-15)
+    assert part["trajectory"]["last_frame"] == 8 and part["params"]["frame"] == 8
+    # without velocities there is no chi(t), and the record says why
+    still = tmp_path / "still.dump"
+    still.write_text(_lattice_text())
+    rec = any_dump.analyse_dump(still, frames="all", kn=KN, out=tmp_path / "still")
+    assert "no velocities" in rec["relaxation"]["note"]
+
+
+@pytest.mark.parametrize("frames, expect", [("0:5:0", "STEP >= 1"), ("a:b", "allowed forms"),
+                                            ("1:2:3:4", "allowed forms")])
+def test_bad_frame_selections_are_refused_by_name(tmp_path, frames, expect):
+    dump = tmp_path / "lattice.dump"
+    dump.write_text(_lattice_text())
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--frames", frames],
+                          capture_output=True, text=True)
+    assert done.returncode == 2 and f"FRAMES = {frames!r}" in done.stderr and expect in done.stderr
+
+
+@pytest.mark.lammps
+def test_the_dumps_of_a_workflow_run_give_the_runs_own_chi(tiny_run, tiny_result, tmp_path):
+    """The relaxation dump of a run of the workflow, analysed as any dump (every frame, the
+    run's k_n, eta_n and time step): the chi(t) of the run's own analysis (MDAnalysis'
+    reader, analysis.run_analysis) to round-off."""
+    from workflow.space import read_run
+
+    status = read_run(tiny_run)["status"]
+    params = tiny_result["params"]
+    record = any_dump.analyse_dump(tiny_run / "dump.relax.lammpstrj", frames="all",
+                                   kn=params["kn"], etan=params["etan"], dt=status["dt"],
+                                   out=tmp_path / "relax")
+    own = tiny_result["relaxation"]
+    assert len(own["chi"]) > 5 and record["trajectory"]["frames"] == len(own["chi"])
+    assert record["relaxation"]["time"] == pytest.approx(own["time"], rel=1e-12, abs=1e-15)
+    assert record["relaxation"]["chi"] == pytest.approx(own["chi"], rel=1e-9)
+    assert record["assumed"] == [] and record["precision"]["resolution"] is None
+    table = np.genfromtxt(tmp_path / "relax" / "frames.csv", delimiter=",", names=True)
+    assert table["U"] == pytest.approx(own["U"], rel=1e-9)
