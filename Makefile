@@ -240,13 +240,15 @@ $(RESULTS_DIR)/report.md: $(REPORT_MADE)
 	  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(@D)/)
 	cp $< $@
 
-## analyse: the analysis of any LAMMPS text dump (make analyse DUMP=path [FRAME=-1] [DIM=2|3]
-##          [KN=...] [ETAN=...]): contacts, rattlers, z, overlaps, pressure, g(xi), psi_6 and
-##          the packing's picture, in DUMP.analysis/ (analysis/any_dump.py)
+## analyse: the analysis of any LAMMPS text dump (make analyse DUMP=path [FRAME=-1 | FRAMES=all]
+##          [DIM=2|3] [KN=...] [ETAN=...] [DT=...]): contacts, rattlers, z, overlaps, pressure,
+##          g(xi), psi_6 and the packing's picture, of a trajectory a table per frame and chi(t),
+##          in DUMP.analysis/ (analysis/any_dump.py, docs/analysis.md)
 analyse: | $(VENV_STAMP)
 	@test -n "$(DUMP)" || { echo "error: make analyse needs DUMP=<a LAMMPS text dump>" >&2; exit 2; }
-	$(PY) -m analysis $(DUMP) $(if $(FRAME),--frame $(FRAME)) $(if $(DIM),--dim $(DIM)) \
-	  $(if $(KN),--kn $(KN)) $(if $(ETAN),--etan $(ETAN)) --gbin $(GBIN)
+	$(PY) -m analysis $(DUMP) $(if $(FRAMES),--frames $(FRAMES),$(if $(FRAME),--frame $(FRAME))) \
+	  $(if $(DIM),--dim $(DIM)) $(if $(KN),--kn $(KN)) $(if $(ETAN),--etan $(ETAN)) \
+	  $(if $(DT),--dt $(DT)) --gbin $(GBIN)
 
 ## relaxation-lengths: the time to K/U < 1e-6 of every scan's relaxations against delta phi and
 ##                     N, and its model with a held-out check (analysis/relaxation_lengths.py),

@@ -295,6 +295,10 @@ _VARIABLES = [
        "diameter)", goals={"analyse"}),
     _S("FRAME", int, "-1", "the frame of DUMP that make analyse reads (-1: the last)",
        lo=-1e9, hi=1e9, goals={"analyse"}),
+    _S("FRAMES", "text", "", "several frames of DUMP for make analyse: all or START:STOP[:STEP] "
+       "(a per-frame table and chi(t))", goals={"analyse"}),
+    _S("DT", float, "", "the time step of DUMP for make analyse [t_u] (time = step DT; default: "
+       "the dump's ITEM: TIME)", lo=0.0, hi=1e9, goals={"analyse"}),
     _S("BENCH_CAMPAIGN", "text", "", "the campaign whose cost make bench accounts",
        goals={"bench"}),
     _S("BENCH_REFERENCE_CAMPAIGN", "text", "", "the same campaign made with PAIR=granular",
