@@ -735,3 +735,73 @@ def test_the_dumps_of_a_workflow_run_give_the_runs_own_chi(tiny_run, tiny_result
     assert record["assumed"] == [] and record["precision"]["resolution"] is None
     table = np.genfromtxt(tmp_path / "relax" / "frames.csv", delimiter=",", names=True)
     assert table["U"] == pytest.approx(own["U"], rel=1e-9)
+
+
+BOUNDARIES_INPUT = """# disks between two granular walls (boundary p f p), then shrink-wrapped (s s p), then
+# periodic again in a tilted box (change_box triclinic, xy 3, the sheared packing relaxed):
+# each dumped with LAMMPS' own contact count per atom (compute contact/atom)
+dimension 2
+units lj
+atom_style sphere
+boundary p f p
+region box block 0 12 0 12 -0.5 0.5
+create_box 2 box
+region ins block 0 12 0.8 11.2 -0.5 0.5
+create_atoms 1 random 58 4711 ins overlap 0.95 maxtry 1000
+create_atoms 2 random 58 4712 ins overlap 0.95 maxtry 1000
+set type 1 diameter 1.4
+set type 2 diameter 1.0
+set group all density 1.0
+pair_style granular
+pair_coeff * * hooke 1000 5 tangential linear_nohistory 0 0
+comm_modify vel yes
+fix 1 all nve/sphere
+fix 2 all enforce2d
+fix 3 all viscous 2
+fix 4 all wall/gran granular hooke 1000 5 tangential linear_nohistory 0 0 yplane 0 12
+compute cont all contact/atom
+timestep 0.001
+run 3000
+dump w all custom 1 walls.dump id type x y z radius c_cont
+dump_modify w format float %.17g time yes units yes
+run 0
+undump w
+change_box all boundary s s p
+run 0
+dump s all custom 1 shrink.dump.gz id type x y z radius c_cont
+dump_modify s format float %.17g
+run 0
+undump s
+change_box all boundary p p p
+change_box all triclinic
+change_box all xy final 3.0 remap units box
+run 200
+dump t all custom 1 tilted.dump id x y radius c_cont vx vy
+dump_modify t format float %.17g
+run 0
+"""
+
+
+@pytest.mark.lammps
+def test_lammps_own_contacts_against_walls_shrink_wrapped_and_in_a_tilted_box(tmp_path):
+    """The contacts LAMMPS counts (compute contact/atom: pairs closer than r_i + r_j through
+    its neighbour lists, images across periodic faces only) equal ours in the three boxes
+    of one LAMMPS input: fixed walls in y (with ITEM: UNITS and ITEM: TIME), shrink-wrapped
+    in x and y (a .gz dump), and tilted by xy = 3 (a 2D dump without z, with velocities)."""
+    (tmp_path / "boundaries.in").write_text(BOUNDARIES_INPUT)
+    subprocess.run(lammps_executable() + ["-in", "boundaries.in", "-log", "none", "-screen",
+                                          "none"], cwd=tmp_path, check=True)
+    from analysis.dumps import DumpReader, _table
+
+    for name, flags, tilted in (("walls.dump", "pp ff pp", False),
+                                ("shrink.dump.gz", "ss ss pp", False),
+                                ("tilted.dump", "pp pp pp", True)):
+        record = any_dump.analyse_dump(tmp_path / name, kn=1000.0, etan=5.0)
+        raw = list(DumpReader(tmp_path / name))[-1]
+        lammps = _table(raw, name)["c_cont"].sum() / 2
+        assert lammps > 100, name  # a contact network, not an empty test
+        assert record["static"]["n_contacts_all"] == lammps, name
+        assert record["params"]["boundary"] == flags and record["box"]["tilted"] == tilted
+    assert record["params"]["units"] is None
+    walls = json.loads((tmp_path / "walls.dump.analysis" / "result.json").read_text())
+    assert walls["params"]["units"] == "lj" and walls["params"]["time"] == 3.0
