@@ -42,15 +42,14 @@ from workflow.provenance import provenance
 from workflow.sizes import relative_std
 from workflow.space import write_result
 
-from .contacts import contact_statistics, find_contacts
+from .contacts import contact_number_counts, contact_statistics, find_contacts
 from .dumps import DumpError, DumpReader, frame_from_raw
 from .order import order_statistics
-from .pictures import contact_number_counts, packing_figure
 from .rdf import DEFAULT_BIN_WIDTH, first_peak, frame_rdf
 from .relaxation import chi_fits, chi_of
 
 __all__ = ["analyse_dump", "precision_note", "parse_frames", "check_out", "RESOLVED_FRACTION",
-           "PICTURE_MAX_N", "TABLE_COLUMNS", "main"]
+           "PICTURE_MAX_N", "PSI6_MAX_N", "TABLE_COLUMNS", "main"]
 
 #: The positions' last written digit must be below this fraction of the mean overlap for the
 #: overlaps (and with them z, the rattlers and the pressure) to count as resolved.
@@ -58,6 +57,9 @@ RESOLVED_FRACTION = 0.01
 #: The packing picture is drawn by default up to this many particles: it is 600 px wide, so
 #: beyond about 25,000 disks each is under 4 px across and the picture is noise.
 PICTURE_MAX_N = 25000
+#: psi_6 is computed by default up to this many particles: its periodic Voronoi tessellation
+#: (Qhull) of 262,144 disks takes 8 s and 500 MB, more than the rest of the analysis together.
+PSI6_MAX_N = 100000
 #: The per-frame table of a trajectory (frames.csv): step, time [t_u, or steps without a
 #: time], N, N' (non-rattlers), z, <delta>, delta_m [l_u], p (the paper's sum r F / V over
 #: the network), K, U [m_u l_u^2/t_u^2], K/U and chi.
@@ -194,6 +196,14 @@ def _box_record(frame) -> dict:
                                if shrink else ""))}
 
 
+def _draw_packing(*args, **kwargs):
+    """analysis.pictures.packing_figure, imported when a picture is drawn (matplotlib takes
+    a second and a half to import)."""
+    from .pictures import packing_figure
+
+    return packing_figure(*args, **kwargs)
+
+
 def _frame_static(frame, law, contacts=None):
     """contact_statistics with the frame's contacts found once."""
     if contacts is None:
@@ -217,13 +227,14 @@ def _time(frame, dt, t_steps):
 def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | None = None,
                  etan: float | None = None, bin_width: float = DEFAULT_BIN_WIDTH,
                  out=None, frames=None, dt: float | None = None, picture: bool | None = None,
-                 quiet: bool = True) -> dict:
+                 psi6: bool | None = None, quiet: bool = True) -> dict:
     """Analyse ``dump``: frame ``frame``, or the frames ``frames`` (:func:`parse_frames`: a
     trajectory); write and return its result record (see the module docs).
 
     ``kn``, ``etan`` [m_u/t_u^2, m_u/t_u]: the contact law (None: the workflow's, marked
     assumed); ``dt`` [t_u]: time = step dt (None: the dump's ``ITEM: TIME``, else steps);
-    ``picture``: None draws it in 2D up to PICTURE_MAX_N particles.
+    ``picture``: None draws it in 2D up to PICTURE_MAX_N particles; ``psi6``: None computes
+    psi_6 in 2D up to PSI6_MAX_N particles.
     """
     dump = Path(dump)
     out = Path(out) if out else _out_dir(dump)
@@ -267,10 +278,13 @@ def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | 
     bar.update()
     bar.set_description("psi_6")
     order, order_note = None, None
-    if one.dim == 2 and one.cell.orthogonal_periodic:
+    if one.dim == 2 and not one.cell.orthogonal_periodic:
+        order_note = "psi_6 needs an orthogonal box periodic along both axes"
+    elif one.dim == 2 and (psi6 if psi6 is not None else one.n <= PSI6_MAX_N):
         order = order_statistics(one.pos, one.box)
     elif one.dim == 2:
-        order_note = "psi_6 needs an orthogonal box periodic along both axes"
+        order_note = ("psi_6 not computed: --no-psi6" if psi6 is False else
+                      f"psi_6 not computed: N = {one.n} > {PSI6_MAX_N} (--psi6 computes it)")
     bar.update()
     precision = precision_note(one.resolution, static["mean_overlap"])
     params = {"source": str(dump), "frame": last_index, "step": one.step, "time": one.time,
@@ -326,7 +340,7 @@ def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | 
     with _Staged(out) as tmp:
         bar.set_description("picture")
         if draw:
-            packing_figure(one, law["kn"], law["etan"], tmp / "packing.png", contacts=last_contacts,
+            _draw_packing(one, law["kn"], law["etan"], tmp / "packing.png", contacts=last_contacts,
                            title=f"{dump.name}, frame {params['frame']}: force chains (width ~ "
                                  "force), rattlers orange")
         bar.update()
@@ -366,6 +380,8 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default=None, help="output folder (default DUMP.analysis)")
     parser.add_argument("--picture", action=argparse.BooleanOptionalAction, default=None,
                         help=f"draw packing.png (default: in 2D up to N = {PICTURE_MAX_N})")
+    parser.add_argument("--psi6", action=argparse.BooleanOptionalAction, default=None,
+                        help=f"compute psi_6 (default: in 2D up to N = {PSI6_MAX_N})")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     args = parser.parse_args(argv)
     errors = []
@@ -406,7 +422,7 @@ def main(argv=None) -> int:
     try:
         result = analyse_dump(args.dump, dim=args.dim, kn=args.kn, etan=args.etan,
                               bin_width=args.gbin, out=out, frames=selection, dt=args.dt,
-                              picture=args.picture, quiet=quiet)
+                              picture=args.picture, psi6=args.psi6, quiet=quiet)
     except DumpError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

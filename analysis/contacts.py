@@ -38,7 +38,7 @@ from scipy.spatial import cKDTree
 from .physics import isostatic_z
 from .dumps import Cell, DumpAnalysis, Frame
 
-__all__ = ["Contacts", "find_contacts", "find_pairs", "remove_rattlers", "contact_forces",
+__all__ = ["Contacts", "find_contacts", "find_pairs", "pair_distances", "contact_number_counts", "remove_rattlers", "contact_forces",
            "contact_statistics", "ContactStatistics", "kinetic_energy", "elastic_energy",
            "rattler_threshold"]
 
@@ -93,6 +93,33 @@ def find_pairs(pos, box, cutoff):
     dvec -= box * np.round(dvec / box)
     dist = np.sqrt(np.einsum("ij,ij->i", dvec, dvec))
     return i, j, dvec, dist
+
+
+#: Particles per block of :func:`pair_distances`: the pairs of one block are held at a time.
+PAIR_BLOCK = 32768
+
+
+def pair_distances(pos, box, cutoff, block=PAIR_BLOCK):
+    """The pairs i < j closer than ``cutoff``, block by block: yields (i, j, dist) for the
+    pairs of ``block`` particles at a time, so that the memory is that of one block's pairs
+    (the contacts' cutoff has a few pairs per particle, g(xi)'s tens).  ``box`` as for
+    :func:`find_pairs` (a box other than orthogonal and periodic: one block)."""
+    pos = np.asarray(pos, dtype=float)
+    lengths = box.lengths if isinstance(box, Cell) and box.orthogonal_periodic else box
+    if isinstance(lengths, Cell):
+        i, j, _dvec, dist = find_pairs(pos, box, cutoff)
+        yield i, j, dist
+        return
+    lengths = np.asarray(lengths, dtype=float)
+    if cutoff >= 0.5 * lengths.min():
+        raise ValueError(f"cutoff {cutoff:g} must be below half the box side {lengths.min():g}")
+    tree = cKDTree(pos, boxsize=lengths)
+    for start in range(0, len(pos), block):
+        part = cKDTree(pos[start:start + block], boxsize=lengths)
+        m = part.sparse_distance_matrix(tree, cutoff, output_type="ndarray")
+        i = m["i"].astype(np.intp) + start
+        keep = i < m["j"]
+        yield i[keep], m["j"][keep].astype(np.intp), m["v"][keep]
 
 
 def _find_pairs_cell(pos, cell: Cell, cutoff):
@@ -173,6 +200,22 @@ def contact_forces(contacts: Contacts, vel, kn, etan):
     vel = np.asarray(vel, dtype=float)
     vn = np.einsum("ij,ij->i", vel[contacts.i] - vel[contacts.j], normal)
     return kn * contacts.overlap - etan * vn, vn
+
+
+def contact_number_counts(frame, min_contacts=None, max_z=12, contacts=None):
+    """Histogram of contact numbers: (all particles, non-rattlers among themselves), 0..max_z;
+    rattlers have fewer than ``min_contacts`` contacts (None: d + 1); ``contacts``: the
+    frame's, if already found."""
+    if min_contacts is None:
+        min_contacts = rattler_threshold(frame.dim)
+    c = contacts if contacts is not None else find_contacts(frame.pos, frame.radius, frame.space)
+    per_disk = np.bincount(c.i, minlength=frame.n) + np.bincount(c.j, minlength=frame.n)
+    keep, _ = remove_rattlers(frame.n, c.i, c.j, min_contacts)
+    live = keep[c.i] & keep[c.j]
+    backbone = np.bincount(c.i[live], minlength=frame.n) + np.bincount(c.j[live], minlength=frame.n)
+    bins = np.arange(max_z + 2)
+    return (np.histogram(np.minimum(per_disk, max_z), bins)[0].tolist(),
+            np.histogram(np.minimum(backbone[keep], max_z), bins)[0].tolist())
 
 
 def kinetic_energy(mass, vel) -> float:

@@ -8,25 +8,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
 
-from .contacts import contact_forces, find_contacts, rattler_threshold, remove_rattlers  # noqa: E402
+from .contacts import contact_forces, contact_number_counts, find_contacts, remove_rattlers  # noqa: E402
 
 __all__ = ["packing_figure", "contact_number_counts"]
-
-
-def contact_number_counts(frame, min_contacts=None, max_z=12, contacts=None):
-    """Histogram of contact numbers: (all particles, non-rattlers among themselves), 0..max_z;
-    rattlers have fewer than ``min_contacts`` contacts (None: d + 1); ``contacts``: the
-    frame's, if already found."""
-    if min_contacts is None:
-        min_contacts = rattler_threshold(frame.dim)
-    c = contacts if contacts is not None else find_contacts(frame.pos, frame.radius, frame.space)
-    per_disk = np.bincount(c.i, minlength=frame.n) + np.bincount(c.j, minlength=frame.n)
-    keep, _ = remove_rattlers(frame.n, c.i, c.j, min_contacts)
-    live = keep[c.i] & keep[c.j]
-    backbone = np.bincount(c.i[live], minlength=frame.n) + np.bincount(c.j[live], minlength=frame.n)
-    bins = np.arange(max_z + 2)
-    return (np.histogram(np.minimum(per_disk, max_z), bins)[0].tolist(),
-            np.histogram(np.minimum(backbone[keep], max_z), bins)[0].tolist())
 
 
 def _segments(pos, dvec, i, box):

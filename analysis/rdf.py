@@ -19,11 +19,11 @@ from math import comb
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
-from .contacts import find_contacts, find_pairs, rattler_threshold, remove_rattlers
+from .contacts import find_contacts, pair_distances, rattler_threshold, remove_rattlers
 from .dumps import DumpAnalysis, ball_volume, box_volume, frame_data
 from .physics import RDF_XI_MAX
 
-__all__ = ["scaled_rdf", "frame_rdf", "first_peak", "smoothed_peak", "resolved_bin_width", "ScaledRDF",
+__all__ = ["scaled_rdf", "scaled_rdfs", "frame_rdf", "first_peak", "smoothed_peak", "resolved_bin_width", "ScaledRDF",
            "DEFAULT_BIN_WIDTH", "DEFAULT_XI_MAX", "RESOLVE_BINS", "SMOOTH_BINS"]
 
 #: Default bin width of g(xi) (dimensionless).
@@ -54,18 +54,31 @@ def resolved_bin_width(contacts, keep, radius, cap):
 
 def scaled_rdf(pos, radius, box, mask=None, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX):
     """g(xi) of the disks selected by ``mask`` (all when None): (bin centres, g)."""
+    return scaled_rdfs(pos, radius, box, mask, [(bin_width, xi_max)])[0]
+
+
+def scaled_rdfs(pos, radius, box, mask=None, bins=((DEFAULT_BIN_WIDTH, DEFAULT_XI_MAX),)):
+    """g(xi) with several binnings ``bins`` ((bin width, xi_max), ...) from one pass over the
+    pairs: [(bin centres, g), ...]."""
     pos = np.asarray(pos, dtype=float)
     radius = np.asarray(radius, dtype=float)
     if mask is not None:
         pos, radius = pos[mask], radius[mask]
     n = len(radius)
-    edges = np.arange(0.0, xi_max + 0.5 * bin_width, bin_width)
-    centres = 0.5 * (edges[1:] + edges[:-1])
-    if n < 2:
-        return centres, np.zeros_like(centres)
-    i, j, _dvec, dist = find_pairs(pos, box, xi_max * 2.0 * radius.max())
-    xi = dist / (radius[i] + radius[j])
-    counts, _ = np.histogram(xi[xi < edges[-1]], bins=edges)
+    edges = [np.arange(0.0, xi_max + 0.5 * width, width) for width, xi_max in bins]
+    counts = [np.zeros(len(e) - 1) for e in edges]
+    if n >= 2:
+        reach = max(e[-1] for e in edges)
+        for i, j, dist in pair_distances(pos, box, reach * 2.0 * radius.max()):
+            xi = dist / (radius[i] + radius[j])
+            for c, e in zip(counts, edges):
+                c += np.histogram(xi[xi < e[-1]], bins=e)[0]
+    return [(0.5 * (e[1:] + e[:-1]), _normalised(c, e, pos, radius, box) if n >= 2
+             else np.zeros(len(e) - 1)) for c, e in zip(counts, edges)]
+
+
+def _normalised(counts, edges, pos, radius, box):
+    """Pair counts per bin of xi over the ideal-gas count (module docs)."""
     dim = pos.shape[1]
     # sum_{i<j} (r_i + r_j)^d = (sum_{i,j} (r_i + r_j)^d - sum_i (2 r_i)^d) / 2, binomially
     power_sums = [np.sum(radius ** k) for k in range(dim + 1)]
@@ -73,7 +86,7 @@ def scaled_rdf(pos, radius, box, mask=None, bin_width=DEFAULT_BIN_WIDTH, xi_max=
     pair_sd = 0.5 * (all_pairs - 2 ** dim * power_sums[dim])
     shell = ball_volume(edges[1:], dim) - ball_volume(edges[:-1], dim)
     ideal = shell * pair_sd / box_volume(box)
-    return centres, counts / ideal
+    return counts / ideal
 
 
 def frame_rdf(frame, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX, exclude_rattlers=True,
@@ -90,10 +103,10 @@ def frame_rdf(frame, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX, exclude
     if exclude_rattlers:
         # the same backbone as z, p and <delta>: fewer than d + 1 contacts is a rattler
         mask, _ = remove_rattlers(frame.n, c.i, c.j, rattler_threshold(frame.dim))
-    xi, g = scaled_rdf(frame.pos, frame.radius, frame.space, mask, bin_width, xi_max)
     keep = mask if mask is not None else np.ones(frame.n, dtype=bool)
     width = resolved_bin_width(c, keep, frame.radius, bin_width)
-    xi_r, g_r = scaled_rdf(frame.pos, frame.radius, frame.space, mask, width, PEAK_XI_MAX)
+    (xi, g), (xi_r, g_r) = scaled_rdfs(frame.pos, frame.radius, frame.space, mask,
+                                       [(bin_width, xi_max), (width, PEAK_XI_MAX)])
     return {"xi": xi, "g": g, "g_plus_resolved": first_peak(xi_r, g_r)[0],
             "g_plus_smoothed": smoothed_peak(xi_r, g_r), "bin_width_resolved": width}
 

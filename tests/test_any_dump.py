@@ -625,14 +625,14 @@ def test_a_failed_or_killed_analysis_leaves_no_half_folder(tmp_path, monkeypatch
             os.kill(os.getpid(), signal.SIGTERM)
         raise RuntimeError("killed while drawing")
 
-    monkeypatch.setattr(any_dump, "packing_figure", broken)
+    monkeypatch.setattr(any_dump, "_draw_packing", broken)
     with pytest.raises((RuntimeError, SystemExit)):
         any_dump.analyse_dump(dump, kn=KN)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["lattice.dump"]
     monkeypatch.undo()
     any_dump.analyse_dump(dump, kn=KN)
     before = (out / "result.json").read_text()
-    monkeypatch.setattr(any_dump, "packing_figure", broken)
+    monkeypatch.setattr(any_dump, "_draw_packing", broken)
     with pytest.raises((RuntimeError, SystemExit)):
         any_dump.analyse_dump(dump, kn=2 * KN)
     assert (out / "result.json").read_text() == before
