@@ -247,6 +247,7 @@ def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | 
     steps = _progress(None, f"{dump.name}: frames", quiet)
     for raw in reader.select(selection):
         one = frame_from_raw(raw, dump, dim)
+        del raw["text"]  # the frame's text is not needed past its numbers
         moving = "velocity" not in one.assumed
         law, law_assumed = _contact_law(kn, etan, moving)
         static, contacts = _frame_static(one, law)

@@ -445,22 +445,24 @@ def _read_raw(fh, path, index):
     cut = bool(lines) and not lines[-1].endswith(b"\n")
     if len(lines) < raw["n"] or cut:
         raise _Truncated(f"{where} has {len(lines) - cut} of its {raw['n']} atom lines")
-    raw["lines"] = lines
+    # the atom lines as one text (a bytes object per line costs more than the line itself)
+    # and the first lines for the positions' resolution
+    raw["text"], raw["sample"] = b"".join(lines), lines[:_RESOLUTION_SAMPLE]
     return raw
 
 
 def _table(raw, path) -> dict:
     """The atom lines of a raw frame as float64 columns {name: (n,)} (non-numeric columns
     left out), and the positions' text for their resolution."""
-    names, lines, n = raw["names"], raw["lines"], raw["n"]
+    names, text, n = raw["names"], raw["text"], raw["n"]
     k = len(names)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
-        values = np.fromstring(b"".join(lines), dtype=float, sep=" ") if n else np.zeros(0)
+        values = np.fromstring(text, dtype=float, sep=" ") if n else np.zeros(0)
     if values.size == n * k:
         table = values.reshape(n, k)
         return {name: table[:, c] for c, name in enumerate(names)}
-    rows = [line.split() for line in lines]  # non-numeric or ragged: column by column
+    rows = [line.split() for line in text.splitlines()]  # non-numeric or ragged: by column
     bad = next((r for r, row in enumerate(rows) if len(row) != k), None)
     if bad is not None:
         raise DumpError(f"{path}: {raw['where']}: atom line {bad + 1} has {len(rows[bad])} "
@@ -606,7 +608,7 @@ def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
     sample = []
     if not precise:
         picks = [names.index(a) for a in axes[:2]]
-        for line in raw["lines"][:_RESOLUTION_SAMPLE]:
+        for line in raw["sample"]:
             words = line.split()
             sample += [words[c] for c in picks]
     resolution = None if precise else _resolution(sample) * (float(np.diag(m).max()) if scaled else 1.0)
