@@ -275,8 +275,9 @@ BENCH_REFERENCE_CAMPAIGN := $(or $(BENCH_REFERENCE_CAMPAIGN),$(shell MAKEFLAGS= 
 endif
 ## bench: benchmarks, project against naive baselines side by side (sections 1-7: 13 min
 ##        measured on an idle 2-core machine; section 8 took 1 min, section 9 18 min with both
-##        cores busy);
-##        results in BUILD/bench/bench.md and bench.json
+##        cores busy; section 11, the analysis of any dump against a cKDTree baseline up to
+##        N = 1,048,576); results in BUILD/bench/bench.md and bench.json (one section alone:
+##        python -m tests.tools.bench --out DIR --only mpi|pair_only|early_stop|any_dump)
 bench: $(VENV_STAMP) $(PLUGIN_LIB)
 	rm -rf $(BENCH).tmp
 	$(PY) -m tests.tools.bench --out $(BENCH).tmp --jobs $(JOBS) \

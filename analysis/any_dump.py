@@ -4,7 +4,9 @@ workflow, written as the same result record; of a trajectory, a table per frame 
 
     python -m analysis DUMP [--frames -1 | all | START:STOP:STEP] [--dim 2|3] [--kn K]
                             [--etan ETA] [--dt DT] [--gbin 1e-3] [--out DIR] [--[no-]picture]
-    make analyse DUMP=path/to/dump.lammpstrj [FRAME=-1] [DIM=2] [KN=...] [ETAN=...]
+                            [--[no-]psi6] [--quiet]
+    make analyse DUMP=path/to/dump.lammpstrj [FRAME=-1 | FRAMES=all] [DIM=2] [KN=...]
+                 [ETAN=...] [DT=...]
 
 What is accepted (analysis.dumps): text dumps, plain or compressed (gz, bz2, xz), with
 ``ITEM: UNITS`` and ``ITEM: TIME`` headers or without; every boundary (``p``, ``f``, ``s``,

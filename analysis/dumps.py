@@ -13,7 +13,8 @@ A dump written by any other LAMMPS input (``id type x y z radius``, or ``diamete
 taken from the text as written, in double precision, and :attr:`Frame.resolution` records the
 coarsest position digit written (a dump written with LAMMPS' default ``%g`` format keeps six
 significant digits: 1e-4 l_u in a box of side 30, far above the overlaps near jamming).  Its
-dimension is 2 when every z is the same, else 3; a missing mass is the workflow's (sigma^d:
+dimension is 2 without a z column or when z spreads by at most FLAT_Z of the smallest
+diameter, else 3 (:func:`frame_from_raw`); a missing mass is the workflow's (sigma^d:
 a particle of unit diameter has unit mass, :func:`analysis.physics.particle_mass`), a
 missing velocity zero.
 """

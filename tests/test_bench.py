@@ -70,6 +70,9 @@ def test_tiny_bench_runs_and_reports(tmp_path):
     assert re.search(r"^variable u_plateau\s+index 0\.0\s", inputs["full"], re.M)
     md_text = (tmp_path / "bench.md").read_text()
     assert "## 8. The pair style alone" in md_text and "## 9. The early stop" in md_text
+    # section 11: the analysis of a dump beside the cKDTree baseline, the same contacts
+    assert all(r["contacts"] == r["baseline_contacts"] for r in rec["any_dump"]["rows"])
+    assert "## 11. The analysis of any dump" in md_text
 
 
 def test_one_section_alone(tmp_path):
@@ -78,3 +81,32 @@ def test_one_section_alone(tmp_path):
     rec = json.loads((tmp_path / "early_stop.json").read_text())
     assert rec["early_stop"]["N"] == 64 and "git_commit" in rec["provenance"]
     assert "## 9. The early stop" in (tmp_path / "early_stop.md").read_text()
+
+
+def test_any_dump_section_alone(tmp_path):
+    """--only any_dump: the analysis of a dump and the cKDTree baseline on the same random
+    disks find the same contacts and rattlers; times and memories of both are recorded."""
+    assert main(["--out", str(tmp_path), "--size", "tiny", "--only", "any_dump"]) == 0
+    rec = json.loads((tmp_path / "any_dump.json").read_text())["any_dump"]
+    assert [r["N"] for r in rec["rows"]] == [256, 1024]
+    for r in rec["rows"]:
+        assert r["contacts"] == r["baseline_contacts"] > 0
+        assert r["rattlers"] == r["baseline_rattlers"]
+        assert r["project_seconds"] > 0 and r["baseline_mb"] > 0
+        assert r["time_ratio"] == r["project_seconds"] / r["baseline_seconds"]
+        assert r["memory_ratio"] == r["project_mb"] / r["baseline_mb"]
+        assert r["picture"] == "packing.png" and r["psi6"]  # small N: both drawn by default
+    md = (tmp_path / "any_dump.md").read_text()
+    assert "## 11. The analysis of any dump" in md and "| 1024 |" in md
+    assert not list(tmp_path.glob("any-dump/*.lammpstrj"))  # the dumps are removed
+
+
+def test_random_disks_dump_has_the_area_fraction_asked(tmp_path):
+    from analysis.dumps import DumpReader, frame_from_raw
+    from tests.tools.bench import random_disks_dump
+
+    path = random_disks_dump(tmp_path / "d.lammpstrj", 500, phi=0.86)
+    frame = frame_from_raw(next(iter(DumpReader(path))), path)
+    assert frame.n == 500 and frame.dim == 2
+    assert sorted(set(2 * frame.radius)) == [1.0, 1.4]
+    assert frame.phi == pytest.approx(0.86, rel=1e-12)

@@ -41,15 +41,22 @@ missed by how much).  Sections:
    statics points) against the grid scan of the same packings, in atom-steps per packing
    from two finished campaigns' records (``--only certified_cost``).
 
-``--only mpi|pair_only|early_stop`` runs section 7, 8 or 9 alone (with the growths it needs)
-into <name>.json and <name>.md.
+11. The analysis of any dump (``python -m analysis DUMP``) against a 30-line cKDTree baseline
+   that finds the same contacts and rattlers, side by side on 2D bidisperse random disks at
+   phi = 0.86 from N = 1,024 to 1,048,576 (``--only any_dump``): wall time and peak memory of
+   each, in its own process, and the contacts and rattlers of both.
+
+``--only mpi|pair_only|early_stop|any_dump`` runs section 7, 8, 9 or 11 alone (with the
+growths it needs) into <name>.json and <name>.md.
 """
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import os
 import re
+import shutil
 import subprocess
 import sys
 import time
@@ -90,11 +97,12 @@ SIZES = {
              "adapt_tmax": 100.0, "adapt_gr": 1e-2, "base_N": 2048, "small_N": 1024, "tiles": (1, 2, 3, 4),
              "scaling_tmax": 0.1, "conv_tmax": 5.0, "pair_only_steps": 50000,
              "early_N": 1024, "early_phis": (0.8435, 0.844, 0.8445, 0.847, 0.853), "early_tmax": 100.0,
-             "early_gr": 1e-2},
+             "early_gr": 1e-2, "dump_N": (1024, 4096, 16384, 65536, 262144, 1048576), "dump_repeats": 3},
     "tiny": {"md_N": 64, "md_tmax": 0.05, "adapt_N": 32, "adapt_seeds": (1, 2),
              "adapt_tmax": 0.05, "adapt_gr": 0.1, "base_N": 32, "small_N": 16, "tiles": (1, 2),
              "scaling_tmax": 0.02, "conv_tmax": 0.05, "pair_only_steps": 100,
-             "early_N": 64, "early_phis": (0.86, 0.88), "early_tmax": 3.0, "early_gr": 0.1},
+             "early_N": 64, "early_phis": (0.86, 0.88), "early_tmax": 3.0, "early_gr": 0.1,
+             "dump_N": (256, 1024), "dump_repeats": 1},
 }
 #: Area fraction of the convergence check: a packing well above phi_c, whose relaxation is
 #: not chaotic, so that settings can be compared on one trajectory.
@@ -786,6 +794,8 @@ def write_markdown(rec: dict, path: Path):
         lines += pair_only_markdown(rec["pair_only"])
     if rec.get("early_stop"):
         lines += early_stop_markdown(rec["early_stop"])
+    if rec.get("any_dump"):
+        lines += any_dump_markdown(rec["any_dump"])
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -869,13 +879,169 @@ def _certified_cost_step(out: Path, z: dict, args=None) -> dict:
     return certified_cost(Path(args.campaign), Path(args.reference_campaign))
 
 
+# ---- 11: the analysis of any dump against a minimal cKDTree baseline -------------------------
+#: The targets of the analysis of a dump against the baseline at DUMP_TARGET_N (issue 35).
+DUMP_TARGETS = {"time": 3.0, "memory": 2.0}
+DUMP_TARGET_N = 262144
+#: The baseline: read the dump, find the contacts with a periodic cKDTree, remove the rattlers
+#: (fewer than 3 contacts, iteratively); prints its counts.
+DUMP_BASELINE = """
+import json, sys
+import numpy as np
+from scipy.spatial import cKDTree
+with open(sys.argv[1]) as fh:
+    head = [fh.readline() for _ in range(9)]
+    n = int(head[3])
+    bounds = np.array([line.split()[:2] for line in head[5:8]], float)
+    names = head[8].split()[2:]
+    data = np.loadtxt(fh, max_rows=n)
+col = {name: data[:, c] for c, name in enumerate(names)}
+side = bounds[:2, 1] - bounds[:2, 0]
+pos = np.mod(np.column_stack([col["x"], col["y"]]) - bounds[:2, 0], side)
+r = col["radius"]
+pairs = cKDTree(pos, boxsize=side).query_pairs(2 * r.max(), output_type="ndarray")
+d = pos[pairs[:, 0]] - pos[pairs[:, 1]]
+d -= side * np.round(d / side)
+touch = np.sqrt((d ** 2).sum(1)) < r[pairs[:, 0]] + r[pairs[:, 1]]
+i, j = pairs[touch, 0], pairs[touch, 1]
+keep = np.ones(n, bool)
+while True:
+    live = keep[i] & keep[j]
+    c = np.bincount(i[live], minlength=n) + np.bincount(j[live], minlength=n)
+    new = keep & (c >= 3)
+    if (new == keep).all():
+        break
+    keep = new
+print(json.dumps({"n_contacts_all": int(touch.sum()), "n_rattlers": int(n - keep.sum())}))
+"""
+
+
+def random_disks_dump(path: Path, n: int, phi: float = 0.86, seed: int = 1) -> Path:
+    """A LAMMPS text dump of n bidisperse disks (half 1.4, half 1.0) at uniform random
+    positions in a periodic square box of area fraction ``phi``, 17 digits."""
+    rng = np.random.default_rng(seed)
+    d = np.where(np.arange(n) < n // 2, 1.4, 1.0)
+    side = math.sqrt(float(np.sum(math.pi * d ** 2 / 4)) / phi)
+    pos = rng.uniform(0.0, side, (n, 2))
+    with open(path, "w") as fh:
+        fh.write(f"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n{n}\nITEM: BOX BOUNDS pp pp pp\n"
+                 f"0 {side!r}\n0 {side!r}\n-0.5 0.5\nITEM: ATOMS id type x y z radius\n")
+        np.savetxt(fh, np.column_stack([np.arange(1, n + 1), 1 + (d < 1.2), pos, np.zeros(n), d / 2]),
+                   fmt=["%d", "%d", "%.17g", "%.17g", "%d", "%.17g"])
+    return path
+
+
+def any_dump_speed(out: Path, sizes, repeats: int = 3) -> dict:
+    """Section 11: the analysis of a dump against the cKDTree baseline, side by side: for each
+    size ``repeats`` rounds of (analysis, baseline), each in its own process; the least wall
+    time of each (the run least disturbed by other work on the machine) and the largest peak
+    memory."""
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for n in sizes:
+        dump = random_disks_dump(out / f"disks-{n}.lammpstrj", n)
+        load = os.getloadavg()[0]
+        runs = {"project": [], "baseline": []}
+        for _ in range(repeats):
+            folder = out / f"disks-{n}.analysis"
+            if folder.exists():
+                shutil.rmtree(folder)
+            runs["project"].append(_measured_rusage(
+                [sys.executable, "-m", "analysis", str(dump), "--kn", "1000", "--etan", "1",
+                 "--quiet", "--out", str(folder)]))
+            runs["baseline"].append(_measured_rusage([sys.executable, "-c", DUMP_BASELINE, str(dump)]))
+        record = json.loads((out / f"disks-{n}.analysis" / "result.json").read_text())
+        counts = json.loads(runs["baseline"][-1]["stdout"])
+        best = {k: min(r["seconds"] for r in v) for k, v in runs.items()}
+        peak = {k: max(r["max_rss_mb"] for r in v) for k, v in runs.items()}
+        rows.append({"N": n, "repeats": repeats, "load_average": load,
+                     "project_seconds": best["project"], "project_mb": peak["project"],
+                     "baseline_seconds": best["baseline"], "baseline_mb": peak["baseline"],
+                     "project_seconds_all": [r["seconds"] for r in runs["project"]],
+                     "baseline_seconds_all": [r["seconds"] for r in runs["baseline"]],
+                     "time_ratio": best["project"] / best["baseline"],
+                     "memory_ratio": peak["project"] / peak["baseline"],
+                     "dump_mb": dump.stat().st_size / 2 ** 20,
+                     "contacts": record["static"]["n_contacts_all"],
+                     "rattlers": record["static"]["n_rattlers"],
+                     "baseline_contacts": counts["n_contacts_all"],
+                     "baseline_rattlers": counts["n_rattlers"],
+                     "picture": record["picture"], "psi6": record["order"] is not None})
+        dump.unlink()
+        r = rows[-1]
+        print(f"[bench] any_dump N = {n}: {r['project_seconds']:.2f} s / "
+              f"{r['baseline_seconds']:.2f} s, {r['project_mb']:.0f} MB / "
+              f"{r['baseline_mb']:.0f} MB", flush=True)
+    return {"rows": rows, "targets": DUMP_TARGETS, "target_N": DUMP_TARGET_N}
+
+
+def _measured_rusage(cmd) -> dict:
+    """Wall time [s], peak resident memory [MB] (the process's own, from wait4) and stdout."""
+    import tempfile
+
+    with tempfile.TemporaryFile() as so, tempfile.TemporaryFile() as se:
+        start = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdout=so, stderr=se)
+        _pid, status, usage = os.wait4(proc.pid, 0)
+        seconds = time.perf_counter() - start
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        so.seek(0)
+        se.seek(0)
+        if proc.returncode:
+            raise RuntimeError(f"{cmd[:3]} failed: {se.read().decode()[-500:]}")
+        return {"seconds": seconds, "max_rss_mb": usage.ru_maxrss / 1024.0,
+                "stdout": so.read().decode()}
+
+
+def any_dump_markdown(ad: dict) -> list[str]:
+    from analysis.any_dump import PICTURE_MAX_N, PSI6_MAX_N
+
+    lines = ["", "## 11. The analysis of any dump against a cKDTree baseline", "",
+             "`python -m analysis DUMP --kn 1000 --etan 1` (contacts, rattlers, z, overlaps, "
+             "pressure, g(xi); psi_6 and the picture where their defaults draw them) against a "
+             "30-line script (np.loadtxt, a periodic cKDTree, iterative rattler removal), each "
+             "in its own process, on 2D bidisperse random disks at phi = 0.86 (uniform random "
+             "positions: a frame as dense as a packing, with as many pairs).  Time: the least of "
+             "the repeats, run in turn (analysis, baseline, ...); memory: the largest peak "
+             "resident set of each process; load: the machine's 1-minute load average before "
+             "the size's first run.  psi_6 and the picture are on by default up to "
+             f"N = {PSI6_MAX_N:,} and {PICTURE_MAX_N:,} (`--psi6`, `--picture`).", "",
+             "| N | dump [MB] | repeats | load | analysis [s] | baseline [s] | time ratio | "
+             "analysis [MB] | baseline [MB] | memory ratio | psi_6, picture | contacts (both) | "
+             "rattlers (both) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in ad["rows"]:
+        same = (r["contacts"] == r["baseline_contacts"]) and (r["rattlers"] == r["baseline_rattlers"])
+        extras = ", ".join(name for name, on in (("psi_6", r["psi6"]),
+                                                 ("picture", r["picture"] == "packing.png")) if on)
+        lines.append(f"| {r['N']} | {r['dump_mb']:.1f} | {r['repeats']} | {r['load_average']:.1f} | "
+                     f"{r['project_seconds']:.2f} | {r['baseline_seconds']:.2f} | "
+                     f"{r['time_ratio']:.2f} | {r['project_mb']:.0f} | {r['baseline_mb']:.0f} | "
+                     f"{r['memory_ratio']:.2f} | {extras or 'neither'} | "
+                     f"{r['contacts']}{'' if same else ' vs ' + str(r['baseline_contacts'])} | "
+                     f"{r['rattlers']}{'' if same else ' vs ' + str(r['baseline_rattlers'])} |")
+    target = next((r for r in ad["rows"] if r["N"] == ad["target_N"]), None)
+    if target:
+        t, m = ad["targets"]["time"], ad["targets"]["memory"]
+        lines += ["", f"Targets at N = {ad['target_N']}: time ratio <= {t:g} "
+                  f"({_verdict(target['time_ratio'] <= t)}), memory ratio <= {m:g} "
+                  f"({_verdict(target['memory_ratio'] <= m)})."]
+    return lines
+
+
+def _any_dump_step(out: Path, z: dict) -> dict:
+    return any_dump_speed(out / "any-dump", z["dump_N"], z["dump_repeats"])
+
+
 #: The sections make bench can run alone (--only): (record key, its step, its markdown, title).
 ONLY = {"mpi": ("mpi_ceiling", _mpi_step, mpi_markdown, "MPI on two cores"),
         "pair_only": ("pair_only", _pair_only_step, pair_only_markdown, "the pair style alone"),
         "early_stop": ("early_stop", _early_stop_step, early_stop_markdown,
                        "the early stop against the full relaxation"),
         "certified_cost": ("certified_cost", _certified_cost_step, certified_cost_markdown,
-                           "the certified jamming point against the grid scan")}
+                           "the certified jamming point against the grid scan"),
+        "any_dump": ("any_dump", _any_dump_step, any_dump_markdown,
+                     "the analysis of any dump against a cKDTree baseline")}
 
 
 def only(name: str, out: Path, z: dict, args=None) -> int:
@@ -904,7 +1070,7 @@ def main(argv=None) -> int:
     parser.add_argument("--only", choices=tuple(ONLY), help="one section alone (with the "
                         "growths it needs), into <name>.json and <name>.md: mpi (7), "
                         "pair_only (8), early_stop (9), certified_cost (10: --campaign, the "
-                        "certified campaign, against --reference-campaign)")
+                        "certified campaign, against --reference-campaign), any_dump (11)")
     args = parser.parse_args(argv)
     z = SIZES[args.size]
     out = Path(args.out)
@@ -925,7 +1091,8 @@ def main(argv=None) -> int:
                  jobs=args.jobs)),
              ("mpi_ceiling", lambda: _mpi_step(out, z)),
              ("pair_only", lambda: _pair_only_step(out, z)),
-             ("early_stop", lambda: _early_stop_step(out, z))]
+             ("early_stop", lambda: _early_stop_step(out, z)),
+             ("any_dump", lambda: _any_dump_step(out, z))]
     if args.campaign:
         steps.append(("branching", lambda: branching_cost(Path(args.campaign))))
         steps.append(("campaign_wall", lambda: campaign_wall(
