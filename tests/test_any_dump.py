@@ -805,3 +805,50 @@ def test_lammps_own_contacts_against_walls_shrink_wrapped_and_in_a_tilted_box(tm
     assert record["params"]["units"] is None
     walls = json.loads((tmp_path / "walls.dump.analysis" / "result.json").read_text())
     assert walls["params"]["units"] == "lj" and walls["params"]["time"] == 3.0
+
+
+def test_the_dump_is_read_once_and_only_the_chosen_frames_parsed(tmp_path, monkeypatch):
+    """One pass over the file whatever is asked; the numbers of a frame are parsed only when
+    it is analysed: the last of three frames parses one, all three parse three."""
+    import analysis.dumps as dumps
+
+    dump = _two_frames(tmp_path, 0)  # three complete frames
+    opened, parsed = [], []
+    real_open, real_table = dumps._open_binary, dumps._table
+    monkeypatch.setattr(dumps, "_open_binary", lambda path: opened.append(path) or real_open(path))
+    monkeypatch.setattr(dumps, "_table", lambda raw, path: parsed.append(raw["index"])
+                        or real_table(raw, path))
+    last = any_dump.analyse_dump(dump, kn=KN, out=tmp_path / "last")
+    assert last["params"]["frame"] == 2 and len(opened) == 1 and parsed == [2]
+    opened.clear(), parsed.clear()
+    every = any_dump.analyse_dump(dump, kn=KN, frames="all", out=tmp_path / "all")
+    assert every["trajectory"]["frames"] == 3 and len(opened) == 1 and parsed == [0, 1, 2]
+
+
+def test_the_picture_and_psi6_by_size_and_by_flag(tmp_path, monkeypatch):
+    """By default the picture and psi_6 are made up to PICTURE_MAX_N and PSI6_MAX_N disks
+    and skipped above with the reason; --picture and --psi6 make them anyway, --no-picture
+    and --no-psi6 skip them.  A triangular lattice has psi_6 = 1."""
+    dump = tmp_path / "lattice.dump"
+    dump.write_text(_lattice_text())
+    small = any_dump.analyse_dump(dump, kn=KN, out=tmp_path / "small")
+    assert small["picture"] == "packing.png" and (tmp_path / "small" / "packing.png").is_file()
+    assert small["order"]["psi6_global"] == pytest.approx(1.0, abs=1e-9)
+    monkeypatch.setattr(any_dump, "PICTURE_MAX_N", 35)
+    monkeypatch.setattr(any_dump, "PSI6_MAX_N", 35)
+    big = any_dump.analyse_dump(dump, kn=KN, out=tmp_path / "big")
+    assert big["picture"] == "not drawn: N = 36 > 35 (--picture draws it)"
+    assert not (tmp_path / "big" / "packing.png").exists()
+    assert big["order"] is None and big["order_note"] == ("psi_6 not computed: N = 36 > 35 "
+                                                          "(--psi6 computes it)")
+    forced = any_dump.analyse_dump(dump, kn=KN, picture=True, psi6=True, out=tmp_path / "forced")
+    assert forced["picture"] == "packing.png" and forced["order"]["psi6_global"] == pytest.approx(1.0, abs=1e-9)
+    monkeypatch.undo()
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--kn", "1000",
+                           "--no-picture", "--no-psi6", "--out", str(tmp_path / "off")],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    off = json.loads((tmp_path / "off" / "result.json").read_text())
+    assert off["picture"] == "not drawn: --no-picture" and off["order"] is None
+    assert off["order_note"] == "psi_6 not computed: --no-psi6"
+    assert not (tmp_path / "off" / "packing.png").exists()
