@@ -79,6 +79,8 @@ DEFINITIONS = {
 PAPER_DPHI_MIN = 1e-4
 #: The paper's system size.
 PAPER_N = 32768
+#: The literal protocol's label in the protocol study (analysis.protocol_report).
+LITERAL_LABEL = "at rest, paper's damping"
 
 
 def within(value: float, err: float, paper: float, paper_err: float = 0.0) -> bool:
@@ -145,8 +147,11 @@ def _phi_c_cause(f):
     agree = [m for m in matched if _agrees(m["columns"]["phi_c"], f["significant"])]
     if matched:
         at = f", N = {', '.join(map(str, f['mixtures_N']))}" if f.get("mixtures_N") else ""
+        chi2 = sum(((m["columns"]["phi_c"][0] - m["columns"]["phi_c"][2])
+                    / m["columns"]["phi_c"][1]) ** 2 for m in matched)
         text += (f"  Mixtures at the paper's R (literal protocol{at}): {len(agree)} of "
-                 f"{len(matched)} rows within 2 errors of the paper's phi_c"
+                 f"{len(matched)} rows within 2 errors of the paper's phi_c (chi^2 = "
+                 f"{chi2:.0f} for {len(matched)} rows; the hypothesis needs every row)"
                  + "".join(f"; at N = {', '.join(map(str, o['N'] or []))}"
                            + (", too few to decide yet" if o["rows"] < MIN_SIZE_RATIOS else "")
                            + f": {o['agree']} of {o['rows']}" for o in f.get("mixtures_other", []))
@@ -341,7 +346,7 @@ def merge_findings(studies: list[dict]) -> dict | None:
     base = max(studies, key=lambda f: (len(f.get("size_ratios", [])), len(f.get("protocols", []))))
     with_mixtures = _mixtures_by_size([f for f in studies if f.get("mixtures")])
     if not with_mixtures:
-        return base
+        return base | {"protocol_points": protocol_points(studies)}
     enough = [f for f in with_mixtures if len(f["mixtures"]) >= MIN_SIZE_RATIOS]
     largest = (max(enough, key=lambda f: max(f.get("N") or [0])) if enough else
                max(with_mixtures, key=lambda f: len(f["mixtures"])))
@@ -349,7 +354,7 @@ def merge_findings(studies: list[dict]) -> dict | None:
                "agree": sum(_agrees(m["columns"]["phi_c"], f["significant"]) for m in f["mixtures"])}
               for f in with_mixtures if f is not largest]
     return base | {"mixtures": largest["mixtures"], "mixtures_N": largest.get("N"),
-                   "mixtures_other": others}
+                   "mixtures_other": others, "protocol_points": protocol_points(studies)}
 
 
 def _mixtures_by_size(studies: list[dict]) -> list[dict]:
@@ -425,30 +430,68 @@ def _cells_text(cells, keys, digits=4) -> str:
     return "; ".join(f"rho {k}: {fmt_pm(v, e)} / {p:.{digits}g}" for k, (v, e, p, _) in zip(keys, cells))
 
 
+def protocol_points(studies: list[dict]) -> list[dict]:
+    """Every phi_c a protocol other than the literal one gave at a size ratio of Table 1, in
+    every study (one findings.json per campaign, each at its N): its size-ratio rows (those
+    with crystallised packings left out) and its protocols at the study's own rho, each
+    tagged with the study's N.  One value of a fitted parameter must serve all of them."""
+    points = []
+    for f in studies:
+        n = max(f.get("N") or [0])
+        seen = set()
+        for r in f.get("size_ratios", []):
+            if not {"label", "gr", "rho", "phi_c", "phi_c_err", "paper", "gap"} <= set(r):
+                continue
+            seen.add((r["label"], r["gr"], r["rho"]))
+            if r.get("amorphous", True):
+                points.append({k: r[k] for k in ("label", "gr", "rho", "phi_c", "phi_c_err",
+                                                 "paper", "gap")} | {"N": n})
+        for p in f.get("protocols", []):
+            if "gr" not in p or "phi_c_err" not in p:
+                continue
+            key = (p["label"], p["gr"], f.get("rho"))
+            literal = is_literal(p["point"]) if "point" in p else p["label"] == LITERAL_LABEL
+            if key in seen or literal or not math.isfinite(p.get("phi_c", math.nan)) \
+                    or p.get("crystallised"):
+                continue
+            points.append({"label": p["label"], "gr": p["gr"], "rho": f["rho"],
+                           "phi_c": p["phi_c"], "phi_c_err": p["phi_c_err"],
+                           "paper": f["paper_phi_c"], "gap": p["phi_c"] - f["paper_phi_c"],
+                           "N": n})
+    return points
+
+
 def _fitted_protocol(f) -> tuple[dict | None, str]:
     """The protocol closest to the paper's phi_c is one of many (its T_START and damping
-    chosen among them): a fitted parameter.  Its cells: every size ratio and every g_r it ran
-    at Table 1's size ratios (crystallised packings left out); one value serves them only if
-    it holds at all of them, at MIN_SIZE_RATIOS size ratios or more."""
-    groups = _protocol_groups(f)
-    if not groups:
+    chosen among them): a fitted parameter.  Its cells: every size ratio, g_r and N it ran
+    at Table 1's size ratios (:func:`protocol_points`, crystallised packings left out); one
+    value serves them only if it holds at all of them, at MIN_SIZE_RATIOS size ratios or
+    more."""
+    points = f.get("protocol_points")
+    if points is None:
+        points = protocol_points([f])
+    points = [r for r in points if r["label"] in {g[0] for g in _protocol_groups(f)}] or points
+    if not points:
         return None, ""
     by_label = {}
-    for (label, gr), group in groups.items():
-        by_label.setdefault(label, []).extend(group)
-    label, rows_ = max(by_label.items(), key=lambda kv: sum(
-        abs(r["gap"]) <= f["significant"] * r["phi_c_err"] for r in kv[1]))
+    for r in points:
+        by_label.setdefault(r["label"], []).append(r)
+    label, rows_ = max(by_label.items(), key=lambda kv: (sum(
+        within(r["phi_c"], r["phi_c_err"], r["paper"]) for r in kv[1]), len(kv[1])))
+    rows_ = sorted(rows_, key=lambda r: (r["N"], r["rho"], -r["gr"]))
     cells = [(r["phi_c"], r["phi_c_err"], r["paper"], 0.0) for r in rows_]
     rhos = {r["rho"] for r in rows_}
     one = len(rhos) >= MIN_SIZE_RATIOS and all(within(*c) for c in cells)
     n_protocols = len({p["label"] for p in f.get("protocols", [])})
-    points = ", ".join(f"rho {r['rho']:g} g_r {r['gr']:g} {r['gap']:+.4f}" for r in rows_)
-    text = (f"Fitted parameter: {label} (chosen among the study's {n_protocols} protocols, "
-            f"{_n_text(f.get('N'))}): within 2 errors at "
-            f"{sum(within(*c) for c in cells)} of {len(cells)} (size ratio, g_r) points "
-            f"({points})"
-            + ("; one value serves every size ratio and rate." if one else
-               "; no one value serves every size ratio and rate it ran."))
+    text_points = ", ".join(f"rho {r['rho']:g} g_r {r['gr']:g} N {r['N']} {r['gap']:+.4f} ± "
+                            f"{r['phi_c_err']:.4f}" for r in rows_)
+    sizes = sorted({r["N"] for r in rows_})
+    text = (f"Fitted parameter: {label} (chosen among the study's {n_protocols} protocols at "
+            f"{_n_text(f.get('N'))}; its points at {_n_text(sizes)}): within 2 errors at "
+            f"{sum(within(*c) for c in cells)} of {len(cells)} (size ratio, g_r, N) points "
+            f"({text_points})"
+            + ("; one value serves every size ratio, rate and N." if one else
+               "; no one value serves every size ratio, rate and N it ran."))
     return {"cells": cells, "one_value": one}, text
 
 
@@ -580,7 +623,8 @@ def _table1_row(quantity, head, t1, findings, fits, scaling, sizes) -> dict:
         if text:
             m = [tuple(x) + (0.0,) for x in (tuple(r["columns"][head]) for r in findings["mixtures"])]
             causes.append({"cells": m, "complete": complete})
-            cause.append(text)
+            if quantity != "phi_c":  # phi_c's sentence on the mixtures is in _phi_c_cause
+                cause.append(text)
     if beyond and quantity == "A_plus" and at.startswith("at the paper"):
         # the ideal-gas pair count with diameters, not radii: every g(xi) / 2^d exactly
         moved = [(v / 4, e / 4, p, pe) for v, e, p, pe in cells]

@@ -71,7 +71,7 @@ def test_a_protocol_reproduces_phi_c_with_its_parameter_only_at_every_size_ratio
     both = base | {"size_ratios": _at_size_ratios([0.0003, -0.0005, 0.0007]) + slow}
     status = {r["quantity"]: r for r in dis.rows(TABLES, both)}["phi_c"]
     assert status["status"] == dis.NOT_EXPLAINED
-    assert "no one value serves every size ratio and rate" in status["cause"]
+    assert "no one value serves every size ratio, rate and N" in status["cause"]
     # one size ratio 2.5 errors off (0.0010 > 2 x 0.0004): not a cause
     off = base | {"size_ratios": _at_size_ratios([0.0003, -0.0005, 0.0010])}
     assert {r["quantity"]: r for r in dis.rows(TABLES, off)}["phi_c"]["status"] == dis.NOT_EXPLAINED
@@ -85,6 +85,27 @@ def test_a_protocol_reproduces_phi_c_with_its_parameter_only_at_every_size_ratio
     assert status["status"] == dis.FITTED and "Left out as crystallised (analysis.order): rho 2.4" in status["cause"]
     four[3]["amorphous"] = True
     assert {r["quantity"]: r for r in dis.rows(TABLES, base | {"size_ratios": four})}["phi_c"]["status"] == dis.NOT_EXPLAINED
+
+
+def test_a_fitted_protocol_must_serve_every_N_it_ran():
+    """The protocol that reproduces Table 1 at three size ratios at N = 256 but lands 0.0014
+    (3.5 errors) above it at N = 1024 in another study is no one value for every N."""
+    small = _findings(0.8440) | {"N": [256], "size_ratios": _at_size_ratios([0.0003, -0.0005, 0.0007])}
+    large = {"paper_phi_c": 0.85, "rho": 1.4, "significant": 2.0, "N": [1024], "mixtures": [],
+             "protocols": [{"label": "hot", "gr": 0.01, "phi_c": 0.8514, "phi_c_err": 0.0004}]}
+    merged = dis.merge_findings([small, large])
+    assert [(p["N"], p["rho"]) for p in merged["protocol_points"]] == [
+        (256, 1.2), (256, 1.4), (256, 2.0), (1024, 1.4)]
+    row = {r["quantity"]: r for r in dis.rows(TABLES, merged)}["phi_c"]
+    assert row["status"] == dis.NOT_EXPLAINED
+    assert "rho 1.4 g_r 0.01 N 1024 +0.0014 ± 0.0004" in row["cause"]
+    # at N = 1024 0.0006 above (1.5 errors): one value serves both sizes
+    large["protocols"][0]["phi_c"] = 0.8506
+    row = {r["quantity"]: r for r in dis.rows(TABLES, dis.merge_findings([small, large]))}["phi_c"]
+    assert row["status"] == dis.FITTED and "one value serves every size ratio, rate and N" in row["cause"]
+    # the literal protocol of a study is no point of a fitted parameter
+    large["protocols"].append({"label": dis.LITERAL_LABEL, "gr": 0.01, "phi_c": 0.845, "phi_c_err": 0.0004})
+    assert len(dis.merge_findings([small, large])["protocol_points"]) == 4
 
 
 def _windows(*pairs):
