@@ -72,7 +72,7 @@ RESULTS_DIR := $(RESULTS)/$(PRESET)
 PAPER := $(firstword $(PAPER_DIRS))
 
 .PHONY: all help venv test test-fast analyse relaxation-lengths clean-campaign rhos FORCE campaign table1 table2 figures \
-  report sweep status bench estimate estimate-check slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
+  report sweep report-so-far status bench estimate estimate-check slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
 
 ## all (plain make): the per-size-ratio report of RHO (the preset's; of its first FIRST_SEEDS
 ##      seeds, a first report in minutes)
@@ -140,12 +140,12 @@ plugin: $(PLUGIN_LIB)
 $(PLUGIN_LIB): $(PLUGIN_SRC) workflow/plugin.py pyproject.toml | $(VENV_STAMP)
 	$(PY) -m workflow.plugin build --out $@
 
-## test: the test suite (small systems; about 10 minutes on an idle 2-core machine, up to 15 busy)
+## test: the test suite (small systems; 14-17 minutes on a 2-core machine, 13:49 idle)
 test: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m pytest -q
 
 ## mutants: the mutation check of the tests: every physics mutant of tests/mutants.py must make
-##          one of its tests fail by an assertion (about 10 minutes); BUILD/mutants/mutants.md
+##          one of its tests fail by an assertion (about 25 minutes); BUILD/mutants/mutants.md
 mutants: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m tests.tools.mutants --out $(BUILD)/mutants
 

@@ -45,8 +45,9 @@ def reference_verdict(result: dict) -> str | None:
 
 
 def quench_run(run_dir: Path, every: int, t_min: float, lib: str,
-               ku_range=(0.0, math.inf)) -> list[dict]:
-    """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict)."""
+               ku_range=(0.0, math.inf), per_run: int | None = None) -> list[dict]:
+    """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict);
+    ``per_run``: at most this many, spread evenly over the checkpoints picked."""
     result = json.loads((run_dir / "result.json").read_text())
     reference = reference_verdict(result)
     params = result["params"]
@@ -56,6 +57,8 @@ def quench_run(run_dir: Path, every: int, t_min: float, lib: str,
     rows = []
     picked = [k for k, row in enumerate(series)
               if row[1] >= t_min and ku_range[0] <= row[4] < ku_range[1]][::every]
+    if per_run and len(picked) > per_run:
+        picked = [picked[i] for i in np.unique(np.linspace(0, len(picked) - 1, per_run).round().astype(int))]
     for k in picked:
         ts = universe.trajectory[k]
         frame = frame_data(ts, universe.dump_path, types=universe.atoms.types,
@@ -157,6 +160,8 @@ def main(argv=None) -> int:
     parser.add_argument("--t-min", type=float, default=1.0, help="earliest checkpoint [t_u]")
     parser.add_argument("--ku-range", type=float, nargs=2, default=[0.0, math.inf],
                         help="quench only checkpoints with K/U in [lo, hi)")
+    parser.add_argument("--per-run", type=int, default=None,
+                        help="at most this many checkpoints per run, spread evenly")
     parser.add_argument("--fluid-check", type=int, default=0,
                         help="relax this many fluid stops again without the fluid rule")
     parser.add_argument("--no-quench", action="store_true", help="only the fluid check")
@@ -205,7 +210,8 @@ def main(argv=None) -> int:
             n = result["params"]["N"]
             undecided[n] = undecided.get(n, 0) + 1
             continue
-        rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range))
+        rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range),
+                           args.per_run)
         print(f"[{k + 1}/{len(results)}] {path.parent}", flush=True)
     fields = list(rows[0]) if rows else ["run"]
     with temporary(out / "agreement.csv") as tmp:
