@@ -4,8 +4,10 @@ coordination, pressure.
 Conventions (all in the paper's units, sigma_L = 1, m_L = 1, eta_n = 1), in d = 2 or 3
 dimensions (the frame's ``dim``):
 
-* a contact is a pair with overlap delta_ij = r_i + r_j - |x_i - x_j| > 0 (minimum image in
-  the periodic L_x x L_y (x L_z) box), exactly LAMMPS' granular contact test;
+* a contact is a pair with overlap delta_ij = r_i + r_j - |x_i - x_j| > 0, exactly LAMMPS'
+  granular contact test, with the minimum image across every periodic axis of the box and
+  no image across a fixed or shrink-wrapped one (``f``, ``s``, ``m``); the box may be tilted
+  (LAMMPS' triclinic box, :class:`analysis.dumps.Cell`);
 * the normal force on i is F_ij n_ij with n_ij = (x_i - x_j)/|x_i - x_j| and
   F_ij = k_n delta_ij - eta_n v_n, v_n = (v_i - v_j) . n_ij (Eq. 2);
 * rattlers are particles with fewer than ``min_contacts`` contacts, by default d + 1 (3 for
@@ -27,14 +29,16 @@ dimensions (the frame's ``dim``):
 """
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 from scipy.spatial import cKDTree
 
 from .physics import isostatic_z
-from .dumps import DumpAnalysis, Frame
+from .dumps import Cell, DumpAnalysis, Frame
 
-__all__ = ["Contacts", "find_contacts", "find_pairs", "remove_rattlers", "contact_forces",
+__all__ = ["Contacts", "find_contacts", "find_pairs", "pair_distances", "contact_number_counts", "remove_rattlers", "contact_forces",
            "contact_statistics", "ContactStatistics", "kinetic_energy", "elastic_energy",
            "rattler_threshold"]
 
@@ -62,11 +66,18 @@ class Contacts:
 
 
 def find_pairs(pos, box, cutoff):
-    """All pairs i < j closer than ``cutoff`` in the periodic box: (i, j, dvec, dist).
+    """All pairs i < j closer than ``cutoff``: (i, j, dvec, dist), dvec = x_i - x_j' with x_j'
+    the nearest image of j.
 
-    pos: (n, d) in [0, L); box: (d,); cutoff must be below half the smaller box side.
+    pos: (n, d) [l_u]; box: periodic side lengths (d,), pos in [0, L), or a
+    :class:`analysis.dumps.Cell` (any boundary, tilted or not; pos wrapped by
+    :meth:`Cell.wrap`).  ``cutoff`` must be below half the box width along every periodic axis.
     """
     pos = np.asarray(pos, dtype=float)
+    if isinstance(box, Cell):
+        if not box.orthogonal_periodic:
+            return _find_pairs_cell(pos, box, float(cutoff))
+        box = box.lengths
     box = np.asarray(box, dtype=float)
     if cutoff >= 0.5 * box.min():
         raise ValueError(f"cutoff {cutoff:g} must be below half the box side {box.min():g}")
@@ -82,6 +93,74 @@ def find_pairs(pos, box, cutoff):
     dvec -= box * np.round(dvec / box)
     dist = np.sqrt(np.einsum("ij,ij->i", dvec, dvec))
     return i, j, dvec, dist
+
+
+#: Particles per block of :func:`pair_distances`: the pairs of one block are held at a time.
+PAIR_BLOCK = 32768
+
+
+def pair_distances(pos, box, cutoff, block=PAIR_BLOCK):
+    """The pairs i < j closer than ``cutoff``, block by block: yields (i, j, dist) for the
+    pairs of ``block`` particles at a time, so that the memory is that of one block's pairs
+    (the contacts' cutoff has a few pairs per particle, g(xi)'s tens).  ``box`` as for
+    :func:`find_pairs` (a box other than orthogonal and periodic: one block)."""
+    pos = np.asarray(pos, dtype=float)
+    lengths = box.lengths if isinstance(box, Cell) and box.orthogonal_periodic else box
+    if isinstance(lengths, Cell):
+        i, j, _dvec, dist = find_pairs(pos, box, cutoff)
+        yield i, j, dist
+        return
+    lengths = np.asarray(lengths, dtype=float)
+    if cutoff >= 0.5 * lengths.min():
+        raise ValueError(f"cutoff {cutoff:g} must be below half the box side {lengths.min():g}")
+    tree = cKDTree(pos, boxsize=lengths)
+    for start in range(0, len(pos), block):
+        part = cKDTree(pos[start:start + block], boxsize=lengths)
+        m = part.sparse_distance_matrix(tree, cutoff, output_type="ndarray")
+        i = m["i"].astype(np.intp) + start
+        keep = i < m["j"]
+        yield i[keep], m["j"][keep].astype(np.intp), m["v"][keep]
+
+
+def _find_pairs_cell(pos, cell: Cell, cutoff):
+    """:func:`find_pairs` in a box with non-periodic axes or tilted edges: the periodic images
+    within ``cutoff`` of a face (a distance measured normal to the face) are added as ghosts,
+    shifted by the edge vectors, and a tree without periodicity finds the pairs."""
+    n, d = pos.shape
+    per = np.array(cell.periodic, bool)
+    widths = cell.widths
+    if np.any(per & (cutoff >= 0.5 * widths)):
+        raise ValueError(f"cutoff {cutoff:g} must be below half the box width "
+                         f"{widths[per].min():g} of a periodic axis")
+    frac = pos @ np.linalg.inv(cell.matrix).T
+    reach = cutoff / widths  # the cutoff in fractions of each axis
+    points, source = [pos], [np.arange(n)]
+    axes = np.nonzero(per)[0]
+    for shift in itertools.product((-1, 0, 1), repeat=len(axes)):
+        if not any(shift):
+            continue
+        near = np.ones(n, dtype=bool)
+        vector = np.zeros(d)
+        for k, m in zip(axes, shift):
+            if m == 1:  # the image one edge further sits within reach of the lower face
+                near &= frac[:, k] < reach[k]
+            elif m == -1:
+                near &= frac[:, k] >= 1.0 - reach[k]
+            vector[k] = m
+        idx = np.nonzero(near)[0]
+        points.append(pos[idx] + cell.matrix @ vector)
+        source.append(idx)
+    points, source = np.vstack(points), np.concatenate(source)
+    pairs = cKDTree(points).query_pairs(cutoff, output_type="ndarray")
+    if len(pairs):
+        a, b = pairs.min(axis=1), pairs.max(axis=1)
+        # a pair with an image appears twice (i with j's image, j with i's): keep i < j
+        keep = (a < n) & ((b < n) | (a < source[b]))
+        a, b = a[keep], b[keep]
+    else:
+        a = b = np.zeros(0, dtype=np.intp)
+    dvec = points[a] - points[b]
+    return a, source[b], dvec, np.sqrt(np.einsum("ij,ij->i", dvec, dvec))
 
 
 def find_contacts(pos, radius, box) -> Contacts:
@@ -123,6 +202,22 @@ def contact_forces(contacts: Contacts, vel, kn, etan):
     return kn * contacts.overlap - etan * vn, vn
 
 
+def contact_number_counts(frame, min_contacts=None, max_z=12, contacts=None):
+    """Histogram of contact numbers: (all particles, non-rattlers among themselves), 0..max_z;
+    rattlers have fewer than ``min_contacts`` contacts (None: d + 1); ``contacts``: the
+    frame's, if already found."""
+    if min_contacts is None:
+        min_contacts = rattler_threshold(frame.dim)
+    c = contacts if contacts is not None else find_contacts(frame.pos, frame.radius, frame.space)
+    per_disk = np.bincount(c.i, minlength=frame.n) + np.bincount(c.j, minlength=frame.n)
+    keep, _ = remove_rattlers(frame.n, c.i, c.j, min_contacts)
+    live = keep[c.i] & keep[c.j]
+    backbone = np.bincount(c.i[live], minlength=frame.n) + np.bincount(c.j[live], minlength=frame.n)
+    bins = np.arange(max_z + 2)
+    return (np.histogram(np.minimum(per_disk, max_z), bins)[0].tolist(),
+            np.histogram(np.minimum(backbone[keep], max_z), bins)[0].tolist())
+
+
 def kinetic_energy(mass, vel) -> float:
     """K = sum m |v|^2 / 2 [m_u l_u^2/t_u^2]."""
     return float(0.5 * np.sum(np.asarray(mass) * np.sum(np.asarray(vel) ** 2, axis=1)))
@@ -134,12 +229,12 @@ def elastic_energy(contacts: Contacts, kn) -> float:
 
 
 def contact_statistics(frame: Frame, kn: float, etan: float,
-                       min_contacts: int | None = None) -> dict:
+                       min_contacts: int | None = None, contacts: Contacts | None = None) -> dict:
     """Static statistics of one frame, rattlers excluded where the paper excludes them.
 
     ``min_contacts``: particles with fewer contacts are rattlers; None (default) means
     d + 1 from ``frame.dim`` (3 in 2D, the paper's; 4 in 3D); an explicit value is used as
-    given.
+    given.  ``contacts``: the frame's contacts if already found (:func:`find_contacts`).
 
     Returns a dict: n, phi, dim, z_iso (= 2d), min_contacts (the threshold used),
     n_contacts_all, n_rattlers, rattler_fraction, rattler_iterations, n_backbone
@@ -153,7 +248,8 @@ def contact_statistics(frame: Frame, kn: float, etan: float,
     dim = frame.dim
     if min_contacts is None:
         min_contacts = rattler_threshold(dim)
-    contacts = find_contacts(frame.pos, frame.radius, frame.box)
+    if contacts is None:
+        contacts = find_contacts(frame.pos, frame.radius, frame.space)
     force, _vn = contact_forces(contacts, frame.vel, kn, etan)
     keep, iterations = remove_rattlers(frame.n, contacts.i, contacts.j, min_contacts)
     backbone = keep[contacts.i] & keep[contacts.j]
