@@ -64,7 +64,7 @@ def test_missing_column_names_file_and_frame(tiny_run, tmp_path):
 def test_not_a_dump(tmp_path):
     bad = tmp_path / "x.lammpstrj"
     bad.write_text("hello\n")
-    with pytest.raises(DumpError, match="not a LAMMPS dump"):
+    with pytest.raises(DumpError, match="not a LAMMPS text dump"):
         open_dump(bad)
 
 
