@@ -24,25 +24,25 @@ MAKEFLAGS += --no-builtin-rules
 # campaign's rules (its folder, the target lists, one rule per growth, run, scan and report) as
 # a Make file that is included below.  `make help` lists the variables and their values.
 # The defaults of the variables Make needs before it plans (PRESET, BUILD, JOBS, RESULTS, VENV)
-# come from the one table of variables, workflow/params.py; the command line's and the
+# come from the one table of variables, analysis/core/params.py; the command line's and the
 # environment's values win.
-$(foreach d,$(shell python3 -m workflow.params make-defaults),$(eval $(subst =, ?= ,$(d))))
+$(foreach d,$(shell python3 -m analysis.core.params make-defaults),$(eval $(subst =, ?= ,$(d))))
 ifeq ($(and $(PRESET),$(BUILD),$(JOBS),$(RESULTS),$(VENV)),)
-$(error python3 -m workflow.params make-defaults gave no defaults for PRESET BUILD JOBS RESULTS VENV)
+$(error python3 -m analysis.core.params make-defaults gave no defaults for PRESET BUILD JOBS RESULTS VENV)
 endif
 PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.installed
 # the code each product is made by: the entry module and every project module it imports,
 # read from the import statements (workflow/deps.py), so that editing any of them remakes it
 DEPS = $(shell python3 -m workflow.deps $(1))
-RUN_ANALYSIS_SRC := $(call DEPS,analysis.run_analysis)
-REPORT_SRC := $(call DEPS,analysis.report)
-PAPER_SRC := $(call DEPS,analysis.reproduction analysis.table1 analysis.table2 analysis.figures \
-  analysis.paper_report) $(wildcard inputs/reference/*.csv)
-SWEEP_SRC := $(call DEPS,analysis.sweep_report) $(wildcard inputs/reference/*.csv)
-DISAGREEMENTS_SRC := $(call DEPS,analysis.disagreements) $(wildcard inputs/reference/*.csv)
+RUN_ANALYSIS_SRC := $(call DEPS,analysis.run.run_analysis)
+REPORT_SRC := $(call DEPS,analysis.reports.size_ratio)
+PAPER_SRC := $(call DEPS,analysis.campaign.reproduction analysis.reports.table1 analysis.reports.table2 analysis.reports.figures \
+  analysis.reports.paper) $(wildcard inputs/reference/*.csv)
+SWEEP_SRC := $(call DEPS,analysis.reports.sweep) $(wildcard inputs/reference/*.csv)
+DISAGREEMENTS_SRC := $(call DEPS,analysis.reports.disagreements) $(wildcard inputs/reference/*.csv)
 SCAN_SRC := $(call DEPS,workflow.scan)
-RELAX_LENGTHS_SRC := $(call DEPS,analysis.relaxation_lengths)
+RELAX_LENGTHS_SRC := $(call DEPS,analysis.campaign.relaxation_lengths)
 # the protocol study's findings (committed, one per campaign: N = 256 and its larger-N
 # confirmations), the causes in every reproduction report's table of disagreements with the paper
 FINDINGS := $(wildcard $(RESULTS)/protocol/findings.json $(RESULTS)/protocol/*/findings.json)
@@ -121,10 +121,10 @@ report-so-far: $(SWEEP_SRC) $(PAPER_SRC) | $(VENV_STAMP)
 	  files=$$(ls $$point/rho-*/scan-*/seed-*/scan.json $$point/rho-*/branch-*/phi-*/seed-*/result.json \
 	    $$point/rho-*/phi-*/seed-*/result.json 2>/dev/null || true); \
 	  [ -n "$$files" ] || { echo "$$point: nothing finished"; continue; }; \
-	  mkdir -p $$paper && $(PY) -m analysis.reproduction --out $$paper/fits-so-far.json $$files > /dev/null || exit 1; \
+	  mkdir -p $$paper && $(PY) -m analysis.campaign.reproduction --out $$paper/fits-so-far.json $$files > /dev/null || exit 1; \
 	  echo $$paper/fits-so-far.json >> $(SO_FAR).tmp/fits.txt; done
 	@test -s $(SO_FAR).tmp/fits.txt || { echo "error: no sweep point has finished runs" >&2; exit 2; }
-	$(PY) -m analysis.sweep_report --out $(SO_FAR).tmp --settings $(CONFIG_TXT) \
+	$(PY) -m analysis.reports.sweep --out $(SO_FAR).tmp --settings $(CONFIG_TXT) \
 	  --sweep '$(SWEEP_NAMES)' $$(cat $(SO_FAR).tmp/fits.txt)
 	@rm -rf $(SO_FAR) && mv $(SO_FAR).tmp $(SO_FAR) && echo "report: $(SO_FAR)/report.md"
 
@@ -186,7 +186,7 @@ $(PLAN_GROWTHS) $(PLAN_RUNS): %/run.json: | $(CONFIG_TXT) $(VENV_STAMP) $(PLUGIN
 
 # the analysis of one run
 $(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(ANALYSIS_TXT)
-	$(PY) -m analysis.run_analysis $(@D) --gbin $(GBIN) $(VERBOSE_FLAG)
+	$(PY) -m analysis.run.run_analysis $(@D) --gbin $(GBIN) $(VERBOSE_FLAG)
 
 # a scan: the bisection over one growth's restarts (it runs and analyses its relaxations)
 $(PLAN_SCANS): %/scan.json: $(RUN_ANALYSIS_SRC) $(SCAN_SRC) $(ANALYSIS_TXT) \
@@ -197,33 +197,33 @@ $(PLAN_SCANS): %/scan.json: $(RUN_ANALYSIS_SRC) $(SCAN_SRC) $(ANALYSIS_TXT) \
 
 # the report of one size ratio (and sweep point)
 $(PLAN_RHO_REPORTS): %/report.md: $(REPORT_SRC)
-	$(PY) -m analysis.report --out $(@D) $(REPORT_ARGS) $(filter %.json,$^)
+	$(PY) -m analysis.reports.size_ratio --out $(@D) $(REPORT_ARGS) $(filter %.json,$^)
 
 # the paper's fits, tables, figures, disagreements and report (per sweep point)
 $(addsuffix /fits.json,$(PAPER_DIRS)): %/fits.json: $(PAPER_SRC)
 	@mkdir -p $(@D)
-	$(PY) -m analysis.reproduction --out $@ $(filter %.json,$^)
+	$(PY) -m analysis.campaign.reproduction --out $@ $(filter %.json,$^)
 $(addsuffix /table1.md,$(PAPER_DIRS)): %/table1.md: %/fits.json
-	$(PY) -m analysis.table1 $< $(@D)
+	$(PY) -m analysis.reports.table1 $< $(@D)
 $(addsuffix /table2.md,$(PAPER_DIRS)): %/table2.md: %/fits.json
-	$(PY) -m analysis.table2 $< $(@D)
+	$(PY) -m analysis.reports.table2 $< $(@D)
 $(foreach f,$(FIGURES),$(addsuffix /$(f).png,$(PAPER_DIRS))): %.png: $$(@D)/fits.json
-	$(PY) -m analysis.figures $< $(@D) $(firstword $(subst _, ,$(notdir $*)))
+	$(PY) -m analysis.reports.figures $< $(@D) $(firstword $(subst _, ,$(notdir $*)))
 $(addsuffix /disagreements.md,$(PAPERS_AGAINST_PAPER)): %/disagreements.md: %/table1.md \
   %/table2.md %/fits.json $(DISAGREEMENTS_SRC) $(FINDINGS) $(SCALING_EVIDENCE)
-	$(PY) -m analysis.disagreements --tables $* --fits $*/fits.json \
+	$(PY) -m analysis.reports.disagreements --tables $* --fits $*/fits.json \
 	  $(if $(FINDINGS),--findings $(FINDINGS)) \
 	  $(if $(SCALING_EVIDENCE),--scaling $(RESULTS)/scaling) --out $@
 $(addsuffix /report.md,$(PAPERS_AGAINST_PAPER)): %/report.md: %/disagreements.md
 $(addsuffix /report.md,$(PAPER_DIRS)): %/report.md: %/table1.md %/table2.md \
   $$(addprefix $$(@D)/,$$(addsuffix .png,$$(FIGURES))) $(CONFIG_TXT)
-	$(PY) -m analysis.paper_report $*/fits.json $* $@ --settings $(CONFIG_TXT) \
+	$(PY) -m analysis.reports.paper $*/fits.json $* $@ --settings $(CONFIG_TXT) \
 	  $(if $(filter $*,$(PAPERS_AGAINST_PAPER)),--disagreements $*/disagreements.md)
 
 # the sweep report: every sweep point's fits against the swept values
 ifneq ($(SWEEPING),)
 $(SWEEP_REPORT): $(addsuffix /fits.json,$(PAPER_DIRS)) $(SWEEP_SRC) $(CONFIG_TXT)
-	$(PY) -m analysis.sweep_report --out $(@D) --settings $(CONFIG_TXT) \
+	$(PY) -m analysis.reports.sweep --out $(@D) --settings $(CONFIG_TXT) \
 	  --sweep $(SWEEP_NAMES_WORD) $(addsuffix /fits.json,$(PAPER_DIRS))
 endif
 
@@ -243,7 +243,7 @@ $(RESULTS_DIR)/report.md: $(REPORT_MADE)
 ## analyse: the analysis of any LAMMPS text dump (make analyse DUMP=path [FRAME=-1 | FRAMES=all]
 ##          [DIM=2|3] [KN=...] [ETAN=...] [DT=...]): contacts, rattlers, z, overlaps, pressure,
 ##          g(xi), psi_6 and the packing's picture, of a trajectory a table per frame and chi(t),
-##          in DUMP.analysis/ (analysis/any_dump.py, docs/analysis.md)
+##          in DUMP.analysis/ (analysis/run/any_dump.py, docs/analysis.md)
 analyse: | $(VENV_STAMP)
 	@test -n "$(DUMP)" || { echo "error: make analyse needs DUMP=<a LAMMPS text dump>" >&2; exit 2; }
 	$(PY) -m analysis $(DUMP) $(if $(FRAMES),--frames $(FRAMES),$(if $(FRAME),--frame $(FRAME))) \
@@ -251,10 +251,10 @@ analyse: | $(VENV_STAMP)
 	  $(if $(DT),--dt $(DT)) --gbin $(GBIN)
 
 ## relaxation-lengths: the time to K/U < 1e-6 of every scan's relaxations against delta phi and
-##                     N, and its model with a held-out check (analysis/relaxation_lengths.py),
+##                     N, and its model with a held-out check (analysis/campaign/relaxation_lengths.py),
 ##                     in results/relaxation/ (the model make estimate and make slurm use)
 relaxation-lengths: $(RELAX_LENGTHS_SRC) | $(VENV_STAMP)
-	$(PY) -m analysis.relaxation_lengths --out $(RESULTS)/relaxation \
+	$(PY) -m analysis.campaign.relaxation_lengths --out $(RESULTS)/relaxation \
 	  $(foreach rows,$(LENGTH_ROWS),--rows $(rows)) \
 	  $(or $(LENGTH_CAMPAIGNS),$(patsubst %/,%,$(dir $(wildcard $(BUILD)/*/config.txt))))
 
@@ -288,7 +288,7 @@ bench: $(VENV_STAMP) $(PLUGIN_LIB)
 # allocation), CORES_PER_NODE, MAX_WALL_HOURS, PARTITION, ACCOUNT, SLURM_SETUP: the cluster
 # (make help)
 # (the job graph, PLAN_GRAPH, is the plan's: workflow/cluster.py turns it into jobs)
-# the measured relaxation lengths (analysis.relaxation_lengths) that estimate and slurm use
+# the measured relaxation lengths (analysis.campaign.relaxation_lengths) that estimate and slurm use
 # instead of RELAX_T: the committed model, or RELAX_MODEL=...
 RELAX_MODEL := $(or $(RELAX_MODEL),$(wildcard results/relaxation/model.json))
 # the 2-rank efficiency of section 7 where BENCH_JSON has none: the committed repeats

@@ -1,6 +1,6 @@
-"""``python -m analysis DUMP``: the analysis of any LAMMPS text dump (analysis.any_dump)."""
+"""``python -m analysis DUMP``: the analysis of any LAMMPS text dump (analysis.run.any_dump)."""
 import sys
 
-from .any_dump import main
+from analysis.run.any_dump import main
 
 sys.exit(main())

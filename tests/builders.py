@@ -74,7 +74,7 @@ def brute_force_backbone(f, kn, etan, min_contacts=3):
 
 
 def frame_into_lammps(lmp, f, velocities=True):
-    """Put a 2D frame (analysis.dumps.Frame) into an empty in-process LAMMPS: box, disks with
+    """Put a 2D frame (analysis.core.dumps.Frame) into an empty in-process LAMMPS: box, disks with
     their radii and masses, and their velocities (or none)."""
     for cmd in ["units lj", "dimension 2", "atom_style sphere 1", "boundary p p p",
                 "comm_modify vel yes", "atom_modify map array",
@@ -90,9 +90,9 @@ def frame_into_lammps(lmp, f, velocities=True):
 
 def write_result_records(folder, runs) -> list:
     """Write flat run records (as synthetic_runs makes them; ``evidence`` where given) as
-    result.json files through the one writer of result records (workflow.space.write_result);
+    result.json files through the one writer of result records (analysis.core.record.write_result);
     return their paths."""
-    from workflow.space import write_result
+    from analysis.core.record import write_result
 
     paths = []
     for k, r in enumerate(runs):

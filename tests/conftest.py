@@ -17,7 +17,7 @@ from builders import TINY_RUN  # noqa: E402
 @pytest.fixture(scope="session")
 def tiny_run(tmp_path_factory):
     """Folder of a finished and analysed tiny run (see TINY_RUN)."""
-    from analysis.run_analysis import analyse_run
+    from analysis.run.run_analysis import analyse_run
     from workflow.run import run_simulation
 
     out = tmp_path_factory.mktemp("tiny") / "run"

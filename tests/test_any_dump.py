@@ -1,4 +1,4 @@
-"""The analysis of a dump that the workflow did not write (analysis.any_dump): a plain LAMMPS
+"""The analysis of a dump that the workflow did not write (analysis.run.any_dump): a plain LAMMPS
 input, not the project's template, writes bidisperse disks (and spheres) in its own columns,
 and the contact statistics must equal a brute-force count over the same numbers."""
 import json
@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from analysis import any_dump
+from analysis.run import any_dump
 from workflow.run import lammps_executable
 
 PLAIN_2D = """# a plain LAMMPS input: bidisperse disks pushed apart by a soft, damped repulsion
@@ -137,7 +137,7 @@ def test_scaled_positions_and_diameters_in_lammps_default_format(plain):
     assert p["warning"] is None and record["assumed"] == ["mass", "velocity"]
     # the masses filled in are the workflow's: unit diameter, unit mass (m = sigma^2 in 2D:
     # 1.96 for the large disks, 1 for the small), against LAMMPS' own pi r^2 rho of full.dump
-    from analysis.dumps import frame_data, open_dump
+    from analysis.core.dumps import frame_data, open_dump
 
     u = open_dump(plain / "scaled.dump")
     frame = frame_data(u.trajectory[0], plain / "scaled.dump", trajectory=u.trajectory)
@@ -244,7 +244,7 @@ def test_diameter_and_scaled_columns_are_converted(tmp_path):
     """``xs ys zs`` (fractions of the sides) and ``diameter``: the lattice of diameter 1.02 in
     scaled form has radius 0.51, overlap 0.02 and z = 6 (as a radius, 1.02 would reach the
     next neighbours at sqrt(3) and 2: z = 18), phi = N pi 0.51^2 / (L_x L_y)."""
-    from analysis.dumps import frame_data, open_dump
+    from analysis.core.dumps import frame_data, open_dump
 
     pos, box = _triangular_lattice()
     n = len(pos)
@@ -720,8 +720,8 @@ def test_bad_frame_selections_are_refused_by_name(tmp_path, frames, expect):
 def test_the_dumps_of_a_workflow_run_give_the_runs_own_chi(tiny_run, tiny_result, tmp_path):
     """The relaxation dump of a run of the workflow, analysed as any dump (every frame, the
     run's k_n, eta_n and time step): the chi(t) of the run's own analysis (MDAnalysis'
-    reader, analysis.run_analysis) to round-off."""
-    from workflow.space import read_run
+    reader, analysis.run.run_analysis) to round-off."""
+    from analysis.core.record import read_run
 
     status = read_run(tiny_run)["status"]
     params = tiny_result["params"]
@@ -791,7 +791,7 @@ def test_lammps_own_contacts_against_walls_shrink_wrapped_and_in_a_tilted_box(tm
     (tmp_path / "boundaries.in").write_text(BOUNDARIES_INPUT)
     subprocess.run(lammps_executable() + ["-in", "boundaries.in", "-log", "none", "-screen",
                                           "none"], cwd=tmp_path, check=True)
-    from analysis.dumps import DumpReader, _table
+    from analysis.core.dumps import DumpReader, _table
 
     for name, flags, tilted in (("walls.dump", "pp ff pp", False),
                                 ("shrink.dump.gz", "ss ss pp", False),

@@ -11,7 +11,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from analysis.dumps import frame_data, open_dump
+from analysis.core.dumps import frame_data, open_dump
 from builders import TINY_RUN, brute_force_backbone, frame_into_lammps
 from tests.tools.contact_law import contact_law_commands
 from tests.tools.lammps_session import open_lammps
@@ -32,7 +32,7 @@ def _final_frame(run_dir):
 
 @pytest.fixture(scope="module")
 def loose_run(tmp_path_factory):
-    from analysis.run_analysis import analyse_run
+    from analysis.run.run_analysis import analyse_run
 
     out = tmp_path_factory.mktemp("loose") / "run"
     run_simulation(out, LOOSE_RUN, quiet=True)

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from analysis.beyond_report import R_MATCH, _verdict, same_R_test
+from analysis.reports.dispersity import R_MATCH, _verdict, same_R_test
 
 
 def _row(dist, rho, R, phi_c, err=0.001, point=None):
@@ -36,7 +36,7 @@ def test_rows_are_compared_only_at_the_same_R():
 
 def test_crystallised_is_counted_per_packing():
     """Two seeds, three relaxed branches each; seed 2 crystallised in one branch."""
-    from analysis.beyond_report import order_of
+    from analysis.campaign.readers import order_of
 
     def result(seed, crystallised, psi, frac):
         return {"params": {"seed": seed}, "order": {"psi6_global": psi, "crystallised":
@@ -52,7 +52,7 @@ def test_crystallised_is_counted_per_packing():
 def test_errors_are_pooled_over_the_size_ratios_of_a_distribution():
     """Three seeds per point; one point's seeds agree by chance: its pooled error is that of
     the scatter of all points, not its own near-zero one."""
-    from analysis.beyond_report import _pool_errors
+    from analysis.reports.dispersity import _pool_errors
 
     rows = [_row("uniform", 1.2, 0.09, 0.842, err=0.002) | {"packings": [0.840, 0.842, 0.844]},
             _row("uniform", 1.4, 0.17, 0.845, err=0.0001) | {"packings": [0.845, 0.845, 0.8451]},
@@ -83,7 +83,7 @@ def test_errors_are_pooled_over_the_size_ratios_of_a_distribution():
 def test_an_open_bracket_is_no_width():
     """A packing jammed at the bottom of its window has the bracket [None, lo]: the others'
     widths are the resolution, and nothing fails."""
-    from analysis.scaling_report import _packings
+    from analysis.campaign.readers import packings_of as _packings
 
     fits = {"per_rho": {"1.4": {"critical": {
         "phi_c_packing": {"1": 0.8451, "2": 0.8462},

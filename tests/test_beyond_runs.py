@@ -11,12 +11,12 @@ import json
 import numpy as np
 import pytest
 
-from analysis.contacts import contact_statistics, find_contacts
-from analysis.dumps import frame_data, open_dump
-from analysis.run_analysis import analyse_run
+from analysis.run.contacts import contact_statistics, find_contacts
+from analysis.core.dumps import frame_data, open_dump
+from analysis.run.run_analysis import analyse_run
 from builders import TINY_RUN
-from workflow import sizes
-from workflow.params import time_step, validate
+from analysis.core import sizes
+from analysis.core.params import time_step, validate
 from workflow.run import run_simulation
 
 pytestmark = pytest.mark.lammps

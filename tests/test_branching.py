@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from analysis.dumps import frame_data, open_dump
-from analysis.run_analysis import analyse_run
-from workflow.params import ParameterError, validate
+from analysis.core.dumps import frame_data, open_dump
+from analysis.run.run_analysis import analyse_run
+from analysis.core.params import ParameterError, validate
 from workflow.run import run_simulation
 
 pytestmark = pytest.mark.lammps

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis.dumps import Frame
-from analysis.relaxation import KU_DECIDE, U_JAMMED, minimised_verdict, relaxation_verdict
+from analysis.core.dumps import Frame
+from analysis.run.relaxation import KU_DECIDE, U_JAMMED, minimised_verdict, relaxation_verdict
 from workflow import scan
 
 #: The jamming point of a triangular lattice of equal disks: pi / (2 sqrt 3).
@@ -201,7 +201,7 @@ def _certified_runs(width, n=1024, dphis=(3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e
 
 
 def test_points_inside_the_resolution_are_left_out_and_mu_is_recovered():
-    from analysis.critical import critical_point
+    from analysis.campaign.critical import critical_point
 
     crit = critical_point(_certified_runs(1e-6, n=256))
     left = {(round(r["phi"] - {1: 0.8431, 2: 0.8442, 3: 0.8419}[r["seed"]], 9)) for r in crit["left_out"]}
@@ -214,7 +214,7 @@ def test_points_inside_the_resolution_are_left_out_and_mu_is_recovered():
 
 
 def test_the_error_of_mu_includes_the_uncertainty_of_each_jamming_point():
-    from analysis.critical import critical_point
+    from analysis.campaign.critical import critical_point
 
     wide = critical_point(_certified_runs(2.5e-4, dphis=(1e-3, 3e-3, 1e-2, 3e-2)))["fit"]["errors"]
     narrow = critical_point(_certified_runs(1e-6, dphis=(1e-3, 3e-3, 1e-2, 3e-2)))["fit"]["errors"]
@@ -228,7 +228,7 @@ def test_the_error_of_mu_includes_the_uncertainty_of_each_jamming_point():
 def test_a_jamming_point_set_too_high_bends_mu_below_one():
     """The issue's artefact, by hand: each packing's phi_c 5e-4 too high (the bracket's middle
     above the true point) makes the law bend at small delta phi, mu well below 1."""
-    from analysis.critical import critical_point
+    from analysis.campaign.critical import critical_point
 
     dphis = (6e-4, 1e-3, 3e-3, 1e-2, 3e-2)
     biased = critical_point(_certified_runs(1e-6, dphis=dphis, offset=5e-4))
@@ -242,7 +242,7 @@ def test_a_campaigns_cost_counts_the_probes_regrowths_and_quenches_of_its_scans(
     relaxation steps quenched in 50 iterations, a statics point of 3000 steps, N = 64."""
     import json
 
-    from workflow import space
+    from analysis.core import record as space
 
     def record(folder, n_grow, steps_relax, extra=None, quench=None):
         folder.mkdir(parents=True)
@@ -271,7 +271,7 @@ def test_delta_phi_against_each_configurations_own_jamming_point_recovers_mu():
     jamming point (decompression) lies up to 2e-4 below the packing's; <delta> = 0.35
     (phi - phi_J(configuration)) exactly.  Against the packing's phi_c the law bends at small
     delta phi (mu well below 1); against each configuration's own it is linear."""
-    from analysis.critical import critical_point
+    from analysis.campaign.critical import critical_point
 
     runs = _certified_runs(1e-6, dphis=(3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2))
     rng = np.random.default_rng(11)

@@ -11,7 +11,7 @@ import pytest
 from workflow.cluster import (Job, core_hours, critical_path, estimate, growth_steps, job_graph,
                               measured_rate, ranks_for, run_cost, schedule, stage_rates)
 from workflow.scan import max_rounds
-from workflow.params import validate
+from analysis.core.params import validate
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -302,7 +302,7 @@ def test_the_early_stop_model_shortens_only_relaxations_with_its_own_u_plateau()
 
 
 def test_measured_relaxation_lengths_replace_the_assumed_one(fake_bench):
-    """With the model of analysis.relaxation_lengths, every relaxation lasts what the model
+    """With the model of analysis.campaign.relaxation_lengths, every relaxation lasts what the model
     gives at its expected delta phi (capped at TMAX); without it, RELAX_T."""
     from workflow.cluster import RelaxationLengths, relax_cost
 

@@ -4,9 +4,9 @@ import math
 import numpy as np
 import pytest
 
-from analysis.contacts import (contact_forces, contact_statistics, find_contacts,
+from analysis.run.contacts import (contact_forces, contact_statistics, find_contacts,
                                remove_rattlers)
-from analysis.dumps import Frame
+from analysis.core.dumps import Frame
 
 KN, ETAN = 4.0e5, 1.0
 

@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from test_contacts import frame
 
-from analysis.contacts import (ContactStatistics, contact_forces, contact_statistics,
+from analysis.run.contacts import (ContactStatistics, contact_forces, contact_statistics,
                                find_contacts, rattler_threshold, remove_rattlers)
-from analysis.critical import (Z_ISOSTATIC, _z_crossing, amplitudes, critical_point,
+from analysis.campaign.critical import (Z_ISOSTATIC, _z_crossing, amplitudes, critical_point,
                                is_jammed, isostatic_z, load_runs, runs_dimension)
-from analysis.dumps import frame_data, open_dump
+from analysis.core.dumps import frame_data, open_dump
 
 KN, ETAN = 4.0e5, 1.0
 
@@ -495,7 +495,7 @@ def test_random_spheres_against_lammps(tmp_path):
 def test_g_xi_in_3d_excludes_the_rattlers_of_the_3d_threshold(tmp_path):
     """g(xi) is counted over the same backbone as z, p and <delta>: in 3D the tetrahedron
     (3 contacts each) and the chain are rattlers, only the octahedron's pairs count."""
-    from analysis.rdf import ScaledRDF, scaled_rdf
+    from analysis.run.rdf import ScaledRDF, scaled_rdf
 
     f, s = _octahedron_with_chain_and_tetrahedron()
     f.vel = np.zeros_like(f.pos)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from analysis.conventions import g_plus_conventions, mu_bias, mu_conventions
+from analysis.campaign.conventions import g_plus_conventions, mu_bias, mu_conventions
 
 DPHI = np.array([1.25e-4, 3.75e-4, 8.75e-4, 1.9e-3, 3.9e-3, 1e-2, 3e-2])
 
@@ -80,7 +80,7 @@ def test_local_exponents_per_decade_of_delta_phi():
     """<delta> a broken power law in delta phi: slope 1.2 below 1e-3, 1.0 from 1e-3 to 1e-2,
     0.9 above (continuous); p/k_n = 3 <delta>^1.04, z - 4 = 9 <delta>^0.55, g_+ = 0.4
     <delta>^-0.96, delta_m = 3 <delta>^0.98 exactly.  Each decade's fit finds its own slope."""
-    from analysis.conventions import exponent_windows
+    from analysis.campaign.conventions import exponent_windows
 
     def overlap(d):
         if d < 1e-3:
@@ -112,7 +112,7 @@ def test_local_exponents_per_decade_of_delta_phi():
 
 
 def test_amplitudes_at_fixed_exponents():
-    from analysis.conventions import amplitudes_at_exponents
+    from analysis.campaign.conventions import amplitudes_at_exponents
 
     d = np.logspace(-4, -1.5, 12)
     o = 0.3 * d ** 1.1  # <delta> with mu = 1.1, so B at the paper's mu = 1.0 is 0.3 d^0.1

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.critical import (run_verdict, amplitudes, critical_point, is_jammed, pooled_exponent,
+from analysis.campaign.critical import (run_verdict, amplitudes, critical_point, is_jammed, pooled_exponent,
                                relaxation_fits, size_dispersity)
 
 
@@ -97,7 +97,7 @@ def test_relaxation_fits_give_the_tail_exponent_of_each_run(synthetic_runs):
 
 def test_pooled_exponent_without_points_is_a_clear_error():
     """No size ratio with two jammed runs (a tiny sweep point): an error, not a crash."""
-    from analysis.critical import pooled_exponent
+    from analysis.campaign.critical import pooled_exponent
 
     with pytest.raises(ValueError, match="needs more than 1 points, got 0"):
         pooled_exponent({})
@@ -108,7 +108,7 @@ def test_tail_window_is_chi_below_1e_2(synthetic_runs):
     1e-2 (t/t*)^-alpha (continuous at t*).  The tail fit must take exactly the points with
     chi < 1e-2: a wider window mixes in the stretched part (alpha off), a narrower one fits
     fewer points."""
-    from analysis.fitting import fit_power_law
+    from analysis.core.fitting import fit_power_law
     run = synthetic_runs(1.4, 0.8475, seeds=(1,))[6]
     tau, beta, alpha = 1.0, 1.5, 2.5
     t_star = tau * math.log(100.0) ** (1 / beta)

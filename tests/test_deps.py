@@ -11,9 +11,9 @@ from workflow.deps import source_files
 ROOT = Path(__file__).resolve().parents[1]
 #: The entry modules of the Make rules (analysis of a run, per-rho report, paper report, sweep
 #: report, disagreements).
-ENTRIES = ["analysis.run_analysis", "analysis.report", "analysis.reproduction", "analysis.table1",
-           "analysis.table2", "analysis.figures", "analysis.paper_report", "analysis.sweep_report",
-           "analysis.disagreements"]
+ENTRIES = ["analysis.run.run_analysis", "analysis.reports.size_ratio", "analysis.campaign.reproduction", "analysis.reports.table1",
+           "analysis.reports.table2", "analysis.reports.figures", "analysis.reports.paper", "analysis.reports.sweep",
+           "analysis.reports.disagreements"]
 
 
 def _write(root, files):
@@ -54,20 +54,20 @@ def test_every_module_python_loads_is_named(entry):
 
 
 def test_make_asks_the_imports_for_the_analysis_of_a_run():
-    # the analysis of a run depends on workflow/params.py (read by run_analysis through
-    # workflow.sizes): the list Make uses must name it
+    # the analysis of a run depends on analysis/core/params.py (read by run_analysis through
+    # analysis.core.sizes): the list Make uses must name it
     dump = subprocess.run(["make", "-pn", "help"], cwd=ROOT, capture_output=True, text=True).stdout
     line = next(l for l in dump.splitlines() if l.startswith("RUN_ANALYSIS_SRC :="))
     files = line.split(":=", 1)[1].split()
-    assert files == [str(p) for p in source_files(["analysis.run_analysis"])]
-    assert "workflow/params.py" in files
+    assert files == [str(p) for p in source_files(["analysis.run.run_analysis"])]
+    assert "analysis/core/params.py" in files
 
 
 @pytest.mark.slow
 def test_an_indirect_edit_remakes_a_result_and_an_unrelated_one_nothing(tmp_path):
     """Through Make on a copy of the project: a run whose result.json is newer than every
-    file is up to date; editing a function of workflow/params.py (which the analysis of a
-    run imports only through workflow.sizes and workflow.space) makes Make analyse it again;
+    file is up to date; editing a function of analysis/core/params.py (which the analysis of a
+    run imports only through analysis.core.sizes and analysis.core.record) makes Make analyse it again;
     editing a report module it does not import makes nothing."""
     import os
     import shutil
@@ -106,9 +106,9 @@ def test_an_indirect_edit_remakes_a_result_and_an_unrelated_one_nothing(tmp_path
     up_to_date()
     quiet = make_result()
     assert quiet.returncode == 0 and "run_analysis" not in quiet.stdout + quiet.stderr
-    edit("analysis/table1.py", "def our_values(entry: dict) -> dict:")  # not imported by it
+    edit("analysis/reports/table1.py", "def build(fits: dict) -> tuple[list[dict], str]:")  # not imported by it
     unrelated = make_result()
     assert unrelated.returncode == 0 and "run_analysis" not in unrelated.stdout
-    edit("workflow/params.py", "def validate(values: dict) -> dict:")  # through workflow.sizes
+    edit("analysis/core/params.py", "def validate(values: dict) -> dict:")  # through analysis.core.sizes
     remade = make_result()
-    assert "analysis.run_analysis" in remade.stdout  # Make analyses the run again
+    assert "analysis.run.run_analysis" in remade.stdout  # Make analyses the run again

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis import disagreements as dis
+from analysis.reports import disagreements as dis
 
 ROOT = dis.Path(__file__).resolve().parents[1]
 TABLES = ROOT / "results" / "quick"
@@ -82,7 +82,7 @@ def test_a_protocol_reproduces_phi_c_with_its_parameter_only_at_every_size_ratio
     four = _at_size_ratios([0.0003, -0.0005, 0.0007, 0.0030])
     four[3]["amorphous"] = False
     status = {r["quantity"]: r for r in dis.rows(TABLES, base | {"size_ratios": four})}["phi_c"]
-    assert status["status"] == dis.FITTED and "Left out as crystallised (analysis.order): rho 2.4" in status["cause"]
+    assert status["status"] == dis.FITTED and "Left out as crystallised (analysis.run.order): rho 2.4" in status["cause"]
     four[3]["amorphous"] = True
     assert {r["quantity"]: r for r in dis.rows(TABLES, base | {"size_ratios": four})}["phi_c"]["status"] == dis.NOT_EXPLAINED
 
@@ -236,8 +236,8 @@ def test_a_campaign_too_small_for_a_fit_is_not_measured(tmp_path):
 
 def _tables(folder, mu, b_delta, err=0.02):
     """Table 1 (B_delta at rho = 1.4) and Table 2 (mu) of ``mu`` and ``b_delta`` +- ``err``
-    against the paper's 1.006 and 0.25, flagged by analysis.compare."""
-    from analysis.compare import comparison, write_table
+    against the paper's 1.006 and 0.25, flagged by analysis.campaign.compare."""
+    from analysis.campaign.compare import comparison, write_table
 
     write_table(folder, "table1", [{"rho": 1.4, "quantity": "B_delta"} | comparison(b_delta, err, 0.25)],
                 "", ["rho", "quantity"])
@@ -248,7 +248,7 @@ def _tables(folder, mu, b_delta, err=0.02):
 @pytest.mark.parametrize("errors, flagged", [(2.5, True), (-2.5, True), (1.9, False), (-1.9, False)])
 def test_a_value_beyond_two_errors_is_flagged_and_within_is_not(tmp_path, errors, flagged):
     """Two errors, on both sides: 2.5 errors from the paper is a disagreement, 1.9 is not."""
-    from analysis.compare import comparison
+    from analysis.campaign.compare import comparison
 
     c = comparison(1.006 + errors * 0.02, 0.02, 1.006)
     assert c["flag"] is flagged and c["n_sigma"] == pytest.approx(errors)
@@ -317,8 +317,8 @@ def test_each_status_is_earned_by_its_rule_and_the_first_that_holds_wins():
 
 
 def test_a_rows_error_is_the_larger_of_its_fit_error_and_the_packings_spread():
-    from analysis.compare import larger_error
-    from analysis.table2 import build
+    from analysis.campaign.compare import larger_error
+    from analysis.reports.table2 import build
 
     assert larger_error(0.02, 0.05) == (0.05, "spread over the campaign's packings")
     assert larger_error(0.05, 0.02) == (0.05, "fit error")
@@ -338,7 +338,7 @@ def test_a_rows_error_is_the_larger_of_its_fit_error_and_the_packings_spread():
 def test_the_jackknife_over_packings_against_separate_fits_by_hand():
     """One size ratio, four packings: the pooled exponent of one group is the least-squares
     slope of log y on log x (np.polyfit here), recomputed with each packing left out."""
-    from analysis.reproduction import jackknife_over_packings
+    from analysis.campaign.reproduction import jackknife_over_packings
 
     rng = np.random.default_rng(7)
     seeds = np.repeat([1, 2, 3, 4], 5)
@@ -357,7 +357,7 @@ def test_the_jackknife_over_packings_against_separate_fits_by_hand():
 def test_alpha_is_compared_with_the_error_of_its_mean():
     """Tail exponents 2.0, 2.5, 3.0, 3.5 (mean 2.75, sd 0.645, error of the mean 0.323) against
     the paper's 2.541: 0.65 errors of the mean."""
-    from analysis.table2 import build
+    from analysis.reports.table2 import build
 
     runs = [{"tail": {"values": {"alpha": a}}} for a in (2.0, 2.5, 3.0, 3.5)]
     fits = {"pooled": {}, "relaxation": {"rho": 1.4, "runs": runs, "alpha_mean": 2.75,

@@ -1,9 +1,9 @@
 """Faulty outputs are refused with messages naming the file and the frame."""
 import pytest
 
-from analysis.contacts import ContactStatistics
-from analysis.dumps import DumpError, frame_data, open_dump
-from analysis.relaxation import EnergyRelaxation
+from analysis.run.contacts import ContactStatistics
+from analysis.core.dumps import DumpError, frame_data, open_dump
+from analysis.run.relaxation import EnergyRelaxation
 from workflow.run import RunError, check_relaxation_energy
 
 
@@ -104,7 +104,7 @@ def test_killed_analysis_leaves_no_result_and_runs_again_identically(tiny_run, t
         run = tmp_path / f"run-{delay}"
         shutil.copytree(tiny_run, run)
         (run / "result.json").unlink()
-        proc = subprocess.Popen([sys.executable, "-m", "analysis.run_analysis", str(run)],
+        proc = subprocess.Popen([sys.executable, "-m", "analysis.run.run_analysis", str(run)],
                                 cwd=root, start_new_session=True, stdout=subprocess.DEVNULL,
                                 stderr=subprocess.DEVNULL)
         time.sleep(delay)
@@ -112,7 +112,7 @@ def test_killed_analysis_leaves_no_result_and_runs_again_identically(tiny_run, t
         proc.wait()
         if (run / "result.json").exists():  # finished before the kill: must be complete
             assert json.loads((run / "result.json").read_text())["static"]
-        subprocess.run([sys.executable, "-m", "analysis.run_analysis", str(run)], cwd=root,
+        subprocess.run([sys.executable, "-m", "analysis.run.run_analysis", str(run)], cwd=root,
                        check=True, capture_output=True)
         again = json.loads((run / "result.json").read_text())
         for key in ("static", "g_plus", "relaxation", "checks", "contact_numbers"):
@@ -128,7 +128,7 @@ def test_verbose_analysis_shows_progress_over_frames(tiny_run, tmp_path):
 
     run = tmp_path / "run"
     shutil.copytree(tiny_run, run)
-    proc = subprocess.run([sys.executable, "-m", "analysis.run_analysis", str(run), "--verbose"],
+    proc = subprocess.run([sys.executable, "-m", "analysis.run.run_analysis", str(run), "--verbose"],
                           cwd=Path(__file__).resolve().parents[1], capture_output=True, text=True,
                           check=True)
     n_frames = (run / "dump.relax.lammpstrj").read_text().count("ITEM: TIMESTEP")

@@ -4,7 +4,7 @@ import socket
 
 import pytest
 
-from workflow.files import temporary, write_atomic
+from analysis.core.files import temporary, write_atomic
 
 
 def test_a_write_replaces_the_file_whole(tmp_path):
@@ -35,7 +35,7 @@ def test_the_temporary_name_is_unique_to_host_and_process(tmp_path):
 
 
 def test_run_and_scan_records_carry_their_version_and_older_ones_still_read(tmp_path):
-    from workflow import space
+    from analysis.core import record as space
 
     record = {"params": {"rho": 1.4}, "status": {"stop_reason": "ku_stop"}}
     written = space.write_run(tmp_path, record)

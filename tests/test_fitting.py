@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from analysis.fitting import (fit_critical, fit_power_law, fit_power_tail,
+from analysis.core.fitting import (fit_critical, fit_power_law, fit_power_tail,
                               fit_stretched_exponential)
 
 

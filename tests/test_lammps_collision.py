@@ -7,10 +7,10 @@ import math
 
 import pytest
 
-from analysis.physics import collision_time, disc_mass, restitution
+from analysis.core.physics import collision_time, disc_mass, restitution
 from tests.tools.contact_law import PAIRS, contact_law_commands
 from tests.tools.lammps_session import open_lammps
-from workflow.sizes import diameters
+from analysis.core.sizes import diameters
 
 pytestmark = pytest.mark.lammps
 

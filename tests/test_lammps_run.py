@@ -4,8 +4,8 @@ import json
 import numpy as np
 import pytest
 
-from analysis.contacts import contact_forces, contact_statistics, find_contacts
-from analysis.dumps import frame_data, open_dump
+from analysis.run.contacts import contact_forces, contact_statistics, find_contacts
+from analysis.core.dumps import frame_data, open_dump
 from builders import TINY_RUN, frame_into_lammps
 from tests.tools.contact_law import contact_law_commands
 from tests.tools.lammps_session import open_lammps
@@ -115,8 +115,8 @@ def test_same_seed_is_bit_identical_and_another_seed_is_not(tmp_path, tiny_run):
 
 
 def test_a_failed_run_is_recorded_and_listed(tmp_path):
-    from analysis.report import load_results
-    from analysis.run_analysis import analyse_run
+    from analysis.reports.size_ratio import load_results
+    from analysis.run.run_analysis import analyse_run
     from workflow.run import main as run_main
 
     out = tmp_path / "rho-1.4" / "phi-0.85" / "seed-1"
@@ -132,8 +132,8 @@ def test_a_failed_run_is_recorded_and_listed(tmp_path):
 
 
 def test_failed_runs_appear_in_the_report(tmp_path, tiny_run):
-    from analysis.report import load_results, write_report
-    from workflow.space import write_result
+    from analysis.reports.size_ratio import load_results, write_report
+    from analysis.core.record import write_result
 
     write_result(tmp_path, {"params": {"rho": 1.4, "phi": 0.83, "N": 64, "seed": 9}, "failed": True,
                             "stop_reason": "failed", "reason": "ERROR: Lost atoms", "provenance": {}})

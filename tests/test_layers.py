@@ -11,9 +11,27 @@ from workflow.deps import (BEFORE_ENVIRONMENT, LAYERS, ROOT, import_cycle, proje
 
 
 def test_every_module_is_in_exactly_one_layer():
+    """The layers are folders: every module of the project lies in one (the modules at the
+    top of analysis/, its __init__ and __main__, are named), and every folder of analysis/
+    is a layer."""
+    from workflow.deps import layer_of, module_names
+
+    for module in project_imports():
+        layer_of(module)  # ValueError for a module in no layer
     listed = [m for _, names in LAYERS for m in names]
     assert len(listed) == len(set(listed))
-    assert sorted(project_imports()) == sorted(listed)
+    folders = sorted(f"analysis.{p.name}" for p in (ROOT / "analysis").iterdir()
+                     if (p / "__init__.py").is_file())
+    assert folders == sorted(m for m in listed if m.count(".") == 1 and not m.endswith("__main__"))
+    assert sorted(m for m in module_names() if m.count(".") == 1 and m.startswith("analysis.")
+                  and m not in folders) == ["analysis.__main__"]
+
+
+def test_analysis_never_imports_the_workflow():
+    graph = project_imports()
+    found = [f"{a} imports {b}" for a, bs in sorted(graph.items()) if a.startswith("analysis")
+             for b in sorted(bs) if b.split(".")[0] == "workflow"]
+    assert not found, found
 
 
 def test_no_import_runs_back_up_and_none_goes_round():
@@ -25,18 +43,21 @@ def test_no_import_runs_back_up_and_none_goes_round():
 def test_the_guard_sees_an_upward_import_and_a_cycle(tmp_path):
     """A made-up house: the analysis of a run importing a report (upwards), and the report
     importing it back inside a function (a cycle: lazy imports count)."""
-    (tmp_path / "analysis").mkdir()
-    (tmp_path / "analysis" / "__init__.py").write_text("")
-    (tmp_path / "analysis" / "contacts.py").write_text("from .report import x\n")
-    (tmp_path / "analysis" / "report.py").write_text("def f():\n    from . import contacts\n")
+    for folder in ("analysis", "analysis/run", "analysis/reports"):
+        (tmp_path / folder).mkdir()
+        (tmp_path / folder / "__init__.py").write_text("")
+    (tmp_path / "analysis" / "run" / "contacts.py").write_text("from ..reports.size_ratio import x\n")
+    (tmp_path / "analysis" / "reports" / "size_ratio.py").write_text(
+        "def f():\n    from analysis.run import contacts\n")
     graph = project_imports(tmp_path, packages=("analysis",))
-    assert graph["analysis.contacts"] == {"analysis.report"}
-    assert graph["analysis.report"] == {"analysis", "analysis.contacts"}
+    assert graph["analysis.run.contacts"] == {"analysis.reports.size_ratio"}
+    assert graph["analysis.reports.size_ratio"] == {"analysis.run", "analysis.run.contacts"}
     assert upward_imports(graph) == [
-        "analysis.contacts (analysis of a run) imports analysis.report (reports)"]
-    assert import_cycle(graph) == ["analysis.contacts", "analysis.report", "analysis.contacts"]
-    (tmp_path / "analysis" / "report.py").write_text("from . import contacts\n")
-    (tmp_path / "analysis" / "contacts.py").write_text("import numpy\n")
+        "analysis.run.contacts (analysis of a run) imports analysis.reports.size_ratio (reports)"]
+    assert import_cycle(graph) == ["analysis.reports.size_ratio", "analysis.run.contacts",
+                                   "analysis.reports.size_ratio"]
+    (tmp_path / "analysis" / "reports" / "size_ratio.py").write_text("from ..run import contacts\n")
+    (tmp_path / "analysis" / "run" / "contacts.py").write_text("import numpy\n")
     graph = project_imports(tmp_path, packages=("analysis",))
     assert upward_imports(graph) == [] and import_cycle(graph) is None
 
@@ -76,9 +97,11 @@ def test_nothing_of_the_product_imports_the_developer_tools():
     analysis/ or workflow/, even inside a function, is an arrow running back up."""
     from workflow.deps import PACKAGES, TOOLS, imported_names
 
-    found = [f"{package}/{path.name} imports {name}"
-             for package in PACKAGES for path in sorted((ROOT / package).glob("*.py"))
-             for name in imported_names(f"{package}.{path.stem}", path)
+    from workflow.deps import module_names
+
+    found = [f"{path.relative_to(ROOT)} imports {name}"
+             for module, path in module_names().items()
+             for name in imported_names(module, path)
              if name == TOOLS.split(".")[0] or name.startswith(TOOLS.split(".")[0] + ".")]
     assert not found, found
     assert (ROOT / TOOLS.replace(".", "/") / "__init__.py").is_file()
@@ -87,7 +110,7 @@ def test_nothing_of_the_product_imports_the_developer_tools():
 
 
 def test_every_project_import_names_a_module_that_exists():
-    """Every import of a project module (analysis, workflow, tests.tools), lazy ones inside
+    """Every import of a project module (analysis, workflow, tests), lazy ones inside
     functions included, names a module that exists: a module moved to another package leaves
     no import behind that only fails when its function first runs (as ``from .plugin`` in the
     tools did after the tools moved)."""
@@ -95,13 +118,45 @@ def test_every_project_import_names_a_module_that_exists():
 
     packages = PACKAGES + (TOOLS,)
     roots = {p.split(".")[0] for p in packages}
+    from workflow.deps import module_names
+
     missing = []
-    for package in packages:
-        for path in sorted(ROOT.joinpath(*package.split(".")).glob("*.py")):
-            name = package if path.name == "__init__.py" else f"{package}.{path.stem}"
-            for node, module in import_statements(name, path):
-                # import x.y: each alias a module; from x import y: x a module (y may be a name)
-                for m in [a.name for a in node.names] if module is None else [module]:
-                    if m.split(".")[0] in roots and module_file(m) is None:
-                        missing.append(f"{path.relative_to(ROOT)}:{node.lineno} imports {m}")
+    # the product, the tools and the tests themselves
+    files = module_names() | module_names(packages=("tests",))
+    for name, path in sorted(files.items()):
+        for node, module in import_statements(name, path):
+            # import x.y: each alias a module; from x import y: x a module (y may be a name)
+            for m in [a.name for a in node.names] if module is None else [module]:
+                if m.split(".")[0] in roots and module_file(m) is None:
+                    missing.append(f"{path.relative_to(ROOT)}:{node.lineno} imports {m}")
     assert not missing, missing
+
+
+def test_the_analysis_of_a_dump_stands_without_the_workflow(tmp_path):
+    """``python -m analysis`` on a stored dump from a copy of the project without workflow/,
+    with ``import workflow`` made to fail (the installed project would otherwise provide it):
+    the analysis layer imports nothing of the pipeline, lazily or not, on its whole path."""
+    import json
+    import shutil
+    import subprocess
+
+    copy = tmp_path / "copy"
+    shutil.copytree(ROOT / "analysis", copy / "analysis",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(ROOT / "inputs", copy / "inputs")
+    dump = tmp_path / "packing.lammpstrj"
+    shutil.copy(ROOT / "tests" / "data" / "packing-128.lammpstrj", dump)
+    blocked = ("import runpy, sys; sys.modules['workflow'] = None; sys.argv[1:] = %r; "
+               "runpy.run_module('analysis', run_name='__main__', alter_sys=True)")
+    args = [str(dump), "--kn", "400000", "--etan", "1", "--out", str(tmp_path / "out"), "--quiet"]
+    run = subprocess.run([sys.executable, "-c", blocked % args], cwd=copy, capture_output=True,
+                         text=True, env={"PATH": "/usr/bin:/bin", "MPLBACKEND": "Agg"})
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert not (copy / "workflow").exists()
+    record = json.loads((tmp_path / "out" / "result.json").read_text())
+    # every contact of the stored packing of 128 disks, rattlers included: the sum over its
+    # disks of LAMMPS' own compute contact/atom (c_contacts), halved
+    columns = (ROOT / "tests" / "data" / "packing-128.lammpstrj").read_text().splitlines()
+    head = columns[8].split()[2:]
+    contacts = sum(int(line.split()[head.index("c_contacts")]) for line in columns[9:9 + 128]) // 2
+    assert record["static"]["n_contacts_all"] == contacts

@@ -104,7 +104,7 @@ SCAN = ("PRESET=smoke", "BRANCH=scan", "SCAN_1.4=0.83 0.86", "SCAN_STEP=5e-3", "
 def test_scan_campaign_through_make(tmp_path):
     """BRANCH=scan: one growth, a bisection over its branches (probes decided near rest),
     the refinement below the grid by regrowth, the statics points above phi_c."""
-    from analysis.critical import is_jammed, load_runs
+    from analysis.campaign.critical import is_jammed, load_runs
 
     proc = make("rho-1.4", *SCAN, build=tmp_path)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
@@ -171,8 +171,8 @@ SWEEP = ("PRESET=smoke", "SWEEP=N=32,48", "RHOS=1.4", "SEEDS=1", "PHIS=0.84 0.88
 
 def test_sweep_over_N_through_make(tmp_path):
     """make sweep: one campaign, the swept N in the folders, fits per sweep point, never pooled."""
-    from analysis.critical import load_runs
-    from workflow import space
+    from analysis.campaign.critical import load_runs
+    from analysis.core import record as space
 
     proc = make("sweep", *SWEEP, build=tmp_path)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
@@ -214,7 +214,7 @@ def test_sweep_over_N_through_make(tmp_path):
 def test_one_at_a_time_sweep_with_its_own_size_ratios_through_make(tmp_path):
     """SWEEP parts (";"), each with its RHOS: the scaling preset's shape at the smoke scale;
     the sweep report gains the finite-size and rate sections."""
-    from workflow import space
+    from analysis.core import record as space
 
     args = ("PRESET=smoke", "SWEEP=N=32,48 RHOS=1.4; GR=0.1,0.05 RHOS=1.4,2.0", "SEEDS=1",
             "PHIS=0.84 0.88")
@@ -233,7 +233,7 @@ def test_one_at_a_time_sweep_with_its_own_size_ratios_through_make(tmp_path):
 def test_size_distribution_sweep_through_make(tmp_path):
     """DIST swept (the beyond preset's shape at the smoke scale): each distribution is a sweep
     point of its own, and the sweep report gains Fig. 1 extended and the same-R test."""
-    from workflow import sizes, space
+    from analysis.core import sizes, record as space
 
     args = ("PRESET=smoke", "SWEEP=DIST=bidisperse,lognormal,mono", "RHOS=1.4", "SEEDS=1",
             "PHIS=0.84 0.88", "UNITS=mean")
@@ -265,7 +265,7 @@ def test_size_distribution_sweep_through_make(tmp_path):
 
 def test_spheres_through_make(tmp_path):
     """DIM=3 through Make: a 3D campaign runs, is analysed with z_c = 6, and is reported."""
-    from workflow import space
+    from analysis.core import record as space
 
     args = ("PRESET=smoke", "DIM=3", "PHI0=0.30", "N=64", "PHIS=0.60 0.72", "SEEDS=1")
     proc = make("rho-1.4", *args, build=tmp_path)

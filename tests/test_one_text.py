@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis import disagreements as dis
-from analysis.compare import FLAG_SIGMAS, fmt_pm
+from analysis.reports import disagreements as dis
+from analysis.campaign.compare import FLAG_SIGMAS, fmt_pm
 
 ROOT = Path(__file__).resolve().parents[1]
 FINDINGS = ROOT / "docs" / "findings.md"

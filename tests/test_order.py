@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis.dumps import DumpError, frame_data, open_dump
-from analysis.order import (CRYSTALLISED_FRACTION, CRYSTALLISED_PSI6_GLOBAL, BondOrder, order_statistics, psi6,
+from analysis.core.dumps import DumpError, frame_data, open_dump
+from analysis.run.order import (CRYSTALLISED_FRACTION, CRYSTALLISED_PSI6_GLOBAL, BondOrder, order_statistics, psi6,
                             voronoi_neighbours)
 
 DATA = Path(__file__).resolve().parent / "data"
@@ -196,7 +196,7 @@ def test_three_dimensional_positions_are_refused():
 # ---------------------------------------------------------------- BondOrder on dumps
 
 def write_dump(path, frames, box, dim=2):
-    """A LAMMPS text dump with the columns analysis.dumps needs (radius 0.5, mass 1, at
+    """A LAMMPS text dump with the columns analysis.core.dumps needs (radius 0.5, mass 1, at
     rest); frames: list of (step, pos (n, dim))."""
     cols = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass", "v_x64", "v_y64",
             "v_vx64", "v_vy64"] + (["v_z64", "v_vz64"] if dim == 3 else [])

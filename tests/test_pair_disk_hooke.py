@@ -12,8 +12,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis.contacts import contact_forces, elastic_energy, find_contacts
-from analysis.dumps import frame_data, open_dump
+from analysis.run.contacts import contact_forces, elastic_energy, find_contacts
+from analysis.core.dumps import frame_data, open_dump
 from builders import TINY_RUN
 from tests.tools.contact_law import contact_law_commands
 from workflow.plugin import ensure_built, plugin_key, plugin_path
@@ -171,7 +171,7 @@ def test_the_forces_are_eq2_with_damping(packing, reference):
 def test_a_branch_relaxed_with_both_styles_gives_the_same_packing(tmp_path):
     """The same restart relaxed for t = 0.1 (2000 steps) with disk/hooke and with granular:
     <delta>, z and p equal to 1e-9."""
-    from analysis.run_analysis import analyse_run
+    from analysis.run.run_analysis import analyse_run
 
     growth = {**TINY_RUN, "grow_dump": 0, "branch_phis": [0.86, 0.88]}
     run_simulation(tmp_path / "growth", growth, quiet=True)

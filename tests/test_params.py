@@ -5,7 +5,7 @@ import sys
 
 import pytest
 
-from workflow.params import PARAMS, ParameterError, validate
+from analysis.core.params import PARAMS, ParameterError, validate
 from workflow.plan import read_preset
 from workflow.render import TemplateError, banner_variables, render
 from workflow.run import TEMPLATE, main as run_main
@@ -142,7 +142,7 @@ def test_np_ranks_launch_lammps_through_mpirun():
 
 
 def test_a_box_too_small_for_the_analysis_is_refused():
-    from workflow.params import ParameterError, validate
+    from analysis.core.params import ParameterError, validate
 
     # 16 + 16 spheres of diameters 1 and 1/1.4 fill (pi/6)(16 + 16/1.4^3) = 11.43 at phi =
     # 0.84 in a box of side (11.43/0.84)^(1/3) = 2.387, below 2 x 1.5 x 1 = 3 that g(xi) needs
@@ -161,7 +161,7 @@ def test_one_table_of_variables_owns_every_default_the_makefile_uses():
     import re
     import subprocess
 
-    from workflow.params import BEFORE_PLAN, PARAMS, SETTINGS, VARIABLES
+    from analysis.core.params import BEFORE_PLAN, PARAMS, SETTINGS, VARIABLES
 
     assert set(VARIABLES) == {p.make for p in PARAMS.values()} | set(SETTINGS)
     assert not set(SETTINGS) & {p.make for p in PARAMS.values()}

@@ -3,7 +3,7 @@
 import pytest
 from scipy.integrate import solve_ivp
 
-from analysis.physics import collision_time, disc_mass, restitution
+from analysis.core.physics import collision_time, disc_mass, restitution
 
 
 def integrate_collision(kn, etan, mi, mj, v0=1.0):

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from workflow import space
-from workflow.params import ParameterError
+from analysis.core import record as space
+from analysis.core.params import ParameterError
 from workflow.plan import plan, read_preset
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -190,9 +190,9 @@ def test_a_report_on_the_papers_disks_has_the_disagreements_and_a_3d_one_not(tmp
     assert "PAPERS_AGAINST_PAPER := \n" in Path(write_mk(c3)).read_text()
     made = subprocess.run(["make", "-n", "report", "PRESET=smoke", f"BUILD={tmp_path}", "JOBS=1"],
                           cwd=ROOT, capture_output=True, text=True).stdout.replace("\\\n", " ")
-    line = next(l for l in made.splitlines() if "analysis.paper_report" in l)
+    line = next(l for l in made.splitlines() if "analysis.reports.paper" in l)
     assert f"--disagreements {paper}/disagreements.md" in line
-    assert f"analysis.disagreements --tables {paper}" in made
+    assert f"analysis.reports.disagreements --tables {paper}" in made
 
 
 def test_the_plan_writes_no_recipe(tmp_path):

@@ -1,12 +1,12 @@
 """The early stop on the U plateau (U_PLATEAU > 0): LAMMPS ends a relaxation at the checkpoint
-that analysis.relaxation.plateau_stop names on the full relaxation's own series, the stopped
+that analysis.run.relaxation.plateau_stop names on the full relaxation's own series, the stopped
 run is the full one up to its stop, to the bit (so a replay on recorded runs measures the
 early-stopped runs themselves), it resumes after a kill, and its verdict rests on the U
 plateau evidence as for a run cut at TMAX."""
 import numpy as np
 import pytest
 
-from analysis.relaxation import CUT_STOPS, plateau_stop, relaxation_verdict
+from analysis.run.relaxation import CUT_STOPS, plateau_stop, relaxation_verdict
 from workflow.run import run_simulation
 
 #: A packing above jamming whose U settles within 1e-3 over a decade by t = 56 (checkpoint 13
@@ -64,7 +64,7 @@ def test_lammps_stops_where_the_python_rule_says_and_the_run_is_the_full_one_up_
 
 @pytest.mark.lammps
 def test_a_plateau_stop_is_analysed_as_a_cut_run_jammed_on_its_evidence(full_and_stopped):
-    from analysis.run_analysis import analyse_run
+    from analysis.run.run_analysis import analyse_run
 
     _, stopped = full_and_stopped
     result = analyse_run(stopped)
@@ -118,12 +118,12 @@ def test_the_rule_needs_a_decade_and_one_checkpoint_both_within_rtol_after_t_min
 
 @pytest.mark.lammps
 def test_the_replay_on_the_full_run_is_the_stopped_run(full_and_stopped):
-    """analysis.relaxation_lengths.early_stop on the full run gives the stopped run's own end
+    """analysis.campaign.relaxation_lengths.early_stop on the full run gives the stopped run's own end
     time, saved steps, verdict and statics (as its analysis records them)."""
     import math
 
-    from analysis.relaxation_lengths import EARLY_STOP_STATICS, early_stop
-    from analysis.run_analysis import analyse_run
+    from analysis.campaign.relaxation_lengths import EARLY_STOP_STATICS, early_stop
+    from analysis.run.run_analysis import analyse_run
 
     full, stopped = full_and_stopped
     whole, short = analyse_run(full), analyse_run(stopped)

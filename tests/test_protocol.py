@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from analysis.dumps import frame_data, open_dump
+from analysis.core.dumps import frame_data, open_dump
 from builders import TINY_RUN
 from workflow.run import run_simulation
 

@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from analysis import protocol_report as pr
+from analysis.reports import protocol as pr
 
 
 def _entry(phi_c, err, R=0.1667, n=30, undecided=0):
@@ -147,7 +147,7 @@ def test_crystallised_size_ratios_are_left_out_of_the_protocol_verdict():
            "shift": 0.0075, "shift_err": 0.002, "gap": 0.002, "literal_gap": -0.0055}
     rows = [row | {"rho": 1.2, "amorphous": False}, row | {"rho": 1.4, "gap": 0.0, "amorphous": True}]
     text = "\n".join(pr.size_ratio_verdict(rows))
-    assert "at 1 size ratios (1.4)" in text and "Left out, crystallised packings (analysis.order): rho 1.2" in text
+    assert "at 1 size ratios (1.4)" in text and "Left out, crystallised packings (analysis.run.order): rho 1.2" in text
     only = "\n".join(pr.size_ratio_verdict(rows[:1]))
     assert "has crystallised packings: no test" in only
 
@@ -199,7 +199,7 @@ def test_a_protocol_other_than_the_literal_one_at_the_mixtures(tmp_path):
 def test_a_rate_dependence_grows_or_shrinks_beyond_two_errors(errors):
     """The rises at the smallest and the largest R, 0.0006 and 0.0008 errors (combined
     0.001), 2.5 errors apart: grows (or shrinks); 1.9: neither."""
-    from analysis.protocol_report import rate_growth
+    from analysis.campaign.readers import rate_growth
 
     g = rate_growth([{"R": 0.1, "change": 0.002 + errors * 0.001, "change_err": 0.0006},
                      {"R": 0.2, "change": 0.002, "change_err": 0.0008}])

@@ -1,7 +1,7 @@
 """Provenance of a result: the commit, and for a dirty checkout which files differed."""
 import subprocess
 
-from workflow.provenance import git_changed_files, git_commit
+from analysis.core.provenance import git_changed_files, git_commit
 
 
 def _git(repo, *args):

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.rdf import first_peak, scaled_rdf
+from analysis.run.rdf import first_peak, scaled_rdf
 
 
 def _ideal_pairs(n, radii, box, width, xi_max=2.0):
@@ -62,8 +62,8 @@ def test_resolved_bin_follows_the_overlap_and_uncovers_the_peak():
     """A compressed lattice: every nearest pair overlaps by the same scaled amount eps.  A
     fixed bin 100 times wider than eps caps g_+; the resolved bin (eps/RESOLVE_BINS) gives a
     peak higher by the ratio of the bin widths, i.e. g_+ ~ 1/<delta> as the physics says."""
-    from analysis.contacts import find_contacts, remove_rattlers
-    from analysis.rdf import RESOLVE_BINS, resolved_bin_width
+    from analysis.run.contacts import find_contacts, remove_rattlers
+    from analysis.run.rdf import RESOLVE_BINS, resolved_bin_width
 
     m = 20
     for eps in (1e-5, 4e-5):
@@ -84,7 +84,7 @@ def test_resolved_bin_follows_the_overlap_and_uncovers_the_peak():
 
 
 def test_smoothed_peak_of_a_gaussian_is_its_convolved_height():
-    from analysis.rdf import SMOOTH_BINS, first_peak, smoothed_peak
+    from analysis.run.rdf import SMOOTH_BINS, first_peak, smoothed_peak
     bin_width, s = 1e-4, 10  # a peak of standard deviation s bins at xi = 0.99
     xi = np.arange(0.8 + bin_width / 2, 1.2, bin_width)
     g = 50.0 * np.exp(-0.5 * ((xi - 0.99) / (s * bin_width)) ** 2)

@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis.contacts import ContactStatistics, contact_statistics, find_contacts, remove_rattlers
-from analysis.dumps import frame_data, open_dump
+from analysis.run.contacts import ContactStatistics, contact_statistics, find_contacts, remove_rattlers
+from analysis.core.dumps import frame_data, open_dump
 
 DATA = Path(__file__).resolve().parent / "data"
 
@@ -55,8 +55,8 @@ def test_the_resolved_peak_is_looked_for_over_the_whole_contact_peak(stored):
     # the contact peak of g(xi) sits just below xi = 1 (here at 1 - 7.6e-3, a loose packing
     # with large overlaps): the resolved g_+ of the analysis class is the maximum over xi up
     # to 1.2, past the peak's far side, computed here with that range written out
-    from analysis.contacts import find_contacts, remove_rattlers
-    from analysis.rdf import ScaledRDF, first_peak, resolved_bin_width, scaled_rdf
+    from analysis.run.contacts import find_contacts, remove_rattlers
+    from analysis.run.rdf import ScaledRDF, first_peak, resolved_bin_width, scaled_rdf
 
     u, f, _, _ = stored
     res = ScaledRDF(u).run(start=-1).results
@@ -71,8 +71,8 @@ def test_the_resolved_peak_is_looked_for_over_the_whole_contact_peak(stored):
 def test_the_fixed_bin_g_plus_by_brute_force(stored):
     # Eq. 8's g(xi) by hand, over all pairs of non-rattlers (minimum image), in bins of the
     # stated 1e-3: counts over the ideal-gas count pi ((k+1)^2 - k^2) w^2 (r_i + r_j)^2 / A
-    from analysis.contacts import find_contacts, remove_rattlers
-    from analysis.rdf import ScaledRDF
+    from analysis.run.contacts import find_contacts, remove_rattlers
+    from analysis.run.rdf import ScaledRDF
 
     u, f, _, _ = stored
     c = find_contacts(f.pos, f.radius, f.box)

@@ -1,11 +1,11 @@
-"""Relaxation lengths (analysis.relaxation_lengths): measured, extrapolated along the run's own
+"""Relaxation lengths (analysis.campaign.relaxation_lengths): measured, extrapolated along the run's own
 tail, and the model with its hold-out check, on records with known answers."""
 import math
 
 import numpy as np
 import pytest
 
-from analysis import relaxation_lengths as rl
+from analysis.campaign import relaxation_lengths as rl
 
 
 def _record(time, K, U, verdict="jammed", t_ku=math.nan, t_relax=None):

@@ -44,7 +44,7 @@ def test_chi_is_k_over_u_normalised_by_its_value_at_t0(tiny_run, tiny_result):
 
 @pytest.fixture(scope="module")
 def stopping_run(tmp_path_factory):
-    from analysis.run_analysis import analyse_run
+    from analysis.run.run_analysis import analyse_run
 
     out = tmp_path_factory.mktemp("stop") / "run"
     run_simulation(out, STOPPING_RUN, quiet=True)
@@ -111,7 +111,7 @@ def test_a_dense_fluid_ends_as_fluid(tmp_path, t_fluid, ku_fluid):
 
 
 # ---- the evidence of a verdict: U plateau and network, on hand-made series ---------------
-from analysis.relaxation import U_PLATEAU_RTOL, plateau_evidence  # noqa: E402
+from analysis.run.relaxation import U_PLATEAU_RTOL, plateau_evidence  # noqa: E402
 
 #: Checkpoints as a relaxation writes them: t = 0, then 8 per decade from 0.01 to 100.
 T_SERIES = np.r_[0.0, 0.01 * 10 ** (np.arange(0, 33) / 8)]
@@ -173,8 +173,8 @@ def test_kinetic_energy_is_split_between_network_and_rattlers(tiny_run, tiny_res
     k, kn, kr = (np.array(rel[key]) for key in ("K", "K_network", "K_rattlers"))
     assert np.allclose(kn + kr, k, rtol=1e-12) and np.all(kn >= 0) and np.all(kr >= -1e-15)
     # by hand at the final frame: the velocities of the non-rattlers of dump.final
-    from analysis.contacts import find_contacts, remove_rattlers
-    from analysis.dumps import frame_data, open_dump
+    from analysis.run.contacts import find_contacts, remove_rattlers
+    from analysis.core.dumps import frame_data, open_dump
     path = tiny_run / "dump.relax.lammpstrj"
     u = open_dump(path)
     f = frame_data(u.trajectory[-1], path, types=u.atoms.types, trajectory=u.trajectory)

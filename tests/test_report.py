@@ -1,4 +1,4 @@
-"""The per-size-ratio report (analysis.report) from synthetic result.json and scan.json files:
+"""The per-size-ratio report (analysis.reports.size_ratio) from synthetic result.json and scan.json files:
 phi printed to the grid's precision, phi_c and delta phi per packing from the scans, the
 resolved g_+, the static figure against delta phi on log-log axes."""
 import json
@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from analysis import report
-from analysis.critical import critical_point, load_runs
+from analysis.reports import size_ratio as report
+from analysis.campaign.critical import critical_point, load_runs
 
 STEP = 2.5e-4
 #: Two packings with different jamming points: (phi_u, phi_j] brackets, as the scan writes them.

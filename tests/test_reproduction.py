@@ -3,9 +3,9 @@ import json
 
 import pytest
 
-from analysis import disagreements, figures, paper_report, table1, table2
-from analysis.compare import write_table
-from analysis.reproduction import compute_fits
+from analysis.reports import disagreements, figures, paper as paper_report, table1, table2
+from analysis.campaign.compare import write_table
+from analysis.campaign.reproduction import compute_fits
 from builders import write_result_records
 
 
@@ -54,7 +54,7 @@ def test_comparison_report_flags_and_literature(fits, tmp_path):
     write_table(tmp_path, "table2", rows2, md2, ["quantity"])
     text = paper_report.build(fits, tmp_path, "N=1024")
     assert "Disagreements" not in text
-    # the table of analysis.disagreements, made from these tables, is a section after Table 2
+    # the table of analysis.reports.disagreements, made from these tables, is a section after Table 2
     table = disagreements.markdown(disagreements.rows(tmp_path, None), ["table1.csv"])
     with_it = paper_report.build(fits, tmp_path, "N=1024", table)
     assert (with_it.index("## Table 2") < with_it.index("## Disagreements with the paper")
@@ -89,7 +89,7 @@ def test_a_3d_report_shows_the_3d_literature_not_the_disk_one(fits, tmp_path):
 def test_sweep_report_tabulates_each_point_s_own_fits(tmp_path, fits):
     """Two sweep points: each row carries its own point's fitted values, and an exponent the
     fits gain (here a made-up 'omega') appears without touching the sweep report."""
-    from analysis import sweep_report
+    from analysis.reports import sweep as sweep_report
 
     paths = []
     for n, scale in ((256, 1.0), (1024, 1.1)):

@@ -6,7 +6,7 @@ import warnings
 import numpy as np
 import pytest
 
-from analysis.scaling import (OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_rate,
+from analysis.campaign.scaling import (OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_rate,
                               pooled_scatter_errors, predict, rate_form)
 
 PAPER_N = 32768
@@ -20,12 +20,12 @@ TRUTH_G = (0.850, 0.06, 0.5)
 
 
 def true_phi_c_of_n(n, phi_inf, a, omega):
-    """The finite-size law written out here, independently of analysis.scaling."""
+    """The finite-size law written out here, independently of analysis.campaign.scaling."""
     return phi_inf - a * np.asarray(n, float) ** -omega
 
 
 def true_phi_c_of_rate(g, phi_0, b, c):
-    """The growth-rate law written out here, independently of analysis.scaling."""
+    """The growth-rate law written out here, independently of analysis.campaign.scaling."""
     return phi_0 - b * np.asarray(g, float) ** c
 
 
@@ -80,7 +80,7 @@ def test_too_few_points_is_a_clear_error():
 
 
 def _fits(tmp_path, name, phi_c, synthetic_runs):
-    from analysis.reproduction import compute_fits
+    from analysis.campaign.reproduction import compute_fits
     from builders import write_result_records
 
     runs = synthetic_runs(1.4, phi_c)
@@ -90,7 +90,7 @@ def _fits(tmp_path, name, phi_c, synthetic_runs):
 def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_runs):
     """A star sweep over N and g_r around (256, 0.01): phi_c(N) and phi_c(g_r) follow known
     laws; the report extrapolates to N = 32768, g_r = 1e-4 as the sum of both corrections."""
-    from analysis import scaling_report
+    from analysis.reports import scaling_report
 
     points = []
     for n in N_VALUES:
@@ -123,8 +123,8 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
 
 def test_extreme_value_growth_of_a_m_is_detected(tmp_path, synthetic_runs):
     """A_m rising like ln N is reported as growth; a constant A_m as no significant change."""
-    from analysis.scaling_report import extreme_value_lines
-    from analysis.reproduction import compute_fits
+    from analysis.reports.scaling_report import extreme_value_lines
+    from analysis.campaign.reproduction import compute_fits
     from builders import write_result_records
 
     growing, flat = [], []
@@ -141,7 +141,7 @@ def test_extreme_value_growth_of_a_m_is_detected(tmp_path, synthetic_runs):
 def test_verdict_separates_toward_neither_and_cannot_tell():
     """The summary's verdict: a significant change toward the paper names its setting; flat
     changes whose largest possible size is below the gap mean neither; otherwise cannot tell."""
-    from analysis.scaling_report import _change, _verdict
+    from analysis.reports.scaling_report import _change, _verdict
 
     base, paper = (1.00, 0.01), 1.20
     toward = _change(base, (1.10, 0.01), paper)
@@ -163,7 +163,7 @@ def test_verdict_follows_the_extrapolation_where_there_is_one():
     (in its own errors) they do not explain the gap, even if the span alone could not tell;
     within 2 errors and moved significantly they do; within 2 errors only by a large error,
     cannot tell."""
-    from analysis.scaling_report import _change, _verdict
+    from analysis.reports.scaling_report import _change, _verdict
 
     base, paper = (1.00, 0.01), 1.20
     wide_flat = _change(base, (1.05, 0.2), paper)  # the span alone: cannot tell
@@ -184,7 +184,7 @@ def test_verdict_follows_the_extrapolation_where_there_is_one():
 def test_the_change_a_fit_predicts_carries_the_covariance():
     """predict_change: the difference of a law between two settings; a shift of the level
     alone (phi_1) cancels from its error, the slope's error scales with the log distance."""
-    from analysis.scaling import ScalingFit, predict_change, rate_log_form
+    from analysis.campaign.scaling import ScalingFit, predict_change, rate_log_form
 
     fit = ScalingFit(values={"phi_1": 0.84, "s": 0.001}, errors={"phi_1": 0.01, "s": 0.0002}, n_points=4, rms_residual=0.0,
                      covariance=[[1e-4, 0.0], [0.0, 4e-8]], form=rate_log_form)
@@ -237,7 +237,7 @@ def test_scan_points_are_weighted_by_the_pooled_scatter(tmp_path, synthetic_runs
     """With per-packing phi_c (scans), a point whose three seeds agree by chance gets the
     pooled error, not its own tiny one; and the fit at omega = 0.71 extrapolates when the free
     fit cannot determine omega."""
-    from analysis.scaling_report import _fit_or_reason, _resolved, _slice_points, finite_size_section
+    from analysis.reports.scaling_report import _fit_or_reason, _resolved, _slice_points, finite_size_section
 
     items = []
     seeds = {256: [0.842, 0.844, 0.846], 512: [0.8431, 0.8431, 0.8432],
@@ -270,8 +270,8 @@ def test_rate_slice_without_a_resolved_exponent_extrapolates_to_first_order(tmp_
     """phi_c rising like s ln(1/g_r) (c -> 0 of the rate form): the free fit cannot resolve c,
     the first-order form phi_1 - s ln g_r is used, and it extrapolates to g_r = 1e-4 within
     its error."""
-    from analysis.scaling import fit_rate_log, rate_log_form
-    from analysis.scaling_report import finite_size_section
+    from analysis.campaign.scaling import fit_rate_log, rate_log_form
+    from analysis.reports.scaling_report import finite_size_section
 
     exact = fit_rate_log(G_VALUES, 0.840 - 0.001 * np.log(G_VALUES), G_ERRORS)
     assert exact.values == pytest.approx({"phi_1": 0.840, "s": 0.001}, rel=1e-6)
@@ -294,7 +294,7 @@ def test_rate_slice_without_a_resolved_exponent_extrapolates_to_first_order(tmp_
 def test_the_scaling_verdicts_take_two_errors_on_both_sides(errors):
     """A change, a gap at the base point and an extrapolation's distance to the paper: 2.5
     errors apart is significant, 1.9 is not (errors 0.006 and 0.008 combine to 0.01)."""
-    from analysis.scaling_report import _change, _extrapolation_clause, _verdict
+    from analysis.reports.scaling_report import _change, _extrapolation_clause, _verdict
 
     beyond = abs(errors) > 2
     kind, _, reach = _change((1.0, 0.006), (1.0 + errors * 0.01, 0.008), 0.5)

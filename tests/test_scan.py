@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.critical import critical_point, delta_phi, is_jammed
+from analysis.campaign.critical import critical_point, delta_phi, is_jammed
 from workflow.scan import bisect_jamming, max_rounds, points_above, section_search
 
 
@@ -208,7 +208,7 @@ def test_a_scan_redoes_analyses_older_than_the_analysis_code(tmp_path, monkeypat
     (out / "run.json").write_text("{}")
     (out / "result.json").write_text(json.dumps({"old": True}))
     calls = []
-    from analysis import run_analysis
+    from analysis.run import run_analysis
 
     monkeypatch.setattr(run_analysis, "main", lambda argv: calls.append(argv) or 0)
     monkeypatch.setattr(scan.runner, "main", lambda argv: pytest.fail("simulation re-run"))

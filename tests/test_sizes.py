@@ -1,13 +1,13 @@
-"""Size distributions and their insertion (workflow/sizes.py), without LAMMPS."""
+"""Size distributions and their insertion (analysis/core/sizes.py), without LAMMPS."""
 import math
 
 import numpy as np
 import pytest
 
-from analysis.critical import size_dispersity
-from analysis.physics import particle_volume
-from workflow import sizes
-from workflow.params import ParameterError, smallest_diameter, time_step, validate
+from analysis.campaign.critical import size_dispersity
+from analysis.core.physics import particle_volume
+from analysis.core import sizes
+from analysis.core.params import ParameterError, smallest_diameter, time_step, validate
 
 
 def brute_force_min_gap(packing):

@@ -7,7 +7,7 @@ import shutil
 
 import pytest
 
-from workflow.params import validate
+from analysis.core.params import validate
 from workflow.render import (TEMPLATE, TemplateError, commands, render_file,
                              template_files)
 from workflow.run import read_status, run_simulation
@@ -112,8 +112,8 @@ def test_growth_only_and_relaxation_write_the_same_status_keys(tmp_path):
 
 def test_the_log_prints_every_parameter_of_the_table():
     """The PARAMETERS print block of the template names every template parameter of
-    workflow.params once, each as name=${name}: the log shows every value a run used."""
-    from workflow.params import PARAMS
+    analysis.core.params once, each as name=${name}: the log shows every value a run used."""
+    from analysis.core.params import PARAMS
 
     text = TEMPLATE.read_text()
     printed = re.findall(r"(\w+)=\$\{(\w+)\}",

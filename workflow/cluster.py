@@ -41,12 +41,12 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from . import space
-from .files import write_atomic
-from .params import PARAMS, ParameterError, growth_steps, time_step, validate
-from .provenance import provenance
-from .run import parse_assignments
-from .scan import scan_rounds
+from analysis.core import record as space
+from analysis.core.files import write_atomic
+from analysis.core.params import PARAMS, ParameterError, growth_steps, time_step, validate
+from analysis.core.provenance import provenance
+from workflow.run import parse_assignments
+from workflow.scan import scan_rounds
 
 __all__ = ["core_hours", "growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "two_rank_efficiency", "ranks_for", "Job", "job_graph",
            "schedule", "estimate", "write_slurm", "check_estimate", "main"]
@@ -160,7 +160,7 @@ def _label(values: dict) -> str:
 
 @dataclass
 class RelaxationLengths:
-    """How long each planned relaxation runs [t_u]: the model of analysis.relaxation_lengths
+    """How long each planned relaxation runs [t_u]: the model of analysis.campaign.relaxation_lengths
     (results/relaxation/model.json) at the relaxation's expected delta phi, or, without a
     model, the one assumed length RELAX_T; every length capped at TMAX.
 
@@ -207,7 +207,7 @@ class RelaxationLengths:
     def jammed(self, p: dict, dphi: float) -> float:
         if self.model is None or not math.isfinite(dphi):
             return min(self.assumed, p["tmax"])
-        from analysis.relaxation_lengths import predict  # the model's own formula
+        from analysis.campaign.relaxation_lengths import predict  # the model's own formula
 
         def length(m):
             return float(predict(m, dphi, p["N"]))
@@ -248,7 +248,7 @@ def load_lengths(relax_t: float, model_path: str | None) -> RelaxationLengths:
 @functools.lru_cache(maxsize=None)
 def _table1_phi_c(rho) -> float | None:
     """Table 1's phi_c at size ratio ``rho`` (None off its grid), read once per size ratio."""
-    from analysis.reproduction import reference_table
+    from analysis.campaign.reproduction import reference_table
 
     for row in reference_table("table1-critical-amplitudes"):
         if abs(float(row["rho"]) - float(rho)) < 1e-9:
@@ -459,7 +459,7 @@ GROWTH_RTOL = 1e-3
 
 
 def check_estimate(est: dict, cost: dict, scatter_decades: float | None) -> dict:
-    """The estimate ``est`` of a campaign against what it cost (:func:`workflow.space.campaign_cost`).
+    """The estimate ``est`` of a campaign against what it cost (:func:`analysis.core.record.campaign_cost`).
 
     Growth atom-steps must agree to GROWTH_RTOL.  The relaxation atom-steps carry the
     model's error: each relaxation's length scatters about the model by ``scatter_decades``
@@ -642,7 +642,7 @@ def main(argv=None) -> int:
     parser.add_argument("--relax-t", type=float, default=1000.0,
                         help="assumed relaxation length per run [t_u] (capped at TMAX)")
     parser.add_argument("--relax-model", default=None,
-                        help="model.json of analysis.relaxation_lengths (else --relax-t)")
+                        help="model.json of analysis.campaign.relaxation_lengths (else --relax-t)")
     parser.add_argument("--cores-per-node", type=int, default=32)
     parser.add_argument("--cores", type=int, default=64, help="cores of the allocation")
     parser.add_argument("--out", help="folder for the job scripts (slurm); check: the JSON "

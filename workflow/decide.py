@@ -7,7 +7,7 @@ quenching its final state: FIRE (LAMMPS ``min_style fire``, ``inputs/minimise.lm
 the elastic part of the contact law (eta_n = 0), until the largest force on any particle is
 below ``ftol`` k_n sigma_L.  The rule that turns the minimum into a verdict, and the range of
 K/U at the cut inside which it agrees with the paper's relaxation, belong to
-:func:`analysis.relaxation.minimised_verdict`; this module runs LAMMPS and keeps the record.
+:func:`analysis.run.relaxation.minimised_verdict`; this module runs LAMMPS and keeps the record.
 
 RUN_DIR/minimised.json (written last, via a temporary file) holds the minimum: U/N at the
 start and at the end [k_n sigma_L^2], the largest force at the end [k_n sigma_L], the
@@ -29,12 +29,12 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.dumps import DumpError, Frame, frame_data, open_dump
+from analysis.core.dumps import DumpError, Frame, frame_data, open_dump
 
-from . import plugin
-from .lammps import lammps_executable
-from .files import temporary
-from .provenance import provenance
+from workflow import plugin
+from workflow.lammps import lammps_executable
+from analysis.core.files import temporary
+from analysis.core.provenance import provenance
 
 __all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "write_state", "read_state",
            "minimise_frame", "decompression_jamming_point", "decompress_run", "decide_run",
@@ -122,7 +122,7 @@ def read_state(path) -> Frame:
 def minimise_frame(frame, kn: float, ftol_kn: float = FTOL_KN, maxiter: int = MAXITER,
                    dt: float = 1e-4, lib: str | None = None, work: Path | None = None,
                    scale: float = 1.0, out_data: Path | None = None) -> dict:
-    """Quench ``frame`` (analysis.dumps.Frame) by FIRE at eta_n = 0; return the minimum.
+    """Quench ``frame`` (analysis.core.dumps.Frame) by FIRE at eta_n = 0; return the minimum.
 
     U per particle in units of k_n sigma_L^2 (sigma_L = 1 in the runs' units), the largest
     force in units of k_n sigma_L; ``converged``: the force tolerance was reached (else the
@@ -191,10 +191,10 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
     ``frame``: a jammed state (its own phi is the upper end unless ``hi`` is given); ``lo``:
     an area fraction at which it is unjammed.  Returns {bracket: [lo, hi], trials: [(phi,
     verdict)], phi_J: the bracket's middle}; ``out_data``: the jammed state at the upper end
-    written there.  The verdict is analysis.relaxation's :func:`minimised_verdict` (its K/U
+    written there.  The verdict is analysis.run.relaxation's :func:`minimised_verdict` (its K/U
     range does not apply: the state is at rest).
     """
-    from analysis.relaxation import minimised_verdict
+    from analysis.run.relaxation import minimised_verdict
 
     hi = frame.phi if hi is None else hi
     if not 0 < lo < hi:

@@ -1,7 +1,7 @@
 """The project's source files that a module runs on: its own file and every project module it
 imports, transitively, read from its import statements (nothing is imported or run).
 
-    python3 -m workflow.deps analysis.run_analysis [module ...]   # the files, one line, sorted
+    python3 -m workflow.deps analysis.run.run_analysis [module ...]   # the files, one line, sorted
 
 Make asks this module for the prerequisites of every product made by Python code
 (``RUN_ANALYSIS_SRC``, ``REPORT_SRC``, ``PAPER_SRC``, ``SWEEP_SRC``), so that a change to any
@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 __all__ = ["PACKAGES", "TOOLS", "LAYERS", "BEFORE_ENVIRONMENT", "module_file", "imported_names",
-           "layer_of", "project_imports", "upward_imports", "import_cycle", "source_files",
+           "layer_of", "module_names", "project_imports", "upward_imports", "import_cycle", "source_files",
            "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,27 +68,19 @@ def import_statements(name: str, path: Path):
             yield node, module
 
 
-#: The layers of the house, bottom first: a module may import its own layer and those below,
-#: never one above (tests/test_layers.py).  Physics and file formats; the analysis of one run;
-#: the fits over a campaign; the reports; the pipeline (planning, templates, runs, scans,
-#: cluster jobs).  The developer tools (benchmarks, mutants, LAMMPS helpers of the tests) are
+#: The layers of the house, bottom first, as folders: a module may import its own layer and
+#: those below, never one above (tests/test_layers.py).  Physics and file formats
+#: (analysis/core); the analysis of one run or any dump (analysis/run); the fits over a
+#: campaign (analysis/campaign); the reports (analysis/reports); the pipeline (workflow:
+#: planning, templates, runs, scans, cluster jobs).  The developer tools (benchmarks, mutants, LAMMPS helpers of the tests) are
 #: outside the product, in :data:`TOOLS`: they may use everything, and nothing of the product
 #: imports them.
 LAYERS = (
-    ("physics and formats", ("analysis", "analysis.physics", "analysis.fitting", "analysis.dumps",
-                             "workflow", "workflow.files", "workflow.params", "workflow.sizes",
-                             "workflow.space",
-                             "workflow.provenance")),
-    ("analysis of a run", ("analysis.contacts", "analysis.rdf", "analysis.order",
-                           "analysis.relaxation", "analysis.pictures", "analysis.run_analysis",
-                           "analysis.any_dump", "analysis.__main__")),
-    ("campaign fits", ("analysis.critical", "analysis.compare", "analysis.reproduction",
-                       "analysis.scaling", "analysis.conventions", "analysis.relaxation_lengths")),
-    ("reports", ("analysis.report", "analysis.table1", "analysis.table2", "analysis.figures",
-                 "analysis.paper_report", "analysis.scaling_report", "analysis.beyond_report",
-                 "analysis.protocol_report", "analysis.sweep_report", "analysis.disagreements")),
-    ("pipeline", ("workflow.render", "workflow.plugin", "workflow.lammps", "workflow.decide", "workflow.run", "workflow.scan",
-                  "workflow.plan", "workflow.cluster", "workflow.status", "workflow.deps")),
+    ("physics and formats", ("analysis", "analysis.core")),
+    ("analysis of a run", ("analysis.run", "analysis.__main__")),
+    ("campaign fits", ("analysis.campaign",)),
+    ("reports", ("analysis.reports",)),
+    ("pipeline", ("workflow",)),
 )
 #: The modules Make runs with the system's python3, before the project's environment exists:
 #: they and every project module they import use the standard library only.
@@ -96,24 +88,43 @@ BEFORE_ENVIRONMENT = ("workflow.deps", "workflow.plan", "workflow.status")
 
 
 def layer_of(module: str) -> int:
-    """The index in :data:`LAYERS` of a project module (ValueError if it has none)."""
+    """The index in :data:`LAYERS` of a project module (ValueError if it has none): the layer
+    that names it, or the layer of the deepest folder holding it (a package of
+    :data:`PACKAGES` that holds layers of its own, ``analysis``, names only its
+    ``__init__.py``)."""
+    found = []
     for k, (_, names) in enumerate(LAYERS):
-        if module in names:
-            return k
-    raise ValueError(f"module {module} is in no layer of workflow.deps.LAYERS")
+        for name in names:
+            if module == name:
+                return k
+            holds_layers = any(n.startswith(name + ".") for _, ns in LAYERS for n in ns)
+            if module.startswith(name + ".") and not holds_layers:
+                found.append((len(name), k))
+    if not found:
+        raise ValueError(f"module {module} is in no layer of workflow.deps.LAYERS")
+    return max(found)[1]
+
+
+def module_names(root: Path = ROOT, packages=PACKAGES) -> dict[str, Path]:
+    """Every module of the project's packages, folders included: {dotted name: file}."""
+    root = Path(root)
+    names = {}
+    for package in packages:
+        for path in sorted((root / package).rglob("*.py")):
+            parts = list(path.relative_to(root).with_suffix("").parts)
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            names[".".join(parts)] = path
+    return names
 
 
 def project_imports(root: Path = ROOT, packages=PACKAGES) -> dict[str, set[str]]:
     """Every project module (its dotted name) and the project modules it imports directly."""
     root = Path(root)
-    graph = {}
-    for package in packages:
-        for path in sorted((root / package).glob("*.py")):
-            name = package if path.name == "__init__.py" else f"{package}.{path.stem}"
-            graph[name] = {m for m in imported_names(name, path)
-                           if m.split(".")[0] in packages and module_file(m, root) is not None
-                           and m != name}
-    return graph
+    return {name: {m for m in imported_names(name, path)
+                   if m.split(".")[0] in packages and module_file(m, root) is not None
+                   and m != name}
+            for name, path in module_names(root, packages).items()}
 
 
 def upward_imports(graph: dict[str, set[str]]) -> list[str]:

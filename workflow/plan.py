@@ -6,13 +6,13 @@
 Make calls ``mk`` before it reads any rule, with the variables given on its command line.
 The value of a variable is, in this order, the command line's, the preset's
 (``inputs/presets/<name>.mk``), the default (the one table of variables,
-:data:`workflow.params.VARIABLES`: the template's parameters and the campaign's settings).  A size ratio's own lists (``PHIS_1.4``, ``SEEDS_1.4``,
+:data:`analysis.core.params.VARIABLES`: the template's parameters and the campaign's settings).  A size ratio's own lists (``PHIS_1.4``, ``SEEDS_1.4``,
 ``SCAN_1.4``) win over the general ones (``PHIS``, ``SEEDS``, ``SCAN_*``) from the same
 source, and any list given on the command line wins over the preset's.
 
 Nothing given is silently ignored: a variable that the goals or the branching mode do not use
 is refused, with the reason and what to use instead; every value that is used is validated
-(every run of the campaign with workflow.params.validate) before anything runs.  On success
+(every run of the campaign with analysis.core.params.validate) before anything runs.  On success
 ``mk`` writes the plan as a Make file ``BUILD/.plan/<md5>.mk`` (the campaign folder, the
 target lists, one explicit rule per growth, run, scan, report) and prints its path; on
 refusal it prints ``error: ...`` lines to stderr, nothing to stdout, and exits with 2.
@@ -20,7 +20,7 @@ refusal it prints ``error: ...`` lines to stderr, nothing to stdout, and exits w
 A sweep, ``SWEEP="N=256,1024 GR=1e-2,1e-3"``, runs every combination of the listed values
 (the product, in the order given) as one campaign: the swept parameters leave the campaign
 key and become the first words of the run folders (``N-256/gr-0.01/rho-1.4/...``,
-:mod:`workflow.space`); every fit, table and figure is made per sweep point.
+:mod:`analysis.core.record`); every fit, table and figure is made per sweep point.
 
 Standard library only.
 """
@@ -37,12 +37,12 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from . import plugin as plugin_lib
-from . import space
-from .params import (ALL_RHOS, LEVELS, MODES, PARAMS, PER_RHO, PHI0_MAX_3D, SET_BY_WORKFLOW,
+from workflow import plugin as plugin_lib
+from analysis.core import record as space
+from analysis.core.params import (ALL_RHOS, LEVELS, MODES, PARAMS, PER_RHO, PHI0_MAX_3D, SET_BY_WORKFLOW,
                      SETTINGS, ParameterError, Variable, load_preset,
                      parse_value, validate)
-from .render import TEMPLATE, _fmt, template_files
+from workflow.render import TEMPLATE, _fmt, template_files
 
 __all__ = ["SETTINGS", "ALL_RHOS", "Campaign", "plan", "write_mk", "main"]
 
@@ -584,7 +584,7 @@ def write_mk(campaign: Campaign) -> Path:
     library = plugin_lib.plugin_path(c.build)
     out = [f"# plan of {camp} (workflow.plan): the lists of products, each product's own "
            "prerequisites and arguments", f"CAMPAIGN := {camp}",
-           # the campaign's own files (workflow.space.CAMPAIGN_FILES)
+           # the campaign's own files (analysis.core.record.CAMPAIGN_FILES)
            f"CONFIG_TXT := {config}", f"ANALYSIS_TXT := {space.campaign_file(camp, 'analysis')}",
            f"SCAN_TXT := {space.campaign_file(camp, 'scan')}",
            f"SO_FAR := {space.campaign_file(camp, 'so_far')}",
@@ -688,7 +688,7 @@ def write_mk(campaign: Campaign) -> Path:
     out += [f"{name} := {' '.join(items)}" for name, items in lists.items()]
     out += [f"CAMPAIGN_RESULTS := {' '.join(all_results)}",
             f"PAPER_DIRS := {' '.join(fits)}",
-            # the paper's figures of every paper folder (workflow.space.PAPER_FIGURES)
+            # the paper's figures of every paper folder (analysis.core.record.PAPER_FIGURES)
             "FIGURES := " + " ".join(Path(f).stem for f in space.PAPER_FIGURES.values()),
             # the papers whose report has the table of disagreements with the paper
             f"PAPERS_AGAINST_PAPER := {' '.join(against)}"]

@@ -3,7 +3,7 @@
 A template declares its parameters in one banner block of ``variable NAME index VALUE``
 lines between the ``parameters`` and ``derived values`` rulers.  Rendering replaces VALUE
 by the run's value, so the rendered input reproduces the run on its own (``lmp -in``).
-The banner must declare exactly the parameters the workflow defines (workflow.params).
+The banner must declare exactly the parameters the workflow defines (analysis.core.params).
 
 A template may be a driver that runs its stages by top-level ``include PATH`` lines (a line
 of its own, not inside an ``if``).  PATH is relative to the repository root, the parent of
@@ -22,7 +22,7 @@ import re
 import sys
 from pathlib import Path
 
-from .params import PARAMS, ParameterError
+from analysis.core.params import PARAMS, ParameterError
 
 __all__ = ["banner_variables", "render", "render_file", "inline_stages", "template_files",
            "commands", "TemplateError", "TEMPLATE"]
@@ -82,7 +82,7 @@ def render(text: str, values: dict, source: str = "template") -> str:
     errors = []
     if extra:
         errors.append(f"{source} declares variable(s) {', '.join(extra)} that the workflow "
-                      f"does not define (workflow/params.py); known: {', '.join(PARAMS)}")
+                      f"does not define (analysis/core/params.py); known: {', '.join(PARAMS)}")
     if missing:
         errors.append(f"{source} lacks banner variable(s) {', '.join(missing)}")
     if errors:

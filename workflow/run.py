@@ -2,7 +2,7 @@
 
     python -m workflow.run --out RUN_DIR rho=1.4 phi=0.85 N=256 seed=1 ...
 
-Parameters not given take the defaults of workflow.params.  Nothing is computed if any
+Parameters not given take the defaults of analysis.core.params.  Nothing is computed if any
 parameter is out of range (exit status 2).  The run works in ``RUN_DIR.tmp`` and is renamed
 to ``RUN_DIR`` only once LAMMPS has finished and its outputs are complete, so a killed or
 failed run never looks finished; ``RUN_DIR/run.json`` (written last) marks completion and
@@ -21,13 +21,14 @@ import sys
 import time
 from pathlib import Path
 
-from analysis.relaxation import CUT_STOPS
+from analysis.run.relaxation import CUT_STOPS
 
-from . import decide, plugin, sizes, space
-from .lammps import RunError, lammps_executable, mpi_launcher
-from .params import PARAMS, ParameterError, validate
-from .provenance import provenance
-from .render import render_file
+from workflow import decide, plugin
+from analysis.core import sizes, record as space
+from workflow.lammps import RunError, lammps_executable, mpi_launcher
+from analysis.core.params import PARAMS, ParameterError, validate
+from analysis.core.provenance import provenance
+from workflow.render import render_file
 
 __all__ = ["run_simulation", "write_failure", "record_failure", "lammps_executable", "read_status", "RunError",
            "main"]
@@ -116,7 +117,7 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
     ``grow_from`` = (restart, step): a growth that starts from a state of the same growth (a
     branch restart written at ``step``) instead of an insertion, as a growth resumed from its
     checkpoint there (bit-identical to the growth that wrote it; workflow.scan's regrowth).
-    A relaxation cut before the paper's criterion (analysis.relaxation.CUT_STOPS) has its
+    A relaxation cut before the paper's criterion (analysis.run.relaxation.CUT_STOPS) has its
     final state quenched (workflow.decide): minimised.json, its verdict's evidence.
     """
     values = dict(values)
@@ -132,7 +133,7 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
         values["plugin"] = str(Path(values["plugin"]).resolve())
     params = validate(values)
     # a run in mean units (every continuous distribution; UNITS = mean) is inserted by the
-    # workflow (workflow/sizes.py) into the run folder, unless the run relaxes a branch (its
+    # workflow (analysis/core/sizes.py) into the run folder, unless the run relaxes a branch (its
     # growth did) or names its own file
     inserts = sizes.inserted_by_workflow(params["dist"], params["unit_length"]) and \
         params["restart_in"] == "none" and params["insert_file"] == "none"

@@ -7,7 +7,7 @@ growth branches.
 
 One growth (one size ratio, one seed) wrote a restart at every area fraction of a grid
 (``branches.dat``).  Relaxing a branch tells whether the packing of that history is jammed
-at that phi (:func:`analysis.critical.is_jammed` of its analysed result, the same rule the
+at that phi (:func:`analysis.campaign.critical.is_jammed` of its analysed result, the same rule the
 tables use).  The search over the grid finds the pair of neighbouring branches
 (phi_u unjammed, phi_j jammed), so phi_c of this packing lies in (phi_u, phi_j]; then the
 branches ``offsets`` grid steps above phi_j and the ``always`` ones are relaxed too, which
@@ -20,12 +20,12 @@ on the grid, ``ways`` and the verdicts, never on the order they were relaxed in,
 made round by round on a cluster (``--round R --task K``: round R <= :func:`max_rounds` is a
 search round, round max_rounds + 1 the points above phi_c) relaxes the same branches as one
 made here in one go.  Every relaxation is an ordinary run folder
-(``RUNS_DIR/phi-<phi>/seed-<seed>``, :mod:`workflow.space`) made by :mod:`workflow.run` and
-analysed by :mod:`analysis.run_analysis`, so a killed scan resumes: finished runs are kept,
+(``RUNS_DIR/phi-<phi>/seed-<seed>``, :mod:`analysis.core.record`) made by :mod:`workflow.run` and
+analysed by :mod:`analysis.run.run_analysis`, so a killed scan resumes: finished runs are kept,
 an interrupted relaxation resumes from its last checkpoint.
 
 SCAN.json (written last, via a temporary file) lists every run with its verdict, the bracket,
-the rounds and the result files, for :mod:`analysis.reproduction`.
+the rounds and the result files, for :mod:`analysis.campaign.reproduction`.
 """
 from __future__ import annotations
 
@@ -35,11 +35,11 @@ import math
 import sys
 from pathlib import Path
 
-from analysis.relaxation import KU_DECIDE
+from analysis.run.relaxation import KU_DECIDE
 
-from . import run as runner
-from . import space
-from .params import ParameterError
+from workflow import run as runner
+from analysis.core import record as space
+from analysis.core.params import ParameterError
 
 __all__ = ["read_branches", "branch_steps", "section_points", "section_search", "bisect_jamming",
            "max_rounds", "refine_rounds", "scan_rounds", "refine", "phi_text", "statics_points",
@@ -165,7 +165,7 @@ def nearest_branch_below(phis: list[str], phi: str) -> str | None:
 def regrow(args, values: dict, phi_from: str, phi: str) -> tuple[Path, int]:
     """The packing's state at ``phi``: its growth grown on from the branch at ``phi_from``
     (a growth resumed from that restart: the growth's own trajectory), in a regrowth folder
-    (:func:`workflow.space.regrowth_dir`).  Returns (its restart at phi, the growth steps it
+    (:func:`analysis.core.record.regrowth_dir`).  Returns (its restart at phi, the growth steps it
     took); a finished regrowth is reused."""
     out = space.regrowth_dir(args.growth, phi)
     start = branch_steps(args.growth)[phi_from]
@@ -190,7 +190,7 @@ def _relax(phi: str, args, values: dict, restart: Path | None = None,
     A finished simulation is reused; its analysis is redone if older than the simulation or
     than the analysis code (as Make does for the runs of an ordinary campaign).
     """
-    from analysis import run_analysis
+    from analysis.run import run_analysis
 
     where = space.probe_dir_below if probe else space.run_dir_below
     out = where(args.runs, phi, values["seed"])
@@ -219,7 +219,7 @@ def _relax(phi: str, args, values: dict, restart: Path | None = None,
 def _verdict(result: Path) -> str:
     """jammed, unjammed or undecided: the verdict of an analysed relaxation (a failed run
     counts as unjammed)."""
-    from analysis.critical import load_runs, run_verdict
+    from analysis.campaign.critical import load_runs, run_verdict
 
     runs = load_runs([result])
     return run_verdict(runs[0]) if runs else "unjammed"
@@ -227,9 +227,9 @@ def _verdict(result: Path) -> str:
 
 def _is_jammed(result: Path) -> bool:
     """The verdict of an analysed relaxation as the search uses it: jammed or not (an
-    undecided run is not jammed, and is listed): :func:`analysis.critical.is_jammed`, the
+    undecided run is not jammed, and is listed): :func:`analysis.campaign.critical.is_jammed`, the
     rule of the tables."""
-    from analysis.critical import is_jammed, load_runs
+    from analysis.campaign.critical import is_jammed, load_runs
 
     runs = load_runs([result])
     return bool(runs) and is_jammed(runs[0])
@@ -339,7 +339,7 @@ def run_scan(args, values: dict) -> dict:
     decompression = None
     if None not in bracket and bracket[1] in probes and args.phi_tol > 0:
         # an independent estimate: the loosest jammed configuration's own jamming point
-        from .decide import decompress_run
+        from workflow.decide import decompress_run
         try:
             decompression = decompress_run(Path(probes[bracket[1]]["result"]).parent,
                                            lo=float(bracket[1]) - 0.01, tol=args.phi_tol)
@@ -394,7 +394,7 @@ def run_scan(args, values: dict) -> dict:
 def _configuration_jamming_point(run_dir: Path, lo: float, tol: float) -> float | None:
     """The jamming point of the configuration a statics point ended in, by decompression
     (RUN_DIR/decompressed.json, reused when there); None where it cannot be found."""
-    from .decide import decompress_run
+    from workflow.decide import decompress_run
 
     record = run_dir / "decompressed.json"
     try:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from . import space
+from analysis.core import record as space
 
 __all__ = ["run_state", "main"]
 

@@ -18,9 +18,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE.parents[1]), str(HERE.parent)]
 
-from analysis.dumps import frame_data, open_dump  # noqa: E402
+from analysis.core.dumps import frame_data, open_dump  # noqa: E402
 from builders import TINY_RUN, brute_force_backbone  # noqa: E402
-from workflow.provenance import provenance  # noqa: E402
+from analysis.core.provenance import provenance  # noqa: E402
 from workflow.run import run_simulation  # noqa: E402
 
 RUN = {**TINY_RUN, "grow_dump": 0, "phi": 0.855, "N": 128, "seed": 7, "tmax": 0.2}

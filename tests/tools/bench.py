@@ -58,10 +58,10 @@ from pathlib import Path
 
 import numpy as np
 
-from workflow import space
-from workflow.files import write_atomic
+from analysis.core import record as space
+from analysis.core.files import write_atomic
 from workflow.plugin import ensure_built
-from workflow.provenance import provenance
+from analysis.core.provenance import provenance
 from workflow.run import lammps_executable, run_simulation
 
 __all__ = ["loop_times", "md_rate", "main"]
@@ -160,7 +160,7 @@ def _run(out: Path, values: dict, ranks: int = 1, template=None) -> dict:
 
 
 def _analyse(folder) -> dict:
-    from analysis.run_analysis import analyse_run
+    from analysis.run.run_analysis import analyse_run
 
     path = Path(folder) / "result.json"
     if path.exists():
@@ -363,8 +363,8 @@ def tile(restart: Path, k: int, out: Path) -> Path:
 
 
 def _analysis_timings(frame, kn, etan, repeats=3) -> dict:
-    from analysis.contacts import contact_statistics, find_contacts, remove_rattlers
-    from analysis.rdf import first_peak, scaled_rdf
+    from analysis.run.contacts import contact_statistics, find_contacts, remove_rattlers
+    from analysis.run.rdf import first_peak, scaled_rdf
 
     def project():
         stats = contact_statistics(frame, kn, etan)
@@ -435,7 +435,7 @@ def scaling(out: Path, base_n: int = 2048, phi: float = 0.85, gr: float = 5e-2,
                               "folder": run["folder"]})
     # analysis throughput: the largest tiled frame, and a whole relaxation series
     largest = [p for p in rec["points"] if p["ranks"] == 1 and p["pair"] == "disk"][-1]
-    from analysis.dumps import frame_data, open_dump
+    from analysis.core.dumps import frame_data, open_dump
 
     dump = Path(largest["folder"]) / "dump.final.lammpstrj"
     universe = open_dump(dump)
@@ -486,7 +486,7 @@ def mpi_markdown(mc: dict) -> list[str]:
 
 def relaxation_series_timing(folder: Path) -> dict:
     """run_analysis of a relaxation run against the wall time LAMMPS took for it."""
-    from analysis.run_analysis import analyse_run
+    from analysis.run.run_analysis import analyse_run
 
     record = space.read_run(folder)
     start = time.perf_counter()
@@ -521,7 +521,7 @@ def pair_only(out: Path, restart: Path, n: int, phi: float, steps: int, repeats:
     list (no fix adapt, checkpoints or output), on one jammed packing: the forces of both at
     its first step, and the MD rate and Pair-section rate of ``repeats`` runs of each,
     interleaved (disk, granular, disk, ...) so that both see the same machine."""
-    from workflow.params import time_step, validate
+    from analysis.core.params import time_step, validate
 
     dt = time_step(validate({**BASE, **PROJECT, "N": n, "phi": phi}))
     out.mkdir(parents=True, exist_ok=True)

@@ -3,10 +3,10 @@
     python -m tests.tools.certified_compare --out COMPARE.md --rho 1.4 \
         "LABEL=FITS.json" ["LABEL=FITS.json" ...] [--scans SCAN.json ...]
 
-Each FITS.json is :mod:`analysis.reproduction`'s record of one campaign.  The table gives per
+Each FITS.json is :mod:`analysis.campaign.reproduction`'s record of one campaign.  The table gives per
 campaign: the packings' brackets and their widths, phi_c, B_delta and mu with their errors
 (the fit's and, where recorded, phi_c's share), the points fitted and left out, undecided
-runs, the local exponent of <delta>(delta phi) per decade (analysis.conventions), and, where
+runs, the local exponent of <delta>(delta phi) per decade (analysis.campaign.conventions), and, where
 the statics points' configurations were decompressed, mu against each configuration's own
 jamming point with the offsets of those points from their packing's phi_c.  ``--scans``:
 the certified campaign's scan records, for the verdicts that are not monotonic and the
@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.conventions import exponent_windows, window_name, WINDOWS
-from workflow.files import write_atomic
+from analysis.campaign.conventions import exponent_windows, window_name, WINDOWS
+from analysis.core.files import write_atomic
 
 
 def _pm(fit, name, digits=3):
@@ -69,7 +69,7 @@ def markdown(table: list[dict], rho: str, scans: list[dict]) -> str:
         lines.append(f"| {r['label']} | {r['seeds']} | {r['N']} | {w} | {r['phi_c']} | {r['B']} | "
                      f"{r['mu']} | {e} | {r['n_points']} ({r['left_out']}) | {r['undecided']} |")
     lines += ["", "The local exponent of <delta>(delta phi) per decade of delta phi "
-              "(analysis.conventions.exponent_windows, the jammed points fitted):", "",
+              "(analysis.campaign.conventions.exponent_windows, the jammed points fitted):", "",
               "| campaign | " + " | ".join(r for r in table[0]["windows"]) + " |",
               "|---|" + "---|" * len(table[0]["windows"])]
     for r in table:
