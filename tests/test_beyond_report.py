@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from analysis.reports.dispersity import R_MATCH, _verdict, same_R_test
+from analysis.sections.dispersity import R_MATCH, _verdict, same_R_test
 
 
 def _row(dist, rho, R, phi_c, err=0.001, point=None):
@@ -52,7 +52,7 @@ def test_crystallised_is_counted_per_packing():
 def test_errors_are_pooled_over_the_size_ratios_of_a_distribution():
     """Three seeds per point; one point's seeds agree by chance: its pooled error is that of
     the scatter of all points, not its own near-zero one."""
-    from analysis.reports.dispersity import _pool_errors
+    from analysis.sections.dispersity import _pool_errors
 
     rows = [_row("uniform", 1.2, 0.09, 0.842, err=0.002) | {"packings": [0.840, 0.842, 0.844]},
             _row("uniform", 1.4, 0.17, 0.845, err=0.0001) | {"packings": [0.845, 0.845, 0.8451]},

@@ -160,3 +160,13 @@ def test_the_analysis_of_a_dump_stands_without_the_workflow(tmp_path):
     head = columns[8].split()[2:]
     contacts = sum(int(line.split()[head.index("c_contacts")]) for line in columns[9:9 + 128]) // 2
     assert record["static"]["n_contacts_all"] == contacts
+
+
+@pytest.mark.parametrize("folder", ["analysis.reports", "analysis.sections"])
+def test_no_report_imports_another(folder):
+    """Reports (and the sections of the sweep page) share readers through the campaign layer
+    (analysis/campaign/readers.py), never by importing one another."""
+    graph = project_imports()
+    found = [f"{a} imports {b}" for a, bs in sorted(graph.items()) if a.startswith(folder + ".")
+             for b in sorted(bs) if b.startswith(folder + ".")]
+    assert not found, found

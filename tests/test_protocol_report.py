@@ -5,7 +5,7 @@ import math
 
 import pytest
 
-from analysis.reports import protocol as pr
+from analysis.sections import protocol as pr
 
 
 def _entry(phi_c, err, R=0.1667, n=30, undecided=0):

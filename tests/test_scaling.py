@@ -90,7 +90,7 @@ def _fits(tmp_path, name, phi_c, synthetic_runs):
 def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_runs):
     """A star sweep over N and g_r around (256, 0.01): phi_c(N) and phi_c(g_r) follow known
     laws; the report extrapolates to N = 32768, g_r = 1e-4 as the sum of both corrections."""
-    from analysis.reports import scaling_report
+    from analysis.sections import scaling as scaling_report
 
     points = []
     for n in N_VALUES:
@@ -123,7 +123,7 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
 
 def test_extreme_value_growth_of_a_m_is_detected(tmp_path, synthetic_runs):
     """A_m rising like ln N is reported as growth; a constant A_m as no significant change."""
-    from analysis.reports.scaling_report import extreme_value_lines
+    from analysis.sections.scaling import extreme_value_lines
     from analysis.campaign.reproduction import compute_fits
     from builders import write_result_records
 
@@ -141,7 +141,7 @@ def test_extreme_value_growth_of_a_m_is_detected(tmp_path, synthetic_runs):
 def test_verdict_separates_toward_neither_and_cannot_tell():
     """The summary's verdict: a significant change toward the paper names its setting; flat
     changes whose largest possible size is below the gap mean neither; otherwise cannot tell."""
-    from analysis.reports.scaling_report import _change, _verdict
+    from analysis.sections.scaling import _change, _verdict
 
     base, paper = (1.00, 0.01), 1.20
     toward = _change(base, (1.10, 0.01), paper)
@@ -163,7 +163,7 @@ def test_verdict_follows_the_extrapolation_where_there_is_one():
     (in its own errors) they do not explain the gap, even if the span alone could not tell;
     within 2 errors and moved significantly they do; within 2 errors only by a large error,
     cannot tell."""
-    from analysis.reports.scaling_report import _change, _verdict
+    from analysis.sections.scaling import _change, _verdict
 
     base, paper = (1.00, 0.01), 1.20
     wide_flat = _change(base, (1.05, 0.2), paper)  # the span alone: cannot tell
@@ -237,7 +237,7 @@ def test_scan_points_are_weighted_by_the_pooled_scatter(tmp_path, synthetic_runs
     """With per-packing phi_c (scans), a point whose three seeds agree by chance gets the
     pooled error, not its own tiny one; and the fit at omega = 0.71 extrapolates when the free
     fit cannot determine omega."""
-    from analysis.reports.scaling_report import _fit_or_reason, _resolved, _slice_points, finite_size_section
+    from analysis.sections.scaling import _fit_or_reason, _resolved, _slice_points, finite_size_section
 
     items = []
     seeds = {256: [0.842, 0.844, 0.846], 512: [0.8431, 0.8431, 0.8432],
@@ -271,7 +271,7 @@ def test_rate_slice_without_a_resolved_exponent_extrapolates_to_first_order(tmp_
     the first-order form phi_1 - s ln g_r is used, and it extrapolates to g_r = 1e-4 within
     its error."""
     from analysis.campaign.scaling import fit_rate_log, rate_log_form
-    from analysis.reports.scaling_report import finite_size_section
+    from analysis.sections.scaling import finite_size_section
 
     exact = fit_rate_log(G_VALUES, 0.840 - 0.001 * np.log(G_VALUES), G_ERRORS)
     assert exact.values == pytest.approx({"phi_1": 0.840, "s": 0.001}, rel=1e-6)
@@ -294,7 +294,7 @@ def test_rate_slice_without_a_resolved_exponent_extrapolates_to_first_order(tmp_
 def test_the_scaling_verdicts_take_two_errors_on_both_sides(errors):
     """A change, a gap at the base point and an extrapolation's distance to the paper: 2.5
     errors apart is significant, 1.9 is not (errors 0.006 and 0.008 combine to 0.01)."""
-    from analysis.reports.scaling_report import _change, _extrapolation_clause, _verdict
+    from analysis.sections.scaling import _change, _extrapolation_clause, _verdict
 
     beyond = abs(errors) > 2
     kind, _, reach = _change((1.0, 0.006), (1.0 + errors * 0.01, 0.008), 0.5)

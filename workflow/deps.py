@@ -71,7 +71,8 @@ def import_statements(name: str, path: Path):
 #: The layers of the house, bottom first, as folders: a module may import its own layer and
 #: those below, never one above (tests/test_layers.py).  Physics and file formats
 #: (analysis/core); the analysis of one run or any dump (analysis/run); the fits over a
-#: campaign (analysis/campaign); the reports (analysis/reports); the pipeline (workflow:
+#: campaign (analysis/campaign); the sections of the sweep report (analysis/sections); the
+#: reports (analysis/reports); the pipeline (workflow:
 #: planning, templates, runs, scans, cluster jobs).  The developer tools (benchmarks, mutants, LAMMPS helpers of the tests) are
 #: outside the product, in :data:`TOOLS`: they may use everything, and nothing of the product
 #: imports them.
@@ -79,6 +80,7 @@ LAYERS = (
     ("physics and formats", ("analysis", "analysis.core")),
     ("analysis of a run", ("analysis.run", "analysis.__main__")),
     ("campaign fits", ("analysis.campaign",)),
+    ("report sections", ("analysis.sections",)),
     ("reports", ("analysis.reports",)),
     ("pipeline", ("workflow",)),
 )

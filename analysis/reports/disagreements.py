@@ -7,7 +7,7 @@ measured, and the status that evidence earns (:data:`DEFINITIONS`, :func:`status
 
 Reads a reproduction's tables (table1.csv, table2.csv), its FITS.json (the N of its runs, its
 amplitudes at the paper's exponents, its local exponents per decade of delta phi), the
-protocol study's findings.json (analysis.reports.protocol) and the scaling campaign's report
+protocol study's findings.json (analysis.sections.protocol) and the scaling campaign's report
 and sweep.csv (finite size).  Each status has a rule, strongest first: *not determined*,
 *reproduced*, *reproduced with a fitted parameter*, *explained*, *depends on an unstated
 choice*, *not explained*.  An amplitude is compared at a stated exponent (the paper's where
@@ -79,7 +79,7 @@ DEFINITIONS = {
 PAPER_DPHI_MIN = 1e-4
 #: The paper's system size.
 PAPER_N = 32768
-#: The literal protocol's label in the protocol study (analysis.reports.protocol).
+#: The literal protocol's label in the protocol study (analysis.sections.protocol).
 LITERAL_LABEL = "at rest, paper's damping"
 
 
@@ -143,7 +143,7 @@ def _phi_c_cause(f):
             + f" ({'within' if reaches else 'beyond'} 2 errors of the paper's "
             f"{f['paper_phi_c']:.6f}); protocols whose phi_c rises significantly as g_r "
             f"slows: {len({p['label'] for p in rate})}.")
-    matched = f["mixtures"]  # only rows of the paper's R (analysis.reports.protocol.R_MATCH)
+    matched = f["mixtures"]  # only rows of the paper's R (analysis.sections.protocol.R_MATCH)
     agree = [m for m in matched if _agrees(m["columns"]["phi_c"], f["significant"])]
     if matched:
         at = f", N = {', '.join(map(str, f['mixtures_N']))}" if f.get("mixtures_N") else ""
@@ -183,7 +183,7 @@ def _phi_c_cause(f):
 
 def _rates_against_R(f) -> str:
     """The protocol study's rate dependence at the smallest and the largest R a protocol ran
-    at two rates (analysis.reports.protocol.rate_rows), as a sentence of the phi_c row."""
+    at two rates (analysis.sections.protocol.rate_rows), as a sentence of the phi_c row."""
     groups = {}
     for r in f.get("rates", []):
         groups.setdefault(r["label"], []).append(r)
@@ -208,7 +208,7 @@ def _rates_against_R(f) -> str:
 
 def _protocol_groups(f) -> dict:
     """The protocol study's rows per (protocol, g_r) at Table 1's size ratios
-    (analysis.reports.protocol.size_ratio_rows), those with crystallised packings left out."""
+    (analysis.sections.protocol.size_ratio_rows), those with crystallised packings left out."""
     groups = {}
     for r in f.get("size_ratios", []):
         if r.get("amorphous", True):  # crystallised packings test no amorphous jamming
@@ -227,14 +227,14 @@ def _protocols_hold(f) -> list:
 def _mixtures_hold(f) -> bool:
     """The second hypothesis holds: at least MIN_SIZE_RATIOS mixtures at the paper's R, and
     each reproduces the paper's phi_c within two errors."""
-    matched = f["mixtures"]  # only rows of the paper's R (analysis.reports.protocol.R_MATCH)
+    matched = f["mixtures"]  # only rows of the paper's R (analysis.sections.protocol.R_MATCH)
     return len(matched) >= MIN_SIZE_RATIOS and all(
         abs(m["columns"]["phi_c"][0] - m["columns"]["phi_c"][2])
         <= f["significant"] * m["columns"]["phi_c"][1] for m in matched)
 
 
 def _mixture_cause(f, head):
-    matched = f["mixtures"]  # only rows of the paper's R (analysis.reports.protocol.R_MATCH)
+    matched = f["mixtures"]  # only rows of the paper's R (analysis.sections.protocol.R_MATCH)
     if not matched:
         return "", False
     agree = [m for m in matched if _agrees(m["columns"][head], f["significant"])]
@@ -336,7 +336,7 @@ def _at_paper_exponents(f, quantity) -> dict:
 
 def merge_findings(studies: list[dict]) -> dict | None:
     """One findings record from the protocol study's campaigns (each a findings.json of
-    analysis.reports.protocol, with the sizes N it ran): the study is the campaign with the
+    analysis.sections.protocol, with the sizes N it ran): the study is the campaign with the
     most protocol rows at Table 1's size ratios; the mixtures (the second hypothesis) are
     those of the largest N that ran enough of them to decide (MIN_SIZE_RATIOS rows; else of
     the campaign with the most rows), finite-size scatter being smaller there, with the

@@ -28,7 +28,7 @@ from analysis.core.files import temporary, write_atomic  # noqa: E402
 from analysis.core.params import PARAMS  # noqa: E402
 from analysis.core.provenance import provenance  # noqa: E402
 
-from analysis.reports import dispersity as beyond_report, protocol as protocol_report, scaling_report  # noqa: E402
+from analysis.sections import dispersity as beyond_report, protocol as protocol_report, scaling as scaling_report  # noqa: E402
 from analysis.campaign.compare import fmt_pm  # noqa: E402
 from analysis.campaign.readers import our_values  # noqa: E402
 
@@ -193,7 +193,7 @@ def cost_lines(fits_paths, raw) -> list[str]:
 
 def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tuple[list, list, str]:
     """(point summaries, per-rho rows, markdown) of a sweep; with ``out``, the sections toward
-    the paper's N, g_r and e_n (analysis.reports.scaling_report) and their figures too."""
+    the paper's N, g_r and e_n (analysis.sections.scaling) and their figures too."""
     points, per_rho, raw = [], [], []
     for path in fits_paths:
         point, fits = point_of(path, names), json.loads(Path(path).read_text())

@@ -8,7 +8,7 @@
 # phi_c per packing by the scan bisection (as the quick preset), 3 seeds per point.  The scan
 # windows are wider than the quick preset's: the continuous distributions may jam elsewhere.
 # The sweep report (make report PRESET=beyond) gains the section "does R alone decide
-# phi_c?" (analysis/reports/dispersity.py): Fig. 1 extended, the same-R test, psi_6 of the
+# phi_c?" (analysis/sections/dispersity.py): Fig. 1 extended, the same-R test, psi_6 of the
 # monodisperse packings.  3D spheres are the preset beyond3d (their own scan window).
 # Cost, measured (results/beyond/, section Cost): 45 scans, 505 LAMMPS runs, 1.5e11
 # atom-steps, 215 core-minutes (bidisperse 79, uniform 64, lognormal 68, mono 5), with the

@@ -676,7 +676,7 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
         ",".join(f'"{r.get(k, "")}"' if k == "label" else str(r.get(k, "")) for k in keys)
         + "\n" for r in rows))
     md = ["## Why phi_c is low: the growth protocol", "",
-          f"phi_c at rho = {PROTOCOL_RHO} for each growth protocol (analysis.reports.protocol; "
+          f"phi_c at rho = {PROTOCOL_RHO} for each growth protocol (analysis.sections.protocol; "
           "T_START, GROW_DAMPING, T_EQUIL, PHI0 are template parameters, analysis.core.params).  "
           "shift: against the literal protocol (at rest, the paper's damping) at the same "
           "g_r; errors: the seeds' scatter of their bracket midpoints, combined in "
