@@ -119,3 +119,23 @@ def test_the_protocol_readme_counts_the_runs_relaxed_longer_as_their_tables_do()
         said = re.search(rf"[Aa]t N = {n} (\w+) of the (\w+) jammed", text)
         assert said, n
         assert (WORDS[said.group(1)], WORDS[said.group(2)]) == (jammed, runs), n
+
+
+def test_the_fitted_protocol_numbers_are_its_records():
+    """The hot elastic start's gaps to Table 1 that docs/findings.md quotes, per size ratio,
+    rate and N, are those of the protocol study's records (the points the phi_c row of the
+    disagreements judges, analysis.reports.disagreements.protocol_points)."""
+    studies = [json.loads(p.read_text()) for p in sorted(PROTOCOL.rglob("findings.json"))]
+    points = [p for p in dis.protocol_points(studies) if p["label"] == "hot T = 0.05, elastic growth"]
+    text = " ".join(FINDINGS.read_text().split())
+    at = {(p["rho"], p["gr"], p["N"]): p for p in points}
+    quoted = re.search(r"\(1\.4, 2\.0, 2\.4: ([^;]+);", text).group(1).split(", ")
+    assert quoted == [f"{at[(rho, 0.01, 256)]['gap']:+.4f} ± {at[(rho, 0.01, 256)]['phi_c_err']:.4f}"
+                      for rho in (1.4, 2.0, 2.4)]
+    slow = at[(1.4, 0.001, 256)]
+    assert f"at g_r = 1e-3 it overshoots by {slow['gap']:+.4f} ± {slow['phi_c_err']:.4f}" in text
+    large = at[(1.4, 0.01, 1024)]
+    assert (f"{large['gap']:+.4f} ± {large['phi_c_err']:.4f} with {large['n_undecided']} runs "
+            f"undecided and counted as not jammed, {large['gap_undecided_jammed']:+.4f} ± "
+            f"{large['err_undecided_jammed']:.4f} with them counted jammed") in text
+    assert f"overshoots at g_r = 1e-3 ({slow['gap']:+.4f})" in " ".join(README.read_text().split())

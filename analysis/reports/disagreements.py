@@ -457,7 +457,10 @@ def protocol_points(studies: list[dict]) -> list[dict]:
             points.append({"label": p["label"], "gr": p["gr"], "rho": f["rho"],
                            "phi_c": p["phi_c"], "phi_c_err": p["phi_c_err"],
                            "paper": f["paper_phi_c"], "gap": p["phi_c"] - f["paper_phi_c"],
-                           "N": n})
+                           "N": n, "n_undecided": p.get("n_undecided", 0),
+                           "gap_undecided_jammed": p.get("phi_c_undecided_jammed", math.nan)
+                           - f["paper_phi_c"],
+                           "err_undecided_jammed": p.get("phi_c_undecided_jammed_err", math.nan)})
     return points
 
 
@@ -483,8 +486,11 @@ def _fitted_protocol(f) -> tuple[dict | None, str]:
     rhos = {r["rho"] for r in rows_}
     one = len(rhos) >= MIN_SIZE_RATIOS and all(within(*c) for c in cells)
     n_protocols = len({p["label"] for p in f.get("protocols", [])})
-    text_points = ", ".join(f"rho {r['rho']:g} g_r {r['gr']:g} N {r['N']} {r['gap']:+.4f} ± "
-                            f"{r['phi_c_err']:.4f}" for r in rows_)
+    text_points = ", ".join(
+        f"rho {r['rho']:g} g_r {r['gr']:g} N {r['N']} {r['gap']:+.4f} ± {r['phi_c_err']:.4f}"
+        + (f" with {r['n_undecided']} runs undecided, counted as not jammed (counted jammed: "
+           f"{r['gap_undecided_jammed']:+.4f} ± {r['err_undecided_jammed']:.4f})"
+           if r.get("n_undecided") else "") for r in rows_)
     sizes = sorted({r["N"] for r in rows_})
     text = (f"Fitted parameter: {label} (chosen among the study's {n_protocols} protocols at "
             f"{_n_text(f.get('N'))}; its points at {_n_text(sizes)}): within 2 errors at "
