@@ -117,12 +117,12 @@ class Variable:
         return None
 
 
-def _P(name, make, kind, default, lo, hi, doc, **more) -> Variable:
+def parameter(name, make, kind, default, lo, hi, doc, **more) -> Variable:
     """A template parameter: the LAMMPS variable ``name``, set by the Make variable ``make``."""
     return Variable(make, kind, default, doc, lo, hi, name=name, **more)
 
 
-def _S(make, kind, default, doc, **more) -> Variable:
+def setting(make, kind, default, doc, **more) -> Variable:
     """A campaign setting (default: its text)."""
     return Variable(make, kind, default, doc, **more)
 
@@ -133,175 +133,175 @@ ALL_RHOS = ("1.2", "1.4", "1.6", "1.8", "2.0", "2.2", "2.4")
 MODES = ("no", "yes", "scan")
 _VARIABLES = [
     # ---- the template's parameters, in banner order; defaults equal the template's own
-    _P("rho", "RHO", float, 1.4, 1.0, 10.0, "size ratio sigma_L/sigma_S"),
-    _P("phi", "PHI", float, 0.85, 0.0, 1.0, "target area fraction after growth",
+    parameter("rho", "RHO", float, 1.4, 1.0, 10.0, "size ratio sigma_L/sigma_S"),
+    parameter("phi", "PHI", float, 0.85, 0.0, 1.0, "target area fraction after growth",
        lo_open=True, hi_open=True),
-    _P("N", "N", int, 256, 16, 10_000_000, "number of disks (even; half large, half small)"),
-    _P("dim", "DIM", int, 2, 2, 3, "dimensions: 2 (disks, the paper's) or 3 (spheres)"),
-    _P("dist", "DIST", DISTRIBUTIONS, "bidisperse", 0, 0,
+    parameter("N", "N", int, 256, 16, 10_000_000, "number of disks (even; half large, half small)"),
+    parameter("dim", "DIM", int, 2, 2, 3, "dimensions: 2 (disks, the paper's) or 3 (spheres)"),
+    parameter("dist", "DIST", DISTRIBUTIONS, "bidisperse", 0, 0,
        "size distribution: bidisperse (RHO, XL), mono, or uniform, lognormal (POLY_R; mean "
        "diameter 1)"),
-    _P("unit_length", "UNITS", UNITS, "auto", 0, 0,
+    parameter("unit_length", "UNITS", UNITS, "auto", 0, 0,
        "unit length after growth: large (sigma_L = 1, the paper's; bidisperse, mono), mean "
        "(the mean diameter = 1, any distribution), auto (large for bidisperse and mono, mean "
        "for uniform and lognormal)"),
-    _P("x_large", "XL", float, 0.5, 0.0, 1.0,
+    parameter("x_large", "XL", float, 0.5, 0.0, 1.0,
        "bidisperse: number fraction of large particles (the paper: 0.5)", lo_open=True,
        hi_open=True),
-    _P("R_poly", "POLY_R", float, 0.0, 0.0, 0.5,
+    parameter("R_poly", "POLY_R", float, 0.0, 0.0, 0.5,
        "uniform, lognormal: relative standard deviation R of the diameters (Eq. 4); 0: that "
        "of the 50:50 mixture of size ratio RHO, (RHO-1)/(RHO+1)"),
-    _P("insert_file", "INSERT_FILE", str, "none", 0, 0,
+    parameter("insert_file", "INSERT_FILE", str, "none", 0, 0,
        "uniform, lognormal: the insertion's data file (written by the workflow)"),
-    _P("phi0", "PHI0", float, 0.30, 0.0, 0.45, "area fraction at random insertion "
+    parameter("phi0", "PHI0", float, 0.30, 0.0, 0.45, "area fraction at random insertion "
        "(3D: volume fraction, at most 0.30)", lo_open=True),
-    _P("seed", "SEED", int, 1, 1, 900_000_000, "seed of the random insertion"),
-    _P("gr", "GR", float, 1.0e-3, 0.0, 0.1, "growth rate g_r [1/t_u]", lo_open=True),
-    _P("kn", "KN", float, 4.0e5, 0.0, 1.0e12, "normal spring constant k_n [m_u/t_u^2]",
+    parameter("seed", "SEED", int, 1, 1, 900_000_000, "seed of the random insertion"),
+    parameter("gr", "GR", float, 1.0e-3, 0.0, 0.1, "growth rate g_r [1/t_u]", lo_open=True),
+    parameter("kn", "KN", float, 4.0e5, 0.0, 1.0e12, "normal spring constant k_n [m_u/t_u^2]",
        lo_open=True),
-    _P("etan", "ETAN", float, 1.0, 0.0, 1.0e6, "normal viscosity eta_n [m_u/t_u]",
+    parameter("etan", "ETAN", float, 1.0, 0.0, 1.0e6, "normal viscosity eta_n [m_u/t_u]",
        lo_open=True),
-    _P("T_start", "T_START", float, 0.0, 0.0, 1.0e6,
+    parameter("T_start", "T_START", float, 0.0, 0.0, 1.0e6,
        "growth protocol: temperature of the inserted disks [m_u l_u^2/t_u^2] (k_B = 1; "
        "Maxwell velocities, zero total momentum; 0: at rest, the paper's)"),
-    _P("grow_damping", "GROW_DAMPING", float, 1.0, 0.0, 1.0e3,
+    parameter("grow_damping", "GROW_DAMPING", float, 1.0, 0.0, 1.0e3,
        "growth protocol: eta_n during equilibration and growth in units of ETAN (1: the "
        "paper's; 0: elastic growth)"),
-    _P("t_equil", "T_EQUIL", float, 0.0, 0.0, 1.0e6,
+    parameter("t_equil", "T_EQUIL", float, 0.0, 0.0, 1.0e6,
        "growth protocol: equilibration of the inserted gas at PHI0 before growth [t_u] (0: "
        "none, the paper's; needs T_START > 0)"),
-    _P("pair", "PAIR", ("disk", "granular"), "disk", 0, 0,
+    parameter("pair", "PAIR", ("disk", "granular"), "disk", 0, 0,
        "contact law implementation: disk (the project's pair_style disk/hooke) or granular "
        "(LAMMPS' pair_style granular, the reference), the same law Eq. 2"),
-    _P("dtfactor", "DTFACTOR", float, 50.0, 5.0, 1.0e4,
+    parameter("dtfactor", "DTFACTOR", float, 50.0, 5.0, 1.0e4,
        "time step dt = t_c(small-small)/dtfactor"),
-    _P("skin", "SKIN", float, 0.1, 0.0, 1.0, "neighbor-list skin [sigma_L]", lo_open=True),
-    _P("neigh_check", "NEIGH_CHECK", ("yes", "no"), "yes", 0, 0,
+    parameter("skin", "SKIN", float, 0.1, 0.0, 1.0, "neighbor-list skin [sigma_L]", lo_open=True),
+    parameter("neigh_check", "NEIGH_CHECK", ("yes", "no"), "yes", 0, 0,
        "neighbor lists rebuilt when a disk moved skin/2 (yes) or every step (no)"),
-    _P("ku_stop", "KU_STOP", float, 1.0e-6, 0.0, 1.0, "relaxation ends when K/U < ku_stop",
+    parameter("ku_stop", "KU_STOP", float, 1.0e-6, 0.0, 1.0, "relaxation ends when K/U < ku_stop",
        lo_open=True, hi_open=True),
-    _P("ku_fluid", "KU_FLUID", float, 10.0, 0.0, 1.0e12,
+    parameter("ku_fluid", "KU_FLUID", float, 10.0, 0.0, 1.0e12,
        "relaxation ends as a fluid when K/U > ku_fluid at t >= t_fluid (0: never)"),
-    _P("t_fluid", "T_FLUID", float, 1.0, 0.0, 1.0e9,
+    parameter("t_fluid", "T_FLUID", float, 1.0, 0.0, 1.0e9,
        "earliest time of the fluid test and of the U plateau test (U_PLATEAU) [t_u]"),
-    _P("u_plateau", "U_PLATEAU", float, 0.0, 0.0, 1.0,
+    parameter("u_plateau", "U_PLATEAU", float, 0.0, 0.0, 1.0,
        "relaxation ends on its U plateau (stop reason plateau) at the first checkpoint at t >= "
        "T_FLUID whose U lies within this fraction of U one decade and one decade plus one "
        "checkpoint earlier (0: never; the paper's criterion is K/U < KU_STOP)", hi_open=True),
-    _P("ku_decide", "KU_DECIDE", float, 0.0, 0.0, 1.0,
+    parameter("ku_decide", "KU_DECIDE", float, 0.0, 0.0, 1.0,
        "a scan's probe ends (stop reason decide) at the first checkpoint at t >= T_FLUID with "
        "K/U below this, and its final state is quenched for its verdict (0: never; set by the "
        "scan)", hi_open=True),
-    _P("tmax", "TMAX", float, 1.0e3, 0.0, 1.0e9, "maximum relaxation time [t_u]",
+    parameter("tmax", "TMAX", float, 1.0e3, 0.0, 1.0e9, "maximum relaxation time [t_u]",
        lo_open=True),
-    _P("t_first", "T_FIRST", float, 1.0e-2, 0.0, 1.0e6,
+    parameter("t_first", "T_FIRST", float, 1.0e-2, 0.0, 1.0e6,
        "first relaxation checkpoint after t = 0 [t_u]", lo_open=True),
-    _P("ppd", "PPD", int, 8, 1, 100, "relaxation checkpoints per decade of time"),
-    _P("maxtry", "MAXTRY", int, 1000, 1, 1_000_000, "insertion attempts per disk"),
-    _P("adapt_every", "ADAPT_EVERY", int, 1, 1, 1000,
+    parameter("ppd", "PPD", int, 8, 1, 100, "relaxation checkpoints per decade of time"),
+    parameter("maxtry", "MAXTRY", int, 1000, 1, 1_000_000, "insertion attempts per disk"),
+    parameter("adapt_every", "ADAPT_EVERY", int, 1, 1, 1000,
        "diameters updated every this many steps during growth"),
-    _P("grow_dump", "GROW_DUMP", int, 0, 0, 1_000_000_000,
+    parameter("grow_dump", "GROW_DUMP", int, 0, 0, 1_000_000_000,
        "dump growth frames every this many steps (0: none)"),
-    _P("branch_phis", "BRANCH_PHIS", "floats", 0, 0.0, 1.0,
+    parameter("branch_phis", "BRANCH_PHIS", "floats", 0, 0.0, 1.0,
        "growth only: area fractions at which restarts are written (ascending, the growth "
        "ends at the last, at most phi; 0: none)"),
-    _P("restart_in", "RESTART_IN", str, "none", 0, 0,
+    parameter("restart_in", "RESTART_IN", str, "none", 0, 0,
        "relax this restart (a branch) instead of inserting and growing"),
-    _P("resume_k", "RESUME_K", int, 0, 0, 1_000_000,
+    parameter("resume_k", "RESUME_K", int, 0, 0, 1_000_000,
        "resume an interrupted relaxation after this checkpoint (set by the runner)"),
-    _P("grow_ckpt", "GROW_CKPT", int, 0, 0, 1_000_000_000_000,
+    parameter("grow_ckpt", "GROW_CKPT", int, 0, 0, 1_000_000_000_000,
        "growth checkpoint (restart to resume from) at least every this many steps (0: none)"),
-    _P("resume_grow", "RESUME_GROW", int, 0, 0, 1_000_000_000_000,
+    parameter("resume_grow", "RESUME_GROW", int, 0, 0, 1_000_000_000_000,
        "resume an interrupted growth from its checkpoint at this step (set by the runner)"),
-    _P("timing", "TIMING", ("no", "yes"), "no", 0, 0,
+    parameter("timing", "TIMING", ("no", "yes"), "no", 0, 0,
        "LAMMPS' timing breakdown after every MD run (profiling)"),
-    _P("plugin", "PLUGIN", str, "none", 0, 0,
+    parameter("plugin", "PLUGIN", str, "none", 0, 0,
        "the pair_style disk/hooke library, needed by PAIR=disk (set by the workflow)"),
     # ---- the campaign's settings
-    _S("PRESET", "word", "quick", "preset file inputs/presets/<name>.mk"),
-    _S("BUILD", "path", "build", "output folder", goals="any"),
-    _S("JOBS", int, "2", "runs at once (make -j)", lo=1, goals="any"),
-    _S("VENV", "path", ".venv", "the project's virtual environment", goals="any"),
-    _S("BRANCH", MODES, "no", "no (one growth per run, as in the paper), yes (branches of one "
+    setting("PRESET", "word", "quick", "preset file inputs/presets/<name>.mk"),
+    setting("BUILD", "path", "build", "output folder", goals="any"),
+    setting("JOBS", int, "2", "runs at once (make -j)", lo=1, goals="any"),
+    setting("VENV", "path", ".venv", "the project's virtual environment", goals="any"),
+    setting("BRANCH", MODES, "no", "no (one growth per run, as in the paper), yes (branches of one "
        "growth) or scan (phi_c per packing by bisection over branches)"),
-    _S("RHOS", "floats", " ".join(ALL_RHOS), "size ratios of the campaign", lo=1.0, hi=10.0),
+    setting("RHOS", "floats", " ".join(ALL_RHOS), "size ratios of the campaign", lo=1.0, hi=10.0),
     # the values of PHIS and SEEDS are checked as PHI and SEED of every run (analysis.core.params)
-    _S("PHIS", "floats", "", "target area fractions", lo=-1e300, modes=("no", "yes")),
-    _S("SEEDS", "ints", "", "insertion seeds of a campaign", lo=-1e300),
-    _S("FIRST_SEEDS", int, "0", "plain make (goal all) runs only the first this many seeds of "
+    setting("PHIS", "floats", "", "target area fractions", lo=-1e300, modes=("no", "yes")),
+    setting("SEEDS", "ints", "", "insertion seeds of a campaign", lo=-1e300),
+    setting("FIRST_SEEDS", int, "0", "plain make (goal all) runs only the first this many seeds of "
        "each size ratio, for a first report within minutes; make report, rho-R and campaign "
        "run them all (0: all)", lo=0, hi=10_000, goals={"all"}),
-    _S("SWEEP", "text", "", "swept parameters, e.g. \"N=256,1024 GR=1e-2,1e-3\" (the product)"),
-    _S("SCAN_STEP", float, "2.5e-4", "grid step of a scan's branches", lo=0.0, lo_open=True,
+    setting("SWEEP", "text", "", "swept parameters, e.g. \"N=256,1024 GR=1e-2,1e-3\" (the product)"),
+    setting("SCAN_STEP", float, "2.5e-4", "grid step of a scan's branches", lo=0.0, lo_open=True,
        hi=0.1, modes=("scan",)),
-    _S("SCAN_FAR", "floats", "0.01 0.02 0.04", "offsets above the scan window of its far "
+    setting("SCAN_FAR", "floats", "0.01 0.02 0.04", "offsets above the scan window of its far "
        "branches", lo=0.0, lo_open=True, hi=0.5, modes=("scan",)),
-    _S("SCAN_OFFSETS", "ints", "1 3 7 15", "grid steps above phi_c relaxed by a scan", lo=0,
+    setting("SCAN_OFFSETS", "ints", "1 3 7 15", "grid steps above phi_c relaxed by a scan", lo=0,
        hi=10_000, modes=("scan",)),
-    _S("PHI_TOL", float, "1e-6", "a scan's bracket of its packing's jamming point is bisected "
+    setting("PHI_TOL", float, "1e-6", "a scan's bracket of its packing's jamming point is bisected "
        "below the grid (regrowing from the branch below) until at most this wide (0: the "
        "grid's step)", lo=0.0, hi=1e-3, modes=("scan",)),
-    _S("SCAN_DPHI", "floats", "", "delta phi above each packing's jamming point of a scan's "
+    setting("SCAN_DPHI", "floats", "", "delta phi above each packing's jamming point of a scan's "
        "statics points (the paper's relaxation, regrown from the branch below)", lo=0.0,
        lo_open=True, hi=0.5, modes=("scan",)),
-    _S("SCAN_WAYS", int, "1", "branches a scan relaxes per round, side by side on a cluster "
+    setting("SCAN_WAYS", int, "1", "branches a scan relaxes per round, side by side on a cluster "
        "(the bracket shrinks by SCAN_WAYS + 1 per round; 1: bisection)", lo=1, hi=64,
        modes=("scan",)),
-    _S("SCAN_ROUND", int, "0", "a cluster task's round of its scan (make SCAN.json "
+    setting("SCAN_ROUND", int, "0", "a cluster task's round of its scan (make SCAN.json "
        "SCAN_ROUND=R SCAN_TASK=K relaxes one branch; 0: the whole scan)", lo=0, hi=10_000,
        goals="file", modes=("scan",)),
-    _S("SCAN_TASK", int, "0", "a cluster task's branch within its round (with SCAN_ROUND)",
+    setting("SCAN_TASK", int, "0", "a cluster task's branch within its round (with SCAN_ROUND)",
        lo=0, hi=10_000, goals="file", modes=("scan",)),
-    _S("GBIN", float, "1e-3", "bin width of g(xi)", lo=0.0, lo_open=True, hi=0.1, goals="run"),
-    _S("NP", int, "1", "MPI ranks per LAMMPS run (estimate and slurm choose their own)", lo=1,
+    setting("GBIN", float, "1e-3", "bin width of g(xi)", lo=0.0, lo_open=True, hi=0.1, goals="run"),
+    setting("NP", int, "1", "MPI ranks per LAMMPS run (estimate and slurm choose their own)", lo=1,
        hi=100_000, goals="run"),
-    _S("VERBOSE", ("no", "yes"), "no", "yes: progress bars over the frames of each analysis",
+    setting("VERBOSE", ("no", "yes"), "no", "yes: progress bars over the frames of each analysis",
        goals="run"),
-    _S("KEEP_GOING", ("yes", "no"), "yes", "yes: a failed run is recorded and the campaign "
+    setting("KEEP_GOING", ("yes", "no"), "yes", "yes: a failed run is recorded and the campaign "
        "goes on", goals="run"),
-    _S("RESULTS", "path", "results", "folder of the committed results: make report copies the "
+    setting("RESULTS", "path", "results", "folder of the committed results: make report copies the "
        "preset's own campaign's report to RESULTS/<preset>/ (any campaign's if RESULTS is given)",
        goals={"report", "sweep"}),
-    _S("RELAX_T", float, "1000", "relaxation length assumed per run by estimate and slurm "
+    setting("RELAX_T", float, "1000", "relaxation length assumed per run by estimate and slurm "
        "[t_u]", lo=0.0, lo_open=True, goals={"estimate", "estimate-check", "slurm"}),
-    _S("CORES_PER_NODE", int, "32", "cores of one cluster node", lo=1, hi=100_000,
+    setting("CORES_PER_NODE", int, "32", "cores of one cluster node", lo=1, hi=100_000,
        goals={"estimate", "estimate-check", "slurm"}),
-    _S("CORES", int, "64", "cores of the allocation that estimate gives the wall time for",
+    setting("CORES", int, "64", "cores of the allocation that estimate gives the wall time for",
        lo=1, hi=10_000_000, goals={"estimate", "estimate-check", "slurm"}),
-    _S("MAX_WALL_HOURS", float, "48", "longest wall time of a cluster job [h]", lo=0.0,
+    setting("MAX_WALL_HOURS", float, "48", "longest wall time of a cluster job [h]", lo=0.0,
        lo_open=True, goals={"slurm"}),
-    _S("PARTITION", "word", "", "SLURM partition (empty: the cluster's default)",
+    setting("PARTITION", "word", "", "SLURM partition (empty: the cluster's default)",
        goals={"slurm"}),
-    _S("ACCOUNT", "word", "", "SLURM account charged (empty: the cluster's default)",
+    setting("ACCOUNT", "word", "", "SLURM account charged (empty: the cluster's default)",
        goals={"slurm"}),
-    _S("SLURM_SETUP", "text", "", "shell commands every job runs before make (e.g. "
+    setting("SLURM_SETUP", "text", "", "shell commands every job runs before make (e.g. "
        "\"module load gcc/12; source $HOME/env.sh\")", goals={"slurm"}),
-    _S("LENGTH_CAMPAIGNS", "text", "", "the campaign folders whose scans make relaxation-lengths "
+    setting("LENGTH_CAMPAIGNS", "text", "", "the campaign folders whose scans make relaxation-lengths "
        "measures (default: every campaign in BUILD)", goals={"relaxation-lengths"}),
-    _S("LENGTH_ROWS", "text", "", "lengths.csv files of earlier measurements that "
+    setting("LENGTH_ROWS", "text", "", "lengths.csv files of earlier measurements that "
        "relaxation-lengths joins (campaigns whose folders are gone; their rows name them)",
        goals={"relaxation-lengths"}),
-    _S("RELAX_MODEL", "text", "", "model.json of the measured relaxation lengths that "
+    setting("RELAX_MODEL", "text", "", "model.json of the measured relaxation lengths that "
        "estimate and slurm use instead of RELAX_T (default: results/relaxation/model.json; none: "
        "RELAX_T)",
        goals={"estimate", "estimate-check", "slurm"}),
-    _S("BENCH_MPI", "text", "", "section-7 records of make bench (mpi.json) whose median 2-rank "
+    setting("BENCH_MPI", "text", "", "section-7 records of make bench (mpi.json) whose median 2-rank "
        "efficiency estimate and slurm use where BENCH_JSON has none (default: results/bench/mpi/; "
        "none: section 5's)",
        goals={"estimate", "estimate-check", "slurm"}),
-    _S("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
+    setting("BENCH_JSON", "text", "", "bench.json that estimate and slurm use",
        goals={"estimate", "estimate-check", "slurm"}),
-    _S("DUMP", "path", "", "a LAMMPS text dump for make analyse (id, positions, radius or "
+    setting("DUMP", "path", "", "a LAMMPS text dump for make analyse (id, positions, radius or "
        "diameter)", goals={"analyse"}),
-    _S("FRAME", int, "-1", "the frame of DUMP that make analyse reads (-1: the last)",
+    setting("FRAME", int, "-1", "the frame of DUMP that make analyse reads (-1: the last)",
        lo=-1e9, hi=1e9, goals={"analyse"}),
-    _S("FRAMES", "text", "", "several frames of DUMP for make analyse: all or START:STOP[:STEP] "
+    setting("FRAMES", "text", "", "several frames of DUMP for make analyse: all or START:STOP[:STEP] "
        "(a per-frame table and chi(t))", goals={"analyse"}),
-    _S("DT", float, "", "the time step of DUMP for make analyse [t_u] (time = step DT; default: "
+    setting("DT", float, "", "the time step of DUMP for make analyse [t_u] (time = step DT; default: "
        "the dump's ITEM: TIME)", lo=0.0, hi=1e9, goals={"analyse"}),
-    _S("BENCH_CAMPAIGN", "text", "", "the campaign whose cost make bench accounts",
+    setting("BENCH_CAMPAIGN", "text", "", "the campaign whose cost make bench accounts",
        goals={"bench"}),
-    _S("BENCH_REFERENCE_CAMPAIGN", "text", "", "the same campaign made with PAIR=granular",
+    setting("BENCH_REFERENCE_CAMPAIGN", "text", "", "the same campaign made with PAIR=granular",
        goals={"bench"}),
 ]
 #: The one table of the workflow's variables, by Make name: it drives validation, the banner
@@ -314,7 +314,7 @@ PARAMS: dict[str, Variable] = {v.name: v for v in _VARIABLES if v.name}
 SETTINGS: dict[str, Variable] = {v.make: v for v in _VARIABLES if not v.name}
 #: Per-size-ratio lists: PHIS_<rho>, SEEDS_<rho>, SCAN_<rho> ("lo hi", the scan window).
 PER_RHO = {"PHIS": SETTINGS["PHIS"], "SEEDS": SETTINGS["SEEDS"],
-           "SCAN": _S("SCAN", "floats", "", "the scan window \"lo hi\" of one size ratio",
+           "SCAN": setting("SCAN", "floats", "", "the scan window \"lo hi\" of one size ratio",
                       lo=0.0, lo_open=True, hi=1.0, modes=("scan",))}
 #: The settings the Makefile needs before it plans (it reads their defaults from here:
 #: ``python3 -m analysis.core.params make-defaults``).
