@@ -102,7 +102,7 @@ def test_any_dump_section_alone(tmp_path):
 
 
 def test_random_disks_dump_has_the_area_fraction_asked(tmp_path):
-    from analysis.dumps import DumpReader, frame_from_raw
+    from analysis.core.dumps import DumpReader, frame_from_raw
     from tests.tools.bench import random_disks_dump
 
     path = random_disks_dump(tmp_path / "d.lammpstrj", 500, phi=0.86)

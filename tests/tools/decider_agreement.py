@@ -6,10 +6,10 @@ For every relaxation of the campaigns whose verdict the paper's relaxation itsel
 (relaxed to K/U < 1e-6: jammed; U = 0 or a fluid: unjammed), each checkpoint frame from
 ``t_min`` on (every ``every``-th) is quenched by :func:`workflow.decide.minimise_frame` as if
 the relaxation had been cut there, and the minimiser's verdict
-(:func:`analysis.relaxation.minimised_verdict` without its K/U range) is set against the
+(:func:`analysis.run.relaxation.minimised_verdict` without its K/U range) is set against the
 relaxation's.  DIR/agreement.csv has one row per quench; DIR/agreement.md the table by K/U of
 the state quenched (a cut at that K/U), per N: where the two verdicts stop agreeing is the
-range the decider may be used in (analysis.relaxation.KU_DECIDE).  Undecided runs (cut at
+range the decider may be used in (analysis.run.relaxation.KU_DECIDE).  Undecided runs (cut at
 TMAX) have no reference verdict and are counted, not quenched.
 """
 from __future__ import annotations
@@ -23,11 +23,11 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.dumps import frame_data, open_dump
-from analysis.relaxation import U_JAMMED, minimised_verdict
+from analysis.core.dumps import frame_data, open_dump
+from analysis.run.relaxation import U_JAMMED, minimised_verdict
 from workflow import plugin
 from workflow.decide import minimise_frame
-from workflow.files import temporary
+from analysis.core.files import temporary
 
 #: The K/U bins of the table (edges).
 EDGES = [0.0, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0, math.inf]
@@ -45,8 +45,9 @@ def reference_verdict(result: dict) -> str | None:
 
 
 def quench_run(run_dir: Path, every: int, t_min: float, lib: str,
-               ku_range=(0.0, math.inf)) -> list[dict]:
-    """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict)."""
+               ku_range=(0.0, math.inf), per_run: int | None = None) -> list[dict]:
+    """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict);
+    ``per_run``: at most this many, spread evenly over the checkpoints picked."""
     result = json.loads((run_dir / "result.json").read_text())
     reference = reference_verdict(result)
     params = result["params"]
@@ -56,6 +57,8 @@ def quench_run(run_dir: Path, every: int, t_min: float, lib: str,
     rows = []
     picked = [k for k, row in enumerate(series)
               if row[1] >= t_min and ku_range[0] <= row[4] < ku_range[1]][::every]
+    if per_run and len(picked) > per_run:
+        picked = [picked[i] for i in np.unique(np.linspace(0, len(picked) - 1, per_run).round().astype(int))]
     for k in picked:
         ts = universe.trajectory[k]
         frame = frame_data(ts, universe.dump_path, types=universe.atoms.types,
@@ -78,7 +81,7 @@ def fluid_check(results, count: int, scratch: Path) -> list[dict]:
     """The fluid rule tested: the ``count`` fluid stops nearest above in phi to a jammed run of
     the same packing, relaxed again from the same state without the rule (KU_FLUID = 0) to
     the paper's criterion, U = 0 or TMAX (a cut decided by the quench)."""
-    from analysis.relaxation import relaxation_verdict
+    from analysis.run.relaxation import relaxation_verdict
     from workflow.run import run_simulation
 
     fluid, jammed = [], {}
@@ -157,6 +160,8 @@ def main(argv=None) -> int:
     parser.add_argument("--t-min", type=float, default=1.0, help="earliest checkpoint [t_u]")
     parser.add_argument("--ku-range", type=float, nargs=2, default=[0.0, math.inf],
                         help="quench only checkpoints with K/U in [lo, hi)")
+    parser.add_argument("--per-run", type=int, default=None,
+                        help="at most this many checkpoints per run, spread evenly")
     parser.add_argument("--fluid-check", type=int, default=0,
                         help="relax this many fluid stops again without the fluid rule")
     parser.add_argument("--no-quench", action="store_true", help="only the fluid check")
@@ -205,7 +210,8 @@ def main(argv=None) -> int:
             n = result["params"]["N"]
             undecided[n] = undecided.get(n, 0) + 1
             continue
-        rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range))
+        rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range),
+                           args.per_run)
         print(f"[{k + 1}/{len(results)}] {path.parent}", flush=True)
     fields = list(rows[0]) if rows else ["run"]
     with temporary(out / "agreement.csv") as tmp:
