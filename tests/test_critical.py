@@ -122,3 +122,20 @@ def test_tail_window_is_chi_below_1e_2(synthetic_runs):
     # what a window of 1e-1 would give: visibly another alpha (so the window matters here)
     wide = (chi < 1e-1) & (t > 0)
     assert abs(-fit_power_law(t[wide], chi[wide]).values["exponent"] - alpha) > 0.01
+
+
+def test_the_error_of_mu_from_phi_c_draws_does_not_depend_on_the_hash_seed():
+    """phi_c is drawn inside each packing's bracket in a fixed order of the packings, so mu's
+    share of error from phi_c is the same in every Python process (string hashing, and with
+    it the order of a set of seed names, changes from process to process)."""
+    import subprocess
+    import sys
+
+    code = ("import numpy as np; from analysis.campaign.critical import _mu_spread_from_brackets as f; "
+            "br = {str(s): (0.84 + 1e-4 * s, 0.84 + 1e-4 * s + 3e-4) for s in range(1, 6)}; "
+            "used = [{'seed': s, 'phi': 0.841 + 0.003 * k + 1e-4 * s, 'mean_overlap': 0.3 * (0.001 + 0.003 * k)} "
+            "for s in range(1, 6) for k in range(4)]; print(repr(f(used, br, 0.8403, 1e-4)))")
+    values = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                             env={"PYTHONHASHSEED": str(h), "PATH": "/usr/bin:/bin"}).stdout
+              for h in (1, 2, 3, 4, 5, 6)}
+    assert len(values) == 1 and float(values.pop()) > 0

@@ -355,7 +355,7 @@ def _mu_spread_from_brackets(used, brackets, phi_c, phi_c_err) -> float:
     mus = []
     for _ in range(PHI_C_DRAWS):
         if brackets:
-            draw = {s: rng.uniform(*brackets[s]) for s in set(seeds)}
+            draw = {s: rng.uniform(*brackets[s]) for s in sorted(set(seeds))}  # in a fixed order
             x = phis - np.array([draw[s] for s in seeds])
         else:
             x = phis - rng.normal(phi_c, phi_c_err)
