@@ -71,7 +71,7 @@ MAKEFLAGS += -j$(JOBS)
 RESULTS_DIR := $(RESULTS)/$(PRESET)
 PAPER := $(firstword $(PAPER_DIRS))
 
-.PHONY: all help venv test test-fast analyse relaxation-lengths clean-campaign rhos FORCE campaign table1 table2 figures \
+.PHONY: all help venv test test-fast lint analyse relaxation-lengths clean-campaign rhos FORCE campaign table1 table2 figures \
   report sweep report-so-far status bench estimate estimate-check slurm print-campaign plugin mutants $(addprefix rho-,$(PLAN_RHOS))
 
 ## all (plain make): the per-size-ratio report of RHO (the preset's; of its first FIRST_SEEDS
@@ -148,6 +148,10 @@ test: $(VENV_STAMP) $(PLUGIN_LIB)
 ##          one of its tests fail by an assertion (about 25 minutes); BUILD/mutants/mutants.md
 mutants: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m tests.tools.mutants --out $(BUILD)/mutants
+
+## lint: ruff's check of analysis, workflow and tests (pyproject.toml [tool.ruff]; in CI before the tests)
+lint: $(VENV_STAMP)
+	$(PY) -m ruff check analysis workflow tests
 
 ## test-fast: the tests that do not run LAMMPS, on JOBS processes (under a minute on 2 cores)
 test-fast: $(VENV_STAMP)

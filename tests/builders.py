@@ -24,7 +24,8 @@ def synthetic_runs(rho, phi_c, b=0.25, mu=1.0, a_p=0.06, psi=1.04, a_z=9.8, zeta
         for dphi in [-0.01, -0.003, 2e-4, 5e-4, 1e-3, 2e-3, 5e-3, 1e-2, 2e-2, 4e-2]:
             phi = phi_c + dphi
             jammed = dphi > 0
-            e = lambda: math.exp(rng.normal(0, noise))
+            def e():
+                return math.exp(rng.normal(0, noise))
             d = b * dphi ** mu * e() if jammed else 0.0
             t = np.logspace(-2, 2, 40)
             runs.append({

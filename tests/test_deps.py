@@ -11,8 +11,9 @@ from workflow.deps import source_files
 ROOT = Path(__file__).resolve().parents[1]
 #: The entry modules of the Make rules (analysis of a run, per-rho report, paper report, sweep
 #: report, disagreements).
-ENTRIES = ["analysis.run.run_analysis", "analysis.reports.size_ratio", "analysis.campaign.reproduction", "analysis.reports.table1",
-           "analysis.reports.table2", "analysis.reports.figures", "analysis.reports.paper", "analysis.reports.sweep",
+ENTRIES = ["analysis.run.run_analysis", "analysis.reports.size_ratio",
+           "analysis.campaign.reproduction", "analysis.reports.table1", "analysis.reports.table2",
+           "analysis.reports.figures", "analysis.reports.paper", "analysis.reports.sweep",
            "analysis.reports.disagreements"]
 
 

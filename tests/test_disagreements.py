@@ -1,5 +1,4 @@
 """The disagreements table: statuses from the committed tables and a study's findings."""
-import json
 import math
 
 import numpy as np
@@ -82,9 +81,11 @@ def test_a_protocol_reproduces_phi_c_with_its_parameter_only_at_every_size_ratio
     four = _at_size_ratios([0.0003, -0.0005, 0.0007, 0.0030])
     four[3]["amorphous"] = False
     status = {r["quantity"]: r for r in dis.rows(TABLES, base | {"size_ratios": four})}["phi_c"]
-    assert status["status"] == dis.FITTED and "Left out as crystallised (analysis.run.order): rho 2.4" in status["cause"]
+    assert status["status"] == dis.FITTED
+    assert "Left out as crystallised (analysis.run.order): rho 2.4" in status["cause"]
     four[3]["amorphous"] = True
-    assert {r["quantity"]: r for r in dis.rows(TABLES, base | {"size_ratios": four})}["phi_c"]["status"] == dis.NOT_EXPLAINED
+    rows = {r["quantity"]: r for r in dis.rows(TABLES, base | {"size_ratios": four})}
+    assert rows["phi_c"]["status"] == dis.NOT_EXPLAINED
 
 
 def test_a_fitted_protocol_must_serve_every_N_it_ran():

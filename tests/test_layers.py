@@ -95,7 +95,7 @@ def test_what_make_runs_before_the_environment_uses_the_standard_library(entry):
 def test_nothing_of_the_product_imports_the_developer_tools():
     """The developer tools (tests.tools) sit above the product: an import of them from
     analysis/ or workflow/, even inside a function, is an arrow running back up."""
-    from workflow.deps import PACKAGES, TOOLS, imported_names
+    from workflow.deps import TOOLS, imported_names
 
     from workflow.deps import module_names
 

@@ -88,7 +88,8 @@ def test_the_rise_of_phi_c_from_256_to_1024_is_the_records():
     err = [math.hypot(large[r]["columns"]["phi_c"][1], small[r]["columns"]["phi_c"][1]) for r in small]
     text = " ".join(FINDINGS.read_text().split())
     said = re.search(r"the mixtures' phi_c rises by ([+-][\d.]+) ± ([\d.]+) on average", text)
-    assert said and said.group(1, 2) == (f"{np.mean(rise):+.4f}", f"{math.sqrt(sum(e * e for e in err)) / len(err):.4f}")
+    mean_err = math.sqrt(sum(e * e for e in err)) / len(err)
+    assert said and said.group(1, 2) == (f"{np.mean(rise):+.4f}", f"{mean_err:.4f}")
     literal = {r["rho"]: (r["literal"], r["literal_err"])
                for r in json.loads((PROTOCOL / "findings.json").read_text())["size_ratios"]}
     quick = {float(r["rho"]): (float(r["ours"]), float(r["error"]))
@@ -99,7 +100,8 @@ def test_the_rise_of_phi_c_from_256_to_1024_is_the_records():
     assert said and [float(x) for x in said.group(1).split(",")] == rhos
     changes = [quick[r][0] - literal[r][0] for r in rhos]
     errors = [math.hypot(quick[r][1], literal[r][1]) for r in rhos]
-    assert said.group(2, 3) == (f"{np.mean(changes):+.4f}", f"{math.sqrt(sum(e * e for e in errors)) / len(errors):.4f}")
+    mean_err = math.sqrt(sum(e * e for e in errors)) / len(errors)
+    assert said.group(2, 3) == (f"{np.mean(changes):+.4f}", f"{mean_err:.4f}")
 
 
 def _jammed_of_extended(path: Path) -> tuple[int, int]:

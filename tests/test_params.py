@@ -170,7 +170,8 @@ def test_one_table_of_variables_owns_every_default_the_makefile_uses():
         assert not re.search(rf"^{name}\s*[?:]?=", makefile, re.M), f"the Makefile sets {name}"
     probe = " ".join(f"{n}=$({n})" for n in BEFORE_PLAN)
     out = subprocess.run(["make", "-s", "--no-print-directory", "-f", "Makefile",
-                          "--eval", f"probe-defaults: ; @echo '{probe}'", "probe-defaults"], cwd=ROOT, capture_output=True, text=True,
+                          "--eval", f"probe-defaults: ; @echo '{probe}'", "probe-defaults"],
+                         cwd=ROOT, capture_output=True, text=True,
                          env={k: v for k, v in os.environ.items()
                               if k not in BEFORE_PLAN and not k.startswith("MAKE")})
     assert out.stdout.strip().splitlines()[-1] == " ".join(

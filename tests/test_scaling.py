@@ -1,5 +1,4 @@
 """Finite-size and growth-rate fits of phi_c, their extrapolation, and the scaling report."""
-import json
 import math
 import warnings
 
@@ -186,7 +185,8 @@ def test_the_change_a_fit_predicts_carries_the_covariance():
     alone (phi_1) cancels from its error, the slope's error scales with the log distance."""
     from analysis.campaign.scaling import ScalingFit, predict_change, rate_log_form
 
-    fit = ScalingFit(values={"phi_1": 0.84, "s": 0.001}, errors={"phi_1": 0.01, "s": 0.0002}, n_points=4, rms_residual=0.0,
+    fit = ScalingFit(values={"phi_1": 0.84, "s": 0.001}, errors={"phi_1": 0.01, "s": 0.0002},
+                     n_points=4, rms_residual=0.0,
                      covariance=[[1e-4, 0.0], [0.0, 4e-8]], form=rate_log_form)
     change, err = predict_change(rate_log_form, fit, 1e-2, 1e-4)
     assert change == pytest.approx(0.001 * np.log(100), rel=1e-6)

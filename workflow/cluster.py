@@ -48,8 +48,9 @@ from analysis.core.provenance import provenance
 from workflow.run import parse_assignments
 from workflow.scan import scan_rounds
 
-__all__ = ["core_hours", "growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates", "two_rank_efficiency", "ranks_for", "Job", "job_graph",
-           "schedule", "estimate", "write_slurm", "check_estimate", "main"]
+__all__ = ["core_hours", "growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates",
+           "two_rank_efficiency", "ranks_for", "Job", "job_graph", "schedule", "estimate",
+           "write_slurm", "check_estimate", "main"]
 
 #: Disks per MPI rank below which more ranks stop paying (2D, short-ranged contacts).
 ATOMS_PER_RANK = 4096

@@ -72,9 +72,9 @@ def import_statements(name: str, path: Path):
 #: those below, never one above (tests/test_layers.py).  Physics and file formats
 #: (analysis/core); the analysis of one run or any dump (analysis/run); the fits over a
 #: campaign (analysis/campaign); the sections of the sweep report (analysis/sections); the
-#: reports (analysis/reports); the pipeline (workflow:
-#: planning, templates, runs, scans, cluster jobs).  The developer tools (benchmarks, mutants, LAMMPS helpers of the tests) are
-#: outside the product, in :data:`TOOLS`: they may use everything, and nothing of the product
+#: reports (analysis/reports); the pipeline (workflow: planning, templates, runs, scans,
+#: cluster jobs).  The developer tools (benchmarks, mutants, LAMMPS helpers of the tests)
+#: are outside the product, in :data:`TOOLS`: they may use everything, and nothing of the product
 #: imports them.
 LAYERS = (
     ("physics and formats", ("analysis", "analysis.core")),

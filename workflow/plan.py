@@ -6,9 +6,10 @@
 Make calls ``mk`` before it reads any rule, with the variables given on its command line.
 The value of a variable is, in this order, the command line's, the preset's
 (``inputs/presets/<name>.mk``), the default (the one table of variables,
-:data:`analysis.core.params.VARIABLES`: the template's parameters and the campaign's settings).  A size ratio's own lists (``PHIS_1.4``, ``SEEDS_1.4``,
-``SCAN_1.4``) win over the general ones (``PHIS``, ``SEEDS``, ``SCAN_*``) from the same
-source, and any list given on the command line wins over the preset's.
+:data:`analysis.core.params.VARIABLES`: the template's parameters and the campaign's
+settings).  A size ratio's own lists (``PHIS_1.4``, ``SEEDS_1.4``, ``SCAN_1.4``) win over
+the general ones (``PHIS``, ``SEEDS``, ``SCAN_*``) from the same source, and any list given
+on the command line wins over the preset's.
 
 Nothing given is silently ignored: a variable that the goals or the branching mode do not use
 is refused, with the reason and what to use instead; every value that is used is validated
@@ -42,7 +43,7 @@ from analysis.core import record as space
 from analysis.core.params import (ALL_RHOS, LEVELS, MODES, PARAMS, PER_RHO, PHI0_MAX_3D, SET_BY_WORKFLOW,
                      SETTINGS, ParameterError, Variable, load_preset,
                      parse_value, validate)
-from workflow.render import TEMPLATE, _fmt, template_files
+from workflow.render import _fmt, template_files
 
 __all__ = ["SETTINGS", "ALL_RHOS", "Campaign", "plan", "write_mk", "main"]
 
@@ -52,7 +53,7 @@ CAMPAIGN_GOALS = {"all", "rhos", "campaign", "table1", "table2", "figures", "rep
                   "status", "estimate", "estimate-check", "slurm", "print-campaign",
                   "clean-campaign", "report-so-far"}
 #: Goals of the project's tools, which take no campaign variable.
-TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "mutants", "bench", "help", "analyse",
+TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "lint", "mutants", "bench", "help", "analyse",
               "relaxation-lengths"}
 #: The template parameters that make analyse also takes (the contact law and the dimension of
 #: a dump from outside the workflow).
@@ -292,7 +293,8 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
 
     # ---- every variable given: known, used by these goals and this mode, valid ------------
     for name, text in given.items():
-        if not text.strip() and name not in ("PARTITION", "ACCOUNT", "SLURM_SETUP") and (name in _BY_MAKE or _setting_of(name)):
+        if not text.strip() and name not in ("PARTITION", "ACCOUNT", "SLURM_SETUP") \
+                and (name in _BY_MAKE or _setting_of(name)):
             errors.append(f"{name} is given empty: give a value (make help lists them) or leave "
                           f"{name} out for the preset's")
             continue
@@ -318,10 +320,12 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
             errors.append(f"unknown variable {name}; the variables are: {' '.join(known)}")
             continue
         if not _users(goals, setting.goals):
-            uses = {"any": "every goal", None: "the campaign goals",
-                    "run": "the goals that run or analyse (make, rho-R, campaign, report, ...)",
-                    "file": "a cluster task (make <scan.json> alone)"}.get(setting.goals) if not isinstance(setting.goals, set) else \
-                " and ".join(f"make {g}" for g in sorted(setting.goals))
+            if isinstance(setting.goals, set):
+                uses = " and ".join(f"make {g}" for g in sorted(setting.goals))
+            else:
+                uses = {"any": "every goal", None: "the campaign goals",
+                        "run": "the goals that run or analyse (make, rho-R, campaign, report, ...)",
+                        "file": "a cluster task (make <scan.json> alone)"}.get(setting.goals)
             refuse(name, f"by {what}: it is a variable of {uses}")
             continue
         if setting.modes and mode not in setting.modes and mode in MODES:
@@ -459,8 +463,9 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
     for name in given:  # a size ratio's own list must belong to a planned size ratio
         match = _RHO_LIST.match(name)
         if match and match.group(2) not in rhos:
-            refuse(name, f"by {what}: it sets size ratio {match.group(2)}, which "
-                         f"{'is not one of ' + ' '.join(ALL_RHOS) if match.group(2) not in ALL_RHOS else 'this invocation does not run'} "
+            why = ("is not one of " + " ".join(ALL_RHOS) if match.group(2) not in ALL_RHOS
+                   else "this invocation does not run")
+            refuse(name, f"by {what}: it sets size ratio {match.group(2)}, which {why} "
                          f"(planned: {' '.join(rhos)})")
     if errors:
         raise ParameterError(errors)

@@ -41,11 +41,10 @@ from analysis.core.fitting import Fit, fit_critical, fit_power_law
 from analysis.core.physics import isostatic_z
 from analysis.run.relaxation import TAIL_CHI, UNJAMMED_STOPS, chi_fits, relaxation_verdict
 
-__all__ = ["size_dispersity", "expand_results", "load_runs", "delta_phi", "is_jammed", "phi_c_brackets", "critical_point",
-           "amplitudes",
-           "pooled_exponent", "relaxation_fits", "isostatic_z", "isostatic_z_finite", "runs_dimension", "Z_ISOSTATIC",
-           "UNJAMMED_STOPS", "TAIL_CHI", "run_verdict", "resolved", "RESOLUTION_WIDTHS",
-           "FINITE_SIZE_DPHI_N2"]
+__all__ = ["size_dispersity", "expand_results", "load_runs", "delta_phi", "is_jammed",
+           "phi_c_brackets", "critical_point", "amplitudes", "pooled_exponent", "relaxation_fits",
+           "isostatic_z", "isostatic_z_finite", "runs_dimension", "Z_ISOSTATIC", "UNJAMMED_STOPS",
+           "TAIL_CHI", "run_verdict", "resolved", "RESOLUTION_WIDTHS", "FINITE_SIZE_DPHI_N2"]
 
 
 def isostatic_z_finite(dim: int, n_backbone: int) -> float:

@@ -20,8 +20,10 @@ from analysis.core.files import write_atomic
 from analysis.core.provenance import provenance
 
 from analysis.campaign.conventions import amplitudes_at_exponents, exponent_windows
-from analysis.campaign.critical import (amplitudes, isostatic_z, isostatic_z_finite, critical_point, delta_phi, is_jammed, load_runs, run_verdict,
-                       pooled_exponent, relaxation_fits, resolved, size_dispersity)
+from analysis.campaign.critical import (amplitudes, isostatic_z, isostatic_z_finite,
+                                        critical_point, delta_phi, is_jammed, load_runs,
+                                        run_verdict, pooled_exponent, relaxation_fits, resolved,
+                                        size_dispersity)
 from analysis.core.fitting import fit_power_law
 from analysis.run.relaxation import CUT_STOPS
 

@@ -30,10 +30,11 @@ from pathlib import Path
 from analysis.core.files import write_atomic
 from analysis.core.params import PARAMS, parse_value
 
-__all__ = ["RUN_FILES", "CAMPAIGN_FILES", "PAPER_FIGURES", "campaign_file", "campaign_cost", "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word",
-           "point_words", "run_dir", "run_dir_below", "growth_dir", "scan_file", "report_dir", "paper_dir",
-           "restart_file", "parse", "scan_runs", "read_scan", "write_scan", "read_run", "write_run",
-           "RUN_SCHEMA", "SCAN_SCHEMA", "find", "write_result", "read_result",
+__all__ = ["RUN_FILES", "CAMPAIGN_FILES", "PAPER_FIGURES", "campaign_file", "campaign_cost",
+           "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word", "point_words",
+           "run_dir", "run_dir_below", "growth_dir", "scan_file", "report_dir", "paper_dir",
+           "restart_file", "parse", "scan_runs", "read_scan", "write_scan", "read_run",
+           "write_run", "RUN_SCHEMA", "SCAN_SCHEMA", "find", "write_result", "read_result",
            "value_text"]
 
 #: The files of a campaign folder besides its runs: the configuration it was made with, the

@@ -244,8 +244,10 @@ def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tup
            "point's run folders (below it) alone.", "",
            "| point | fits | results | analysed at git commit(s) |", "|---|---|---|---|"]
     for path, (point, fits) in zip(fits_paths, raw):
+        commits = sorted({c[:12] + (" (dirty)" if c.endswith("-dirty") else "")
+                          for c in fits.get("result_commits", [])})
         md.append(f"| {', '.join(f'{k} = {v}' for k, v in point.items())} | `{path}` | "
-                  f"{fits['n_results']} | {', '.join(sorted({c[:12] + (' (dirty)' if c.endswith('-dirty') else '') for c in fits.get('result_commits', [])}))} |")
+                  f"{fits['n_results']} | {', '.join(commits)} |")
     made = provenance()
     md += ["", f"Report made at git commit `{made['git_commit']}` with "
            + ", ".join(f"{k} {v}" for k, v in made["packages"].items() if v) + ".", ""]

@@ -38,9 +38,9 @@ from scipy.spatial import cKDTree
 from analysis.core.physics import isostatic_z
 from analysis.core.dumps import Cell, DumpAnalysis, Frame
 
-__all__ = ["Contacts", "find_contacts", "find_pairs", "pair_distances", "contact_number_counts", "remove_rattlers", "contact_forces",
-           "contact_statistics", "ContactStatistics", "kinetic_energy", "elastic_energy",
-           "rattler_threshold"]
+__all__ = ["Contacts", "find_contacts", "find_pairs", "pair_distances", "contact_number_counts",
+           "remove_rattlers", "contact_forces", "contact_statistics", "ContactStatistics",
+           "kinetic_energy", "elastic_energy", "rattler_threshold"]
 
 
 def rattler_threshold(dim: int) -> int:

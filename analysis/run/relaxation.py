@@ -18,9 +18,9 @@ from analysis.run.contacts import (elastic_energy, find_contacts, kinetic_energy
 from analysis.core.dumps import DumpAnalysis, frame_data
 from analysis.core.fitting import fit_power_tail, fit_stretched_exponential
 
-__all__ = ["EnergyRelaxation", "chi_of", "chi_fits", "TAIL_CHI", "plateau_evidence", "plateau_stop", "relaxation_verdict",
-           "minimised_verdict", "decided_by", "U_PLATEAU_RTOL", "KU_PAPER", "UNJAMMED_STOPS", "CUT_STOPS",
-           "U_JAMMED", "KU_DECIDE"]
+__all__ = ["EnergyRelaxation", "chi_of", "chi_fits", "TAIL_CHI", "plateau_evidence",
+           "plateau_stop", "relaxation_verdict", "minimised_verdict", "decided_by",
+           "U_PLATEAU_RTOL", "KU_PAPER", "UNJAMMED_STOPS", "CUT_STOPS", "U_JAMMED", "KU_DECIDE"]
 
 #: A relaxation's elastic energy has a plateau if it changed by less than this fraction of
 #: its final value over the last decade of time, t_end/10 ... t_end.  Jammed packings cut at

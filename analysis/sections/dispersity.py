@@ -21,7 +21,6 @@ insensitive to the kurtosis.
 """
 from __future__ import annotations
 
-import json
 import math
 from pathlib import Path
 

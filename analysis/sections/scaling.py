@@ -463,7 +463,7 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
         lines += [f"## {title}", ""] + md + ["", f"![{kind}]({filename})", ""]
     if SIZE in done and RATE in done:
         paper = _paper_phi_c()
-        (n_items, n_fits, at_n), (g_items, g_fits, at_g) = done[SIZE], done[RATE]
+        (n_items, _, at_n), (_, g_fits, at_g) = done[SIZE], done[RATE]
         n_base, g_base = float(base[SIZE]), float(base[RATE])
         base_fits = next(f for v, f in n_items if v == n_base)
         lines += ["## phi_c at the paper's N = 32768 and g_r = 1e-4", "",
