@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from analysis.run.relaxation import U_PLATEAU_RTOL, plateau_evidence
 from builders import TINY_RUN
 from workflow.run import run_simulation
 
@@ -111,7 +112,6 @@ def test_a_dense_fluid_ends_as_fluid(tmp_path, t_fluid, ku_fluid):
 
 
 # ---- the evidence of a verdict: U plateau and network, on hand-made series ---------------
-from analysis.run.relaxation import U_PLATEAU_RTOL, plateau_evidence  # noqa: E402
 
 #: Checkpoints as a relaxation writes them: t = 0, then 8 per decade from 0.01 to 100.
 T_SERIES = np.r_[0.0, 0.01 * 10 ** (np.arange(0, 33) / 8)]

@@ -34,17 +34,14 @@ import math
 import sys
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from analysis.core.plotting import save_png, subplots
+from analysis.core import record as space
+from analysis.core.files import write_atomic
+from analysis.core.provenance import provenance
 
-from analysis.core import record as space  # noqa: E402
-from analysis.core.files import write_atomic  # noqa: E402
-from analysis.core.provenance import provenance  # noqa: E402
-
-from analysis.run.relaxation import (KU_PAPER, U_PLATEAU_RTOL, plateau_evidence, plateau_stop,  # noqa: E402
+from analysis.run.relaxation import (KU_PAPER, U_PLATEAU_RTOL, plateau_evidence, plateau_stop,
                          relaxation_verdict)
 
 __all__ = ["tail_exponent", "relaxation_length", "collect", "fit_model", "predict",
@@ -361,7 +358,7 @@ def choose_model(rows, hold_out_n=None) -> tuple[dict, dict | None, list]:
 
 
 def _figure(rows, model, path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(6.4, 4.4), constrained_layout=True)
+    fig, ax = subplots(figsize=(6.4, 4.4), constrained_layout=True)
     for n, colour in zip(sorted({r["N"] for r in rows}), ("C0", "C1", "C2", "C3", "C4")):
         for how, marker, filled in (("measured", "o", True), ("extrapolated", "^", False)):
             pts = [(r["dphi"], r["length"]) for r in rows if r["N"] == n and r["how"] == how
@@ -376,8 +373,7 @@ def _figure(rows, model, path: Path) -> None:
     ax.set_ylabel("time to K/U < 1e-6 [t_u]")
     ax.set_title("Relaxation length: runs and model")
     ax.legend(fontsize=7)
-    fig.savefig(path, dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def report(rows, model, check, stop=None, alternatives=()) -> str:

@@ -8,28 +8,26 @@ import json
 import sys
 from pathlib import Path
 
-import matplotlib
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from analysis.campaign.critical import TAIL_CHI  # noqa: E402
-from analysis.run.relaxation import CUT_STOPS  # noqa: E402
-from analysis.campaign.reproduction import reference_table  # noqa: E402
-from analysis.core.record import PAPER_FIGURES  # noqa: E402
+from analysis.core.plotting import colormap, save_png, subplots
+from analysis.campaign.critical import TAIL_CHI
+from analysis.run.relaxation import CUT_STOPS
+from analysis.campaign.reproduction import reference_table
+from analysis.core.record import PAPER_FIGURES
 
 MARKERS = {"1.2": "o", "1.4": "s", "1.6": "^", "1.8": "v", "2.0": "D", "2.2": "<", "2.4": ">"}
 
 
 def _save(fig, path):
-    fig.savefig(path, dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def fig1(fits, out):
     """phi_c against R (Eq. 4): ours, and the paper's Table 1."""
-    fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
+    fig, ax = subplots(figsize=(5.5, 4), constrained_layout=True)
     rows = [e for e in fits["per_rho"].values() if "critical" in e]
     ax.errorbar([e["R"] for e in rows], [e["critical"]["fit"]["values"]["phi_c"] for e in rows],
                 yerr=[e["critical"]["fit"]["errors"]["phi_c"] for e in rows], fmt="o",
@@ -50,7 +48,7 @@ def fig2(fits, out):
               ("delta_z", None, "Delta z* = (z - 4)/A_z", "zeta"),
               ("g_plus", "g_plus", "g_+* = g_+/A_+", "eta_plus"),
               ("max_overlap", "max_overlap", "delta_m* = delta_m/A_m", "lambda")]
-    fig, axes = plt.subplots(2, 2, figsize=(9, 7.5), constrained_layout=True)
+    fig, axes = subplots(2, 2, figsize=(9, 7.5), constrained_layout=True)
     for ax, (fit_key, point_key, label, pooled_key) in zip(axes.flat, panels):
         xs_all = []
         for key, entry in sorted(fits["per_rho"].items()):
@@ -79,11 +77,11 @@ def fig2(fits, out):
 def fig3(fits, out):
     """(a) chi(t) with the stretched-exponential fits; (b) chi/C_L with the long-time tail."""
     runs = [r for r in fits["relaxation"].get("runs", []) if r["dphi"] > 0]
-    fig, (a, b) = plt.subplots(1, 2, figsize=(11.5, 4.2), constrained_layout=True)
-    cmap = plt.get_cmap("viridis")
+    fig, (a, b) = subplots(1, 2, figsize=(11.5, 4.2), constrained_layout=True)
+    cmap = colormap("viridis")
     # colour by log10(delta phi), so that many runs (seeds x phi) stay readable
     logs = np.log10([r["dphi"] for r in runs]) if runs else np.zeros(1)
-    norm = matplotlib.colors.Normalize(vmin=logs.min(), vmax=max(logs.max(), logs.min() + 1e-9))
+    norm = Normalize(vmin=logs.min(), vmax=max(logs.max(), logs.min() + 1e-9))
     for r in sorted(runs, key=lambda r: r["dphi"]):
         t, chi = np.array(r["time"]), np.array(r["chi"])
         ok = (t > 0) & np.isfinite(chi) & (chi > 0)
@@ -103,7 +101,7 @@ def fig3(fits, out):
     a.set_ylim(-0.05, 1.3)
     a.set_title(f"(a) rho = {fits['relaxation'].get('rho')}: Eq. (11) fits dotted; "
                 "x: cut at TMAX", fontsize=9)
-    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=b,
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=b,
                  label="log10(delta phi)")
     b.set_xlabel("t [t_u]")
     b.set_ylabel("chi(t) / C_L")
@@ -115,7 +113,7 @@ def fig4(fits, out):
     """tau and beta against <delta>, with the power laws tau ~ <delta>^-kappa, beta ~ <delta>^-nu."""
     rel = fits["relaxation"]
     runs = [r for r in rel.get("runs", []) if "values" in r["stretched"] and r["dphi"] > 0]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    fig, axes = subplots(1, 2, figsize=(10, 4), constrained_layout=True)
     for ax, par, expo in ((axes[0], "tau", "kappa"), (axes[1], "beta", "nu")):
         x = np.array([r["mean_overlap"] for r in runs])
         y = np.array([r["stretched"]["values"][par] for r in runs])

@@ -23,17 +23,14 @@ import shutil
 import sys
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from analysis.core.plotting import colormap, save_png, subplots
+from analysis.core import record as space
 
-from analysis.core import record as space  # noqa: E402
-
-from analysis.campaign.critical import (UNJAMMED_STOPS, Z_ISOSTATIC, critical_point, delta_phi, isostatic_z,  # noqa: E402
+from analysis.campaign.critical import (UNJAMMED_STOPS, Z_ISOSTATIC, critical_point, delta_phi, isostatic_z,
                        expand_results, is_jammed, load_runs)
-from analysis.run.relaxation import CUT_STOPS  # noqa: E402
+from analysis.run.relaxation import CUT_STOPS
 
 __all__ = ["load_results", "phi_reference", "phi_decimals", "write_report", "main"]
 
@@ -187,8 +184,7 @@ def _fmt(fmt, value):
 
 
 def _save(fig, path):
-    fig.savefig(path, dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def _figure_static(rows, path, rho, phi_c=None):
@@ -196,7 +192,7 @@ def _figure_static(rows, path, rho, phi_c=None):
     panels = [("mean_overlap", "<delta> [sigma_L]", True), ("max_overlap", "delta_m [sigma_L]", True),
               ("z", "z (rattlers removed)", False), ("p_over_kn", "p / k_n", True),
               ("g_plus", "g_+ (resolved bin)", True), ("rattler_fraction", "rattler fraction", False)]
-    fig, axes = plt.subplots(2, 3, figsize=(11, 6.5), constrained_layout=True)
+    fig, axes = subplots(2, 3, figsize=(11, 6.5), constrained_layout=True)
     phi = np.array([r["phi"] for r in rows])
     reason = np.array([r["stop_reason"] for r in rows])
     styles = [("ku_stop", "o", "C0", "relaxed (K/U < KU_STOP)"),
@@ -236,7 +232,7 @@ def _figure_static_dphi(rows, path, rho, crit):
     panels = [("mean_overlap", "<delta> [sigma_L]", True), ("max_overlap", "delta_m [sigma_L]", True),
               ("delta_z", "Delta z = z - z_c", True), ("p_over_kn", "p / k_n", True),
               ("g_plus", "g_+ (resolved bin)", True), ("rattler_fraction", "rattler fraction", False)]
-    fig, axes = plt.subplots(2, 3, figsize=(11, 6.5), constrained_layout=True)
+    fig, axes = subplots(2, 3, figsize=(11, 6.5), constrained_layout=True)
     shown = [r for r in rows if _dphi_plotted(r)]
     seeds = sorted({r["seed"] for r in rows})
     for ax, (key, label, logy) in zip(axes.flat, panels):
@@ -276,8 +272,8 @@ def _figure_static_dphi(rows, path, rho, crit):
 
 
 def _figure_chi(results, path, rho, decimals):
-    fig, ax = plt.subplots(figsize=(6.5, 4.5), constrained_layout=True)
-    cmap = plt.get_cmap("viridis")
+    fig, ax = subplots(figsize=(6.5, 4.5), constrained_layout=True)
+    cmap = colormap("viridis")
     for k, r in enumerate(results):
         t = np.array(r["relaxation"]["time"], dtype=float)
         chi = np.array(r["relaxation"]["chi"], dtype=float)
@@ -293,8 +289,8 @@ def _figure_chi(results, path, rho, decimals):
 
 
 def _figure_contact_numbers(results, path, rho, decimals):
-    fig, ax = plt.subplots(figsize=(6.5, 4.2), constrained_layout=True)
-    cmap = plt.get_cmap("viridis")
+    fig, ax = subplots(figsize=(6.5, 4.2), constrained_layout=True)
+    cmap = colormap("viridis")
     for k, r in enumerate(results):
         counts = np.array(r.get("contact_numbers", {}).get("all", []), dtype=float)
         if counts.sum() > 0:

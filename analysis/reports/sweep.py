@@ -18,19 +18,16 @@ import math
 import sys
 from pathlib import Path
 
-import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from analysis.core.plotting import save_png, subplots
+from analysis.core import record as space
+from analysis.core.files import temporary, write_atomic
+from analysis.core.params import PARAMS
+from analysis.core.provenance import provenance
 
-from analysis.core import record as space  # noqa: E402
-from analysis.core.files import temporary, write_atomic  # noqa: E402
-from analysis.core.params import PARAMS  # noqa: E402
-from analysis.core.provenance import provenance  # noqa: E402
-
-from analysis.sections import dispersity as beyond_report, protocol as protocol_report, scaling as scaling_report  # noqa: E402
-from analysis.campaign.compare import fmt_pm  # noqa: E402
-from analysis.campaign.readers import our_values  # noqa: E402
+from analysis.sections import dispersity as beyond_report, protocol as protocol_report, scaling as scaling_report
+from analysis.campaign.compare import fmt_pm
+from analysis.campaign.readers import our_values
 
 __all__ = ["point_of", "rows_of", "build", "main"]
 
@@ -120,7 +117,7 @@ def figures(points, per_rho, names, out: Path) -> list[str]:
         series = _series(points, names, x)
         if not series:
             continue
-        fig, axes = plt.subplots(nrow, ncol, figsize=(13, 3 * nrow), constrained_layout=True,
+        fig, axes = subplots(nrow, ncol, figsize=(13, 3 * nrow), constrained_layout=True,
                                  squeeze=False)
         for ax, name in zip(axes.flat, keys):
             for label, items in series.items():
@@ -134,10 +131,9 @@ def figures(points, per_rho, names, out: Path) -> list[str]:
         for ax in list(axes.flat)[len(keys):]:
             ax.axis("off")
         axes.flat[0].legend(fontsize=7)
-        fig.savefig(out / f"sweep_{x}.png", dpi=110, metadata={"Software": None})
-        plt.close(fig)
+        save_png(fig, out / f"sweep_{x}.png")
         written.append(f"sweep_{x}.png")
-    fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
+    fig, ax = subplots(figsize=(5.5, 4), constrained_layout=True)
     groups: dict = {}
     for row in per_rho:
         if "phi_c" in row:
@@ -149,8 +145,7 @@ def figures(points, per_rho, names, out: Path) -> list[str]:
     ax.set_xlabel("size ratio rho")
     ax.set_ylabel("phi_c")
     ax.legend(fontsize=7)
-    fig.savefig(out / "sweep_phi_c.png", dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_png(fig, out / "sweep_phi_c.png")
     return written
 
 

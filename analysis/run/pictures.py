@@ -1,14 +1,11 @@
 """Pictures of a packing: disks to scale, rattlers marked, force chains, contact numbers."""
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.collections import EllipseCollection, LineCollection
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
-
-from analysis.run.contacts import contact_forces, contact_number_counts, find_contacts, remove_rattlers  # noqa: E402
+from analysis.core.plotting import save_png, subplots
+from analysis.run.contacts import contact_forces, contact_number_counts, find_contacts, remove_rattlers
 
 __all__ = ["packing_figure", "contact_number_counts"]
 
@@ -34,7 +31,7 @@ def packing_figure(frame, kn, etan, path, title="", min_contacts=3, contacts=Non
     force, _ = contact_forces(c, frame.vel, kn, etan)
     keep, _ = remove_rattlers(frame.n, c.i, c.j, min_contacts)
     size = 6.0
-    fig, ax = plt.subplots(figsize=(size, size * frame.box[1] / frame.box[0]))
+    fig, ax = subplots(figsize=(size, size * frame.box[1] / frame.box[0]))
     colors = np.where(keep, "#c6d4e6", "#f0a050")
     ax.add_collection(EllipseCollection(2 * frame.radius, 2 * frame.radius, 0, units="xy",
                                         offsets=frame.pos, offset_transform=ax.transData,
@@ -53,6 +50,5 @@ def packing_figure(frame, kn, etan, path, title="", min_contacts=3, contacts=Non
     ax.set_yticks([])
     ax.set_title(title or f"phi = {frame.phi:.4f}: force chains (width ~ force), rattlers orange",
                  fontsize=9)
-    fig.savefig(path, dpi=100, metadata={"Software": None}, bbox_inches="tight")
-    plt.close(fig)
+    save_png(fig, path, dpi=100, bbox_inches="tight")
     return path

@@ -24,19 +24,16 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from scipy import stats
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from scipy import stats  # noqa: E402
+from analysis.core.plotting import save_png, subplots
+from analysis.core import sizes
+from analysis.core.files import write_atomic
 
-from analysis.core import sizes  # noqa: E402
-from analysis.core.files import write_atomic  # noqa: E402
-
-from analysis.campaign.compare import FLAG_SIGMAS  # noqa: E402
-from analysis.campaign.scaling import pooled_scatter_errors  # noqa: E402
-from analysis.campaign.readers import order_of, our_values, packings_of as _packings, results_of  # noqa: E402
+from analysis.campaign.compare import FLAG_SIGMAS
+from analysis.campaign.scaling import pooled_scatter_errors
+from analysis.campaign.readers import order_of, our_values, packings_of as _packings, results_of
 
 __all__ = ["applies", "order_of", "phi_c_rows", "results_of", "same_R_test", "sections", "skewness"]
 
@@ -157,7 +154,7 @@ def same_R_test(rows) -> dict:
 
 
 def _figure(rows, path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(6, 4.2), constrained_layout=True)
+    fig, ax = subplots(figsize=(6, 4.2), constrained_layout=True)
     for dist, (marker, color) in MARKERS.items():
         for crystal in (False, True):  # open markers: a crystallised packing among the seeds
             mine = [r for r in rows if r["dist"] == dist and math.isfinite(r["phi_c"])
@@ -171,8 +168,7 @@ def _figure(rows, path: Path) -> None:
     ax.set_ylabel("phi_c")
     ax.legend(fontsize=8)
     ax.set_title("Fig. 1 extended: phi_c against the size dispersity R")
-    fig.savefig(path, dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def _verdict(test: dict) -> list[str]:

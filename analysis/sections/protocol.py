@@ -26,19 +26,16 @@ import json
 import math
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from analysis.core.plotting import save_png, subplots
+from analysis.core.files import write_atomic
+from analysis.core.params import PARAMS
 
-from analysis.core.files import write_atomic  # noqa: E402
-from analysis.core.params import PARAMS  # noqa: E402
-
-from analysis.campaign import conventions  # noqa: E402
-from analysis.campaign.compare import FLAG_SIGMAS  # noqa: E402
-from analysis.campaign.reproduction import paper_exponents, reference_table  # noqa: E402
-from analysis.campaign.readers import (PAPER_GR, TABLE1_COLUMNS as COLUMNS, family_of as _family,  # noqa: E402
+from analysis.campaign import conventions
+from analysis.campaign.compare import FLAG_SIGMAS
+from analysis.campaign.reproduction import paper_exponents, reference_table
+from analysis.campaign.readers import (PAPER_GR, TABLE1_COLUMNS as COLUMNS, family_of as _family,
                                        is_literal, order_of, our_values, rate_growth, results_of)
 
 __all__ = ["applies", "protocol_rows", "mixture_rows", "evidence_summary", "sections",
@@ -402,7 +399,7 @@ def control_verdict(controls, pairs) -> list[str]:
 
 def _control_figure(controls, literal, path: Path) -> None:
     paper = _paper_phi_c()
-    fig, ax = plt.subplots(figsize=(6, 4.2), constrained_layout=True)
+    fig, ax = subplots(figsize=(6, 4.2), constrained_layout=True)
     for t in sorted({c["T"] for c in controls}):
         mine = [c for c in controls if c["T"] == t]
         ax.errorbar([c["control"] for c in mine], [c["phi_c"] for c in mine],
@@ -418,8 +415,7 @@ def _control_figure(controls, literal, path: Path) -> None:
     ax.set_ylabel(f"phi_c (rho = {PROTOCOL_RHO})")
     ax.set_title("Hot elastic growth: phi_c against its one control parameter")
     ax.legend(fontsize=8)
-    fig.savefig(path, dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def mixture_rows(raw, protocol=is_literal) -> list[dict]:
@@ -623,7 +619,7 @@ def convention_lines(found: dict) -> list[str]:
 
 
 def _lengths_figure(lengths, path: Path) -> None:
-    fig, ax = plt.subplots(figsize=(6, 4.2), constrained_layout=True)
+    fig, ax = subplots(figsize=(6, 4.2), constrained_layout=True)
     for key, marker, name in (("t_KU_paper", "o", "K/U < 1e-6 (the paper's criterion)"),
                               ("t_U_plateau", "s", "U within 1e-3 of its final value")):
         pts = [(r["dphi"], r[key]) for r in lengths
@@ -640,13 +636,12 @@ def _lengths_figure(lengths, path: Path) -> None:
     ax.set_ylabel("relaxation length [t_u]")
     ax.legend(fontsize=8)
     ax.set_title("Critical slowing down: relaxation lengths against delta phi")
-    fig.savefig(path, dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def _protocol_figure(rows, path: Path) -> None:
     paper = _paper_phi_c()
-    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
+    fig, ax = subplots(figsize=(7, 4.5), constrained_layout=True)
     labels = list(dict.fromkeys(r["label"] for r in rows))
     for gr, marker in zip(sorted({r["gr"] for r in rows}, reverse=True), "os^Dv"):
         mine = [r for r in rows if r["gr"] == gr and math.isfinite(r["phi_c"])]
@@ -657,8 +652,7 @@ def _protocol_figure(rows, path: Path) -> None:
     ax.set_xticks(range(len(labels)), labels, rotation=30, ha="right", fontsize=7)
     ax.set_ylabel("phi_c (rho = 1.4)")
     ax.legend(fontsize=8)
-    fig.savefig(path, dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_png(fig, path)
 
 
 def sections(raw, fits_paths, out: Path) -> list[str]:

@@ -24,17 +24,14 @@ from collections import Counter
 
 import numpy as np
 
-import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-from analysis.campaign.compare import FLAG_SIGMAS, fmt_pm  # noqa: E402
-from analysis.core.physics import disc_mass, restitution  # noqa: E402
-from analysis.campaign.reproduction import paper_exponents, reference_table  # noqa: E402
-from analysis.campaign.scaling import (OMEGA_LITERATURE, fit_finite_size, fit_log_size, fit_rate, fit_rate_log,  # noqa: E402
+from analysis.core.plotting import save_png, subplots
+from analysis.campaign.compare import FLAG_SIGMAS, fmt_pm
+from analysis.core.physics import disc_mass, restitution
+from analysis.campaign.reproduction import paper_exponents, reference_table
+from analysis.campaign.scaling import (OMEGA_LITERATURE, fit_finite_size, fit_log_size, fit_rate, fit_rate_log,
                       pooled_scatter_errors, predict, predict_change)
-from analysis.campaign.readers import PAPER_GR, our_values, packings_of as _packings  # noqa: E402
+from analysis.campaign.readers import PAPER_GR, our_values, packings_of as _packings
 
 __all__ = ["base_point", "slices", "phi_c_of", "finite_size_section", "sections", "PAPER_N", "PAPER_GR"]
 
@@ -416,7 +413,7 @@ def extreme_value_lines(items, rhos) -> list[str]:
 def _figure(fits_by_rho, form_kind, out, filename):
     """phi_c against N (or g_r) per size ratio with the fitted law, and the paper's phi_c
     (Table 1) as a star at the paper's N (or g_r)."""
-    fig, ax = plt.subplots(figsize=(5.5, 4), constrained_layout=True)
+    fig, ax = subplots(figsize=(5.5, 4), constrained_layout=True)
     paper = _paper_phi_c()
     target = PAPER_N if form_kind == SIZE else PAPER_GR
     for rho, (fit, xs, ys, es) in sorted(fits_by_rho.items()):
@@ -436,8 +433,7 @@ def _figure(fits_by_rho, form_kind, out, filename):
     ax.set_ylabel("phi_c (packing)")
     ax.axvline(target, color="0.6", ls=":", lw=1)
     ax.legend(fontsize=7)
-    fig.savefig(out / filename, dpi=110, metadata={"Software": None})
-    plt.close(fig)
+    save_png(fig, out / filename)
 
 
 def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) -> list[str]:
