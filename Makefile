@@ -116,17 +116,7 @@ sweep: $(SWEEP_REPORT)
 ##                scans and runs, then CAMPAIGN/sweep-so-far/report.md
 report-so-far: $(SWEEP_SRC) $(PAPER_SRC) | $(VENV_STAMP)
 	@test -n "$(SWEEPING)" || { echo "error: make report-so-far needs a SWEEP (the sweep report)" >&2; exit 2; }
-	@rm -rf $(SO_FAR).tmp && mkdir -p $(SO_FAR).tmp
-	@for paper in $(PAPER_DIRS); do point=$$(dirname $$paper); \
-	  files=$$(ls $$point/rho-*/scan-*/seed-*/scan.json $$point/rho-*/branch-*/phi-*/seed-*/result.json \
-	    $$point/rho-*/phi-*/seed-*/result.json 2>/dev/null || true); \
-	  [ -n "$$files" ] || { echo "$$point: nothing finished"; continue; }; \
-	  mkdir -p $$paper && $(PY) -m analysis.campaign.reproduction --out $$paper/fits-so-far.json $$files > /dev/null || exit 1; \
-	  echo $$paper/fits-so-far.json >> $(SO_FAR).tmp/fits.txt; done
-	@test -s $(SO_FAR).tmp/fits.txt || { echo "error: no sweep point has finished runs" >&2; exit 2; }
-	$(PY) -m analysis.reports.sweep --out $(SO_FAR).tmp --settings $(CONFIG_TXT) \
-	  --sweep '$(SWEEP_NAMES)' $$(cat $(SO_FAR).tmp/fits.txt)
-	@rm -rf $(SO_FAR) && mv $(SO_FAR).tmp $(SO_FAR) && echo "report: $(SO_FAR)/report.md"
+	$(PY) -m workflow.so_far --out $(SO_FAR) --settings $(CONFIG_TXT) --sweep '$(SWEEP_NAMES)' $(PAPER_DIRS)
 
 ## venv: create .venv from pyproject.toml (done automatically by every target that needs it)
 venv: $(VENV_STAMP)
@@ -238,11 +228,7 @@ $(addprefix rho-,$(PLAN_RHOS)):
 # the committed copy: the paper's tables and figures, or with SWEEP the sweep report (its
 # points' tables stay in the campaign)
 $(RESULTS_DIR)/report.md: $(REPORT_MADE)
-	@mkdir -p $(@D)
-	$(if $(SWEEPING),rm -f $(@D)/*.png && cp $(dir $<)sweep.csv $(wildcard $(addprefix $(dir $<),protocol.csv findings.json phi_c_vs_R.csv)) $(dir $<)*.png $(@D)/,cp $(PAPER)/table1.md \
-	  $(PAPER)/table1.csv $(PAPER)/table2.md $(PAPER)/table2.csv $(wildcard $(PAPER)/disagreements.md) \
-	  $(addprefix $(PAPER)/,$(addsuffix .png,$(FIGURES))) $(@D)/)
-	cp $< $@
+	$(PY) -m workflow.publish $< --to $@ $(if $(SWEEPING),--sweep)
 
 ## analyse: the analysis of any LAMMPS text dump (make analyse DUMP=path [FRAME=-1 | FRAMES=all]
 ##          [DIM=2|3] [KN=...] [ETAN=...] [DT=...]): contacts, rattlers, z, overlaps, pressure,
