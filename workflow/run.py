@@ -120,111 +120,15 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
     A relaxation cut before the paper's criterion (analysis.run.relaxation.CUT_STOPS) has its
     final state quenched (workflow.decide): minimised.json, its verdict's evidence.
     """
-    values = dict(values)
-    if values.get("restart_in", "none") != "none":  # LAMMPS runs in the run folder
-        values["restart_in"] = str(Path(values["restart_in"]).resolve())
-    validate({**values, "plugin": "none"})  # bad input is refused before anything is built
-    # pair_style disk/hooke is needed by PAIR=disk and by any run that reads a restart, which
-    # may name it; unless given, the library of the default build folder (built if missing)
-    if str(values.get("pair", PARAMS["pair"].default)) == "disk" or \
-            values.get("restart_in", "none") != "none":
-        if values.get("plugin", "none") == "none":
-            values["plugin"] = str(plugin.ensure_built())
-        values["plugin"] = str(Path(values["plugin"]).resolve())
-    params = validate(values)
-    # a run in mean units (every continuous distribution; UNITS = mean) is inserted by the
-    # workflow (analysis/core/sizes.py) into the run folder, unless the run relaxes a branch (its
-    # growth did) or names its own file
-    inserts = sizes.inserted_by_workflow(params["dist"], params["unit_length"]) and \
-        params["restart_in"] == "none" and params["insert_file"] == "none"
-    if inserts:
-        params["insert_file"] = INSERT_FILE
-    elif params["insert_file"] != "none":
-        params["insert_file"] = str(Path(params["insert_file"]).resolve())
+    params, inserts = _run_params(values)
     out_dir = Path(out_dir)
     work = out_dir.with_name(out_dir.name + ".tmp")
-    rendered = render_file(template, params)
-    if grow_from is not None and resume_point(work, rendered) is None:
-        restart, step = grow_from
-        if work.exists():
-            shutil.rmtree(work)
-        work.mkdir(parents=True)
-        (work / "in.lammps").write_text(rendered)
-        (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
-        shutil.copyfile(restart, work / f"grow.{int(step)}.restart")
-        (work / "grow.resume").write_text(f"{int(step)}\n")
-    resume = resume_point(work, rendered)
-    if resume is None:
-        insertion = None
-        if inserts:  # a resumed run keeps the insertion its folder holds
-            try:
-                insertion = sizes.insert(
-                    sizes.diameters(params["dist"], params["N"], rho=params["rho"],
-                                    x_large=params["x_large"], R=params["R_poly"],
-                                    units=params["unit_length"]),
-                    params["phi0"], params["phi"], params["seed"], params["dim"],
-                    params["maxtry"])
-            except sizes.InsertionError as exc:  # bad input (PHI0 too high): nothing has run
-                raise ParameterError([str(exc)]) from None
-        if work.exists():
-            shutil.rmtree(work)  # a partial attempt that cannot be resumed: start again
-        work.mkdir(parents=True)
-        if insertion is not None:
-            R = sizes.dispersity(params["dist"], params["rho"], params["R_poly"],
-                                 params["x_large"])
-            sizes.write_data(work / INSERT_FILE, insertion,
-                             f"dist={params['dist']} units={params['unit_length']} R={R} "
-                             f"N={params['N']} phi0={params['phi0']} phi={params['phi']} "
-                             f"seed={params['seed']} dim={params['dim']}",
-                             types=sizes.particle_types(params["dist"], params["N"],
-                                                        params["x_large"]))
-        (work / "in.lammps").write_text(rendered)
-        (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
-        input_file, log_file = "in.lammps", "log.lammps"
-    else:
-        stage, k, step = resume
-        truncate_outputs(work, stage, step)
-        resume_var = {"relaxation": "resume_k", "growth": "resume_grow"}[stage]
-        (work / "in.resume.lammps").write_text(render_file(template, {**params, resume_var: k}))
-        input_file, log_file = "in.resume.lammps", "log.resume.lammps"
-        if not quiet:
-            print(f"[{out_dir}] resuming the {stage} after checkpoint {k} (step {step})",
-                  flush=True)
+    input_file, log_file, resume = _prepare(work, template, params, inserts, grow_from,
+                                            None if quiet else out_dir)
     cmd = mpi_launcher(ranks) + lammps_executable() + ["-in", input_file, "-log", log_file,
                                                        "-echo", "none", "-nocite"]
-    env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"))
-    start = time.time()
-    with subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                          text=True, env=env) as proc:
-        errors, progress = [], Progress(params["tmax"])
-        for line in proc.stdout:
-            if line.startswith("ERROR"):
-                errors.append(line.strip())
-            if not quiet and line.startswith(PROGRESS_PREFIXES):
-                print(f"[{out_dir}] {line.rstrip()}{progress.estimate(line)}", flush=True)
-        rc = proc.wait()
-    wall = time.time() - start
-    status_file = work / "status.txt"
-    if rc != 0 or not status_file.exists():
-        reason = "; ".join(errors) or f"LAMMPS exited with status {rc}"
-        tail = _tail(work / log_file)
-        write_failure(work, reason, params, rc, tail, wall)
-        raise RunError(f"run {work} failed: {reason}\n--- tail of {work / log_file} ---\n"
-                       f"{tail}")
-    status = read_status(status_file)
-    try:
-        check_relaxation_energy(work / "relax.dat", work)
-    except RunError as exc:
-        write_failure(work, str(exc), params, rc, _tail(work / log_file), wall)
-        raise
-    if status["stop_reason"] in CUT_STOPS:
-        try:  # the verdict's evidence: the quench of the state at the cut
-            decide.decide_run(work, lib=params["plugin"] if params["plugin"] != "none" else None,
-                              params=params, status=status)
-        except (OSError, ValueError, RuntimeError) as exc:
-            write_failure(work, f"the quench of the final state failed: {exc}", params, rc,
-                          _tail(work / log_file), wall)
-            raise RunError(f"run {work}: the quench of its final state failed: {exc}") from None
+    rc, errors, wall = _launch(cmd, work, params["tmax"], None if quiet else out_dir)
+    status = _outcome(work, params, rc, errors, log_file, wall)
     steps = status["n_grow"] + status["steps_relax"]
     regrowth = None
     if grow_from is not None:  # a regrowth: the steps from its branch to its last one
@@ -247,6 +151,136 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
         "provenance": provenance(),
     }
     return _finish(work, out_dir, record)
+
+
+def _run_params(values: dict) -> tuple[dict, bool]:
+    """The run's parameters, validated before anything is built (the plugin's library and the
+    files named made absolute, since LAMMPS runs in the run folder), and whether the workflow
+    writes the insertion."""
+    values = dict(values)
+    if values.get("restart_in", "none") != "none":  # LAMMPS runs in the run folder
+        values["restart_in"] = str(Path(values["restart_in"]).resolve())
+    validate({**values, "plugin": "none"})  # bad input is refused before anything is built
+    # pair_style disk/hooke is needed by PAIR=disk and by any run that reads a restart, which
+    # may name it; unless given, the library of the default build folder (built if missing)
+    if str(values.get("pair", PARAMS["pair"].default)) == "disk" or \
+            values.get("restart_in", "none") != "none":
+        if values.get("plugin", "none") == "none":
+            values["plugin"] = str(plugin.ensure_built())
+        values["plugin"] = str(Path(values["plugin"]).resolve())
+    params = validate(values)
+    # a run in mean units (every continuous distribution; UNITS = mean) is inserted by the
+    # workflow (analysis/core/sizes.py) into the run folder, unless the run relaxes a branch (its
+    # growth did) or names its own file
+    inserts = sizes.inserted_by_workflow(params["dist"], params["unit_length"]) and \
+        params["restart_in"] == "none" and params["insert_file"] == "none"
+    if inserts:
+        params["insert_file"] = INSERT_FILE
+    elif params["insert_file"] != "none":
+        params["insert_file"] = str(Path(params["insert_file"]).resolve())
+    return params, inserts
+
+
+def _write_inputs(work: Path, rendered: str, params: dict) -> None:
+    (work / "in.lammps").write_text(rendered)
+    (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
+
+
+def _prepare(work: Path, template, params: dict, inserts: bool, grow_from: tuple | None,
+             verbose_as: Path | None) -> tuple[str, str, tuple | None]:
+    """The work folder ready to run: resumed from its last checkpoint where it can be, else
+    made afresh (a regrowth seeded with its branch restart, an insertion written); the input
+    and log file names and the resume point (None for a fresh start)."""
+    rendered = render_file(template, params)
+    if grow_from is not None and resume_point(work, rendered) is None:
+        restart, step = grow_from
+        if work.exists():
+            shutil.rmtree(work)
+        work.mkdir(parents=True)
+        _write_inputs(work, rendered, params)
+        shutil.copyfile(restart, work / f"grow.{int(step)}.restart")
+        (work / "grow.resume").write_text(f"{int(step)}\n")
+    resume = resume_point(work, rendered)
+    if resume is not None:
+        stage, k, step = resume
+        truncate_outputs(work, stage, step)
+        resume_var = {"relaxation": "resume_k", "growth": "resume_grow"}[stage]
+        (work / "in.resume.lammps").write_text(render_file(template, {**params, resume_var: k}))
+        if verbose_as is not None:
+            print(f"[{verbose_as}] resuming the {stage} after checkpoint {k} (step {step})",
+                  flush=True)
+        return "in.resume.lammps", "log.resume.lammps", resume
+    insertion = None
+    if inserts:  # a resumed run keeps the insertion its folder holds
+        try:
+            insertion = sizes.insert(
+                sizes.diameters(params["dist"], params["N"], rho=params["rho"],
+                                x_large=params["x_large"], R=params["R_poly"],
+                                units=params["unit_length"]),
+                params["phi0"], params["phi"], params["seed"], params["dim"],
+                params["maxtry"])
+        except sizes.InsertionError as exc:  # bad input (PHI0 too high): nothing has run
+            raise ParameterError([str(exc)]) from None
+    if work.exists():
+        shutil.rmtree(work)  # a partial attempt that cannot be resumed: start again
+    work.mkdir(parents=True)
+    if insertion is not None:
+        R = sizes.dispersity(params["dist"], params["rho"], params["R_poly"],
+                             params["x_large"])
+        sizes.write_data(work / INSERT_FILE, insertion,
+                         f"dist={params['dist']} units={params['unit_length']} R={R} "
+                         f"N={params['N']} phi0={params['phi0']} phi={params['phi']} "
+                         f"seed={params['seed']} dim={params['dim']}",
+                         types=sizes.particle_types(params["dist"], params["N"],
+                                                    params["x_large"]))
+    _write_inputs(work, rendered, params)
+    return "in.lammps", "log.lammps", None
+
+
+def _launch(cmd: list[str], work: Path, tmax: float, verbose_as: Path | None):
+    """LAMMPS run in ``work``, its progress lines echoed (unless quiet); the exit status, its
+    ERROR lines and the wall time in seconds."""
+    env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"))
+    start = time.time()
+    with subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                          text=True, env=env) as proc:
+        errors, progress = [], Progress(tmax)
+        for line in proc.stdout:
+            if line.startswith("ERROR"):
+                errors.append(line.strip())
+            if verbose_as is not None and line.startswith(PROGRESS_PREFIXES):
+                print(f"[{verbose_as}] {line.rstrip()}{progress.estimate(line)}", flush=True)
+        rc = proc.wait()
+    return rc, errors, time.time() - start
+
+
+def _outcome(work: Path, params: dict, rc: int, errors: list[str], log_file: str,
+             wall: float) -> dict:
+    """The run's status (status.txt), after its checks: LAMMPS finished, the relaxation's
+    energy is consistent, a cut relaxation's final state quenched (its verdict's evidence);
+    a failure is recorded in the work folder (failure.json) and raised as RunError."""
+    status_file = work / "status.txt"
+    if rc != 0 or not status_file.exists():
+        reason = "; ".join(errors) or f"LAMMPS exited with status {rc}"
+        tail = _tail(work / log_file)
+        write_failure(work, reason, params, rc, tail, wall)
+        raise RunError(f"run {work} failed: {reason}\n--- tail of {work / log_file} ---\n"
+                       f"{tail}")
+    status = read_status(status_file)
+    try:
+        check_relaxation_energy(work / "relax.dat", work)
+    except RunError as exc:
+        write_failure(work, str(exc), params, rc, _tail(work / log_file), wall)
+        raise
+    if status["stop_reason"] in CUT_STOPS:
+        try:  # the verdict's evidence: the quench of the state at the cut
+            decide.decide_run(work, lib=params["plugin"] if params["plugin"] != "none" else None,
+                              params=params, status=status)
+        except (OSError, ValueError, RuntimeError) as exc:
+            write_failure(work, f"the quench of the final state failed: {exc}", params, rc,
+                          _tail(work / log_file), wall)
+            raise RunError(f"run {work}: the quench of its final state failed: {exc}") from None
+    return status
 
 
 def _finish(work: Path, out_dir: Path, record: dict) -> dict:

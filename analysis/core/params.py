@@ -397,7 +397,20 @@ def validate(values: dict) -> dict:
     Beyond the per-parameter ranges: N even, phi > phi0, the contact underdamped for every
     pair type (k_n/m_ij > (eta_n/2m_ij)^2, else Eq. 3 has no collision time), t_first < tmax.
     """
-    errors, typed = [], {}
+    errors: list[str] = []
+    typed = _typed(values, errors)
+    unit = _check_sizes(typed, errors)
+    _check_protocol(typed, unit, errors)
+    _check_contacts(typed, unit, errors)
+    if errors:
+        raise ParameterError(errors)
+    return typed
+
+
+def _typed(values: dict, errors: list[str]) -> dict:
+    """Every parameter of ``values`` (defaults for the rest) parsed and in its range; the
+    faults appended to ``errors``."""
+    typed = {}
     unknown = sorted(set(values) - set(PARAMS))
     for name in unknown:
         errors.append(f"unknown parameter {name!r}; known: {', '.join(PARAMS)}")
@@ -425,6 +438,12 @@ def validate(values: dict) -> dict:
                           f"{param.range_text()}: {param.doc}")
             continue
         typed[name] = value
+    return typed
+
+
+def _check_sizes(typed: dict, errors: list[str]) -> str | None:
+    """The size distribution's rules (N, XL, POLY_R, UNITS); the unit length, large or mean,
+    if valid, else None."""
     dist = typed.get("dist", "bidisperse")
     if dist in ("bidisperse", "mono") and "N" in typed and "x_large" in typed:
         n_large = typed["N"] * typed["x_large"]
@@ -467,6 +486,12 @@ def validate(values: dict) -> dict:
         if dist == "uniform" and R >= UNIFORM_R_MAX:
             errors.append(f"POLY_R (R_poly) = {typed['R_poly']}: DIST = uniform needs R < "
                           f"1/sqrt(3) = {UNIFORM_R_MAX:.4f} (a positive smallest diameter)")
+    return unit
+
+
+def _check_protocol(typed: dict, unit: str | None, errors: list[str]) -> None:
+    """The protocol's rules: insertion, growth, branches, restarts, equilibration, times."""
+    mean_units = unit == "mean"
     if typed.get("dim") == 3 and typed.get("phi0", 0) > PHI0_MAX_3D:
         errors.append(f"PHI0 (phi0) = {typed['phi0']} with DIM = 3: allowed range (0, "
                       f"{PHI0_MAX_3D}] (random insertion of spheres jams at 0.38)")
@@ -499,6 +524,12 @@ def validate(values: dict) -> dict:
     if "t_first" in typed and "tmax" in typed and typed["t_first"] >= typed["tmax"]:
         errors.append(f"T_FIRST (t_first) = {typed['t_first']} must be below TMAX = "
                       f"{typed['tmax']}")
+
+
+def _check_contacts(typed: dict, unit: str | None, errors: list[str]) -> None:
+    """The contact law's rules (underdamped for the lightest pair, at growth too) and the
+    box g(xi) needs."""
+    dist = typed.get("dist", "bidisperse")
     sizes_ok = unit is not None and (
         dist not in CONTINUOUS or
         0 < dispersity(dist, typed.get("rho", 1.4), typed.get("R_poly", 0.0)) <
@@ -533,9 +564,6 @@ def validate(values: dict) -> dict:
                               f"{typed['phi']:g}: the box side {side:.3g} must exceed twice "
                               f"{RDF_XI_MAX:g} largest diameters ({need:.3g}) for g(xi) of the "
                               f"analysis: allowed N >= {n_min}")
-    if errors:
-        raise ParameterError(errors)
-    return typed
 
 
 _PRESET_LINE = re.compile(r"^\s*([A-Z][A-Z0-9_]*(?:\.[0-9]+)?)\s*\?=\s*(.*?)\s*$")
