@@ -271,9 +271,73 @@ def scan_grid(window: list[str], step: float, far: list[str]) -> tuple[list[str]
 
 
 def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaign:
-    """Validate the variables of one invocation and plan its campaign (ParameterError if not)."""
-    goals = goals or ["all"]
-    errors: list[str] = []
+    """Validate the variables of one invocation and plan its campaign (ParameterError if not).
+
+    Five phases, each raising ParameterError with every fault it found: the variables given
+    (:func:`_check_given`), the simulation parameters and the sweep (:func:`_simulation`), the
+    size ratios (:func:`_size_ratios`) and their area fractions and seeds (:func:`_lists`),
+    every run of the campaign (:func:`_check_runs`); then the campaign's key."""
+    inv = _invocation(preset_name, goals or ["all"], given)
+    _check_given(inv)
+    sweep, points, sim, as_given = _simulation(inv)
+    rhos = _size_ratios(inv, points)
+    phis, seeds, far, first = _lists(inv, rhos)
+    mode, setting = inv.mode, inv.setting
+    used = {name: setting(name) for name in SETTINGS}
+    campaign = Campaign(preset=preset_name, build=given.get("BUILD", build), mode=mode, sim=sim,
+                        sweep=sweep, parts=points, rhos=rhos, phis=phis, seeds=seeds, far=far,
+                        settings=used, first_seeds=first,
+                        mode_from="command line" if "BRANCH" in given else
+                        f"preset {preset_name}" if "BRANCH" in inv.preset else "default",
+                        given=dict(given), as_given=as_given,
+                        plugin_key=plugin_lib.plugin_key() if sim.get("pair") == "disk" or
+                        "disk" in sweep.get("pair", []) else "")
+    _check_runs(inv, campaign)
+    campaign.key = campaign_key(campaign)
+    return campaign
+
+
+@dataclass
+class _Invocation:
+    """One invocation of make being planned: its preset, goals and variables given, the
+    branching mode, and the faults found so far (``errors``)."""
+
+    preset_name: str
+    preset: dict
+    goals: list[str]
+    given: dict
+    mode: str
+    errors: list
+
+    @property
+    def campaign_goal(self) -> bool:
+        return "campaign" in {_goal_kind(g) for g in self.goals} or "help" in self.goals
+
+    @property
+    def what(self) -> str:
+        return " and ".join(f"make {g}" for g in self.goals)
+
+    @property
+    def file_goals(self) -> list[str]:
+        """A file target (a run, a scan: what a cluster job asks for), planned like a campaign."""
+        return [g for g in self.goals
+                if g not in CAMPAIGN_GOALS | TOOL_GOALS and not g.startswith("rho-")]
+
+    def refuse(self, name: str, why: str) -> None:
+        self.errors.append(f"{name} is not used {why}")
+
+    def setting(self, name: str) -> str:
+        """A campaign setting's value: the command line's, the preset's or the default."""
+        text, _ = _source(name, self.given, self.preset)
+        return SETTINGS[name].default if text is None else text
+
+    def stop_if_faulty(self) -> None:
+        if self.errors:
+            raise ParameterError(self.errors)
+
+
+def _invocation(preset_name: str, goals: list[str], given: dict) -> _Invocation:
+    """The invocation with its preset read (ParameterError for a preset that is not there)."""
     message = SETTINGS["PRESET"].check(preset_name)
     if message or not preset_name:
         raise ParameterError([message or "PRESET is empty: the name of a preset file"])
@@ -284,14 +348,14 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
                               f"{preset_name}.mk; available: {' '.join(known)}"])
     preset = read_preset(preset_file)
     mode = given.get("BRANCH", preset.get("BRANCH", "no"))
-    kinds = {_goal_kind(g) for g in goals}
-    campaign_goal = "campaign" in kinds or "help" in goals
-    what = " and ".join(f"make {g}" for g in goals)
+    return _Invocation(preset_name, preset, goals, given, mode, [])
 
-    def refuse(name, why):
-        errors.append(f"{name} is not used {why}")
 
-    # ---- every variable given: known, used by these goals and this mode, valid ------------
+def _check_given(inv: _Invocation) -> None:
+    """Every variable given: known, used by these goals and this mode, valid."""
+    given, preset, goals, mode = inv.given, inv.preset, inv.goals, inv.mode
+    errors, what, refuse, campaign_goal = inv.errors, inv.what, inv.refuse, inv.campaign_goal
+    file_goals = inv.file_goals
     for name, text in given.items():
         if not text.strip() and name not in ("PARTITION", "ACCOUNT", "SLURM_SETUP") \
                 and (name in _BY_MAKE or _setting_of(name)):
@@ -348,8 +412,6 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
     if "RHO" in given and campaign_goal and not ({"all", "help"} & set(goals)):
         refuse("RHO", f"by {what}: RHO is the size ratio of plain make; make rho-R names it in "
                       "the target, RHOS lists a campaign's")
-    # a file target (a run, a scan: what a cluster job asks for) is planned like a campaign
-    file_goals = [g for g in goals if g not in CAMPAIGN_GOALS | TOOL_GOALS and not g.startswith("rho-")]
     if "RHOS" in given and not (RHOS_GOALS | {"help"}) & set(goals) and not file_goals:
         refuse("RHOS", f"by {what}: the target names the size ratio (make rho-1.4), or use "
                        "make rhos RHOS=...")
@@ -357,14 +419,12 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
         refuse("SWEEP", f"by {what}")
     if "sweep" in goals and not given.get("SWEEP", preset.get("SWEEP", "")).strip():
         errors.append("make sweep needs SWEEP=\"NAME=v1,v2 ...\" (e.g. SWEEP=\"N=256,1024\")")
-    if errors:
-        raise ParameterError(errors)
+    inv.stop_if_faulty()
 
-    def setting(name):
-        text, _ = _source(name, given, preset)
-        return SETTINGS[name].default if text is None else text
 
-    # ---- the simulation parameters and the sweep ------------------------------------------
+def _simulation(inv: _Invocation):
+    """The simulation parameters (canonical texts, and as given) and the sweep's points."""
+    given, preset, errors, setting = inv.given, inv.preset, inv.errors, inv.setting
     # SWEEP: parts separated by ";", each a product of NAME=v1,v2 items; RHOS=a,b restricts a
     # part's size ratios.  A point sets every swept name: those its part does not vary keep
     # the campaign's value.
@@ -434,8 +494,14 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
         for combo in itertools.product(*part.values()):
             point = {n: dict(zip(names, combo)).get(n, base[n]) for n in sweep}
             points.append((point, part_rhos))
+    inv.stop_if_faulty()
+    return sweep, points, sim, as_given
 
-    # ---- size ratios, area fractions, seeds -----------------------------------------------
+
+def _size_ratios(inv: _Invocation, points: list) -> list[str]:
+    """The size ratios planned, each once and in order."""
+    given, preset, goals, errors = inv.given, inv.preset, inv.goals, inv.errors
+    what, refuse, file_goals, setting = inv.what, inv.refuse, inv.file_goals, inv.setting
     rhos = [g.removeprefix("rho-") for g in goals if g.startswith("rho-")]
     if RHOS_GOALS & set(goals) or file_goals:
         rhos += setting("RHOS").split()
@@ -469,6 +535,15 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
                          f"(planned: {' '.join(rhos)})")
     if errors:
         raise ParameterError(errors)
+    inv.stop_if_faulty()
+    return rhos
+
+
+def _lists(inv: _Invocation, rhos: list[str]):
+    """Per size ratio its area fractions (or a scan's grid and far points) and seeds; the seeds
+    of plain make's first report."""
+    given, preset, goals, mode = inv.given, inv.preset, inv.goals, inv.mode
+    errors, what, refuse, setting = inv.errors, inv.what, inv.refuse, inv.setting
     phis, seeds, far, used_lists = {}, {}, {}, set()
     for rho in rhos:
         seeds[rho], origin = _list_for("SEEDS", "SEED", rho, given, preset,
@@ -521,17 +596,14 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
             errors.append(f"{name} = {setting(name)!r} repeats a value")
     if errors:
         raise ParameterError(errors)
+    inv.stop_if_faulty()
+    return phis, seeds, far, first
 
-    used = {name: setting(name) for name in SETTINGS}
-    campaign = Campaign(preset=preset_name, build=given.get("BUILD", build), mode=mode, sim=sim,
-                        sweep=sweep, parts=points, rhos=rhos, phis=phis, seeds=seeds, far=far,
-                        settings=used, first_seeds=first,
-                        mode_from="command line" if "BRANCH" in given else
-                        f"preset {preset_name}" if "BRANCH" in preset else "default",
-                        given=dict(given), as_given=as_given,
-                        plugin_key=plugin_lib.plugin_key() if sim.get("pair") == "disk" or
-                        "disk" in sweep.get("pair", []) else "")
-    # ---- every run valid --------------------------------------------------------------------
+
+def _check_runs(inv: _Invocation, campaign: Campaign) -> None:
+    """Every run of the campaign valid, and every growth that writes branches."""
+    mode, errors, as_given, phis = inv.mode, inv.errors, campaign.as_given, campaign.phis
+    seeds = campaign.seeds
     for point in campaign.points():
         values = as_given | point
         for rho in campaign.point_rhos(point):
@@ -550,10 +622,14 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
                     errors.extend(m for m in exc.messages if m not in errors)
     if errors:
         raise ParameterError(errors)
+    inv.stop_if_faulty()
+
+
+def campaign_key(campaign: Campaign) -> str:
+    """The key of a campaign's folder: its configuration and the template's text."""
     key_text = "".join(line + "\n" for line in campaign.config_lines()[1:])
     key_text += "".join(f.read_text() for f in template_files())
-    campaign.key = hashlib.md5(key_text.encode()).hexdigest()[:10]
-    return campaign
+    return hashlib.md5(key_text.encode()).hexdigest()[:10]
 
 
 # ---- the Make file of a plan ---------------------------------------------------------------
