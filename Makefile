@@ -137,7 +137,7 @@ test: $(VENV_STAMP) $(PLUGIN_LIB)
 ## mutants: the mutation check of the tests: every physics mutant of tests/mutants.py must make
 ##          one of its tests fail by an assertion (about 25 minutes); BUILD/mutants/mutants.md
 mutants: $(VENV_STAMP) $(PLUGIN_LIB)
-	$(PY) -m tests.tools.mutants --out $(BUILD)/mutants
+	$(PY) -m tests.tools.mutants --out $(BUILD)/mutants --jobs $(JOBS)
 
 ## lint: ruff's check of analysis, workflow and tests (pyproject.toml [tool.ruff]; in CI before the tests)
 lint: $(VENV_STAMP)

@@ -1,24 +1,28 @@
 """Mutation check of the test suite: would the tests notice a broken observable?
 
-    python -m tests.tools.mutants [--out build/mutants] [--only NAME ...] [--list]
+    python -m tests.tools.mutants [--out build/mutants] [--only NAME ...] [--jobs N] [--list]
 
 For every mutant of ``tests/mutants.py`` (a deliberate bug: one exact text of a source or
 template file replaced), in a scratch copy of the project: apply it, run the tests it names,
 restore the file.  A mutant is *caught* when at least one of its tests fails by a failed
 assertion (pytest's junit record: a failure of type AssertionError), not by an error,
 a crash or a timeout; a mutant whose text no longer occurs exactly once is an error of the
-list.  The named tests are run once unmutated first: they must pass.  Writes
+list.  The named tests are run once unmutated first: they must pass.  With ``--jobs N`` the
+mutants run N at a time, each in one of N scratch copies (the unmutated run on N processes).
+Writes
 ``OUT/mutants.md`` and ``OUT/mutants.json``; exit status 1 if any mutant survived.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import queue
 import shutil
 import subprocess
 import sys
 import time
 import xml.etree.ElementTree as ET
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 __all__ = ["load_mutants", "run_mutants", "main"]
@@ -55,13 +59,15 @@ def _scratch_copy(root: Path, scratch: Path):
         shutil.copytree(root / "build" / "plugins", scratch / "build" / "plugins")
 
 
-def _run_tests(scratch: Path, tests, junit: Path) -> dict:
-    """pytest on ``tests`` in the scratch copy: returncode, failures by type, seconds."""
+def _run_tests(scratch: Path, tests, junit: Path, workers: int = 1) -> dict:
+    """pytest on ``tests`` in the scratch copy (on ``workers`` processes): returncode, failures
+    by type, seconds."""
     start = time.time()
     junit.unlink(missing_ok=True)
+    spread = ["-n", str(workers)] if workers > 1 else []
     try:
         proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
-                               f"--junitxml={junit}", *tests], cwd=scratch, capture_output=True,
+                               *spread, f"--junitxml={junit}", *tests], cwd=scratch, capture_output=True,
                               text=True, timeout=TIMEOUT)
         code, out = proc.returncode, proc.stdout[-2000:]
     except subprocess.TimeoutExpired:
@@ -82,33 +88,53 @@ def _run_tests(scratch: Path, tests, junit: Path) -> dict:
             "seconds": time.time() - start, "output": out}
 
 
-def run_mutants(out: Path, only=None, root=ROOT) -> dict:
+def _try_mutant(scratch: Path, m, junit: Path) -> dict:
+    """One mutant applied in ``scratch``, its tests run, the file restored: its row."""
+    path = scratch / m.path
+    text = path.read_text()
+    row = {"name": m.name, "path": m.path, "tests": list(m.tests), "why": m.why}
+    if text.count(m.old) != 1:
+        row |= {"caught": False, "error": f"text to mutate occurs {text.count(m.old)} times in {m.path}"}
+    else:
+        path.write_text(text.replace(m.old, m.new))
+        try:
+            result = _run_tests(scratch, m.tests, junit)
+        finally:
+            path.write_text(text)
+        row |= result | {"caught": bool(result["assertion_failures"])}
+    print(f"[mutants] {'caught  ' if row['caught'] else 'SURVIVED'} {m.name} "
+          f"({row.get('seconds', 0):.0f} s)", flush=True)
+    return row
+
+
+def run_mutants(out: Path, only=None, root=ROOT, jobs: int = 1) -> dict:
+    """Every mutant (or those named ``only``) tried, ``jobs`` at a time, each in its own
+    scratch copy of the project under ``out``; the record of mutants.json."""
     mutants = [m for m in load_mutants(root) if not only or m.name in only]
     out = Path(out).resolve()  # pytest runs in the scratch copy
-    scratch = out / "work"
-    _scratch_copy(root, scratch)
+    jobs = max(1, min(jobs, len(mutants) or 1))
+    scratches = [out / ("work" if k == 0 else f"work-{k}") for k in range(jobs)]
+    for scratch in scratches:
+        _scratch_copy(root, scratch)
     needed = sorted({t for m in mutants for t in m.tests})
-    baseline = _run_tests(scratch, needed, out / "baseline.xml")
-    rec = {"baseline": baseline, "mutants": []}
+    baseline = _run_tests(scratches[0], needed, out / "baseline.xml", workers=jobs)
+    rec = {"baseline": baseline, "mutants": [], "jobs": jobs}
     if baseline["returncode"] != 0:
         rec["error"] = "the mutants' tests fail without any mutant: fix them first"
         return rec
-    for m in mutants:
-        path = scratch / m.path
-        text = path.read_text()
-        row = {"name": m.name, "path": m.path, "tests": list(m.tests), "why": m.why}
-        if text.count(m.old) != 1:
-            row |= {"caught": False, "error": f"text to mutate occurs {text.count(m.old)} times in {m.path}"}
-        else:
-            path.write_text(text.replace(m.old, m.new))
-            try:
-                result = _run_tests(scratch, m.tests, out / "mutant.xml")
-            finally:
-                path.write_text(text)
-            row |= result | {"caught": bool(result["assertion_failures"])}
-        print(f"[mutants] {'caught  ' if row['caught'] else 'SURVIVED'} {m.name} "
-              f"({row.get('seconds', 0):.0f} s)", flush=True)
-        rec["mutants"].append(row)
+    free: queue.Queue = queue.Queue()
+    for scratch in scratches:
+        free.put(scratch)
+
+    def one(m) -> dict:
+        scratch = free.get()  # a copy no other mutant is using
+        try:
+            return _try_mutant(scratch, m, out / f"mutant-{scratch.name}.xml")
+        finally:
+            free.put(scratch)
+
+    with ThreadPoolExecutor(jobs) as pool:
+        rec["mutants"] = list(pool.map(one, mutants))  # in the list's order
     return rec
 
 
@@ -135,14 +161,17 @@ def main(argv=None) -> int:
     parser.add_argument("--out", default=str(ROOT / "build" / "mutants"))
     parser.add_argument("--only", nargs="*", help="names of the mutants to run")
     parser.add_argument("--list", action="store_true", help="list the mutants and exit")
+    parser.add_argument("--jobs", type=int, default=1, help="mutants tried at a time (>= 1)")
     args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs = {args.jobs}: allowed range >= 1")
     if args.list:
         for m in load_mutants():
             print(f"{m.name}  [{m.path}]  -> {', '.join(m.tests)}")
         return 0
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    rec = run_mutants(out, args.only)
+    rec = run_mutants(out, args.only, jobs=args.jobs)
     (out / "mutants.json").write_text(json.dumps(rec, indent=1) + "\n")
     write_markdown(rec, out / "mutants.md")
     print((out / "mutants.md").read_text())
