@@ -35,7 +35,7 @@ import re
 import shlex
 import socket
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from workflow import plugin as plugin_lib
@@ -656,9 +656,48 @@ def _mk_text(text: str) -> str:
 
 
 def write_mk(campaign: Campaign) -> Path:
-    """Write the plan as Make rules (BUILD/.plan/<md5>.mk, kept if unchanged); return its path."""
+    """Write the plan as Make rules (BUILD/.plan/<md5>.mk, kept if unchanged); return its path.
+
+    The campaign's variables (:func:`_mk_variables`), then its products: per sweep point,
+    size ratio and seed a growth, a scan (:func:`_scan_products`) or runs
+    (:func:`_run_products`), per size ratio a report, per point the paper's fits; the job
+    graph of the cluster (workflow.cluster) is written beside it."""
     c, s = campaign, campaign.settings
     camp = c.folder
+    out = _mk_variables(c)
+    products = _Products(reports={rho: [] for rho in c.rhos})
+    for point in c.points():
+        _point_products(c, point, products)
+    out += [f"{name} := {' '.join(items)}" for name, items in products.lists.items()]
+    out += [f"CAMPAIGN_RESULTS := {' '.join(products.all_results)}",
+            f"PAPER_DIRS := {' '.join(products.fits)}",
+            # the paper's figures of every paper folder (analysis.core.record.PAPER_FIGURES)
+            "FIGURES := " + " ".join(Path(f).stem for f in space.PAPER_FIGURES.values()),
+            # the papers whose report has the table of disagreements with the paper
+            f"PAPERS_AGAINST_PAPER := {' '.join(products.against)}"]
+    out += [f"REPORTS_{rho} := {' '.join(products.reports[rho])}" for rho in c.rhos]
+    out += [f"rho-{rho}: $(REPORTS_{rho})" for rho in c.rhos]
+    out.append("FIRST_REPORT_NOTE := " + (
+        f"a first report, from the first {c.first_seeds} seed(s) of each size ratio "
+        "(FIRST_SEEDS); make report runs the whole campaign" if c.first_seeds else ""))
+    if c.sweep:
+        out += [f"SWEEP_REPORT := {space.campaign_file(camp, 'sweep')}",
+                f"SWEEP_NAMES := {' '.join(c.sweep)}",
+                f"SWEEP_NAMES_WORD := {_mk_text(_q(' '.join(c.sweep)))}"]
+    out.append("")
+    graph_text = json.dumps({"campaign": camp, "mode": c.mode, "mode_from": c.mode_from,
+                             "ways": int(s["SCAN_WAYS"]),
+                             "offsets": [int(v) for v in s["SCAN_OFFSETS"].split()],
+                             "phi_tol": float(s["PHI_TOL"]),
+                             "dphis": [float(v) for v in s["SCAN_DPHI"].split()],
+                             "nodes": products.graph}, indent=1) + "\n"
+    out.append(f"PLAN_GRAPH := {_publish(c.build, graph_text, '.graph.json')}")
+    return _publish(c.build, "\n".join(out + products.rules) + "\n", ".mk")
+
+
+def _mk_variables(c: Campaign) -> list[str]:
+    """The campaign's Make variables: its files, settings, arguments and configuration."""
+    s, camp = c.settings, c.folder
     config = space.campaign_file(camp, "config")
     flags = (" --keep-going" if s["KEEP_GOING"] == "yes" else "")
     verbose = " --verbose" if s["VERBOSE"] == "yes" else ""
@@ -688,109 +727,120 @@ def write_mk(campaign: Campaign) -> Path:
                                           ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS",
                                            "SCAN_WAYS", "PHI_TOL", "SCAN_DPHI")),
            "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines(as_written=True)), ""]
-    # the products' lists and, per product, its own prerequisites and arguments (private:
-    # not passed on to its prerequisites); every recipe is the Makefile's
-    rules, all_results, fits, against = [], [], [], []
-    lists = {"PLAN_GROWTHS": [], "PLAN_RUNS": [], "PLAN_SCANS": [], "PLAN_RHO_REPORTS": []}
-    reports = {rho: [] for rho in c.rhos}
-    graph = []  # the job graph of the cluster (workflow.cluster): one node per product
-    for point in c.points():
-        args = _sim_args(c, point)
-        point_results = []
-        for rho in c.point_rhos(point):
-            group = c.group(rho)
-            results = []
-            for seed in c.seeds[rho]:
-                ident = {"rho": rho, "seed": seed} | point
-                if c.mode in ("yes", "scan"):
-                    growth_target = f"{space.growth_dir(camp, rho, seed, group, point)}/run.json"
-                    graph.append({"kind": "growth", "target": growth_target, "after": None,
-                                  "values": ident | {"phi": max(c.phis[rho], key=float)}})
-                if c.mode == "scan":
-                    graph.append({"kind": "scan", "target": str(space.scan_file(
-                        camp, rho, seed, group, point)), "after": growth_target,
-                        "values": ident | {"phi": max(c.phis[rho], key=float)},
-                        "grid": len(c.phis[rho]), "always": len(c.far[rho]),
-                        # where the scan looks (workflow.cluster's relaxation lengths)
-                        "window": [min(float(v) for v in c.phis[rho] if v not in c.far[rho]),
-                                   max(float(v) for v in c.phis[rho] if v not in c.far[rho])],
-                        "step": float(s["SCAN_STEP"]), "far": [float(v) for v in c.far[rho]]})
-                    growth = space.growth_dir(camp, rho, seed, group, point)
-                    record = space.scan_file(camp, rho, seed, group, point)
-                    runs = record.parent.parent
-                    lists["PLAN_SCANS"].append(str(record))
-                    rules += [f"{record}: {growth}/run.json",
-                              f"{record}: private SCAN_GROWTH := {growth}",
-                              f"{record}: private SCAN_RUNS := {runs}",
-                              f"{record}: private SCAN_ARGS := --offsets {_q(s['SCAN_OFFSETS'])} "
-                              f"--phi-tol {float(s['PHI_TOL']):g} --dphis {_q(s['SCAN_DPHI'])} "
-                              f"--step {float(s['SCAN_STEP']):g} "
-                              f"--ways {int(float(s['SCAN_WAYS']))} "
-                              f"--round {int(float(s['SCAN_ROUND']))} "
-                              f"--task {int(float(s['SCAN_TASK']))}",
-                              f"{record}: private SCAN_POINT := --always {_q(' '.join(c.far[rho]))} "
-                              f"rho={rho} seed={seed} {args}"]
-                    results.append(str(record))
-                if c.mode in ("yes", "scan"):
-                    growth = space.growth_dir(camp, rho, seed, group, point)
-                    phis = sorted(c.phis[rho], key=float)
-                    lists["PLAN_GROWTHS"].append(f"{growth}/run.json")
-                    rules += [f"{growth}/run.json: private RUN_ARGS := rho={rho} seed={seed} "
-                              f"phi={phis[-1]} {_q('branch_phis=' + ' '.join(phis))} {args}"]
-                if c.mode == "scan":
-                    continue
-                for phi in c.phis[rho]:
-                    folder = space.run_dir(camp, rho, phi, seed, point, group)
-                    restart = ""
-                    if c.mode == "yes":
-                        growth = space.growth_dir(camp, rho, seed, group, point)
-                        rules.append(f"{folder}/run.json: {growth}/run.json")
-                        restart = " restart_in=$(abspath " + str(space.restart_file(growth, phi)) + ")"
-                    graph.append({"kind": "run", "target": f"{folder}/result.json",
-                                  "after": growth_target if c.mode == "yes" else None,
-                                  "values": ident | {"phi": phi}})
-                    lists["PLAN_RUNS"].append(f"{folder}/run.json")
-                    rules.append(f"{folder}/run.json: private RUN_ARGS := rho={rho} seed={seed} "
-                                 f"phi={phi}{restart} {args}")
-                    results.append(f"{folder}/result.json")
-            report = space.report_dir(camp, rho, point)
-            lists["PLAN_RHO_REPORTS"].append(f"{report}/report.md")
-            rules += [f"{report}/report.md: {' '.join(results)}",
-                      f"{report}/report.md: private REPORT_ARGS := --rho {rho} --campaign {camp}"]
-            reports[rho].append(f"{report}/report.md")
-            point_results += results
-        paper = space.paper_dir(camp, point)
-        rules.append(f"{paper}/fits.json: {' '.join(point_results)}")
-        # the paper's own system (2D bidisperse disks): its report has the disagreements table
-        if c.values(point)["dim"] == "2" and c.values(point)["dist"] == "bidisperse":
-            against.append(str(paper))
-        fits.append(str(paper))
-        all_results += point_results
-    out += [f"{name} := {' '.join(items)}" for name, items in lists.items()]
-    out += [f"CAMPAIGN_RESULTS := {' '.join(all_results)}",
-            f"PAPER_DIRS := {' '.join(fits)}",
-            # the paper's figures of every paper folder (analysis.core.record.PAPER_FIGURES)
-            "FIGURES := " + " ".join(Path(f).stem for f in space.PAPER_FIGURES.values()),
-            # the papers whose report has the table of disagreements with the paper
-            f"PAPERS_AGAINST_PAPER := {' '.join(against)}"]
-    out += [f"REPORTS_{rho} := {' '.join(reports[rho])}" for rho in c.rhos]
-    out += [f"rho-{rho}: $(REPORTS_{rho})" for rho in c.rhos]
-    out.append("FIRST_REPORT_NOTE := " + (
-        f"a first report, from the first {c.first_seeds} seed(s) of each size ratio "
-        "(FIRST_SEEDS); make report runs the whole campaign" if c.first_seeds else ""))
-    if c.sweep:
-        out += [f"SWEEP_REPORT := {space.campaign_file(camp, 'sweep')}",
-                f"SWEEP_NAMES := {' '.join(c.sweep)}",
-                f"SWEEP_NAMES_WORD := {_mk_text(_q(' '.join(c.sweep)))}"]
-    out.append("")
-    graph_text = json.dumps({"campaign": camp, "mode": c.mode, "mode_from": c.mode_from,
-                             "ways": int(s["SCAN_WAYS"]),
-                             "offsets": [int(v) for v in s["SCAN_OFFSETS"].split()],
-                             "phi_tol": float(s["PHI_TOL"]),
-                             "dphis": [float(v) for v in s["SCAN_DPHI"].split()],
-                             "nodes": graph}, indent=1) + "\n"
-    out.append(f"PLAN_GRAPH := {_publish(c.build, graph_text, '.graph.json')}")
-    return _publish(c.build, "\n".join(out + rules) + "\n", ".mk")
+    return out
+
+
+@dataclass
+class _Products:
+    """The products of a plan as Make lists, rules and the cluster's job graph.
+
+    Each product has its own prerequisites and arguments (private: not passed on to its
+    prerequisites); every recipe is the Makefile's."""
+
+    reports: dict  # per size ratio its report files
+    rules: list = field(default_factory=list)
+    all_results: list = field(default_factory=list)
+    fits: list = field(default_factory=list)  # the paper folders
+    against: list = field(default_factory=list)  # those whose report has the disagreements
+    lists: dict = field(default_factory=lambda: {"PLAN_GROWTHS": [], "PLAN_RUNS": [],
+                                                 "PLAN_SCANS": [], "PLAN_RHO_REPORTS": []})
+    graph: list = field(default_factory=list)  # one node per product (workflow.cluster)
+
+
+def _point_products(c: Campaign, point: dict, products: _Products) -> None:
+    """The products of one sweep point: per size ratio and seed its growth, scan or runs, per
+    size ratio its report, and the point's paper folder."""
+    camp = c.folder
+    args = _sim_args(c, point)
+    point_results = []
+    for rho in c.point_rhos(point):
+        group = c.group(rho)
+        results = []
+        for seed in c.seeds[rho]:
+            ident = {"rho": rho, "seed": seed} | point
+            growth_target = None
+            if c.mode in ("yes", "scan"):
+                growth = space.growth_dir(camp, rho, seed, group, point)
+                growth_target = f"{growth}/run.json"
+                products.graph.append({"kind": "growth", "target": growth_target, "after": None,
+                                       "values": ident | {"phi": max(c.phis[rho], key=float)}})
+            if c.mode == "scan":
+                results.append(_scan_products(c, point, rho, seed, growth_target, args, products))
+            if c.mode in ("yes", "scan"):
+                phis = sorted(c.phis[rho], key=float)
+                products.lists["PLAN_GROWTHS"].append(f"{growth}/run.json")
+                products.rules += [f"{growth}/run.json: private RUN_ARGS := rho={rho} seed={seed} "
+                                   f"phi={phis[-1]} {_q('branch_phis=' + ' '.join(phis))} {args}"]
+            if c.mode != "scan":
+                results += _run_products(c, point, rho, seed, growth_target, args, products)
+        report = space.report_dir(camp, rho, point)
+        products.lists["PLAN_RHO_REPORTS"].append(f"{report}/report.md")
+        products.rules += [f"{report}/report.md: {' '.join(results)}",
+                           f"{report}/report.md: private REPORT_ARGS := --rho {rho} --campaign {camp}"]
+        products.reports[rho].append(f"{report}/report.md")
+        point_results += results
+    paper = space.paper_dir(camp, point)
+    products.rules.append(f"{paper}/fits.json: {' '.join(point_results)}")
+    # the paper's own system (2D bidisperse disks): its report has the disagreements table
+    if c.values(point)["dim"] == "2" and c.values(point)["dist"] == "bidisperse":
+        products.against.append(str(paper))
+    products.fits.append(str(paper))
+    products.all_results += point_results
+
+
+def _scan_products(c: Campaign, point: dict, rho: str, seed: str, growth_target: str,
+                   args: str, products: _Products) -> str:
+    """The scan of one packing history (BRANCH = scan): its rules and graph node; its record."""
+    s, camp, group = c.settings, c.folder, c.group(rho)
+    ident = {"rho": rho, "seed": seed} | point
+    products.graph.append({"kind": "scan", "target": str(space.scan_file(
+        camp, rho, seed, group, point)), "after": growth_target,
+        "values": ident | {"phi": max(c.phis[rho], key=float)},
+        "grid": len(c.phis[rho]), "always": len(c.far[rho]),
+        # where the scan looks (workflow.cluster's relaxation lengths)
+        "window": [min(float(v) for v in c.phis[rho] if v not in c.far[rho]),
+                   max(float(v) for v in c.phis[rho] if v not in c.far[rho])],
+        "step": float(s["SCAN_STEP"]), "far": [float(v) for v in c.far[rho]]})
+    growth = space.growth_dir(camp, rho, seed, group, point)
+    record = space.scan_file(camp, rho, seed, group, point)
+    runs = record.parent.parent
+    products.lists["PLAN_SCANS"].append(str(record))
+    products.rules += [f"{record}: {growth}/run.json",
+                       f"{record}: private SCAN_GROWTH := {growth}",
+                       f"{record}: private SCAN_RUNS := {runs}",
+                       f"{record}: private SCAN_ARGS := --offsets {_q(s['SCAN_OFFSETS'])} "
+                       f"--phi-tol {float(s['PHI_TOL']):g} --dphis {_q(s['SCAN_DPHI'])} "
+                       f"--step {float(s['SCAN_STEP']):g} "
+                       f"--ways {int(float(s['SCAN_WAYS']))} "
+                       f"--round {int(float(s['SCAN_ROUND']))} "
+                       f"--task {int(float(s['SCAN_TASK']))}",
+                       f"{record}: private SCAN_POINT := --always {_q(' '.join(c.far[rho]))} "
+                       f"rho={rho} seed={seed} {args}"]
+    return str(record)
+
+
+def _run_products(c: Campaign, point: dict, rho: str, seed: str, growth_target: str | None,
+                  args: str, products: _Products) -> list[str]:
+    """The runs of one packing history (BRANCH = no: each grown alone; yes: each relaxing a
+    restart of the growth): their rules and graph nodes; their result files."""
+    camp, group = c.folder, c.group(rho)
+    ident = {"rho": rho, "seed": seed} | point
+    results = []
+    for phi in c.phis[rho]:
+        folder = space.run_dir(camp, rho, phi, seed, point, group)
+        restart = ""
+        if c.mode == "yes":
+            growth = space.growth_dir(camp, rho, seed, group, point)
+            products.rules.append(f"{folder}/run.json: {growth}/run.json")
+            restart = " restart_in=$(abspath " + str(space.restart_file(growth, phi)) + ")"
+        products.graph.append({"kind": "run", "target": f"{folder}/result.json",
+                               "after": growth_target if c.mode == "yes" else None,
+                               "values": ident | {"phi": phi}})
+        products.lists["PLAN_RUNS"].append(f"{folder}/run.json")
+        products.rules.append(f"{folder}/run.json: private RUN_ARGS := rho={rho} seed={seed} "
+                              f"phi={phi}{restart} {args}")
+        results.append(f"{folder}/result.json")
+    return results
 
 
 def _publish(build, text: str, suffix: str) -> Path:
