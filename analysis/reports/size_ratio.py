@@ -336,25 +336,22 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
     runs are listed with their reasons.
 
     ``results``, ``failed``: the records of :func:`load_results`; phi_c and delta phi come from
-    the files they were loaded from (their scan.json where a scan listed them).
+    the files they were loaded from (their scan.json where a scan listed them).  The report is
+    computed (:func:`compute_report`), its figures drawn and its text rendered
+    (:func:`render_report`) in a temporary folder renamed at the end.
     """
     out_dir = Path(out_dir)
     tmp = out_dir.with_name(out_dir.name + ".tmp")
     if tmp.exists():
         shutil.rmtree(tmp)
     tmp.mkdir(parents=True)
-    sources = list(dict.fromkeys(r.get("_scan") or r["_path"] for r in list(results) + list(failed)))
-    ref = phi_reference(sources, results)
-    rows = [_row(r, ref) for r in results]
-    phi_dec = phi_decimals([r["phi"] for r in list(results) + list(failed)])
-    # a midpoint of two grid values needs one decimal more than the grid
-    pc_dec = phi_decimals([r["phi_c"] for r in rows], minimum=phi_dec, maximum=phi_dec + 1)
-    per_packing = ref["mode"] == "per packing"
+    rep = compute_report(rho, results, failed)
+    rows, ref, phi_dec = rep["rows"], rep["ref"], rep["phi_dec"]
     with open(tmp / "static.csv", "w") as fh:
         fh.write(",".join(CSV_COLUMNS) + "\n")
         for row in rows:
             fh.write(",".join("" if row[k] is None else str(row[k]) for k in CSV_COLUMNS) + "\n")
-    if per_packing:
+    if rep["per_packing"]:
         _figure_static_dphi(rows, tmp / "fig_static.png", rho, ref["crit"])
         _figure_static(rows, tmp / "fig_static_phi.png", rho)
     else:
@@ -362,24 +359,56 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
                        ref["crit"]["fit"]["values"]["phi_c"] if ref["crit"] else None)
     _figure_chi(results, tmp / "fig_chi.png", rho, phi_dec)
     _figure_contact_numbers(results, tmp / "fig_contacts.png", rho, phi_dec)
-    pictures = []
+    for source, name in rep["picture_files"]:
+        shutil.copyfile(source, tmp / name)
+    (tmp / "report.md").write_text(render_report(rep, campaign))
+    if out_dir.exists():
+        shutil.rmtree(out_dir)
+    tmp.rename(out_dir)
+    return out_dir / "report.md"
+
+
+def compute_report(rho, results, failed=()) -> dict:
+    """What the report of one size ratio shows: its rows (one per run, phi_c and delta phi of
+    the run's packing), the reference phi_c (per packing or fitted), the decimals of phi and
+    phi_c, and the packing pictures to copy."""
+    sources = list(dict.fromkeys(r.get("_scan") or r["_path"] for r in list(results) + list(failed)))
+    ref = phi_reference(sources, results)
+    rows = [_row(r, ref) for r in results]
+    phi_dec = phi_decimals([r["phi"] for r in list(results) + list(failed)])
+    # a midpoint of two grid values needs one decimal more than the grid
+    pc_dec = phi_decimals([r["phi_c"] for r in rows], minimum=phi_dec, maximum=phi_dec + 1)
+    pictures, picture_files = [], []
     for r in results:
         picture = Path(r["_path"]).parent / "packing.png"
         if picture.is_file():
             name = f"packing_phi-{r['phi']:.{phi_dec}f}_seed-{r['seed']}.png"
-            shutil.copyfile(picture, tmp / name)
+            picture_files.append((picture, name))
             pictures.append((r, name))
+    return {"rho": rho, "results": list(results), "failed": list(failed), "ref": ref,
+            "rows": rows, "phi_dec": phi_dec, "pc_dec": pc_dec,
+            "per_packing": ref["mode"] == "per packing", "pictures": pictures,
+            "picture_files": picture_files}
 
+
+def render_report(rep: dict, campaign: str = "") -> str:
+    """The Markdown of the report that :func:`compute_report` computed."""
+    rho, results, ref = rep["rho"], rep["results"], rep["ref"]
     first = results[0]
-    params = {k: v for k, v in first["params"].items() if k not in ("phi",)}
-    phi_c_header, phi_c_notes = _reference_lines(ref, phi_dec, pc_dec)
-    headers = ["phi", "seed", phi_c_header, "phi - phi_c", "jammed"] + [
-        f"g_+ (fixed bin {first['g_bin_width']:g})" if k == "g_plus_fixed_bin" else h
-        for k, h, _ in COLUMNS]
     lines = [f"# Soft-disk packings near jamming: rho = {rho}", ""]
     lines += [f"Campaign `{campaign}`: {len(results)} run(s), "
               f"N = {first['N']}, seed(s) {sorted({r['seed'] for r in results})}"
               + (f", from {len(ref['scans'])} scan(s)" if ref["scans"] else "") + ".", ""]
+    lines += _scans_lines(ref, rep["pc_dec"])
+    lines += _static_lines(rep)
+    lines += _figure_lines(rep)
+    lines += _checks_lines(results, rep["phi_dec"])
+    return "\n".join(lines)
+
+
+def _scans_lines(ref: dict, pc_dec: int) -> list[str]:
+    """The jamming point of each packing (its certified bracket and evidence), for scans."""
+    lines: list[str] = []
     if ref["scans"]:
         lines += ["## Jamming point of each packing (scans)", "",
                   "Each probe is a relaxation that ends near rest and is decided by the quench "
@@ -415,6 +444,18 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
         if len(seeds) != len(set(seeds)):
             lines += ["**Warning**: several scans share a seed; analysis.campaign.critical brackets phi_c "
                       "per seed, so their runs are pooled into one bracket.", ""]
+    return lines
+
+
+def _static_lines(rep: dict) -> list[str]:
+    """The table of static properties, its definitions, stop reasons and failed runs."""
+    results, failed, rows = rep["results"], rep["failed"], rep["rows"]
+    phi_dec, pc_dec, first = rep["phi_dec"], rep["pc_dec"], rep["results"][0]
+    phi_c_header, phi_c_notes = _reference_lines(rep["ref"], phi_dec, pc_dec)
+    headers = ["phi", "seed", phi_c_header, "phi - phi_c", "jammed"] + [
+        f"g_+ (fixed bin {first['g_bin_width']:g})" if k == "g_plus_fixed_bin" else h
+        for k, h, _ in COLUMNS]
+    lines: list[str] = []
     lines += ["## Static properties after relaxation (rattlers removed)", ""]
     lines += phi_c_notes
     lines += ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
@@ -451,6 +492,14 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
         lines += [f"**Failed runs ({len(failed)})**, not in the table or the figures:", "",
                   "| phi | seed | reason |", "|---|---|---|"]
         lines += [f"| {r['phi']:.{phi_dec}f} | {r['seed']} | {r['reason']} |" for r in failed] + [""]
+    return lines
+
+
+def _figure_lines(rep: dict) -> list[str]:
+    """The figures: static properties, chi(t), contact numbers and the packings."""
+    failed, rows, phi_dec = rep["failed"], rep["rows"], rep["phi_dec"]
+    per_packing, pictures = rep["per_packing"], rep["pictures"]
+    lines: list[str] = []
     lines += ["![static properties](fig_static.png)", ""]
     if per_packing:
         left = [r for r in rows if not _dphi_plotted(r)]
@@ -471,6 +520,14 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
     for r, name in pictures:
         if r["stop_reason"] not in UNJAMMED_STOPS:
             lines += [f"![packing at phi = {r['phi']:.{phi_dec}f}, seed {r['seed']}]({name})", ""]
+    return lines
+
+
+def _checks_lines(results: list, phi_dec: int) -> list[str]:
+    """Restitution coefficients, the checks of every run, the settings and the provenance."""
+    first = results[0]
+    params = {k: v for k, v in first["params"].items() if k not in ("phi",)}
+    lines: list[str] = []
     lines += ["## Restitution coefficients (Eq. 3) for these parameters", "",
               "| pair | e_n | 1 - e_n |", "|---|---|---|"]
     for pair, e in first["restitution"].items():
@@ -488,11 +545,7 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
     prov = first["provenance"]
     lines += ["", f"Made with git commit `{prov['git_commit']}`, Python {prov['python']}, "
               + ", ".join(f"{k} {v}" for k, v in sorted(prov["packages"].items()) if v) + ".", ""]
-    (tmp / "report.md").write_text("\n".join(lines))
-    if out_dir.exists():
-        shutil.rmtree(out_dir)
-    tmp.rename(out_dir)
-    return out_dir / "report.md"
+    return lines
 
 
 def main(argv=None) -> int:
