@@ -97,10 +97,37 @@ def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") 
     t1 = (tables_dir / "table1.md").read_text()
     t2 = (tables_dir / "table2.md").read_text()
     per_rho = fits["per_rho"]
-    n_runs = sum(e["n_runs"] for e in per_rho.values())
     # the runs' dimension (analysis.campaign.critical: z_c = 2d); 2 for fits made before it was recorded
     dim = int(next((e["critical"].get("dim", 2) for e in per_rho.values() if "critical" in e), 2))
     z_c = int(isostatic_z(dim))
+    lines = _methods_lines(per_rho, z_c)
+    if fits.get("failed"):
+        lines += [f"**Failed runs ({len(fits['failed'])})**, not in any fit:", "",
+                  "| rho | phi | seed | reason |", "|---|---|---|---|"]
+        lines += [f"| {f['rho']} | {f['phi']} | {f['seed']} | {f['reason']} |"
+                  for f in fits["failed"]] + [""]
+    if dim == 3:
+        lines += three_d_section(per_rho, fits)
+    lines += ["## Table 1: critical area fraction and amplitudes", "", t1]
+    lines += _cross_check_lines(per_rho, z_c)
+    lines += _exponents_per_rho_lines(per_rho)
+    lines += ["## Table 2: exponents pooled over size ratios, and the relaxation", "", t2]
+    lines += _isostatic_lines(fits, z_c, dim)
+    lines += _fixed_bin_lines(fits)
+    if disagreements:
+        lines += [disagreements.strip(), ""]
+    lines += ["## Figures", ""]
+    for key, name in PAPER_FIGURES.items():
+        lines += [f"![Fig. {key.removeprefix('fig')}]({name})", ""]
+    if dim == 2:  # disk literature and the paper's 2D table: a 3D report has its own section
+        lines += _literature_2d(per_rho, fits)
+    lines += _provenance_lines(fits, settings)
+    return "\n".join(lines)
+
+
+def _methods_lines(per_rho: dict, z_c: int) -> list[str]:
+    """The title, the campaign in one line and the methods."""
+    n_runs = sum(e["n_runs"] for e in per_rho.values())
     lines = ["# Reproduction of Saitoh, Magnanimo & Luding (2012): Tables 1, 2 and Figures 1-4", "",
              f"{n_runs} runs over {len(per_rho)} size ratio(s); seeds "
              f"{sorted({s for e in per_rho.values() for s in e['seeds']})}; "
@@ -142,14 +169,11 @@ def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") 
              f"for 0 < dphi < {KAPPA_DPHI_MAX:g} as in the paper (see the table for the window "
              "actually used).",
              f"* Flags (**!**): |ours - paper| > {FLAG_SIGMAS:g} of our standard errors.", ""]
-    if fits.get("failed"):
-        lines += [f"**Failed runs ({len(fits['failed'])})**, not in any fit:", "",
-                  "| rho | phi | seed | reason |", "|---|---|---|---|"]
-        lines += [f"| {f['rho']} | {f['phi']} | {f['seed']} | {f['reason']} |"
-                  for f in fits["failed"]] + [""]
-    if dim == 3:
-        lines += three_d_section(per_rho, fits)
-    lines += ["## Table 1: critical area fraction and amplitudes", "", t1]
+    return lines
+
+
+def _cross_check_lines(per_rho: dict, z_c: int) -> list[str]:
+    """phi_c used, with phi_c free and where z = z_c, and the brackets per seed."""
     cross = [f"| rho | phi_c (used) | phi_c free fit | phi_c where z = {z_c} | brackets per seed "
              "(unjammed, jammed) | method |", "|---|---|---|---|---|---|"]
     for key, e in sorted(per_rho.items()):
@@ -162,7 +186,11 @@ def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") 
                      f"{c['phi_c_z4']:.5f} | "
                      + "; ".join(f"seed {s}: {b}" for s, b in c["brackets"].items())
                      + f" | {c['fit'].get('method', '')} |")
-    lines += ["Cross-checks of phi_c:", ""] + cross + [""]
+    return ["Cross-checks of phi_c:", ""] + cross + [""]
+
+
+def _exponents_per_rho_lines(per_rho: dict) -> list[str]:
+    """The exponents of Table 2 per size ratio, with the runs not relaxed."""
     per_rho_exp = ["| rho | mu | psi | zeta | eta_+ | lambda | not relaxed (phi, seed) |",
                    "|---|---|---|---|---|---|---|"]
     for key, e in sorted(per_rho.items()):
@@ -178,8 +206,13 @@ def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") 
         per_rho_exp.append(f"| {key} | {mu['values']['mu']:.3f} ± {mu['errors']['mu']:.3f} | "
                            f"{ex('p_over_kn')} | {ex('delta_z')} | {ex('g_plus', -1)} | "
                            f"{ex('max_overlap')} | {e['not_relaxed'] or '-'} |")
-    lines += ["Exponents per size ratio:", ""] + per_rho_exp + [""]
-    lines += ["## Table 2: exponents pooled over size ratios, and the relaxation", "", t2]
+    return ["Exponents per size ratio:", ""] + per_rho_exp + [""]
+
+
+def _isostatic_lines(fits: dict, z_c: int, dim: int) -> list[str]:
+    """Delta z against z_c and against the finite packing's isostatic z (a cross-check)."""
+    per_rho = fits["per_rho"]
+    lines: list[str] = []
     finite = fits["pooled"].get("zeta_finite_N", {})
     jammed = [p for e in per_rho.values() for p in e.get("points", [])
               if p["jammed"] and p.get("dphi", 0) > 0 and p.get("n_backbone")]
@@ -198,6 +231,12 @@ def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") 
                   f"of the fit against z_c = {z_c}.  Against z = {finite_text} the "
                   f"pooled zeta is {finite['values']['exponent']:.3f} ± "
                   f"{finite['errors']['exponent']:.3f} (finite-size cross-check).", ""]
+    return lines
+
+
+def _fixed_bin_lines(fits: dict) -> list[str]:
+    """eta_+ with the fixed g(xi) bin (a cross-check of the resolved bin)."""
+    lines: list[str] = []
     fixed = fits["pooled"].get("eta_plus_fixed_bin", {})
     if "values" in fixed:
         lines += [f"g_+ is the first peak of g(xi) measured with a bin that resolves the contact "
@@ -205,19 +244,18 @@ def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") 
                   f"the pooled eta_+ is {fixed['values']['exponent']:.3f} ± "
                   f"{fixed['errors']['exponent']:.3f}: a bin wider than the overlaps caps g_+ "
                   "near phi_c (the peak then sits in one bin), which flattens g_+(<delta>).", ""]
-    if disagreements:
-        lines += [disagreements.strip(), ""]
-    lines += ["## Figures", ""]
-    for key, name in PAPER_FIGURES.items():
-        lines += [f"![Fig. {key.removeprefix('fig')}]({name})", ""]
-    if dim == 2:  # disk literature and the paper's 2D table: a 3D report has its own section
-        lines += _literature_2d(per_rho, fits)
+    return lines
+
+
+def _provenance_lines(fits: dict, settings: str) -> list[str]:
+    """The campaign's settings and the code and packages the runs were analysed with."""
+    lines: list[str] = []
     lines += ["## Settings", "", "```", settings.strip(), "```", ""]
     prov = fits["provenance"]
     commits = ", ".join(f"`{c}`" for c in fits.get("result_commits", [])) or "unknown"
     lines += [f"Runs analysed at git commit(s) {commits}; made with Python {prov['python']}, "
               + ", ".join(f"{k} {v}" for k, v in sorted(prov["packages"].items()) if v) + ".", ""]
-    return "\n".join(lines)
+    return lines
 
 
 def _literature_2d(per_rho: dict, fits: dict) -> list[str]:
