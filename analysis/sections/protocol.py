@@ -656,19 +656,57 @@ def _protocol_figure(rows, path: Path) -> None:
 
 
 def sections(raw, fits_paths, out: Path) -> list[str]:
-    """The markdown of the protocol study, its figures and protocol.csv in ``out``."""
+    """The markdown of the protocol study, its figures, protocol.csv and findings.json in
+    ``out``: computed (:func:`compute_study`), written, then rendered (:func:`render_study`)."""
     out = Path(out)
+    study = compute_study(raw, fits_paths)
+    _protocol_figure(study["rows"], out / "protocol_phi_c.png")
+    _lengths_figure(study["evidence"]["lengths"], out / "relaxation_lengths.png")
+    _write_protocol_csv(study["rows"], out / "protocol.csv")
+    _control_figure(study["controls"], study["literal_here"], out / "protocol_control.png")
+    md = render_study(study)
+    write_findings(out / "findings.json", study["rows"], study["mixtures"], study["evidence"],
+                   study["found"], study["ratios"], study["controls"], study["pairs"],
+                   study["rates"], study["sizes"])
+    return md
+
+
+def compute_study(raw, fits_paths) -> dict:
+    """Every row of the protocol study: per protocol and rate, per size ratio, the rate
+    dependence, the control parameter of the hot elastic growth, the mixtures (literal and
+    other protocols), what the verdicts rest on and the convention fits."""
     rows = protocol_rows(raw, fits_paths)
-    mixtures = mixture_rows(raw)
-    evidence = evidence_summary(raw, fits_paths)
-    _protocol_figure(rows, out / "protocol_phi_c.png")
-    _lengths_figure(evidence["lengths"], out / "relaxation_lengths.png")
+    controls = control_rows(rows)
+    literal_here = [r for r in rows if is_literal(r["point"]) and math.isfinite(r["phi_c"])
+                    and r["family"][3] == (controls[0]["family"][3] if controls else None)]
+    return {"rows": rows, "mixtures": mixture_rows(raw), "evidence": evidence_summary(raw, fits_paths),
+            "ratios": size_ratio_rows(raw, fits_paths), "rates": rate_rows(raw, fits_paths),
+            "controls": controls, "pairs": control_pairs(controls), "literal_here": literal_here,
+            "others": mixture_rows(raw, lambda point: not is_literal(point)),
+            "found": convention_fits(raw, fits_paths),
+            "sizes": sorted({n for _, fits in raw for e in fits["per_rho"].values()
+                             for n in e.get("N", [])})}
+
+
+def _write_protocol_csv(rows, path: Path) -> None:
     keys = ["label", "gr", "n_runs", "n_undecided", "phi_c", "phi_c_err", "phi_c_undecided_jammed",
             "phi_c_undecided_jammed_err", "shift", "shift_err",
             "rate_change", "rate_change_err", "psi6_global", "crystallised", "runs"]
-    write_atomic(out / "protocol.csv", ",".join(keys) + "\n" + "".join(
+    write_atomic(path, ",".join(keys) + "\n" + "".join(
         ",".join(f'"{r.get(k, "")}"' if k == "label" else str(r.get(k, "")) for k in keys)
         + "\n" for r in rows))
+
+
+def render_study(study: dict) -> list[str]:
+    """The markdown of the protocol study that :func:`compute_study` computed."""
+    return (_protocols_md(study["rows"]) + _size_ratios_md(study["ratios"])
+            + _rates_md(study["rates"]) + _control_md(study["controls"], study["pairs"])
+            + _mixtures_md(study["mixtures"], study["others"]) + _evidence_md(study["evidence"])
+            + convention_lines(study["found"]))
+
+
+def _protocols_md(rows) -> list[str]:
+    """phi_c per protocol and rate, and the verdict on the first hypothesis."""
     md = ["## Why phi_c is low: the growth protocol", "",
           f"phi_c at rho = {PROTOCOL_RHO} for each growth protocol (analysis.sections.protocol; "
           "T_START, GROW_DAMPING, T_EQUIL, PHI0 are template parameters, analysis.core.params).  "
@@ -695,8 +733,12 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
     md += ["", "![phi_c per protocol](protocol_phi_c.png)", "",
            "### Verdict on the first hypothesis (the protocol)", ""]
     md += protocol_verdict(rows)
-    ratios = size_ratio_rows(raw, fits_paths)
-    md += ["", "### The protocols at every size ratio", "",
+    return md
+
+
+def _size_ratios_md(ratios) -> list[str]:
+    """The protocols at every size ratio, against the literal protocol and Table 1."""
+    md = ["", "### The protocols at every size ratio", "",
            "Each protocol against the literal protocol at the same size ratio and g_r (one "
            "set of parameters for every size ratio, none tuned per size ratio), and both "
            "against Table 1's row.  A size ratio with crystallised packings (of either "
@@ -709,8 +751,12 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
            f"{r['shift_err']:.4f} | {r['paper']:.6f} | {r['gap']:+.4f} | "
            f"{r['crystallised'][0]}, {r['crystallised'][1]} |" for r in ratios]
     md += [""] + size_ratio_verdict(ratios)
-    rates = rate_rows(raw, fits_paths)
-    md += ["", "### The rate dependence against R", "",
+    return md
+
+
+def _rates_md(rates) -> list[str]:
+    """The rate dependence of phi_c against R."""
+    md = ["", "### The rate dependence against R", "",
            "phi_c at the slowest minus the fastest g_r of each protocol, at each size ratio "
            "where it ran at both (R: Eq. 4 of the diameters used).  The paper finds phi_c "
            "depending on g_r, strongly at small R, where its packings crystallise.", "",
@@ -721,12 +767,12 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
            f"{r['change']:+.4f} ± {r['change_err']:.4f} | {r['crystallised'][0]}, "
            f"{r['crystallised'][1]} |" for r in rates]
     md += [""] + rate_verdict(rates)
-    controls = control_rows(rows)
-    pairs = control_pairs(controls)
-    literal_here = [r for r in rows if is_literal(r["point"]) and math.isfinite(r["phi_c"])
-                    and r["family"][3] == (controls[0]["family"][3] if controls else None)]
-    _control_figure(controls, literal_here, out / "protocol_control.png")
-    md += ["", "### The hot elastic growth has one control parameter", "",
+    return md
+
+
+def _control_md(controls, pairs) -> list[str]:
+    """The hot elastic growth's one control parameter, g_r sigma_L / sqrt(T/m_L)."""
+    md = ["", "### The hot elastic growth has one control parameter", "",
            "An elastic growth of hard disks is the same trajectory under v -> lambda v, "
            "t -> t/lambda, g_r -> lambda g_r, T -> lambda^2 T, so its phi_c depends on g_r "
            "sigma_L / sqrt(T/m_L) only (the disks' softness, a collision overlap of about "
@@ -742,7 +788,12 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
            for c in controls]
     md += [""] + control_verdict(controls, pairs)
     md += ["", "![phi_c against the control parameter](protocol_control.png)"]
-    md += ["", "## The second hypothesis: the paper's mixtures", "",
+    return md
+
+
+def _mixtures_md(mixtures, others) -> list[str]:
+    """The second hypothesis: the literal protocol (and the others) at the paper's mixtures."""
+    md = ["", "## The second hypothesis: the paper's mixtures", "",
            "The literal protocol at the 50:50 mixtures whose R (Eq. 4, of the diameters "
            f"used) is that of a Table 1 row (within {R_MATCH:g}), against that row.  Each "
            "cell: ours ± error / the paper's ((ours - paper)/error).", ""]
@@ -759,7 +810,6 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
                   f"{r['gr']:g} | {r['n_runs']} | " + " | ".join(cells) + " |")
     md += ["", "### Verdict on the second hypothesis (the mixtures)", ""]
     md += mixture_verdict(mixtures)
-    others = mixture_rows(raw, lambda point: not is_literal(point))
     for label in dict.fromkeys(r["label"] for r in others):
         mine = [r for r in others if r["label"] == label]
         md += ["", f"The same mixtures grown by **{label}** (both hypotheses at once: a "
@@ -772,7 +822,12 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
                       f"{r['gr']:g} | {r['n_runs']} | {v:.4f} ± {e:.4f} / {p:.4f} "
                       f"({_n_sigma(v, e, p):+.1f}) |")
         md += [""] + mixture_verdict(mine)
-    md += ["", "## What the verdicts rest on", ""]
+    return md
+
+
+def _evidence_md(evidence) -> list[str]:
+    """What the verdicts rest on: stop reasons, and the runs cut at TMAX."""
+    md = ["", "## What the verdicts rest on", ""]
     counts = evidence["counts"]
     md += ["| stop reason | verdict | runs |", "|---|---|---|"]
     md += [f"| {s} | {v} | {n} |" for (s, v), n in sorted(counts.items())]
@@ -795,11 +850,6 @@ def sections(raw, fits_paths, out: Path) -> list[str]:
                       "rattlers' slow dissipation rather than the network's relaxation."
                       if np.median(shares) > 0.5 else ".")]
     md += ["", "![relaxation lengths](relaxation_lengths.png)", ""]
-    found = convention_fits(raw, fits_paths)
-    md += convention_lines(found)
-    sizes = sorted({n for _, fits in raw for e in fits["per_rho"].values() for n in e.get("N", [])})
-    write_findings(out / "findings.json", rows, mixtures, evidence, found, ratios, controls,
-                   pairs, rates, sizes)
     return md
 
 
