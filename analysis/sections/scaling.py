@@ -442,7 +442,26 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
     lines: list[str] = []
     along = slices(points, names)
     base = base_point(points, names)
-    done, far = {}, {}
+    done, far = {}, {}  # per swept kind its fits; per quantity its extrapolations
+    lines += _extrapolation_md(along, names, base, out, done, far)
+    if SIZE in done and RATE in done:
+        lines += _paper_point_md(done, base, far)
+    if SIZE in names:
+        lines += _exponents_against_n_md(along[SIZE])
+    if SIZE in names or RATE in names:
+        size_items = [(float(v), f) for v, f in along.get(SIZE, [])]
+        rate_items = [(float(v), f) for v, f in along.get(RATE, [])]
+        base_fits = next(f for p, f in points if all(p[n] == base[n] for n in names))
+        lines += summary_section(base_fits, size_items, rate_items, far)
+    if DAMPING in names:
+        lines += _restitution_md(along[DAMPING], kn)
+    return lines
+
+
+def _extrapolation_md(along, names, base, out, done: dict, far: dict) -> list[str]:
+    """phi_c against N and against g_r, fitted and extrapolated to the paper's (figures in
+    ``out``); fills ``done`` (per kind: items, fits, extrapolations) and ``far``."""
+    lines: list[str] = []
     for kind, title, filename in ((SIZE, "Finite size: phi_c against N", "scaling_phi_c_N.png"),
                                   (RATE, "Growth rate: phi_c against g_r", "scaling_phi_c_gr.png")):
         if kind not in names:
@@ -457,72 +476,81 @@ def sections(points: list[tuple[dict, dict]], names: list[str], out, kn: float) 
             far.setdefault(f"phi_c (rho = {rho})", []).append((value, how, settings))
         _figure(fits_by_rho, kind, out, filename)
         lines += [f"## {title}", ""] + md + ["", f"![{kind}]({filename})", ""]
-    if SIZE in done and RATE in done:
-        paper = _paper_phi_c()
-        (n_items, _, at_n), (_, g_fits, at_g) = done[SIZE], done[RATE]
-        n_base, g_base = float(base[SIZE]), float(base[RATE])
-        base_fits = next(f for v, f in n_items if v == n_base)
-        lines += ["## phi_c at the paper's N = 32768 and g_r = 1e-4", "",
-                  f"The size fit's phi_c at N = {PAPER_N} (at g_r = {g_base:g}) plus the rate "
-                  f"fit's correction from g_r = {g_base:g} to {PAPER_GR:g} (at N = {n_base:g}), "
-                  "phi_N(32768) + [phi_g(1e-4) - phi_g(g_base)], the correction's error from "
-                  "the rate fit's covariance, errors in quadrature.  An assumption: the cross "
-                  "term of size and rate is not measured.", "",
-                  "| rho | base phi_c | phi_c at N = 32768 | rate correction | "
-                  "phi_c (paper's N, g_r) | paper |", "|---|---|---|---|---|---|"]
-        for rho in sorted(set(at_n) & set(at_g)):
-            g_fit = g_fits[rho][0]
-            dg, dg_err = predict_change(g_fit.form, g_fit, g_base, PAPER_GR)
-            value = at_n[rho][0] + dg
-            total_err = math.hypot(at_n[rho][1], dg_err)
-            lines.append(f"| {rho} | {fmt_pm(*phi_c_of(base_fits, rho))} | {fmt_pm(*at_n[rho])} | "
-                         f"{fmt_pm(dg, dg_err)} | {fmt_pm(value, total_err)} | "
-                         f"{paper.get(rho, '-')} |")
-            far[f"phi_c (rho = {rho})"].append(((value, total_err),
-                                                f"N = {PAPER_N}, g_r = {PAPER_GR:g}",
-                                                "size and rate"))
-        lines.append("")
-    if SIZE in names:
-        items = along[SIZE]
-        rhos = _rhos(items)
-        lines += ["## Exponents and A_m against N", "",
-                  "zeta against z_c = 4 and against the finite-N isostatic value z = 4 - 2/N' "
-                  "(Goodrich, Liu & Nagel 2012); A_m is an extreme value (the largest overlap "
-                  "in the packing), expected to grow slowly (like log N) with the number of "
-                  "contacts sampled.", "",
-                  "| N | zeta | zeta (finite N) | mu | psi | eta_+ | lambda | kappa | nu | "
-                  + " | ".join(f"A_m (rho = {r})" for r in rhos) + " |",
-                  "|---|" + "---|" * (8 + len(rhos))]
-        for value, fits in items:
-            cells = [fmt_pm(*_exponent(fits, k)) for k in
-                     ("zeta", "zeta_finite_N", "mu", "psi", "eta_plus", "lambda", "kappa", "nu")]
-            for rho in rhos:
-                entry = fits["per_rho"].get(rho, {})
-                cells.append(fmt_pm(*our_values(entry)["A_m"]) if "critical" in entry else "-")
-            lines.append(f"| {value} | " + " | ".join(cells) + " |")
-        lines += [""] + extreme_value_lines(items, rhos) + [""]
-    if SIZE in names or RATE in names:
-        size_items = [(float(v), f) for v, f in along.get(SIZE, [])]
-        rate_items = [(float(v), f) for v, f in along.get(RATE, [])]
-        base_fits = next(f for p, f in points if all(p[n] == base[n] for n in names))
-        lines += summary_section(base_fits, size_items, rate_items, far)
-    if DAMPING in names:
-        lines += ["## Restitution: phi_c and the relaxation against e_n", "",
-                  f"e_n from Eq. (3) with k_n = {kn:g} and the disc masses (m_L = 1).", "",
-                  "| eta_n | e_n (SS) | e_n (LL) | rho | phi_c | kappa | nu | alpha |",
-                  "|---|---|---|---|---|---|---|---|"]
-        for value, fits in along[DAMPING]:
-            rel = fits["relaxation"]
-            for rho in sorted(fits["per_rho"]):
-                m_s, m_l = disc_mass(1 / float(rho)), disc_mass(1.0)
-                try:
-                    e_ss = restitution(kn, float(value), m_s, m_s)
-                    e_ll = restitution(kn, float(value), m_l, m_l)
-                except ValueError:  # overdamped
-                    e_ss = e_ll = math.nan
-                lines.append(f"| {value} | {e_ss:.3f} | {e_ll:.3f} | {rho} | "
-                             f"{fmt_pm(*phi_c_of(fits, rho))} | {fmt_pm(*_exponent(fits, 'kappa'))} | "
-                             f"{fmt_pm(*_exponent(fits, 'nu'))} | "
-                             f"{fmt_pm(rel.get('alpha_mean', math.nan), rel.get('alpha_std', math.nan))} |")
-        lines.append("")
+    return lines
+
+
+def _paper_point_md(done: dict, base: dict, far: dict) -> list[str]:
+    """phi_c at the paper's N and g_r: the size fit plus the rate fit's correction."""
+    lines: list[str] = []
+    paper = _paper_phi_c()
+    (n_items, _, at_n), (_, g_fits, at_g) = done[SIZE], done[RATE]
+    n_base, g_base = float(base[SIZE]), float(base[RATE])
+    base_fits = next(f for v, f in n_items if v == n_base)
+    lines += ["## phi_c at the paper's N = 32768 and g_r = 1e-4", "",
+              f"The size fit's phi_c at N = {PAPER_N} (at g_r = {g_base:g}) plus the rate "
+              f"fit's correction from g_r = {g_base:g} to {PAPER_GR:g} (at N = {n_base:g}), "
+              "phi_N(32768) + [phi_g(1e-4) - phi_g(g_base)], the correction's error from "
+              "the rate fit's covariance, errors in quadrature.  An assumption: the cross "
+              "term of size and rate is not measured.", "",
+              "| rho | base phi_c | phi_c at N = 32768 | rate correction | "
+              "phi_c (paper's N, g_r) | paper |", "|---|---|---|---|---|---|"]
+    for rho in sorted(set(at_n) & set(at_g)):
+        g_fit = g_fits[rho][0]
+        dg, dg_err = predict_change(g_fit.form, g_fit, g_base, PAPER_GR)
+        value = at_n[rho][0] + dg
+        total_err = math.hypot(at_n[rho][1], dg_err)
+        lines.append(f"| {rho} | {fmt_pm(*phi_c_of(base_fits, rho))} | {fmt_pm(*at_n[rho])} | "
+                     f"{fmt_pm(dg, dg_err)} | {fmt_pm(value, total_err)} | "
+                     f"{paper.get(rho, '-')} |")
+        far[f"phi_c (rho = {rho})"].append(((value, total_err),
+                                            f"N = {PAPER_N}, g_r = {PAPER_GR:g}",
+                                            "size and rate"))
+    lines.append("")
+    return lines
+
+
+def _exponents_against_n_md(items) -> list[str]:
+    """The exponents and A_m of every N (A_m an extreme value, growing like log N)."""
+    lines: list[str] = []
+    rhos = _rhos(items)
+    lines += ["## Exponents and A_m against N", "",
+              "zeta against z_c = 4 and against the finite-N isostatic value z = 4 - 2/N' "
+              "(Goodrich, Liu & Nagel 2012); A_m is an extreme value (the largest overlap "
+              "in the packing), expected to grow slowly (like log N) with the number of "
+              "contacts sampled.", "",
+              "| N | zeta | zeta (finite N) | mu | psi | eta_+ | lambda | kappa | nu | "
+              + " | ".join(f"A_m (rho = {r})" for r in rhos) + " |",
+              "|---|" + "---|" * (8 + len(rhos))]
+    for value, fits in items:
+        cells = [fmt_pm(*_exponent(fits, k)) for k in
+                 ("zeta", "zeta_finite_N", "mu", "psi", "eta_plus", "lambda", "kappa", "nu")]
+        for rho in rhos:
+            entry = fits["per_rho"].get(rho, {})
+            cells.append(fmt_pm(*our_values(entry)["A_m"]) if "critical" in entry else "-")
+        lines.append(f"| {value} | " + " | ".join(cells) + " |")
+    lines += [""] + extreme_value_lines(items, rhos) + [""]
+    return lines
+
+
+def _restitution_md(items, kn: float) -> list[str]:
+    """phi_c and the relaxation exponents against e_n (Eq. 3) of the swept eta_n."""
+    lines: list[str] = []
+    lines += ["## Restitution: phi_c and the relaxation against e_n", "",
+              f"e_n from Eq. (3) with k_n = {kn:g} and the disc masses (m_L = 1).", "",
+              "| eta_n | e_n (SS) | e_n (LL) | rho | phi_c | kappa | nu | alpha |",
+              "|---|---|---|---|---|---|---|---|"]
+    for value, fits in items:
+        rel = fits["relaxation"]
+        for rho in sorted(fits["per_rho"]):
+            m_s, m_l = disc_mass(1 / float(rho)), disc_mass(1.0)
+            try:
+                e_ss = restitution(kn, float(value), m_s, m_s)
+                e_ll = restitution(kn, float(value), m_l, m_l)
+            except ValueError:  # overdamped
+                e_ss = e_ll = math.nan
+            lines.append(f"| {value} | {e_ss:.3f} | {e_ll:.3f} | {rho} | "
+                         f"{fmt_pm(*phi_c_of(fits, rho))} | {fmt_pm(*_exponent(fits, 'kappa'))} | "
+                         f"{fmt_pm(*_exponent(fits, 'nu'))} | "
+                         f"{fmt_pm(rel.get('alpha_mean', math.nan), rel.get('alpha_std', math.nan))} |")
+    lines.append("")
     return lines
