@@ -130,9 +130,10 @@ plugin: $(PLUGIN_LIB)
 $(PLUGIN_LIB): $(PLUGIN_SRC) workflow/plugin.py pyproject.toml | $(VENV_STAMP)
 	$(PY) -m workflow.plugin build --out $@
 
-## test: the test suite (small systems; 14-17 minutes on a 2-core machine, 13:49 idle)
+## test: the test suite (small systems) on JOBS processes, each test in its own temporary folder
+##       (docs/development.md gives the time measured)
 test: $(VENV_STAMP) $(PLUGIN_LIB)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(JOBS) --dist worksteal
 
 ## mutants: the mutation check of the tests: every physics mutant of tests/mutants.py must make
 ##          one of its tests fail by an assertion (about 25 minutes); BUILD/mutants/mutants.md

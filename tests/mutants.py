@@ -576,4 +576,12 @@ MUTANTS = [
            "table[:, 12] = chi_of(table[:, 9], np.ones(len(table)))",
            ("tests/test_any_dump.py::test_a_trajectory_gives_its_table_and_the_relaxation_curve_known_by_construction",),
            "chi(t) = (K/U)(t) / (K/U)(0) (Eq. 10): U changes along a relaxation"),
+    Mutant("a trajectory read whole before its analysis", "analysis/run/any_dump.py",
+           "    for raw in reader.select(selection):", "    for raw in list(reader.select(selection)):",
+           ("tests/test_any_dump.py::test_a_trajectory_is_analysed_in_memory_that_does_not_grow_with_its_length",),
+           "a trajectory is analysed frame by frame, in memory independent of its length"),
+    Mutant("progress bars never shown", "analysis/run/any_dump.py",
+           "delay=PROGRESS_DELAY, disable=quiet,", "delay=PROGRESS_DELAY, disable=True,",
+           ("tests/test_any_dump.py::test_every_step_longer_than_a_moment_shows_its_progress",),
+           "a step longer than a few seconds shows its progress"),
 ]

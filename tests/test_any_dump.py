@@ -852,3 +852,51 @@ def test_the_picture_and_psi6_by_size_and_by_flag(tmp_path, monkeypatch):
     assert off["picture"] == "not drawn: --no-picture" and off["order"] is None
     assert off["order_note"] == "psi_6 not computed: --no-psi6"
     assert not (tmp_path / "off" / "packing.png").exists()
+
+
+def _lattice_trajectory(path, n_frames, side=40):
+    """``n_frames`` frames of a side x side triangular lattice (overlap 0.02) with small random
+    velocities, steps 0, 1, ..."""
+    rng = np.random.default_rng(5)
+    pos, box = _triangular_lattice(side, side)
+    n = len(pos)
+    frames = [{"step": k, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+               "cols": _lattice_cols(pos, 0.51, {"mass": np.ones(n),
+                                                 "vx": 1e-3 * rng.normal(size=n),
+                                                 "vy": 1e-3 * rng.normal(size=n)})}
+              for k in range(n_frames)]
+    path.write_text(_dump_text(frames))
+    return path.stat().st_size / n_frames
+
+
+def test_a_trajectory_is_analysed_in_memory_that_does_not_grow_with_its_length(tmp_path):
+    """The peak memory of ``--frames all`` (tracemalloc: Python's and numpy's allocations) on
+    40 frames of an N = 1600 packing stays within 1 MB of that on 5 frames; a reader holding
+    the frames' text would need 35 frames more, about 35 x 130 kB = 4.6 MB."""
+    import tracemalloc
+
+    peaks = {}
+    for n_frames in (5, 40):
+        per_frame = _lattice_trajectory(tmp_path / f"traj-{n_frames}.dump", n_frames)
+        tracemalloc.start()
+        record = any_dump.analyse_dump(tmp_path / f"traj-{n_frames}.dump", frames="all", kn=KN,
+                                       etan=1.0, out=tmp_path / f"out-{n_frames}", picture=False)
+        peaks[n_frames] = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        assert record["trajectory"]["frames"] == n_frames
+    assert 35 * per_frame > 4e6  # what holding the frames' text would cost
+    assert peaks[40] - peaks[5] < 1e6, peaks
+
+
+def test_every_step_longer_than_a_moment_shows_its_progress(tmp_path, monkeypatch, capsys):
+    """The frames, g(xi) and psi_6 steps report progress on stderr (tqdm) once they take
+    longer than PROGRESS_DELAY (a few seconds; here 0 s), and nothing with quiet."""
+    assert 0 < any_dump.PROGRESS_DELAY <= 5
+    dump = tmp_path / "traj.dump"
+    _lattice_trajectory(dump, 3, side=6)
+    monkeypatch.setattr(any_dump, "PROGRESS_DELAY", 0.0)
+    any_dump.analyse_dump(dump, frames="all", kn=KN, out=tmp_path / "loud", quiet=False)
+    err = capsys.readouterr().err
+    assert "traj.dump: frames" in err and "g(xi)" in err and "psi_6" in err
+    any_dump.analyse_dump(dump, frames="all", kn=KN, out=tmp_path / "quiet", quiet=True)
+    assert capsys.readouterr().err == ""

@@ -360,7 +360,8 @@ def test_the_model_error_of_a_sum_of_relaxations():
 #: are seeds 1-3), at the quick preset's physics and an N the model spans: one scan of 11
 #: branches, 4 rounds of bisection, 2 points above phi_c and 2 far ones.
 SMALL = ("PRESET=quick", "N=256", "RHOS=1.4", "SEEDS=7", "SCAN_1.4=0.838 0.848",
-         "SCAN_STEP=1e-3", "SCAN_FAR=0.01 0.03", "SCAN_OFFSETS=1 3")
+         "SCAN_STEP=1e-3", "SCAN_FAR=0.01 0.03", "SCAN_OFFSETS=1 3", "SCAN_DPHI=1e-4 1e-3 1e-2",
+         "PHI_TOL=1e-5")
 
 
 @pytest.mark.slow

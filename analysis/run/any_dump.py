@@ -161,11 +161,15 @@ class _Staged:
         return False
 
 
+#: Seconds a step runs before its progress bar shows.
+PROGRESS_DELAY = 2.0
+
+
 def _progress(total, desc, quiet):
-    """A progress bar (tqdm, on stderr) that shows only for steps longer than 2 s."""
+    """A progress bar (tqdm, on stderr) that shows only for steps longer than PROGRESS_DELAY."""
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=desc, delay=2.0, disable=quiet, leave=False, unit="step")
+    return tqdm(total=total, desc=desc, delay=PROGRESS_DELAY, disable=quiet, leave=False, unit="step")
 
 
 def _contact_law(kn, etan, moving: bool) -> tuple[dict, list]:
