@@ -136,7 +136,7 @@ test: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m pytest -q -n $(JOBS) --dist worksteal
 
 ## mutants: the mutation check of the tests: every physics mutant of tests/mutants.py must make
-##          one of its tests fail by an assertion (about 25 minutes); BUILD/mutants/mutants.md
+##          one of its tests fail by an assertion, JOBS at a time; BUILD/mutants/mutants.md
 mutants: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m tests.tools.mutants --out $(BUILD)/mutants --jobs $(JOBS)
 
@@ -144,7 +144,7 @@ mutants: $(VENV_STAMP) $(PLUGIN_LIB)
 lint: $(VENV_STAMP)
 	$(PY) -m ruff check analysis workflow tests
 
-## test-fast: the tests that do not run LAMMPS, on JOBS processes (under a minute on 2 cores)
+## test-fast: the tests that do not run LAMMPS, on JOBS processes
 test-fast: $(VENV_STAMP)
 	$(PY) -m pytest -q -n $(JOBS) -m "not lammps and not slow"
 
