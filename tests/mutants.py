@@ -352,7 +352,7 @@ MUTANTS = [
            ("tests/test_protocol_report.py::test_the_control_parameter_of_the_hot_elastic_growth",),
            "hard-disk scaling: v -> lambda v, g_r -> lambda g_r, T -> lambda^2 T leaves g_r/sqrt(T)"),
     Mutant("crystallised size ratios counted in the protocol's cause", "analysis/reports/disagreements.py",
-           'if r.get("amorphous", True):  # crystallised', 'if True:  # crystallised',
+           '    return row.get("amorphous", True)', '    return True',
            ("tests/test_disagreements.py::test_a_protocol_reproduces_phi_c_with_its_parameter_only_at_every_size_ratio_and_rate",),
            "a crystallised packing tests no amorphous jamming"),
     Mutant("crystallised packings compared as amorphous", "analysis/sections/dispersity.py",

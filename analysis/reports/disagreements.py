@@ -167,7 +167,7 @@ def _phi_c_cause(f):
                  f"paper's row at {len(reach)} of {len(group)} (rho "
                  + ", ".join(f"{r['rho']:g}" for r in group) + f"), gaps "
                  f"{min(r['gap'] for r in group):+.4f} … {max(r['gap'] for r in group):+.4f}.")
-    crystallised = sorted({r["rho"] for r in f.get("size_ratios", []) if not r.get("amorphous", True)})
+    crystallised = sorted({r["rho"] for r in f.get("size_ratios", []) if not amorphous(r)})
     if crystallised:
         text += ("  Left out as crystallised (analysis.run.order): rho "
                  + ", ".join(f"{x:g}" for x in crystallised) + ".")
@@ -206,12 +206,18 @@ def _rates_against_R(f) -> str:
     return text
 
 
+def amorphous(row: dict) -> bool:
+    """A size-ratio row of the protocol study whose packings did not crystallise
+    (analysis.run.order): crystallised packings test no amorphous jamming."""
+    return row.get("amorphous", True)
+
+
 def _protocol_groups(f) -> dict:
     """The protocol study's rows per (protocol, g_r) at Table 1's size ratios
     (analysis.sections.protocol.size_ratio_rows), those with crystallised packings left out."""
     groups = {}
     for r in f.get("size_ratios", []):
-        if r.get("amorphous", True):  # crystallised packings test no amorphous jamming
+        if amorphous(r):
             groups.setdefault((r["label"], r["gr"]), []).append(r)
     return groups
 
@@ -443,7 +449,7 @@ def protocol_points(studies: list[dict]) -> list[dict]:
             if not {"label", "gr", "rho", "phi_c", "phi_c_err", "paper", "gap"} <= set(r):
                 continue
             seen.add((r["label"], r["gr"], r["rho"]))
-            if r.get("amorphous", True):
+            if amorphous(r):
                 points.append({k: r[k] for k in ("label", "gr", "rho", "phi_c", "phi_c_err",
                                                  "paper", "gap")} | {"N": n})
         for p in f.get("protocols", []):
