@@ -2,8 +2,11 @@
 # is analysed as in the paper) on a 2-core laptop at N = 1024: 47.8 min measured with the grid
 # scan (N = 256 took 13.9 min, results/bench; N = 2048 would take about twice as long as
 # N = 1024, from the per-scan costs of results/scaling-quick/); the certified scan costs 1.6
-# times the grid scan's atom-steps per packing at rho = 1.4 (results/certified/): 77 min if
-# that ratio held at every rho (not measured).
+# times the grid scan's atom-steps per packing at rho = 1.4 (results/certified/).  With the
+# statics at all eight SCAN_DPHI it costs more: one packing at rho = 2.0 (seed 1) took
+# 1.87e10 atom-steps besides its growth, 74 % of them in the eight statics relaxations (those
+# at delta phi = 3e-5 ... 1e-3 run to TMAX), 24 min of one core on a busy machine; at that
+# cost the whole campaign is about 6 core-hours (an extrapolation, not a measurement).
 # The jamming point of every packing history is found by bisection over restarts written
 # during one growth (BRANCH = scan, workflow/scan.py), then below the grid by regrowth to
 # PHI_TOL = 1e-6, every probe decided (a quench of its state near rest), so delta phi =
