@@ -120,7 +120,6 @@ def finite_size_section(items, form_kind=SIZE):
     the table says which."""
     target = PAPER_N if form_kind == SIZE else PAPER_GR
     names = ("phi_inf", "a", "omega") if form_kind == SIZE else ("phi_0", "b", "c")
-    law = "phi_inf - a N^-omega" if form_kind == SIZE else "phi_0 - b g_r^c"
     lines = [f"| rho | points (pooled error; seeds' own) | fit | {' | '.join(names)} | chi2/dof "
              f"| phi_c at {'N' if form_kind == SIZE else 'g_r'} = {target:g} | paper |",
              "|---|---|---|" + "---|" * len(names) + "---|---|---|"]
@@ -128,16 +127,7 @@ def finite_size_section(items, form_kind=SIZE):
     fits, extrapolated, notes, free = {}, {}, [], {}
     for rho in _rhos(items):
         xs, ys, es, own = _slice_points(form_kind, items, rho)
-        if form_kind == SIZE:
-            fit = _fit_or_reason(fit_finite_size, xs, ys, es)
-            variants = [("free", fit), (f"omega = {OMEGA_LITERATURE:.2f}", _fit_or_reason(
-                fit_finite_size, xs, ys, es, omega=OMEGA_LITERATURE))]
-            chosen = variants[0] if _resolved(fit) else variants[1]
-        else:
-            fit = _fit_or_reason(fit_rate, xs, ys, es)
-            variants = [("free", fit), ("phi_1 - s ln g_r",
-                                        _fit_or_reason(fit_rate_log, xs, ys, es))]
-            chosen = variants[0] if _resolved(fit, "c") else variants[1]
+        fit, variants, chosen = _slice_fits(form_kind, xs, ys, es)
         free[rho] = fit
         fits[rho] = (chosen[1], xs, ys, es)
         points = ", ".join(f"{x:g}: {fmt_pm(y, e)} ({o:.2g})"
@@ -151,23 +141,11 @@ def finite_size_section(items, form_kind=SIZE):
             value, err = predict(variant.form, variant, target)
             if label == chosen[0]:
                 extrapolated[rho] = (value, err)
-            if "s" in variant.values:  # the log form: phi_1 and s in the columns of phi_0, b
-                cells = [f"phi_1 = {fmt_pm(variant.values['phi_1'], variant.errors['phi_1'])}",
-                         f"s = {fmt_pm(variant.values['s'], variant.errors['s'])}", "-"]
-            else:
-                cells = [fmt_pm(variant.values[n], variant.errors[n]) if n in variant.values
-                         else f"{variant.fixed[n]:.2f} (fixed)" for n in names]
-            lines.append(f"| {rho} | {points} | {label}{mark} | " + " | ".join(cells)
+            lines.append(f"| {rho} | {points} | {label}{mark} | "
+                         + " | ".join(_variant_cells(variant, names))
                          + f" | {variant.chi2_dof:.2g} | {fmt_pm(value, err)} | "
                          f"{paper.get(rho, '-')} |")
-        if form_kind == SIZE and not isinstance(fit, str) and not _resolved(fit):
-            notes.append(f"rho = {rho}: the free fit leaves omega undetermined "
-                         f"({fmt_pm(fit.values['omega'], fit.errors['omega'])}); the "
-                         f"extrapolation uses omega = {OMEGA_LITERATURE:.2f}.")
-        if form_kind == RATE and not isinstance(fit, str) and not _resolved(fit, "c"):
-            notes.append(f"rho = {rho}: the free fit leaves c undetermined "
-                         f"({fmt_pm(fit.values['c'], fit.errors['c'])}); the extrapolation "
-                         "uses the form to first order in c, phi_1 - s ln g_r.")
+        notes += _undetermined_notes(form_kind, rho, fit)
     if form_kind == RATE and notes:
         lines += [""] + notes
     if form_kind == SIZE:
@@ -177,6 +155,51 @@ def finite_size_section(items, form_kind=SIZE):
                          for rho, fit in sorted(free.items())
                          if not isinstance(fit, str) and fit.errors["omega"] > 0] + notes
         lines += literature_lines(fits)
+    return [_finite_size_header(form_kind), ""] + lines, fits, extrapolated
+
+
+def _slice_fits(form_kind, xs, ys, es):
+    """The free fit of one size ratio's slice, its variants (label, fit or the reason there is
+    none) and the variant the extrapolation uses."""
+    if form_kind == SIZE:
+        fit = _fit_or_reason(fit_finite_size, xs, ys, es)
+        variants = [("free", fit), (f"omega = {OMEGA_LITERATURE:.2f}", _fit_or_reason(
+            fit_finite_size, xs, ys, es, omega=OMEGA_LITERATURE))]
+        chosen = variants[0] if _resolved(fit) else variants[1]
+    else:
+        fit = _fit_or_reason(fit_rate, xs, ys, es)
+        variants = [("free", fit), ("phi_1 - s ln g_r",
+                                    _fit_or_reason(fit_rate_log, xs, ys, es))]
+        chosen = variants[0] if _resolved(fit, "c") else variants[1]
+    return fit, variants, chosen
+
+
+def _variant_cells(variant, names) -> list[str]:
+    """A fit's parameters in the table's columns (the log form's phi_1 and s in those of
+    phi_0 and b; a fixed parameter said so)."""
+    if "s" in variant.values:
+        return [f"phi_1 = {fmt_pm(variant.values['phi_1'], variant.errors['phi_1'])}",
+                f"s = {fmt_pm(variant.values['s'], variant.errors['s'])}", "-"]
+    return [fmt_pm(variant.values[n], variant.errors[n]) if n in variant.values
+            else f"{variant.fixed[n]:.2f} (fixed)" for n in names]
+
+
+def _undetermined_notes(form_kind, rho, fit) -> list[str]:
+    """Where the free fit leaves its exponent undetermined, which form extrapolates."""
+    if form_kind == SIZE and not isinstance(fit, str) and not _resolved(fit):
+        return [f"rho = {rho}: the free fit leaves omega undetermined "
+                f"({fmt_pm(fit.values['omega'], fit.errors['omega'])}); the "
+                f"extrapolation uses omega = {OMEGA_LITERATURE:.2f}."]
+    if form_kind == RATE and not isinstance(fit, str) and not _resolved(fit, "c"):
+        return [f"rho = {rho}: the free fit leaves c undetermined "
+                f"({fmt_pm(fit.values['c'], fit.errors['c'])}); the extrapolation "
+                "uses the form to first order in c, phi_1 - s ln g_r."]
+    return []
+
+
+def _finite_size_header(form_kind) -> str:
+    """The paragraph above the table: the law, the weights and the fallback form."""
+    law = "phi_inf - a N^-omega" if form_kind == SIZE else "phi_0 - b g_r^c"
     header = [f"phi_c(packing) per size ratio against {'N' if form_kind == SIZE else 'g_r'}, "
               f"fitted with {law}, weighted by errors from the seed scatter pooled over the "
               "slice (each point's mean phi_c: pooled error, and in brackets the standard error "
@@ -190,7 +213,7 @@ def finite_size_section(items, form_kind=SIZE):
         header.append(f"; the literature expects omega = 1/(nu d) = {OMEGA_LITERATURE:.2f} "
                       "(nu ~ 0.7, O'Hern et al. 2003), and where the free fit leaves omega "
                       "undetermined the fit at that omega extrapolates")
-    return ["".join(header) + ".", ""] + lines, fits, extrapolated
+    return "".join(header) + "."
 
 
 def _change(small, large, paper) -> tuple[str, str, float]:
