@@ -111,3 +111,19 @@ def write_result_records(folder, runs) -> list:
             | ({"evidence": r["evidence"]} if "evidence" in r else {}))
         paths.append(run_dir / "result.json")
     return paths
+
+
+def seed_plugin(build) -> None:
+    """Copy the project's compiled pair style plugin (``build/plugins/``, which ``make test``
+    builds first) into a test's own build folder, so that a campaign there does not compile it
+    again (about 5 s each).  The copies keep their times, so Make's rule for the library sees
+    it up to date exactly when the project's own is."""
+    import shutil
+
+    source = Path(__file__).resolve().parents[1] / "build" / "plugins"
+    if source.is_dir():
+        target = Path(build) / "plugins"
+        target.mkdir(parents=True, exist_ok=True)
+        for lib in source.glob("*.so"):
+            if not (target / lib.name).exists():
+                shutil.copy2(lib, target / lib.name)

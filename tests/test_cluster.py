@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from builders import seed_plugin
 from workflow.cluster import (Job, core_hours, critical_path, estimate, growth_steps, job_graph,
                               measured_rate, ranks_for, run_cost, schedule, stage_rates)
 from workflow.scan import max_rounds
@@ -17,6 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def make(*args, build, env_extra=None):
+    seed_plugin(build)  # the project's compiled plugin, not compiled again per test
     env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")} | (env_extra or {})
     return subprocess.run(["make", "--no-print-directory", f"BUILD={build}", *args], cwd=ROOT,
                           capture_output=True, text=True, env=env, timeout=600)

@@ -7,11 +7,16 @@ from pathlib import Path
 
 import pytest
 
+from builders import seed_plugin
+
 ROOT = Path(__file__).resolve().parents[1]
 pytestmark = pytest.mark.slow
 
 
-def make(*args, build):
+def make(*args, build, compiled=True):
+    """make ARGS with BUILD = ``build``; ``compiled``: the project's plugin seeded there first."""
+    if compiled:
+        seed_plugin(build)
     env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
     return subprocess.run(["make", "--no-print-directory", f"BUILD={build}", *args], cwd=ROOT,
                           capture_output=True, text=True, env=env, timeout=600)
@@ -153,11 +158,11 @@ def test_scan_campaign_through_make(tmp_path):
 
 
 def test_pair_style_keys_the_campaign_and_the_plugin_is_a_prerequisite(tmp_path):
-    folders = {pair: make("print-campaign", "PRESET=smoke", f"PAIR={pair}", build=tmp_path).stdout.strip()
-               for pair in ("disk", "granular")}
+    folders = {pair: make("print-campaign", "PRESET=smoke", f"PAIR={pair}", build=tmp_path,
+                          compiled=False).stdout.strip() for pair in ("disk", "granular")}
     assert folders["disk"] != folders["granular"]
     # a dry run of a disk campaign builds the plugin first and passes its path to every run
-    dry = make("-n", "rho-1.4", "PRESET=smoke", "PAIR=disk", build=tmp_path).stdout
+    dry = make("-n", "rho-1.4", "PRESET=smoke", "PAIR=disk", build=tmp_path, compiled=False).stdout
     assert "workflow.plugin build --out" in dry
     assert dry.count("plugin=") == dry.count("-m workflow.run") > 0
     dry = make("-n", "rho-1.4", "PRESET=smoke", "PAIR=granular", build=tmp_path).stdout

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from builders import seed_plugin
 from slurm_cluster import OneNodeSlurm, missing
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -45,6 +46,7 @@ def bench(tmp_path_factory):
 
 
 def make(build, *args, env=None):
+    seed_plugin(build)  # the project's compiled plugin, not compiled again per test
     env = {k: v for k, v in (env or os.environ).items() if not k.startswith("MAKE")}
     proc = subprocess.run(["make", "--no-print-directory", f"BUILD={build}", *args], cwd=ROOT,
                           capture_output=True, text=True, env=env, timeout=600)
