@@ -204,25 +204,8 @@ def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tup
     if settings:
         md += ["Fixed parameters (the campaign's config.txt):", "", "```", settings.strip(),
                "```", ""]
-    exponents = _exponents(points)
-    head = names + ["runs"] + exponents + ["alpha (mean ± sd)"]
-    md += ["## Exponents (Table 2, relaxation) against the swept values", "",
-           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for s in points:
-        md.append("| " + " | ".join([str(s[n]) for n in names] + [str(s["n_results"])]
-                                    + [fmt_pm(s[k], s[f"{k}_err"]) for k in exponents]
-                                    + [fmt_pm(s["alpha"], s["alpha_sd"])]) + " |")
-    head = names + ["rho", "runs", "jammed"] + list(AMPLITUDES)
-    md += ["", "## phi_c and the amplitudes of Table 1", "",
-           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for r in per_rho:
-        cells = [str(r[n]) for n in names] + [f"{r['rho']:g}", str(r["n_runs"]),
-                                              str(r["n_jammed"])]
-        if "error" in r:
-            cells += [f"no fit: {r['error']}"] + [""] * (len(AMPLITUDES) - 1)
-        else:
-            cells += [fmt_pm(r[k], r[f"{k}_err"]) for k in AMPLITUDES]
-        md.append("| " + " | ".join(cells) + " |")
+    md += _exponents_md(points, names)
+    md += _amplitudes_md(per_rho, names)
     md += [""] + [f"![exponents against {n}](sweep_{n}.png)" for n in names
                   if _series(points, names, n)] + ["", "![phi_c](sweep_phi_c.png)", ""]
     if out is not None and protocol_report.applies(names):
@@ -234,6 +217,44 @@ def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tup
     if out is not None and beyond_report.applies(names):
         md += beyond_report.sections(raw, fits_paths, out, int(_campaign_value(settings, "N")))
     md += cost_lines(fits_paths, raw)
+    md += _provenance_md(fits_paths, raw)
+    return points, per_rho, "\n".join(md)
+
+
+def _exponents_md(points, names) -> list[str]:
+    """The exponents of Table 2 and alpha against the swept values."""
+    md: list[str] = []
+    exponents = _exponents(points)
+    head = names + ["runs"] + exponents + ["alpha (mean ± sd)"]
+    md += ["## Exponents (Table 2, relaxation) against the swept values", "",
+           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for s in points:
+        md.append("| " + " | ".join([str(s[n]) for n in names] + [str(s["n_results"])]
+                                    + [fmt_pm(s[k], s[f"{k}_err"]) for k in exponents]
+                                    + [fmt_pm(s["alpha"], s["alpha_sd"])]) + " |")
+    return md
+
+
+def _amplitudes_md(per_rho, names) -> list[str]:
+    """phi_c and the amplitudes of Table 1 per sweep point and size ratio."""
+    md: list[str] = []
+    head = names + ["rho", "runs", "jammed"] + list(AMPLITUDES)
+    md += ["", "## phi_c and the amplitudes of Table 1", "",
+           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in per_rho:
+        cells = [str(r[n]) for n in names] + [f"{r['rho']:g}", str(r["n_runs"]),
+                                              str(r["n_jammed"])]
+        if "error" in r:
+            cells += [f"no fit: {r['error']}"] + [""] * (len(AMPLITUDES) - 1)
+        else:
+            cells += [fmt_pm(r[k], r[f"{k}_err"]) for k in AMPLITUDES]
+        md.append("| " + " | ".join(cells) + " |")
+    return md
+
+
+def _provenance_md(fits_paths, raw) -> list[str]:
+    """Where every number comes from: each point's fits and commits, and this report's."""
+    md: list[str] = []
     md += ["## Provenance", "",
            "Every number above comes from the FITS.json of its sweep point, made from that "
            "point's run folders (below it) alone.", "",
@@ -246,7 +267,7 @@ def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tup
     made = provenance()
     md += ["", f"Report made at git commit `{made['git_commit']}` with "
            + ", ".join(f"{k} {v}" for k, v in made["packages"].items() if v) + ".", ""]
-    return points, per_rho, "\n".join(md)
+    return md
 
 
 def main(argv=None) -> int:
