@@ -579,43 +579,63 @@ def convention_lines(found: dict) -> list[str]:
                                     f"{fit['n_points']}" if "exponent" in fit else
                                     f"no fit: {fit['error']} | 0") + " |")
     if "mu_bias" in found:
-        bias = found["mu_bias"]
-        md += ["", f"The midpoint estimator's own bias, on synthetic packings with mu = "
-               f"{bias['mu_true']} at these runs' delta phi and brackets (true phi_c uniform "
-               f"in each bracket, log-normal scatter {bias['scatter']:.3f} = the default "
-               f"fit's rms residual; {bias['draws']} draws, seed {bias['seed']}): fitted mu "
-               f"= {bias['mean']:.3f} ± {bias['sd']:.3f}, a bias of {bias['bias']:+.3f}."]
+        md += _bias_lines(found["mu_bias"])
     if "windows" in found:
-        table2 = paper_exponents()
-        names = list(next(iter(found["windows"].values())))
-        md += ["", "Table 2's exponents of the statics in windows of delta phi, one decade each "
-               "(analysis.campaign.conventions.exponent_windows; the same runs, pooled over the size "
-               "ratios as above): a local exponent that drifts from decade to decade makes the "
-               "fitted value a property of the window.", "",
-               "| exponent | paper | " + " | ".join(f"delta phi {n}" for n in names) + " |",
-               "|---|---|" + "---|" * len(names)]
-        for name, row in found["windows"].items():
-            cells = [f"{f['exponent']:.3f} ± {f['exponent_err']:.3f} ({f['n_points']})"
-                     if "exponent" in f else "-" for f in row.values()]
-            md.append(f"| {name} | {table2.get(name, '-')} | " + " | ".join(cells) + " |")
+        md += _window_lines(found["windows"])
     if found.get("at_paper_exponents"):
-        keys = sorted({k for row in found["at_paper_exponents"].values() for k in row},
-                      key=lambda k: (float(k.split()[0]), k))
-        md += ["", "Table 1's amplitudes with each exponent fixed at the paper's (Table 2): "
-               "ours ± error / the paper's row of the same size ratio (a mixture off the "
-               "paper's grid: ours only).", "",
-               "| amplitude | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]
-        for amp, row in found["at_paper_exponents"].items():
-            cells = []
-            for k in keys:
-                if k not in row:
-                    cells.append("-")
-                    continue
-                a, e = row[k]
-                ref = paper.get(k.split()[0])
-                cells.append(f"{a:.3g} ± {e:.2g}" + (f" / {float(ref[amp]):.3g}" if ref else ""))
-            md.append(f"| {amp} | " + " | ".join(cells) + " |")
+        md += _at_paper_lines(found["at_paper_exponents"], paper)
     return md + [""]
+
+
+def _bias_lines(bias: dict) -> list[str]:
+    """The midpoint estimator's own bias of mu, on synthetic packings."""
+    md: list[str] = []
+    md += ["", f"The midpoint estimator's own bias, on synthetic packings with mu = "
+           f"{bias['mu_true']} at these runs' delta phi and brackets (true phi_c uniform "
+           f"in each bracket, log-normal scatter {bias['scatter']:.3f} = the default "
+           f"fit's rms residual; {bias['draws']} draws, seed {bias['seed']}): fitted mu "
+           f"= {bias['mean']:.3f} ± {bias['sd']:.3f}, a bias of {bias['bias']:+.3f}."]
+    return md
+
+
+def _window_lines(windows: dict) -> list[str]:
+    """Table 2's exponents in windows of delta phi, one decade each."""
+    md: list[str] = []
+    table2 = paper_exponents()
+    names = list(next(iter(windows.values())))
+    md += ["", "Table 2's exponents of the statics in windows of delta phi, one decade each "
+           "(analysis.campaign.conventions.exponent_windows; the same runs, pooled over the size "
+           "ratios as above): a local exponent that drifts from decade to decade makes the "
+           "fitted value a property of the window.", "",
+           "| exponent | paper | " + " | ".join(f"delta phi {n}" for n in names) + " |",
+           "|---|---|" + "---|" * len(names)]
+    for name, row in windows.items():
+        cells = [f"{f['exponent']:.3f} ± {f['exponent_err']:.3f} ({f['n_points']})"
+                 if "exponent" in f else "-" for f in row.values()]
+        md.append(f"| {name} | {table2.get(name, '-')} | " + " | ".join(cells) + " |")
+    return md
+
+
+def _at_paper_lines(at_paper: dict, paper: dict) -> list[str]:
+    """Table 1's amplitudes with each exponent fixed at the paper's."""
+    md: list[str] = []
+    keys = sorted({k for row in at_paper.values() for k in row},
+                  key=lambda k: (float(k.split()[0]), k))
+    md += ["", "Table 1's amplitudes with each exponent fixed at the paper's (Table 2): "
+           "ours ± error / the paper's row of the same size ratio (a mixture off the "
+           "paper's grid: ours only).", "",
+           "| amplitude | " + " | ".join(keys) + " |", "|---|" + "---|" * len(keys)]
+    for amp, row in at_paper.items():
+        cells = []
+        for k in keys:
+            if k not in row:
+                cells.append("-")
+                continue
+            a, e = row[k]
+            ref = paper.get(k.split()[0])
+            cells.append(f"{a:.3g} ± {e:.2g}" + (f" / {float(ref[amp]):.3g}" if ref else ""))
+        md.append(f"| {amp} | " + " | ".join(cells) + " |")
+    return md
 
 
 def _lengths_figure(lengths, path: Path) -> None:
