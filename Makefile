@@ -130,10 +130,11 @@ plugin: $(PLUGIN_LIB)
 $(PLUGIN_LIB): $(PLUGIN_SRC) workflow/plugin.py pyproject.toml | $(VENV_STAMP)
 	$(PY) -m workflow.plugin build --out $@
 
-## test: the test suite (small systems) on JOBS processes, each test in its own temporary folder
+## test: the test suite (small systems) on JOBS processes, each test in its own temporary folder;
+##       the 15 slowest named at the end
 ##       (docs/development.md gives the time measured)
 test: $(VENV_STAMP) $(PLUGIN_LIB)
-	$(PY) -m pytest -q -n $(JOBS) --dist worksteal
+	$(PY) -m pytest -q -n $(JOBS) --dist worksteal --durations=15
 
 ## mutants: the mutation check of the tests: every physics mutant of tests/mutants.py must make
 ##          one of its tests fail by an assertion, JOBS at a time; BUILD/mutants/mutants.md
