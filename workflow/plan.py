@@ -533,8 +533,6 @@ def _size_ratios(inv: _Invocation, points: list) -> list[str]:
                    else "this invocation does not run")
             refuse(name, f"by {what}: it sets size ratio {match.group(2)}, which {why} "
                          f"(planned: {' '.join(rhos)})")
-    if errors:
-        raise ParameterError(errors)
     inv.stop_if_faulty()
     return rhos
 
@@ -594,8 +592,6 @@ def _lists(inv: _Invocation, rhos: list[str]):
         words = setting(name).split()
         if len(set(float(w) for w in words)) != len(words):
             errors.append(f"{name} = {setting(name)!r} repeats a value")
-    if errors:
-        raise ParameterError(errors)
     inv.stop_if_faulty()
     return phis, seeds, far, first
 
@@ -620,8 +616,6 @@ def _check_runs(inv: _Invocation, campaign: Campaign) -> None:
                                      "branch_phis": " ".join(ordered)})
                 except ParameterError as exc:
                     errors.extend(m for m in exc.messages if m not in errors)
-    if errors:
-        raise ParameterError(errors)
     inv.stop_if_faulty()
 
 

@@ -21,10 +21,6 @@ from analysis.core.record import PAPER_FIGURES
 MARKERS = {"1.2": "o", "1.4": "s", "1.6": "^", "1.8": "v", "2.0": "D", "2.2": "<", "2.4": ">"}
 
 
-def _save(fig, path):
-    save_png(fig, path)
-
-
 def fig1(fits, out):
     """phi_c against R (Eq. 4): ours, and the paper's Table 1."""
     fig, ax = subplots(figsize=(5.5, 4), constrained_layout=True)
@@ -39,7 +35,7 @@ def fig1(fits, out):
     ax.set_ylabel("phi_c")
     ax.legend(fontsize=8)
     ax.set_title("Fig. 1: critical area fraction")
-    _save(fig, out / PAPER_FIGURES["fig1"])
+    save_png(fig, out / PAPER_FIGURES["fig1"])
 
 
 def fig2(fits, out):
@@ -71,7 +67,7 @@ def fig2(fits, out):
         ax.set_ylabel(label)
         ax.legend(fontsize=6)
     fig.suptitle("Fig. 2: critical scaling against the mean overlap")
-    _save(fig, out / PAPER_FIGURES["fig2"])
+    save_png(fig, out / PAPER_FIGURES["fig2"])
 
 
 def fig3(fits, out):
@@ -106,7 +102,7 @@ def fig3(fits, out):
     b.set_xlabel("t [t_u]")
     b.set_ylabel("chi(t) / C_L")
     b.set_title(f"(b) long-time tail, Eq. (12) fits (lines) where chi < {TAIL_CHI:g}")
-    _save(fig, out / PAPER_FIGURES["fig3"])
+    save_png(fig, out / PAPER_FIGURES["fig3"])
 
 
 def fig4(fits, out):
@@ -129,7 +125,7 @@ def fig4(fits, out):
         ax.set_xlabel("<delta>")
         ax.set_ylabel(par)
     fig.suptitle("Fig. 4: relaxation time and stretching exponent")
-    _save(fig, out / PAPER_FIGURES["fig4"])
+    save_png(fig, out / PAPER_FIGURES["fig4"])
 
 
 #: One function per figure of analysis.core.record.PAPER_FIGURES.

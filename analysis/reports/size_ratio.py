@@ -183,10 +183,6 @@ def _fmt(fmt, value):
     return fmt.format(value)
 
 
-def _save(fig, path):
-    save_png(fig, path)
-
-
 def _figure_static(rows, path, rho, phi_c=None):
     """The statics against phi, every run, marked by its stop reason."""
     panels = [("mean_overlap", "<delta> [sigma_L]", True), ("max_overlap", "delta_m [sigma_L]", True),
@@ -219,7 +215,7 @@ def _figure_static(rows, path, rho, phi_c=None):
         ax.set_ylabel(label)
     axes.flat[0].legend(fontsize=8)
     fig.suptitle(f"rho = {rho}: static properties after relaxation")
-    _save(fig, path)
+    save_png(fig, path)
 
 
 def _dphi_plotted(row) -> bool:
@@ -268,7 +264,7 @@ def _figure_static_dphi(rows, path, rho, crit):
     axes.flat[0].legend(fontsize=7)
     fig.suptitle(f"rho = {rho}: static properties of the jammed runs against phi - phi_c of "
                  "their packing")
-    _save(fig, path)
+    save_png(fig, path)
 
 
 def _figure_chi(results, path, rho, decimals):
@@ -285,7 +281,7 @@ def _figure_chi(results, path, rho, decimals):
     ax.set_ylabel("chi(t) = (K/U)(t) / (K/U)(0)")
     ax.set_title(f"rho = {rho}: relaxation after growth")
     ax.legend(fontsize=7 if len(results) <= 12 else 5, ncol=1 if len(results) <= 12 else 2)
-    _save(fig, path)
+    save_png(fig, path)
 
 
 def _figure_contact_numbers(results, path, rho, decimals):
@@ -301,7 +297,7 @@ def _figure_contact_numbers(results, path, rho, decimals):
     ax.set_ylabel("fraction of disks")
     ax.set_title(f"rho = {rho}: contact-number distribution after relaxation")
     ax.legend(fontsize=6 if len(results) <= 12 else 5, ncol=1 if len(results) <= 12 else 2)
-    _save(fig, path)
+    save_png(fig, path)
 
 
 def _reference_lines(ref, phi_dec, pc_dec) -> tuple[str, list[str]]:
@@ -359,7 +355,7 @@ def write_report(out_dir, rho, results, campaign="", failed=()) -> Path:
                        ref["crit"]["fit"]["values"]["phi_c"] if ref["crit"] else None)
     _figure_chi(results, tmp / "fig_chi.png", rho, phi_dec)
     _figure_contact_numbers(results, tmp / "fig_contacts.png", rho, phi_dec)
-    for source, name in rep["picture_files"]:
+    for _, source, name in rep["pictures"]:
         shutil.copyfile(source, tmp / name)
     (tmp / "report.md").write_text(render_report(rep, campaign))
     if out_dir.exists():
@@ -378,17 +374,14 @@ def compute_report(rho, results, failed=()) -> dict:
     phi_dec = phi_decimals([r["phi"] for r in list(results) + list(failed)])
     # a midpoint of two grid values needs one decimal more than the grid
     pc_dec = phi_decimals([r["phi_c"] for r in rows], minimum=phi_dec, maximum=phi_dec + 1)
-    pictures, picture_files = [], []
+    pictures = []  # (run, its packing picture, the name of its copy)
     for r in results:
         picture = Path(r["_path"]).parent / "packing.png"
         if picture.is_file():
-            name = f"packing_phi-{r['phi']:.{phi_dec}f}_seed-{r['seed']}.png"
-            picture_files.append((picture, name))
-            pictures.append((r, name))
+            pictures.append((r, picture, f"packing_phi-{r['phi']:.{phi_dec}f}_seed-{r['seed']}.png"))
     return {"rho": rho, "results": list(results), "failed": list(failed), "ref": ref,
             "rows": rows, "phi_dec": phi_dec, "pc_dec": pc_dec,
-            "per_packing": ref["mode"] == "per packing", "pictures": pictures,
-            "picture_files": picture_files}
+            "per_packing": ref["mode"] == "per packing", "pictures": pictures}
 
 
 def render_report(rep: dict, campaign: str = "") -> str:
@@ -517,7 +510,7 @@ def _figure_lines(rep: dict) -> list[str]:
                   "(fig_static_phi.png)", ""]
     lines += ["## Relaxation", "", "![chi(t)](fig_chi.png)", "", "## Contact numbers and packings", "",
               "![contact numbers](fig_contacts.png)", ""]
-    for r, name in pictures:
+    for r, _, name in pictures:
         if r["stop_reason"] not in UNJAMMED_STOPS:
             lines += [f"![packing at phi = {r['phi']:.{phi_dec}f}, seed {r['seed']}]({name})", ""]
     return lines
