@@ -97,14 +97,14 @@ def table(text):
 def figures(monkeypatch):
     """The figures the report saves, by file name (captured before they are closed)."""
     saved = {}
-    original = report._save
+    original = report.save_png
 
     def capture(fig, path):
         saved[path.name] = [(ax.get_xscale(), ax.get_yscale(),
                              {line.get_label(): np.asarray(line.get_xdata(), float)
                               for line in ax.get_lines()}) for ax in fig.axes]
         original(fig, path)
-    monkeypatch.setattr(report, "_save", capture)
+    monkeypatch.setattr(report, "save_png", capture)
     return saved
 
 
