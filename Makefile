@@ -42,6 +42,8 @@ PAPER_SRC := $(call DEPS,analysis.campaign.reproduction analysis.reports.table1 
 SWEEP_SRC := $(call DEPS,analysis.reports.sweep) $(wildcard inputs/reference/*.csv)
 DISAGREEMENTS_SRC := $(call DEPS,analysis.reports.disagreements) $(wildcard inputs/reference/*.csv)
 SCAN_SRC := $(call DEPS,workflow.scan)
+# what a run's quench is (its cap of iterations): a result is re-made when it changes
+DECIDE_SRC := workflow/decide.py inputs/minimise.lmp
 RELAX_LENGTHS_SRC := $(call DEPS,analysis.campaign.relaxation_lengths)
 # the protocol study's findings (committed, one per campaign: N = 256 and its larger-N
 # confirmations), the causes in every reproduction report's table of disagreements with the paper
@@ -180,8 +182,9 @@ $(CONFIG_TXT):
 $(PLAN_GROWTHS) $(PLAN_RUNS): %/run.json: | $(CONFIG_TXT) $(VENV_STAMP) $(PLUGIN_DEP)
 	$(PY) -m workflow.run --out $(@D) --np $(NP) $(KEEP_GOING_FLAG) $(RUN_ARGS) $(PLUGIN_ARG)
 
-# the analysis of one run
-$(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(ANALYSIS_TXT)
+# the analysis of one run (its quench made again first if it ran out below today's cap)
+$(CAMPAIGN)/%/result.json: $(CAMPAIGN)/%/run.json $(RUN_ANALYSIS_SRC) $(ANALYSIS_TXT) $(DECIDE_SRC)
+	$(PY) -m workflow.decide $(@D) --if-outdated
 	$(PY) -m analysis.run.run_analysis $(@D) --gbin $(GBIN) $(VERBOSE_FLAG)
 
 # a scan: the bisection over one growth's restarts (it runs and analyses its relaxations)

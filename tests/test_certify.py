@@ -311,3 +311,104 @@ def test_the_quench_of_a_compressed_lattice_has_the_energy_worked_out_by_hand():
     assert m["contacts"] == 3 * lattice.n
     assert m["U_per_particle"] == pytest.approx(1.5 * delta ** 2, rel=1e-9)
     assert m["phi"] == pytest.approx(0.92, rel=1e-12) and m["converged"]
+
+
+# ---- a quench that ran out of iterations -----------------------------------------------------
+
+def test_a_quench_that_ran_out_below_the_cap_is_outdated_and_one_decided_is_not():
+    from workflow.decide import MAXITER, quench_outdated
+
+    ran_out = {"converged": False, "maxiter": 200_000}
+    assert quench_outdated(ran_out)
+    assert not quench_outdated(ran_out | {"converged": True})
+    # at today's cap a longer quench is not asked for: it stays undecided
+    assert not quench_outdated(ran_out | {"maxiter": MAXITER})
+    assert quench_outdated(ran_out | {"maxiter": MAXITER - 1})
+    assert not quench_outdated(None)
+
+
+def _cut_run(folder, lattice: Frame):
+    """A finished run folder cut at rest in ``lattice`` (its relaxation dump, relax.dat and
+    run.json as workflow.run writes them; radius 0.5 and mass 1 as tests/test_order's dumps)."""
+    import json
+
+    from tests.test_order import write_dump
+
+    folder.mkdir()
+    write_dump(folder / "dump.relax.lammpstrj", [(0, lattice.pos)], lattice.box)
+    (folder / "relax.dat").write_text("0 0.0 0.0 1.0 1e-5\n")
+    (folder / "run.json").write_text(json.dumps({"params": {"kn": 4e5, "plugin": "none"},
+                                                 "status": {"dt": 1e-4}}))
+    return folder
+
+
+@pytest.mark.lammps
+def test_a_quench_that_ran_out_of_iterations_is_made_again_to_the_minimum_worked_out_by_hand(tmp_path):
+    """A triangular lattice of disks of diameter 1 at spacing a < 1, jittered: its minimum is
+    the lattice, 3N contacts of overlap 1 - a, U/N = 1.5 (1 - a)^2 [k_n sigma^2].  Cut at 5
+    FIRE iterations, the record is outdated and undecided; made again, it is decided, at
+    that energy; made again once more, nothing is redone."""
+    import json
+
+    from workflow.decide import RECORD, decide_run, redecide
+
+    lattice = triangular_lattice(8, 8, 0.92, jitter=1e-4, seed=3)
+    scale = 0.5 / lattice.radius[0]  # diameter 1: the spacing becomes a = scale
+    lattice = Frame(ids=lattice.ids, types=lattice.types, pos=lattice.pos * scale,
+                    vel=lattice.vel, radius=lattice.radius * scale, mass=np.ones(lattice.n),
+                    box=lattice.box * scale, step=0)
+    run = _cut_run(tmp_path / "run", lattice)
+    short = decide_run(run, maxiter=5)
+    assert not short["converged"] and minimised_verdict(short) == "undecided"
+    assert redecide(run)
+    again = json.loads((run / RECORD).read_text())
+    assert again["converged"] and minimised_verdict(again) == "jammed"
+    assert again["contacts"] == 3 * lattice.n
+    assert again["U_per_particle"] == pytest.approx(1.5 * (1.0 - scale) ** 2, rel=1e-9)
+    stamp = (run / RECORD).stat().st_mtime_ns
+    assert not redecide(run)
+    assert (run / RECORD).stat().st_mtime_ns == stamp
+
+
+@pytest.mark.lammps
+def test_a_scan_reusing_a_probe_whose_quench_ran_out_quenches_it_again_and_reanalyses_it(
+        tmp_path, monkeypatch):
+    """A scan resumed over a finished probe made under a smaller cap of iterations decides it
+    again before its verdict is read, and its analysis is redone (it is older than the quench)."""
+    import argparse
+    import json
+    import os
+    from pathlib import Path
+
+    from analysis.run import run_analysis
+    from workflow.decide import RECORD, decide_run
+
+    lattice = triangular_lattice(8, 8, 0.92, jitter=1e-4, seed=3)
+    scale = 0.5 / lattice.radius[0]
+    lattice = Frame(ids=lattice.ids, types=lattice.types, pos=lattice.pos * scale,
+                    vel=lattice.vel, radius=lattice.radius * scale, mass=np.ones(lattice.n),
+                    box=lattice.box * scale, step=0)
+    probe = tmp_path / "runs" / "probe-0.92" / "seed-1"
+    probe.parent.mkdir(parents=True)
+    _cut_run(probe, lattice)
+    decide_run(probe, maxiter=5)
+    (probe / "result.json").write_text("{}")
+    old = (probe / RECORD).stat().st_mtime - 10
+    os.utime(probe / RECORD, (old, old))
+    os.utime(probe / "run.json", (old, old))
+    analysed = []
+
+    def analyse(argv):  # the analysis as far as the scan sees it: a fresh result.json
+        analysed.append(argv[0])
+        (Path(argv[0]) / "result.json").write_text("{}")
+        return 0
+
+    monkeypatch.setattr(run_analysis, "main", analyse)
+    args = argparse.Namespace(runs=str(tmp_path / "runs"), np=1, gbin=0.02, analysis_code=[],
+                              verbose=False, keep_going=False, growth=str(tmp_path / "growth"))
+    assert scan._relax("0.92", args, {"seed": 1}, probe=True) == probe / "result.json"
+    assert json.loads((probe / RECORD).read_text())["converged"]
+    assert analysed == [str(probe)]
+    # resumed once more: the quench is decided and the analysis is newer, nothing is redone
+    scan._relax("0.92", args, {"seed": 1}, probe=True)
+    assert analysed == [str(probe)]

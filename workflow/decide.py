@@ -1,6 +1,7 @@
 """The decision of a relaxation cut before the paper's criterion: an energy minimisation.
 
-    python -m workflow.decide RUN_DIR [--frame -1] [--ftol 1e-13] [--maxiter 200000]
+    python -m workflow.decide RUN_DIR [--frame -1] [--ftol 1e-13] [--maxiter 5000000]
+    python -m workflow.decide RUN_DIR --if-outdated   # again only if its quench ran out below MAXITER
 
 A relaxation cut at TMAX (or on its U plateau) without the paper's K/U < 1e-6 is decided by
 quenching its final state: FIRE (LAMMPS ``min_style fire``, ``inputs/minimise.lmp``) under
@@ -37,15 +38,18 @@ from analysis.core.files import temporary
 from analysis.core.provenance import provenance
 
 __all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "write_state", "read_state",
-           "minimise_frame", "decompression_jamming_point", "decompress_run", "decide_run",
-           "main"]
+           "minimise_frame", "quench_outdated", "redecide", "decompression_jamming_point",
+           "decompress_run", "decide_run", "main"]
 
 MINIMISE_TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "minimise.lmp"
 #: The force tolerance of the quench [k_n sigma_L]: the largest force component of any
 #: particle (min_modify norm max).  A contact at delta phi = 1e-8 carries about 3e-9 k_n.
 FTOL_KN = 1e-13
-#: FIRE iterations at most.
-MAXITER = 200_000
+#: FIRE iterations at most.  Near phi_J the iterations to FTOL_KN grow: of 149 quenches in a
+#: quick campaign at N = 1024, 141 converged within 173,245 iterations; two probes at rho = 2.4
+#: that ran out at the former cap of 200,000 (fmax 3.5e-9 and 7.5e-8 k_n sigma_L) converged
+#: after 1,771,445 and 897,548, at the U/N they had at 200,000 (to 4 digits).
+MAXITER = 5_000_000
 #: The record a decision writes in its run folder.
 RECORD = "minimised.json"
 
@@ -289,6 +293,26 @@ def decide_run(run_dir, frame: int = -1, ftol_kn: float = FTOL_KN, maxiter: int 
     return result
 
 
+def quench_outdated(record: dict | None) -> bool:
+    """A quench record (minimised.json) that ran out of iterations below today's MAXITER: its
+    state is not yet decided, and a longer quench can decide it."""
+    return (record is not None and not record["converged"]
+            and int(record["maxiter"]) < MAXITER)
+
+
+def redecide(run_dir) -> bool:
+    """Quench RUN_DIR's final state again if its record is outdated (:func:`quench_outdated`);
+    True if it was.  A finished run only: its run.json gives the contact law and time step."""
+    record_file = Path(run_dir) / RECORD
+    record = json.loads(record_file.read_text()) if record_file.exists() else None
+    if not quench_outdated(record):
+        return False
+    params = json.loads((Path(run_dir) / "run.json").read_text())["params"]
+    lib = params.get("plugin")
+    decide_run(run_dir, lib=lib if lib and lib != "none" and Path(lib).is_file() else None)
+    return True
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run_dir")
@@ -302,6 +326,9 @@ def main(argv=None) -> int:
                         help="instead: the jamming point of the run's final configuration by "
                              "decompression, bisected from (LO, its phi] (decompressed.json)")
     parser.add_argument("--tol", type=float, default=1e-6, help="the decompression's tolerance")
+    parser.add_argument("--if-outdated", action="store_true",
+                        help="only if the run's quench ran out of iterations below MAXITER "
+                             "(a record of a former cap); silent otherwise")
     parser.add_argument("--out", help="the decompression's record (default RUN_DIR/decompressed.json)")
     args = parser.parse_args(argv)
     try:
@@ -310,6 +337,13 @@ def main(argv=None) -> int:
             print(f"[{args.run_dir}] phi_J by decompression: {d['phi_J']:.8f} "
                   f"(bracket {d['bracket'][0]:.8f} ... {d['bracket'][1]:.8f}; run at phi = "
                   f"{d['phi_run']})")
+            return 0
+        if args.if_outdated:
+            if redecide(args.run_dir):
+                r = json.loads((Path(args.run_dir) / RECORD).read_text())
+                print(f"[{args.run_dir}] quenched again (its quench had run out below "
+                      f"{MAXITER} iterations): U/N = {r['U_per_particle']:.3e} k_n sigma_L^2, "
+                      f"converged = {r['converged']}")
             return 0
         r = decide_run(args.run_dir, args.frame, args.ftol, args.maxiter)
     except (OSError, ValueError, RuntimeError, DumpError) as exc:

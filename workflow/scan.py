@@ -37,7 +37,7 @@ from pathlib import Path
 
 from analysis.run.relaxation import KU_DECIDE
 
-from workflow import run as runner
+from workflow import decide, run as runner
 from analysis.core import record as space
 from analysis.core.params import ParameterError
 
@@ -187,8 +187,9 @@ def _relax(phi: str, args, values: dict, restart: Path | None = None,
     (KU_DECIDE) and lives in a probe folder; a statics point relaxes to the paper's criterion
     or TMAX.
 
-    A finished simulation is reused; its analysis is redone if older than the simulation or
-    than the analysis code (as Make does for the runs of an ordinary campaign).
+    A finished simulation is reused; its quench is made again if it ran out of iterations
+    below today's cap (workflow.decide.redecide); its analysis is redone if older than the
+    simulation, its quench or the analysis code (as Make does for an ordinary campaign).
     """
     from analysis.run import run_analysis
 
@@ -196,8 +197,12 @@ def _relax(phi: str, args, values: dict, restart: Path | None = None,
     out = where(args.runs, phi, values["seed"])
     result = out / "result.json"
     run_json = out / "run.json"
+    if run_json.exists():  # a finished run whose quench ran out below today's cap: again
+        decide.redecide(out)
+    quench = out / decide.RECORD
     if not (run_json.exists() and result.exists()
             and result.stat().st_mtime >= max(run_json.stat().st_mtime,
+                                               quench.stat().st_mtime if quench.exists() else 0.0,
                                                _analysis_stamp(args.analysis_code))):
         if not run_json.exists():
             restart = restart or space.restart_file(Path(args.growth).resolve(), phi)
