@@ -441,3 +441,38 @@ def test_finite_size_of_zeta_along_its_power_law():
     assert change == pytest.approx(1.6 * (32768 ** -0.5 - 1024 ** -0.5), abs=2e-4)
     # mu is not taken along N: its phi_c enters
     assert dis.finite_size(_scaling(lambda n: 3.0), "mu", [1024]) is None
+
+
+def _configuration_fits(exponents: dict) -> dict:
+    """FITS.json of size ratios whose jamming point was found (a critical fit), each with mu
+    against its configurations' own jamming points (exponent +- 0.02), or without (None)."""
+    per_rho = {}
+    for rho, mu in exponents.items():
+        crit = {"fit": {"values": {"mu": 0.74}, "errors": {"mu": 0.02}}}
+        if mu is not None:
+            crit["configuration_fit"] = {"values": {"exponent": mu, "A": 0.35},
+                                         "errors": {"exponent": 0.02, "A": 0.01},
+                                         "n_points": 14, "delta_phi_range": [3e-5, 4e-2]}
+        per_rho[rho] = {"critical": crit, "N": [1024]}
+    return {"per_rho": per_rho}
+
+
+@pytest.mark.parametrize("errors, explained", [(1.9, True), (-1.9, True), (2.5, False), (-2.5, False)])
+def test_mu_is_explained_by_each_configurations_own_jamming_point_only_within_errors_at_every_rho(
+        tmp_path, errors, explained):
+    """Ours 0.74 +- 0.02 against the paper's 1.006 +- 0.003: mu against each configuration's
+    own jamming point explains the row when it is within 2 combined errors (hypot(0.02,
+    0.003)) at every size ratio: 1.9 of them at one of three is within, 2.5 is not."""
+    combined = math.hypot(0.02, 0.003)
+    fits = _configuration_fits({"1.4": 1.0, "2.0": 1.006 + errors * combined, "2.4": 1.01})
+    row = {r["quantity"]: r for r in dis.rows(_tables(tmp_path, 0.74, 0.25), None, fits)}["mu"]
+    assert row["status"] == (dis.EXPLAINED if explained else dis.NOT_EXPLAINED)
+    assert f"within 2 combined errors of 1.006 at {3 if explained else 2} of 3 size ratios" in row["cause"]
+
+
+def test_mu_is_not_explained_by_the_configurations_jamming_points_where_a_rho_lacks_them(tmp_path):
+    fits = _configuration_fits({"1.4": 1.0, "2.0": None, "2.4": 1.0})
+    row = {r["quantity"]: r for r in dis.rows(_tables(tmp_path, 0.74, 0.25), None, fits)}["mu"]
+    assert row["status"] == dis.NOT_EXPLAINED
+    assert "not measured at rho 2.0" in row["cause"]
+    assert dis.configuration_mu({"per_rho": {}}, 1.006) is None

@@ -111,3 +111,17 @@ def test_sweep_report_tabulates_each_point_s_own_fits(tmp_path, fits):
                             if line.startswith(f"| {n} | {fits['n_results']} |"))
         assert float(exponent_row.split("|")[column].split("±")[0]) == pytest.approx(mu * scale, abs=0.01)
     assert (tmp_path / "sweep" / "sweep.csv").read_text().count("\n") == 1 + 2 * len(fits["per_rho"])
+
+
+def test_the_report_gives_mu_against_each_configurations_jamming_point_where_measured():
+    from analysis.reports.paper import _exponents_per_rho_lines
+
+    fit = {"values": {"mu": 0.84}, "errors": {"mu": 0.03}}
+    own = {"values": {"exponent": 0.998}, "errors": {"exponent": 0.002}, "n_points": 14}
+    per_rho = {"2.0": {"critical": {"fit": fit, "configuration_fit": own}, "amplitudes": {},
+                       "not_relaxed": []},
+               "2.4": {"critical": {"fit": fit}, "amplitudes": {}, "not_relaxed": []}}
+    lines = _exponents_per_rho_lines(per_rho)
+    row = {line.split(" | ")[0].strip("| "): line.split(" | ") for line in lines if line.startswith("| 2.")}
+    assert row["2.0"][1:3] == ["0.840 ± 0.030", "0.998 ± 0.002 (14 points)"]
+    assert row["2.4"][2] == "-"

@@ -325,9 +325,10 @@ def critical_point(runs) -> dict:
     own = [r for r in jam if r.get("phi_J_configuration") is not None
            and r["phi"] - r["phi_J_configuration"] > 0]
     if len(own) >= 3:
-        law = fit_power_law([r["phi"] - r["phi_J_configuration"] for r in own],
-                            [r["mean_overlap"] for r in own])
+        dphi = [r["phi"] - r["phi_J_configuration"] for r in own]
+        law = fit_power_law(dphi, [r["mean_overlap"] for r in own])
         out["configuration_fit"] = law.as_dict() | {
+            "delta_phi_range": [min(dphi), max(dphi)],
             "method": "<delta> = B (phi - phi_J)^mu, phi_J of each run's own final configuration "
                       "by quasi-static decompression (workflow.decide)",
             "offsets": [r["phi_J_configuration"] - (out.get("phi_c_packing") or {}).get(

@@ -38,7 +38,8 @@ from analysis.campaign.reproduction import reference_table
 from analysis.campaign.scaling import OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_log_size, predict_change
 
 __all__ = ["rows", "markdown", "main", "max_bidisperse_R", "merge_findings", "status", "within",
-           "undetermined", "DEFINITIONS", "finite_size", "read_markdown_table", "at_paper_exponent"]
+           "undetermined", "DEFINITIONS", "finite_size", "read_markdown_table", "at_paper_exponent",
+           "configuration_mu"]
 
 TABLE1 = [("phi_c", "phi_c"), ("B_delta", "B_delta"), ("A_p_over_kn", "A_p/k_n"),
           ("A_z", "A_z"), ("A_plus", "A_+"), ("A_m", "A_m"), ("A_m_over_B_delta", "A_m/B_delta")]
@@ -668,6 +669,33 @@ def _table1_row(quantity, head, t1, findings, fits, scaling, sizes) -> dict:
             "n": _n_text(sizes), "cause": "  ".join(cause), "status": st}
 
 
+def configuration_mu(fits: dict | None, paper: float, paper_err: float = 0.0) -> dict | None:
+    """mu against each configuration's own jamming point (its final state decompressed,
+    O'Hern et al. 2003: ``configuration_fit`` of analysis.campaign.critical) as a measured
+    cause of the mu row: its cells per size ratio, ``complete`` when every size ratio with a
+    jamming point has that fit, and its text.  None without any such fit."""
+    per_rho = {k: e["critical"] for k, e in sorted((fits or {}).get("per_rho", {}).items())
+               if "critical" in e}
+    own = {k: c["configuration_fit"] for k, c in per_rho.items() if "configuration_fit" in c}
+    if not own:
+        return None
+    cells = [(f["values"]["exponent"], f["errors"]["exponent"], paper, paper_err)
+             for f in own.values()]
+    missing = sorted(set(per_rho) - set(own), key=float)
+    inside = sum(within(*c) for c in cells)
+    parts = []
+    for k, f in own.items():
+        lo, hi = f.get("delta_phi_range", [math.nan, math.nan])
+        parts.append(f"rho {k}: {fmt_pm(f['values']['exponent'], f['errors']['exponent'])} "
+                     f"({f['n_points']} points, delta phi {lo:.1e} ... {hi:.1e})")
+    text = ("Against each configuration's own jamming point (its final state decompressed "
+            "quasi-statically, O'Hern et al. 2003; the paper's phi_c is one per size ratio): "
+            + "; ".join(parts) + f": within 2 combined errors of {paper:g} at {inside} of "
+            f"{len(cells)} size ratios"
+            + (f"; not measured at rho {', '.join(missing)}" if missing else "") + ".")
+    return {"cells": cells, "complete": not missing, "text": text}
+
+
 def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
     if r is None or r.get("ours", "") in ("", "nan") or not math.isfinite(float(r["ours"])):
         return {"quantity": head, "ours": "-", "paper": r["paper"] if r else "-",
@@ -700,6 +728,11 @@ def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
             causes.append({"cells": moved, "complete": True})
             cause.append(fs["text"] + f": {moved[0][0]:.4f} ± {moved[0][1]:.4f} at N = {PAPER_N}"
                          f" ({'within' if within(*moved[0]) else 'beyond'} 2 errors of the paper).")
+    if quantity == "mu" and not within(*cell):
+        own = configuration_mu(fits, paper, paper_err)
+        if own:
+            causes.append({"cells": own["cells"], "complete": own["complete"]})
+            cause.append(own["text"])
     if quantity == "mu" and not within(*cell) and findings and findings.get("conventions"):
         m = findings["conventions"]["mu"]
         close = [n for n, fit in m.items() if "exponent" in fit and

@@ -191,8 +191,8 @@ def _cross_check_lines(per_rho: dict, z_c: int) -> list[str]:
 
 def _exponents_per_rho_lines(per_rho: dict) -> list[str]:
     """The exponents of Table 2 per size ratio, with the runs not relaxed."""
-    per_rho_exp = ["| rho | mu | psi | zeta | eta_+ | lambda | not relaxed (phi, seed) |",
-                   "|---|---|---|---|---|---|---|"]
+    per_rho_exp = ["| rho | mu | mu against each configuration's phi_J | psi | zeta | eta_+ | lambda "
+                   "| not relaxed (phi, seed) |", "|---|---|---|---|---|---|---|---|"]
     for key, e in sorted(per_rho.items()):
         if "critical" not in e:
             continue
@@ -203,10 +203,18 @@ def _exponents_per_rho_lines(per_rho: dict) -> list[str]:
             return (f"{sign * f['values']['exponent']:.3f} ± {f['errors']['exponent']:.3f}"
                     if "values" in f else "-")
         mu = e["critical"]["fit"]
+        own = e["critical"].get("configuration_fit")
+        own_text = (f"{own['values']['exponent']:.3f} ± {own['errors']['exponent']:.3f} "
+                    f"({own['n_points']} points)" if own else "-")
         per_rho_exp.append(f"| {key} | {mu['values']['mu']:.3f} ± {mu['errors']['mu']:.3f} | "
-                           f"{ex('p_over_kn')} | {ex('delta_z')} | {ex('g_plus', -1)} | "
+                           f"{own_text} | {ex('p_over_kn')} | {ex('delta_z')} | {ex('g_plus', -1)} | "
                            f"{ex('max_overlap')} | {e['not_relaxed'] or '-'} |")
-    return ["Exponents per size ratio:", ""] + per_rho_exp + [""]
+    note = ("mu against each configuration's phi_J: <delta> = B (phi - phi_J)^mu with phi_J the "
+            "jamming point of the configuration each run ended in, found by quasi-static "
+            "decompression of its final state (workflow.decide, O'Hern et al. 2003), where the "
+            "scan measured it; mu uses each packing's phi_c, as the paper's phi_c is one per "
+            "size ratio.")
+    return ["Exponents per size ratio:", ""] + per_rho_exp + ["", note, ""]
 
 
 def _isostatic_lines(fits: dict, z_c: int, dim: int) -> list[str]:
