@@ -344,11 +344,14 @@ def run_scan(args, values: dict) -> dict:
     decompression = None
     if None not in bracket and bracket[1] in probes and args.phi_tol > 0:
         # an independent estimate: the loosest jammed configuration's own jamming point
+        # (its decompressed.json reused when a resumed scan finds it)
         from workflow.decide import decompress_run
+        loosest = Path(probes[bracket[1]]["result"]).parent
         try:
-            decompression = decompress_run(Path(probes[bracket[1]]["result"]).parent,
-                                           lo=float(bracket[1]) - 0.01, tol=args.phi_tol)
-            decompression = {k: decompression[k] for k in ("phi_J", "bracket", "phi_run")}
+            found = (json.loads((loosest / "decompressed.json").read_text())
+                     if (loosest / "decompressed.json").exists() else
+                     decompress_run(loosest, lo=float(bracket[1]) - 0.01, tol=args.phi_tol))
+            decompression = {k: found[k] for k in ("phi_J", "bracket", "phi_run")}
         except (OSError, ValueError, RuntimeError) as exc:
             decompression = {"error": str(exc)}
     points = []
