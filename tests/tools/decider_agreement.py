@@ -26,7 +26,7 @@ import numpy as np
 from analysis.core.dumps import frame_data, open_dump
 from analysis.run.relaxation import U_JAMMED, minimised_verdict
 from workflow import plugin
-from workflow.decide import minimise_frame
+from workflow.decide import MAXITER, minimise_frame
 from analysis.core.files import temporary
 
 #: The K/U bins of the table (edges).
@@ -49,32 +49,69 @@ def quench_run(run_dir: Path, every: int, t_min: float, lib: str,
     """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict);
     ``per_run``: at most this many, spread evenly over the checkpoints picked."""
     result = json.loads((run_dir / "result.json").read_text())
-    reference = reference_verdict(result)
-    params = result["params"]
     run = json.loads((run_dir / "run.json").read_text())
     series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
     universe = open_dump(run_dir / "dump.relax.lammpstrj")
-    rows = []
     picked = [k for k, row in enumerate(series)
               if row[1] >= t_min and ku_range[0] <= row[4] < ku_range[1]][::every]
     if per_run and len(picked) > per_run:
         picked = [picked[i] for i in np.unique(np.linspace(0, len(picked) - 1, per_run).round().astype(int))]
-    for k in picked:
-        ts = universe.trajectory[k]
-        frame = frame_data(ts, universe.dump_path, types=universe.atoms.types,
-                           trajectory=universe.trajectory)
-        if int(frame.step) != int(series[k, 0]):
-            raise RuntimeError(f"{run_dir}: frame {k} is step {frame.step}, relax.dat says "
-                               f"{int(series[k, 0])}")
-        m = minimise_frame(frame, float(params["kn"]), dt=float(run["status"]["dt"]), lib=lib)
-        rows.append({"run": str(run_dir), "N": params["N"], "rho": params["rho"],
-                     "phi": params["phi"], "seed": params["seed"],
-                     "stop_reason": result["stop_reason"], "reference": reference,
-                     "t": float(series[k, 1]), "K_over_U": float(series[k, 4]),
-                     "U_per_particle": m["U_per_particle"], "converged": m["converged"],
-                     "iterations": m["iterations"],
-                     "minimised": minimised_verdict(m, ku_cut=None)})
-    return rows
+    return [quench_checkpoint(run_dir, k, lib, result, run, series, universe) for k in picked]
+
+
+def quench_checkpoint(run_dir: Path, k: int, lib: str, result: dict, run: dict, series,
+                      universe) -> dict:
+    """The row of checkpoint ``k`` of ``run_dir`` quenched (its result, run record, relax.dat
+    and relaxation dump given)."""
+    params = result["params"]
+    ts = universe.trajectory[k]
+    frame = frame_data(ts, universe.dump_path, types=universe.atoms.types,
+                       trajectory=universe.trajectory)
+    if int(frame.step) != int(series[k, 0]):
+        raise RuntimeError(f"{run_dir}: frame {k} is step {frame.step}, relax.dat says "
+                           f"{int(series[k, 0])}")
+    m = minimise_frame(frame, float(params["kn"]), dt=float(run["status"]["dt"]), lib=lib)
+    return {"run": str(run_dir), "N": params["N"], "rho": params["rho"],
+            "phi": params["phi"], "seed": params["seed"],
+            "stop_reason": result["stop_reason"], "reference": reference_verdict(result),
+            "t": float(series[k, 1]), "K_over_U": float(series[k, 4]),
+            "U_per_particle": m["U_per_particle"], "converged": m["converged"],
+            "iterations": m["iterations"],
+            "minimised": minimised_verdict(m, ku_cut=None)}
+
+
+def requench(path: Path, out: Path, lib: str, root: Path = Path("."),
+             ku_range=(0.0, math.inf)) -> int:
+    """The rows of agreement CSV ``path`` (K/U in ``ku_range``) whose quench ran out of
+    iterations below today's MAXITER quenched again (their checkpoint found by its time in
+    relax.dat; run folders relative to ``root``); every row written to ``out``.  Returns how
+    many were redone."""
+    with open(path) as fh:
+        rows = list(csv.DictReader(fh))
+    redone = 0
+    for i, r in enumerate(rows):
+        if r["converged"] == "True" or int(r["iterations"]) >= MAXITER \
+                or not ku_range[0] <= float(r["K_over_U"]) < ku_range[1]:
+            continue
+        run_dir = root / r["run"]
+        series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
+        (k,) = np.flatnonzero(series[:, 1] == float(r["t"]))
+        result = json.loads((run_dir / "result.json").read_text())
+        run = json.loads((run_dir / "run.json").read_text())
+        new = quench_checkpoint(run_dir, int(k), lib, result, run, series,
+                                open_dump(run_dir / "dump.relax.lammpstrj"))
+        rows[i] = r | {key: new[key] for key in ("U_per_particle", "converged", "iterations",
+                                                  "minimised")}
+        redone += 1
+        print(f"[requench] {r['run']} t = {r['t']}: U/N = {new['U_per_particle']:.3e}, "
+              f"converged {new['converged']}, {new['iterations']} iterations: "
+              f"{new['minimised']} (reference {r['reference']})", flush=True)
+    with temporary(out) as tmp:
+        with open(tmp, "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+    return redone
 
 
 def fluid_check(results, count: int, scratch: Path) -> list[dict]:
@@ -167,9 +204,21 @@ def main(argv=None) -> int:
     parser.add_argument("--no-quench", action="store_true", help="only the fluid check")
     parser.add_argument("--from-csv", nargs="*", default=[],
                         help="instead: the table of earlier agreement.csv files, joined")
+    parser.add_argument("--requench", nargs="*", default=[],
+                        help="instead: these agreement CSV files with the quenches that ran "
+                             "out below today's cap made again (written to OUT/, same names; "
+                             "run folders relative to the first campaign argument; rows with "
+                             "K/U in --ku-range)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    if args.requench:
+        lib = str(plugin.ensure_built())
+        for path in args.requench:
+            n = requench(Path(path), out / Path(path).name, lib, Path(args.campaigns[0]),
+                         tuple(args.ku_range))
+            print(f"requench: {path}: {n} quenches made again -> {out / Path(path).name}")
+        return 0
     if args.from_csv:
         rows = []
         for path in args.from_csv:
