@@ -495,9 +495,9 @@ MUTANTS = [
            ("tests/test_certify.py::test_a_campaigns_cost_counts_the_probes_regrowths_and_quenches_of_its_scans",),
            "a regrowth grows from its branch, not from the insertion"),
     Mutant("the configuration's delta phi against the packing's phi_c", "analysis/campaign/critical.py",
-           '        law = fit_power_law([r["phi"] - r["phi_J_configuration"] for r in own],',
-           '        law = fit_power_law([delta_phi(r, {"phi_c_packing": out.get("phi_c_packing"), '
-           '"fit": out.get("fit")}) for r in own],',
+           '        dphi = [r["phi"] - r["phi_J_configuration"] for r in own]\n',
+           '        dphi = [delta_phi(r, {"phi_c_packing": out.get("phi_c_packing"), '
+           '"fit": out.get("fit")}) for r in own]\n',
            ("tests/test_certify.py::test_delta_phi_against_each_configurations_own_jamming_point_recovers_mu",),
            "each configuration's overlaps grow from its own jamming point"),
     Mutant("a decompression that never checks its unjammed end", "workflow/decide.py",
