@@ -34,17 +34,25 @@ PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/.installed
 # the code each product is made by: the entry module and every project module it imports,
 # read from the import statements (workflow/deps.py), so that editing any of them remakes it
-DEPS = $(shell python3 -m workflow.deps $(1))
-RUN_ANALYSIS_SRC := $(call DEPS,analysis.run.run_analysis)
-REPORT_SRC := $(call DEPS,analysis.reports.size_ratio)
-PAPER_SRC := $(call DEPS,analysis.campaign.reproduction analysis.reports.table1 analysis.reports.table2 analysis.reports.figures \
-  analysis.reports.paper) $(wildcard inputs/reference/*.csv)
-SWEEP_SRC := $(call DEPS,analysis.reports.sweep) $(wildcard inputs/reference/*.csv)
-DISAGREEMENTS_SRC := $(call DEPS,analysis.reports.disagreements) $(wildcard inputs/reference/*.csv)
-SCAN_SRC := $(call DEPS,workflow.scan)
+# (one start of Python for every list: NAME=file words, workflow.deps --make)
+DEPS_WORDS := $(shell python3 -m workflow.deps --make RUN_ANALYSIS_SRC=analysis.run.run_analysis \
+  REPORT_SRC=analysis.reports.size_ratio \
+  PAPER_SRC=analysis.campaign.reproduction,analysis.reports.table1,analysis.reports.table2,analysis.reports.figures,analysis.reports.paper \
+  SWEEP_SRC=analysis.reports.sweep DISAGREEMENTS_SRC=analysis.reports.disagreements \
+  SCAN_SRC=workflow.scan RELAX_LENGTHS_SRC=analysis.campaign.relaxation_lengths)
+ifeq ($(DEPS_WORDS),)
+$(error python3 -m workflow.deps --make gave no source files (see its message above))
+endif
+RUN_ANALYSIS_SRC :=
+REPORT_SRC :=
+PAPER_SRC := $(wildcard inputs/reference/*.csv)
+SWEEP_SRC := $(wildcard inputs/reference/*.csv)
+DISAGREEMENTS_SRC := $(wildcard inputs/reference/*.csv)
+SCAN_SRC :=
+RELAX_LENGTHS_SRC :=
+$(foreach w,$(DEPS_WORDS),$(eval $(firstword $(subst =, ,$(w))) += $(word 2,$(subst =, ,$(w)))))
 # what a run's quench is (its cap of iterations): a result is re-made when it changes
 DECIDE_SRC := workflow/decide.py inputs/minimise.lmp
-RELAX_LENGTHS_SRC := $(call DEPS,analysis.campaign.relaxation_lengths)
 # the protocol study's findings (committed, one per campaign: N = 256 and its larger-N
 # confirmations), the causes in every reproduction report's table of disagreements with the paper
 FINDINGS := $(wildcard $(RESULTS)/protocol/findings.json $(RESULTS)/protocol/*/findings.json)

@@ -113,3 +113,17 @@ def test_an_indirect_edit_remakes_a_result_and_an_unrelated_one_nothing(tmp_path
     edit("analysis/core/params.py", "def validate(values: dict) -> dict:")  # through analysis.core.sizes
     remade = make_result()
     assert "analysis.run.run_analysis" in remade.stdout  # Make analyses the run again
+
+
+def test_makes_lists_in_one_call_are_the_lists_of_one_call_each():
+    from workflow.deps import make_words
+
+    words = make_words(["RUN=analysis.run.run_analysis", "BOTH=analysis.reports.table1,workflow.scan"])
+    got = {}
+    for w in words:
+        name, _, path = w.partition("=")
+        got.setdefault(name, []).append(path)
+    assert got["RUN"] == [str(p) for p in source_files(["analysis.run.run_analysis"])]
+    assert got["BOTH"] == [str(p) for p in source_files(["analysis.reports.table1", "workflow.scan"])]
+    with pytest.raises(ValueError, match="NAME=module"):
+        make_words(["analysis.run.run_analysis"])

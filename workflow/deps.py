@@ -2,6 +2,7 @@
 imports, transitively, read from its import statements (nothing is imported or run).
 
     python3 -m workflow.deps analysis.run.run_analysis [module ...]   # the files, one line, sorted
+    python3 -m workflow.deps --make NAME=module[,module ...] ...     # NAME=file words, for Make
 
 Make asks this module for the prerequisites of every product made by Python code
 (``RUN_ANALYSIS_SRC``, ``REPORT_SRC``, ``PAPER_SRC``, ``SWEEP_SRC``), so that a change to any
@@ -181,16 +182,34 @@ def source_files(modules, root: Path = ROOT, packages=PACKAGES) -> list[Path]:
     return sorted(p.relative_to(root) for p in files)
 
 
+def make_words(lists: list[str]) -> list[str]:
+    """``NAME=file`` for every file of every list ``NAME=module[,module ...]``: the
+    prerequisites of all of Make's products in one start of Python, not one per list."""
+    words = []
+    for item in lists:
+        name, sep, modules = item.partition("=")
+        if not sep or not name or not modules:
+            raise ValueError(f"--make {item!r}: expected NAME=module[,module ...]")
+        words += [f"{name}={path}" for path in source_files(modules.split(","))]
+    return words
+
+
 def main(argv=None) -> int:
     args = sys.argv[1:] if argv is None else argv
-    if not args:
+    lists = args[1:] if args[:1] == ["--make"] else None
+    if not args or lists == []:
         print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
         return 2
-    missing = [m for m in args if module_file(m) is None]
+    wanted = [m for item in lists for m in item.partition("=")[2].split(",")] if lists else args
+    missing = [m for m in wanted if module_file(m) is None]
     if missing:
         print(f"workflow.deps: no module {', '.join(missing)} in the project", file=sys.stderr)
         return 2
-    print(" ".join(str(p) for p in source_files(args)))
+    try:
+        print(" ".join(make_words(lists)) if lists else " ".join(str(p) for p in source_files(args)))
+    except ValueError as exc:
+        print(f"workflow.deps: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 
