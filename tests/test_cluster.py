@@ -364,15 +364,22 @@ def test_the_model_error_of_a_sum_of_relaxations():
 SMALL = ("PRESET=quick", "N=256", "RHOS=1.4", "SEEDS=7", "SCAN_1.4=0.838 0.848",
          "SCAN_STEP=1e-3", "SCAN_FAR=0.01 0.03", "SCAN_OFFSETS=1 3", "SCAN_DPHI=1e-4 1e-3 1e-2",
          "PHI_TOL=1e-5")
+#: What that campaign cost, run by run: its records as ``make campaign SMALL JOBS=1`` wrote
+#: them (tests/tools/cost_records.py; re-made by running it and storing its folder's records
+#: with ``python -m tests.tools.cost_records CAMPAIGN tests/data/estimate_small_campaign.json``).
+SMALL_RECORDS = Path(__file__).parent / "data" / "estimate_small_campaign.json"
 
 
-@pytest.mark.slow
 def test_the_estimate_of_a_small_campaign_matches_what_it_cost(tmp_path):
-    """make estimate-check after a real campaign: its growths cost what the estimate says to
-    the step, its relaxations within the model's error (results/relaxation/model.json),
-    and the estimate counts at least as many relaxations as the scan made (every round)."""
-    ran = make("campaign", *SMALL, "JOBS=1", build=tmp_path)
-    assert ran.returncode == 0, ran.stdout[-3000:] + ran.stderr[-3000:]
+    """make estimate-check on the records of a real campaign (SMALL): its growths cost what
+    the estimate says to the step, its relaxations within the model's error
+    (results/relaxation/model.json), and the estimate counts at least as many relaxations as
+    the scan made (every round)."""
+    from tests.tools.cost_records import materialise
+
+    where = make("print-campaign", *(a for a in SMALL if not a.startswith("RHOS=")), build=tmp_path)
+    assert where.returncode == 0, where.stderr[-2000:]
+    materialise(SMALL_RECORDS, Path(where.stdout.strip().splitlines()[-1]))
     proc = make("estimate-check", *SMALL, "CORES=2", build=tmp_path)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     (record,) = tmp_path.glob("quick-*/estimate-check.json")
