@@ -337,7 +337,8 @@ def _cut_run(folder, lattice: Frame):
     folder.mkdir()
     write_dump(folder / "dump.relax.lammpstrj", [(0, lattice.pos)], lattice.box)
     (folder / "relax.dat").write_text("0 0.0 0.0 1.0 1e-5\n")
-    (folder / "run.json").write_text(json.dumps({"params": {"kn": 4e5, "plugin": "none"},
+    (folder / "run.json").write_text(json.dumps({"params": {"kn": 4e5, "plugin": "none",
+                                                            "phi": float(lattice.phi)},
                                                  "status": {"dt": 1e-4}}))
     return folder
 
@@ -412,3 +413,41 @@ def test_a_scan_reusing_a_probe_whose_quench_ran_out_quenches_it_again_and_reana
     # resumed once more: the quench is decided and the analysis is newer, nothing is redone
     scan._relax("0.92", args, {"seed": 1}, probe=True)
     assert analysed == [str(probe)]
+
+
+def test_a_decompression_with_an_undecided_trial_under_a_smaller_cap_is_outdated():
+    from workflow.decide import MAXITER, decompression_outdated
+
+    undecided = {"trials": [{"phi": 0.857, "verdict": "jammed"}, {"phi": 0.856, "verdict": "undecided"}]}
+    assert decompression_outdated(undecided)  # a record without its cap: the former 200,000
+    assert decompression_outdated(undecided | {"maxiter": 200_000})
+    assert not decompression_outdated(undecided | {"maxiter": MAXITER})
+    decided = {"trials": [{"phi": 0.857, "verdict": "jammed"}, {"phi": 0.856, "verdict": "unjammed"}]}
+    assert not decompression_outdated(decided)
+    assert not decompression_outdated(None)
+
+
+@pytest.mark.lammps
+def test_a_decompression_is_reused_unless_outdated_and_records_its_cap(tmp_path):
+    """A run cut in a compressed triangular lattice: its configuration jams at pi/(2 sqrt 3)
+    (to the tolerance); a stored record is reused as it is, an outdated one made again."""
+    import json
+
+    from workflow.decide import MAXITER, decompressed
+
+    lattice = triangular_lattice(8, 8, 0.92, jitter=1e-12)
+    scale = 0.5 / lattice.radius[0]
+    lattice = Frame(ids=lattice.ids, types=lattice.types, pos=lattice.pos * scale,
+                    vel=lattice.vel, radius=lattice.radius * scale, mass=np.ones(lattice.n),
+                    box=lattice.box * scale, step=0)
+    run = _cut_run(tmp_path / "run", lattice)
+    found = decompressed(run, lo=0.88, tol=1e-6)
+    assert found["bracket"][0] < PHI_TRIANGULAR <= found["bracket"][1]
+    assert found["maxiter"] == MAXITER and found["undecided_trials"] == 0
+    stored = {"phi_J": 0.5, "trials": [{"phi": 0.9, "verdict": "jammed"}]}
+    (run / "decompressed.json").write_text(json.dumps(stored))
+    assert decompressed(run, lo=0.88, tol=1e-6) == stored  # reused
+    stale = stored | {"trials": [{"phi": 0.9, "verdict": "undecided"}]}
+    (run / "decompressed.json").write_text(json.dumps(stale))
+    again = decompressed(run, lo=0.88, tol=1e-6)
+    assert again["phi_J"] == pytest.approx(PHI_TRIANGULAR, abs=1e-6)

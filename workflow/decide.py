@@ -39,6 +39,7 @@ from analysis.core.provenance import provenance
 
 __all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "write_state", "read_state",
            "minimise_frame", "quench_outdated", "redecide", "decompression_jamming_point",
+           "decompression_outdated", "decompressed",
            "decompress_run", "decide_run", "main"]
 
 MINIMISE_TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "minimise.lmp"
@@ -231,6 +232,8 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
         if out_data is not None:
             write_state(state, out_data)
     return {"bracket": [lo, hi], "phi_J": 0.5 * (lo + hi), "tol": tol,
+            "maxiter": int(quench.get("maxiter", MAXITER)),
+            "undecided_trials": sum(t[1] == "undecided" for t in trials),
             "atom_steps": int(sum(t[3] for t in trials)),
             "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u, _ in trials]}
 
@@ -291,6 +294,26 @@ def decide_run(run_dir, frame: int = -1, ftol_kn: float = FTOL_KN, maxiter: int 
     with temporary(run_dir / RECORD) as tmp:
         Path(tmp).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
     return result
+
+
+def decompression_outdated(record: dict | None) -> bool:
+    """A decompression record (decompressed.json) with a trial undecided (its quench ran out,
+    and the bisection took it as unjammed) made under a smaller cap than today's MAXITER (a
+    record without its cap is of the former 200,000): made again, it can decide that trial."""
+    if record is None:
+        return False
+    undecided = any(t.get("verdict") == "undecided" for t in record.get("trials", []))
+    return undecided and int(record.get("maxiter", 200_000)) < MAXITER
+
+
+def decompressed(run_dir, lo: float, tol: float, lib: str | None = None) -> dict:
+    """RUN_DIR/decompressed.json, reused when there and not outdated
+    (:func:`decompression_outdated`), else made by :func:`decompress_run`."""
+    record = Path(run_dir) / "decompressed.json"
+    found = json.loads(record.read_text()) if record.exists() else None
+    if found is None or decompression_outdated(found):
+        found = decompress_run(run_dir, lo=lo, tol=tol, lib=lib)
+    return found
 
 
 def quench_outdated(record: dict | None) -> bool:

@@ -30,7 +30,6 @@ the rounds and the result files, for :mod:`analysis.campaign.reproduction`.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -344,13 +343,10 @@ def run_scan(args, values: dict) -> dict:
     decompression = None
     if None not in bracket and bracket[1] in probes and args.phi_tol > 0:
         # an independent estimate: the loosest jammed configuration's own jamming point
-        # (its decompressed.json reused when a resumed scan finds it)
-        from workflow.decide import decompress_run
+        # (its decompressed.json reused when a resumed scan finds it, unless outdated)
         loosest = Path(probes[bracket[1]]["result"]).parent
         try:
-            found = (json.loads((loosest / "decompressed.json").read_text())
-                     if (loosest / "decompressed.json").exists() else
-                     decompress_run(loosest, lo=float(bracket[1]) - 0.01, tol=args.phi_tol))
+            found = decide.decompressed(loosest, lo=float(bracket[1]) - 0.01, tol=args.phi_tol)
             decompression = {k: found[k] for k in ("phi_J", "bracket", "phi_run")}
         except (OSError, ValueError, RuntimeError) as exc:
             decompression = {"error": str(exc)}
@@ -401,13 +397,10 @@ def run_scan(args, values: dict) -> dict:
 
 def _configuration_jamming_point(run_dir: Path, lo: float, tol: float) -> float | None:
     """The jamming point of the configuration a statics point ended in, by decompression
-    (RUN_DIR/decompressed.json, reused when there); None where it cannot be found."""
-    from workflow.decide import decompress_run
-
-    record = run_dir / "decompressed.json"
+    (RUN_DIR/decompressed.json, reused when there unless outdated: workflow.decide.decompressed);
+    None where it cannot be found."""
     try:
-        found = json.loads(record.read_text()) if record.exists() else \
-            decompress_run(run_dir, lo=lo, tol=tol)
+        found = decide.decompressed(run_dir, lo=lo, tol=tol)
     except (OSError, ValueError, RuntimeError) as exc:
         print(f"[scan] decompression of {run_dir}: {exc}", flush=True)
         return None
