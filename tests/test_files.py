@@ -51,3 +51,12 @@ def test_run_and_scan_records_carry_their_version_and_older_ones_still_read(tmp_
         space.read_run(tmp_path)
     scan = space.write_scan(tmp_path / "scan.json", {"bracket": [0.84, 0.845], "runs": []})
     assert space.read_scan(tmp_path / "scan.json") == scan and scan["schema_version"] == 3
+
+
+def test_a_markdown_table_is_its_head_its_rule_and_one_line_per_row():
+    from analysis.core.markdown import row, table
+
+    assert table(["rho", "phi_c"], [["1.4", 0.843], [2.0, ""]]) == [
+        "| rho | phi_c |", "|---|---|", "| 1.4 | 0.843 |", "| 2.0 |  |"]
+    assert table(["a"]) == ["| a |", "|---|"]
+    assert row([1, "x"]) == "| 1 | x |"

@@ -29,6 +29,7 @@ import numpy as np
 from scipy.stats import chi2 as chi2_dist
 
 from analysis.core.files import write_atomic
+from analysis.core.markdown import table as markdown_table
 from analysis.core.sizes import dispersity
 
 from analysis.campaign.compare import FLAG_SIGMAS, fmt_pm
@@ -803,10 +804,9 @@ def markdown(table: list[dict], sources: list[str]) -> str:
           "Sources: " + ", ".join(sources) + ".", "",
           "A row takes the first status whose rule its evidence meets:", ""]
     md += [f"- *{name}*: {rule}." for name, rule in DEFINITIONS.items()]
-    md += ["", "| quantity | ours | paper | N (ours) | evidence | status |",
-           "|---|---|---|---|---|---|"]
-    md += [f"| {r['quantity']} | {r['ours']} | {r['paper']} | {r.get('n', '-')} | {r['cause']} "
-           f"| {r['status']} |" for r in table]
+    md += [""] + markdown_table(["quantity", "ours", "paper", "N (ours)", "evidence", "status"],
+                                [[r["quantity"], r["ours"], r["paper"], r.get("n", "-"), r["cause"],
+                                  r["status"]] for r in table])
     counts = {}
     for r in table:
         counts[r["status"]] = counts.get(r["status"], 0) + 1

@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.core.files import write_atomic
+from analysis.core.markdown import table
 from analysis.core.record import PAPER_FIGURES
 
 from analysis.campaign.compare import FLAG_SIGMAS
@@ -76,19 +77,19 @@ def three_d_section(per_rho: dict, fits: dict) -> list[str]:
              "references: O'Hern, Silbert, Liu & Nagel, PRE 68, 011306 (2003), 50:50 "
              "frictionless spheres of size ratio 1.4, harmonic contacts: phi_c -> about 0.64 "
              "(random close packing) as N grows, z_c = 6, Delta z ~ Delta phi^(1/2), and "
-             "<delta> ~ p ~ Delta phi (so mu = 1, psi = 1 and zeta = 1/2 against <delta>).", "",
-             "| quantity | ours | literature (3D) |", "|---|---|---|"]
+             "<delta> ~ p ~ Delta phi (so mu = 1, psi = 1 and zeta = 1/2 against <delta>).", ""]
+    rows = []
     for key, e in sorted(per_rho.items()):
         if "critical" in e:
             c = e["critical"]["fit"]
-            lines.append(f"| phi_c (rho = {key}) | {c['values']['phi_c']:.4f} ± "
-                         f"{c['errors']['phi_c']:.4f} | ~{LITERATURE_3D['phi_c']} |")
+            rows.append([f"phi_c (rho = {key})", f"{c['values']['phi_c']:.4f} ± "
+                         f"{c['errors']['phi_c']:.4f}", f"~{LITERATURE_3D['phi_c']}"])
     for name in ("mu", "psi", "zeta"):
         f = pooled.get(name, {})
         if "values" in f:
-            lines.append(f"| {name} | {f['values']['exponent']:.3f} ± "
-                         f"{f['errors']['exponent']:.3f} | {LITERATURE_3D[name]} |")
-    return lines + [""]
+            rows.append([name, f"{f['values']['exponent']:.3f} ± {f['errors']['exponent']:.3f}",
+                         LITERATURE_3D[name]])
+    return lines + table(["quantity", "ours", "literature (3D)"], rows) + [""]
 
 
 def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") -> str:
@@ -102,10 +103,9 @@ def build(fits: dict, tables_dir: Path, settings: str, disagreements: str = "") 
     z_c = int(isostatic_z(dim))
     lines = _methods_lines(per_rho, z_c)
     if fits.get("failed"):
-        lines += [f"**Failed runs ({len(fits['failed'])})**, not in any fit:", "",
-                  "| rho | phi | seed | reason |", "|---|---|---|---|"]
-        lines += [f"| {f['rho']} | {f['phi']} | {f['seed']} | {f['reason']} |"
-                  for f in fits["failed"]] + [""]
+        lines += [f"**Failed runs ({len(fits['failed'])})**, not in any fit:", ""]
+        lines += table(["rho", "phi", "seed", "reason"],
+                       [[f["rho"], f["phi"], f["seed"], f["reason"]] for f in fits["failed"]]) + [""]
     if dim == 3:
         lines += three_d_section(per_rho, fits)
     lines += ["## Table 1: critical area fraction and amplitudes", "", t1]
@@ -174,25 +174,25 @@ def _methods_lines(per_rho: dict, z_c: int) -> list[str]:
 
 def _cross_check_lines(per_rho: dict, z_c: int) -> list[str]:
     """phi_c used, with phi_c free and where z = z_c, and the brackets per seed."""
-    cross = [f"| rho | phi_c (used) | phi_c free fit | phi_c where z = {z_c} | brackets per seed "
-             "(unjammed, jammed) | method |", "|---|---|---|---|---|---|"]
+    rows = []
     for key, e in sorted(per_rho.items()):
         if "critical" not in e:
             continue
         c = e["critical"]
         free = c["free_fit"]
-        cross.append(f"| {key} | {c['fit']['values']['phi_c']:.5f} ± {c['fit']['errors']['phi_c']:.5f} | "
-                     f"{free['values']['phi_c']:.5f} ± {free['errors']['phi_c']:.5f} | "
-                     f"{c['phi_c_z4']:.5f} | "
-                     + "; ".join(f"seed {s}: {b}" for s, b in c["brackets"].items())
-                     + f" | {c['fit'].get('method', '')} |")
-    return ["Cross-checks of phi_c:", ""] + cross + [""]
+        rows.append([key, f"{c['fit']['values']['phi_c']:.5f} ± {c['fit']['errors']['phi_c']:.5f}",
+                     f"{free['values']['phi_c']:.5f} ± {free['errors']['phi_c']:.5f}",
+                     f"{c['phi_c_z4']:.5f}",
+                     "; ".join(f"seed {s}: {b}" for s, b in c["brackets"].items()),
+                     c["fit"].get("method", "")])
+    head = ["rho", "phi_c (used)", "phi_c free fit", f"phi_c where z = {z_c}",
+            "brackets per seed (unjammed, jammed)", "method"]
+    return ["Cross-checks of phi_c:", ""] + table(head, rows) + [""]
 
 
 def _exponents_per_rho_lines(per_rho: dict) -> list[str]:
     """The exponents of Table 2 per size ratio, with the runs not relaxed."""
-    per_rho_exp = ["| rho | mu | mu against each configuration's phi_J | psi | zeta | eta_+ | lambda "
-                   "| not relaxed (phi, seed) |", "|---|---|---|---|---|---|---|---|"]
+    rows = []
     for key, e in sorted(per_rho.items()):
         if "critical" not in e:
             continue
@@ -206,15 +206,17 @@ def _exponents_per_rho_lines(per_rho: dict) -> list[str]:
         own = e["critical"].get("configuration_fit")
         own_text = (f"{own['values']['exponent']:.3f} ± {own['errors']['exponent']:.3f} "
                     f"({own['n_points']} points)" if own else "-")
-        per_rho_exp.append(f"| {key} | {mu['values']['mu']:.3f} ± {mu['errors']['mu']:.3f} | "
-                           f"{own_text} | {ex('p_over_kn')} | {ex('delta_z')} | {ex('g_plus', -1)} | "
-                           f"{ex('max_overlap')} | {e['not_relaxed'] or '-'} |")
+        rows.append([key, f"{mu['values']['mu']:.3f} ± {mu['errors']['mu']:.3f}", own_text,
+                     ex("p_over_kn"), ex("delta_z"), ex("g_plus", -1), ex("max_overlap"),
+                     e["not_relaxed"] or "-"])
     note = ("mu against each configuration's phi_J: <delta> = B (phi - phi_J)^mu with phi_J the "
             "jamming point of the configuration each run ended in, found by quasi-static "
             "decompression of its final state (workflow.decide, O'Hern et al. 2003), where the "
             "scan measured it; mu uses each packing's phi_c, as the paper's phi_c is one per "
             "size ratio.")
-    return ["Exponents per size ratio:", ""] + per_rho_exp + ["", note, ""]
+    head = ["rho", "mu", "mu against each configuration's phi_J", "psi", "zeta", "eta_+", "lambda",
+            "not relaxed (phi, seed)"]
+    return ["Exponents per size ratio:", ""] + table(head, rows) + ["", note, ""]
 
 
 def _isostatic_lines(fits: dict, z_c: int, dim: int) -> list[str]:
@@ -269,8 +271,7 @@ def _provenance_lines(fits: dict, settings: str) -> list[str]:
 def _literature_2d(per_rho: dict, fits: dict) -> list[str]:
     """The independent 2D (disk) values of the literature beside ours, and the paper's own
     numbers."""
-    lines = ["## Independent values from the literature", "",
-             "| quantity | rho | literature | ours | reference | note |", "|---|---|---|---|---|---|"]
+    rows = []
     for row in reference_table("literature", prefix=""):
         ours = "-"
         key = f"{float(row['rho']):.1f}" if row["rho"] else None
@@ -280,8 +281,10 @@ def _literature_2d(per_rho: dict, fits: dict) -> list[str]:
         elif row["quantity"] == "zeta" and "values" in fits["pooled"].get("zeta", {}):
             z = fits["pooled"]["zeta"]
             ours = f"{z['values']['exponent']:.3f} ± {z['errors']['exponent']:.3f}"
-        lines.append(f"| {row['quantity']} | {row['rho'] or 'all'} | {row['value']} | {ours} | "
-                     f"{row['reference']} | {row['note']} |")
+        rows.append([row["quantity"], row["rho"] or "all", row["value"], ours, row["reference"],
+                     row["note"]])
+    lines = ["## Independent values from the literature", ""]
+    lines += table(["quantity", "rho", "literature", "ours", "reference", "note"], rows)
     return lines + ["", "## The paper's own numbers", ""] + _paper_consistency() + [""]
 
 

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.core.plotting import colormap, save_png, subplots
+from analysis.core.markdown import table
 from analysis.core import record as space
 
 from analysis.campaign.critical import (UNJAMMED_STOPS, Z_ISOSTATIC, critical_point, delta_phi, isostatic_z,
@@ -406,18 +407,19 @@ def _scans_lines(ref: dict, pc_dec: int) -> list[str]:
         lines += ["## Jamming point of each packing (scans)", "",
                   "Each probe is a relaxation that ends near rest and is decided by the quench "
                   "of its state (or ends unjammed); the grid's bracket is bisected below the "
-                  "grid by regrowth from the branch below.", "",
-                  "| seed | bracket (phi_u, phi_j] | width | grid bracket | phi_c (packing) | "
-                  "probes | statics points | not monotonic above | undecided |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  "grid by regrowth from the branch below.", ""]
+        scans = []
         for s in sorted(ref["scans"], key=lambda s: s["seed"]):
             lo, hi = s["bracket"]
             grid = s.get("grid_bracket") or [lo, hi]
             width = f"{s['width']:.1e}" if s.get("width") is not None else "-"
-            lines.append(f"| {s['seed']} | ({lo}, {hi}] | {width} | ({grid[0]}, {grid[1]}] | "
-                         f"{_fnum(s['phi_c'], pc_dec)} | {s.get('n_probes', '-')} | "
-                         f"{s['n_runs']} | {', '.join(s.get('non_monotonic') or []) or 'none'} | "
-                         f"{', '.join(s.get('undecided') or []) or 'none'} |")
+            scans.append([s["seed"], f"({lo}, {hi}]", width, f"({grid[0]}, {grid[1]}]",
+                          _fnum(s["phi_c"], pc_dec), s.get("n_probes", "-"), s["n_runs"],
+                          ", ".join(s.get("non_monotonic") or []) or "none",
+                          ", ".join(s.get("undecided") or []) or "none"])
+        lines += table(["seed", "bracket (phi_u, phi_j]", "width", "grid bracket",
+                        "phi_c (packing)", "probes", "statics points", "not monotonic above",
+                        "undecided"], scans)
         lines.append("")
         dec = [(s["decompression"]["phi_J"], s["phi_c"]) for s in ref["scans"]
                if (s.get("decompression") or {}).get("phi_J") is not None and s["phi_c"]]
@@ -482,9 +484,9 @@ def _static_lines(rep: dict) -> list[str]:
                   + ", ".join(f"phi = {r['phi']:.{phi_dec}f} (seed {r['seed']})"
                               for r in not_relaxed) + ".", ""]
     if failed:
-        lines += [f"**Failed runs ({len(failed)})**, not in the table or the figures:", "",
-                  "| phi | seed | reason |", "|---|---|---|"]
-        lines += [f"| {r['phi']:.{phi_dec}f} | {r['seed']} | {r['reason']} |" for r in failed] + [""]
+        lines += [f"**Failed runs ({len(failed)})**, not in the table or the figures:", ""]
+        lines += table(["phi", "seed", "reason"],
+                       [[f"{r['phi']:.{phi_dec}f}", r["seed"], r["reason"]] for r in failed]) + [""]
     return lines
 
 
@@ -521,20 +523,21 @@ def _checks_lines(results: list, phi_dec: int) -> list[str]:
     first = results[0]
     params = {k: v for k, v in first["params"].items() if k not in ("phi",)}
     lines: list[str] = []
-    lines += ["## Restitution coefficients (Eq. 3) for these parameters", "",
-              "| pair | e_n | 1 - e_n |", "|---|---|---|"]
-    for pair, e in first["restitution"].items():
-        lines.append(f"| {pair} | {e:.6f} | {1 - e:.3e} |")
-    lines += ["", "## Checks", "", "| phi | seed | m_L | sigma_L | max |m/(disc mass) - 1| | "
-              "max |U - U_LAMMPS|/U |", "|---|---|---|---|---|---|"]
+    lines += ["## Restitution coefficients (Eq. 3) for these parameters", ""]
+    lines += table(["pair", "e_n", "1 - e_n"],
+                   [[pair, f"{e:.6f}", f"{1 - e:.3e}"] for pair, e in first["restitution"].items()])
+    checks = []
     for r in results:
         c = r["checks"]
         dev = c["U_vs_lammps_max_relative_deviation"]
-        lines.append(f"| {r['phi']:.{phi_dec}f} | {r['seed']} | {c['m_L']:.12g} | "
-                     f"{c['sigma_L']:.12g} | {c['mass_over_disc_mass_max_deviation']:.1e} | "
-                     f"{'-' if dev is None else format(dev, '.1e')} |")
-    lines += ["", "## Settings", "", "| parameter | value |", "|---|---|"]
-    lines += [f"| {k} | {v} |" for k, v in sorted(params.items())]
+        checks.append([f"{r['phi']:.{phi_dec}f}", r["seed"], f"{c['m_L']:.12g}", f"{c['sigma_L']:.12g}",
+                       f"{c['mass_over_disc_mass_max_deviation']:.1e}",
+                       "-" if dev is None else format(dev, ".1e")])
+    # the bars of |x| escaped: a bare | inside a cell starts a new column
+    lines += ["", "## Checks", ""] + table(["phi", "seed", "m_L", "sigma_L",
+                                            r"max \|m/(disc mass) - 1\|", r"max \|U - U_LAMMPS\|/U"],
+                                           checks)
+    lines += ["", "## Settings", ""] + table(["parameter", "value"], sorted(params.items()))
     prov = first["provenance"]
     lines += ["", f"Made with git commit `{prov['git_commit']}`, Python {prov['python']}, "
               + ", ".join(f"{k} {v}" for k, v in sorted(prov["packages"].items()) if v) + ".", ""]

@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 
+from analysis.core.markdown import table
 from analysis.core.plotting import save_png, subplots
 from analysis.core import record as space
 from analysis.core.files import temporary, write_atomic
@@ -175,15 +176,15 @@ def point_cost(paper_dir) -> dict:
 def cost_lines(fits_paths, raw) -> list[str]:
     """What each sweep point cost: LAMMPS wall time on one core each run, atom-steps."""
     lines = ["## Cost", "", "LAMMPS wall time summed over every growth and relaxation of a point "
-             "(one core each; the campaign's wall time on J cores is about the total over J).", "",
-             "| point | LAMMPS runs | core-minutes | atom-steps |", "|---|---|---|---|"]
-    total = 0.0
+             "(one core each; the campaign's wall time on J cores is about the total over J).", ""]
+    total, rows = 0.0, []
     for path, (point, _) in zip(fits_paths, raw):
         cost = point_cost(Path(path).parent)
         total += cost["wall_seconds"]
-        lines.append(f"| {', '.join(f'{k} = {v}' for k, v in point.items())} | {cost['runs']} | "
-                     f"{cost['wall_seconds'] / 60:.1f} | {cost['atom_steps']:.3g} |")
-    return lines + [f"| total | | {total / 60:.1f} | |", ""]
+        rows.append([", ".join(f"{k} = {v}" for k, v in point.items()), cost["runs"],
+                     f"{cost['wall_seconds'] / 60:.1f}", f"{cost['atom_steps']:.3g}"])
+    return (lines + table(["point", "LAMMPS runs", "core-minutes", "atom-steps"], rows)
+            + [f"| total | | {total / 60:.1f} | |", ""])
 
 
 def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tuple[list, list, str]:
@@ -257,13 +258,14 @@ def _provenance_md(fits_paths, raw) -> list[str]:
     md: list[str] = []
     md += ["## Provenance", "",
            "Every number above comes from the FITS.json of its sweep point, made from that "
-           "point's run folders (below it) alone.", "",
-           "| point | fits | results | analysed at git commit(s) |", "|---|---|---|---|"]
+           "point's run folders (below it) alone.", ""]
+    rows = []
     for path, (point, fits) in zip(fits_paths, raw):
         commits = sorted({c[:12] + (" (dirty)" if c.endswith("-dirty") else "")
                           for c in fits.get("result_commits", [])})
-        md.append(f"| {', '.join(f'{k} = {v}' for k, v in point.items())} | `{path}` | "
-                  f"{fits['n_results']} | {', '.join(commits)} |")
+        rows.append([", ".join(f"{k} = {v}" for k, v in point.items()), f"`{path}`",
+                     fits["n_results"], ", ".join(commits)])
+    md += table(["point", "fits", "results", "analysed at git commit(s)"], rows)
     made = provenance()
     md += ["", f"Report made at git commit `{made['git_commit']}` with "
            + ", ".join(f"{k} {v}" for k, v in made["packages"].items() if v) + ".", ""]

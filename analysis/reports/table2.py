@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import sys
 
+from analysis.core.markdown import row, table
 from analysis.campaign.compare import comparison, fmt_pm, larger_error, table_main
 from analysis.campaign.reproduction import reference_table
 
@@ -17,24 +18,24 @@ EXPONENTS = {"mu": "mu", "psi": "psi", "zeta": "zeta", "eta_plus": "eta_plus", "
 def build(fits: dict) -> tuple[list[dict], str]:
     paper = {r["exponent"]: r for r in reference_table("table2-exponents")}
     rows = []
-    md = ["| function | base | exponent | ours | paper | dev/err | points | error |",
-          "|---|---|---|---|---|---|---|---|"]
+    md = table(["function", "base", "exponent", "ours", "paper", "dev/err", "points", "error"])
     for key, pname in EXPONENTS.items():
         ref, fit = paper[pname], fits["pooled"].get(key, {})
         if "values" not in fit:
-            md.append(f"| {ref['quantity']} | {ref['base']} | {pname} | - | {ref['value']} | - | "
-                      f"{fit.get('error', '')} |")
+            md.append(row([ref["quantity"], ref["base"], pname, "-", ref["value"], "-",
+                           fit.get("error", "")]))
             continue
         value = fit["values"]["exponent"]
         err, source = larger_error(fit["errors"]["exponent"],
                                    fit.get("jackknife", {}).get("exponent_err"))
         c = comparison(value, err, float(ref["value"]))
         rows.append({"quantity": pname, **c, "error_source": source})
-        md.append(f"| {ref['quantity']} | {ref['base']} | {pname} | {fmt_pm(value, err)} | "
-                  f"{ref['value']} ± {ref['deviation']} | {c['n_sigma']:+.1f}"
-                  f"{' **!**' if c['flag'] else ''} | {fit['n_points']} | {source} |")
-    md += ["", "Relaxation (rho = " + str(fits["relaxation"].get("rho")) + "):", "",
-           "| quantity | ours | paper | note |", "|---|---|---|---|"]
+        md.append(row([ref["quantity"], ref["base"], pname, fmt_pm(value, err),
+                       f"{ref['value']} ± {ref['deviation']}",
+                       f"{c['n_sigma']:+.1f}{' **!**' if c['flag'] else ''}", fit["n_points"],
+                       source]))
+    md += ["", "Relaxation (rho = " + str(fits["relaxation"].get("rho")) + "):", ""]
+    md += table(["quantity", "ours", "paper", "note"])
     rel, ref = fits["relaxation"], {r["quantity"]: r for r in reference_table("relaxation")}
     for name in ("kappa", "nu"):
         fit = rel.get(name, {})
@@ -42,10 +43,10 @@ def build(fits: dict) -> tuple[list[dict], str]:
             value, err = fit["values"]["exponent"], fit["errors"]["exponent"]
             c = comparison(value, err, float(ref[name]["value"]))
             rows.append({"quantity": name, **c})
-            md.append(f"| {name} | {fmt_pm(value, err)} | {ref[name]['value']} ± "
-                      f"{ref[name]['deviation']} | {rel.get('window', '')}; dev/err {c['n_sigma']:+.1f} |")
+            md.append(row([name, fmt_pm(value, err), f"{ref[name]['value']} ± {ref[name]['deviation']}",
+                           f"{rel.get('window', '')}; dev/err {c['n_sigma']:+.1f}"]))
         else:
-            md.append(f"| {name} | - | {ref[name]['value']} | {fit.get('error', 'no relaxation fits')} |")
+            md.append(row([name, "-", ref[name]["value"], fit.get("error", "no relaxation fits")]))
     alpha, sd = rel.get("alpha_mean", float("nan")), rel.get("alpha_std", float("nan"))
     n_alpha = sum("values" in f.get("tail", {}) for f in rel.get("runs", []))
     sem = sd / math.sqrt(n_alpha) if n_alpha > 1 else float("nan")
@@ -53,11 +54,11 @@ def build(fits: dict) -> tuple[list[dict], str]:
         # the mean's error, not the spread of the runs, is what the paper's value is compared with
         rows.append({"quantity": "alpha", **comparison(alpha, sem, float(ref["alpha"]["value"])),
                      "error_source": f"error of the mean over {n_alpha} runs"})
-    md.append(f"| alpha | {fmt_pm(alpha, sd)} (mean ± sd over {n_alpha} runs; error of the mean "
-              f"{sem:.2g}) | {ref['alpha']['value']} | tail chi < 1e-2 |")
+    md.append(row(["alpha", f"{fmt_pm(alpha, sd)} (mean ± sd over {n_alpha} runs; error of the "
+                   f"mean {sem:.2g})", ref["alpha"]["value"], "tail chi < 1e-2"]))
     beta = rel.get("beta_max_near_phi_c", float("nan"))
-    md.append(f"| beta near phi_c | max {beta:.3g} | {ref['beta_near_jamming']['value']} | "
-              f"{'beta > 1 seen' if math.isfinite(beta) and beta > 1 else 'beta > 1 NOT seen'} |")
+    md.append(row(["beta near phi_c", f"max {beta:.3g}", ref["beta_near_jamming"]["value"],
+                   "beta > 1 seen" if math.isfinite(beta) and beta > 1 else "beta > 1 NOT seen"]))
     return rows, "\n".join(md) + "\n"
 
 
