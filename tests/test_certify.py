@@ -451,3 +451,21 @@ def test_a_decompression_is_reused_unless_outdated_and_records_its_cap(tmp_path)
     (run / "decompressed.json").write_text(json.dumps(stale))
     again = decompressed(run, lo=0.88, tol=1e-6)
     assert again["phi_J"] == pytest.approx(PHI_TRIANGULAR, abs=1e-6)
+
+
+def test_a_configurations_jamming_point_counts_only_when_every_trial_was_decided(tmp_path):
+    """A decompression whose bisection took an undecided trial as unjammed has no certified
+    phi_J (it may lie below the bracket): the run enters no configuration fit."""
+    import json
+
+    from analysis.campaign.critical import _configuration_phi_j
+
+    decided = {"phi_J": 0.8532, "trials": [{"phi": 0.854, "verdict": "jammed"},
+                                           {"phi": 0.852, "verdict": "unjammed"}]}
+    (tmp_path / "decompressed.json").write_text(json.dumps(decided))
+    assert _configuration_phi_j(tmp_path / "result.json") == 0.8532
+    undecided = decided | {"trials": decided["trials"] + [{"phi": 0.8531, "verdict": "undecided"}]}
+    (tmp_path / "decompressed.json").write_text(json.dumps(undecided))
+    assert _configuration_phi_j(tmp_path / "result.json") is None
+    (tmp_path / "decompressed.json").unlink()
+    assert _configuration_phi_j(tmp_path / "result.json") is None

@@ -41,7 +41,7 @@ from analysis.core.fitting import Fit, fit_critical, fit_power_law
 from analysis.core.physics import isostatic_z
 from analysis.run.relaxation import TAIL_CHI, UNJAMMED_STOPS, chi_fits, relaxation_verdict
 
-__all__ = ["size_dispersity", "expand_results", "load_runs", "delta_phi", "is_jammed",
+__all__ = ["size_dispersity", "decompression_certified", "expand_results", "load_runs", "delta_phi", "is_jammed",
            "phi_c_brackets", "critical_point", "amplitudes", "pooled_exponent", "relaxation_fits",
            "isostatic_z", "isostatic_z_finite", "runs_dimension", "Z_ISOSTATIC", "UNJAMMED_STOPS",
            "TAIL_CHI", "run_verdict", "resolved", "RESOLUTION_WIDTHS", "FINITE_SIZE_DPHI_N2"]
@@ -137,13 +137,22 @@ def load_runs(paths, results: list | None = None) -> list[dict]:
 
 def _configuration_phi_j(result_path) -> float | None:
     """phi_J of a run's final configuration by decompression (decompressed.json beside its
-    result.json), or None."""
+    result.json), or None: not measured, or not certified (a trial of the bisection was
+    undecided, its quench having run out, and was taken as unjammed)."""
     record = Path(result_path).parent / "decompressed.json"
     if not record.exists():
         return None
     import json
 
-    return float(json.loads(record.read_text())["phi_J"])
+    found = json.loads(record.read_text())
+    return None if not decompression_certified(found) else float(found["phi_J"])
+
+
+def decompression_certified(record: dict) -> bool:
+    """A decompression whose every trial was decided (jammed or unjammed): its bracket holds
+    phi_J.  An undecided trial (a quench that ran out) is taken as unjammed by the bisection,
+    so phi_J may lie below the bracket."""
+    return not any(t.get("verdict") == "undecided" for t in record.get("trials", []))
 
 
 #: Parameters that may differ between the runs of one fit.
@@ -330,7 +339,8 @@ def critical_point(runs) -> dict:
         out["configuration_fit"] = law.as_dict() | {
             "delta_phi_range": [min(dphi), max(dphi)],
             "method": "<delta> = B (phi - phi_J)^mu, phi_J of each run's own final configuration "
-                      "by quasi-static decompression (workflow.decide)",
+                      "by quasi-static decompression (workflow.decide), where every trial of "
+                      "the decompression was decided",
             "offsets": [r["phi_J_configuration"] - (out.get("phi_c_packing") or {}).get(
                 str(r["seed"]), out.get("fit", {}).get("values", {}).get("phi_c", math.nan))
                 for r in own]}
