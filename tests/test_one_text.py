@@ -141,3 +141,39 @@ def test_the_fitted_protocol_numbers_are_its_records():
             f"undecided and counted as not jammed, {large['gap_undecided_jammed']:+.4f} ± "
             f"{large['err_undecided_jammed']:.4f} with them counted jammed") in text
     assert f"overshoots at g_r = 1e-3 ({slow['gap']:+.4f})" in " ".join(README.read_text().split())
+
+
+def _agreement_bins() -> dict:
+    """results/decider/agreement-all.md summed over N: per K/U bin, (states, agree, unjammed
+    runs called jammed)."""
+    rows = _markdown_rows((ROOT / "results" / "decider" / "agreement-all.md").read_text(), "| N |")
+    bins: dict = {}
+    for n, ku, quenched, _runs, agree, _j_as_u, u_as_j, _conv in rows:
+        lo = float(ku.strip("[)").split(",")[0])
+        got = bins.setdefault(lo, [0, 0, 0])
+        got[0] += int(quenched)
+        got[1] += int(agree)
+        got[2] += int(u_as_j)
+    return bins
+
+
+def test_the_readme_quotes_the_deciders_agreement_as_its_table_counts_it():
+    text = " ".join(README.read_text().split())
+    bins = _agreement_bins()
+    below = [v for lo, v in bins.items() if lo < 1e-2]
+    middle = bins[0.01]
+    above = [v for lo, v in bins.items() if lo >= 0.1]
+    states_below = sum(v[0] for v in below)
+    assert sum(v[1] for v in below) == states_below  # every state below KU_DECIDE agrees
+    assert f"gives the same verdict in all {states_below} states with K/U < 1e-2" in text
+    assert f"in {middle[1]} of {middle[0]} at 1e-2 ... 1e-1" in text
+    assert (f"Above K/U = 0.1, {sum(v[2] for v in above)} of {sum(v[0] for v in above)} "
+            "states of unjammed runs quench jammed") in text
+
+
+def test_the_readme_quotes_mu_against_each_configurations_phi_j_as_the_fits_have_it():
+    text = " ".join(README.read_text().split())
+    for folder, rho in ((ROOT / "results" / "certified" / "quick-n1024", "2.0"),):
+        fit = json.loads((folder / "fits.json").read_text())["per_rho"][rho]["critical"]["configuration_fit"]
+        quoted = f"{fit['values']['exponent']:.3f} +- {fit['errors']['exponent']:.3f} at rho = {rho}"
+        assert quoted in text, quoted
