@@ -490,7 +490,7 @@ MUTANTS = [
            ("tests/test_disagreements.py::test_mu_is_not_explained_by_the_configurations_jamming_points_where_a_rho_lacks_them",),
            "a cause explains a row only where it was measured at every size ratio"),
     Mutant("a decompression that ran out is reused", "workflow/decide.py",
-           '    return undecided and int(record.get("maxiter", 200_000)) < MAXITER\n',
+           '    return undecided and int(record.get("maxiter", 200_000)) < DECOMPRESSION_MAXITER\n',
            '    return False\n',
            ("tests/test_certify.py::test_a_decompression_with_an_undecided_trial_under_a_smaller_cap_is_outdated",
             "tests/test_certify.py::test_a_decompression_is_reused_unless_outdated_and_records_its_cap"),

@@ -416,12 +416,13 @@ def test_a_scan_reusing_a_probe_whose_quench_ran_out_quenches_it_again_and_reana
 
 
 def test_a_decompression_with_an_undecided_trial_under_a_smaller_cap_is_outdated():
-    from workflow.decide import MAXITER, decompression_outdated
+    from workflow.decide import DECOMPRESSION_MAXITER, decompression_outdated
 
     undecided = {"trials": [{"phi": 0.857, "verdict": "jammed"}, {"phi": 0.856, "verdict": "undecided"}]}
     assert decompression_outdated(undecided)  # a record without its cap: the former 200,000
     assert decompression_outdated(undecided | {"maxiter": 200_000})
-    assert not decompression_outdated(undecided | {"maxiter": MAXITER})
+    assert not decompression_outdated(undecided | {"maxiter": DECOMPRESSION_MAXITER})
+    assert decompression_outdated(undecided | {"maxiter": DECOMPRESSION_MAXITER - 1})
     decided = {"trials": [{"phi": 0.857, "verdict": "jammed"}, {"phi": 0.856, "verdict": "unjammed"}]}
     assert not decompression_outdated(decided)
     assert not decompression_outdated(None)
@@ -433,7 +434,7 @@ def test_a_decompression_is_reused_unless_outdated_and_records_its_cap(tmp_path)
     (to the tolerance); a stored record is reused as it is, an outdated one made again."""
     import json
 
-    from workflow.decide import MAXITER, decompressed
+    from workflow.decide import DECOMPRESSION_MAXITER, decompressed
 
     lattice = triangular_lattice(8, 8, 0.92, jitter=1e-12)
     scale = 0.5 / lattice.radius[0]
@@ -443,7 +444,7 @@ def test_a_decompression_is_reused_unless_outdated_and_records_its_cap(tmp_path)
     run = _cut_run(tmp_path / "run", lattice)
     found = decompressed(run, lo=0.88, tol=1e-6)
     assert found["bracket"][0] < PHI_TRIANGULAR <= found["bracket"][1]
-    assert found["maxiter"] == MAXITER and found["undecided_trials"] == 0
+    assert found["maxiter"] == DECOMPRESSION_MAXITER and found["undecided_trials"] == 0
     stored = {"phi_J": 0.5, "trials": [{"phi": 0.9, "verdict": "jammed"}]}
     (run / "decompressed.json").write_text(json.dumps(stored))
     assert decompressed(run, lo=0.88, tol=1e-6) == stored  # reused

@@ -37,7 +37,8 @@ from workflow.lammps import lammps_executable
 from analysis.core.files import temporary
 from analysis.core.provenance import provenance
 
-__all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "write_state", "read_state",
+__all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "DECOMPRESSION_MAXITER", "write_state",
+           "read_state",
            "minimise_frame", "quench_outdated", "redecide", "decompression_jamming_point",
            "decompression_outdated", "decompressed",
            "decompress_run", "decide_run", "main"]
@@ -51,6 +52,13 @@ FTOL_KN = 1e-13
 #: that ran out at the former cap of 200,000 (fmax 3.5e-9 and 7.5e-8 k_n sigma_L) converged
 #: after 1,771,445 and 897,548, at the U/N they had at 200,000 (to 4 digits).
 MAXITER = 5_000_000
+#: FIRE iterations at most for each trial of a decompression (and its first quench).  Near a
+#: configuration's own phi_J a trial can crawl: one at U/N = 3e-13 k_n sigma_L^2 (rho = 2.4,
+#: N = 1024) still had fmax = 2.8e-11 k_n sigma_L after 3.9 million iterations and ran out
+#: at 5,000,000, 30 minutes of one core.  A trial undecided at this cap is recorded, and its
+#: configuration left out of the fit against its own phi_J
+#: (analysis.campaign.critical.decompression_certified): a bounded cost, not a verdict.
+DECOMPRESSION_MAXITER = 1_000_000
 #: The record a decision writes in its run folder.
 RECORD = "minimised.json"
 
@@ -197,10 +205,12 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
     an area fraction at which it is unjammed.  Returns {bracket: [lo, hi], trials: [(phi,
     verdict)], phi_J: the bracket's middle}; ``out_data``: the jammed state at the upper end
     written there.  The verdict is analysis.run.relaxation's :func:`minimised_verdict` (its K/U
-    range does not apply: the state is at rest).
+    range does not apply: the state is at rest); each quench runs to DECOMPRESSION_MAXITER
+    iterations at most unless ``maxiter`` is given.
     """
     from analysis.run.relaxation import minimised_verdict
 
+    quench.setdefault("maxiter", DECOMPRESSION_MAXITER)
     hi = frame.phi if hi is None else hi
     if not 0 < lo < hi:
         raise ValueError(f"decompression bracket ({lo}, {hi}]: needs 0 < lo < hi")
@@ -232,7 +242,7 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
         if out_data is not None:
             write_state(state, out_data)
     return {"bracket": [lo, hi], "phi_J": 0.5 * (lo + hi), "tol": tol,
-            "maxiter": int(quench.get("maxiter", MAXITER)),
+            "maxiter": int(quench["maxiter"]),
             "undecided_trials": sum(t[1] == "undecided" for t in trials),
             "atom_steps": int(sum(t[3] for t in trials)),
             "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u, _ in trials]}
@@ -251,7 +261,7 @@ def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None,
                        trajectory=universe.trajectory)
     with tempfile.TemporaryDirectory(prefix="decompress-") as tmp:
         minimise_frame(state, kn, lib=lib, dt=float(record["status"]["dt"]),
-                       out_data=Path(tmp) / "minimised.data")
+                       maxiter=DECOMPRESSION_MAXITER, out_data=Path(tmp) / "minimised.data")
         quenched = read_state(Path(tmp) / "minimised.data")
     found = decompression_jamming_point(quenched, kn, tol, lo=lo, lib=lib,
                                         dt=float(record["status"]["dt"]))
@@ -298,12 +308,13 @@ def decide_run(run_dir, frame: int = -1, ftol_kn: float = FTOL_KN, maxiter: int 
 
 def decompression_outdated(record: dict | None) -> bool:
     """A decompression record (decompressed.json) with a trial undecided (its quench ran out,
-    and the bisection took it as unjammed) made under a smaller cap than today's MAXITER (a
-    record without its cap is of the former 200,000): made again, it can decide that trial."""
+    and the bisection took it as unjammed) made under a smaller cap than today's
+    DECOMPRESSION_MAXITER (a record without its cap is of the former 200,000): made again, it
+    can decide that trial."""
     if record is None:
         return False
     undecided = any(t.get("verdict") == "undecided" for t in record.get("trials", []))
-    return undecided and int(record.get("maxiter", 200_000)) < MAXITER
+    return undecided and int(record.get("maxiter", 200_000)) < DECOMPRESSION_MAXITER
 
 
 def decompressed(run_dir, lo: float, tol: float, lib: str | None = None) -> dict:
