@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from analysis.core.markdown import table
 from analysis.core.plotting import save_png, subplots
 from analysis.core import record as space
 from analysis.core.files import write_atomic
@@ -386,9 +387,9 @@ def report(rows, model, check, stop=None, alternatives=()) -> str:
           + ", ".join(sorted({r['campaign'] for r in rows})) + " (their result records; no "
           "simulation).  A jammed run's length is its time to K/U < 1e-6: measured, or "
           "extrapolated along its own tail K ~ t^-a (last decade) at constant U when it was cut "
-          "at TMAX.", "",
-          "| N | verdict | length | runs |", "|---|---|---|---|"]
-    md += [f"| {n} | {v} | {h} | {c} |" for (n, v, h), c in sorted(counts.items())]
+          "at TMAX.", ""]
+    md += table(["N", "verdict", "length", "runs"],
+                [[n, v, h, c] for (n, v, h), c in sorted(counts.items())])
     unfinished = [r for r in rows if r.get("scan") == "unfinished"]
     if unfinished:
         widths = sorted({round(r["bracket_width"], 6) for r in unfinished})
@@ -420,15 +421,14 @@ def report(rows, model, check, stop=None, alternatives=()) -> str:
     if len(alternatives) > 1:
         md += ["Both forms, each checked on the largest N fitted on the others (residuals "
                "of the held-out runs, measured minus predicted, in decades); the model is the "
-               "form that predicts them better:", "",
-               "| form | b | c | d | scatter | held out | median residual | rms |",
-               "|---|---|---|---|---|---|---|---|"]
-        for alt in alternatives:
-            m, c = alt["model"], alt["check"]
-            md.append(f"| {alt['form']} | {m['b']:.3f} | {m['c']:.3f} | "
-                      f"{m['d']:.3f} | {m['scatter_decades']:.2f} | N = {c['N']} ({c['runs']} "
-                      f"runs) | {c['median_residual_decades']:+.2f} | "
-                      f"{c['rms_residual_decades']:.2f} |" if c else f"| {alt['form']} | - |")
+               "form that predicts them better:", ""]
+        md += table(["form", "b", "c", "d", "scatter", "held out", "median residual", "rms"],
+                    [[alt["form"], f"{alt['model']['b']:.3f}", f"{alt['model']['c']:.3f}",
+                      f"{alt['model']['d']:.3f}", f"{alt['model']['scatter_decades']:.2f}",
+                      f"N = {alt['check']['N']} ({alt['check']['runs']} runs)",
+                      f"{alt['check']['median_residual_decades']:+.2f}",
+                      f"{alt['check']['rms_residual_decades']:.2f}"] if alt["check"] else
+                     [alt["form"], "-"] for alt in alternatives])
         md.append("")
     if check:
         md += [f"Check on runs it was not fitted on: fitted on N = "
@@ -455,18 +455,18 @@ def _early_stop_md(stop: dict) -> list[str]:
           "are those of the early-stopped runs themselves.", "",
           f"It ends {stop['stopped_early']} of {stop['runs']} relaxations sooner "
           f"({stop['jammed_stopped_early']} of them jammed) and changes "
-          f"**{stop['verdicts_changed']}** verdicts.", "",
-          "| campaign | relaxations | ended sooner | relaxation atom-steps saved | "
-          "all atom-steps saved (growths included) |", "|---|---|---|---|---|"]
-    md += [f"| {c['campaign']} | {c['runs']} | {c['stopped_early']} | "
-           f"{100 * c['relaxation_share_saved']:.1f} % | {100 * c['total_share_saved']:.1f} % |"
-           for c in stop["per_campaign"]]
+          f"**{stop['verdicts_changed']}** verdicts.", ""]
+    md += table(["campaign", "relaxations", "ended sooner", "relaxation atom-steps saved",
+                 "all atom-steps saved (growths included)"],
+                [[c["campaign"], c["runs"], c["stopped_early"],
+                  f"{100 * c['relaxation_share_saved']:.1f} %", f"{100 * c['total_share_saved']:.1f} %"]
+                 for c in stop["per_campaign"]])
     if stop["statics"]:
         md += ["", "The statics at the stop against the end of the recorded relaxation (jammed "
-               "runs ended sooner; relative change, rattlers removed):", "",
-               "| static | median | 95 % | largest |", "|---|---|---|---|"]
-        md += [f"| {name} | {s['median_abs']:.1e} | {s['p95_abs']:.1e} | {s['max_abs']:.1e} |"
-               for name, s in stop["statics"].items()]
+               "runs ended sooner; relative change, rattlers removed):", ""]
+        md += table(["static", "median", "95 %", "largest"],
+                    [[name, f"{s['median_abs']:.1e}", f"{s['p95_abs']:.1e}", f"{s['max_abs']:.1e}"]
+                     for name, s in stop["statics"].items()])
     model = stop["model"]
     if model:
         md += ["", f"The length with the early stop, fitted as above on {model['n_runs']} jammed "
