@@ -25,6 +25,7 @@ from collections import Counter
 import numpy as np
 
 
+from analysis.core.markdown import row, table
 from analysis.core.plotting import save_png, subplots
 from analysis.campaign.compare import FLAG_SIGMAS, fmt_pm
 from analysis.core.physics import disc_mass, restitution
@@ -120,9 +121,8 @@ def finite_size_section(items, form_kind=SIZE):
     the table says which."""
     target = PAPER_N if form_kind == SIZE else PAPER_GR
     names = ("phi_inf", "a", "omega") if form_kind == SIZE else ("phi_0", "b", "c")
-    lines = [f"| rho | points (pooled error; seeds' own) | fit | {' | '.join(names)} | chi2/dof "
-             f"| phi_c at {'N' if form_kind == SIZE else 'g_r'} = {target:g} | paper |",
-             "|---|---|---|" + "---|" * len(names) + "---|---|---|"]
+    lines = table(["rho", "points (pooled error; seeds' own)", "fit", *names, "chi2/dof",
+                   f"phi_c at {'N' if form_kind == SIZE else 'g_r'} = {target:g}", "paper"])
     paper = _paper_phi_c()
     fits, extrapolated, notes, free = {}, {}, [], {}
     for rho in _rhos(items):
@@ -135,16 +135,14 @@ def finite_size_section(items, form_kind=SIZE):
         for label, variant in variants:
             mark = " (used)" if label == chosen[0] and len(variants) > 1 else ""
             if isinstance(variant, str):
-                lines.append(f"| {rho} | {points} | {label} | " + " | ".join(["-"] * len(names))
-                             + f" | - | no fit: {variant} | {paper.get(rho, '-')} |")
+                lines.append(row([rho, points, label, *["-"] * len(names), "-",
+                                  f"no fit: {variant}", paper.get(rho, "-")]))
                 continue
             value, err = predict(variant.form, variant, target)
             if label == chosen[0]:
                 extrapolated[rho] = (value, err)
-            lines.append(f"| {rho} | {points} | {label}{mark} | "
-                         + " | ".join(_variant_cells(variant, names))
-                         + f" | {variant.chi2_dof:.2g} | {fmt_pm(value, err)} | "
-                         f"{paper.get(rho, '-')} |")
+            lines.append(row([rho, points, f"{label}{mark}", *_variant_cells(variant, names),
+                              f"{variant.chi2_dof:.2g}", fmt_pm(value, err), paper.get(rho, "-")]))
         notes += _undetermined_notes(form_kind, rho, fit)
     if form_kind == RATE and notes:
         lines += [""] + notes
@@ -374,8 +372,8 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
     slow = _quantities(rate_items[0][1]) if len(rate_items) > 1 else {}
     n_text = f"N = {size_items[-1][0]:g}" if large else "largest N (not swept)"
     g_text = f"g_r = {rate_items[0][0]:g}" if slow else "slowest g_r (not swept)"
-    lines = [f"| quantity | base | {n_text}: change | {g_text}: change | extrapolated | paper "
-             "| verdict |", "|---|---|---|---|---|---|---|"]
+    lines = table(["quantity", "base", f"{n_text}: change", f"{g_text}: change", "extrapolated",
+                   "paper", "verdict"])
     for name, value in base.items():
         if name not in paper:
             continue
@@ -384,8 +382,8 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
         rate = _change(value, slow[name], paper[name]) if name in slow else none
         far = extrapolated.get(name, [])
         far_text = "; ".join(f"{fmt_pm(*v)} ({how})" for v, how, _settings in far) or "-"
-        lines.append(f"| {name} | {fmt_pm(*value)} | {size[1]} | {rate[1]} | {far_text} | "
-                     f"{paper[name]:g} | {_verdict(value, paper[name], size, rate, far)} |")
+        lines.append(row([name, fmt_pm(*value), size[1], rate[1], far_text, f"{paper[name]:g}",
+                          _verdict(value, paper[name], size, rate, far)]))
     return ["## Summary: does size or rate explain the disagreements with the paper?", "",
             "For every quantity of Tables 1 and 2: its value at the base point, its change to "
             "the largest N and to the slowest growth (significant when beyond two combined "
@@ -514,17 +512,16 @@ def _paper_point_md(done: dict, base: dict, far: dict) -> list[str]:
               f"fit's correction from g_r = {g_base:g} to {PAPER_GR:g} (at N = {n_base:g}), "
               "phi_N(32768) + [phi_g(1e-4) - phi_g(g_base)], the correction's error from "
               "the rate fit's covariance, errors in quadrature.  An assumption: the cross "
-              "term of size and rate is not measured.", "",
-              "| rho | base phi_c | phi_c at N = 32768 | rate correction | "
-              "phi_c (paper's N, g_r) | paper |", "|---|---|---|---|---|---|"]
+              "term of size and rate is not measured.", ""]
+    lines += table(["rho", "base phi_c", "phi_c at N = 32768", "rate correction",
+                    "phi_c (paper's N, g_r)", "paper"])
     for rho in sorted(set(at_n) & set(at_g)):
         g_fit = g_fits[rho][0]
         dg, dg_err = predict_change(g_fit.form, g_fit, g_base, PAPER_GR)
         value = at_n[rho][0] + dg
         total_err = math.hypot(at_n[rho][1], dg_err)
-        lines.append(f"| {rho} | {fmt_pm(*phi_c_of(base_fits, rho))} | {fmt_pm(*at_n[rho])} | "
-                     f"{fmt_pm(dg, dg_err)} | {fmt_pm(value, total_err)} | "
-                     f"{paper.get(rho, '-')} |")
+        lines.append(row([rho, fmt_pm(*phi_c_of(base_fits, rho)), fmt_pm(*at_n[rho]),
+                          fmt_pm(dg, dg_err), fmt_pm(value, total_err), paper.get(rho, "-")]))
         far[f"phi_c (rho = {rho})"].append(((value, total_err),
                                             f"N = {PAPER_N}, g_r = {PAPER_GR:g}",
                                             "size and rate"))
@@ -540,17 +537,16 @@ def _exponents_against_n_md(items) -> list[str]:
               "zeta against z_c = 4 and against the finite-N isostatic value z = 4 - 2/N' "
               "(Goodrich, Liu & Nagel 2012); A_m is an extreme value (the largest overlap "
               "in the packing), expected to grow slowly (like log N) with the number of "
-              "contacts sampled.", "",
-              "| N | zeta | zeta (finite N) | mu | psi | eta_+ | lambda | kappa | nu | "
-              + " | ".join(f"A_m (rho = {r})" for r in rhos) + " |",
-              "|---|" + "---|" * (8 + len(rhos))]
+              "contacts sampled.", ""]
+    lines += table(["N", "zeta", "zeta (finite N)", "mu", "psi", "eta_+", "lambda", "kappa", "nu",
+                    *(f"A_m (rho = {r})" for r in rhos)])
     for value, fits in items:
         cells = [fmt_pm(*_exponent(fits, k)) for k in
                  ("zeta", "zeta_finite_N", "mu", "psi", "eta_plus", "lambda", "kappa", "nu")]
         for rho in rhos:
             entry = fits["per_rho"].get(rho, {})
             cells.append(fmt_pm(*our_values(entry)["A_m"]) if "critical" in entry else "-")
-        lines.append(f"| {value} | " + " | ".join(cells) + " |")
+        lines.append(row([value, *cells]))
     lines += [""] + extreme_value_lines(items, rhos) + [""]
     return lines
 
