@@ -257,3 +257,18 @@ def test_too_few_runs_for_phi_c_still_report(tmp_path):
     assert [r[0] for r in rows] == ["0.8400", "0.8800"]
     assert "phi_c: not available" in text and all(r[2] == r[3] == "-" for r in rows)
     assert (out / "fig_static.png").is_file()
+
+
+def test_the_decompression_estimate_leaves_out_a_packing_whose_decompression_was_not_decided(tmp_path):
+    """The loosest jammed probe's own phi_J beside the bisection's: seed 1's decompression
+    decided every trial (1e-5 above its phi_c), seed 2's had an undecided one: left out."""
+    scans, mids, _ = write_scan_campaign(tmp_path / "c")
+    for scan in scans:
+        rec = json.loads(scan.read_text())
+        seed = rec["seed"]
+        rec["decompression"] = {"phi_J": mids[seed] + 1e-5, "bracket": [0.84, 0.85],
+                                "phi_run": 0.85, "undecided_trials": 0 if seed == 1 else 2}
+        scan.write_text(json.dumps(rec))
+    _, text = run_report(tmp_path, scans)
+    assert "lies +1.00e-05 from the bisection's phi_c (median of 1;" in text
+    assert "Left out: seed(s) 2, whose decompression had a trial undecided." in text

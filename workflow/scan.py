@@ -347,7 +347,9 @@ def run_scan(args, values: dict) -> dict:
         loosest = Path(probes[bracket[1]]["result"]).parent
         try:
             found = decide.decompressed(loosest, lo=float(bracket[1]) - 0.01, tol=args.phi_tol)
-            decompression = {k: found[k] for k in ("phi_J", "bracket", "phi_run")}
+            decompression = {k: found[k] for k in ("phi_J", "bracket", "phi_run")} | {
+                "undecided_trials": int(found.get("undecided_trials", sum(
+                    t.get("verdict") == "undecided" for t in found.get("trials", []))))}
         except (OSError, ValueError, RuntimeError) as exc:
             decompression = {"error": str(exc)}
     points = []

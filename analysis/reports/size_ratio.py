@@ -421,14 +421,23 @@ def _scans_lines(ref: dict, pc_dec: int) -> list[str]:
                         "phi_c (packing)", "probes", "statics points", "not monotonic above",
                         "undecided"], scans)
         lines.append("")
-        dec = [(s["decompression"]["phi_J"], s["phi_c"]) for s in ref["scans"]
-               if (s.get("decompression") or {}).get("phi_J") is not None and s["phi_c"]]
+        measured = [s for s in ref["scans"]
+                    if (s.get("decompression") or {}).get("phi_J") is not None and s["phi_c"]]
+        # a decompression with an undecided trial has no certified phi_J (it may lie below)
+        uncertified = [s for s in measured if s["decompression"].get("undecided_trials")]
+        dec = [(s["decompression"]["phi_J"], s["phi_c"]) for s in measured if s not in uncertified]
         if dec:
             diff = sorted(d - c for d, c in dec)
             lines += [f"An independent estimate: the loosest jammed probe of each packing, "
                       f"quenched and decompressed to its own jamming point (O'Hern et al. 2003), "
                       f"lies {np.median(diff):+.2e} from the bisection's phi_c (median of "
-                      f"{len(diff)}; from {diff[0]:+.2e} to {diff[-1]:+.2e}).", ""]
+                      f"{len(diff)}; from {diff[0]:+.2e} to {diff[-1]:+.2e})."
+                      + (f"  Left out: seed(s) {', '.join(str(s['seed']) for s in uncertified)}, "
+                         "whose decompression had a trial undecided." if uncertified else ""), ""]
+        elif uncertified:
+            lines += ["The decompression of the loosest jammed probe had a trial undecided in "
+                      f"every packing (seed(s) {', '.join(str(s['seed']) for s in uncertified)}): "
+                      "no certified estimate.", ""]
         bad = [s for s in ref["scans"] if s["agrees"] is False]
         if bad:
             lines += ["**Warning**: the bracket the runs give (analysis.campaign.critical) differs from "
