@@ -419,9 +419,10 @@ def test_a_decompression_with_an_undecided_trial_under_a_smaller_cap_is_outdated
     from workflow.decide import DECOMPRESSION_MAXITER, decompression_outdated
 
     undecided = {"trials": [{"phi": 0.857, "verdict": "jammed"}, {"phi": 0.856, "verdict": "undecided"}]}
-    assert decompression_outdated(undecided)  # a record without its cap: the former 200,000
-    assert decompression_outdated(undecided | {"maxiter": 200_000})
+    # a record without its cap was made at the former 200,000
+    assert decompression_outdated(undecided) is (200_000 < DECOMPRESSION_MAXITER)
     assert not decompression_outdated(undecided | {"maxiter": DECOMPRESSION_MAXITER})
+    assert not decompression_outdated(undecided | {"maxiter": 5 * DECOMPRESSION_MAXITER})
     assert decompression_outdated(undecided | {"maxiter": DECOMPRESSION_MAXITER - 1})
     decided = {"trials": [{"phi": 0.857, "verdict": "jammed"}, {"phi": 0.856, "verdict": "unjammed"}]}
     assert not decompression_outdated(decided)
@@ -448,7 +449,8 @@ def test_a_decompression_is_reused_unless_outdated_and_records_its_cap(tmp_path)
     stored = {"phi_J": 0.5, "trials": [{"phi": 0.9, "verdict": "jammed"}]}
     (run / "decompressed.json").write_text(json.dumps(stored))
     assert decompressed(run, lo=0.88, tol=1e-6) == stored  # reused
-    stale = stored | {"trials": [{"phi": 0.9, "verdict": "undecided"}]}
+    stale = stored | {"trials": [{"phi": 0.9, "verdict": "undecided"}],
+                      "maxiter": DECOMPRESSION_MAXITER // 2}  # made under a smaller cap
     (run / "decompressed.json").write_text(json.dumps(stale))
     again = decompressed(run, lo=0.88, tol=1e-6)
     assert again["phi_J"] == pytest.approx(PHI_TRIANGULAR, abs=1e-6)

@@ -55,10 +55,12 @@ MAXITER = 5_000_000
 #: FIRE iterations at most for each trial of a decompression (and its first quench).  Near a
 #: configuration's own phi_J a trial can crawl: one at U/N = 3e-13 k_n sigma_L^2 (rho = 2.4,
 #: N = 1024) still had fmax = 2.8e-11 k_n sigma_L after 3.9 million iterations and ran out
-#: at 5,000,000, 30 minutes of one core.  A trial undecided at this cap is recorded, and its
-#: configuration left out of the fit against its own phi_J
-#: (analysis.campaign.critical.decompression_certified): a bounded cost, not a verdict.
-DECOMPRESSION_MAXITER = 1_000_000
+#: at 5,000,000, 30 minutes of one core.  At rho = 2.4 a cap of 1,000,000 left 3-4 trials
+#: undecided in each of 5 of 5 decompressions (about 15 core-minutes each), as 200,000 had in
+#: 16 of about 20; at rho = 2.0 none was undecided at 200,000.  So the former cap: a trial
+#: undecided at it is recorded and its configuration left out of the fit against its own
+#: phi_J (analysis.campaign.critical.decompression_certified), a bounded cost, not a verdict.
+DECOMPRESSION_MAXITER = 200_000
 #: The record a decision writes in its run folder.
 RECORD = "minimised.json"
 
