@@ -327,6 +327,16 @@ def test_a_quench_that_ran_out_below_the_cap_is_outdated_and_one_decided_is_not(
     assert not quench_outdated(None)
 
 
+def _unit_lattice(jitter: float, seed: int = 0) -> tuple[Frame, float]:
+    """The 8 x 8 triangular lattice at phi = 0.92 scaled to diameter 1 and mass 1 (what
+    tests/test_order's dumps write): (its frame, its spacing a < 1)."""
+    lattice = triangular_lattice(8, 8, 0.92, jitter=jitter, seed=seed)
+    a = 0.5 / lattice.radius[0]
+    return Frame(ids=lattice.ids, types=lattice.types, pos=lattice.pos * a, vel=lattice.vel,
+                 radius=lattice.radius * a, mass=np.ones(lattice.n), box=lattice.box * a,
+                 step=0), a
+
+
 def _cut_run(folder, lattice: Frame):
     """A finished run folder cut at rest in ``lattice`` (its relaxation dump, relax.dat and
     run.json as workflow.run writes them; radius 0.5 and mass 1 as tests/test_order's dumps)."""
@@ -353,11 +363,7 @@ def test_a_quench_that_ran_out_of_iterations_is_made_again_to_the_minimum_worked
 
     from workflow.decide import RECORD, decide_run, redecide
 
-    lattice = triangular_lattice(8, 8, 0.92, jitter=1e-4, seed=3)
-    scale = 0.5 / lattice.radius[0]  # diameter 1: the spacing becomes a = scale
-    lattice = Frame(ids=lattice.ids, types=lattice.types, pos=lattice.pos * scale,
-                    vel=lattice.vel, radius=lattice.radius * scale, mass=np.ones(lattice.n),
-                    box=lattice.box * scale, step=0)
+    lattice, scale = _unit_lattice(jitter=1e-4, seed=3)
     run = _cut_run(tmp_path / "run", lattice)
     short = decide_run(run, maxiter=5)
     assert not short["converged"] and minimised_verdict(short) == "undecided"
@@ -384,11 +390,7 @@ def test_a_scan_reusing_a_probe_whose_quench_ran_out_quenches_it_again_and_reana
     from analysis.run import run_analysis
     from workflow.decide import RECORD, decide_run
 
-    lattice = triangular_lattice(8, 8, 0.92, jitter=1e-4, seed=3)
-    scale = 0.5 / lattice.radius[0]
-    lattice = Frame(ids=lattice.ids, types=lattice.types, pos=lattice.pos * scale,
-                    vel=lattice.vel, radius=lattice.radius * scale, mass=np.ones(lattice.n),
-                    box=lattice.box * scale, step=0)
+    lattice, _ = _unit_lattice(jitter=1e-4, seed=3)
     probe = tmp_path / "runs" / "probe-0.92" / "seed-1"
     probe.parent.mkdir(parents=True)
     _cut_run(probe, lattice)
@@ -435,17 +437,14 @@ def test_a_decompression_is_reused_unless_outdated_and_records_its_cap(tmp_path)
     (to the tolerance); a stored record is reused as it is, an outdated one made again."""
     import json
 
+    from analysis.campaign.critical import decompression_certified
     from workflow.decide import DECOMPRESSION_MAXITER, decompressed
 
-    lattice = triangular_lattice(8, 8, 0.92, jitter=1e-12)
-    scale = 0.5 / lattice.radius[0]
-    lattice = Frame(ids=lattice.ids, types=lattice.types, pos=lattice.pos * scale,
-                    vel=lattice.vel, radius=lattice.radius * scale, mass=np.ones(lattice.n),
-                    box=lattice.box * scale, step=0)
+    lattice, _ = _unit_lattice(jitter=1e-12)
     run = _cut_run(tmp_path / "run", lattice)
     found = decompressed(run, lo=0.88, tol=1e-6)
     assert found["bracket"][0] < PHI_TRIANGULAR <= found["bracket"][1]
-    assert found["maxiter"] == DECOMPRESSION_MAXITER and found["undecided_trials"] == 0
+    assert found["maxiter"] == DECOMPRESSION_MAXITER and decompression_certified(found)
     stored = {"phi_J": 0.5, "trials": [{"phi": 0.9, "verdict": "jammed"}]}
     (run / "decompressed.json").write_text(json.dumps(stored))
     assert decompressed(run, lo=0.88, tol=1e-6) == stored  # reused

@@ -267,7 +267,7 @@ def test_the_decompression_estimate_leaves_out_a_packing_whose_decompression_was
         rec = json.loads(scan.read_text())
         seed = rec["seed"]
         rec["decompression"] = {"phi_J": mids[seed] + 1e-5, "bracket": [0.84, 0.85],
-                                "phi_run": 0.85, "undecided_trials": 0 if seed == 1 else 2}
+                                "phi_run": 0.85, "certified": seed == 1}
         scan.write_text(json.dumps(rec))
     _, text = run_report(tmp_path, scans)
     assert "lies +1.00e-05 from the bisection's phi_c (median of 1;" in text

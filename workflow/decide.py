@@ -245,7 +245,6 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
             write_state(state, out_data)
     return {"bracket": [lo, hi], "phi_J": 0.5 * (lo + hi), "tol": tol,
             "maxiter": int(quench["maxiter"]),
-            "undecided_trials": sum(t[1] == "undecided" for t in trials),
             "atom_steps": int(sum(t[3] for t in trials)),
             "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u, _ in trials]}
 
@@ -313,10 +312,11 @@ def decompression_outdated(record: dict | None) -> bool:
     and the bisection took it as unjammed) made under a smaller cap than today's
     DECOMPRESSION_MAXITER (a record without its cap is of the former 200,000): made again, it
     can decide that trial."""
-    if record is None:
+    from analysis.campaign.critical import decompression_certified
+
+    if record is None or decompression_certified(record):
         return False
-    undecided = any(t.get("verdict") == "undecided" for t in record.get("trials", []))
-    return undecided and int(record.get("maxiter", 200_000)) < DECOMPRESSION_MAXITER
+    return int(record.get("maxiter", 200_000)) < DECOMPRESSION_MAXITER
 
 
 def decompressed(run_dir, lo: float, tol: float, lib: str | None = None) -> dict:

@@ -34,6 +34,7 @@ import math
 import sys
 from pathlib import Path
 
+from analysis.campaign.critical import decompression_certified
 from analysis.run.relaxation import KU_DECIDE
 
 from workflow import decide, run as runner
@@ -348,8 +349,7 @@ def run_scan(args, values: dict) -> dict:
         try:
             found = decide.decompressed(loosest, lo=float(bracket[1]) - 0.01, tol=args.phi_tol)
             decompression = {k: found[k] for k in ("phi_J", "bracket", "phi_run")} | {
-                "undecided_trials": int(found.get("undecided_trials", sum(
-                    t.get("verdict") == "undecided" for t in found.get("trials", []))))}
+                "certified": decompression_certified(found)}
         except (OSError, ValueError, RuntimeError) as exc:
             decompression = {"error": str(exc)}
     points = []

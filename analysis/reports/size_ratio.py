@@ -424,7 +424,7 @@ def _scans_lines(ref: dict, pc_dec: int) -> list[str]:
         measured = [s for s in ref["scans"]
                     if (s.get("decompression") or {}).get("phi_J") is not None and s["phi_c"]]
         # a decompression with an undecided trial has no certified phi_J (it may lie below)
-        uncertified = [s for s in measured if s["decompression"].get("undecided_trials")]
+        uncertified = [s for s in measured if s["decompression"].get("certified") is False]
         dec = [(s["decompression"]["phi_J"], s["phi_c"]) for s in measured if s not in uncertified]
         if dec:
             diff = sorted(d - c for d, c in dec)
