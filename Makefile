@@ -151,9 +151,10 @@ test: $(VENV_STAMP) $(PLUGIN_LIB)
 mutants: $(VENV_STAMP) $(PLUGIN_LIB)
 	$(PY) -m tests.tools.mutants --out $(BUILD)/mutants --jobs $(JOBS)
 
-## lint: ruff's check of analysis, workflow and tests (pyproject.toml [tool.ruff]; in CI before the tests)
+## lint: ruff's check and format check of analysis, workflow and tests (pyproject.toml [tool.ruff]; in CI before the tests)
 lint: $(VENV_STAMP)
 	$(PY) -m ruff check analysis workflow tests
+	$(PY) -m ruff format --check analysis workflow tests
 
 ## test-fast: the tests that do not run LAMMPS, on JOBS processes
 test-fast: $(VENV_STAMP)

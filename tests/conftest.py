@@ -1,4 +1,5 @@
 """Shared fixtures: one tiny LAMMPS run (grown, relaxed, analysed) reused by several tests."""
+
 from __future__ import annotations
 
 import json
@@ -59,17 +60,24 @@ def _lammps_only_where_marked(request, monkeypatch):
         return
 
     def refuse(*args, **kwargs):
-        raise AssertionError(f"{request.node.nodeid} starts LAMMPS: mark it "
-                             "@pytest.mark.lammps (make test-fast runs without LAMMPS)")
+        raise AssertionError(
+            f"{request.node.nodeid} starts LAMMPS: mark it @pytest.mark.lammps (make test-fast runs without LAMMPS)"
+        )
 
     import workflow.run
+
     monkeypatch.setattr(workflow.run, "lammps_executable", refuse)
 
 
 def pytest_addoption(parser):
-    parser.addoption("--draw", type=int, default=0, metavar="K",
-                     help="shift the seed of every numpy.random.default_rng(seed) of the tests "
-                          "by K: a test must hold for any draw (python -m pytest --draw 7 ...)")
+    parser.addoption(
+        "--draw",
+        type=int,
+        default=0,
+        metavar="K",
+        help="shift the seed of every numpy.random.default_rng(seed) of the tests "
+        "by K: a test must hold for any draw (python -m pytest --draw 7 ...)",
+    )
 
 
 @pytest.fixture(autouse=True, scope="session")
@@ -85,8 +93,7 @@ def _any_draw(request):
     plain = np.random.default_rng
 
     def shifted(seed=None):
-        return plain(seed if seed is None or not isinstance(seed, (int, np.integer))
-                     else int(seed) + 1000003 * k)
+        return plain(seed if seed is None or not isinstance(seed, (int, np.integer)) else int(seed) + 1000003 * k)
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(np.random, "default_rng", shifted)

@@ -6,6 +6,7 @@ run in the foreground as children of the test process, so they are stopped by th
 (:meth:`OneNodeSlurm.stop`, also at exit), whatever happened.  Debian: ``apt-get install
 slurm-wlm munge`` (``.ci/run`` does).
 """
+
 from __future__ import annotations
 
 import atexit
@@ -23,14 +24,12 @@ _SBIN = ("/usr/sbin", "/usr/local/sbin")
 
 
 def _find(name: str) -> str | None:
-    return shutil.which(name) or next((f"{d}/{name}" for d in _SBIN
-                                        if os.access(f"{d}/{name}", os.X_OK)), None)
+    return shutil.which(name) or next((f"{d}/{name}" for d in _SBIN if os.access(f"{d}/{name}", os.X_OK)), None)
 
 
 def missing() -> list[str]:
     """The programs a one-node cluster needs that this machine lacks."""
-    return [p for p in ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "scontrol",
-                        "scancel") if _find(p) is None]
+    return [p for p in ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "scontrol", "scancel") if _find(p) is None]
 
 
 def _free_ports(n: int) -> list[int]:
@@ -58,7 +57,8 @@ class OneNodeSlurm:
     def env(self) -> dict:
         """The environment of a SLURM client command (sbatch, squeue, ...) for this cluster."""
         return {k: v for k, v in os.environ.items() if not k.startswith(("SLURM", "MAKE"))} | {
-            "SLURM_CONF": str(self.conf)}
+            "SLURM_CONF": str(self.conf)
+        }
 
     def _write_config(self):
         for sub in ("munge", "state", "spool", "log"):
@@ -70,27 +70,47 @@ class OneNodeSlurm:
         ctld_port, d_port = _free_ports(2)
         user = getpass.getuser()
         f = self.folder
-        self.conf.write_text("\n".join([
-            "ClusterName=jamming-test", f"SlurmctldHost={self.node}(127.0.0.1)",
-            f"SlurmUser={user}", f"SlurmdUser={user}",
-            f"SlurmctldPort={ctld_port}", f"SlurmdPort={d_port}",
-            "AuthType=auth/munge", "CredType=cred/munge", f"AuthInfo=socket={self.socket}",
-            f"StateSaveLocation={f}/state", f"SlurmdSpoolDir={f}/spool",
-            f"SlurmctldPidFile={f}/slurmctld.pid", f"SlurmdPidFile={f}/slurmd.pid",
-            f"SlurmctldLogFile={f}/log/slurmctld.log", f"SlurmdLogFile={f}/log/slurmd.log",
-            "ProctrackType=proctrack/linuxproc", "TaskPlugin=task/none",
-            "SelectType=select/cons_tres", "SelectTypeParameters=CR_Core",
-            "SchedulerType=sched/backfill", "SchedulerParameters=sched_min_interval=100000",
-            "MpiDefault=none", "ReturnToService=2", "SlurmdParameters=config_overrides",
-            "JobAcctGatherType=jobacct_gather/none", "AccountingStorageType=accounting_storage/none",
-            "MinJobAge=3600", "KillWait=5",
-            f"NodeName={self.node} NodeAddr=127.0.0.1 CPUs={self.cpus} State=UNKNOWN",
-            f"PartitionName=test Nodes={self.node} Default=YES MaxTime=INFINITE State=UP", ""]))
+        self.conf.write_text(
+            "\n".join(
+                [
+                    "ClusterName=jamming-test",
+                    f"SlurmctldHost={self.node}(127.0.0.1)",
+                    f"SlurmUser={user}",
+                    f"SlurmdUser={user}",
+                    f"SlurmctldPort={ctld_port}",
+                    f"SlurmdPort={d_port}",
+                    "AuthType=auth/munge",
+                    "CredType=cred/munge",
+                    f"AuthInfo=socket={self.socket}",
+                    f"StateSaveLocation={f}/state",
+                    f"SlurmdSpoolDir={f}/spool",
+                    f"SlurmctldPidFile={f}/slurmctld.pid",
+                    f"SlurmdPidFile={f}/slurmd.pid",
+                    f"SlurmctldLogFile={f}/log/slurmctld.log",
+                    f"SlurmdLogFile={f}/log/slurmd.log",
+                    "ProctrackType=proctrack/linuxproc",
+                    "TaskPlugin=task/none",
+                    "SelectType=select/cons_tres",
+                    "SelectTypeParameters=CR_Core",
+                    "SchedulerType=sched/backfill",
+                    "SchedulerParameters=sched_min_interval=100000",
+                    "MpiDefault=none",
+                    "ReturnToService=2",
+                    "SlurmdParameters=config_overrides",
+                    "JobAcctGatherType=jobacct_gather/none",
+                    "AccountingStorageType=accounting_storage/none",
+                    "MinJobAge=3600",
+                    "KillWait=5",
+                    f"NodeName={self.node} NodeAddr=127.0.0.1 CPUs={self.cpus} State=UNKNOWN",
+                    f"PartitionName=test Nodes={self.node} Default=YES MaxTime=INFINITE State=UP",
+                    "",
+                ]
+            )
+        )
 
     def _daemon(self, *argv):
         log = open(self.folder / "log" / f"{Path(argv[0]).name}.stdout", "ab")
-        proc = subprocess.Popen(list(argv), stdout=log, stderr=subprocess.STDOUT,
-                                env=self.env, start_new_session=True)
+        proc = subprocess.Popen(list(argv), stdout=log, stderr=subprocess.STDOUT, env=self.env, start_new_session=True)
         self.procs.append(proc)
         return proc
 
@@ -99,35 +119,42 @@ class OneNodeSlurm:
         self._write_config()
         atexit.register(self.stop)
         m = self.folder / "munge"
-        self._daemon(_find("munged"), "--foreground", "--force", f"--socket={self.socket}",
-                     f"--key-file={m}/munge.key", f"--pid-file={m}/munged.pid",
-                     f"--log-file={m}/munged.log", f"--seed-file={m}/munged.seed")
+        self._daemon(
+            _find("munged"),
+            "--foreground",
+            "--force",
+            f"--socket={self.socket}",
+            f"--key-file={m}/munge.key",
+            f"--pid-file={m}/munged.pid",
+            f"--log-file={m}/munged.log",
+            f"--seed-file={m}/munged.seed",
+        )
         self._wait(lambda: self.socket.exists(), timeout, "munged's socket")
         self._daemon(_find("slurmctld"), "-D", "-c", "-f", str(self.conf))
         self._daemon(_find("slurmd"), "-D", "-f", str(self.conf), "-N", self.node)
-        self._wait(lambda: "idle" in self.run("sinfo", "-h", "-o", "%T", check=False).stdout,
-                   timeout, "an idle node (sinfo)")
+        self._wait(
+            lambda: "idle" in self.run("sinfo", "-h", "-o", "%T", check=False).stdout, timeout, "an idle node (sinfo)"
+        )
 
     def _wait(self, ready, timeout, what):
         deadline = time.time() + timeout
         while time.time() < deadline:
             for proc in self.procs:
                 if proc.poll() is not None:
-                    raise RuntimeError(f"{proc.args[0]} exited with {proc.returncode}: "
-                                       + self.logs())
+                    raise RuntimeError(f"{proc.args[0]} exited with {proc.returncode}: " + self.logs())
             if ready():
                 return
             time.sleep(0.2)
         raise TimeoutError(f"no {what} after {timeout:.0f} s: " + self.logs())
 
     def logs(self) -> str:
-        return "\n".join(f"--- {p.name}\n{p.read_text()[-3000:]}"
-                         for p in sorted((self.folder / "log").glob("*")))
+        return "\n".join(f"--- {p.name}\n{p.read_text()[-3000:]}" for p in sorted((self.folder / "log").glob("*")))
 
     def run(self, *argv, check=True, **kw) -> subprocess.CompletedProcess:
         """A SLURM client command (sinfo, squeue, scancel, ...) against this cluster."""
-        proc = subprocess.run([_find(argv[0]), *argv[1:]], env=self.env, capture_output=True,
-                              text=True, timeout=60, **kw)
+        proc = subprocess.run(
+            [_find(argv[0]), *argv[1:]], env=self.env, capture_output=True, text=True, timeout=60, **kw
+        )
         if check and proc.returncode != 0:
             raise RuntimeError(f"{' '.join(argv)}: {proc.stderr}")
         return proc
@@ -140,15 +167,13 @@ class OneNodeSlurm:
             fields = dict(w.split("=", 1) for w in line.split() if "=" in w)
             if "JobId" in fields:
                 task = fields.get("ArrayTaskId")
-                key = f"{fields['ArrayJobId']}_{task}" if task and "ArrayJobId" in fields \
-                    else fields["JobId"]
+                key = f"{fields['ArrayJobId']}_{task}" if task and "ArrayJobId" in fields else fields["JobId"]
                 states[key] = fields.get("JobState", "?")
         return states
 
     def wait_drained(self, timeout: float = 600.0):
         """Wait until the queue is empty (every job ended one way or another)."""
-        self._wait(lambda: not self.run("squeue", "-h", check=False).stdout.strip(), timeout,
-                   "empty queue (squeue)")
+        self._wait(lambda: not self.run("squeue", "-h", check=False).stdout.strip(), timeout, "empty queue (squeue)")
 
     def stop(self):
         """Stop the daemons by their PIDs (TERM, then KILL), slurmd first."""

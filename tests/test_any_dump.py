@@ -1,6 +1,7 @@
 """The analysis of a dump that the workflow did not write (analysis.run.any_dump): a plain LAMMPS
 input, not the project's template, writes bidisperse disks (and spheres) in its own columns,
 and the contact statistics must equal a brute-force count over the same numbers."""
+
 import json
 import math
 import subprocess
@@ -67,8 +68,7 @@ def plain(tmp_path_factory):
     folder = tmp_path_factory.mktemp("plain")
     for name, text in (("disks.in", PLAIN_2D), ("spheres.in", PLAIN_3D)):
         (folder / name).write_text(text)
-        subprocess.run(lammps_executable() + ["-in", name, "-log", "none", "-screen", "none"],
-                       cwd=folder, check=True)
+        subprocess.run(lammps_executable() + ["-in", name, "-log", "none", "-screen", "none"], cwd=folder, check=True)
     return folder
 
 
@@ -84,7 +84,7 @@ def _brute_force(path, dim):
     radius = col["radius"]
     d = pos[:, None, :] - pos[None, :, :]
     d -= side * np.round(d / side)
-    dist = np.sqrt((d ** 2).sum(-1))
+    dist = np.sqrt((d**2).sum(-1))
     overlap = radius[:, None] + radius[None, :] - dist
     np.fill_diagonal(overlap, -1.0)
     touching = overlap > 0
@@ -96,11 +96,16 @@ def _brute_force(path, dim):
             break
         keep &= ~drop
     network = np.triu(touching & keep[None, :] & keep[:, None], 1)
-    return {"n_backbone": int(keep.sum()), "n_contacts": int(network.sum()),
-            "z": 2.0 * network.sum() / keep.sum(), "mean_overlap": float(overlap[network].mean()),
-            "max_overlap": float(overlap[network].max()),
-            "pressure_elastic_all": float(np.sum(dist[np.triu(touching, 1)] * 1000.0
-                                                 * overlap[np.triu(touching, 1)]) / side ** dim)}
+    return {
+        "n_backbone": int(keep.sum()),
+        "n_contacts": int(network.sum()),
+        "z": 2.0 * network.sum() / keep.sum(),
+        "mean_overlap": float(overlap[network].mean()),
+        "max_overlap": float(overlap[network].max()),
+        "pressure_elastic_all": float(
+            np.sum(dist[np.triu(touching, 1)] * 1000.0 * overlap[np.triu(touching, 1)]) / side**dim
+        ),
+    }
 
 
 @pytest.mark.lammps
@@ -169,26 +174,33 @@ def test_spheres_are_3d_with_four_contacts_to_hold_one(plain):
 
 
 @pytest.mark.lammps
-@pytest.mark.parametrize("args, expect", [
-    (["--frame", "5"], "FRAME = 5 outside the allowed range [-1, 0]"),
-    (["--dim", "4"], "DIM = 4 outside the allowed values 2, 3"),
-    (["--kn", "0"], "KN = 0 outside the allowed range (0, inf)"),
-    (["--gbin", "0.5"], "GBIN = 0.5 outside the allowed range (0, 0.1)"),
-])
+@pytest.mark.parametrize(
+    "args, expect",
+    [
+        (["--frame", "5"], "FRAME = 5 outside the allowed range [-1, 0]"),
+        (["--dim", "4"], "DIM = 4 outside the allowed values 2, 3"),
+        (["--kn", "0"], "KN = 0 outside the allowed range (0, inf)"),
+        (["--gbin", "0.5"], "GBIN = 0.5 outside the allowed range (0, 0.1)"),
+    ],
+)
 def test_bad_input_is_named_before_anything_is_written(plain, tmp_path, args, expect):
     out = tmp_path / "out"
-    done = subprocess.run([sys.executable, "-m", "analysis", str(plain / "full.dump"),
-                           "--out", str(out)] + args, capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "analysis", str(plain / "full.dump"), "--out", str(out)] + args,
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode != 0 and expect in done.stderr
     assert not (out / "result.json").exists()
 
 
 def test_a_dump_without_radii_is_refused_by_name(tmp_path):
     dump = tmp_path / "points.dump"
-    dump.write_text("ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n"
-                    "0 5\n0 5\n-0.5 0.5\nITEM: ATOMS id type x y z\n1 1 1 1 0\n2 1 2 2 0\n")
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
-                          text=True)
+    dump.write_text(
+        "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n"
+        "0 5\n0 5\n-0.5 0.5\nITEM: ATOMS id type x y z\n1 1 1 1 0\n2 1 2 2 0\n"
+    )
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True, text=True)
     assert done.returncode == 1 and "missing column radius (or diameter)" in done.stderr
 
 
@@ -205,11 +217,21 @@ def _write_dump(path, frames, names):
     lines = []
     for step, box, cols in frames:
         n = len(cols["id"])
-        lines += ["ITEM: TIMESTEP", str(step), "ITEM: NUMBER OF ATOMS", str(n),
-                  "ITEM: BOX BOUNDS pp pp pp", f"0 {float(box[0])!r}", f"0 {float(box[1])!r}", "-0.5 0.5",
-                  "ITEM: ATOMS " + " ".join(names)]
-        lines += [" ".join(repr(float(cols[c][k])) if c not in ("id", "type") else
-                           str(int(cols[c][k])) for c in names) for k in range(n)]
+        lines += [
+            "ITEM: TIMESTEP",
+            str(step),
+            "ITEM: NUMBER OF ATOMS",
+            str(n),
+            "ITEM: BOX BOUNDS pp pp pp",
+            f"0 {float(box[0])!r}",
+            f"0 {float(box[1])!r}",
+            "-0.5 0.5",
+            "ITEM: ATOMS " + " ".join(names),
+        ]
+        lines += [
+            " ".join(repr(float(cols[c][k])) if c not in ("id", "type") else str(int(cols[c][k])) for c in names)
+            for k in range(n)
+        ]
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -220,14 +242,14 @@ def test_without_options_the_last_frame_is_analysed(tmp_path):
     neighbours (the next are sqrt(3) away), 3 N contacts, z = 6."""
     pos, box = _triangular_lattice()
     n = len(pos)
-    cols = {"id": np.arange(1, n + 1), "type": np.ones(n), "x": pos[:, 0], "y": pos[:, 1],
-            "z": np.zeros(n)}
+    cols = {"id": np.arange(1, n + 1), "type": np.ones(n), "x": pos[:, 0], "y": pos[:, 1], "z": np.zeros(n)}
     dump = tmp_path / "growth.dump"
-    _write_dump(dump, [(0, box, cols | {"radius": np.full(n, 0.3)}),
-                       (12000, box, cols | {"radius": np.full(n, 0.51)})],
-                ["id", "type", "x", "y", "z", "radius"])
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
-                          text=True)
+    _write_dump(
+        dump,
+        [(0, box, cols | {"radius": np.full(n, 0.3)}), (12000, box, cols | {"radius": np.full(n, 0.51)})],
+        ["id", "type", "x", "y", "z", "radius"],
+    )
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
     assert f"[{dump}] frame 1:" in done.stdout and "z = 6.000" in done.stdout
     record = json.loads((tmp_path / "growth.dump.analysis" / "result.json").read_text())
@@ -249,15 +271,29 @@ def test_diameter_and_scaled_columns_are_converted(tmp_path):
     pos, box = _triangular_lattice()
     n = len(pos)
     dump = tmp_path / "scaled.dump"
-    _write_dump(dump, [(500, box, {"id": np.arange(1, n + 1), "type": np.ones(n),
-                                   "xs": pos[:, 0] / box[0], "ys": pos[:, 1] / box[1],
-                                   "zs": np.full(n, 0.5), "diameter": np.full(n, 1.02)})],
-                ["id", "type", "xs", "ys", "zs", "diameter"])
+    _write_dump(
+        dump,
+        [
+            (
+                500,
+                box,
+                {
+                    "id": np.arange(1, n + 1),
+                    "type": np.ones(n),
+                    "xs": pos[:, 0] / box[0],
+                    "ys": pos[:, 1] / box[1],
+                    "zs": np.full(n, 0.5),
+                    "diameter": np.full(n, 1.02),
+                },
+            )
+        ],
+        ["id", "type", "xs", "ys", "zs", "diameter"],
+    )
     u = open_dump(dump)
     frame = frame_data(u.trajectory[0], dump, trajectory=u.trajectory)
     assert frame.dim == 2 and np.all(frame.radius == 0.51)
     assert frame.pos == pytest.approx(pos, abs=1e-12)
-    assert frame.phi == pytest.approx(n * math.pi * 0.51 ** 2 / (6 * 3 * math.sqrt(3)), rel=1e-12)
+    assert frame.phi == pytest.approx(n * math.pi * 0.51**2 / (6 * 3 * math.sqrt(3)), rel=1e-12)
     s = any_dump.analyse_dump(dump)["static"]
     assert s["n_contacts"] == 3 * n and s["z"] == 6.0
     assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
@@ -283,11 +319,19 @@ def _dump_text(frames):
         if f.get("time") is not None:
             lines += ["ITEM: TIME", repr(float(f["time"]))]
         tilt = "xy xz yz " if f.get("tilt") else ""
-        lines += ["ITEM: TIMESTEP", str(f["step"]), "ITEM: NUMBER OF ATOMS", str(n),
-                  f"ITEM: BOX BOUNDS {tilt}{f.get('flags', 'pp pp pp')}", *f["bounds"],
-                  "ITEM: ATOMS " + " ".join(f["cols"])]
-        lines += [" ".join(str(int(v[k])) if c in ("id", "type") else repr(float(v[k]))
-                           for c, v in f["cols"].items()) for k in range(n)]
+        lines += [
+            "ITEM: TIMESTEP",
+            str(f["step"]),
+            "ITEM: NUMBER OF ATOMS",
+            str(n),
+            f"ITEM: BOX BOUNDS {tilt}{f.get('flags', 'pp pp pp')}",
+            *f["bounds"],
+            "ITEM: ATOMS " + " ".join(f["cols"]),
+        ]
+        lines += [
+            " ".join(str(int(v[k])) if c in ("id", "type") else repr(float(v[k])) for c, v in f["cols"].items())
+            for k in range(n)
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -309,7 +353,7 @@ def _brute_contacts(pos, radius, lengths, periodic):
     for k, per in enumerate(periodic):
         if per:
             d[..., k] -= lengths[k] * np.round(d[..., k] / lengths[k])
-    dist = np.sqrt((d ** 2).sum(-1))
+    dist = np.sqrt((d**2).sum(-1))
     return int(np.triu(dist < 2 * radius, 1).sum())
 
 
@@ -328,9 +372,21 @@ def test_a_lattice_against_flat_walls_has_no_contact_across_them(tmp_path, flags
     pos, box = _triangular_lattice()
     pos[:, 1] += 0.5 * H  # rows at (j + 1/2) H: a wall half a row away on both sides
     c, r = 6, 6
-    record = _analyse(tmp_path, _dump_text([{"step": 0, "flags": flags,
-                                             "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
-                                             "cols": _lattice_cols(pos, 0.51)}]), kn=KN, etan=0.0)
+    record = _analyse(
+        tmp_path,
+        _dump_text(
+            [
+                {
+                    "step": 0,
+                    "flags": flags,
+                    "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                    "cols": _lattice_cols(pos, 0.51),
+                }
+            ]
+        ),
+        kn=KN,
+        etan=0.0,
+    )
     s = record["static"]
     n_c = 3 * c * r - 2 * c
     assert s["n_contacts_all"] == n_c == s["n_contacts"] and s["n_rattlers"] == 0
@@ -338,7 +394,7 @@ def test_a_lattice_against_flat_walls_has_no_contact_across_them(tmp_path, flags
     assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
     volume = c * r * H
     assert record["box"]["volume"] == pytest.approx(volume, rel=1e-15)
-    assert record["params"]["phi"] == pytest.approx(c * r * math.pi * 0.51 ** 2 / volume, rel=1e-12)
+    assert record["params"]["phi"] == pytest.approx(c * r * math.pi * 0.51**2 / volume, rel=1e-12)
     assert s["pressure"] == pytest.approx(n_c * KN * 0.02 / volume, rel=1e-9)
     assert record["params"]["boundary"] == flags and record["box"]["periodic"] == [True, False]
     if "s" in flags or "m" in flags:
@@ -349,9 +405,20 @@ def test_walls_on_both_axes_against_a_brute_force_count(tmp_path):
     """ff ff: no image along either axis; the count over all pairs without images."""
     pos, box = _triangular_lattice(8, 6)
     pos += [0.25, 0.25 * H]
-    record = _analyse(tmp_path, _dump_text([{"step": 0, "flags": "ff ff pp",
-                                             "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
-                                             "cols": _lattice_cols(pos, 0.51)}]), kn=KN)
+    record = _analyse(
+        tmp_path,
+        _dump_text(
+            [
+                {
+                    "step": 0,
+                    "flags": "ff ff pp",
+                    "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                    "cols": _lattice_cols(pos, 0.51),
+                }
+            ]
+        ),
+        kn=KN,
+    )
     hand = _brute_contacts(pos, 0.51, box, (False, False))
     assert _brute_contacts(pos, 0.51, box, (True, True)) == 3 * len(pos)  # the count's check
     assert hand < 3 * len(pos) and record["static"]["n_contacts_all"] == hand
@@ -360,8 +427,7 @@ def test_walls_on_both_axes_against_a_brute_force_count(tmp_path):
 def _tilted_bounds(lx, ly, xy, xlo=0.0, ylo=0.0):
     """LAMMPS' dump lines of a tilted 2D box: the bounding box in x, then the tilt factor."""
     lx, ly, xy = float(lx), float(ly), float(xy)
-    return [f"{xlo + min(0.0, xy)!r} {xlo + lx + max(0.0, xy)!r} {xy!r}",
-            f"{ylo!r} {ylo + ly!r} 0.0", "-0.5 0.5 0.0"]
+    return [f"{xlo + min(0.0, xy)!r} {xlo + lx + max(0.0, xy)!r} {xy!r}", f"{ylo!r} {ylo + ly!r} 0.0", "-0.5 0.5 0.0"]
 
 
 @pytest.mark.parametrize("shift", [0, 1, -2])
@@ -380,20 +446,29 @@ def test_a_sheared_triangular_lattice_in_a_tilted_box(tmp_path, shift, scaled):
     n = len(pos)
     if scaled:  # LAMMPS' scaled positions of a tilted box are fractions of its edge vectors
         frac = np.column_stack([i / c + (j * 0.5 - j / r * xy) / c, j / r])
-        cols = {"id": np.arange(1, n + 1), "xs": frac[:, 0], "ys": frac[:, 1],
-                "zs": np.full(n, 0.5), "radius": np.full(n, 0.51)}
+        cols = {
+            "id": np.arange(1, n + 1),
+            "xs": frac[:, 0],
+            "ys": frac[:, 1],
+            "zs": np.full(n, 0.5),
+            "radius": np.full(n, 0.51),
+        }
     else:
         cols = _lattice_cols(pos, 0.51)
-    record = _analyse(tmp_path, _dump_text([{"step": 0, "tilt": True, "flags": "pp pp pp",
-                                             "bounds": _tilted_bounds(c, r * H, xy),
-                                             "cols": cols}]), kn=KN)
+    record = _analyse(
+        tmp_path,
+        _dump_text(
+            [{"step": 0, "tilt": True, "flags": "pp pp pp", "bounds": _tilted_bounds(c, r * H, xy), "cols": cols}]
+        ),
+        kn=KN,
+    )
     s = record["static"]
     assert record["box"]["tilted"] and record["box"]["matrix"][0][1] == pytest.approx(xy)
     assert s["n_contacts_all"] == 3 * n and s["z"] == 6.0 and s["n_rattlers"] == 0
     assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
     assert s["max_overlap"] == pytest.approx(0.02, rel=1e-9)
     assert s["pressure"] == pytest.approx(3 * n * KN * 0.02 / (c * r * H), rel=1e-9)
-    assert record["params"]["phi"] == pytest.approx(n * math.pi * 0.51 ** 2 / (c * r * H), rel=1e-12)
+    assert record["params"]["phi"] == pytest.approx(n * math.pi * 0.51**2 / (c * r * H), rel=1e-12)
     assert record["picture"] == "not drawn: a tilted box"
 
 
@@ -408,10 +483,15 @@ def test_a_lattice_across_every_periodic_face(tmp_path, column):
     shifted[::3] += box * [1, -1]  # a third of them one box away, across a face
     shifted[1::5] += box * [-2, 1]
     n = len(pos)
-    cols = {"id": np.arange(1, n + 1), column: shifted[:, 0], column[0].replace("x", "y") +
-            column[1:]: shifted[:, 1], "radius": np.full(n, 0.51)}
-    record = _analyse(tmp_path, _dump_text([{"step": 0, "bounds": _orthogonal(
-        (*lo, -0.5), (*(lo + box), 0.5)), "cols": cols}]), kn=KN)
+    cols = {
+        "id": np.arange(1, n + 1),
+        column: shifted[:, 0],
+        column[0].replace("x", "y") + column[1:]: shifted[:, 1],
+        "radius": np.full(n, 0.51),
+    }
+    record = _analyse(
+        tmp_path, _dump_text([{"step": 0, "bounds": _orthogonal((*lo, -0.5), (*(lo + box), 0.5)), "cols": cols}]), kn=KN
+    )
     s = record["static"]
     assert s["n_contacts_all"] == 3 * n and s["z"] == 6.0
     assert s["max_overlap"] == pytest.approx(0.02, rel=1e-9)
@@ -427,8 +507,20 @@ def test_a_cubic_lattice_in_3d_across_every_face_and_against_walls(tmp_path):
     lo = np.array([-7.0, 0.0, -3.0])
     n = len(pos)
     for flags, expect in (("pp pp pp", 3 * n), ("pp pp fs", 3 * n - 4 * 5)):
-        record = _analyse(tmp_path, _dump_text([{"step": 0, "flags": flags, "bounds": _orthogonal(
-            lo, lo + [4, 5, 6]), "cols": _lattice_cols(pos, 0.51)}]), kn=KN)
+        record = _analyse(
+            tmp_path,
+            _dump_text(
+                [
+                    {
+                        "step": 0,
+                        "flags": flags,
+                        "bounds": _orthogonal(lo, lo + [4, 5, 6]),
+                        "cols": _lattice_cols(pos, 0.51),
+                    }
+                ]
+            ),
+            kn=KN,
+        )
         s = record["static"]
         assert record["params"]["dim"] == 3 and s["n_contacts_all"] == expect, flags
         assert s["mean_overlap"] == pytest.approx(0.02, rel=1e-9)
@@ -436,8 +528,16 @@ def test_a_cubic_lattice_in_3d_across_every_face_and_against_walls(tmp_path):
 
 def _lattice_text(radius=0.51, **frame):
     pos, box = _triangular_lattice()
-    return _dump_text([{"step": 100, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
-                        "cols": _lattice_cols(pos, radius, frame.pop("extra", None))} | frame])
+    return _dump_text(
+        [
+            {
+                "step": 100,
+                "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                "cols": _lattice_cols(pos, radius, frame.pop("extra", None)),
+            }
+            | frame
+        ]
+    )
 
 
 def test_the_contact_law_is_stated_never_assumed_silently(tmp_path):
@@ -454,21 +554,21 @@ def test_the_contact_law_is_stated_never_assumed_silently(tmp_path):
     given = any_dump.analyse_dump(dump, kn=KN, out=tmp_path / "b")
     assert "k_n" not in given["assumed"] and given["contact_law"]["note"] is None
     assert given["static"]["pressure"] == pytest.approx(3 * n * KN * 0.02 / volume, rel=1e-9)
-    assert given["static"]["U"] == pytest.approx(3 * n * KN * 0.02 ** 2 / 2, rel=1e-9)
+    assert given["static"]["U"] == pytest.approx(3 * n * KN * 0.02**2 / 2, rel=1e-9)
     ratio = default["static"]["U"] / given["static"]["U"]
     assert ratio == pytest.approx(any_dump.PARAMS["kn"].default / KN, rel=1e-12)
     moving = tmp_path / "moving.dump"
     moving.write_text(_lattice_text(extra={"vx": np.full(n, 0.1), "vy": np.zeros(n)}))
     rec = any_dump.analyse_dump(moving, kn=KN, out=tmp_path / "c")
     assert rec["assumed"] == ["mass", "eta_n"] and "eta_n" in rec["contact_law"]["note"]
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--out",
-                           str(tmp_path / "d")], capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "analysis", str(dump), "--out", str(tmp_path / "d")], capture_output=True, text=True
+    )
     assert done.returncode == 0 and "k_n = 400000 (assumed" in done.stderr
     assert "(assumed k_n)" in done.stdout
 
 
-@pytest.mark.parametrize("variant", ["time-units", "no-z", "gz", "bz2", "xz", "noisy-z",
-                                     "columns"])
+@pytest.mark.parametrize("variant", ["time-units", "no-z", "gz", "bz2", "xz", "noisy-z", "columns"])
 def test_the_common_dump_variants_give_the_lattice(tmp_path, variant):
     """ITEM: TIME and ITEM: UNITS headers (dump_modify time yes units yes), 2D dumps without
     z, compressed dumps, z with noise of 1e-9 (2D, and said why), columns in another order
@@ -489,9 +589,17 @@ def test_the_common_dump_variants_give_the_lattice(tmp_path, variant):
     if variant in ("noisy-z", "columns", "gz", "bz2", "xz"):
         cols["z"] = 1e-9 * rng.standard_normal(n) if variant == "noisy-z" else np.zeros(n)
     if variant == "columns":
-        cols = {"radius": cols["radius"], "c_extra": rng.random(n), "y": cols["y"],
-                "z": cols["z"], "id": cols["id"], "vx": np.zeros(n), "x": cols["x"],
-                "type": cols["type"], "vy": np.zeros(n)}
+        cols = {
+            "radius": cols["radius"],
+            "c_extra": rng.random(n),
+            "y": cols["y"],
+            "z": cols["z"],
+            "id": cols["id"],
+            "vx": np.zeros(n),
+            "x": cols["x"],
+            "type": cols["type"],
+            "vy": np.zeros(n),
+        }
     text = _dump_text([frame | {"cols": cols}])
     name = "lattice.dump"
     dump = tmp_path / name
@@ -519,10 +627,8 @@ def test_repeated_ids_are_refused_by_name(tmp_path):
     cols["id"] = cols["id"].copy()
     cols["id"][5] = 3
     dump = tmp_path / "twice.dump"
-    dump.write_text(_dump_text([{"step": 0, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
-                                 "cols": cols}]))
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
-                          text=True)
+    dump.write_text(_dump_text([{"step": 0, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)), "cols": cols}]))
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True, text=True)
     assert done.returncode == 1
     assert "frame 0 (step 0): 1 atom id(s) appear more than once (id 3: 2 times)" in done.stderr
 
@@ -531,43 +637,44 @@ def _two_frames(tmp_path, cut):
     """A gas of radius 0.3 (step 0), the lattice of radius 0.51 (step 10), and a third frame
     cut ``cut`` characters before its end (being written)."""
     pos, box = _triangular_lattice()
-    frames = [{"step": s, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
-               "cols": _lattice_cols(pos, r)} for s, r in ((0, 0.3), (10, 0.51), (20, 0.52))]
+    frames = [
+        {"step": s, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)), "cols": _lattice_cols(pos, r)}
+        for s, r in ((0, 0.3), (10, 0.51), (20, 0.52))
+    ]
     text = _dump_text(frames)
     dump = tmp_path / "growing.dump"
-    dump.write_text(text[:len(text) - cut])
+    dump.write_text(text[: len(text) - cut])
     return dump
 
 
 @pytest.mark.parametrize("cut", [1, 40, 700])
 def test_a_truncated_dump_says_so_and_its_complete_frames_are_analysed(tmp_path, cut):
     dump = _two_frames(tmp_path, cut)
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--kn", "1000",
-                           "--out", str(tmp_path / "out")], capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "analysis", str(dump), "--kn", "1000", "--out", str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 0, done.stderr
     assert "warning: truncated: frame 2" in done.stderr and "frame 1:" in done.stdout
     record = json.loads((tmp_path / "out" / "result.json").read_text())
     assert record["params"]["frame"] == 1 and record["params"]["step"] == 10
     assert record["static"]["n_contacts_all"] == 108
     assert record["truncated"].startswith("frame 2 (step 20) has")
-    bad = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--frame", "2"],
-                         capture_output=True, text=True)
+    bad = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--frame", "2"], capture_output=True, text=True)
     assert bad.returncode == 1 and "FRAME = 2 outside the allowed range [-2, 1]" in bad.stderr
     assert "frame 2 (step 20) has" in bad.stderr
 
 
 def test_a_corrupt_header_names_its_frame_from_0(tmp_path):
     pos, box = _triangular_lattice()
-    text = _dump_text([{"step": 0, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
-                        "cols": _lattice_cols(pos, 0.51)}])
+    text = _dump_text([{"step": 0, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)), "cols": _lattice_cols(pos, 0.51)}])
     dump = tmp_path / "bad.dump"
     dump.write_text(text.replace("ITEM: NUMBER OF ATOMS\n36", "ITEM: NUMBER OF ATOMS\nmany"))
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
-                          text=True)
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True, text=True)
     assert done.returncode == 1 and "frame 0 (step 0): ITEM: NUMBER OF ATOMS 'many'" in done.stderr
     dump.write_text("ITEM: UNITS\nlj\n" + text.split("ITEM: ATOMS")[0])
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
-                          text=True)
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True, text=True)
     assert done.returncode == 1 and "no complete frame: the file ends in the header of frame 0" in done.stderr
 
 
@@ -578,8 +685,7 @@ def test_a_box_too_small_for_g_xi_keeps_the_contact_statistics(tmp_path):
     box too small for the contacts themselves is refused by name."""
     i, j = np.meshgrid(np.arange(6), np.arange(3), indexing="ij")
     pos = np.column_stack([i.ravel(), j.ravel()]) + 0.5
-    text = _dump_text([{"step": 0, "bounds": _orthogonal((0, 0, -0.5), (6, 3, 0.5)),
-                        "cols": _lattice_cols(pos, 0.51)}])
+    text = _dump_text([{"step": 0, "bounds": _orthogonal((0, 0, -0.5), (6, 3, 0.5)), "cols": _lattice_cols(pos, 0.51)}])
     record = _analyse(tmp_path, text, kn=KN)
     s = record["static"]
     assert s["n_contacts_all"] == 2 * len(pos) and s["z"] == 4.0
@@ -588,8 +694,7 @@ def test_a_box_too_small_for_g_xi_keeps_the_contact_statistics(tmp_path):
     assert not (tmp_path / "lattice.dump.out" / "g_xi.csv").exists()
     dump = tmp_path / "tiny.dump"
     dump.write_text(text.replace("0.0 3.0", "0.0 2.0"))
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True,
-                          text=True)
+    done = subprocess.run([sys.executable, "-m", "analysis", str(dump)], capture_output=True, text=True)
     assert done.returncode == 1 and "box too small for the contact search" in done.stderr
 
 
@@ -598,12 +703,16 @@ def test_an_output_that_cannot_be_written_is_refused_before_any_compute(tmp_path
     dump.write_text(_lattice_text())
     taken = tmp_path / "taken"
     taken.write_text("a file, not a folder")
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--out", str(taken)],
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "analysis", str(dump), "--out", str(taken)], capture_output=True, text=True
+    )
     assert done.returncode == 2 and f"OUT = {taken}: exists and is not a folder" in done.stderr
     assert "Traceback" not in done.stderr and taken.read_text() == "a file, not a folder"
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--out",
-                           str(tmp_path / "no" / "such" / "out")], capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "analysis", str(dump), "--out", str(tmp_path / "no" / "such" / "out")],
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 2 and "does not exist" in done.stderr
 
 
@@ -642,8 +751,9 @@ def test_a_failed_or_killed_analysis_leaves_no_half_folder(tmp_path, monkeypatch
 def test_no_third_party_warning_on_a_plain_run(tmp_path):
     dump = tmp_path / "lattice.dump"
     dump.write_text(_lattice_text().replace(" radius", " diameter").replace(" 0.51\n", " 1.02\n"))
-    done = subprocess.run([sys.executable, "-W", "default", "-m", "analysis", str(dump), "--kn",
-                           "1000"], capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-W", "default", "-m", "analysis", str(dump), "--kn", "1000"], capture_output=True, text=True
+    )
     assert done.returncode == 0 and "z = 6.000" in done.stdout
     assert "Warning" not in done.stderr and "Guessed" not in done.stderr
     assert done.stderr.startswith("note: no mass or velocity column")
@@ -662,18 +772,26 @@ def _relaxing_lattice(tmp_path):
     rng = np.random.default_rng(3)
     pos, box = _triangular_lattice()
     n = len(pos)
-    chi = np.exp(-(TIMES / TAU) ** BETA)
+    chi = np.exp(-((TIMES / TAU) ** BETA))
     delta = 0.02 * (1 - 0.03 * np.arange(len(TIMES)))
-    U = 3 * n * KN * delta ** 2 / 2
+    U = 3 * n * KN * delta**2 / 2
     K = chi * 0.3 * U
     frames = []
     for k, t in enumerate(TIMES):
         speed = math.sqrt(2 * K[k] / n)
         angle = rng.uniform(0, 2 * math.pi, n)
-        frames.append({"step": 1000 * k, "time": t, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
-                       "cols": _lattice_cols(pos, 0.5 + delta[k] / 2, {
-                           "mass": np.ones(n), "vx": speed * np.cos(angle),
-                           "vy": speed * np.sin(angle)})})
+        frames.append(
+            {
+                "step": 1000 * k,
+                "time": t,
+                "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+                "cols": _lattice_cols(
+                    pos,
+                    0.5 + delta[k] / 2,
+                    {"mass": np.ones(n), "vx": speed * np.cos(angle), "vy": speed * np.sin(angle)},
+                ),
+            }
+        )
     dump = tmp_path / "relax.dump"
     dump.write_text(_dump_text(frames))
     return dump, chi, delta, U, K
@@ -706,13 +824,15 @@ def test_a_trajectory_gives_its_table_and_the_relaxation_curve_known_by_construc
     assert "no velocities" in rec["relaxation"]["note"]
 
 
-@pytest.mark.parametrize("frames, expect", [("0:5:0", "STEP >= 1"), ("a:b", "allowed forms"),
-                                            ("1:2:3:4", "allowed forms")])
+@pytest.mark.parametrize(
+    "frames, expect", [("0:5:0", "STEP >= 1"), ("a:b", "allowed forms"), ("1:2:3:4", "allowed forms")]
+)
 def test_bad_frame_selections_are_refused_by_name(tmp_path, frames, expect):
     dump = tmp_path / "lattice.dump"
     dump.write_text(_lattice_text())
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--frames", frames],
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "analysis", str(dump), "--frames", frames], capture_output=True, text=True
+    )
     assert done.returncode == 2 and f"FRAMES = {frames!r}" in done.stderr and expect in done.stderr
 
 
@@ -725,9 +845,14 @@ def test_the_dumps_of_a_workflow_run_give_the_runs_own_chi(tiny_run, tiny_result
 
     status = read_run(tiny_run)["status"]
     params = tiny_result["params"]
-    record = any_dump.analyse_dump(tiny_run / "dump.relax.lammpstrj", frames="all",
-                                   kn=params["kn"], etan=params["etan"], dt=status["dt"],
-                                   out=tmp_path / "relax")
+    record = any_dump.analyse_dump(
+        tiny_run / "dump.relax.lammpstrj",
+        frames="all",
+        kn=params["kn"],
+        etan=params["etan"],
+        dt=status["dt"],
+        out=tmp_path / "relax",
+    )
     own = tiny_result["relaxation"]
     assert len(own["chi"]) > 5 and record["trajectory"]["frames"] == len(own["chi"])
     assert record["relaxation"]["time"] == pytest.approx(own["time"], rel=1e-12, abs=1e-15)
@@ -789,13 +914,16 @@ def test_lammps_own_contacts_against_walls_shrink_wrapped_and_in_a_tilted_box(tm
     of one LAMMPS input: fixed walls in y (with ITEM: UNITS and ITEM: TIME), shrink-wrapped
     in x and y (a .gz dump), and tilted by xy = 3 (a 2D dump without z, with velocities)."""
     (tmp_path / "boundaries.in").write_text(BOUNDARIES_INPUT)
-    subprocess.run(lammps_executable() + ["-in", "boundaries.in", "-log", "none", "-screen",
-                                          "none"], cwd=tmp_path, check=True)
+    subprocess.run(
+        lammps_executable() + ["-in", "boundaries.in", "-log", "none", "-screen", "none"], cwd=tmp_path, check=True
+    )
     from analysis.core.dumps import DumpReader, _table
 
-    for name, flags, tilted in (("walls.dump", "pp ff pp", False),
-                                ("shrink.dump.gz", "ss ss pp", False),
-                                ("tilted.dump", "pp pp pp", True)):
+    for name, flags, tilted in (
+        ("walls.dump", "pp ff pp", False),
+        ("shrink.dump.gz", "ss ss pp", False),
+        ("tilted.dump", "pp pp pp", True),
+    ):
         record = any_dump.analyse_dump(tmp_path / name, kn=1000.0, etan=5.0)
         raw = list(DumpReader(tmp_path / name))[-1]
         lammps = _table(raw, name)["c_cont"].sum() / 2
@@ -816,8 +944,7 @@ def test_the_dump_is_read_once_and_only_the_chosen_frames_parsed(tmp_path, monke
     opened, parsed = [], []
     real_open, real_table = dumps._open_binary, dumps._table
     monkeypatch.setattr(dumps, "_open_binary", lambda path: opened.append(path) or real_open(path))
-    monkeypatch.setattr(dumps, "_table", lambda raw, path: parsed.append(raw["index"])
-                        or real_table(raw, path))
+    monkeypatch.setattr(dumps, "_table", lambda raw, path: parsed.append(raw["index"]) or real_table(raw, path))
     last = any_dump.analyse_dump(dump, kn=KN, out=tmp_path / "last")
     assert last["params"]["frame"] == 2 and len(opened) == 1 and parsed == [2]
     opened.clear(), parsed.clear()
@@ -839,14 +966,26 @@ def test_the_picture_and_psi6_by_size_and_by_flag(tmp_path, monkeypatch):
     big = any_dump.analyse_dump(dump, kn=KN, out=tmp_path / "big")
     assert big["picture"] == "not drawn: N = 36 > 35 (--picture draws it)"
     assert not (tmp_path / "big" / "packing.png").exists()
-    assert big["order"] is None and big["order_note"] == ("psi_6 not computed: N = 36 > 35 "
-                                                          "(--psi6 computes it)")
+    assert big["order"] is None and big["order_note"] == ("psi_6 not computed: N = 36 > 35 (--psi6 computes it)")
     forced = any_dump.analyse_dump(dump, kn=KN, picture=True, psi6=True, out=tmp_path / "forced")
     assert forced["picture"] == "packing.png" and forced["order"]["psi6_global"] == pytest.approx(1.0, abs=1e-9)
     monkeypatch.undo()
-    done = subprocess.run([sys.executable, "-m", "analysis", str(dump), "--kn", "1000",
-                           "--no-picture", "--no-psi6", "--out", str(tmp_path / "off")],
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "analysis",
+            str(dump),
+            "--kn",
+            "1000",
+            "--no-picture",
+            "--no-psi6",
+            "--out",
+            str(tmp_path / "off"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 0, done.stderr
     off = json.loads((tmp_path / "off" / "result.json").read_text())
     assert off["picture"] == "not drawn: --no-picture" and off["order"] is None
@@ -860,11 +999,16 @@ def _lattice_trajectory(path, n_frames, side=40):
     rng = np.random.default_rng(5)
     pos, box = _triangular_lattice(side, side)
     n = len(pos)
-    frames = [{"step": k, "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
-               "cols": _lattice_cols(pos, 0.51, {"mass": np.ones(n),
-                                                 "vx": 1e-3 * rng.normal(size=n),
-                                                 "vy": 1e-3 * rng.normal(size=n)})}
-              for k in range(n_frames)]
+    frames = [
+        {
+            "step": k,
+            "bounds": _orthogonal((0, 0, -0.5), (*box, 0.5)),
+            "cols": _lattice_cols(
+                pos, 0.51, {"mass": np.ones(n), "vx": 1e-3 * rng.normal(size=n), "vy": 1e-3 * rng.normal(size=n)}
+            ),
+        }
+        for k in range(n_frames)
+    ]
     path.write_text(_dump_text(frames))
     return path.stat().st_size / n_frames
 
@@ -879,8 +1023,14 @@ def test_a_trajectory_is_analysed_in_memory_that_does_not_grow_with_its_length(t
     for n_frames in (5, 40):
         per_frame = _lattice_trajectory(tmp_path / f"traj-{n_frames}.dump", n_frames)
         tracemalloc.start()
-        record = any_dump.analyse_dump(tmp_path / f"traj-{n_frames}.dump", frames="all", kn=KN,
-                                       etan=1.0, out=tmp_path / f"out-{n_frames}", picture=False)
+        record = any_dump.analyse_dump(
+            tmp_path / f"traj-{n_frames}.dump",
+            frames="all",
+            kn=KN,
+            etan=1.0,
+            out=tmp_path / f"out-{n_frames}",
+            picture=False,
+        )
         peaks[n_frames] = tracemalloc.get_traced_memory()[1]
         tracemalloc.stop()
         assert record["trajectory"]["frames"] == n_frames

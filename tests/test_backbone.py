@@ -5,6 +5,7 @@ with sets) gives the contacts, the rattlers, z, <delta>, delta_m and the virial 
 gives the virial and the contact numbers once the rattlers are deleted from the packing.
 Both must equal the analysis' own result.
 """
+
 import math
 import subprocess
 
@@ -66,10 +67,15 @@ def test_backbone_pressure_equals_lammps_virial_without_rattlers(loose_run):
         frame_into_lammps(lmp, f)
         lmp.command(f"group rattlers id {' '.join(map(str, rattler_ids))}")
         lmp.command("delete_atoms group rattlers")
-        for cmd in [*contact_law_commands(kn, etan), "neighbor 0.1 bin",
-                    "compute pv all pressure NULL virial", "compute c all contact/atom",
-                    "compute nc all reduce sum c_c", "thermo_style custom step c_pv c_nc",
-                    "run 0"]:
+        for cmd in [
+            *contact_law_commands(kn, etan),
+            "neighbor 0.1 bin",
+            "compute pv all pressure NULL virial",
+            "compute c all contact/atom",
+            "compute nc all reduce sum c_c",
+            "thermo_style custom step c_pv c_nc",
+            "run 0",
+        ]:
             lmp.command(cmd)
         p_lammps = lmp.extract_compute("pv", 0, 0)
         contact_ends = lmp.extract_compute("nc", 0, 0)
@@ -91,15 +97,36 @@ def test_insertion_leaves_no_overlap(tmp_path):
     from workflow.render import inline_stages
 
     text = inline_stages(TEMPLATE.read_text(), TEMPLATE)
-    head = text[:text.index("# ---- begin inputs/jamming2d/contact_law.lmp ----")]
+    head = text[: text.index("# ---- begin inputs/jamming2d/contact_law.lmp ----")]
     script = tmp_path / "insert.lmp"
-    script.write_text(head + "write_dump all custom inserted.dump id type x y z radius "
-                             "modify sort id format float %.17g\n")
+    script.write_text(
+        head + "write_dump all custom inserted.dump id type x y z radius modify sort id format float %.17g\n"
+    )
     n, phi0, phi = 64, 0.40, 0.88
-    subprocess.run(lammps_executable() + ["-in", script.name, "-var", "pair", "granular",
-                                          "-var", "N", str(n), "-var", "phi0", str(phi0),
-                                          "-var", "phi", str(phi), "-log", "none"],
-                   cwd=tmp_path, check=True, capture_output=True)
+    subprocess.run(
+        lammps_executable()
+        + [
+            "-in",
+            script.name,
+            "-var",
+            "pair",
+            "granular",
+            "-var",
+            "N",
+            str(n),
+            "-var",
+            "phi0",
+            str(phi0),
+            "-var",
+            "phi",
+            str(phi),
+            "-log",
+            "none",
+        ],
+        cwd=tmp_path,
+        check=True,
+        capture_output=True,
+    )
     rows = np.loadtxt(tmp_path / "inserted.dump", skiprows=9)
     box_lines = (tmp_path / "inserted.dump").read_text().splitlines()[5:7]
     box = np.array([float(l.split()[1]) - float(l.split()[0]) for l in box_lines])
@@ -107,7 +134,7 @@ def test_insertion_leaves_no_overlap(tmp_path):
     assert len(rows) == n
     d = pos[:, None, :] - pos[None, :, :]
     d -= box * np.round(d / box)
-    gap = np.sqrt((d ** 2).sum(-1)) - (radius[:, None] + radius[None, :])
+    gap = np.sqrt((d**2).sum(-1)) - (radius[:, None] + radius[None, :])
     np.fill_diagonal(gap, np.inf)
     assert gap.min() > 0
     assert 2 * radius[types == 1].max() == pytest.approx(math.sqrt(phi0 / phi), rel=1e-12)

@@ -1,4 +1,5 @@
 """The benchmark code on tiny systems (make bench runs it at full size; no timing is tested)."""
+
 import json
 import re
 
@@ -11,9 +12,11 @@ pytestmark = pytest.mark.slow
 
 def test_loop_times_are_read_from_a_lammps_log(tmp_path):
     log = tmp_path / "log.lammps"
-    log.write_text("Loop time of 0.5 on 2 procs for 1000 steps with 64 atoms\n\nx\n"
-                   "Loop time of 1e-06 on 2 procs for 0 steps with 64 atoms\n"
-                   "Loop time of 1.5 on 2 procs for 3000 steps with 64 atoms\n")
+    log.write_text(
+        "Loop time of 0.5 on 2 procs for 1000 steps with 64 atoms\n\nx\n"
+        "Loop time of 1e-06 on 2 procs for 0 steps with 64 atoms\n"
+        "Loop time of 1.5 on 2 procs for 3000 steps with 64 atoms\n"
+    )
     assert loop_times(log)[0] == (0.5, 2, 1000, 64)
     rate = md_rate(log)
     assert rate["runs"] == 2 and rate["rate"] == pytest.approx(64 * 4000 / 2.0)
@@ -30,15 +33,18 @@ def test_tiny_bench_runs_and_reports(tmp_path):
         assert md[f"{stage}_granular"]["pair"] == md[f"{stage}_naive"]["pair"] == "granular"
         timing = md[f"{stage}_granular"]["timing"]
         assert timing["runs_with_breakdown"] > 0 and timing["Pair"] > 0
-    assert {(p["pair"], p["ranks"]) for p in rec["scaling"]["points"] if p["N"] == 128} == \
-        {("disk", 1), ("disk", 2), ("granular", 2), ("before", 2)}
+    assert {(p["pair"], p["ranks"]) for p in rec["scaling"]["points"] if p["N"] == 128} == {
+        ("disk", 1),
+        ("disk", 2),
+        ("granular", 2),
+        ("before", 2),
+    }
     # the settings before the plugin: granular integrated by nve/sphere with enforce2d
     before = (tmp_path / "relax-before" / "in.lammps").read_text()
     assert "fix             integrate all nve/sphere disc" in before and "enforce2d" in before
     assert md["relax_before"]["pair"] == "granular"
     # the naive baseline rebuilt its lists every step, the project only when needed
-    inputs = {name: (tmp_path / f"relax-{name}" / "in.lammps").read_text()
-              for name in ("project", "naive")}
+    inputs = {name: (tmp_path / f"relax-{name}" / "in.lammps").read_text() for name in ("project", "naive")}
     assert "variable neigh_check index no " in inputs["naive"]
     assert "variable neigh_check index yes " in inputs["project"]
     # the same start, integrated with other list settings: the same trajectory to round-off
@@ -64,8 +70,7 @@ def test_tiny_bench_runs_and_reports(tmp_path):
     assert [r["phi"] for r in es["rows"]] == [0.86, 0.88] and es["rtol"] == 1e-3
     for row in es["rows"]:
         assert row["early_atom_steps"] <= row["full_atom_steps"]
-    inputs = {name: (tmp_path / f"early-{name}-0.88" / "in.lammps").read_text()
-              for name in ("full", "early")}
+    inputs = {name: (tmp_path / f"early-{name}-0.88" / "in.lammps").read_text() for name in ("full", "early")}
     assert re.search(r"^variable u_plateau\s+index 0\.001\s", inputs["early"], re.M)
     assert re.search(r"^variable u_plateau\s+index 0\.0\s", inputs["full"], re.M)
     md_text = (tmp_path / "bench.md").read_text()

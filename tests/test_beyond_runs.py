@@ -6,6 +6,7 @@ through growth, the mean (or sigma_L) is 1 after growth, masses at fixed density
 fraction exactly, the time step of the smallest pair, and the analysis in d dimensions
 against LAMMPS' own contact count.
 """
+
 import json
 
 import numpy as np
@@ -35,8 +36,7 @@ def runs(tmp_path_factory):
     cache, root = {}, tmp_path_factory.mktemp("beyond")
     settings = {
         # diameters updated every 10 steps: chunks end between updates (the quick preset's)
-        "lognormal": SHORT | {"dist": "lognormal", "R_poly": 0.3, "phi": 0.86,
-                              "adapt_every": 10},
+        "lognormal": SHORT | {"dist": "lognormal", "R_poly": 0.3, "phi": 0.86, "adapt_every": 10},
         "uniform": SHORT | {"dist": "uniform", "phi": 0.86},  # R of rho = 1.4
         "mono": SHORT | {"dist": "mono", "phi": 0.88},
         "quarter": SHORT | {"x_large": 0.25},
@@ -51,6 +51,7 @@ def runs(tmp_path_factory):
             analyse_run(out)
             cache[name] = (out, validate(settings[name]))
         return cache[name]
+
     return get
 
 
@@ -66,13 +67,11 @@ def test_continuous_growth_keeps_every_ratio_and_ends_at_mean_one(runs, name):
     ratio = d / inserted.diameter  # fix adapt scale yes: one factor for every particle
     assert np.ptp(ratio) / ratio.mean() < 1e-11
     assert ratio.mean() == pytest.approx((p["phi"] / p["phi0"]) ** 0.5, rel=1e-12)
-    assert f.mass == pytest.approx(d ** 2, rel=1e-11)  # disc masses, m(sigma = 1) = 1
-    assert np.sort(d)[::-1] == pytest.approx(
-        sizes.diameters(p["dist"], p["N"], rho=p["rho"], R=p["R_poly"]), rel=1e-11)
+    assert f.mass == pytest.approx(d**2, rel=1e-11)  # disc masses, m(sigma = 1) = 1
+    assert np.sort(d)[::-1] == pytest.approx(sizes.diameters(p["dist"], p["N"], rho=p["rho"], R=p["R_poly"]), rel=1e-11)
     result = json.loads((out / "result.json").read_text())
     assert result["sizes"]["R"] == pytest.approx(sizes.relative_std(d), rel=1e-12)
-    assert result["sizes"]["R_asked"] == pytest.approx(
-        sizes.dispersity(p["dist"], p["rho"], p["R_poly"]))
+    assert result["sizes"]["R_asked"] == pytest.approx(sizes.dispersity(p["dist"], p["rho"], p["R_poly"]))
     assert result["checks"]["mass_over_disc_mass_max_deviation"] < 1e-10
     status = json.loads((out / "run.json").read_text())["status"]
     assert status["dt"] == pytest.approx(time_step(p), rel=1e-12)  # the smallest pair's
@@ -151,10 +150,11 @@ def test_spheres_in_3d(runs):
     assert status["dt"] == pytest.approx(time_step(p), rel=1e-12)
 
 
-@pytest.mark.parametrize("extra", [{"dist": "lognormal", "R_poly": 0.3},
-                                   {"unit_length": "mean", "rho": 2.0},
-                                   {"dim": 3, "phi0": 0.30, "N": 128}],
-                         ids=["lognormal", "bidisperse_mean", "spheres"])
+@pytest.mark.parametrize(
+    "extra",
+    [{"dist": "lognormal", "R_poly": 0.3}, {"unit_length": "mean", "rho": 2.0}, {"dim": 3, "phi0": 0.30, "N": 128}],
+    ids=["lognormal", "bidisperse_mean", "spheres"],
+)
 def test_branch_of_a_continuous_or_3d_growth_is_rescaled_to_the_units(tmp_path, extra):
     """A growth with branch_phis, then one branch relaxed: the branch comes back with mean
     diameter (sigma_L) 1 and exactly the branch's fraction."""
@@ -163,8 +163,7 @@ def test_branch_of_a_continuous_or_3d_growth_is_rescaled_to_the_units(tmp_path, 
     grid = [f"{lo - 0.002 + 0.0005 * k:.4f}" for k in range(4)] + [str(lo), str(hi)]
     growth = SHORT | extra | {"phi": hi, "branch_phis": grid, "adapt_every": 7}
     run_simulation(tmp_path / "growth", growth, quiet=True)
-    branch = SHORT | extra | {"phi": lo,
-                              "restart_in": str(tmp_path / "growth" / f"restart.phi-{lo}.bin")}
+    branch = SHORT | extra | {"phi": lo, "restart_in": str(tmp_path / "growth" / f"restart.phi-{lo}.bin")}
     run_simulation(tmp_path / "branch", branch, quiet=True)
     f = last_frame(tmp_path / "branch" / "dump.final.lammpstrj")
     d = 2 * f.radius
@@ -173,4 +172,4 @@ def test_branch_of_a_continuous_or_3d_growth_is_rescaled_to_the_units(tmp_path, 
     else:
         assert d.max() == pytest.approx(1.0, rel=1e-14)
     assert f.phi == pytest.approx(lo, rel=1e-11)
-    assert f.mass == pytest.approx(d ** f.dim, rel=1e-11)
+    assert f.mass == pytest.approx(d**f.dim, rel=1e-11)

@@ -1,5 +1,6 @@
 """Restart branching: one growth writes a restart at every target phi; each relaxation starts
 from one of them, rescaled to the paper's units (sigma_L = 1, m_L = 1 at the end of growth)."""
+
 import json
 
 import numpy as np
@@ -12,8 +13,15 @@ from workflow.run import run_simulation
 
 pytestmark = pytest.mark.lammps
 
-GROWTH = {"rho": 1.4, "N": 64, "seed": 5, "phi0": 0.40, "gr": 0.05, "phi": 0.88,
-          "branch_phis": "0.850 0.87 0.88"}  # restarts are named after the texts as given
+GROWTH = {
+    "rho": 1.4,
+    "N": 64,
+    "seed": 5,
+    "phi0": 0.40,
+    "gr": 0.05,
+    "phi": 0.88,
+    "branch_phis": "0.850 0.87 0.88",
+}  # restarts are named after the texts as given
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +44,11 @@ def test_growth_writes_a_restart_at_every_branch(growth):
 
 def test_a_branch_relaxes_in_the_paper_units(growth, tmp_path):
     out = tmp_path / "branch"
-    run = run_simulation(out, {**GROWTH, "branch_phis": 0, "phi": 0.87, "tmax": 1.0,
-                               "restart_in": str(growth / "restart.phi-0.87.bin")}, quiet=True)
+    run = run_simulation(
+        out,
+        {**GROWTH, "branch_phis": 0, "phi": 0.87, "tmax": 1.0, "restart_in": str(growth / "restart.phi-0.87.bin")},
+        quiet=True,
+    )
     assert run["atom_steps"] == run["status"]["steps_relax"] * 64  # no growth of its own
     result = analyse_run(out)
     assert result["checks"]["m_L"] == pytest.approx(1.0, rel=1e-12)
@@ -46,7 +57,7 @@ def test_a_branch_relaxes_in_the_paper_units(growth, tmp_path):
     assert result["checks"]["mass_over_disc_mass_max_deviation"] < 1e-12
     u = open_dump(out / "dump.final.lammpstrj")
     f = frame_data(u.trajectory[-1], u.dump_path, types=u.atoms.types, trajectory=u.trajectory)
-    assert f.mass[f.types == 2] == pytest.approx(1 / 1.4 ** 2, rel=1e-12)
+    assert f.mass[f.types == 2] == pytest.approx(1 / 1.4**2, rel=1e-12)
     assert result["static"]["n_contacts"] > 64  # a jammed network came through the rescaling
 
 
@@ -72,12 +83,11 @@ def test_branched_and_unbranched_packings_have_the_same_statistics(tmp_path):
         direct = tmp_path / f"direct-{seed}"
         run_simulation(direct, base | {"seed": seed, "phi": 0.88}, quiet=True)
         growth = tmp_path / f"growth-{seed}"
-        run_simulation(growth, base | {"seed": seed, "phi": 0.90, "branch_phis": "0.88 0.90"},
-                       quiet=True)
+        run_simulation(growth, base | {"seed": seed, "phi": 0.90, "branch_phis": "0.88 0.90"}, quiet=True)
         branch = tmp_path / f"branch-{seed}"
-        run_simulation(branch, base | {"seed": seed, "phi": 0.88,
-                                       "restart_in": str(growth / "restart.phi-0.88.bin")},
-                       quiet=True)
+        run_simulation(
+            branch, base | {"seed": seed, "phi": 0.88, "restart_in": str(growth / "restart.phi-0.88.bin")}, quiet=True
+        )
         for name, folder in (("direct", direct), ("branched", branch)):
             values[name].append(analyse_run(folder)["static"])
     for q in ("mean_overlap", "z", "pressure"):
@@ -93,8 +103,11 @@ def test_a_branch_starts_with_the_growths_kinetic_energy(growth, tmp_path):
     s (growth units), lengths scale by 1/s, masses (disc, ~ sigma^2) by 1/s^2, the time unit
     m_L/eta_n by s^2, so velocities by s^2/s = s and K = sum m v^2/2 by (1/s^2) s^2 = 1."""
     out = tmp_path / "branch"
-    run_simulation(out, {**GROWTH, "branch_phis": 0, "phi": 0.85, "tmax": 0.02,
-                         "restart_in": str(growth / "restart.phi-0.850.bin")}, quiet=True)
+    run_simulation(
+        out,
+        {**GROWTH, "branch_phis": 0, "phi": 0.85, "tmax": 0.02, "restart_in": str(growth / "restart.phi-0.850.bin")},
+        quiet=True,
+    )
     step = int(np.loadtxt(growth / "branches.dat", ndmin=2)[0, 0])
     grow = np.loadtxt(growth / "grow.dat", ndmin=2)
     k_growth = grow[grow[:, 0] == step, 3]
@@ -102,4 +115,4 @@ def test_a_branch_starts_with_the_growths_kinetic_energy(growth, tmp_path):
     s = (0.85 / 0.88) ** 0.5
     k_branch = np.loadtxt(out / "relax.dat", ndmin=2)[0, 2]
     assert k_branch == pytest.approx(k_growth[0], rel=2e-6)  # grow.dat keeps 7 digits
-    assert abs(k_branch / k_growth[0] - 1) < 0.1 * abs(1 / s ** 2 - 1)  # not K/s^2
+    assert abs(k_branch / k_growth[0] - 1) < 0.1 * abs(1 / s**2 - 1)  # not K/s^2

@@ -1,6 +1,7 @@
 """Every run decided and each packing's jamming point certified: the decider (a quench of the
 state at the cut), the bisection below the grid by regrowth, the non-monotonic verdicts and
 the known answers (a triangular lattice, a stored packing from two brackets)."""
+
 import math
 
 import numpy as np
@@ -15,6 +16,7 @@ PHI_TRIANGULAR = math.pi / (2.0 * math.sqrt(3.0))
 
 
 # ---- the verdict of a quench -------------------------------------------------------------
+
 
 def _quench(u, converged=True, ku=1e-5):
     return {"U_per_particle": u, "converged": converged, "K_over_U_start": ku}
@@ -48,6 +50,7 @@ def test_a_cut_run_is_decided_by_its_quench_and_the_paper_criterion_needs_none()
 
 # ---- the bisection below the grid ----------------------------------------------------------
 
+
 @pytest.mark.parametrize("tol", [1e-6, 1e-8])
 @pytest.mark.parametrize("threshold", [0.8420000001, 0.84213, 0.8422499])
 def test_the_refinement_brackets_a_threshold_to_the_tolerance(tol, threshold):
@@ -75,28 +78,34 @@ def test_statics_points_sit_at_the_asked_distances_above_the_jamming_point():
 
 
 def test_verdicts_that_are_not_monotonic_along_a_growth_are_listed():
-    verdicts = {"0.84": "unjammed", "0.8421": "jammed", "0.843": "unjammed", "0.85": "jammed",
-                "0.86": "undecided"}
+    verdicts = {"0.84": "unjammed", "0.8421": "jammed", "0.843": "unjammed", "0.85": "jammed", "0.86": "undecided"}
     assert scan.non_monotonic(verdicts, ["0.8419", "0.8421"]) == ["0.843", "0.86"]
     assert scan.non_monotonic({"0.84": "unjammed", "0.85": "jammed"}, ["0.84", "0.85"]) == []
 
 
 # ---- known answers through LAMMPS ----------------------------------------------------------
 
+
 def triangular_lattice(nx: int, ny: int, phi: float, jitter: float = 0.0, seed: int = 0) -> Frame:
     """nx x ny equal disks on a triangular lattice (ny even) in the periodic box that fits it
     (L_x = nx a, L_y = ny a sqrt(3)/2), at area fraction phi; positions jittered by
     ``jitter`` lattice spacings."""
     a = 1.0
-    pos = np.array([[(i + 0.5 * (j % 2)) * a, j * a * math.sqrt(3) / 2]
-                    for j in range(ny) for i in range(nx)])
+    pos = np.array([[(i + 0.5 * (j % 2)) * a, j * a * math.sqrt(3) / 2] for j in range(ny) for i in range(nx)])
     box = np.array([nx * a, ny * a * math.sqrt(3) / 2])
     n = nx * ny
     radius = np.full(n, math.sqrt(phi * box.prod() / (n * math.pi)))
     pos = pos + jitter * np.random.default_rng(seed).uniform(-1, 1, pos.shape)
-    return Frame(ids=np.arange(1, n + 1), types=np.ones(n, int), pos=np.mod(pos, box),
-                 vel=np.zeros_like(pos), radius=radius, mass=np.pi * radius ** 2, box=box,
-                 step=0)
+    return Frame(
+        ids=np.arange(1, n + 1),
+        types=np.ones(n, int),
+        pos=np.mod(pos, box),
+        vel=np.zeros_like(pos),
+        radius=radius,
+        mass=np.pi * radius**2,
+        box=box,
+        step=0,
+    )
 
 
 @pytest.mark.lammps
@@ -121,23 +130,28 @@ def test_a_stored_packing_jams_at_one_point_whatever_the_starting_bracket(tmp_pa
     rng = np.random.default_rng(7)
     n, phi = 32, 0.9
     diameter = np.where(np.arange(n) < n // 2, 1.0, 1.0 / 1.4)
-    side = math.sqrt(np.sum(math.pi / 4 * diameter ** 2) / phi)
-    random = Frame(ids=np.arange(1, n + 1), types=1 + (np.arange(n) >= n // 2),
-                   pos=rng.uniform(0, side, (n, 2)), vel=np.zeros((n, 2)), radius=diameter / 2,
-                   mass=diameter ** 2, box=np.array([side, side]), step=0)
+    side = math.sqrt(np.sum(math.pi / 4 * diameter**2) / phi)
+    random = Frame(
+        ids=np.arange(1, n + 1),
+        types=1 + (np.arange(n) >= n // 2),
+        pos=rng.uniform(0, side, (n, 2)),
+        vel=np.zeros((n, 2)),
+        radius=diameter / 2,
+        mass=diameter**2,
+        box=np.array([side, side]),
+        step=0,
+    )
     minimise_frame(random, 4e5, out_data=tmp_path / "quenched.data")
     quenched = read_state(tmp_path / "quenched.data")
     assert quenched.phi == pytest.approx(phi, rel=1e-12)
     # the packing to store: its jamming point roughly (1e-4), then 2e-3 above it, quenched
     rough = decompression_jamming_point(quenched, 4e5, 1e-4, lo=0.78, out_data=tmp_path / "near.data")
     near = read_state(tmp_path / "near.data")
-    minimise_frame(near, 4e5, scale=((rough["bracket"][1] + 2e-3) / near.phi) ** 0.5,
-                   out_data=tmp_path / "stored.data")
+    minimise_frame(near, 4e5, scale=((rough["bracket"][1] + 2e-3) / near.phi) ** 0.5, out_data=tmp_path / "stored.data")
     stored = read_state(tmp_path / "stored.data")
     tol = 1e-6
     wide = decompression_jamming_point(stored, 4e5, tol, lo=stored.phi - 0.01)
-    narrow = decompression_jamming_point(stored, 4e5, tol, lo=stored.phi - 3e-3,
-                                         hi=stored.phi - 5e-4)
+    narrow = decompression_jamming_point(stored, 4e5, tol, lo=stored.phi - 3e-3, hi=stored.phi - 5e-4)
     assert 0.80 < wide["phi_J"] < 0.88
     assert wide["bracket"][1] - wide["bracket"][0] <= tol
     assert abs(narrow["phi_J"] - wide["phi_J"]) <= tol
@@ -153,8 +167,14 @@ def _state_text(folder, restart):
     from workflow.run import lammps_executable
 
     script = f"plugin load {ensure_built()}\nread_restart {restart}\nwrite_data state.data\n"
-    subprocess.run(lammps_executable() + ["-log", "none", "-echo", "none"], cwd=folder,
-                   input=script, text=True, check=True, capture_output=True)
+    subprocess.run(
+        lammps_executable() + ["-log", "none", "-echo", "none"],
+        cwd=folder,
+        input=script,
+        text=True,
+        check=True,
+        capture_output=True,
+    )
     return (folder / "state.data").read_text()
 
 
@@ -165,15 +185,25 @@ def test_a_regrowth_to_a_grid_point_reproduces_the_growths_own_restart_there(tmp
     from workflow.run import run_simulation
 
     growth = tmp_path / "seed-1" / "growth"
-    run_simulation(growth, {"rho": 1.4, "phi": 0.86, "N": 64, "seed": 3, "phi0": 0.40,
-                            "gr": 0.05, "adapt_every": 10, "branch_phis": "0.80 0.83 0.86"},
-                   quiet=True)
+    run_simulation(
+        growth,
+        {
+            "rho": 1.4,
+            "phi": 0.86,
+            "N": 64,
+            "seed": 3,
+            "phi0": 0.40,
+            "gr": 0.05,
+            "adapt_every": 10,
+            "branch_phis": "0.80 0.83 0.86",
+        },
+        quiet=True,
+    )
     args = argparse.Namespace(growth=str(growth), np=1)
     restart, steps = scan.regrow(args, {"seed": 3}, "0.80", "0.83")
     assert steps == scan.branch_steps(growth)["0.83"] - scan.branch_steps(growth)["0.80"] > 0
     assert restart.parent != growth
-    assert _state_text(restart.parent, restart.name) == \
-        _state_text(growth, "restart.phi-0.83.bin")
+    assert _state_text(restart.parent, restart.name) == _state_text(growth, "restart.phi-0.83.bin")
     # a regrowth to a phi between the branches ends there, in the growth's own units
     between, _ = scan.regrow(args, {"seed": 3}, "0.80", "0.8123")
     assert "0.8123" in (between.parent / "branches.dat").read_text()
@@ -181,8 +211,10 @@ def test_a_regrowth_to_a_grid_point_reproduces_the_growths_own_restart_there(tmp
 
 # ---- fits that know their resolution --------------------------------------------------------
 
-def _certified_runs(width, n=1024, dphis=(3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2),
-                    offset=0.0, seed_of_noise=3):
+
+def _certified_runs(
+    width, n=1024, dphis=(3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2, 3e-2), offset=0.0, seed_of_noise=3
+):
     """Runs of three certified packings: <delta> = 0.3 delta phi exactly (mu = 1), each
     packing's bracket ``width`` wide around its jamming point; ``offset``: the true jamming
     point sits this far below the bracket's middle."""
@@ -192,11 +224,25 @@ def _certified_runs(width, n=1024, dphis=(3e-6, 1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e
         bracket = [phi_j + offset - width / 2, phi_j + offset + width / 2]
         for d in dphis:
             delta = 0.3 * d * math.exp(rng.normal(0, 0.01))
-            runs.append({"rho": 1.4, "phi": phi_j + d, "seed": seed, "N": n, "kn": 4e5,
-                         "stop_reason": "ku_stop", "mean_overlap": delta, "max_overlap": 3 * delta,
-                         "z": 4 + 3 * delta ** 0.5, "pressure": 4e5 * 0.1 * delta,
-                         "g_plus": 0.1 / delta, "n_backbone": n - 50, "K_over_U": 1e-7,
-                         "scan": True, "packing_bracket": bracket})
+            runs.append(
+                {
+                    "rho": 1.4,
+                    "phi": phi_j + d,
+                    "seed": seed,
+                    "N": n,
+                    "kn": 4e5,
+                    "stop_reason": "ku_stop",
+                    "mean_overlap": delta,
+                    "max_overlap": 3 * delta,
+                    "z": 4 + 3 * delta**0.5,
+                    "pressure": 4e5 * 0.1 * delta,
+                    "g_plus": 0.1 / delta,
+                    "n_backbone": n - 50,
+                    "K_over_U": 1e-7,
+                    "scan": True,
+                    "packing_bracket": bracket,
+                }
+            )
     return runs
 
 
@@ -246,9 +292,16 @@ def test_a_campaigns_cost_counts_the_probes_regrowths_and_quenches_of_its_scans(
 
     def record(folder, n_grow, steps_relax, extra=None, quench=None):
         folder.mkdir(parents=True)
-        space.write_run(folder, {"params": {"N": 64}, "wall_seconds": 2.0, "ranks": 2,
-                                 "status": {"n_grow": n_grow, "steps_relax": steps_relax}}
-                        | (extra or {}))
+        space.write_run(
+            folder,
+            {
+                "params": {"N": 64},
+                "wall_seconds": 2.0,
+                "ranks": 2,
+                "status": {"n_grow": n_grow, "steps_relax": steps_relax},
+            }
+            | (extra or {}),
+        )
         if quench is not None:
             (folder / "minimised.json").write_text(json.dumps({"atom_steps": quench * 64}))
 
@@ -309,11 +362,12 @@ def test_the_quench_of_a_compressed_lattice_has_the_energy_worked_out_by_hand():
     delta = 2 * lattice.radius[0] - 1.0
     m = minimise_frame(lattice, 4e5)
     assert m["contacts"] == 3 * lattice.n
-    assert m["U_per_particle"] == pytest.approx(1.5 * delta ** 2, rel=1e-9)
+    assert m["U_per_particle"] == pytest.approx(1.5 * delta**2, rel=1e-9)
     assert m["phi"] == pytest.approx(0.92, rel=1e-12) and m["converged"]
 
 
 # ---- a quench that ran out of iterations -----------------------------------------------------
+
 
 def test_a_quench_that_ran_out_below_the_cap_is_outdated_and_one_decided_is_not():
     from workflow.decide import MAXITER, quench_outdated
@@ -332,9 +386,16 @@ def _unit_lattice(jitter: float, seed: int = 0) -> tuple[Frame, float]:
     tests/test_order's dumps write): (its frame, its spacing a < 1)."""
     lattice = triangular_lattice(8, 8, 0.92, jitter=jitter, seed=seed)
     a = 0.5 / lattice.radius[0]
-    return Frame(ids=lattice.ids, types=lattice.types, pos=lattice.pos * a, vel=lattice.vel,
-                 radius=lattice.radius * a, mass=np.ones(lattice.n), box=lattice.box * a,
-                 step=0), a
+    return Frame(
+        ids=lattice.ids,
+        types=lattice.types,
+        pos=lattice.pos * a,
+        vel=lattice.vel,
+        radius=lattice.radius * a,
+        mass=np.ones(lattice.n),
+        box=lattice.box * a,
+        step=0,
+    ), a
 
 
 def _cut_run(folder, lattice: Frame):
@@ -347,9 +408,9 @@ def _cut_run(folder, lattice: Frame):
     folder.mkdir()
     write_dump(folder / "dump.relax.lammpstrj", [(0, lattice.pos)], lattice.box)
     (folder / "relax.dat").write_text("0 0.0 0.0 1.0 1e-5\n")
-    (folder / "run.json").write_text(json.dumps({"params": {"kn": 4e5, "plugin": "none",
-                                                            "phi": float(lattice.phi)},
-                                                 "status": {"dt": 1e-4}}))
+    (folder / "run.json").write_text(
+        json.dumps({"params": {"kn": 4e5, "plugin": "none", "phi": float(lattice.phi)}, "status": {"dt": 1e-4}})
+    )
     return folder
 
 
@@ -378,8 +439,7 @@ def test_a_quench_that_ran_out_of_iterations_is_made_again_to_the_minimum_worked
 
 
 @pytest.mark.lammps
-def test_a_scan_reusing_a_probe_whose_quench_ran_out_quenches_it_again_and_reanalyses_it(
-        tmp_path, monkeypatch):
+def test_a_scan_reusing_a_probe_whose_quench_ran_out_quenches_it_again_and_reanalyses_it(tmp_path, monkeypatch):
     """A scan resumed over a finished probe made under a smaller cap of iterations decides it
     again before its verdict is read, and its analysis is redone (it is older than the quench)."""
     import argparse
@@ -407,8 +467,15 @@ def test_a_scan_reusing_a_probe_whose_quench_ran_out_quenches_it_again_and_reana
         return 0
 
     monkeypatch.setattr(run_analysis, "main", analyse)
-    args = argparse.Namespace(runs=str(tmp_path / "runs"), np=1, gbin=0.02, analysis_code=[],
-                              verbose=False, keep_going=False, growth=str(tmp_path / "growth"))
+    args = argparse.Namespace(
+        runs=str(tmp_path / "runs"),
+        np=1,
+        gbin=0.02,
+        analysis_code=[],
+        verbose=False,
+        keep_going=False,
+        growth=str(tmp_path / "growth"),
+    )
     assert scan._relax("0.92", args, {"seed": 1}, probe=True) == probe / "result.json"
     assert json.loads((probe / RECORD).read_text())["converged"]
     assert analysed == [str(probe)]
@@ -448,8 +515,10 @@ def test_a_decompression_is_reused_unless_outdated_and_records_its_cap(tmp_path)
     stored = {"phi_J": 0.5, "trials": [{"phi": 0.9, "verdict": "jammed"}]}
     (run / "decompressed.json").write_text(json.dumps(stored))
     assert decompressed(run, lo=0.88, tol=1e-6) == stored  # reused
-    stale = stored | {"trials": [{"phi": 0.9, "verdict": "undecided"}],
-                      "maxiter": DECOMPRESSION_MAXITER // 2}  # made under a smaller cap
+    stale = stored | {
+        "trials": [{"phi": 0.9, "verdict": "undecided"}],
+        "maxiter": DECOMPRESSION_MAXITER // 2,
+    }  # made under a smaller cap
     (run / "decompressed.json").write_text(json.dumps(stale))
     again = decompressed(run, lo=0.88, tol=1e-6)
     assert again["phi_J"] == pytest.approx(PHI_TRIANGULAR, abs=1e-6)
@@ -462,8 +531,7 @@ def test_a_configurations_jamming_point_counts_only_when_every_trial_was_decided
 
     from analysis.campaign.critical import _configuration_phi_j
 
-    decided = {"phi_J": 0.8532, "trials": [{"phi": 0.854, "verdict": "jammed"},
-                                           {"phi": 0.852, "verdict": "unjammed"}]}
+    decided = {"phi_J": 0.8532, "trials": [{"phi": 0.854, "verdict": "jammed"}, {"phi": 0.852, "verdict": "unjammed"}]}
     (tmp_path / "decompressed.json").write_text(json.dumps(decided))
     assert _configuration_phi_j(tmp_path / "result.json") == 0.8532
     undecided = decided | {"trials": decided["trials"] + [{"phi": 0.8531, "verdict": "undecided"}]}

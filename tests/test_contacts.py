@@ -1,11 +1,11 @@
 """Contact network on hand-made configurations whose answers are worked out by hand."""
+
 import math
 
 import numpy as np
 import pytest
 
-from analysis.run.contacts import (contact_forces, contact_statistics, find_contacts,
-                               remove_rattlers)
+from analysis.run.contacts import contact_forces, contact_statistics, find_contacts, remove_rattlers
 from analysis.core.dumps import Frame
 
 KN, ETAN = 4.0e5, 1.0
@@ -14,11 +14,16 @@ KN, ETAN = 4.0e5, 1.0
 def frame(pos, radius, box, vel=None, mass=None):
     pos = np.asarray(pos, float)
     n = len(pos)
-    return Frame(ids=np.arange(1, n + 1), types=np.ones(n, int), pos=pos,
-                 vel=np.zeros_like(pos) if vel is None else np.asarray(vel, float),
-                 radius=np.asarray(radius, float),
-                 mass=np.ones(n) if mass is None else np.asarray(mass, float),
-                 box=np.asarray(box, float), step=0)
+    return Frame(
+        ids=np.arange(1, n + 1),
+        types=np.ones(n, int),
+        pos=pos,
+        vel=np.zeros_like(pos) if vel is None else np.asarray(vel, float),
+        radius=np.asarray(radius, float),
+        mass=np.ones(n) if mass is None else np.asarray(mass, float),
+        box=np.asarray(box, float),
+        step=0,
+    )
 
 
 def test_two_overlapping_disks():
@@ -31,7 +36,7 @@ def test_two_overlapping_disks():
     assert f[0] == pytest.approx(2.0e4, rel=1e-12)
     stats = contact_statistics(frame([[2.0, 5.0], [2.85, 5.0]], [0.5, 0.4], [10, 10]), KN, ETAN)
     assert stats["pressure_all"] == pytest.approx(0.85 * 2.0e4 / 100.0, rel=1e-12)
-    assert stats["U"] == pytest.approx(0.5 * KN * 0.05 ** 2, rel=1e-12)
+    assert stats["U"] == pytest.approx(0.5 * KN * 0.05**2, rel=1e-12)
     # both are rattlers (one contact each): nothing left in the backbone
     assert stats["n_rattlers"] == 2 and stats["z"] == 0.0 and stats["pressure"] == 0.0
 
@@ -92,8 +97,8 @@ def test_statistics_of_a_square_lattice_under_compression():
     assert stats["z"] == pytest.approx(4.0)
     assert stats["mean_overlap"] == pytest.approx(2 * r - a)
     assert stats["max_overlap"] == pytest.approx(2 * r - a)
-    assert stats["pressure"] == pytest.approx(2 * a * KN * (2 * r - a) / a ** 2, rel=1e-12)
-    assert stats["n_rattlers"] == 0 and stats["phi"] == pytest.approx(math.pi * r * r / a ** 2)
+    assert stats["pressure"] == pytest.approx(2 * a * KN * (2 * r - a) / a**2, rel=1e-12)
+    assert stats["n_rattlers"] == 0 and stats["phi"] == pytest.approx(math.pi * r * r / a**2)
 
 
 def test_two_spheres_in_3d():

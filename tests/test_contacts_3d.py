@@ -6,6 +6,7 @@ the two pressures are ``pressure`` = sum r F / V (the paper's convention, = d P)
 ``pressure_virial`` = sum r F / (d V) (the standard virial pressure P, LAMMPS' ``compute
 pressure NULL virial``).
 """
+
 import json
 import math
 
@@ -13,20 +14,48 @@ import numpy as np
 import pytest
 from test_contacts import frame
 
-from analysis.run.contacts import (ContactStatistics, contact_forces, contact_statistics,
-                               find_contacts, rattler_threshold, remove_rattlers)
-from analysis.campaign.critical import (Z_ISOSTATIC, _z_crossing, amplitudes, critical_point,
-                               is_jammed, isostatic_z, load_runs, runs_dimension)
+from analysis.run.contacts import (
+    ContactStatistics,
+    contact_forces,
+    contact_statistics,
+    find_contacts,
+    rattler_threshold,
+    remove_rattlers,
+)
+from analysis.campaign.critical import (
+    Z_ISOSTATIC,
+    _z_crossing,
+    amplitudes,
+    critical_point,
+    is_jammed,
+    isostatic_z,
+    load_runs,
+    runs_dimension,
+)
 from analysis.core.dumps import frame_data, open_dump
 
 KN, ETAN = 4.0e5, 1.0
 
 #: The keys contact_statistics returned before it knew about dimensions.
-KEYS_2D = ("n", "phi", "n_contacts_all", "n_rattlers", "rattler_fraction", "rattler_iterations",
-           "n_backbone", "n_contacts", "z", "mean_overlap", "max_overlap", "pressure",
-           "pressure_all", "pressure_elastic_all", "K", "U", "K_over_U")
-
-
+KEYS_2D = (
+    "n",
+    "phi",
+    "n_contacts_all",
+    "n_rattlers",
+    "rattler_fraction",
+    "rattler_iterations",
+    "n_backbone",
+    "n_contacts",
+    "z",
+    "mean_overlap",
+    "max_overlap",
+    "pressure",
+    "pressure_all",
+    "pressure_elastic_all",
+    "K",
+    "U",
+    "K_over_U",
+)
 
 
 def counts(c, n):
@@ -43,6 +72,7 @@ def net_forces(c, force, n, dim):
 
 
 # ---- hand-made configurations ----------------------------------------------------------------
+
 
 def test_dimension_constants():
     assert rattler_threshold(2) == 3 and rattler_threshold(3) == 4
@@ -76,12 +106,12 @@ def test_simple_cubic_lattice_under_compression_in_a_rectangular_periodic_box():
     assert s["n_contacts"] == s["n_contacts_all"] == 3 * n and s["z"] == 6.0
     assert s["mean_overlap"] == pytest.approx(delta, rel=1e-12)
     assert s["max_overlap"] == pytest.approx(delta, rel=1e-12)
-    assert s["pressure"] == pytest.approx(3 * KN * delta / a ** 2, rel=1e-12)
-    assert s["pressure_virial"] == pytest.approx(KN * delta / a ** 2, rel=1e-12)
+    assert s["pressure"] == pytest.approx(3 * KN * delta / a**2, rel=1e-12)
+    assert s["pressure_virial"] == pytest.approx(KN * delta / a**2, rel=1e-12)
     assert s["pressure_all"] == pytest.approx(s["pressure"], rel=1e-14)
     assert s["pressure_virial_all"] == pytest.approx(s["pressure"] / 3, rel=1e-14)
-    assert s["U"] == pytest.approx(3 * n * KN * delta ** 2 / 2, rel=1e-12)
-    assert s["phi"] == pytest.approx(4 / 3 * math.pi * r ** 3 / a ** 3, rel=1e-14)
+    assert s["U"] == pytest.approx(3 * n * KN * delta**2 / 2, rel=1e-12)
+    assert s["phi"] == pytest.approx(4 / 3 * math.pi * r**3 / a**3, rel=1e-14)
     # at rest every sphere is pushed equally from both sides: no net force
     force, _ = contact_forces(c, f.vel, KN, ETAN)
     assert np.abs(net_forces(c, force, n, 3)).max() < 1e-9 * KN * delta
@@ -107,7 +137,7 @@ def test_damping_in_3d_on_the_lattice():
     assert np.abs(net[:, 1:]).max() < 1e-8
     s = contact_statistics(f, KN, ETAN)
     assert s["pressure_all"] == pytest.approx(s["pressure_elastic_all"], rel=1e-12)
-    assert s["K"] == pytest.approx(0.5 * f.n * u ** 2, rel=1e-14)
+    assert s["K"] == pytest.approx(0.5 * f.n * u**2, rel=1e-14)
 
 
 def _octahedron_with_chain_and_tetrahedron():
@@ -173,8 +203,7 @@ def _honeycomb(b=0.9, m=(4, 3)):
     with four disks; returns (positions (n, 2), box (2,))."""
     w = math.sqrt(3) * b
     cell = np.array([[0, 0], [0, b], [w / 2, 1.5 * b], [w / 2, 2.5 * b]])
-    pos = np.array([cell[k] + [w * i, 3 * b * j] for i in range(m[0]) for j in range(m[1])
-                    for k in range(4)])
+    pos = np.array([cell[k] + [w * i, 3 * b * j] for i in range(m[0]) for j in range(m[1]) for k in range(4)])
     return pos, np.array([w * m[0], 3 * b * m[1]])
 
 
@@ -235,6 +264,7 @@ def test_contacts_across_the_periodic_faces_edges_and_corners():
 
 # ---- the critical-point code in d dimensions -------------------------------------------------
 
+
 def test_critical_point_uses_the_dimension_of_the_runs(synthetic_runs):
     runs = synthetic_runs(1.4, 0.8475, seeds=(1, 2))
     crit2 = critical_point(runs)
@@ -247,8 +277,7 @@ def test_critical_point_uses_the_dimension_of_the_runs(synthetic_runs):
     assert crit3["fit"] == crit2["fit"]  # phi_c from <delta>: no z in it
     # phi where the seed-averaged z (unjammed counted 0) reaches 6
     phis = sorted({r["phi"] for r in runs3})
-    zbar = [np.mean([r["z"] if is_jammed(r) else 0.0 for r in runs3 if r["phi"] == p])
-            for p in phis]
+    zbar = [np.mean([r["z"] if is_jammed(r) else 0.0 for r in runs3 if r["phi"] == p]) for p in phis]
     assert crit3["phi_c_z4"] == _z_crossing(phis, zbar, 6.0)
     assert crit3["phi_c_z4"] != _z_crossing(phis, zbar, 4.0)
     # Delta z = z - 2d: the same fit as in 2D
@@ -285,14 +314,15 @@ def test_run_records_carry_their_dimension(tmp_path, synthetic_runs):
 
 # ---- 2D unchanged ----------------------------------------------------------------------------
 
+
 def _random_2d_frame(seed=4, n=60, phi=0.9):
     """Disks (50:50, size ratio 1.4) at random non-coincident positions with velocities."""
     rng = np.random.default_rng(seed)
     radius = np.where(np.arange(n) % 2 == 0, 0.5, 0.5 / 1.4)
-    side = math.sqrt(np.sum(math.pi * radius ** 2) / phi)
+    side = math.sqrt(np.sum(math.pi * radius**2) / phi)
     pos = rng.uniform(0, side, (n, 2))
     vel = rng.normal(0, 1e-2, (n, 2))
-    return frame(pos, radius, [side, side], vel=vel, mass=radius ** 2 * 4)
+    return frame(pos, radius, [side, side], vel=vel, mass=radius**2 * 4)
 
 
 def test_2d_numbers_are_those_of_the_explicit_paper_threshold():
@@ -302,8 +332,7 @@ def test_2d_numbers_are_those_of_the_explicit_paper_threshold():
     default = contact_statistics(f, KN, ETAN)
     explicit = contact_statistics(f, KN, ETAN, min_contacts=3)
     assert default == explicit  # every key, bit for bit
-    assert set(KEYS_2D) | {"dim", "z_iso", "min_contacts", "pressure_virial",
-                           "pressure_virial_all"} == set(default)
+    assert set(KEYS_2D) | {"dim", "z_iso", "min_contacts", "pressure_virial", "pressure_virial_all"} == set(default)
     assert default["dim"] == 2 and default["z_iso"] == 4.0 and default["min_contacts"] == 3
     assert default["n_rattlers"] > 0 and default["rattler_iterations"] >= 2  # not trivial
     ref = brute_force_backbone(f, KN, ETAN)
@@ -324,15 +353,13 @@ def _write_dump(path, frames):
         axes = "xyz"[:dim]
         cols = ["id", "type", "x", "y", "z", "radius", "mass"]
         cols += [f"v_{a}64" for a in axes] + [f"v_v{a}64" for a in axes]
-        lines += ["ITEM: TIMESTEP", str(f.step), "ITEM: NUMBER OF ATOMS", str(f.n),
-                  "ITEM: BOX BOUNDS pp pp pp"]
+        lines += ["ITEM: TIMESTEP", str(f.step), "ITEM: NUMBER OF ATOMS", str(f.n), "ITEM: BOX BOUNDS pp pp pp"]
         lines += [f"0 {float(f.box[k])!r}" for k in range(dim)] + (["-0.5 0.5"] if dim == 2 else [])
         lines.append("ITEM: ATOMS " + " ".join(cols))
         for k in range(f.n):
             xyz = list(f.pos[k]) + [0.0] * (3 - dim)
             row = [f.ids[k], f.types[k], *xyz, f.radius[k], f.mass[k], *f.pos[k], *f.vel[k]]
-            lines.append(" ".join(repr(float(v)) if isinstance(v, float) else str(v)
-                                  for v in row))
+            lines.append(" ".join(repr(float(v)) if isinstance(v, float) else str(v) for v in row))
     path.write_text("\n".join(lines) + "\n")
 
 
@@ -358,12 +385,13 @@ def test_contact_statistics_over_a_dump_takes_the_threshold_per_dimension(tmp_pa
 
 # ---- against LAMMPS --------------------------------------------------------------------------
 
+
 def _random_spheres(rng, n=80, phi=0.9, rho=1.4):
     """Bidisperse spheres (50:50, diameters 1 and 1/rho) at random positions in a periodic
     cube, no two closer than 0.6 of their contact distance (overlaps up to 0.4 of it); phi
     counts overlapping volume twice, so 0.9 gives z ~ 6.5 with a few 3D rattlers."""
     radius = np.where(np.arange(n) % 2 == 0, 0.5, 0.5 / rho)
-    side = float((np.sum(4 / 3 * math.pi * radius ** 3) / phi) ** (1 / 3))
+    side = float((np.sum(4 / 3 * math.pi * radius**3) / phi) ** (1 / 3))
     pos = np.zeros((n, 3))
     for k in range(n):
         while True:
@@ -382,7 +410,7 @@ def _has_the_rattlers_of_the_test(pos, radius, side) -> bool:
     (the last one finding none), some of which the 2D threshold (3 contacts) would keep."""
     d = pos[:, None, :] - pos[None, :, :]
     d -= side * np.round(d / side)
-    touching = radius[:, None] + radius[None, :] - np.sqrt((d ** 2).sum(-1)) > 0
+    touching = radius[:, None] + radius[None, :] - np.sqrt((d**2).sum(-1)) > 0
     np.fill_diagonal(touching, False)
 
     def rattlers(least):
@@ -396,8 +424,7 @@ def _has_the_rattlers_of_the_test(pos, radius, side) -> bool:
 
     (r4, passes), (r3, _) = rattlers(4), rattlers(3)
     n = len(pos)
-    return touching.sum() / 2 > 3 * n and touching.sum(1).min() < 4 and passes >= 3 and \
-        0 < r3 < r4 and n - r4 > n // 2
+    return touching.sum() / 2 > 3 * n and touching.sum(1).min() < 4 and passes >= 3 and 0 < r3 < r4 and n - r4 > n // 2
 
 
 @pytest.mark.lammps
@@ -420,23 +447,34 @@ def test_random_spheres_against_lammps(tmp_path):
     dump = tmp_path / "dump.3d.lammpstrj"
     lmp = open_lammps()
     try:
-        for cmd in ["units lj", "dimension 3", "atom_style sphere", "boundary p p p",
-                    "comm_modify vel yes", "atom_modify map array",
-                    f"region box block 0 {side!r} 0 {side!r} 0 {side!r}", "create_box 2 box"]:
+        for cmd in [
+            "units lj",
+            "dimension 3",
+            "atom_style sphere",
+            "boundary p p p",
+            "comm_modify vel yes",
+            "atom_modify map array",
+            f"region box block 0 {side!r} 0 {side!r} 0 {side!r}",
+            "create_box 2 box",
+        ]:
             lmp.command(cmd)
         types = np.where(np.arange(n) % 2 == 0, 1, 2)
-        lmp.create_atoms(n, list(range(1, n + 1)), types.tolist(), pos.ravel().tolist(),
-                         vel.ravel().tolist())
+        lmp.create_atoms(n, list(range(1, n + 1)), types.tolist(), pos.ravel().tolist(), vel.ravel().tolist())
         lmp.numpy.extract_atom("radius")[:] = radius
-        lmp.numpy.extract_atom("rmass")[:] = 4 / 3 * math.pi * radius ** 3
+        lmp.numpy.extract_atom("rmass")[:] = 4 / 3 * math.pi * radius**3
         # the final dump of the templates (inputs/jamming2d/relaxation.lmp), with z copies
-        for cmd in [*law, "neighbor 0.1 bin",
-                    *(f"variable {c}{a}64 atom {c}{a}" for c in ("", "v", "f") for a in "xyz"),
-                    "compute contacts all contact/atom", "compute pv all pressure NULL virial",
-                    "thermo_style custom step c_pv", "run 0 post no",
-                    f"write_dump all custom {dump} id type x y z vx vy vz fx fy fz radius mass "
-                    "v_x64 v_y64 v_z64 v_vx64 v_vy64 v_vz64 v_fx64 v_fy64 v_fz64 c_contacts "
-                    "modify sort id format float %.17g"]:
+        for cmd in [
+            *law,
+            "neighbor 0.1 bin",
+            *(f"variable {c}{a}64 atom {c}{a}" for c in ("", "v", "f") for a in "xyz"),
+            "compute contacts all contact/atom",
+            "compute pv all pressure NULL virial",
+            "thermo_style custom step c_pv",
+            "run 0 post no",
+            f"write_dump all custom {dump} id type x y z vx vy vz fx fy fz radius mass "
+            "v_x64 v_y64 v_z64 v_vx64 v_vy64 v_vz64 v_fx64 v_fy64 v_fz64 c_contacts "
+            "modify sort id format float %.17g",
+        ]:
             lmp.command(cmd)
         p_lammps = lmp.extract_compute("pv", 0, 0)
         f_lammps = lmp.numpy.extract_atom("f")[:n].copy()
@@ -448,8 +486,7 @@ def test_random_spheres_against_lammps(tmp_path):
         keep, _ = remove_rattlers(f.n, c.i, c.j, 4)
         # the same system without its 3D rattlers (ids are 1..n in order)
         rattlers = " ".join(str(k + 1) for k in np.nonzero(~keep)[0])
-        for cmd in [f"group rattlers id {rattlers}", "delete_atoms group rattlers",
-                    "run 0 post no"]:
+        for cmd in [f"group rattlers id {rattlers}", "delete_atoms group rattlers", "run 0 post no"]:
             lmp.command(cmd)
         p_backbone_lammps = lmp.extract_compute("pv", 0, 0)
         n_left = lmp.get_natoms()

@@ -1,4 +1,5 @@
 """The convention tests of A_+ and mu on synthetic packings with known answers."""
+
 import numpy as np
 import pytest
 
@@ -17,8 +18,16 @@ def _packings(mu=1.0, b=0.25, half=1.25e-4, seeds=(1, 2, 3, 4, 5, 6), rng=None):
         brackets[("1.4", seed)] = (mid - half, mid + half)
         for d in DPHI:
             phi = mid + d
-            runs.append({"rho_key": "1.4", "phi": phi, "seed": seed, "dphi": d,
-                         "mean_overlap": b * (phi - true) ** mu, "stop_reason": "ku_stop"})
+            runs.append(
+                {
+                    "rho_key": "1.4",
+                    "phi": phi,
+                    "seed": seed,
+                    "dphi": d,
+                    "mean_overlap": b * (phi - true) ** mu,
+                    "stop_reason": "ku_stop",
+                }
+            )
     return {"1.4": runs}, brackets
 
 
@@ -44,10 +53,8 @@ def test_floating_phi_c_within_its_bracket_recovers_mu():
     assert mean["phi_c floated"] < mean["default"]
     assert mean["delta phi floor"] < 0.5 * mean["default"]
     # the relaxed-only fit drops the runs cut at TMAX
-    cut = {"1.4": [r | {"stop_reason": "tmax"} if r["dphi"] < 1e-3 else r
-                   for r in per_rho["1.4"]]}
-    assert mu_conventions(cut, brackets)["relaxed only"]["n_points"] == \
-        sum(r["dphi"] >= 1e-3 for r in per_rho["1.4"])
+    cut = {"1.4": [r | {"stop_reason": "tmax"} if r["dphi"] < 1e-3 else r for r in per_rho["1.4"]]}
+    assert mu_conventions(cut, brackets)["relaxed only"]["n_points"] == sum(r["dphi"] >= 1e-3 for r in per_rho["1.4"])
 
 
 def test_midpoint_estimator_biases_mu_up_not_down():
@@ -64,9 +71,15 @@ def test_midpoint_estimator_biases_mu_up_not_down():
 def test_diameter_normalisation_divides_a_plus_by_four():
     rng = np.random.default_rng(1)
     delta = np.logspace(-4, -2, 10)
-    runs = [{"mean_overlap": d, "g_plus": 0.45 * d ** -0.98 * np.exp(rng.normal(0, 0.02)),
-             "g_plus_smoothed": 0.40 * d ** -0.98, "g_plus_fixed_bin": 30.0}
-            for d in delta]
+    runs = [
+        {
+            "mean_overlap": d,
+            "g_plus": 0.45 * d**-0.98 * np.exp(rng.normal(0, 0.02)),
+            "g_plus_smoothed": 0.40 * d**-0.98,
+            "g_plus_fixed_bin": 30.0,
+        }
+        for d in delta
+    ]
     fits = g_plus_conventions({"1.4": runs})
     a_res, _ = fits["resolved"]["amplitudes"]["1.4"]
     a_dia, _ = fits["diameters"]["amplitudes"]["1.4"]
@@ -94,9 +107,16 @@ def test_local_exponents_per_decade_of_delta_phi():
         runs = []
         for d in np.logspace(-3.9, -1.1, 29):
             o = (1 + k) * overlap(d)  # a different amplitude per size ratio
-            runs.append({"dphi": float(d), "mean_overlap": o, "p_over_kn": 3 * o ** 1.04,
-                         "z": 4 + 9 * o ** 0.55, "g_plus": 0.4 * o ** -0.96,
-                         "max_overlap": 3 * o ** 0.98})
+            runs.append(
+                {
+                    "dphi": float(d),
+                    "mean_overlap": o,
+                    "p_over_kn": 3 * o**1.04,
+                    "z": 4 + 9 * o**0.55,
+                    "g_plus": 0.4 * o**-0.96,
+                    "max_overlap": 3 * o**0.98,
+                }
+            )
         per_rho[rho] = runs
     w = exponent_windows(per_rho)
     assert w["mu"]["1e-04..1e-03"]["exponent"] == pytest.approx(1.2, abs=1e-9)
@@ -115,10 +135,18 @@ def test_amplitudes_at_fixed_exponents():
     from analysis.campaign.conventions import amplitudes_at_exponents
 
     d = np.logspace(-4, -1.5, 12)
-    o = 0.3 * d ** 1.1  # <delta> with mu = 1.1, so B at the paper's mu = 1.0 is 0.3 d^0.1
-    runs = [{"dphi": float(x), "mean_overlap": float(y), "p_over_kn": 3 * y ** 1.04,
-             "z": 4 + 9 * y ** 0.55, "g_plus": 0.4 * y ** -0.96, "max_overlap": 3 * y ** 0.98}
-            for x, y in zip(d, o)]
+    o = 0.3 * d**1.1  # <delta> with mu = 1.1, so B at the paper's mu = 1.0 is 0.3 d^0.1
+    runs = [
+        {
+            "dphi": float(x),
+            "mean_overlap": float(y),
+            "p_over_kn": 3 * y**1.04,
+            "z": 4 + 9 * y**0.55,
+            "g_plus": 0.4 * y**-0.96,
+            "max_overlap": 3 * y**0.98,
+        }
+        for x, y in zip(d, o)
+    ]
     exps = {"mu": 1.0, "psi": 1.04, "zeta": 0.55, "eta_plus": 0.96, "lambda": 0.98}
     got = amplitudes_at_exponents({"1.4": runs}, exps)
     # the exact exponents give their amplitudes with no scatter

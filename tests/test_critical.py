@@ -1,11 +1,19 @@
 """Campaign-level critical analysis on synthetic runs with known phi_c, amplitudes, exponents."""
+
 import math
 
 import numpy as np
 import pytest
 
-from analysis.campaign.critical import (run_verdict, amplitudes, critical_point, is_jammed, pooled_exponent,
-                               relaxation_fits, size_dispersity)
+from analysis.campaign.critical import (
+    run_verdict,
+    amplitudes,
+    critical_point,
+    is_jammed,
+    pooled_exponent,
+    relaxation_fits,
+    size_dispersity,
+)
 
 
 def test_size_dispersity_eq4():
@@ -20,7 +28,7 @@ def test_phi_c_and_amplitudes_are_recovered(synthetic_runs):
     assert crit["brackets"]["1"] == [pytest.approx(0.8445), pytest.approx(0.8477)]
     fit = crit["fit"]
     assert fit["values"]["phi_c"] == pytest.approx((0.8445 + 0.8477) / 2)
-    assert fit["errors"]["phi_c"] == pytest.approx(0.0016 / 3 ** 0.5, rel=1e-6)
+    assert fit["errors"]["phi_c"] == pytest.approx(0.0016 / 3**0.5, rel=1e-6)
     assert abs(fit["values"]["phi_c"] - 0.8475) < 2 * fit["errors"]["phi_c"]
     # with phi_c free the fit finds it to 1e-4 on these smooth data
     free = crit["free_fit"]["values"]
@@ -40,7 +48,7 @@ def test_pooled_exponent_with_different_amplitudes(synthetic_runs):
     groups = {}
     for rho, amp in [(1.2, 9.6), (1.8, 10.7), (2.4, 10.6)]:
         x = np.logspace(-5, -2, 12)
-        groups[rho] = (x, amp * x ** 0.551 * np.exp(rng.normal(0, 0.02, x.size)))
+        groups[rho] = (x, amp * x**0.551 * np.exp(rng.normal(0, 0.02, x.size)))
     fit = pooled_exponent(groups)
     assert fit["exponent"] == pytest.approx(0.551, abs=3 * fit.errors["exponent"] + 1e-3)
     assert fit["A[1.8]"] == pytest.approx(10.7, rel=0.1)
@@ -54,8 +62,10 @@ def test_a_run_cut_at_tmax_is_jammed_on_evidence_only(synthetic_runs):
     settled = run | {"stop_reason": "tmax", "evidence": plateau}
     assert is_jammed(settled) and run_verdict(settled) == "jammed"
     # cut at TMAX without a plateau, or with no evidence recorded: undecided, not jammed
-    for undecided in (run | {"stop_reason": "tmax", "evidence": creeping},
-                      run | {"stop_reason": "tmax", "evidence": None}):
+    for undecided in (
+        run | {"stop_reason": "tmax", "evidence": creeping},
+        run | {"stop_reason": "tmax", "evidence": None},
+    ):
         assert not is_jammed(undecided) and run_verdict(undecided) == "undecided"
     # a plateau does not make a packing without a backbone, or a fluid, jammed
     assert run_verdict(settled | {"n_backbone": 0}) == "unjammed"
@@ -68,7 +78,7 @@ def test_relaxation_fits_of_jammed_runs_only(synthetic_runs):
     truth = {}
     for k, run in enumerate(runs):
         tau, beta = 0.5 + 0.25 * k, 0.7 + 0.05 * (k % 12)
-        run["chi"] = np.exp(-(run["time"] / tau) ** beta)
+        run["chi"] = np.exp(-((run["time"] / tau) ** beta))
         truth[(run["phi"], run["seed"])] = (tau, beta)
     fits = relaxation_fits(runs, 0.8475)
     assert len(fits) == sum(is_jammed(r) for r in runs) >= 10
@@ -92,7 +102,7 @@ def test_relaxation_fits_give_the_tail_exponent_of_each_run(synthetic_runs):
     for fit in fits:
         alpha = truth[(fit["phi"], fit["seed"])]
         assert fit["tail"]["values"]["alpha"] == pytest.approx(alpha, rel=1e-9)
-        assert fit["tail"]["values"]["C_L"] == pytest.approx(0.05 ** alpha, rel=1e-9)
+        assert fit["tail"]["values"]["C_L"] == pytest.approx(0.05**alpha, rel=1e-9)
 
 
 def test_pooled_exponent_without_points_is_a_clear_error():
@@ -109,12 +119,13 @@ def test_tail_window_is_chi_below_1e_2(synthetic_runs):
     chi < 1e-2: a wider window mixes in the stretched part (alpha off), a narrower one fits
     fewer points."""
     from analysis.core.fitting import fit_power_law
+
     run = synthetic_runs(1.4, 0.8475, seeds=(1,))[6]
     tau, beta, alpha = 1.0, 1.5, 2.5
     t_star = tau * math.log(100.0) ** (1 / beta)
     t = np.r_[0.0, np.logspace(-2, 3, 60)]
     with np.errstate(divide="ignore"):  # t = 0 is in the stretched branch
-        chi = np.where(t <= t_star, np.exp(-(t / tau) ** beta), 1e-2 * (t / t_star) ** -alpha)
+        chi = np.where(t <= t_star, np.exp(-((t / tau) ** beta)), 1e-2 * (t / t_star) ** -alpha)
     run["time"], run["chi"] = t, chi
     fit = relaxation_fits([run], 0.8475)[0]["tail"]
     assert fit["values"]["alpha"] == pytest.approx(alpha, rel=1e-9)
@@ -131,11 +142,20 @@ def test_the_error_of_mu_from_phi_c_draws_does_not_depend_on_the_hash_seed():
     import subprocess
     import sys
 
-    code = ("import numpy as np; from analysis.campaign.critical import _mu_spread_from_brackets as f; "
-            "br = {str(s): (0.84 + 1e-4 * s, 0.84 + 1e-4 * s + 3e-4) for s in range(1, 6)}; "
-            "used = [{'seed': s, 'phi': 0.841 + 0.003 * k + 1e-4 * s, 'mean_overlap': 0.3 * (0.001 + 0.003 * k)} "
-            "for s in range(1, 6) for k in range(4)]; print(repr(f(used, br, 0.8403, 1e-4)))")
-    values = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                             env={"PYTHONHASHSEED": str(h), "PATH": "/usr/bin:/bin"}).stdout
-              for h in (1, 2, 3, 4, 5, 6)}
+    code = (
+        "import numpy as np; from analysis.campaign.critical import _mu_spread_from_brackets as f; "
+        "br = {str(s): (0.84 + 1e-4 * s, 0.84 + 1e-4 * s + 3e-4) for s in range(1, 6)}; "
+        "used = [{'seed': s, 'phi': 0.841 + 0.003 * k + 1e-4 * s, 'mean_overlap': 0.3 * (0.001 + 0.003 * k)} "
+        "for s in range(1, 6) for k in range(4)]; print(repr(f(used, br, 0.8403, 1e-4)))"
+    )
+    values = {
+        subprocess.run(
+            [sys.executable, "-c", code],
+            capture_output=True,
+            text=True,
+            check=True,
+            env={"PYTHONHASHSEED": str(h), "PATH": "/usr/bin:/bin"},
+        ).stdout
+        for h in (1, 2, 3, 4, 5, 6)
+    }
     assert len(values) == 1 and float(values.pop()) > 0

@@ -1,5 +1,6 @@
 """The code a product is made by, as Make asks for it (workflow.deps): read from the import
 statements, checked against what Python really loads."""
+
 import subprocess
 import sys
 from pathlib import Path
@@ -11,10 +12,17 @@ from workflow.deps import source_files
 ROOT = Path(__file__).resolve().parents[1]
 #: The entry modules of the Make rules (analysis of a run, per-rho report, paper report, sweep
 #: report, disagreements).
-ENTRIES = ["analysis.run.run_analysis", "analysis.reports.size_ratio",
-           "analysis.campaign.reproduction", "analysis.reports.table1", "analysis.reports.table2",
-           "analysis.reports.figures", "analysis.reports.paper", "analysis.reports.sweep",
-           "analysis.reports.disagreements"]
+ENTRIES = [
+    "analysis.run.run_analysis",
+    "analysis.reports.size_ratio",
+    "analysis.campaign.reproduction",
+    "analysis.reports.table1",
+    "analysis.reports.table2",
+    "analysis.reports.figures",
+    "analysis.reports.paper",
+    "analysis.reports.sweep",
+    "analysis.reports.disagreements",
+]
 
 
 def _write(root, files):
@@ -25,28 +33,40 @@ def _write(root, files):
 
 
 def test_relative_lazy_and_cyclic_imports_are_followed(tmp_path):
-    _write(tmp_path, {
-        "analysis/__init__.py": "",
-        "analysis/a.py": "import numpy\nfrom .b import thing\nfrom . import c\n",
-        "analysis/b.py": "from analysis import a  # a cycle\nthing = 1\n",
-        "analysis/c.py": "def f():\n    from workflow.w import g  # runs when f does\n",
-        "analysis/unused.py": "",
-        "workflow/__init__.py": "",
-        "workflow/w.py": "import os\nfrom .. import analysis\n",
-    })
+    _write(
+        tmp_path,
+        {
+            "analysis/__init__.py": "",
+            "analysis/a.py": "import numpy\nfrom .b import thing\nfrom . import c\n",
+            "analysis/b.py": "from analysis import a  # a cycle\nthing = 1\n",
+            "analysis/c.py": "def f():\n    from workflow.w import g  # runs when f does\n",
+            "analysis/unused.py": "",
+            "workflow/__init__.py": "",
+            "workflow/w.py": "import os\nfrom .. import analysis\n",
+        },
+    )
     got = [str(p) for p in source_files(["analysis.a"], root=tmp_path)]
-    assert got == ["analysis/__init__.py", "analysis/a.py", "analysis/b.py", "analysis/c.py",
-                   "workflow/__init__.py", "workflow/w.py"]
+    assert got == [
+        "analysis/__init__.py",
+        "analysis/a.py",
+        "analysis/b.py",
+        "analysis/c.py",
+        "workflow/__init__.py",
+        "workflow/w.py",
+    ]
 
 
 @pytest.mark.parametrize("entry", ENTRIES)
 def test_every_module_python_loads_is_named(entry):
     # an independent account: the project modules a fresh interpreter holds after importing
     # the entry module (lazy imports inside functions may add more to the static list)
-    code = (f"import sys, {entry}; print(' '.join(sorted(m for m in sys.modules "
-            "if m.split('.')[0] in ('analysis', 'workflow'))))")
-    loaded = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
-                            text=True, check=True).stdout.split()
+    code = (
+        f"import sys, {entry}; print(' '.join(sorted(m for m in sys.modules "
+        "if m.split('.')[0] in ('analysis', 'workflow'))))"
+    )
+    loaded = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout.split()
     named = {str(p) for p in source_files([entry])}
     for module in loaded:
         path = Path(*module.split("."))
@@ -75,13 +95,22 @@ def test_an_indirect_edit_remakes_a_result_and_an_unrelated_one_nothing(tmp_path
     import time
 
     copy = tmp_path / "project"
-    shutil.copytree(ROOT, copy, ignore=shutil.ignore_patterns(".git", ".venv", "build", "results",
-                                                              "__pycache__", "*.egg-info"))
+    shutil.copytree(
+        ROOT, copy, ignore=shutil.ignore_patterns(".git", ".venv", "build", "results", "__pycache__", "*.egg-info")
+    )
     build = tmp_path / "build"
-    make = ["make", "--no-print-directory", "-C", str(copy), "PRESET=smoke", "BRANCH=no", f"BUILD={build}",
-            f"VENV={ROOT / '.venv'}", "JOBS=1"]
-    campaign = subprocess.run(make + ["print-campaign"], capture_output=True, text=True,
-                              check=True).stdout.split()[-1]
+    make = [
+        "make",
+        "--no-print-directory",
+        "-C",
+        str(copy),
+        "PRESET=smoke",
+        "BRANCH=no",
+        f"BUILD={build}",
+        f"VENV={ROOT / '.venv'}",
+        "JOBS=1",
+    ]
+    campaign = subprocess.run(make + ["print-campaign"], capture_output=True, text=True, check=True).stdout.split()[-1]
     run = Path(campaign) / "rho-1.4" / "phi-0.86" / "seed-1"
     run.mkdir(parents=True)
     (run / "run.json").write_text("{}")

@@ -1,4 +1,5 @@
 """The disagreements table: statuses from the committed tables and a study's findings."""
+
 import math
 
 import numpy as np
@@ -13,22 +14,43 @@ TABLES = ROOT / "results" / "quick"
 def test_max_R_of_a_bidisperse_mixture_from_eq_4():
     # Eq. 4 directly, <sigma^k> = x + (1 - x) rho^-k, over the number fraction x
     x = np.linspace(1e-4, 1 - 1e-4, 20001)
-    mean, mean2 = x + (1 - x) / 1.4, x + (1 - x) / 1.4 ** 2
-    by_hand = np.max(np.sqrt(mean2 - mean ** 2) / mean)
+    mean, mean2 = x + (1 - x) / 1.4, x + (1 - x) / 1.4**2
+    by_hand = np.max(np.sqrt(mean2 - mean**2) / mean)
     assert dis.max_bidisperse_R(1.4) == pytest.approx(by_hand, abs=1e-5)
     assert by_hand < 0.230  # Table 1's R at rho = 1.4 is out of reach
 
 
 def _findings(phi_mixture, rows=3):
     cols = {h: [1.0, 0.1, 1.0] for _, h in dis.TABLE1}
-    mixtures = [{"rho": 1.597, "R": 0.2299, "paper_rho": 1.4, "paper_R": 0.230, "gr": 0.01,
-                 "columns": cols | {"phi_c": [phi_mixture, 0.0004, 0.847454]}}] * rows
-    return {"paper_phi_c": 0.847454, "rho": 1.4, "significant": 2.0,
-            "protocols": [{"label": "at rest, paper's damping", "gr": 0.01, "phi_c": 0.8426,
-                           "phi_c_err": 0.0005},
-                          {"label": "hot", "gr": 0.01, "phi_c": 0.8474, "phi_c_err": 0.0004,
-                           "rate_change": 0.002, "rate_change_err": 0.0005}],
-            "mixtures": mixtures, "conventions": {}, "evidence": {}}
+    mixtures = [
+        {
+            "rho": 1.597,
+            "R": 0.2299,
+            "paper_rho": 1.4,
+            "paper_R": 0.230,
+            "gr": 0.01,
+            "columns": cols | {"phi_c": [phi_mixture, 0.0004, 0.847454]},
+        }
+    ] * rows
+    return {
+        "paper_phi_c": 0.847454,
+        "rho": 1.4,
+        "significant": 2.0,
+        "protocols": [
+            {"label": "at rest, paper's damping", "gr": 0.01, "phi_c": 0.8426, "phi_c_err": 0.0005},
+            {
+                "label": "hot",
+                "gr": 0.01,
+                "phi_c": 0.8474,
+                "phi_c_err": 0.0004,
+                "rate_change": 0.002,
+                "rate_change_err": 0.0005,
+            },
+        ],
+        "mixtures": mixtures,
+        "conventions": {},
+        "evidence": {},
+    }
 
 
 def test_statuses_follow_the_evidence():
@@ -50,9 +72,22 @@ def test_statuses_follow_the_evidence():
 
 
 def _at_size_ratios(gaps, err=0.0004, label="hot"):
-    return [{"label": label, "gr": 0.01, "rho": rho, "phi_c": 0.85 + gap, "phi_c_err": err,
-             "literal": 0.845, "literal_err": err, "paper": 0.85, "shift": 0.005 + gap,
-             "shift_err": 0.0006, "gap": gap} for rho, gap in zip((1.2, 1.4, 2.0, 2.4), gaps)]
+    return [
+        {
+            "label": label,
+            "gr": 0.01,
+            "rho": rho,
+            "phi_c": 0.85 + gap,
+            "phi_c_err": err,
+            "literal": 0.845,
+            "literal_err": err,
+            "paper": 0.85,
+            "shift": 0.005 + gap,
+            "shift_err": 0.0006,
+            "gap": gap,
+        }
+        for rho, gap in zip((1.2, 1.4, 2.0, 2.4), gaps)
+    ]
 
 
 def test_a_protocol_reproduces_phi_c_with_its_parameter_only_at_every_size_ratio_and_rate():
@@ -92,11 +127,16 @@ def test_a_fitted_protocol_must_serve_every_N_it_ran():
     """The protocol that reproduces Table 1 at three size ratios at N = 256 but lands 0.0014
     (3.5 errors) above it at N = 1024 in another study is no one value for every N."""
     small = _findings(0.8440) | {"N": [256], "size_ratios": _at_size_ratios([0.0003, -0.0005, 0.0007])}
-    large = {"paper_phi_c": 0.85, "rho": 1.4, "significant": 2.0, "N": [1024], "mixtures": [],
-             "protocols": [{"label": "hot", "gr": 0.01, "phi_c": 0.8514, "phi_c_err": 0.0004}]}
+    large = {
+        "paper_phi_c": 0.85,
+        "rho": 1.4,
+        "significant": 2.0,
+        "N": [1024],
+        "mixtures": [],
+        "protocols": [{"label": "hot", "gr": 0.01, "phi_c": 0.8514, "phi_c_err": 0.0004}],
+    }
     merged = dis.merge_findings([small, large])
-    assert [(p["N"], p["rho"]) for p in merged["protocol_points"]] == [
-        (256, 1.2), (256, 1.4), (256, 2.0), (1024, 1.4)]
+    assert [(p["N"], p["rho"]) for p in merged["protocol_points"]] == [(256, 1.2), (256, 1.4), (256, 2.0), (1024, 1.4)]
     row = {r["quantity"]: r for r in dis.rows(TABLES, merged)}["phi_c"]
     assert row["status"] == dis.NOT_EXPLAINED
     assert "rho 1.4 g_r 0.01 N 1024 +0.0014 ± 0.0004" in row["cause"]
@@ -112,7 +152,8 @@ def test_a_fitted_protocol_must_serve_every_N_it_ran():
 def _windows(*pairs):
     names = ["1e-04..1e-03", "1e-03..1e-02", "1e-02..1e-01"]
     return {"all": {"exponent": 1.0, "exponent_err": 0.001}} | {
-        n: {"exponent": e, "exponent_err": err} for n, (e, err) in zip(names, pairs)}
+        n: {"exponent": e, "exponent_err": err} for n, (e, err) in zip(names, pairs)
+    }
 
 
 def test_an_exponent_depends_on_its_window_only_with_a_drift_and_the_paper_inside():
@@ -125,8 +166,7 @@ def test_an_exponent_depends_on_its_window_only_with_a_drift_and_the_paper_insid
     text, moves, _ = dis._window_cause(_windows((0.97, 0.02), (0.98, 0.02), (0.99, 0.02)), 0.96, 2.0)
     assert not moves and "no significant drift" in text
     # a single decade fitted: no test
-    assert not dis._window_cause({"all": {}, "1e-03..1e-02": {"exponent": 1.0, "exponent_err": 0.1}},
-                                 1.0, 2.0)[1]
+    assert not dis._window_cause({"all": {}, "1e-03..1e-02": {"exponent": 1.0, "exponent_err": 0.1}}, 1.0, 2.0)[1]
     # a decade below the paper's data (1e-5 ... 1e-4) is no choice the paper made: its drift
     # to 0.5 does not count, and without it the two decades left agree
     below = {"1e-05..1e-04": {"exponent": 0.5, "exponent_err": 0.01}} | _windows((1.0, 0.01), (1.01, 0.01))
@@ -141,9 +181,16 @@ def test_an_exponent_depends_on_its_window_only_with_a_drift_and_the_paper_insid
 
 def _relax_findings(values):
     f = _findings(0.8440)
-    f["protocols"] = [{"label": "literal", "gr": gr, "point": {"T_start": "0.0", "grow_damping": "1.0",
-                                                               "t_equil": "0.0"},
-                       "kappa": k, "kappa_err": e} for gr, k, e in values]
+    f["protocols"] = [
+        {
+            "label": "literal",
+            "gr": gr,
+            "point": {"T_start": "0.0", "grow_damping": "1.0", "t_equil": "0.0"},
+            "kappa": k,
+            "kappa_err": e,
+        }
+        for gr, k, e in values
+    ]
     return f
 
 
@@ -161,8 +208,10 @@ def test_a_relaxation_exponent_against_its_equivalent_campaigns():
     f["protocols"][0]["point"]["T_start"] = "0.05"
     assert dis._campaigns_cause("kappa", 0.17, 0.05, 0.274, f) == ("No equivalent campaign to compare with.", None)
     # the scaling campaign's row at our N is one: 0.17 +- 0.05 against 0.60 +- 0.05 (6 errors)
-    report = (f"{dis.SCALING_HEADING}\n\n| N | kappa | nu |\n|---|---|---|\n"
-              "| 256 | 0.10 ± 0.05 | 0.1 ± 0.1 |\n| 1024 | 0.60 ± 0.05 | 0.1 ± 0.1 |\n")
+    report = (
+        f"{dis.SCALING_HEADING}\n\n| N | kappa | nu |\n|---|---|---|\n"
+        "| 256 | 0.10 ± 0.05 | 0.1 ± 0.1 |\n| 1024 | 0.60 ± 0.05 | 0.1 ± 0.1 |\n"
+    )
     f["protocols"][0]["point"]["T_start"] = "0.0"
     f["protocols"] = []
     text, consistent = dis._campaigns_cause("kappa", 0.17, 0.05, 0.274, f, {"report": report}, [1024])
@@ -205,16 +254,18 @@ def test_the_mixtures_of_the_largest_N_decide_and_the_smaller_are_named():
 
 
 def test_the_rate_dependence_against_R_in_the_phi_c_row():
-    rates = [{"label": "hot", "rho": rho, "R": R, "fast_gr": 0.01, "slow_gr": 0.001,
-              "change": change, "change_err": 0.0004} for rho, R, change in
-             ((1.2, 0.091, 0.0030), (2.4, 0.412, 0.0005))]
+    rates = [
+        {"label": "hot", "rho": rho, "R": R, "fast_gr": 0.01, "slow_gr": 0.001, "change": change, "change_err": 0.0004}
+        for rho, R, change in ((1.2, 0.091, 0.0030), (2.4, 0.412, 0.0005))
+    ]
     text = dis._rates_against_R({"rates": rates, "significant": 2.0})
     assert "+0.0030 ± 0.0004 at R = 0.091" in text and "grows towards small R" in text
     flat = [dict(r, change=0.001) for r in rates]
     assert "no significant growth" in dis._rates_against_R({"rates": flat, "significant": 2.0})
     inverted = [dict(rates[0], change=0.0005), dict(rates[1], change=0.0045)]
     assert "does not reproduce the paper's rate dependence" in dis._rates_against_R(
-        {"rates": inverted, "significant": 2.0})
+        {"rates": inverted, "significant": 2.0}
+    )
 
 
 def test_a_campaign_too_small_for_a_fit_is_not_measured(tmp_path):
@@ -225,9 +276,13 @@ def test_a_campaign_too_small_for_a_fit_is_not_measured(tmp_path):
         if name == "table1.csv":
             text = "\n".join(l for l in text.splitlines() if ",B_delta," not in l) + "\n"
         if name == "table2.csv":
-            text = "\n".join(l if not l.startswith("zeta,") else
-                             ",".join(["zeta", "nan"] + l.split(",")[2:])
-                             for l in text.splitlines()) + "\n"
+            text = (
+                "\n".join(
+                    l if not l.startswith("zeta,") else ",".join(["zeta", "nan"] + l.split(",")[2:])
+                    for l in text.splitlines()
+                )
+                + "\n"
+            )
         (tmp_path / name).write_text(text)
     got = {r["quantity"]: r for r in dis.rows(tmp_path, None)}
     assert got["B_delta"]["status"] == "not measured" and got["B_delta"]["ours"] == "-"
@@ -240,8 +295,13 @@ def _tables(folder, mu, b_delta, err=0.02):
     against the paper's 1.006 and 0.25, flagged by analysis.campaign.compare."""
     from analysis.campaign.compare import comparison, write_table
 
-    write_table(folder, "table1", [{"rho": 1.4, "quantity": "B_delta"} | comparison(b_delta, err, 0.25)],
-                "", ["rho", "quantity"])
+    write_table(
+        folder,
+        "table1",
+        [{"rho": 1.4, "quantity": "B_delta"} | comparison(b_delta, err, 0.25)],
+        "",
+        ["rho", "quantity"],
+    )
     write_table(folder, "table2", [{"quantity": "mu"} | comparison(mu, err, 1.006)], "", ["quantity"])
     return folder
 
@@ -253,8 +313,7 @@ def test_a_value_beyond_two_errors_is_flagged_and_within_is_not(tmp_path, errors
 
     c = comparison(1.006 + errors * 0.02, 0.02, 1.006)
     assert c["flag"] is flagged and c["n_sigma"] == pytest.approx(errors)
-    table = {r["quantity"]: r for r in dis.rows(_tables(tmp_path, 1.006 + errors * 0.02,
-                                                        0.25 + errors * 0.02), None)}
+    table = {r["quantity"]: r for r in dis.rows(_tables(tmp_path, 1.006 + errors * 0.02, 0.25 + errors * 0.02), None)}
     status = dis.NOT_EXPLAINED if flagged else dis.REPRODUCED
     assert table["mu"]["status"] == status and table["B_delta"]["status"] == status
 
@@ -264,9 +323,14 @@ def test_a_convention_explains_mu_only_within_two_of_its_errors(tmp_path, errors
     """Ours 0.74 +- 0.02 against the paper's 1.006 (13 errors): a convention (an analysis
     choice the paper does not state) whose mu is 2.5 of its errors (0.01) from 1.006 leaves
     the row not explained; one 1.9 errors away makes mu depend on that choice."""
-    f = _findings(0.8440) | {"conventions": {"mu": {
-        "default": {"exponent": 0.74, "exponent_err": 0.01},
-        "another": {"exponent": 1.006 + errors * 0.01, "exponent_err": 0.01}}}}
+    f = _findings(0.8440) | {
+        "conventions": {
+            "mu": {
+                "default": {"exponent": 0.74, "exponent_err": 0.01},
+                "another": {"exponent": 1.006 + errors * 0.01, "exponent_err": 0.01},
+            }
+        }
+    }
     row = {r["quantity"]: r for r in dis.rows(_tables(tmp_path, 0.74, 0.25), f)}["mu"]
     assert row["status"] == (dis.CHOICE if explained else dis.NOT_EXPLAINED)
     assert ("within 2 errors of 1.006: another." in row["cause"]) is explained
@@ -282,6 +346,7 @@ def test_the_findings_cells_agree_within_their_two_errors(errors, agree):
 
 
 # ---- the status rules, each on both sides of its threshold -------------------------------------
+
 
 @pytest.mark.parametrize("errors, inside", [(1.9, True), (-1.9, True), (2.1, False), (-2.1, False)])
 def test_within_takes_two_combined_errors_ours_and_the_papers(errors, inside):
@@ -309,8 +374,10 @@ def test_each_status_is_earned_by_its_rule_and_the_first_that_holds_wins():
     assert dis.status([far], causes=[{"cells": [near, far, near], "complete": True}]) == dis.NOT_EXPLAINED
     # a cause does not outrank a reproduction, nor a choice a cause
     assert dis.status([near], causes=[{"cells": [near], "complete": True}]) == dis.REPRODUCED
-    assert dis.status([far], causes=[{"cells": [near], "complete": True}],
-                      choice={"moves": True, "inside": True}) == dis.EXPLAINED
+    assert (
+        dis.status([far], causes=[{"cells": [near], "complete": True}], choice={"moves": True, "inside": True})
+        == dis.EXPLAINED
+    )
     assert dis.status([]) == dis.NOT_MEASURED
     # every status has its definition in the table's legend
     md = dis.markdown([], ["x"])
@@ -325,8 +392,7 @@ def test_a_rows_error_is_the_larger_of_its_fit_error_and_the_packings_spread():
     assert larger_error(0.05, 0.02) == (0.05, "fit error")
     assert larger_error(0.05, None) == (0.05, "fit error")
     fit = {"values": {"exponent": 0.90}, "errors": {"exponent": 0.02}, "n_points": 20}
-    fits = {"pooled": {"mu": fit | {"jackknife": {"exponent_err": 0.06, "packings": 14}}},
-            "relaxation": {}}
+    fits = {"pooled": {"mu": fit | {"jackknife": {"exponent_err": 0.06, "packings": 14}}}, "relaxation": {}}
     rows, md = build(fits)
     mu = next(r for r in rows if r["quantity"] == "mu")
     # 0.90 against 1.006: 5.3 fit errors, 1.8 of the packings' spread: not flagged
@@ -346,8 +412,7 @@ def test_the_jackknife_over_packings_against_separate_fits_by_hand():
     x = 10 ** rng.uniform(-4, -1, seeds.size)
     y = 0.3 * x ** (1.0 + 0.05 * (seeds - 2.5)) * np.exp(0.05 * rng.normal(size=seeds.size))
     got = jackknife_over_packings({"1.4": (x, y)}, {"1.4": seeds})
-    slopes = np.array([np.polyfit(np.log(x[seeds != s]), np.log(y[seeds != s]), 1)[0]
-                       for s in (1, 2, 3, 4)])
+    slopes = np.array([np.polyfit(np.log(x[seeds != s]), np.log(y[seeds != s]), 1)[0] for s in (1, 2, 3, 4)])
     by_hand = math.sqrt(3 / 4 * np.sum((slopes - slopes.mean()) ** 2))
     assert got["packings"] == 4 and got["exponent_err"] == pytest.approx(by_hand, rel=1e-9)
     # quoted negated (eta_+): the same spread
@@ -361,8 +426,15 @@ def test_alpha_is_compared_with_the_error_of_its_mean():
     from analysis.reports.table2 import build
 
     runs = [{"tail": {"values": {"alpha": a}}} for a in (2.0, 2.5, 3.0, 3.5)]
-    fits = {"pooled": {}, "relaxation": {"rho": 1.4, "runs": runs, "alpha_mean": 2.75,
-                                         "alpha_std": float(np.std([2.0, 2.5, 3.0, 3.5], ddof=1))}}
+    fits = {
+        "pooled": {},
+        "relaxation": {
+            "rho": 1.4,
+            "runs": runs,
+            "alpha_mean": 2.75,
+            "alpha_std": float(np.std([2.0, 2.5, 3.0, 3.5], ddof=1)),
+        },
+    }
     alpha = next(r for r in build(fits)[0] if r["quantity"] == "alpha")
     assert alpha["error"] == pytest.approx(0.6455 / 2, rel=1e-3)
     assert alpha["n_sigma"] == pytest.approx((2.75 - 2.541) / (0.6455 / 2), rel=1e-3)
@@ -375,9 +447,10 @@ def _amplitude_fits(quantity, factor, err=0.01, n=1024):
 
     with open(ROOT / "inputs" / "reference" / "paper-table1-critical-amplitudes.csv") as fh:
         paper = {f"{float(r['rho']):.1f}": float(r[quantity]) for r in csv.DictReader(fh)}
-    return {"per_rho": {k: {"N": [n]} for k in paper},
-            "conventions": {"at_paper_exponents": {quantity: {
-                k: (v * factor, v * err) for k, v in paper.items()}}}}
+    return {
+        "per_rho": {k: {"N": [n]} for k in paper},
+        "conventions": {"at_paper_exponents": {quantity: {k: (v * factor, v * err) for k, v in paper.items()}}},
+    }
 
 
 def test_an_amplitude_is_compared_at_the_papers_exponent_when_the_runs_give_it():
@@ -405,13 +478,36 @@ def _scaling(a_m_of_n, rhos=("1.4", "2.0"), zeta_of_n=None):
     """A scaling campaign's sweep.csv rows (A_m per N and rho, g_r = 1e-2, e_n = 1, +- 0.05)
     and its report's table of exponents against N."""
     sizes = (256, 512, 1024, 4096)
-    sweep = [{"N": str(n), "gr": "0.01", "etan": "1.0", "rho": rho, "A_m": str(a_m_of_n(n)),
-              "A_m_err": "0.05", "A_z": "nan", "A_z_err": "nan"} for n in sizes for rho in rhos]
-    sweep += [{"N": "256", "gr": "0.001", "etan": "1.0", "rho": "1.4", "A_m": "99",
-               "A_m_err": "0.05", "A_z": "nan", "A_z_err": "nan"}]  # another rate: left out
+    sweep = [
+        {
+            "N": str(n),
+            "gr": "0.01",
+            "etan": "1.0",
+            "rho": rho,
+            "A_m": str(a_m_of_n(n)),
+            "A_m_err": "0.05",
+            "A_z": "nan",
+            "A_z_err": "nan",
+        }
+        for n in sizes
+        for rho in rhos
+    ]
+    sweep += [
+        {
+            "N": "256",
+            "gr": "0.001",
+            "etan": "1.0",
+            "rho": "1.4",
+            "A_m": "99",
+            "A_m_err": "0.05",
+            "A_z": "nan",
+            "A_z_err": "nan",
+        }
+    ]  # another rate: left out
     zeta = zeta_of_n or (lambda n: 0.55)
-    report = (f"{dis.SCALING_HEADING}\n\n| N | zeta | lambda |\n|---|---|---|\n"
-              + "".join(f"| {n} | {zeta(n):.6f} ± 0.001 | 0.976 ± 0.001 |\n" for n in sizes))
+    report = f"{dis.SCALING_HEADING}\n\n| N | zeta | lambda |\n|---|---|---|\n" + "".join(
+        f"| {n} | {zeta(n):.6f} ± 0.001 | 0.976 ± 0.001 |\n" for n in sizes
+    )
     return {"sweep": sweep, "report": report}
 
 
@@ -425,9 +521,9 @@ def test_finite_size_moves_A_m_by_its_slope_in_ln_N_to_the_papers_N():
     for offset, st in ((0.2 * math.log(32), dis.EXPLAINED), (1.0, dis.NOT_EXPLAINED)):
         fits = _amplitude_fits("A_m", 1.0)
         fits["conventions"]["at_paper_exponents"]["A_m"] = {
-            k: (v - offset, 0.1) for k, (v, _) in fits["conventions"]["at_paper_exponents"]["A_m"].items()}
-        row = {r["quantity"]: r for r in dis.rows(TABLES, None, fits,
-                                                   _scaling(lambda n: 2 + 0.2 * math.log(n)))}["A_m"]
+            k: (v - offset, 0.1) for k, (v, _) in fits["conventions"]["at_paper_exponents"]["A_m"].items()
+        }
+        row = {r["quantity"]: r for r in dis.rows(TABLES, None, fits, _scaling(lambda n: 2 + 0.2 * math.log(n)))}["A_m"]
         assert row["status"] == st, row["cause"]
     # without our N, or with two N mixed, no extrapolation
     assert dis.finite_size(_scaling(lambda n: 2.0), "A_m", []) is None
@@ -436,9 +532,9 @@ def test_finite_size_moves_A_m_by_its_slope_in_ln_N_to_the_papers_N():
 def test_finite_size_of_zeta_along_its_power_law():
     """zeta(N) = 0.54 + 1.6 N^-0.5 exactly: from N = 1024 to 32768 the change is
     1.6 (32768^-0.5 - 1024^-0.5) = -0.0412."""
-    fs = dis.finite_size(_scaling(lambda n: 3.0, zeta_of_n=lambda n: 0.54 + 1.6 * n ** -0.5), "zeta", [1024])
+    fs = dis.finite_size(_scaling(lambda n: 3.0, zeta_of_n=lambda n: 0.54 + 1.6 * n**-0.5), "zeta", [1024])
     change, err = fs["change"]["all"]
-    assert change == pytest.approx(1.6 * (32768 ** -0.5 - 1024 ** -0.5), abs=2e-4)
+    assert change == pytest.approx(1.6 * (32768**-0.5 - 1024**-0.5), abs=2e-4)
     # mu is not taken along N: its phi_c enters
     assert dis.finite_size(_scaling(lambda n: 3.0), "mu", [1024]) is None
 
@@ -450,16 +546,20 @@ def _configuration_fits(exponents: dict) -> dict:
     for rho, mu in exponents.items():
         crit = {"fit": {"values": {"mu": 0.74}, "errors": {"mu": 0.02}}}
         if mu is not None:
-            crit["configuration_fit"] = {"values": {"exponent": mu, "A": 0.35},
-                                         "errors": {"exponent": 0.02, "A": 0.01},
-                                         "n_points": 14, "delta_phi_range": [3e-5, 4e-2]}
+            crit["configuration_fit"] = {
+                "values": {"exponent": mu, "A": 0.35},
+                "errors": {"exponent": 0.02, "A": 0.01},
+                "n_points": 14,
+                "delta_phi_range": [3e-5, 4e-2],
+            }
         per_rho[rho] = {"critical": crit, "N": [1024]}
     return {"per_rho": per_rho}
 
 
 @pytest.mark.parametrize("errors, explained", [(1.9, True), (-1.9, True), (2.5, False), (-2.5, False)])
 def test_mu_is_explained_by_each_configurations_own_jamming_point_only_within_errors_at_every_rho(
-        tmp_path, errors, explained):
+    tmp_path, errors, explained
+):
     """Ours 0.74 +- 0.02 against the paper's 1.006 +- 0.003: mu against each configuration's
     own jamming point explains the row when it is within 2 combined errors (hypot(0.02,
     0.003)) at every size ratio: 1.9 of them at one of three is within, 2.5 is not."""

@@ -1,4 +1,5 @@
 """Faulty outputs are refused with messages naming the file and the frame."""
+
 import pytest
 
 from analysis.run.contacts import ContactStatistics
@@ -9,8 +10,7 @@ from workflow.run import RunError, check_relaxation_energy
 
 def test_energy_growth_during_relaxation_is_a_blow_up(tmp_path):
     series = tmp_path / "relax.dat"
-    series.write_text("# step time K U K/U\n0 0 1.0 10.0 0.1\n100 0.1 0.5 10.0 0.05\n"
-                      "200 0.2 5.0 10.0 0.5\n")
+    series.write_text("# step time K U K/U\n0 0 1.0 10.0 0.1\n100 0.1 0.5 10.0 0.05\n200 0.2 5.0 10.0 0.5\n")
     with pytest.raises(RunError, match=r"K \+ U grew .*step 200"):
         check_relaxation_energy(series, tmp_path)
     series.write_text("# step time K U K/U\n0 0 1.0 10.0 0.1\n100 0.1 nan 10.0 nan\n")
@@ -40,8 +40,9 @@ def test_changed_atom_count_names_file_and_frame(tiny_run, tmp_path):
     lines3 = frames[0].splitlines()
     lines3[2] = str(int(lines3[2]) - 1)
     middle = tmp_path / "middle.lammpstrj"
-    middle.write_text("ITEM: TIMESTEP\n" + frames[0] + "ITEM: TIMESTEP\n" + "\n".join(lines3[:-1])
-                      + "\nITEM: TIMESTEP\n" + frames[1])
+    middle.write_text(
+        "ITEM: TIMESTEP\n" + frames[0] + "ITEM: TIMESTEP\n" + "\n".join(lines3[:-1]) + "\nITEM: TIMESTEP\n" + frames[1]
+    )
     with pytest.raises(DumpError, match=r"middle.lammpstrj: frame"):
         ContactStatistics(open_dump(middle), 4e5, 1.0).run()
 
@@ -53,9 +54,14 @@ def test_missing_column_names_file_and_frame(tiny_run, tmp_path):
     drop = columns.index("v_x64")
     kept = [" ".join(c for k, c in enumerate(r.split()) if k != drop) for r in rows]
     bad = tmp_path / "dump.final.lammpstrj"
-    bad.write_text(text.split("ITEM: ATOMS ")[0] + "ITEM: ATOMS "
-                   + " ".join(c for k, c in enumerate(columns) if k != drop) + "\n"
-                   + "\n".join(kept) + "\n")
+    bad.write_text(
+        text.split("ITEM: ATOMS ")[0]
+        + "ITEM: ATOMS "
+        + " ".join(c for k, c in enumerate(columns) if k != drop)
+        + "\n"
+        + "\n".join(kept)
+        + "\n"
+    )
     u = open_dump(bad)
     with pytest.raises(DumpError, match=r"dump.final.lammpstrj: frame 0 .*missing column.*v_x64"):
         frame_data(u.trajectory[0], u.dump_path)
@@ -104,16 +110,21 @@ def test_killed_analysis_leaves_no_result_and_runs_again_identically(tiny_run, t
         run = tmp_path / f"run-{delay}"
         shutil.copytree(tiny_run, run)
         (run / "result.json").unlink()
-        proc = subprocess.Popen([sys.executable, "-m", "analysis.run.run_analysis", str(run)],
-                                cwd=root, start_new_session=True, stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "analysis.run.run_analysis", str(run)],
+            cwd=root,
+            start_new_session=True,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
         time.sleep(delay)
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
         if (run / "result.json").exists():  # finished before the kill: must be complete
             assert json.loads((run / "result.json").read_text())["static"]
-        subprocess.run([sys.executable, "-m", "analysis.run.run_analysis", str(run)], cwd=root,
-                       check=True, capture_output=True)
+        subprocess.run(
+            [sys.executable, "-m", "analysis.run.run_analysis", str(run)], cwd=root, check=True, capture_output=True
+        )
         again = json.loads((run / "result.json").read_text())
         for key in ("static", "g_plus", "relaxation", "checks", "contact_numbers"):
             assert again[key] == reference[key], key
@@ -128,8 +139,12 @@ def test_verbose_analysis_shows_progress_over_frames(tiny_run, tmp_path):
 
     run = tmp_path / "run"
     shutil.copytree(tiny_run, run)
-    proc = subprocess.run([sys.executable, "-m", "analysis.run.run_analysis", str(run), "--verbose"],
-                          cwd=Path(__file__).resolve().parents[1], capture_output=True, text=True,
-                          check=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "analysis.run.run_analysis", str(run), "--verbose"],
+        cwd=Path(__file__).resolve().parents[1],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     n_frames = (run / "dump.relax.lammpstrj").read_text().count("ITEM: TIMESTEP")
     assert f"{n_frames}/{n_frames}" in proc.stderr  # the bar over the relaxation frames

@@ -1,4 +1,5 @@
 """Files written whole or not at all, under a temporary name unique to host and process."""
+
 import os
 import socket
 
@@ -57,6 +58,10 @@ def test_a_markdown_table_is_its_head_its_rule_and_one_line_per_row():
     from analysis.core.markdown import row, table
 
     assert table(["rho", "phi_c"], [["1.4", 0.843], [2.0, ""]]) == [
-        "| rho | phi_c |", "|---|---|", "| 1.4 | 0.843 |", "| 2.0 |  |"]
+        "| rho | phi_c |",
+        "|---|---|",
+        "| 1.4 | 0.843 |",
+        "| 2.0 |  |",
+    ]
     assert table(["a"]) == ["| a |", "|---|"]
     assert row([1, "x"]) == "| 1 | x |"

@@ -3,6 +3,7 @@
 1 - e_n is tested, not e_n: e_n is 0.995..0.997 here, so a test on e_n alone could not tell
 the paper's damping from none at all.
 """
+
 import math
 
 import pytest
@@ -17,8 +18,7 @@ pytestmark = pytest.mark.lammps
 KN, ETAN, RHO = 4.0e5, 1.0, 1.4
 
 
-def head_on(sig_i, sig_j, dtfactor=50, v0=0.1, kn=KN, etan=ETAN, law=None, pair="disk",
-            types=(1, 2)):
+def head_on(sig_i, sig_j, dtfactor=50, v0=0.1, kn=KN, etan=ETAN, law=None, pair="disk", types=(1, 2)):
     """Measured e_n = -(v_i - v_j)_after / (v_i - v_j)_before of two disks of LAMMPS types
     ``types`` (the template's: large 1, small 2; every disk of a continuous distribution 1)."""
     mi, mj = disc_mass(sig_i), disc_mass(sig_j)
@@ -29,17 +29,28 @@ def head_on(sig_i, sig_j, dtfactor=50, v0=0.1, kn=KN, etan=ETAN, law=None, pair=
     half = 0.5 * (sig_i + sig_j) / 2
     lmp = open_lammps()
     try:
-        for cmd in ["units lj", "dimension 2", "atom_style sphere 1", "boundary p p p",
-                    "comm_modify vel yes", "region box block 0 20 0 20 -0.5 0.5",
-                    "create_box 2 box",
-                    f"create_atoms {types[0]} single {10.0 - half - gap!r} 10 0",
-                    f"create_atoms {types[1]} single {10.0 + half + gap!r} 10 0",
-                    f"set atom 1 diameter {sig_i!r}", f"set atom 2 diameter {sig_j!r}",
-                    f"set group all density/disc {4 / math.pi!r}",
-                    f"set atom 1 vx {v0 / 2!r}", f"set atom 2 vx {-v0 / 2!r}",
-                    *(law or contact_law_commands(kn, etan, pair=pair)), "neighbor 0.5 bin",
-                    "fix 1 all nve/sphere disc", "fix 2 all enforce2d",
-                    f"timestep {tc / dtfactor!r}", f"run {4 * int(dtfactor)}"]:
+        for cmd in [
+            "units lj",
+            "dimension 2",
+            "atom_style sphere 1",
+            "boundary p p p",
+            "comm_modify vel yes",
+            "region box block 0 20 0 20 -0.5 0.5",
+            "create_box 2 box",
+            f"create_atoms {types[0]} single {10.0 - half - gap!r} 10 0",
+            f"create_atoms {types[1]} single {10.0 + half + gap!r} 10 0",
+            f"set atom 1 diameter {sig_i!r}",
+            f"set atom 2 diameter {sig_j!r}",
+            f"set group all density/disc {4 / math.pi!r}",
+            f"set atom 1 vx {v0 / 2!r}",
+            f"set atom 2 vx {-v0 / 2!r}",
+            *(law or contact_law_commands(kn, etan, pair=pair)),
+            "neighbor 0.5 bin",
+            "fix 1 all nve/sphere disc",
+            "fix 2 all enforce2d",
+            f"timestep {tc / dtfactor!r}",
+            f"run {4 * int(dtfactor)}",
+        ]:
             lmp.command(cmd)
         v = lmp.numpy.extract_atom("v").copy()
         m = lmp.numpy.extract_atom("rmass").copy()
@@ -50,9 +61,10 @@ def head_on(sig_i, sig_j, dtfactor=50, v0=0.1, kn=KN, etan=ETAN, law=None, pair=
 
 #: The extremes of the continuous distributions at the widest R the template takes (POLY_R =
 #: 0.5), 1024 diameters: the largest and the smallest disk, both of type 1.
-EXTREMES = {f"{dist} extremes": (d[0], d[-1]) for dist, d in
-            (("uniform", diameters("uniform", 1024, R=0.5)),
-             ("lognormal", diameters("lognormal", 1024, R=0.5)))}
+EXTREMES = {
+    f"{dist} extremes": (d[0], d[-1])
+    for dist, d in (("uniform", diameters("uniform", 1024, R=0.5)), ("lognormal", diameters("lognormal", 1024, R=0.5)))
+}
 
 
 @pytest.mark.parametrize("style", PAIRS)

@@ -1,4 +1,5 @@
 """A tiny grown-and-relaxed packing, checked against LAMMPS' own computes on the same frame."""
+
 import json
 
 import numpy as np
@@ -45,15 +46,19 @@ def test_pressure_equals_lammps_virial_with_velocities_zeroed(tiny_run):
     lmp = open_lammps()
     try:
         frame_into_lammps(lmp, f, velocities=False)
-        for cmd in [*contact_law_commands(kn, etan), "neighbor 0.1 bin",
-                    "velocity all set 0.0 0.0 0.0", "compute pv all pressure NULL virial",
-                    "thermo_style custom step c_pv", "run 0"]:
+        for cmd in [
+            *contact_law_commands(kn, etan),
+            "neighbor 0.1 bin",
+            "velocity all set 0.0 0.0 0.0",
+            "compute pv all pressure NULL virial",
+            "thermo_style custom step c_pv",
+            "run 0",
+        ]:
             lmp.command(cmd)
         p_lammps = lmp.extract_compute("pv", 0, 0)
     finally:
         lmp.close()
-    still = contact_statistics(f.__class__(**{**f.__dict__, "vel": np.zeros_like(f.vel)}),
-                               kn, etan)
+    still = contact_statistics(f.__class__(**{**f.__dict__, "vel": np.zeros_like(f.vel)}), kn, etan)
     assert p_lammps > 0
     assert still["pressure_all"] == pytest.approx(2.0 * p_lammps, rel=1e-6)
 
@@ -98,16 +103,14 @@ def test_no_contact_is_missed_during_growth(tiny_run):
 
 def test_insertion_failure_is_a_hard_error(tmp_path):
     with pytest.raises(RunError, match=r"insertion failed: only \d+ of N = 400 disks fit"):
-        run_simulation(tmp_path / "run", {"N": 400, "phi0": 0.45, "maxtry": 1, "phi": 0.85},
-                       quiet=True)
+        run_simulation(tmp_path / "run", {"N": 400, "phi0": 0.45, "maxtry": 1, "phi": 0.85}, quiet=True)
     assert not (tmp_path / "run").exists()  # a failed run never looks finished
 
 
 def test_same_seed_is_bit_identical_and_another_seed_is_not(tmp_path, tiny_run):
     again = tmp_path / "again"
     run_simulation(again, TINY_RUN, quiet=True)
-    assert (again / "dump.final.lammpstrj").read_bytes() == \
-        (tiny_run / "dump.final.lammpstrj").read_bytes()
+    assert (again / "dump.final.lammpstrj").read_bytes() == (tiny_run / "dump.final.lammpstrj").read_bytes()
     other = tmp_path / "other"
     run_simulation(other, TINY_RUN | {"seed": TINY_RUN["seed"] + 1}, quiet=True)
     a, b = last_frame(tiny_run / "dump.final.lammpstrj"), last_frame(other / "dump.final.lammpstrj")
@@ -120,8 +123,7 @@ def test_a_failed_run_is_recorded_and_listed(tmp_path):
     from workflow.run import main as run_main
 
     out = tmp_path / "rho-1.4" / "phi-0.85" / "seed-1"
-    args = ["--out", str(out), "--quiet", "--keep-going", "N=400", "phi0=0.45", "maxtry=1",
-            "phi=0.85"]
+    args = ["--out", str(out), "--quiet", "--keep-going", "N=400", "phi0=0.45", "maxtry=1", "phi=0.85"]
     assert run_main(args) == 0  # the campaign goes on
     run = json.loads((out / "run.json").read_text())
     assert run["failed"] and "insertion failed" in run["reason"] and run["log_tail"]
@@ -135,8 +137,16 @@ def test_failed_runs_appear_in_the_report(tmp_path, tiny_run):
     from analysis.reports.size_ratio import load_results, write_report
     from analysis.core.record import write_result
 
-    write_result(tmp_path, {"params": {"rho": 1.4, "phi": 0.83, "N": 64, "seed": 9}, "failed": True,
-                            "stop_reason": "failed", "reason": "ERROR: Lost atoms", "provenance": {}})
+    write_result(
+        tmp_path,
+        {
+            "params": {"rho": 1.4, "phi": 0.83, "N": 64, "seed": 9},
+            "failed": True,
+            "stop_reason": "failed",
+            "reason": "ERROR: Lost atoms",
+            "provenance": {},
+        },
+    )
     failed = tmp_path / "result.json"
     results, bad = load_results([tiny_run / "result.json", failed])
     report = write_report(tmp_path / "report", 1.4, results, "test", bad)
@@ -152,16 +162,21 @@ def test_a_disk_off_the_plane_stops_the_run(tmp_path):
     from workflow.plugin import ensure_built
     from workflow.run import lammps_executable
 
-    run_simulation(tmp_path / "growth", {**TINY_RUN, "grow_dump": 0, "branch_phis": [0.88]},
-                   quiet=True)
+    run_simulation(tmp_path / "growth", {**TINY_RUN, "grow_dump": 0, "branch_phis": [0.88]}, quiet=True)
     lifted = tmp_path / "lifted.bin"
-    script = (f"plugin load {ensure_built()}\nread_restart {tmp_path / 'growth' / 'restart.phi-0.88.bin'}\n"
-              f"set atom 1 z 0.01\nwrite_restart {lifted}\n")
-    subprocess.run(lammps_executable() + ["-log", "none", "-echo", "none"], input=script,
-                   text=True, check=True, capture_output=True)
+    script = (
+        f"plugin load {ensure_built()}\nread_restart {tmp_path / 'growth' / 'restart.phi-0.88.bin'}\n"
+        f"set atom 1 z 0.01\nwrite_restart {lifted}\n"
+    )
+    subprocess.run(
+        lammps_executable() + ["-log", "none", "-echo", "none"],
+        input=script,
+        text=True,
+        check=True,
+        capture_output=True,
+    )
     try:
-        run_simulation(tmp_path / "relax", {**TINY_RUN, "grow_dump": 0, "restart_in": str(lifted)},
-                       quiet=True)
+        run_simulation(tmp_path / "relax", {**TINY_RUN, "grow_dump": 0, "restart_in": str(lifted)}, quiet=True)
         stopped = None
     except RunError as exc:
         stopped = str(exc)

@@ -1,13 +1,13 @@
 """The drawing of the house: every module in one layer (workflow.deps.LAYERS), imports that
 run downwards only, no cycle, and the modules Make runs before the environment exists on the
 standard library alone."""
+
 import ast
 import sys
 
 import pytest
 
-from workflow.deps import (BEFORE_ENVIRONMENT, LAYERS, ROOT, import_cycle, project_imports,
-                           source_files, upward_imports)
+from workflow.deps import BEFORE_ENVIRONMENT, LAYERS, ROOT, import_cycle, project_imports, source_files, upward_imports
 
 
 def test_every_module_is_in_exactly_one_layer():
@@ -20,17 +20,22 @@ def test_every_module_is_in_exactly_one_layer():
         layer_of(module)  # ValueError for a module in no layer
     listed = [m for _, names in LAYERS for m in names]
     assert len(listed) == len(set(listed))
-    folders = sorted(f"analysis.{p.name}" for p in (ROOT / "analysis").iterdir()
-                     if (p / "__init__.py").is_file())
+    folders = sorted(f"analysis.{p.name}" for p in (ROOT / "analysis").iterdir() if (p / "__init__.py").is_file())
     assert folders == sorted(m for m in listed if m.count(".") == 1 and not m.endswith("__main__"))
-    assert sorted(m for m in module_names() if m.count(".") == 1 and m.startswith("analysis.")
-                  and m not in folders) == ["analysis.__main__"]
+    assert sorted(
+        m for m in module_names() if m.count(".") == 1 and m.startswith("analysis.") and m not in folders
+    ) == ["analysis.__main__"]
 
 
 def test_analysis_never_imports_the_workflow():
     graph = project_imports()
-    found = [f"{a} imports {b}" for a, bs in sorted(graph.items()) if a.startswith("analysis")
-             for b in sorted(bs) if b.split(".")[0] == "workflow"]
+    found = [
+        f"{a} imports {b}"
+        for a, bs in sorted(graph.items())
+        if a.startswith("analysis")
+        for b in sorted(bs)
+        if b.split(".")[0] == "workflow"
+    ]
     assert not found, found
 
 
@@ -48,14 +53,19 @@ def test_the_guard_sees_an_upward_import_and_a_cycle(tmp_path):
         (tmp_path / folder / "__init__.py").write_text("")
     (tmp_path / "analysis" / "run" / "contacts.py").write_text("from ..reports.size_ratio import x\n")
     (tmp_path / "analysis" / "reports" / "size_ratio.py").write_text(
-        "def f():\n    from analysis.run import contacts\n")
+        "def f():\n    from analysis.run import contacts\n"
+    )
     graph = project_imports(tmp_path, packages=("analysis",))
     assert graph["analysis.run.contacts"] == {"analysis.reports.size_ratio"}
     assert graph["analysis.reports.size_ratio"] == {"analysis.run", "analysis.run.contacts"}
     assert upward_imports(graph) == [
-        "analysis.run.contacts (analysis of a run) imports analysis.reports.size_ratio (reports)"]
-    assert import_cycle(graph) == ["analysis.reports.size_ratio", "analysis.run.contacts",
-                                   "analysis.reports.size_ratio"]
+        "analysis.run.contacts (analysis of a run) imports analysis.reports.size_ratio (reports)"
+    ]
+    assert import_cycle(graph) == [
+        "analysis.reports.size_ratio",
+        "analysis.run.contacts",
+        "analysis.reports.size_ratio",
+    ]
     (tmp_path / "analysis" / "reports" / "size_ratio.py").write_text("from ..run import contacts\n")
     (tmp_path / "analysis" / "run" / "contacts.py").write_text("import numpy\n")
     graph = project_imports(tmp_path, packages=("analysis",))
@@ -71,8 +81,8 @@ def _module_level_imports(tree):
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             continue
         if isinstance(node, ast.Try) and any(
-                isinstance(h.type, ast.Name) and h.type.id in ("ImportError", "ModuleNotFoundError")
-                for h in node.handlers):
+            isinstance(h.type, ast.Name) and h.type.id in ("ImportError", "ModuleNotFoundError") for h in node.handlers
+        ):
             continue
         if isinstance(node, ast.Import):
             names += [a.name for a in node.names]
@@ -85,10 +95,13 @@ def _module_level_imports(tree):
 
 @pytest.mark.parametrize("entry", BEFORE_ENVIRONMENT)
 def test_what_make_runs_before_the_environment_uses_the_standard_library(entry):
-    foreign = [f"{path}: {name}" for path in source_files([entry])
-               for name in _module_level_imports(ast.parse((ROOT / path).read_text()))
-               if name.split(".")[0] not in ("analysis", "workflow", "__future__")
-               and name.split(".")[0] not in sys.stdlib_module_names]
+    foreign = [
+        f"{path}: {name}"
+        for path in source_files([entry])
+        for name in _module_level_imports(ast.parse((ROOT / path).read_text()))
+        if name.split(".")[0] not in ("analysis", "workflow", "__future__")
+        and name.split(".")[0] not in sys.stdlib_module_names
+    ]
     assert not foreign, foreign
 
 
@@ -99,14 +112,17 @@ def test_nothing_of_the_product_imports_the_developer_tools():
 
     from workflow.deps import module_names
 
-    found = [f"{path.relative_to(ROOT)} imports {name}"
-             for module, path in module_names().items()
-             for name in imported_names(module, path)
-             if name == TOOLS.split(".")[0] or name.startswith(TOOLS.split(".")[0] + ".")]
+    found = [
+        f"{path.relative_to(ROOT)} imports {name}"
+        for module, path in module_names().items()
+        for name in imported_names(module, path)
+        if name == TOOLS.split(".")[0] or name.startswith(TOOLS.split(".")[0] + ".")
+    ]
     assert not found, found
     assert (ROOT / TOOLS.replace(".", "/") / "__init__.py").is_file()
-    assert not [p for p in (ROOT / "workflow").glob("*.py")
-                if p.stem in ("bench", "mutants", "contact_law", "lammps_session")]
+    assert not [
+        p for p in (ROOT / "workflow").glob("*.py") if p.stem in ("bench", "mutants", "contact_law", "lammps_session")
+    ]
 
 
 def test_every_project_import_names_a_module_that_exists():
@@ -141,16 +157,22 @@ def test_the_analysis_of_a_dump_stands_without_the_workflow(tmp_path):
     import subprocess
 
     copy = tmp_path / "copy"
-    shutil.copytree(ROOT / "analysis", copy / "analysis",
-                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(ROOT / "analysis", copy / "analysis", ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copytree(ROOT / "inputs", copy / "inputs")
     dump = tmp_path / "packing.lammpstrj"
     shutil.copy(ROOT / "tests" / "data" / "packing-128.lammpstrj", dump)
-    blocked = ("import runpy, sys; sys.modules['workflow'] = None; sys.argv[1:] = %r; "
-               "runpy.run_module('analysis', run_name='__main__', alter_sys=True)")
+    blocked = (
+        "import runpy, sys; sys.modules['workflow'] = None; sys.argv[1:] = %r; "
+        "runpy.run_module('analysis', run_name='__main__', alter_sys=True)"
+    )
     args = [str(dump), "--kn", "400000", "--etan", "1", "--out", str(tmp_path / "out"), "--quiet"]
-    run = subprocess.run([sys.executable, "-c", blocked % args], cwd=copy, capture_output=True,
-                         text=True, env={"PATH": "/usr/bin:/bin", "MPLBACKEND": "Agg"})
+    run = subprocess.run(
+        [sys.executable, "-c", blocked % args],
+        cwd=copy,
+        capture_output=True,
+        text=True,
+        env={"PATH": "/usr/bin:/bin", "MPLBACKEND": "Agg"},
+    )
     assert run.returncode == 0, run.stderr[-2000:]
     assert not (copy / "workflow").exists()
     record = json.loads((tmp_path / "out" / "result.json").read_text())
@@ -158,7 +180,7 @@ def test_the_analysis_of_a_dump_stands_without_the_workflow(tmp_path):
     # disks of LAMMPS' own compute contact/atom (c_contacts), halved
     columns = (ROOT / "tests" / "data" / "packing-128.lammpstrj").read_text().splitlines()
     head = columns[8].split()[2:]
-    contacts = sum(int(line.split()[head.index("c_contacts")]) for line in columns[9:9 + 128]) // 2
+    contacts = sum(int(line.split()[head.index("c_contacts")]) for line in columns[9 : 9 + 128]) // 2
     assert record["static"]["n_contacts_all"] == contacts
 
 
@@ -167,6 +189,11 @@ def test_no_report_imports_another(folder):
     """Reports (and the sections of the sweep page) share readers through the campaign layer
     (analysis/campaign/readers.py), never by importing one another."""
     graph = project_imports()
-    found = [f"{a} imports {b}" for a, bs in sorted(graph.items()) if a.startswith(folder + ".")
-             for b in sorted(bs) if b.startswith(folder + ".")]
+    found = [
+        f"{a} imports {b}"
+        for a, bs in sorted(graph.items())
+        if a.startswith(folder + ".")
+        for b in sorted(bs)
+        if b.startswith(folder + ".")
+    ]
     assert not found, found

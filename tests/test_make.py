@@ -1,4 +1,5 @@
 """The pipeline through Make: a tiny campaign end to end, and bad input refused up front."""
+
 import json
 import shutil
 import os
@@ -18,8 +19,14 @@ def make(*args, build, compiled=True):
     if compiled:
         seed_plugin(build)
     env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
-    return subprocess.run(["make", "--no-print-directory", f"BUILD={build}", *args], cwd=ROOT,
-                          capture_output=True, text=True, env=env, timeout=600)
+    return subprocess.run(
+        ["make", "--no-print-directory", f"BUILD={build}", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
 
 
 def test_smoke_campaign_produces_the_report(tmp_path):
@@ -45,12 +52,15 @@ def test_smoke_campaign_produces_the_report(tmp_path):
     assert after.stdout.strip().endswith(": 2 analysed") and "stop=" in after.stdout
 
 
-@pytest.mark.parametrize("args,expect", [
-    (["N=31"], "N = 31 must be even"),
-    (["GR=0"], "GR (gr) = 0 is outside the allowed range (0, 0.1]"),
-    (["PHIS=0.85 1.3"], "PHI (phi) = 1.3 is outside the allowed range (0, 1)"),
-    (["PHI0=0.6"], "PHI0 (phi0) = 0.6 is outside the allowed range (0, 0.45]"),
-])
+@pytest.mark.parametrize(
+    "args,expect",
+    [
+        (["N=31"], "N = 31 must be even"),
+        (["GR=0"], "GR (gr) = 0 is outside the allowed range (0, 0.1]"),
+        (["PHIS=0.85 1.3"], "PHI (phi) = 1.3 is outside the allowed range (0, 1)"),
+        (["PHI0=0.6"], "PHI0 (phi0) = 0.6 is outside the allowed range (0, 0.45]"),
+    ],
+)
 def test_bad_parameters_stop_make_before_lammps(tmp_path, args, expect):
     proc = make("rho-1.4", "PRESET=smoke", *args, build=tmp_path)
     assert proc.returncode != 0
@@ -69,8 +79,15 @@ def test_unknown_preset_and_size_ratio(tmp_path):
 
 def test_reproduction_report_through_make(tmp_path):
     """make report: campaign over two size ratios and seeds, tables, figures, results copy."""
-    proc = make("report", "PRESET=smoke", "RHOS=1.4 2.0", "SEEDS=1 2",
-                "PHIS=0.84 0.86 0.88 0.90", f"RESULTS={tmp_path / 'results'}", build=tmp_path)
+    proc = make(
+        "report",
+        "PRESET=smoke",
+        "RHOS=1.4 2.0",
+        "SEEDS=1 2",
+        "PHIS=0.84 0.86 0.88 0.90",
+        f"RESULTS={tmp_path / 'results'}",
+        build=tmp_path,
+    )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     report = tmp_path / "results" / "smoke" / "report.md"
     text = report.read_text()
@@ -82,8 +99,15 @@ def test_reproduction_report_through_make(tmp_path):
     before = text
     for made in tmp_path.glob("smoke-*/paper/*"):
         made.unlink()  # fits, tables, figures and report are made again from the results
-    again = make("report", "PRESET=smoke", "RHOS=1.4 2.0", "SEEDS=1 2",
-                 "PHIS=0.84 0.86 0.88 0.90", f"RESULTS={tmp_path / 'results'}", build=tmp_path)
+    again = make(
+        "report",
+        "PRESET=smoke",
+        "RHOS=1.4 2.0",
+        "SEEDS=1 2",
+        "PHIS=0.84 0.86 0.88 0.90",
+        f"RESULTS={tmp_path / 'results'}",
+        build=tmp_path,
+    )
     assert again.returncode == 0 and report.read_text() == before
 
 
@@ -102,8 +126,19 @@ def test_branched_campaign_through_make(tmp_path):
     assert list(tmp_path.glob("smoke-*/rho-1.4/report/report.md"))
 
 
-SCAN = ("PRESET=smoke", "BRANCH=scan", "SCAN_1.4=0.83 0.86", "SCAN_STEP=5e-3", "SCAN_FAR=0.03",
-        "SCAN_OFFSETS=1", "PHI_TOL=1e-3", "SCAN_DPHI=2e-3 2e-2", "N=64", "TMAX=30", "SEEDS=1")
+SCAN = (
+    "PRESET=smoke",
+    "BRANCH=scan",
+    "SCAN_1.4=0.83 0.86",
+    "SCAN_STEP=5e-3",
+    "SCAN_FAR=0.03",
+    "SCAN_OFFSETS=1",
+    "PHI_TOL=1e-3",
+    "SCAN_DPHI=2e-3 2e-2",
+    "N=64",
+    "TMAX=30",
+    "SEEDS=1",
+)
 
 
 def test_scan_campaign_through_make(tmp_path):
@@ -129,12 +164,13 @@ def test_scan_campaign_through_make(tmp_path):
         (record,) = load_runs([run["result"]])
         assert run["jammed"] == is_jammed(record)
         if run["phi"] in scan["probed"]:  # bisection: unjammed below the bracket, jammed above
-            assert run["jammed"] == (float(run["phi"]) >= float(hi)) or \
-                run["phi"] in scan["non_monotonic"]
+            assert run["jammed"] == (float(run["phi"]) >= float(hi)) or run["phi"] in scan["non_monotonic"]
     assert {p["phi"] for p in scan["probes"]} == set(scan["probed"])
-    assert all(json.loads(open(p["result"]).read())["stop_reason"] != "tmax"
-               or json.loads(open(p["result"]).read())["decided_by"] == "minimiser"
-               for p in scan["probes"])
+    assert all(
+        json.loads(open(p["result"]).read())["stop_reason"] != "tmax"
+        or json.loads(open(p["result"]).read())["decided_by"] == "minimiser"
+        for p in scan["probes"]
+    )
     relaxed = {run["phi"] for run in scan["runs"]}
     assert "0.89" in relaxed and len(relaxed) == 4  # two delta phi, one grid step, the far one
     assert len(scan["probes"]) < len(grid) + 3  # the bisection did not probe every branch
@@ -143,8 +179,7 @@ def test_scan_campaign_through_make(tmp_path):
     assert "scan scanned" in status and "phi_c in" in status and "1 scans scanned" in status
     # a scan resumes: an unfinished relaxation is made again, the others are kept
     victim = scan_file.parent.parent / f"phi-{scan['runs'][0]['phi']}" / "seed-1"
-    kept = {p: p.stat().st_mtime for p in scan_file.parent.parent.glob("*/seed-1/run.json")
-            if p.parent != victim}
+    kept = {p: p.stat().st_mtime for p in scan_file.parent.parent.glob("*/seed-1/run.json") if p.parent != victim}
     (victim / "run.json").unlink()  # as if killed while that relaxation ran
     (victim / "result.json").unlink()
     scan_file.unlink()
@@ -158,8 +193,10 @@ def test_scan_campaign_through_make(tmp_path):
 
 
 def test_pair_style_keys_the_campaign_and_the_plugin_is_a_prerequisite(tmp_path):
-    folders = {pair: make("print-campaign", "PRESET=smoke", f"PAIR={pair}", build=tmp_path,
-                          compiled=False).stdout.strip() for pair in ("disk", "granular")}
+    folders = {
+        pair: make("print-campaign", "PRESET=smoke", f"PAIR={pair}", build=tmp_path, compiled=False).stdout.strip()
+        for pair in ("disk", "granular")
+    }
     assert folders["disk"] != folders["granular"]
     # a dry run of a disk campaign builds the plugin first and passes its path to every run
     dry = make("-n", "rho-1.4", "PRESET=smoke", "PAIR=disk", build=tmp_path, compiled=False).stdout
@@ -221,15 +258,19 @@ def test_one_at_a_time_sweep_with_its_own_size_ratios_through_make(tmp_path):
     the sweep report gains the finite-size and rate sections."""
     from analysis.core import record as space
 
-    args = ("PRESET=smoke", "SWEEP=N=32,48 RHOS=1.4; GR=0.1,0.05 RHOS=1.4,2.0", "SEEDS=1",
-            "PHIS=0.84 0.88")
+    args = ("PRESET=smoke", "SWEEP=N=32,48 RHOS=1.4; GR=0.1,0.05 RHOS=1.4,2.0", "SEEDS=1", "PHIS=0.84 0.88")
     proc = make("sweep", *args, build=tmp_path)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     (campaign,) = tmp_path.glob("smoke-*")
     ran = sorted((w["N"], w["gr"], w["rho"]) for w in map(space.parse, space.find(campaign, "result")))
     # the base point (32, 0.1) runs both parts' size ratios, the others their part's only
-    assert ran == sorted([(32, 0.1, 1.4)] * 2 + [(32, 0.1, 2.0)] * 2 + [(48, 0.1, 1.4)] * 2
-                         + [(32, 0.05, 1.4)] * 2 + [(32, 0.05, 2.0)] * 2)
+    assert ran == sorted(
+        [(32, 0.1, 1.4)] * 2
+        + [(32, 0.1, 2.0)] * 2
+        + [(48, 0.1, 1.4)] * 2
+        + [(32, 0.05, 1.4)] * 2
+        + [(32, 0.05, 2.0)] * 2
+    )
     report = (campaign / "sweep" / "report.md").read_text()
     assert "## Finite size: phi_c against N" in report and "## Growth rate: phi_c against g_r" in report
     assert (campaign / "sweep" / "scaling_phi_c_N.png").is_file()
@@ -240,14 +281,19 @@ def test_size_distribution_sweep_through_make(tmp_path):
     point of its own, and the sweep report gains Fig. 1 extended and the same-R test."""
     from analysis.core import sizes, record as space
 
-    args = ("PRESET=smoke", "SWEEP=DIST=bidisperse,lognormal,mono", "RHOS=1.4", "SEEDS=1",
-            "PHIS=0.84 0.88", "UNITS=mean")
+    args = (
+        "PRESET=smoke",
+        "SWEEP=DIST=bidisperse,lognormal,mono",
+        "RHOS=1.4",
+        "SEEDS=1",
+        "PHIS=0.84 0.88",
+        "UNITS=mean",
+    )
     proc = make("sweep", *args, build=tmp_path)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     (campaign,) = tmp_path.glob("smoke-*")
     results = space.find(campaign, "result")
-    assert sorted(space.parse(p)["dist"] for p in results) == ["bidisperse"] * 2 + \
-        ["lognormal"] * 2 + ["mono"] * 2
+    assert sorted(space.parse(p)["dist"] for p in results) == ["bidisperse"] * 2 + ["lognormal"] * 2 + ["mono"] * 2
     for path in results:
         record = space.read_result(path)
         assert record.params["dist"] == space.parse(path)["dist"]

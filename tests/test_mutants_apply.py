@@ -1,4 +1,5 @@
 """Every physics mutant of tests/mutants.py still applies: its text occurs exactly once."""
+
 from pathlib import Path
 
 import pytest

@@ -5,6 +5,7 @@ re-made without its prose fails here instead of contradicting it.
 Each test reads a record (a findings.json of the protocol study, a table of the
 reproduction, a table of runs relaxed longer) and recomputes what a sentence or a table of
 the prose says: a number changed on one side only is caught."""
+
 from __future__ import annotations
 
 import csv
@@ -38,7 +39,7 @@ def _markdown_rows(text: str, header_start: str) -> list[list[str]]:
     lines = text.splitlines()
     at = next(i for i, line in enumerate(lines) if line.strip().startswith(header_start))
     rows = []
-    for line in lines[at + 2:]:
+    for line in lines[at + 2 :]:
         if not line.strip().startswith("|"):
             break
         rows.append([c.strip() for c in line.strip().strip("|").split("|")])
@@ -65,8 +66,7 @@ def test_the_findings_table_of_the_mixtures_is_their_record():
 
 def test_the_counts_of_mixtures_that_agree_are_their_records():
     mixtures = _mixtures_by_n()
-    agree = {n: sum(_agree(m["columns"]["phi_c"]) for m in rows.values())
-             for n, rows in mixtures.items()}
+    agree = {n: sum(_agree(m["columns"]["phi_c"]) for m in rows.values()) for n, rows in mixtures.items()}
     text = FINDINGS.read_text()
     said = re.search(r"(\w+) of the seven rows lie within 2 errors", text)
     assert said and WORDS[said.group(1).lower()] == agree[1024]
@@ -90,11 +90,15 @@ def test_the_rise_of_phi_c_from_256_to_1024_is_the_records():
     said = re.search(r"the mixtures' phi_c rises by ([+-][\d.]+) ± ([\d.]+) on average", text)
     mean_err = math.sqrt(sum(e * e for e in err)) / len(err)
     assert said and said.group(1, 2) == (f"{np.mean(rise):+.4f}", f"{mean_err:.4f}")
-    literal = {r["rho"]: (r["literal"], r["literal_err"])
-               for r in json.loads((PROTOCOL / "findings.json").read_text())["size_ratios"]}
-    quick = {float(r["rho"]): (float(r["ours"]), float(r["error"]))
-             for r in csv.DictReader(open(ROOT / "results" / "quick" / "table1.csv"))
-             if r["quantity"] == "phi_c"}
+    literal = {
+        r["rho"]: (r["literal"], r["literal_err"])
+        for r in json.loads((PROTOCOL / "findings.json").read_text())["size_ratios"]
+    }
+    quick = {
+        float(r["rho"]): (float(r["ours"]), float(r["error"]))
+        for r in csv.DictReader(open(ROOT / "results" / "quick" / "table1.csv"))
+        if r["quantity"] == "phi_c"
+    }
     rhos = sorted(literal)
     said = re.search(r"the literal protocol's at rho = ([\d., ]+) by ([+-][\d.]+) ± ([\d.]+)", text)
     assert said and [float(x) for x in said.group(1).split(",")] == rhos
@@ -115,8 +119,7 @@ def _jammed_of_extended(path: Path) -> tuple[int, int]:
 
 def test_the_protocol_readme_counts_the_runs_relaxed_longer_as_their_tables_do():
     text = " ".join((PROTOCOL / "README.md").read_text().split())
-    for n, path in ((256, PROTOCOL / "undecided-extended.md"),
-                    (1024, PROTOCOL / "n1024" / "undecided-extended.md")):
+    for n, path in ((256, PROTOCOL / "undecided-extended.md"), (1024, PROTOCOL / "n1024" / "undecided-extended.md")):
         jammed, runs = _jammed_of_extended(path)
         said = re.search(rf"[Aa]t N = {n} (\w+) of the (\w+) jammed", text)
         assert said, n
@@ -132,14 +135,17 @@ def test_the_fitted_protocol_numbers_are_its_records():
     text = " ".join(FINDINGS.read_text().split())
     at = {(p["rho"], p["gr"], p["N"]): p for p in points}
     quoted = re.search(r"\(1\.4, 2\.0, 2\.4: ([^;]+);", text).group(1).split(", ")
-    assert quoted == [f"{at[(rho, 0.01, 256)]['gap']:+.4f} ± {at[(rho, 0.01, 256)]['phi_c_err']:.4f}"
-                      for rho in (1.4, 2.0, 2.4)]
+    assert quoted == [
+        f"{at[(rho, 0.01, 256)]['gap']:+.4f} ± {at[(rho, 0.01, 256)]['phi_c_err']:.4f}" for rho in (1.4, 2.0, 2.4)
+    ]
     slow = at[(1.4, 0.001, 256)]
     assert f"at g_r = 1e-3 it overshoots by {slow['gap']:+.4f} ± {slow['phi_c_err']:.4f}" in text
     large = at[(1.4, 0.01, 1024)]
-    assert (f"{large['gap']:+.4f} ± {large['phi_c_err']:.4f} with {large['n_undecided']} runs "
-            f"undecided and counted as not jammed, {large['gap_undecided_jammed']:+.4f} ± "
-            f"{large['err_undecided_jammed']:.4f} with them counted jammed") in text
+    assert (
+        f"{large['gap']:+.4f} ± {large['phi_c_err']:.4f} with {large['n_undecided']} runs "
+        f"undecided and counted as not jammed, {large['gap_undecided_jammed']:+.4f} ± "
+        f"{large['err_undecided_jammed']:.4f} with them counted jammed"
+    ) in text
     assert f"overshoots at g_r = 1e-3 ({slow['gap']:+.4f})" in " ".join(README.read_text().split())
 
 
@@ -167,8 +173,10 @@ def test_the_readme_quotes_the_deciders_agreement_as_its_table_counts_it():
     assert sum(v[1] for v in below) == states_below  # every state below KU_DECIDE agrees
     assert f"gives the same verdict in all {states_below} states with K/U < 1e-2" in text
     assert f"in {middle[1]} of {middle[0]} at 1e-2 ... 1e-1" in text
-    assert (f"Above K/U = 0.1, {sum(v[2] for v in above)} of {sum(v[0] for v in above)} "
-            "states of unjammed runs quench jammed") in text
+    assert (
+        f"Above K/U = 0.1, {sum(v[2] for v in above)} of {sum(v[0] for v in above)} "
+        "states of unjammed runs quench jammed"
+    ) in text
 
 
 def test_the_readme_quotes_mu_against_each_configurations_phi_j_as_the_fits_have_it():

@@ -5,6 +5,7 @@ Triangular lattice: |psi_6,i| = 1; square lattice: psi_6,i = 0 (the four edge ne
 phases 6 theta_ij are nearly independent, so |psi_6,i| is that of a random walk of unit steps
 with weights w_ij, whose mean is sqrt(pi/4 * sum w^2 / (sum w)^2) (Rayleigh).  No LAMMPS.
 """
+
 import math
 from pathlib import Path
 
@@ -12,8 +13,14 @@ import numpy as np
 import pytest
 
 from analysis.core.dumps import DumpError, frame_data, open_dump
-from analysis.run.order import (CRYSTALLISED_FRACTION, CRYSTALLISED_PSI6_GLOBAL, BondOrder, order_statistics, psi6,
-                            voronoi_neighbours)
+from analysis.run.order import (
+    CRYSTALLISED_FRACTION,
+    CRYSTALLISED_PSI6_GLOBAL,
+    BondOrder,
+    order_statistics,
+    psi6,
+    voronoi_neighbours,
+)
 
 DATA = Path(__file__).resolve().parent / "data"
 SEEDS = range(6)
@@ -46,6 +53,7 @@ def wrap(pos, box):
 
 # ---------------------------------------------------------------- triangular lattice
 
+
 def test_triangular_lattice_is_perfectly_hexatic():
     pos, box = triangular()
     nb = voronoi_neighbours(pos, box)
@@ -72,8 +80,7 @@ def test_translation_leaves_psi6_unchanged():
     pos, box = random_points(1, n=256)
     moved = wrap(pos + rng.uniform(0, 1, 2) * box, box)
     for weighted in (True, False):
-        assert np.allclose(psi6(moved, box, weighted), psi6(pos, box, weighted),
-                           rtol=0, atol=1e-10)
+        assert np.allclose(psi6(moved, box, weighted), psi6(pos, box, weighted), rtol=0, atol=1e-10)
 
 
 def test_rotation_by_90_degrees_and_reflection_in_a_square_box():
@@ -107,6 +114,7 @@ def test_disks_on_the_box_edge_have_their_bulk_neighbours():
 
 
 # ---------------------------------------------------------------- square lattice
+
 
 def test_square_lattice_has_four_neighbours_and_no_hexatic_order():
     pos, box = square()
@@ -142,6 +150,7 @@ def test_edge_weighting_makes_psi6_continuous():
 
 # ---------------------------------------------------------------- random points
 
+
 @pytest.mark.parametrize("seed", SEEDS)
 def test_random_points(seed):
     pos, box = random_points(seed)
@@ -157,8 +166,8 @@ def test_random_points(seed):
     # random-walk (Rayleigh) value of |psi_6,i| for independent phases; measured 0.419-0.446
     # for seeds 0-9 against 0.422-0.426 predicted (neighbouring bonds are slightly correlated)
     w = np.bincount(nb.i, nb.edge, n) + np.bincount(nb.j, nb.edge, n)
-    w2 = np.bincount(nb.i, nb.edge ** 2, n) + np.bincount(nb.j, nb.edge ** 2, n)
-    rayleigh = np.mean(np.sqrt(np.pi / 4 * w2 / w ** 2))
+    w2 = np.bincount(nb.i, nb.edge**2, n) + np.bincount(nb.j, nb.edge**2, n)
+    rayleigh = np.mean(np.sqrt(np.pi / 4 * w2 / w**2))
     assert s["psi6_local"] == pytest.approx(rayleigh, rel=0.1)
     assert 0.3 < s["psi6_local"] < 0.55
     # unweighted, k equal steps: sqrt(pi / (4 k)) = 0.362 for k = 6; measured 0.354-0.372
@@ -195,21 +204,32 @@ def test_three_dimensional_positions_are_refused():
 
 # ---------------------------------------------------------------- BondOrder on dumps
 
+
 def write_dump(path, frames, box, dim=2):
     """A LAMMPS text dump with the columns analysis.core.dumps needs (radius 0.5, mass 1, at
     rest); frames: list of (step, pos (n, dim))."""
-    cols = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass", "v_x64", "v_y64",
-            "v_vx64", "v_vy64"] + (["v_z64", "v_vz64"] if dim == 3 else [])
+    cols = ["id", "type", "x", "y", "z", "vx", "vy", "vz", "radius", "mass", "v_x64", "v_y64", "v_vx64", "v_vy64"] + (
+        ["v_z64", "v_vz64"] if dim == 3 else []
+    )
     lz = box[2] if dim == 3 else 1.0
     lines = []
     for step, pos in frames:
-        lines += ["ITEM: TIMESTEP", str(step), "ITEM: NUMBER OF ATOMS", str(len(pos)),
-                  "ITEM: BOX BOUNDS pp pp pp", f"0 {float(box[0])!r}", f"0 {float(box[1])!r}",
-                  f"0 {float(lz)!r}" if dim == 3 else "-0.5 0.5", "ITEM: ATOMS " + " ".join(cols)]
+        lines += [
+            "ITEM: TIMESTEP",
+            str(step),
+            "ITEM: NUMBER OF ATOMS",
+            str(len(pos)),
+            "ITEM: BOX BOUNDS pp pp pp",
+            f"0 {float(box[0])!r}",
+            f"0 {float(box[1])!r}",
+            f"0 {float(lz)!r}" if dim == 3 else "-0.5 0.5",
+            "ITEM: ATOMS " + " ".join(cols),
+        ]
         for k, p in enumerate(pos):
             z = p[2] if dim == 3 else 0.0
-            row = [k + 1, 1, p[0], p[1], z, 0, 0, 0, 0.5, 1.0, repr(float(p[0])),
-                   repr(float(p[1])), 0, 0] + ([repr(float(z)), 0] if dim == 3 else [])
+            row = [k + 1, 1, p[0], p[1], z, 0, 0, 0, 0.5, 1.0, repr(float(p[0])), repr(float(p[1])), 0, 0] + (
+                [repr(float(z)), 0] if dim == 3 else []
+            )
             lines.append(" ".join(map(str, row)))
     path.write_text("\n".join(lines) + "\n")
     return path
@@ -259,8 +279,7 @@ def two_grains(a=1.0):
     ly = 30 * h
     grain_a = [[(c + 0.5 * (r % 2)) * a, r * h] for r in range(30) for c in range(16)]
     x0 = 16 * a + 0.5 * a
-    grain_b = [[x0 + r * h, (c + 0.5 * (r % 2)) * a * ly / (26 * a)]
-               for r in range(18) for c in range(26)]
+    grain_b = [[x0 + r * h, (c + 0.5 * (r % 2)) * a * ly / (26 * a)] for r in range(18) for c in range(26)]
     box = np.array([x0 + 17 * h + a, ly])
     return wrap(np.array(grain_a + grain_b), box), box
 

@@ -6,6 +6,7 @@ force), forces, per-atom and total virial and the elastic energy U must agree to
 relative, with newton on and off and on 1 and 2 MPI ranks; U also equals the analysis' own
 sum k_n delta^2/2 and the harmonic/cut measurement the template uses with granular.
 """
+
 import subprocess
 from pathlib import Path
 
@@ -37,11 +38,19 @@ def _write_data(path, ids, types, radius, pos, vel, box):
     pos3 = np.column_stack([pos, np.zeros(len(pos))]) if dim == 2 else pos
     vel3 = np.column_stack([vel, np.zeros(len(vel))]) if dim == 2 else vel
     zlo, zhi = ("-0.5", "0.5") if dim == 2 else ("0", g(box[2]))
-    lines = ["packing with random velocities", "", f"{len(ids)} atoms", "2 atom types",
-             f"0 {g(box[0])} xlo xhi", f"0 {g(box[1])} ylo yhi", f"{zlo} {zhi} zlo zhi", "",
-             "Atoms # sphere", ""]
-    lines += [f"{i} {t} {g(2 * r)} 1.0 {g(x)} {g(y)} {g(z)}"
-              for i, t, r, (x, y, z) in zip(ids, types, radius, pos3)]
+    lines = [
+        "packing with random velocities",
+        "",
+        f"{len(ids)} atoms",
+        "2 atom types",
+        f"0 {g(box[0])} xlo xhi",
+        f"0 {g(box[1])} ylo yhi",
+        f"{zlo} {zhi} zlo zhi",
+        "",
+        "Atoms # sphere",
+        "",
+    ]
+    lines += [f"{i} {t} {g(2 * r)} 1.0 {g(x)} {g(y)} {g(z)}" for i, t, r, (x, y, z) in zip(ids, types, radius, pos3)]
     lines += ["", "Velocities", ""]
     lines += [f"{i} {g(vx)} {g(vy)} {g(vz)} 0.0 0.0 0.0" for i, (vx, vy, vz) in zip(ids, vel3)]
     path.write_text("\n".join(lines) + "\n")
@@ -51,35 +60,54 @@ def _lammps_forces(folder, data, pair, newton, ranks, sig=(1.0, 1.0 / 1.4), dim=
     """Forces, per-atom virial, total virial and U of one `run 0` on the data file."""
     folder.mkdir(parents=True, exist_ok=True)
     law = contact_law_commands(KN, ETAN, pair=pair)
-    script = ["units lj", f"dimension {dim}", f"newton {newton}", "atom_style sphere 1",
-              "atom_modify map array", "boundary p p p", "comm_modify vel yes",
-              *[c for c in law if c.startswith("plugin")], f"read_data {data}",
-              *[c for c in law if not c.startswith("plugin")], "neighbor 0.1 bin",
-              "compute sa all stress/atom NULL virial", "compute pv all pressure NULL virial",
-              "thermo_style custom step pe c_pv[1] c_pv[2] c_pv[4]", "thermo_modify norm no",
-              "run 0",
-              "variable pv1 equal c_pv[1]", "variable pv2 equal c_pv[2]",
-              "variable pv4 equal c_pv[4]", "variable u equal pe",
-              'print "$(v_u:%.17g) $(v_pv1:%.17g) $(v_pv2:%.17g) $(v_pv4:%.17g)" file totals.txt',
-              "write_dump all custom forces.dump id fx fy fz c_sa[1] c_sa[2] c_sa[4] "
-              "modify sort id format float %.17g"]
+    script = [
+        "units lj",
+        f"dimension {dim}",
+        f"newton {newton}",
+        "atom_style sphere 1",
+        "atom_modify map array",
+        "boundary p p p",
+        "comm_modify vel yes",
+        *[c for c in law if c.startswith("plugin")],
+        f"read_data {data}",
+        *[c for c in law if not c.startswith("plugin")],
+        "neighbor 0.1 bin",
+        "compute sa all stress/atom NULL virial",
+        "compute pv all pressure NULL virial",
+        "thermo_style custom step pe c_pv[1] c_pv[2] c_pv[4]",
+        "thermo_modify norm no",
+        "run 0",
+        "variable pv1 equal c_pv[1]",
+        "variable pv2 equal c_pv[2]",
+        "variable pv4 equal c_pv[4]",
+        "variable u equal pe",
+        'print "$(v_u:%.17g) $(v_pv1:%.17g) $(v_pv2:%.17g) $(v_pv4:%.17g)" file totals.txt',
+        "write_dump all custom forces.dump id fx fy fz c_sa[1] c_sa[2] c_sa[4] modify sort id format float %.17g",
+    ]
     if pair == "granular":
-        script += ["pair_style hybrid/scaled 1.0 granular 0.0 harmonic/cut",
-                   law[1].replace("pair_coeff * * ", "pair_coeff * * granular "),
-                   f"pair_coeff 1 1 harmonic/cut {0.5 * KN!r} {sig[0]!r}",
-                   f"pair_coeff 1 2 harmonic/cut {0.5 * KN!r} {0.5 * (sig[0] + sig[1])!r}",
-                   f"pair_coeff 2 2 harmonic/cut {0.5 * KN!r} {sig[1]!r}",
-                   "compute upair all pair harmonic/cut",
-                   "thermo_style custom step c_upair", "run 0",
-                   'print "$(c_upair:%.17g)" file energy.txt']
+        script += [
+            "pair_style hybrid/scaled 1.0 granular 0.0 harmonic/cut",
+            law[1].replace("pair_coeff * * ", "pair_coeff * * granular "),
+            f"pair_coeff 1 1 harmonic/cut {0.5 * KN!r} {sig[0]!r}",
+            f"pair_coeff 1 2 harmonic/cut {0.5 * KN!r} {0.5 * (sig[0] + sig[1])!r}",
+            f"pair_coeff 2 2 harmonic/cut {0.5 * KN!r} {sig[1]!r}",
+            "compute upair all pair harmonic/cut",
+            "thermo_style custom step c_upair",
+            "run 0",
+            'print "$(c_upair:%.17g)" file energy.txt',
+        ]
     (folder / "in.lammps").write_text("\n".join(script) + "\n")
-    subprocess.run(mpi_launcher(ranks) + lammps_executable() + ["-in", "in.lammps", "-nocite"],
-                   cwd=folder, check=True, capture_output=True, text=True)
+    subprocess.run(
+        mpi_launcher(ranks) + lammps_executable() + ["-in", "in.lammps", "-nocite"],
+        cwd=folder,
+        check=True,
+        capture_output=True,
+        text=True,
+    )
     totals = np.array((folder / "totals.txt").read_text().split(), dtype=float)
     rows = np.loadtxt(folder / "forces.dump", skiprows=9)
     u = float((folder / "energy.txt").read_text()) if pair == "granular" else totals[0]
-    return {"ids": rows[:, 0], "force": rows[:, 1:4], "stress": rows[:, 4:7],
-            "virial": totals[1:], "U": u}
+    return {"ids": rows[:, 0], "force": rows[:, 1:4], "stress": rows[:, 4:7], "virial": totals[1:], "U": u}
 
 
 def _close(a, b):
@@ -125,8 +153,7 @@ def test_disk_hooke_equals_granular_in_3d(tmp_path, newton, ranks):
     radius = np.where(types == 1, 0.5, 0.5 / 1.4)
     pos = rng.uniform(0.0, side, size=(n, 3))
     data = tmp_path / "spheres.data"
-    _write_data(data, np.arange(1, n + 1), types, radius, pos, rng.normal(0, 300, (n, 3)),
-                (side, side, side))
+    _write_data(data, np.arange(1, n + 1), types, radius, pos, rng.normal(0, 300, (n, 3)), (side, side, side))
     ref = _lammps_forces(tmp_path / "gran", data, "granular", "on", 1, dim=3)
     got = _lammps_forces(tmp_path / "disk", data, "disk", newton, ranks, dim=3)
     assert np.abs(ref["force"][:, 2]).max() > 0.1 * np.abs(ref["force"]).max()  # truly 3D
@@ -178,9 +205,17 @@ def test_a_branch_relaxed_with_both_styles_gives_the_same_packing(tmp_path):
     static = {}
     for pair in ("disk", "granular"):
         out = tmp_path / pair
-        run_simulation(out, {**TINY_RUN, "grow_dump": 0, "pair": pair, "tmax": 0.1,
-                             "restart_in": str(tmp_path / "growth" / "restart.phi-0.88.bin")},
-                       quiet=True)
+        run_simulation(
+            out,
+            {
+                **TINY_RUN,
+                "grow_dump": 0,
+                "pair": pair,
+                "tmax": 0.1,
+                "restart_in": str(tmp_path / "growth" / "restart.phi-0.88.bin"),
+            },
+            quiet=True,
+        )
         static[pair] = analyse_run(out)["static"]
         log = (out / "log.lammps").read_text()
         # granular's energy measurement (harmonic/cut) shows which style ran

@@ -1,4 +1,5 @@
 """Bad input is refused before any compute, with the parameter and its allowed range named."""
+
 import os
 import subprocess
 import sys
@@ -13,31 +14,34 @@ from workflow.run import TEMPLATE, main as run_main
 ROOT = TEMPLATE.parents[1]
 
 
-@pytest.mark.parametrize("name,value,expect", [
-    ("rho", 0.9, "RHO (rho) = 0.9 is outside the allowed range [1, 10]"),
-    ("rho", 50, "[1, 10]"),
-    ("phi", 1.0, "PHI (phi) = 1.0 is outside the allowed range (0, 1)"),
-    ("phi", 0.0, "(0, 1)"),
-    ("phi", 0.3, "must exceed the insertion area fraction PHI0"),
-    ("N", 33, "N = 33 must be even"),
-    ("N", 8, "N (N) = 8 is outside the allowed range [16,"),
-    ("N", 64.5, "must be an integer"),
-    ("gr", 0.0, "GR (gr) = 0.0 is outside the allowed range (0, 0.1]"),
-    ("gr", -1e-3, "(0, 0.1]"),
-    ("phi0", 0.6, "PHI0 (phi0) = 0.6 is outside the allowed range (0, 0.45]"),
-    ("kn", 0, "KN (kn) = 0 is outside"),
-    ("etan", -1, "ETAN (etan) = -1 is outside"),
-    ("dtfactor", 0, "DTFACTOR (dtfactor) = 0 is outside the allowed range [5, 10000]"),
-    ("seed", 0, "SEED (seed) = 0 is outside"),
-    ("rho", "abc", "RHO (rho) = 'abc' is not a number"),
-    ("neigh_check", "sometimes", "NEIGH_CHECK (neigh_check) = 'sometimes': one of yes, no"),
-    ("grow_ckpt", -5, "GROW_CKPT (grow_ckpt) = -5 is outside"),
-    ("ku_fluid", -1, "KU_FLUID (ku_fluid) = -1 is outside"),
-    ("T_start", -0.1, "T_START (T_start) = -0.1 is outside the allowed range [0, 1e+06]"),
-    ("grow_damping", -1, "GROW_DAMPING (grow_damping) = -1 is outside the allowed range [0, 1000]"),
-    ("t_equil", -2, "T_EQUIL (t_equil) = -2 is outside the allowed range [0, 1e+06]"),
-    ("t_equil", 5.0, "T_EQUIL (t_equil) = 5.0 needs T_START > 0"),
-])
+@pytest.mark.parametrize(
+    "name,value,expect",
+    [
+        ("rho", 0.9, "RHO (rho) = 0.9 is outside the allowed range [1, 10]"),
+        ("rho", 50, "[1, 10]"),
+        ("phi", 1.0, "PHI (phi) = 1.0 is outside the allowed range (0, 1)"),
+        ("phi", 0.0, "(0, 1)"),
+        ("phi", 0.3, "must exceed the insertion area fraction PHI0"),
+        ("N", 33, "N = 33 must be even"),
+        ("N", 8, "N (N) = 8 is outside the allowed range [16,"),
+        ("N", 64.5, "must be an integer"),
+        ("gr", 0.0, "GR (gr) = 0.0 is outside the allowed range (0, 0.1]"),
+        ("gr", -1e-3, "(0, 0.1]"),
+        ("phi0", 0.6, "PHI0 (phi0) = 0.6 is outside the allowed range (0, 0.45]"),
+        ("kn", 0, "KN (kn) = 0 is outside"),
+        ("etan", -1, "ETAN (etan) = -1 is outside"),
+        ("dtfactor", 0, "DTFACTOR (dtfactor) = 0 is outside the allowed range [5, 10000]"),
+        ("seed", 0, "SEED (seed) = 0 is outside"),
+        ("rho", "abc", "RHO (rho) = 'abc' is not a number"),
+        ("neigh_check", "sometimes", "NEIGH_CHECK (neigh_check) = 'sometimes': one of yes, no"),
+        ("grow_ckpt", -5, "GROW_CKPT (grow_ckpt) = -5 is outside"),
+        ("ku_fluid", -1, "KU_FLUID (ku_fluid) = -1 is outside"),
+        ("T_start", -0.1, "T_START (T_start) = -0.1 is outside the allowed range [0, 1e+06]"),
+        ("grow_damping", -1, "GROW_DAMPING (grow_damping) = -1 is outside the allowed range [0, 1000]"),
+        ("t_equil", -2, "T_EQUIL (t_equil) = -2 is outside the allowed range [0, 1e+06]"),
+        ("t_equil", 5.0, "T_EQUIL (t_equil) = 5.0 needs T_START > 0"),
+    ],
+)
 def test_bad_value_is_named_with_its_range(name, value, expect):
     values = {p: p_.default for p, p_ in PARAMS.items()} | {name: value}
     with pytest.raises(ParameterError) as err:
@@ -88,7 +92,8 @@ def test_render_replaces_banner_values_only():
 
 def test_template_with_an_undefined_variable_is_refused():
     text = TEMPLATE.read_text().replace(
-        "variable seed", "variable bogus     index 3   # not a workflow parameter\nvariable seed", 1)
+        "variable seed", "variable bogus     index 3   # not a workflow parameter\nvariable seed", 1
+    )
     with pytest.raises(TemplateError, match="bogus"):
         render(text, validate({}))
 
@@ -100,13 +105,16 @@ def test_presets_are_valid():
         assert read_preset(preset)  # every key known, every value valid
 
 
-@pytest.mark.parametrize("args,expect", [
-    (["rho=0.5"], "RHO (rho) = 0.5"),
-    (["N=31"], "N = 31 must be even"),
-    (["phi=1.2"], "PHI (phi) = 1.2"),
-    (["GR=0"], "GR (gr) = 0"),
-    (["PHI0=0.5"], "PHI0 (phi0) = 0.5"),
-])
+@pytest.mark.parametrize(
+    "args,expect",
+    [
+        (["rho=0.5"], "RHO (rho) = 0.5"),
+        (["N=31"], "N = 31 must be even"),
+        (["phi=1.2"], "PHI (phi) = 1.2"),
+        (["GR=0"], "GR (gr) = 0"),
+        (["PHI0=0.5"], "PHI0 (phi0) = 0.5"),
+    ],
+)
 def test_cli_refuses_before_lammps_starts(tmp_path, capsys, args, expect):
     out = tmp_path / "run"
     assert run_main(["--out", str(out), *args]) == 2
@@ -115,13 +123,18 @@ def test_cli_refuses_before_lammps_starts(tmp_path, capsys, args, expect):
 
 
 def test_cli_entry_point_exit_status(tmp_path):
-    proc = subprocess.run([sys.executable, "-m", "workflow.run", "--out", str(tmp_path / "r"),
-                           "N=7"], capture_output=True, text=True, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, "-m", "workflow.run", "--out", str(tmp_path / "r"), "N=7"],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+    )
     assert proc.returncode == 2 and "N (N) = 7 is outside the allowed range" in proc.stderr
 
 
 def test_progress_estimates_time_left_from_growth_lines():
     from workflow.run import Progress
+
     clock = [0.0]
     progress = Progress(tmax=50.0, clock=lambda: clock[0])
     clock[0] = 2.0
@@ -169,10 +182,22 @@ def test_one_table_of_variables_owns_every_default_the_makefile_uses():
     for name in BEFORE_PLAN:
         assert not re.search(rf"^{name}\s*[?:]?=", makefile, re.M), f"the Makefile sets {name}"
     probe = " ".join(f"{n}=$({n})" for n in BEFORE_PLAN)
-    out = subprocess.run(["make", "-s", "--no-print-directory", "-f", "Makefile",
-                          "--eval", f"probe-defaults: ; @echo '{probe}'", "probe-defaults"],
-                         cwd=ROOT, capture_output=True, text=True,
-                         env={k: v for k, v in os.environ.items()
-                              if k not in BEFORE_PLAN and not k.startswith("MAKE")})
-    assert out.stdout.strip().splitlines()[-1] == " ".join(
-        f"{n}={SETTINGS[n].default}" for n in BEFORE_PLAN), out.stderr
+    out = subprocess.run(
+        [
+            "make",
+            "-s",
+            "--no-print-directory",
+            "-f",
+            "Makefile",
+            "--eval",
+            f"probe-defaults: ; @echo '{probe}'",
+            "probe-defaults",
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env={k: v for k, v in os.environ.items() if k not in BEFORE_PLAN and not k.startswith("MAKE")},
+    )
+    assert out.stdout.strip().splitlines()[-1] == " ".join(f"{n}={SETTINGS[n].default}" for n in BEFORE_PLAN), (
+        out.stderr
+    )

@@ -15,9 +15,9 @@ def integrate_collision(kn, etan, mi, mj, v0=1.0):
 
     def leave(t, y):
         return y[0]
+
     leave.terminal, leave.direction = True, -1
-    sol = solve_ivp(rhs, [0, 1.0], [0.0, v0], events=leave, rtol=1e-12, atol=1e-14,
-                    max_step=1e-5)
+    sol = solve_ivp(rhs, [0, 1.0], [0.0, v0], events=leave, rtol=1e-12, atol=1e-14, max_step=1e-5)
     return -sol.y_events[0][0][1] / v0, sol.t_events[0][0]
 
 
@@ -33,7 +33,7 @@ def test_restitution_and_collision_time_match_direct_integration(rho):
 
 def test_disc_masses_are_the_paper_units():
     assert disc_mass(1.0) == pytest.approx(1.0)
-    assert disc_mass(1 / 1.4) == pytest.approx(1 / 1.4 ** 2)
+    assert disc_mass(1 / 1.4) == pytest.approx(1 / 1.4**2)
 
 
 def test_paper_parameters_give_weak_dissipation():

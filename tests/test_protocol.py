@@ -7,6 +7,7 @@ again; an equilibration runs the gas at PHI0 before the growth, whose clock star
 The literal protocol (the defaults) keeps the disks at rest.  Numbers are derived from the
 definitions: K = (d/2)(N-1) T for LAMMPS' temperature with d (N-1) degrees of freedom.
 """
+
 import json
 import math
 from pathlib import Path
@@ -23,20 +24,18 @@ pytestmark = pytest.mark.lammps
 
 #: A dilute growth (phi = 0.5, far below jamming) that ends at once as unjammed; growth
 #: frames dumped every 200 steps (the first at step 0, before any collision).
-GAS = {**TINY_RUN, "N": 256, "phi": 0.5, "gr": 0.1, "tmax": 0.05, "grow_dump": 200,
-       "seed": 11}
+GAS = {**TINY_RUN, "N": 256, "phi": 0.5, "gr": 0.1, "tmax": 0.05, "grow_dump": 200, "seed": 11}
 #: The hot start's temperature [m_u l_u^2/t_u^2].
 T_HOT = 0.05
 
 
 def frames(path):
     u = open_dump(path)
-    return [frame_data(ts, path, types=u.atoms.types, trajectory=u.trajectory)
-            for ts in u.trajectory]
+    return [frame_data(ts, path, types=u.atoms.types, trajectory=u.trajectory) for ts in u.trajectory]
 
 
 def kinetic(f):
-    return 0.5 * float(np.sum(f.mass[:, None] * f.vel ** 2))
+    return 0.5 * float(np.sum(f.mass[:, None] * f.vel**2))
 
 
 def log_value(run_dir, prefix):
@@ -58,8 +57,10 @@ def test_literal_protocol_starts_at_rest(tmp_path):
     run_simulation(tmp_path / "rest", GAS, quiet=True)
     first = frames(tmp_path / "rest" / "dump.grow.lammpstrj")[0]
     assert first.step == 0 and np.all(first.vel == 0.0)
-    assert "velocity all create" not in (tmp_path / "rest" / "in.lammps").read_text().split(
-        "# ============================== stages")[0]
+    assert (
+        "velocity all create"
+        not in (tmp_path / "rest" / "in.lammps").read_text().split("# ============================== stages")[0]
+    )
 
 
 def test_hot_start_is_a_maxwell_gas_of_the_given_temperature(hot_gas):
@@ -83,12 +84,12 @@ def test_hot_start_is_a_maxwell_gas_of_the_given_temperature(hot_gas):
         # within 5 of them
         sel = first.types == species
         assert np.mean(first.mass[sel, None] * first.vel[sel] ** 2) == pytest.approx(
-            T_HOT, rel=5 / math.sqrt(sel.sum()))
+            T_HOT, rel=5 / math.sqrt(sel.sum())
+        )
 
 
 def test_hot_start_velocities_follow_the_seed(hot_gas, tmp_path):
-    run_simulation(tmp_path / "other", {**GAS, "T_start": T_HOT, "seed": GAS["seed"] + 1},
-                   quiet=True)
+    run_simulation(tmp_path / "other", {**GAS, "T_start": T_HOT, "seed": GAS["seed"] + 1}, quiet=True)
     again = frames(tmp_path / "other" / "dump.grow.lammpstrj")[0]
     first = frames(hot_gas / "dump.grow.lammpstrj")[0]
     assert not np.allclose(again.vel, first.vel)
@@ -142,7 +143,7 @@ def _equilibrated_energy(run_dir):
     kn = json.loads((run_dir / "run.json").read_text())["params"]["kn"]
     d = f.pos[:, None, :] - f.pos[None, :, :]
     d -= f.box * np.round(d / f.box)
-    overlap = f.radius[:, None] + f.radius[None, :] - np.sqrt((d ** 2).sum(-1))
+    overlap = f.radius[:, None] + f.radius[None, :] - np.sqrt((d**2).sum(-1))
     delta = overlap[np.triu_indices(f.n, 1)]
     k, u = kinetic(f), 0.5 * kn * float(np.sum(delta[delta > 0] ** 2))
     assert f.step == 0 and k == pytest.approx(_equilibrated_k(run_dir), rel=1e-9)
@@ -163,7 +164,7 @@ E_RTOL = 1e-3
 
 def test_elastic_equilibration_conserves_the_gas_energy_and_damping_dissipates_it(tmp_path):
     k0 = 0.5 * 2 * (EQUIL["N"] - 1) * T_HOT
-    base = {**EQUIL, "grow_dump": 10 ** 8}  # the growth's first frame: the equilibrated gas
+    base = {**EQUIL, "grow_dump": 10**8}  # the growth's first frame: the equilibrated gas
     energy = {}
     for name, damping in (("elastic", 0.0), ("damped", 1.0), ("strong", 10.0)):
         run_simulation(tmp_path / name, {**base, "grow_damping": damping}, quiet=True)
@@ -179,11 +180,9 @@ def test_elastic_equilibration_conserves_the_gas_energy_and_damping_dissipates_i
 
 
 def test_equilibration_delays_the_growth_but_not_its_law(tmp_path):
-    run_simulation(tmp_path / "none", {**EQUIL, "t_equil": 0.0, "grow_damping": 0.0},
-                   quiet=True)
+    run_simulation(tmp_path / "none", {**EQUIL, "t_equil": 0.0, "grow_damping": 0.0}, quiet=True)
     run_simulation(tmp_path / "equil", {**EQUIL, "grow_damping": 0.0}, quiet=True)
-    none, equil = (json.loads((tmp_path / n / "run.json").read_text())["status"]
-                   for n in ("none", "equil"))
+    none, equil = (json.loads((tmp_path / n / "run.json").read_text())["status"] for n in ("none", "equil"))
     # the growth's clock starts after the equilibration: the same growth time and steps
     assert equil["t_grow"] == none["t_grow"] and equil["n_grow"] == none["n_grow"]
     steps = int(log_value(tmp_path / "equil", "EQUILIBRATION").split(": ")[1].split()[0])
@@ -195,8 +194,15 @@ def test_equilibration_delays_the_growth_but_not_its_law(tmp_path):
 
 
 #: A hot, elastic growth into a jammed packing (phi = 0.88), then the relaxation.
-HOT_JAM = {**TINY_RUN, "grow_dump": 0, "T_start": T_HOT, "grow_damping": 0.0, "tmax": 10.0,
-           "gr": 0.02, "adapt_every": 10}
+HOT_JAM = {
+    **TINY_RUN,
+    "grow_dump": 0,
+    "T_start": T_HOT,
+    "grow_damping": 0.0,
+    "tmax": 10.0,
+    "gr": 0.02,
+    "adapt_every": 10,
+}
 
 
 def test_the_relaxation_after_an_elastic_growth_has_the_papers_damping(tmp_path):
@@ -221,12 +227,11 @@ def test_elastic_growth_ends_hotter_than_a_damped_one(tmp_path):
 
 def test_growth_damping_is_in_units_of_the_relaxation_eta(tmp_path):
     # ETAN = 3, GROW_DAMPING = 0.5: eta_n(growth) = 1.5 [m_u/t_u], and the relaxation's 3
-    run_simulation(tmp_path / "run", {**GAS, "etan": 3.0, "grow_damping": 0.5, "grow_dump": 0},
-                   quiet=True)
+    run_simulation(tmp_path / "run", {**GAS, "etan": 3.0, "grow_damping": 0.5, "grow_dump": 0}, quiet=True)
     derived = log_value(tmp_path / "run", "DERIVED eta_n(growth)")
     assert float(derived.split("=")[1].split()[0]) == pytest.approx(1.5, rel=1e-12)
     rendered = (tmp_path / "run" / "in.lammps").read_text()
-    assert "variable        pair_growth string \"pair_style disk/hooke ${kn} $(v_etan_grow:%.17g)\"" in rendered
+    assert 'variable        pair_growth string "pair_style disk/hooke ${kn} $(v_etan_grow:%.17g)"' in rendered
 
 
 STORED = Path(__file__).resolve().parent / "data" / "literal-protocol"
@@ -238,8 +243,9 @@ def test_literal_protocol_reproduces_the_stored_run(tiny_run):
     that stored them)."""
     stored = json.loads((STORED / "params.json").read_text())
     ours = json.loads((tiny_run / "params.json").read_text())
-    assert {k: v for k, v in ours.items() if k in stored and k != "plugin"} == \
-        {k: v for k, v in stored.items() if k != "plugin"}
+    assert {k: v for k, v in ours.items() if k in stored and k != "plugin"} == {
+        k: v for k, v in stored.items() if k != "plugin"
+    }
     assert ours["T_start"] == 0.0 and ours["grow_damping"] == 1.0 and ours["t_equil"] == 0.0
     a, b = np.loadtxt(STORED / "relax.dat"), np.loadtxt(tiny_run / "relax.dat")
     assert a.shape == b.shape and np.allclose(a, b, rtol=1e-12, atol=0)

@@ -1,4 +1,5 @@
 """Provenance of a result: the commit, and for a dirty checkout which files differed."""
+
 import subprocess
 
 from analysis.core.provenance import git_changed_files, git_commit
@@ -16,8 +17,9 @@ def test_a_dirty_checkout_records_its_changed_files(tmp_path):
         (tmp_path / name).write_text("x\n")
     _git(tmp_path, "add", ".")
     _git(tmp_path, "commit", "-q", "-m", "c")
-    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=tmp_path, capture_output=True,
-                          text=True, check=True).stdout.strip()
+    head = subprocess.run(
+        ["git", "rev-parse", "HEAD"], cwd=tmp_path, capture_output=True, text=True, check=True
+    ).stdout.strip()
     assert git_commit(tmp_path) == head and git_changed_files(tmp_path) == []
     (tmp_path / "c.lmp").write_text("y\n")
     (tmp_path / "a.py").write_text("y\n")
@@ -39,8 +41,9 @@ def test_a_change_of_the_committed_results_alone_is_not_dirty(tmp_path):
     (tmp_path / "a.py").write_text("x\n")
     _git(tmp_path, "add", ".")
     _git(tmp_path, "commit", "-q", "-m", "c")
-    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=tmp_path, capture_output=True,
-                          text=True, check=True).stdout.strip()
+    head = subprocess.run(
+        ["git", "rev-parse", "HEAD"], cwd=tmp_path, capture_output=True, text=True, check=True
+    ).stdout.strip()
     (tmp_path / "results" / "table1.csv").write_text("y\n")
     assert git_commit(tmp_path) == head
     assert git_changed_files(tmp_path) == ["results/table1.csv"]

@@ -1,4 +1,5 @@
 """g(xi) with xi = r_ij/(r_i + r_j): normalisation and the first peak."""
+
 import math
 import numpy as np
 import pytest
@@ -11,10 +12,10 @@ def _ideal_pairs(n, radii, box, width, xi_max=2.0):
     two radii: pairs of radius sum s at distance xi s, in the shell of the bin."""
     dim, h = len(box), n // 2
     edges = np.arange(0.0, xi_max + 0.5 * width, width)
-    ball = np.pi * edges ** 2 if dim == 2 else 4 * np.pi / 3 * edges ** 3
+    ball = np.pi * edges**2 if dim == 2 else 4 * np.pi / 3 * edges**3
     (a, b) = radii
     pairs = ((2 * a, h * (h - 1) / 2), (2 * b, h * (h - 1) / 2), (a + b, h * h))
-    return sum(m * s ** dim * np.diff(ball) / np.prod(box) for s, m in pairs)
+    return sum(m * s**dim * np.diff(ball) / np.prod(box) for s, m in pairs)
 
 
 def _assert_g_is_one(g, count):
@@ -43,7 +44,7 @@ def test_first_peak_of_a_lattice_sits_at_contact():
     height, where = first_peak(xi, g)
     assert where == pytest.approx(0.995, abs=1e-9)  # the bin [0.99, 1.00)
     # 2 nearest pairs per disk in one bin of width 0.01: g = count / ideal
-    ideal = np.pi * (1.0 ** 2 - 0.99 ** 2) * m * m * (m * m - 1) / 2 / (m * a) ** 2
+    ideal = np.pi * (1.0**2 - 0.99**2) * m * m * (m * m - 1) / 2 / (m * a) ** 2
     assert height == pytest.approx(2 * m * m / ideal, rel=0.02)
 
 
@@ -85,6 +86,7 @@ def test_resolved_bin_follows_the_overlap_and_uncovers_the_peak():
 
 def test_smoothed_peak_of_a_gaussian_is_its_convolved_height():
     from analysis.run.rdf import SMOOTH_BINS, first_peak, smoothed_peak
+
     bin_width, s = 1e-4, 10  # a peak of standard deviation s bins at xi = 0.99
     xi = np.arange(0.8 + bin_width / 2, 1.2, bin_width)
     g = 50.0 * np.exp(-0.5 * ((xi - 0.99) / (s * bin_width)) ** 2)
@@ -94,7 +96,6 @@ def test_smoothed_peak_of_a_gaussian_is_its_convolved_height():
     # counting noise biases the largest bin high; the smoothed peak much less
     rng = np.random.default_rng(4)
     scale = 2.0  # counts per unit of g
-    highs = [(first_peak(xi, n)[0], smoothed_peak(xi, n)) for n in
-             (rng.poisson(g * scale) / scale for _ in range(200))]
+    highs = [(first_peak(xi, n)[0], smoothed_peak(xi, n)) for n in (rng.poisson(g * scale) / scale for _ in range(200))]
     raw, smooth = np.mean(highs, axis=0)
     assert raw > 1.1 * 50.0 and abs(smooth - expect) < 0.03 * expect

@@ -5,6 +5,7 @@
 the brute-force reference (tests/builders.py), made once by ``tests/data/make_reference.py``.
 The test reads only files: it checks the analysis whatever LAMMPS is installed.
 """
+
 import json
 from pathlib import Path
 
@@ -87,7 +88,7 @@ def test_the_fixed_bin_g_plus_by_brute_force(stored):
     k = np.floor(xi / w).astype(int)
     best = 0.0
     for b in range(int(0.8 / w), int(1.2 / w)):
-        ideal = np.pi * ((b + 1) ** 2 - b ** 2) * w ** 2 * np.sum(s ** 2) / area
+        ideal = np.pi * ((b + 1) ** 2 - b**2) * w**2 * np.sum(s**2) / area
         best = max(best, np.count_nonzero(k == b) / ideal)
     res = ScaledRDF(u).run(start=-1).results
     assert res.bin_width == w and res.g_plus == pytest.approx(best, rel=1e-9)

@@ -4,6 +4,7 @@ chi(t) = (K/U)(t) / (K/U)(0) (Eq. 10) is normalised by the first checkpoint, t =
 rule K/U < KU_STOP ends a run at the first checkpoint below it; checkpoints are log-spaced,
 PPD per decade from T_FIRST.
 """
+
 import json
 import math
 
@@ -18,14 +19,25 @@ pytestmark = pytest.mark.lammps
 
 #: A packing well above jamming with a strong damping (eta_n = 20, e_n(SS) ~ 0.9): it
 #: relaxes to K/U < KU_STOP = 1e-4 within a few t_u.
-STOPPING_RUN = {**TINY_RUN, "grow_dump": 0, "phi": 0.90, "etan": 20.0, "ku_stop": 1e-4,
-                "tmax": 100.0, "t_first": 0.01, "ppd": 5}
+STOPPING_RUN = {
+    **TINY_RUN,
+    "grow_dump": 0,
+    "phi": 0.90,
+    "etan": 20.0,
+    "ku_stop": 1e-4,
+    "tmax": 100.0,
+    "t_first": 0.01,
+    "ppd": 5,
+}
 
 
 def _lammps_series(run_dir):
     """step, time, K, U, K/U of LAMMPS' relax.dat (K/U = inf where U = 0)."""
-    rows = [line.split() for line in (run_dir / "relax.dat").read_text().splitlines()
-            if line.strip() and not line.startswith("#")]
+    rows = [
+        line.split()
+        for line in (run_dir / "relax.dat").read_text().splitlines()
+        if line.strip() and not line.startswith("#")
+    ]
     return np.array([[float(x) for x in row] for row in rows])
 
 
@@ -34,7 +46,7 @@ def test_chi_is_k_over_u_normalised_by_its_value_at_t0(tiny_run, tiny_result):
     rel = tiny_result["relaxation"]
     chi = np.array(rel["chi"])
     assert rel["time"][0] == 0.0 and chi[0] == 1.0
-    expected = series[:, 4] / series[0, 4]     # LAMMPS' own K/U, normalised at t = 0
+    expected = series[:, 4] / series[0, 4]  # LAMMPS' own K/U, normalised at t = 0
     assert len(chi) == len(expected) >= 5
     assert chi == pytest.approx(expected, rel=1e-8)
     # the decay is resolved: chi falls below 1/e within the run, and tau_e says when
@@ -58,7 +70,7 @@ def test_a_relaxation_ends_at_the_first_checkpoint_below_ku_stop(stopping_run):
     assert status["stop_reason"] == "ku_stop" == result["stop_reason"]
     ku = _lammps_series(out)[:, 4]
     assert ku[-1] < STOPPING_RUN["ku_stop"]
-    assert np.all(ku[:-1] >= STOPPING_RUN["ku_stop"])   # no earlier checkpoint was below
+    assert np.all(ku[:-1] >= STOPPING_RUN["ku_stop"])  # no earlier checkpoint was below
     assert status["t_end"] < 0.1 * STOPPING_RUN["tmax"]  # it stopped by the rule, not by TMAX
     rel = result["relaxation"]  # the analysis' K and U from the dumps give the same K/U
     assert rel["K"][-1] / rel["U"][-1] == pytest.approx(ku[-1], rel=1e-8)
@@ -68,7 +80,7 @@ def test_checkpoints_lie_on_the_ppd_grid(stopping_run):
     out, _ = stopping_run
     series = _lammps_series(out)
     dt = json.loads((out / "run.json").read_text())["status"]["dt"]
-    t = series[1:, 1]                             # after t = 0
+    t = series[1:, 1]  # after t = 0
     # checkpoint k = 1, 2, ... after t = 0 at t_first 10^(k/PPD)
     k = np.arange(1, len(t) + 1)
     grid = STOPPING_RUN["t_first"] * 10 ** (k / STOPPING_RUN["ppd"])
@@ -81,8 +93,16 @@ def test_checkpoints_lie_on_the_ppd_grid(stopping_run):
 #: A packing below jamming after a fast growth: a dense fluid, K/U ends large.  At this seed
 #: its K/U is above KU_FLUID at t >= T_FLUID once while still falling (a cooling gas),
 #: before it grows: the fluid rule must wait for the growth.
-FLUID_RUN = {**TINY_RUN, "grow_dump": 0, "phi": 0.82, "seed": 7, "ppd": 8, "tmax": 30.0,
-             "t_fluid": 1.0, "ku_fluid": 10.0}
+FLUID_RUN = {
+    **TINY_RUN,
+    "grow_dump": 0,
+    "phi": 0.82,
+    "seed": 7,
+    "ppd": 8,
+    "tmax": 30.0,
+    "t_fluid": 1.0,
+    "ku_fluid": 10.0,
+}
 
 
 @pytest.mark.parametrize("t_fluid, ku_fluid", [(1.0, 10.0), (0.5, 20.0)])
@@ -175,6 +195,7 @@ def test_kinetic_energy_is_split_between_network_and_rattlers(tiny_run, tiny_res
     # by hand at the final frame: the velocities of the non-rattlers of dump.final
     from analysis.run.contacts import find_contacts, remove_rattlers
     from analysis.core.dumps import frame_data, open_dump
+
     path = tiny_run / "dump.relax.lammpstrj"
     u = open_dump(path)
     f = frame_data(u.trajectory[-1], path, types=u.atoms.types, trajectory=u.trajectory)

@@ -1,6 +1,7 @@
 """The per-size-ratio report (analysis.reports.size_ratio) from synthetic result.json and scan.json files:
 phi printed to the grid's precision, phi_c and delta phi per packing from the scans, the
 resolved g_+, the static figure against delta phi on log-log axes."""
+
 import json
 import math
 
@@ -27,23 +28,37 @@ def result_record(phi, seed, phi_c, jammed=True, stop=None, rho=1.4):
     d = B_DELTA * (phi - phi_c) if jammed else 0.0
     t = np.logspace(-2, 2, 20)
     return {
-        "rho": rho, "phi": phi, "seed": seed, "N": 256,
+        "rho": rho,
+        "phi": phi,
+        "seed": seed,
+        "N": 256,
         "params": {"kn": 4e5, "N": 256, "rho": rho, "phi": phi, "seed": seed},
         "stop_reason": stop or ("ku_stop" if jammed else "fluid"),
-        "static": {"mean_overlap": d, "max_overlap": 4 * d, "z": 4 + 10 * math.sqrt(d) if jammed else 0.0,
-                   "pressure": 4e5 * 2.5 * d, "n_backbone": 240 if jammed else 0,
-                   "rattler_fraction": 0.06 if jammed else 1.0,
-                   "K_over_U": 1e-7 if jammed else 12.0},
+        "static": {
+            "mean_overlap": d,
+            "max_overlap": 4 * d,
+            "z": 4 + 10 * math.sqrt(d) if jammed else 0.0,
+            "pressure": 4e5 * 2.5 * d,
+            "n_backbone": 240 if jammed else 0,
+            "rattler_fraction": 0.06 if jammed else 1.0,
+            "K_over_U": 1e-7 if jammed else 12.0,
+        },
         # resolved ~ 1/<delta> (hundreds to thousands), fixed bin capped at 7.5
         "g_plus": 7.5 if jammed else float("nan"),
         "g_plus_resolved": round(0.1 / d, -1) if jammed else float("nan"),
-        "g_bin_width": 1e-3, "g_bin_width_resolved": d / 10 if jammed else 1e-3,
-        "tau_e": 1.0 if jammed else float("nan"), "t_relax": 50.0,
+        "g_bin_width": 1e-3,
+        "g_bin_width_resolved": d / 10 if jammed else 1e-3,
+        "tau_e": 1.0 if jammed else float("nan"),
+        "t_relax": 50.0,
         "relaxation": {"time": t.tolist(), "chi": np.exp(-t).tolist()},
         "contact_numbers": {"all": [10, 20, 30, 100, 80, 16]},
         "restitution": {"LL": 0.996, "LS": 0.9957, "SS": 0.995},
-        "checks": {"m_L": 1.0, "sigma_L": 1.0, "mass_over_disc_mass_max_deviation": 1e-15,
-                   "U_vs_lammps_max_relative_deviation": 1e-13},
+        "checks": {
+            "m_L": 1.0,
+            "sigma_L": 1.0,
+            "mass_over_disc_mass_max_deviation": 1e-15,
+            "U_vs_lammps_max_relative_deviation": 1e-13,
+        },
         "provenance": {"git_commit": "test", "python": "3", "packages": {"numpy": "x"}},
     }
 
@@ -65,17 +80,34 @@ def write_scan_campaign(root, brackets=BRACKETS, failed_phi=None):
             folder.mkdir(parents=True)
             rec = result_record(float(name), seed, mid, jammed)
             if failed_phi == (name, seed):
-                rec = {"rho": 1.4, "phi": float(name), "seed": seed, "failed": True,
-                       "params": {"rho": 1.4, "phi": float(name), "seed": seed, "N": 256},
-                       "stop_reason": "failed", "reason": "ERROR: Lost atoms"}
+                rec = {
+                    "rho": 1.4,
+                    "phi": float(name),
+                    "seed": seed,
+                    "failed": True,
+                    "params": {"rho": 1.4, "phi": float(name), "seed": seed, "N": 256},
+                    "stop_reason": "failed",
+                    "reason": "ERROR: Lost atoms",
+                }
                 jammed = False
             (folder / "result.json").write_text(json.dumps(rec))
             runs.append({"phi": name, "jammed": jammed, "result": str(folder / "result.json")})
             verdicts[(name, seed)] = jammed
         scan = root / "rho-1.4" / "scan-k" / f"seed-{seed}" / "scan.json"
         scan.parent.mkdir(parents=True)
-        scan.write_text(json.dumps({"rho": 1.4, "seed": seed, "growth": "g", "grid": [r["phi"] for r in runs],
-                                    "probed": [], "bracket": [lo, hi], "runs": runs}))
+        scan.write_text(
+            json.dumps(
+                {
+                    "rho": 1.4,
+                    "seed": seed,
+                    "growth": "g",
+                    "grid": [r["phi"] for r in runs],
+                    "probed": [],
+                    "bracket": [lo, hi],
+                    "runs": runs,
+                }
+            )
+        )
         scans.append(scan)
     return scans, mids, verdicts
 
@@ -86,7 +118,7 @@ def table(text):
     start = next(k for k, line in enumerate(lines) if line.startswith("| phi | seed |"))
     headers = [c.strip() for c in lines[start].strip("|").split("|")]
     rows = []
-    for line in lines[start + 2:]:
+    for line in lines[start + 2 :]:
         if not line.startswith("|"):
             break
         rows.append([c.strip() for c in line.strip("|").split("|")])
@@ -100,18 +132,23 @@ def figures(monkeypatch):
     original = report.save_png
 
     def capture(fig, path):
-        saved[path.name] = [(ax.get_xscale(), ax.get_yscale(),
-                             {line.get_label(): np.asarray(line.get_xdata(), float)
-                              for line in ax.get_lines()}) for ax in fig.axes]
+        saved[path.name] = [
+            (
+                ax.get_xscale(),
+                ax.get_yscale(),
+                {line.get_label(): np.asarray(line.get_xdata(), float) for line in ax.get_lines()},
+            )
+            for ax in fig.axes
+        ]
         original(fig, path)
+
     monkeypatch.setattr(report, "save_png", capture)
     return saved
 
 
 def run_report(tmp_path, inputs):
     out = tmp_path / "report"
-    assert report.main(["--out", str(out), "--rho", "1.4", "--campaign", "test"]
-                       + [str(p) for p in inputs]) == 0
+    assert report.main(["--out", str(out), "--rho", "1.4", "--campaign", "test"] + [str(p) for p in inputs]) == 0
     return out, (out / "report.md").read_text()
 
 
@@ -187,8 +224,7 @@ def test_scan_report_plots_statics_against_delta_phi_log_log(tmp_path, figures):
             assert min(lines[f"seed {seed}"]) == pytest.approx(STEP / 2, abs=1e-12)
     assert "B dphi^mu" in " ".join(panels[0][2])
     # the phi figure keeps every run, at its phi
-    xs = np.concatenate([x for label, x in figures["fig_static_phi.png"][0][2].items()
-                         if not label.startswith("_")])
+    xs = np.concatenate([x for label, x in figures["fig_static_phi.png"][0][2].items() if not label.startswith("_")])
     assert len(xs) == sum(verdicts.values())  # log axis: the unjammed have <delta> = 0
     # unjammed runs: out of the log plots, but listed
     listed = text.split("Not in these plots:")[1].split("\n")[0]
@@ -266,8 +302,12 @@ def test_the_decompression_estimate_leaves_out_a_packing_whose_decompression_was
     for scan in scans:
         rec = json.loads(scan.read_text())
         seed = rec["seed"]
-        rec["decompression"] = {"phi_J": mids[seed] + 1e-5, "bracket": [0.84, 0.85],
-                                "phi_run": 0.85, "certified": seed == 1}
+        rec["decompression"] = {
+            "phi_J": mids[seed] + 1e-5,
+            "bracket": [0.84, 0.85],
+            "phi_run": 0.85,
+            "certified": seed == 1,
+        }
         scan.write_text(json.dumps(rec))
     _, text = run_report(tmp_path, scans)
     assert "lies +1.00e-05 from the bisection's phi_c (median of 1;" in text

@@ -1,4 +1,5 @@
 """Tables 1, 2 and Figures 1-4 from a synthetic campaign with known answers."""
+
 import json
 
 import pytest
@@ -57,8 +58,7 @@ def test_comparison_report_flags_and_literature(fits, tmp_path):
     # the table of analysis.reports.disagreements, made from these tables, is a section after Table 2
     table = disagreements.markdown(disagreements.rows(tmp_path, None), ["table1.csv"])
     with_it = paper_report.build(fits, tmp_path, "N=1024", table)
-    assert (with_it.index("## Table 2") < with_it.index("## Disagreements with the paper")
-            < with_it.index("## Figures"))
+    assert with_it.index("## Table 2") < with_it.index("## Disagreements with the paper") < with_it.index("## Figures")
     assert "| phi_c |" in with_it and "| alpha |" in with_it
     assert "Schreck" in text and "| phi_J | 1.4 | 0.84 | 0.84" in text
     assert "Table 1's R column is not Eq. (4) as printed" in text
@@ -107,8 +107,7 @@ def test_sweep_report_tabulates_each_point_s_own_fits(tmp_path, fits):
     assert " omega " in header.split("|")
     column = header.split("|").index(" mu ")
     for n, scale in (("256", 1.0), ("1024", 1.1)):
-        exponent_row = next(line for line in text.splitlines()
-                            if line.startswith(f"| {n} | {fits['n_results']} |"))
+        exponent_row = next(line for line in text.splitlines() if line.startswith(f"| {n} | {fits['n_results']} |"))
         assert float(exponent_row.split("|")[column].split("±")[0]) == pytest.approx(mu * scale, abs=0.01)
     assert (tmp_path / "sweep" / "sweep.csv").read_text().count("\n") == 1 + 2 * len(fits["per_rho"])
 
@@ -118,9 +117,10 @@ def test_the_report_gives_mu_against_each_configurations_jamming_point_where_mea
 
     fit = {"values": {"mu": 0.84}, "errors": {"mu": 0.03}}
     own = {"values": {"exponent": 0.998}, "errors": {"exponent": 0.002}, "n_points": 14}
-    per_rho = {"2.0": {"critical": {"fit": fit, "configuration_fit": own}, "amplitudes": {},
-                       "not_relaxed": []},
-               "2.4": {"critical": {"fit": fit}, "amplitudes": {}, "not_relaxed": []}}
+    per_rho = {
+        "2.0": {"critical": {"fit": fit, "configuration_fit": own}, "amplitudes": {}, "not_relaxed": []},
+        "2.4": {"critical": {"fit": fit}, "amplitudes": {}, "not_relaxed": []},
+    }
     lines = _exponents_per_rho_lines(per_rho)
     row = {line.split(" | ")[0].strip("| "): line.split(" | ") for line in lines if line.startswith("| 2.")}
     assert row["2.0"][1:3] == ["0.840 ± 0.030", "0.998 ± 0.002 (14 points)"]

@@ -1,5 +1,6 @@
 """An interrupted relaxation (kill -9) resumes from its last checkpoint and ends with the very
 same result as an uninterrupted run."""
+
 import os
 import signal
 import subprocess
@@ -14,8 +15,7 @@ from workflow.run import lammps_executable, run_simulation, truncate_outputs
 
 pytestmark = pytest.mark.lammps
 ROOT = Path(__file__).resolve().parents[1]
-RUN = {"rho": 1.4, "phi": 0.87, "N": 64, "seed": 11, "phi0": 0.40, "gr": 0.05, "tmax": 4.0,
-       "t_first": 0.01, "ppd": 6}
+RUN = {"rho": 1.4, "phi": 0.87, "N": 64, "seed": 11, "phi0": 0.40, "gr": 0.05, "tmax": 4.0, "t_first": 0.01, "ppd": 6}
 
 
 def test_killed_relaxation_resumes_bit_identically(tmp_path):
@@ -24,8 +24,9 @@ def test_killed_relaxation_resumes_bit_identically(tmp_path):
 
     out = tmp_path / "killed"
     args = [f"{k}={v}" for k, v in RUN.items()]
-    proc = subprocess.Popen([sys.executable, "-m", "workflow.run", "--out", str(out), "--quiet",
-                             *args], cwd=ROOT, start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "workflow.run", "--out", str(out), "--quiet", *args], cwd=ROOT, start_new_session=True
+    )
     resume_file = out.with_name("killed.tmp") / "relax.resume"
     deadline = time.time() + 120
     while time.time() < deadline:  # wait until a few relaxation checkpoints are on disk
@@ -52,8 +53,9 @@ def test_truncation_drops_output_after_the_checkpoint(tmp_path):
 
 def _kill_when(out, args, ready):
     """Start a run of ``args`` into ``out``, kill -9 its process group once ``ready(work)``."""
-    proc = subprocess.Popen([sys.executable, "-m", "workflow.run", "--out", str(out), "--quiet",
-                             *args], cwd=ROOT, start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "workflow.run", "--out", str(out), "--quiet", *args], cwd=ROOT, start_new_session=True
+    )
     work = out.with_name(out.name + ".tmp")
     deadline = time.time() + 120
     while time.time() < deadline and not ready(work):
@@ -65,11 +67,13 @@ def _kill_when(out, args, ready):
 
 def _growth_checkpoint_past(step):
     """A predicate on a run's work folder: its growth checkpoint is at ``step`` or later."""
+
     def ready(work):
         try:
             return int((work / "grow.resume").read_text().split()[0]) >= step
         except (OSError, ValueError, IndexError):
             return False
+
     return ready
 
 
@@ -83,8 +87,7 @@ def test_killed_growth_resumes_from_its_checkpoint_bit_identically(tmp_path):
     record = run_simulation(out, run, quiet=True)
     assert record["resumed_stage"] == "growth" and record["resumed_after_checkpoint"] >= 40000
     assert record["resumed_after_checkpoint"] % 20000 == 0
-    for name in ("grow.dat", "dump.final.lammpstrj", "dump.relax.lammpstrj", "relax.dat",
-                 "status.txt"):
+    for name in ("grow.dat", "dump.final.lammpstrj", "dump.relax.lammpstrj", "relax.dat", "status.txt"):
         assert (out / name).read_bytes() == (reference / name).read_bytes(), name
     assert not list(out.glob("grow.*.restart")), "checkpoints are removed once the run is done"
 
@@ -94,8 +97,9 @@ def test_killed_growth_starts_again_and_ends_identically(tmp_path):
     run_simulation(reference, RUN | {"tmax": 0.2}, quiet=True)
     out = tmp_path / "killed"
     args = [f"{k}={v}" for k, v in (RUN | {"tmax": 0.2}).items()]
-    proc = subprocess.Popen([sys.executable, "-m", "workflow.run", "--out", str(out), "--quiet",
-                             *args], cwd=ROOT, start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "workflow.run", "--out", str(out), "--quiet", *args], cwd=ROOT, start_new_session=True
+    )
     grow = out.with_name("killed.tmp") / "grow.dat"
     deadline = time.time() + 120
     while time.time() < deadline and not (grow.exists() and len(grow.read_text().splitlines()) > 3):
@@ -105,8 +109,7 @@ def test_killed_growth_starts_again_and_ends_identically(tmp_path):
     assert not out.exists()
     record = run_simulation(out, RUN | {"tmax": 0.2}, quiet=True)
     assert record["resumed_after_checkpoint"] is None  # growth is not resumed: run again
-    assert (out / "dump.final.lammpstrj").read_bytes() == \
-        (reference / "dump.final.lammpstrj").read_bytes()
+    assert (out / "dump.final.lammpstrj").read_bytes() == (reference / "dump.final.lammpstrj").read_bytes()
 
 
 def test_killed_branched_growth_resumes_with_the_same_branches(tmp_path):
@@ -126,9 +129,14 @@ def test_killed_branched_growth_resumes_with_the_same_branches(tmp_path):
         texts = []
         for folder in (reference, out):
             # -r2data, with the plugin that the restart's pair style needs loaded first
-            script = (f"plugin load {ensure_built()}\nread_restart restart.phi-{phi}.bin\n"
-                      f"write_data state-{phi}.data\n")
-            subprocess.run(lammps_executable() + ["-log", "none", "-echo", "none"], cwd=folder,
-                           input=script, text=True, check=True, capture_output=True)
+            script = f"plugin load {ensure_built()}\nread_restart restart.phi-{phi}.bin\nwrite_data state-{phi}.data\n"
+            subprocess.run(
+                lammps_executable() + ["-log", "none", "-echo", "none"],
+                cwd=folder,
+                input=script,
+                text=True,
+                check=True,
+                capture_output=True,
+            )
             texts.append((folder / f"state-{phi}.data").read_text())
         assert texts[0] == texts[1], phi

@@ -1,12 +1,20 @@
 """Finite-size and growth-rate fits of phi_c, their extrapolation, and the scaling report."""
+
 import math
 import warnings
 
 import numpy as np
 import pytest
 
-from analysis.campaign.scaling import (OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_rate,
-                              pooled_scatter_errors, predict, rate_form)
+from analysis.campaign.scaling import (
+    OMEGA_LITERATURE,
+    finite_size_form,
+    fit_finite_size,
+    fit_rate,
+    pooled_scatter_errors,
+    predict,
+    rate_form,
+)
 
 PAPER_N = 32768
 
@@ -36,17 +44,18 @@ def test_finite_size_fit_recovers_its_parameters():
     for name, truth in zip(("phi_0", "b", "c"), TRUTH_G):
         assert rate.values[name] == pytest.approx(truth, rel=1e-4)
     # the extrapolation to the paper's N and g_r, against the law written out
-    assert predict(finite_size_form, fit, 32768)[0] == pytest.approx(
-        0.848 - 0.08 * 32768 ** -0.7, abs=1e-7)
-    assert predict(rate_form, rate, 1e-4)[0] == pytest.approx(0.850 - 0.06 * 1e-4 ** 0.5, abs=1e-7)
+    assert predict(finite_size_form, fit, 32768)[0] == pytest.approx(0.848 - 0.08 * 32768**-0.7, abs=1e-7)
+    assert predict(rate_form, rate, 1e-4)[0] == pytest.approx(0.850 - 0.06 * 1e-4**0.5, abs=1e-7)
 
 
-@pytest.mark.parametrize("form,fitter,x,err,truth,target", [
-    (true_phi_c_of_n, fit_finite_size, N_VALUES, N_ERRORS, TRUTH_N, 32768),
-    (true_phi_c_of_rate, fit_rate, G_VALUES, G_ERRORS, TRUTH_G, 1e-4),
-])
-def test_extrapolation_error_covers_the_truth_in_about_95_percent(form, fitter, x, err, truth,
-                                                                   target):
+@pytest.mark.parametrize(
+    "form,fitter,x,err,truth,target",
+    [
+        (true_phi_c_of_n, fit_finite_size, N_VALUES, N_ERRORS, TRUTH_N, 32768),
+        (true_phi_c_of_rate, fit_rate, G_VALUES, G_ERRORS, TRUTH_G, 1e-4),
+    ],
+)
+def test_extrapolation_error_covers_the_truth_in_about_95_percent(form, fitter, x, err, truth, target):
     """Noisy data (the errors of the campaign's phi_c): the 95 % interval of the value at the
     paper's N (g_r) holds the true value in at least about 95 % of 300 draws, and is not much
     wider than the values' own 95 % spread.
@@ -64,8 +73,7 @@ def test_extrapolation_error_covers_the_truth_in_about_95_percent(form, fitter, 
         warnings.simplefilter("ignore")
         for _ in range(300):
             fit = fitter(x, form(x, *truth) + rng.normal(0, err), err)
-            value, sigma = predict(finite_size_form if fitter is fit_finite_size else rate_form,
-                                   fit, target)
+            value, sigma = predict(finite_size_form if fitter is fit_finite_size else rate_form, fit, target)
             deviations.append(abs(value - true_value))
             sigmas.append(sigma)
     deviations, sigmas = np.array(deviations), np.array(sigmas)
@@ -93,8 +101,9 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
 
     points = []
     for n in N_VALUES:
-        points.append(({"N": int(n), "gr": 0.01},
-                       _fits(tmp_path, f"n{n}", float(true_phi_c_of_n(n, *TRUTH_N)), synthetic_runs)))
+        points.append(
+            ({"N": int(n), "gr": 0.01}, _fits(tmp_path, f"n{n}", float(true_phi_c_of_n(n, *TRUTH_N)), synthetic_runs))
+        )
     shift = float(true_phi_c_of_rate(0.01, *TRUTH_G))  # phi_c(g_r) - phi_c(0.01) added to N = 256
     for g in G_VALUES[1:]:
         phi = float(true_phi_c_of_n(256, *TRUTH_N) + true_phi_c_of_rate(g, *TRUTH_G) - shift)
@@ -103,8 +112,9 @@ def test_scaling_sections_extrapolate_a_one_at_a_time_sweep(tmp_path, synthetic_
         warnings.simplefilter("ignore")
         text = "\n".join(scaling_report.sections(points, ["N", "gr"], tmp_path, 4e5))
     assert "## Finite size: phi_c against N" in text and (tmp_path / "scaling_phi_c_N.png").exists()
-    row = next(line for line in text.splitlines() if line.startswith("| 1.4 |") and "±" in line
-               and line.count("|") == 7)
+    row = next(
+        line for line in text.splitlines() if line.startswith("| 1.4 |") and "±" in line and line.count("|") == 7
+    )
     combined = float(row.split("|")[5].split("±")[0])
     truth = float(true_phi_c_of_n(32768, *TRUTH_N) + true_phi_c_of_rate(1e-4, *TRUTH_G) - shift)
     error = float(row.split("|")[5].split("±")[1])
@@ -129,10 +139,10 @@ def test_extreme_value_growth_of_a_m_is_detected(tmp_path, synthetic_runs):
     growing, flat = [], []
     for n in (256, 1024, 4096):
         rising = 3.0 + 0.5 * math.log(n / 256)
-        growing.append((n, compute_fits(write_result_records(
-            tmp_path / f"g{n}", synthetic_runs(1.4, 0.845, a_m=rising)))))
-        flat.append((n, compute_fits(write_result_records(
-            tmp_path / f"f{n}", synthetic_runs(1.4, 0.845, a_m=3.0)))))
+        growing.append(
+            (n, compute_fits(write_result_records(tmp_path / f"g{n}", synthetic_runs(1.4, 0.845, a_m=rising))))
+        )
+        flat.append((n, compute_fits(write_result_records(tmp_path / f"f{n}", synthetic_runs(1.4, 0.845, a_m=3.0)))))
     assert "growth seen" in extreme_value_lines(growing, ["1.4"])[-1]
     assert "no significant change" in extreme_value_lines(flat, ["1.4"])[-1]
 
@@ -145,13 +155,11 @@ def test_verdict_separates_toward_neither_and_cannot_tell():
     base, paper = (1.00, 0.01), 1.20
     toward = _change(base, (1.10, 0.01), paper)
     assert toward[0] == "toward" and "50 % of the gap" in toward[1]
-    assert _verdict(base, paper, toward, _change(base, (1.0, 0.01), paper)) \
-        == "size moves it toward the paper"
+    assert _verdict(base, paper, toward, _change(base, (1.0, 0.01), paper)) == "size moves it toward the paper"
     small_flat = _change(base, (1.01, 0.01), paper)  # reach 0.01 + 2 * 0.014 < gap 0.2
     assert _verdict(base, paper, small_flat, small_flat).startswith("neither at this span")
     wide_flat = _change(base, (1.05, 0.2), paper)  # reach 0.05 + 2 * 0.2 > gap 0.2
-    assert _verdict(base, paper, wide_flat, ("none", "-", float("nan"))).startswith(
-        "cannot tell at this span (size")
+    assert _verdict(base, paper, wide_flat, ("none", "-", float("nan"))).startswith("cannot tell at this span (size")
     away = _change(base, (0.9, 0.01), paper)
     assert _verdict(base, paper, away, small_flat) == "neither: size moves it away from the paper"
     assert _verdict((1.19, 0.01), paper, away, away).startswith("agrees at the base point")
@@ -168,16 +176,24 @@ def test_verdict_follows_the_extrapolation_where_there_is_one():
     wide_flat = _change(base, (1.05, 0.2), paper)  # the span alone: cannot tell
     none = ("none", "-", float("nan"))
     short = _verdict(base, paper, wide_flat, none, [((1.02, 0.01), "N = 32768", "size")])
-    assert short.startswith("size does not explain it") and "18 errors below" in short \
+    assert (
+        short.startswith("size does not explain it")
+        and "18 errors below" in short
         and "along the spans alone: cannot tell at this span" in short
-    both = _verdict(base, paper, wide_flat, wide_flat,
-                    [((1.02, 0.01), "N = 32768", "size"),
-                     ((1.19, 0.01), "N = 32768, g_r = 0.0001", "size and rate")])
+    )
+    both = _verdict(
+        base,
+        paper,
+        wide_flat,
+        wide_flat,
+        [((1.02, 0.01), "N = 32768", "size"), ((1.19, 0.01), "N = 32768, g_r = 0.0001", "size and rate")],
+    )
     assert both.startswith("size does not explain it") and "; size and rate explain it" in both
     vague = _verdict(base, paper, wide_flat, none, [((1.1, 0.1), "g_r = 0.0001 at N = 256", "rate")])
     assert vague.startswith("rate: cannot tell") and "+0.1 from the base value" in vague
-    assert _verdict(base, paper, wide_flat, none, [((float("nan"), 0.01), "N = 32768", "size")]) \
-        .startswith("cannot tell at this span")
+    assert _verdict(base, paper, wide_flat, none, [((float("nan"), 0.01), "N = 32768", "size")]).startswith(
+        "cannot tell at this span"
+    )
 
 
 def test_the_change_a_fit_predicts_carries_the_covariance():
@@ -185,9 +201,14 @@ def test_the_change_a_fit_predicts_carries_the_covariance():
     alone (phi_1) cancels from its error, the slope's error scales with the log distance."""
     from analysis.campaign.scaling import ScalingFit, predict_change, rate_log_form
 
-    fit = ScalingFit(values={"phi_1": 0.84, "s": 0.001}, errors={"phi_1": 0.01, "s": 0.0002},
-                     n_points=4, rms_residual=0.0,
-                     covariance=[[1e-4, 0.0], [0.0, 4e-8]], form=rate_log_form)
+    fit = ScalingFit(
+        values={"phi_1": 0.84, "s": 0.001},
+        errors={"phi_1": 0.01, "s": 0.0002},
+        n_points=4,
+        rms_residual=0.0,
+        covariance=[[1e-4, 0.0], [0.0, 4e-8]],
+        form=rate_log_form,
+    )
     change, err = predict_change(rate_log_form, fit, 1e-2, 1e-4)
     assert change == pytest.approx(0.001 * np.log(100), rel=1e-6)
     assert err == pytest.approx(0.0002 * np.log(100), rel=1e-4)
@@ -197,16 +218,16 @@ def test_fit_at_fixed_omega_recovers_phi_inf_and_covers_the_truth():
     """omega held at its literature value: phi_inf and a from two or more points; the 95 %
     interval at N = 32768 holds the truth in about 95 % of noisy draws."""
     truth = (0.848, 0.08, OMEGA_LITERATURE)
-    exact = fit_finite_size(N_VALUES[:2], true_phi_c_of_n(N_VALUES[:2], *truth), N_ERRORS[:2],
-                            omega=OMEGA_LITERATURE)
+    exact = fit_finite_size(N_VALUES[:2], true_phi_c_of_n(N_VALUES[:2], *truth), N_ERRORS[:2], omega=OMEGA_LITERATURE)
     assert exact.values == pytest.approx({"phi_inf": 0.848, "a": 0.08}, rel=1e-5)
     assert exact.fixed == {"omega": OMEGA_LITERATURE} and exact.form is finite_size_form
     rng = np.random.default_rng(11)
     true_value = true_phi_c_of_n(PAPER_N, *truth)
     hits = []
     for _ in range(300):
-        fit = fit_finite_size(N_VALUES, true_phi_c_of_n(N_VALUES, *truth)
-                              + rng.normal(0, N_ERRORS), N_ERRORS, omega=OMEGA_LITERATURE)
+        fit = fit_finite_size(
+            N_VALUES, true_phi_c_of_n(N_VALUES, *truth) + rng.normal(0, N_ERRORS), N_ERRORS, omega=OMEGA_LITERATURE
+        )
         value, sigma = predict(finite_size_form, fit, PAPER_N)
         hits.append(abs(value - true_value) < 1.96 * sigma)
     assert 0.90 <= np.mean(hits) <= 0.99
@@ -228,8 +249,7 @@ def test_pooled_scatter_recovers_a_scatter_falling_like_root_n():
         assert dof == 8
         assert errors == pytest.approx(s * (np.array(sizes) / 256.0) ** -0.5 / np.sqrt(3))
     assert np.mean(pooled) == pytest.approx(0.002, rel=0.15)
-    errors, s, _ = pooled_scatter_errors([256, 256], [[0.84, 0.84], [0.85, 0.85]], [3e-3, 3e-3],
-                                         exponent=0.0)
+    errors, s, _ = pooled_scatter_errors([256, 256], [[0.84, 0.84], [0.85, 0.85]], [3e-3, 3e-3], exponent=0.0)
     assert s == 0.0 and errors == pytest.approx([3e-3 / math.sqrt(12 * 2)] * 2)
 
 
@@ -240,8 +260,7 @@ def test_scan_points_are_weighted_by_the_pooled_scatter(tmp_path, synthetic_runs
     from analysis.sections.scaling import _fit_or_reason, _resolved, _slice_points, finite_size_section
 
     items = []
-    seeds = {256: [0.842, 0.844, 0.846], 512: [0.8431, 0.8431, 0.8432],
-             1024: [0.8425, 0.8433, 0.8441]}
+    seeds = {256: [0.842, 0.844, 0.846], 512: [0.8431, 0.8431, 0.8432], 1024: [0.8425, 0.8433, 0.8441]}
     for n, values in seeds.items():
         fits = _fits(tmp_path, f"p{n}", float(np.mean(values)), synthetic_runs)
         crit = fits["per_rho"]["1.4"]["critical"]
@@ -265,8 +284,7 @@ def test_scan_points_are_weighted_by_the_pooled_scatter(tmp_path, synthetic_runs
     assert chosen["1.4"][0].fixed == {"omega": OMEGA_LITERATURE}
 
 
-def test_rate_slice_without_a_resolved_exponent_extrapolates_to_first_order(tmp_path,
-                                                                           synthetic_runs):
+def test_rate_slice_without_a_resolved_exponent_extrapolates_to_first_order(tmp_path, synthetic_runs):
     """phi_c rising like s ln(1/g_r) (c -> 0 of the rate form): the free fit cannot resolve c,
     the first-order form phi_1 - s ln g_r is used, and it extrapolates to g_r = 1e-4 within
     its error."""

@@ -1,4 +1,5 @@
 """The jamming point per packing: bisection over branches, and delta phi per packing."""
+
 import math
 
 import numpy as np
@@ -93,15 +94,24 @@ def test_a_scan_made_round_by_round_relaxes_what_a_scan_in_one_go_does(tmp_path,
 
     monkeypatch.setattr(scan, "_relax", relax)
     monkeypatch.setattr(scan, "regrow", lambda args, values, lo, phi: (Path(f"regrown-{phi}"), 10))
-    monkeypatch.setattr(scan, "_verdict",
-                        lambda result: "jammed" if jammed(result.read_text()) else "unjammed")
+    monkeypatch.setattr(scan, "_verdict", lambda result: "jammed" if jammed(result.read_text()) else "unjammed")
     monkeypatch.setattr(scan, "_is_jammed", lambda result: jammed(result.read_text()))
     relaxed = {}
     for ways in (1, 2, 4):
+
         def args(runs, **kw):
-            return argparse.Namespace(growth=str(growth), runs=str(runs), ways=ways,
-                                      offsets=[1, 3], always=["0.852"], phi_tol=1e-5,
-                                      dphis=[2e-5, 1e-3, 5e-3], step=1e-3, np=1, **kw)
+            return argparse.Namespace(
+                growth=str(growth),
+                runs=str(runs),
+                ways=ways,
+                offsets=[1, 3],
+                always=["0.852"],
+                phi_tol=1e-5,
+                dphis=[2e-5, 1e-3, 5e-3],
+                step=1e-3,
+                np=1,
+                **kw,
+            )
 
         one_go = scan.run_scan(args(tmp_path / f"seq-{ways}"), {"rho": 1.4, "seed": 1})
         grid_rounds, fine = scan.scan_rounds(len(phis), ways, 1e-3, 1e-5)
@@ -132,7 +142,8 @@ def test_a_scan_made_round_by_round_relaxes_what_a_scan_in_one_go_does(tmp_path,
         # a verdict above the bracket that is not jammed is listed (the hole at 0.843)
         every = [r["phi"] for r in one_go["runs"]] + [p["phi"] for p in one_go["probes"]]
         assert one_go["non_monotonic"] == sorted(
-            (p for p in set(every) if float(p) > float(hi) and not jammed(p)), key=float)
+            (p for p in set(every) if float(p) > float(hi) and not jammed(p)), key=float
+        )
 
 
 def test_bisection_on_a_non_monotonic_verdict_returns_neighbours_of_opposite_verdict():
@@ -155,12 +166,25 @@ def scan_runs(phi_c_of_seed, step=2.5e-4, b=0.25, mu=1.0, noise=0.02):
         for phi in chosen:
             dphi = phi - phi_c
             jammed = dphi > 0
-            d = b * dphi ** mu * math.exp(rng.normal(0, noise)) if jammed else 0.0
-            runs.append({"rho": 1.4, "phi": float(phi), "seed": seed, "N": 256, "kn": 4e5,
-                         "stop_reason": "ku_stop" if jammed else "fluid", "mean_overlap": d,
-                         "max_overlap": 3 * d, "z": 4 + 5 * d ** 0.5 if jammed else 0.0,
-                         "pressure": 4e5 * 0.1 * d, "g_plus": 0.1 / d if jammed else math.nan,
-                         "n_backbone": 200 if jammed else 0, "K_over_U": 1e-7, "scan": True})
+            d = b * dphi**mu * math.exp(rng.normal(0, noise)) if jammed else 0.0
+            runs.append(
+                {
+                    "rho": 1.4,
+                    "phi": float(phi),
+                    "seed": seed,
+                    "N": 256,
+                    "kn": 4e5,
+                    "stop_reason": "ku_stop" if jammed else "fluid",
+                    "mean_overlap": d,
+                    "max_overlap": 3 * d,
+                    "z": 4 + 5 * d**0.5 if jammed else 0.0,
+                    "pressure": 4e5 * 0.1 * d,
+                    "g_plus": 0.1 / d if jammed else math.nan,
+                    "n_backbone": 200 if jammed else 0,
+                    "K_over_U": 1e-7,
+                    "scan": True,
+                }
+            )
     return runs
 
 
@@ -191,8 +215,7 @@ def test_delta_phi_per_packing_recovers_the_exponent_that_a_common_phi_c_blurs()
 
 def test_fluid_stop_counts_as_unjammed():
     run = scan_runs({1: 0.845})[0]
-    assert run["stop_reason"] == "fluid" and not is_jammed(run | {"n_backbone": 10,
-                                                                   "mean_overlap": 1e-4})
+    assert run["stop_reason"] == "fluid" and not is_jammed(run | {"n_backbone": 10, "mean_overlap": 1e-4})
 
 
 def test_a_scan_redoes_analyses_older_than_the_analysis_code(tmp_path, monkeypatch):
@@ -214,8 +237,9 @@ def test_a_scan_redoes_analyses_older_than_the_analysis_code(tmp_path, monkeypat
     monkeypatch.setattr(scan.runner, "main", lambda argv: pytest.fail("simulation re-run"))
     code = tmp_path / "analysis_code.py"
     code.write_text("# stands for the analysis code\n")
-    args = argparse.Namespace(runs=str(tmp_path), gbin=1e-3, verbose=False, growth=".",
-                              np=1, keep_going=False, analysis_code=[str(code)])
+    args = argparse.Namespace(
+        runs=str(tmp_path), gbin=1e-3, verbose=False, growth=".", np=1, keep_going=False, analysis_code=[str(code)]
+    )
     stamp = scan._analysis_stamp([code])
     os.utime(out / "run.json", (stamp - 20, stamp - 20))
     os.utime(out / "result.json", (stamp + 10, stamp + 10))
@@ -230,13 +254,29 @@ def _stored(phi, stop_reason, plateau=None):
     """A flat run record at ``phi``: no network (unjammed), or a network with overlaps that
     stopped as ``stop_reason`` with a U plateau (``plateau``) or without one."""
     networked = stop_reason != "unjammed"
-    return {"rho": 1.4, "phi": phi, "seed": 1, "N": 256, "kn": 4e5, "stop_reason": stop_reason,
-            "mean_overlap": 1e-4 if networked else 0.0, "max_overlap": 5e-4 if networked else 0.0,
-            "z": 4.1 if networked else 0.0, "pressure": 10.0 if networked else 0.0,
-            "g_plus": float("nan"), "n_backbone": 240 if networked else 0,
-            "rattler_fraction": 0.06, "time": [0.0, 1.0], "chi": [1.0, 0.5]} | (
-        {} if plateau is None else {"evidence": {"plateau": plateau, "network_holds": plateau,
-                                                 "U_change_last_decade": 1e-5 if plateau else 0.1}})
+    return {
+        "rho": 1.4,
+        "phi": phi,
+        "seed": 1,
+        "N": 256,
+        "kn": 4e5,
+        "stop_reason": stop_reason,
+        "mean_overlap": 1e-4 if networked else 0.0,
+        "max_overlap": 5e-4 if networked else 0.0,
+        "z": 4.1 if networked else 0.0,
+        "pressure": 10.0 if networked else 0.0,
+        "g_plus": float("nan"),
+        "n_backbone": 240 if networked else 0,
+        "rattler_fraction": 0.06,
+        "time": [0.0, 1.0],
+        "chi": [1.0, 0.5],
+    } | (
+        {}
+        if plateau is None
+        else {
+            "evidence": {"plateau": plateau, "network_holds": plateau, "U_change_last_decade": 1e-5 if plateau else 0.1}
+        }
+    )
 
 
 def test_a_run_cut_at_tmax_counts_as_jammed_only_on_evidence(tmp_path, monkeypatch):
@@ -246,10 +286,12 @@ def test_a_run_cut_at_tmax_counts_as_jammed_only_on_evidence(tmp_path, monkeypat
     from workflow import scan
 
     phis = [f"0.{840 + k}" for k in range(10)]
-    records = ([_stored(float(p), "unjammed") for p in phis[:5]]
-               + [_stored(float(p), "tmax", plateau=False) for p in phis[5:7]]
-               + [_stored(float(p), "tmax", plateau=True) for p in phis[7:9]]
-               + [_stored(float(phis[9]), "ku_stop")])
+    records = (
+        [_stored(float(p), "unjammed") for p in phis[:5]]
+        + [_stored(float(p), "tmax", plateau=False) for p in phis[5:7]]
+        + [_stored(float(p), "tmax", plateau=True) for p in phis[7:9]]
+        + [_stored(float(phis[9]), "ku_stop")]
+    )
     paths = dict(zip(phis, write_result_records(tmp_path / "runs", records)))
     assert [scan._is_jammed(paths[p]) for p in phis] == [False] * 7 + [True] * 3
     # the same records met by a scan: the search brackets phi_c between 0.846 and 0.847
@@ -257,12 +299,19 @@ def test_a_run_cut_at_tmax_counts_as_jammed_only_on_evidence(tmp_path, monkeypat
     growth.mkdir()
     (growth / "run.json").write_text('{"params": {}, "status": {}}')  # a finished growth
     (growth / "branches.dat").write_text("".join(f"{k} {k} {p} {p}\n" for k, p in enumerate(phis)))
-    monkeypatch.setattr(scan, "_relax",
-                        lambda phi, args, values, restart=None, probe=False: paths[phi])
+    monkeypatch.setattr(scan, "_relax", lambda phi, args, values, restart=None, probe=False: paths[phi])
     import argparse
 
-    args = argparse.Namespace(growth=str(growth), runs=str(tmp_path / "runs"), ways=1,
-                              offsets=[2], always=[], phi_tol=0.0, dphis=[], step=1e-3)
+    args = argparse.Namespace(
+        growth=str(growth),
+        runs=str(tmp_path / "runs"),
+        ways=1,
+        offsets=[2],
+        always=[],
+        phi_tol=0.0,
+        dphis=[],
+        step=1e-3,
+    )
     record = scan.run_scan(args, {"rho": 1.4, "seed": 1})
     assert record["bracket"] == ["0.846", "0.847"]
     assert all(r["jammed"] == (float(r["phi"]) >= 0.847) for r in record["probes"] + record["runs"])

@@ -1,4 +1,5 @@
 """Size distributions and their insertion (analysis/core/sizes.py), without LAMMPS."""
+
 import math
 
 import numpy as np
@@ -14,7 +15,7 @@ def brute_force_min_gap(packing):
     """min over all pairs of |x_i - x_j| - (r_i + r_j), minimum image, O(n^2)."""
     d = packing.pos[:, None, :] - packing.pos[None, :, :]
     d -= packing.L * np.round(d / packing.L)
-    dist = np.sqrt((d ** 2).sum(-1))
+    dist = np.sqrt((d**2).sum(-1))
     gap = dist - 0.5 * (packing.diameter[:, None] + packing.diameter[None, :])
     np.fill_diagonal(gap, np.inf)
     return gap.min()
@@ -56,13 +57,19 @@ def test_R_of_a_50_50_mixture_is_eq_4(rho):
     assert size_dispersity(rho) == pytest.approx(sizes.matching_R(rho), rel=1e-15)
     # R_poly = 0: a continuous distribution at the R of size ratio rho
     assert sizes.relative_std(sizes.diameters("uniform", 4096, rho=rho)) == pytest.approx(
-        sizes.matching_R(rho), rel=1e-6)
+        sizes.matching_R(rho), rel=1e-6
+    )
 
 
-@pytest.mark.parametrize("dist,dim,phi0,phi", [("uniform", 2, 0.40, 0.84),
-                                               ("lognormal", 2, 0.40, 0.86),
-                                               ("bidisperse", 2, 0.40, 0.84),
-                                               ("lognormal", 3, 0.30, 0.64)])
+@pytest.mark.parametrize(
+    "dist,dim,phi0,phi",
+    [
+        ("uniform", 2, 0.40, 0.84),
+        ("lognormal", 2, 0.40, 0.86),
+        ("bidisperse", 2, 0.40, 0.84),
+        ("lognormal", 3, 0.30, 0.64),
+    ],
+)
 def test_insertion_has_no_overlap_fills_phi0_and_keeps_the_diameters(dist, dim, phi0, phi):
     sigma = np.array(sizes.diameters(dist, 300, R=0.3))
     p = sizes.insert(sigma, phi0, phi, seed=5, dim=dim)
@@ -70,11 +77,11 @@ def test_insertion_has_no_overlap_fills_phi0_and_keeps_the_diameters(dist, dim, 
     assert np.all((p.pos >= 0) & (p.pos < p.L))
     assert brute_force_min_gap(p) > 0  # every pair at its own distance r_i + r_j or more
     assert p.min_gap() == pytest.approx(brute_force_min_gap(p), rel=1e-12)
-    fill = np.sum(particle_volume(p.diameter, dim)) / p.L ** dim
+    fill = np.sum(particle_volume(p.diameter, dim)) / p.L**dim
     assert fill == pytest.approx(phi0, rel=1e-12)
     # diameters at insertion are the final ones times (phi0/phi)^(1/d), and in the box of phi
     assert p.diameter == pytest.approx(sigma * (phi0 / phi) ** (1 / dim), rel=1e-14)
-    assert np.sum(particle_volume(sigma, dim)) / p.L ** dim == pytest.approx(phi, rel=1e-12)
+    assert np.sum(particle_volume(sigma, dim)) / p.L**dim == pytest.approx(phi, rel=1e-12)
 
 
 def test_insertion_is_seeded():
@@ -96,7 +103,7 @@ def test_insertion_uses_the_pair_distance_not_one_distance():
     small = d0 < d0.max()
     dd = p.pos[small][:, None] - p.pos[small][None]
     dd -= p.L * np.round(dd / p.L)
-    dist = np.sqrt((dd ** 2).sum(-1)) + np.eye(small.sum()) * 1e9
+    dist = np.sqrt((dd**2).sum(-1)) + np.eye(small.sum()) * 1e9
     assert dist.min() < d0.max()
 
 
@@ -113,11 +120,50 @@ def test_data_file_round_trip(tmp_path):
     assert np.array_equal(p.pos, q.pos) and np.array_equal(p.diameter, q.diameter)
     assert q.L == p.L
     assert not (tmp_path / "insert.data.tmp").exists()
-    assert sizes.main(["--dist", "lognormal", "--R", "0.2", "--N", "40", "--phi0", "0.4",
-                       "--phi", "0.85", "--seed", "3", "--out", str(tmp_path / "b.data")]) == 0
-    assert sizes.main(["--dist", "lognormal", "--R", "0.2", "--N", "40", "--phi0", "0.7",
-                       "--phi", "0.85", "--seed", "3", "--maxtry", "5",
-                       "--out", str(tmp_path / "c.data")]) == 2
+    assert (
+        sizes.main(
+            [
+                "--dist",
+                "lognormal",
+                "--R",
+                "0.2",
+                "--N",
+                "40",
+                "--phi0",
+                "0.4",
+                "--phi",
+                "0.85",
+                "--seed",
+                "3",
+                "--out",
+                str(tmp_path / "b.data"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        sizes.main(
+            [
+                "--dist",
+                "lognormal",
+                "--R",
+                "0.2",
+                "--N",
+                "40",
+                "--phi0",
+                "0.7",
+                "--phi",
+                "0.85",
+                "--seed",
+                "3",
+                "--maxtry",
+                "5",
+                "--out",
+                str(tmp_path / "c.data"),
+            ]
+        )
+        == 2
+    )
     assert not (tmp_path / "c.data").exists()
 
 
@@ -132,31 +178,43 @@ def test_time_step_is_that_of_the_smallest_particles():
     assert time_step(validate({"dim": 3, "phi0": 0.3})) < time_step(validate({}))
 
 
-@pytest.mark.parametrize("values,expect", [
-    ({"dist": "poly"}, "DIST (dist) = 'poly': one of bidisperse, mono, uniform, lognormal"),
-    ({"dist": "uniform", "R_poly": 0.58}, "POLY_R (R_poly) = 0.58 is outside the allowed range"),
-    ({"dist": "uniform", "R_poly": 0.0, "rho": 1.0}, "needs R > 0"),
-    ({"dist": "lognormal", "pair": "granular"}, "DIST = lognormal needs PAIR = disk"),
-    ({"x_large": 0.3, "N": 256}, "N x XL must be a whole number"),
-    ({"x_large": 1.0}, "XL (x_large) = 1.0 is outside the allowed range (0, 1)"),
-    ({"dim": 3, "phi0": 0.4}, "PHI0 (phi0) = 0.4 with DIM = 3: allowed range (0, 0.3]"),
-    ({"dim": 4}, "DIM (dim) = 4 is outside the allowed range [2, 3]"),
-    ({"insert_file": "x.data"}, "only runs in mean units (DIST = uniform or lognormal, or "
-                                "UNITS = mean) read an insertion file"),
-    ({"unit_length": "small"}, "UNITS (unit_length) = 'small': one of auto, large, mean"),
-    ({"dist": "uniform", "unit_length": "large"}, "UNITS (unit_length) = large with DIST = "
-                                                  "uniform: a continuous distribution has no"),
-    ({"unit_length": "mean", "pair": "granular"}, "DIST = bidisperse needs PAIR = disk in mean "
-                                                  "units (UNITS = mean)"),
-    ({"dist": "mono", "R_poly": 0.2}, "POLY_R (R_poly) = 0.2 with DIST = mono: only DIST = "
-                                      "uniform or lognormal use it"),
-    ({"dist": "bidisperse", "R_poly": 0.2}, "POLY_R (R_poly) = 0.2 with DIST = bidisperse"),
-    ({"dist": "lognormal", "x_large": 0.3}, "XL (x_large) = 0.3 with DIST = lognormal: only "
-                                            "DIST = bidisperse uses it"),
-    # R_poly = 0 takes the R of rho: (10 - 1)/(10 + 1) = 0.82, above POLY_R's range
-    ({"dist": "lognormal", "rho": 10.0}, "would take the R of RHO, 0.8182, above POLY_R's "
-                                         "allowed range [0, 0.5]"),
-])
+@pytest.mark.parametrize(
+    "values,expect",
+    [
+        ({"dist": "poly"}, "DIST (dist) = 'poly': one of bidisperse, mono, uniform, lognormal"),
+        ({"dist": "uniform", "R_poly": 0.58}, "POLY_R (R_poly) = 0.58 is outside the allowed range"),
+        ({"dist": "uniform", "R_poly": 0.0, "rho": 1.0}, "needs R > 0"),
+        ({"dist": "lognormal", "pair": "granular"}, "DIST = lognormal needs PAIR = disk"),
+        ({"x_large": 0.3, "N": 256}, "N x XL must be a whole number"),
+        ({"x_large": 1.0}, "XL (x_large) = 1.0 is outside the allowed range (0, 1)"),
+        ({"dim": 3, "phi0": 0.4}, "PHI0 (phi0) = 0.4 with DIM = 3: allowed range (0, 0.3]"),
+        ({"dim": 4}, "DIM (dim) = 4 is outside the allowed range [2, 3]"),
+        (
+            {"insert_file": "x.data"},
+            "only runs in mean units (DIST = uniform or lognormal, or UNITS = mean) read an insertion file",
+        ),
+        ({"unit_length": "small"}, "UNITS (unit_length) = 'small': one of auto, large, mean"),
+        (
+            {"dist": "uniform", "unit_length": "large"},
+            "UNITS (unit_length) = large with DIST = uniform: a continuous distribution has no",
+        ),
+        (
+            {"unit_length": "mean", "pair": "granular"},
+            "DIST = bidisperse needs PAIR = disk in mean units (UNITS = mean)",
+        ),
+        (
+            {"dist": "mono", "R_poly": 0.2},
+            "POLY_R (R_poly) = 0.2 with DIST = mono: only DIST = uniform or lognormal use it",
+        ),
+        ({"dist": "bidisperse", "R_poly": 0.2}, "POLY_R (R_poly) = 0.2 with DIST = bidisperse"),
+        (
+            {"dist": "lognormal", "x_large": 0.3},
+            "XL (x_large) = 0.3 with DIST = lognormal: only DIST = bidisperse uses it",
+        ),
+        # R_poly = 0 takes the R of rho: (10 - 1)/(10 + 1) = 0.82, above POLY_R's range
+        ({"dist": "lognormal", "rho": 10.0}, "would take the R of RHO, 0.8182, above POLY_R's allowed range [0, 0.5]"),
+    ],
+)
 def test_bad_size_parameters_are_named(values, expect):
     with pytest.raises(ParameterError) as err:
         validate(values)
@@ -168,8 +226,7 @@ def test_bidisperse_R_follows_its_number_fraction():
     for rho, x in ((1.4, 0.5), (2.0, 0.25), (2.4, 0.8), (1.2, 0.1)):
         n = 1000
         sigma = sizes.diameters("bidisperse", n, rho=rho, x_large=x)
-        assert sizes.dispersity("bidisperse", rho, x_large=x) == pytest.approx(
-            sizes.relative_std(sigma), rel=1e-12)
+        assert sizes.dispersity("bidisperse", rho, x_large=x) == pytest.approx(sizes.relative_std(sigma), rel=1e-12)
     assert sizes.dispersity("bidisperse", 2.0) == pytest.approx(1.0 / 3.0, rel=1e-15)
 
 

@@ -6,6 +6,7 @@ resumes and ends identical.
 Skipped where SLURM is not installed (Debian: ``apt-get install slurm-wlm munge``; ``.ci/run``
 installs them, so CI always runs these tests).
 """
+
 import json
 import os
 import re
@@ -19,9 +20,13 @@ from builders import seed_plugin
 from slurm_cluster import OneNodeSlurm, missing
 
 ROOT = Path(__file__).resolve().parents[1]
-pytestmark = [pytest.mark.slow, pytest.mark.skipif(
-    bool(missing()), reason=f"SLURM is not installed ({', '.join(missing())} missing): "
-                            "apt-get install slurm-wlm munge")]
+pytestmark = [
+    pytest.mark.slow,
+    pytest.mark.skipif(
+        bool(missing()),
+        reason=f"SLURM is not installed ({', '.join(missing())} missing): apt-get install slurm-wlm munge",
+    ),
+]
 #: The parts of a result that are the physics (not where, when or how fast it was made).
 NOT_PHYSICS = ("provenance", "wall_seconds_simulation", "params")
 
@@ -40,16 +45,21 @@ def slurm(tmp_path_factory):
 def bench(tmp_path_factory):
     """A bench.json with the fields make slurm reads (its rates set the wall times asked)."""
     path = tmp_path_factory.mktemp("bench") / "bench.json"
-    path.write_text(json.dumps({"scaling": {"points": [
-        {"N": 4096, "ranks": 1, "md_rate": 2e7, "pair": "disk"}]}}))
+    path.write_text(json.dumps({"scaling": {"points": [{"N": 4096, "ranks": 1, "md_rate": 2e7, "pair": "disk"}]}}))
     return path
 
 
 def make(build, *args, env=None):
     seed_plugin(build)  # the project's compiled plugin, not compiled again per test
     env = {k: v for k, v in (env or os.environ).items() if not k.startswith("MAKE")}
-    proc = subprocess.run(["make", "--no-print-directory", f"BUILD={build}", *args], cwd=ROOT,
-                          capture_output=True, text=True, env=env, timeout=600)
+    proc = subprocess.run(
+        ["make", "--no-print-directory", f"BUILD={build}", *args],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     return proc
 
@@ -59,8 +69,7 @@ def through_slurm(slurm, build, bench, args, submit_only=False):
     make(build, "slurm", *args, f"BENCH_JSON={bench}")
     (submit,) = Path(build).glob("smoke-*/slurm/submit.sh")
     before = set(slurm.jobs())
-    proc = subprocess.run(["bash", str(submit)], env=slurm.env, capture_output=True, text=True,
-                          timeout=120)
+    proc = subprocess.run(["bash", str(submit)], env=slurm.env, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     if submit_only:
         return submit
@@ -95,8 +104,9 @@ def test_independent_runs_through_slurm_equal_plain_make(slurm, bench, tmp_path)
     make(tmp_path / "plain", "report", *NO, f"RESULTS={tmp_path}/results-plain")
     assert same_results(tmp_path / "slurm", tmp_path / "plain", "smoke-*/rho-*/phi-*/seed-*/result.json") == 4
     for table in ("table1.csv", "table2.csv"):
-        assert (tmp_path / "results-slurm/smoke" / table).read_text() == \
-            (tmp_path / "results-plain/smoke" / table).read_text()
+        assert (tmp_path / "results-slurm/smoke" / table).read_text() == (
+            tmp_path / "results-plain/smoke" / table
+        ).read_text()
 
 
 YES = ("PRESET=smoke", "BRANCH=yes", "RHOS=1.4", "SEEDS=1 2", "PHIS=0.84 0.86 0.88")
@@ -108,17 +118,32 @@ def test_branches_wait_for_their_growth_through_slurm(slurm, bench, tmp_path):
     growth_logs = list((tmp_path / "slurm").glob("smoke-*/slurm/growth-*.out"))
     branch_logs = list((tmp_path / "slurm").glob("smoke-*/slurm/branches-*.out"))
     assert len(growth_logs) == 2 and all("finished: growth" in p.read_text() for p in growth_logs)
-    assert all("finished: relaxation" in p.read_text() and "finished: growth" not in p.read_text()
-               for p in branch_logs) and len(branch_logs) == 6
+    assert (
+        all("finished: relaxation" in p.read_text() and "finished: growth" not in p.read_text() for p in branch_logs)
+        and len(branch_logs) == 6
+    )
     make(tmp_path / "slurm", "rhos", *YES)
     make(tmp_path / "plain", "rhos", *YES)
-    assert same_results(tmp_path / "slurm", tmp_path / "plain",
-                        "smoke-*/rho-1.4/branch-*/phi-*/seed-*/result.json") == 6
+    assert (
+        same_results(tmp_path / "slurm", tmp_path / "plain", "smoke-*/rho-1.4/branch-*/phi-*/seed-*/result.json") == 6
+    )
 
 
-SCAN = ("PRESET=smoke", "BRANCH=scan", "RHOS=1.4", "SEEDS=1", "SCAN_1.4=0.83 0.86",
-        "SCAN_STEP=2.5e-3", "SCAN_FAR=0.03", "SCAN_OFFSETS=1 3", "SCAN_WAYS=2", "N=64",
-        "TMAX=30", "PHI_TOL=1e-3", "SCAN_DPHI=2e-2")
+SCAN = (
+    "PRESET=smoke",
+    "BRANCH=scan",
+    "RHOS=1.4",
+    "SEEDS=1",
+    "SCAN_1.4=0.83 0.86",
+    "SCAN_STEP=2.5e-3",
+    "SCAN_FAR=0.03",
+    "SCAN_OFFSETS=1 3",
+    "SCAN_WAYS=2",
+    "N=64",
+    "TMAX=30",
+    "PHI_TOL=1e-3",
+    "SCAN_DPHI=2e-2",
+)
 
 
 def test_a_scan_in_rounds_through_slurm_equals_the_scan_of_plain_make(slurm, bench, tmp_path):
@@ -139,8 +164,7 @@ def test_a_scan_in_rounds_through_slurm_equals_the_scan_of_plain_make(slurm, ben
     for key in ("grid", "rounds", "bracket", "probed", "refined"):
         assert a[key] == b[key], key
     assert [(r["phi"], r["jammed"]) for r in a["runs"]] == [(r["phi"], r["jammed"]) for r in b["runs"]]
-    assert [(r["phi"], r["jammed"]) for r in a["probes"]] == \
-        [(r["phi"], r["jammed"]) for r in b["probes"]]
+    assert [(r["phi"], r["jammed"]) for r in a["probes"]] == [(r["phi"], r["jammed"]) for r in b["probes"]]
     assert a["bracket"][1] is not None and len(a["rounds"]) <= rounds
     # the rounds' tasks made every relaxation side by side, the record job none
     logs = (tmp_path / "slurm").glob("smoke-*/slurm/*.out")
@@ -148,8 +172,9 @@ def test_a_scan_in_rounds_through_slurm_equals_the_scan_of_plain_make(slurm, ben
     assert sorted(relaxed) == sorted(r["phi"] for r in a["runs"] + a["probes"])
     (record_log,) = (tmp_path / "slurm").glob("smoke-*/slurm/record-*.out")
     assert "finished: relaxation" not in record_log.read_text()
-    assert same_results(tmp_path / "slurm", tmp_path / "plain",
-                        "smoke-*/rho-1.4/scan-*/phi-*/seed-*/result.json") == len(a["runs"])
+    assert same_results(
+        tmp_path / "slurm", tmp_path / "plain", "smoke-*/rho-1.4/scan-*/phi-*/seed-*/result.json"
+    ) == len(a["runs"])
 
 
 LONG = ("PRESET=smoke", "RHOS=1.4", "SEEDS=1", "PHIS=0.88", "N=128", "TMAX=60", "PPD=8")

@@ -28,6 +28,7 @@ less than the graph's critical path.  A job cut by its wall time is resubmitted 
 (``submit.sh`` again): finished products are up to date, an interrupted run resumes from its
 last checkpoint.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -48,9 +49,23 @@ from analysis.core.provenance import provenance
 from workflow.run import parse_assignments
 from workflow.scan import scan_rounds
 
-__all__ = ["core_hours", "growth_steps", "run_cost", "relax_cost", "measured_rate", "stage_rates",
-           "two_rank_efficiency", "ranks_for", "Job", "job_graph", "schedule", "estimate",
-           "write_slurm", "check_estimate", "main"]
+__all__ = [
+    "core_hours",
+    "growth_steps",
+    "run_cost",
+    "relax_cost",
+    "measured_rate",
+    "stage_rates",
+    "two_rank_efficiency",
+    "ranks_for",
+    "Job",
+    "job_graph",
+    "schedule",
+    "estimate",
+    "write_slurm",
+    "check_estimate",
+    "main",
+]
 
 #: Disks per MPI rank below which more ranks stop paying (2D, short-ranged contacts).
 ATOMS_PER_RANK = 4096
@@ -107,12 +122,19 @@ def stage_rates(bench: dict, pair: str = "disk") -> dict:
     tag = _BENCH_RUNS.get(pair)
     growth, relax = runs.get(f"growth_{tag}"), runs.get(f"relax_{tag}")
     if growth and relax and growth.get("ranks", 1) == 1 and relax.get("ranks", 1) == 1:
-        return {"growth": growth["whole_run_rate"], "relaxation": relax["whole_run_rate"],
-                "efficiency_2_ranks": efficiency,
-                "source": f"whole runs at N = {runs['N']}, phi = {runs['phi']} on 1 rank "
-                          f"(make bench, section 1); {eff_source}"}
-    return {"growth": rate, "relaxation": rate, "efficiency_2_ranks": efficiency,
-            "source": f"MD loops at N = {n_ref} on 1 rank (make bench, section 5); {eff_source}"}
+        return {
+            "growth": growth["whole_run_rate"],
+            "relaxation": relax["whole_run_rate"],
+            "efficiency_2_ranks": efficiency,
+            "source": f"whole runs at N = {runs['N']}, phi = {runs['phi']} on 1 rank "
+            f"(make bench, section 1); {eff_source}",
+        }
+    return {
+        "growth": rate,
+        "relaxation": rate,
+        "efficiency_2_ranks": efficiency,
+        "source": f"MD loops at N = {n_ref} on 1 rank (make bench, section 5); {eff_source}",
+    }
 
 
 def two_rank_efficiency(bench: dict) -> tuple[float, str] | None:
@@ -125,9 +147,11 @@ def two_rank_efficiency(bench: dict) -> tuple[float, str] | None:
         return None
     k = len(records)
     median = statistics.median(float(r["efficiency_2_ranks"]) for r in records)
-    return min(1.0, median), (f"2-rank efficiency at N = {records[0]['N']} over "
-                              f"{records[0]['tmax']:g} t_u "
-                              f"(section 7{f', median of {k} runs' if k > 1 else ''})")
+    return min(1.0, median), (
+        f"2-rank efficiency at N = {records[0]['N']} over "
+        f"{records[0]['tmax']:g} t_u "
+        f"(section 7{f', median of {k} runs' if k > 1 else ''})"
+    )
 
 
 def ranks_for(n: int, cores_per_node: int) -> int:
@@ -140,14 +164,14 @@ class Job:
     """One cluster job: an array of tasks, each ``make <target> <make_vars>`` on ``ranks``."""
 
     name: str
-    kind: str                  # runs, growth, round, above (the points above phi_c), record
-    targets: list              # the Make target of each task
+    kind: str  # runs, growth, round, above (the points above phi_c), record
+    targets: list  # the Make target of each task
     ranks: int
-    seconds: list              # estimated wall time of each task [s]
-    atom_steps: list           # of each task
-    after: list = field(default_factory=list)   # names of the jobs it waits for (afterok)
-    make_vars: str = ""        # Make variables of every task (a scan round: SCAN_ROUND=R)
-    task_var: bool = False     # each task also gets SCAN_TASK=<its index>
+    seconds: list  # estimated wall time of each task [s]
+    atom_steps: list  # of each task
+    after: list = field(default_factory=list)  # names of the jobs it waits for (afterok)
+    make_vars: str = ""  # Make variables of every task (a scan round: SCAN_ROUND=R)
+    task_var: bool = False  # each task also gets SCAN_TASK=<its index>
 
     @property
     def longest(self) -> float:
@@ -193,17 +217,24 @@ class RelaxationLengths:
             return f"relaxations of {self.assumed:g} t_u assumed"
         early = self._early_model(p or {})
         m = early or self.model
-        what = (f"with the early stop on the U plateau (U_PLATEAU = {self.early['rtol']:g}, "
-                "replayed on the recorded relaxations)" if early else
-                "to K/U < 1e-6" + (f" (U_PLATEAU = {float(p['u_plateau']):g} has no replayed model: "
-                                   "the full length, an upper bound)"
-                                   if p and float(p.get("u_plateau", 0.0)) > 0 else ""))
-        inter = (f" x (N / {m['N_ref']})^({m['d']:.2f} log10(delta phi / {m['dphi_ref']:g}))"
-                 if m.get("d") else "")
-        return (f"relaxation lengths {what} from the measured model t = {10 ** m['a']:.0f} t_u "
-                f"(delta phi / {m['dphi_ref']:g})^{m['b']:.2f} (N / {m['N_ref']})^{m['c']:.2f}{inter} "
-                f"(N = {', '.join(map(str, m['sizes']))}; {m['scatter_decades']:.2f} decades "
-                f"scatter), unjammed ones {self.model['unjammed_t']:.1f} t_u")
+        what = (
+            f"with the early stop on the U plateau (U_PLATEAU = {self.early['rtol']:g}, "
+            "replayed on the recorded relaxations)"
+            if early
+            else "to K/U < 1e-6"
+            + (
+                f" (U_PLATEAU = {float(p['u_plateau']):g} has no replayed model: the full length, an upper bound)"
+                if p and float(p.get("u_plateau", 0.0)) > 0
+                else ""
+            )
+        )
+        inter = f" x (N / {m['N_ref']})^({m['d']:.2f} log10(delta phi / {m['dphi_ref']:g}))" if m.get("d") else ""
+        return (
+            f"relaxation lengths {what} from the measured model t = {10 ** m['a']:.0f} t_u "
+            f"(delta phi / {m['dphi_ref']:g})^{m['b']:.2f} (N / {m['N_ref']})^{m['c']:.2f}{inter} "
+            f"(N = {', '.join(map(str, m['sizes']))}; {m['scatter_decades']:.2f} decades "
+            f"scatter), unjammed ones {self.model['unjammed_t']:.1f} t_u"
+        )
 
     def jammed(self, p: dict, dphi: float) -> float:
         if self.model is None or not math.isfinite(dphi):
@@ -240,8 +271,9 @@ def load_lengths(relax_t: float, model_path: str | None) -> RelaxationLengths:
     if not model_path or model_path == "none":
         return RelaxationLengths(relax_t)
     if not Path(model_path).is_file():
-        raise ValueError(f"RELAX_MODEL = {model_path}: no such file (a model.json of make "
-                         "relaxation-lengths, or none for RELAX_T)")
+        raise ValueError(
+            f"RELAX_MODEL = {model_path}: no such file (a model.json of make relaxation-lengths, or none for RELAX_T)"
+        )
     data = json.loads(Path(model_path).read_text())
     return RelaxationLengths(relax_t, data["model"], data.get("early_stop"))
 
@@ -257,8 +289,7 @@ def _table1_phi_c(rho) -> float | None:
     return None
 
 
-def job_graph(graph: dict, base: dict, bench: dict, relax_t,
-              cores_per_node: int) -> tuple[list[Job], dict]:
+def job_graph(graph: dict, base: dict, bench: dict, relax_t, cores_per_node: int) -> tuple[list[Job], dict]:
     """The jobs of a campaign's graph (workflow.plan's PLAN_GRAPH) with their estimated
     cost; and the rates used.  ``relax_t``: a RelaxationLengths, or one length [t_u]."""
     lengths = relax_t if isinstance(relax_t, RelaxationLengths) else RelaxationLengths(relax_t)
@@ -271,7 +302,7 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
     jobs: list[Job] = []
     by_growth: dict[str, Job] = {}
     runs_by_ranks: dict[int, Job] = {}
-    growth_total, relaxations = 0.0, []   # atom-steps of the growths; of each relaxation
+    growth_total, relaxations = 0.0, []  # atom-steps of the growths; of each relaxation
     for node in graph["nodes"]:
         p = validate(dict(base) | node["values"])
         ranks = ranks_for(p["N"], cores_per_node)
@@ -281,11 +312,10 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
         if node["kind"] == "growth":
             steps = p["N"] * growth_steps(p)
             growth_total += steps
-            job = Job(f"growth-{label}", "growth", [node["target"]], ranks,
-                      [seconds(steps, ranks, "growth")], [steps])
+            job = Job(f"growth-{label}", "growth", [node["target"]], ranks, [seconds(steps, ranks, "growth")], [steps])
             by_growth[node["target"]] = job
             jobs.append(job)
-        elif node["kind"] == "run" and node["after"] is None:   # BRANCH = no
+        elif node["kind"] == "run" and node["after"] is None:  # BRANCH = no
             job = runs_by_ranks.get(ranks)
             if job is None:
                 job = runs_by_ranks[ranks] = Job(f"runs-np{ranks}", "runs", [], ranks, [], [])
@@ -296,7 +326,7 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
             job.targets.append(node["target"])
             job.seconds.append(seconds(grow, ranks, "growth") + seconds(relax, ranks, "relaxation"))
             job.atom_steps.append(grow + relax)
-        elif node["kind"] == "run":                                # BRANCH = yes
+        elif node["kind"] == "run":  # BRANCH = yes
             growth = by_growth[node["after"]]
             name = growth.name.replace("growth-", "branches-", 1)
             job = next((j for j in jobs if j.name == name), None)
@@ -312,20 +342,23 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
             ways = min(graph["ways"], node["grid"])
             step = node.get("step", math.nan)
             dphis = graph.get("dphis", [])
-            rounds, fine = scan_rounds(node["grid"], graph["ways"], step,
-                                       graph.get("phi_tol", 0.0))
+            rounds, fine = scan_rounds(node["grid"], graph["ways"], step, graph.get("phi_tol", 0.0))
             above = len(dphis) + len(graph["offsets"]) + node["always"]
             lo, hi = node.get("window", (math.nan, math.nan))
             middle, width_phi = 0.5 * (lo + hi), hi - lo
-            above_lengths = ([lengths.jammed(p, d) for d in dphis]
-                             + [lengths.jammed(p, (k + 0.5) * step) for k in graph["offsets"]]
-                             + [lengths.jammed(p, f - middle) for f in node.get("far", [])])
+            above_lengths = (
+                [lengths.jammed(p, d) for d in dphis]
+                + [lengths.jammed(p, (k + 0.5) * step) for k in graph["offsets"]]
+                + [lengths.jammed(p, f - middle) for f in node.get("far", [])]
+            )
             # the grid's rounds, then the refinement's (one probe each, a regrowth and a
             # relaxation to near rest, costed as a full one: an upper bound), then the
             # statics points
-            plan = ([(r, ways) for r in range(1, rounds + 1)]
-                    + [(r, 1) for r in range(rounds + 1, rounds + fine + 1)]
-                    + [(rounds + fine + 1, above)])
+            plan = (
+                [(r, ways) for r in range(1, rounds + 1)]
+                + [(r, 1) for r in range(rounds + 1, rounds + fine + 1)]
+                + [(rounds + fine + 1, above)]
+            )
             for r, width in plan:
                 if width == 0:
                     continue
@@ -339,22 +372,32 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t,
                     each = [relax_cost(p, t) for t in above_lengths]
                 else:
                     each = [relax_cost(p, lengths.jammed(p, math.nan))] * width
-                job = Job(f"{kind}{r if kind == 'round' else ''}-{label}", kind,
-                          [node["target"]] * width, ranks,
-                          [seconds(e, ranks, "relaxation") for e in each],
-                          each, after=[previous], make_vars=f"SCAN_ROUND={r}",
-                          task_var=True)
+                job = Job(
+                    f"{kind}{r if kind == 'round' else ''}-{label}",
+                    kind,
+                    [node["target"]] * width,
+                    ranks,
+                    [seconds(e, ranks, "relaxation") for e in each],
+                    each,
+                    after=[previous],
+                    make_vars=f"SCAN_ROUND={r}",
+                    task_var=True,
+                )
                 jobs.append(job)
                 relaxations += each
                 previous = job.name
-            jobs.append(Job(f"record-{label}", "record", [node["target"]], 1, [0.0], [0.0],
-                            after=[previous]))
+            jobs.append(Job(f"record-{label}", "record", [node["target"]], 1, [0.0], [0.0], after=[previous]))
         else:
             raise ValueError(f"graph node of unknown kind {node['kind']!r}")
-    return jobs, {"rate_growth": rates["growth"], "rate_relaxation": rates["relaxation"],
-                  "efficiency_2_ranks": rates["efficiency_2_ranks"], "rates_from": rates["source"],
-                  "atom_steps_growth": growth_total, "atom_steps_relaxation": sum(relaxations),
-                  "relaxation_atom_steps": relaxations}
+    return jobs, {
+        "rate_growth": rates["growth"],
+        "rate_relaxation": rates["relaxation"],
+        "efficiency_2_ranks": rates["efficiency_2_ranks"],
+        "rates_from": rates["source"],
+        "atom_steps_growth": growth_total,
+        "atom_steps_relaxation": sum(relaxations),
+        "relaxation_atom_steps": relaxations,
+    }
 
 
 def critical_path(jobs: list[Job]) -> tuple[float, list[str]]:
@@ -378,8 +421,10 @@ def schedule(jobs: list[Job], cores: int, cores_per_node: int | None = None) -> 
     nodes = [per_node] * (cores // per_node) + ([cores % per_node] if cores % per_node else [])
     if any(j.ranks > per_node for j in jobs):
         big = max(jobs, key=lambda j: j.ranks)
-        raise ValueError(f"CORES = {cores} in nodes of {per_node}: a job of this campaign "
-                         f"({big.name}) needs {big.ranks} ranks on one node")
+        raise ValueError(
+            f"CORES = {cores} in nodes of {per_node}: a job of this campaign "
+            f"({big.name}) needs {big.ranks} ranks on one node"
+        )
     tail: dict[str, float] = {}
     for job in reversed(jobs):  # the longest chain from a job's start to the end
         after = [tail[d.name] for d in jobs if job.name in d.after]
@@ -431,25 +476,40 @@ def core_hours(jobs: list[Job]) -> float:
     return sum(s * j.ranks for j in jobs for s in j.seconds) / 3600
 
 
-def estimate(graph: dict, base: dict, bench: dict, relax_t: float, cores_per_node: int,
-             cores: int) -> tuple[dict, list[Job]]:
+def estimate(
+    graph: dict, base: dict, bench: dict, relax_t: float, cores_per_node: int, cores: int
+) -> tuple[dict, list[Job]]:
     """(jobs, atom-steps, core-hours, the critical path and the wall time on ``cores``; the
     jobs)."""
     lengths = relax_t if isinstance(relax_t, RelaxationLengths) else RelaxationLengths(relax_t)
     jobs, rates = job_graph(graph, base, bench, lengths, cores_per_node)
     path, chain = critical_path(jobs)
     return rates | {
-        "relax_t": lengths.assumed, "relaxation_lengths": lengths.describe(base),
-        "relaxation_model": lengths.model, "cores": cores, "mode": graph["mode"],
+        "relax_t": lengths.assumed,
+        "relaxation_lengths": lengths.describe(base),
+        "relaxation_model": lengths.model,
+        "cores": cores,
+        "mode": graph["mode"],
         "mode_from": graph.get("mode_from", "default"),
         "ways": graph["ways"],
-        "jobs": [{"name": j.name, "kind": j.kind, "tasks": len(j.targets), "ranks": j.ranks,
-                  "after": j.after, "longest_seconds": j.longest,
-                  "atom_steps": sum(j.atom_steps)} for j in jobs],
+        "jobs": [
+            {
+                "name": j.name,
+                "kind": j.kind,
+                "tasks": len(j.targets),
+                "ranks": j.ranks,
+                "after": j.after,
+                "longest_seconds": j.longest,
+                "atom_steps": sum(j.atom_steps),
+            }
+            for j in jobs
+        ],
         "tasks": sum(len(j.targets) for j in jobs),
         "atom_steps": sum(sum(j.atom_steps) for j in jobs),
-        "core_hours": core_hours(jobs), "critical_path_hours": path / 3600,
-        "critical_path": chain, "cores_per_node": cores_per_node,
+        "core_hours": core_hours(jobs),
+        "critical_path_hours": path / 3600,
+        "critical_path": chain,
+        "cores_per_node": cores_per_node,
         "wall_hours": schedule(jobs, cores, cores_per_node) / 3600,
     }, jobs
 
@@ -472,12 +532,14 @@ def check_estimate(est: dict, cost: dict, scatter_decades: float | None) -> dict
     Core-hours are compared as a ratio only: they also carry the machine's speed against
     the bench's."""
     est_g, est_r = est["atom_steps_growth"], est["atom_steps_relaxation"]
-    out = {"growth_ratio": cost["atom_steps_growth"] / est_g if est_g else math.nan,
-           "relaxation_ratio": cost["atom_steps_relaxation"] / est_r if est_r else math.nan,
-           "relaxations_estimated": len(est["relaxation_atom_steps"]),
-           "relaxations_measured": cost["relaxations"],
-           "core_hours_estimated": est["core_hours"],
-           "core_hours_measured": cost["core_seconds"] / 3600}
+    out = {
+        "growth_ratio": cost["atom_steps_growth"] / est_g if est_g else math.nan,
+        "relaxation_ratio": cost["atom_steps_relaxation"] / est_r if est_r else math.nan,
+        "relaxations_estimated": len(est["relaxation_atom_steps"]),
+        "relaxations_measured": cost["relaxations"],
+        "core_hours_estimated": est["core_hours"],
+        "core_hours_measured": cost["core_seconds"] / 3600,
+    }
     out["growth_ok"] = abs(out["growth_ratio"] - 1.0) <= GROWTH_RTOL
     if scatter_decades is None or not est_r:
         out |= {"relaxation_rel_error": math.nan, "relaxation_ok": None}
@@ -492,22 +554,26 @@ def check_estimate(est: dict, cost: dict, scatter_decades: float | None) -> dict
 
 def check_summary(check: dict, campaign) -> str:
     """What make estimate-check prints."""
+
     def verdict(ok):
         return "n/a (no model)" if ok is None else ("agrees" if ok else "DISAGREES")
 
     rel = check["relaxation_rel_error"]
-    return "\n".join([
-        f"estimate against campaign {campaign}:",
-        f"  growth atom-steps: measured / estimated = {check['growth_ratio']:.4f} "
-        f"(tolerance {GROWTH_RTOL:g}): {verdict(check['growth_ok'])}",
-        f"  relaxation atom-steps: measured / estimated = {check['relaxation_ratio']:.3f} "
-        f"(model error of the sum: {rel:.2f}, agreement within 2 of it; "
-        f"{check['relaxations_measured']} relaxations run, {check['relaxations_estimated']} "
-        f"costed): {verdict(check['relaxation_ok'])}",
-        f"  core-hours: measured {check['core_hours_measured']:.3g}, estimated "
-        f"{check['core_hours_estimated']:.3g} (ratio "
-        f"{check['core_hours_measured'] / check['core_hours_estimated']:.2f}: the machine's "
-        "speed against make bench's, and the relaxation lengths)"])
+    return "\n".join(
+        [
+            f"estimate against campaign {campaign}:",
+            f"  growth atom-steps: measured / estimated = {check['growth_ratio']:.4f} "
+            f"(tolerance {GROWTH_RTOL:g}): {verdict(check['growth_ok'])}",
+            f"  relaxation atom-steps: measured / estimated = {check['relaxation_ratio']:.3f} "
+            f"(model error of the sum: {rel:.2f}, agreement within 2 of it; "
+            f"{check['relaxations_measured']} relaxations run, {check['relaxations_estimated']} "
+            f"costed): {verdict(check['relaxation_ok'])}",
+            f"  core-hours: measured {check['core_hours_measured']:.3g}, estimated "
+            f"{check['core_hours_estimated']:.3g} (ratio "
+            f"{check['core_hours_measured'] / check['core_hours_estimated']:.2f}: the machine's "
+            "speed against make bench's, and the relaxation lengths)",
+        ]
+    )
 
 
 def _hms(seconds: float) -> str:
@@ -515,9 +581,17 @@ def _hms(seconds: float) -> str:
     return f"{seconds // 3600:02d}:{seconds % 3600 // 60:02d}:{seconds % 60:02d}"
 
 
-def write_slurm(jobs: list[Job], est: dict, out: Path, make_args: str, repo: Path,
-                max_wall_hours: float, partition: str | None = None, account: str | None = None,
-                setup: str = "") -> list[Path]:
+def write_slurm(
+    jobs: list[Job],
+    est: dict,
+    out: Path,
+    make_args: str,
+    repo: Path,
+    max_wall_hours: float,
+    partition: str | None = None,
+    account: str | None = None,
+    setup: str = "",
+) -> list[Path]:
     """One script per job and ``submit.sh``, which submits them in order, each waiting for
     its jobs (afterok); returns the files written."""
     out.mkdir(parents=True, exist_ok=True)
@@ -529,12 +603,19 @@ def write_slurm(jobs: list[Job], est: dict, out: Path, make_args: str, repo: Pat
         targets.write_text("".join(t + "\n" for t in job.targets))
         wanted = WALL_SAFETY * job.longest
         wall = min(max_wall_hours * 3600, max(MIN_WALL, wanted))
-        lines = ["#!/bin/bash", f"#SBATCH --job-name={job.name}", "#SBATCH --nodes=1",
-                 f"#SBATCH --ntasks={job.ranks}", "#SBATCH --cpus-per-task=1",
-                 f"#SBATCH --time={_hms(wall)}"]
+        lines = [
+            "#!/bin/bash",
+            f"#SBATCH --job-name={job.name}",
+            "#SBATCH --nodes=1",
+            f"#SBATCH --ntasks={job.ranks}",
+            "#SBATCH --cpus-per-task=1",
+            f"#SBATCH --time={_hms(wall)}",
+        ]
         if len(job.targets) > 1:
-            lines += [f"#SBATCH --array=0-{len(job.targets) - 1}",
-                      f"#SBATCH --output={out.resolve()}/{job.name}-%A_%a.out"]
+            lines += [
+                f"#SBATCH --array=0-{len(job.targets) - 1}",
+                f"#SBATCH --output={out.resolve()}/{job.name}-%A_%a.out",
+            ]
         else:
             lines.append(f"#SBATCH --output={out.resolve()}/{job.name}-%j.out")
         if partition:
@@ -547,46 +628,58 @@ def write_slurm(jobs: list[Job], est: dict, out: Path, make_args: str, repo: Pat
             f"estimated {job.longest / 3600:.2f} h for the longest at "
             f"{est['rate_growth']:.3g} (growth) and {est['rate_relaxation']:.3g} (relaxation) "
             f"atom-steps/s per rank (make bench)"
-            + ("; capped at the maximum wall time: submit again and every run resumes from "
-               "its last checkpoint" if wanted > max_wall_hours * 3600 else ""),
-            f"cd {shlex.quote(str(repo.resolve()))}"]
+            + (
+                "; capped at the maximum wall time: submit again and every run resumes from its last checkpoint"
+                if wanted > max_wall_hours * 3600
+                else ""
+            ),
+            f"cd {shlex.quote(str(repo.resolve()))}",
+        ]
         if setup.strip():  # before set -u: module and conda scripts read unset variables
             lines += ["# SLURM_SETUP", setup]
         lines += [
             "set -euo pipefail",
             f'target=$(sed -n "$(({task} + 1))p" {shlex.quote(str(targets.resolve()))})',
             f'echo "{job.name} task {task}: ${{target}} on ${{SLURM_NTASKS:-1}} rank(s)"',
-            f"make --no-print-directory \"$target\" {make_args} NP=\"${{SLURM_NTASKS:-1}}\" "
-            f"JOBS=1 {job.make_vars}" + (f" SCAN_TASK={task}" if job.task_var else ""), ""]
+            f'make --no-print-directory "$target" {make_args} NP="${{SLURM_NTASKS:-1}}" '
+            f"JOBS=1 {job.make_vars}" + (f" SCAN_TASK={task}" if job.task_var else ""),
+            "",
+        ]
         script = out / f"{job.name}.sbatch"
         script.write_text("\n".join(lines))
         scripts.append(script)
     ids = {job.name: f"j{k}" for k, job in enumerate(jobs)}
-    body = ["#!/bin/bash",
-            f"# submit the {len(jobs)} jobs of this campaign, each after the jobs it waits for;",
-            "# again after a job was cut or cancelled: what has finished is up to date, an",
-            "# interrupted run resumes from its checkpoint.  When the queue has drained:",
-            f"#   make report {make_args}",
-            "# Every job is submitted held and released at the end, so none can end (and be",
-            "# forgotten by the controller) before the jobs that wait for it are submitted.",
-            "set -euo pipefail", 'here=$(cd "$(dirname "$0")" && pwd)',
-            'if [ -s "$here/submitted.txt" ]; then  # two jobs must never work on one run',
-            '  alive=$(squeue -h -o %F | sort -u | grep -Fxf <(cut -d" " -f1 "$here/submitted.txt") || true)',
-            '  if [ -n "$alive" ]; then',
-            '    echo "error: jobs of the last submission are still queued or running:" $alive >&2',
-            '    echo "wait for them, or scancel them, then submit again" >&2; exit 1',
-            '  fi',
-            'fi',
-            'submit() { sbatch --parsable --hold --kill-on-invalid-dep=yes "$@" | cut -d";" -f1; }',
-            ': > "$here/submitted.txt.tmp"']
+    body = [
+        "#!/bin/bash",
+        f"# submit the {len(jobs)} jobs of this campaign, each after the jobs it waits for;",
+        "# again after a job was cut or cancelled: what has finished is up to date, an",
+        "# interrupted run resumes from its checkpoint.  When the queue has drained:",
+        f"#   make report {make_args}",
+        "# Every job is submitted held and released at the end, so none can end (and be",
+        "# forgotten by the controller) before the jobs that wait for it are submitted.",
+        "set -euo pipefail",
+        'here=$(cd "$(dirname "$0")" && pwd)',
+        'if [ -s "$here/submitted.txt" ]; then  # two jobs must never work on one run',
+        '  alive=$(squeue -h -o %F | sort -u | grep -Fxf <(cut -d" " -f1 "$here/submitted.txt") || true)',
+        '  if [ -n "$alive" ]; then',
+        '    echo "error: jobs of the last submission are still queued or running:" $alive >&2',
+        '    echo "wait for them, or scancel them, then submit again" >&2; exit 1',
+        "  fi",
+        "fi",
+        'submit() { sbatch --parsable --hold --kill-on-invalid-dep=yes "$@" | cut -d";" -f1; }',
+        ': > "$here/submitted.txt.tmp"',
+    ]
     for job in jobs:
-        dep = (" --dependency=afterok:" + ":".join(f"${ids[a]}" for a in job.after)
-               if job.after else "")
-        body += [f'{ids[job.name]}=$(submit{dep} "$here/{job.name}.sbatch")',
-                 f'echo "${ids[job.name]} {job.name}" >> "$here/submitted.txt.tmp"']
-    body += ['mv "$here/submitted.txt.tmp" "$here/submitted.txt"',
-             'scontrol release $(cut -d" " -f1 "$here/submitted.txt" | paste -sd, -)',
-             f'echo "{len(jobs)} jobs submitted (job ids in $here/submitted.txt)"']
+        dep = " --dependency=afterok:" + ":".join(f"${ids[a]}" for a in job.after) if job.after else ""
+        body += [
+            f'{ids[job.name]}=$(submit{dep} "$here/{job.name}.sbatch")',
+            f'echo "${ids[job.name]} {job.name}" >> "$here/submitted.txt.tmp"',
+        ]
+    body += [
+        'mv "$here/submitted.txt.tmp" "$here/submitted.txt"',
+        'scontrol release $(cut -d" " -f1 "$here/submitted.txt" | paste -sd, -)',
+        f'echo "{len(jobs)} jobs submitted (job ids in $here/submitted.txt)"',
+    ]
     submit = out / "submit.sh"
     submit.write_text("\n".join(body) + "\n")
     submit.chmod(0o755)
@@ -600,12 +693,12 @@ def _duration(hours: float) -> str:
 #: What each branching mode costs, as make estimate says it.
 MODE_COSTS = {
     "no": "every run grows its own packing (the paper's protocol taken literally; every "
-          "growth paid again for each area fraction)",
+    "growth paid again for each area fraction)",
     "yes": "one growth per size ratio and seed, each area fraction relaxed from the restart "
-           "the growth wrote as it passed it (the same relaxations; the growth ran with k_n "
-           "and g_r a few per cent below a separate growth's, see docs/campaigns.md)",
+    "the growth wrote as it passed it (the same relaxations; the growth ran with k_n "
+    "and g_r a few per cent below a separate growth's, see docs/campaigns.md)",
     "scan": "one growth per size ratio and seed, the jamming point found by bisection from "
-            "its restarts (only the area fractions the search needs are relaxed)",
+    "its restarts (only the area fractions the search needs are relaxed)",
 }
 
 
@@ -618,18 +711,20 @@ def summary(est: dict) -> str:
     """What make estimate prints."""
     n_ranks = sorted({j["ranks"] for j in est["jobs"]})
     scan = f", scans in {est['ways']} way(s) per round" if est["mode"] == "scan" else ""
-    return (f"costed BRANCH={est['mode']} ({est.get('mode_from', 'default')}): "
-            f"{MODE_COSTS[est['mode']]}\n"
-            f"{len(est['jobs'])} jobs ({est['tasks']} tasks{scan}), {est['atom_steps']:.3e} "
-            f"atom-steps, {_core_hours(est['core_hours'])} core-hours at {est['rate_growth']:.3g} "
-            f"(growth) and {est['rate_relaxation']:.3g} (relaxation) atom-steps/s per rank "
-            f"({est['rates_from']}: {est['efficiency_2_ranks']:.2f}), "
-            f"{est.get('relaxation_lengths', str(est['relax_t']) + ' t_u assumed')}, every "
-            f"round of every scan counted; ranks per job "
-            f"{n_ranks}\n"
-            f"critical path {_duration(est['critical_path_hours'])} "
-            f"({' > '.join(est['critical_path'])}); wall time on {est['cores']} cores "
-            f"{_duration(est['wall_hours'])}")
+    return (
+        f"costed BRANCH={est['mode']} ({est.get('mode_from', 'default')}): "
+        f"{MODE_COSTS[est['mode']]}\n"
+        f"{len(est['jobs'])} jobs ({est['tasks']} tasks{scan}), {est['atom_steps']:.3e} "
+        f"atom-steps, {_core_hours(est['core_hours'])} core-hours at {est['rate_growth']:.3g} "
+        f"(growth) and {est['rate_relaxation']:.3g} (relaxation) atom-steps/s per rank "
+        f"({est['rates_from']}: {est['efficiency_2_ranks']:.2f}), "
+        f"{est.get('relaxation_lengths', str(est['relax_t']) + ' t_u assumed')}, every "
+        f"round of every scan counted; ranks per job "
+        f"{n_ranks}\n"
+        f"critical path {_duration(est['critical_path_hours'])} "
+        f"({' > '.join(est['critical_path'])}); wall time on {est['cores']} cores "
+        f"{_duration(est['wall_hours'])}"
+    )
 
 
 def main(argv=None) -> int:
@@ -637,17 +732,23 @@ def main(argv=None) -> int:
     parser.add_argument("action", choices=("estimate", "slurm", "check"))
     parser.add_argument("--bench", required=True, help="bench.json of make bench")
     parser.add_argument("--graph", required=True, help="the campaign's job graph (PLAN_GRAPH)")
-    parser.add_argument("--mpi", action="append", default=[], metavar="MPI_JSON",
-                        help="a section-7 record (make bench --only mpi) whose 2-rank "
-                        "efficiency is used where the bench has none (repeatable: the median)")
-    parser.add_argument("--relax-t", type=float, default=1000.0,
-                        help="assumed relaxation length per run [t_u] (capped at TMAX)")
-    parser.add_argument("--relax-model", default=None,
-                        help="model.json of analysis.campaign.relaxation_lengths (else --relax-t)")
+    parser.add_argument(
+        "--mpi",
+        action="append",
+        default=[],
+        metavar="MPI_JSON",
+        help="a section-7 record (make bench --only mpi) whose 2-rank "
+        "efficiency is used where the bench has none (repeatable: the median)",
+    )
+    parser.add_argument(
+        "--relax-t", type=float, default=1000.0, help="assumed relaxation length per run [t_u] (capped at TMAX)"
+    )
+    parser.add_argument(
+        "--relax-model", default=None, help="model.json of analysis.campaign.relaxation_lengths (else --relax-t)"
+    )
     parser.add_argument("--cores-per-node", type=int, default=32)
     parser.add_argument("--cores", type=int, default=64, help="cores of the allocation")
-    parser.add_argument("--out", help="folder for the job scripts (slurm); check: the JSON "
-                        "record of the comparison")
+    parser.add_argument("--out", help="folder for the job scripts (slurm); check: the JSON record of the comparison")
     parser.add_argument("--campaign", help="check: the campaign folder whose runs are compared")
     parser.add_argument("--make-args", default="", help="the Make variables of the campaign")
     parser.add_argument("--max-wall-hours", type=float, default=48.0)
@@ -671,28 +772,39 @@ def main(argv=None) -> int:
     print(summary(est))
     if args.action == "check":
         if not args.campaign or not Path(args.campaign).is_dir():
-            print(f"error: check needs --campaign, a campaign folder (got {args.campaign})",
-                  file=sys.stderr)
+            print(f"error: check needs --campaign, a campaign folder (got {args.campaign})", file=sys.stderr)
             return 2
         cost = space.campaign_cost(args.campaign)
         if not cost["growths"] and not cost["relaxations"]:
-            print(f"error: campaign {args.campaign} has no finished run to compare with",
-                  file=sys.stderr)
+            print(f"error: campaign {args.campaign} has no finished run to compare with", file=sys.stderr)
             return 2
         model = lengths.model
         check = check_estimate(est, cost, model["scatter_decades"] if model else None)
         print(check_summary(check, args.campaign))
         if args.out:
-            rec = {"estimate": {k: v for k, v in est.items() if k != "relaxation_atom_steps"},
-                   "measured": cost, "check": check, "provenance": provenance()}
+            rec = {
+                "estimate": {k: v for k, v in est.items() if k != "relaxation_atom_steps"},
+                "measured": cost,
+                "check": check,
+                "provenance": provenance(),
+            }
             write_atomic(Path(args.out), json.dumps(rec, indent=1) + "\n")
         return 0
     if args.action == "slurm":
         if not args.out:
             print("error: slurm needs --out", file=sys.stderr)
             return 2
-        written = write_slurm(jobs, est, Path(args.out), args.make_args, Path.cwd(),
-                              args.max_wall_hours, args.partition, args.account, args.setup)
+        written = write_slurm(
+            jobs,
+            est,
+            Path(args.out),
+            args.make_args,
+            Path.cwd(),
+            args.max_wall_hours,
+            args.partition,
+            args.account,
+            args.setup,
+        )
         (Path(args.out) / "estimate.json").write_text(json.dumps(est, indent=1) + "\n")
         print(f"{len(written) - 1} job scripts and {written[-1]}")
     return 0

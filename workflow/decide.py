@@ -15,6 +15,7 @@ start and at the end [k_n sigma_L^2], the largest force at the end [k_n sigma_L]
 iterations, the contacts left, whether the quench converged, K/U of the state it started
 from, the tolerances, the wall time and the provenance.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -37,11 +38,23 @@ from workflow.lammps import lammps_executable
 from analysis.core.files import temporary
 from analysis.core.provenance import provenance
 
-__all__ = ["MINIMISE_TEMPLATE", "FTOL_KN", "MAXITER", "DECOMPRESSION_MAXITER", "write_state",
-           "read_state",
-           "minimise_frame", "quench_outdated", "redecide", "decompression_jamming_point",
-           "decompression_outdated", "decompressed",
-           "decompress_run", "decide_run", "main"]
+__all__ = [
+    "MINIMISE_TEMPLATE",
+    "FTOL_KN",
+    "MAXITER",
+    "DECOMPRESSION_MAXITER",
+    "write_state",
+    "read_state",
+    "minimise_frame",
+    "quench_outdated",
+    "redecide",
+    "decompression_jamming_point",
+    "decompression_outdated",
+    "decompressed",
+    "decompress_run",
+    "decide_run",
+    "main",
+]
 
 MINIMISE_TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "minimise.lmp"
 #: The force tolerance of the quench [k_n sigma_L]: the largest force component of any
@@ -74,18 +87,29 @@ def write_state(frame, path) -> None:
     diameter = 2.0 * np.asarray(frame.radius, float)
     # atom_style sphere reads a density: per area in 2D (LAMMPS' disc masses with dimension 2
     # are set by `set density/disc`; the quench's masses only pace FIRE, not its minimum)
-    volume = np.pi / 4 * diameter ** 2 if dim == 2 else np.pi / 6 * diameter ** 3
+    volume = np.pi / 4 * diameter**2 if dim == 2 else np.pi / 6 * diameter**3
     density = np.asarray(frame.mass, float) / volume
     ntypes = int(np.max(frame.types))
     zlo, zhi = (-0.5, 0.5) if dim == 2 else (0.0, box[2])
-    lines = [f"state for inputs/minimise.lmp (step {frame.step})", "",
-             f"{n} atoms", f"{ntypes} atom types", "",
-             f"0 {box[0]:.17g} xlo xhi", f"0 {box[1]:.17g} ylo yhi", f"{zlo:.17g} {zhi:.17g} zlo zhi",
-             "", "Atoms # sphere", ""]
+    lines = [
+        f"state for inputs/minimise.lmp (step {frame.step})",
+        "",
+        f"{n} atoms",
+        f"{ntypes} atom types",
+        "",
+        f"0 {box[0]:.17g} xlo xhi",
+        f"0 {box[1]:.17g} ylo yhi",
+        f"{zlo:.17g} {zhi:.17g} zlo zhi",
+        "",
+        "Atoms # sphere",
+        "",
+    ]
     z = np.zeros(n) if dim == 2 else pos[:, 2]
     for i in range(n):
-        lines.append(f"{int(frame.ids[i])} {int(frame.types[i])} {diameter[i]:.17g} "
-                     f"{density[i]:.17g} {pos[i, 0]:.17g} {pos[i, 1]:.17g} {z[i]:.17g}")
+        lines.append(
+            f"{int(frame.ids[i])} {int(frame.types[i])} {diameter[i]:.17g} "
+            f"{density[i]:.17g} {pos[i, 0]:.17g} {pos[i, 1]:.17g} {z[i]:.17g}"
+        )
     Path(path).write_text("\n".join(lines) + "\n")
 
 
@@ -108,7 +132,7 @@ def read_state(path) -> Frame:
             box.append((float(words[0]), float(words[1])))
     start = next(k for k, line in enumerate(lines) if line.startswith("Atoms"))
     rows = []
-    for line in lines[start + 1:]:
+    for line in lines[start + 1 :]:
         words = line.split()
         if not words:
             if rows:
@@ -127,16 +151,31 @@ def read_state(path) -> Frame:
         dim = 3
     sides = np.array([b[1] - b[0] for b in box])[:dim]
     diameter = a[:, 2]
-    volume = np.pi / 4 * diameter ** 2 if dim == 2 else np.pi / 6 * diameter ** 3
-    pos = np.mod(a[:, 4:4 + dim] - lo[:dim], sides)
-    return Frame(ids=a[:, 0].astype(int), types=a[:, 1].astype(int), pos=pos,
-                 vel=np.zeros_like(pos), radius=diameter / 2, mass=a[:, 3] * volume,
-                 box=sides, step=0)
+    volume = np.pi / 4 * diameter**2 if dim == 2 else np.pi / 6 * diameter**3
+    pos = np.mod(a[:, 4 : 4 + dim] - lo[:dim], sides)
+    return Frame(
+        ids=a[:, 0].astype(int),
+        types=a[:, 1].astype(int),
+        pos=pos,
+        vel=np.zeros_like(pos),
+        radius=diameter / 2,
+        mass=a[:, 3] * volume,
+        box=sides,
+        step=0,
+    )
 
 
-def minimise_frame(frame, kn: float, ftol_kn: float = FTOL_KN, maxiter: int = MAXITER,
-                   dt: float = 1e-4, lib: str | None = None, work: Path | None = None,
-                   scale: float = 1.0, out_data: Path | None = None) -> dict:
+def minimise_frame(
+    frame,
+    kn: float,
+    ftol_kn: float = FTOL_KN,
+    maxiter: int = MAXITER,
+    dt: float = 1e-4,
+    lib: str | None = None,
+    work: Path | None = None,
+    scale: float = 1.0,
+    out_data: Path | None = None,
+) -> dict:
     """Quench ``frame`` (analysis.core.dumps.Frame) by FIRE at eta_n = 0; return the minimum.
 
     U per particle in units of k_n sigma_L^2 (sigma_L = 1 in the runs' units), the largest
@@ -156,14 +195,44 @@ def minimise_frame(frame, kn: float, ftol_kn: float = FTOL_KN, maxiter: int = MA
     try:
         write_state(frame, work / "state.data")
         cmd = lammps_executable() + [
-            "-in", str(MINIMISE_TEMPLATE), "-log", "log.lammps", "-echo", "none", "-nocite",
-            "-var", "data", "state.data", "-var", "dim", str(frame.dim),
-            "-var", "kn", repr(float(kn)), "-var", "ftol_kn", repr(float(ftol_kn)),
-            "-var", "maxiter", str(int(maxiter)), "-var", "dt", repr(float(dt)),
-            "-var", "scale", repr(float(scale)),
-            "-var", "write_out", "1" if out_data else "0",
-            "-var", "out_data", str(Path(out_data).resolve()) if out_data else "minimised.data",
-            "-var", "plugin", lib]
+            "-in",
+            str(MINIMISE_TEMPLATE),
+            "-log",
+            "log.lammps",
+            "-echo",
+            "none",
+            "-nocite",
+            "-var",
+            "data",
+            "state.data",
+            "-var",
+            "dim",
+            str(frame.dim),
+            "-var",
+            "kn",
+            repr(float(kn)),
+            "-var",
+            "ftol_kn",
+            repr(float(ftol_kn)),
+            "-var",
+            "maxiter",
+            str(int(maxiter)),
+            "-var",
+            "dt",
+            repr(float(dt)),
+            "-var",
+            "scale",
+            repr(float(scale)),
+            "-var",
+            "write_out",
+            "1" if out_data else "0",
+            "-var",
+            "out_data",
+            str(Path(out_data).resolve()) if out_data else "minimised.data",
+            "-var",
+            "plugin",
+            lib,
+        ]
         env = dict(os.environ, OMP_NUM_THREADS="1")
         start = time.time()
         proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, env=env)
@@ -187,16 +256,25 @@ def minimise_frame(frame, kn: float, ftol_kn: float = FTOL_KN, maxiter: int = MA
         "contacts": int(keys["contacts_end"]),
         "converged": bool(fmax < ftol_kn or keys["U_end"] == 0.0),
         "stopping_criterion": found[-1].strip() if found else "",
-        "phi": keys["phi"], "scale": float(scale),
-        "ftol": ftol_kn, "maxiter": int(maxiter),
+        "phi": keys["phi"],
+        "scale": float(scale),
+        "ftol": ftol_kn,
+        "maxiter": int(maxiter),
         "units": "U per particle [k_n sigma_L^2], fmax [k_n sigma_L]",
         "wall_seconds": round(wall, 3),
     }
 
 
-def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: float | None = None,
-                                lib: str | None = None, out_data: Path | None = None,
-                                **quench) -> dict:
+def decompression_jamming_point(
+    frame,
+    kn: float,
+    tol: float,
+    lo: float,
+    hi: float | None = None,
+    lib: str | None = None,
+    out_data: Path | None = None,
+    **quench,
+) -> dict:
     """The jamming point of one configuration by quasi-static decompression (O'Hern et al.,
     PRE 68, 011306, 2003): from the jammed state at the upper end, each trial phi is the
     lowest jammed state so far with its diameters scaled down at fixed positions, quenched;
@@ -218,13 +296,14 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
         raise ValueError(f"decompression bracket ({lo}, {hi}]: needs 0 < lo < hi")
     trials = []
     with tempfile.TemporaryDirectory(prefix="decompress-") as tmp:
+
         def verdict(state, phi):
             out = Path(tmp) / "trial.data"
-            m = minimise_frame(state, kn, lib=lib, scale=(phi / state.phi) ** (1.0 / state.dim),
-                               out_data=out, **quench)
+            m = minimise_frame(state, kn, lib=lib, scale=(phi / state.phi) ** (1.0 / state.dim), out_data=out, **quench)
             v = minimised_verdict(m, ku_cut=None)
-            trials.append((phi, v, m["U_per_particle"], m["atom_steps"] if "atom_steps" in m
-                           else m["iterations"] * state.n))
+            trials.append(
+                (phi, v, m["U_per_particle"], m["atom_steps"] if "atom_steps" in m else m["iterations"] * state.n)
+            )
             return v, (read_state(out) if v == "jammed" else None)
 
         v, state = verdict(frame, hi)
@@ -232,8 +311,7 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
             raise ValueError(f"decompression: the state is not jammed at its upper end phi = {hi}")
         v_lo, _ = verdict(state, lo)
         if v_lo == "jammed":
-            raise ValueError(f"decompression: the state is still jammed at its lower end "
-                             f"phi = {lo}: give a lower one")
+            raise ValueError(f"decompression: the state is still jammed at its lower end phi = {lo}: give a lower one")
         while hi - lo > tol:
             mid = 0.5 * (lo + hi)
             v, quenched = verdict(state, mid)
@@ -243,14 +321,17 @@ def decompression_jamming_point(frame, kn: float, tol: float, lo: float, hi: flo
                 lo = mid
         if out_data is not None:
             write_state(state, out_data)
-    return {"bracket": [lo, hi], "phi_J": 0.5 * (lo + hi), "tol": tol,
-            "maxiter": int(quench["maxiter"]),
-            "atom_steps": int(sum(t[3] for t in trials)),
-            "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u, _ in trials]}
+    return {
+        "bracket": [lo, hi],
+        "phi_J": 0.5 * (lo + hi),
+        "tol": tol,
+        "maxiter": int(quench["maxiter"]),
+        "atom_steps": int(sum(t[3] for t in trials)),
+        "trials": [{"phi": p, "verdict": v, "U_per_particle": u} for p, v, u, _ in trials],
+    }
 
 
-def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None,
-                   out: Path | None = None) -> dict:
+def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None, out: Path | None = None) -> dict:
     """The jamming point of the configuration a run ended in, by decompression: its final
     state quenched (:func:`minimise_frame`), then :func:`decompression_jamming_point` from
     (``lo``, its phi].  Writes and returns RUN_DIR/decompressed.json (or ``out``)."""
@@ -258,27 +339,43 @@ def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None,
     record = json.loads((run_dir / "run.json").read_text())
     kn = float(record["params"]["kn"])
     universe = open_dump(run_dir / "dump.relax.lammpstrj")
-    state = frame_data(universe.trajectory[-1], universe.dump_path, types=universe.atoms.types,
-                       trajectory=universe.trajectory)
+    state = frame_data(
+        universe.trajectory[-1], universe.dump_path, types=universe.atoms.types, trajectory=universe.trajectory
+    )
     with tempfile.TemporaryDirectory(prefix="decompress-") as tmp:
-        minimise_frame(state, kn, lib=lib, dt=float(record["status"]["dt"]),
-                       maxiter=DECOMPRESSION_MAXITER, out_data=Path(tmp) / "minimised.data")
+        minimise_frame(
+            state,
+            kn,
+            lib=lib,
+            dt=float(record["status"]["dt"]),
+            maxiter=DECOMPRESSION_MAXITER,
+            out_data=Path(tmp) / "minimised.data",
+        )
         quenched = read_state(Path(tmp) / "minimised.data")
-    found = decompression_jamming_point(quenched, kn, tol, lo=lo, lib=lib,
-                                        dt=float(record["status"]["dt"]))
-    found |= {"run": str(run_dir), "phi_run": float(record["params"]["phi"]),
-              "phi_quenched": quenched.phi,
-              "method": "the final state quenched at its phi, its diameters scaled down at "
-                        "fixed positions, each quenched; bisection of the phi where U/N at the "
-                        "minimum leaves zero (O'Hern et al. 2003)", "provenance": provenance()}
+    found = decompression_jamming_point(quenched, kn, tol, lo=lo, lib=lib, dt=float(record["status"]["dt"]))
+    found |= {
+        "run": str(run_dir),
+        "phi_run": float(record["params"]["phi"]),
+        "phi_quenched": quenched.phi,
+        "method": "the final state quenched at its phi, its diameters scaled down at "
+        "fixed positions, each quenched; bisection of the phi where U/N at the "
+        "minimum leaves zero (O'Hern et al. 2003)",
+        "provenance": provenance(),
+    }
     with temporary(Path(out) if out else run_dir / "decompressed.json") as tmp:
         Path(tmp).write_text(json.dumps(found, indent=1, sort_keys=True) + "\n")
     return found
 
 
-def decide_run(run_dir, frame: int = -1, ftol_kn: float = FTOL_KN, maxiter: int = MAXITER,
-               lib: str | None = None, params: dict | None = None,
-               status: dict | None = None) -> dict:
+def decide_run(
+    run_dir,
+    frame: int = -1,
+    ftol_kn: float = FTOL_KN,
+    maxiter: int = MAXITER,
+    lib: str | None = None,
+    params: dict | None = None,
+    status: dict | None = None,
+) -> dict:
     """Quench frame ``frame`` of RUN_DIR's relaxation dump (the last: the state at the cut);
     write and return RUN_DIR/minimised.json.  ``params``, ``status``: the run's (read from
     its run.json when not given: a finished run)."""
@@ -291,17 +388,22 @@ def decide_run(run_dir, frame: int = -1, ftol_kn: float = FTOL_KN, maxiter: int 
     if not -nframes <= frame < nframes:
         raise ValueError(f"--frame {frame}: the relaxation has frames 0 ... {nframes - 1}")
     ts = universe.trajectory[frame]
-    state = frame_data(ts, universe.dump_path, types=universe.atoms.types,
-                       trajectory=universe.trajectory)
+    state = frame_data(ts, universe.dump_path, types=universe.atoms.types, trajectory=universe.trajectory)
     kn = float(params["kn"])
     series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
     row = series[series[:, 0] == state.step]
     ku_start = float(row[0, 4]) if len(row) else float("nan")
     result = minimise_frame(state, kn, ftol_kn, maxiter, dt=float(status["dt"]), lib=lib)
-    result.update({"step": int(state.step), "time": float(row[0, 1]) if len(row) else None,
-                   "K_over_U_start": ku_start, "frame": frame % nframes,
-                   "atom_steps": result["iterations"] * state.n,
-                   "provenance": provenance()})
+    result.update(
+        {
+            "step": int(state.step),
+            "time": float(row[0, 1]) if len(row) else None,
+            "K_over_U_start": ku_start,
+            "frame": frame % nframes,
+            "atom_steps": result["iterations"] * state.n,
+            "provenance": provenance(),
+        }
+    )
     with temporary(run_dir / RECORD) as tmp:
         Path(tmp).write_text(json.dumps(result, indent=1, sort_keys=True) + "\n")
     return result
@@ -332,8 +434,7 @@ def decompressed(run_dir, lo: float, tol: float, lib: str | None = None) -> dict
 def quench_outdated(record: dict | None) -> bool:
     """A quench record (minimised.json) that ran out of iterations below today's MAXITER: its
     state is not yet decided, and a longer quench can decide it."""
-    return (record is not None and not record["converged"]
-            and int(record["maxiter"]) < MAXITER)
+    return record is not None and not record["converged"] and int(record["maxiter"]) < MAXITER
 
 
 def redecide(run_dir) -> bool:
@@ -352,42 +453,54 @@ def redecide(run_dir) -> bool:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run_dir")
-    parser.add_argument("--frame", type=int, default=-1,
-                        help="the relaxation frame to quench (default: the last)")
-    parser.add_argument("--ftol", type=float, default=FTOL_KN,
-                        help="force tolerance [k_n sigma_L] (default %(default)g)")
-    parser.add_argument("--maxiter", type=int, default=MAXITER,
-                        help="FIRE iterations at most (default %(default)d)")
-    parser.add_argument("--decompress", type=float, metavar="LO",
-                        help="instead: the jamming point of the run's final configuration by "
-                             "decompression, bisected from (LO, its phi] (decompressed.json)")
+    parser.add_argument("--frame", type=int, default=-1, help="the relaxation frame to quench (default: the last)")
+    parser.add_argument(
+        "--ftol", type=float, default=FTOL_KN, help="force tolerance [k_n sigma_L] (default %(default)g)"
+    )
+    parser.add_argument("--maxiter", type=int, default=MAXITER, help="FIRE iterations at most (default %(default)d)")
+    parser.add_argument(
+        "--decompress",
+        type=float,
+        metavar="LO",
+        help="instead: the jamming point of the run's final configuration by "
+        "decompression, bisected from (LO, its phi] (decompressed.json)",
+    )
     parser.add_argument("--tol", type=float, default=1e-6, help="the decompression's tolerance")
-    parser.add_argument("--if-outdated", action="store_true",
-                        help="only if the run's quench ran out of iterations below MAXITER "
-                             "(a record of a former cap); silent otherwise")
+    parser.add_argument(
+        "--if-outdated",
+        action="store_true",
+        help="only if the run's quench ran out of iterations below MAXITER "
+        "(a record of a former cap); silent otherwise",
+    )
     parser.add_argument("--out", help="the decompression's record (default RUN_DIR/decompressed.json)")
     args = parser.parse_args(argv)
     try:
         if args.decompress is not None:
             d = decompress_run(args.run_dir, args.decompress, args.tol, out=args.out)
-            print(f"[{args.run_dir}] phi_J by decompression: {d['phi_J']:.8f} "
-                  f"(bracket {d['bracket'][0]:.8f} ... {d['bracket'][1]:.8f}; run at phi = "
-                  f"{d['phi_run']})")
+            print(
+                f"[{args.run_dir}] phi_J by decompression: {d['phi_J']:.8f} "
+                f"(bracket {d['bracket'][0]:.8f} ... {d['bracket'][1]:.8f}; run at phi = "
+                f"{d['phi_run']})"
+            )
             return 0
         if args.if_outdated:
             if redecide(args.run_dir):
                 r = json.loads((Path(args.run_dir) / RECORD).read_text())
-                print(f"[{args.run_dir}] quenched again (its quench had run out below "
-                      f"{MAXITER} iterations): U/N = {r['U_per_particle']:.3e} k_n sigma_L^2, "
-                      f"converged = {r['converged']}")
+                print(
+                    f"[{args.run_dir}] quenched again (its quench had run out below "
+                    f"{MAXITER} iterations): U/N = {r['U_per_particle']:.3e} k_n sigma_L^2, "
+                    f"converged = {r['converged']}"
+                )
             return 0
         r = decide_run(args.run_dir, args.frame, args.ftol, args.maxiter)
     except (OSError, ValueError, RuntimeError, DumpError) as exc:
         print(f"error: decide {args.run_dir}: {exc}", file=sys.stderr)
         return 1
-    print(f"[{args.run_dir}] quenched from K/U = {r['K_over_U_start']:.3g}: "
-          f"U/N = {r['U_per_particle']:.3e} k_n sigma_L^2, fmax = {r['fmax']:.2e} k_n sigma_L, "
-          f"{r['iterations']} iterations, {r['contacts']} contacts")
+    print(
+        f"[{args.run_dir}] quenched from K/U = {r['K_over_U_start']:.3g}: "
+        f"U/N = {r['U_per_particle']:.3e} k_n sigma_L^2, fmax = {r['fmax']:.2e} k_n sigma_L, "
+        f"{r['iterations']} iterations, {r['contacts']} contacts"
+    )
     return 0
 
 

@@ -12,15 +12,28 @@ functions count (they run when the function does), and importing ``a.b`` runs
 
 Standard library only: Make calls this module before the project's environment exists.
 """
+
 from __future__ import annotations
 
 import ast
 import sys
 from pathlib import Path
 
-__all__ = ["PACKAGES", "TOOLS", "LAYERS", "BEFORE_ENVIRONMENT", "module_file", "imported_names",
-           "layer_of", "module_names", "project_imports", "upward_imports", "import_cycle", "source_files",
-           "main"]
+__all__ = [
+    "PACKAGES",
+    "TOOLS",
+    "LAYERS",
+    "BEFORE_ENVIRONMENT",
+    "module_file",
+    "imported_names",
+    "layer_of",
+    "module_names",
+    "project_imports",
+    "upward_imports",
+    "import_cycle",
+    "source_files",
+    "main",
+]
 
 ROOT = Path(__file__).resolve().parents[1]
 #: The project's own packages; imports of anything else (numpy, MDAnalysis, ...) are not files
@@ -62,7 +75,7 @@ def import_statements(name: str, path: Path):
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 parts = package.split(".")
-                base = parts[:len(parts) - node.level + 1]
+                base = parts[: len(parts) - node.level + 1]
                 module = ".".join(base + ([node.module] if node.module else []))
             else:
                 module = node.module
@@ -124,17 +137,24 @@ def module_names(root: Path = ROOT, packages=PACKAGES) -> dict[str, Path]:
 def project_imports(root: Path = ROOT, packages=PACKAGES) -> dict[str, set[str]]:
     """Every project module (its dotted name) and the project modules it imports directly."""
     root = Path(root)
-    return {name: {m for m in imported_names(name, path)
-                   if m.split(".")[0] in packages and module_file(m, root) is not None
-                   and m != name}
-            for name, path in module_names(root, packages).items()}
+    return {
+        name: {
+            m
+            for m in imported_names(name, path)
+            if m.split(".")[0] in packages and module_file(m, root) is not None and m != name
+        }
+        for name, path in module_names(root, packages).items()
+    }
 
 
 def upward_imports(graph: dict[str, set[str]]) -> list[str]:
     """The imports of ``graph`` (project_imports) that run from a layer to one above it."""
-    return [f"{a} ({LAYERS[layer_of(a)][0]}) imports {b} ({LAYERS[layer_of(b)][0]})"
-            for a, imported in sorted(graph.items()) for b in sorted(imported)
-            if layer_of(b) > layer_of(a)]
+    return [
+        f"{a} ({LAYERS[layer_of(a)][0]}) imports {b} ({LAYERS[layer_of(b)][0]})"
+        for a, imported in sorted(graph.items())
+        for b in sorted(imported)
+        if layer_of(b) > layer_of(a)
+    ]
 
 
 def import_cycle(graph: dict[str, set[str]]) -> list[str] | None:
@@ -146,7 +166,7 @@ def import_cycle(graph: dict[str, set[str]]) -> list[str] | None:
         state[module] = "open"
         for other in sorted(graph.get(module, ())):
             if state.get(other) == "open":
-                return path[path.index(other):] + [other] if other in path else [module, other]
+                return path[path.index(other) :] + [other] if other in path else [module, other]
             if other not in state:
                 found = visit(other, path + [other])
                 if found:

@@ -1,5 +1,6 @@
 """How LAMMPS is started: the ``lmp`` of the lammps wheel beside this Python, under MPICH's
 ``mpirun`` for several ranks (workflow.run's runs, workflow.decide's quenches)."""
+
 from __future__ import annotations
 
 import shutil

@@ -25,6 +25,7 @@ key and become the first words of the run folders (``N-256/gr-0.01/rho-1.4/...``
 
 Standard library only.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -40,34 +41,102 @@ from pathlib import Path
 
 from workflow import plugin as plugin_lib
 from analysis.core import record as space
-from analysis.core.params import (ALL_RHOS, LEVELS, MODES, PARAMS, PER_RHO, PHI0_MAX_3D, SET_BY_WORKFLOW,
-                     SETTINGS, ParameterError, Variable, load_preset,
-                     parse_value, validate)
+from analysis.core.params import (
+    ALL_RHOS,
+    LEVELS,
+    MODES,
+    PARAMS,
+    PER_RHO,
+    PHI0_MAX_3D,
+    SET_BY_WORKFLOW,
+    SETTINGS,
+    ParameterError,
+    Variable,
+    load_preset,
+    parse_value,
+    validate,
+)
 from workflow.render import _fmt, template_files
 
 __all__ = ["SETTINGS", "ALL_RHOS", "Campaign", "plan", "write_mk", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Goals that plan and run a campaign (a file target below BUILD counts as one too).
-CAMPAIGN_GOALS = {"all", "rhos", "campaign", "table1", "table2", "figures", "report", "sweep",
-                  "status", "estimate", "estimate-check", "slurm", "print-campaign",
-                  "clean-campaign", "report-so-far"}
+CAMPAIGN_GOALS = {
+    "all",
+    "rhos",
+    "campaign",
+    "table1",
+    "table2",
+    "figures",
+    "report",
+    "sweep",
+    "status",
+    "estimate",
+    "estimate-check",
+    "slurm",
+    "print-campaign",
+    "clean-campaign",
+    "report-so-far",
+}
 #: Goals of the project's tools, which take no campaign variable.
-TOOL_GOALS = {"venv", "plugin", "test", "test-fast", "lint", "mutants", "bench", "help", "analyse",
-              "relaxation-lengths"}
+TOOL_GOALS = {
+    "venv",
+    "plugin",
+    "test",
+    "test-fast",
+    "lint",
+    "mutants",
+    "bench",
+    "help",
+    "analyse",
+    "relaxation-lengths",
+}
 #: The template parameters that make analyse also takes (the contact law and the dimension of
 #: a dump from outside the workflow).
 ANALYSE_PARAMS = ("kn", "etan", "dim")
 #: Campaign goals that run or analyse something (NP, GBIN, VERBOSE, KEEP_GOING matter there).
-RUN_GOALS = CAMPAIGN_GOALS - {"status", "estimate", "estimate-check", "slurm", "print-campaign",
-                              "clean-campaign", "report-so-far"}
+RUN_GOALS = CAMPAIGN_GOALS - {
+    "status",
+    "estimate",
+    "estimate-check",
+    "slurm",
+    "print-campaign",
+    "clean-campaign",
+    "report-so-far",
+}
 #: Goals that take the campaign's list of size ratios RHOS.
-RHOS_GOALS = {"rhos", "campaign", "table1", "table2", "figures", "report", "sweep", "status",
-              "estimate", "estimate-check", "slurm", "report-so-far"}
+RHOS_GOALS = {
+    "rhos",
+    "campaign",
+    "table1",
+    "table2",
+    "figures",
+    "report",
+    "sweep",
+    "status",
+    "estimate",
+    "estimate-check",
+    "slurm",
+    "report-so-far",
+}
 #: The settings the Makefile's own rules use (the others reach Make through the plan's rules).
-MK_SETTINGS = ("NP", "GBIN", "RESULTS", "RELAX_T", "CORES", "CORES_PER_NODE", "MAX_WALL_HOURS",
-               "PARTITION", "ACCOUNT", "SLURM_SETUP", "BENCH_JSON", "BENCH_MPI", "BENCH_CAMPAIGN",
-               "BENCH_REFERENCE_CAMPAIGN")
+MK_SETTINGS = (
+    "NP",
+    "GBIN",
+    "RESULTS",
+    "RELAX_T",
+    "CORES",
+    "CORES_PER_NODE",
+    "MAX_WALL_HOURS",
+    "PARTITION",
+    "ACCOUNT",
+    "SLURM_SETUP",
+    "BENCH_JSON",
+    "BENCH_MPI",
+    "BENCH_CAMPAIGN",
+    "BENCH_REFERENCE_CAMPAIGN",
+)
 _RHO_LIST = re.compile(r"^(PHIS|SEEDS|SCAN)_([0-9]+\.[0-9]+)$")
 
 
@@ -95,8 +164,11 @@ def _users(goals: list[str], setting_goals) -> list[str]:
     if setting_goals == "file":  # a product's file target alone (a cluster task)
         return [g for g in goals if g not in CAMPAIGN_GOALS | TOOL_GOALS and not g.startswith("rho-")]
     if setting_goals == "run":
-        return [g for g in goals if g in RUN_GOALS or g == "help" or g.startswith("rho-")
-                or g not in CAMPAIGN_GOALS | TOOL_GOALS]
+        return [
+            g
+            for g in goals
+            if g in RUN_GOALS or g == "help" or g.startswith("rho-") or g not in CAMPAIGN_GOALS | TOOL_GOALS
+        ]
     return [g for g in goals if g in setting_goals or g == "help"]
 
 
@@ -107,18 +179,18 @@ class Campaign:
     preset: str
     build: str
     mode: str
-    sim: dict            # {template name: text} of the fixed simulation parameters
-    sweep: dict          # {template name: [value texts]} over all parts
-    rhos: list           # the size ratios this invocation runs
-    phis: dict           # {rho: [phi texts]} (scan: the grid)
-    seeds: dict          # {rho: [seed texts]}
-    far: dict            # {rho: [phi texts]} the far branches of a scan
-    settings: dict       # {make name: text} of every setting used
-    given: dict          # {make name: text} as given on the command line
+    sim: dict  # {template name: text} of the fixed simulation parameters
+    sweep: dict  # {template name: [value texts]} over all parts
+    rhos: list  # the size ratios this invocation runs
+    phis: dict  # {rho: [phi texts]} (scan: the grid)
+    seeds: dict  # {rho: [seed texts]}
+    far: dict  # {rho: [phi texts]} the far branches of a scan
+    settings: dict  # {make name: text} of every setting used
+    given: dict  # {make name: text} as given on the command line
     plugin_key: str
     key: str = ""
     as_given: dict = None  # {template name: text} as the preset or command line wrote it
-    parts: list = None   # [(point, its RHOS or None)] of every part's product (None: no sweep)
+    parts: list = None  # [(point, its RHOS or None)] of every part's product (None: no sweep)
     first_seeds: int = 0  # plain make with FIRST_SEEDS: the seeds run of each size ratio
     mode_from: str = "default"  # where BRANCH came from: command line, preset NAME, default
 
@@ -153,8 +225,7 @@ class Campaign:
     def own_or_asked(self) -> bool:
         """Whether make report copies to RESULTS/<preset>/: the preset's own campaign (nothing
         given that changes its runs or analysis), or RESULTS given on the command line."""
-        changes = set(self.given) - {"PRESET", "BUILD", "JOBS", "VENV", "NP", "VERBOSE",
-                                     "KEEP_GOING", "RESULTS", "RHO"}
+        changes = set(self.given) - {"PRESET", "BUILD", "JOBS", "VENV", "NP", "VERBOSE", "KEEP_GOING", "RESULTS", "RHO"}
         return "RESULTS" in self.given or not changes
 
     def config_lines(self, as_written: bool = False) -> list[str]:
@@ -178,14 +249,18 @@ def _setting_of(name: str) -> Variable | None:
 
 def _check_preset_key(name: str, text: str) -> str | None:
     if name == "BASE":  # the preset this one starts from (read_preset)
-        return None if text and "/" not in text and not any(c.isspace() for c in text) \
+        return (
+            None
+            if text and "/" not in text and not any(c.isspace() for c in text)
             else f"BASE = {text!r}: the name of another preset"
+        )
     setting = _setting_of(name)
     if setting is None:
         return f"unknown key {name}; allowed: " + " ".join(
-            sorted(p.make for p in SIM_PARAMS) + sorted(SETTINGS) + ["RHO", "PHI", "SEED",
-                                                                     "PHIS_<rho>", "SEEDS_<rho>",
-                                                                     "SCAN_<rho>"])
+            sorted(p.make for p in SIM_PARAMS)
+            + sorted(SETTINGS)
+            + ["RHO", "PHI", "SEED", "PHIS_<rho>", "SEEDS_<rho>", "SCAN_<rho>"]
+        )
     message = setting.check(text)
     return message.replace(setting.make, name, 1) if message else None
 
@@ -258,11 +333,11 @@ def scan_grid(window: list[str], step: float, far: list[str]) -> tuple[list[str]
     lo, hi = float(window[0]), float(window[1])
     n = int((hi - lo) / step + 0.5)
     if n < 2:
-        raise ValueError(f"a grid of {n + 1} point(s): a bisection needs at least 3 (SCAN_STEP "
-                         f"<= (hi - lo)/2 = {(hi - lo) / 2:g})")
+        raise ValueError(
+            f"a grid of {n + 1} point(s): a bisection needs at least 3 (SCAN_STEP <= (hi - lo)/2 = {(hi - lo) / 2:g})"
+        )
     if abs(lo + n * step - hi) > 1e-9 * max(1.0, hi):
-        raise ValueError(f"the steps do not end at hi = {hi:g} (hi - lo must be a multiple of "
-                         "SCAN_STEP)")
+        raise ValueError(f"the steps do not end at hi = {hi:g} (hi - lo must be a multiple of SCAN_STEP)")
     grid = ["%.5g" % (lo + k * step) for k in range(n + 1)]
     if len(set(grid)) != len(grid):
         raise ValueError("the grid is finer than its 5-digit names (SCAN_STEP >= 1e-5)")
@@ -284,14 +359,28 @@ def plan(preset_name: str, build: str, goals: list[str], given: dict) -> Campaig
     phis, seeds, far, first = _lists(inv, rhos)
     mode, setting = inv.mode, inv.setting
     used = {name: setting(name) for name in SETTINGS}
-    campaign = Campaign(preset=preset_name, build=given.get("BUILD", build), mode=mode, sim=sim,
-                        sweep=sweep, parts=points, rhos=rhos, phis=phis, seeds=seeds, far=far,
-                        settings=used, first_seeds=first,
-                        mode_from="command line" if "BRANCH" in given else
-                        f"preset {preset_name}" if "BRANCH" in inv.preset else "default",
-                        given=dict(given), as_given=as_given,
-                        plugin_key=plugin_lib.plugin_key() if sim.get("pair") == "disk" or
-                        "disk" in sweep.get("pair", []) else "")
+    campaign = Campaign(
+        preset=preset_name,
+        build=given.get("BUILD", build),
+        mode=mode,
+        sim=sim,
+        sweep=sweep,
+        parts=points,
+        rhos=rhos,
+        phis=phis,
+        seeds=seeds,
+        far=far,
+        settings=used,
+        first_seeds=first,
+        mode_from="command line"
+        if "BRANCH" in given
+        else f"preset {preset_name}"
+        if "BRANCH" in inv.preset
+        else "default",
+        given=dict(given),
+        as_given=as_given,
+        plugin_key=plugin_lib.plugin_key() if sim.get("pair") == "disk" or "disk" in sweep.get("pair", []) else "",
+    )
     _check_runs(inv, campaign)
     campaign.key = campaign_key(campaign)
     return campaign
@@ -320,8 +409,7 @@ class _Invocation:
     @property
     def file_goals(self) -> list[str]:
         """A file target (a run, a scan: what a cluster job asks for), planned like a campaign."""
-        return [g for g in self.goals
-                if g not in CAMPAIGN_GOALS | TOOL_GOALS and not g.startswith("rho-")]
+        return [g for g in self.goals if g not in CAMPAIGN_GOALS | TOOL_GOALS and not g.startswith("rho-")]
 
     def refuse(self, name: str, why: str) -> None:
         self.errors.append(f"{name} is not used {why}")
@@ -344,8 +432,9 @@ def _invocation(preset_name: str, goals: list[str], given: dict) -> _Invocation:
     preset_file = ROOT / "inputs" / "presets" / f"{preset_name}.mk"
     if not preset_file.is_file():
         known = sorted(p.stem for p in (ROOT / "inputs" / "presets").glob("*.mk"))
-        raise ParameterError([f"PRESET={preset_name}: no preset file inputs/presets/"
-                              f"{preset_name}.mk; available: {' '.join(known)}"])
+        raise ParameterError(
+            [f"PRESET={preset_name}: no preset file inputs/presets/{preset_name}.mk; available: {' '.join(known)}"]
+        )
     preset = read_preset(preset_file)
     mode = given.get("BRANCH", preset.get("BRANCH", "no"))
     return _Invocation(preset_name, preset, goals, given, mode, [])
@@ -357,20 +446,25 @@ def _check_given(inv: _Invocation) -> None:
     errors, what, refuse, campaign_goal = inv.errors, inv.what, inv.refuse, inv.campaign_goal
     file_goals = inv.file_goals
     for name, text in given.items():
-        if not text.strip() and name not in ("PARTITION", "ACCOUNT", "SLURM_SETUP") \
-                and (name in _BY_MAKE or _setting_of(name)):
-            errors.append(f"{name} is given empty: give a value (make help lists them) or leave "
-                          f"{name} out for the preset's")
+        if (
+            not text.strip()
+            and name not in ("PARTITION", "ACCOUNT", "SLURM_SETUP")
+            and (name in _BY_MAKE or _setting_of(name))
+        ):
+            errors.append(
+                f"{name} is given empty: give a value (make help lists them) or leave {name} out for the preset's"
+            )
             continue
         if name in _BY_MAKE:
             param = _BY_MAKE[name]
             if param.name in SET_BY_WORKFLOW:
-                errors.append(f"{name} is set by the workflow for each run, not on the command "
-                              f"line ({param.doc})")
+                errors.append(f"{name} is set by the workflow for each run, not on the command line ({param.doc})")
                 continue
             if not campaign_goal and not ("analyse" in goals and param.name in ANALYSE_PARAMS):
-                refuse(name, f"by {what} (a campaign variable: use it with make, make rho-R, "
-                             "make campaign, make report, ...)")
+                refuse(
+                    name,
+                    f"by {what} (a campaign variable: use it with make, make rho-R, make campaign, make report, ...)",
+                )
                 continue
             try:
                 parse_value(param, text)
@@ -379,24 +473,33 @@ def _check_given(inv: _Invocation) -> None:
             continue
         setting = _setting_of(name)
         if setting is None:
-            known = sorted(set(_BY_MAKE) - {PARAMS[n].make for n in SET_BY_WORKFLOW}
-                           | set(SETTINGS)) + ["PHIS_<rho>", "SEEDS_<rho>", "SCAN_<rho>"]
+            known = sorted(set(_BY_MAKE) - {PARAMS[n].make for n in SET_BY_WORKFLOW} | set(SETTINGS)) + [
+                "PHIS_<rho>",
+                "SEEDS_<rho>",
+                "SCAN_<rho>",
+            ]
             errors.append(f"unknown variable {name}; the variables are: {' '.join(known)}")
             continue
         if not _users(goals, setting.goals):
             if isinstance(setting.goals, set):
                 uses = " and ".join(f"make {g}" for g in sorted(setting.goals))
             else:
-                uses = {"any": "every goal", None: "the campaign goals",
-                        "run": "the goals that run or analyse (make, rho-R, campaign, report, ...)",
-                        "file": "a cluster task (make <scan.json> alone)"}.get(setting.goals)
+                uses = {
+                    "any": "every goal",
+                    None: "the campaign goals",
+                    "run": "the goals that run or analyse (make, rho-R, campaign, report, ...)",
+                    "file": "a cluster task (make <scan.json> alone)",
+                }.get(setting.goals)
             refuse(name, f"by {what}: it is a variable of {uses}")
             continue
         if setting.modes and mode not in setting.modes and mode in MODES:
             if name.startswith("PHIS"):
-                refuse(name, f"with BRANCH={mode}: a scan's area fractions are its grid, "
-                             f"SCAN_<rho>=\"lo hi\" in steps of SCAN_STEP (e.g. SCAN_1.4=\"0.835 "
-                             "0.853\"); give BRANCH=no for a list of area fractions")
+                refuse(
+                    name,
+                    f"with BRANCH={mode}: a scan's area fractions are its grid, "
+                    f'SCAN_<rho>="lo hi" in steps of SCAN_STEP (e.g. SCAN_1.4="0.835 '
+                    '0.853"); give BRANCH=no for a list of area fractions',
+                )
             else:
                 refuse(name, f"with BRANCH={mode}: it sets the scans of BRANCH=scan")
             continue
@@ -407,18 +510,23 @@ def _check_given(inv: _Invocation) -> None:
         if a in given and b in given:
             errors.append(f"{a} and {b} are both given: give one ({b} is the list)")
     if "PHI" in given and mode == "scan":
-        refuse("PHI", f"with BRANCH={mode}: a scan's area fractions are its grid SCAN_<rho>; "
-                      "give BRANCH=no for one area fraction")
+        refuse(
+            "PHI",
+            f"with BRANCH={mode}: a scan's area fractions are its grid SCAN_<rho>; "
+            "give BRANCH=no for one area fraction",
+        )
     if "RHO" in given and campaign_goal and not ({"all", "help"} & set(goals)):
-        refuse("RHO", f"by {what}: RHO is the size ratio of plain make; make rho-R names it in "
-                      "the target, RHOS lists a campaign's")
+        refuse(
+            "RHO",
+            f"by {what}: RHO is the size ratio of plain make; make rho-R names it in "
+            "the target, RHOS lists a campaign's",
+        )
     if "RHOS" in given and not (RHOS_GOALS | {"help"}) & set(goals) and not file_goals:
-        refuse("RHOS", f"by {what}: the target names the size ratio (make rho-1.4), or use "
-                       "make rhos RHOS=...")
+        refuse("RHOS", f"by {what}: the target names the size ratio (make rho-1.4), or use make rhos RHOS=...")
     if "SWEEP" in given and "sweep" not in goals and not campaign_goal:
         refuse("SWEEP", f"by {what}")
     if "sweep" in goals and not given.get("SWEEP", preset.get("SWEEP", "")).strip():
-        errors.append("make sweep needs SWEEP=\"NAME=v1,v2 ...\" (e.g. SWEEP=\"N=256,1024\")")
+        errors.append('make sweep needs SWEEP="NAME=v1,v2 ..." (e.g. SWEEP="N=256,1024")')
     inv.stop_if_faulty()
 
 
@@ -430,7 +538,7 @@ def _simulation(inv: _Invocation):
     # the campaign's value.
     sweep: dict[str, list[str]] = {}  # every swept name: its values over all parts
     parts: list[tuple[dict, list | None]] = []
-    for part_text in (setting("SWEEP").split(";") if setting("SWEEP").strip() else []):
+    for part_text in setting("SWEEP").split(";") if setting("SWEEP").strip() else []:
         part, part_rhos = {}, None
         for item in part_text.split():
             name, sep, values = item.partition("=")
@@ -440,18 +548,22 @@ def _simulation(inv: _Invocation):
             elif name == "RHOS":
                 part_rhos = values.split(",")
                 # the paper's size ratios, and any other the campaign's RHOS lists
-                allowed = list(ALL_RHOS) + [r for r in setting("RHOS").split()
-                                            if r not in ALL_RHOS]
+                allowed = list(ALL_RHOS) + [r for r in setting("RHOS").split() if r not in ALL_RHOS]
                 bad = [r for r in part_rhos if r not in allowed]
                 if bad or len(set(part_rhos)) != len(part_rhos):
-                    errors.append(f"SWEEP part {part_text.strip()!r}: RHOS={values} must list "
-                                  f"distinct size ratios of {' '.join(allowed)}")
+                    errors.append(
+                        f"SWEEP part {part_text.strip()!r}: RHOS={values} must list "
+                        f"distinct size ratios of {' '.join(allowed)}"
+                    )
             elif param is None or param.name in SET_BY_WORKFLOW:
-                errors.append(f"SWEEP over {name}: not a simulation parameter; sweepable: "
-                              + " ".join(p.make for p in SIM_PARAMS))
+                errors.append(
+                    f"SWEEP over {name}: not a simulation parameter; sweepable: " + " ".join(p.make for p in SIM_PARAMS)
+                )
             elif param.name in LEVELS:
-                errors.append(f"SWEEP over {name}: the campaign lists it already, give "
-                              f"{ {'RHO': 'RHOS', 'PHI': 'PHIS', 'SEED': 'SEEDS'}[name] } instead")
+                errors.append(
+                    f"SWEEP over {name}: the campaign lists it already, give "
+                    f"{ {'RHO': 'RHOS', 'PHI': 'PHIS', 'SEED': 'SEEDS'}[name] } instead"
+                )
             elif name in given:
                 errors.append(f"{name} is given both alone and in SWEEP: give one")
             elif param.name in part:
@@ -474,12 +586,14 @@ def _simulation(inv: _Invocation):
     sim, as_given, base = {}, {}, {}  # canonical texts (key, rules), as given (messages)
     for param in SIM_PARAMS:
         text, origin = _source(param.make, given, preset)
-        if (param.name == "phi0" and origin == "preset" and given.get("DIM") == "3"
-                and _number(text) > PHI0_MAX_3D):
+        if param.name == "phi0" and origin == "preset" and given.get("DIM") == "3" and _number(text) > PHI0_MAX_3D:
             # a preset's insertion fraction is a 2D one: DIM = 3 from the command line takes
             # the largest 3D one instead (PHI0 given on the command line is kept, and checked)
-            print(f"PHI0: the preset's {text} is beyond 3D's (0, {PHI0_MAX_3D:g}]; with DIM = 3 "
-                  f"PHI0 = {PHI0_MAX_3D:g} (give PHI0 to choose)", file=sys.stderr)
+            print(
+                f"PHI0: the preset's {text} is beyond 3D's (0, {PHI0_MAX_3D:g}]; with DIM = 3 "
+                f"PHI0 = {PHI0_MAX_3D:g} (give PHI0 to choose)",
+                file=sys.stderr,
+            )
             text = _fmt(PHI0_MAX_3D)
         if param.name in sweep:  # the value of the points whose part does not vary it
             base[param.name] = space.value_text(param.name, param.default if text is None else text)
@@ -514,25 +628,31 @@ def _size_ratios(inv: _Invocation, points: list) -> list[str]:
         run_by_points = {r for _, part_rhos in points for r in part_rhos}
         for rho in [g.removeprefix("rho-") for g in goals if g.startswith("rho-")]:
             if rho not in run_by_points:
-                errors.append(f"make rho-{rho}: no sweep point of this campaign runs size ratio "
-                              f"{rho} (the parts run {' '.join(sorted(run_by_points))})")
+                errors.append(
+                    f"make rho-{rho}: no sweep point of this campaign runs size ratio "
+                    f"{rho} (the parts run {' '.join(sorted(run_by_points))})"
+                )
         rhos = [r for r in rhos if r in run_by_points]
     for rho in rhos:
         # the paper's size ratios, or any other in RHO's range written with at most three
         # decimals (a folder word and a Make target rho-<value>: 1.291, not 1.2910)
-        if rho not in ALL_RHOS and not (re.fullmatch(r"[0-9]+\.[0-9]{1,3}", rho)
-                                        and not rho.endswith("0")
-                                        and PARAMS["rho"].in_range(float(rho))):
-            errors.append(f"no target rho-{rho}: the size ratios are {' '.join(ALL_RHOS)}, or "
-                          f"any in {PARAMS['rho'].range_text()} with one to three decimals, "
-                          "the last not 0 (make rho-1.4, RHOS=\"1.291 1.597\", ...)")
+        if rho not in ALL_RHOS and not (
+            re.fullmatch(r"[0-9]+\.[0-9]{1,3}", rho) and not rho.endswith("0") and PARAMS["rho"].in_range(float(rho))
+        ):
+            errors.append(
+                f"no target rho-{rho}: the size ratios are {' '.join(ALL_RHOS)}, or "
+                f"any in {PARAMS['rho'].range_text()} with one to three decimals, "
+                'the last not 0 (make rho-1.4, RHOS="1.291 1.597", ...)'
+            )
     for name in given:  # a size ratio's own list must belong to a planned size ratio
         match = _RHO_LIST.match(name)
         if match and match.group(2) not in rhos:
-            why = ("is not one of " + " ".join(ALL_RHOS) if match.group(2) not in ALL_RHOS
-                   else "this invocation does not run")
-            refuse(name, f"by {what}: it sets size ratio {match.group(2)}, which {why} "
-                         f"(planned: {' '.join(rhos)})")
+            why = (
+                "is not one of " + " ".join(ALL_RHOS)
+                if match.group(2) not in ALL_RHOS
+                else "this invocation does not run"
+            )
+            refuse(name, f"by {what}: it sets size ratio {match.group(2)}, which {why} (planned: {' '.join(rhos)})")
     inv.stop_if_faulty()
     return rhos
 
@@ -544,28 +664,26 @@ def _lists(inv: _Invocation, rhos: list[str]):
     errors, what, refuse, setting = inv.errors, inv.what, inv.refuse, inv.setting
     phis, seeds, far, used_lists = {}, {}, {}, set()
     for rho in rhos:
-        seeds[rho], origin = _list_for("SEEDS", "SEED", rho, given, preset,
-                                       _fmt(PARAMS["seed"].default))
+        seeds[rho], origin = _list_for("SEEDS", "SEED", rho, given, preset, _fmt(PARAMS["seed"].default))
         used_lists.add(origin)
         seeds[rho] = [_canonical(s, int) for s in seeds[rho]]
         if mode == "scan":
             window, origin = _list_for("SCAN", "", rho, given, preset, "")
             used_lists.add(origin)
             if len(window) != 2 or float(window[0]) >= float(window[1]):
-                errors.append(f"SCAN_{rho} = {' '.join(window)!r}: BRANCH=scan needs the scan "
-                              f"window \"lo hi\" (lo < hi) of size ratio {rho}, e.g. "
-                              f"SCAN_{rho}=\"0.835 0.853\"")
+                errors.append(
+                    f"SCAN_{rho} = {' '.join(window)!r}: BRANCH=scan needs the scan "
+                    f'window "lo hi" (lo < hi) of size ratio {rho}, e.g. '
+                    f'SCAN_{rho}="0.835 0.853"'
+                )
                 continue
             try:
-                phis[rho], far[rho] = scan_grid(window, float(setting("SCAN_STEP")),
-                                                setting("SCAN_FAR").split())
+                phis[rho], far[rho] = scan_grid(window, float(setting("SCAN_STEP")), setting("SCAN_FAR").split())
             except ValueError as exc:
-                errors.append(f"SCAN_{rho} = {' '.join(window)!r} with SCAN_STEP = "
-                              f"{setting('SCAN_STEP')}: {exc}")
+                errors.append(f"SCAN_{rho} = {' '.join(window)!r} with SCAN_STEP = {setting('SCAN_STEP')}: {exc}")
                 continue
         else:
-            phis[rho], origin = _list_for("PHIS", "PHI", rho, given, preset,
-                                          _fmt(PARAMS["phi"].default))
+            phis[rho], origin = _list_for("PHIS", "PHI", rho, given, preset, _fmt(PARAMS["phi"].default))
             used_lists.add(origin)
             phis[rho] = [_canonical(p, float) for p in phis[rho]]
             far[rho] = []
@@ -583,11 +701,17 @@ def _lists(inv: _Invocation, rhos: list[str]):
     else:
         first = 0
     for name in given:  # a general list given, but every planned size ratio has its own
-        if name in ("PHIS", "PHI", "SEEDS", "SEED") and ("command line", name) not in used_lists \
-                and not (mode == "scan" and name.startswith("PHI")):
-            refuse(name, f"by {what}: every planned size ratio ({' '.join(rhos)}) has its own "
-                         f"{'SEEDS' if name.startswith('SEED') else 'PHIS'}_<rho> on the command "
-                         "line")
+        if (
+            name in ("PHIS", "PHI", "SEEDS", "SEED")
+            and ("command line", name) not in used_lists
+            and not (mode == "scan" and name.startswith("PHI"))
+        ):
+            refuse(
+                name,
+                f"by {what}: every planned size ratio ({' '.join(rhos)}) has its own "
+                f"{'SEEDS' if name.startswith('SEED') else 'PHIS'}_<rho> on the command "
+                "line",
+            )
     for name in ("SCAN_OFFSETS", "SCAN_FAR", "SCAN_DPHI"):
         words = setting(name).split()
         if len(set(float(w) for w in words)) != len(words):
@@ -612,8 +736,10 @@ def _check_runs(inv: _Invocation, campaign: Campaign) -> None:
             if mode in ("yes", "scan") and phis[rho]:
                 ordered = sorted(phis[rho], key=float)
                 try:  # the growth that writes the branches
-                    validate(values | {"rho": rho, "phi": ordered[-1], "seed": seeds[rho][0],
-                                     "branch_phis": " ".join(ordered)})
+                    validate(
+                        values
+                        | {"rho": rho, "phi": ordered[-1], "seed": seeds[rho][0], "branch_phis": " ".join(ordered)}
+                    )
                 except ParameterError as exc:
                     errors.extend(m for m in exc.messages if m not in errors)
     inv.stop_if_faulty()
@@ -628,6 +754,7 @@ def campaign_key(campaign: Campaign) -> str:
 
 # ---- the Make file of a plan ---------------------------------------------------------------
 
+
 def _q(text: str) -> str:
     return shlex.quote(str(text))
 
@@ -639,9 +766,14 @@ def _sim_args(campaign: Campaign, point: dict) -> str:
 def _make_args(c: Campaign) -> str:
     """What a cluster job passes to make to land in this campaign: the given variables except
     the job's own (NP, JOBS) and those of estimate and slurm alone (shell words)."""
-    return " ".join(_q(f"{k}={v}") for k, v in c.given.items()
-                    if k not in ("PRESET", "JOBS", "NP") and not isinstance(
-                        getattr(_setting_of(k), "goals", None), set)) + f" PRESET={c.preset}"
+    return (
+        " ".join(
+            _q(f"{k}={v}")
+            for k, v in c.given.items()
+            if k not in ("PRESET", "JOBS", "NP") and not isinstance(getattr(_setting_of(k), "goals", None), set)
+        )
+        + f" PRESET={c.preset}"
+    )
 
 
 def _mk_text(text: str) -> str:
@@ -663,28 +795,48 @@ def write_mk(campaign: Campaign) -> Path:
     for point in c.points():
         _point_products(c, point, products)
     out += [f"{name} := {' '.join(items)}" for name, items in products.lists.items()]
-    out += [f"CAMPAIGN_RESULTS := {' '.join(products.all_results)}",
-            f"PAPER_DIRS := {' '.join(products.fits)}",
-            # the paper's figures of every paper folder (analysis.core.record.PAPER_FIGURES)
-            "FIGURES := " + " ".join(Path(f).stem for f in space.PAPER_FIGURES.values()),
-            # the papers whose report has the table of disagreements with the paper
-            f"PAPERS_AGAINST_PAPER := {' '.join(products.against)}"]
+    out += [
+        f"CAMPAIGN_RESULTS := {' '.join(products.all_results)}",
+        f"PAPER_DIRS := {' '.join(products.fits)}",
+        # the paper's figures of every paper folder (analysis.core.record.PAPER_FIGURES)
+        "FIGURES := " + " ".join(Path(f).stem for f in space.PAPER_FIGURES.values()),
+        # the papers whose report has the table of disagreements with the paper
+        f"PAPERS_AGAINST_PAPER := {' '.join(products.against)}",
+    ]
     out += [f"REPORTS_{rho} := {' '.join(products.reports[rho])}" for rho in c.rhos]
     out += [f"rho-{rho}: $(REPORTS_{rho})" for rho in c.rhos]
-    out.append("FIRST_REPORT_NOTE := " + (
-        f"a first report, from the first {c.first_seeds} seed(s) of each size ratio "
-        "(FIRST_SEEDS); make report runs the whole campaign" if c.first_seeds else ""))
+    out.append(
+        "FIRST_REPORT_NOTE := "
+        + (
+            f"a first report, from the first {c.first_seeds} seed(s) of each size ratio "
+            "(FIRST_SEEDS); make report runs the whole campaign"
+            if c.first_seeds
+            else ""
+        )
+    )
     if c.sweep:
-        out += [f"SWEEP_REPORT := {space.campaign_file(camp, 'sweep')}",
-                f"SWEEP_NAMES := {' '.join(c.sweep)}",
-                f"SWEEP_NAMES_WORD := {_mk_text(_q(' '.join(c.sweep)))}"]
+        out += [
+            f"SWEEP_REPORT := {space.campaign_file(camp, 'sweep')}",
+            f"SWEEP_NAMES := {' '.join(c.sweep)}",
+            f"SWEEP_NAMES_WORD := {_mk_text(_q(' '.join(c.sweep)))}",
+        ]
     out.append("")
-    graph_text = json.dumps({"campaign": camp, "mode": c.mode, "mode_from": c.mode_from,
-                             "ways": int(s["SCAN_WAYS"]),
-                             "offsets": [int(v) for v in s["SCAN_OFFSETS"].split()],
-                             "phi_tol": float(s["PHI_TOL"]),
-                             "dphis": [float(v) for v in s["SCAN_DPHI"].split()],
-                             "nodes": products.graph}, indent=1) + "\n"
+    graph_text = (
+        json.dumps(
+            {
+                "campaign": camp,
+                "mode": c.mode,
+                "mode_from": c.mode_from,
+                "ways": int(s["SCAN_WAYS"]),
+                "offsets": [int(v) for v in s["SCAN_OFFSETS"].split()],
+                "phi_tol": float(s["PHI_TOL"]),
+                "dphis": [float(v) for v in s["SCAN_DPHI"].split()],
+                "nodes": products.graph,
+            },
+            indent=1,
+        )
+        + "\n"
+    )
     out.append(f"PLAN_GRAPH := {_publish(c.build, graph_text, '.graph.json')}")
     return _publish(c.build, "\n".join(out + products.rules) + "\n", ".mk")
 
@@ -693,34 +845,44 @@ def _mk_variables(c: Campaign) -> list[str]:
     """The campaign's Make variables: its files, settings, arguments and configuration."""
     s, camp = c.settings, c.folder
     config = space.campaign_file(camp, "config")
-    flags = (" --keep-going" if s["KEEP_GOING"] == "yes" else "")
+    flags = " --keep-going" if s["KEEP_GOING"] == "yes" else ""
     verbose = " --verbose" if s["VERBOSE"] == "yes" else ""
     library = plugin_lib.plugin_path(c.build)
-    out = [f"# plan of {camp} (workflow.plan): the lists of products, each product's own "
-           "prerequisites and arguments", f"CAMPAIGN := {camp}",
-           # the campaign's own files (analysis.core.record.CAMPAIGN_FILES)
-           f"CONFIG_TXT := {config}", f"ANALYSIS_TXT := {space.campaign_file(camp, 'analysis')}",
-           f"SCAN_TXT := {space.campaign_file(camp, 'scan')}",
-           f"SO_FAR := {space.campaign_file(camp, 'so_far')}",
-           f"SLURM_DIR := {space.campaign_file(camp, 'slurm')}",
-           f"PLAN_RHOS := {' '.join(c.rhos)}", f"BRANCH := {c.mode}"]
+    out = [
+        f"# plan of {camp} (workflow.plan): the lists of products, each product's own prerequisites and arguments",
+        f"CAMPAIGN := {camp}",
+        # the campaign's own files (analysis.core.record.CAMPAIGN_FILES)
+        f"CONFIG_TXT := {config}",
+        f"ANALYSIS_TXT := {space.campaign_file(camp, 'analysis')}",
+        f"SCAN_TXT := {space.campaign_file(camp, 'scan')}",
+        f"SO_FAR := {space.campaign_file(camp, 'so_far')}",
+        f"SLURM_DIR := {space.campaign_file(camp, 'slurm')}",
+        f"PLAN_RHOS := {' '.join(c.rhos)}",
+        f"BRANCH := {c.mode}",
+    ]
     out += [f"{k} := {s[k]}" for k in MK_SETTINGS]
-    out += [f"KEEP_GOING_FLAG :={flags}", f"VERBOSE_FLAG :={verbose}",
-            f"SWEEPING := {'yes' if c.sweep else ''}", f"PLUGIN_LIB := {library}",
-            f"PLUGIN_ARG := {('plugin=' + str(library.resolve())) if c.plugin_key else ''}",
-            f"PLUGIN_DEP := {library if c.plugin_key else ''}",
-            "SIM_ARGS := " + " ".join(_q(f"{PARAMS[n].make}={v}") for n, v in c.sim.items()),
-           # what a cluster job passes to make to land in this campaign: the given variables
-           # except the job's own (NP, JOBS) and those of estimate and slurm alone
-           f"MAKE_ARGS := {_make_args(c)}",
-           # the same and the setup of the jobs as one shell word each, for make slurm's recipe
-           f"MAKE_ARGS_WORD := {_mk_text(_q(_make_args(c)))}",
-           f"SLURM_SETUP_WORD := {_mk_text(_q(s['SLURM_SETUP']))}",
-           f"COPY_RESULTS := {'yes' if c.own_or_asked() else ''}",
-           "SCAN_SETTINGS := " + " ".join(_q(f"{k}={s[k]}") for k in
-                                          ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS",
-                                           "SCAN_WAYS", "PHI_TOL", "SCAN_DPHI")),
-           "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines(as_written=True)), ""]
+    out += [
+        f"KEEP_GOING_FLAG :={flags}",
+        f"VERBOSE_FLAG :={verbose}",
+        f"SWEEPING := {'yes' if c.sweep else ''}",
+        f"PLUGIN_LIB := {library}",
+        f"PLUGIN_ARG := {('plugin=' + str(library.resolve())) if c.plugin_key else ''}",
+        f"PLUGIN_DEP := {library if c.plugin_key else ''}",
+        "SIM_ARGS := " + " ".join(_q(f"{PARAMS[n].make}={v}") for n, v in c.sim.items()),
+        # what a cluster job passes to make to land in this campaign: the given variables
+        # except the job's own (NP, JOBS) and those of estimate and slurm alone
+        f"MAKE_ARGS := {_make_args(c)}",
+        # the same and the setup of the jobs as one shell word each, for make slurm's recipe
+        f"MAKE_ARGS_WORD := {_mk_text(_q(_make_args(c)))}",
+        f"SLURM_SETUP_WORD := {_mk_text(_q(s['SLURM_SETUP']))}",
+        f"COPY_RESULTS := {'yes' if c.own_or_asked() else ''}",
+        "SCAN_SETTINGS := "
+        + " ".join(
+            _q(f"{k}={s[k]}") for k in ("SCAN_STEP", "SCAN_FAR", "SCAN_OFFSETS", "SCAN_WAYS", "PHI_TOL", "SCAN_DPHI")
+        ),
+        "CONFIG_LINES := " + " ".join(_q(line) for line in c.config_lines(as_written=True)),
+        "",
+    ]
     return out
 
 
@@ -736,8 +898,9 @@ class _Products:
     all_results: list = field(default_factory=list)
     fits: list = field(default_factory=list)  # the paper folders
     against: list = field(default_factory=list)  # those whose report has the disagreements
-    lists: dict = field(default_factory=lambda: {"PLAN_GROWTHS": [], "PLAN_RUNS": [],
-                                                 "PLAN_SCANS": [], "PLAN_RHO_REPORTS": []})
+    lists: dict = field(
+        default_factory=lambda: {"PLAN_GROWTHS": [], "PLAN_RUNS": [], "PLAN_SCANS": [], "PLAN_RHO_REPORTS": []}
+    )
     graph: list = field(default_factory=list)  # one node per product (workflow.cluster)
 
 
@@ -756,21 +919,31 @@ def _point_products(c: Campaign, point: dict, products: _Products) -> None:
             if c.mode in ("yes", "scan"):
                 growth = space.growth_dir(camp, rho, seed, group, point)
                 growth_target = f"{growth}/run.json"
-                products.graph.append({"kind": "growth", "target": growth_target, "after": None,
-                                       "values": ident | {"phi": max(c.phis[rho], key=float)}})
+                products.graph.append(
+                    {
+                        "kind": "growth",
+                        "target": growth_target,
+                        "after": None,
+                        "values": ident | {"phi": max(c.phis[rho], key=float)},
+                    }
+                )
             if c.mode == "scan":
                 results.append(_scan_products(c, point, rho, seed, growth_target, args, products))
             if c.mode in ("yes", "scan"):
                 phis = sorted(c.phis[rho], key=float)
                 products.lists["PLAN_GROWTHS"].append(f"{growth}/run.json")
-                products.rules += [f"{growth}/run.json: private RUN_ARGS := rho={rho} seed={seed} "
-                                   f"phi={phis[-1]} {_q('branch_phis=' + ' '.join(phis))} {args}"]
+                products.rules += [
+                    f"{growth}/run.json: private RUN_ARGS := rho={rho} seed={seed} "
+                    f"phi={phis[-1]} {_q('branch_phis=' + ' '.join(phis))} {args}"
+                ]
             if c.mode != "scan":
                 results += _run_products(c, point, rho, seed, growth_target, args, products)
         report = space.report_dir(camp, rho, point)
         products.lists["PLAN_RHO_REPORTS"].append(f"{report}/report.md")
-        products.rules += [f"{report}/report.md: {' '.join(results)}",
-                           f"{report}/report.md: private REPORT_ARGS := --rho {rho} --campaign {camp}"]
+        products.rules += [
+            f"{report}/report.md: {' '.join(results)}",
+            f"{report}/report.md: private REPORT_ARGS := --rho {rho} --campaign {camp}",
+        ]
         products.reports[rho].append(f"{report}/report.md")
         point_results += results
     paper = space.paper_dir(camp, point)
@@ -782,39 +955,51 @@ def _point_products(c: Campaign, point: dict, products: _Products) -> None:
     products.all_results += point_results
 
 
-def _scan_products(c: Campaign, point: dict, rho: str, seed: str, growth_target: str,
-                   args: str, products: _Products) -> str:
+def _scan_products(
+    c: Campaign, point: dict, rho: str, seed: str, growth_target: str, args: str, products: _Products
+) -> str:
     """The scan of one packing history (BRANCH = scan): its rules and graph node; its record."""
     s, camp, group = c.settings, c.folder, c.group(rho)
     ident = {"rho": rho, "seed": seed} | point
-    products.graph.append({"kind": "scan", "target": str(space.scan_file(
-        camp, rho, seed, group, point)), "after": growth_target,
-        "values": ident | {"phi": max(c.phis[rho], key=float)},
-        "grid": len(c.phis[rho]), "always": len(c.far[rho]),
-        # where the scan looks (workflow.cluster's relaxation lengths)
-        "window": [min(float(v) for v in c.phis[rho] if v not in c.far[rho]),
-                   max(float(v) for v in c.phis[rho] if v not in c.far[rho])],
-        "step": float(s["SCAN_STEP"]), "far": [float(v) for v in c.far[rho]]})
+    products.graph.append(
+        {
+            "kind": "scan",
+            "target": str(space.scan_file(camp, rho, seed, group, point)),
+            "after": growth_target,
+            "values": ident | {"phi": max(c.phis[rho], key=float)},
+            "grid": len(c.phis[rho]),
+            "always": len(c.far[rho]),
+            # where the scan looks (workflow.cluster's relaxation lengths)
+            "window": [
+                min(float(v) for v in c.phis[rho] if v not in c.far[rho]),
+                max(float(v) for v in c.phis[rho] if v not in c.far[rho]),
+            ],
+            "step": float(s["SCAN_STEP"]),
+            "far": [float(v) for v in c.far[rho]],
+        }
+    )
     growth = space.growth_dir(camp, rho, seed, group, point)
     record = space.scan_file(camp, rho, seed, group, point)
     runs = record.parent.parent
     products.lists["PLAN_SCANS"].append(str(record))
-    products.rules += [f"{record}: {growth}/run.json",
-                       f"{record}: private SCAN_GROWTH := {growth}",
-                       f"{record}: private SCAN_RUNS := {runs}",
-                       f"{record}: private SCAN_ARGS := --offsets {_q(s['SCAN_OFFSETS'])} "
-                       f"--phi-tol {float(s['PHI_TOL']):g} --dphis {_q(s['SCAN_DPHI'])} "
-                       f"--step {float(s['SCAN_STEP']):g} "
-                       f"--ways {int(float(s['SCAN_WAYS']))} "
-                       f"--round {int(float(s['SCAN_ROUND']))} "
-                       f"--task {int(float(s['SCAN_TASK']))}",
-                       f"{record}: private SCAN_POINT := --always {_q(' '.join(c.far[rho]))} "
-                       f"rho={rho} seed={seed} {args}"]
+    products.rules += [
+        f"{record}: {growth}/run.json",
+        f"{record}: private SCAN_GROWTH := {growth}",
+        f"{record}: private SCAN_RUNS := {runs}",
+        f"{record}: private SCAN_ARGS := --offsets {_q(s['SCAN_OFFSETS'])} "
+        f"--phi-tol {float(s['PHI_TOL']):g} --dphis {_q(s['SCAN_DPHI'])} "
+        f"--step {float(s['SCAN_STEP']):g} "
+        f"--ways {int(float(s['SCAN_WAYS']))} "
+        f"--round {int(float(s['SCAN_ROUND']))} "
+        f"--task {int(float(s['SCAN_TASK']))}",
+        f"{record}: private SCAN_POINT := --always {_q(' '.join(c.far[rho]))} rho={rho} seed={seed} {args}",
+    ]
     return str(record)
 
 
-def _run_products(c: Campaign, point: dict, rho: str, seed: str, growth_target: str | None,
-                  args: str, products: _Products) -> list[str]:
+def _run_products(
+    c: Campaign, point: dict, rho: str, seed: str, growth_target: str | None, args: str, products: _Products
+) -> list[str]:
     """The runs of one packing history (BRANCH = no: each grown alone; yes: each relaxing a
     restart of the growth): their rules and graph nodes; their result files."""
     camp, group = c.folder, c.group(rho)
@@ -827,12 +1012,16 @@ def _run_products(c: Campaign, point: dict, rho: str, seed: str, growth_target: 
             growth = space.growth_dir(camp, rho, seed, group, point)
             products.rules.append(f"{folder}/run.json: {growth}/run.json")
             restart = " restart_in=$(abspath " + str(space.restart_file(growth, phi)) + ")"
-        products.graph.append({"kind": "run", "target": f"{folder}/result.json",
-                               "after": growth_target if c.mode == "yes" else None,
-                               "values": ident | {"phi": phi}})
+        products.graph.append(
+            {
+                "kind": "run",
+                "target": f"{folder}/result.json",
+                "after": growth_target if c.mode == "yes" else None,
+                "values": ident | {"phi": phi},
+            }
+        )
         products.lists["PLAN_RUNS"].append(f"{folder}/run.json")
-        products.rules.append(f"{folder}/run.json: private RUN_ARGS := rho={rho} seed={seed} "
-                              f"phi={phi}{restart} {args}")
+        products.rules.append(f"{folder}/run.json: private RUN_ARGS := rho={rho} seed={seed} phi={phi}{restart} {args}")
         results.append(f"{folder}/result.json")
     return results
 
@@ -858,8 +1047,7 @@ def help_text(campaign: Campaign) -> str:
     for setting in SETTINGS.values():
         allowed = "" if setting.kind == "text" or setting.lo <= -1e300 else f", {setting.range_text()}"
         lines.append(f"  {setting.make:<14} {setting.doc}{allowed} [{campaign.settings[setting.make]}]")
-    lines.append("  PHIS_<rho>, SEEDS_<rho>, SCAN_<rho>  a size ratio's own lists (e.g. "
-                 "SEEDS_1.4=\"1 2 3\")")
+    lines.append('  PHIS_<rho>, SEEDS_<rho>, SCAN_<rho>  a size ratio\'s own lists (e.g. SEEDS_1.4="1 2 3")')
     lines.append("  RHO            size ratio of plain make, PHI / SEED one area fraction / seed")
     return "\n".join(lines)
 
@@ -890,10 +1078,14 @@ def main(argv=None) -> int:
     given = _parse_given(items)
     # Make reads PRESET, BUILD, JOBS, VENV and RESULTS from the environment itself; any other
     # variable there is not a campaign's: say so rather than ignore it silently
-    for name in sorted(set(os.environ) & (set(_BY_MAKE) | set(SETTINGS)) - set(given)
-                       - {"PRESET", "BUILD", "JOBS", "VENV", "RESULTS"}):
-        print(f"warning: {name}={os.environ[name]} in the environment is not used: give it on "
-              f"the command line (make ... {name}=...)", file=sys.stderr)
+    for name in sorted(
+        set(os.environ) & (set(_BY_MAKE) | set(SETTINGS)) - set(given) - {"PRESET", "BUILD", "JOBS", "VENV", "RESULTS"}
+    ):
+        print(
+            f"warning: {name}={os.environ[name]} in the environment is not used: give it on "
+            f"the command line (make ... {name}=...)",
+            file=sys.stderr,
+        )
     # PRESET and BUILD arrive as options (Make's values); a command-line one is also in items
     goals = opts["--goals"].split() or ["all"]
     if action == "help":

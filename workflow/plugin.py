@@ -11,6 +11,7 @@ compiled against the headers the ``lammps`` wheel ships (``lammps/include/lammps
 compiler ``$CXX`` (default ``g++``, else ``c++``).  This module needs only the standard
 library: Make asks it for the path before the virtual environment exists.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -23,8 +24,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-__all__ = ["SOURCE_DIR", "PluginError", "plugin_key", "plugin_path", "build", "ensure_built",
-           "lammps_version_string"]
+__all__ = ["SOURCE_DIR", "PluginError", "plugin_key", "plugin_path", "build", "ensure_built", "lammps_version_string"]
 
 ROOT = Path(__file__).resolve().parents[1]
 SOURCE_DIR = ROOT / "inputs" / "pair_disk_hooke"
@@ -66,8 +66,10 @@ def plugin_path(build_dir=None) -> Path:
 def _lammps_package() -> Path:
     spec = importlib.util.find_spec("lammps")
     if spec is None or not spec.submodule_search_locations:
-        raise PluginError("the lammps Python package is not installed in this Python "
-                          f"({sys.executable}): run make venv; or use {FALLBACK}")
+        raise PluginError(
+            "the lammps Python package is not installed in this Python "
+            f"({sys.executable}): run make venv; or use {FALLBACK}"
+        )
     return Path(list(spec.submodule_search_locations)[0])
 
 
@@ -88,8 +90,10 @@ def _compiler() -> str:
         found = shutil.which(name)
         if found:
             return found
-    raise PluginError("no C++ compiler found ($CXX, g++ or c++) to build pair_style "
-                      f"{STYLE}: install one (e.g. the g++ package), or run with {FALLBACK}")
+    raise PluginError(
+        "no C++ compiler found ($CXX, g++ or c++) to build pair_style "
+        f"{STYLE}: install one (e.g. the g++ package), or run with {FALLBACK}"
+    )
 
 
 def build(out) -> Path:
@@ -100,20 +104,32 @@ def build(out) -> Path:
     includes = [package / "include" / "lammps", Path(sys.prefix) / "include"]
     for need, folder in (("pair.h", includes[0]), ("mpi.h", includes[1])):
         if not (folder / need).is_file():
-            raise PluginError(f"{need} not found in {folder}: the lammps[mpi] wheel installs "
-                              f"it (make venv); or use {FALLBACK}")
+            raise PluginError(
+                f"{need} not found in {folder}: the lammps[mpi] wheel installs it (make venv); or use {FALLBACK}"
+            )
     version = lammps_version_string()
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + f".{os.getpid()}.tmp")
-    command = [compiler, "-std=c++17", "-O3", "-fPIC", "-shared", "-DLAMMPS_SMALLBIG",
-               f'-DJAMMING2D_LAMMPS_VERSION="{version}"',
-               *(f"-I{d}" for d in includes),
-               *(str(p) for p in source_files() if p.suffix == ".cpp"), "-o", str(tmp)]
+    command = [
+        compiler,
+        "-std=c++17",
+        "-O3",
+        "-fPIC",
+        "-shared",
+        "-DLAMMPS_SMALLBIG",
+        f'-DJAMMING2D_LAMMPS_VERSION="{version}"',
+        *(f"-I{d}" for d in includes),
+        *(str(p) for p in source_files() if p.suffix == ".cpp"),
+        "-o",
+        str(tmp),
+    ]
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:
         tmp.unlink(missing_ok=True)
-        raise PluginError(f"building pair_style {STYLE} failed:\n{' '.join(command)}\n"
-                          f"{done.stderr.strip()}\nFix the error, or run with {FALLBACK}")
+        raise PluginError(
+            f"building pair_style {STYLE} failed:\n{' '.join(command)}\n"
+            f"{done.stderr.strip()}\nFix the error, or run with {FALLBACK}"
+        )
     tmp.replace(out)
     return out
 
@@ -125,8 +141,9 @@ def ensure_built(build_dir=None) -> Path:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m workflow.plugin", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        prog="python -m workflow.plugin", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("path").add_argument("--build", default=None, help="build folder")
     sub.add_parser("key")

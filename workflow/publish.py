@@ -6,6 +6,7 @@ report with its CSV files (sweep.csv, and protocol.csv, findings.json, phi_c_vs_
 made) and its figures; the figures of an earlier copy are removed first, since this sweep may
 not draw them all.  The report itself is copied last, so a copy cut short is re-made.
 """
+
 from __future__ import annotations
 
 import argparse

@@ -16,6 +16,7 @@ stage may only jump to its own labels; a stage that does not apply jumps to its 
 Stages include no further files, and an ``include`` that cannot be inlined (inside an ``if``,
 or with a variable in its path) is refused.
 """
+
 from __future__ import annotations
 
 import re
@@ -24,8 +25,16 @@ from pathlib import Path
 
 from analysis.core.params import PARAMS, ParameterError
 
-__all__ = ["banner_variables", "render", "render_file", "inline_stages", "template_files",
-           "commands", "TemplateError", "TEMPLATE"]
+__all__ = [
+    "banner_variables",
+    "render",
+    "render_file",
+    "inline_stages",
+    "template_files",
+    "commands",
+    "TemplateError",
+    "TEMPLATE",
+]
 
 #: The project's template (the driver of inputs/jamming2d/*.lmp).
 TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "jamming2d.lmp"
@@ -45,8 +54,7 @@ def _banner(lines):
     start = next((i for i, l in enumerate(lines) if _BANNER_START.match(l)), None)
     end = next((i for i, l in enumerate(lines) if _BANNER_END.match(l)), None)
     if start is None or end is None or end < start:
-        raise TemplateError(["template has no '# === parameters ===' ... "
-                             "'# === derived values ===' banner block"])
+        raise TemplateError(["template has no '# === parameters ===' ... '# === derived values ===' banner block"])
     return start, end
 
 
@@ -55,7 +63,7 @@ def banner_variables(text: str) -> dict[str, str]:
     lines = text.splitlines()
     start, end = _banner(lines)
     found = {}
-    for line in lines[start + 1:end]:
+    for line in lines[start + 1 : end]:
         match = _INDEX_LINE.match(line)
         if match:
             found[match.group(2)] = match.group(4)
@@ -81,8 +89,10 @@ def render(text: str, values: dict, source: str = "template") -> str:
     extra = [n for n in declared if n not in PARAMS]
     errors = []
     if extra:
-        errors.append(f"{source} declares variable(s) {', '.join(extra)} that the workflow "
-                      f"does not define (analysis/core/params.py); known: {', '.join(PARAMS)}")
+        errors.append(
+            f"{source} declares variable(s) {', '.join(extra)} that the workflow "
+            f"does not define (analysis/core/params.py); known: {', '.join(PARAMS)}"
+        )
     if missing:
         errors.append(f"{source} lacks banner variable(s) {', '.join(missing)}")
     if errors:
@@ -135,13 +145,14 @@ def _includes(text: str, source: str):
         if word == "include" and match and first == last:
             path = match.group(1).strip("\"'")
             if "$" in path:
-                errors.append(f"{source}:{first}: include {path}: a path with a variable "
-                              "cannot be inlined")
+                errors.append(f"{source}:{first}: include {path}: a path with a variable cannot be inlined")
             else:
                 found.append((first - 1, path))
         elif word == "include" or (word == "if" and _QUOTED_INCLUDE.search(command)):
-            errors.append(f"{source}:{first}: an include inside an if or split over lines "
-                          "cannot be inlined: give it a line of its own")
+            errors.append(
+                f"{source}:{first}: an include inside an if or split over lines "
+                "cannot be inlined: give it a line of its own"
+            )
     if errors:
         raise TemplateError(errors)
     return found
@@ -158,12 +169,17 @@ def _stages(template: Path, text: str):
     for index, rel in _includes(text, str(template)):
         path = root / rel
         if not path.is_file():
-            raise TemplateError([f"{template}: stage file {rel} (line {index + 1}) not found: "
-                                 f"{path} (stage paths are relative to {root})"])
+            raise TemplateError(
+                [
+                    f"{template}: stage file {rel} (line {index + 1}) not found: "
+                    f"{path} (stage paths are relative to {root})"
+                ]
+            )
         stage_text = path.read_text()
         if _includes(stage_text, str(path)):
-            raise TemplateError([f"{path}: a stage file cannot include further files (only "
-                                 "the driver's includes are inlined)"])
+            raise TemplateError(
+                [f"{path}: a stage file cannot include further files (only the driver's includes are inlined)"]
+            )
         out.append((index, rel, path, stage_text))
     return out
 
@@ -176,7 +192,7 @@ def inline_stages(text: str, template) -> str:
     for index, rel, _path, stage_text in reversed(_stages(template, text)):
         if not stage_text.endswith("\n"):
             stage_text += "\n"
-        lines[index:index + 1] = [BEGIN.format(rel) + "\n", stage_text, END.format(rel) + "\n"]
+        lines[index : index + 1] = [BEGIN.format(rel) + "\n", stage_text, END.format(rel) + "\n"]
     return "".join(lines)
 
 

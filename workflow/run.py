@@ -8,6 +8,7 @@ to ``RUN_DIR`` only once LAMMPS has finished and its outputs are complete, so a 
 failed run never looks finished; ``RUN_DIR/run.json`` (written last) marks completion and
 holds the parameters, how the relaxation ended, timings, versions and the git commit.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -30,8 +31,7 @@ from analysis.core.params import PARAMS, ParameterError, validate
 from analysis.core.provenance import provenance
 from workflow.render import render_file
 
-__all__ = ["run_simulation", "write_failure", "record_failure", "lammps_executable", "read_status", "RunError",
-           "main"]
+__all__ = ["run_simulation", "write_failure", "record_failure", "lammps_executable", "read_status", "RunError", "main"]
 
 TEMPLATE = Path(__file__).resolve().parents[1] / "inputs" / "jamming2d.lmp"
 #: The insertion of a continuous size distribution, in the run folder.
@@ -110,8 +110,9 @@ def _lammps_version(log) -> str:
         return "unknown"
 
 
-def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
-                   quiet: bool = False, grow_from: tuple | None = None) -> dict:
+def run_simulation(
+    out_dir, values: dict, ranks: int = 1, template=TEMPLATE, quiet: bool = False, grow_from: tuple | None = None
+) -> dict:
     """Run the template with ``values`` into ``out_dir``; return the run record (run.json).
 
     ``grow_from`` = (restart, step): a growth that starts from a state of the same growth (a
@@ -123,10 +124,8 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
     params, inserts = _run_params(values)
     out_dir = Path(out_dir)
     work = out_dir.with_name(out_dir.name + ".tmp")
-    input_file, log_file, resume = _prepare(work, template, params, inserts, grow_from,
-                                            None if quiet else out_dir)
-    cmd = mpi_launcher(ranks) + lammps_executable() + ["-in", input_file, "-log", log_file,
-                                                       "-echo", "none", "-nocite"]
+    input_file, log_file, resume = _prepare(work, template, params, inserts, grow_from, None if quiet else out_dir)
+    cmd = mpi_launcher(ranks) + lammps_executable() + ["-in", input_file, "-log", log_file, "-echo", "none", "-nocite"]
     rc, errors, wall = _launch(cmd, work, params["tmax"], None if quiet else out_dir)
     status = _outcome(work, params, rc, errors, log_file, wall)
     steps = status["n_grow"] + status["steps_relax"]
@@ -144,9 +143,8 @@ def run_simulation(out_dir, values: dict, ranks: int = 1, template=TEMPLATE,
         "resumed_after_checkpoint": None if resume is None else resume[1],
         "resumed_stage": None if resume is None else resume[0],
         # a regrowth (grow_from): the growth steps it took from its branch
-        **({"regrowth_steps": regrowth, "regrown_from_step": int(grow_from[1])}
-           if regrowth is not None else {}),
-        "command": " ".join(cmd[len(mpi_launcher(ranks)):]),
+        **({"regrowth_steps": regrowth, "regrown_from_step": int(grow_from[1])} if regrowth is not None else {}),
+        "command": " ".join(cmd[len(mpi_launcher(ranks)) :]),
         "lammps_version": _lammps_version(work / "log.lammps"),
         "provenance": provenance(),
     }
@@ -163,8 +161,7 @@ def _run_params(values: dict) -> tuple[dict, bool]:
     validate({**values, "plugin": "none"})  # bad input is refused before anything is built
     # pair_style disk/hooke is needed by PAIR=disk and by any run that reads a restart, which
     # may name it; unless given, the library of the default build folder (built if missing)
-    if str(values.get("pair", PARAMS["pair"].default)) == "disk" or \
-            values.get("restart_in", "none") != "none":
+    if str(values.get("pair", PARAMS["pair"].default)) == "disk" or values.get("restart_in", "none") != "none":
         if values.get("plugin", "none") == "none":
             values["plugin"] = str(plugin.ensure_built())
         values["plugin"] = str(Path(values["plugin"]).resolve())
@@ -172,8 +169,11 @@ def _run_params(values: dict) -> tuple[dict, bool]:
     # a run in mean units (every continuous distribution; UNITS = mean) is inserted by the
     # workflow (analysis/core/sizes.py) into the run folder, unless the run relaxes a branch (its
     # growth did) or names its own file
-    inserts = sizes.inserted_by_workflow(params["dist"], params["unit_length"]) and \
-        params["restart_in"] == "none" and params["insert_file"] == "none"
+    inserts = (
+        sizes.inserted_by_workflow(params["dist"], params["unit_length"])
+        and params["restart_in"] == "none"
+        and params["insert_file"] == "none"
+    )
     if inserts:
         params["insert_file"] = INSERT_FILE
     elif params["insert_file"] != "none":
@@ -186,8 +186,9 @@ def _write_inputs(work: Path, rendered: str, params: dict) -> None:
     (work / "params.json").write_text(json.dumps(params, indent=1, sort_keys=True) + "\n")
 
 
-def _prepare(work: Path, template, params: dict, inserts: bool, grow_from: tuple | None,
-             verbose_as: Path | None) -> tuple[str, str, tuple | None]:
+def _prepare(
+    work: Path, template, params: dict, inserts: bool, grow_from: tuple | None, verbose_as: Path | None
+) -> tuple[str, str, tuple | None]:
     """The work folder ready to run: resumed from its last checkpoint where it can be, else
     made afresh (a regrowth seeded with its branch restart, an insertion written); the input
     and log file names and the resume point (None for a fresh start)."""
@@ -207,32 +208,41 @@ def _prepare(work: Path, template, params: dict, inserts: bool, grow_from: tuple
         resume_var = {"relaxation": "resume_k", "growth": "resume_grow"}[stage]
         (work / "in.resume.lammps").write_text(render_file(template, {**params, resume_var: k}))
         if verbose_as is not None:
-            print(f"[{verbose_as}] resuming the {stage} after checkpoint {k} (step {step})",
-                  flush=True)
+            print(f"[{verbose_as}] resuming the {stage} after checkpoint {k} (step {step})", flush=True)
         return "in.resume.lammps", "log.resume.lammps", resume
     insertion = None
     if inserts:  # a resumed run keeps the insertion its folder holds
         try:
             insertion = sizes.insert(
-                sizes.diameters(params["dist"], params["N"], rho=params["rho"],
-                                x_large=params["x_large"], R=params["R_poly"],
-                                units=params["unit_length"]),
-                params["phi0"], params["phi"], params["seed"], params["dim"],
-                params["maxtry"])
+                sizes.diameters(
+                    params["dist"],
+                    params["N"],
+                    rho=params["rho"],
+                    x_large=params["x_large"],
+                    R=params["R_poly"],
+                    units=params["unit_length"],
+                ),
+                params["phi0"],
+                params["phi"],
+                params["seed"],
+                params["dim"],
+                params["maxtry"],
+            )
         except sizes.InsertionError as exc:  # bad input (PHI0 too high): nothing has run
             raise ParameterError([str(exc)]) from None
     if work.exists():
         shutil.rmtree(work)  # a partial attempt that cannot be resumed: start again
     work.mkdir(parents=True)
     if insertion is not None:
-        R = sizes.dispersity(params["dist"], params["rho"], params["R_poly"],
-                             params["x_large"])
-        sizes.write_data(work / INSERT_FILE, insertion,
-                         f"dist={params['dist']} units={params['unit_length']} R={R} "
-                         f"N={params['N']} phi0={params['phi0']} phi={params['phi']} "
-                         f"seed={params['seed']} dim={params['dim']}",
-                         types=sizes.particle_types(params["dist"], params["N"],
-                                                    params["x_large"]))
+        R = sizes.dispersity(params["dist"], params["rho"], params["R_poly"], params["x_large"])
+        sizes.write_data(
+            work / INSERT_FILE,
+            insertion,
+            f"dist={params['dist']} units={params['unit_length']} R={R} "
+            f"N={params['N']} phi0={params['phi0']} phi={params['phi']} "
+            f"seed={params['seed']} dim={params['dim']}",
+            types=sizes.particle_types(params["dist"], params["N"], params["x_large"]),
+        )
     _write_inputs(work, rendered, params)
     return "in.lammps", "log.lammps", None
 
@@ -242,8 +252,7 @@ def _launch(cmd: list[str], work: Path, tmax: float, verbose_as: Path | None):
     ERROR lines and the wall time in seconds."""
     env = dict(os.environ, OMP_NUM_THREADS=os.environ.get("OMP_NUM_THREADS", "1"))
     start = time.time()
-    with subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                          text=True, env=env) as proc:
+    with subprocess.Popen(cmd, cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env) as proc:
         errors, progress = [], Progress(tmax)
         for line in proc.stdout:
             if line.startswith("ERROR"):
@@ -254,8 +263,7 @@ def _launch(cmd: list[str], work: Path, tmax: float, verbose_as: Path | None):
     return rc, errors, time.time() - start
 
 
-def _outcome(work: Path, params: dict, rc: int, errors: list[str], log_file: str,
-             wall: float) -> dict:
+def _outcome(work: Path, params: dict, rc: int, errors: list[str], log_file: str, wall: float) -> dict:
     """The run's status (status.txt), after its checks: LAMMPS finished, the relaxation's
     energy is consistent, a cut relaxation's final state quenched (its verdict's evidence);
     a failure is recorded in the work folder (failure.json) and raised as RunError."""
@@ -264,8 +272,7 @@ def _outcome(work: Path, params: dict, rc: int, errors: list[str], log_file: str
         reason = "; ".join(errors) or f"LAMMPS exited with status {rc}"
         tail = _tail(work / log_file)
         write_failure(work, reason, params, rc, tail, wall)
-        raise RunError(f"run {work} failed: {reason}\n--- tail of {work / log_file} ---\n"
-                       f"{tail}")
+        raise RunError(f"run {work} failed: {reason}\n--- tail of {work / log_file} ---\n{tail}")
     status = read_status(status_file)
     try:
         check_relaxation_energy(work / "relax.dat", work)
@@ -274,11 +281,13 @@ def _outcome(work: Path, params: dict, rc: int, errors: list[str], log_file: str
         raise
     if status["stop_reason"] in CUT_STOPS:
         try:  # the verdict's evidence: the quench of the state at the cut
-            decide.decide_run(work, lib=params["plugin"] if params["plugin"] != "none" else None,
-                              params=params, status=status)
+            decide.decide_run(
+                work, lib=params["plugin"] if params["plugin"] != "none" else None, params=params, status=status
+            )
         except (OSError, ValueError, RuntimeError) as exc:
-            write_failure(work, f"the quench of the final state failed: {exc}", params, rc,
-                          _tail(work / log_file), wall)
+            write_failure(
+                work, f"the quench of the final state failed: {exc}", params, rc, _tail(work / log_file), wall
+            )
             raise RunError(f"run {work}: the quench of its final state failed: {exc}") from None
     return status
 
@@ -295,13 +304,23 @@ def _finish(work: Path, out_dir: Path, record: dict) -> dict:
     return record
 
 
-def write_failure(work: Path, reason: str, params: dict, exit_status=None, log_tail: str = "",
-                  wall: float = 0.0):
+def write_failure(work: Path, reason: str, params: dict, exit_status=None, log_tail: str = "", wall: float = 0.0):
     """failure.json in the partial folder ``work``: why the run failed (read by record_failure)."""
     work.mkdir(parents=True, exist_ok=True)
-    (work / "failure.json").write_text(json.dumps(
-        {"failed": True, "reason": reason, "exit_status": exit_status, "log_tail": log_tail,
-         "params": params, "wall_seconds": round(wall, 3)}, indent=1) + "\n")
+    (work / "failure.json").write_text(
+        json.dumps(
+            {
+                "failed": True,
+                "reason": reason,
+                "exit_status": exit_status,
+                "log_tail": log_tail,
+                "params": params,
+                "wall_seconds": round(wall, 3),
+            },
+            indent=1,
+        )
+        + "\n"
+    )
 
 
 def record_failure(out_dir) -> dict:
@@ -337,9 +356,11 @@ def check_relaxation_energy(series: Path, work: Path):
         if not (math.isfinite(k) and math.isfinite(u)):
             raise RunError(f"run {work} failed: K = {k}, U = {u} at step {step} (NaN or blow-up)")
         if previous is not None and k + u > previous[1] * (1 + ENERGY_GROWTH_TOLERANCE) + 1e-300:
-            raise RunError(f"run {work} failed: K + U grew from {previous[1]:.6e} (step "
-                           f"{previous[0]}) to {k + u:.6e} (step {step}) during the relaxation "
-                           "(blow-up: time step too large?)")
+            raise RunError(
+                f"run {work} failed: K + U grew from {previous[1]:.6e} (step "
+                f"{previous[0]}) to {k + u:.6e} (step {step}) during the relaxation "
+                "(blow-up: time step too large?)"
+            )
         previous = (step, k + u)
 
 
@@ -375,8 +396,7 @@ def resume_point(work: Path, rendered: str):
 #: written past the checkpoint.  A resumed growth redoes the relaxation from its start.
 _STAGE_OUTPUTS = {
     "relaxation": (("relax.dat",), ("dump.relax.lammpstrj",)),
-    "growth": (("grow.dat", "branches.dat", "relax.dat"),
-               ("dump.grow.lammpstrj", "dump.relax.lammpstrj")),
+    "growth": (("grow.dat", "branches.dat", "relax.dat"), ("dump.grow.lammpstrj", "dump.relax.lammpstrj")),
 }
 
 
@@ -444,9 +464,12 @@ def main(argv=None) -> int:
     parser.add_argument("--np", type=int, default=1, help="MPI ranks (default 1)")
     parser.add_argument("--template", default=str(TEMPLATE), help="LAMMPS template")
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
-    parser.add_argument("--keep-going", action="store_true",
-                        help="a LAMMPS failure is recorded as a failed run (run.json with "
-                             "failed: true) and the exit status is 0, so a campaign goes on")
+    parser.add_argument(
+        "--keep-going",
+        action="store_true",
+        help="a LAMMPS failure is recorded as a failed run (run.json with "
+        "failed: true) and the exit status is 0, so a campaign goes on",
+    )
     parser.add_argument("assignments", nargs="*", help="name=value pairs")
     args = parser.parse_args(argv)
     values = {}
@@ -454,8 +477,7 @@ def main(argv=None) -> int:
         if args.np < 1:
             raise ParameterError([f"NP = {args.np}: MPI ranks must be >= 1"])
         values = parse_assignments(args.assignments)
-        record = run_simulation(args.out, values, ranks=args.np, template=args.template,
-                                quiet=args.quiet)
+        record = run_simulation(args.out, values, ranks=args.np, template=args.template, quiet=args.quiet)
     except ParameterError as exc:
         print(f"error: invalid parameters for {args.out}:", file=sys.stderr)
         for message in exc.messages:
@@ -480,11 +502,13 @@ def main(argv=None) -> int:
         return 1
     st = record["status"]
     if st["stop_reason"] == "growth_only":
-        print(f"[{args.out}] finished: growth with branches, {record['wall_seconds']:.1f} s wall",
-              flush=True)
+        print(f"[{args.out}] finished: growth with branches, {record['wall_seconds']:.1f} s wall", flush=True)
     else:
-        print(f"[{args.out}] finished: relaxation stopped by {st['stop_reason']} at "
-              f"t = {st['t_end']:.4g}, {record['wall_seconds']:.1f} s wall", flush=True)
+        print(
+            f"[{args.out}] finished: relaxation stopped by {st['stop_reason']} at "
+            f"t = {st['t_end']:.4g}, {record['wall_seconds']:.1f} s wall",
+            flush=True,
+        )
     return 0
 
 

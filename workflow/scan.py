@@ -27,6 +27,7 @@ an interrupted relaxation resumes from its last checkpoint.
 SCAN.json (written last, via a temporary file) lists every run with its verdict, the bracket,
 the rounds and the result files, for :mod:`analysis.campaign.reproduction`.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -41,16 +42,36 @@ from workflow import decide, run as runner
 from analysis.core import record as space
 from analysis.core.params import ParameterError
 
-__all__ = ["read_branches", "branch_steps", "section_points", "section_search", "bisect_jamming",
-           "max_rounds", "refine_rounds", "scan_rounds", "refine", "phi_text", "statics_points",
-           "non_monotonic", "nearest_branch_below", "regrow", "points_above", "replay",
-           "run_scan", "run_task", "main"]
+__all__ = [
+    "read_branches",
+    "branch_steps",
+    "section_points",
+    "section_search",
+    "bisect_jamming",
+    "max_rounds",
+    "refine_rounds",
+    "scan_rounds",
+    "refine",
+    "phi_text",
+    "statics_points",
+    "non_monotonic",
+    "nearest_branch_below",
+    "regrow",
+    "points_above",
+    "replay",
+    "run_scan",
+    "run_task",
+    "main",
+]
 
 
 def read_branches(growth_dir) -> list[str]:
     """The area fractions (as written in the restart names) of a growth's branches, ascending."""
-    rows = [line.split() for line in (Path(growth_dir) / "branches.dat").read_text().splitlines()
-            if line.strip() and not line.startswith("#")]
+    rows = [
+        line.split()
+        for line in (Path(growth_dir) / "branches.dat").read_text().splitlines()
+        if line.strip() and not line.startswith("#")
+    ]
     phis = [row[2] for row in rows]
     if [float(p) for p in phis] != sorted(float(p) for p in phis):
         raise ValueError(f"{growth_dir}/branches.dat: branches not ascending in phi")
@@ -78,7 +99,7 @@ def section_search(n: int, verdicts, ways: int = 1):
     """
     if ways < 1:
         raise ValueError(f"ways = {ways}: a round probes at least one branch")
-    lo, hi, rounds = -1, n, []      # lo: known unjammed (or below the grid), hi: jammed (or above)
+    lo, hi, rounds = -1, n, []  # lo: known unjammed (or below the grid), hi: jammed (or above)
     while hi - lo > 1:
         probes = section_points(lo, hi, ways)
         rounds.append(probes)
@@ -98,8 +119,7 @@ def bisect_jamming(n: int, jammed) -> tuple[int | None, int | None, list[int]]:
 def max_rounds(n: int, ways: int) -> int:
     """Rounds a search over n branches takes at most (every bracket it can end in is the
     threshold of some monotonic verdict, so the worst of those is the worst of all)."""
-    return max(len(section_search(n, lambda ks, t=t: [k >= t for k in ks], ways)[2])
-               for t in range(n + 1))
+    return max(len(section_search(n, lambda ks, t=t: [k >= t for k in ks], ways)[2]) for t in range(n + 1))
 
 
 def points_above(n: int, j: int | None, offsets, always) -> list[int]:
@@ -145,8 +165,11 @@ def _analysis_stamp(sources) -> float:
 
 def branch_steps(growth_dir) -> dict[str, int]:
     """{phi as written: the growth step its restart was written at} (``branches.dat``)."""
-    rows = [line.split() for line in (Path(growth_dir) / "branches.dat").read_text().splitlines()
-            if line.strip() and not line.startswith("#")]
+    rows = [
+        line.split()
+        for line in (Path(growth_dir) / "branches.dat").read_text().splitlines()
+        if line.strip() and not line.startswith("#")
+    ]
     return {row[2]: int(row[0]) for row in rows}
 
 
@@ -171,17 +194,16 @@ def regrow(args, values: dict, phi_from: str, phi: str) -> tuple[Path, int]:
     start = branch_steps(args.growth)[phi_from]
     if not (out / "run.json").exists():
         growth = space.read_run(args.growth)
-        grown = {k: v for k, v in growth["params"].items()
-                 if k not in ("resume_grow", "resume_k", "restart_in")}
+        grown = {k: v for k, v in growth["params"].items() if k not in ("resume_grow", "resume_k", "restart_in")}
         grown["branch_phis"] = f"{phi_from} {phi}"
-        runner.run_simulation(out, grown, ranks=args.np, quiet=True,
-                              grow_from=(space.restart_file(args.growth, phi_from), start))
+        runner.run_simulation(
+            out, grown, ranks=args.np, quiet=True, grow_from=(space.restart_file(args.growth, phi_from), start)
+        )
     end = branch_steps(out)[phi]
     return space.restart_file(out, phi), end - start
 
 
-def _relax(phi: str, args, values: dict, restart: Path | None = None,
-           probe: bool = False) -> Path:
+def _relax(phi: str, args, values: dict, restart: Path | None = None, probe: bool = False) -> Path:
     """Run (or reuse) and analyse the relaxation of the state at ``phi`` (the grid's branch,
     or ``restart``); return its result.json.  A probe (verdict only) ends near rest
     (KU_DECIDE) and lives in a probe folder; a statics point relaxes to the paper's criterion
@@ -200,10 +222,16 @@ def _relax(phi: str, args, values: dict, restart: Path | None = None,
     if run_json.exists():  # a finished run whose quench ran out below today's cap: again
         decide.redecide(out)
     quench = out / decide.RECORD
-    if not (run_json.exists() and result.exists()
-            and result.stat().st_mtime >= max(run_json.stat().st_mtime,
-                                               quench.stat().st_mtime if quench.exists() else 0.0,
-                                               _analysis_stamp(args.analysis_code))):
+    if not (
+        run_json.exists()
+        and result.exists()
+        and result.stat().st_mtime
+        >= max(
+            run_json.stat().st_mtime,
+            quench.stat().st_mtime if quench.exists() else 0.0,
+            _analysis_stamp(args.analysis_code),
+        )
+    ):
         if not run_json.exists():
             restart = restart or space.restart_file(Path(args.growth).resolve(), phi)
             argv = ["--out", str(out), "--np", str(args.np)] + (["--keep-going"] if args.keep_going else [])
@@ -214,8 +242,7 @@ def _relax(phi: str, args, values: dict, restart: Path | None = None,
             status = runner.main(argv)
             if status != 0:
                 raise RuntimeError(f"relaxation of phi = {phi} failed (exit {status})")
-        status = run_analysis.main([str(out), "--gbin", str(args.gbin)]
-                                   + (["--verbose"] if args.verbose else []))
+        status = run_analysis.main([str(out), "--gbin", str(args.gbin)] + (["--verbose"] if args.verbose else []))
         if status != 0:
             raise RuntimeError(f"analysis of {out} failed (exit {status})")
     return result
@@ -245,18 +272,28 @@ def _failed_growth(args, values: dict) -> dict | None:
     if not growth.get("failed"):
         return None
     # recorded (KEEP_GOING): the scan of a failed growth has no runs
-    return {"rho": float(values["rho"]), "seed": int(values["seed"]),
-            "growth": str(args.growth), "grid": [], "probed": [], "rounds": [],
-            "ways": args.ways, "bracket": [None, None], "runs": [], "probes": [],
-            "failed": f"growth failed: {growth.get('reason', '')}"}
+    return {
+        "rho": float(values["rho"]),
+        "seed": int(values["seed"]),
+        "growth": str(args.growth),
+        "grid": [],
+        "probed": [],
+        "rounds": [],
+        "ways": args.ways,
+        "bracket": [None, None],
+        "runs": [],
+        "probes": [],
+        "failed": f"growth failed: {growth.get('reason', '')}",
+    }
 
 
 def _always_indices(args, phis) -> list[int]:
     index = {p: k for k, p in enumerate(phis)}
     for phi in args.always:
         if phi not in index:
-            raise ValueError(f"--always {phi}: no such branch in {args.growth}/branches.dat "
-                             f"(branches {phis[0]} ... {phis[-1]})")
+            raise ValueError(
+                f"--always {phi}: no such branch in {args.growth}/branches.dat (branches {phis[0]} ... {phis[-1]})"
+            )
     return [index[phi] for phi in args.always]
 
 
@@ -293,9 +330,10 @@ def statics_points(phis: list[str], bracket, dphis, tol: float) -> list[str]:
 
 def non_monotonic(verdicts: dict[str, str], bracket) -> list[str]:
     """The area fractions above the certified bracket whose verdict is not jammed."""
-    return sorted((p for p, v in verdicts.items()
-                   if bracket[1] is not None and float(p) > float(bracket[1]) and v != "jammed"),
-                  key=float)
+    return sorted(
+        (p for p, v in verdicts.items() if bracket[1] is not None and float(p) > float(bracket[1]) and v != "jammed"),
+        key=float,
+    )
 
 
 def run_scan(args, values: dict) -> dict:
@@ -330,8 +368,13 @@ def run_scan(args, values: dict) -> dict:
                 regrown_steps += steps
             result = _relax(phi, args, values, restart=restart, probe=True)
             verdict = _verdict(result)
-            probes[phi] = {"phi": phi, "verdict": verdict, "jammed": _is_jammed(result),
-                           "regrown": restart is not None, "result": str(result)}
+            probes[phi] = {
+                "phi": phi,
+                "verdict": verdict,
+                "jammed": _is_jammed(result),
+                "regrown": restart is not None,
+                "result": str(result),
+            }
             print(f"[scan {args.growth}] probe phi = {phi}: {verdict}", flush=True)
         return probes[phi]["jammed"]
 
@@ -349,7 +392,8 @@ def run_scan(args, values: dict) -> dict:
         try:
             found = decide.decompressed(loosest, lo=float(bracket[1]) - 0.01, tol=args.phi_tol)
             decompression = {k: found[k] for k in ("phi_J", "bracket", "phi_run")} | {
-                "certified": decompression_certified(found)}
+                "certified": decompression_certified(found)
+            }
         except (OSError, ValueError, RuntimeError) as exc:
             decompression = {"error": str(exc)}
     points = []
@@ -364,28 +408,41 @@ def run_scan(args, values: dict) -> dict:
             regrown_steps += steps
         result = _relax(phi, args, values, restart=restart)
         verdict = _verdict(result)
-        runs[phi] = {"phi": phi, "verdict": verdict, "jammed": _is_jammed(result),
-                     "regrown": restart is not None, "result": str(result)}
+        runs[phi] = {
+            "phi": phi,
+            "verdict": verdict,
+            "jammed": _is_jammed(result),
+            "regrown": restart is not None,
+            "result": str(result),
+        }
         if runs[phi]["jammed"] and None not in bracket and args.phi_tol > 0:
             runs[phi]["phi_J_configuration"] = _configuration_jamming_point(
-                Path(result).parent, float(bracket[0]) - 0.01, args.phi_tol)
+                Path(result).parent, float(bracket[0]) - 0.01, args.phi_tol
+            )
         print(f"[scan {args.growth}] statics point phi = {phi}: {verdict}", flush=True)
     every = {p: r["verdict"] for p, r in probes.items()} | {p: r["verdict"] for p, r in runs.items()}
     width = (float(bracket[1]) - float(bracket[0])) if None not in bracket else None
     return {
-        "rho": float(values["rho"]), "seed": int(values["seed"]), "growth": str(args.growth),
-        "grid": phis, "ways": args.ways,
+        "rho": float(values["rho"]),
+        "seed": int(values["seed"]),
+        "growth": str(args.growth),
+        "grid": phis,
+        "ways": args.ways,
         "rounds": [[phis[k] for k in probes_k] for probes_k in rounds],
         "probed": [phis[k] for probes_k in rounds for k in probes_k] + trials,
         "refined": trials,
         "grid_bracket": grid_bracket,
         # the jamming point of this packing: phi_c in (bracket[0], bracket[1]]
-        "bracket": bracket, "bracket_width": width, "phi_tol": args.phi_tol,
+        "bracket": bracket,
+        "bracket_width": width,
+        "phi_tol": args.phi_tol,
         "bracket_definition": "the lowest jammed probe and the highest probe below it, "
-                              "unjammed (the grid search, then bisection by regrowth)",
-        "decider": {"probes": f"relaxation to K/U < {KU_DECIDE:g} at t >= T_FLUID, then the "
-                              "quench of its state (workflow.decide), or U = 0, or a fluid",
-                    "statics points": "the paper's relaxation; a cut decided by the quench"},
+        "unjammed (the grid search, then bisection by regrowth)",
+        "decider": {
+            "probes": f"relaxation to K/U < {KU_DECIDE:g} at t >= T_FLUID, then the "
+            "quench of its state (workflow.decide), or U = 0, or a fluid",
+            "statics points": "the paper's relaxation; a cut decided by the quench",
+        },
         "non_monotonic": non_monotonic(every, bracket),
         # the loosest jammed probe's configuration decompressed to its own jamming point
         # (O'Hern et al. 2003): phi_J, its bracket, the probe's phi
@@ -436,10 +493,12 @@ def run_task(args, values: dict) -> tuple[str, bool] | None:
     grid_rounds, fine_rounds = scan_rounds(n, args.ways, float(args.step), args.phi_tol)
     last = grid_rounds + fine_rounds + 1
     if not 1 <= args.round <= last:
-        raise ValueError(f"--round {args.round}: a scan of {n} branches in {args.ways} way(s) "
-                         f"has rounds 1 ... {grid_rounds} (the grid), {grid_rounds + 1} ... "
-                         f"{grid_rounds + fine_rounds} (the refinement) and {last} (the "
-                         "statics points)")
+        raise ValueError(
+            f"--round {args.round}: a scan of {n} branches in {args.ways} way(s) "
+            f"has rounds 1 ... {grid_rounds} (the grid), {grid_rounds + 1} ... "
+            f"{grid_rounds + fine_rounds} (the refinement) and {last} (the "
+            "statics points)"
+        )
     known = {}
     for k, phi in enumerate(phis):
         result = space.probe_dir_below(args.runs, phi, values["seed"]) / "result.json"
@@ -450,8 +509,9 @@ def run_task(args, values: dict) -> tuple[str, bool] | None:
         if pending is None or args.round <= len(done):
             return None
         if args.round > len(done) + 1:
-            raise RuntimeError(f"round {args.round} started before round {len(done) + 1} "
-                               f"of the scan of {args.growth} had finished")
+            raise RuntimeError(
+                f"round {args.round} started before round {len(done) + 1} of the scan of {args.growth} had finished"
+            )
         phi = phis[pending[args.task]] if args.task < len(pending) else None
         if phi is None:
             return None
@@ -459,8 +519,7 @@ def run_task(args, values: dict) -> tuple[str, bool] | None:
         _relax(phi, args, values, probe=True)
         return phi, made
     if pending is not None:
-        raise RuntimeError(f"round {args.round} started before the grid search of "
-                           f"{args.growth} had ended")
+        raise RuntimeError(f"round {args.round} started before the grid search of {args.growth} had ended")
     if u is None or j is None:
         lo = hi = None
         trials: list[str] = []
@@ -471,6 +530,7 @@ def run_task(args, values: dict) -> tuple[str, bool] | None:
             if not result.exists():
                 raise _Pending([phi])
             return _is_jammed(result)
+
         try:
             lo, hi, trials = refine(phis[u], phis[j], args.phi_tol, known_probe)
             pending_phi = None
@@ -485,10 +545,10 @@ def run_task(args, values: dict) -> tuple[str, bool] | None:
         _relax(phi, args, values, restart=restart, probe=True)
         return phi, made
     if u is not None and j is not None and trials is None:
-        raise RuntimeError(f"round {last} (the statics points) started before the refinement "
-                           f"of {args.growth} had ended")
-    todo = (statics_points(phis, [lo, hi], args.dphis, args.phi_tol or float(args.step))
-            if lo is not None else [])
+        raise RuntimeError(
+            f"round {last} (the statics points) started before the refinement of {args.growth} had ended"
+        )
+    todo = statics_points(phis, [lo, hi], args.dphis, args.phi_tol or float(args.step)) if lo is not None else []
     todo += [phis[k] for k in points_above(n, j, args.offsets, _always_indices(args, phis))]
     todo = list(dict.fromkeys(todo))
     if args.task >= len(todo):
@@ -505,52 +565,66 @@ def main(argv=None) -> int:
     parser.add_argument("--growth", required=True, help="growth run folder (with branches.dat)")
     parser.add_argument("--runs", required=True, help="folder of the relaxation run folders")
     parser.add_argument("--out", required=True, help="SCAN.json to write")
-    parser.add_argument("--ways", type=int, default=1,
-                        help="branches relaxed per round of the search (1: bisection)")
-    parser.add_argument("--offsets", default="1 3 7 15",
-                        help="grid steps above the loosest jammed branch to relax as well "
-                             "(one quoted list)")
+    parser.add_argument("--ways", type=int, default=1, help="branches relaxed per round of the search (1: bisection)")
+    parser.add_argument(
+        "--offsets",
+        default="1 3 7 15",
+        help="grid steps above the loosest jammed branch to relax as well (one quoted list)",
+    )
     parser.add_argument("--always", default="", help="branches relaxed in any case (one quoted list)")
-    parser.add_argument("--phi-tol", type=float, default=1e-6,
-                        help="the refinement below the grid ends when the bracket is at most "
-                             "this wide (0: no refinement)")
-    parser.add_argument("--dphis", default="",
-                        help="delta phi above the bracket's middle of the statics points "
-                             "(one quoted list)")
-    parser.add_argument("--step", type=float, default=2.5e-4,
-                        help="the grid's step (the refinement's rounds on a cluster)")
-    parser.add_argument("--round", type=int, default=0,
-                        help="only one relaxation: of this round (1 ...), with --task")
+    parser.add_argument(
+        "--phi-tol",
+        type=float,
+        default=1e-6,
+        help="the refinement below the grid ends when the bracket is at most this wide (0: no refinement)",
+    )
+    parser.add_argument(
+        "--dphis", default="", help="delta phi above the bracket's middle of the statics points (one quoted list)"
+    )
+    parser.add_argument(
+        "--step", type=float, default=2.5e-4, help="the grid's step (the refinement's rounds on a cluster)"
+    )
+    parser.add_argument("--round", type=int, default=0, help="only one relaxation: of this round (1 ...), with --task")
     parser.add_argument("--task", type=int, default=0, help="the branch of the round (0 ...)")
     parser.add_argument("--gbin", type=float, default=1e-3, help="bin width of g(xi)")
     parser.add_argument("--np", type=int, default=1, help="MPI ranks per run")
     parser.add_argument("--verbose", action="store_true", help="progress bars of the analyses")
-    parser.add_argument("--analysis-code", default="",
-                        help="the per-run analysis code (one quoted list of files): results "
-                             "older than any of them are analysed again")
-    parser.add_argument("--keep-going", action="store_true",
-                        help="a failed relaxation is recorded (counted as not jammed)")
+    parser.add_argument(
+        "--analysis-code",
+        default="",
+        help="the per-run analysis code (one quoted list of files): results older than any of them are analysed again",
+    )
+    parser.add_argument(
+        "--keep-going", action="store_true", help="a failed relaxation is recorded (counted as not jammed)"
+    )
     parser.add_argument("assignments", nargs="*", help="name=value simulation parameters")
     args = parser.parse_args(argv)
     try:
         if args.ways < 1 or args.task < 0 or args.round < 0:
-            raise ParameterError([f"--ways {args.ways} --round {args.round} --task {args.task}: "
-                                  "ways >= 1, round >= 0 (0: the whole scan), task >= 0"])
+            raise ParameterError(
+                [
+                    f"--ways {args.ways} --round {args.round} --task {args.task}: "
+                    "ways >= 1, round >= 0 (0: the whole scan), task >= 0"
+                ]
+            )
         args.offsets = [int(v) for v in args.offsets.split()]
         args.always = args.always.split()
         args.dphis = [float(v) for v in args.dphis.split()]
         if not 0 <= args.phi_tol < 0.01 or any(not 0 < d < 0.5 for d in args.dphis):
-            raise ParameterError([f"--phi-tol {args.phi_tol} --dphis {args.dphis}: PHI_TOL in "
-                                  "[0, 0.01), each delta phi in (0, 0.5)"])
+            raise ParameterError(
+                [f"--phi-tol {args.phi_tol} --dphis {args.dphis}: PHI_TOL in [0, 0.01), each delta phi in (0, 0.5)"]
+            )
         args.analysis_code = args.analysis_code.split()
         values = runner.parse_assignments(args.assignments)
         if "rho" not in values or "seed" not in values:
             raise ParameterError(["rho=... and seed=... are required"])
         if args.round:
             done = run_task(args, values)
-            print(f"[scan {args.growth}] round {args.round} task {args.task}: "
-                  + (f"phi = {done[0]} {'relaxed' if done[1] else 'reused'}" if done
-                     else "nothing to do"), flush=True)
+            print(
+                f"[scan {args.growth}] round {args.round} task {args.task}: "
+                + (f"phi = {done[0]} {'relaxed' if done[1] else 'reused'}" if done else "nothing to do"),
+                flush=True,
+            )
             return 0
         record = run_scan(args, values)
     except ParameterError as exc:
@@ -560,9 +634,11 @@ def main(argv=None) -> int:
         return 1
     out = Path(args.out)
     space.write_scan(out, record)
-    print(f"[scan {args.growth}] bracket {record['bracket']} (grid {record.get('grid_bracket')}), "
-          f"{len(record.get('probes', []))} probes, {len(record['runs'])} statics points",
-          flush=True)
+    print(
+        f"[scan {args.growth}] bracket {record['bracket']} (grid {record.get('grid_bracket')}), "
+        f"{len(record.get('probes', []))} probes, {len(record['runs'])} statics points",
+        flush=True,
+    )
     return 0
 
 

@@ -5,6 +5,7 @@ point are fitted into ``<paper>/fits-so-far.json``; the sweep report of those fi
 to ``--out`` (``CAMPAIGN/sweep-so-far``) through a temporary folder renamed at the end, so a
 killed call leaves the previous report whole.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -18,8 +19,11 @@ from analysis.campaign import reproduction
 from analysis.reports import sweep
 
 #: The records of a sweep point that count as finished: scans, branch runs and plain runs.
-FINISHED = ("rho-*/scan-*/seed-*/scan.json", "rho-*/branch-*/phi-*/seed-*/result.json",
-            "rho-*/phi-*/seed-*/result.json")
+FINISHED = (
+    "rho-*/scan-*/seed-*/scan.json",
+    "rho-*/branch-*/phi-*/seed-*/result.json",
+    "rho-*/phi-*/seed-*/result.json",
+)
 
 
 def finished_records(point: Path) -> list[Path]:

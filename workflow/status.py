@@ -7,6 +7,7 @@ A run folder with ``result.json`` is analysed, with ``run.json`` only simulated;
 ERROR line is shown); anything else is pending.  A scan (``.../seed-S/scan.json``, BRANCH =
 scan) is finished once scan.json exists; its relaxations so far are listed under it.
 """
+
 from __future__ import annotations
 
 import sys
@@ -23,15 +24,17 @@ def run_state(run_dir: Path) -> tuple[str, str]:
         r = space.read_result(run_dir / "result.json")
         if r.failed:
             return "failed", r.reason
-        return "analysed", (f"stop={r.stop_reason} <delta>={r.static['mean_overlap']:.3e} "
-                            f"z={r.static['z']:.3f}")
+        return "analysed", (f"stop={r.stop_reason} <delta>={r.static['mean_overlap']:.3e} z={r.static['z']:.3f}")
     if (run_dir / "run.json").is_file():
         return "simulated", "analysis pending"
     tmp = run_dir.with_name(run_dir.name + ".tmp")
     if tmp.is_dir():
         log = tmp / "log.lammps"
-        errors = [l.strip() for l in log.read_text(errors="replace").splitlines()
-                  if l.startswith("ERROR")] if log.is_file() else []
+        errors = (
+            [l.strip() for l in log.read_text(errors="replace").splitlines() if l.startswith("ERROR")]
+            if log.is_file()
+            else []
+        )
         if errors:
             return "failed", errors[-1]
         return "running or interrupted", f"partial output in {tmp}"

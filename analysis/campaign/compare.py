@@ -1,4 +1,5 @@
 """Side-by-side comparison of our numbers with the paper's: formatting and flags."""
+
 from __future__ import annotations
 
 import math
@@ -14,13 +15,20 @@ def comparison(ours: float, error: float, paper: float) -> dict:
     dev = ours - paper
     n_sigma = dev / error if error and math.isfinite(error) and error > 0 else float("nan")
     flag = (not math.isfinite(n_sigma)) or abs(n_sigma) > FLAG_SIGMAS
-    return {"ours": ours, "error": error, "paper": paper, "deviation": dev,
-            "relative_deviation": dev / paper if paper else float("nan"),
-            "n_sigma": n_sigma, "flag": flag}
+    return {
+        "ours": ours,
+        "error": error,
+        "paper": paper,
+        "deviation": dev,
+        "relative_deviation": dev / paper if paper else float("nan"),
+        "n_sigma": n_sigma,
+        "flag": flag,
+    }
 
 
-def larger_error(fit_err: float, spread_err: float | None,
-                 spread: str = "spread over the campaign's packings") -> tuple[float, str]:
+def larger_error(
+    fit_err: float, spread_err: float | None, spread: str = "spread over the campaign's packings"
+) -> tuple[float, str]:
     """The error a comparison takes: the larger of a fit's own error and the spread of
     equivalent campaigns (other seeds, other runs of a campaign: e.g. a jackknife over its
     packings), and which one it is.  A fit error smaller than that spread understates what

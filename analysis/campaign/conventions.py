@@ -34,6 +34,7 @@ decade each (:data:`WINDOWS`, :func:`exponent_windows`): a local exponent that d
 window to window (corrections to scaling) makes the fitted exponent a property of the window
 as much as of the packings, and the paper does not state its window.
 """
+
 from __future__ import annotations
 
 import math
@@ -44,9 +45,18 @@ from analysis.campaign.critical import pooled_exponent
 from analysis.core.physics import isostatic_z
 from analysis.run.relaxation import CUT_STOPS
 
-__all__ = ["g_plus_conventions", "mu_conventions", "mu_bias", "exponent_windows",
-           "amplitudes_at_exponents", "AMPLITUDES",
-           "DPHI_FLOOR_HALF_WIDTHS", "FLOAT_STEPS", "WINDOWS", "EXPONENTS"]
+__all__ = [
+    "g_plus_conventions",
+    "mu_conventions",
+    "mu_bias",
+    "exponent_windows",
+    "amplitudes_at_exponents",
+    "AMPLITUDES",
+    "DPHI_FLOOR_HALF_WIDTHS",
+    "FLOAT_STEPS",
+    "WINDOWS",
+    "EXPONENTS",
+]
 
 #: The delta phi floor, in bracket half-widths.
 DPHI_FLOOR_HALF_WIDTHS = 4
@@ -56,9 +66,13 @@ FLOAT_STEPS = 21
 WINDOWS = ((1e-5, 1e-4), (1e-4, 1e-3), (1e-3, 1e-2), (1e-2, 1e-1))
 #: Table 2's exponents of the statics: (name, x, y, sign), y = A x^(sign * exponent); x and y
 #: keys of the runs' points (``delta_z``: z - z_c).
-EXPONENTS = (("mu", "dphi", "mean_overlap", 1.0), ("psi", "mean_overlap", "p_over_kn", 1.0),
-             ("zeta", "mean_overlap", "delta_z", 1.0), ("eta_plus", "mean_overlap", "g_plus", -1.0),
-             ("lambda", "mean_overlap", "max_overlap", 1.0))
+EXPONENTS = (
+    ("mu", "dphi", "mean_overlap", 1.0),
+    ("psi", "mean_overlap", "p_over_kn", 1.0),
+    ("zeta", "mean_overlap", "delta_z", 1.0),
+    ("eta_plus", "mean_overlap", "g_plus", -1.0),
+    ("lambda", "mean_overlap", "max_overlap", 1.0),
+)
 
 
 def _fit(groups, flip=False):
@@ -69,21 +83,30 @@ def _fit(groups, flip=False):
         return {"error": str(exc)}
     sign = -1.0 if flip else 1.0
     amplitudes = {k[2:-1]: (v, fit.errors[k]) for k, v in fit.values.items() if k.startswith("A[")}
-    return {"exponent": sign * fit.values["exponent"], "exponent_err": fit.errors["exponent"],
-            "amplitudes": amplitudes, "n_points": fit.n_points, "rms": fit.rms_residual}
+    return {
+        "exponent": sign * fit.values["exponent"],
+        "exponent_err": fit.errors["exponent"],
+        "amplitudes": amplitudes,
+        "n_points": fit.n_points,
+        "rms": fit.rms_residual,
+    }
 
 
 def g_plus_conventions(per_rho: dict, dim: int = 2) -> dict:
     """{convention: pooled fit of g_+ = A_+ <delta>^-eta_+} from ``per_rho``: {rho key: list of
     {mean_overlap, g_plus, g_plus_smoothed, g_plus_fixed_bin} of jammed runs above phi_c}."""
     out = {}
-    for name, key, scale in (("resolved", "g_plus", 1.0), ("smoothed", "g_plus_smoothed", 1.0),
-                             ("fixed bin", "g_plus_fixed_bin", 1.0),
-                             ("diameters", "g_plus", 2.0 ** -dim)):
+    for name, key, scale in (
+        ("resolved", "g_plus", 1.0),
+        ("smoothed", "g_plus_smoothed", 1.0),
+        ("fixed bin", "g_plus_fixed_bin", 1.0),
+        ("diameters", "g_plus", 2.0**-dim),
+    ):
         groups = {}
         for rho, runs in per_rho.items():
-            pts = [(r["mean_overlap"], scale * r[key]) for r in runs
-                   if r.get(key) is not None and math.isfinite(r[key])]
+            pts = [
+                (r["mean_overlap"], scale * r[key]) for r in runs if r.get(key) is not None and math.isfinite(r[key])
+            ]
             if pts:
                 groups[rho] = tuple(np.array(a) for a in zip(*pts))
         out[name] = _fit(groups, flip=True)
@@ -91,8 +114,7 @@ def g_plus_conventions(per_rho: dict, dim: int = 2) -> dict:
 
 
 #: Table 1's amplitudes and the exponent each goes with: (amplitude, exponent of EXPONENTS).
-AMPLITUDES = (("B_delta", "mu"), ("A_p_over_kn", "psi"), ("A_z", "zeta"), ("A_plus", "eta_plus"),
-              ("A_m", "lambda"))
+AMPLITUDES = (("B_delta", "mu"), ("A_p_over_kn", "psi"), ("A_z", "zeta"), ("A_plus", "eta_plus"), ("A_m", "lambda"))
 
 
 def amplitudes_at_exponents(per_rho: dict, exponents: dict, dim: int = 2) -> dict:
@@ -111,10 +133,11 @@ def amplitudes_at_exponents(per_rho: dict, exponents: dict, dim: int = 2) -> dic
         e = sign * float(exponents[exp_name])
         row = {}
         for rho, runs in per_rho.items():
-            x = np.array([r[xk] for r in runs if r["dphi"] > 0 and not r.get("left_out")],
-                         float)
-            y = np.array([r["z"] - z_c if yk == "delta_z" else r[yk] for r in runs
-                          if r["dphi"] > 0 and not r.get("left_out")], float)
+            x = np.array([r[xk] for r in runs if r["dphi"] > 0 and not r.get("left_out")], float)
+            y = np.array(
+                [r["z"] - z_c if yk == "delta_z" else r[yk] for r in runs if r["dphi"] > 0 and not r.get("left_out")],
+                float,
+            )
             ok = np.isfinite(x) & np.isfinite(y) & (x > 0) & (y > 0)
             if ok.sum() < 2:
                 continue
@@ -143,9 +166,11 @@ def exponent_windows(per_rho: dict, dim: int = 2) -> dict:
         for lo, hi in ((None, None),) + WINDOWS:
             groups = {}
             for rho, runs in per_rho.items():
-                pts = [(r[xk], r["z"] - z_c if yk == "delta_z" else r[yk]) for r in runs
-                       if r["dphi"] > 0 and not r.get("left_out")
-                       and (lo is None or lo <= r["dphi"] < hi)]
+                pts = [
+                    (r[xk], r["z"] - z_c if yk == "delta_z" else r[yk])
+                    for r in runs
+                    if r["dphi"] > 0 and not r.get("left_out") and (lo is None or lo <= r["dphi"] < hi)
+                ]
                 if pts:
                     groups[rho] = tuple(np.array(a, float) for a in zip(*pts))
             row[window_name(lo, hi)] = _fit(groups, flip=sign < 0)
@@ -176,10 +201,18 @@ def mu_conventions(per_rho: dict, brackets: dict) -> dict:
     """
     half = {k: 0.5 * (hi - lo) for k, (lo, hi) in brackets.items()}
     out = {"default": _fit(_mu_groups(per_rho))}
-    out["delta phi floor"] = _fit(_mu_groups(
-        {rho: [r for r in runs if (rho, r["seed"]) in half and
-               r["dphi"] > DPHI_FLOOR_HALF_WIDTHS * half[(rho, r["seed"])]]
-         for rho, runs in per_rho.items()}))
+    out["delta phi floor"] = _fit(
+        _mu_groups(
+            {
+                rho: [
+                    r
+                    for r in runs
+                    if (rho, r["seed"]) in half and r["dphi"] > DPHI_FLOOR_HALF_WIDTHS * half[(rho, r["seed"])]
+                ]
+                for rho, runs in per_rho.items()
+            }
+        )
+    )
     out["relaxed only"] = _fit(_mu_groups(per_rho, lambda r: r["stop_reason"] not in CUT_STOPS))
     # phi_c floated within each bracket: coordinate descent over the packings, from the
     # midpoints, each packing's phi_c on a grid across its bracket (the loosest jammed run
@@ -203,8 +236,15 @@ def mu_conventions(per_rho: dict, brackets: dict) -> dict:
     return out
 
 
-def mu_bias(dphi_by_packing: dict, half_widths: dict, mu_true: float = 1.006,
-            b_true: float = 0.25, scatter: float = 0.05, draws: int = 400, seed: int = 1) -> dict:
+def mu_bias(
+    dphi_by_packing: dict,
+    half_widths: dict,
+    mu_true: float = 1.006,
+    b_true: float = 0.25,
+    scatter: float = 0.05,
+    draws: int = 400,
+    seed: int = 1,
+) -> dict:
     """The midpoint estimator's bias of mu on synthetic data shaped like a campaign's.
 
     ``dphi_by_packing``: {packing: array of delta phi (from the bracket midpoint) of its
@@ -229,6 +269,12 @@ def mu_bias(dphi_by_packing: dict, half_widths: dict, mu_true: float = 1.006,
         slope = np.polyfit(np.log(x[ok]), np.log(y[ok]), 1)[0]
         fitted.append(slope)
     fitted = np.array(fitted)
-    return {"mu_true": mu_true, "mean": float(fitted.mean()), "sd": float(fitted.std(ddof=1)),
-            "bias": float(fitted.mean() - mu_true), "draws": draws, "seed": seed,
-            "scatter": scatter}
+    return {
+        "mu_true": mu_true,
+        "mean": float(fitted.mean()),
+        "sd": float(fitted.std(ddof=1)),
+        "bias": float(fitted.mean() - mu_true),
+        "draws": draws,
+        "seed": seed,
+        "scatter": scatter,
+    }

@@ -26,6 +26,7 @@ Methods (documented in the report):
   and, after chi < TAIL_CHI, by a power law (C_L, alpha); then tau ~ <delta>^-kappa and
   beta ~ <delta>^-nu over the runs closest to phi_c.
 """
+
 from __future__ import annotations
 
 import math
@@ -41,10 +42,29 @@ from analysis.core.fitting import Fit, fit_critical, fit_power_law
 from analysis.core.physics import isostatic_z
 from analysis.run.relaxation import TAIL_CHI, UNJAMMED_STOPS, chi_fits, relaxation_verdict
 
-__all__ = ["size_dispersity", "decompression_certified", "expand_results", "load_runs", "delta_phi", "is_jammed",
-           "phi_c_brackets", "critical_point", "amplitudes", "pooled_exponent", "relaxation_fits",
-           "isostatic_z", "isostatic_z_finite", "runs_dimension", "Z_ISOSTATIC", "UNJAMMED_STOPS",
-           "TAIL_CHI", "run_verdict", "resolved", "RESOLUTION_WIDTHS", "FINITE_SIZE_DPHI_N2"]
+__all__ = [
+    "size_dispersity",
+    "decompression_certified",
+    "expand_results",
+    "load_runs",
+    "delta_phi",
+    "is_jammed",
+    "phi_c_brackets",
+    "critical_point",
+    "amplitudes",
+    "pooled_exponent",
+    "relaxation_fits",
+    "isostatic_z",
+    "isostatic_z_finite",
+    "runs_dimension",
+    "Z_ISOSTATIC",
+    "UNJAMMED_STOPS",
+    "TAIL_CHI",
+    "run_verdict",
+    "resolved",
+    "RESOLUTION_WIDTHS",
+    "FINITE_SIZE_DPHI_N2",
+]
 
 
 def isostatic_z_finite(dim: int, n_backbone: int) -> float:
@@ -101,35 +121,49 @@ def load_runs(paths, results: list | None = None) -> list[dict]:
         if r.failed:  # listed by the report, not fitted
             continue
         s = r.static
-        runs.append({
-            "rho": r.rho, "phi": r.phi, "seed": r.seed, "N": r.N,
-            "kn": r.params["kn"], "stop_reason": r.stop_reason,
-            "mean_overlap": s["mean_overlap"], "max_overlap": s["max_overlap"], "z": s["z"],
-            "pressure": s["pressure"], "n_backbone": s["n_backbone"],
-            "dim": _run_dimension(r),
-            # R (Eq. 4) of the diameters the run used (None: recorded before it was)
-            "R": r.data.get("sizes", {}).get("R"),
-            # the resolved first peak where recorded (see analysis.run.rdf), else the fixed bin's
-            "g_plus": r.g_plus, "g_plus_fixed_bin": r.g_plus_fixed_bin,
-            "rattler_fraction": s["rattler_fraction"], "K_over_U": s["K_over_U"],
-            "time": np.asarray(r.relaxation["time"], float),
-            "chi": np.asarray(r.relaxation["chi"], float), "path": str(path),
-            # the evidence of the verdict (analysis.run.relaxation.plateau_evidence)
-            "evidence": r.data.get("evidence"),
-            # the quench of a cut relaxation's final state (workflow.decide)
-            "minimised": r.data.get("minimised"),
-            "scan": from_scan,
-            # the certified bracket of the packing's jamming point (a scan to PHI_TOL)
-            "packing_bracket": mark if isinstance(mark, list) else None,
-            # the jamming point of the configuration the run ended in, by decompression
-            # (workflow.decide: decompressed.json beside the result), where measured
-            "phi_J_configuration": _configuration_phi_j(path),
-        })
+        runs.append(
+            {
+                "rho": r.rho,
+                "phi": r.phi,
+                "seed": r.seed,
+                "N": r.N,
+                "kn": r.params["kn"],
+                "stop_reason": r.stop_reason,
+                "mean_overlap": s["mean_overlap"],
+                "max_overlap": s["max_overlap"],
+                "z": s["z"],
+                "pressure": s["pressure"],
+                "n_backbone": s["n_backbone"],
+                "dim": _run_dimension(r),
+                # R (Eq. 4) of the diameters the run used (None: recorded before it was)
+                "R": r.data.get("sizes", {}).get("R"),
+                # the resolved first peak where recorded (see analysis.run.rdf), else the fixed bin's
+                "g_plus": r.g_plus,
+                "g_plus_fixed_bin": r.g_plus_fixed_bin,
+                "rattler_fraction": s["rattler_fraction"],
+                "K_over_U": s["K_over_U"],
+                "time": np.asarray(r.relaxation["time"], float),
+                "chi": np.asarray(r.relaxation["chi"], float),
+                "path": str(path),
+                # the evidence of the verdict (analysis.run.relaxation.plateau_evidence)
+                "evidence": r.data.get("evidence"),
+                # the quench of a cut relaxation's final state (workflow.decide)
+                "minimised": r.data.get("minimised"),
+                "scan": from_scan,
+                # the certified bracket of the packing's jamming point (a scan to PHI_TOL)
+                "packing_bracket": mark if isinstance(mark, list) else None,
+                # the jamming point of the configuration the run ended in, by decompression
+                # (workflow.decide: decompressed.json beside the result), where measured
+                "phi_J_configuration": _configuration_phi_j(path),
+            }
+        )
     mixed = varying(read)
     if mixed:
-        raise ValueError("the runs differ in " + ", ".join(
-            f"{name} ({', '.join(map(str, values))})" for name, values in mixed.items())
-            + ": fit each sweep point on its own (make sweep)")
+        raise ValueError(
+            "the runs differ in "
+            + ", ".join(f"{name} ({', '.join(map(str, values))})" for name, values in mixed.items())
+            + ": fit each sweep point on its own (make sweep)"
+        )
     if results is not None:
         results.extend(read)
     return sorted(runs, key=lambda x: (x["rho"], x["phi"], x["seed"]))
@@ -175,8 +209,9 @@ def _run_dimension(result) -> int:
     else the run parameter ``dim``, else 2 (records from before 3D support: disks)."""
     measured, asked = result.static.get("dim"), result.params.get("dim")
     if measured is not None and asked is not None and int(measured) != int(asked):
-        raise ValueError(f"{result.path}: the run asked for dim = {asked} but its final "
-                         f"frame has {int(measured)} dimensions")
+        raise ValueError(
+            f"{result.path}: the run asked for dim = {asked} but its final frame has {int(measured)} dimensions"
+        )
     return int(measured if measured is not None else asked if asked is not None else 2)
 
 
@@ -194,8 +229,9 @@ def runs_dimension(runs) -> int:
 def run_verdict(run) -> str:
     """jammed, unjammed or undecided (see the module docs): the rule of
     :func:`analysis.run.relaxation.relaxation_verdict` on the run's recorded evidence."""
-    return relaxation_verdict(run["stop_reason"], run["n_backbone"], run["mean_overlap"],
-                              run.get("evidence"), run.get("minimised"))
+    return relaxation_verdict(
+        run["stop_reason"], run["n_backbone"], run["mean_overlap"], run.get("evidence"), run.get("minimised")
+    )
 
 
 def is_jammed(run) -> bool:
@@ -250,8 +286,8 @@ def resolved(run, crit) -> str | None:
     if width is not None and dphi < RESOLUTION_WIDTHS * width:
         return f"delta phi {dphi:.2e} < {RESOLUTION_WIDTHS} bracket widths ({width:.1e})"
     n = run.get("N")
-    if n is not None and dphi * n ** 2 < FINITE_SIZE_DPHI_N2:
-        return f"delta phi N^2 = {dphi * n ** 2:.2g} < {FINITE_SIZE_DPHI_N2:g}"
+    if n is not None and dphi * n**2 < FINITE_SIZE_DPHI_N2:
+        return f"delta phi N^2 = {dphi * n**2:.2g} < {FINITE_SIZE_DPHI_N2:g}"
     return None
 
 
@@ -301,49 +337,64 @@ def critical_point(runs) -> dict:
         scatter = np.var(mids, ddof=1) / n if n > 1 else 0.0
         phi_c = float(mids.mean())
         # the seeds share one phi grid, so the bracket widths do not average out
-        phi_c_err = float(np.sqrt(scatter + np.mean(halves ** 2) / 3))
+        phi_c_err = float(np.sqrt(scatter + np.mean(halves**2) / 3))
         per_packing = all(r.get("scan") for r in runs) and len(closed) == len(brackets)
         if per_packing:
             out["phi_c_packing"] = {seed: (lo + hi) / 2 for seed, (lo, hi) in brackets.items()}
             out["bracket_widths"] = {seed: hi - lo for seed, (lo, hi) in brackets.items()}
         out["delta_phi_reference"] = "per packing" if per_packing else "per size ratio"
         out["certified"] = all(r.get("packing_bracket") for r in runs)
-        ref = {"phi_c_packing": out.get("phi_c_packing"), "fit": {"values": {"phi_c": phi_c}},
-               "bracket_widths": out.get("bracket_widths", {})}
+        ref = {
+            "phi_c_packing": out.get("phi_c_packing"),
+            "fit": {"values": {"phi_c": phi_c}},
+            "bracket_widths": out.get("bracket_widths", {}),
+        }
         above = [r for r in jam if delta_phi(r, ref) > 0]
         used = [r for r in above if resolved(r, ref) is None]
-        out["left_out"] = [{"phi": r["phi"], "seed": r["seed"], "why": resolved(r, ref)}
-                           for r in above if resolved(r, ref) is not None]
+        out["left_out"] = [
+            {"phi": r["phi"], "seed": r["seed"], "why": resolved(r, ref)} for r in above if resolved(r, ref) is not None
+        ]
         law = fit_power_law([delta_phi(r, ref) for r in used], [r["mean_overlap"] for r in used])
         spread = _mu_spread_from_brackets(used, brackets if per_packing else None, phi_c, phi_c_err)
-        out["fit"] = {"values": {"phi_c": phi_c, "B": law.values["A"], "mu": law.values["exponent"]},
-                      "errors": {"phi_c": phi_c_err, "B": law.errors["A"],
-                                 "mu": float(math.hypot(law.errors["exponent"], spread)),
-                                 "mu_fit": law.errors["exponent"], "mu_phi_c": spread},
-                      "n_points": law.n_points, "rms_residual": law.rms_residual,
-                      "method": f"bracket midpoints of {n} seed(s); power law at fixed phi_c"
-                                + ("; delta phi per packing" if per_packing else "")
-                                + f"; points within {RESOLUTION_WIDTHS} bracket widths of phi_c "
-                                  f"or with delta phi N^2 < {FINITE_SIZE_DPHI_N2:g} left out; "
-                                  f"the error of mu includes phi_c drawn inside each bracket "
-                                  f"({PHI_C_DRAWS} draws, seed {PHI_C_DRAWS_SEED})"}
+        out["fit"] = {
+            "values": {"phi_c": phi_c, "B": law.values["A"], "mu": law.values["exponent"]},
+            "errors": {
+                "phi_c": phi_c_err,
+                "B": law.errors["A"],
+                "mu": float(math.hypot(law.errors["exponent"], spread)),
+                "mu_fit": law.errors["exponent"],
+                "mu_phi_c": spread,
+            },
+            "n_points": law.n_points,
+            "rms_residual": law.rms_residual,
+            "method": f"bracket midpoints of {n} seed(s); power law at fixed phi_c"
+            + ("; delta phi per packing" if per_packing else "")
+            + f"; points within {RESOLUTION_WIDTHS} bracket widths of phi_c "
+            f"or with delta phi N^2 < {FINITE_SIZE_DPHI_N2:g} left out; "
+            f"the error of mu includes phi_c drawn inside each bracket "
+            f"({PHI_C_DRAWS} draws, seed {PHI_C_DRAWS_SEED})",
+        }
     else:
         out["fit"] = free.as_dict() | {"method": "phi_c free (no seed brackets phi_c)"}
     # a cross-check: delta phi against each configuration's own jamming point (decompression,
     # O'Hern et al. 2003), where measured
-    own = [r for r in jam if r.get("phi_J_configuration") is not None
-           and r["phi"] - r["phi_J_configuration"] > 0]
+    own = [r for r in jam if r.get("phi_J_configuration") is not None and r["phi"] - r["phi_J_configuration"] > 0]
     if len(own) >= 3:
         dphi = [r["phi"] - r["phi_J_configuration"] for r in own]
         law = fit_power_law(dphi, [r["mean_overlap"] for r in own])
         out["configuration_fit"] = law.as_dict() | {
             "delta_phi_range": [min(dphi), max(dphi)],
             "method": "<delta> = B (phi - phi_J)^mu, phi_J of each run's own final configuration "
-                      "by quasi-static decompression (workflow.decide), where every trial of "
-                      "the decompression was decided",
-            "offsets": [r["phi_J_configuration"] - (out.get("phi_c_packing") or {}).get(
-                str(r["seed"]), out.get("fit", {}).get("values", {}).get("phi_c", math.nan))
-                for r in own]}
+            "by quasi-static decompression (workflow.decide), where every trial of "
+            "the decompression was decided",
+            "offsets": [
+                r["phi_J_configuration"]
+                - (out.get("phi_c_packing") or {}).get(
+                    str(r["seed"]), out.get("fit", {}).get("values", {}).get("phi_c", math.nan)
+                )
+                for r in own
+            ],
+        }
     phis = sorted({r["phi"] for r in runs})
     zbar = [np.mean([r["z"] if is_jammed(r) else 0.0 for r in runs if r["phi"] == p]) for p in phis]
     # phi where z reaches z_c = 2d (the key keeps its 2D name, z_c = 4, in every dimension)
@@ -381,8 +432,7 @@ def amplitudes(runs, crit, kn: float | None = None) -> dict:
     ``crit``: :func:`critical_point`'s record or phi_c; jammed runs above phi_c are used.
     z_c = 2d with d the runs' dimension (:func:`runs_dimension`).
     """
-    jam = [r for r in runs if is_jammed(r) and delta_phi(r, crit) > 0
-           and resolved(r, crit) is None]
+    jam = [r for r in runs if is_jammed(r) and delta_phi(r, crit) > 0 and resolved(r, crit) is None]
     delta = np.array([r["mean_overlap"] for r in jam])
     kn = kn if kn is not None else (jam[0]["kn"] if jam else 1.0)
     quantities = {
@@ -424,7 +474,7 @@ def pooled_exponent(groups) -> Fit:
     err = np.sqrt(np.diag(cov))
     values = {"exponent": float(coef[-1])} | {f"A[{n}]": float(np.exp(coef[k])) for k, n in enumerate(names)}
     errors = {"exponent": float(err[-1])} | {f"A[{n}]": float(np.exp(coef[k]) * err[k]) for k, n in enumerate(names)}
-    return Fit(values, errors, len(b), float(np.sqrt(np.mean(resid ** 2))))
+    return Fit(values, errors, len(b), float(np.sqrt(np.mean(resid**2))))
 
 
 def relaxation_fits(runs, crit) -> list[dict]:
@@ -436,7 +486,12 @@ def relaxation_fits(runs, crit) -> list[dict]:
     for r in runs:
         if not is_jammed(r):
             continue
-        rec = {"phi": r["phi"], "seed": r["seed"], "dphi": delta_phi(r, crit),
-               "mean_overlap": r["mean_overlap"], "stop_reason": r["stop_reason"]}
+        rec = {
+            "phi": r["phi"],
+            "seed": r["seed"],
+            "dphi": delta_phi(r, crit),
+            "mean_overlap": r["mean_overlap"],
+            "stop_reason": r["stop_reason"],
+        }
         out.append(rec | chi_fits(r["time"], r["chi"]))
     return out

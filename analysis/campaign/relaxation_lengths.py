@@ -25,6 +25,7 @@ and its spread. DIR gets ``model.json``, ``lengths.csv``, ``relaxation_lengths.p
 rows name them): they enter the model and the check as measured then; the early-stop replay
 needs the run folders, so rows without it (t_stop empty) are left out of the early-stop model.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -42,12 +43,21 @@ from analysis.core import record as space
 from analysis.core.files import write_atomic
 from analysis.core.provenance import provenance
 
-from analysis.run.relaxation import (KU_PAPER, U_PLATEAU_RTOL, plateau_evidence, plateau_stop,
-                         relaxation_verdict)
+from analysis.run.relaxation import KU_PAPER, U_PLATEAU_RTOL, plateau_evidence, plateau_stop, relaxation_verdict
 
-__all__ = ["tail_exponent", "relaxation_length", "collect", "fit_model", "predict",
-           "choose_model", "read_rows", "FORMS", "main",
-           "DPHI_REF", "N_REF"]
+__all__ = [
+    "tail_exponent",
+    "relaxation_length",
+    "collect",
+    "fit_model",
+    "predict",
+    "choose_model",
+    "read_rows",
+    "FORMS",
+    "main",
+    "DPHI_REF",
+    "N_REF",
+]
 
 #: The model's reference point: delta phi = 1e-3, N = 1024.
 DPHI_REF, N_REF = 1e-3, 1024
@@ -106,25 +116,21 @@ def early_stop(run_dir, result: dict, rtol: float = EARLY_STOP_RTOL) -> dict:
     run_dir = Path(run_dir)
     series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
     steps, time, U = series[:, 0], series[:, 1], series[:, 3]
-    i = plateau_stop(time, U, int(result["params"]["ppd"]), rtol,
-                     float(result["params"]["t_fluid"]))
+    i = plateau_stop(time, U, int(result["params"]["ppd"]), rtol, float(result["params"]["t_fluid"]))
     out = {"t_stop": math.nan, "steps_end": int(steps[-1]), "steps_saved": 0}
     if i is None or i >= len(U) - 1:
         return out
     out |= {"t_stop": float(time[i]), "steps_saved": int(steps[-1] - steps[i])}
     rel = result["relaxation"]
-    stats = ContactStatistics(open_dump(run_dir / "dump.relax.lammpstrj"),
-                              result["params"]["kn"], result["params"]["etan"]).run(
-        start=i, stop=i + 1)
+    stats = ContactStatistics(
+        open_dump(run_dir / "dump.relax.lammpstrj"), result["params"]["kn"], result["params"]["etan"]
+    ).run(start=i, stop=i + 1)
     at_stop = {k: float(v[-1]) for k, v in stats.results.items()}
-    evidence = plateau_evidence(rel["time"][:i + 1], rel["U"][:i + 1], rel["K"][:i + 1],
-                                rel["n_backbone"][:i + 1])
-    out["verdict_stop"] = relaxation_verdict("plateau", int(at_stop["n_backbone"]),
-                                             at_stop["mean_overlap"], evidence)
+    evidence = plateau_evidence(rel["time"][: i + 1], rel["U"][: i + 1], rel["K"][: i + 1], rel["n_backbone"][: i + 1])
+    out["verdict_stop"] = relaxation_verdict("plateau", int(at_stop["n_backbone"]), at_stop["mean_overlap"], evidence)
     final = result["static"]
     for name in EARLY_STOP_STATICS:
-        out[f"dev_{name}"] = (at_stop[name] - final[name]) / final[name] if final[name] \
-            else at_stop[name] - final[name]
+        out[f"dev_{name}"] = (at_stop[name] - final[name]) / final[name] if final[name] else at_stop[name] - final[name]
     return out
 
 
@@ -135,7 +141,7 @@ def _in_campaign(campaign, recorded) -> Path:
     if path.is_file() or Path(campaign).name not in path.parts:
         return path
     parts = path.parts
-    return Path(campaign).joinpath(*parts[parts.index(Path(campaign).name) + 1:])
+    return Path(campaign).joinpath(*parts[parts.index(Path(campaign).name) + 1 :])
 
 
 def _scans(campaign):
@@ -148,8 +154,7 @@ def _scans(campaign):
         yield space.read_scan(scan_path) | {"state": "finished"}
     for growth in space.find(campaign, "growth"):
         seed_dir = growth.parent.parent
-        if (seed_dir / "scan.json").exists() or \
-                not seed_dir.parent.name.startswith(f"{space.GROUP_WORDS['scan']}-"):
+        if (seed_dir / "scan.json").exists() or not seed_dir.parent.name.startswith(f"{space.GROUP_WORDS['scan']}-"):
             continue  # finished, or the growth of BRANCH = yes (its area fractions are chosen)
         runs = []
         for run_dir in space.scan_runs(seed_dir / "scan.json"):
@@ -157,12 +162,16 @@ def _scans(campaign):
             if result.is_file() and (run_dir / "run.json").is_file():
                 record = json.loads(result.read_text())
                 if not record.get("failed") and record.get("verdict") in ("jammed", "unjammed"):
-                    runs.append({"phi": run_dir.parent.name.removeprefix("phi-"),
-                                 "jammed": record["verdict"] == "jammed", "result": str(result)})
+                    runs.append(
+                        {
+                            "phi": run_dir.parent.name.removeprefix("phi-"),
+                            "jammed": record["verdict"] == "jammed",
+                            "result": str(result),
+                        }
+                    )
         jammed = [float(r["phi"]) for r in runs if r["jammed"]]
         hi = min(jammed, default=None)
-        below = [float(r["phi"]) for r in runs if not r["jammed"] and hi is not None
-                 and float(r["phi"]) < hi]
+        below = [float(r["phi"]) for r in runs if not r["jammed"] and hi is not None and float(r["phi"]) < hi]
         lo = max(below, default=None)
         yield {"bracket": [lo, hi], "runs": runs, "state": "unfinished"}
 
@@ -189,17 +198,24 @@ def collect(campaigns, with_early_stop: bool = True) -> list[dict]:
                     continue
                 length, how = relaxation_length(result)
                 p = result["params"]
-                row = {"campaign": Path(campaign).name, "N": int(p["N"]),
-                       "rho": float(p["rho"]), "gr": float(p["gr"]),
-                       "T_start": float(p.get("T_start", 0.0)),
-                       "dphi": float(run["phi"]) - phi_c, "verdict": result["verdict"],
-                       "stop": result["stop_reason"], "t_end": float(result["t_relax"]),
-                       "length": length, "how": how,
-                       "bracket_width": float(hi) - float(lo), "scan": scan["state"]}
+                row = {
+                    "campaign": Path(campaign).name,
+                    "N": int(p["N"]),
+                    "rho": float(p["rho"]),
+                    "gr": float(p["gr"]),
+                    "T_start": float(p.get("T_start", 0.0)),
+                    "dphi": float(run["phi"]) - phi_c,
+                    "verdict": result["verdict"],
+                    "stop": result["stop_reason"],
+                    "t_end": float(result["t_relax"]),
+                    "length": length,
+                    "how": how,
+                    "bracket_width": float(hi) - float(lo),
+                    "scan": scan["state"],
+                }
                 row |= early_stop(path.parent, result) if with_early_stop else {}
                 if with_early_stop:  # the length with the early stop: the stop, if sooner
-                    row["length_stop"] = min(length, row["t_stop"]) \
-                        if math.isfinite(row["t_stop"]) else length
+                    row["length_stop"] = min(length, row["t_stop"]) if math.isfinite(row["t_stop"]) else length
                 rows.append(row)
     return rows
 
@@ -240,9 +256,15 @@ def _design(rows, key="length", form="power"):
 def fittable(rows, key="length") -> list[dict]:
     """The jammed runs above phi_c whose length (``key``: length, or length_stop with the
     early stop) is measured or extrapolated."""
-    return [r for r in rows if r["verdict"] == "jammed" and r["dphi"] >= DPHI_MIN
-            and math.isfinite(r[key]) and r[key] > 0
-            and r["how"] in ("measured", "extrapolated")]
+    return [
+        r
+        for r in rows
+        if r["verdict"] == "jammed"
+        and r["dphi"] >= DPHI_MIN
+        and math.isfinite(r[key])
+        and r[key] > 0
+        and r["how"] in ("measured", "extrapolated")
+    ]
 
 
 #: The forms of the model: ``power``, log10 t = a + b x + c n (x = log10(delta phi / 1e-3),
@@ -271,14 +293,27 @@ def fit_model(rows, key="length", form="power") -> dict:
     coef = np.append(coef, [0.0] * (4 - keep))
     err = np.append(err, [math.nan] * (4 - keep))
     unjammed = [r["length"] for r in rows if r["how"] == "verdict" and math.isfinite(r["length"])]
-    return {"form": form, "a": float(coef[0]), "b": float(coef[1]), "c": float(coef[2]),
-            "d": float(coef[3]), "d_err": float(err[3]),
-            # the median time an unjammed relaxation takes to its verdict (fluid rule, U = 0)
-            "unjammed_t": float(np.median(unjammed)) if unjammed else math.nan,
-            "a_err": float(err[0]), "b_err": float(err[1]), "c_err": float(err[2]),
-            "scatter_decades": math.sqrt(s2), "n_runs": len(use), "sizes": sizes,
-            "extrapolated": sum(r["how"] == "extrapolated" for r in use),
-            "dphi_ref": DPHI_REF, "N_ref": N_REF, "dphi_min": DPHI_MIN, "ku_paper": KU_PAPER}
+    return {
+        "form": form,
+        "a": float(coef[0]),
+        "b": float(coef[1]),
+        "c": float(coef[2]),
+        "d": float(coef[3]),
+        "d_err": float(err[3]),
+        # the median time an unjammed relaxation takes to its verdict (fluid rule, U = 0)
+        "unjammed_t": float(np.median(unjammed)) if unjammed else math.nan,
+        "a_err": float(err[0]),
+        "b_err": float(err[1]),
+        "c_err": float(err[2]),
+        "scatter_decades": math.sqrt(s2),
+        "n_runs": len(use),
+        "sizes": sizes,
+        "extrapolated": sum(r["how"] == "extrapolated" for r in use),
+        "dphi_ref": DPHI_REF,
+        "N_ref": N_REF,
+        "dphi_min": DPHI_MIN,
+        "ku_paper": KU_PAPER,
+    }
 
 
 def predict(model: dict, dphi, n) -> np.ndarray:
@@ -304,25 +339,44 @@ def early_stop_summary(rows, campaigns) -> dict:
         relax = sum(r["N"] * r["steps_end"] for r in mine)
         saved = sum(r["N"] * r["steps_saved"] for r in mine)
         total = relax + space.campaign_cost(campaign)["atom_steps_growth"]
-        per.append({"campaign": name, "runs": len(mine),
-                    "stopped_early": sum(math.isfinite(r["t_stop"]) for r in mine),
-                    "relaxation_share_saved": saved / relax if relax else 0.0,
-                    "total_share_saved": saved / total if total else 0.0})
+        per.append(
+            {
+                "campaign": name,
+                "runs": len(mine),
+                "stopped_early": sum(math.isfinite(r["t_stop"]) for r in mine),
+                "relaxation_share_saved": saved / relax if relax else 0.0,
+                "total_share_saved": saved / total if total else 0.0,
+            }
+        )
     replayed = [r for r in rows if "steps_end" in r]  # rows read back (--rows) have no replay
     early = [r for r in replayed if math.isfinite(r["t_stop"])]
     changed = [r for r in early if r.get("verdict_stop") != r["verdict"]]
     jammed = [r for r in early if r["verdict"] == "jammed"]
-    statics = {name: {"max_abs": float(np.max(np.abs([r[f"dev_{name}"] for r in jammed]))),
-                      "p95_abs": float(np.percentile(np.abs([r[f"dev_{name}"] for r in jammed]), 95)),
-                      "median_abs": float(np.median(np.abs([r[f"dev_{name}"] for r in jammed])))}
-               for name in EARLY_STOP_STATICS} if jammed else {}
-    return {"rtol": EARLY_STOP_RTOL, "per_campaign": per, "runs": len(replayed),
-            "stopped_early": len(early), "jammed_stopped_early": len(jammed),
-            "verdicts_changed": len(changed),
-            "changed": [{k: r[k] for k in ("campaign", "N", "rho", "dphi", "verdict",
-                                           "verdict_stop", "t_stop")} for r in changed],
-            "statics": statics,
-            "model": fit_model(rows, "length_stop") if fittable(rows, "length_stop") else None}
+    statics = (
+        {
+            name: {
+                "max_abs": float(np.max(np.abs([r[f"dev_{name}"] for r in jammed]))),
+                "p95_abs": float(np.percentile(np.abs([r[f"dev_{name}"] for r in jammed]), 95)),
+                "median_abs": float(np.median(np.abs([r[f"dev_{name}"] for r in jammed]))),
+            }
+            for name in EARLY_STOP_STATICS
+        }
+        if jammed
+        else {}
+    )
+    return {
+        "rtol": EARLY_STOP_RTOL,
+        "per_campaign": per,
+        "runs": len(replayed),
+        "stopped_early": len(early),
+        "jammed_stopped_early": len(jammed),
+        "verdicts_changed": len(changed),
+        "changed": [
+            {k: r[k] for k in ("campaign", "N", "rho", "dphi", "verdict", "verdict_stop", "t_stop")} for r in changed
+        ],
+        "statics": statics,
+        "model": fit_model(rows, "length_stop") if fittable(rows, "length_stop") else None,
+    }
 
 
 def hold_out(rows, n_out: int, form: str = "power") -> dict | None:
@@ -334,11 +388,18 @@ def hold_out(rows, n_out: int, form: str = "power") -> dict | None:
         return None
     model = fit_model(train, form=form)
     resid = np.log10([r["length"] for r in test]) - np.log10(
-        predict(model, [r["dphi"] for r in test], [r["N"] for r in test]))
-    return {"N": n_out, "form": form, "fitted_on": model["sizes"], "runs": len(test),
-            "median_residual_decades": float(np.median(resid)),
-            "rms_residual_decades": float(np.sqrt(np.mean(resid ** 2))),
-            "spread_decades": float(np.std(resid)), "model": model}
+        predict(model, [r["dphi"] for r in test], [r["N"] for r in test])
+    )
+    return {
+        "N": n_out,
+        "form": form,
+        "fitted_on": model["sizes"],
+        "runs": len(test),
+        "median_residual_decades": float(np.median(resid)),
+        "rms_residual_decades": float(np.sqrt(np.mean(resid**2))),
+        "spread_decades": float(np.std(resid)),
+        "model": model,
+    }
 
 
 def choose_model(rows, hold_out_n=None) -> tuple[dict, dict | None, list]:
@@ -351,10 +412,14 @@ def choose_model(rows, hold_out_n=None) -> tuple[dict, dict | None, list]:
     n_out = hold_out_n or sizes[-1]
     alternatives = []
     for form in FORMS if len(sizes) >= 3 else FORMS[:1]:
-        alternatives.append({"form": form, "model": fit_model(rows, form=form),
-                             "check": hold_out(rows, n_out, form) if len(sizes) > 1 else None})
-    best = min(alternatives, key=lambda alt: alt["check"]["rms_residual_decades"]
-               if alt["check"] else math.inf)
+        alternatives.append(
+            {
+                "form": form,
+                "model": fit_model(rows, form=form),
+                "check": hold_out(rows, n_out, form) if len(sizes) > 1 else None,
+            }
+        )
+    best = min(alternatives, key=lambda alt: alt["check"]["rms_residual_decades"] if alt["check"] else math.inf)
     return best["model"], best["check"], alternatives
 
 
@@ -362,12 +427,19 @@ def _figure(rows, model, path: Path) -> None:
     fig, ax = subplots(figsize=(6.4, 4.4), constrained_layout=True)
     for n, colour in zip(sorted({r["N"] for r in rows}), ("C0", "C1", "C2", "C3", "C4")):
         for how, marker, filled in (("measured", "o", True), ("extrapolated", "^", False)):
-            pts = [(r["dphi"], r["length"]) for r in rows if r["N"] == n and r["how"] == how
-                   and r["dphi"] > 0]
+            pts = [(r["dphi"], r["length"]) for r in rows if r["N"] == n and r["how"] == how and r["dphi"] > 0]
             if pts:
                 x, y = zip(*pts)
-                ax.loglog(x, y, marker, color=colour, mfc=colour if filled else "none",
-                          alpha=0.6, ms=4, label=f"N = {n}, {how}")
+                ax.loglog(
+                    x,
+                    y,
+                    marker,
+                    color=colour,
+                    mfc=colour if filled else "none",
+                    alpha=0.6,
+                    ms=4,
+                    label=f"N = {n}, {how}",
+                )
         grid = np.logspace(math.log10(DPHI_MIN), -1, 50)
         ax.loglog(grid, predict(model, grid, n), "-", color=colour, lw=1)
     ax.set_xlabel("delta phi = phi - phi_c (per packing)")
@@ -382,59 +454,95 @@ def report(rows, model, check, stop=None, alternatives=()) -> str:
     counts = {}
     for r in rows:
         counts[(r["N"], r["verdict"], r["how"])] = counts.get((r["N"], r["verdict"], r["how"]), 0) + 1
-    md = ["# Relaxation lengths against delta phi and N", "",
-          "Made by `analysis.campaign.relaxation_lengths` from the scans of the campaigns "
-          + ", ".join(sorted({r['campaign'] for r in rows})) + " (their result records; no "
-          "simulation).  A jammed run's length is its time to K/U < 1e-6: measured, or "
-          "extrapolated along its own tail K ~ t^-a (last decade) at constant U when it was cut "
-          "at TMAX.", ""]
-    md += table(["N", "verdict", "length", "runs"],
-                [[n, v, h, c] for (n, v, h), c in sorted(counts.items())])
+    md = [
+        "# Relaxation lengths against delta phi and N",
+        "",
+        "Made by `analysis.campaign.relaxation_lengths` from the scans of the campaigns "
+        + ", ".join(sorted({r["campaign"] for r in rows}))
+        + " (their result records; no "
+        "simulation).  A jammed run's length is its time to K/U < 1e-6: measured, or "
+        "extrapolated along its own tail K ~ t^-a (last decade) at constant U when it was cut "
+        "at TMAX.",
+        "",
+    ]
+    md += table(["N", "verdict", "length", "runs"], [[n, v, h, c] for (n, v, h), c in sorted(counts.items())])
     unfinished = [r for r in rows if r.get("scan") == "unfinished"]
     if unfinished:
         widths = sorted({round(r["bracket_width"], 6) for r in unfinished})
-        md += ["", f"{len(unfinished)} of these runs (N = "
-               f"{', '.join(map(str, sorted({r['N'] for r in unfinished})))}) come from scans "
-               "not finished yet: their delta phi is against the midpoint of the bracket of "
-               f"their verdicts so far, {', '.join(f'{w:g}' for w in widths)} wide (a finished "
-               "scan's is one grid step)."]
+        md += [
+            "",
+            f"{len(unfinished)} of these runs (N = "
+            f"{', '.join(map(str, sorted({r['N'] for r in unfinished})))}) come from scans "
+            "not finished yet: their delta phi is against the midpoint of the bracket of "
+            f"their verdicts so far, {', '.join(f'{w:g}' for w in widths)} wide (a finished "
+            "scan's is one grid step).",
+        ]
     inter = model.get("form") == "interaction"
-    md += ["", "## The model", "",
-           f"log10 t = a + b log10(delta phi / {DPHI_REF:g}) + c log10(N / {N_REF})"
-           + (f" + d log10(delta phi / {DPHI_REF:g}) log10(N / {N_REF})" if inter else "")
-           + ", on "
-           f"{model['n_runs']} jammed runs with delta phi >= {DPHI_MIN:g} "
-           f"({model['extrapolated']} of them extrapolated), N = "
-           f"{', '.join(map(str, model['sizes']))}:", "",
-           f"* a = {model['a']:.3f} ± {model['a_err']:.3f}: t = {10 ** model['a']:.0f} t_u at "
-           f"delta phi = {DPHI_REF:g}, N = {N_REF};",
-           f"* b = {model['b']:.3f} ± {model['b_err']:.3f} (the critical slowing down: "
-           f"t ~ delta phi^{model['b']:.2f});",
-           f"* c = {model['c']:.3f} ± {model['c_err']:.3f} (t ~ N^{model['c']:.2f}"
-           + (" at delta phi = 1e-3);" if inter else ");"),
-           *([f"* d = {model['d']:.3f} ± {model['d_err']:.3f} (the exponent of delta phi is "
-              f"b + d log10(N / {N_REF}): {model['b'] + model['d'] * math.log10(32768 / N_REF):.2f} "
-              f"at N = 32768);"] if inter else []),
-           f"* scatter of the runs about it: {model['scatter_decades']:.2f} decades.", "",
-           f"An unjammed relaxation reaches its verdict (the fluid rule, or U = 0) after a "
-           f"median {model['unjammed_t']:.1f} t_u.", ""]
+    md += [
+        "",
+        "## The model",
+        "",
+        f"log10 t = a + b log10(delta phi / {DPHI_REF:g}) + c log10(N / {N_REF})"
+        + (f" + d log10(delta phi / {DPHI_REF:g}) log10(N / {N_REF})" if inter else "")
+        + ", on "
+        f"{model['n_runs']} jammed runs with delta phi >= {DPHI_MIN:g} "
+        f"({model['extrapolated']} of them extrapolated), N = "
+        f"{', '.join(map(str, model['sizes']))}:",
+        "",
+        f"* a = {model['a']:.3f} ± {model['a_err']:.3f}: t = {10 ** model['a']:.0f} t_u at "
+        f"delta phi = {DPHI_REF:g}, N = {N_REF};",
+        f"* b = {model['b']:.3f} ± {model['b_err']:.3f} (the critical slowing down: t ~ delta phi^{model['b']:.2f});",
+        f"* c = {model['c']:.3f} ± {model['c_err']:.3f} (t ~ N^{model['c']:.2f}"
+        + (" at delta phi = 1e-3);" if inter else ");"),
+        *(
+            [
+                f"* d = {model['d']:.3f} ± {model['d_err']:.3f} (the exponent of delta phi is "
+                f"b + d log10(N / {N_REF}): {model['b'] + model['d'] * math.log10(32768 / N_REF):.2f} "
+                f"at N = 32768);"
+            ]
+            if inter
+            else []
+        ),
+        f"* scatter of the runs about it: {model['scatter_decades']:.2f} decades.",
+        "",
+        f"An unjammed relaxation reaches its verdict (the fluid rule, or U = 0) after a "
+        f"median {model['unjammed_t']:.1f} t_u.",
+        "",
+    ]
     if len(alternatives) > 1:
-        md += ["Both forms, each checked on the largest N fitted on the others (residuals "
-               "of the held-out runs, measured minus predicted, in decades); the model is the "
-               "form that predicts them better:", ""]
-        md += table(["form", "b", "c", "d", "scatter", "held out", "median residual", "rms"],
-                    [[alt["form"], f"{alt['model']['b']:.3f}", f"{alt['model']['c']:.3f}",
-                      f"{alt['model']['d']:.3f}", f"{alt['model']['scatter_decades']:.2f}",
-                      f"N = {alt['check']['N']} ({alt['check']['runs']} runs)",
-                      f"{alt['check']['median_residual_decades']:+.2f}",
-                      f"{alt['check']['rms_residual_decades']:.2f}"] if alt["check"] else
-                     [alt["form"], "-"] for alt in alternatives])
+        md += [
+            "Both forms, each checked on the largest N fitted on the others (residuals "
+            "of the held-out runs, measured minus predicted, in decades); the model is the "
+            "form that predicts them better:",
+            "",
+        ]
+        md += table(
+            ["form", "b", "c", "d", "scatter", "held out", "median residual", "rms"],
+            [
+                [
+                    alt["form"],
+                    f"{alt['model']['b']:.3f}",
+                    f"{alt['model']['c']:.3f}",
+                    f"{alt['model']['d']:.3f}",
+                    f"{alt['model']['scatter_decades']:.2f}",
+                    f"N = {alt['check']['N']} ({alt['check']['runs']} runs)",
+                    f"{alt['check']['median_residual_decades']:+.2f}",
+                    f"{alt['check']['rms_residual_decades']:.2f}",
+                ]
+                if alt["check"]
+                else [alt["form"], "-"]
+                for alt in alternatives
+            ],
+        )
         md.append("")
     if check:
-        md += [f"Check on runs it was not fitted on: fitted on N = "
-               f"{', '.join(map(str, check['fitted_on']))}, the {check['runs']} jammed runs of "
-               f"N = {check['N']} lie {check['median_residual_decades']:+.2f} decades (median) "
-               f"from the prediction, spread {check['spread_decades']:.2f} decades.", ""]
+        md += [
+            f"Check on runs it was not fitted on: fitted on N = "
+            f"{', '.join(map(str, check['fitted_on']))}, the {check['runs']} jammed runs of "
+            f"N = {check['N']} lie {check['median_residual_decades']:+.2f} decades (median) "
+            f"from the prediction, spread {check['spread_decades']:.2f} decades.",
+            "",
+        ]
     else:
         md += ["No check on held-out runs: a single N.", ""]
     md += ["![relaxation lengths](relaxation_lengths.png)", ""]
@@ -444,49 +552,86 @@ def report(rows, model, check, stop=None, alternatives=()) -> str:
 
 
 def _early_stop_md(stop: dict) -> list[str]:
-    md = ["## An early stop on the U plateau", "",
-          f"Replayed on every relaxation whose run folder was read (rows joined from an earlier "
-          f"lengths.csv carry no replay): with U_PLATEAU = {stop['rtol']:g} a "
-          "relaxation ends at the first checkpoint at t >= T_FLUID (1 t_u here: about a damping "
-          "time) whose U lies within that fraction of U a decade and a decade plus one "
-          "checkpoint earlier (`analysis.run.relaxation.plateau_stop`, "
-          "the template's rule; `tests/test_plateau_stop.py` checks that LAMMPS stops there and "
-          "that the stopped run is the full one, to the bit, up to its stop).  So these numbers "
-          "are those of the early-stopped runs themselves.", "",
-          f"It ends {stop['stopped_early']} of {stop['runs']} relaxations sooner "
-          f"({stop['jammed_stopped_early']} of them jammed) and changes "
-          f"**{stop['verdicts_changed']}** verdicts.", ""]
-    md += table(["campaign", "relaxations", "ended sooner", "relaxation atom-steps saved",
-                 "all atom-steps saved (growths included)"],
-                [[c["campaign"], c["runs"], c["stopped_early"],
-                  f"{100 * c['relaxation_share_saved']:.1f} %", f"{100 * c['total_share_saved']:.1f} %"]
-                 for c in stop["per_campaign"]])
+    md = [
+        "## An early stop on the U plateau",
+        "",
+        f"Replayed on every relaxation whose run folder was read (rows joined from an earlier "
+        f"lengths.csv carry no replay): with U_PLATEAU = {stop['rtol']:g} a "
+        "relaxation ends at the first checkpoint at t >= T_FLUID (1 t_u here: about a damping "
+        "time) whose U lies within that fraction of U a decade and a decade plus one "
+        "checkpoint earlier (`analysis.run.relaxation.plateau_stop`, "
+        "the template's rule; `tests/test_plateau_stop.py` checks that LAMMPS stops there and "
+        "that the stopped run is the full one, to the bit, up to its stop).  So these numbers "
+        "are those of the early-stopped runs themselves.",
+        "",
+        f"It ends {stop['stopped_early']} of {stop['runs']} relaxations sooner "
+        f"({stop['jammed_stopped_early']} of them jammed) and changes "
+        f"**{stop['verdicts_changed']}** verdicts.",
+        "",
+    ]
+    md += table(
+        [
+            "campaign",
+            "relaxations",
+            "ended sooner",
+            "relaxation atom-steps saved",
+            "all atom-steps saved (growths included)",
+        ],
+        [
+            [
+                c["campaign"],
+                c["runs"],
+                c["stopped_early"],
+                f"{100 * c['relaxation_share_saved']:.1f} %",
+                f"{100 * c['total_share_saved']:.1f} %",
+            ]
+            for c in stop["per_campaign"]
+        ],
+    )
     if stop["statics"]:
-        md += ["", "The statics at the stop against the end of the recorded relaxation (jammed "
-               "runs ended sooner; relative change, rattlers removed):", ""]
-        md += table(["static", "median", "95 %", "largest"],
-                    [[name, f"{s['median_abs']:.1e}", f"{s['p95_abs']:.1e}", f"{s['max_abs']:.1e}"]
-                     for name, s in stop["statics"].items()])
+        md += [
+            "",
+            "The statics at the stop against the end of the recorded relaxation (jammed "
+            "runs ended sooner; relative change, rattlers removed):",
+            "",
+        ]
+        md += table(
+            ["static", "median", "95 %", "largest"],
+            [
+                [name, f"{s['median_abs']:.1e}", f"{s['p95_abs']:.1e}", f"{s['max_abs']:.1e}"]
+                for name, s in stop["statics"].items()
+            ],
+        )
     model = stop["model"]
     if model:
-        md += ["", f"The length with the early stop, fitted as above on {model['n_runs']} jammed "
-               f"runs: t = {10 ** model['a']:.0f} t_u (delta phi / {DPHI_REF:g})^"
-               f"({model['b']:.3f} ± {model['b_err']:.3f}) (N / {N_REF})^({model['c']:.2f} ± "
-               f"{model['c_err']:.2f}), scatter {model['scatter_decades']:.2f} decades (runs cut "
-               "at TMAX before either the stop or K/U < 1e-6 enter with their extrapolated "
-               "length: an upper bound).  `make estimate` uses it for campaigns with "
-               f"U_PLATEAU = {stop['rtol']:g}.", ""]
+        md += [
+            "",
+            f"The length with the early stop, fitted as above on {model['n_runs']} jammed "
+            f"runs: t = {10 ** model['a']:.0f} t_u (delta phi / {DPHI_REF:g})^"
+            f"({model['b']:.3f} ± {model['b_err']:.3f}) (N / {N_REF})^({model['c']:.2f} ± "
+            f"{model['c_err']:.2f}), scatter {model['scatter_decades']:.2f} decades (runs cut "
+            "at TMAX before either the stop or K/U < 1e-6 enter with their extrapolated "
+            "length: an upper bound).  `make estimate` uses it for campaigns with "
+            f"U_PLATEAU = {stop['rtol']:g}.",
+            "",
+        ]
     return md
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("campaigns", nargs="*", help="campaign folders with scans")
-    parser.add_argument("--rows", action="append", default=[], metavar="CSV",
-                        help="a lengths.csv of an earlier measurement to join (repeatable)")
+    parser.add_argument(
+        "--rows",
+        action="append",
+        default=[],
+        metavar="CSV",
+        help="a lengths.csv of an earlier measurement to join (repeatable)",
+    )
     parser.add_argument("--out", required=True)
-    parser.add_argument("--hold-out-N", type=int, default=None,
-                        help="the N predicted from the others (default: the largest)")
+    parser.add_argument(
+        "--hold-out-N", type=int, default=None, help="the N predicted from the others (default: the largest)"
+    )
     args = parser.parse_args(argv)
     rows = collect(args.campaigns)
     here = {Path(c).name for c in args.campaigns}
@@ -499,15 +644,44 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     model, check, alternatives = choose_model(rows, args.hold_out_N)
     stop = early_stop_summary(rows, args.campaigns)
-    keys = ["campaign", "N", "rho", "gr", "T_start", "dphi", "verdict", "stop", "t_end",
-            "length", "how", "bracket_width", "scan", "t_stop", "length_stop", "verdict_stop",
-            *(f"dev_{name}" for name in EARLY_STOP_STATICS)]
-    write_atomic(out / "lengths.csv", ",".join(keys) + "\n" + "".join(
-        ",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows))
-    write_atomic(out / "model.json", json.dumps(
-        {"model": model, "check": check, "alternatives": alternatives, "early_stop": stop,
-         "provenance": provenance()},
-        indent=1, default=float) + "\n")
+    keys = [
+        "campaign",
+        "N",
+        "rho",
+        "gr",
+        "T_start",
+        "dphi",
+        "verdict",
+        "stop",
+        "t_end",
+        "length",
+        "how",
+        "bracket_width",
+        "scan",
+        "t_stop",
+        "length_stop",
+        "verdict_stop",
+        *(f"dev_{name}" for name in EARLY_STOP_STATICS),
+    ]
+    write_atomic(
+        out / "lengths.csv",
+        ",".join(keys) + "\n" + "".join(",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows),
+    )
+    write_atomic(
+        out / "model.json",
+        json.dumps(
+            {
+                "model": model,
+                "check": check,
+                "alternatives": alternatives,
+                "early_stop": stop,
+                "provenance": provenance(),
+            },
+            indent=1,
+            default=float,
+        )
+        + "\n",
+    )
     _figure(rows, model, out / "relaxation_lengths.png")
     write_atomic(out / "report.md", report(rows, model, check, stop, alternatives))
     print(out / "report.md")

@@ -6,6 +6,7 @@ Groups the runs by size ratio and applies :mod:`analysis.campaign.critical` to e
 exponents over size ratios (Table 2); fits the relaxation of rho = 1.4 (Figs. 3, 4).
 The table and figure scripts (``analysis.reports.table1``, ``analysis.fig2``, ...) read FITS.json.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -20,10 +21,20 @@ from analysis.core.files import write_atomic
 from analysis.core.provenance import provenance
 
 from analysis.campaign.conventions import amplitudes_at_exponents, exponent_windows
-from analysis.campaign.critical import (amplitudes, isostatic_z, isostatic_z_finite,
-                                        critical_point, delta_phi, is_jammed, load_runs,
-                                        run_verdict, pooled_exponent, relaxation_fits, resolved,
-                                        size_dispersity)
+from analysis.campaign.critical import (
+    amplitudes,
+    isostatic_z,
+    isostatic_z_finite,
+    critical_point,
+    delta_phi,
+    is_jammed,
+    load_runs,
+    run_verdict,
+    pooled_exponent,
+    relaxation_fits,
+    resolved,
+    size_dispersity,
+)
 from analysis.core.fitting import fit_power_law
 from analysis.run.relaxation import CUT_STOPS
 
@@ -63,30 +74,39 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
     """Every fitted number of the campaign made of the result files ``paths``."""
     records = []
     runs = load_runs(paths, records)
-    failed = [{"rho": r.rho, "phi": r.phi, "seed": r.seed, "reason": r.reason}
-              for r in records if r.failed]
+    failed = [{"rho": r.rho, "phi": r.phi, "seed": r.seed, "reason": r.reason} for r in records if r.failed]
     commits = {r.data.get("provenance", {}).get("git_commit", "unknown") for r in records}
     by_rho = {}
     for r in runs:
         by_rho.setdefault(_rho_key(r["rho"]), []).append(r)
     packings = {}  # {rho key: the seed (packing) of each point of pooled_input}
-    per_rho, pooled_input = {}, {k: {} for k in ("mu", "psi", "zeta", "eta_plus", "lambda",
-                                                  "eta_plus_fixed_bin", "zeta_finite_N")}
+    per_rho, pooled_input = (
+        {},
+        {k: {} for k in ("mu", "psi", "zeta", "eta_plus", "lambda", "eta_plus_fixed_bin", "zeta_finite_N")},
+    )
     for key, group in sorted(by_rho.items()):
         recorded = [r["R"] for r in group if r.get("R") is not None]
         # R of the diameters the runs used (a monodisperse or continuous point is not the
         # 50:50 mixture its size-ratio label names); Eq. (4) of rho for old records
         R = float(np.mean(recorded)) if recorded else size_dispersity(float(key))
-        entry = {"rho": float(key), "R": R, "n_runs": len(group),
-                 "n_jammed": sum(is_jammed(r) for r in group),
-                 "n_undecided": sum(run_verdict(r) == "undecided" for r in group),
-                 "seeds": sorted({r["seed"] for r in group}), "N": sorted({r["N"] for r in group}),
-                 "not_relaxed": [[r["phi"], r["seed"]] for r in group if r["stop_reason"] in CUT_STOPS],
-                 "points": [{k: r[k] for k in ("phi", "seed", "mean_overlap", "max_overlap", "z",
-                                               "g_plus", "stop_reason", "n_backbone")}
-                            | {"p_over_kn": r["pressure"] / r["kn"], "jammed": is_jammed(r),
-                               "verdict": run_verdict(r)}
-                            for r in group]}
+        entry = {
+            "rho": float(key),
+            "R": R,
+            "n_runs": len(group),
+            "n_jammed": sum(is_jammed(r) for r in group),
+            "n_undecided": sum(run_verdict(r) == "undecided" for r in group),
+            "seeds": sorted({r["seed"] for r in group}),
+            "N": sorted({r["N"] for r in group}),
+            "not_relaxed": [[r["phi"], r["seed"]] for r in group if r["stop_reason"] in CUT_STOPS],
+            "points": [
+                {
+                    k: r[k]
+                    for k in ("phi", "seed", "mean_overlap", "max_overlap", "z", "g_plus", "stop_reason", "n_backbone")
+                }
+                | {"p_over_kn": r["pressure"] / r["kn"], "jammed": is_jammed(r), "verdict": run_verdict(r)}
+                for r in group
+            ],
+        }
         try:
             crit = critical_point(group)
         except ValueError as exc:
@@ -103,8 +123,7 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         b_delta = crit["fit"]["values"]["B"]
         entry["A_m_over_B_delta"] = _value(amp.get("max_overlap"), "A") / b_delta
         per_rho[key] = entry
-        jam = [r for r in group if is_jammed(r) and delta_phi(r, crit) > 0
-               and resolved(r, crit) is None]
+        jam = [r for r in group if is_jammed(r) and delta_phi(r, crit) > 0 and resolved(r, crit) is None]
         packings[key] = np.array([r["seed"] for r in jam])
         delta = np.array([r["mean_overlap"] for r in jam])
         pooled_input["mu"][key] = (np.array([delta_phi(r, crit) for r in jam]), delta)
@@ -113,10 +132,11 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         pooled_input["eta_plus"][key] = (delta, np.array([r["g_plus"] for r in jam]))
         # Delta z against the isostatic value of a finite periodic packing of N' non-rattlers,
         # z_iso = 2d - 2(d-1)/N' (d(N'-1) + 1 contacts; Goodrich, Liu & Nagel 2012)
-        pooled_input["zeta_finite_N"][key] = (delta, np.array(
-            [r["z"] - isostatic_z_finite(r["dim"], r["n_backbone"]) for r in jam]))
-        pooled_input["eta_plus_fixed_bin"][key] = (delta, np.array([r["g_plus_fixed_bin"]
-                                                                    for r in jam]))
+        pooled_input["zeta_finite_N"][key] = (
+            delta,
+            np.array([r["z"] - isostatic_z_finite(r["dim"], r["n_backbone"]) for r in jam]),
+        )
+        pooled_input["eta_plus_fixed_bin"][key] = (delta, np.array([r["g_plus_fixed_bin"] for r in jam]))
         pooled_input["lambda"][key] = (delta, np.array([r["max_overlap"] for r in jam]))
     pooled = {}
     for name, groups in pooled_input.items():
@@ -125,8 +145,7 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
             fit = pooled_exponent(groups).as_dict()
             if name.startswith("eta_plus"):  # g_+ = A_+ <delta>^-eta_+
                 fit["values"]["exponent"] *= -1
-            fit["jackknife"] = jackknife_over_packings(groups, packings,
-                                                       -1.0 if name.startswith("eta_plus") else 1.0)
+            fit["jackknife"] = jackknife_over_packings(groups, packings, -1.0 if name.startswith("eta_plus") else 1.0)
             pooled[name] = fit
         except (ValueError, np.linalg.LinAlgError) as exc:
             pooled[name] = {"error": str(exc)}
@@ -144,10 +163,12 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         window = [f for f in usable if f["dphi"] < KAPPA_DPHI_MAX]
         relaxation["window"] = f"0 < dphi < {KAPPA_DPHI_MAX:g}"
         if len(window) < KAPPA_MIN_RUNS:
-            window = sorted(usable, key=lambda f: f["dphi"])[:max(KAPPA_MIN_RUNS, len(window))]
-            relaxation["window"] = (f"fewer than {KAPPA_MIN_RUNS} runs with 0 < dphi < "
-                                    f"{KAPPA_DPHI_MAX:g}: the {len(window)} jammed runs closest "
-                                    "to phi_c")
+            window = sorted(usable, key=lambda f: f["dphi"])[: max(KAPPA_MIN_RUNS, len(window))]
+            relaxation["window"] = (
+                f"fewer than {KAPPA_MIN_RUNS} runs with 0 < dphi < "
+                f"{KAPPA_DPHI_MAX:g}: the {len(window)} jammed runs closest "
+                "to phi_c"
+            )
         delta = [f["mean_overlap"] for f in window]
         for name, par in (("kappa", "tau"), ("nu", "beta")):
             try:
@@ -161,9 +182,16 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
         relaxation["alpha_std"] = float(np.std(alphas, ddof=1)) if len(alphas) > 1 else float("nan")
         betas = [f["stretched"]["values"]["beta"] for f in window]
         relaxation["beta_max_near_phi_c"] = float(max(betas)) if betas else float("nan")
-    return {"per_rho": per_rho, "pooled": pooled, "relaxation": relaxation,
-            "conventions": _conventions(per_rho), "n_results": len(runs), "failed": failed, "provenance": provenance(),
-            "result_commits": sorted(commits)}
+    return {
+        "per_rho": per_rho,
+        "pooled": pooled,
+        "relaxation": relaxation,
+        "conventions": _conventions(per_rho),
+        "n_results": len(runs),
+        "failed": failed,
+        "provenance": provenance(),
+        "result_commits": sorted(commits),
+    }
 
 
 def jackknife_over_packings(groups: dict, packings: dict, sign: float = 1.0) -> dict:
@@ -190,8 +218,7 @@ def jackknife_over_packings(groups: dict, packings: dict, sign: float = 1.0) -> 
     if n < 3:
         return {"error": f"{n} packings: too few for a jackknife"}
     v = np.array(values)
-    return {"exponent_err": float(np.sqrt((n - 1) / n * np.sum((v - v.mean()) ** 2))),
-            "packings": n}
+    return {"exponent_err": float(np.sqrt((n - 1) / n * np.sum((v - v.mean()) ** 2))), "packings": n}
 
 
 def _conventions(per_rho: dict) -> dict:
@@ -199,15 +226,19 @@ def _conventions(per_rho: dict) -> dict:
     Table 1's amplitudes at the paper's exponents (amplitudes_at_exponents), over this
     campaign's jammed, resolved runs above phi_c: what a comparison with the paper at a
     stated exponent and window needs, at this campaign's N."""
-    runs = {key: [p for p in entry["points"] if p["jammed"] and p.get("dphi", 0) > 0
-                  and not p.get("left_out")]
-            for key, entry in per_rho.items() if "critical" in entry}
+    runs = {
+        key: [p for p in entry["points"] if p["jammed"] and p.get("dphi", 0) > 0 and not p.get("left_out")]
+        for key, entry in per_rho.items()
+        if "critical" in entry
+    }
     runs = {k: v for k, v in runs.items() if v}
     if not runs:
         return {}
-    return {"windows": exponent_windows(runs),
-            "at_paper_exponents": amplitudes_at_exponents(runs, paper_exponents()),
-            "N": sorted({n for e in per_rho.values() for n in e["N"]})}
+    return {
+        "windows": exponent_windows(runs),
+        "at_paper_exponents": amplitudes_at_exponents(runs, paper_exponents()),
+        "N": sorted({n for e in per_rho.values() for n in e["N"]}),
+    }
 
 
 def _json_default(obj):

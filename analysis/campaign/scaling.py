@@ -13,6 +13,7 @@ that of the measured errors, not rescaled, so a fit with as many parameters as p
 has errors); an extrapolated value's error comes from the parameter covariance by the delta
 method (numerical gradient).
 """
+
 from __future__ import annotations
 
 import math
@@ -24,9 +25,21 @@ from dataclasses import dataclass, field
 
 from analysis.core.fitting import Fit
 
-__all__ = ["ScalingFit", "finite_size_form", "rate_form", "fit_finite_size", "fit_rate", "predict", "predict_change",
-           "pooled_scatter_errors", "rate_log_form", "fit_rate_log", "log_size_form", "fit_log_size",
-           "OMEGA_LITERATURE"]
+__all__ = [
+    "ScalingFit",
+    "finite_size_form",
+    "rate_form",
+    "fit_finite_size",
+    "fit_rate",
+    "predict",
+    "predict_change",
+    "pooled_scatter_errors",
+    "rate_log_form",
+    "fit_rate_log",
+    "log_size_form",
+    "fit_log_size",
+    "OMEGA_LITERATURE",
+]
 
 #: 1/(nu d) with nu ~ 0.7 in d = 2 (O'Hern et al. 2003).
 OMEGA_LITERATURE = 1.0 / (0.7 * 2)
@@ -72,14 +85,20 @@ def _fit(form, x, y, err, p0, names, bounds, min_points=3, fixed=None) -> Scalin
     def model(xv, *params):
         return form(xv, *params, **fixed)
 
-    popt, pcov = curve_fit(model, x, y, p0=p0, sigma=err, absolute_sigma=True, bounds=bounds,
-                           maxfev=20000)
+    popt, pcov = curve_fit(model, x, y, p0=p0, sigma=err, absolute_sigma=True, bounds=bounds, maxfev=20000)
     resid = (y - model(x, *popt)) / err
     errors = np.sqrt(np.clip(np.diag(pcov), 0, None))
     dof = len(x) - len(popt)
-    return ScalingFit(dict(zip(names, map(float, popt))), dict(zip(names, map(float, errors))),
-                      len(x), float(np.sqrt(np.mean(resid ** 2))), pcov.tolist(),
-                      float(np.sum(resid ** 2) / dof) if dof > 0 else math.nan, fixed, form)
+    return ScalingFit(
+        dict(zip(names, map(float, popt))),
+        dict(zip(names, map(float, errors))),
+        len(x),
+        float(np.sqrt(np.mean(resid**2))),
+        pcov.tolist(),
+        float(np.sum(resid**2) / dof) if dof > 0 else math.nan,
+        fixed,
+        form,
+    )
 
 
 def fit_finite_size(n, phi_c, err, omega=None, limits=(0.5, 1.0)) -> Fit:
@@ -93,12 +112,19 @@ def fit_finite_size(n, phi_c, err, omega=None, limits=(0.5, 1.0)) -> Fit:
     if omega is not None:
         if not 0.05 <= omega <= 3.0:
             raise ValueError(f"omega = {omega} is outside 0.05 ... 3")
-        return _fit(finite_size_form, n, phi_c, err, (start, 0.05),
-                    ("phi_inf", "a"), ([lo, -10.0], [hi, 10.0]), min_points=2,
-                    fixed={"omega": float(omega)})
+        return _fit(
+            finite_size_form,
+            n,
+            phi_c,
+            err,
+            (start, 0.05),
+            ("phi_inf", "a"),
+            ([lo, -10.0], [hi, 10.0]),
+            min_points=2,
+            fixed={"omega": float(omega)},
+        )
     p0 = (start, 0.05, 0.7)
-    return _fit(finite_size_form, n, phi_c, err, p0, ("phi_inf", "a", "omega"),
-                ([lo, -10.0, 0.05], [hi, 10.0, 3.0]))
+    return _fit(finite_size_form, n, phi_c, err, p0, ("phi_inf", "a", "omega"), ([lo, -10.0, 0.05], [hi, 10.0, 3.0]))
 
 
 def pooled_scatter_errors(sizes, per_packing, resolution, exponent=0.5):
@@ -142,9 +168,12 @@ def pooled_scatter_errors(sizes, per_packing, resolution, exponent=0.5):
             squares += float(np.sum((values - values.mean()) ** 2)) * (size / n0) ** (2 * exponent)
             dof += len(values) - 1
     s2 = squares / dof if dof else math.nan
-    errors = np.array([math.sqrt((s2 * (n0 / size) ** (2 * exponent) + step ** 2 / 12) / len(v))
-                       if len(v) else math.nan
-                       for size, v, step in zip(sizes, per_packing, resolution)])
+    errors = np.array(
+        [
+            math.sqrt((s2 * (n0 / size) ** (2 * exponent) + step**2 / 12) / len(v)) if len(v) else math.nan
+            for size, v, step in zip(sizes, per_packing, resolution)
+        ]
+    )
     return errors, math.sqrt(s2), dof
 
 
@@ -152,8 +181,7 @@ def fit_rate(g, phi_c, err) -> Fit:
     """phi_0, b, c of phi_c(g_r) = phi_0 - b g_r^c, weighted by ``err``."""
     g, phi_c = np.asarray(g, float), np.asarray(phi_c, float)
     p0 = (float(np.max(phi_c)) + 0.002, 0.05, 0.5)
-    return _fit(rate_form, g, phi_c, err, p0, ("phi_0", "b", "c"),
-                ([0.5, -10.0, 0.05], [1.0, 10.0, 3.0]))
+    return _fit(rate_form, g, phi_c, err, p0, ("phi_0", "b", "c"), ([0.5, -10.0, 0.05], [1.0, 10.0, 3.0]))
 
 
 def log_size_form(n, c, s):
@@ -165,16 +193,25 @@ def fit_log_size(n, y, err) -> Fit:
     """c, s of y(N) = c + s ln N (:func:`log_size_form`), weighted by ``err``, from >= 3
     points."""
     n, y = np.asarray(n, float), np.asarray(y, float)
-    return _fit(log_size_form, n, y, err, (float(np.mean(y)), 0.0), ("c", "s"),
-                ([-1e3, -1e3], [1e3, 1e3]), min_points=3)
+    return _fit(
+        log_size_form, n, y, err, (float(np.mean(y)), 0.0), ("c", "s"), ([-1e3, -1e3], [1e3, 1e3]), min_points=3
+    )
 
 
 def fit_rate_log(g, phi_c, err) -> Fit:
     """phi_1, s of phi_c(g_r) = phi_1 - s ln g_r (:func:`rate_log_form`), weighted by ``err``,
     from >= 2 points."""
     g, phi_c = np.asarray(g, float), np.asarray(phi_c, float)
-    return _fit(rate_log_form, g, phi_c, err, (float(np.mean(phi_c)), 0.0), ("phi_1", "s"),
-                ([0.5, -1.0], [1.0, 1.0]), min_points=2)
+    return _fit(
+        rate_log_form,
+        g,
+        phi_c,
+        err,
+        (float(np.mean(phi_c)), 0.0),
+        ("phi_1", "s"),
+        ([0.5, -1.0], [1.0, 1.0]),
+        min_points=2,
+    )
 
 
 def _value_and_gradient(form, fit: Fit, x):

@@ -18,6 +18,7 @@ diameter, else 3 (:func:`frame_from_raw`); a missing mass is the workflow's (sig
 a particle of unit diameter has unit mass, :func:`analysis.core.physics.particle_mass`), a
 missing velocity zero.
 """
+
 from __future__ import annotations
 
 import bz2
@@ -40,9 +41,25 @@ from analysis.core.physics import particle_mass, particle_volume
 warnings.filterwarnings("ignore", message="Reader has no dt information")
 warnings.filterwarnings("ignore", message="Some of the additional columns are not present")
 
-__all__ = ["DumpError", "DumpAnalysis", "DumpReader", "Cell", "Frame", "open_dump", "frame_data",
-           "frame_from_raw", "parse_bounds", "box_lengths", "ball_volume", "box_volume",
-           "REQUIRED", "OPTIONAL", "FOREIGN_COLUMNS", "FLAT_Z", "BOUNDARY_STYLES"]
+__all__ = [
+    "DumpError",
+    "DumpAnalysis",
+    "DumpReader",
+    "Cell",
+    "Frame",
+    "open_dump",
+    "frame_data",
+    "frame_from_raw",
+    "parse_bounds",
+    "box_lengths",
+    "ball_volume",
+    "box_volume",
+    "REQUIRED",
+    "OPTIONAL",
+    "FOREIGN_COLUMNS",
+    "FLAT_Z",
+    "BOUNDARY_STYLES",
+]
 
 #: Columns every frame must have (beyond id, type, x, y, z, which MDAnalysis parses).
 REQUIRED = ("radius", "mass", "v_x64", "v_y64", "v_vx64", "v_vy64")
@@ -52,8 +69,7 @@ OPTIONAL = ("v_fx64", "v_fy64", "c_contacts", "v_z64", "v_vz64", "v_fz64")
 #: and the positions x/xu/xs): one of radius or diameter, the rest optional.
 FOREIGN_COLUMNS = ("radius", "diameter", "mass", "vx", "vy", "vz", "fx", "fy", "fz")
 #: Position columns, in the order they are preferred: unscaled, unwrapped, scaled.
-_POSITIONS = (("x", "y", "z", False), ("xu", "yu", "zu", False), ("xs", "ys", "zs", True),
-              ("xsu", "ysu", "zsu", True))
+_POSITIONS = (("x", "y", "z", False), ("xu", "yu", "zu", False), ("xs", "ys", "zs", True), ("xsu", "ysu", "zsu", True))
 #: Position values whose written digits are sampled for the dump's resolution.
 _RESOLUTION_SAMPLE = 2000
 
@@ -157,9 +173,13 @@ def open_dump(path, dim: int | None = None):
             # the analysis takes masses and types from the dump's columns, not the topology's
             warnings.filterwarnings("ignore", message="Guessed all Masses")
             warnings.filterwarnings("ignore", message="Set all atom types")
-            universe = mda.Universe(str(path), format="LAMMPSDUMP", topology_format="LAMMPSDUMP",
-                                    additional_columns=list(REQUIRED + OPTIONAL),
-                                    convert_units=False)
+            universe = mda.Universe(
+                str(path),
+                format="LAMMPSDUMP",
+                topology_format="LAMMPSDUMP",
+                additional_columns=list(REQUIRED + OPTIONAL),
+                convert_units=False,
+            )
     except (ValueError, IndexError, EOFError, OSError) as exc:
         raise DumpError(f"{path}: frame 0: cannot be read as a LAMMPS dump ({exc})") from exc
     universe.dump_path = path
@@ -190,8 +210,10 @@ def _check_frames(path: Path, universe):
             if not fh.readline():
                 raise DumpError(f"{path}: frame {len(offsets) - 1}: truncated")
         if fh.read(1):
-            raise DumpError(f"{path}: frame {len(offsets)}: incomplete frame at the end "
-                            "(truncated file, or a frame with another atom count)")
+            raise DumpError(
+                f"{path}: frame {len(offsets)}: incomplete frame at the end "
+                "(truncated file, or a frame with another atom count)"
+            )
 
 
 class DumpAnalysis:
@@ -205,10 +227,15 @@ class DumpAnalysis:
     def _current_frame(self) -> "Frame":
         """The double-precision frame of the current time step (the box of the first frame
         kept for the others: the box is fixed during a relaxation)."""
-        frame = frame_data(self._ts, self._path, types=self._universe.atoms.types,
-                           n_atoms=self._universe.atoms.n_atoms, box=self._box,
-                           trajectory=self._trajectory,
-                           dim=getattr(self._universe, "dump_dim", None))
+        frame = frame_data(
+            self._ts,
+            self._path,
+            types=self._universe.atoms.types,
+            n_atoms=self._universe.atoms.n_atoms,
+            box=self._box,
+            trajectory=self._trajectory,
+            dim=getattr(self._universe, "dump_dim", None),
+        )
         self._box = frame.box
         return frame
 
@@ -356,8 +383,10 @@ def parse_bounds(line: str, rows, path, where) -> tuple:
     tilted = words[:3] == ["xy", "xz", "yz"]
     flags = words[3:] if tilted else words
     if len(flags) != 3 or any(len(f) != 2 or any(c not in BOUNDARY_STYLES for c in f) for f in flags):
-        raise DumpError(f"{path}: {where}: boundary flags {' '.join(flags)!r}: allowed three "
-                        f"pairs of {', '.join(BOUNDARY_STYLES)} (pp ff pp)")
+        raise DumpError(
+            f"{path}: {where}: boundary flags {' '.join(flags)!r}: allowed three "
+            f"pairs of {', '.join(BOUNDARY_STYLES)} (pp ff pp)"
+        )
     try:
         numbers = [list(map(float, r.split())) for r in rows]
     except ValueError as exc:
@@ -384,8 +413,7 @@ _MAGIC = ((b"\x1f\x8b", gzip.open), (b"BZh", bz2.open), (b"\xfd7zXZ", lzma.open)
 def _open_binary(path: Path):
     with open(path, "rb") as fh:
         magic = fh.read(6)
-    return next((opener(path, "rb") for m, opener in _MAGIC if magic.startswith(m)),
-                open(path, "rb"))
+    return next((opener(path, "rb") for m, opener in _MAGIC if magic.startswith(m)), open(path, "rb"))
 
 
 class _Truncated(Exception):
@@ -405,8 +433,11 @@ def _read_raw(fh, path, index):
             raise _Truncated(f"the file ends in the header of frame {index}")
         text = line.decode("ascii", "replace").strip()
         if not text.startswith("ITEM:"):
-            first = f"first line {text[:60]!r}" if index == 0 and raw["step"] is None else \
-                f"line {text[:60]!r} where an ITEM header should be"
+            first = (
+                f"first line {text[:60]!r}"
+                if index == 0 and raw["step"] is None
+                else f"line {text[:60]!r} where an ITEM header should be"
+            )
             raise DumpError(f"{path}: {where}: not a LAMMPS text dump ({first})")
         if text.startswith("ITEM: ATOMS"):
             raw["names"] = text.split()[2:]
@@ -426,8 +457,7 @@ def _read_raw(fh, path, index):
             elif text.startswith("ITEM: NUMBER OF ATOMS"):
                 raw["n"] = int(value)
             elif text.startswith("ITEM: BOX BOUNDS"):
-                rows = [value, fh.readline().decode("ascii", "replace"),
-                        fh.readline().decode("ascii", "replace")]
+                rows = [value, fh.readline().decode("ascii", "replace"), fh.readline().decode("ascii", "replace")]
                 if not rows[2].endswith("\n"):
                     raise _Truncated(f"the file ends in the box of frame {index}")
                 raw["lo"], raw["matrix"], raw["flags"] = parse_bounds(text, rows, path, where)
@@ -466,8 +496,10 @@ def _table(raw, path) -> dict:
     rows = [line.split() for line in text.splitlines()]  # non-numeric or ragged: by column
     bad = next((r for r, row in enumerate(rows) if len(row) != k), None)
     if bad is not None:
-        raise DumpError(f"{path}: {raw['where']}: atom line {bad + 1} has {len(rows[bad])} "
-                        f"values for the {k} columns {' '.join(names)}")
+        raise DumpError(
+            f"{path}: {raw['where']}: atom line {bad + 1} has {len(rows[bad])} "
+            f"values for the {k} columns {' '.join(names)}"
+        )
     out = {}
     for c, name in enumerate(names):
         try:
@@ -523,8 +555,7 @@ class DumpReader:
                 raise DumpError(self._outside(selection, self.n_read))
             yield last[0]
             return
-        if isinstance(selection, slice) and any(v is not None and v < 0 for v in
-                                                (selection.start, selection.stop)):
+        if isinstance(selection, slice) and any(v is not None and v < 0 for v in (selection.start, selection.stop)):
             selection = slice(*selection.indices(self.count()))
         if isinstance(selection, int):
             for raw in self:
@@ -546,8 +577,7 @@ class DumpReader:
         cut = f"; {self.truncated}" if self.truncated else ""
         if n == 0:
             return f"{self.path}: no complete frame{cut.replace(';', ':')}"
-        return (f"{self.path}: FRAME = {k} outside the allowed range [{-n}, {n - 1}] of its {n} "
-                f"complete frame(s){cut}")
+        return f"{self.path}: FRAME = {k} outside the allowed range [{-n}, {n - 1}] of its {n} complete frame(s){cut}"
 
 
 #: A dump is 2D when its z values spread less than this fraction of the smallest diameter
@@ -573,17 +603,21 @@ def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
     unique, counts = np.unique(ids, return_counts=True)
     if len(unique) < len(ids):
         twice = unique[counts > 1]
-        raise DumpError(f"{where}: {len(twice)} atom id(s) appear more than once (id "
-                        f"{int(twice[0])}: {int(counts[counts > 1][0])} times): a dump has "
-                        "one line per atom")
+        raise DumpError(
+            f"{where}: {len(twice)} atom id(s) appear more than once (id "
+            f"{int(twice[0])}: {int(counts[counts > 1][0])} times): a dump has "
+            "one line per atom"
+        )
     order = np.argsort(ids, kind="stable")
     radius = cols["radius"][order] if "radius" in cols else 0.5 * cols["diameter"][order]
     precise = all(f"v_{a}64" in cols for a in "xy")
-    pos_names = (("v_x64", "v_y64", "v_z64", False) if precise else
-                 next((p for p in _POSITIONS if all(a in cols for a in p[:2])), None))
+    pos_names = (
+        ("v_x64", "v_y64", "v_z64", False)
+        if precise
+        else next((p for p in _POSITIONS if all(a in cols for a in p[:2])), None)
+    )
     if pos_names is None:
-        raise DumpError(f"{where}: no position columns (x y [z], xu yu, xs ys): columns "
-                        f"{' '.join(names)}")
+        raise DumpError(f"{where}: no position columns (x y [z], xu yu, xs ys): columns {' '.join(names)}")
     scaled = pos_names[3]
     lo, matrix = raw["lo"], raw["matrix"]
     reason = None
@@ -595,9 +629,11 @@ def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
             spread = float(np.ptp(z)) * (matrix[2, 2] if scaled else 1.0) if len(z) else 0.0
             flat = spread <= FLAT_Z * float(2.0 * radius.min()) if len(z) else True
             dim = 2 if flat else 3
-            reason = (f"{dim}: the {pos_names[2]} values spread {spread:.3g} l_u, "
-                      f"{'at most' if flat else 'more than'} {FLAT_Z:g} of the smallest "
-                      f"diameter")
+            reason = (
+                f"{dim}: the {pos_names[2]} values spread {spread:.3g} l_u, "
+                f"{'at most' if flat else 'more than'} {FLAT_Z:g} of the smallest "
+                f"diameter"
+            )
     elif dim == 3 and pos_names[2] not in cols:
         raise DumpError(f"{where}: DIM = 3 but no {pos_names[2]} column")
     if dim == 2 and (matrix[0, 2] or matrix[1, 2]):
@@ -621,25 +657,49 @@ def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
     else:
         mass = particle_mass(2.0 * radius, dim)
         assumed.append("mass")
-    vel_names = next((v for v in (tuple(f"v_v{a}64" for a in "xyz"[:dim]),
-                                  tuple(f"v{a}" for a in "xyz"[:dim]))
-                      if all(c in cols for c in v)), None)
+    vel_names = next(
+        (
+            v
+            for v in (tuple(f"v_v{a}64" for a in "xyz"[:dim]), tuple(f"v{a}" for a in "xyz"[:dim]))
+            if all(c in cols for c in v)
+        ),
+        None,
+    )
     if vel_names:
         vel = np.column_stack([cols[v][order] for v in vel_names])
     else:
         vel = np.zeros_like(pos)
         assumed.append("velocity")
-    force_names = next((f for f in (tuple(f"v_f{a}64" for a in "xyz"[:dim]),
-                                    tuple(f"f{a}" for a in "xyz"[:dim]))
-                        if all(c in cols for c in f)), None)
+    force_names = next(
+        (
+            f
+            for f in (tuple(f"v_f{a}64" for a in "xyz"[:dim]), tuple(f"f{a}" for a in "xyz"[:dim]))
+            if all(c in cols for c in f)
+        ),
+        None,
+    )
     force = np.column_stack([cols[f][order] for f in force_names]) if force_names else None
     types = cols["type"][order].astype(int) if "type" in cols else np.ones(len(radius), int)
     _check_values(where, pos, vel, radius, mass)
     contacts = cols["c_contacts"][order].astype(int) if "c_contacts" in cols else None
-    return Frame(ids=ids[order], types=types, pos=cell.wrap(pos), vel=vel, radius=radius,
-                 mass=mass, box=np.diag(m).copy(), step=raw["step"], force=force,
-                 contacts=contacts, resolution=resolution, assumed=tuple(assumed), cell=cell,
-                 time=raw["time"], units=raw["units"], dim_reason=reason)
+    return Frame(
+        ids=ids[order],
+        types=types,
+        pos=cell.wrap(pos),
+        vel=vel,
+        radius=radius,
+        mass=mass,
+        box=np.diag(m).copy(),
+        step=raw["step"],
+        force=force,
+        contacts=contacts,
+        resolution=resolution,
+        assumed=tuple(assumed),
+        cell=cell,
+        time=raw["time"],
+        units=raw["units"],
+        dim_reason=reason,
+    )
 
 
 def _foreign_frame(ts, path, trajectory, dim, where) -> Frame:
@@ -659,8 +719,9 @@ def _foreign_frame(ts, path, trajectory, dim, where) -> Frame:
     return frame_from_raw(raw, path, dim)
 
 
-def frame_data(ts, path="dump", types=None, n_atoms: int | None = None, box=None,
-               trajectory=None, dim: int | None = None) -> Frame:
+def frame_data(
+    ts, path="dump", types=None, n_atoms: int | None = None, box=None, trajectory=None, dim: int | None = None
+) -> Frame:
     """A :class:`Frame` from an MDAnalysis timestep; raise DumpError naming file and frame.
 
     ``types`` (per atom, in id order) is taken from the Universe's topology.
@@ -708,9 +769,18 @@ def frame_data(ts, path="dump", types=None, n_atoms: int | None = None, box=None
     contacts = ts.data.get("c_contacts")
     ids = np.arange(1, ts.n_atoms + 1)  # MDAnalysis orders atoms by id
     types = None if types is None else np.asarray(types).astype(int)
-    return Frame(ids=ids, types=types, pos=pos, vel=vel, radius=radius, mass=mass, box=lengths,
-                 step=int(ts.data.get("step", ts.frame)), force=force,
-                 contacts=None if contacts is None else np.asarray(contacts, dtype=int))
+    return Frame(
+        ids=ids,
+        types=types,
+        pos=pos,
+        vel=vel,
+        radius=radius,
+        mass=mass,
+        box=lengths,
+        step=int(ts.data.get("step", ts.frame)),
+        force=force,
+        contacts=None if contacts is None else np.asarray(contacts, dtype=int),
+    )
 
 
 def _check_values(where, pos, vel, radius, mass) -> None:

@@ -4,6 +4,7 @@ then renamed over it.
 
 Standard library only: Make calls modules that use it before the project's environment exists.
 """
+
 from __future__ import annotations
 
 import contextlib

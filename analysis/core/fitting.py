@@ -8,6 +8,7 @@
 Uncertainties are one standard error from the covariance of the least-squares fit, scaled by
 the residual scatter (as ``scipy.optimize.curve_fit`` does with ``absolute_sigma=False``).
 """
+
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
@@ -15,8 +16,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import curve_fit
 
-__all__ = ["Fit", "fit_power_law", "fit_critical", "fit_stretched_exponential",
-           "fit_power_tail"]
+__all__ = ["Fit", "fit_power_law", "fit_critical", "fit_stretched_exponential", "fit_power_tail"]
 
 
 @dataclass
@@ -57,9 +57,12 @@ def fit_power_law(x, y, min_points=3) -> Fit:
     else:  # exactly determined or one degree of freedom: no scatter estimate
         err_slope = err_icpt = float("nan")
     amp = float(np.exp(intercept))
-    return Fit({"A": amp, "exponent": float(slope)},
-               {"A": float(amp * err_icpt), "exponent": float(err_slope)},
-               len(x), float(np.sqrt(np.mean(resid ** 2))))
+    return Fit(
+        {"A": amp, "exponent": float(slope)},
+        {"A": float(amp * err_icpt), "exponent": float(err_slope)},
+        len(x),
+        float(np.sqrt(np.mean(resid**2))),
+    )
 
 
 def fit_critical(phi, y, phi_c_guess=None, min_points=4) -> Fit:
@@ -80,15 +83,18 @@ def fit_critical(phi, y, phi_c_guess=None, min_points=4) -> Fit:
         return log_b + mu * np.log(np.clip(p - phi_c, 1e-300, None))
 
     start = [np.log(np.median(y / np.maximum(phi - phi_c_guess, 1e-12))), phi_c_guess, 1.0]
-    popt, pcov = curve_fit(model, phi, np.log(y), p0=start,
-                           bounds=([-np.inf, phi.min() - 0.5, 0.05], [np.inf, upper, 5.0]),
-                           maxfev=20000)
+    popt, pcov = curve_fit(
+        model, phi, np.log(y), p0=start, bounds=([-np.inf, phi.min() - 0.5, 0.05], [np.inf, upper, 5.0]), maxfev=20000
+    )
     resid = np.log(y) - model(phi, *popt)
     err = np.sqrt(np.diag(pcov)) if len(phi) > 3 else np.full(3, np.nan)
     b = float(np.exp(popt[0]))
-    return Fit({"B": b, "phi_c": float(popt[1]), "mu": float(popt[2])},
-               {"B": float(b * err[0]), "phi_c": float(err[1]), "mu": float(err[2])},
-               len(phi), float(np.sqrt(np.mean(resid ** 2))))
+    return Fit(
+        {"B": b, "phi_c": float(popt[1]), "mu": float(popt[2])},
+        {"B": float(b * err[0]), "phi_c": float(err[1]), "mu": float(err[2])},
+        len(phi),
+        float(np.sqrt(np.mean(resid**2))),
+    )
 
 
 def fit_stretched_exponential(t, chi, chi_range=(1e-3, 0.99)) -> Fit:
@@ -109,8 +115,9 @@ def fit_stretched_exponential(t, chi, chi_range=(1e-3, 0.99)) -> Fit:
     def model(tt, ln_tau, beta):
         return -np.exp(beta * (np.log(tt) - ln_tau))
 
-    popt, pcov = curve_fit(model, t, np.log(chi), p0=[ln_tau0, beta0],
-                           bounds=([-50.0, 0.05], [50.0, 10.0]), maxfev=20000)
+    popt, pcov = curve_fit(
+        model, t, np.log(chi), p0=[ln_tau0, beta0], bounds=([-50.0, 0.05], [50.0, 10.0]), maxfev=20000
+    )
     resid = np.log(chi) - model(t, *popt)
     tau = float(np.exp(popt[0]))
     if len(t) > 2 and np.all(np.isfinite(pcov)):
@@ -118,8 +125,7 @@ def fit_stretched_exponential(t, chi, chi_range=(1e-3, 0.99)) -> Fit:
         errors = {"tau": float(tau * err[0]), "beta": float(err[1])}
     else:
         errors = {"tau": float("nan"), "beta": float("nan")}
-    return Fit({"tau": tau, "beta": float(popt[1])}, errors, len(t),
-               float(np.sqrt(np.mean(resid ** 2))))
+    return Fit({"tau": tau, "beta": float(popt[1])}, errors, len(t), float(np.sqrt(np.mean(resid**2))))
 
 
 def fit_power_tail(t, chi, t_min, t_max=np.inf) -> Fit:
@@ -127,6 +133,9 @@ def fit_power_tail(t, chi, t_min, t_max=np.inf) -> Fit:
     t, chi = np.asarray(t, float), np.asarray(chi, float)
     sel = (t >= t_min) & (t <= t_max)
     fit = fit_power_law(t[sel], chi[sel])
-    return Fit({"C_L": fit.values["A"], "alpha": -fit.values["exponent"]},
-               {"C_L": fit.errors["A"], "alpha": fit.errors["exponent"]},
-               fit.n_points, fit.rms_residual)
+    return Fit(
+        {"C_L": fit.values["A"], "alpha": -fit.values["exponent"]},
+        {"C_L": fit.errors["A"], "alpha": fit.errors["exponent"]},
+        fit.n_points,
+        fit.rms_residual,
+    )

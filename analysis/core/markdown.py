@@ -1,8 +1,9 @@
 """Markdown tables: the one helper the reports render their tables with.
 
-    table(["rho", "phi_c"], [["1.4", "0.843 ± 0.001"]])
-    -> ["| rho | phi_c |", "|---|---|", "| 1.4 | 0.843 ± 0.001 |"]
+table(["rho", "phi_c"], [["1.4", "0.843 ± 0.001"]])
+-> ["| rho | phi_c |", "|---|---|", "| 1.4 | 0.843 ± 0.001 |"]
 """
+
 from __future__ import annotations
 
 from typing import Iterable, Sequence

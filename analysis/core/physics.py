@@ -1,10 +1,21 @@
 """Closed-form results of the contact law f = k_n delta - eta_n v_n (Eq. 2, 3 of the paper)."""
+
 from __future__ import annotations
 
 import math
 
-__all__ = ["isostatic_z", "reduced_mass", "collision_time", "restitution", "disc_mass", "particle_mass",
-           "particle_volume", "mass_density", "AREAL_DENSITY", "VOLUME_DENSITY"]
+__all__ = [
+    "isostatic_z",
+    "reduced_mass",
+    "collision_time",
+    "restitution",
+    "disc_mass",
+    "particle_mass",
+    "particle_volume",
+    "mass_density",
+    "AREAL_DENSITY",
+    "VOLUME_DENSITY",
+]
 
 #: Areal mass density that makes m_L = 1 for sigma_L = 1 (the paper's mass unit).
 AREAL_DENSITY = 4.0 / math.pi
@@ -21,16 +32,16 @@ RDF_XI_MAX = 1.5
 
 def disc_mass(sigma: float, density: float = AREAL_DENSITY) -> float:
     """Mass of a disc of diameter ``sigma`` [l_u] at areal density ``density`` [m_u/l_u^2]."""
-    return density * math.pi * sigma ** 2 / 4.0
+    return density * math.pi * sigma**2 / 4.0
 
 
 def particle_volume(sigma, dim: int = 2):
     """Area pi sigma^2/4 of a disc (dim 2) or volume pi sigma^3/6 of a sphere (dim 3) of
     diameter ``sigma`` [l_u] (a number or an array)."""
     if dim == 2:
-        return math.pi * sigma ** 2 / 4.0
+        return math.pi * sigma**2 / 4.0
     if dim == 3:
-        return math.pi * sigma ** 3 / 6.0
+        return math.pi * sigma**3 / 6.0
     raise ValueError(f"dim = {dim}: 2 or 3")
 
 
@@ -60,9 +71,9 @@ def collision_time(kn: float, etan: float, mi: float, mj: float) -> float:
     """Duration of a binary collision, t_c = pi / sqrt(k_n/m_ij - eta_0^2) [t_u] (Eq. 3)."""
     m = reduced_mass(mi, mj)
     eta0 = etan / (2.0 * m)
-    arg = kn / m - eta0 ** 2
+    arg = kn / m - eta0**2
     if arg <= 0:
-        raise ValueError(f"overdamped contact: k_n/m_ij = {kn / m:g} <= eta_0^2 = {eta0 ** 2:g}")
+        raise ValueError(f"overdamped contact: k_n/m_ij = {kn / m:g} <= eta_0^2 = {eta0**2:g}")
     return math.pi / math.sqrt(arg)
 
 

@@ -1,6 +1,7 @@
 """Figures through matplotlib's object API: no pyplot, so no backend to select before the
 imports and no global figure state to close.  Every figure of the project is made by
 :func:`subplots` and written by :func:`save_png` (one owner of the PNG settings)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -14,8 +15,9 @@ __all__ = ["subplots", "save_png", "colormap", "PNG_DPI"]
 PNG_DPI = 110
 
 
-def subplots(nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float],
-             constrained_layout: bool = False, **kwargs):
+def subplots(
+    nrows: int = 1, ncols: int = 1, *, figsize: tuple[float, float], constrained_layout: bool = False, **kwargs
+):
     """A new figure (``figsize`` in inches) and its axes, as ``pyplot.subplots`` returns them:
     one Axes for 1 x 1, else an array of Axes (``kwargs`` go to ``Figure.subplots``)."""
     fig = Figure(figsize=figsize, layout="constrained" if constrained_layout else None)

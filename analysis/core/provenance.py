@@ -1,4 +1,5 @@
 """Provenance recorded beside every result: package versions and the git commit."""
+
 from __future__ import annotations
 
 import platform
@@ -22,8 +23,9 @@ def git_commit(repo: Path | None = None) -> str:
     committed results (RESULTS_FOLDER) changed."""
     repo = repo or Path(__file__).resolve().parents[2]
     try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True,
-                              text=True, check=True).stdout.strip()
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=repo, capture_output=True, text=True, check=True
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     code = [f for f in git_changed_files(repo) if not f.startswith(RESULTS_FOLDER)]
@@ -35,8 +37,13 @@ def git_changed_files(repo: Path | None = None) -> list[str]:
     sorted; [] for a clean checkout or outside git."""
     repo = repo or Path(__file__).resolve().parents[2]
     try:
-        out = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                             cwd=repo, capture_output=True, text=True, check=True).stdout
+        out = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=repo,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
     except (OSError, subprocess.CalledProcessError):
         return []
     # "XY path" or "XY old -> new" (a rename: the new path)
@@ -52,8 +59,12 @@ def provenance() -> dict:
         except metadata.PackageNotFoundError:
             versions[name] = None
     commit = git_commit()
-    out = {"python": sys.version.split()[0], "platform": platform.platform(),
-           "packages": versions, "git_commit": commit}
+    out = {
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "packages": versions,
+        "git_commit": commit,
+    }
     changed = git_changed_files()
     if changed:  # which files a reader must know differed from the commit
         out["git_changed_files"] = changed

@@ -19,6 +19,7 @@ written whole or not at all (:mod:`analysis.core.files`).
 
 Standard library only: Make calls this module before the project's environment exists.
 """
+
 from __future__ import annotations
 
 import hashlib
@@ -30,24 +31,60 @@ from pathlib import Path
 from analysis.core.files import write_atomic
 from analysis.core.params import PARAMS, parse_value
 
-__all__ = ["RUN_FILES", "CAMPAIGN_FILES", "PAPER_FIGURES", "campaign_file", "campaign_cost",
-           "RESULT_SCHEMA", "Result", "ResultError", "grid_key", "group_word", "point_words",
-           "run_dir", "run_dir_below", "growth_dir", "scan_file", "report_dir", "paper_dir",
-           "restart_file", "parse", "scan_runs", "read_scan", "write_scan", "read_run",
-           "write_run", "RUN_SCHEMA", "SCAN_SCHEMA", "find", "write_result", "read_result",
-           "value_text"]
+__all__ = [
+    "RUN_FILES",
+    "CAMPAIGN_FILES",
+    "PAPER_FIGURES",
+    "campaign_file",
+    "campaign_cost",
+    "RESULT_SCHEMA",
+    "Result",
+    "ResultError",
+    "grid_key",
+    "group_word",
+    "point_words",
+    "run_dir",
+    "run_dir_below",
+    "growth_dir",
+    "scan_file",
+    "report_dir",
+    "paper_dir",
+    "restart_file",
+    "parse",
+    "scan_runs",
+    "read_scan",
+    "write_scan",
+    "read_run",
+    "write_run",
+    "RUN_SCHEMA",
+    "SCAN_SCHEMA",
+    "find",
+    "write_result",
+    "read_result",
+    "value_text",
+]
 
 #: The files of a campaign folder besides its runs: the configuration it was made with, the
 #: settings of its analysis and of its scans (rewritten when they change), the sweep report,
 #: the sweep report of the runs finished so far, and the SLURM job scripts.
-CAMPAIGN_FILES = {"config": "config.txt", "analysis": "analysis.txt", "scan": "scan.txt",
-                  "sweep": "sweep/report.md", "so_far": "sweep-so-far", "slurm": "slurm"}
+CAMPAIGN_FILES = {
+    "config": "config.txt",
+    "analysis": "analysis.txt",
+    "scan": "scan.txt",
+    "sweep": "sweep/report.md",
+    "so_far": "sweep-so-far",
+    "slurm": "slurm",
+}
 
 
 #: The paper's figures in the paper folder of every sweep point (analysis.reports.figures draws them;
 #: the reproduction report shows them; Make's FIGURES lists them): key -> file name.
-PAPER_FIGURES = {"fig1": "fig1_phi_c.png", "fig2": "fig2_scaling.png",
-                 "fig3": "fig3_relaxation.png", "fig4": "fig4_tau_beta.png"}
+PAPER_FIGURES = {
+    "fig1": "fig1_phi_c.png",
+    "fig2": "fig2_scaling.png",
+    "fig3": "fig3_relaxation.png",
+    "fig4": "fig4_tau_beta.png",
+}
 
 
 def campaign_file(campaign, what: str) -> Path:
@@ -213,8 +250,7 @@ def _versioned(path, schema: int, what: str) -> dict:
     data = json.loads(Path(path).read_text())
     version = data.get("schema_version", 1)
     if version > schema:
-        raise ResultError(f"{path}: {what} schema {version} is newer than this code's "
-                          f"({schema}): update the checkout")
+        raise ResultError(f"{path}: {what} schema {version} is newer than this code's ({schema}): update the checkout")
     return data
 
 
@@ -259,12 +295,15 @@ def find(campaign, what: str) -> list[Path]:
     """Every ``run`` (run.json), ``result`` (result.json), ``growth`` (growth/run.json),
     ``scan`` (scan.json), scan ``probe`` (probe-*/seed-*/run.json) or ``regrowth``
     (regrowth/phi-*/run.json) below a campaign folder, at any sweep depth."""
-    pattern = {"run": "phi-*/seed-*/run.json", "result": "phi-*/seed-*/result.json",
-               "growth": "seed-*/growth/run.json", "scan": "seed-*/scan.json",
-               "probe": "probe-*/seed-*/run.json",
-               "regrowth": "seed-*/regrowth/phi-*/run.json"}[what]
-    return sorted(p for p in Path(campaign).rglob(pattern.rsplit("/", 1)[1])
-                  if p.match(pattern))
+    pattern = {
+        "run": "phi-*/seed-*/run.json",
+        "result": "phi-*/seed-*/result.json",
+        "growth": "seed-*/growth/run.json",
+        "scan": "seed-*/scan.json",
+        "probe": "probe-*/seed-*/run.json",
+        "regrowth": "seed-*/regrowth/phi-*/run.json",
+    }[what]
+    return sorted(p for p in Path(campaign).rglob(pattern.rsplit("/", 1)[1]) if p.match(pattern))
 
 
 def campaign_cost(campaign) -> dict:
@@ -274,14 +313,24 @@ def campaign_cost(campaign) -> dict:
     relaxations (minimised.json: FIRE iterations x N), LAMMPS' core-seconds (wall time x
     ranks) and the number of growths, regrowths, relaxations and probes.  Failed runs are
     counted apart (``failed``): their cost is not on record."""
-    cost = {"atom_steps_growth": 0, "atom_steps_regrowth": 0, "atom_steps_relaxation": 0,
-            "atom_steps_quench": 0,
-            "core_seconds": 0.0, "growths": 0, "regrowths": 0, "relaxations": 0, "probes": 0,
-            "failed": 0}
-    kinds = ([(p, "growth") for p in find(campaign, "growth")]
-             + [(p, "regrowth") for p in find(campaign, "regrowth")]
-             + [(p, "run") for p in find(campaign, "run")]
-             + [(p, "probe") for p in find(campaign, "probe")])
+    cost = {
+        "atom_steps_growth": 0,
+        "atom_steps_regrowth": 0,
+        "atom_steps_relaxation": 0,
+        "atom_steps_quench": 0,
+        "core_seconds": 0.0,
+        "growths": 0,
+        "regrowths": 0,
+        "relaxations": 0,
+        "probes": 0,
+        "failed": 0,
+    }
+    kinds = (
+        [(p, "growth") for p in find(campaign, "growth")]
+        + [(p, "regrowth") for p in find(campaign, "regrowth")]
+        + [(p, "run") for p in find(campaign, "run")]
+        + [(p, "probe") for p in find(campaign, "probe")]
+    )
     for path, kind in kinds:
         rec = read_run(path)
         if rec.get("failed"):
@@ -306,6 +355,7 @@ def campaign_cost(campaign) -> dict:
 
 
 # ---- the result record ---------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class Result:
@@ -356,10 +406,12 @@ def write_result(run_dir_, record: dict) -> dict:
         if key not in record:
             raise ResultError(f"result record for {run_dir_} lacks {key!r}")
     params = record["params"]
-    record = {"schema_version": RESULT_SCHEMA, "failed": False} | record | {
-        k: params[k] for k in ("rho", "phi", "N", "seed")}
-    write_atomic(Path(run_dir_) / "result.json",
-                 json.dumps(record, indent=1, sort_keys=True, default=float) + "\n")
+    record = (
+        {"schema_version": RESULT_SCHEMA, "failed": False}
+        | record
+        | {k: params[k] for k in ("rho", "phi", "N", "seed")}
+    )
+    write_atomic(Path(run_dir_) / "result.json", json.dumps(record, indent=1, sort_keys=True, default=float) + "\n")
     return record
 
 
@@ -367,8 +419,9 @@ def _upgrade(data: dict, path) -> dict:
     """Bring an older record to the current schema (version 1: no version field)."""
     version = data.get("schema_version", 1)
     if version > RESULT_SCHEMA:
-        raise ResultError(f"{path}: result schema {version} is newer than this code's "
-                          f"({RESULT_SCHEMA}): update the checkout")
+        raise ResultError(
+            f"{path}: result schema {version} is newer than this code's ({RESULT_SCHEMA}): update the checkout"
+        )
     if version == 1:
         data = dict(data)
         data.setdefault("failed", False)
@@ -387,11 +440,17 @@ def read_result(path) -> Result:
     try:
         data = _upgrade(json.loads(path.read_text()), path)
         if data["failed"]:
-            return Result(str(path), data["params"], True, "failed", data.get("reason", ""),
-                          data=data)
-        return Result(str(path), data["params"], False, data["stop_reason"],
-                      static=data["static"], relaxation=data["relaxation"],
-                      g_plus=data.get("g_plus_resolved", data["g_plus"]),
-                      g_plus_fixed_bin=data["g_plus"], data=data)
+            return Result(str(path), data["params"], True, "failed", data.get("reason", ""), data=data)
+        return Result(
+            str(path),
+            data["params"],
+            False,
+            data["stop_reason"],
+            static=data["static"],
+            relaxation=data["relaxation"],
+            g_plus=data.get("g_plus_resolved", data["g_plus"]),
+            g_plus_fixed_bin=data["g_plus"],
+            data=data,
+        )
     except KeyError as exc:
         raise ResultError(f"{path}: result record lacks {exc}") from None

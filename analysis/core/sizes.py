@@ -38,6 +38,7 @@ template reads with ``-var insert_file``.
     python -m analysis.core.sizes --dist uniform --R 0.2 --N 256 --phi0 0.4 --phi 0.84 --seed 1 \\
         --out insert.data
 """
+
 from __future__ import annotations
 
 import argparse
@@ -58,11 +59,26 @@ try:
 except ImportError:  # pragma: no cover - the project's environment has it
     np = None
 
-__all__ = ["DISTRIBUTIONS", "CONTINUOUS", "UNITS", "InsertionError", "unit_of",
-           "inserted_by_workflow", "particle_types", "diameters", "relative_std",
-           "box_side", "matching_R", "dispersity", "insert", "Packing", "write_data", "read_data",
-           "read_types",
-           "main"]
+__all__ = [
+    "DISTRIBUTIONS",
+    "CONTINUOUS",
+    "UNITS",
+    "InsertionError",
+    "unit_of",
+    "inserted_by_workflow",
+    "particle_types",
+    "diameters",
+    "relative_std",
+    "box_side",
+    "matching_R",
+    "dispersity",
+    "insert",
+    "Packing",
+    "write_data",
+    "read_data",
+    "read_types",
+    "main",
+]
 
 #: The size distributions; the continuous ones are inserted by :func:`insert`.
 DISTRIBUTIONS = ("bidisperse", "mono", "uniform", "lognormal")
@@ -85,8 +101,10 @@ def unit_of(dist: str, units: str = "auto") -> str:
     if units == "auto":
         return "mean" if dist in CONTINUOUS else "large"
     if units == "large" and dist in CONTINUOUS:
-        raise ValueError(f"UNITS = large with DIST = {dist}: a continuous distribution has no "
-                         "large particles; use UNITS = mean or auto")
+        raise ValueError(
+            f"UNITS = large with DIST = {dist}: a continuous distribution has no "
+            "large particles; use UNITS = mean or auto"
+        )
     return units
 
 
@@ -124,8 +142,9 @@ def dispersity(dist: str, rho: float, R: float = 0.0, x_large: float = 0.5) -> f
     return math.sqrt(x * (1.0 - x)) * (1.0 - small) / (x + (1.0 - x) * small)
 
 
-def diameters(dist: str, n: int, rho: float = 1.4, x_large: float = 0.5,
-              R: float = 0.0, units: str = "auto") -> list[float]:
+def diameters(
+    dist: str, n: int, rho: float = 1.4, x_large: float = 0.5, R: float = 0.0, units: str = "auto"
+) -> list[float]:
     """The n diameters at the end of growth, in the units above, sorted largest first.
 
     bidisperse: round(x_large n) of 1 and the rest 1/rho; mono: n of 1; uniform, lognormal:
@@ -145,8 +164,9 @@ def diameters(dist: str, n: int, rho: float = 1.4, x_large: float = 0.5,
         raise ValueError(f"dist = {dist!r}: one of {', '.join(DISTRIBUTIONS)}")
     R = dispersity(dist, rho, R)
     if not R > 0:
-        raise ValueError(f"R = {R}: must be > 0 for dist = {dist} (R = 0 takes the R of "
-                         f"size ratio rho = {rho}, which is 0)")
+        raise ValueError(
+            f"R = {R}: must be > 0 for dist = {dist} (R = 0 takes the R of size ratio rho = {rho}, which is 0)"
+        )
     q = [(k + 0.5) / n for k in range(n)]
     if dist == "uniform":
         if R >= UNIFORM_R_MAX:
@@ -199,8 +219,7 @@ class Packing:
         return float(np.min(dist - 0.5 * (self.diameter[pairs[:, 0]] + self.diameter[pairs[:, 1]])))
 
 
-def insert(sigma, phi0: float, phi: float, seed: int, dim: int = 2,
-           maxtry: int = 1000) -> Packing:
+def insert(sigma, phi0: float, phi: float, seed: int, dim: int = 2, maxtry: int = 1000) -> Packing:
     """Random sequential addition of particles with final diameters ``sigma`` at phi0.
 
     The box side is that of phi for the final diameters (:func:`box_side`); the particles are
@@ -228,13 +247,12 @@ def insert(sigma, phi0: float, phi: float, seed: int, dim: int = 2,
             x = rng.random(dim) * L
             c = tuple((x // cell).astype(int) % n_cell)
             near = []
-            for off in (offsets if n_cell > 1 else offsets[:1] * 0):
+            for off in offsets if n_cell > 1 else offsets[:1] * 0:
                 near.extend(cells.get(tuple((np.add(c, off)) % n_cell), ()))
             if near:
                 dvec = pos[near] - x
                 dvec -= L * np.round(dvec / L)
-                if np.any(np.einsum("ij,ij->i", dvec, dvec) <
-                          (0.5 * (d0[near] + d0[i])) ** 2):
+                if np.any(np.einsum("ij,ij->i", dvec, dvec) < (0.5 * (d0[near] + d0[i])) ** 2):
                     continue
             pos[i] = x
             cells.setdefault(c, []).append(i)
@@ -243,7 +261,8 @@ def insert(sigma, phi0: float, phi: float, seed: int, dim: int = 2,
             raise InsertionError(
                 f"insertion failed: particle {placed + 1} of N = {n} (diameter {d0[i]:.4g} at "
                 f"insertion) found no place in maxtry = {maxtry} attempts at phi0 = {phi0}; "
-                "lower PHI0 or raise MAXTRY")
+                "lower PHI0 or raise MAXTRY"
+            )
     return Packing(pos=pos, diameter=d0, L=L)
 
 
@@ -258,17 +277,25 @@ def write_data(path, packing: Packing, comment: str = "", types=None) -> None:
     path = Path(path)
     L, dim = packing.L, packing.dim
     density = mass_density(dim)
-    lines = [f"LAMMPS data file: {comment or 'random sequential insertion'}", "",
-             f"{len(packing.diameter)} atoms", "2 atom types", "",
-             f"0 {L!r} xlo xhi", f"0 {L!r} ylo yhi",
-             ("-0.5 0.5 zlo zhi" if dim == 2 else f"0 {L!r} zlo zhi"), "", "Atoms # sphere", ""]
+    lines = [
+        f"LAMMPS data file: {comment or 'random sequential insertion'}",
+        "",
+        f"{len(packing.diameter)} atoms",
+        "2 atom types",
+        "",
+        f"0 {L!r} xlo xhi",
+        f"0 {L!r} ylo yhi",
+        ("-0.5 0.5 zlo zhi" if dim == 2 else f"0 {L!r} zlo zhi"),
+        "",
+        "Atoms # sphere",
+        "",
+    ]
     types = [1] * len(packing.diameter) if types is None else [int(v) for v in types]
     if len(types) != len(packing.diameter) or not set(types) <= {1, 2}:
         raise ValueError(f"types: {len(packing.diameter)} values of 1 or 2 needed")
     for k, (x, d, kind) in enumerate(zip(packing.pos, packing.diameter, types), 1):
         z = 0.0 if dim == 2 else x[2]
-        lines.append(f"{k} {kind} {float(d)!r} {density!r} {float(x[0])!r} {float(x[1])!r} "
-                     f"{float(z)!r}")
+        lines.append(f"{k} {kind} {float(d)!r} {density!r} {float(x[0])!r} {float(x[1])!r} {float(z)!r}")
     write_atomic(path, "\n".join(lines) + "\n")
 
 
@@ -278,7 +305,7 @@ def read_data(path, dim: int = 2) -> Packing:
     L = float(text[5].split()[1])
     start = text.index("Atoms # sphere") + 2
     rows = np.array([[float(v) for v in line.split()] for line in text[start:] if line.strip()])
-    return Packing(pos=rows[:, 4:4 + dim].copy(), diameter=rows[:, 2].copy(), L=L)
+    return Packing(pos=rows[:, 4 : 4 + dim].copy(), diameter=rows[:, 2].copy(), L=L)
 
 
 def read_types(path) -> list[int]:
@@ -291,15 +318,17 @@ def read_types(path) -> list[int]:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--dist", choices=DISTRIBUTIONS, required=True)
-    parser.add_argument("--units", choices=UNITS, default="mean",
-                        help="unit length (the workflow inserts runs in mean units)")
-    parser.add_argument("--R", type=float, default=0.0,
-                        help="relative standard deviation (0: that of --rho)")
-    parser.add_argument("--rho", type=float, default=1.4,
-                        help="size ratio (bidisperse), or whose 50:50 mixture's R is taken if "
-                             "--R is 0")
-    parser.add_argument("--x-large", type=float, default=0.5,
-                        help="bidisperse: number fraction of large particles")
+    parser.add_argument(
+        "--units", choices=UNITS, default="mean", help="unit length (the workflow inserts runs in mean units)"
+    )
+    parser.add_argument("--R", type=float, default=0.0, help="relative standard deviation (0: that of --rho)")
+    parser.add_argument(
+        "--rho",
+        type=float,
+        default=1.4,
+        help="size ratio (bidisperse), or whose 50:50 mixture's R is taken if --R is 0",
+    )
+    parser.add_argument("--x-large", type=float, default=0.5, help="bidisperse: number fraction of large particles")
     parser.add_argument("--N", type=int, required=True)
     parser.add_argument("--phi0", type=float, required=True)
     parser.add_argument("--phi", type=float, required=True)
@@ -309,17 +338,20 @@ def main(argv=None) -> int:
     parser.add_argument("--out", required=True)
     args = parser.parse_args(argv)
     try:
-        sigma = diameters(args.dist, args.N, rho=args.rho, x_large=args.x_large, R=args.R,
-                          units=args.units)
+        sigma = diameters(args.dist, args.N, rho=args.rho, x_large=args.x_large, R=args.R, units=args.units)
         packing = insert(sigma, args.phi0, args.phi, args.seed, args.dim, args.maxtry)
     except (ValueError, InsertionError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     R = dispersity(args.dist, args.rho, args.R, args.x_large)
-    write_data(args.out, packing, f"dist={args.dist} units={args.units} R={R} N={args.N} "
-                                  f"phi0={args.phi0} phi={args.phi} seed={args.seed} "
-                                  f"dim={args.dim}",
-               types=particle_types(args.dist, args.N, args.x_large))
+    write_data(
+        args.out,
+        packing,
+        f"dist={args.dist} units={args.units} R={R} N={args.N} "
+        f"phi0={args.phi0} phi={args.phi} seed={args.seed} "
+        f"dim={args.dim}",
+        types=particle_types(args.dist, args.N, args.x_large),
+    )
     return 0
 
 

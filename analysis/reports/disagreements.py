@@ -15,6 +15,7 @@ the runs give it); a row's error is the larger of its fit error and the spread o
 campaign's packings (analysis.campaign.compare.larger_error), and every row names the N of ours and of
 its evidence.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -38,14 +39,40 @@ from analysis.campaign.readers import is_literal, rate_growth
 from analysis.campaign.reproduction import reference_table
 from analysis.campaign.scaling import OMEGA_LITERATURE, finite_size_form, fit_finite_size, fit_log_size, predict_change
 
-__all__ = ["rows", "markdown", "main", "max_bidisperse_R", "merge_findings", "status", "within",
-           "undetermined", "DEFINITIONS", "finite_size", "read_markdown_table", "at_paper_exponent",
-           "configuration_mu"]
+__all__ = [
+    "rows",
+    "markdown",
+    "main",
+    "max_bidisperse_R",
+    "merge_findings",
+    "status",
+    "within",
+    "undetermined",
+    "DEFINITIONS",
+    "finite_size",
+    "read_markdown_table",
+    "at_paper_exponent",
+    "configuration_mu",
+]
 
-TABLE1 = [("phi_c", "phi_c"), ("B_delta", "B_delta"), ("A_p_over_kn", "A_p/k_n"),
-          ("A_z", "A_z"), ("A_plus", "A_+"), ("A_m", "A_m"), ("A_m_over_B_delta", "A_m/B_delta")]
-TABLE2 = [("mu", "mu"), ("psi", "psi"), ("zeta", "zeta"), ("eta_plus", "eta_+"),
-          ("lambda", "lambda"), ("kappa", "kappa"), ("nu", "nu")]
+TABLE1 = [
+    ("phi_c", "phi_c"),
+    ("B_delta", "B_delta"),
+    ("A_p_over_kn", "A_p/k_n"),
+    ("A_z", "A_z"),
+    ("A_plus", "A_+"),
+    ("A_m", "A_m"),
+    ("A_m_over_B_delta", "A_m/B_delta"),
+]
+TABLE2 = [
+    ("mu", "mu"),
+    ("psi", "psi"),
+    ("zeta", "zeta"),
+    ("eta_plus", "eta_+"),
+    ("lambda", "lambda"),
+    ("kappa", "kappa"),
+    ("nu", "nu"),
+]
 #: The findings' column heads (analysis.reports.table1.COLUMNS) of Table 1's quantities.
 HEADS = dict(TABLE1)
 #: A cause of a Table 1 disagreement must hold at this many size ratios at least.
@@ -62,17 +89,17 @@ NOT_EXPLAINED = "not explained"
 NOT_MEASURED = "not measured"
 DEFINITIONS = {
     NOT_DETERMINED: "its error is as large as its value, or equivalent campaigns disagree "
-                    "beyond their errors: no comparison can be made",
+    "beyond their errors: no comparison can be made",
     REPRODUCED: "within 2 combined errors (ours, the paper's where it gives one) of the "
-                "paper's value at every size ratio, with nothing fitted to that row",
+    "paper's value at every size ratio, with nothing fitted to that row",
     FITTED: "within 2 combined errors at every size ratio and rate the row covers, with "
-            "one value of a parameter chosen to match (named in the row) serving all of them",
+    "one value of a parameter chosen to match (named in the row) serving all of them",
     EXPLAINED: "a measured cause (a finite-size extrapolation, a convention with its "
-               "derivation, ...) moves ours to within 2 combined errors of the paper's value "
-               "at every size ratio it applies to, at 3 size ratios or more for Table 1",
+    "derivation, ...) moves ours to within 2 combined errors of the paper's value "
+    "at every size ratio it applies to, at 3 size ratios or more for Table 1",
     CHOICE: "the value moves beyond its error with a choice the paper does not state (the "
-            "delta phi window inside the range its Fig. 3 allows, or an analysis "
-            "convention), the paper's value lies within that range, and no rule above holds",
+    "delta phi window inside the range its Fig. 3 allows, or an analysis "
+    "convention), the paper's value lies within that range, and no rule above holds",
     NOT_EXPLAINED: "none of the above",
 }
 #: The delta phi windows the paper's data allow (its phi range 0.8 ... 0.9 and its Fig. 3):
@@ -87,8 +114,9 @@ LITERAL_LABEL = "at rest, paper's damping"
 
 def within(value: float, err: float, paper: float, paper_err: float = 0.0) -> bool:
     """|ours - paper| within FLAG_SIGMAS combined errors (ours and the paper's in quadrature)."""
-    return (math.isfinite(value) and math.isfinite(err)
-            and abs(value - paper) <= FLAG_SIGMAS * math.hypot(err, paper_err))
+    return (
+        math.isfinite(value) and math.isfinite(err) and abs(value - paper) <= FLAG_SIGMAS * math.hypot(err, paper_err)
+    )
 
 
 def undetermined(value: float, err: float) -> bool:
@@ -96,8 +124,9 @@ def undetermined(value: float, err: float) -> bool:
     return not math.isfinite(err) or err >= abs(value)
 
 
-def status(cells, *, undetermined_because: str | None = None, fitted: dict | None = None,
-           causes=(), choice: dict | None = None) -> str:
+def status(
+    cells, *, undetermined_because: str | None = None, fitted: dict | None = None, causes=(), choice: dict | None = None
+) -> str:
     """The status a row's evidence earns (:data:`DEFINITIONS`, strongest first).
 
     ``cells``: (ours, error, paper, paper's error) per size ratio (one for Table 2), at the
@@ -136,28 +165,35 @@ def _phi_c_cause(f):
     protocols = [p for p in f["protocols"] if math.isfinite(p.get("phi_c", math.nan))]
     best = min(protocols, key=lambda p: abs(p["phi_c"] - f["paper_phi_c"]))
     reaches = abs(best["phi_c"] - f["paper_phi_c"]) <= f["significant"] * best["phi_c_err"]
-    rate = [p for p in protocols if "rate_change" in p and
-            p["rate_change"] > f["significant"] * p["rate_change_err"]]
-    text = (f"Protocol study (results/protocol, rho = {f['rho']:g}): the closest protocol, "
-            f"{best['label']} at g_r = {best['gr']:g}, gives {best['phi_c']:.4f} ± "
-            f"{best['phi_c_err']:.4f}" + (f", {best['shift']:+.4f} ± {best['shift_err']:.4f} "
-                                          "from the literal protocol" if "shift" in best else "")
-            + f" ({'within' if reaches else 'beyond'} 2 errors of the paper's "
-            f"{f['paper_phi_c']:.6f}); protocols whose phi_c rises significantly as g_r "
-            f"slows: {len({p['label'] for p in rate})}.")
+    rate = [p for p in protocols if "rate_change" in p and p["rate_change"] > f["significant"] * p["rate_change_err"]]
+    text = (
+        f"Protocol study (results/protocol, rho = {f['rho']:g}): the closest protocol, "
+        f"{best['label']} at g_r = {best['gr']:g}, gives {best['phi_c']:.4f} ± "
+        f"{best['phi_c_err']:.4f}"
+        + (f", {best['shift']:+.4f} ± {best['shift_err']:.4f} from the literal protocol" if "shift" in best else "")
+        + f" ({'within' if reaches else 'beyond'} 2 errors of the paper's "
+        f"{f['paper_phi_c']:.6f}); protocols whose phi_c rises significantly as g_r "
+        f"slows: {len({p['label'] for p in rate})}."
+    )
     matched = f["mixtures"]  # only rows of the paper's R (analysis.sections.protocol.R_MATCH)
     agree = [m for m in matched if _agrees(m["columns"]["phi_c"], f["significant"])]
     if matched:
         at = f", N = {', '.join(map(str, f['mixtures_N']))}" if f.get("mixtures_N") else ""
-        chi2 = sum(((m["columns"]["phi_c"][0] - m["columns"]["phi_c"][2])
-                    / m["columns"]["phi_c"][1]) ** 2 for m in matched)
-        text += (f"  Mixtures at the paper's R (literal protocol{at}): {len(agree)} of "
-                 f"{len(matched)} rows within 2 errors of the paper's phi_c (chi^2 = "
-                 f"{chi2:.0f} for {len(matched)} rows; the hypothesis needs every row)"
-                 + "".join(f"; at N = {', '.join(map(str, o['N'] or []))}"
-                           + (", too few to decide yet" if o["rows"] < MIN_SIZE_RATIOS else "")
-                           + f": {o['agree']} of {o['rows']}" for o in f.get("mixtures_other", []))
-                 + ".")
+        chi2 = sum(
+            ((m["columns"]["phi_c"][0] - m["columns"]["phi_c"][2]) / m["columns"]["phi_c"][1]) ** 2 for m in matched
+        )
+        text += (
+            f"  Mixtures at the paper's R (literal protocol{at}): {len(agree)} of "
+            f"{len(matched)} rows within 2 errors of the paper's phi_c (chi^2 = "
+            f"{chi2:.0f} for {len(matched)} rows; the hypothesis needs every row)"
+            + "".join(
+                f"; at N = {', '.join(map(str, o['N'] or []))}"
+                + (", too few to decide yet" if o["rows"] < MIN_SIZE_RATIOS else "")
+                + f": {o['agree']} of {o['rows']}"
+                for o in f.get("mixtures_other", [])
+            )
+            + "."
+        )
     # a cause needs several size ratios: a protocol (one set of parameters, none tuned per
     # size ratio) must reach the paper's row at MIN_SIZE_RATIOS of them, at every one it ran
     holds = _protocols_hold(f)
@@ -165,17 +201,23 @@ def _phi_c_cause(f):
         if len(group) < 2:
             continue  # measured at one size ratio (rho = 1.4): in the closest protocol above
         reach = [r for r in group if abs(r["gap"]) <= f["significant"] * r["phi_c_err"]]
-        text += (f"  At every size ratio, {label} at g_r = {gr:g}: within 2 errors of the "
-                 f"paper's row at {len(reach)} of {len(group)} (rho "
-                 + ", ".join(f"{r['rho']:g}" for r in group) + f"), gaps "
-                 f"{min(r['gap'] for r in group):+.4f} … {max(r['gap'] for r in group):+.4f}.")
+        text += (
+            f"  At every size ratio, {label} at g_r = {gr:g}: within 2 errors of the "
+            f"paper's row at {len(reach)} of {len(group)} (rho "
+            + ", ".join(f"{r['rho']:g}" for r in group)
+            + f"), gaps "
+            f"{min(r['gap'] for r in group):+.4f} … {max(r['gap'] for r in group):+.4f}."
+        )
     crystallised = sorted({r["rho"] for r in f.get("size_ratios", []) if not amorphous(r)})
     if crystallised:
-        text += ("  Left out as crystallised (analysis.run.order): rho "
-                 + ", ".join(f"{x:g}" for x in crystallised) + ".")
+        text += (
+            "  Left out as crystallised (analysis.run.order): rho " + ", ".join(f"{x:g}" for x in crystallised) + "."
+        )
     if reaches and rate and not holds:
-        text += (f"  A lead, not a cause: no protocol reaches the paper at {MIN_SIZE_RATIOS} "
-                 "size ratios or more and at every size ratio it ran.")
+        text += (
+            f"  A lead, not a cause: no protocol reaches the paper at {MIN_SIZE_RATIOS} "
+            "size ratios or more and at every size ratio it ran."
+        )
     text += _rates_against_R(f)
     # ... and bring the paper's dependence on g_r (measured at rho = 1.4) with it
     rising = {p["label"] for p in rate}
@@ -195,16 +237,20 @@ def _rates_against_R(f) -> str:
         if g is None:
             continue
         small, large, diff, err = g["small"], g["large"], g["diff"], g["err"]
-        text += (f"  Rate dependence of {label} (phi_c at g_r = {small['slow_gr']:g} minus "
-                 f"{small['fast_gr']:g}): {small['change']:+.4f} ± {small['change_err']:.4f} at "
-                 f"R = {small['R']:.3f}, {large['change']:+.4f} ± {large['change_err']:.4f} at "
-                 f"R = {large['R']:.3f}; "
-                 + ("it grows towards small R, as the paper describes."
-                    if g["grows"] else
-                    f"it shrinks towards small R ({diff:+.4f} ± {err:.4f}), against the paper's "
-                    "description: this protocol does not reproduce the paper's rate dependence."
-                    if g["shrinks"] else
-                    f"no significant growth towards small R ({diff:+.4f} ± {err:.4f})."))
+        text += (
+            f"  Rate dependence of {label} (phi_c at g_r = {small['slow_gr']:g} minus "
+            f"{small['fast_gr']:g}): {small['change']:+.4f} ± {small['change_err']:.4f} at "
+            f"R = {small['R']:.3f}, {large['change']:+.4f} ± {large['change_err']:.4f} at "
+            f"R = {large['R']:.3f}; "
+            + (
+                "it grows towards small R, as the paper describes."
+                if g["grows"]
+                else f"it shrinks towards small R ({diff:+.4f} ± {err:.4f}), against the paper's "
+                "description: this protocol does not reproduce the paper's rate dependence."
+                if g["shrinks"]
+                else f"no significant growth towards small R ({diff:+.4f} ± {err:.4f})."
+            )
+        )
     return text
 
 
@@ -227,9 +273,11 @@ def _protocol_groups(f) -> dict:
 def _protocols_hold(f) -> list:
     """The (protocol, g_r) that reach the paper's phi_c within two errors at every size ratio
     they ran, and at MIN_SIZE_RATIOS of them at least."""
-    return [key for key, group in _protocol_groups(f).items()
-            if len(group) >= MIN_SIZE_RATIOS and all(
-                abs(r["gap"]) <= f["significant"] * r["phi_c_err"] for r in group)]
+    return [
+        key
+        for key, group in _protocol_groups(f).items()
+        if len(group) >= MIN_SIZE_RATIOS and all(abs(r["gap"]) <= f["significant"] * r["phi_c_err"] for r in group)
+    ]
 
 
 def _mixtures_hold(f) -> bool:
@@ -237,8 +285,9 @@ def _mixtures_hold(f) -> bool:
     each reproduces the paper's phi_c within two errors."""
     matched = f["mixtures"]  # only rows of the paper's R (analysis.sections.protocol.R_MATCH)
     return len(matched) >= MIN_SIZE_RATIOS and all(
-        abs(m["columns"]["phi_c"][0] - m["columns"]["phi_c"][2])
-        <= f["significant"] * m["columns"]["phi_c"][1] for m in matched)
+        abs(m["columns"]["phi_c"][0] - m["columns"]["phi_c"][2]) <= f["significant"] * m["columns"]["phi_c"][1]
+        for m in matched
+    )
 
 
 def _mixture_cause(f, head):
@@ -247,11 +296,12 @@ def _mixture_cause(f, head):
         return "", False
     agree = [m for m in matched if _agrees(m["columns"][head], f["significant"])]
     at = f" at N = {', '.join(map(str, f['mixtures_N']))}" if f.get("mixtures_N") else ""
-    text = (f"Mixtures at the paper's R (results/protocol{at}): {len(agree)} of {len(matched)} "
-            "rows within 2 errors.")
+    text = f"Mixtures at the paper's R (results/protocol{at}): {len(agree)} of {len(matched)} rows within 2 errors."
     if head == "phi_c":
-        text += "".join(f"  At N = {', '.join(map(str, o['N'] or []))}: {o['agree']} of "
-                        f"{o['rows']}." for o in f.get("mixtures_other", []))
+        text += "".join(
+            f"  At N = {', '.join(map(str, o['N'] or []))}: {o['agree']} of {o['rows']}."
+            for o in f.get("mixtures_other", [])
+        )
     # a column is explained by the mixtures only where the hypothesis itself holds (phi_c)
     return text, len(agree) == len(matched) and _mixtures_hold(f)
 
@@ -262,21 +312,32 @@ def _window_cause(windows: dict, paper: float, significant: float, at: str = "")
     ``significant`` combined errors), and does the paper's value lie within the local
     exponents' span (each widened by ``significant`` errors)?  (text, moves, inside): both,
     and the exponent depends on a window the paper does not state."""
-    local = {k: f for k, f in windows.items() if k != "all" and "exponent" in f
-             and float(k.split("..")[0]) >= PAPER_DPHI_MIN * (1 - 1e-9)}
+    local = {
+        k: f
+        for k, f in windows.items()
+        if k != "all" and "exponent" in f and float(k.split("..")[0]) >= PAPER_DPHI_MIN * (1 - 1e-9)
+    }
     if len(local) < 2:
         return "Local exponents: fewer than two decades of delta phi fitted.", False, False
     fits = list(local.values())
-    drift = max(abs(a["exponent"] - b["exponent"]) - significant * math.hypot(
-        a["exponent_err"], b["exponent_err"]) for a in fits for b in fits) > 0
+    drift = (
+        max(
+            abs(a["exponent"] - b["exponent"]) - significant * math.hypot(a["exponent_err"], b["exponent_err"])
+            for a in fits
+            for b in fits
+        )
+        > 0
+    )
     lo = min(f["exponent"] - significant * f["exponent_err"] for f in fits)
     hi = max(f["exponent"] + significant * f["exponent_err"] for f in fits)
     inside = lo <= paper <= hi
-    text = (f"Local exponents per decade of delta phi ({at + ', ' if at else ''}"
-            "analysis.campaign.conventions.exponent_windows, the decades the paper's data allow): "
-            + "; ".join(f"{k} {f['exponent']:.3f} ± {f['exponent_err']:.3f}" for k, f in local.items())
-            + f": {'a significant' if drift else 'no significant'} drift, range {lo:.3f} … "
-            f"{hi:.3f}; the paper's {paper:g} " + ("within" if inside else "outside") + " it.")
+    text = (
+        f"Local exponents per decade of delta phi ({at + ', ' if at else ''}"
+        "analysis.campaign.conventions.exponent_windows, the decades the paper's data allow): "
+        + "; ".join(f"{k} {f['exponent']:.3f} ± {f['exponent_err']:.3f}" for k, f in local.items())
+        + f": {'a significant' if drift else 'no significant'} drift, range {lo:.3f} … "
+        f"{hi:.3f}; the paper's {paper:g} " + ("within" if inside else "outside") + " it."
+    )
     return text, drift, inside
 
 
@@ -293,7 +354,9 @@ def _campaigns_cause(quantity, ours, err, paper, f, scaling=None, sizes=()):
     an equivalent campaign.  Campaigns that disagree leave the exponent not determined."""
     values = [("reproduction", ours, err)] + [
         (f"literal protocol, g_r = {p['gr']:g}", p[quantity], p[quantity + "_err"])
-        for p in f["protocols"] if quantity in p and is_literal(p.get("point", {}))]
+        for p in f["protocols"]
+        if quantity in p and is_literal(p.get("point", {}))
+    ]
     if scaling and len(sizes) == 1:  # the scaling campaign's literal protocol at our N
         for r in read_markdown_table(scaling["report"], SCALING_HEADING):
             v, e = _pm(r.get(quantity, "-"))
@@ -303,20 +366,23 @@ def _campaigns_cause(quantity, ours, err, paper, f, scaling=None, sizes=()):
         return "No equivalent campaign to compare with.", None
     v = np.array([x[1] for x in values])
     e = np.array([x[2] for x in values])
-    w = 1 / e ** 2
+    w = 1 / e**2
     mean = float(np.sum(w * v) / np.sum(w))
     chi2 = float(np.sum(((v - mean) / e) ** 2))
     p_value = float(chi2_dist.sf(chi2, len(v) - 1))
     lo, hi = float(np.min(v - f["significant"] * e)), float(np.max(v + f["significant"] * e))
     agree = p_value >= CONSISTENT_P
     inside = lo <= paper <= hi
-    text = ("Equivalent campaigns (ours; the protocol study's literal protocol at rho = 1.4, "
-            f"{_n_text(f.get('N'))}; the scaling campaign at our N): " + "; ".join(
-                f"{n} {x:.3f} ± {y:.3f}" for n, x, y in values)
-            + f": chi^2 = {chi2:.1f} for {len(v) - 1} degrees of freedom (p = {p_value:.2g}), "
-            + ("consistent" if agree else "inconsistent beyond their fit errors")
-            + f"; the paper's {paper:g} " + ("within" if inside else "outside")
-            + " their spread.")
+    text = (
+        "Equivalent campaigns (ours; the protocol study's literal protocol at rho = 1.4, "
+        f"{_n_text(f.get('N'))}; the scaling campaign at our N): "
+        + "; ".join(f"{n} {x:.3f} ± {y:.3f}" for n, x, y in values)
+        + f": chi^2 = {chi2:.1f} for {len(v) - 1} degrees of freedom (p = {p_value:.2g}), "
+        + ("consistent" if agree else "inconsistent beyond their fit errors")
+        + f"; the paper's {paper:g} "
+        + ("within" if inside else "outside")
+        + " their spread."
+    )
     if not agree:
         text += "  Equivalent campaigns disagree beyond their errors: the exponent is not determined."
     return text, agree
@@ -330,8 +396,11 @@ def _at_paper_exponents(f, quantity) -> dict:
     grid = {f"{float(r['rho']):.1f}": r for r in reference_table("table1-critical-amplitudes")}
     if quantity == "A_m_over_B_delta":
         m, b = table.get("A_m", {}), table.get("B_delta", {})
-        rows = {k: (m[k][0] / b[k][0], m[k][0] / b[k][0] * math.hypot(m[k][1] / m[k][0], b[k][1] / b[k][0]))
-                for k in m if k in b}
+        rows = {
+            k: (m[k][0] / b[k][0], m[k][0] / b[k][0] * math.hypot(m[k][1] / m[k][0], b[k][1] / b[k][0]))
+            for k in m
+            if k in b
+        }
     else:
         rows = table.get(quantity, {})
     out = {}
@@ -356,13 +425,26 @@ def merge_findings(studies: list[dict]) -> dict | None:
     if not with_mixtures:
         return base | {"protocol_points": protocol_points(studies)}
     enough = [f for f in with_mixtures if len(f["mixtures"]) >= MIN_SIZE_RATIOS]
-    largest = (max(enough, key=lambda f: max(f.get("N") or [0])) if enough else
-               max(with_mixtures, key=lambda f: len(f["mixtures"])))
-    others = [{"N": f.get("N"), "rows": len(f["mixtures"]),
-               "agree": sum(_agrees(m["columns"]["phi_c"], f["significant"]) for m in f["mixtures"])}
-              for f in with_mixtures if f is not largest]
-    return base | {"mixtures": largest["mixtures"], "mixtures_N": largest.get("N"),
-                   "mixtures_other": others, "protocol_points": protocol_points(studies)}
+    largest = (
+        max(enough, key=lambda f: max(f.get("N") or [0]))
+        if enough
+        else max(with_mixtures, key=lambda f: len(f["mixtures"]))
+    )
+    others = [
+        {
+            "N": f.get("N"),
+            "rows": len(f["mixtures"]),
+            "agree": sum(_agrees(m["columns"]["phi_c"], f["significant"]) for m in f["mixtures"]),
+        }
+        for f in with_mixtures
+        if f is not largest
+    ]
+    return base | {
+        "mixtures": largest["mixtures"],
+        "mixtures_N": largest.get("N"),
+        "mixtures_other": others,
+        "protocol_points": protocol_points(studies),
+    }
 
 
 def _mixtures_by_size(studies: list[dict]) -> list[dict]:
@@ -408,8 +490,11 @@ def at_paper_exponent(fits: dict | None, quantity: str) -> dict:
     table = (fits or {}).get("conventions", {}).get("at_paper_exponents", {})
     if quantity == "A_m_over_B_delta":
         m, b = table.get("A_m", {}), table.get("B_delta", {})
-        return {k: (m[k][0] / b[k][0], m[k][0] / b[k][0] * math.hypot(m[k][1] / m[k][0], b[k][1] / b[k][0]))
-                for k in m if k in b}
+        return {
+            k: (m[k][0] / b[k][0], m[k][0] / b[k][0] * math.hypot(m[k][1] / m[k][0], b[k][1] / b[k][0]))
+            for k in m
+            if k in b
+        }
     return {k: tuple(v) for k, v in table.get(quantity, {}).items()}
 
 
@@ -427,8 +512,11 @@ def _table1_cells(t1, quantity, fits):
         if keys:
             cells = [(fixed[k][0], fixed[k][1], float(paper[k][quantity]), 0.0) for k in keys]
             return cells, keys, f"at the paper's exponent ({AMPLITUDE_EXPONENT[quantity]} of Table 2)"
-    mine = [r for r in t1 if r["quantity"] == quantity and r.get("ours", "") not in ("", "nan")
-            and math.isfinite(float(r["ours"]))]
+    mine = [
+        r
+        for r in t1
+        if r["quantity"] == quantity and r.get("ours", "") not in ("", "nan") and math.isfinite(float(r["ours"]))
+    ]
     cells = [(float(r["ours"]), float(r["error"]), float(r["paper"]), 0.0) for r in mine]
     at = "" if quantity == "phi_c" else f"at our own exponent ({AMPLITUDE_EXPONENT[quantity]} fitted with it)"
     return cells, [r["rho"] for r in mine], at
@@ -452,23 +540,31 @@ def protocol_points(studies: list[dict]) -> list[dict]:
                 continue
             seen.add((r["label"], r["gr"], r["rho"]))
             if amorphous(r):
-                points.append({k: r[k] for k in ("label", "gr", "rho", "phi_c", "phi_c_err",
-                                                 "paper", "gap")} | {"N": n})
+                points.append(
+                    {k: r[k] for k in ("label", "gr", "rho", "phi_c", "phi_c_err", "paper", "gap")} | {"N": n}
+                )
         for p in f.get("protocols", []):
             if "gr" not in p or "phi_c_err" not in p:
                 continue
             key = (p["label"], p["gr"], f.get("rho"))
             literal = is_literal(p["point"]) if "point" in p else p["label"] == LITERAL_LABEL
-            if key in seen or literal or not math.isfinite(p.get("phi_c", math.nan)) \
-                    or p.get("crystallised"):
+            if key in seen or literal or not math.isfinite(p.get("phi_c", math.nan)) or p.get("crystallised"):
                 continue
-            points.append({"label": p["label"], "gr": p["gr"], "rho": f["rho"],
-                           "phi_c": p["phi_c"], "phi_c_err": p["phi_c_err"],
-                           "paper": f["paper_phi_c"], "gap": p["phi_c"] - f["paper_phi_c"],
-                           "N": n, "n_undecided": p.get("n_undecided", 0),
-                           "gap_undecided_jammed": p.get("phi_c_undecided_jammed", math.nan)
-                           - f["paper_phi_c"],
-                           "err_undecided_jammed": p.get("phi_c_undecided_jammed_err", math.nan)})
+            points.append(
+                {
+                    "label": p["label"],
+                    "gr": p["gr"],
+                    "rho": f["rho"],
+                    "phi_c": p["phi_c"],
+                    "phi_c_err": p["phi_c_err"],
+                    "paper": f["paper_phi_c"],
+                    "gap": p["phi_c"] - f["paper_phi_c"],
+                    "N": n,
+                    "n_undecided": p.get("n_undecided", 0),
+                    "gap_undecided_jammed": p.get("phi_c_undecided_jammed", math.nan) - f["paper_phi_c"],
+                    "err_undecided_jammed": p.get("phi_c_undecided_jammed_err", math.nan),
+                }
+            )
     return points
 
 
@@ -487,8 +583,10 @@ def _fitted_protocol(f) -> tuple[dict | None, str]:
     by_label = {}
     for r in points:
         by_label.setdefault(r["label"], []).append(r)
-    label, rows_ = max(by_label.items(), key=lambda kv: (sum(
-        within(r["phi_c"], r["phi_c_err"], r["paper"]) for r in kv[1]), len(kv[1])))
+    label, rows_ = max(
+        by_label.items(),
+        key=lambda kv: (sum(within(r["phi_c"], r["phi_c_err"], r["paper"]) for r in kv[1]), len(kv[1])),
+    )
     rows_ = sorted(rows_, key=lambda r: (r["N"], r["rho"], -r["gr"]))
     cells = [(r["phi_c"], r["phi_c_err"], r["paper"], 0.0) for r in rows_]
     rhos = {r["rho"] for r in rows_}
@@ -496,16 +594,26 @@ def _fitted_protocol(f) -> tuple[dict | None, str]:
     n_protocols = len({p["label"] for p in f.get("protocols", [])})
     text_points = ", ".join(
         f"rho {r['rho']:g} g_r {r['gr']:g} N {r['N']} {r['gap']:+.4f} ± {r['phi_c_err']:.4f}"
-        + (f" with {r['n_undecided']} runs undecided, counted as not jammed (counted jammed: "
-           f"{r['gap_undecided_jammed']:+.4f} ± {r['err_undecided_jammed']:.4f})"
-           if r.get("n_undecided") else "") for r in rows_)
+        + (
+            f" with {r['n_undecided']} runs undecided, counted as not jammed (counted jammed: "
+            f"{r['gap_undecided_jammed']:+.4f} ± {r['err_undecided_jammed']:.4f})"
+            if r.get("n_undecided")
+            else ""
+        )
+        for r in rows_
+    )
     sizes = sorted({r["N"] for r in rows_})
-    text = (f"Fitted parameter: {label} (chosen among the study's {n_protocols} protocols at "
-            f"{_n_text(f.get('N'))}; its points at {_n_text(sizes)}): within 2 errors at "
-            f"{sum(within(*c) for c in cells)} of {len(cells)} (size ratio, g_r, N) points "
-            f"({text_points})"
-            + ("; one value serves every size ratio, rate and N." if one else
-               "; no one value serves every size ratio, rate and N it ran."))
+    text = (
+        f"Fitted parameter: {label} (chosen among the study's {n_protocols} protocols at "
+        f"{_n_text(f.get('N'))}; its points at {_n_text(sizes)}): within 2 errors at "
+        f"{sum(within(*c) for c in cells)} of {len(cells)} (size ratio, g_r, N) points "
+        f"({text_points})"
+        + (
+            "; one value serves every size ratio, rate and N."
+            if one
+            else "; no one value serves every size ratio, rate and N it ran."
+        )
+    )
     return {"cells": cells, "one_value": one}, text
 
 
@@ -518,7 +626,7 @@ def read_markdown_table(text: str, heading: str) -> list[dict]:
     except StopIteration:
         return []
     table = []
-    for line in lines[start + 1:]:
+    for line in lines[start + 1 :]:
         if line.startswith("|"):
             table.append([c.strip() for c in line.strip().strip("|").split("|")])
         elif table:
@@ -565,9 +673,12 @@ def finite_size(scaling: dict | None, quantity: str, sizes: list[int]) -> dict |
             fit = fit_finite_size(n, y, e, omega=OMEGA_LITERATURE, limits=(0.0, 5.0))
             how = f"omega = {OMEGA_LITERATURE:.2f} fixed: the free fit leaves it undetermined"
         change = predict_change(finite_size_form, fit, n_ours, PAPER_N)
-        text = (f"Finite size (results/scaling, N = {', '.join(f'{x:g}' for x in n)}: "
-                + ", ".join(f"{v:.4g}" for v in y) + f"): x_inf - a N^-omega ({how}) moves it "
-                f"by {change[0]:+.4f} ± {change[1]:.4f} from N = {n_ours} to {PAPER_N}")
+        text = (
+            f"Finite size (results/scaling, N = {', '.join(f'{x:g}' for x in n)}: "
+            + ", ".join(f"{v:.4g}" for v in y)
+            + f"): x_inf - a N^-omega ({how}) moves it "
+            f"by {change[0]:+.4f} ± {change[1]:.4f} from N = {n_ours} to {PAPER_N}"
+        )
         return {"change": {"all": change}, "text": text}
     if quantity not in ("A_m", "A_z"):
         return None
@@ -590,11 +701,13 @@ def finite_size(scaling: dict | None, quantity: str, sizes: list[int]) -> dict |
     s_mean, s_err = float(np.sum(w * s) / np.sum(w)), float(1 / math.sqrt(np.sum(w)))
     span = math.log(PAPER_N / n_ours)
     change = (s_mean * span, s_err * span)
-    text = (f"Finite size (results/scaling, g_r = 1e-2): {quantity} = c + s ln N, s = "
-            + "; ".join(f"{fmt_pm(v, e)} at rho {k}" for k, (v, e) in sorted(slopes.items()))
-            + f"; their weighted mean {fmt_pm(s_mean, s_err)} (an assumption where not "
-            f"measured: the same s at every size ratio) moves it by {change[0]:+.3f} ± "
-            f"{change[1]:.3f} from N = {n_ours} to {PAPER_N}")
+    text = (
+        f"Finite size (results/scaling, g_r = 1e-2): {quantity} = c + s ln N, s = "
+        + "; ".join(f"{fmt_pm(v, e)} at rho {k}" for k, (v, e) in sorted(slopes.items()))
+        + f"; their weighted mean {fmt_pm(s_mean, s_err)} (an assumption where not "
+        f"measured: the same s at every size ratio) moves it by {change[0]:+.3f} ± "
+        f"{change[1]:.3f} from N = {n_ours} to {PAPER_N}"
+    )
     return {"change": {k: change for k in _paper_rows()}, "text": text}
 
 
@@ -615,13 +728,20 @@ def _moved(cells, keys, change) -> list:
 def _table1_row(quantity, head, t1, findings, fits, scaling, sizes) -> dict:
     cells, keys, at = _table1_cells(t1, quantity, fits)
     if not cells:
-        return {"quantity": head, "ours": "-", "paper": "-", "status": NOT_MEASURED,
-                "cause": "No size ratio of this campaign has the fit."}
+        return {
+            "quantity": head,
+            "ours": "-",
+            "paper": "-",
+            "status": NOT_MEASURED,
+            "cause": "No size ratio of this campaign has the fit.",
+        }
     beyond = [k for k, c in zip(keys, cells) if not within(*c)]
     values = [c[0] for c in cells]
     rel = float(np.median([c[1] / abs(c[0]) for c in cells if c[0]]))
-    cause = [f"Compared {at + ' ' if at else ''}at {_n_text(sizes)}: {len(beyond)} of "
-             f"{len(cells)} size ratios beyond 2 errors ({_cells_text(cells, keys)})."]
+    cause = [
+        f"Compared {at + ' ' if at else ''}at {_n_text(sizes)}: {len(beyond)} of "
+        f"{len(cells)} size ratios beyond 2 errors ({_cells_text(cells, keys)})."
+    ]
     fitted, causes, undetermined_because = None, [], None
     if rel >= 1:
         undetermined_because = f"median error {rel:.2g} of the value"
@@ -644,30 +764,44 @@ def _table1_row(quantity, head, t1, findings, fits, scaling, sizes) -> dict:
         moved = [(v / 4, e / 4, p, pe) for v, e, p, pe in cells]
         ok = [within(*c) for c in moved]
         causes.append({"cells": moved, "complete": len(moved) >= MIN_SIZE_RATIOS})
-        cause.append("Convention (analysis.campaign.conventions, a derivation): ideal-gas pairs counted "
-                     "with diameters divide every g(xi) by 4; then ours / 4 against the paper's: "
-                     + "; ".join(f"rho {k} {c[0] / c[2]:.2f}" for k, c in zip(keys, moved))
-                     + f" (within 2 errors at {sum(ok)} of {len(ok)}).")
+        cause.append(
+            "Convention (analysis.campaign.conventions, a derivation): ideal-gas pairs counted "
+            "with diameters divide every g(xi) by 4; then ours / 4 against the paper's: "
+            + "; ".join(f"rho {k} {c[0] / c[2]:.2f}" for k, c in zip(keys, moved))
+            + f" (within 2 errors at {sum(ok)} of {len(ok)})."
+        )
     if beyond and quantity in ("A_m", "A_z"):
         fs = finite_size(scaling, quantity, sizes)
         if fs:
             moved = _moved(cells, keys, fs["change"])
             ok = [within(*c) for c in moved]
             causes.append({"cells": moved, "complete": len(moved) >= MIN_SIZE_RATIOS})
-            cause.append(fs["text"] + f": within 2 errors of the paper at {sum(ok)} of "
-                         f"{len(ok)} size ratios ({_cells_text(moved, keys)}).")
+            cause.append(
+                fs["text"] + f": within 2 errors of the paper at {sum(ok)} of "
+                f"{len(ok)} size ratios ({_cells_text(moved, keys)})."
+            )
     if beyond and quantity == "A_m" and at.startswith("at the paper"):
         free = [r for r in t1 if r["quantity"] == quantity]
-        cause.append("Free lambda: " + "; ".join(
-            f"rho {r['rho']}: {fmt_pm(float(r['ours']), float(r['error']))}" for r in free) + ".")
+        cause.append(
+            "Free lambda: "
+            + "; ".join(f"rho {r['rho']}: {fmt_pm(float(r['ours']), float(r['error']))}" for r in free)
+            + "."
+        )
     if beyond and quantity == "A_p_over_kn":
-        cause.append("Derivation (results/quick/report.md): p ≈ (n z/2) <r_ij> k_n <delta> "
-                     "makes A_p/k_n of order 2-4 for these mixtures, as ours; the paper's 0.06 "
-                     "carries an unstated normalisation (not a measured cause).")
+        cause.append(
+            "Derivation (results/quick/report.md): p ≈ (n z/2) <r_ij> k_n <delta> "
+            "makes A_p/k_n of order 2-4 for these mixtures, as ours; the paper's 0.06 "
+            "carries an unstated normalisation (not a measured cause)."
+        )
     st = status(cells, undetermined_because=undetermined_because, fitted=fitted, causes=causes)
-    return {"quantity": head, "ours": f"{min(values):.4g} … {max(values):.4g}",
-            "paper": f"{min(c[2] for c in cells):.4g} … {max(c[2] for c in cells):.4g}",
-            "n": _n_text(sizes), "cause": "  ".join(cause), "status": st}
+    return {
+        "quantity": head,
+        "ours": f"{min(values):.4g} … {max(values):.4g}",
+        "paper": f"{min(c[2] for c in cells):.4g} … {max(c[2] for c in cells):.4g}",
+        "n": _n_text(sizes),
+        "cause": "  ".join(cause),
+        "status": st,
+    }
 
 
 def configuration_mu(fits: dict | None, paper: float, paper_err: float = 0.0) -> dict | None:
@@ -675,39 +809,48 @@ def configuration_mu(fits: dict | None, paper: float, paper_err: float = 0.0) ->
     O'Hern et al. 2003: ``configuration_fit`` of analysis.campaign.critical) as a measured
     cause of the mu row: its cells per size ratio, ``complete`` when every size ratio with a
     jamming point has that fit, and its text.  None without any such fit."""
-    per_rho = {k: e["critical"] for k, e in sorted((fits or {}).get("per_rho", {}).items())
-               if "critical" in e}
+    per_rho = {k: e["critical"] for k, e in sorted((fits or {}).get("per_rho", {}).items()) if "critical" in e}
     own = {k: c["configuration_fit"] for k, c in per_rho.items() if "configuration_fit" in c}
     if not own:
         return None
-    cells = [(f["values"]["exponent"], f["errors"]["exponent"], paper, paper_err)
-             for f in own.values()]
+    cells = [(f["values"]["exponent"], f["errors"]["exponent"], paper, paper_err) for f in own.values()]
     missing = sorted(set(per_rho) - set(own), key=float)
     inside = sum(within(*c) for c in cells)
     parts = []
     for k, f in own.items():
         lo, hi = f.get("delta_phi_range", [math.nan, math.nan])
-        parts.append(f"rho {k}: {fmt_pm(f['values']['exponent'], f['errors']['exponent'])} "
-                     f"({f['n_points']} points, delta phi {lo:.1e} ... {hi:.1e})")
-    text = ("Against each configuration's own jamming point (its final state decompressed "
-            "quasi-statically, O'Hern et al. 2003; the paper's phi_c is one per size ratio): "
-            + "; ".join(parts) + f": within 2 combined errors of {paper:g} at {inside} of "
-            f"{len(cells)} size ratios"
-            + (f"; not measured at rho {', '.join(missing)}" if missing else "") + ".")
+        parts.append(
+            f"rho {k}: {fmt_pm(f['values']['exponent'], f['errors']['exponent'])} "
+            f"({f['n_points']} points, delta phi {lo:.1e} ... {hi:.1e})"
+        )
+    text = (
+        "Against each configuration's own jamming point (its final state decompressed "
+        "quasi-statically, O'Hern et al. 2003; the paper's phi_c is one per size ratio): "
+        + "; ".join(parts)
+        + f": within 2 combined errors of {paper:g} at {inside} of "
+        f"{len(cells)} size ratios" + (f"; not measured at rho {', '.join(missing)}" if missing else "") + "."
+    )
     return {"cells": cells, "complete": not missing, "text": text}
 
 
 def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
     if r is None or r.get("ours", "") in ("", "nan") or not math.isfinite(float(r["ours"])):
-        return {"quantity": head, "ours": "-", "paper": r["paper"] if r else "-",
-                "status": NOT_MEASURED, "cause": "No fit in this campaign."}
+        return {
+            "quantity": head,
+            "ours": "-",
+            "paper": r["paper"] if r else "-",
+            "status": NOT_MEASURED,
+            "cause": "No fit in this campaign.",
+        }
     value, err, paper = float(r["ours"]), float(r["error"]), float(r["paper"])
     paper_err = PAPER_ERRORS.get(quantity, 0.0)
     source = r.get("error_source") or "fit error"
     cell = (value, err, paper, paper_err)
     combined = math.hypot(err, paper_err)
-    cause = [f"{(value - paper) / combined:+.1f} combined errors (ours: {source}; the "
-             f"paper's ± {paper_err:g}) at {_n_text(sizes)}."]
+    cause = [
+        f"{(value - paper) / combined:+.1f} combined errors (ours: {source}; the "
+        f"paper's ± {paper_err:g}) at {_n_text(sizes)}."
+    ]
     undetermined_because, causes, choice = None, [], None
     if undetermined(value, err):
         undetermined_because = "error as large as the value"
@@ -727,8 +870,10 @@ def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
         if fs:
             moved = _moved([cell], ["all"], fs["change"])
             causes.append({"cells": moved, "complete": True})
-            cause.append(fs["text"] + f": {moved[0][0]:.4f} ± {moved[0][1]:.4f} at N = {PAPER_N}"
-                         f" ({'within' if within(*moved[0]) else 'beyond'} 2 errors of the paper).")
+            cause.append(
+                fs["text"] + f": {moved[0][0]:.4f} ± {moved[0][1]:.4f} at N = {PAPER_N}"
+                f" ({'within' if within(*moved[0]) else 'beyond'} 2 errors of the paper)."
+            )
     if quantity == "mu" and not within(*cell):
         own = configuration_mu(fits, paper, paper_err)
         if own:
@@ -736,28 +881,39 @@ def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
             cause.append(own["text"])
     if quantity == "mu" and not within(*cell) and findings and findings.get("conventions"):
         m = findings["conventions"]["mu"]
-        close = [n for n, fit in m.items() if "exponent" in fit and
-                 abs(fit["exponent"] - paper) <= findings["significant"] * fit["exponent_err"]]
-        cause.append(f"Conventions on the protocol study's literal runs ({_n_text(findings.get('N'))}): "
-                     + "; ".join(f"{n} {fit['exponent']:.3f} ± {fit['exponent_err']:.3f}"
-                                 for n, fit in m.items() if "exponent" in fit)
-                     + (f"; within 2 errors of {paper:g}: {', '.join(close)}" if close else "")
-                     + ".")
+        close = [
+            n
+            for n, fit in m.items()
+            if "exponent" in fit and abs(fit["exponent"] - paper) <= findings["significant"] * fit["exponent_err"]
+        ]
+        cause.append(
+            f"Conventions on the protocol study's literal runs ({_n_text(findings.get('N'))}): "
+            + "; ".join(
+                f"{n} {fit['exponent']:.3f} ± {fit['exponent_err']:.3f}" for n, fit in m.items() if "exponent" in fit
+            )
+            + (f"; within 2 errors of {paper:g}: {', '.join(close)}" if close else "")
+            + "."
+        )
         if close and choice is None:
             choice = {"moves": True, "inside": True}
     st = status([cell], undetermined_because=undetermined_because, causes=causes, choice=choice)
-    return {"quantity": head, "ours": fmt_pm(value, err), "paper": f"{paper:g} ± {paper_err:g}",
-            "n": _n_text(sizes), "cause": "  ".join(cause), "status": st}
+    return {
+        "quantity": head,
+        "ours": fmt_pm(value, err),
+        "paper": f"{paper:g} ± {paper_err:g}",
+        "n": _n_text(sizes),
+        "cause": "  ".join(cause),
+        "status": st,
+    }
 
 
 #: The paper's own errors of Table 2 and the relaxation exponents (inputs/reference).
-PAPER_ERRORS = ({r["exponent"]: float(r["deviation"]) for r in reference_table("table2-exponents")}
-                | {r["quantity"]: float(r["deviation"]) for r in reference_table("relaxation")
-                   if r["deviation"]})
+PAPER_ERRORS = {r["exponent"]: float(r["deviation"]) for r in reference_table("table2-exponents")} | {
+    r["quantity"]: float(r["deviation"]) for r in reference_table("relaxation") if r["deviation"]
+}
 
 
-def rows(tables: Path, findings: dict | None, fits: dict | None = None,
-         scaling: dict | None = None) -> list[dict]:
+def rows(tables: Path, findings: dict | None, fits: dict | None = None, scaling: dict | None = None) -> list[dict]:
     """One row per quantity (see the module docs).
 
     ``tables``: the folder of table1.csv and table2.csv; ``findings``: the protocol study's
@@ -773,40 +929,62 @@ def rows(tables: Path, findings: dict | None, fits: dict | None = None,
     if alpha:
         value, err, paper = float(alpha["ours"]), float(alpha["error"]), float(alpha["paper"])
         cell = (value, err, paper, 0.0)
-        out.append({"quantity": "alpha", "ours": fmt_pm(value, err) + " (error of the mean)",
-                    "paper": f"{paper:g}", "n": _n_text(sizes),
-                    "cause": f"{float(alpha['n_sigma']):+.1f} errors of the mean over the runs "
-                             f"({alpha.get('error_source') or 'error of the mean'}).",
-                    "status": status([cell], undetermined_because="error as large as the value"
-                                     if undetermined(value, err) else None)})
+        out.append(
+            {
+                "quantity": "alpha",
+                "ours": fmt_pm(value, err) + " (error of the mean)",
+                "paper": f"{paper:g}",
+                "n": _n_text(sizes),
+                "cause": f"{float(alpha['n_sigma']):+.1f} errors of the mean over the runs "
+                f"({alpha.get('error_source') or 'error of the mean'}).",
+                "status": status(
+                    [cell], undetermined_because="error as large as the value" if undetermined(value, err) else None
+                ),
+            }
+        )
     r_max = max_bidisperse_R(1.4)
-    cause = (f"Derivation: no bidisperse mixture of rho = 1.4 has R above {r_max:.3f} (any "
-             "number fraction, analysis.core.sizes.dispersity), so Table 1's R is not Eq. 4 of the "
-             "mixtures its rho column names; a 50:50 mixture has R = 0.230 at size ratio "
-             "(1 + R)/(1 - R) = 1.597.  Whether those were the paper's mixtures is the second "
-             "hypothesis (results/protocol).")
+    cause = (
+        f"Derivation: no bidisperse mixture of rho = 1.4 has R above {r_max:.3f} (any "
+        "number fraction, analysis.core.sizes.dispersity), so Table 1's R is not Eq. 4 of the "
+        "mixtures its rho column names; a 50:50 mixture has R = 0.230 at size ratio "
+        "(1 + R)/(1 - R) = 1.597.  Whether those were the paper's mixtures is the second "
+        "hypothesis (results/protocol)."
+    )
     explained = False
     if findings:
         text, _ = _mixture_cause(findings, "phi_c")
         cause += "  " + text
         explained = _mixtures_hold(findings)
-    out.append({"quantity": "R (Eq. 4)", "ours": f"{dispersity('bidisperse', 1.4):.3f} at rho = 1.4",
-                "paper": "0.230 at rho = 1.4", "n": "-", "cause": cause,
-                "status": EXPLAINED if explained else NOT_EXPLAINED})
+    out.append(
+        {
+            "quantity": "R (Eq. 4)",
+            "ours": f"{dispersity('bidisperse', 1.4):.3f} at rho = 1.4",
+            "paper": "0.230 at rho = 1.4",
+            "n": "-",
+            "cause": cause,
+            "status": EXPLAINED if explained else NOT_EXPLAINED,
+        }
+    )
     return out
 
 
 def markdown(table: list[dict], sources: list[str]) -> str:
-    md = ["## Disagreements with the paper", "",
-          "One row per quantity of Tables 1-2 and the relaxation (analysis.reports.disagreements): "
-          "ours (the range over size ratios for Table 1) at the N of our runs, the paper's "
-          "(N = 32768), the evidence with its own N, and the status the evidence earns.  "
-          "Sources: " + ", ".join(sources) + ".", "",
-          "A row takes the first status whose rule its evidence meets:", ""]
+    md = [
+        "## Disagreements with the paper",
+        "",
+        "One row per quantity of Tables 1-2 and the relaxation (analysis.reports.disagreements): "
+        "ours (the range over size ratios for Table 1) at the N of our runs, the paper's "
+        "(N = 32768), the evidence with its own N, and the status the evidence earns.  "
+        "Sources: " + ", ".join(sources) + ".",
+        "",
+        "A row takes the first status whose rule its evidence meets:",
+        "",
+    ]
     md += [f"- *{name}*: {rule}." for name, rule in DEFINITIONS.items()]
-    md += [""] + markdown_table(["quantity", "ours", "paper", "N (ours)", "evidence", "status"],
-                                [[r["quantity"], r["ours"], r["paper"], r.get("n", "-"), r["cause"],
-                                  r["status"]] for r in table])
+    md += [""] + markdown_table(
+        ["quantity", "ours", "paper", "N (ours)", "evidence", "status"],
+        [[r["quantity"], r["ours"], r["paper"], r.get("n", "-"), r["cause"], r["status"]] for r in table],
+    )
     counts = {}
     for r in table:
         counts[r["status"]] = counts.get(r["status"], 0) + 1
@@ -817,12 +995,13 @@ def markdown(table: list[dict], sources: list[str]) -> str:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tables", required=True, help="folder of table1.csv, table2.csv, table2.md")
-    parser.add_argument("--findings", nargs="*", default=[],
-                        help="the protocol study's findings.json, one per campaign (N)")
-    parser.add_argument("--fits", help="the reproduction's FITS.json (its N, amplitudes at the "
-                        "paper's exponents, local exponents)")
-    parser.add_argument("--scaling", help="the scaling campaign's results folder (report.md, "
-                        "sweep.csv): finite size")
+    parser.add_argument(
+        "--findings", nargs="*", default=[], help="the protocol study's findings.json, one per campaign (N)"
+    )
+    parser.add_argument(
+        "--fits", help="the reproduction's FITS.json (its N, amplitudes at the paper's exponents, local exponents)"
+    )
+    parser.add_argument("--scaling", help="the scaling campaign's results folder (report.md, sweep.csv): finite size")
     parser.add_argument("--out", required=True)
     args = parser.parse_args(argv)
     tables = Path(args.tables)
@@ -835,8 +1014,7 @@ def main(argv=None) -> int:
     scaling = None
     if args.scaling:
         folder = Path(args.scaling)
-        scaling = {"report": (folder / "report.md").read_text(),
-                   "sweep": _read_csv(folder / "sweep.csv")}
+        scaling = {"report": (folder / "report.md").read_text(), "sweep": _read_csv(folder / "sweep.csv")}
         sources += [str(folder / "report.md"), str(folder / "sweep.csv")]
     out = Path(args.out)
     write_atomic(out, markdown(rows(tables, findings, fits, scaling), sources))

@@ -1,7 +1,8 @@
 """Figures 1-4 of the paper from FITS.json, one function (and one command) per figure.
 
-    python -m analysis.reports.figures FITS.json OUT_DIR [fig1 fig2 fig3 fig4]
+python -m analysis.reports.figures FITS.json OUT_DIR [fig1 fig2 fig3 fig4]
 """
+
 from __future__ import annotations
 
 import json
@@ -25,12 +26,21 @@ def fig1(fits, out):
     """phi_c against R (Eq. 4): ours, and the paper's Table 1."""
     fig, ax = subplots(figsize=(5.5, 4), constrained_layout=True)
     rows = [e for e in fits["per_rho"].values() if "critical" in e]
-    ax.errorbar([e["R"] for e in rows], [e["critical"]["fit"]["values"]["phi_c"] for e in rows],
-                yerr=[e["critical"]["fit"]["errors"]["phi_c"] for e in rows], fmt="o",
-                label="this work (R from Eq. 4)")
+    ax.errorbar(
+        [e["R"] for e in rows],
+        [e["critical"]["fit"]["values"]["phi_c"] for e in rows],
+        yerr=[e["critical"]["fit"]["errors"]["phi_c"] for e in rows],
+        fmt="o",
+        label="this work (R from Eq. 4)",
+    )
     paper = reference_table("table1-critical-amplitudes")
-    ax.plot([float(r["R"]) for r in paper], [float(r["phi_c"]) for r in paper], "s", mfc="none",
-            label="paper, Table 1 (its R column)")
+    ax.plot(
+        [float(r["R"]) for r in paper],
+        [float(r["phi_c"]) for r in paper],
+        "s",
+        mfc="none",
+        label="paper, Table 1 (its R column)",
+    )
     ax.set_xlabel("R")
     ax.set_ylabel("phi_c")
     ax.legend(fontsize=8)
@@ -40,10 +50,12 @@ def fig1(fits, out):
 
 def fig2(fits, out):
     """(a) p*, (b) Delta z*, (c) g_+*, (d) delta_m* against <delta>, scaled by our amplitudes."""
-    panels = [("p_over_kn", "p_over_kn", "p* = p/A_p", "psi"),
-              ("delta_z", None, "Delta z* = (z - 4)/A_z", "zeta"),
-              ("g_plus", "g_plus", "g_+* = g_+/A_+", "eta_plus"),
-              ("max_overlap", "max_overlap", "delta_m* = delta_m/A_m", "lambda")]
+    panels = [
+        ("p_over_kn", "p_over_kn", "p* = p/A_p", "psi"),
+        ("delta_z", None, "Delta z* = (z - 4)/A_z", "zeta"),
+        ("g_plus", "g_plus", "g_+* = g_+/A_+", "eta_plus"),
+        ("max_overlap", "max_overlap", "delta_m* = delta_m/A_m", "lambda"),
+    ]
     fig, axes = subplots(2, 2, figsize=(9, 7.5), constrained_layout=True)
     for ax, (fit_key, point_key, label, pooled_key) in zip(axes.flat, panels):
         xs_all = []
@@ -55,14 +67,13 @@ def fig2(fits, out):
             x = np.array([p["mean_overlap"] for p in pts])
             y = np.array([p[point_key] if point_key else p["z"] - 4.0 for p in pts])
             ok = (x > 0) & (y > 0)
-            ax.loglog(x[ok], y[ok] / fit["values"]["A"], MARKERS.get(key, "o"), mfc="none",
-                      label=f"rho = {key}")
+            ax.loglog(x[ok], y[ok] / fit["values"]["A"], MARKERS.get(key, "o"), mfc="none", label=f"rho = {key}")
             xs_all += list(x[ok])
         pooled = fits["pooled"].get(pooled_key, {})
         if xs_all and "values" in pooled:
             xx = np.logspace(np.log10(min(xs_all)), np.log10(max(xs_all)), 50)
             e = pooled["values"]["exponent"] * (-1 if pooled_key == "eta_plus" else 1)
-            ax.loglog(xx, xx ** e, "k:", label=f"exponent {e:+.3f} (pooled)")
+            ax.loglog(xx, xx**e, "k:", label=f"exponent {e:+.3f} (pooled)")
         ax.set_xlabel("<delta>")
         ax.set_ylabel(label)
         ax.legend(fontsize=6)
@@ -86,7 +97,7 @@ def fig3(fits, out):
         a.semilogx(t[ok], chi[ok], marker, ms=3, color=color)
         if "values" in r["stretched"]:
             tau, beta = r["stretched"]["values"]["tau"], r["stretched"]["values"]["beta"]
-            a.semilogx(t[ok], np.exp(-(t[ok] / tau) ** beta), ":", color=color)
+            a.semilogx(t[ok], np.exp(-((t[ok] / tau) ** beta)), ":", color=color)
         if "values" in r["tail"]:
             c_l, alpha = r["tail"]["values"]["C_L"], r["tail"]["values"]["alpha"]
             b.loglog(t[ok], chi[ok] / c_l, "o", ms=3, color=color)
@@ -95,10 +106,8 @@ def fig3(fits, out):
     a.set_xlabel("t [t_u]")
     a.set_ylabel("chi(t)")
     a.set_ylim(-0.05, 1.3)
-    a.set_title(f"(a) rho = {fits['relaxation'].get('rho')}: Eq. (11) fits dotted; "
-                "x: cut at TMAX", fontsize=9)
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=b,
-                 label="log10(delta phi)")
+    a.set_title(f"(a) rho = {fits['relaxation'].get('rho')}: Eq. (11) fits dotted; x: cut at TMAX", fontsize=9)
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=b, label="log10(delta phi)")
     b.set_xlabel("t [t_u]")
     b.set_ylabel("chi(t) / C_L")
     b.set_title(f"(b) long-time tail, Eq. (12) fits (lines) where chi < {TAIL_CHI:g}")
@@ -117,8 +126,12 @@ def fig4(fits, out):
         fit = rel.get(expo, {})
         if "values" in fit and len(x):
             xx = np.logspace(np.log10(x.min()), np.log10(x.max()), 20)
-            ax.loglog(xx, fit["values"]["A"] * xx ** -fit["values"]["exponent"], "k-",
-                      label=f"{expo} = {fit['values']['exponent']:.3f}")
+            ax.loglog(
+                xx,
+                fit["values"]["A"] * xx ** -fit["values"]["exponent"],
+                "k-",
+                label=f"{expo} = {fit['values']['exponent']:.3f}",
+            )
             ax.legend(fontsize=8)
         if par == "beta":
             ax.axhline(1.0, color="0.5", ls="--", lw=0.8)

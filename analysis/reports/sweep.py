@@ -9,6 +9,7 @@ point's runs alone); the point's swept values are read back from its folder word
 size ratio), DIR/sweep_<name>.png (the exponents against each swept parameter, one series
 per value of the others) and DIR/sweep_phi_c.png.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -58,8 +59,11 @@ def exponent_names(fits: dict) -> list[str]:
     """Every pooled exponent of FITS.json (Table 2's first, then any other the fits add),
     then the relaxation's: a new exponent in analysis.campaign.reproduction shows up here by itself."""
     pooled = list(POOLED) + sorted(set(fits["pooled"]) - set(POOLED))
-    extra = sorted(k for k, v in fits["relaxation"].items() if k not in RELAXATION
-                   and isinstance(v, dict) and "exponent" in v.get("values", {}))
+    extra = sorted(
+        k
+        for k, v in fits["relaxation"].items()
+        if k not in RELAXATION and isinstance(v, dict) and "exponent" in v.get("values", {})
+    )
     return pooled + list(RELAXATION) + extra
 
 
@@ -74,8 +78,7 @@ def rows_of(point: dict, fits: dict) -> tuple[dict, list[dict]]:
     summary["n_results"] = fits["n_results"]
     per_rho = []
     for key, entry in sorted(fits["per_rho"].items()):
-        row = dict(point) | {"rho": float(key), "n_runs": entry["n_runs"],
-                             "n_jammed": entry["n_jammed"]}
+        row = dict(point) | {"rho": float(key), "n_runs": entry["n_runs"], "n_jammed": entry["n_jammed"]}
         if "critical" in entry:
             for column, (value, err) in our_values(entry).items():
                 if column in AMPLITUDES:
@@ -118,18 +121,22 @@ def figures(points, per_rho, names, out: Path) -> list[str]:
         series = _series(points, names, x)
         if not series:
             continue
-        fig, axes = subplots(nrow, ncol, figsize=(13, 3 * nrow), constrained_layout=True,
-                                 squeeze=False)
+        fig, axes = subplots(nrow, ncol, figsize=(13, 3 * nrow), constrained_layout=True, squeeze=False)
         for ax, name in zip(axes.flat, keys):
             for label, items in series.items():
-                ax.errorbar([v for v, _ in items], [s[name] for _, s in items],
-                            yerr=[s[f"{name}_err"] for _, s in items], marker="o", capsize=3,
-                            label=label)
+                ax.errorbar(
+                    [v for v, _ in items],
+                    [s[name] for _, s in items],
+                    yerr=[s[f"{name}_err"] for _, s in items],
+                    marker="o",
+                    capsize=3,
+                    label=label,
+                )
             ax.set_xlabel(x)
             ax.set_ylabel(name)
             if _log_x([v for items in series.values() for v, _ in items]):
                 ax.set_xscale("log")
-        for ax in list(axes.flat)[len(keys):]:
+        for ax in list(axes.flat)[len(keys) :]:
             ax.axis("off")
         axes.flat[0].legend(fontsize=7)
         save_png(fig, out / f"sweep_{x}.png")
@@ -141,8 +148,14 @@ def figures(points, per_rho, names, out: Path) -> list[str]:
             label = ", ".join(f"{n} = {row[n]}" for n in names)
             groups.setdefault(label, []).append(row)
     for label, rows in groups.items():
-        ax.errorbar([r["rho"] for r in rows], [r["phi_c"] for r in rows],
-                    yerr=[r["phi_c_err"] for r in rows], marker="o", capsize=3, label=label)
+        ax.errorbar(
+            [r["rho"] for r in rows],
+            [r["phi_c"] for r in rows],
+            yerr=[r["phi_c_err"] for r in rows],
+            marker="o",
+            capsize=3,
+            label=label,
+        )
     ax.set_xlabel("size ratio rho")
     ax.set_ylabel("phi_c")
     ax.legend(fontsize=7)
@@ -169,22 +182,39 @@ def point_cost(paper_dir) -> dict:
     """LAMMPS runs, wall seconds and atom-steps of one sweep point: every run.json (growths
     and relaxations) below the folder that holds its paper folder."""
     records = [space.read_run(p) for p in Path(paper_dir).parent.rglob("run.json")]
-    return {"runs": len(records), "wall_seconds": sum(r.get("wall_seconds", 0.0) for r in records),
-            "atom_steps": sum(r.get("atom_steps", 0) for r in records)}
+    return {
+        "runs": len(records),
+        "wall_seconds": sum(r.get("wall_seconds", 0.0) for r in records),
+        "atom_steps": sum(r.get("atom_steps", 0) for r in records),
+    }
 
 
 def cost_lines(fits_paths, raw) -> list[str]:
     """What each sweep point cost: LAMMPS wall time on one core each run, atom-steps."""
-    lines = ["## Cost", "", "LAMMPS wall time summed over every growth and relaxation of a point "
-             "(one core each; the campaign's wall time on J cores is about the total over J).", ""]
+    lines = [
+        "## Cost",
+        "",
+        "LAMMPS wall time summed over every growth and relaxation of a point "
+        "(one core each; the campaign's wall time on J cores is about the total over J).",
+        "",
+    ]
     total, rows = 0.0, []
     for path, (point, _) in zip(fits_paths, raw):
         cost = point_cost(Path(path).parent)
         total += cost["wall_seconds"]
-        rows.append([", ".join(f"{k} = {v}" for k, v in point.items()), cost["runs"],
-                     f"{cost['wall_seconds'] / 60:.1f}", f"{cost['atom_steps']:.3g}"])
-    return (lines + table(["point", "LAMMPS runs", "core-minutes", "atom-steps"], rows)
-            + [f"| total | | {total / 60:.1f} | |", ""])
+        rows.append(
+            [
+                ", ".join(f"{k} = {v}" for k, v in point.items()),
+                cost["runs"],
+                f"{cost['wall_seconds'] / 60:.1f}",
+                f"{cost['atom_steps']:.3g}",
+            ]
+        )
+    return (
+        lines
+        + table(["point", "LAMMPS runs", "core-minutes", "atom-steps"], rows)
+        + [f"| total | | {total / 60:.1f} | |", ""]
+    )
 
 
 def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tuple[list, list, str]:
@@ -199,16 +229,22 @@ def build(fits_paths, names, settings: str = "", out: Path | None = None) -> tup
         raw.append((point, fits))
     points.sort(key=lambda s: tuple(s[n] for n in names))
     per_rho.sort(key=lambda r: tuple(r[n] for n in names) + (r["rho"],))
-    md = ["# Sweep over " + ", ".join(names), "",
-          "Every fit is made on the runs of one sweep point alone (no pooling across swept "
-          "values); errors are one standard error of the fit.", ""]
+    md = [
+        "# Sweep over " + ", ".join(names),
+        "",
+        "Every fit is made on the runs of one sweep point alone (no pooling across swept "
+        "values); errors are one standard error of the fit.",
+        "",
+    ]
     if settings:
-        md += ["Fixed parameters (the campaign's config.txt):", "", "```", settings.strip(),
-               "```", ""]
+        md += ["Fixed parameters (the campaign's config.txt):", "", "```", settings.strip(), "```", ""]
     md += _exponents_md(points, names)
     md += _amplitudes_md(per_rho, names)
-    md += [""] + [f"![exponents against {n}](sweep_{n}.png)" for n in names
-                  if _series(points, names, n)] + ["", "![phi_c](sweep_phi_c.png)", ""]
+    md += (
+        [""]
+        + [f"![exponents against {n}](sweep_{n}.png)" for n in names if _series(points, names, n)]
+        + ["", "![phi_c](sweep_phi_c.png)", ""]
+    )
     if out is not None and protocol_report.applies(names):
         # the protocol study compares g_r within each protocol itself: the scaling
         # extrapolations (one protocol's slices toward the paper's N and g_r) do not apply
@@ -227,12 +263,23 @@ def _exponents_md(points, names) -> list[str]:
     md: list[str] = []
     exponents = _exponents(points)
     head = names + ["runs"] + exponents + ["alpha (mean ± sd)"]
-    md += ["## Exponents (Table 2, relaxation) against the swept values", "",
-           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    md += [
+        "## Exponents (Table 2, relaxation) against the swept values",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
     for s in points:
-        md.append("| " + " | ".join([str(s[n]) for n in names] + [str(s["n_results"])]
-                                    + [fmt_pm(s[k], s[f"{k}_err"]) for k in exponents]
-                                    + [fmt_pm(s["alpha"], s["alpha_sd"])]) + " |")
+        md.append(
+            "| "
+            + " | ".join(
+                [str(s[n]) for n in names]
+                + [str(s["n_results"])]
+                + [fmt_pm(s[k], s[f"{k}_err"]) for k in exponents]
+                + [fmt_pm(s["alpha"], s["alpha_sd"])]
+            )
+            + " |"
+        )
     return md
 
 
@@ -240,11 +287,9 @@ def _amplitudes_md(per_rho, names) -> list[str]:
     """phi_c and the amplitudes of Table 1 per sweep point and size ratio."""
     md: list[str] = []
     head = names + ["rho", "runs", "jammed"] + list(AMPLITUDES)
-    md += ["", "## phi_c and the amplitudes of Table 1", "",
-           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    md += ["", "## phi_c and the amplitudes of Table 1", "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in per_rho:
-        cells = [str(r[n]) for n in names] + [f"{r['rho']:g}", str(r["n_runs"]),
-                                              str(r["n_jammed"])]
+        cells = [str(r[n]) for n in names] + [f"{r['rho']:g}", str(r["n_runs"]), str(r["n_jammed"])]
         if "error" in r:
             cells += [f"no fit: {r['error']}"] + [""] * (len(AMPLITUDES) - 1)
         else:
@@ -256,19 +301,30 @@ def _amplitudes_md(per_rho, names) -> list[str]:
 def _provenance_md(fits_paths, raw) -> list[str]:
     """Where every number comes from: each point's fits and commits, and this report's."""
     md: list[str] = []
-    md += ["## Provenance", "",
-           "Every number above comes from the FITS.json of its sweep point, made from that "
-           "point's run folders (below it) alone.", ""]
+    md += [
+        "## Provenance",
+        "",
+        "Every number above comes from the FITS.json of its sweep point, made from that "
+        "point's run folders (below it) alone.",
+        "",
+    ]
     rows = []
     for path, (point, fits) in zip(fits_paths, raw):
-        commits = sorted({c[:12] + (" (dirty)" if c.endswith("-dirty") else "")
-                          for c in fits.get("result_commits", [])})
-        rows.append([", ".join(f"{k} = {v}" for k, v in point.items()), f"`{path}`",
-                     fits["n_results"], ", ".join(commits)])
+        commits = sorted(
+            {c[:12] + (" (dirty)" if c.endswith("-dirty") else "") for c in fits.get("result_commits", [])}
+        )
+        rows.append(
+            [", ".join(f"{k} = {v}" for k, v in point.items()), f"`{path}`", fits["n_results"], ", ".join(commits)]
+        )
     md += table(["point", "fits", "results", "analysed at git commit(s)"], rows)
     made = provenance()
-    md += ["", f"Report made at git commit `{made['git_commit']}` with "
-           + ", ".join(f"{k} {v}" for k, v in made["packages"].items() if v) + ".", ""]
+    md += [
+        "",
+        f"Report made at git commit `{made['git_commit']}` with "
+        + ", ".join(f"{k} {v}" for k, v in made["packages"].items() if v)
+        + ".",
+        "",
+    ]
     return md
 
 

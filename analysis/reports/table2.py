@@ -1,7 +1,8 @@
 """Table 2 (exponents pooled over size ratios) and the relaxation results, beside the paper's.
 
-    python -m analysis.reports.table2 FITS.json OUT_DIR     -> OUT_DIR/table2.md, table2.csv
+python -m analysis.reports.table2 FITS.json OUT_DIR     -> OUT_DIR/table2.md, table2.csv
 """
+
 from __future__ import annotations
 
 import math
@@ -22,18 +23,26 @@ def build(fits: dict) -> tuple[list[dict], str]:
     for key, pname in EXPONENTS.items():
         ref, fit = paper[pname], fits["pooled"].get(key, {})
         if "values" not in fit:
-            md.append(row([ref["quantity"], ref["base"], pname, "-", ref["value"], "-",
-                           fit.get("error", "")]))
+            md.append(row([ref["quantity"], ref["base"], pname, "-", ref["value"], "-", fit.get("error", "")]))
             continue
         value = fit["values"]["exponent"]
-        err, source = larger_error(fit["errors"]["exponent"],
-                                   fit.get("jackknife", {}).get("exponent_err"))
+        err, source = larger_error(fit["errors"]["exponent"], fit.get("jackknife", {}).get("exponent_err"))
         c = comparison(value, err, float(ref["value"]))
         rows.append({"quantity": pname, **c, "error_source": source})
-        md.append(row([ref["quantity"], ref["base"], pname, fmt_pm(value, err),
-                       f"{ref['value']} ± {ref['deviation']}",
-                       f"{c['n_sigma']:+.1f}{' **!**' if c['flag'] else ''}", fit["n_points"],
-                       source]))
+        md.append(
+            row(
+                [
+                    ref["quantity"],
+                    ref["base"],
+                    pname,
+                    fmt_pm(value, err),
+                    f"{ref['value']} ± {ref['deviation']}",
+                    f"{c['n_sigma']:+.1f}{' **!**' if c['flag'] else ''}",
+                    fit["n_points"],
+                    source,
+                ]
+            )
+        )
     md += ["", "Relaxation (rho = " + str(fits["relaxation"].get("rho")) + "):", ""]
     md += table(["quantity", "ours", "paper", "note"])
     rel, ref = fits["relaxation"], {r["quantity"]: r for r in reference_table("relaxation")}
@@ -43,8 +52,16 @@ def build(fits: dict) -> tuple[list[dict], str]:
             value, err = fit["values"]["exponent"], fit["errors"]["exponent"]
             c = comparison(value, err, float(ref[name]["value"]))
             rows.append({"quantity": name, **c})
-            md.append(row([name, fmt_pm(value, err), f"{ref[name]['value']} ± {ref[name]['deviation']}",
-                           f"{rel.get('window', '')}; dev/err {c['n_sigma']:+.1f}"]))
+            md.append(
+                row(
+                    [
+                        name,
+                        fmt_pm(value, err),
+                        f"{ref[name]['value']} ± {ref[name]['deviation']}",
+                        f"{rel.get('window', '')}; dev/err {c['n_sigma']:+.1f}",
+                    ]
+                )
+            )
         else:
             md.append(row([name, "-", ref[name]["value"], fit.get("error", "no relaxation fits")]))
     alpha, sd = rel.get("alpha_mean", float("nan")), rel.get("alpha_std", float("nan"))
@@ -52,13 +69,34 @@ def build(fits: dict) -> tuple[list[dict], str]:
     sem = sd / math.sqrt(n_alpha) if n_alpha > 1 else float("nan")
     if math.isfinite(alpha) and math.isfinite(sem):
         # the mean's error, not the spread of the runs, is what the paper's value is compared with
-        rows.append({"quantity": "alpha", **comparison(alpha, sem, float(ref["alpha"]["value"])),
-                     "error_source": f"error of the mean over {n_alpha} runs"})
-    md.append(row(["alpha", f"{fmt_pm(alpha, sd)} (mean ± sd over {n_alpha} runs; error of the "
-                   f"mean {sem:.2g})", ref["alpha"]["value"], "tail chi < 1e-2"]))
+        rows.append(
+            {
+                "quantity": "alpha",
+                **comparison(alpha, sem, float(ref["alpha"]["value"])),
+                "error_source": f"error of the mean over {n_alpha} runs",
+            }
+        )
+    md.append(
+        row(
+            [
+                "alpha",
+                f"{fmt_pm(alpha, sd)} (mean ± sd over {n_alpha} runs; error of the mean {sem:.2g})",
+                ref["alpha"]["value"],
+                "tail chi < 1e-2",
+            ]
+        )
+    )
     beta = rel.get("beta_max_near_phi_c", float("nan"))
-    md.append(row(["beta near phi_c", f"max {beta:.3g}", ref["beta_near_jamming"]["value"],
-                   "beta > 1 seen" if math.isfinite(beta) and beta > 1 else "beta > 1 NOT seen"]))
+    md.append(
+        row(
+            [
+                "beta near phi_c",
+                f"max {beta:.3g}",
+                ref["beta_near_jamming"]["value"],
+                "beta > 1 seen" if math.isfinite(beta) and beta > 1 else "beta > 1 NOT seen",
+            ]
+        )
+    )
     return rows, "\n".join(md) + "\n"
 
 

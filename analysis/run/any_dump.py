@@ -27,6 +27,7 @@ Writes DIR/result.json, DIR/g_xi.csv, for several frames DIR/frames.csv and, in 
 to PICTURE_MAX_N particles, DIR/packing.png (DIR: the dump's name beside it, ``.analysis``),
 all in a temporary folder renamed to DIR when complete.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -50,8 +51,17 @@ from analysis.run.order import order_statistics
 from analysis.run.rdf import DEFAULT_BIN_WIDTH, first_peak, frame_rdf
 from analysis.run.relaxation import chi_fits, chi_of
 
-__all__ = ["analyse_dump", "precision_note", "parse_frames", "check_out", "RESOLVED_FRACTION",
-           "PICTURE_MAX_N", "PSI6_MAX_N", "TABLE_COLUMNS", "main"]
+__all__ = [
+    "analyse_dump",
+    "precision_note",
+    "parse_frames",
+    "check_out",
+    "RESOLVED_FRACTION",
+    "PICTURE_MAX_N",
+    "PSI6_MAX_N",
+    "TABLE_COLUMNS",
+    "main",
+]
 
 #: The positions' last written digit must be below this fraction of the mean overlap for the
 #: overlaps (and with them z, the rattlers and the pressure) to count as resolved.
@@ -65,8 +75,21 @@ PSI6_MAX_N = 100000
 #: The per-frame table of a trajectory (frames.csv): step, time [t_u, or steps without a
 #: time], N, N' (non-rattlers), z, <delta>, delta_m [l_u], p (the paper's sum r F / V over
 #: the network), K, U [m_u l_u^2/t_u^2], K/U and chi.
-TABLE_COLUMNS = ("frame", "step", "time", "N", "n_backbone", "z", "mean_overlap",
-                 "max_overlap", "pressure", "K", "U", "K_over_U", "chi")
+TABLE_COLUMNS = (
+    "frame",
+    "step",
+    "time",
+    "N",
+    "n_backbone",
+    "z",
+    "mean_overlap",
+    "max_overlap",
+    "pressure",
+    "K",
+    "U",
+    "K_over_U",
+    "chi",
+)
 
 
 def precision_note(resolution: float | None, mean_overlap: float) -> dict:
@@ -74,19 +97,19 @@ def precision_note(resolution: float | None, mean_overlap: float) -> dict:
     workflow's double-precision columns), the mean overlap <delta> [l_u], their ratio, and a
     warning (None if resolved)."""
     if resolution is None or not mean_overlap > 0:  # double precision, or no contact network
-        return {"resolution": resolution, "mean_overlap": mean_overlap,
-                "digits_per_overlap": None, "warning": None}
+        return {"resolution": resolution, "mean_overlap": mean_overlap, "digits_per_overlap": None, "warning": None}
     ratio = mean_overlap / resolution if resolution > 0 else math.inf
     warning = None
     if not ratio * RESOLVED_FRACTION >= 1:
-        warning = (f"positions are written to {resolution:.1g} l_u (the dump's text) and the "
-                   f"mean overlap is {mean_overlap:.3g} l_u, {ratio:.3g} times that: "
-                   f"overlaps, z, the rattlers and the pressure are resolved only where an "
-                   f"overlap is well above {resolution:.1g} l_u.  Near jamming (overlaps of "
-                   f"1e-5 of a diameter) write the dump with 'dump_modify ID format float "
-                   f"%.17g'; LAMMPS' default %g keeps 6 significant digits.")
-    return {"resolution": resolution, "mean_overlap": mean_overlap,
-            "digits_per_overlap": ratio, "warning": warning}
+        warning = (
+            f"positions are written to {resolution:.1g} l_u (the dump's text) and the "
+            f"mean overlap is {mean_overlap:.3g} l_u, {ratio:.3g} times that: "
+            f"overlaps, z, the rattlers and the pressure are resolved only where an "
+            f"overlap is well above {resolution:.1g} l_u.  Near jamming (overlaps of "
+            f"1e-5 of a diameter) write the dump with 'dump_modify ID format float "
+            f"%.17g'; LAMMPS' default %g keeps 6 significant digits."
+        )
+    return {"resolution": resolution, "mean_overlap": mean_overlap, "digits_per_overlap": ratio, "warning": warning}
 
 
 #: The frame analysed unless one is named: the last (of a growth or a relaxation, the packing).
@@ -107,10 +130,11 @@ def parse_frames(text):
         parts = [int(p) if p.strip() else None for p in text.split(":")]
     except ValueError:
         parts = None
-    if parts is None or len(parts) > 3 or (len(parts) == 3 and parts[2] is not None
-                                           and parts[2] < 1):
-        raise ValueError(f"FRAMES = {text!r} outside the allowed forms: an integer (negative "
-                         "from the end), all, or START:STOP[:STEP] with STEP >= 1")
+    if parts is None or len(parts) > 3 or (len(parts) == 3 and parts[2] is not None and parts[2] < 1):
+        raise ValueError(
+            f"FRAMES = {text!r} outside the allowed forms: an integer (negative "
+            "from the end), all, or START:STOP[:STEP] with STEP >= 1"
+        )
     return slice(*parts)
 
 
@@ -174,32 +198,51 @@ def _progress(total, desc, quiet):
 
 def _contact_law(kn, etan, moving: bool) -> tuple[dict, list]:
     """The contact law of the analysis and what of it is assumed: (record, assumed names)."""
-    law = {"kn": PARAMS["kn"].default if kn is None else float(kn),
-           "etan": PARAMS["etan"].default if etan is None else float(etan)}
+    law = {
+        "kn": PARAMS["kn"].default if kn is None else float(kn),
+        "etan": PARAMS["etan"].default if etan is None else float(etan),
+    }
     assumed = ["k_n"] if kn is None else []
     if etan is None and moving:
         assumed.append("eta_n")
     law["kn_source"] = "given" if kn is not None else "assumed: the workflow's k_n"
-    law["etan_source"] = ("given" if etan is not None else
-                          "assumed: the workflow's eta_n" if moving else
-                          "not used: no velocities, no dashpot force")
+    law["etan_source"] = (
+        "given"
+        if etan is not None
+        else "assumed: the workflow's eta_n"
+        if moving
+        else "not used: no velocities, no dashpot force"
+    )
     values = ", ".join(f"{a} = {law[a.replace('_', '')]:g}" for a in assumed)
-    law["note"] = (None if not assumed else
-                   f"{' and '.join(assumed)} not given: the forces, p, U and K/U are computed "
-                   f"with the workflow's {values} (assumed; --kn, --etan set them); z, <delta>, "
-                   "phi, g(xi) and psi_6 do not depend on them")
+    law["note"] = (
+        None
+        if not assumed
+        else f"{' and '.join(assumed)} not given: the forces, p, U and K/U are computed "
+        f"with the workflow's {values} (assumed; --kn, --etan set them); z, <delta>, "
+        "phi, g(xi) and psi_6 do not depend on them"
+    )
     return law, assumed
 
 
 def _box_record(frame) -> dict:
     cell = frame.cell
-    shrink = [a for a, f in zip("xyz", cell.flags.split()[:frame.dim]) if f[0] in "sm" or f[1] in "sm"]
-    return {"flags": cell.flags, "periodic": list(cell.periodic), "tilted": cell.tilted,
-            "matrix": cell.matrix.tolist(), "volume": cell.volume,
-            "volume_note": ("the dump's box (det of its edge vectors)"
-                            + (f"; shrink-wrapped along {', '.join(shrink)}: the box is the "
-                               "atoms' extent as LAMMPS wrote it, phi and p count against it"
-                               if shrink else ""))}
+    shrink = [a for a, f in zip("xyz", cell.flags.split()[: frame.dim]) if f[0] in "sm" or f[1] in "sm"]
+    return {
+        "flags": cell.flags,
+        "periodic": list(cell.periodic),
+        "tilted": cell.tilted,
+        "matrix": cell.matrix.tolist(),
+        "volume": cell.volume,
+        "volume_note": (
+            "the dump's box (det of its edge vectors)"
+            + (
+                f"; shrink-wrapped along {', '.join(shrink)}: the box is the "
+                "atoms' extent as LAMMPS wrote it, phi and p count against it"
+                if shrink
+                else ""
+            )
+        ),
+    }
 
 
 def _draw_packing(*args, **kwargs):
@@ -216,8 +259,7 @@ def _frame_static(frame, law, contacts=None):
         try:
             contacts = find_contacts(frame.pos, frame.radius, frame.space)
         except ValueError as exc:
-            raise DumpError(f"frame at step {frame.step}: box too small for the contact search "
-                            f"({exc})") from exc
+            raise DumpError(f"frame at step {frame.step}: box too small for the contact search ({exc})") from exc
     return contact_statistics(frame, law["kn"], law["etan"], contacts=contacts), contacts
 
 
@@ -230,10 +272,20 @@ def _time(frame, dt, t_steps):
     return float(frame.step)
 
 
-def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | None = None,
-                 etan: float | None = None, bin_width: float = DEFAULT_BIN_WIDTH,
-                 out=None, frames=None, dt: float | None = None, picture: bool | None = None,
-                 psi6: bool | None = None, quiet: bool = True) -> dict:
+def analyse_dump(
+    dump,
+    frame=DEFAULT_FRAME,
+    dim: int | None = None,
+    kn: float | None = None,
+    etan: float | None = None,
+    bin_width: float = DEFAULT_BIN_WIDTH,
+    out=None,
+    frames=None,
+    dt: float | None = None,
+    picture: bool | None = None,
+    psi6: bool | None = None,
+    quiet: bool = True,
+) -> dict:
     """Analyse ``dump``: frame ``frame``, or the frames ``frames`` (:func:`parse_frames`: a
     trajectory); write and return its result record (see the module docs).
 
@@ -259,17 +311,33 @@ def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | 
         static, contacts = _frame_static(one, law)
         if not single:
             t = _time(one, dt, t_steps)
-            rows.append([raw["index"], one.step, t, one.n, static["n_backbone"], static["z"],
-                         static["mean_overlap"], static["max_overlap"], static["pressure"],
-                         static["K"], static["U"], static["K_over_U"], math.nan])
+            rows.append(
+                [
+                    raw["index"],
+                    one.step,
+                    t,
+                    one.n,
+                    static["n_backbone"],
+                    static["z"],
+                    static["mean_overlap"],
+                    static["max_overlap"],
+                    static["pressure"],
+                    static["K"],
+                    static["U"],
+                    static["K_over_U"],
+                    math.nan,
+                ]
+            )
             first_ku = rows[0][11]
         last, last_static, last_contacts, last_index = one, static, contacts, raw["index"]
         steps.update()
     steps.close()
     if last is None:
         cut = f" ({reader.truncated})" if reader.truncated else ""
-        raise DumpError(f"{dump}: FRAMES = {frames if frames is not None else frame}: no "
-                        f"complete frame selected of its {reader.n_read}{cut}")
+        raise DumpError(
+            f"{dump}: FRAMES = {frames if frames is not None else frame}: no "
+            f"complete frame selected of its {reader.n_read}{cut}"
+        )
     one, static = last, last_static
     bar = _progress(4, f"{dump.name}: frame {last_index}", quiet)
     diameter = 2.0 * one.radius
@@ -290,14 +358,29 @@ def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | 
     elif one.dim == 2 and (psi6 if psi6 is not None else one.n <= PSI6_MAX_N):
         order = order_statistics(one.pos, one.box)
     elif one.dim == 2:
-        order_note = ("psi_6 not computed: --no-psi6" if psi6 is False else
-                      f"psi_6 not computed: N = {one.n} > {PSI6_MAX_N} (--psi6 computes it)")
+        order_note = (
+            "psi_6 not computed: --no-psi6"
+            if psi6 is False
+            else f"psi_6 not computed: N = {one.n} > {PSI6_MAX_N} (--psi6 computes it)"
+        )
     bar.update()
     precision = precision_note(one.resolution, static["mean_overlap"])
-    params = {"source": str(dump), "frame": last_index, "step": one.step, "time": one.time,
-              "units": one.units, "N": one.n, "dim": one.dim, "dim_reason": one.dim_reason,
-              "phi": one.phi, "rho": float(diameter.max() / diameter.min()), "seed": None,
-              "kn": law["kn"], "etan": law["etan"], "boundary": one.cell.flags}
+    params = {
+        "source": str(dump),
+        "frame": last_index,
+        "step": one.step,
+        "time": one.time,
+        "units": one.units,
+        "N": one.n,
+        "dim": one.dim,
+        "dim_reason": one.dim_reason,
+        "phi": one.phi,
+        "rho": float(diameter.max() / diameter.min()),
+        "seed": None,
+        "kn": law["kn"],
+        "etan": law["etan"],
+        "boundary": one.cell.flags,
+    }
     counts_all, counts_backbone = contact_number_counts(one, contacts=last_contacts)
     record = {
         "params": params,
@@ -312,13 +395,20 @@ def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | 
         "g_bin_width_resolved": rdf["bin_width_resolved"] if rdf else math.nan,
         "g_plus_smoothed": rdf["g_plus_smoothed"] if rdf and networked else math.nan,
         "g_note": g_note,
-        "sizes": {"dim": one.dim, "R": relative_std(diameter),
-                  "mean_diameter": float(diameter.mean()),
-                  "min_diameter": float(diameter.min()), "max_diameter": float(diameter.max())},
+        "sizes": {
+            "dim": one.dim,
+            "R": relative_std(diameter),
+            "mean_diameter": float(diameter.mean()),
+            "min_diameter": float(diameter.min()),
+            "max_diameter": float(diameter.max()),
+        },
         "order": order,
         "order_note": order_note,
-        "contact_numbers": {"all": counts_all, "non_rattlers": counts_backbone,
-                            "note": "disks with 0, 1, ..., 12 (or more) contacts"},
+        "contact_numbers": {
+            "all": counts_all,
+            "non_rattlers": counts_backbone,
+            "note": "disks with 0, 1, ..., 12 (or more) contacts",
+        },
         "precision": precision,
         "assumed": list(one.assumed) + law_assumed,
         "truncated": reader.truncated,
@@ -329,35 +419,65 @@ def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | 
         table[:, 12] = chi_of(table[:, 9], table[:, 10])
         time = table[:, 2] - table[0, 2]
         record["trajectory"] = {
-            "frames": len(rows), "first_frame": int(table[0, 0]), "last_frame": int(table[-1, 0]),
+            "frames": len(rows),
+            "first_frame": int(table[0, 0]),
+            "last_frame": int(table[-1, 0]),
             "time_unit": "steps (no ITEM: TIME and no --dt)" if t_steps else "t_u",
-            "t0": float(table[0, 2]), "table": "frames.csv", "columns": list(TABLE_COLUMNS)}
+            "t0": float(table[0, 2]),
+            "table": "frames.csv",
+            "columns": list(TABLE_COLUMNS),
+        }
         if "velocity" in one.assumed:
             record["relaxation"] = {"note": "no velocities: no K, no chi(t)"}
         else:
-            record["relaxation"] = {"time": time.tolist(), "chi": table[:, 12].tolist(),
-                                    "K_over_U_0": float(first_ku)} | chi_fits(time, table[:, 12])
+            record["relaxation"] = {
+                "time": time.tolist(),
+                "chi": table[:, 12].tolist(),
+                "K_over_U_0": float(first_ku),
+            } | chi_fits(time, table[:, 12])
     draw = picture if picture is not None else one.n <= PICTURE_MAX_N
     if one.dim != 2 or one.cell.tilted:
         draw = False
-    record["picture"] = ("packing.png" if draw else
-                         "not drawn: " + ("3D" if one.dim != 2 else "a tilted box" if one.cell.tilted
-                                          else f"N = {one.n} > {PICTURE_MAX_N} (--picture draws it)"
-                                          if picture is None else "--no-picture"))
+    record["picture"] = (
+        "packing.png"
+        if draw
+        else "not drawn: "
+        + (
+            "3D"
+            if one.dim != 2
+            else "a tilted box"
+            if one.cell.tilted
+            else f"N = {one.n} > {PICTURE_MAX_N} (--picture draws it)"
+            if picture is None
+            else "--no-picture"
+        )
+    )
     with _Staged(out) as tmp:
         bar.set_description("picture")
         if draw:
-            _draw_packing(one, law["kn"], law["etan"], tmp / "packing.png", contacts=last_contacts,
-                           title=f"{dump.name}, frame {params['frame']}: force chains (width ~ "
-                                 "force), rattlers orange")
+            _draw_packing(
+                one,
+                law["kn"],
+                law["etan"],
+                tmp / "packing.png",
+                contacts=last_contacts,
+                title=f"{dump.name}, frame {params['frame']}: force chains (width ~ force), rattlers orange",
+            )
         bar.update()
         bar.set_description("write")
         if rdf:
-            np.savetxt(tmp / "g_xi.csv", np.column_stack([rdf["xi"], rdf["g"]]), delimiter=",",
-                       header="xi,g", comments="", fmt="%.10g")
+            np.savetxt(
+                tmp / "g_xi.csv",
+                np.column_stack([rdf["xi"], rdf["g"]]),
+                delimiter=",",
+                header="xi,g",
+                comments="",
+                fmt="%.10g",
+            )
         if not single:
-            np.savetxt(tmp / "frames.csv", table, delimiter=",", header=",".join(TABLE_COLUMNS),
-                       comments="", fmt="%.17g")
+            np.savetxt(
+                tmp / "frames.csv", table, delimiter=",", header=",".join(TABLE_COLUMNS), comments="", fmt="%.17g"
+            )
         result = write_result(tmp, record)
         bar.update()
     bar.close()
@@ -365,30 +485,51 @@ def analyse_dump(dump, frame=DEFAULT_FRAME, dim: int | None = None, kn: float | 
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m analysis",
-                                     description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m analysis", description=__doc__.splitlines()[0])
     parser.add_argument("dump", help="a LAMMPS text dump (id, positions, radius or diameter)")
-    parser.add_argument("--frame", default=None,
-                        help="frame index, negative from the end (default: the last)")
-    parser.add_argument("--frames", default=None, help="several frames: all or START:STOP[:STEP] "
-                        "(a per-frame table and, with velocities, chi(t))")
-    parser.add_argument("--dim", type=int, default=None, help="2 or 3 (default: 2 without a "
-                        "z column or when z spreads less than 1e-3 of the smallest diameter)")
-    parser.add_argument("--kn", type=float, default=None,
-                        help=f"k_n [m_u/t_u^2] (default: the workflow's {PARAMS['kn'].default:g}, "
-                        "marked assumed)")
-    parser.add_argument("--etan", type=float, default=None,
-                        help=f"eta_n [m_u/t_u] (default: the workflow's {PARAMS['etan'].default:g}, "
-                        "marked assumed)")
-    parser.add_argument("--dt", type=float, default=None,
-                        help="time step [t_u]: time = step dt (default: the dump's ITEM: TIME)")
-    parser.add_argument("--gbin", type=float, default=DEFAULT_BIN_WIDTH,
-                        help="bin width of g(xi) (default %(default)g)")
+    parser.add_argument("--frame", default=None, help="frame index, negative from the end (default: the last)")
+    parser.add_argument(
+        "--frames",
+        default=None,
+        help="several frames: all or START:STOP[:STEP] (a per-frame table and, with velocities, chi(t))",
+    )
+    parser.add_argument(
+        "--dim",
+        type=int,
+        default=None,
+        help="2 or 3 (default: 2 without a z column or when z spreads less than 1e-3 of the smallest diameter)",
+    )
+    parser.add_argument(
+        "--kn",
+        type=float,
+        default=None,
+        help=f"k_n [m_u/t_u^2] (default: the workflow's {PARAMS['kn'].default:g}, marked assumed)",
+    )
+    parser.add_argument(
+        "--etan",
+        type=float,
+        default=None,
+        help=f"eta_n [m_u/t_u] (default: the workflow's {PARAMS['etan'].default:g}, marked assumed)",
+    )
+    parser.add_argument(
+        "--dt", type=float, default=None, help="time step [t_u]: time = step dt (default: the dump's ITEM: TIME)"
+    )
+    parser.add_argument(
+        "--gbin", type=float, default=DEFAULT_BIN_WIDTH, help="bin width of g(xi) (default %(default)g)"
+    )
     parser.add_argument("--out", default=None, help="output folder (default DUMP.analysis)")
-    parser.add_argument("--picture", action=argparse.BooleanOptionalAction, default=None,
-                        help=f"draw packing.png (default: in 2D up to N = {PICTURE_MAX_N})")
-    parser.add_argument("--psi6", action=argparse.BooleanOptionalAction, default=None,
-                        help=f"compute psi_6 (default: in 2D up to N = {PSI6_MAX_N})")
+    parser.add_argument(
+        "--picture",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help=f"draw packing.png (default: in 2D up to N = {PICTURE_MAX_N})",
+    )
+    parser.add_argument(
+        "--psi6",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help=f"compute psi_6 (default: in 2D up to N = {PSI6_MAX_N})",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     args = parser.parse_args(argv)
     errors = []
@@ -405,13 +546,13 @@ def main(argv=None) -> int:
         errors.append(f"DT = {args.dt} outside the allowed range (0, inf)")
     if args.frame is not None and args.frames is not None:
         errors.append("FRAME and FRAMES given: one of them")
-    selection = args.frames if args.frames is not None else (
-        args.frame if args.frame is not None else DEFAULT_FRAME)
+    selection = args.frames if args.frames is not None else (args.frame if args.frame is not None else DEFAULT_FRAME)
     try:
         parsed = parse_frames(selection)
         if args.frames is None and not isinstance(parsed, int):
-            errors.append(f"FRAME = {selection} outside the allowed range: an integer "
-                          "(FRAMES takes all or START:STOP:STEP)")
+            errors.append(
+                f"FRAME = {selection} outside the allowed range: an integer (FRAMES takes all or START:STOP:STEP)"
+            )
     except ValueError as exc:
         errors.append(str(exc))
     if not Path(args.dump).is_file():
@@ -427,39 +568,62 @@ def main(argv=None) -> int:
         return 2
     quiet = args.quiet or not sys.stderr.isatty()
     try:
-        result = analyse_dump(args.dump, dim=args.dim, kn=args.kn, etan=args.etan,
-                              bin_width=args.gbin, out=out, frames=selection, dt=args.dt,
-                              picture=args.picture, psi6=args.psi6, quiet=quiet)
+        result = analyse_dump(
+            args.dump,
+            dim=args.dim,
+            kn=args.kn,
+            etan=args.etan,
+            bin_width=args.gbin,
+            out=out,
+            frames=selection,
+            dt=args.dt,
+            picture=args.picture,
+            psi6=args.psi6,
+            quiet=quiet,
+        )
     except DumpError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
     s, p, par = result["static"], result["precision"], result["params"]
     law = result["contact_law"]
     trajectory = result.get("trajectory")
-    where = (f"frames {trajectory['first_frame']}-{trajectory['last_frame']} "
-             f"({trajectory['frames']}), last" if trajectory else f"frame {par['frame']}")
-    print(f"[{args.dump}] {where}: N = {par['N']}, dim {par['dim']}, box {par['boundary']}, "
-          f"phi = {par['phi']:.5f}, <delta> = {s['mean_overlap']:.4e}, z = {s['z']:.3f}, "
-          f"p = {s['pressure']:.4e}{' (assumed k_n)' if 'k_n' in result['assumed'] else ''}, "
-          f"g+ = {result['g_plus']:.3g}, rattlers {s['n_rattlers']:.0f} -> {out}/result.json")
+    where = (
+        f"frames {trajectory['first_frame']}-{trajectory['last_frame']} ({trajectory['frames']}), last"
+        if trajectory
+        else f"frame {par['frame']}"
+    )
+    print(
+        f"[{args.dump}] {where}: N = {par['N']}, dim {par['dim']}, box {par['boundary']}, "
+        f"phi = {par['phi']:.5f}, <delta> = {s['mean_overlap']:.4e}, z = {s['z']:.3f}, "
+        f"p = {s['pressure']:.4e}{' (assumed k_n)' if 'k_n' in result['assumed'] else ''}, "
+        f"g+ = {result['g_plus']:.3g}, rattlers {s['n_rattlers']:.0f} -> {out}/result.json"
+    )
     if trajectory and "tau" in result["relaxation"].get("stretched", {}).get("values", {}):
         fit = result["relaxation"]["stretched"]["values"]
-        print(f"chi(t): tau = {fit['tau']:.4g}, beta = {fit['beta']:.3g} "
-              f"({trajectory['time_unit']}); per frame: {out}/frames.csv")
-    notes = {"mass": "masses sigma^d (unit diameter, unit mass)",
-             "velocity": "zero velocities (no dashpot forces, K = 0)"}
+        print(
+            f"chi(t): tau = {fit['tau']:.4g}, beta = {fit['beta']:.3g} "
+            f"({trajectory['time_unit']}); per frame: {out}/frames.csv"
+        )
+    notes = {
+        "mass": "masses sigma^d (unit diameter, unit mass)",
+        "velocity": "zero velocities (no dashpot forces, K = 0)",
+    }
     filled = [notes[a] for a in result["assumed"] if a in notes]
     if filled:
-        print("note: no " + " or ".join(a for a in result["assumed"] if a in notes)
-              + " column: the workflow's " + ", ".join(filled), file=sys.stderr)
+        print(
+            "note: no "
+            + " or ".join(a for a in result["assumed"] if a in notes)
+            + " column: the workflow's "
+            + ", ".join(filled),
+            file=sys.stderr,
+        )
     if law["note"]:
         print(f"note: {law['note']}", file=sys.stderr)
     if par["dim_reason"]:
         print(f"note: dimension {par['dim_reason']} (--dim sets it)", file=sys.stderr)
     for key in ("g_note", "order_note", "truncated"):
         if result.get(key):
-            print(f"warning: {'truncated: ' if key == 'truncated' else ''}{result[key]}",
-                  file=sys.stderr)
+            print(f"warning: {'truncated: ' if key == 'truncated' else ''}{result[key]}", file=sys.stderr)
     if p["warning"]:
         print(f"warning: {p['warning']}", file=sys.stderr)
     return 0

@@ -27,6 +27,7 @@ dimensions (the frame's ``dim``):
   non-rattler network; the ``*_all`` variants over every contact;
 * U = sum_{contacts} k_n delta^2 / 2 and K = sum_i m_i |v_i|^2 / 2 over all particles.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -38,9 +39,20 @@ from scipy.spatial import cKDTree
 from analysis.core.physics import isostatic_z
 from analysis.core.dumps import Cell, DumpAnalysis, Frame
 
-__all__ = ["Contacts", "find_contacts", "find_pairs", "pair_distances", "contact_number_counts",
-           "remove_rattlers", "contact_forces", "contact_statistics", "ContactStatistics",
-           "kinetic_energy", "elastic_energy", "rattler_threshold"]
+__all__ = [
+    "Contacts",
+    "find_contacts",
+    "find_pairs",
+    "pair_distances",
+    "contact_number_counts",
+    "remove_rattlers",
+    "contact_forces",
+    "contact_statistics",
+    "ContactStatistics",
+    "kinetic_energy",
+    "elastic_energy",
+    "rattler_threshold",
+]
 
 
 def rattler_threshold(dim: int) -> int:
@@ -61,8 +73,7 @@ class Contacts:
         return len(self.i)
 
     def subset(self, keep):
-        return Contacts(self.i[keep], self.j[keep], self.dvec[keep], self.dist[keep],
-                        self.overlap[keep])
+        return Contacts(self.i[keep], self.j[keep], self.dvec[keep], self.dist[keep], self.overlap[keep])
 
 
 def find_pairs(pos, box, cutoff):
@@ -115,7 +126,7 @@ def pair_distances(pos, box, cutoff, block=PAIR_BLOCK):
         raise ValueError(f"cutoff {cutoff:g} must be below half the box side {lengths.min():g}")
     tree = cKDTree(pos, boxsize=lengths)
     for start in range(0, len(pos), block):
-        part = cKDTree(pos[start:start + block], boxsize=lengths)
+        part = cKDTree(pos[start : start + block], boxsize=lengths)
         m = part.sparse_distance_matrix(tree, cutoff, output_type="ndarray")
         i = m["i"].astype(np.intp) + start
         keep = i < m["j"]
@@ -130,8 +141,7 @@ def _find_pairs_cell(pos, cell: Cell, cutoff):
     per = np.array(cell.periodic, bool)
     widths = cell.widths
     if np.any(per & (cutoff >= 0.5 * widths)):
-        raise ValueError(f"cutoff {cutoff:g} must be below half the box width "
-                         f"{widths[per].min():g} of a periodic axis")
+        raise ValueError(f"cutoff {cutoff:g} must be below half the box width {widths[per].min():g} of a periodic axis")
     frac = pos @ np.linalg.inv(cell.matrix).T
     reach = cutoff / widths  # the cutoff in fractions of each axis
     points, source = [pos], [np.arange(n)]
@@ -170,8 +180,7 @@ def find_contacts(pos, radius, box) -> Contacts:
     overlap = radius[i] + radius[j] - dist
     keep = overlap > 0
     order = np.lexsort((j[keep], i[keep]))
-    return Contacts(i[keep][order], j[keep][order], dvec[keep][order], dist[keep][order],
-                    overlap[keep][order])
+    return Contacts(i[keep][order], j[keep][order], dvec[keep][order], dist[keep][order], overlap[keep][order])
 
 
 def remove_rattlers(n, i, j, min_contacts=3):
@@ -214,8 +223,10 @@ def contact_number_counts(frame, min_contacts=None, max_z=12, contacts=None):
     live = keep[c.i] & keep[c.j]
     backbone = np.bincount(c.i[live], minlength=frame.n) + np.bincount(c.j[live], minlength=frame.n)
     bins = np.arange(max_z + 2)
-    return (np.histogram(np.minimum(per_disk, max_z), bins)[0].tolist(),
-            np.histogram(np.minimum(backbone[keep], max_z), bins)[0].tolist())
+    return (
+        np.histogram(np.minimum(per_disk, max_z), bins)[0].tolist(),
+        np.histogram(np.minimum(backbone[keep], max_z), bins)[0].tolist(),
+    )
 
 
 def kinetic_energy(mass, vel) -> float:
@@ -225,11 +236,12 @@ def kinetic_energy(mass, vel) -> float:
 
 def elastic_energy(contacts: Contacts, kn) -> float:
     """U = sum k_n delta^2 / 2 over the contacts."""
-    return float(0.5 * kn * np.sum(contacts.overlap ** 2))
+    return float(0.5 * kn * np.sum(contacts.overlap**2))
 
 
-def contact_statistics(frame: Frame, kn: float, etan: float,
-                       min_contacts: int | None = None, contacts: Contacts | None = None) -> dict:
+def contact_statistics(
+    frame: Frame, kn: float, etan: float, min_contacts: int | None = None, contacts: Contacts | None = None
+) -> dict:
     """Static statistics of one frame, rattlers excluded where the paper excludes them.
 
     ``min_contacts``: particles with fewer contacts are rattlers; None (default) means

@@ -24,6 +24,7 @@ monodisperse (or nearly so) packings, for which both tessellations coincide.
 freud is not used: the project's design card lists numpy, scipy and MDAnalysis only, and freud
 keeps positions in float32 while every analysis of this package works in float64.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -32,9 +33,17 @@ from scipy.spatial import Voronoi
 
 from analysis.core.dumps import DumpAnalysis, DumpError
 
-__all__ = ["Neighbours", "voronoi_neighbours", "psi6", "order_statistics", "BondOrder",
-           "CRYSTALLINE_PSI6", "CRYSTALLISED_PSI6_GLOBAL", "CRYSTALLISED_FRACTION",
-           "EDGE_TOLERANCE"]
+__all__ = [
+    "Neighbours",
+    "voronoi_neighbours",
+    "psi6",
+    "order_statistics",
+    "BondOrder",
+    "CRYSTALLINE_PSI6",
+    "CRYSTALLISED_PSI6_GLOBAL",
+    "CRYSTALLISED_FRACTION",
+    "EDGE_TOLERANCE",
+]
 
 #: A disk is crystalline when |psi_6,i| exceeds this.  0.7 is a customary cut in studies of
 #: 2D colloidal and granular crystallisation; it lies above the mean local order of a
@@ -109,8 +118,9 @@ def _check_2d(pos, box):
     box = np.asarray(box, dtype=np.float64)
     if pos.ndim != 2 or pos.shape[1] != 2 or box.shape != (2,):
         dim = pos.shape[1] if pos.ndim == 2 else pos.ndim
-        raise ValueError(f"psi_6 is defined for 2D packings; got positions of dimension {dim} "
-                         f"and a box of shape {box.shape}")
+        raise ValueError(
+            f"psi_6 is defined for 2D packings; got positions of dimension {dim} and a box of shape {box.shape}"
+        )
     if len(pos) == 0:
         raise ValueError("no disks")
     if np.any(box <= 0) or not np.all(np.isfinite(pos)):
@@ -125,8 +135,9 @@ def _padded(pos, box, margin):
     """Points and periodic images within ``margin`` of the box: (points, original index)."""
     n = len(pos)
     k = int(np.ceil(margin / box.min()))
-    shifts = np.array([(a, b) for a in range(-k, k + 1) for b in range(-k, k + 1)
-                       if (a, b) != (0, 0)], dtype=np.float64)
+    shifts = np.array(
+        [(a, b) for a in range(-k, k + 1) for b in range(-k, k + 1) if (a, b) != (0, 0)], dtype=np.float64
+    )
     images = (pos[None, :, :] + shifts[:, None, :] * box).reshape(-1, 2)
     index = np.tile(np.arange(n), len(shifts))
     inside = np.all((images >= -margin) & (images < box + margin), axis=1)
@@ -229,8 +240,11 @@ def psi6(pos, box, weighted=True, neighbours: Neighbours | None = None) -> np.nd
     z = np.exp(6j * np.arctan2(nb.bond[:, 1], nb.bond[:, 0]))  # the same for j -> i (6 pi)
     w = nb.edge if weighted else np.ones(len(nb))
     wz = w * z
-    num = (np.bincount(nb.i, wz.real, n) + np.bincount(nb.j, wz.real, n)
-           + 1j * (np.bincount(nb.i, wz.imag, n) + np.bincount(nb.j, wz.imag, n)))
+    num = (
+        np.bincount(nb.i, wz.real, n)
+        + np.bincount(nb.j, wz.real, n)
+        + 1j * (np.bincount(nb.i, wz.imag, n) + np.bincount(nb.j, wz.imag, n))
+    )
     den = np.bincount(nb.i, w, n) + np.bincount(nb.j, w, n)
     return num / den
 
@@ -300,8 +314,10 @@ class BondOrder(DumpAnalysis, AnalysisBase):
     def _single_frame(self):
         frame = self._current_frame()
         if frame.dim != 2:
-            raise DumpError(f"{self._path}: frame {self._ts.frame} (step {frame.step}): "
-                            f"BondOrder needs a 2D packing, the frame is {frame.dim}D")
+            raise DumpError(
+                f"{self._path}: frame {self._ts.frame} (step {frame.step}): "
+                f"BondOrder needs a 2D packing, the frame is {frame.dim}D"
+            )
         row = order_statistics(frame.pos, frame.box, weighted=self.weighted)
         row["step"] = frame.step
         self._rows.append(row)

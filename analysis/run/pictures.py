@@ -1,4 +1,5 @@
 """Pictures of a packing: disks to scale, rattlers marked, force chains, contact numbers."""
+
 from __future__ import annotations
 
 import numpy as np
@@ -33,9 +34,19 @@ def packing_figure(frame, kn, etan, path, title="", min_contacts=3, contacts=Non
     size = 6.0
     fig, ax = subplots(figsize=(size, size * frame.box[1] / frame.box[0]))
     colors = np.where(keep, "#c6d4e6", "#f0a050")
-    ax.add_collection(EllipseCollection(2 * frame.radius, 2 * frame.radius, 0, units="xy",
-                                        offsets=frame.pos, offset_transform=ax.transData,
-                                        facecolors=colors, edgecolors="#607080", linewidths=0.3))
+    ax.add_collection(
+        EllipseCollection(
+            2 * frame.radius,
+            2 * frame.radius,
+            0,
+            units="xy",
+            offsets=frame.pos,
+            offset_transform=ax.transData,
+            facecolors=colors,
+            edgecolors="#607080",
+            linewidths=0.3,
+        )
+    )
     if len(c):
         fmax = max(np.abs(force).max(), 1e-300)
         segs, crossing = _segments(frame.pos, c.dvec, c.i, frame.box)
@@ -48,7 +59,6 @@ def packing_figure(frame, kn, etan, path, title="", min_contacts=3, contacts=Non
     ax.set_aspect("equal")
     ax.set_xticks([])
     ax.set_yticks([])
-    ax.set_title(title or f"phi = {frame.phi:.4f}: force chains (width ~ force), rattlers orange",
-                 fontsize=9)
+    ax.set_title(title or f"phi = {frame.phi:.4f}: force chains (width ~ force), rattlers orange", fontsize=9)
     save_png(fig, path, dpi=100, bbox_inches="tight")
     return path

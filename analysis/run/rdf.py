@@ -12,6 +12,7 @@ mean scaled overlap <delta/(r_i + r_j)>) is narrower than a bin: a fixed bin the
 a bin RESOLVE_BINS times narrower than the mean scaled overlap of the non-rattlers (never wider
 than the fixed bin); both, and both bin widths, are recorded.
 """
+
 from __future__ import annotations
 
 from math import comb
@@ -23,8 +24,19 @@ from analysis.run.contacts import find_contacts, pair_distances, rattler_thresho
 from analysis.core.dumps import DumpAnalysis, ball_volume, box_volume, frame_data
 from analysis.core.physics import RDF_XI_MAX
 
-__all__ = ["scaled_rdf", "scaled_rdfs", "frame_rdf", "first_peak", "smoothed_peak", "resolved_bin_width", "ScaledRDF",
-           "DEFAULT_BIN_WIDTH", "DEFAULT_XI_MAX", "RESOLVE_BINS", "SMOOTH_BINS"]
+__all__ = [
+    "scaled_rdf",
+    "scaled_rdfs",
+    "frame_rdf",
+    "first_peak",
+    "smoothed_peak",
+    "resolved_bin_width",
+    "ScaledRDF",
+    "DEFAULT_BIN_WIDTH",
+    "DEFAULT_XI_MAX",
+    "RESOLVE_BINS",
+    "SMOOTH_BINS",
+]
 
 #: Default bin width of g(xi) (dimensionless).
 DEFAULT_BIN_WIDTH = 1.0e-3
@@ -73,24 +85,25 @@ def scaled_rdfs(pos, radius, box, mask=None, bins=((DEFAULT_BIN_WIDTH, DEFAULT_X
             xi = dist / (radius[i] + radius[j])
             for c, e in zip(counts, edges):
                 c += np.histogram(xi[xi < e[-1]], bins=e)[0]
-    return [(0.5 * (e[1:] + e[:-1]), _normalised(c, e, pos, radius, box) if n >= 2
-             else np.zeros(len(e) - 1)) for c, e in zip(counts, edges)]
+    return [
+        (0.5 * (e[1:] + e[:-1]), _normalised(c, e, pos, radius, box) if n >= 2 else np.zeros(len(e) - 1))
+        for c, e in zip(counts, edges)
+    ]
 
 
 def _normalised(counts, edges, pos, radius, box):
     """Pair counts per bin of xi over the ideal-gas count (module docs)."""
     dim = pos.shape[1]
     # sum_{i<j} (r_i + r_j)^d = (sum_{i,j} (r_i + r_j)^d - sum_i (2 r_i)^d) / 2, binomially
-    power_sums = [np.sum(radius ** k) for k in range(dim + 1)]
+    power_sums = [np.sum(radius**k) for k in range(dim + 1)]
     all_pairs = sum(comb(dim, k) * power_sums[k] * power_sums[dim - k] for k in range(dim + 1))
-    pair_sd = 0.5 * (all_pairs - 2 ** dim * power_sums[dim])
+    pair_sd = 0.5 * (all_pairs - 2**dim * power_sums[dim])
     shell = ball_volume(edges[1:], dim) - ball_volume(edges[:-1], dim)
     ideal = shell * pair_sd / box_volume(box)
     return counts / ideal
 
 
-def frame_rdf(frame, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX, exclude_rattlers=True,
-              contacts=None) -> dict:
+def frame_rdf(frame, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX, exclude_rattlers=True, contacts=None) -> dict:
     """g(xi) of one frame, rattlers excluded, and its resolved and smoothed first peaks.
 
     ``contacts``: the frame's contacts if already found.  Returns ``xi``, ``g`` (bins of
@@ -105,10 +118,16 @@ def frame_rdf(frame, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX, exclude
         mask, _ = remove_rattlers(frame.n, c.i, c.j, rattler_threshold(frame.dim))
     keep = mask if mask is not None else np.ones(frame.n, dtype=bool)
     width = resolved_bin_width(c, keep, frame.radius, bin_width)
-    (xi, g), (xi_r, g_r) = scaled_rdfs(frame.pos, frame.radius, frame.space, mask,
-                                       [(bin_width, xi_max), (width, PEAK_XI_MAX)])
-    return {"xi": xi, "g": g, "g_plus_resolved": first_peak(xi_r, g_r)[0],
-            "g_plus_smoothed": smoothed_peak(xi_r, g_r), "bin_width_resolved": width}
+    (xi, g), (xi_r, g_r) = scaled_rdfs(
+        frame.pos, frame.radius, frame.space, mask, [(bin_width, xi_max), (width, PEAK_XI_MAX)]
+    )
+    return {
+        "xi": xi,
+        "g": g,
+        "g_plus_resolved": first_peak(xi_r, g_r)[0],
+        "g_plus_smoothed": smoothed_peak(xi_r, g_r),
+        "bin_width_resolved": width,
+    }
 
 
 def smoothed_peak(centres, g, bins=SMOOTH_BINS, xi_window=(0.8, 1.2)):
@@ -156,8 +175,7 @@ class ScaledRDF(DumpAnalysis, AnalysisBase):
         (:func:`smoothed_peak`), averaged over frames.
     """
 
-    def __init__(self, universe, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX,
-                 exclude_rattlers=True, **kwargs):
+    def __init__(self, universe, bin_width=DEFAULT_BIN_WIDTH, xi_max=DEFAULT_XI_MAX, exclude_rattlers=True, **kwargs):
         super().__init__(universe.trajectory, **kwargs)
         self._universe = universe
         self._path = getattr(universe, "dump_path", "dump")
@@ -172,8 +190,9 @@ class ScaledRDF(DumpAnalysis, AnalysisBase):
         self._resolved_bins = []
 
     def _single_frame(self):
-        frame = frame_data(self._ts, self._path, trajectory=self._trajectory,
-                           dim=getattr(self._universe, "dump_dim", None))
+        frame = frame_data(
+            self._ts, self._path, trajectory=self._trajectory, dim=getattr(self._universe, "dump_dim", None)
+        )
         one = frame_rdf(frame, self.bin_width, self.xi_max, self.exclude_rattlers)
         self._resolved.append(one["g_plus_resolved"])
         self._smoothed.append(one["g_plus_smoothed"])

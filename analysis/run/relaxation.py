@@ -6,6 +6,7 @@ less than U_PLATEAU_RTOL over the last decade of time) and its network holds (a 
 non-rattlers at every checkpoint of that decade), not because K/U fell below a number; with
 neither it is *undecided* (:func:`relaxation_verdict`).
 """
+
 from __future__ import annotations
 
 import math
@@ -13,14 +14,27 @@ import math
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
-from analysis.run.contacts import (elastic_energy, find_contacts, kinetic_energy, rattler_threshold,
-                       remove_rattlers)
+from analysis.run.contacts import elastic_energy, find_contacts, kinetic_energy, rattler_threshold, remove_rattlers
 from analysis.core.dumps import DumpAnalysis, frame_data
 from analysis.core.fitting import fit_power_tail, fit_stretched_exponential
 
-__all__ = ["EnergyRelaxation", "chi_of", "chi_fits", "TAIL_CHI", "plateau_evidence",
-           "plateau_stop", "relaxation_verdict", "minimised_verdict", "decided_by",
-           "U_PLATEAU_RTOL", "KU_PAPER", "UNJAMMED_STOPS", "CUT_STOPS", "U_JAMMED", "KU_DECIDE"]
+__all__ = [
+    "EnergyRelaxation",
+    "chi_of",
+    "chi_fits",
+    "TAIL_CHI",
+    "plateau_evidence",
+    "plateau_stop",
+    "relaxation_verdict",
+    "minimised_verdict",
+    "decided_by",
+    "U_PLATEAU_RTOL",
+    "KU_PAPER",
+    "UNJAMMED_STOPS",
+    "CUT_STOPS",
+    "U_JAMMED",
+    "KU_DECIDE",
+]
 
 #: A relaxation's elastic energy has a plateau if it changed by less than this fraction of
 #: its final value over the last decade of time, t_end/10 ... t_end.  Jammed packings cut at
@@ -61,8 +75,7 @@ def chi_of(K, U) -> np.ndarray:
     K, U = np.asarray(K, float), np.asarray(U, float)
     with np.errstate(divide="ignore", invalid="ignore"):
         ku = np.where(U > 0, K / U, np.inf)
-    return ku / ku[0] if len(ku) and np.isfinite(ku[0]) and ku[0] > 0 \
-        else np.full_like(ku, np.nan)
+    return ku / ku[0] if len(ku) and np.isfinite(ku[0]) and ku[0] > 0 else np.full_like(ku, np.nan)
 
 
 def chi_fits(time, chi) -> dict:
@@ -77,8 +90,11 @@ def chi_fits(time, chi) -> dict:
         out["stretched"] = {"error": str(exc)}
     tail = time[(chi < TAIL_CHI) & (time > 0)]
     try:
-        out["tail"] = fit_power_tail(time, chi, t_min=float(tail.min())).as_dict() \
-            if len(tail) >= 3 else {"error": f"fewer than 3 points with chi < {TAIL_CHI}"}
+        out["tail"] = (
+            fit_power_tail(time, chi, t_min=float(tail.min())).as_dict()
+            if len(tail) >= 3
+            else {"error": f"fewer than 3 points with chi < {TAIL_CHI}"}
+        )
     except ValueError as exc:
         out["tail"] = {"error": str(exc)}
     return out
@@ -119,16 +135,20 @@ class EnergyRelaxation(DumpAnalysis, AnalysisBase):
         self._box = None
 
     def _single_frame(self):
-        frame = frame_data(self._ts, self._path, n_atoms=self._n, box=self._box,
-                           trajectory=self._trajectory)
+        frame = frame_data(self._ts, self._path, n_atoms=self._n, box=self._box, trajectory=self._trajectory)
         self._box = frame.box
         contacts = find_contacts(frame.pos, frame.radius, frame.space)
-        backbone, _ = remove_rattlers(frame.n, contacts.i, contacts.j,
-                                      rattler_threshold(frame.dim))
-        k_each = 0.5 * frame.mass * np.sum(frame.vel ** 2, axis=1)
-        self._rows.append((frame.step, kinetic_energy(frame.mass, frame.vel),
-                           elastic_energy(contacts, self.kn), float(np.sum(k_each[backbone])),
-                           int(np.count_nonzero(backbone))))
+        backbone, _ = remove_rattlers(frame.n, contacts.i, contacts.j, rattler_threshold(frame.dim))
+        k_each = 0.5 * frame.mass * np.sum(frame.vel**2, axis=1)
+        self._rows.append(
+            (
+                frame.step,
+                kinetic_energy(frame.mass, frame.vel),
+                elastic_energy(contacts, self.kn),
+                float(np.sum(k_each[backbone])),
+                int(np.count_nonzero(backbone)),
+            )
+        )
 
     def _conclude(self):
         rows = np.array(self._rows, dtype=float).reshape(-1, 5)
@@ -184,10 +204,14 @@ def plateau_evidence(time, U, K, n_backbone, rtol=U_PLATEAU_RTOL) -> dict:
     with np.errstate(divide="ignore", invalid="ignore"):
         ku = np.where(U > 0, K / U, np.inf)
     relaxed = np.nonzero(ku < KU_PAPER)[0]
-    return {"U_change_last_decade": float(change), "network_holds": holds,
-            "plateau": bool(holds and change < rtol), "t_U_plateau": t_plateau,
-            "t_KU_paper": float(time[relaxed[0]]) if len(relaxed) else float("nan"),
-            "U_plateau_rtol": rtol}
+    return {
+        "U_change_last_decade": float(change),
+        "network_holds": holds,
+        "plateau": bool(holds and change < rtol),
+        "t_U_plateau": t_plateau,
+        "t_KU_paper": float(time[relaxed[0]]) if len(relaxed) else float("nan"),
+        "U_plateau_rtol": rtol,
+    }
 
 
 def plateau_stop(time, U, ppd: int, rtol: float, t_min: float) -> int | None:
@@ -219,8 +243,12 @@ def plateau_stop(time, U, ppd: int, rtol: float, t_min: float) -> int | None:
     """
     time, U = np.asarray(time, float), np.asarray(U, float)
     for i in range(ppd + 2, len(U)):
-        if time[i] >= t_min and U[i] > 0 and abs(U[i] - U[i - ppd]) < rtol * U[i] \
-                and abs(U[i] - U[i - ppd - 1]) < rtol * U[i]:
+        if (
+            time[i] >= t_min
+            and U[i] > 0
+            and abs(U[i] - U[i - ppd]) < rtol * U[i]
+            and abs(U[i] - U[i - ppd - 1]) < rtol * U[i]
+        ):
             return i
     return None
 
@@ -242,8 +270,7 @@ def minimised_verdict(minimised: dict | None, ku_cut: float | None = KU_DECIDE) 
     return "unjammed"
 
 
-def decided_by(stop_reason: str, evidence: dict | None, minimised: dict | None,
-               verdict: str) -> str:
+def decided_by(stop_reason: str, evidence: dict | None, minimised: dict | None, verdict: str) -> str:
     """What decided a verdict: the relaxation (K/U < 1e-6, U = 0, a fluid), its U plateau, the
     quench of its final state, or nothing (undecided)."""
     if verdict == "undecided":
@@ -255,8 +282,9 @@ def decided_by(stop_reason: str, evidence: dict | None, minimised: dict | None,
     return "minimiser" if minimised is not None else "relaxation"
 
 
-def relaxation_verdict(stop_reason: str, n_backbone: int, mean_overlap: float,
-                       evidence: dict | None, minimised: dict | None = None) -> str:
+def relaxation_verdict(
+    stop_reason: str, n_backbone: int, mean_overlap: float, evidence: dict | None, minimised: dict | None = None
+) -> str:
     """jammed, unjammed or undecided, from how the relaxation ended and its evidence.
 
     unjammed: stopped with U = 0 or as a fluid, or no backbone or no overlap at the end;

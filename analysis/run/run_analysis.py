@@ -6,6 +6,7 @@ Reads ``run.json`` (parameters, how the relaxation ended), ``dump.final.lammpstr
 statistics after relaxation, rattlers excluded) and ``dump.relax.lammpstrj`` (K, U, chi over
 the relaxation checkpoints).  Outputs are written to ``*.tmp`` and renamed when complete.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -64,8 +65,7 @@ def _restitution_by_pair(frame, kn, etan):
 
 def _write_csv(path, header, columns):
     with temporary(path) as tmp:
-        np.savetxt(tmp, np.column_stack(columns), delimiter=",", header=",".join(header),
-                   comments="", fmt="%.10g")
+        np.savetxt(tmp, np.column_stack(columns), delimiter=",", header=",".join(header), comments="", fmt="%.10g")
 
 
 def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
@@ -74,16 +74,23 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
     record = read_run(run_dir)
     params, status = record["params"], record["status"]
     if record.get("failed"):  # kept, so that reports list it instead of dropping it
-        return write_result(run_dir, {"params": params, "failed": True, "stop_reason": "failed",
-                                      "reason": record["reason"], "provenance": provenance()})
+        return write_result(
+            run_dir,
+            {
+                "params": params,
+                "failed": True,
+                "stop_reason": "failed",
+                "reason": record["reason"],
+                "provenance": provenance(),
+            },
+        )
     kn, etan = params["kn"], params["etan"]
 
     final = open_dump(run_dir / "dump.final.lammpstrj")
     stats = ContactStatistics(final, kn, etan).run(verbose=verbose)
     static = {k: float(v[-1]) for k, v in stats.results.items()}
     rdf = ScaledRDF(final, bin_width=bin_width).run(verbose=verbose)
-    frame = frame_data(final.trajectory[-1], final.dump_path, types=final.atoms.types,
-                       trajectory=final.trajectory)
+    frame = frame_data(final.trajectory[-1], final.dump_path, types=final.atoms.types, trajectory=final.trajectory)
     # the workflow's masses: a particle of diameter sigma has mass sigma^2 (disc) or sigma^3
     diameter = 2.0 * frame.radius
     mass_ratio = frame.mass / particle_mass(diameter, frame.dim)
@@ -101,16 +108,16 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
     with np.errstate(divide="ignore", invalid="ignore"):
         u_dev = np.abs(u_ours - u_lammps) / np.where(u_lammps > 0, u_lammps, 1.0)
 
-    evidence = plateau_evidence(rel.results.time, rel.results.U, rel.results.K,
-                                rel.results.n_backbone)
+    evidence = plateau_evidence(rel.results.time, rel.results.U, rel.results.K, rel.results.n_backbone)
     # a relaxation cut before the paper's criterion: the quench of its final state
     # (workflow.decide), the evidence that decides it
     quench = run_dir / "minimised.json"
     minimised = json.loads(quench.read_text()) if quench.exists() else None
     if minimised is not None:  # the quench's physics (its timing and provenance stay beside)
         minimised = {k: v for k, v in minimised.items() if k not in ("wall_seconds", "provenance")}
-    verdict = relaxation_verdict(status["stop_reason"], static["n_backbone"],
-                                 static["mean_overlap"], evidence, minimised)
+    verdict = relaxation_verdict(
+        status["stop_reason"], static["n_backbone"], static["mean_overlap"], evidence, minimised
+    )
     result = {
         "params": params,
         "stop_reason": status["stop_reason"],
@@ -132,13 +139,18 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
         "g_plus_smoothed": rdf.results.g_plus_smoothed if static["n_backbone"] > 0 else float("nan"),
         "restitution": _restitution_by_pair(frame, kn, etan),
         # the size distribution as measured: R of Eq. (4) and the extreme diameters [l_u]
-        "sizes": {"dist": params.get("dist", "bidisperse"), "dim": frame.dim,
-                  "R": relative_std(diameter),
-                  "R_asked": dispersity(params.get("dist", "bidisperse"), params["rho"],
-                                        params.get("R_poly", 0.0), params.get("x_large", 0.5)),
-                  "units": params.get("unit_length", "auto"),
-                  "mean_diameter": float(diameter.mean()), "min_diameter": float(diameter.min()),
-                  "max_diameter": float(diameter.max())},
+        "sizes": {
+            "dist": params.get("dist", "bidisperse"),
+            "dim": frame.dim,
+            "R": relative_std(diameter),
+            "R_asked": dispersity(
+                params.get("dist", "bidisperse"), params["rho"], params.get("R_poly", 0.0), params.get("x_large", 0.5)
+            ),
+            "units": params.get("unit_length", "auto"),
+            "mean_diameter": float(diameter.mean()),
+            "min_diameter": float(diameter.min()),
+            "max_diameter": float(diameter.max()),
+        },
         "order": order,
         "checks": {
             # (the key keeps its 2D name: sphere masses in 3D)
@@ -147,34 +159,50 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
             "sigma_L": float(2 * np.median(frame.radius[frame.types == 1])),
             "U_vs_lammps_max_relative_deviation": float(np.max(u_dev)) if len(u_dev) else None,
         },
-        "relaxation": {"time": rel.results.time.tolist(), "K": rel.results.K.tolist(),
-                       "U": rel.results.U.tolist(), "chi": rel.results.chi.tolist(),
-                       # where the kinetic energy sits: the backbone or the rattlers
-                       "K_network": rel.results.K_network.tolist(),
-                       "K_rattlers": rel.results.K_rattlers.tolist(),
-                       "n_backbone": rel.results.n_backbone.tolist()},
+        "relaxation": {
+            "time": rel.results.time.tolist(),
+            "K": rel.results.K.tolist(),
+            "U": rel.results.U.tolist(),
+            "chi": rel.results.chi.tolist(),
+            # where the kinetic energy sits: the backbone or the rattlers
+            "K_network": rel.results.K_network.tolist(),
+            "K_rattlers": rel.results.K_rattlers.tolist(),
+            "n_backbone": rel.results.n_backbone.tolist(),
+        },
         "wall_seconds_simulation": record["wall_seconds"],
         "atom_steps": record["atom_steps"],
         "provenance": provenance(),
     }
     counts_all, counts_backbone = contact_number_counts(frame)
-    result["contact_numbers"] = {"all": counts_all, "non_rattlers": counts_backbone,
-                                 "note": "disks with 0, 1, ..., 12 (or more) contacts"}
+    result["contact_numbers"] = {
+        "all": counts_all,
+        "non_rattlers": counts_backbone,
+        "note": "disks with 0, 1, ..., 12 (or more) contacts",
+    }
     if frame.dim == 2:
-        packing_figure(frame, kn, etan, run_dir / "packing.png",
-                       title=f"rho = {params['rho']}, phi = {params['phi']}, seed {params['seed']}: "
-                             "force chains (width ~ force), rattlers orange")
+        packing_figure(
+            frame,
+            kn,
+            etan,
+            run_dir / "packing.png",
+            title=f"rho = {params['rho']}, phi = {params['phi']}, seed {params['seed']}: "
+            "force chains (width ~ force), rattlers orange",
+        )
     _write_csv(run_dir / "g_xi.csv", ["xi", "g"], [rdf.results.xi, rdf.results.g])
-    _write_csv(run_dir / "relaxation.csv", ["time", "K", "U", "chi"],
-               [rel.results.time, rel.results.K, rel.results.U, rel.results.chi])
+    _write_csv(
+        run_dir / "relaxation.csv",
+        ["time", "K", "U", "chi"],
+        [rel.results.time, rel.results.K, rel.results.U, rel.results.chi],
+    )
     return write_result(run_dir, result)
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("run_dir")
-    parser.add_argument("--gbin", type=float, default=DEFAULT_BIN_WIDTH,
-                        help="bin width of g(xi) (default %(default)g)")
+    parser.add_argument(
+        "--gbin", type=float, default=DEFAULT_BIN_WIDTH, help="bin width of g(xi) (default %(default)g)"
+    )
     parser.add_argument("--verbose", action="store_true", help="progress bars over frames")
     args = parser.parse_args(argv)
     if not 0 < args.gbin < 0.1:
@@ -189,9 +217,11 @@ def main(argv=None) -> int:
         print(f"[{args.run_dir}] failed run: {result['reason']}")
         return 0
     s = result["static"]
-    print(f"[{args.run_dir}] <delta>={s['mean_overlap']:.4e} z={s['z']:.3f} "
-          f"p={s['pressure']:.4e} g+={result['g_plus']:.3g} stop={result['stop_reason']} "
-          f"verdict={result['verdict']}")
+    print(
+        f"[{args.run_dir}] <delta>={s['mean_overlap']:.4e} z={s['z']:.3f} "
+        f"p={s['pressure']:.4e} g+={result['g_plus']:.3g} stop={result['stop_reason']} "
+        f"verdict={result['verdict']}"
+    )
     return 0
 
 

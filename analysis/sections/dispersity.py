@@ -19,6 +19,7 @@ is reported beside its phi_c.  The literature's expectation (Desmond & Weeks, PR
 distribution (log-normal: skewness R(3 + R^2) > 0; uniform and 50:50 bidisperse: 0) and is
 insensitive to the kurtosis.
 """
+
 from __future__ import annotations
 
 import math
@@ -37,8 +38,7 @@ from analysis.campaign.readers import order_of, our_values, packings_of as _pack
 
 __all__ = ["applies", "order_of", "phi_c_rows", "results_of", "same_R_test", "sections", "skewness"]
 
-MARKERS = {"bidisperse": ("o", "C0"), "uniform": ("s", "C1"), "lognormal": ("^", "C2"),
-           "mono": ("D", "C3")}
+MARKERS = {"bidisperse": ("o", "C0"), "uniform": ("s", "C1"), "lognormal": ("^", "C2"), "mono": ("D", "C3")}
 
 
 def applies(names) -> bool:
@@ -50,7 +50,7 @@ def skewness(sigma) -> float:
     """Skewness <(sigma - <sigma>)^3> / sd^3 of a set of diameters (0 for a 50:50 mixture)."""
     sigma = np.asarray(sigma, dtype=float)
     sd = sigma.std()
-    return float(np.mean((sigma - sigma.mean()) ** 3) / sd ** 3) if sd > 0 else 0.0
+    return float(np.mean((sigma - sigma.mean()) ** 3) / sd**3) if sd > 0 else 0.0
 
 
 #: Largest difference of R between two rows compared "at the same R" (the quantile diameters
@@ -69,8 +69,7 @@ def _sizes_of(results: list[dict], dist: str, n: int, rho: float, point: dict) -
     sigma = sizes.diameters(dist, n, rho=rho, x_large=x_large, R=r_poly)
     recorded = {round(r["sizes"]["R"], 12) for r in results if "R" in r.get("sizes", {})}
     if len(recorded) > 1:
-        raise ValueError(f"the runs of {dist}, rho = {rho} recorded different R: "
-                         f"{sorted(recorded)}")
+        raise ValueError(f"the runs of {dist}, rho = {rho} recorded different R: {sorted(recorded)}")
     return (recorded.pop() if recorded else sizes.relative_std(sigma)), skewness(sigma)
 
 
@@ -85,10 +84,16 @@ def phi_c_rows(raw, fits_paths, n_default: int) -> list[dict]:
             rho = float(key)
             results = results_of(Path(path).parent, key)
             r_value, skew = _sizes_of(results, dist, n, rho, point)
-            row = {"dist": dist, "rho": rho, "R": r_value,
-                   "skewness": skew, "n_runs": entry["n_runs"],
-                   "phi_c": math.nan, "phi_c_err": math.nan,
-                   "point": ", ".join(f"{k} = {v}" for k, v in point.items())}
+            row = {
+                "dist": dist,
+                "rho": rho,
+                "R": r_value,
+                "skewness": skew,
+                "n_runs": entry["n_runs"],
+                "phi_c": math.nan,
+                "phi_c_err": math.nan,
+                "point": ", ".join(f"{k} = {v}" for k, v in point.items()),
+            }
             if "critical" in entry:
                 row["phi_c"], row["phi_c_err"] = our_values(entry)["phi_c"]
                 row["phi_c_err_own"] = row["phi_c_err"]
@@ -109,8 +114,9 @@ def _pool_errors(rows) -> None:
         mine = [r for r in rows if r["point"] == point and r.get("packings")]
         if not mine or sum(len(r["packings"]) - 1 for r in mine) < 2:
             continue
-        errors, s, dof = pooled_scatter_errors([1.0] * len(mine), [r["packings"] for r in mine],
-                                               [r["bracket_width"] for r in mine], 0.0)
+        errors, s, dof = pooled_scatter_errors(
+            [1.0] * len(mine), [r["packings"] for r in mine], [r["bracket_width"] for r in mine], 0.0
+        )
         for r, e in zip(mine, errors):
             r["phi_c_err"], r["scatter"], r["scatter_dof"] = float(e), float(s), int(dof)
 
@@ -142,14 +148,17 @@ def same_R_test(rows) -> dict:
         if seen:
             chi2 = float(sum((d / e) ** 2 for _, d, e in deltas))
             dof = len(deltas)
-            weights = [1 / e ** 2 for _, _, e in deltas]
-            out[dist] = {"deltas": deltas, "chi2": chi2, "dof": dof, "mismatched": mismatched,
-                         "crystallised": crystallised,
-                         "p": float(stats.chi2.sf(chi2, dof)) if dof else math.nan,
-                         "mean_delta": float(np.average([d for _, d, _ in deltas],
-                                                        weights=weights)) if dof else math.nan,
-                         "mean_delta_err": float(1 / math.sqrt(sum(weights))) if dof
-                         else math.nan}
+            weights = [1 / e**2 for _, _, e in deltas]
+            out[dist] = {
+                "deltas": deltas,
+                "chi2": chi2,
+                "dof": dof,
+                "mismatched": mismatched,
+                "crystallised": crystallised,
+                "p": float(stats.chi2.sf(chi2, dof)) if dof else math.nan,
+                "mean_delta": float(np.average([d for _, d, _ in deltas], weights=weights)) if dof else math.nan,
+                "mean_delta_err": float(1 / math.sqrt(sum(weights))) if dof else math.nan,
+            }
     return out
 
 
@@ -157,13 +166,22 @@ def _figure(rows, path: Path) -> None:
     fig, ax = subplots(figsize=(6, 4.2), constrained_layout=True)
     for dist, (marker, color) in MARKERS.items():
         for crystal in (False, True):  # open markers: a crystallised packing among the seeds
-            mine = [r for r in rows if r["dist"] == dist and math.isfinite(r["phi_c"])
-                    and bool(r.get("crystallised", 0)) == crystal]
+            mine = [
+                r
+                for r in rows
+                if r["dist"] == dist and math.isfinite(r["phi_c"]) and bool(r.get("crystallised", 0)) == crystal
+            ]
             if mine:
-                ax.errorbar([r["R"] for r in mine], [r["phi_c"] for r in mine],
-                            yerr=[r["phi_c_err"] for r in mine], fmt=marker, color=color,
-                            mfc="none" if crystal else color, capsize=2,
-                            label=f"{dist} (crystallised)" if crystal else dist)
+                ax.errorbar(
+                    [r["R"] for r in mine],
+                    [r["phi_c"] for r in mine],
+                    yerr=[r["phi_c_err"] for r in mine],
+                    fmt=marker,
+                    color=color,
+                    mfc="none" if crystal else color,
+                    capsize=2,
+                    label=f"{dist} (crystallised)" if crystal else dist,
+                )
     ax.set_xlabel("R (Eq. 4, of the diameters used)")
     ax.set_ylabel("phi_c")
     ax.legend(fontsize=8)
@@ -177,28 +195,38 @@ def _verdict(test: dict) -> list[str]:
     its errors from 0: a common shift, which chi^2 weighs less) says otherwise."""
     lines = []
     for dist, t in test.items():
-        skipped = "".join(f"  Not compared (R differs by more than {R_MATCH}): rho = {rho:g}, "
-                          f"R = {r:.4f} against {rb:.4f}." for rho, r, rb in t["mismatched"])
+        skipped = "".join(
+            f"  Not compared (R differs by more than {R_MATCH}): rho = {rho:g}, R = {r:.4f} against {rb:.4f}."
+            for rho, r, rb in t["mismatched"]
+        )
         if t.get("crystallised"):
-            skipped += ("  Not compared (crystallised packings): rho = "
-                        + ", ".join(f"{rho:g}" for rho in t["crystallised"]) + ".")
+            skipped += (
+                "  Not compared (crystallised packings): rho = "
+                + ", ".join(f"{rho:g}" for rho in t["crystallised"])
+                + "."
+            )
         if not t["dof"]:
-            lines.append(f"* **{dist} against bidisperse at the same R**: no size ratio to "
-                         "compare, so no verdict." + skipped)
+            lines.append(
+                f"* **{dist} against bidisperse at the same R**: no size ratio to compare, so no verdict." + skipped
+            )
             continue
         shift = abs(t["mean_delta"]) > FLAG_SIGMAS * t["mean_delta_err"]
         consistent = t["p"] >= 0.05 and not shift
-        apart = [f"rho = {rho:g} ({d:+.4f} ± {e:.4f})" for rho, d, e in t["deltas"]
-                 if abs(d) > FLAG_SIGMAS * e]
+        apart = [f"rho = {rho:g} ({d:+.4f} ± {e:.4f})" for rho, d, e in t["deltas"] if abs(d) > FLAG_SIGMAS * e]
         lines.append(
             f"* **{dist} against bidisperse at the same R**: chi^2 = {t['chi2']:.1f} for "
             f"{t['dof']} size ratios (p = {t['p']:.2g}); weighted mean difference "
             f"{t['mean_delta']:+.4f} ± {t['mean_delta_err']:.4f}.  "
-            + ("Consistent with R alone deciding phi_c at this size and rate."
-               if consistent else
-               "R alone does **not** decide phi_c: the distributions differ beyond their "
-               "errors" + (f" ({'; '.join(apart)} more than {FLAG_SIGMAS:g} errors apart)" if apart else
-                           " (a common shift)") + ".") + skipped)
+            + (
+                "Consistent with R alone deciding phi_c at this size and rate."
+                if consistent
+                else "R alone does **not** decide phi_c: the distributions differ beyond their "
+                "errors"
+                + (f" ({'; '.join(apart)} more than {FLAG_SIGMAS:g} errors apart)" if apart else " (a common shift)")
+                + "."
+            )
+            + skipped
+        )
     return lines
 
 
@@ -207,44 +235,75 @@ def sections(raw, fits_paths, out: Path, n_default: int = 256) -> list[str]:
     rows = phi_c_rows(raw, fits_paths, n_default)
     out = Path(out)
     _figure(rows, out / "fig1_extended.png")
-    keys = ["dist", "rho", "R", "skewness", "n_runs", "phi_c", "phi_c_err", "phi_c_err_own",
-            "psi6_global", "crystalline_fraction", "crystallised", "runs"]
-    write_atomic(out / "phi_c_vs_R.csv", ",".join(keys) + "\n" + "".join(
-        ",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows))
+    keys = [
+        "dist",
+        "rho",
+        "R",
+        "skewness",
+        "n_runs",
+        "phi_c",
+        "phi_c_err",
+        "phi_c_err_own",
+        "psi6_global",
+        "crystalline_fraction",
+        "crystallised",
+        "runs",
+    ]
+    write_atomic(
+        out / "phi_c_vs_R.csv",
+        ",".join(keys) + "\n" + "".join(",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows),
+    )
     test = same_R_test(rows)
-    md = ["## Beyond the paper: does R alone decide phi_c?", "",
-          "phi_c as in Table 1 (analysis.campaign.critical), each distribution a sweep point of its own "
-          "(same N, g_r, protocol).  The continuous distributions are drawn at the R of each "
-          "size ratio's 50:50 mixture (POLY_R = 0), so each size ratio compares three "
-          "distributions at one R.  R and skewness are those of the diameters the runs used.  "
-          "phi_c's error is that of the seed scatter pooled over the size ratios of its "
-          "distribution (in brackets the point's own).  "
-          "psi6_global: the mean over the size ratio's runs of |<psi_6>| (analysis.run.order); "
-          "crystalline: the mean fraction of disks with |psi_6,i| > 0.7; crystallised: the "
-          "packings (seeds) with a crystallised run (one crystal, psi6_global > 0.45, or a "
-          "polycrystal, more than half of the disks crystalline).", "",
-          "| distribution | rho | R | skewness | runs | phi_c | psi6_global | crystalline | "
-          "crystallised packings |",
-          "|---|---|---|---|---|---|---|---|---|"]
+    md = [
+        "## Beyond the paper: does R alone decide phi_c?",
+        "",
+        "phi_c as in Table 1 (analysis.campaign.critical), each distribution a sweep point of its own "
+        "(same N, g_r, protocol).  The continuous distributions are drawn at the R of each "
+        "size ratio's 50:50 mixture (POLY_R = 0), so each size ratio compares three "
+        "distributions at one R.  R and skewness are those of the diameters the runs used.  "
+        "phi_c's error is that of the seed scatter pooled over the size ratios of its "
+        "distribution (in brackets the point's own).  "
+        "psi6_global: the mean over the size ratio's runs of |<psi_6>| (analysis.run.order); "
+        "crystalline: the mean fraction of disks with |psi_6,i| > 0.7; crystallised: the "
+        "packings (seeds) with a crystallised run (one crystal, psi6_global > 0.45, or a "
+        "polycrystal, more than half of the disks crystalline).",
+        "",
+        "| distribution | rho | R | skewness | runs | phi_c | psi6_global | crystalline | crystallised packings |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for r in sorted(rows, key=lambda r: (r["R"], r["dist"])):
-        phi = (f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f} ({r['phi_c_err_own']:.4f})"
-               if math.isfinite(r["phi_c"]) else "no fit")
+        phi = (
+            f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f} ({r['phi_c_err_own']:.4f})"
+            if math.isfinite(r["phi_c"])
+            else "no fit"
+        )
         psi = f"{r['psi6_global']:.3f}" if "psi6_global" in r else "-"
         frac = f"{r['crystalline_fraction']:.2f}" if "crystalline_fraction" in r else "-"
         cry = f"{r['crystallised']}/{r['runs']}" if "runs" in r else "-"
-        md.append(f"| {r['dist']} | {r['rho']:.1f} | {r['R']:.4f} | {r['skewness']:+.3f} | "
-                  f"{r['n_runs']} | {phi} | {psi} | {frac} | {cry} |")
+        md.append(
+            f"| {r['dist']} | {r['rho']:.1f} | {r['R']:.4f} | {r['skewness']:+.3f} | "
+            f"{r['n_runs']} | {phi} | {psi} | {frac} | {cry} |"
+        )
     md += ["", "![phi_c against R](fig1_extended.png)", "", "### Verdict", ""]
-    md += _verdict(test) or ["* No distribution besides the bidisperse one has a phi_c: "
-                             "nothing to compare."]
+    md += _verdict(test) or ["* No distribution besides the bidisperse one has a phi_c: nothing to compare."]
     mono = [r for r in rows if r["dist"] == "mono" and math.isfinite(r["phi_c"])]
     for r in mono:
-        md.append(f"* **monodisperse** (R = 0): phi_c = {r['phi_c']:.4f} ± {r['phi_c_err']:.4f}"
-                  + (f"; {r['crystallised']} of {r['runs']} packings crystallised (psi6_global "
-                     f"{r['psi6_global']:.3f} on average)" if "runs" in r else ""))
-    md += ["", "Expectation from the literature (Desmond & Weeks, PRE 90, 022204, 2014, for "
-           "3D random close packing): at equal R, phi_c rises with the skewness of the size "
-           "distribution and hardly depends on its kurtosis, so the uniform distribution "
-           "(skewness 0, like the 50:50 mixture) should match the bidisperse phi_c and the "
-           "log-normal one (positive skewness) lie above it.", ""]
+        md.append(
+            f"* **monodisperse** (R = 0): phi_c = {r['phi_c']:.4f} ± {r['phi_c_err']:.4f}"
+            + (
+                f"; {r['crystallised']} of {r['runs']} packings crystallised (psi6_global "
+                f"{r['psi6_global']:.3f} on average)"
+                if "runs" in r
+                else ""
+            )
+        )
+    md += [
+        "",
+        "Expectation from the literature (Desmond & Weeks, PRE 90, 022204, 2014, for "
+        "3D random close packing): at equal R, phi_c rises with the skewness of the size "
+        "distribution and hardly depends on its kurtosis, so the uniform distribution "
+        "(skewness 0, like the 50:50 mixture) should match the bidisperse phi_c and the "
+        "log-normal one (positive skewness) lie above it.",
+        "",
+    ]
     return md

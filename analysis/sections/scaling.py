@@ -17,6 +17,7 @@ of every sweep point:
   value, and a verdict from the change along N against the errors;
 * e_n (Eq. 3, small-small and large-large pairs) along the eta_n slice.
 """
+
 from __future__ import annotations
 
 import math
@@ -30,8 +31,16 @@ from analysis.core.plotting import save_png, subplots
 from analysis.campaign.compare import FLAG_SIGMAS, fmt_pm
 from analysis.core.physics import disc_mass, restitution
 from analysis.campaign.reproduction import paper_exponents, reference_table
-from analysis.campaign.scaling import (OMEGA_LITERATURE, fit_finite_size, fit_log_size, fit_rate, fit_rate_log,
-                      pooled_scatter_errors, predict, predict_change)
+from analysis.campaign.scaling import (
+    OMEGA_LITERATURE,
+    fit_finite_size,
+    fit_log_size,
+    fit_rate,
+    fit_rate_log,
+    pooled_scatter_errors,
+    predict,
+    predict_change,
+)
 from analysis.campaign.readers import PAPER_GR, our_values, packings_of as _packings
 
 __all__ = ["base_point", "slices", "phi_c_of", "finite_size_section", "sections", "PAPER_N", "PAPER_GR"]
@@ -52,8 +61,7 @@ def slices(points: list[tuple[dict, dict]], names: list[str]) -> dict:
     base = base_point(points, names)
     out = {}
     for name in names:
-        along = [(p[name], f) for p, f in points
-                 if all(p[m] == base[m] for m in names if m != name)]
+        along = [(p[name], f) for p, f in points if all(p[m] == base[m] for m in names if m != name)]
         out[name] = sorted(along, key=lambda item: float(item[0]))
     return out
 
@@ -71,8 +79,7 @@ def _rhos(items) -> list[str]:
 
 
 def _paper_phi_c() -> dict:
-    return {f"{float(r['rho']):.1f}": float(r["phi_c"])
-            for r in reference_table("table1-critical-amplitudes")}
+    return {f"{float(r['rho']):.1f}": float(r["phi_c"]) for r in reference_table("table1-critical-amplitudes")}
 
 
 def _slice_points(kind, items, rho):
@@ -121,8 +128,17 @@ def finite_size_section(items, form_kind=SIZE):
     the table says which."""
     target = PAPER_N if form_kind == SIZE else PAPER_GR
     names = ("phi_inf", "a", "omega") if form_kind == SIZE else ("phi_0", "b", "c")
-    lines = table(["rho", "points (pooled error; seeds' own)", "fit", *names, "chi2/dof",
-                   f"phi_c at {'N' if form_kind == SIZE else 'g_r'} = {target:g}", "paper"])
+    lines = table(
+        [
+            "rho",
+            "points (pooled error; seeds' own)",
+            "fit",
+            *names,
+            "chi2/dof",
+            f"phi_c at {'N' if form_kind == SIZE else 'g_r'} = {target:g}",
+            "paper",
+        ]
+    )
     paper = _paper_phi_c()
     fits, extrapolated, notes, free = {}, {}, [], {}
     for rho in _rhos(items):
@@ -130,28 +146,45 @@ def finite_size_section(items, form_kind=SIZE):
         fit, variants, chosen = _slice_fits(form_kind, xs, ys, es)
         free[rho] = fit
         fits[rho] = (chosen[1], xs, ys, es)
-        points = ", ".join(f"{x:g}: {fmt_pm(y, e)} ({o:.2g})"
-                           for x, y, e, o in zip(xs, ys, es, own))
+        points = ", ".join(f"{x:g}: {fmt_pm(y, e)} ({o:.2g})" for x, y, e, o in zip(xs, ys, es, own))
         for label, variant in variants:
             mark = " (used)" if label == chosen[0] and len(variants) > 1 else ""
             if isinstance(variant, str):
-                lines.append(row([rho, points, label, *["-"] * len(names), "-",
-                                  f"no fit: {variant}", paper.get(rho, "-")]))
+                lines.append(
+                    row([rho, points, label, *["-"] * len(names), "-", f"no fit: {variant}", paper.get(rho, "-")])
+                )
                 continue
             value, err = predict(variant.form, variant, target)
             if label == chosen[0]:
                 extrapolated[rho] = (value, err)
-            lines.append(row([rho, points, f"{label}{mark}", *_variant_cells(variant, names),
-                              f"{variant.chi2_dof:.2g}", fmt_pm(value, err), paper.get(rho, "-")]))
+            lines.append(
+                row(
+                    [
+                        rho,
+                        points,
+                        f"{label}{mark}",
+                        *_variant_cells(variant, names),
+                        f"{variant.chi2_dof:.2g}",
+                        fmt_pm(value, err),
+                        paper.get(rho, "-"),
+                    ]
+                )
+            )
         notes += _undetermined_notes(form_kind, rho, fit)
     if form_kind == RATE and notes:
         lines += [""] + notes
     if form_kind == SIZE:
-        lines += [""] + [f"rho = {rho}: omega = {fmt_pm(fit.values['omega'], fit.errors['omega'])}"
-                         f" is {abs(fit.values['omega'] - OMEGA_LITERATURE) / fit.errors['omega']:.1f}"
-                         f" errors from 1/(nu d) = {OMEGA_LITERATURE:.2f}."
-                         for rho, fit in sorted(free.items())
-                         if not isinstance(fit, str) and fit.errors["omega"] > 0] + notes
+        lines += (
+            [""]
+            + [
+                f"rho = {rho}: omega = {fmt_pm(fit.values['omega'], fit.errors['omega'])}"
+                f" is {abs(fit.values['omega'] - OMEGA_LITERATURE) / fit.errors['omega']:.1f}"
+                f" errors from 1/(nu d) = {OMEGA_LITERATURE:.2f}."
+                for rho, fit in sorted(free.items())
+                if not isinstance(fit, str) and fit.errors["omega"] > 0
+            ]
+            + notes
+        )
         lines += literature_lines(fits)
     return [_finite_size_header(form_kind), ""] + lines, fits, extrapolated
 
@@ -161,13 +194,14 @@ def _slice_fits(form_kind, xs, ys, es):
     none) and the variant the extrapolation uses."""
     if form_kind == SIZE:
         fit = _fit_or_reason(fit_finite_size, xs, ys, es)
-        variants = [("free", fit), (f"omega = {OMEGA_LITERATURE:.2f}", _fit_or_reason(
-            fit_finite_size, xs, ys, es, omega=OMEGA_LITERATURE))]
+        variants = [
+            ("free", fit),
+            (f"omega = {OMEGA_LITERATURE:.2f}", _fit_or_reason(fit_finite_size, xs, ys, es, omega=OMEGA_LITERATURE)),
+        ]
         chosen = variants[0] if _resolved(fit) else variants[1]
     else:
         fit = _fit_or_reason(fit_rate, xs, ys, es)
-        variants = [("free", fit), ("phi_1 - s ln g_r",
-                                    _fit_or_reason(fit_rate_log, xs, ys, es))]
+        variants = [("free", fit), ("phi_1 - s ln g_r", _fit_or_reason(fit_rate_log, xs, ys, es))]
         chosen = variants[0] if _resolved(fit, "c") else variants[1]
     return fit, variants, chosen
 
@@ -176,41 +210,56 @@ def _variant_cells(variant, names) -> list[str]:
     """A fit's parameters in the table's columns (the log form's phi_1 and s in those of
     phi_0 and b; a fixed parameter said so)."""
     if "s" in variant.values:
-        return [f"phi_1 = {fmt_pm(variant.values['phi_1'], variant.errors['phi_1'])}",
-                f"s = {fmt_pm(variant.values['s'], variant.errors['s'])}", "-"]
-    return [fmt_pm(variant.values[n], variant.errors[n]) if n in variant.values
-            else f"{variant.fixed[n]:.2f} (fixed)" for n in names]
+        return [
+            f"phi_1 = {fmt_pm(variant.values['phi_1'], variant.errors['phi_1'])}",
+            f"s = {fmt_pm(variant.values['s'], variant.errors['s'])}",
+            "-",
+        ]
+    return [
+        fmt_pm(variant.values[n], variant.errors[n]) if n in variant.values else f"{variant.fixed[n]:.2f} (fixed)"
+        for n in names
+    ]
 
 
 def _undetermined_notes(form_kind, rho, fit) -> list[str]:
     """Where the free fit leaves its exponent undetermined, which form extrapolates."""
     if form_kind == SIZE and not isinstance(fit, str) and not _resolved(fit):
-        return [f"rho = {rho}: the free fit leaves omega undetermined "
-                f"({fmt_pm(fit.values['omega'], fit.errors['omega'])}); the "
-                f"extrapolation uses omega = {OMEGA_LITERATURE:.2f}."]
+        return [
+            f"rho = {rho}: the free fit leaves omega undetermined "
+            f"({fmt_pm(fit.values['omega'], fit.errors['omega'])}); the "
+            f"extrapolation uses omega = {OMEGA_LITERATURE:.2f}."
+        ]
     if form_kind == RATE and not isinstance(fit, str) and not _resolved(fit, "c"):
-        return [f"rho = {rho}: the free fit leaves c undetermined "
-                f"({fmt_pm(fit.values['c'], fit.errors['c'])}); the extrapolation "
-                "uses the form to first order in c, phi_1 - s ln g_r."]
+        return [
+            f"rho = {rho}: the free fit leaves c undetermined "
+            f"({fmt_pm(fit.values['c'], fit.errors['c'])}); the extrapolation "
+            "uses the form to first order in c, phi_1 - s ln g_r."
+        ]
     return []
 
 
 def _finite_size_header(form_kind) -> str:
     """The paragraph above the table: the law, the weights and the fallback form."""
     law = "phi_inf - a N^-omega" if form_kind == SIZE else "phi_0 - b g_r^c"
-    header = [f"phi_c(packing) per size ratio against {'N' if form_kind == SIZE else 'g_r'}, "
-              f"fitted with {law}, weighted by errors from the seed scatter pooled over the "
-              "slice (each point's mean phi_c: pooled error, and in brackets the standard error "
-              "of its own seeds, which with 3 seeds is itself uncertain by about 50 %; "
-              "analysis.campaign.scaling.pooled_scatter_errors).  With as many points as parameters "
-              "the errors are those of the data propagated and chi2/dof is undefined"]
+    header = [
+        f"phi_c(packing) per size ratio against {'N' if form_kind == SIZE else 'g_r'}, "
+        f"fitted with {law}, weighted by errors from the seed scatter pooled over the "
+        "slice (each point's mean phi_c: pooled error, and in brackets the standard error "
+        "of its own seeds, which with 3 seeds is itself uncertain by about 50 %; "
+        "analysis.campaign.scaling.pooled_scatter_errors).  With as many points as parameters "
+        "the errors are those of the data propagated and chi2/dof is undefined"
+    ]
     if form_kind == RATE:
-        header.append("; where the free fit leaves c undetermined, the form to first order "
-                      "in c, phi_1 - s ln g_r (phi_1 = phi_0 - b, s = b c), extrapolates")
+        header.append(
+            "; where the free fit leaves c undetermined, the form to first order "
+            "in c, phi_1 - s ln g_r (phi_1 = phi_0 - b, s = b c), extrapolates"
+        )
     if form_kind == SIZE:
-        header.append(f"; the literature expects omega = 1/(nu d) = {OMEGA_LITERATURE:.2f} "
-                      "(nu ~ 0.7, O'Hern et al. 2003), and where the free fit leaves omega "
-                      "undetermined the fit at that omega extrapolates")
+        header.append(
+            f"; the literature expects omega = 1/(nu d) = {OMEGA_LITERATURE:.2f} "
+            "(nu ~ 0.7, O'Hern et al. 2003), and where the free fit leaves omega "
+            "undetermined the fit at that omega extrapolates"
+        )
     return "".join(header) + "."
 
 
@@ -227,12 +276,12 @@ def _change(small, large, paper) -> tuple[str, str, float]:
     if abs(change) <= FLAG_SIGMAS * err:
         return "flat", f"{change:+.3g} (within {FLAG_SIGMAS:g} errors, {err:.2g})", reach
     kind = "toward" if abs(v1 - paper) < abs(v0 - paper) else "away"
-    text = f"{change:+.3g} ({abs(change) / err:.1f} errors, " + \
-        ("toward the paper" if kind == "toward" else "away from the paper")
+    text = f"{change:+.3g} ({abs(change) / err:.1f} errors, " + (
+        "toward the paper" if kind == "toward" else "away from the paper"
+    )
     if kind == "toward":
         gap = abs(v0 - paper)
-        text += (f", {100 * abs(change) / gap:.0f} % of the gap" if abs(change) <= gap else
-                 ", past it")
+        text += f", {100 * abs(change) / gap:.0f} % of the gap" if abs(change) <= gap else ", past it"
     return kind, text + ")", reach
 
 
@@ -248,12 +297,19 @@ def literature_lines(fits_by_rho) -> list[str]:
             continue
         lo, hi = float(found["phi_J"]["value"]), float(found["phi_J_max"]["value"])
         value, err = fit.values["phi_inf"], fit.errors["phi_inf"]
-        where = ("inside" if lo - FLAG_SIGMAS * err <= value <= hi + FLAG_SIGMAS * err else
-                 "below" if value < lo else "above")
-        out.append(f"rho = {rho}: phi_inf = {fmt_pm(value, err)} is {where} the literature's "
-                   f"large-system range phi_J = {lo:g} (fast protocols) to {hi:g} (slowest "
-                   f"amorphous packings) within {FLAG_SIGMAS:g} errors "
-                   f"({found['phi_J']['reference'].split(', Phys.')[0]}).")
+        where = (
+            "inside"
+            if lo - FLAG_SIGMAS * err <= value <= hi + FLAG_SIGMAS * err
+            else "below"
+            if value < lo
+            else "above"
+        )
+        out.append(
+            f"rho = {rho}: phi_inf = {fmt_pm(value, err)} is {where} the literature's "
+            f"large-system range phi_J = {lo:g} (fast protocols) to {hi:g} (slowest "
+            f"amorphous packings) within {FLAG_SIGMAS:g} errors "
+            f"({found['phi_J']['reference'].split(', Phys.')[0]})."
+        )
     return out
 
 
@@ -273,8 +329,11 @@ def _verdict(base, paper, size, rate, far=()) -> str:
     if gap <= FLAG_SIGMAS * (err if math.isfinite(err) else 0.0):
         return f"agrees at the base point (within {FLAG_SIGMAS:g} errors)"
     along = _along_span(gap, size, rate)
-    clauses = [_extrapolation_clause(value, paper, extrapolation)
-               for extrapolation in far or () if all(map(math.isfinite, extrapolation[0]))]
+    clauses = [
+        _extrapolation_clause(value, paper, extrapolation)
+        for extrapolation in far or ()
+        if all(map(math.isfinite, extrapolation[0]))
+    ]
     if not clauses:
         return along
     return "; ".join(clauses) + f"; along the spans alone: {along}"
@@ -290,14 +349,20 @@ def _extrapolation_clause(value, paper, extrapolation) -> str:
     left, shift = abs(v - paper), v - value
     if left > FLAG_SIGMAS * e:
         side = "below" if v < paper else "above"
-        return (f"{settings} do{'' if plural else 'es'} not explain it (extrapolated to {how}: "
-                f"{fmt_pm(v, e)}, {left:.3g} = {left / e:.0f} errors {side} the paper)")
+        return (
+            f"{settings} do{'' if plural else 'es'} not explain it (extrapolated to {how}: "
+            f"{fmt_pm(v, e)}, {left:.3g} = {left / e:.0f} errors {side} the paper)"
+        )
     if abs(shift) > FLAG_SIGMAS * e:
-        return (f"{settings} explain{'' if plural else 's'} it (extrapolated to {how}: "
-                f"{fmt_pm(v, e)}, within {FLAG_SIGMAS:g} errors of the paper)")
-    return (f"{settings}: cannot tell (extrapolated to {how}: {fmt_pm(v, e)}, within {FLAG_SIGMAS:g} errors "
-            f"of the paper only because its error is as large as the gap; it moved by "
-            f"{shift:+.3g} from the base value)")
+        return (
+            f"{settings} explain{'' if plural else 's'} it (extrapolated to {how}: "
+            f"{fmt_pm(v, e)}, within {FLAG_SIGMAS:g} errors of the paper)"
+        )
+    return (
+        f"{settings}: cannot tell (extrapolated to {how}: {fmt_pm(v, e)}, within {FLAG_SIGMAS:g} errors "
+        f"of the paper only because its error is as large as the gap; it moved by "
+        f"{shift:+.3g} from the base value)"
+    )
 
 
 def _along_span(gap, size, rate) -> str:
@@ -306,11 +371,14 @@ def _along_span(gap, size, rate) -> str:
     toward = [name for name, change in named if change[0] == "toward"]
     away = [name for name, change in named if change[0] == "away"]
     if toward:
-        return " and ".join(toward) + (" move" if len(toward) > 1 else " moves") + \
-            " it toward the paper" + (f"; {' and '.join(away)} away" if away else "")
+        return (
+            " and ".join(toward)
+            + (" move" if len(toward) > 1 else " moves")
+            + " it toward the paper"
+            + (f"; {' and '.join(away)} away" if away else "")
+        )
     if away:
-        return "neither: " + " and ".join(away) + (" move" if len(away) > 1 else " moves") + \
-            " it away from the paper"
+        return "neither: " + " and ".join(away) + (" move" if len(away) > 1 else " moves") + " it away from the paper"
     flat = [(name, change[2]) for name, change in named if change[0] == "flat"]
     if not flat:
         return "cannot tell (no size or rate slice)"
@@ -318,10 +386,11 @@ def _along_span(gap, size, rate) -> str:
     verb = "change" if len(flat) > 1 else "changes"
     reach = max(bound for _, bound in flat)
     if gap > reach:
-        return (f"neither at this span: {names} {verb} it by at most {reach:.3g}, the gap to "
-                f"the paper is {gap:.3g}")
-    return (f"cannot tell at this span ({names} {verb} it by less than {FLAG_SIGMAS:g} errors, at most "
-            f"{reach:.3g}, against a gap of {gap:.3g})")
+        return f"neither at this span: {names} {verb} it by at most {reach:.3g}, the gap to the paper is {gap:.3g}"
+    return (
+        f"cannot tell at this span ({names} {verb} it by less than {FLAG_SIGMAS:g} errors, at most "
+        f"{reach:.3g}, against a gap of {gap:.3g})"
+    )
 
 
 def _exponent(fits, name):
@@ -348,8 +417,9 @@ def _quantities(fits) -> dict:
 
 def _paper_values() -> dict:
     out = dict(paper_exponents())
-    relaxation = {r["quantity"]: float(r["value"]) for r in reference_table("relaxation")
-                  if r["quantity"] in ("kappa", "nu")}
+    relaxation = {
+        r["quantity"]: float(r["value"]) for r in reference_table("relaxation") if r["quantity"] in ("kappa", "nu")
+    }
     for rho in ("1.2", "1.4", "1.6", "1.8", "2.0", "2.2", "2.4"):
         for name, value in relaxation.items():
             out[f"{name} (rho = {float(rho)})"] = value
@@ -372,8 +442,7 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
     slow = _quantities(rate_items[0][1]) if len(rate_items) > 1 else {}
     n_text = f"N = {size_items[-1][0]:g}" if large else "largest N (not swept)"
     g_text = f"g_r = {rate_items[0][0]:g}" if slow else "slowest g_r (not swept)"
-    lines = table(["quantity", "base", f"{n_text}: change", f"{g_text}: change", "extrapolated",
-                   "paper", "verdict"])
+    lines = table(["quantity", "base", f"{n_text}: change", f"{g_text}: change", "extrapolated", "paper", "verdict"])
     for name, value in base.items():
         if name not in paper:
             continue
@@ -382,9 +451,23 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
         rate = _change(value, slow[name], paper[name]) if name in slow else none
         far = extrapolated.get(name, [])
         far_text = "; ".join(f"{fmt_pm(*v)} ({how})" for v, how, _settings in far) or "-"
-        lines.append(row([name, fmt_pm(*value), size[1], rate[1], far_text, f"{paper[name]:g}",
-                          _verdict(value, paper[name], size, rate, far)]))
-    return ["## Summary: does size or rate explain the disagreements with the paper?", "",
+        lines.append(
+            row(
+                [
+                    name,
+                    fmt_pm(*value),
+                    size[1],
+                    rate[1],
+                    far_text,
+                    f"{paper[name]:g}",
+                    _verdict(value, paper[name], size, rate, far),
+                ]
+            )
+        )
+    return (
+        [
+            "## Summary: does size or rate explain the disagreements with the paper?",
+            "",
             "For every quantity of Tables 1 and 2: its value at the base point, its change to "
             "the largest N and to the slowest growth (significant when beyond two combined "
             "errors), its extrapolation to the paper's N = 32768 and g_r = 1e-4 where a form "
@@ -396,20 +479,31 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
             "alone: which change moves it toward the "
             "paper (and how much of the gap it closes), or neither (a change away from it, or "
             f"changes within their errors whose largest possible size, |change| + {FLAG_SIGMAS:g} errors, is "
-            "smaller than the gap), or 'cannot tell' when that bound reaches the paper.", ""] \
-        + lines + ["", "A_p/k_n is not like for like: ours is of order 2 as a contact network "
-                   "of z ≈ 4 implies, the paper's about 40 times smaller, a normalisation of "
-                   "its pressure that its text does not state (the reproduction report, "
-                   "\"The paper's own numbers\"); its row tests only whether size or rate "
-                   "could close a gap of that size.", ""]
+            "smaller than the gap), or 'cannot tell' when that bound reaches the paper.",
+            "",
+        ]
+        + lines
+        + [
+            "",
+            "A_p/k_n is not like for like: ours is of order 2 as a contact network "
+            "of z ≈ 4 implies, the paper's about 40 times smaller, a normalisation of "
+            "its pressure that its text does not state (the reproduction report, "
+            '"The paper\'s own numbers"); its row tests only whether size or rate '
+            "could close a gap of that size.",
+            "",
+        ]
+    )
 
 
 def extreme_value_lines(items, rhos) -> list[str]:
     """A_m against ln N: the largest overlap of a packing is the extreme of ~N contacts, so
     for a distribution of overlaps with an exponential tail A_m grows like ln N.  The weighted
     slope of A_m against ln N per size ratio, and whether the growth is seen (> 2 errors)."""
-    out = ["Expected: A_m grows like ln N (the largest of ~N overlaps with an exponential tail). "
-           "Weighted fit A_m = c + s ln N:", ""]
+    out = [
+        "Expected: A_m grows like ln N (the largest of ~N overlaps with an exponential tail). "
+        "Weighted fit A_m = c + s ln N:",
+        "",
+    ]
     for rho in rhos:
         xs, ys, es = [], [], []
         for value, fits in items:
@@ -425,8 +519,11 @@ def extreme_value_lines(items, rhos) -> list[str]:
             continue
         fit = fit_log_size(np.exp(xs), ys, es)
         slope, err = fit.values["s"], fit.errors["s"]
-        seen = "growth seen" if slope > FLAG_SIGMAS * err else (
-            "decrease seen" if slope < -FLAG_SIGMAS * err else "no significant change")
+        seen = (
+            "growth seen"
+            if slope > FLAG_SIGMAS * err
+            else ("decrease seen" if slope < -FLAG_SIGMAS * err else "no significant change")
+        )
         out.append(f"* rho = {rho}: s = {fmt_pm(slope, err)} per unit ln N: {seen}")
     return out
 
@@ -442,13 +539,18 @@ def _figure(fits_by_rho, form_kind, out, filename):
             continue
         line = ax.errorbar(xs, ys, yerr=es, marker="o", ls="none", capsize=3, label=f"rho = {rho}")
         if rho in paper:
-            ax.plot([target], [paper[rho]], marker="*", ms=10, ls="none",
-                    color=line[0].get_color(), label=f"paper, rho = {rho}")
+            ax.plot(
+                [target],
+                [paper[rho]],
+                marker="*",
+                ms=10,
+                ls="none",
+                color=line[0].get_color(),
+                label=f"paper, rho = {rho}",
+            )
         if not isinstance(fit, str):
-            grid = np.geomspace(min(xs), target, 100) if form_kind == SIZE else \
-                np.geomspace(target, max(xs), 100)
-            ax.plot(grid, fit.form(grid, *fit.values.values(), **fit.fixed),
-                    color=line[0].get_color(), lw=1)
+            grid = np.geomspace(min(xs), target, 100) if form_kind == SIZE else np.geomspace(target, max(xs), 100)
+            ax.plot(grid, fit.form(grid, *fit.values.values(), **fit.fixed), color=line[0].get_color(), lw=1)
     ax.set_xscale("log")
     ax.set_xlabel("N" if form_kind == SIZE else "g_r")
     ax.set_ylabel("phi_c (packing)")
@@ -483,16 +585,20 @@ def _extrapolation_md(along, names, base, out, done: dict, far: dict) -> list[st
     """phi_c against N and against g_r, fitted and extrapolated to the paper's (figures in
     ``out``); fills ``done`` (per kind: items, fits, extrapolations) and ``far``."""
     lines: list[str] = []
-    for kind, title, filename in ((SIZE, "Finite size: phi_c against N", "scaling_phi_c_N.png"),
-                                  (RATE, "Growth rate: phi_c against g_r", "scaling_phi_c_gr.png")):
+    for kind, title, filename in (
+        (SIZE, "Finite size: phi_c against N", "scaling_phi_c_N.png"),
+        (RATE, "Growth rate: phi_c against g_r", "scaling_phi_c_gr.png"),
+    ):
         if kind not in names:
             continue
         items = [(float(v), f) for v, f in along[kind]]
         md, fits_by_rho, extrapolated = finite_size_section(items, kind)
         done[kind] = (items, fits_by_rho, extrapolated)
-        how, settings = ((f"N = {PAPER_N}", "size") if kind == SIZE else
-                         (f"g_r = {PAPER_GR:g}" + (f" at N = {base[SIZE]}" if SIZE in base else ""),
-                          "rate"))
+        how, settings = (
+            (f"N = {PAPER_N}", "size")
+            if kind == SIZE
+            else (f"g_r = {PAPER_GR:g}" + (f" at N = {base[SIZE]}" if SIZE in base else ""), "rate")
+        )
         for rho, value in extrapolated.items():  # one setting alone; both together below
             far.setdefault(f"phi_c (rho = {rho})", []).append((value, how, settings))
         _figure(fits_by_rho, kind, out, filename)
@@ -507,24 +613,35 @@ def _paper_point_md(done: dict, base: dict, far: dict) -> list[str]:
     (n_items, _, at_n), (_, g_fits, at_g) = done[SIZE], done[RATE]
     n_base, g_base = float(base[SIZE]), float(base[RATE])
     base_fits = next(f for v, f in n_items if v == n_base)
-    lines += ["## phi_c at the paper's N = 32768 and g_r = 1e-4", "",
-              f"The size fit's phi_c at N = {PAPER_N} (at g_r = {g_base:g}) plus the rate "
-              f"fit's correction from g_r = {g_base:g} to {PAPER_GR:g} (at N = {n_base:g}), "
-              "phi_N(32768) + [phi_g(1e-4) - phi_g(g_base)], the correction's error from "
-              "the rate fit's covariance, errors in quadrature.  An assumption: the cross "
-              "term of size and rate is not measured.", ""]
-    lines += table(["rho", "base phi_c", "phi_c at N = 32768", "rate correction",
-                    "phi_c (paper's N, g_r)", "paper"])
+    lines += [
+        "## phi_c at the paper's N = 32768 and g_r = 1e-4",
+        "",
+        f"The size fit's phi_c at N = {PAPER_N} (at g_r = {g_base:g}) plus the rate "
+        f"fit's correction from g_r = {g_base:g} to {PAPER_GR:g} (at N = {n_base:g}), "
+        "phi_N(32768) + [phi_g(1e-4) - phi_g(g_base)], the correction's error from "
+        "the rate fit's covariance, errors in quadrature.  An assumption: the cross "
+        "term of size and rate is not measured.",
+        "",
+    ]
+    lines += table(["rho", "base phi_c", "phi_c at N = 32768", "rate correction", "phi_c (paper's N, g_r)", "paper"])
     for rho in sorted(set(at_n) & set(at_g)):
         g_fit = g_fits[rho][0]
         dg, dg_err = predict_change(g_fit.form, g_fit, g_base, PAPER_GR)
         value = at_n[rho][0] + dg
         total_err = math.hypot(at_n[rho][1], dg_err)
-        lines.append(row([rho, fmt_pm(*phi_c_of(base_fits, rho)), fmt_pm(*at_n[rho]),
-                          fmt_pm(dg, dg_err), fmt_pm(value, total_err), paper.get(rho, "-")]))
-        far[f"phi_c (rho = {rho})"].append(((value, total_err),
-                                            f"N = {PAPER_N}, g_r = {PAPER_GR:g}",
-                                            "size and rate"))
+        lines.append(
+            row(
+                [
+                    rho,
+                    fmt_pm(*phi_c_of(base_fits, rho)),
+                    fmt_pm(*at_n[rho]),
+                    fmt_pm(dg, dg_err),
+                    fmt_pm(value, total_err),
+                    paper.get(rho, "-"),
+                ]
+            )
+        )
+        far[f"phi_c (rho = {rho})"].append(((value, total_err), f"N = {PAPER_N}, g_r = {PAPER_GR:g}", "size and rate"))
     lines.append("")
     return lines
 
@@ -533,16 +650,34 @@ def _exponents_against_n_md(items) -> list[str]:
     """The exponents and A_m of every N (A_m an extreme value, growing like log N)."""
     lines: list[str] = []
     rhos = _rhos(items)
-    lines += ["## Exponents and A_m against N", "",
-              "zeta against z_c = 4 and against the finite-N isostatic value z = 4 - 2/N' "
-              "(Goodrich, Liu & Nagel 2012); A_m is an extreme value (the largest overlap "
-              "in the packing), expected to grow slowly (like log N) with the number of "
-              "contacts sampled.", ""]
-    lines += table(["N", "zeta", "zeta (finite N)", "mu", "psi", "eta_+", "lambda", "kappa", "nu",
-                    *(f"A_m (rho = {r})" for r in rhos)])
+    lines += [
+        "## Exponents and A_m against N",
+        "",
+        "zeta against z_c = 4 and against the finite-N isostatic value z = 4 - 2/N' "
+        "(Goodrich, Liu & Nagel 2012); A_m is an extreme value (the largest overlap "
+        "in the packing), expected to grow slowly (like log N) with the number of "
+        "contacts sampled.",
+        "",
+    ]
+    lines += table(
+        [
+            "N",
+            "zeta",
+            "zeta (finite N)",
+            "mu",
+            "psi",
+            "eta_+",
+            "lambda",
+            "kappa",
+            "nu",
+            *(f"A_m (rho = {r})" for r in rhos),
+        ]
+    )
     for value, fits in items:
-        cells = [fmt_pm(*_exponent(fits, k)) for k in
-                 ("zeta", "zeta_finite_N", "mu", "psi", "eta_plus", "lambda", "kappa", "nu")]
+        cells = [
+            fmt_pm(*_exponent(fits, k))
+            for k in ("zeta", "zeta_finite_N", "mu", "psi", "eta_plus", "lambda", "kappa", "nu")
+        ]
         for rho in rhos:
             entry = fits["per_rho"].get(rho, {})
             cells.append(fmt_pm(*our_values(entry)["A_m"]) if "critical" in entry else "-")
@@ -554,10 +689,14 @@ def _exponents_against_n_md(items) -> list[str]:
 def _restitution_md(items, kn: float) -> list[str]:
     """phi_c and the relaxation exponents against e_n (Eq. 3) of the swept eta_n."""
     lines: list[str] = []
-    lines += ["## Restitution: phi_c and the relaxation against e_n", "",
-              f"e_n from Eq. (3) with k_n = {kn:g} and the disc masses (m_L = 1).", "",
-              "| eta_n | e_n (SS) | e_n (LL) | rho | phi_c | kappa | nu | alpha |",
-              "|---|---|---|---|---|---|---|---|"]
+    lines += [
+        "## Restitution: phi_c and the relaxation against e_n",
+        "",
+        f"e_n from Eq. (3) with k_n = {kn:g} and the disc masses (m_L = 1).",
+        "",
+        "| eta_n | e_n (SS) | e_n (LL) | rho | phi_c | kappa | nu | alpha |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for value, fits in items:
         rel = fits["relaxation"]
         for rho in sorted(fits["per_rho"]):
@@ -567,9 +706,11 @@ def _restitution_md(items, kn: float) -> list[str]:
                 e_ll = restitution(kn, float(value), m_l, m_l)
             except ValueError:  # overdamped
                 e_ss = e_ll = math.nan
-            lines.append(f"| {value} | {e_ss:.3f} | {e_ll:.3f} | {rho} | "
-                         f"{fmt_pm(*phi_c_of(fits, rho))} | {fmt_pm(*_exponent(fits, 'kappa'))} | "
-                         f"{fmt_pm(*_exponent(fits, 'nu'))} | "
-                         f"{fmt_pm(rel.get('alpha_mean', math.nan), rel.get('alpha_std', math.nan))} |")
+            lines.append(
+                f"| {value} | {e_ss:.3f} | {e_ll:.3f} | {rho} | "
+                f"{fmt_pm(*phi_c_of(fits, rho))} | {fmt_pm(*_exponent(fits, 'kappa'))} | "
+                f"{fmt_pm(*_exponent(fits, 'nu'))} | "
+                f"{fmt_pm(rel.get('alpha_mean', math.nan), rel.get('alpha_std', math.nan))} |"
+            )
     lines.append("")
     return lines

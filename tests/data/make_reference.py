@@ -9,6 +9,7 @@ tests/builders.py (plain Python, all pairs) to ``packing-128.json``.  The test
 ``tests/test_reference_data.py`` checks the analysis against them, whatever LAMMPS is
 installed.  Regenerate only on purpose (the numbers then change: say so in the commit).
 """
+
 import json
 import shutil
 import sys
@@ -38,10 +39,16 @@ def main():
     ref = brute_force_backbone(f, kn, etan)
     alive = ref.pop("alive")
     ref["rattler_ids"] = sorted(int(f.ids[k]) for k in range(f.n) if k not in alive)
-    meta = {"run": RUN, "kn": kn, "etan": etan, "method": "tests/builders.py brute_force_backbone",
-            "provenance": provenance()}
-    (HERE / "packing-128.json").write_text(json.dumps({"expected": ref, "made_by": meta},
-                                                      indent=1, sort_keys=True) + "\n")
+    meta = {
+        "run": RUN,
+        "kn": kn,
+        "etan": etan,
+        "method": "tests/builders.py brute_force_backbone",
+        "provenance": provenance(),
+    }
+    (HERE / "packing-128.json").write_text(
+        json.dumps({"expected": ref, "made_by": meta}, indent=1, sort_keys=True) + "\n"
+    )
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ string variables ``pair_dynamics`` and ``coeff_dynamics``: first those of ``pair
 ``pair = granular`` (LAMMPS' ``pair_style granular``).  This module reads them from there so
 that tests exercise exactly the law the campaign runs use.
 """
+
 from __future__ import annotations
 
 import re
@@ -40,8 +41,7 @@ def _template_laws(template) -> dict:
     return laws
 
 
-def contact_law_commands(kn: float, etan: float, pair: str = "disk", template=TEMPLATE,
-                         plugin=None) -> list[str]:
+def contact_law_commands(kn: float, etan: float, pair: str = "disk", template=TEMPLATE, plugin=None) -> list[str]:
     """LAMMPS commands that set up the template's law with k_n and eta_n filled in.
 
     ``pair = "disk"``: ``plugin load <library>`` (``plugin``, default: the library of the
@@ -52,8 +52,9 @@ def contact_law_commands(kn: float, etan: float, pair: str = "disk", template=TE
         raise ValueError(f"pair = {pair!r}: one of {', '.join(PAIRS)}")
     law = _template_laws(template)[pair]
     subst = {"kn": repr(float(kn)), "etan": repr(float(etan))}
-    commands = [re.sub(r"\$\{(\w+)\}", lambda m: subst[m.group(1)], law[k])
-                for k in ("pair_dynamics", "coeff_dynamics")]
+    commands = [
+        re.sub(r"\$\{(\w+)\}", lambda m: subst[m.group(1)], law[k]) for k in ("pair_dynamics", "coeff_dynamics")
+    ]
     if pair == "disk":
         from workflow.plugin import ensure_built
 

@@ -10,6 +10,7 @@ steps, the wall time and ranks, and the quench's atom-steps.  Nothing else of th
 (no path, no dump): the records of a real campaign, small enough for tests/data, from which
 the estimate's check runs in a second instead of the minutes the campaign takes.
 """
+
 from __future__ import annotations
 
 import json
@@ -30,10 +31,11 @@ def collect(campaign) -> list[dict]:
     for kind in ("growth", "regrowth", "run", "probe"):
         for path in space.find(campaign, kind):
             rec = space.read_run(path)
-            entry = {"folder": str(path.parent.relative_to(campaign)),
-                     "params": {"N": int(rec["params"]["N"])},
-                     "status": {k: int(rec["status"][k]) for k in ("n_grow", "steps_relax")}
-                     if "status" in rec else {}}
+            entry = {
+                "folder": str(path.parent.relative_to(campaign)),
+                "params": {"N": int(rec["params"]["N"])},
+                "status": {k: int(rec["status"][k]) for k in ("n_grow", "steps_relax")} if "status" in rec else {},
+            }
             entry |= {k: rec[k] for k in KEPT if k in rec}
             for name in QUENCHES:
                 quench = path.parent / name

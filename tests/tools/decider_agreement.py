@@ -12,6 +12,7 @@ the state quenched (a cut at that K/U), per N: where the two verdicts stop agree
 range the decider may be used in (analysis.run.relaxation.KU_DECIDE).  Undecided runs (cut at
 TMAX) have no reference verdict and are counted, not quenched.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -44,44 +45,48 @@ def reference_verdict(result: dict) -> str | None:
     return None
 
 
-def quench_run(run_dir: Path, every: int, t_min: float, lib: str,
-               ku_range=(0.0, math.inf), per_run: int | None = None) -> list[dict]:
+def quench_run(
+    run_dir: Path, every: int, t_min: float, lib: str, ku_range=(0.0, math.inf), per_run: int | None = None
+) -> list[dict]:
     """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict);
     ``per_run``: at most this many, spread evenly over the checkpoints picked."""
     result = json.loads((run_dir / "result.json").read_text())
     run = json.loads((run_dir / "run.json").read_text())
     series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
     universe = open_dump(run_dir / "dump.relax.lammpstrj")
-    picked = [k for k, row in enumerate(series)
-              if row[1] >= t_min and ku_range[0] <= row[4] < ku_range[1]][::every]
+    picked = [k for k, row in enumerate(series) if row[1] >= t_min and ku_range[0] <= row[4] < ku_range[1]][::every]
     if per_run and len(picked) > per_run:
         picked = [picked[i] for i in np.unique(np.linspace(0, len(picked) - 1, per_run).round().astype(int))]
     return [quench_checkpoint(run_dir, k, lib, result, run, series, universe) for k in picked]
 
 
-def quench_checkpoint(run_dir: Path, k: int, lib: str, result: dict, run: dict, series,
-                      universe) -> dict:
+def quench_checkpoint(run_dir: Path, k: int, lib: str, result: dict, run: dict, series, universe) -> dict:
     """The row of checkpoint ``k`` of ``run_dir`` quenched (its result, run record, relax.dat
     and relaxation dump given)."""
     params = result["params"]
     ts = universe.trajectory[k]
-    frame = frame_data(ts, universe.dump_path, types=universe.atoms.types,
-                       trajectory=universe.trajectory)
+    frame = frame_data(ts, universe.dump_path, types=universe.atoms.types, trajectory=universe.trajectory)
     if int(frame.step) != int(series[k, 0]):
-        raise RuntimeError(f"{run_dir}: frame {k} is step {frame.step}, relax.dat says "
-                           f"{int(series[k, 0])}")
+        raise RuntimeError(f"{run_dir}: frame {k} is step {frame.step}, relax.dat says {int(series[k, 0])}")
     m = minimise_frame(frame, float(params["kn"]), dt=float(run["status"]["dt"]), lib=lib)
-    return {"run": str(run_dir), "N": params["N"], "rho": params["rho"],
-            "phi": params["phi"], "seed": params["seed"],
-            "stop_reason": result["stop_reason"], "reference": reference_verdict(result),
-            "t": float(series[k, 1]), "K_over_U": float(series[k, 4]),
-            "U_per_particle": m["U_per_particle"], "converged": m["converged"],
-            "iterations": m["iterations"],
-            "minimised": minimised_verdict(m, ku_cut=None)}
+    return {
+        "run": str(run_dir),
+        "N": params["N"],
+        "rho": params["rho"],
+        "phi": params["phi"],
+        "seed": params["seed"],
+        "stop_reason": result["stop_reason"],
+        "reference": reference_verdict(result),
+        "t": float(series[k, 1]),
+        "K_over_U": float(series[k, 4]),
+        "U_per_particle": m["U_per_particle"],
+        "converged": m["converged"],
+        "iterations": m["iterations"],
+        "minimised": minimised_verdict(m, ku_cut=None),
+    }
 
 
-def requench(path: Path, out: Path, lib: str, root: Path = Path("."),
-             ku_range=(0.0, math.inf)) -> int:
+def requench(path: Path, out: Path, lib: str, root: Path = Path("."), ku_range=(0.0, math.inf)) -> int:
     """The rows of agreement CSV ``path`` (K/U in ``ku_range``) whose quench ran out of
     iterations below today's MAXITER quenched again (their checkpoint found by its time in
     relax.dat; run folders relative to ``root``); every row written to ``out``.  Returns how
@@ -90,22 +95,26 @@ def requench(path: Path, out: Path, lib: str, root: Path = Path("."),
         rows = list(csv.DictReader(fh))
     redone = 0
     for i, r in enumerate(rows):
-        if r["converged"] == "True" or int(r["iterations"]) >= MAXITER \
-                or not ku_range[0] <= float(r["K_over_U"]) < ku_range[1]:
+        if (
+            r["converged"] == "True"
+            or int(r["iterations"]) >= MAXITER
+            or not ku_range[0] <= float(r["K_over_U"]) < ku_range[1]
+        ):
             continue
         run_dir = root / r["run"]
         series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
         (k,) = np.flatnonzero(series[:, 1] == float(r["t"]))
         result = json.loads((run_dir / "result.json").read_text())
         run = json.loads((run_dir / "run.json").read_text())
-        new = quench_checkpoint(run_dir, int(k), lib, result, run, series,
-                                open_dump(run_dir / "dump.relax.lammpstrj"))
-        rows[i] = r | {key: new[key] for key in ("U_per_particle", "converged", "iterations",
-                                                  "minimised")}
+        new = quench_checkpoint(run_dir, int(k), lib, result, run, series, open_dump(run_dir / "dump.relax.lammpstrj"))
+        rows[i] = r | {key: new[key] for key in ("U_per_particle", "converged", "iterations", "minimised")}
         redone += 1
-        print(f"[requench] {r['run']} t = {r['t']}: U/N = {new['U_per_particle']:.3e}, "
-              f"converged {new['converged']}, {new['iterations']} iterations: "
-              f"{new['minimised']} (reference {r['reference']})", flush=True)
+        print(
+            f"[requench] {r['run']} t = {r['t']}: U/N = {new['U_per_particle']:.3e}, "
+            f"converged {new['converged']}, {new['iterations']} iterations: "
+            f"{new['minimised']} (reference {r['reference']})",
+            flush=True,
+        )
     with temporary(out) as tmp:
         with open(tmp, "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
@@ -131,10 +140,12 @@ def fluid_check(results, count: int, scratch: Path) -> list[dict]:
             fluid.append((key, r, path))
         elif r.get("verdict") == "jammed":
             jammed.setdefault(key, []).append(r["params"]["phi"])
+
     def gap(item):
         key, r, _ = item
         above = [p for p in jammed.get(key, []) if p > r["params"]["phi"]]
         return min(above) - r["params"]["phi"] if above else math.inf
+
     chosen = sorted(fluid, key=gap)[:count]
     rows = []
     for key, r, path in chosen:
@@ -147,28 +158,42 @@ def fluid_check(results, count: int, scratch: Path) -> list[dict]:
         quench = out / "minimised.json"
         minimised = json.loads(quench.read_text()) if quench.exists() else None
         u_end = float(status["U_end"])
-        verdict = relaxation_verdict(status["stop_reason"], 1 if u_end > 0 else 0,
-                                     1.0 if u_end > 0 else 0.0, None, minimised)
-        rows.append({"run": str(path.parent), "N": key[2], "rho": key[0], "seed": key[1],
-                     "phi": r["params"]["phi"], "gap_to_jammed": gap((key, r, path)),
-                     "t_fluid_stop": r["t_relax"], "stop_without_rule": status["stop_reason"],
-                     "t_end": float(status["t_end"]),
-                     "K_over_U_end": float(status["K_over_U_end"]),
-                     "verdict_without_rule": verdict})
+        verdict = relaxation_verdict(
+            status["stop_reason"], 1 if u_end > 0 else 0, 1.0 if u_end > 0 else 0.0, None, minimised
+        )
+        rows.append(
+            {
+                "run": str(path.parent),
+                "N": key[2],
+                "rho": key[0],
+                "seed": key[1],
+                "phi": r["params"]["phi"],
+                "gap_to_jammed": gap((key, r, path)),
+                "t_fluid_stop": r["t_relax"],
+                "stop_without_rule": status["stop_reason"],
+                "t_end": float(status["t_end"]),
+                "K_over_U_end": float(status["K_over_U_end"]),
+                "verdict_without_rule": verdict,
+            }
+        )
         print(f"fluid check {out}: {status['stop_reason']} -> {verdict}", flush=True)
     return rows
 
 
 def table(rows, undecided: dict) -> str:
     """The agreement table (Markdown) by N and K/U bin."""
-    out = ["# The minimiser's verdict against the paper's relaxation", "",
-           f"Each row: checkpoint states of relaxations that the paper's own criterion decided, "
-           f"quenched by FIRE at eta_n = 0 to max |f| < 1e-13 k_n sigma_L (jammed: U/N > "
-           f"{U_JAMMED:g} k_n sigma_L^2 at the minimum).  A state at K/U = x stands for a "
-           f"relaxation cut at that K/U.", "",
-           "| N | K/U of the state | quenched | runs | agree | jammed runs called unjammed "
-           "| unjammed runs called jammed | not converged |",
-           "|---|---|---|---|---|---|---|---|"]
+    out = [
+        "# The minimiser's verdict against the paper's relaxation",
+        "",
+        f"Each row: checkpoint states of relaxations that the paper's own criterion decided, "
+        f"quenched by FIRE at eta_n = 0 to max |f| < 1e-13 k_n sigma_L (jammed: U/N > "
+        f"{U_JAMMED:g} k_n sigma_L^2 at the minimum).  A state at K/U = x stands for a "
+        f"relaxation cut at that K/U.",
+        "",
+        "| N | K/U of the state | quenched | runs | agree | jammed runs called unjammed "
+        "| unjammed runs called jammed | not converged |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for n in sorted({r["N"] for r in rows}):
         mine = [r for r in rows if r["N"] == n]
         for lo, hi in zip(EDGES[:-1], EDGES[1:]):
@@ -179,13 +204,21 @@ def table(rows, undecided: dict) -> str:
             j_as_u = sum(r["reference"] == "jammed" and r["minimised"] == "unjammed" for r in b)
             u_as_j = sum(r["reference"] == "unjammed" and r["minimised"] == "jammed" for r in b)
             conv = sum(not r["converged"] for r in b)
-            out.append(f"| {n} | [{lo:g}, {hi:g}) | {len(b)} | {len({r['run'] for r in b})} "
-                       f"| {agree} | {j_as_u} | {u_as_j} | {conv} |")
-    out += ["", "Runs with a reference verdict: "
-            + ", ".join(f"N = {n}: {len({r['run'] for r in rows if r['N'] == n and r['reference'] == v})} {v}"
-                        for n in sorted({r['N'] for r in rows}) for v in ("jammed", "unjammed")),
-            "Runs cut at TMAX (no reference, not quenched): "
-            + ", ".join(f"N = {n}: {c}" for n, c in sorted(undecided.items()))]
+            out.append(
+                f"| {n} | [{lo:g}, {hi:g}) | {len(b)} | {len({r['run'] for r in b})} "
+                f"| {agree} | {j_as_u} | {u_as_j} | {conv} |"
+            )
+    out += [
+        "",
+        "Runs with a reference verdict: "
+        + ", ".join(
+            f"N = {n}: {len({r['run'] for r in rows if r['N'] == n and r['reference'] == v})} {v}"
+            for n in sorted({r["N"] for r in rows})
+            for v in ("jammed", "unjammed")
+        ),
+        "Runs cut at TMAX (no reference, not quenched): "
+        + ", ".join(f"N = {n}: {c}" for n, c in sorted(undecided.items())),
+    ]
     return "\n".join(out) + "\n"
 
 
@@ -195,28 +228,35 @@ def main(argv=None) -> int:
     parser.add_argument("--out", required=True)
     parser.add_argument("--every", type=int, default=2, help="quench every k-th checkpoint")
     parser.add_argument("--t-min", type=float, default=1.0, help="earliest checkpoint [t_u]")
-    parser.add_argument("--ku-range", type=float, nargs=2, default=[0.0, math.inf],
-                        help="quench only checkpoints with K/U in [lo, hi)")
-    parser.add_argument("--per-run", type=int, default=None,
-                        help="at most this many checkpoints per run, spread evenly")
-    parser.add_argument("--fluid-check", type=int, default=0,
-                        help="relax this many fluid stops again without the fluid rule")
+    parser.add_argument(
+        "--ku-range", type=float, nargs=2, default=[0.0, math.inf], help="quench only checkpoints with K/U in [lo, hi)"
+    )
+    parser.add_argument(
+        "--per-run", type=int, default=None, help="at most this many checkpoints per run, spread evenly"
+    )
+    parser.add_argument(
+        "--fluid-check", type=int, default=0, help="relax this many fluid stops again without the fluid rule"
+    )
     parser.add_argument("--no-quench", action="store_true", help="only the fluid check")
-    parser.add_argument("--from-csv", nargs="*", default=[],
-                        help="instead: the table of earlier agreement.csv files, joined")
-    parser.add_argument("--requench", nargs="*", default=[],
-                        help="instead: these agreement CSV files with the quenches that ran "
-                             "out below today's cap made again (written to OUT/, same names; "
-                             "run folders relative to the first campaign argument; rows with "
-                             "K/U in --ku-range)")
+    parser.add_argument(
+        "--from-csv", nargs="*", default=[], help="instead: the table of earlier agreement.csv files, joined"
+    )
+    parser.add_argument(
+        "--requench",
+        nargs="*",
+        default=[],
+        help="instead: these agreement CSV files with the quenches that ran "
+        "out below today's cap made again (written to OUT/, same names; "
+        "run folders relative to the first campaign argument; rows with "
+        "K/U in --ku-range)",
+    )
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.requench:
         lib = str(plugin.ensure_built())
         for path in args.requench:
-            n = requench(Path(path), out / Path(path).name, lib, Path(args.campaigns[0]),
-                         tuple(args.ku_range))
+            n = requench(Path(path), out / Path(path).name, lib, Path(args.campaigns[0]), tuple(args.ku_range))
             print(f"requench: {path}: {n} quenches made again -> {out / Path(path).name}")
         return 0
     if args.from_csv:
@@ -224,14 +264,14 @@ def main(argv=None) -> int:
         for path in args.from_csv:
             with open(path) as fh:
                 for r in csv.DictReader(fh):
-                    rows.append(r | {"N": int(r["N"]), "K_over_U": float(r["K_over_U"]),
-                                     "converged": r["converged"] == "True"})
+                    rows.append(
+                        r | {"N": int(r["N"]), "K_over_U": float(r["K_over_U"]), "converged": r["converged"] == "True"}
+                    )
         results = sorted(p for c in args.campaigns for p in Path(c).rglob("result.json"))
         undecided = {}
         for path in results:
             result = json.loads(path.read_text())
-            if not result.get("failed") and reference_verdict(result) is None \
-                    and result.get("stop_reason") == "tmax":
+            if not result.get("failed") and reference_verdict(result) is None and result.get("stop_reason") == "tmax":
                 n = result["params"]["N"]
                 undecided[n] = undecided.get(n, 0) + 1
         with temporary(out / "agreement.md") as tmp:
@@ -249,8 +289,7 @@ def main(argv=None) -> int:
                 writer.writeheader()
                 writer.writerows(checked)
         wrong = [c for c in checked if c["verdict_without_rule"] == "jammed"]
-        print(f"fluid check: {len(checked)} fluid stops relaxed without the rule, "
-              f"{len(wrong)} jammed", flush=True)
+        print(f"fluid check: {len(checked)} fluid stops relaxed without the rule, {len(wrong)} jammed", flush=True)
     for k, path in enumerate([] if args.no_quench else results):
         result = json.loads(path.read_text())
         if result.get("failed"):
@@ -259,8 +298,7 @@ def main(argv=None) -> int:
             n = result["params"]["N"]
             undecided[n] = undecided.get(n, 0) + 1
             continue
-        rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range),
-                           args.per_run)
+        rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range), args.per_run)
         print(f"[{k + 1}/{len(results)}] {path.parent}", flush=True)
     fields = list(rows[0]) if rows else ["run"]
     with temporary(out / "agreement.csv") as tmp:

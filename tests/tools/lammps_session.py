@@ -3,6 +3,7 @@
 The wheel's module is linked against MPICH's ``libmpi.so.12``, which lives in the virtual
 environment's ``lib/`` and is not on the loader's path: it is loaded first, globally.
 """
+
 from __future__ import annotations
 
 import ctypes

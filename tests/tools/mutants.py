@@ -12,6 +12,7 @@ mutants run N at a time, each in one of N scratch copies (the unmutated run on N
 Writes
 ``OUT/mutants.md`` and ``OUT/mutants.json``; exit status 1 if any mutant survived.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -47,8 +48,13 @@ def _scratch_copy(root: Path, scratch: Path):
     """The tracked and untracked (not ignored) files of the checkout, and the built plugin."""
     if scratch.exists():
         shutil.rmtree(scratch)
-    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
-                           cwd=root, capture_output=True, text=True, check=True).stdout.split("\0")
+    files = subprocess.run(
+        ["git", "ls-files", "-z", "--cached", "--others", "--exclude-standard"],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split("\0")
     for name in filter(None, files):
         src = root / name
         if src.is_file():
@@ -66,13 +72,33 @@ def _run_tests(scratch: Path, tests, junit: Path, workers: int = 1) -> dict:
     junit.unlink(missing_ok=True)
     spread = ["-n", str(workers)] if workers > 1 else []
     try:
-        proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
-                               *spread, f"--junitxml={junit}", *tests], cwd=scratch, capture_output=True,
-                              text=True, timeout=TIMEOUT)
+        proc = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "pytest",
+                "-q",
+                "-x",
+                "-p",
+                "no:cacheprovider",
+                *spread,
+                f"--junitxml={junit}",
+                *tests,
+            ],
+            cwd=scratch,
+            capture_output=True,
+            text=True,
+            timeout=TIMEOUT,
+        )
         code, out = proc.returncode, proc.stdout[-2000:]
     except subprocess.TimeoutExpired:
-        return {"returncode": None, "assertion_failures": [], "other_failures": ["timeout"],
-                "seconds": time.time() - start, "output": "timeout"}
+        return {
+            "returncode": None,
+            "assertion_failures": [],
+            "other_failures": ["timeout"],
+            "seconds": time.time() - start,
+            "output": "timeout",
+        }
     asserts, others = [], []
     if junit.exists():
         for case in ET.parse(junit).getroot().iter("testcase"):
@@ -80,12 +106,20 @@ def _run_tests(scratch: Path, tests, junit: Path, workers: int = 1) -> dict:
             for bad in list(case.findall("failure")) + list(case.findall("error")):
                 message = (bad.get("message") or "") + " " + (bad.text or "")[-300:]
                 head = (bad.get("message") or "").lstrip()
-                kind = "assert" if bad.tag == "failure" and (
-                    head.startswith(("AssertionError", "assert")) or
-                    "AssertionError" in (bad.get("type") or "")) else "other"
+                kind = (
+                    "assert"
+                    if bad.tag == "failure"
+                    and (head.startswith(("AssertionError", "assert")) or "AssertionError" in (bad.get("type") or ""))
+                    else "other"
+                )
                 (asserts if kind == "assert" else others).append(f"{name}: {message.strip()[:200]}")
-    return {"returncode": code, "assertion_failures": asserts, "other_failures": others,
-            "seconds": time.time() - start, "output": out}
+    return {
+        "returncode": code,
+        "assertion_failures": asserts,
+        "other_failures": others,
+        "seconds": time.time() - start,
+        "output": out,
+    }
 
 
 def _try_mutant(scratch: Path, m, junit: Path) -> dict:
@@ -102,8 +136,9 @@ def _try_mutant(scratch: Path, m, junit: Path) -> dict:
         finally:
             path.write_text(text)
         row |= result | {"caught": bool(result["assertion_failures"])}
-    print(f"[mutants] {'caught  ' if row['caught'] else 'SURVIVED'} {m.name} "
-          f"({row.get('seconds', 0):.0f} s)", flush=True)
+    print(
+        f"[mutants] {'caught  ' if row['caught'] else 'SURVIVED'} {m.name} ({row.get('seconds', 0):.0f} s)", flush=True
+    )
     return row
 
 
@@ -144,15 +179,24 @@ def write_markdown(rec: dict, path: Path):
         lines += [f"**{rec['error']}**", "", "```", rec["baseline"]["output"], "```"]
     else:
         rows = rec["mutants"]
-        lines += [f"{sum(r['caught'] for r in rows)} of {len(rows)} mutants caught by a failed "
-                  "assertion.", "", "| mutant | file | caught | by | seconds |", "|---|---|---|---|---|"]
+        lines += [
+            f"{sum(r['caught'] for r in rows)} of {len(rows)} mutants caught by a failed assertion.",
+            "",
+            "| mutant | file | caught | by | seconds |",
+            "|---|---|---|---|---|",
+        ]
         for r in rows:
-            by = r.get("error") or (r["assertion_failures"][0].split(":")[0] + "::" +
-                                    r["assertion_failures"][0].split("::")[-1].split(":")[0]
-                                    if r["assertion_failures"] else
-                                    "; ".join(r.get("other_failures", [])[:1]) or "no test failed")
-            lines.append(f"| {r['name']} | {r['path']} | {'yes' if r['caught'] else '**no**'} | "
-                         f"{by} | {r.get('seconds', 0):.0f} |")
+            by = r.get("error") or (
+                r["assertion_failures"][0].split(":")[0]
+                + "::"
+                + r["assertion_failures"][0].split("::")[-1].split(":")[0]
+                if r["assertion_failures"]
+                else "; ".join(r.get("other_failures", [])[:1]) or "no test failed"
+            )
+            lines.append(
+                f"| {r['name']} | {r['path']} | {'yes' if r['caught'] else '**no**'} | "
+                f"{by} | {r.get('seconds', 0):.0f} |"
+            )
     path.write_text("\n".join(lines) + "\n")
 
 
