@@ -175,25 +175,7 @@ def _phi_c_cause(f):
         f"{f['paper_phi_c']:.6f}); protocols whose phi_c rises significantly as g_r "
         f"slows: {len({p['label'] for p in rate})}."
     )
-    matched = f["mixtures"]  # only rows of the paper's R (analysis.sections.protocol.R_MATCH)
-    agree = [m for m in matched if _agrees(m["columns"]["phi_c"], f["significant"])]
-    if matched:
-        at = f", N = {', '.join(map(str, f['mixtures_N']))}" if f.get("mixtures_N") else ""
-        chi2 = sum(
-            ((m["columns"]["phi_c"][0] - m["columns"]["phi_c"][2]) / m["columns"]["phi_c"][1]) ** 2 for m in matched
-        )
-        text += (
-            f"  Mixtures at the paper's R (literal protocol{at}): {len(agree)} of "
-            f"{len(matched)} rows within 2 errors of the paper's phi_c (chi^2 = "
-            f"{chi2:.0f} for {len(matched)} rows; the hypothesis needs every row)"
-            + "".join(
-                f"; at N = {', '.join(map(str, o['N'] or []))}"
-                + (", too few to decide yet" if o["rows"] < MIN_SIZE_RATIOS else "")
-                + f": {o['agree']} of {o['rows']}"
-                for o in f.get("mixtures_other", [])
-            )
-            + "."
-        )
+    text += _mixtures_phi_c_sentence(f)
     # a cause needs several size ratios: a protocol (one set of parameters, none tuned per
     # size ratio) must reach the paper's row at MIN_SIZE_RATIOS of them, at every one it ran
     holds = _protocols_hold(f)
@@ -223,6 +205,29 @@ def _phi_c_cause(f):
     rising = {p["label"] for p in rate}
     explained = any(label in rising for label, _ in holds) or _mixtures_hold(f)
     return text, explained
+
+
+def _mixtures_phi_c_sentence(f) -> str:
+    """The phi_c row's sentence on the mixtures at the paper's R: how many rows reach the
+    paper's phi_c, their chi^2, and the count at each other N ("" without such rows)."""
+    matched = f["mixtures"]  # only rows of the paper's R (analysis.sections.protocol.R_MATCH)
+    agree = [m for m in matched if _agrees(m["columns"]["phi_c"], f["significant"])]
+    if not matched:
+        return ""
+    at = f", N = {', '.join(map(str, f['mixtures_N']))}" if f.get("mixtures_N") else ""
+    chi2 = sum(((m["columns"]["phi_c"][0] - m["columns"]["phi_c"][2]) / m["columns"]["phi_c"][1]) ** 2 for m in matched)
+    return (
+        f"  Mixtures at the paper's R (literal protocol{at}): {len(agree)} of "
+        f"{len(matched)} rows within 2 errors of the paper's phi_c (chi^2 = "
+        f"{chi2:.0f} for {len(matched)} rows; the hypothesis needs every row)"
+        + "".join(
+            f"; at N = {', '.join(map(str, o['N'] or []))}"
+            + (", too few to decide yet" if o["rows"] < MIN_SIZE_RATIOS else "")
+            + f": {o['agree']} of {o['rows']}"
+            for o in f.get("mixtures_other", [])
+        )
+        + "."
+    )
 
 
 def _rates_against_R(f) -> str:
@@ -658,30 +663,41 @@ def finite_size(scaling: dict | None, quantity: str, sizes: list[int]) -> dict |
     {"change": {rho key or "all": (change, error)}, "text": ...} or None."""
     if not scaling or len(sizes) != 1:
         return None
-    n_ours = sizes[0]
     if quantity in FINITE_SIZE_EXPONENTS:
-        rows_ = read_markdown_table(scaling["report"], SCALING_HEADING)
-        head = dict(TABLE2).get(quantity, quantity)
-        pts = [(float(r["N"]), *_pm(r.get(head, "-"))) for r in rows_ if "N" in r]
-        pts = [p for p in pts if math.isfinite(p[1])]
-        if len(pts) < 3:
-            return None
-        n, y, e = (np.array(a, float) for a in zip(*pts))
-        fit = fit_finite_size(n, y, e, limits=(0.0, 5.0))
-        how = "free omega"
-        if not fit.errors["omega"] < fit.values["omega"]:
-            fit = fit_finite_size(n, y, e, omega=OMEGA_LITERATURE, limits=(0.0, 5.0))
-            how = f"omega = {OMEGA_LITERATURE:.2f} fixed: the free fit leaves it undetermined"
-        change = predict_change(finite_size_form, fit, n_ours, PAPER_N)
-        text = (
-            f"Finite size (results/scaling, N = {', '.join(f'{x:g}' for x in n)}: "
-            + ", ".join(f"{v:.4g}" for v in y)
-            + f"): x_inf - a N^-omega ({how}) moves it "
-            f"by {change[0]:+.4f} ± {change[1]:.4f} from N = {n_ours} to {PAPER_N}"
-        )
-        return {"change": {"all": change}, "text": text}
+        return _finite_size_exponent(scaling, quantity, sizes[0])
     if quantity not in ("A_m", "A_z"):
         return None
+    return _finite_size_amplitude(scaling, quantity, sizes[0])
+
+
+def _finite_size_exponent(scaling: dict, quantity: str, n_ours: int) -> dict | None:
+    """An exponent's change from N = ``n_ours`` to the paper's N along the scaling report's
+    exponents against N: x_inf - a N^-omega, omega free unless that leaves it undetermined."""
+    rows_ = read_markdown_table(scaling["report"], SCALING_HEADING)
+    head = dict(TABLE2).get(quantity, quantity)
+    pts = [(float(r["N"]), *_pm(r.get(head, "-"))) for r in rows_ if "N" in r]
+    pts = [p for p in pts if math.isfinite(p[1])]
+    if len(pts) < 3:
+        return None
+    n, y, e = (np.array(a, float) for a in zip(*pts))
+    fit = fit_finite_size(n, y, e, limits=(0.0, 5.0))
+    how = "free omega"
+    if not fit.errors["omega"] < fit.values["omega"]:
+        fit = fit_finite_size(n, y, e, omega=OMEGA_LITERATURE, limits=(0.0, 5.0))
+        how = f"omega = {OMEGA_LITERATURE:.2f} fixed: the free fit leaves it undetermined"
+    change = predict_change(finite_size_form, fit, n_ours, PAPER_N)
+    text = (
+        f"Finite size (results/scaling, N = {', '.join(f'{x:g}' for x in n)}: "
+        + ", ".join(f"{v:.4g}" for v in y)
+        + f"): x_inf - a N^-omega ({how}) moves it "
+        f"by {change[0]:+.4f} ± {change[1]:.4f} from N = {n_ours} to {PAPER_N}"
+    )
+    return {"change": {"all": change}, "text": text}
+
+
+def _finite_size_amplitude(scaling: dict, quantity: str, n_ours: int) -> dict | None:
+    """A_m's or A_z's change from N = ``n_ours`` to the paper's N: the weighted mean slope s of
+    c + s ln N over the size ratios of the scaling sweep (g_r = 1e-2, e_n = 1)."""
     by_rho = {}
     for r in scaling["sweep"]:
         if float(r.get("gr", "nan")) == 0.01 and float(r.get("etan", "nan")) == 1.0:
@@ -747,19 +763,47 @@ def _table1_row(quantity, head, t1, findings, fits, scaling, sizes) -> dict:
         undetermined_because = f"median error {rel:.2g} of the value"
         cause.append(f"Not determined: the {undetermined_because}.")
     if beyond and findings:
-        if quantity == "phi_c":
-            text, _ = _phi_c_cause(findings)
-            cause.append(text)
-            fitted, text = _fitted_protocol(findings)
-            if text:
-                cause.append(text)
-        text, complete = _mixture_cause(findings, head)
+        fitted, causes, texts = _table1_protocol_causes(quantity, head, findings)
+        cause += texts
+    if beyond:
+        more, texts = _table1_measured_causes(quantity, at, cells, keys, t1, scaling, sizes)
+        causes += more
+        cause += texts
+    st = status(cells, undetermined_because=undetermined_because, fitted=fitted, causes=causes)
+    return {
+        "quantity": head,
+        "ours": f"{min(values):.4g} … {max(values):.4g}",
+        "paper": f"{min(c[2] for c in cells):.4g} … {max(c[2] for c in cells):.4g}",
+        "n": _n_text(sizes),
+        "cause": "  ".join(cause),
+        "status": st,
+    }
+
+
+def _table1_protocol_causes(quantity, head, findings) -> tuple:
+    """A Table 1 row's causes from the protocol study: (its fitted protocol or None, the
+    measured causes, their sentences)."""
+    fitted, causes, cause = None, [], []
+    if quantity == "phi_c":
+        text, _ = _phi_c_cause(findings)
+        cause.append(text)
+        fitted, text = _fitted_protocol(findings)
         if text:
-            m = [tuple(x) + (0.0,) for x in (tuple(r["columns"][head]) for r in findings["mixtures"])]
-            causes.append({"cells": m, "complete": complete})
-            if quantity != "phi_c":  # phi_c's sentence on the mixtures is in _phi_c_cause
-                cause.append(text)
-    if beyond and quantity == "A_plus" and at.startswith("at the paper"):
+            cause.append(text)
+    text, complete = _mixture_cause(findings, head)
+    if text:
+        m = [tuple(x) + (0.0,) for x in (tuple(r["columns"][head]) for r in findings["mixtures"])]
+        causes.append({"cells": m, "complete": complete})
+        if quantity != "phi_c":  # phi_c's sentence on the mixtures is in _phi_c_cause
+            cause.append(text)
+    return fitted, causes, cause
+
+
+def _table1_measured_causes(quantity, at, cells, keys, t1, scaling, sizes) -> tuple:
+    """A Table 1 row's other causes, of a row beyond 2 errors (a convention, finite size, the
+    free lambda, a derivation): (the measured causes, their sentences)."""
+    causes, cause = [], []
+    if quantity == "A_plus" and at.startswith("at the paper"):
         # the ideal-gas pair count with diameters, not radii: every g(xi) / 2^d exactly
         moved = [(v / 4, e / 4, p, pe) for v, e, p, pe in cells]
         ok = [within(*c) for c in moved]
@@ -770,7 +814,7 @@ def _table1_row(quantity, head, t1, findings, fits, scaling, sizes) -> dict:
             + "; ".join(f"rho {k} {c[0] / c[2]:.2f}" for k, c in zip(keys, moved))
             + f" (within 2 errors at {sum(ok)} of {len(ok)})."
         )
-    if beyond and quantity in ("A_m", "A_z"):
+    if quantity in ("A_m", "A_z"):
         fs = finite_size(scaling, quantity, sizes)
         if fs:
             moved = _moved(cells, keys, fs["change"])
@@ -780,28 +824,20 @@ def _table1_row(quantity, head, t1, findings, fits, scaling, sizes) -> dict:
                 fs["text"] + f": within 2 errors of the paper at {sum(ok)} of "
                 f"{len(ok)} size ratios ({_cells_text(moved, keys)})."
             )
-    if beyond and quantity == "A_m" and at.startswith("at the paper"):
+    if quantity == "A_m" and at.startswith("at the paper"):
         free = [r for r in t1 if r["quantity"] == quantity]
         cause.append(
             "Free lambda: "
             + "; ".join(f"rho {r['rho']}: {fmt_pm(float(r['ours']), float(r['error']))}" for r in free)
             + "."
         )
-    if beyond and quantity == "A_p_over_kn":
+    if quantity == "A_p_over_kn":
         cause.append(
             "Derivation (results/quick/report.md): p ≈ (n z/2) <r_ij> k_n <delta> "
             "makes A_p/k_n of order 2-4 for these mixtures, as ours; the paper's 0.06 "
             "carries an unstated normalisation (not a measured cause)."
         )
-    st = status(cells, undetermined_because=undetermined_because, fitted=fitted, causes=causes)
-    return {
-        "quantity": head,
-        "ours": f"{min(values):.4g} … {max(values):.4g}",
-        "paper": f"{min(c[2] for c in cells):.4g} … {max(c[2] for c in cells):.4g}",
-        "n": _n_text(sizes),
-        "cause": "  ".join(cause),
-        "status": st,
-    }
+    return causes, cause
 
 
 def configuration_mu(fits: dict | None, paper: float, paper_err: float = 0.0) -> dict | None:
@@ -880,20 +916,8 @@ def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
             causes.append({"cells": own["cells"], "complete": own["complete"]})
             cause.append(own["text"])
     if quantity == "mu" and not within(*cell) and findings and findings.get("conventions"):
-        m = findings["conventions"]["mu"]
-        close = [
-            n
-            for n, fit in m.items()
-            if "exponent" in fit and abs(fit["exponent"] - paper) <= findings["significant"] * fit["exponent_err"]
-        ]
-        cause.append(
-            f"Conventions on the protocol study's literal runs ({_n_text(findings.get('N'))}): "
-            + "; ".join(
-                f"{n} {fit['exponent']:.3f} ± {fit['exponent_err']:.3f}" for n, fit in m.items() if "exponent" in fit
-            )
-            + (f"; within 2 errors of {paper:g}: {', '.join(close)}" if close else "")
-            + "."
-        )
+        text, close = _mu_conventions(findings, paper)
+        cause.append(text)
         if close and choice is None:
             choice = {"moves": True, "inside": True}
     st = status([cell], undetermined_because=undetermined_because, causes=causes, choice=choice)
@@ -905,6 +929,26 @@ def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
         "cause": "  ".join(cause),
         "status": st,
     }
+
+
+def _mu_conventions(findings: dict, paper: float) -> tuple[str, list]:
+    """mu by each convention on the protocol study's literal runs: (the sentence, the
+    conventions within 2 errors of the paper's ``paper``)."""
+    m = findings["conventions"]["mu"]
+    close = [
+        n
+        for n, fit in m.items()
+        if "exponent" in fit and abs(fit["exponent"] - paper) <= findings["significant"] * fit["exponent_err"]
+    ]
+    text = (
+        f"Conventions on the protocol study's literal runs ({_n_text(findings.get('N'))}): "
+        + "; ".join(
+            f"{n} {fit['exponent']:.3f} ± {fit['exponent_err']:.3f}" for n, fit in m.items() if "exponent" in fit
+        )
+        + (f"; within 2 errors of {paper:g}: {', '.join(close)}" if close else "")
+        + "."
+    )
+    return text, close
 
 
 #: The paper's own errors of Table 2 and the relaxation exponents (inputs/reference).
