@@ -905,8 +905,8 @@ MUTANTS = [
     Mutant(
         "the report's decompression estimate keeps an undecided one",
         "analysis/reports/size_ratio.py",
-        '        uncertified = [s for s in measured if s["decompression"].get("certified") is False]',
-        "        uncertified = []",
+        '    uncertified = [s for s in measured if s["decompression"].get("certified") is False]',
+        "    uncertified = []",
         (
             "tests/test_report.py::test_the_decompression_estimate_leaves_out_a_packing_whose_decompression_was_not_decided",
         ),

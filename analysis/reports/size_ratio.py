@@ -150,34 +150,35 @@ def phi_reference(paths, results) -> dict:
             out["phi_c"][r["path"]] = (
                 r["phi"] - out["dphi"][r["path"]] if per_packing is None else per_packing[str(r["seed"])]
             )
-    for path in paths:
-        if Path(path).name != "scan.json":
-            continue
-        scan = space.read_scan(path)
-        lo, hi = scan["bracket"]
-        mid = (float(lo) + float(hi)) / 2 if lo is not None and hi is not None else None
-        used = (crit or {}).get("phi_c_packing", {}) or {}
-        used = used.get(str(scan["seed"]))
-        out["scans"].append(
-            {
-                "seed": scan["seed"],
-                "bracket": [lo, hi],
-                "phi_c_scan": mid,
-                "phi_c": used,
-                "agrees": None if mid is None or used is None else math.isclose(mid, used, abs_tol=1e-12),
-                "n_runs": len(scan["runs"]),
-                "path": str(path),
-                # the certification (scan records of schema 3): the grid's bracket, the probes,
-                # verdicts that are not monotonic, undecided ones
-                "grid_bracket": scan.get("grid_bracket"),
-                "width": scan.get("bracket_width"),
-                "n_probes": len(scan.get("probes", [])),
-                "non_monotonic": scan.get("non_monotonic", []),
-                "decompression": scan.get("decompression"),
-                "undecided": scan.get("undecided", []),
-            }
-        )
+    out["scans"] = [_scan_record(path, crit) for path in paths if Path(path).name == "scan.json"]
     return out
+
+
+def _scan_record(path, crit: dict | None) -> dict:
+    """One scan's entry of :func:`phi_reference`'s "scans": its bracket, the phi_c the
+    critical point uses for its seed, whether the two agree, and its certification."""
+    scan = space.read_scan(path)
+    lo, hi = scan["bracket"]
+    mid = (float(lo) + float(hi)) / 2 if lo is not None and hi is not None else None
+    used = (crit or {}).get("phi_c_packing", {}) or {}
+    used = used.get(str(scan["seed"]))
+    return {
+        "seed": scan["seed"],
+        "bracket": [lo, hi],
+        "phi_c_scan": mid,
+        "phi_c": used,
+        "agrees": None if mid is None or used is None else math.isclose(mid, used, abs_tol=1e-12),
+        "n_runs": len(scan["runs"]),
+        "path": str(path),
+        # the certification (scan records of schema 3): the grid's bracket, the probes,
+        # verdicts that are not monotonic, undecided ones
+        "grid_bracket": scan.get("grid_bracket"),
+        "width": scan.get("bracket_width"),
+        "n_probes": len(scan.get("probes", [])),
+        "non_monotonic": scan.get("non_monotonic", []),
+        "decompression": scan.get("decompression"),
+        "undecided": scan.get("undecided", []),
+    }
 
 
 def _row(result, ref) -> dict:
@@ -476,94 +477,111 @@ def render_report(rep: dict, campaign: str = "") -> str:
 
 def _scans_lines(ref: dict, pc_dec: int) -> list[str]:
     """The jamming point of each packing (its certified bracket and evidence), for scans."""
-    lines: list[str] = []
-    if ref["scans"]:
-        lines += [
-            "## Jamming point of each packing (scans)",
-            "",
-            "Each probe is a relaxation that ends near rest and is decided by the quench "
-            "of its state (or ends unjammed); the grid's bracket is bisected below the "
-            "grid by regrowth from the branch below.",
+    if not ref["scans"]:
+        return []
+    lines = [
+        "## Jamming point of each packing (scans)",
+        "",
+        "Each probe is a relaxation that ends near rest and is decided by the quench "
+        "of its state (or ends unjammed); the grid's bracket is bisected below the "
+        "grid by regrowth from the branch below.",
+        "",
+    ]
+    lines += _scans_table(ref["scans"], pc_dec) + [""]
+    lines += _decompression_lines(ref["scans"])
+    lines += _scans_warnings(ref["scans"], pc_dec)
+    return lines
+
+
+#: The head of the table of scans, one row per packing.
+SCANS_HEAD = [
+    "seed",
+    "bracket (phi_u, phi_j]",
+    "width",
+    "grid bracket",
+    "phi_c (packing)",
+    "probes",
+    "statics points",
+    "not monotonic above",
+    "undecided",
+]
+
+
+def _scans_table(scans: list[dict], pc_dec: int) -> list[str]:
+    """The table of scans, by seed: bracket, its width, the grid's, phi_c and the evidence."""
+    cells = []
+    for s in sorted(scans, key=lambda s: s["seed"]):
+        lo, hi = s["bracket"]
+        grid = s.get("grid_bracket") or [lo, hi]
+        width = f"{s['width']:.1e}" if s.get("width") is not None else "-"
+        cells.append(
+            [
+                s["seed"],
+                f"({lo}, {hi}]",
+                width,
+                f"({grid[0]}, {grid[1]}]",
+                _fnum(s["phi_c"], pc_dec),
+                s.get("n_probes", "-"),
+                s["n_runs"],
+                ", ".join(s.get("non_monotonic") or []) or "none",
+                ", ".join(s.get("undecided") or []) or "none",
+            ]
+        )
+    return table(SCANS_HEAD, cells)
+
+
+def _decompression_lines(scans: list[dict]) -> list[str]:
+    """The decompressions' phi_J against the bisection's phi_c (the certified ones only)."""
+    measured = [s for s in scans if (s.get("decompression") or {}).get("phi_J") is not None and s["phi_c"]]
+    # a decompression with an undecided trial has no certified phi_J (it may lie below)
+    uncertified = [s for s in measured if s["decompression"].get("certified") is False]
+    dec = [(s["decompression"]["phi_J"], s["phi_c"]) for s in measured if s not in uncertified]
+    if dec:
+        diff = sorted(d - c for d, c in dec)
+        return [
+            f"An independent estimate: the loosest jammed probe of each packing, "
+            f"quenched and decompressed to its own jamming point (O'Hern et al. 2003), "
+            f"lies {np.median(diff):+.2e} from the bisection's phi_c (median of "
+            f"{len(diff)}; from {diff[0]:+.2e} to {diff[-1]:+.2e})."
+            + (
+                f"  Left out: seed(s) {', '.join(str(s['seed']) for s in uncertified)}, "
+                "whose decompression had a trial undecided."
+                if uncertified
+                else ""
+            ),
             "",
         ]
-        scans = []
-        for s in sorted(ref["scans"], key=lambda s: s["seed"]):
-            lo, hi = s["bracket"]
-            grid = s.get("grid_bracket") or [lo, hi]
-            width = f"{s['width']:.1e}" if s.get("width") is not None else "-"
-            scans.append(
-                [
-                    s["seed"],
-                    f"({lo}, {hi}]",
-                    width,
-                    f"({grid[0]}, {grid[1]}]",
-                    _fnum(s["phi_c"], pc_dec),
-                    s.get("n_probes", "-"),
-                    s["n_runs"],
-                    ", ".join(s.get("non_monotonic") or []) or "none",
-                    ", ".join(s.get("undecided") or []) or "none",
-                ]
+    if uncertified:
+        return [
+            "The decompression of the loosest jammed probe had a trial undecided in "
+            f"every packing (seed(s) {', '.join(str(s['seed']) for s in uncertified)}): "
+            "no certified estimate.",
+            "",
+        ]
+    return []
+
+
+def _scans_warnings(scans: list[dict], pc_dec: int) -> list[str]:
+    """Warnings on the scans: a bracket the runs give that differs from the scan's, a shared seed."""
+    lines: list[str] = []
+    bad = [s for s in scans if s["agrees"] is False]
+    if bad:
+        lines += [
+            "**Warning**: the bracket the runs give (analysis.campaign.critical) differs from "
+            "the scan's own for seed(s) "
+            + ", ".join(
+                f"{s['seed']} (scan midpoint {s['phi_c_scan']:.{pc_dec}f}, used {s['phi_c']:.{pc_dec}f})" for s in bad
             )
-        lines += table(
-            [
-                "seed",
-                "bracket (phi_u, phi_j]",
-                "width",
-                "grid bracket",
-                "phi_c (packing)",
-                "probes",
-                "statics points",
-                "not monotonic above",
-                "undecided",
-            ],
-            scans,
-        )
-        lines.append("")
-        measured = [s for s in ref["scans"] if (s.get("decompression") or {}).get("phi_J") is not None and s["phi_c"]]
-        # a decompression with an undecided trial has no certified phi_J (it may lie below)
-        uncertified = [s for s in measured if s["decompression"].get("certified") is False]
-        dec = [(s["decompression"]["phi_J"], s["phi_c"]) for s in measured if s not in uncertified]
-        if dec:
-            diff = sorted(d - c for d, c in dec)
-            lines += [
-                f"An independent estimate: the loosest jammed probe of each packing, "
-                f"quenched and decompressed to its own jamming point (O'Hern et al. 2003), "
-                f"lies {np.median(diff):+.2e} from the bisection's phi_c (median of "
-                f"{len(diff)}; from {diff[0]:+.2e} to {diff[-1]:+.2e})."
-                + (
-                    f"  Left out: seed(s) {', '.join(str(s['seed']) for s in uncertified)}, "
-                    "whose decompression had a trial undecided."
-                    if uncertified
-                    else ""
-                ),
-                "",
-            ]
-        elif uncertified:
-            lines += [
-                "The decompression of the loosest jammed probe had a trial undecided in "
-                f"every packing (seed(s) {', '.join(str(s['seed']) for s in uncertified)}): "
-                "no certified estimate.",
-                "",
-            ]
-        bad = [s for s in ref["scans"] if s["agrees"] is False]
-        if bad:
-            lines += [
-                "**Warning**: the bracket the runs give (analysis.campaign.critical) differs from "
-                "the scan's own for seed(s) "
-                + ", ".join(
-                    f"{s['seed']} (scan midpoint {s['phi_c_scan']:.{pc_dec}f}, used {s['phi_c']:.{pc_dec}f})"
-                    for s in bad
-                )
-                + ".",
-                "",
-            ]
-        seeds = [s["seed"] for s in ref["scans"]]
-        if len(seeds) != len(set(seeds)):
-            lines += [
-                "**Warning**: several scans share a seed; analysis.campaign.critical brackets phi_c "
-                "per seed, so their runs are pooled into one bracket.",
-                "",
-            ]
+            + ".",
+            "",
+        ]
+    seeds = [s["seed"] for s in scans]
+    if len(seeds) != len(set(seeds)):
+        lines += [
+            "**Warning**: several scans share a seed; analysis.campaign.critical brackets phi_c "
+            "per seed, so their runs are pooled into one bracket.",
+            "",
+        ]
     return lines
 
 
@@ -578,25 +596,33 @@ def _static_lines(rep: dict) -> list[str]:
     lines: list[str] = []
     lines += ["## Static properties after relaxation (rattlers removed)", ""]
     lines += phi_c_notes
-    lines += ["| " + " | ".join(headers) + " |", "|" + "|".join("---" for _ in headers) + "|"]
-    for row in rows:
-        jam = "-" if row["jammed"] is None else ("yes" if row["jammed"] else "no")
-        lines.append(
-            "| "
-            + " | ".join(
-                [
-                    _fnum(row["phi"], phi_dec),
-                    str(row["seed"]),
-                    _fnum(row["phi_c"], pc_dec),
-                    _fnum(row["dphi"], pc_dec, sign=True),
-                    jam,
-                ]
-                + [_fmt(f, row[k]) for k, _, f in COLUMNS]
-            )
-            + " |"
-        )
+    lines += table(headers, [_static_cells(row, phi_dec, pc_dec) for row in rows])
+    lines += _static_definitions(rows, first)
+    lines += _stop_lines(results, phi_dec)
+    if failed:
+        lines += [f"**Failed runs ({len(failed)})**, not in the table or the figures:", ""]
+        lines += table(
+            ["phi", "seed", "reason"], [[f"{r['phi']:.{phi_dec}f}", r["seed"], r["reason"]] for r in failed]
+        ) + [""]
+    return lines
+
+
+def _static_cells(row: dict, phi_dec: int, pc_dec: int) -> list[str]:
+    """One run's cells of the table of static properties."""
+    jam = "-" if row["jammed"] is None else ("yes" if row["jammed"] else "no")
+    return [
+        _fnum(row["phi"], phi_dec),
+        str(row["seed"]),
+        _fnum(row["phi_c"], pc_dec),
+        _fnum(row["dphi"], pc_dec, sign=True),
+        jam,
+    ] + [_fmt(f, row[k]) for k, _, f in COLUMNS]
+
+
+def _static_definitions(rows: list[dict], first: dict) -> list[str]:
+    """The definitions under the table of static properties."""
     fixed_only = [r for r in rows if not r["g_resolved"]]
-    lines += [
+    return [
         "",
         "Definitions: <delta>, delta_m: mean and maximum overlap of the contacts between "
         "non-rattlers [sigma_L]; z = 2 (contacts) / (non-rattlers); rattlers have fewer than 3 "
@@ -611,8 +637,12 @@ def _static_lines(rep: dict) -> list[str]:
         + (f"  {len(fixed_only)} run(s) recorded no resolved g_+: their g_+ is the fixed bin's." if fixed_only else ""),
         "",
     ]
+
+
+def _stop_lines(results: list[dict], phi_dec: int) -> list[str]:
+    """The runs' stop reasons, and a warning on those that stopped before K/U < KU_STOP."""
     stops = sorted({r["stop_reason"] for r in results})
-    lines += ["Stop reasons: " + "; ".join(f"**{s}**: {STOP_NOTES.get(s, s)}" for s in stops), ""]
+    lines = ["Stop reasons: " + "; ".join(f"**{s}**: {STOP_NOTES.get(s, s)}" for s in stops), ""]
     not_relaxed = [r for r in results if r["stop_reason"] in CUT_STOPS]
     if not_relaxed:
         lines += [
@@ -627,11 +657,6 @@ def _static_lines(rep: dict) -> list[str]:
             + ".",
             "",
         ]
-    if failed:
-        lines += [f"**Failed runs ({len(failed)})**, not in the table or the figures:", ""]
-        lines += table(
-            ["phi", "seed", "reason"], [[f"{r['phi']:.{phi_dec}f}", r["seed"], r["reason"]] for r in failed]
-        ) + [""]
     return lines
 
 
