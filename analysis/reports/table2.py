@@ -17,6 +17,22 @@ EXPONENTS = {"mu": "mu", "psi": "psi", "zeta": "zeta", "eta_plus": "eta_plus", "
 
 
 def build(fits: dict) -> tuple[list[dict], str]:
+    """Table 2: (its comparison rows, its Markdown), the static exponents and the relaxation's."""
+    rows, md = _static_exponents(fits)
+    md += ["", "Relaxation (rho = " + str(fits["relaxation"].get("rho")) + "):", ""]
+    md += table(["quantity", "ours", "paper", "note"])
+    rel, ref = fits["relaxation"], {r["quantity"]: r for r in reference_table("relaxation")}
+    more, lines = _relaxation_exponents(rel, ref)
+    rows += more
+    md += lines
+    more, lines = _alpha_and_beta(rel, ref)
+    rows += more
+    md += lines
+    return rows, "\n".join(md) + "\n"
+
+
+def _static_exponents(fits: dict) -> tuple[list[dict], list[str]]:
+    """The pooled static exponents against the paper's: (comparison rows, the table's lines)."""
     paper = {r["exponent"]: r for r in reference_table("table2-exponents")}
     rows = []
     md = table(["function", "base", "exponent", "ours", "paper", "dev/err", "points", "error"])
@@ -43,9 +59,12 @@ def build(fits: dict) -> tuple[list[dict], str]:
                 ]
             )
         )
-    md += ["", "Relaxation (rho = " + str(fits["relaxation"].get("rho")) + "):", ""]
-    md += table(["quantity", "ours", "paper", "note"])
-    rel, ref = fits["relaxation"], {r["quantity"]: r for r in reference_table("relaxation")}
+    return rows, md
+
+
+def _relaxation_exponents(rel: dict, ref: dict) -> tuple[list[dict], list[str]]:
+    """kappa and nu against the paper's: (comparison rows, the table's rows)."""
+    rows, md = [], []
     for name in ("kappa", "nu"):
         fit = rel.get(name, {})
         if "values" in fit:
@@ -64,6 +83,13 @@ def build(fits: dict) -> tuple[list[dict], str]:
             )
         else:
             md.append(row([name, "-", ref[name]["value"], fit.get("error", "no relaxation fits")]))
+    return rows, md
+
+
+def _alpha_and_beta(rel: dict, ref: dict) -> tuple[list[dict], list[str]]:
+    """The tail exponent alpha (compared by the error of its mean) and the largest beta near
+    phi_c: (comparison rows, the table's rows)."""
+    rows, md = [], []
     alpha, sd = rel.get("alpha_mean", float("nan")), rel.get("alpha_std", float("nan"))
     n_alpha = sum("values" in f.get("tail", {}) for f in rel.get("runs", []))
     sem = sd / math.sqrt(n_alpha) if n_alpha > 1 else float("nan")
@@ -97,7 +123,7 @@ def build(fits: dict) -> tuple[list[dict], str]:
             ]
         )
     )
-    return rows, "\n".join(md) + "\n"
+    return rows, md
 
 
 def main(argv=None) -> int:
