@@ -31,6 +31,7 @@ from scipy import stats
 from analysis.core.plotting import save_png, subplots
 from analysis.core import sizes
 from analysis.core.files import write_atomic
+from analysis.core.markdown import table
 
 from analysis.campaign.compare import FLAG_SIGMAS
 from analysis.campaign.scaling import pooled_scatter_errors
@@ -230,29 +231,42 @@ def _verdict(test: dict) -> list[str]:
     return lines
 
 
+#: The columns of phi_c_vs_R.csv, one row per sweep point.
+CSV_KEYS = [
+    "dist",
+    "rho",
+    "R",
+    "skewness",
+    "n_runs",
+    "phi_c",
+    "phi_c_err",
+    "phi_c_err_own",
+    "psi6_global",
+    "crystalline_fraction",
+    "crystallised",
+    "runs",
+]
+
+#: The head of the section's table of phi_c against R.
+TABLE_HEAD = [
+    "distribution",
+    "rho",
+    "R",
+    "skewness",
+    "runs",
+    "phi_c",
+    "psi6_global",
+    "crystalline",
+    "crystallised packings",
+]
+
+
 def sections(raw, fits_paths, out: Path, n_default: int = 256) -> list[str]:
     """The markdown of the section, its figure fig1_extended.png and phi_c_vs_R.csv in out."""
     rows = phi_c_rows(raw, fits_paths, n_default)
     out = Path(out)
     _figure(rows, out / "fig1_extended.png")
-    keys = [
-        "dist",
-        "rho",
-        "R",
-        "skewness",
-        "n_runs",
-        "phi_c",
-        "phi_c_err",
-        "phi_c_err_own",
-        "psi6_global",
-        "crystalline_fraction",
-        "crystallised",
-        "runs",
-    ]
-    write_atomic(
-        out / "phi_c_vs_R.csv",
-        ",".join(keys) + "\n" + "".join(",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows),
-    )
+    _write_csv(rows, out / "phi_c_vs_R.csv")
     test = same_R_test(rows)
     md = [
         "## Beyond the paper: does R alone decide phi_c?",
@@ -268,35 +282,11 @@ def sections(raw, fits_paths, out: Path, n_default: int = 256) -> list[str]:
         "packings (seeds) with a crystallised run (one crystal, psi6_global > 0.45, or a "
         "polycrystal, more than half of the disks crystalline).",
         "",
-        "| distribution | rho | R | skewness | runs | phi_c | psi6_global | crystalline | crystallised packings |",
-        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in sorted(rows, key=lambda r: (r["R"], r["dist"])):
-        phi = (
-            f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f} ({r['phi_c_err_own']:.4f})"
-            if math.isfinite(r["phi_c"])
-            else "no fit"
-        )
-        psi = f"{r['psi6_global']:.3f}" if "psi6_global" in r else "-"
-        frac = f"{r['crystalline_fraction']:.2f}" if "crystalline_fraction" in r else "-"
-        cry = f"{r['crystallised']}/{r['runs']}" if "runs" in r else "-"
-        md.append(
-            f"| {r['dist']} | {r['rho']:.1f} | {r['R']:.4f} | {r['skewness']:+.3f} | "
-            f"{r['n_runs']} | {phi} | {psi} | {frac} | {cry} |"
-        )
+    md += table(TABLE_HEAD, [_table_cells(r) for r in sorted(rows, key=lambda r: (r["R"], r["dist"]))])
     md += ["", "![phi_c against R](fig1_extended.png)", "", "### Verdict", ""]
     md += _verdict(test) or ["* No distribution besides the bidisperse one has a phi_c: nothing to compare."]
-    mono = [r for r in rows if r["dist"] == "mono" and math.isfinite(r["phi_c"])]
-    for r in mono:
-        md.append(
-            f"* **monodisperse** (R = 0): phi_c = {r['phi_c']:.4f} ± {r['phi_c_err']:.4f}"
-            + (
-                f"; {r['crystallised']} of {r['runs']} packings crystallised (psi6_global "
-                f"{r['psi6_global']:.3f} on average)"
-                if "runs" in r
-                else ""
-            )
-        )
+    md += _monodisperse_lines(rows)
     md += [
         "",
         "Expectation from the literature (Desmond & Weeks, PRE 90, 022204, 2014, for "
@@ -307,3 +297,37 @@ def sections(raw, fits_paths, out: Path, n_default: int = 256) -> list[str]:
         "",
     ]
     return md
+
+
+def _write_csv(rows: list[dict], path: Path) -> None:
+    """phi_c_vs_R.csv: the columns CSV_KEYS of every sweep point ("" where it has none)."""
+    write_atomic(
+        path,
+        ",".join(CSV_KEYS) + "\n" + "".join(",".join(str(r.get(k, "")) for k in CSV_KEYS) + "\n" for r in rows),
+    )
+
+
+def _table_cells(r: dict) -> list:
+    """One sweep point's cells of the table of phi_c against R ("-" where it has no order)."""
+    phi = (
+        f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f} ({r['phi_c_err_own']:.4f})" if math.isfinite(r["phi_c"]) else "no fit"
+    )
+    psi = f"{r['psi6_global']:.3f}" if "psi6_global" in r else "-"
+    frac = f"{r['crystalline_fraction']:.2f}" if "crystalline_fraction" in r else "-"
+    cry = f"{r['crystallised']}/{r['runs']}" if "runs" in r else "-"
+    return [r["dist"], f"{r['rho']:.1f}", f"{r['R']:.4f}", f"{r['skewness']:+.3f}", r["n_runs"], phi, psi, frac, cry]
+
+
+def _monodisperse_lines(rows: list[dict]) -> list[str]:
+    """The verdict's lines on the monodisperse packings with a phi_c (and how many crystallised)."""
+    return [
+        f"* **monodisperse** (R = 0): phi_c = {r['phi_c']:.4f} ± {r['phi_c_err']:.4f}"
+        + (
+            f"; {r['crystallised']} of {r['runs']} packings crystallised (psi6_global "
+            f"{r['psi6_global']:.3f} on average)"
+            if "runs" in r
+            else ""
+        )
+        for r in rows
+        if r["dist"] == "mono" and math.isfinite(r["phi_c"])
+    ]
