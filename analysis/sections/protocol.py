@@ -31,6 +31,7 @@ import numpy as np
 
 from analysis.core.plotting import save_png, subplots
 from analysis.core.files import write_atomic
+from analysis.core.markdown import row, table
 from analysis.core.params import PARAMS
 
 from analysis.campaign import conventions
@@ -663,31 +664,10 @@ def convention_lines(found: dict) -> list[str]:
         "the size ratios (and rates) of the literal protocol, one exponent, one amplitude "
         "each.",
         "",
-        "| g_+ convention | eta_+ | A_+ per size ratio | A_+ of rho = 1.4 / paper's 0.112 |",
-        "|---|---|---|---|",
     ]
-    for name, fit in g.items():
-        if "exponent" not in fit:
-            md.append(f"| {name} | no fit: {fit['error']} | | |")
-            continue
-        amps = "; ".join(f"{k}: {v:.3g}" for k, (v, _) in sorted(fit["amplitudes"].items()))
-        ratios = [v / float(paper["1.4"]["A_plus"]) for k, (v, _) in fit["amplitudes"].items() if k.startswith("1.4 ")]
-        md.append(
-            f"| {name} | {fit['exponent']:.3f} ± {fit['exponent_err']:.3f} | {amps} | "
-            + (", ".join(f"{x:.2f}" for x in ratios) or "-")
-            + " |"
-        )
-    md += ["", "| mu convention | mu | points |", "|---|---|---|"]
-    for name, fit in m.items():
-        md.append(
-            f"| {name} | "
-            + (
-                f"{fit['exponent']:.3f} ± {fit['exponent_err']:.3f} | {fit['n_points']}"
-                if "exponent" in fit
-                else f"no fit: {fit['error']} | 0"
-            )
-            + " |"
-        )
+    md += table(["g_+ convention", "eta_+", "A_+ per size ratio", "A_+ of rho = 1.4 / paper's 0.112"])
+    md += [_g_plus_line(name, fit, paper) for name, fit in g.items()]
+    md += [""] + table(["mu convention", "mu", "points"], [_mu_cells(name, fit) for name, fit in m.items()])
     if "mu_bias" in found:
         md += _bias_lines(found["mu_bias"])
     if "windows" in found:
@@ -695,6 +675,25 @@ def convention_lines(found: dict) -> list[str]:
     if found.get("at_paper_exponents"):
         md += _at_paper_lines(found["at_paper_exponents"], paper)
     return md + [""]
+
+
+def _g_plus_line(name: str, fit: dict, paper: dict) -> str:
+    """One g_+ convention's line of the table: eta_+, A_+ per size ratio, rho = 1.4's A_+ / the paper's."""
+    if "exponent" not in fit:
+        # the two empty cells as "| |", the bytes this line always had (row() writes "|  |")
+        return f"| {name} | no fit: {fit['error']} | | |"
+    amps = "; ".join(f"{k}: {v:.3g}" for k, (v, _) in sorted(fit["amplitudes"].items()))
+    ratios = [v / float(paper["1.4"]["A_plus"]) for k, (v, _) in fit["amplitudes"].items() if k.startswith("1.4 ")]
+    return row(
+        [name, f"{fit['exponent']:.3f} ± {fit['exponent_err']:.3f}", amps, ", ".join(f"{x:.2f}" for x in ratios) or "-"]
+    )
+
+
+def _mu_cells(name: str, fit: dict) -> list:
+    """One mu convention's cells: mu ± error and its points, or why it has no fit."""
+    if "exponent" in fit:
+        return [name, f"{fit['exponent']:.3f} ± {fit['exponent_err']:.3f}", fit["n_points"]]
+    return [name, f"no fit: {fit['error']}", 0]
 
 
 def _bias_lines(bias: dict) -> list[str]:
@@ -723,15 +722,18 @@ def _window_lines(windows: dict) -> list[str]:
         "ratios as above): a local exponent that drifts from decade to decade makes the "
         "fitted value a property of the window.",
         "",
-        "| exponent | paper | " + " | ".join(f"delta phi {n}" for n in names) + " |",
-        "|---|---|" + "---|" * len(names),
     ]
-    for name, row in windows.items():
-        cells = [
-            f"{f['exponent']:.3f} ± {f['exponent_err']:.3f} ({f['n_points']})" if "exponent" in f else "-"
-            for f in row.values()
-        ]
-        md.append(f"| {name} | {table2.get(name, '-')} | " + " | ".join(cells) + " |")
+    md += table(
+        ["exponent", "paper"] + [f"delta phi {n}" for n in names],
+        [
+            [name, table2.get(name, "-")]
+            + [
+                f"{f['exponent']:.3f} ± {f['exponent_err']:.3f} ({f['n_points']})" if "exponent" in f else "-"
+                for f in fits.values()
+            ]
+            for name, fits in windows.items()
+        ],
+    )
     return md
 
 
@@ -745,20 +747,26 @@ def _at_paper_lines(at_paper: dict, paper: dict) -> list[str]:
         "ours ± error / the paper's row of the same size ratio (a mixture off the "
         "paper's grid: ours only).",
         "",
-        "| amplitude | " + " | ".join(keys) + " |",
-        "|---|" + "---|" * len(keys),
     ]
-    for amp, row in at_paper.items():
-        cells = []
-        for k in keys:
-            if k not in row:
-                cells.append("-")
-                continue
-            a, e = row[k]
-            ref = paper.get(k.split()[0])
-            cells.append(f"{a:.3g} ± {e:.2g}" + (f" / {float(ref[amp]):.3g}" if ref else ""))
-        md.append(f"| {amp} | " + " | ".join(cells) + " |")
+    if not keys:
+        # no size ratio has an amplitude: the bytes this table always had then (an empty
+        # column the helper would not write)
+        return md + ["| amplitude |  |", "|---|"] + [f"| {amp} |  |" for amp in at_paper]
+    md += table(["amplitude"] + keys, [[amp] + _at_paper_cells(amp, at, keys, paper) for amp, at in at_paper.items()])
     return md
+
+
+def _at_paper_cells(amp: str, at: dict, keys: list, paper: dict) -> list[str]:
+    """One amplitude's cells at the paper's exponent: ours ± error / the paper's row ("-" where not fitted)."""
+    cells = []
+    for k in keys:
+        if k not in at:
+            cells.append("-")
+            continue
+        a, e = at[k]
+        ref = paper.get(k.split()[0])
+        cells.append(f"{a:.3g} ± {e:.2g}" + (f" / {float(ref[amp]):.3g}" if ref else ""))
+    return cells
 
 
 def _lengths_figure(lengths, path: Path) -> None:
@@ -913,28 +921,8 @@ def _protocols_md(rows) -> list[str]:
         "(counted as not jammed).  psi6_global: the mean |<psi_6>| of the runs; "
         "crystallised: packings with a crystallised run (analysis.run.order).",
         "",
-        "| protocol | g_r | runs | undecided | phi_c | phi_c, undecided as jammed | shift | "
-        "brackets (seed: lo, hi) | psi6_global | crystallised |",
-        "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for r in rows:
-        phi = f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f}" if math.isfinite(r["phi_c"]) else "no fit"
-        shift = f"{r['shift']:+.4f} ± {r['shift_err']:.4f}" if "shift" in r else "-"
-        br = "; ".join(
-            f"{s}: {lo if lo is None else f'{lo:g}'}, {hi if hi is None else f'{hi:g}'}"
-            for s, (lo, hi) in sorted(r["brackets"].items())
-        )
-        psi = f"{r['psi6_global']:.3f}" if "psi6_global" in r else "-"
-        cry = f"{r['crystallised']}/{r['runs']}" if "runs" in r else "-"
-        alt = (
-            f"{r['phi_c_undecided_jammed']:.4f} ± {r['phi_c_undecided_jammed_err']:.4f}"
-            if math.isfinite(r.get("phi_c_undecided_jammed", math.nan))
-            else "-"
-        )
-        md.append(
-            f"| {r['label']} | {r['gr']:g} | {r['n_runs']} | {r['n_undecided']} | {phi} | "
-            f"{alt} | {shift} | {br} | {psi} | {cry} |"
-        )
+    md += table(PROTOCOLS_HEAD, [_protocol_cells(r) for r in rows])
     md += [
         "",
         "![phi_c per protocol](protocol_phi_c.png)",
@@ -944,6 +932,39 @@ def _protocols_md(rows) -> list[str]:
     ]
     md += protocol_verdict(rows)
     return md
+
+
+#: The head of the table of phi_c per protocol and rate.
+PROTOCOLS_HEAD = [
+    "protocol",
+    "g_r",
+    "runs",
+    "undecided",
+    "phi_c",
+    "phi_c, undecided as jammed",
+    "shift",
+    "brackets (seed: lo, hi)",
+    "psi6_global",
+    "crystallised",
+]
+
+
+def _protocol_cells(r: dict) -> list:
+    """One protocol's cells: phi_c (and with its undecided runs as jammed), its shift, its brackets."""
+    phi = f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f}" if math.isfinite(r["phi_c"]) else "no fit"
+    shift = f"{r['shift']:+.4f} ± {r['shift_err']:.4f}" if "shift" in r else "-"
+    br = "; ".join(
+        f"{s}: {lo if lo is None else f'{lo:g}'}, {hi if hi is None else f'{hi:g}'}"
+        for s, (lo, hi) in sorted(r["brackets"].items())
+    )
+    psi = f"{r['psi6_global']:.3f}" if "psi6_global" in r else "-"
+    cry = f"{r['crystallised']}/{r['runs']}" if "runs" in r else "-"
+    alt = (
+        f"{r['phi_c_undecided_jammed']:.4f} ± {r['phi_c_undecided_jammed_err']:.4f}"
+        if math.isfinite(r.get("phi_c_undecided_jammed", math.nan))
+        else "-"
+    )
+    return [r["label"], f"{r['gr']:g}", r["n_runs"], r["n_undecided"], phi, alt, shift, br, psi, cry]
 
 
 def _size_ratios_md(ratios) -> list[str]:
@@ -957,17 +978,34 @@ def _size_ratios_md(ratios) -> list[str]:
         "against Table 1's row.  A size ratio with crystallised packings (of either "
         "protocol) is no test of amorphous jamming and is left out of the verdicts.",
         "",
-        "| protocol | g_r | rho | phi_c | literal protocol | shift | paper | gap to the paper "
-        "| crystallised packings (protocol, literal) |",
-        "|---|---|---|---|---|---|---|---|---|",
     ]
-    md += [
-        f"| {r['label']} | {r['gr']:g} | {r['rho']:g} | {r['phi_c']:.4f} ± {r['phi_c_err']:.4f} "
-        f"| {r['literal']:.4f} ± {r['literal_err']:.4f} | {r['shift']:+.4f} ± "
-        f"{r['shift_err']:.4f} | {r['paper']:.6f} | {r['gap']:+.4f} | "
-        f"{r['crystallised'][0]}, {r['crystallised'][1]} |"
-        for r in ratios
-    ]
+    md += table(
+        [
+            "protocol",
+            "g_r",
+            "rho",
+            "phi_c",
+            "literal protocol",
+            "shift",
+            "paper",
+            "gap to the paper",
+            "crystallised packings (protocol, literal)",
+        ],
+        [
+            [
+                r["label"],
+                f"{r['gr']:g}",
+                f"{r['rho']:g}",
+                f"{r['phi_c']:.4f} ± {r['phi_c_err']:.4f}",
+                f"{r['literal']:.4f} ± {r['literal_err']:.4f}",
+                f"{r['shift']:+.4f} ± {r['shift_err']:.4f}",
+                f"{r['paper']:.6f}",
+                f"{r['gap']:+.4f}",
+                f"{r['crystallised'][0]}, {r['crystallised'][1]}",
+            ]
+            for r in ratios
+        ],
+    )
     md += [""] + size_ratio_verdict(ratios)
     return md
 
@@ -982,16 +1020,32 @@ def _rates_md(rates) -> list[str]:
         "where it ran at both (R: Eq. 4 of the diameters used).  The paper finds phi_c "
         "depending on g_r, strongly at small R, where its packings crystallise.",
         "",
-        "| protocol | rho | R | g_r fast, slow | phi_c fast | phi_c slow | rise | crystallised packings (slow, fast) |",
-        "|---|---|---|---|---|---|---|---|",
     ]
-    md += [
-        f"| {r['label']} | {r['rho']:g} | {r['R']:.3f} | {r['fast_gr']:g}, {r['slow_gr']:g} | "
-        f"{r['fast']:.4f} ± {r['fast_err']:.4f} | {r['slow']:.4f} ± {r['slow_err']:.4f} | "
-        f"{r['change']:+.4f} ± {r['change_err']:.4f} | {r['crystallised'][0]}, "
-        f"{r['crystallised'][1]} |"
-        for r in rates
-    ]
+    md += table(
+        [
+            "protocol",
+            "rho",
+            "R",
+            "g_r fast, slow",
+            "phi_c fast",
+            "phi_c slow",
+            "rise",
+            "crystallised packings (slow, fast)",
+        ],
+        [
+            [
+                r["label"],
+                f"{r['rho']:g}",
+                f"{r['R']:.3f}",
+                f"{r['fast_gr']:g}, {r['slow_gr']:g}",
+                f"{r['fast']:.4f} ± {r['fast_err']:.4f}",
+                f"{r['slow']:.4f} ± {r['slow_err']:.4f}",
+                f"{r['change']:+.4f} ± {r['change_err']:.4f}",
+                f"{r['crystallised'][0]}, {r['crystallised'][1]}",
+            ]
+            for r in rates
+        ],
+    )
     md += [""] + rate_verdict(rates)
     return md
 
@@ -1010,15 +1064,22 @@ def _control_md(controls, pairs) -> list[str]:
         "holds, T = 100 T' at g_r = 10 g_r' stands for the slower growth at a tenth of its "
         "cost.",
         "",
-        "| T_START | g_r | control g_r/sqrt(T) | collision overlap | phi_c | gap to the paper |",
-        "|---|---|---|---|---|---|",
     ]
     paper = _paper_phi_c()
-    md += [
-        f"| {c['T']:g} | {c['gr']:g} | {c['control']:.3g} | {c['softness']:.1g} | "
-        f"{c['phi_c']:.4f} ± {c['phi_c_err']:.4f} | {c['phi_c'] - paper:+.4f} |"
-        for c in controls
-    ]
+    md += table(
+        ["T_START", "g_r", "control g_r/sqrt(T)", "collision overlap", "phi_c", "gap to the paper"],
+        [
+            [
+                f"{c['T']:g}",
+                f"{c['gr']:g}",
+                f"{c['control']:.3g}",
+                f"{c['softness']:.1g}",
+                f"{c['phi_c']:.4f} ± {c['phi_c_err']:.4f}",
+                f"{c['phi_c'] - paper:+.4f}",
+            ]
+            for c in controls
+        ],
+    )
     md += [""] + control_verdict(controls, pairs)
     md += ["", "![phi_c against the control parameter](protocol_control.png)"]
     return md
@@ -1036,20 +1097,7 @@ def _mixtures_md(mixtures, others) -> list[str]:
         "",
     ]
     heads = [h for _, _, h in COLUMNS]
-    md += [
-        "| rho | R | paper's row (rho, R) | g_r | runs | " + " | ".join(heads) + " |",
-        "|" + "---|" * (5 + len(heads)),
-    ]
-    for r in mixtures:
-        cells = []
-        for h in heads:
-            v, e, p = r["columns"][h]
-            ns = _n_sigma(v, e, p)
-            cells.append(f"{v:.4g} ± {e:.2g} / {p:.4g} ({ns:+.1f})" if math.isfinite(v) else "-")
-        md.append(
-            f"| {r['rho']:g} | {r['R']:.3f} | {r['paper_rho']:g}, {r['paper_R']:.3f} | "
-            f"{r['gr']:g} | {r['n_runs']} | " + " | ".join(cells) + " |"
-        )
+    md += table(MIXTURE_HEAD + heads, [_mixture_cells(r) + _mixture_columns(r, heads) for r in mixtures])
     md += ["", "### Verdict on the second hypothesis (the mixtures)", ""]
     md += mixture_verdict(mixtures)
     for label in dict.fromkeys(r["label"] for r in others):
@@ -1059,26 +1107,45 @@ def _mixtures_md(mixtures, others) -> list[str]:
             f"The same mixtures grown by **{label}** (both hypotheses at once: a "
             "protocol that reaches Table 1 at the paper's rho should overshoot it here):",
             "",
-            "| rho | R | paper's row (rho, R) | g_r | runs | phi_c ours ± error / paper ((ours - paper)/error) |",
-            "|---|---|---|---|---|---|",
         ]
-        for r in mine:
-            v, e, p = r["columns"]["phi_c"]
-            md.append(
-                f"| {r['rho']:g} | {r['R']:.3f} | {r['paper_rho']:g}, {r['paper_R']:.3f} | "
-                f"{r['gr']:g} | {r['n_runs']} | {v:.4f} ± {e:.4f} / {p:.4f} "
-                f"({_n_sigma(v, e, p):+.1f}) |"
-            )
+        md += table(
+            MIXTURE_HEAD + ["phi_c ours ± error / paper ((ours - paper)/error)"],
+            [_mixture_cells(r) + [_mixture_phi_c(r)] for r in mine],
+        )
         md += [""] + mixture_verdict(mine)
     return md
+
+
+#: The head of a table of mixtures, up to their compared columns.
+MIXTURE_HEAD = ["rho", "R", "paper's row (rho, R)", "g_r", "runs"]
+
+
+def _mixture_cells(r: dict) -> list:
+    """A mixture's cells under MIXTURE_HEAD: its size ratio, R, the paper's row, g_r, runs."""
+    return [f"{r['rho']:g}", f"{r['R']:.3f}", f"{r['paper_rho']:g}, {r['paper_R']:.3f}", f"{r['gr']:g}", r["n_runs"]]
+
+
+def _mixture_columns(r: dict, heads: list) -> list[str]:
+    """A mixture's compared columns: ours ± error / the paper's ((ours - paper)/error), "-" without a value."""
+    cells = []
+    for h in heads:
+        v, e, p = r["columns"][h]
+        ns = _n_sigma(v, e, p)
+        cells.append(f"{v:.4g} ± {e:.2g} / {p:.4g} ({ns:+.1f})" if math.isfinite(v) else "-")
+    return cells
+
+
+def _mixture_phi_c(r: dict) -> str:
+    """A mixture's phi_c against the paper's row: ours ± error / paper ((ours - paper)/error)."""
+    v, e, p = r["columns"]["phi_c"]
+    return f"{v:.4f} ± {e:.4f} / {p:.4f} ({_n_sigma(v, e, p):+.1f})"
 
 
 def _evidence_md(evidence) -> list[str]:
     """What the verdicts rest on: stop reasons, and the runs cut at TMAX."""
     md = ["", "## What the verdicts rest on", ""]
     counts = evidence["counts"]
-    md += ["| stop reason | verdict | runs |", "|---|---|---|"]
-    md += [f"| {s} | {v} | {n} |" for (s, v), n in sorted(counts.items())]
+    md += table(["stop reason", "verdict", "runs"], [[s, v, n] for (s, v), n in sorted(counts.items())])
     tmax = evidence["tmax"]
     if tmax:
         changes = np.array([t["U_change"] for t in tmax], float)
@@ -1109,47 +1176,74 @@ def _evidence_md(evidence) -> list[str]:
     return md
 
 
+#: The keys of a protocol's record in findings.json (those it has).
+FINDINGS_PROTOCOL_KEYS = (
+    "label",
+    "gr",
+    "n_runs",
+    "n_undecided",
+    "phi_c",
+    "phi_c_err",
+    "phi_c_undecided_jammed",
+    "phi_c_undecided_jammed_err",
+    "shift",
+    "shift_err",
+    "rate_change",
+    "rate_change_err",
+    "psi6_global",
+    "crystallised",
+    "kappa",
+    "kappa_err",
+    "nu",
+    "nu_err",
+)
+#: The keys of a (protocol, size ratio)'s record in findings.json.
+FINDINGS_SIZE_RATIO_KEYS = (
+    "label",
+    "gr",
+    "rho",
+    "phi_c",
+    "phi_c_err",
+    "literal",
+    "literal_err",
+    "paper",
+    "shift",
+    "shift_err",
+    "gap",
+    "crystallised",
+    "amorphous",
+)
+#: The keys of a rate dependence's record in findings.json.
+FINDINGS_RATE_KEYS = (
+    "label",
+    "rho",
+    "R",
+    "fast_gr",
+    "slow_gr",
+    "fast",
+    "fast_err",
+    "slow",
+    "slow_err",
+    "change",
+    "change_err",
+    "crystallised",
+)
+#: The keys of a hot elastic growth's record in findings.json.
+FINDINGS_CONTROL_KEYS = ("T", "gr", "control", "softness", "phi_c", "phi_c_err")
+
+
 def write_findings(
     path: Path, rows, mixtures, evidence, found, ratios=(), controls=(), pairs=(), rates=(), sizes=()
 ) -> None:
     """The study's numbers, machine-readable, for the disagreements table
     (analysis.reports.disagreements): one record per protocol, per mixture, the conventions' fits
     and the evidence's summary."""
-    paper = _paper_phi_c()
-    shares = [t["rattler_share"] for t in evidence["tmax"] if math.isfinite(t["rattler_share"])]
     record = {
-        "paper_phi_c": paper,
+        "paper_phi_c": _paper_phi_c(),
         "rho": float(PROTOCOL_RHO),
         "significant": SIGNIFICANT,
         "N": [int(n) for n in sizes],
-        "protocols": [
-            {
-                k: r[k]
-                for k in (
-                    "label",
-                    "gr",
-                    "n_runs",
-                    "n_undecided",
-                    "phi_c",
-                    "phi_c_err",
-                    "phi_c_undecided_jammed",
-                    "phi_c_undecided_jammed_err",
-                    "shift",
-                    "shift_err",
-                    "rate_change",
-                    "rate_change_err",
-                    "psi6_global",
-                    "crystallised",
-                    "kappa",
-                    "kappa_err",
-                    "nu",
-                    "nu_err",
-                )
-                if k in r
-            }
-            | {"point": r["point"]}
-            for r in rows
-        ],
+        "protocols": [{k: r[k] for k in FINDINGS_PROTOCOL_KEYS if k in r} | {"point": r["point"]} for r in rows],
         "mixtures": [
             {
                 "rho": r["rho"],
@@ -1162,49 +1256,9 @@ def write_findings(
             for r in mixtures
         ],
         "conventions": found,
-        "size_ratios": [
-            {
-                k: r[k]
-                for k in (
-                    "label",
-                    "gr",
-                    "rho",
-                    "phi_c",
-                    "phi_c_err",
-                    "literal",
-                    "literal_err",
-                    "paper",
-                    "shift",
-                    "shift_err",
-                    "gap",
-                    "crystallised",
-                    "amorphous",
-                )
-            }
-            | {"family": list(r["family"])}
-            for r in ratios
-        ],
-        "rates": [
-            {
-                k: r[k]
-                for k in (
-                    "label",
-                    "rho",
-                    "R",
-                    "fast_gr",
-                    "slow_gr",
-                    "fast",
-                    "fast_err",
-                    "slow",
-                    "slow_err",
-                    "change",
-                    "change_err",
-                    "crystallised",
-                )
-            }
-            for r in rates
-        ],
-        "controls": [{k: c[k] for k in ("T", "gr", "control", "softness", "phi_c", "phi_c_err")} for c in controls],
+        "size_ratios": [{k: r[k] for k in FINDINGS_SIZE_RATIO_KEYS} | {"family": list(r["family"])} for r in ratios],
+        "rates": [{k: r[k] for k in FINDINGS_RATE_KEYS} for r in rates],
+        "controls": [{k: c[k] for k in FINDINGS_CONTROL_KEYS} for c in controls],
         "control_pairs": [
             {
                 "a": [p["a"]["T"], p["a"]["gr"]],
@@ -1215,12 +1269,19 @@ def write_findings(
             }
             for p in pairs
         ],
-        "evidence": {
-            "tmax_runs": len(evidence["tmax"]),
-            "tmax_jammed": sum(t["verdict"] == "jammed" for t in evidence["tmax"]),
-            "tmax_undecided": sum(t["verdict"] == "undecided" for t in evidence["tmax"]),
-            "rattler_share_median": float(np.median(shares)) if shares else None,
-            "verdicts": [[s, v, n] for (s, v), n in sorted(evidence["counts"].items())],
-        },
+        "evidence": _evidence_record(evidence),
     }
     write_atomic(path, json.dumps(record, indent=1, default=float) + "\n")
+
+
+def _evidence_record(evidence: dict) -> dict:
+    """The findings' summary of the evidence: the runs cut at TMAX, their verdicts, the
+    rattlers' median share of K, and the count of each (stop reason, verdict)."""
+    shares = [t["rattler_share"] for t in evidence["tmax"] if math.isfinite(t["rattler_share"])]
+    return {
+        "tmax_runs": len(evidence["tmax"]),
+        "tmax_jammed": sum(t["verdict"] == "jammed" for t in evidence["tmax"]),
+        "tmax_undecided": sum(t["verdict"] == "undecided" for t in evidence["tmax"]),
+        "rattler_share_median": float(np.median(shares)) if shares else None,
+        "verdicts": [[s, v, n] for (s, v), n in sorted(evidence["counts"].items())],
+    }
