@@ -148,45 +148,46 @@ def finite_size_section(items, form_kind=SIZE):
         fits[rho] = (chosen[1], xs, ys, es)
         points = ", ".join(f"{x:g}: {fmt_pm(y, e)} ({o:.2g})" for x, y, e, o in zip(xs, ys, es, own))
         for label, variant in variants:
-            mark = " (used)" if label == chosen[0] and len(variants) > 1 else ""
-            if isinstance(variant, str):
-                lines.append(
-                    row([rho, points, label, *["-"] * len(names), "-", f"no fit: {variant}", paper.get(rho, "-")])
-                )
-                continue
-            value, err = predict(variant.form, variant, target)
-            if label == chosen[0]:
-                extrapolated[rho] = (value, err)
-            lines.append(
-                row(
-                    [
-                        rho,
-                        points,
-                        f"{label}{mark}",
-                        *_variant_cells(variant, names),
-                        f"{variant.chi2_dof:.2g}",
-                        fmt_pm(value, err),
-                        paper.get(rho, "-"),
-                    ]
-                )
-            )
+            cells, at_target = _variant_row(rho, points, label, variant, chosen, len(variants) > 1, names, target)
+            lines.append(row(cells + [paper.get(rho, "-")]))
+            if at_target is not None:
+                extrapolated[rho] = at_target
         notes += _undetermined_notes(form_kind, rho, fit)
     if form_kind == RATE and notes:
         lines += [""] + notes
     if form_kind == SIZE:
-        lines += (
-            [""]
-            + [
-                f"rho = {rho}: omega = {fmt_pm(fit.values['omega'], fit.errors['omega'])}"
-                f" is {abs(fit.values['omega'] - OMEGA_LITERATURE) / fit.errors['omega']:.1f}"
-                f" errors from 1/(nu d) = {OMEGA_LITERATURE:.2f}."
-                for rho, fit in sorted(free.items())
-                if not isinstance(fit, str) and fit.errors["omega"] > 0
-            ]
-            + notes
-        )
+        lines += [""] + _omega_lines(free) + notes
         lines += literature_lines(fits)
     return [_finite_size_header(form_kind), ""] + lines, fits, extrapolated
+
+
+def _variant_row(rho, points, label, variant, chosen, several, names, target) -> tuple[list, tuple | None]:
+    """One fit variant's cells of the finite-size table (up to the paper's column) and, for
+    the variant the extrapolation uses, its (value, error) at ``target`` (else None)."""
+    if isinstance(variant, str):
+        return [rho, points, label, *["-"] * len(names), "-", f"no fit: {variant}"], None
+    mark = " (used)" if label == chosen[0] and several else ""
+    value, err = predict(variant.form, variant, target)
+    cells = [
+        rho,
+        points,
+        f"{label}{mark}",
+        *_variant_cells(variant, names),
+        f"{variant.chi2_dof:.2g}",
+        fmt_pm(value, err),
+    ]
+    return cells, (value, err) if label == chosen[0] else None
+
+
+def _omega_lines(free: dict) -> list[str]:
+    """How far each size ratio's free omega lies from the literature's 1/(nu d), in its errors."""
+    return [
+        f"rho = {rho}: omega = {fmt_pm(fit.values['omega'], fit.errors['omega'])}"
+        f" is {abs(fit.values['omega'] - OMEGA_LITERATURE) / fit.errors['omega']:.1f}"
+        f" errors from 1/(nu d) = {OMEGA_LITERATURE:.2f}."
+        for rho, fit in sorted(free.items())
+        if not isinstance(fit, str) and fit.errors["omega"] > 0
+    ]
 
 
 def _slice_fits(form_kind, xs, ys, es):
@@ -442,28 +443,14 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
     slow = _quantities(rate_items[0][1]) if len(rate_items) > 1 else {}
     n_text = f"N = {size_items[-1][0]:g}" if large else "largest N (not swept)"
     g_text = f"g_r = {rate_items[0][0]:g}" if slow else "slowest g_r (not swept)"
-    lines = table(["quantity", "base", f"{n_text}: change", f"{g_text}: change", "extrapolated", "paper", "verdict"])
-    for name, value in base.items():
-        if name not in paper:
-            continue
-        none = ("none", "-", math.nan)
-        size = _change(value, large[name], paper[name]) if name in large else none
-        rate = _change(value, slow[name], paper[name]) if name in slow else none
-        far = extrapolated.get(name, [])
-        far_text = "; ".join(f"{fmt_pm(*v)} ({how})" for v, how, _settings in far) or "-"
-        lines.append(
-            row(
-                [
-                    name,
-                    fmt_pm(*value),
-                    size[1],
-                    rate[1],
-                    far_text,
-                    f"{paper[name]:g}",
-                    _verdict(value, paper[name], size, rate, far),
-                ]
-            )
-        )
+    lines = table(
+        ["quantity", "base", f"{n_text}: change", f"{g_text}: change", "extrapolated", "paper", "verdict"],
+        [
+            _summary_cells(name, value, large, slow, paper[name], extrapolated.get(name, []))
+            for name, value in base.items()
+            if name in paper
+        ],
+    )
     return (
         [
             "## Summary: does size or rate explain the disagreements with the paper?",
@@ -493,6 +480,16 @@ def summary_section(base_fits, size_items, rate_items, extrapolated=None) -> lis
             "",
         ]
     )
+
+
+def _summary_cells(name, value, large, slow, paper, far) -> list:
+    """One quantity's cells of the summary: its base value, its changes to the largest N and
+    the slowest g_r, its extrapolations ``far``, the paper's ``paper`` and the verdict."""
+    none = ("none", "-", math.nan)
+    size = _change(value, large[name], paper) if name in large else none
+    rate = _change(value, slow[name], paper) if name in slow else none
+    far_text = "; ".join(f"{fmt_pm(*v)} ({how})" for v, how, _settings in far) or "-"
+    return [name, fmt_pm(*value), size[1], rate[1], far_text, f"{paper:g}", _verdict(value, paper, size, rate, far)]
 
 
 def extreme_value_lines(items, rhos) -> list[str]:
@@ -694,23 +691,32 @@ def _restitution_md(items, kn: float) -> list[str]:
         "",
         f"e_n from Eq. (3) with k_n = {kn:g} and the disc masses (m_L = 1).",
         "",
-        "| eta_n | e_n (SS) | e_n (LL) | rho | phi_c | kappa | nu | alpha |",
-        "|---|---|---|---|---|---|---|---|",
     ]
-    for value, fits in items:
-        rel = fits["relaxation"]
-        for rho in sorted(fits["per_rho"]):
-            m_s, m_l = disc_mass(1 / float(rho)), disc_mass(1.0)
-            try:
-                e_ss = restitution(kn, float(value), m_s, m_s)
-                e_ll = restitution(kn, float(value), m_l, m_l)
-            except ValueError:  # overdamped
-                e_ss = e_ll = math.nan
-            lines.append(
-                f"| {value} | {e_ss:.3f} | {e_ll:.3f} | {rho} | "
-                f"{fmt_pm(*phi_c_of(fits, rho))} | {fmt_pm(*_exponent(fits, 'kappa'))} | "
-                f"{fmt_pm(*_exponent(fits, 'nu'))} | "
-                f"{fmt_pm(rel.get('alpha_mean', math.nan), rel.get('alpha_std', math.nan))} |"
-            )
+    lines += table(
+        ["eta_n", "e_n (SS)", "e_n (LL)", "rho", "phi_c", "kappa", "nu", "alpha"],
+        [_restitution_cells(value, fits, rho, kn) for value, fits in items for rho in sorted(fits["per_rho"])],
+    )
     lines.append("")
     return lines
+
+
+def _restitution_cells(value, fits: dict, rho: str, kn: float) -> list:
+    """One (eta_n, size ratio)'s cells: e_n of small and of large pairs (nan when
+    overdamped), phi_c, kappa, nu and alpha."""
+    rel = fits["relaxation"]
+    m_s, m_l = disc_mass(1 / float(rho)), disc_mass(1.0)
+    try:
+        e_ss = restitution(kn, float(value), m_s, m_s)
+        e_ll = restitution(kn, float(value), m_l, m_l)
+    except ValueError:  # overdamped
+        e_ss = e_ll = math.nan
+    return [
+        value,
+        f"{e_ss:.3f}",
+        f"{e_ll:.3f}",
+        rho,
+        fmt_pm(*phi_c_of(fits, rho)),
+        fmt_pm(*_exponent(fits, "kappa")),
+        fmt_pm(*_exponent(fits, "nu")),
+        fmt_pm(rel.get("alpha_mean", math.nan), rel.get("alpha_std", math.nan)),
+    ]
