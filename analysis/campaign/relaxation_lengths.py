@@ -451,6 +451,20 @@ def _figure(rows, model, path: Path) -> None:
 
 def report(rows, model, check, stop=None, alternatives=()) -> str:
     """The markdown of the measurement, the model and its check."""
+    md = _measurement_md(rows)
+    md += _model_md(model)
+    if len(alternatives) > 1:
+        md += _alternatives_md(alternatives)
+    md += _check_md(check)
+    md += ["![relaxation lengths](relaxation_lengths.png)", ""]
+    if stop:
+        md += _early_stop_md(stop)
+    return "\n".join(md)
+
+
+def _measurement_md(rows) -> list[str]:
+    """The runs measured: their count per (N, verdict, how the length was had), and those of
+    scans not finished yet."""
     counts = {}
     for r in rows:
         counts[(r["N"], r["verdict"], r["how"])] = counts.get((r["N"], r["verdict"], r["how"]), 0) + 1
@@ -477,8 +491,13 @@ def report(rows, model, check, stop=None, alternatives=()) -> str:
             f"their verdicts so far, {', '.join(f'{w:g}' for w in widths)} wide (a finished "
             "scan's is one grid step).",
         ]
+    return md
+
+
+def _model_md(model: dict) -> list[str]:
+    """The model's form, its coefficients, its scatter and the unjammed relaxations' median length."""
     inter = model.get("form") == "interaction"
-    md += [
+    return [
         "",
         "## The model",
         "",
@@ -509,49 +528,53 @@ def report(rows, model, check, stop=None, alternatives=()) -> str:
         f"median {model['unjammed_t']:.1f} t_u.",
         "",
     ]
-    if len(alternatives) > 1:
-        md += [
-            "Both forms, each checked on the largest N fitted on the others (residuals "
-            "of the held-out runs, measured minus predicted, in decades); the model is the "
-            "form that predicts them better:",
-            "",
-        ]
-        md += table(
-            ["form", "b", "c", "d", "scatter", "held out", "median residual", "rms"],
+
+
+def _alternatives_md(alternatives) -> list[str]:
+    """The forms the model chose between, each with its check on the held-out N."""
+    md = [
+        "Both forms, each checked on the largest N fitted on the others (residuals "
+        "of the held-out runs, measured minus predicted, in decades); the model is the "
+        "form that predicts them better:",
+        "",
+    ]
+    md += table(
+        ["form", "b", "c", "d", "scatter", "held out", "median residual", "rms"],
+        [
             [
-                [
-                    alt["form"],
-                    f"{alt['model']['b']:.3f}",
-                    f"{alt['model']['c']:.3f}",
-                    f"{alt['model']['d']:.3f}",
-                    f"{alt['model']['scatter_decades']:.2f}",
-                    f"N = {alt['check']['N']} ({alt['check']['runs']} runs)",
-                    f"{alt['check']['median_residual_decades']:+.2f}",
-                    f"{alt['check']['rms_residual_decades']:.2f}",
-                ]
-                if alt["check"]
-                else [alt["form"], "-"]
-                for alt in alternatives
-            ],
-        )
-        md.append("")
-    if check:
-        md += [
-            f"Check on runs it was not fitted on: fitted on N = "
-            f"{', '.join(map(str, check['fitted_on']))}, the {check['runs']} jammed runs of "
-            f"N = {check['N']} lie {check['median_residual_decades']:+.2f} decades (median) "
-            f"from the prediction, spread {check['spread_decades']:.2f} decades.",
-            "",
-        ]
-    else:
-        md += ["No check on held-out runs: a single N.", ""]
-    md += ["![relaxation lengths](relaxation_lengths.png)", ""]
-    if stop:
-        md += _early_stop_md(stop)
-    return "\n".join(md)
+                alt["form"],
+                f"{alt['model']['b']:.3f}",
+                f"{alt['model']['c']:.3f}",
+                f"{alt['model']['d']:.3f}",
+                f"{alt['model']['scatter_decades']:.2f}",
+                f"N = {alt['check']['N']} ({alt['check']['runs']} runs)",
+                f"{alt['check']['median_residual_decades']:+.2f}",
+                f"{alt['check']['rms_residual_decades']:.2f}",
+            ]
+            if alt["check"]
+            else [alt["form"], "-"]
+            for alt in alternatives
+        ],
+    )
+    md.append("")
+    return md
+
+
+def _check_md(check: dict | None) -> list[str]:
+    """The model's check on the runs of the N it was not fitted on (or that there is none)."""
+    if not check:
+        return ["No check on held-out runs: a single N.", ""]
+    return [
+        f"Check on runs it was not fitted on: fitted on N = "
+        f"{', '.join(map(str, check['fitted_on']))}, the {check['runs']} jammed runs of "
+        f"N = {check['N']} lie {check['median_residual_decades']:+.2f} decades (median) "
+        f"from the prediction, spread {check['spread_decades']:.2f} decades.",
+        "",
+    ]
 
 
 def _early_stop_md(stop: dict) -> list[str]:
+    """The early stop on the U plateau replayed: what it saves, what it changes, its length model."""
     md = [
         "## An early stop on the U plateau",
         "",
@@ -589,36 +612,66 @@ def _early_stop_md(stop: dict) -> list[str]:
         ],
     )
     if stop["statics"]:
-        md += [
-            "",
-            "The statics at the stop against the end of the recorded relaxation (jammed "
-            "runs ended sooner; relative change, rattlers removed):",
-            "",
-        ]
-        md += table(
-            ["static", "median", "95 %", "largest"],
-            [
-                [name, f"{s['median_abs']:.1e}", f"{s['p95_abs']:.1e}", f"{s['max_abs']:.1e}"]
-                for name, s in stop["statics"].items()
-            ],
-        )
-    model = stop["model"]
-    if model:
-        md += [
-            "",
-            f"The length with the early stop, fitted as above on {model['n_runs']} jammed "
-            f"runs: t = {10 ** model['a']:.0f} t_u (delta phi / {DPHI_REF:g})^"
-            f"({model['b']:.3f} ± {model['b_err']:.3f}) (N / {N_REF})^({model['c']:.2f} ± "
-            f"{model['c_err']:.2f}), scatter {model['scatter_decades']:.2f} decades (runs cut "
-            "at TMAX before either the stop or K/U < 1e-6 enter with their extrapolated "
-            "length: an upper bound).  `make estimate` uses it for campaigns with "
-            f"U_PLATEAU = {stop['rtol']:g}.",
-            "",
-        ]
+        md += _early_stop_statics_md(stop["statics"])
+    if stop["model"]:
+        md += _early_stop_model_md(stop["model"], stop["rtol"])
     return md
 
 
-def main(argv=None) -> int:
+def _early_stop_statics_md(statics: dict) -> list[str]:
+    """How far the statics at the early stop lie from those at the end of the relaxation."""
+    md = [
+        "",
+        "The statics at the stop against the end of the recorded relaxation (jammed "
+        "runs ended sooner; relative change, rattlers removed):",
+        "",
+    ]
+    md += table(
+        ["static", "median", "95 %", "largest"],
+        [[name, f"{s['median_abs']:.1e}", f"{s['p95_abs']:.1e}", f"{s['max_abs']:.1e}"] for name, s in statics.items()],
+    )
+    return md
+
+
+def _early_stop_model_md(model: dict, rtol: float) -> list[str]:
+    """The length model fitted on the early-stopped lengths (the one `make estimate` uses)."""
+    return [
+        "",
+        f"The length with the early stop, fitted as above on {model['n_runs']} jammed "
+        f"runs: t = {10 ** model['a']:.0f} t_u (delta phi / {DPHI_REF:g})^"
+        f"({model['b']:.3f} ± {model['b_err']:.3f}) (N / {N_REF})^({model['c']:.2f} ± "
+        f"{model['c_err']:.2f}), scatter {model['scatter_decades']:.2f} decades (runs cut "
+        "at TMAX before either the stop or K/U < 1e-6 enter with their extrapolated "
+        "length: an upper bound).  `make estimate` uses it for campaigns with "
+        f"U_PLATEAU = {rtol:g}.",
+        "",
+    ]
+
+
+#: The columns of lengths.csv, one row per relaxation.
+LENGTHS_COLUMNS = [
+    "campaign",
+    "N",
+    "rho",
+    "gr",
+    "T_start",
+    "dphi",
+    "verdict",
+    "stop",
+    "t_end",
+    "length",
+    "how",
+    "bracket_width",
+    "scan",
+    "t_stop",
+    "length_stop",
+    "verdict_stop",
+    *(f"dev_{name}" for name in EARLY_STOP_STATICS),
+]
+
+
+def _parser() -> argparse.ArgumentParser:
+    """The command line: the campaigns, earlier lengths.csv to join, --out and the held-out N."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("campaigns", nargs="*", help="campaign folders with scans")
     parser.add_argument(
@@ -632,7 +685,13 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--hold-out-N", type=int, default=None, help="the N predicted from the others (default: the largest)"
     )
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Measure the campaigns' relaxation lengths, fit and check the model, write lengths.csv,
+    model.json, the figure and report.md in --out."""
+    args = _parser().parse_args(argv)
     rows = collect(args.campaigns)
     here = {Path(c).name for c in args.campaigns}
     for csv_path in args.rows:  # a campaign measured here now is not taken twice
@@ -644,25 +703,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     model, check, alternatives = choose_model(rows, args.hold_out_N)
     stop = early_stop_summary(rows, args.campaigns)
-    keys = [
-        "campaign",
-        "N",
-        "rho",
-        "gr",
-        "T_start",
-        "dphi",
-        "verdict",
-        "stop",
-        "t_end",
-        "length",
-        "how",
-        "bracket_width",
-        "scan",
-        "t_stop",
-        "length_stop",
-        "verdict_stop",
-        *(f"dev_{name}" for name in EARLY_STOP_STATICS),
-    ]
+    keys = LENGTHS_COLUMNS
     write_atomic(
         out / "lengths.csv",
         ",".join(keys) + "\n" + "".join(",".join(str(r.get(k, "")) for k in keys) + "\n" for r in rows),
