@@ -36,6 +36,7 @@ import os
 import shutil
 import signal
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -272,6 +273,268 @@ def _time(frame, dt, t_steps):
     return float(frame.step)
 
 
+@dataclass
+class _Pass:
+    """What the pass over the selected frames keeps: the trajectory's table rows (TABLE_COLUMNS),
+    ``t_steps`` (non-empty when a time was counted in steps) and the last frame with its index,
+    contact law, statics and contacts."""
+
+    rows: list = field(default_factory=list)
+    t_steps: list = field(default_factory=list)
+    frame: object = None
+    index: int | None = None
+    law: dict | None = None
+    law_assumed: list | None = None
+    static: dict | None = None
+    contacts: object = None
+
+
+def _table_row(index, frame, time, static) -> list:
+    """A frame's row of frames.csv (TABLE_COLUMNS; time [t_u or steps], chi filled in later)."""
+    return [
+        index,
+        frame.step,
+        time,
+        frame.n,
+        static["n_backbone"],
+        static["z"],
+        static["mean_overlap"],
+        static["max_overlap"],
+        static["pressure"],
+        static["K"],
+        static["U"],
+        static["K_over_U"],
+        math.nan,
+    ]
+
+
+def _pass_over_frames(reader, selection, dump, dim, kn, etan, dt, single, quiet) -> _Pass:
+    """Read the selected frames one at a time: the statics of each (a row of the table of a
+    trajectory), the last kept whole."""
+    seen = _Pass()
+    steps = _progress(None, f"{dump.name}: frames", quiet)
+    for raw in reader.select(selection):
+        one = frame_from_raw(raw, dump, dim)
+        del raw["text"]  # the frame's text is not needed past its numbers
+        moving = "velocity" not in one.assumed
+        law, law_assumed = _contact_law(kn, etan, moving)
+        static, contacts = _frame_static(one, law)
+        if not single:
+            t = _time(one, dt, seen.t_steps)
+            seen.rows.append(_table_row(raw["index"], one, t, static))
+        seen.frame, seen.index, seen.static, seen.contacts = one, raw["index"], static, contacts
+        seen.law, seen.law_assumed = law, law_assumed
+        steps.update()
+    steps.close()
+    return seen
+
+
+def _no_frame_error(dump, frames, frame, reader) -> DumpError:
+    """The error of a selection that holds no complete frame."""
+    cut = f" ({reader.truncated})" if reader.truncated else ""
+    return DumpError(
+        f"{dump}: FRAMES = {frames if frames is not None else frame}: no "
+        f"complete frame selected of its {reader.n_read}{cut}"
+    )
+
+
+def _pair_correlation(one, bin_width, contacts, networked):
+    """g(xi) of the frame (None when the box is too small), its first peak g_+ at xi_+ (NaN
+    without a contact network) and a note why g(xi) is missing (None if not)."""
+    try:
+        rdf = frame_rdf(one, bin_width, contacts=contacts)
+        g_plus, xi_plus = first_peak(rdf["xi"], rdf["g"]) if networked else (math.nan, math.nan)
+        g_note = None
+    except ValueError as exc:  # a box too small for pairs out to xi = 1.5
+        rdf, g_plus, xi_plus = None, math.nan, math.nan
+        g_note = f"g(xi) unavailable: {exc}"
+    return rdf, g_plus, xi_plus, g_note
+
+
+def _bond_order(one, psi6):
+    """psi_6 of a 2D frame (order_statistics; None when not computed) and a note why not."""
+    order, order_note = None, None
+    if one.dim == 2 and not one.cell.orthogonal_periodic:
+        order_note = "psi_6 needs an orthogonal box periodic along both axes"
+    elif one.dim == 2 and (psi6 if psi6 is not None else one.n <= PSI6_MAX_N):
+        order = order_statistics(one.pos, one.box)
+    elif one.dim == 2:
+        order_note = (
+            "psi_6 not computed: --no-psi6"
+            if psi6 is False
+            else f"psi_6 not computed: N = {one.n} > {PSI6_MAX_N} (--psi6 computes it)"
+        )
+    return order, order_note
+
+
+def _params_record(dump, one, index, law) -> dict:
+    """The record's ``params``: the frame and its system as a run of the workflow gives them
+    (phi, rho = d_max/d_min, k_n [m_u/t_u^2], eta_n [m_u/t_u])."""
+    diameter = 2.0 * one.radius
+    return {
+        "source": str(dump),
+        "frame": index,
+        "step": one.step,
+        "time": one.time,
+        "units": one.units,
+        "N": one.n,
+        "dim": one.dim,
+        "dim_reason": one.dim_reason,
+        "phi": one.phi,
+        "rho": float(diameter.max() / diameter.min()),
+        "seed": None,
+        "kn": law["kn"],
+        "etan": law["etan"],
+        "boundary": one.cell.flags,
+    }
+
+
+def _g_record(rdf, g_plus, xi_plus, bin_width, networked, g_note) -> dict:
+    """The record's g(xi) entries: g_+, xi_+ and the bin widths [sigma] with their variants."""
+    return {
+        "g_plus": g_plus,
+        "xi_plus": xi_plus,
+        "g_bin_width": bin_width,
+        "g_plus_resolved": rdf["g_plus_resolved"] if rdf and networked else math.nan,
+        "g_bin_width_resolved": rdf["bin_width_resolved"] if rdf else math.nan,
+        "g_plus_smoothed": rdf["g_plus_smoothed"] if rdf and networked else math.nan,
+        "g_note": g_note,
+    }
+
+
+def _sizes_record(one) -> dict:
+    """The record's ``sizes``: the polydispersity R and the mean, smallest and largest diameter [l_u]."""
+    diameter = 2.0 * one.radius
+    return {
+        "dim": one.dim,
+        "R": relative_std(diameter),
+        "mean_diameter": float(diameter.mean()),
+        "min_diameter": float(diameter.min()),
+        "max_diameter": float(diameter.max()),
+    }
+
+
+def _trajectory_records(seen: _Pass) -> tuple[np.ndarray, dict]:
+    """The table of a trajectory with chi(t) (Eq. 10) filled in, and the record's ``trajectory``
+    and ``relaxation`` entries (time [t_u, or steps], from the first frame)."""
+    table = np.array(seen.rows, dtype=float)
+    table[:, 12] = chi_of(table[:, 9], table[:, 10])
+    time = table[:, 2] - table[0, 2]
+    entries = {
+        "trajectory": {
+            "frames": len(seen.rows),
+            "first_frame": int(table[0, 0]),
+            "last_frame": int(table[-1, 0]),
+            "time_unit": "steps (no ITEM: TIME and no --dt)" if seen.t_steps else "t_u",
+            "t0": float(table[0, 2]),
+            "table": "frames.csv",
+            "columns": list(TABLE_COLUMNS),
+        }
+    }
+    if "velocity" in seen.frame.assumed:
+        entries["relaxation"] = {"note": "no velocities: no K, no chi(t)"}
+    else:
+        entries["relaxation"] = {
+            "time": time.tolist(),
+            "chi": table[:, 12].tolist(),
+            "K_over_U_0": float(seen.rows[0][11]),
+        } | chi_fits(time, table[:, 12])
+    return table, entries
+
+
+def _picture_choice(one, picture) -> tuple[bool, str]:
+    """Whether packing.png is drawn (2D, untilted, up to PICTURE_MAX_N unless ``picture`` says)
+    and the record's ``picture`` entry."""
+    draw = picture if picture is not None else one.n <= PICTURE_MAX_N
+    if one.dim != 2 or one.cell.tilted:
+        draw = False
+    return draw, (
+        "packing.png"
+        if draw
+        else "not drawn: "
+        + (
+            "3D"
+            if one.dim != 2
+            else "a tilted box"
+            if one.cell.tilted
+            else f"N = {one.n} > {PICTURE_MAX_N} (--picture draws it)"
+            if picture is None
+            else "--no-picture"
+        )
+    )
+
+
+def _write_outputs(out, dump, seen: _Pass, record, rdf, table, draw, bar) -> dict:
+    """Write packing.png, g_xi.csv, frames.csv (a trajectory's, ``table`` not None) and
+    result.json into ``out`` (staged); return the record as written."""
+    with _Staged(out) as tmp:
+        bar.set_description("picture")
+        if draw:
+            _draw_packing(
+                seen.frame,
+                seen.law["kn"],
+                seen.law["etan"],
+                tmp / "packing.png",
+                contacts=seen.contacts,
+                title=f"{dump.name}, frame {record['params']['frame']}: force chains (width ~ force), rattlers orange",
+            )
+        bar.update()
+        bar.set_description("write")
+        if rdf:
+            np.savetxt(
+                tmp / "g_xi.csv",
+                np.column_stack([rdf["xi"], rdf["g"]]),
+                delimiter=",",
+                header="xi,g",
+                comments="",
+                fmt="%.10g",
+            )
+        if table is not None:
+            np.savetxt(
+                tmp / "frames.csv", table, delimiter=",", header=",".join(TABLE_COLUMNS), comments="", fmt="%.17g"
+            )
+        result = write_result(tmp, record)
+        bar.update()
+    return result
+
+
+def _frame_record(dump, reader, seen: _Pass, bin_width, psi6, bar) -> tuple[dict, dict | None]:
+    """The result record of the (last) frame, as for a run of the workflow: its statics, g(xi)
+    and g_+, psi_6, contact numbers, the precision of its digits and what was assumed; and
+    its g(xi) (None when the box is too small)."""
+    one, static, law = seen.frame, seen.static, seen.law
+    networked = static["n_backbone"] > 0
+    bar.set_description("g(xi)")
+    rdf, g_plus, xi_plus, g_note = _pair_correlation(one, bin_width, seen.contacts, networked)
+    bar.update()
+    bar.set_description("psi_6")
+    order, order_note = _bond_order(one, psi6)
+    bar.update()
+    precision = precision_note(one.resolution, static["mean_overlap"])
+    params = _params_record(dump, one, seen.index, law)
+    counts_all, counts_backbone = contact_number_counts(one, contacts=seen.contacts)
+    return {
+        "params": params,
+        "stop_reason": "none: a dump from outside the workflow",
+        "contact_law": law,
+        "box": _box_record(one),
+        "static": static,
+        **_g_record(rdf, g_plus, xi_plus, bin_width, networked, g_note),
+        "sizes": _sizes_record(one),
+        "order": order,
+        "order_note": order_note,
+        "contact_numbers": {
+            "all": counts_all,
+            "non_rattlers": counts_backbone,
+            "note": "disks with 0, 1, ..., 12 (or more) contacts",
+        },
+        "precision": precision,
+        "assumed": list(one.assumed) + seen.law_assumed,
+        "truncated": reader.truncated,
+        "provenance": provenance(),
+    }, rdf
+
+
 def analyse_dump(
     dump,
     frame=DEFAULT_FRAME,
@@ -300,191 +563,23 @@ def analyse_dump(
     selection = parse_frames(frames if frames is not None else frame)
     reader = DumpReader(dump)
     single = isinstance(selection, int)
-    rows, last, last_static, t_steps = [], None, None, []
-    first_ku = None
-    steps = _progress(None, f"{dump.name}: frames", quiet)
-    for raw in reader.select(selection):
-        one = frame_from_raw(raw, dump, dim)
-        del raw["text"]  # the frame's text is not needed past its numbers
-        moving = "velocity" not in one.assumed
-        law, law_assumed = _contact_law(kn, etan, moving)
-        static, contacts = _frame_static(one, law)
-        if not single:
-            t = _time(one, dt, t_steps)
-            rows.append(
-                [
-                    raw["index"],
-                    one.step,
-                    t,
-                    one.n,
-                    static["n_backbone"],
-                    static["z"],
-                    static["mean_overlap"],
-                    static["max_overlap"],
-                    static["pressure"],
-                    static["K"],
-                    static["U"],
-                    static["K_over_U"],
-                    math.nan,
-                ]
-            )
-            first_ku = rows[0][11]
-        last, last_static, last_contacts, last_index = one, static, contacts, raw["index"]
-        steps.update()
-    steps.close()
-    if last is None:
-        cut = f" ({reader.truncated})" if reader.truncated else ""
-        raise DumpError(
-            f"{dump}: FRAMES = {frames if frames is not None else frame}: no "
-            f"complete frame selected of its {reader.n_read}{cut}"
-        )
-    one, static = last, last_static
-    bar = _progress(4, f"{dump.name}: frame {last_index}", quiet)
-    diameter = 2.0 * one.radius
-    networked = static["n_backbone"] > 0
-    bar.set_description("g(xi)")
-    try:
-        rdf = frame_rdf(one, bin_width, contacts=last_contacts)
-        g_plus, xi_plus = first_peak(rdf["xi"], rdf["g"]) if networked else (math.nan, math.nan)
-        g_note = None
-    except ValueError as exc:  # a box too small for pairs out to xi = 1.5
-        rdf, g_plus, xi_plus = None, math.nan, math.nan
-        g_note = f"g(xi) unavailable: {exc}"
-    bar.update()
-    bar.set_description("psi_6")
-    order, order_note = None, None
-    if one.dim == 2 and not one.cell.orthogonal_periodic:
-        order_note = "psi_6 needs an orthogonal box periodic along both axes"
-    elif one.dim == 2 and (psi6 if psi6 is not None else one.n <= PSI6_MAX_N):
-        order = order_statistics(one.pos, one.box)
-    elif one.dim == 2:
-        order_note = (
-            "psi_6 not computed: --no-psi6"
-            if psi6 is False
-            else f"psi_6 not computed: N = {one.n} > {PSI6_MAX_N} (--psi6 computes it)"
-        )
-    bar.update()
-    precision = precision_note(one.resolution, static["mean_overlap"])
-    params = {
-        "source": str(dump),
-        "frame": last_index,
-        "step": one.step,
-        "time": one.time,
-        "units": one.units,
-        "N": one.n,
-        "dim": one.dim,
-        "dim_reason": one.dim_reason,
-        "phi": one.phi,
-        "rho": float(diameter.max() / diameter.min()),
-        "seed": None,
-        "kn": law["kn"],
-        "etan": law["etan"],
-        "boundary": one.cell.flags,
-    }
-    counts_all, counts_backbone = contact_number_counts(one, contacts=last_contacts)
-    record = {
-        "params": params,
-        "stop_reason": "none: a dump from outside the workflow",
-        "contact_law": law,
-        "box": _box_record(one),
-        "static": static,
-        "g_plus": g_plus,
-        "xi_plus": xi_plus,
-        "g_bin_width": bin_width,
-        "g_plus_resolved": rdf["g_plus_resolved"] if rdf and networked else math.nan,
-        "g_bin_width_resolved": rdf["bin_width_resolved"] if rdf else math.nan,
-        "g_plus_smoothed": rdf["g_plus_smoothed"] if rdf and networked else math.nan,
-        "g_note": g_note,
-        "sizes": {
-            "dim": one.dim,
-            "R": relative_std(diameter),
-            "mean_diameter": float(diameter.mean()),
-            "min_diameter": float(diameter.min()),
-            "max_diameter": float(diameter.max()),
-        },
-        "order": order,
-        "order_note": order_note,
-        "contact_numbers": {
-            "all": counts_all,
-            "non_rattlers": counts_backbone,
-            "note": "disks with 0, 1, ..., 12 (or more) contacts",
-        },
-        "precision": precision,
-        "assumed": list(one.assumed) + law_assumed,
-        "truncated": reader.truncated,
-        "provenance": provenance(),
-    }
+    seen = _pass_over_frames(reader, selection, dump, dim, kn, etan, dt, single, quiet)
+    if seen.frame is None:
+        raise _no_frame_error(dump, frames, frame, reader)
+    bar = _progress(4, f"{dump.name}: frame {seen.index}", quiet)
+    record, rdf = _frame_record(dump, reader, seen, bin_width, psi6, bar)
+    table = None
     if not single:
-        table = np.array(rows, dtype=float)
-        table[:, 12] = chi_of(table[:, 9], table[:, 10])
-        time = table[:, 2] - table[0, 2]
-        record["trajectory"] = {
-            "frames": len(rows),
-            "first_frame": int(table[0, 0]),
-            "last_frame": int(table[-1, 0]),
-            "time_unit": "steps (no ITEM: TIME and no --dt)" if t_steps else "t_u",
-            "t0": float(table[0, 2]),
-            "table": "frames.csv",
-            "columns": list(TABLE_COLUMNS),
-        }
-        if "velocity" in one.assumed:
-            record["relaxation"] = {"note": "no velocities: no K, no chi(t)"}
-        else:
-            record["relaxation"] = {
-                "time": time.tolist(),
-                "chi": table[:, 12].tolist(),
-                "K_over_U_0": float(first_ku),
-            } | chi_fits(time, table[:, 12])
-    draw = picture if picture is not None else one.n <= PICTURE_MAX_N
-    if one.dim != 2 or one.cell.tilted:
-        draw = False
-    record["picture"] = (
-        "packing.png"
-        if draw
-        else "not drawn: "
-        + (
-            "3D"
-            if one.dim != 2
-            else "a tilted box"
-            if one.cell.tilted
-            else f"N = {one.n} > {PICTURE_MAX_N} (--picture draws it)"
-            if picture is None
-            else "--no-picture"
-        )
-    )
-    with _Staged(out) as tmp:
-        bar.set_description("picture")
-        if draw:
-            _draw_packing(
-                one,
-                law["kn"],
-                law["etan"],
-                tmp / "packing.png",
-                contacts=last_contacts,
-                title=f"{dump.name}, frame {params['frame']}: force chains (width ~ force), rattlers orange",
-            )
-        bar.update()
-        bar.set_description("write")
-        if rdf:
-            np.savetxt(
-                tmp / "g_xi.csv",
-                np.column_stack([rdf["xi"], rdf["g"]]),
-                delimiter=",",
-                header="xi,g",
-                comments="",
-                fmt="%.10g",
-            )
-        if not single:
-            np.savetxt(
-                tmp / "frames.csv", table, delimiter=",", header=",".join(TABLE_COLUMNS), comments="", fmt="%.17g"
-            )
-        result = write_result(tmp, record)
-        bar.update()
+        table, entries = _trajectory_records(seen)
+        record |= entries
+    draw, record["picture"] = _picture_choice(seen.frame, picture)
+    result = _write_outputs(out, dump, seen, record, rdf, table, draw, bar)
     bar.close()
     return result
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
+    """The command line of ``python -m analysis`` (see the module docs)."""
     parser = argparse.ArgumentParser(prog="python -m analysis", description=__doc__.splitlines()[0])
     parser.add_argument("dump", help="a LAMMPS text dump (id, positions, radius or diameter)")
     parser.add_argument("--frame", default=None, help="frame index, negative from the end (default: the last)")
@@ -531,7 +626,12 @@ def main(argv=None) -> int:
         help=f"compute psi_6 (default: in 2D up to N = {PSI6_MAX_N})",
     )
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def _option_errors(args) -> tuple[list, object, Path]:
+    """Check the options before anything is read: (the errors, the frame selection as given,
+    the output folder)."""
     errors = []
     if args.dim not in (None, 2, 3):
         errors.append(f"DIM = {args.dim} outside the allowed values 2, 3")
@@ -562,6 +662,62 @@ def main(argv=None) -> int:
         check_out(out)
     except DumpError as exc:
         errors.append(str(exc))
+    return errors, selection, out
+
+
+def _print_summary(dump, result, out) -> None:
+    """The result on stdout: N, phi, <delta>, z, p, g_+ and the rattlers of the (last) frame,
+    and a trajectory's chi(t) fit (tau, beta)."""
+    s, par = result["static"], result["params"]
+    trajectory = result.get("trajectory")
+    where = (
+        f"frames {trajectory['first_frame']}-{trajectory['last_frame']} ({trajectory['frames']}), last"
+        if trajectory
+        else f"frame {par['frame']}"
+    )
+    print(
+        f"[{dump}] {where}: N = {par['N']}, dim {par['dim']}, box {par['boundary']}, "
+        f"phi = {par['phi']:.5f}, <delta> = {s['mean_overlap']:.4e}, z = {s['z']:.3f}, "
+        f"p = {s['pressure']:.4e}{' (assumed k_n)' if 'k_n' in result['assumed'] else ''}, "
+        f"g+ = {result['g_plus']:.3g}, rattlers {s['n_rattlers']:.0f} -> {out}/result.json"
+    )
+    if trajectory and "tau" in result["relaxation"].get("stretched", {}).get("values", {}):
+        fit = result["relaxation"]["stretched"]["values"]
+        print(
+            f"chi(t): tau = {fit['tau']:.4g}, beta = {fit['beta']:.3g} "
+            f"({trajectory['time_unit']}); per frame: {out}/frames.csv"
+        )
+
+
+def _print_notes(result) -> None:
+    """What was assumed and what is doubtful, on stderr: notes, then warnings."""
+    notes = {
+        "mass": "masses sigma^d (unit diameter, unit mass)",
+        "velocity": "zero velocities (no dashpot forces, K = 0)",
+    }
+    filled = [notes[a] for a in result["assumed"] if a in notes]
+    if filled:
+        print(
+            "note: no "
+            + " or ".join(a for a in result["assumed"] if a in notes)
+            + " column: the workflow's "
+            + ", ".join(filled),
+            file=sys.stderr,
+        )
+    if result["contact_law"]["note"]:
+        print(f"note: {result['contact_law']['note']}", file=sys.stderr)
+    if result["params"]["dim_reason"]:
+        print(f"note: dimension {result['params']['dim_reason']} (--dim sets it)", file=sys.stderr)
+    for key in ("g_note", "order_note", "truncated"):
+        if result.get(key):
+            print(f"warning: {'truncated: ' if key == 'truncated' else ''}{result[key]}", file=sys.stderr)
+    if result["precision"]["warning"]:
+        print(f"warning: {result['precision']['warning']}", file=sys.stderr)
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
+    errors, selection, out = _option_errors(args)
     if errors:
         for e in errors:
             print(f"error: {e}", file=sys.stderr)
@@ -584,48 +740,8 @@ def main(argv=None) -> int:
     except DumpError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1
-    s, p, par = result["static"], result["precision"], result["params"]
-    law = result["contact_law"]
-    trajectory = result.get("trajectory")
-    where = (
-        f"frames {trajectory['first_frame']}-{trajectory['last_frame']} ({trajectory['frames']}), last"
-        if trajectory
-        else f"frame {par['frame']}"
-    )
-    print(
-        f"[{args.dump}] {where}: N = {par['N']}, dim {par['dim']}, box {par['boundary']}, "
-        f"phi = {par['phi']:.5f}, <delta> = {s['mean_overlap']:.4e}, z = {s['z']:.3f}, "
-        f"p = {s['pressure']:.4e}{' (assumed k_n)' if 'k_n' in result['assumed'] else ''}, "
-        f"g+ = {result['g_plus']:.3g}, rattlers {s['n_rattlers']:.0f} -> {out}/result.json"
-    )
-    if trajectory and "tau" in result["relaxation"].get("stretched", {}).get("values", {}):
-        fit = result["relaxation"]["stretched"]["values"]
-        print(
-            f"chi(t): tau = {fit['tau']:.4g}, beta = {fit['beta']:.3g} "
-            f"({trajectory['time_unit']}); per frame: {out}/frames.csv"
-        )
-    notes = {
-        "mass": "masses sigma^d (unit diameter, unit mass)",
-        "velocity": "zero velocities (no dashpot forces, K = 0)",
-    }
-    filled = [notes[a] for a in result["assumed"] if a in notes]
-    if filled:
-        print(
-            "note: no "
-            + " or ".join(a for a in result["assumed"] if a in notes)
-            + " column: the workflow's "
-            + ", ".join(filled),
-            file=sys.stderr,
-        )
-    if law["note"]:
-        print(f"note: {law['note']}", file=sys.stderr)
-    if par["dim_reason"]:
-        print(f"note: dimension {par['dim_reason']} (--dim sets it)", file=sys.stderr)
-    for key in ("g_note", "order_note", "truncated"):
-        if result.get(key):
-            print(f"warning: {'truncated: ' if key == 'truncated' else ''}{result[key]}", file=sys.stderr)
-    if p["warning"]:
-        print(f"warning: {p['warning']}", file=sys.stderr)
+    _print_summary(args.dump, result, out)
+    _print_notes(result)
     return 0
 
 
