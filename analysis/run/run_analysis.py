@@ -68,37 +68,39 @@ def _write_csv(path, header, columns):
         np.savetxt(tmp, np.column_stack(columns), delimiter=",", header=",".join(header), comments="", fmt="%.10g")
 
 
-def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
-    """Analyse ``run_dir``; write and return its result record."""
-    run_dir = Path(run_dir)
-    record = read_run(run_dir)
-    params, status = record["params"], record["status"]
-    if record.get("failed"):  # kept, so that reports list it instead of dropping it
-        return write_result(
-            run_dir,
-            {
-                "params": params,
-                "failed": True,
-                "stop_reason": "failed",
-                "reason": record["reason"],
-                "provenance": provenance(),
-            },
-        )
-    kn, etan = params["kn"], params["etan"]
+def _failed_result(run_dir: Path, record: dict) -> dict:
+    """The result record of a failed run: kept, so that reports list it instead of dropping it."""
+    return write_result(
+        run_dir,
+        {
+            "params": record["params"],
+            "failed": True,
+            "stop_reason": "failed",
+            "reason": record["reason"],
+            "provenance": provenance(),
+        },
+    )
 
+
+def _final_packing(run_dir: Path, kn, etan, bin_width, verbose):
+    """The relaxed packing (dump.final.lammpstrj): its statics (rattlers excluded), g(xi), the
+    frame itself and psi_6 (2D; None in 3D)."""
     final = open_dump(run_dir / "dump.final.lammpstrj")
     stats = ContactStatistics(final, kn, etan).run(verbose=verbose)
     static = {k: float(v[-1]) for k, v in stats.results.items()}
     rdf = ScaledRDF(final, bin_width=bin_width).run(verbose=verbose)
     frame = frame_data(final.trajectory[-1], final.dump_path, types=final.atoms.types, trajectory=final.trajectory)
-    # the workflow's masses: a particle of diameter sigma has mass sigma^2 (disc) or sigma^3
-    diameter = 2.0 * frame.radius
-    mass_ratio = frame.mass / particle_mass(diameter, frame.dim)
     # psi_6 in 2D, so that a crystallised packing is flagged (analysis/run/order.py)
     order = order_statistics(frame.pos, frame.box) if frame.dim == 2 else None
+    return static, rdf, frame, order
 
+
+def _relaxation_series(run_dir: Path, kn, dt, verbose):
+    """K, U [m_u l_u^2/t_u^2] and chi over the relaxation's checkpoints (dump.relax.lammpstrj,
+    from step 0), and the relative deviation of U from LAMMPS' own (relax.dat) where both have
+    the step."""
     relax = open_dump(run_dir / "dump.relax.lammpstrj")
-    rel = EnergyRelaxation(relax, kn, status["dt"]).run(verbose=verbose)
+    rel = EnergyRelaxation(relax, kn, dt).run(verbose=verbose)
     if rel.results.step[0] != 0:
         raise DumpError(f"{relax.dump_path}: first frame is step {rel.results.step[0]}, not 0")
     lammps_series = np.loadtxt(run_dir / "relax.dat", ndmin=2, usecols=(0, 2, 3))
@@ -107,28 +109,23 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
     u_ours = rel.results.U[np.isin(rel.results.step, lammps_series[same, 0].astype(int))]
     with np.errstate(divide="ignore", invalid="ignore"):
         u_dev = np.abs(u_ours - u_lammps) / np.where(u_lammps > 0, u_lammps, 1.0)
+    return rel, u_dev
 
-    evidence = plateau_evidence(rel.results.time, rel.results.U, rel.results.K, rel.results.n_backbone)
-    # a relaxation cut before the paper's criterion: the quench of its final state
-    # (workflow.decide), the evidence that decides it
+
+def _quench(run_dir: Path):
+    """The quench of a relaxation cut before the paper's criterion (minimised.json, written by
+    workflow.decide): its physics, without its timing and provenance; None without one."""
     quench = run_dir / "minimised.json"
     minimised = json.loads(quench.read_text()) if quench.exists() else None
     if minimised is not None:  # the quench's physics (its timing and provenance stay beside)
         minimised = {k: v for k, v in minimised.items() if k not in ("wall_seconds", "provenance")}
-    verdict = relaxation_verdict(
-        status["stop_reason"], static["n_backbone"], static["mean_overlap"], evidence, minimised
-    )
-    result = {
-        "params": params,
-        "stop_reason": status["stop_reason"],
-        # jammed, unjammed or undecided, on the evidence (analysis.run.relaxation)
-        "verdict": verdict,
-        "decided_by": decided_by(status["stop_reason"], evidence, minimised, verdict),
-        "evidence": evidence,
-        "minimised": minimised,
-        "t_relax": status["t_end"],
-        "tau_e": chi_crossing_time(rel.results.time, rel.results.chi),
-        "static": static,
+    return minimised
+
+
+def _g_entries(rdf, static, bin_width) -> dict:
+    """The record's g(xi) entries: g_+ and xi_+, their resolved and smoothed variants and the
+    bin widths [sigma]."""
+    return {
         # no g_+ without a contact network (every disk a rattler: below jamming)
         "g_plus": rdf.results.g_plus if static["n_backbone"] > 0 else float("nan"),
         "xi_plus": rdf.results.xi_plus if static["n_backbone"] > 0 else float("nan"),
@@ -137,48 +134,69 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
         "g_bin_width_resolved": rdf.results.bin_width_resolved,
         # the resolved histogram's peak after smoothing (analysis.run.rdf.smoothed_peak)
         "g_plus_smoothed": rdf.results.g_plus_smoothed if static["n_backbone"] > 0 else float("nan"),
-        "restitution": _restitution_by_pair(frame, kn, etan),
-        # the size distribution as measured: R of Eq. (4) and the extreme diameters [l_u]
-        "sizes": {
-            "dist": params.get("dist", "bidisperse"),
-            "dim": frame.dim,
-            "R": relative_std(diameter),
-            "R_asked": dispersity(
-                params.get("dist", "bidisperse"), params["rho"], params.get("R_poly", 0.0), params.get("x_large", 0.5)
-            ),
-            "units": params.get("unit_length", "auto"),
-            "mean_diameter": float(diameter.mean()),
-            "min_diameter": float(diameter.min()),
-            "max_diameter": float(diameter.max()),
-        },
-        "order": order,
-        "checks": {
-            # (the key keeps its 2D name: sphere masses in 3D)
-            "mass_over_disc_mass_max_deviation": float(np.max(np.abs(mass_ratio - 1.0))),
-            "m_L": float(np.median(frame.mass[frame.types == 1])),
-            "sigma_L": float(2 * np.median(frame.radius[frame.types == 1])),
-            "U_vs_lammps_max_relative_deviation": float(np.max(u_dev)) if len(u_dev) else None,
-        },
-        "relaxation": {
-            "time": rel.results.time.tolist(),
-            "K": rel.results.K.tolist(),
-            "U": rel.results.U.tolist(),
-            "chi": rel.results.chi.tolist(),
-            # where the kinetic energy sits: the backbone or the rattlers
-            "K_network": rel.results.K_network.tolist(),
-            "K_rattlers": rel.results.K_rattlers.tolist(),
-            "n_backbone": rel.results.n_backbone.tolist(),
-        },
-        "wall_seconds_simulation": record["wall_seconds"],
-        "atom_steps": record["atom_steps"],
-        "provenance": provenance(),
     }
+
+
+def _sizes_entry(params, frame) -> dict:
+    """The size distribution as measured: R of Eq. (4), the R asked for and the mean and
+    extreme diameters [l_u]."""
+    diameter = 2.0 * frame.radius
+    return {
+        "dist": params.get("dist", "bidisperse"),
+        "dim": frame.dim,
+        "R": relative_std(diameter),
+        "R_asked": dispersity(
+            params.get("dist", "bidisperse"), params["rho"], params.get("R_poly", 0.0), params.get("x_large", 0.5)
+        ),
+        "units": params.get("unit_length", "auto"),
+        "mean_diameter": float(diameter.mean()),
+        "min_diameter": float(diameter.min()),
+        "max_diameter": float(diameter.max()),
+    }
+
+
+def _checks_entry(frame, u_dev) -> dict:
+    """The checks of the run against the workflow: the masses against sigma^d, m_L and sigma_L
+    of the large disks, and the largest deviation of U from LAMMPS'."""
+    # the workflow's masses: a particle of diameter sigma has mass sigma^2 (disc) or sigma^3
+    diameter = 2.0 * frame.radius
+    mass_ratio = frame.mass / particle_mass(diameter, frame.dim)
+    return {
+        # (the key keeps its 2D name: sphere masses in 3D)
+        "mass_over_disc_mass_max_deviation": float(np.max(np.abs(mass_ratio - 1.0))),
+        "m_L": float(np.median(frame.mass[frame.types == 1])),
+        "sigma_L": float(2 * np.median(frame.radius[frame.types == 1])),
+        "U_vs_lammps_max_relative_deviation": float(np.max(u_dev)) if len(u_dev) else None,
+    }
+
+
+def _relaxation_entry(rel) -> dict:
+    """The relaxation curves: time [t_u], K and U [m_u l_u^2/t_u^2], chi, K on the network and
+    on the rattlers, and the number of non-rattlers."""
+    return {
+        "time": rel.results.time.tolist(),
+        "K": rel.results.K.tolist(),
+        "U": rel.results.U.tolist(),
+        "chi": rel.results.chi.tolist(),
+        # where the kinetic energy sits: the backbone or the rattlers
+        "K_network": rel.results.K_network.tolist(),
+        "K_rattlers": rel.results.K_rattlers.tolist(),
+        "n_backbone": rel.results.n_backbone.tolist(),
+    }
+
+
+def _contact_numbers_entry(frame) -> dict:
+    """How many disks have 0, 1, ..., 12 (or more) contacts, of all and of the non-rattlers."""
     counts_all, counts_backbone = contact_number_counts(frame)
-    result["contact_numbers"] = {
+    return {
         "all": counts_all,
         "non_rattlers": counts_backbone,
         "note": "disks with 0, 1, ..., 12 (or more) contacts",
     }
+
+
+def _write_picture_and_tables(run_dir: Path, params, frame, kn, etan, rdf, rel) -> None:
+    """packing.png (2D: force chains, rattlers), g_xi.csv and relaxation.csv beside the run."""
     if frame.dim == 2:
         packing_figure(
             frame,
@@ -194,6 +212,48 @@ def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
         ["time", "K", "U", "chi"],
         [rel.results.time, rel.results.K, rel.results.U, rel.results.chi],
     )
+
+
+def analyse_run(run_dir, bin_width=DEFAULT_BIN_WIDTH, verbose=False) -> dict:
+    """Analyse ``run_dir``; write and return its result record."""
+    run_dir = Path(run_dir)
+    record = read_run(run_dir)
+    params, status = record["params"], record["status"]
+    if record.get("failed"):  # kept, so that reports list it instead of dropping it
+        return _failed_result(run_dir, record)
+    kn, etan = params["kn"], params["etan"]
+    static, rdf, frame, order = _final_packing(run_dir, kn, etan, bin_width, verbose)
+    rel, u_dev = _relaxation_series(run_dir, kn, status["dt"], verbose)
+    evidence = plateau_evidence(rel.results.time, rel.results.U, rel.results.K, rel.results.n_backbone)
+    # a relaxation cut before the paper's criterion: the quench of its final state
+    # (workflow.decide), the evidence that decides it
+    minimised = _quench(run_dir)
+    verdict = relaxation_verdict(
+        status["stop_reason"], static["n_backbone"], static["mean_overlap"], evidence, minimised
+    )
+    result = {
+        "params": params,
+        "stop_reason": status["stop_reason"],
+        # jammed, unjammed or undecided, on the evidence (analysis.run.relaxation)
+        "verdict": verdict,
+        "decided_by": decided_by(status["stop_reason"], evidence, minimised, verdict),
+        "evidence": evidence,
+        "minimised": minimised,
+        "t_relax": status["t_end"],
+        "tau_e": chi_crossing_time(rel.results.time, rel.results.chi),
+        "static": static,
+        **_g_entries(rdf, static, bin_width),
+        "restitution": _restitution_by_pair(frame, kn, etan),
+        "sizes": _sizes_entry(params, frame),
+        "order": order,
+        "checks": _checks_entry(frame, u_dev),
+        "relaxation": _relaxation_entry(rel),
+        "wall_seconds_simulation": record["wall_seconds"],
+        "atom_steps": record["atom_steps"],
+        "provenance": provenance(),
+    }
+    result["contact_numbers"] = _contact_numbers_entry(frame)
+    _write_picture_and_tables(run_dir, params, frame, kn, etan, rdf, rel)
     return write_result(run_dir, result)
 
 
