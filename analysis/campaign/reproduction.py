@@ -70,74 +70,85 @@ def _value(fit, name):
     return fit["values"][name] if fit and "values" in fit else float("nan")
 
 
-def compute_fits(paths, relax_rho: float = 1.4) -> dict:
-    """Every fitted number of the campaign made of the result files ``paths``."""
-    records = []
-    runs = load_runs(paths, records)
-    failed = [{"rho": r.rho, "phi": r.phi, "seed": r.seed, "reason": r.reason} for r in records if r.failed]
-    commits = {r.data.get("provenance", {}).get("git_commit", "unknown") for r in records}
+#: The exponents pooled over size ratios (Table 2 and its variants), in FITS.json's order:
+#: mu (<delta> of dphi), psi (p), zeta (Delta z), eta_+ (g_+), lambda (delta_m), eta_+ at a
+#: fixed bin and zeta against the finite-N isostatic z.
+_POOLED = ("mu", "psi", "zeta", "eta_plus", "lambda", "eta_plus_fixed_bin", "zeta_finite_N")
+
+
+def _by_size_ratio(runs) -> dict:
+    """The runs grouped by their size ratio's key (:func:`_rho_key`), in the runs' order."""
     by_rho = {}
     for r in runs:
         by_rho.setdefault(_rho_key(r["rho"]), []).append(r)
-    packings = {}  # {rho key: the seed (packing) of each point of pooled_input}
-    per_rho, pooled_input = (
-        {},
-        {k: {} for k in ("mu", "psi", "zeta", "eta_plus", "lambda", "eta_plus_fixed_bin", "zeta_finite_N")},
+    return by_rho
+
+
+def _size_ratio_entry(key: str, group: list) -> dict:
+    """A size ratio's entry of per_rho before its critical point: R, the counts of runs, the
+    seeds, N, the runs not relaxed and every point (phi, <delta>, delta_m, z, g_+, p/k_n)."""
+    recorded = [r["R"] for r in group if r.get("R") is not None]
+    # R of the diameters the runs used (a monodisperse or continuous point is not the
+    # 50:50 mixture its size-ratio label names); Eq. (4) of rho for old records
+    R = float(np.mean(recorded)) if recorded else size_dispersity(float(key))
+    return {
+        "rho": float(key),
+        "R": R,
+        "n_runs": len(group),
+        "n_jammed": sum(is_jammed(r) for r in group),
+        "n_undecided": sum(run_verdict(r) == "undecided" for r in group),
+        "seeds": sorted({r["seed"] for r in group}),
+        "N": sorted({r["N"] for r in group}),
+        "not_relaxed": [[r["phi"], r["seed"]] for r in group if r["stop_reason"] in CUT_STOPS],
+        "points": [
+            {
+                k: r[k]
+                for k in ("phi", "seed", "mean_overlap", "max_overlap", "z", "g_plus", "stop_reason", "n_backbone")
+            }
+            | {"p_over_kn": r["pressure"] / r["kn"], "jammed": is_jammed(r), "verdict": run_verdict(r)}
+            for r in group
+        ],
+    }
+
+
+def _add_critical(entry: dict, group: list, crit: dict) -> None:
+    """Complete a size ratio's entry with its critical point: each point's dphi and whether it
+    is left out, the amplitudes and A_m/B_delta."""
+    entry["critical"] = crit
+    for point, r in zip(entry["points"], group):
+        point["dphi"] = delta_phi(r, crit)
+        # inside the resolution of phi_c (analysis.campaign.critical.resolved): not fitted
+        point["left_out"] = resolved(r, crit) if point["dphi"] > 0 else None
+    amp = amplitudes(group, crit)
+    entry["amplitudes"] = amp
+    b_delta = crit["fit"]["values"]["B"]
+    entry["A_m_over_B_delta"] = _value(amp.get("max_overlap"), "A") / b_delta
+
+
+def _add_pooled_points(pooled_input: dict, key: str, group: list, crit: dict) -> np.ndarray:
+    """Add a size ratio's jammed, resolved points above phi_c to the input of each pooled fit
+    (_POOLED: (x, y) of dphi or <delta> [sigma]); return the seed (packing) of each point."""
+    jam = [r for r in group if is_jammed(r) and delta_phi(r, crit) > 0 and resolved(r, crit) is None]
+    seeds = np.array([r["seed"] for r in jam])
+    delta = np.array([r["mean_overlap"] for r in jam])
+    pooled_input["mu"][key] = (np.array([delta_phi(r, crit) for r in jam]), delta)
+    pooled_input["psi"][key] = (delta, np.array([r["pressure"] / r["kn"] for r in jam]))
+    pooled_input["zeta"][key] = (delta, np.array([r["z"] - isostatic_z(r["dim"]) for r in jam]))
+    pooled_input["eta_plus"][key] = (delta, np.array([r["g_plus"] for r in jam]))
+    # Delta z against the isostatic value of a finite periodic packing of N' non-rattlers,
+    # z_iso = 2d - 2(d-1)/N' (d(N'-1) + 1 contacts; Goodrich, Liu & Nagel 2012)
+    pooled_input["zeta_finite_N"][key] = (
+        delta,
+        np.array([r["z"] - isostatic_z_finite(r["dim"], r["n_backbone"]) for r in jam]),
     )
-    for key, group in sorted(by_rho.items()):
-        recorded = [r["R"] for r in group if r.get("R") is not None]
-        # R of the diameters the runs used (a monodisperse or continuous point is not the
-        # 50:50 mixture its size-ratio label names); Eq. (4) of rho for old records
-        R = float(np.mean(recorded)) if recorded else size_dispersity(float(key))
-        entry = {
-            "rho": float(key),
-            "R": R,
-            "n_runs": len(group),
-            "n_jammed": sum(is_jammed(r) for r in group),
-            "n_undecided": sum(run_verdict(r) == "undecided" for r in group),
-            "seeds": sorted({r["seed"] for r in group}),
-            "N": sorted({r["N"] for r in group}),
-            "not_relaxed": [[r["phi"], r["seed"]] for r in group if r["stop_reason"] in CUT_STOPS],
-            "points": [
-                {
-                    k: r[k]
-                    for k in ("phi", "seed", "mean_overlap", "max_overlap", "z", "g_plus", "stop_reason", "n_backbone")
-                }
-                | {"p_over_kn": r["pressure"] / r["kn"], "jammed": is_jammed(r), "verdict": run_verdict(r)}
-                for r in group
-            ],
-        }
-        try:
-            crit = critical_point(group)
-        except ValueError as exc:
-            entry["error"] = str(exc)
-            per_rho[key] = entry
-            continue
-        entry["critical"] = crit
-        for point, r in zip(entry["points"], group):
-            point["dphi"] = delta_phi(r, crit)
-            # inside the resolution of phi_c (analysis.campaign.critical.resolved): not fitted
-            point["left_out"] = resolved(r, crit) if point["dphi"] > 0 else None
-        amp = amplitudes(group, crit)
-        entry["amplitudes"] = amp
-        b_delta = crit["fit"]["values"]["B"]
-        entry["A_m_over_B_delta"] = _value(amp.get("max_overlap"), "A") / b_delta
-        per_rho[key] = entry
-        jam = [r for r in group if is_jammed(r) and delta_phi(r, crit) > 0 and resolved(r, crit) is None]
-        packings[key] = np.array([r["seed"] for r in jam])
-        delta = np.array([r["mean_overlap"] for r in jam])
-        pooled_input["mu"][key] = (np.array([delta_phi(r, crit) for r in jam]), delta)
-        pooled_input["psi"][key] = (delta, np.array([r["pressure"] / r["kn"] for r in jam]))
-        pooled_input["zeta"][key] = (delta, np.array([r["z"] - isostatic_z(r["dim"]) for r in jam]))
-        pooled_input["eta_plus"][key] = (delta, np.array([r["g_plus"] for r in jam]))
-        # Delta z against the isostatic value of a finite periodic packing of N' non-rattlers,
-        # z_iso = 2d - 2(d-1)/N' (d(N'-1) + 1 contacts; Goodrich, Liu & Nagel 2012)
-        pooled_input["zeta_finite_N"][key] = (
-            delta,
-            np.array([r["z"] - isostatic_z_finite(r["dim"], r["n_backbone"]) for r in jam]),
-        )
-        pooled_input["eta_plus_fixed_bin"][key] = (delta, np.array([r["g_plus_fixed_bin"] for r in jam]))
-        pooled_input["lambda"][key] = (delta, np.array([r["max_overlap"] for r in jam]))
+    pooled_input["eta_plus_fixed_bin"][key] = (delta, np.array([r["g_plus_fixed_bin"] for r in jam]))
+    pooled_input["lambda"][key] = (delta, np.array([r["max_overlap"] for r in jam]))
+    return seeds
+
+
+def _pooled_fits(pooled_input: dict, packings: dict) -> dict:
+    """Each exponent pooled over the size ratios with two points or more, with its jackknife
+    over packings (eta_+ signed: g_+ = A_+ <delta>^-eta_+); an error where no fit is possible."""
     pooled = {}
     for name, groups in pooled_input.items():
         groups = {k: v for k, v in groups.items() if len(v[0]) >= 2}
@@ -149,39 +160,76 @@ def compute_fits(paths, relax_rho: float = 1.4) -> dict:
             pooled[name] = fit
         except (ValueError, np.linalg.LinAlgError) as exc:
             pooled[name] = {"error": str(exc)}
+    return pooled
+
+
+def _kappa_window(fits: list) -> tuple[list, str]:
+    """The relaxation fits kappa and nu are made of: the jammed runs with a stretched fit and
+    0 < dphi < KAPPA_DPHI_MAX, or the KAPPA_MIN_RUNS closest to phi_c; and how they were chosen."""
+    usable = [f for f in fits if "values" in f["stretched"] and f["dphi"] > 0]
+    window = [f for f in usable if f["dphi"] < KAPPA_DPHI_MAX]
+    note = f"0 < dphi < {KAPPA_DPHI_MAX:g}"
+    if len(window) < KAPPA_MIN_RUNS:
+        window = sorted(usable, key=lambda f: f["dphi"])[: max(KAPPA_MIN_RUNS, len(window))]
+        note = (
+            f"fewer than {KAPPA_MIN_RUNS} runs with 0 < dphi < "
+            f"{KAPPA_DPHI_MAX:g}: the {len(window)} jammed runs closest "
+            "to phi_c"
+        )
+    return window, note
+
+
+def _relaxation_exponents(group: list, crit: dict, relaxation: dict) -> None:
+    """Fill ``relaxation`` with a size ratio's relaxation fits (each with its chi(t)), kappa and
+    nu (tau ~ <delta>^-kappa, beta ~ <delta>^-nu), the tail's alpha and the largest beta near phi_c."""
+    fits = relaxation_fits(group, crit)
+    series = {(r["phi"], r["seed"]): r for r in group}
+    for f in fits:
+        run = series[(f["phi"], f["seed"])]
+        f["time"], f["chi"] = run["time"].tolist(), run["chi"].tolist()
+    relaxation["runs"] = fits
+    window, relaxation["window"] = _kappa_window(fits)
+    delta = [f["mean_overlap"] for f in window]
+    for name, par in (("kappa", "tau"), ("nu", "beta")):
+        try:
+            fit = fit_power_law(delta, [f["stretched"]["values"][par] for f in window]).as_dict()
+            fit["values"]["exponent"] *= -1  # tau ~ <delta>^-kappa, beta ~ <delta>^-nu
+            relaxation[name] = fit
+        except ValueError as exc:
+            relaxation[name] = {"error": str(exc)}
+    alphas = [f["tail"]["values"]["alpha"] for f in fits if "values" in f["tail"]]
+    relaxation["alpha_mean"] = float(np.mean(alphas)) if alphas else float("nan")
+    relaxation["alpha_std"] = float(np.std(alphas, ddof=1)) if len(alphas) > 1 else float("nan")
+    betas = [f["stretched"]["values"]["beta"] for f in window]
+    relaxation["beta_max_near_phi_c"] = float(max(betas)) if betas else float("nan")
+
+
+def compute_fits(paths, relax_rho: float = 1.4) -> dict:
+    """Every fitted number of the campaign made of the result files ``paths``."""
+    records = []
+    runs = load_runs(paths, records)
+    failed = [{"rho": r.rho, "phi": r.phi, "seed": r.seed, "reason": r.reason} for r in records if r.failed]
+    commits = {r.data.get("provenance", {}).get("git_commit", "unknown") for r in records}
+    by_rho = _by_size_ratio(runs)
+    packings = {}  # {rho key: the seed (packing) of each point of pooled_input}
+    per_rho, pooled_input = {}, {k: {} for k in _POOLED}
+    for key, group in sorted(by_rho.items()):
+        entry = _size_ratio_entry(key, group)
+        try:
+            crit = critical_point(group)
+        except ValueError as exc:
+            entry["error"] = str(exc)
+            per_rho[key] = entry
+            continue
+        _add_critical(entry, group, crit)
+        per_rho[key] = entry
+        packings[key] = _add_pooled_points(pooled_input, key, group, crit)
+    pooled = _pooled_fits(pooled_input, packings)
 
     relaxation = {"rho": relax_rho}
     key = _rho_key(relax_rho)
     if key in per_rho and "critical" in per_rho[key]:
-        fits = relaxation_fits(by_rho[key], per_rho[key]["critical"])
-        series = {(r["phi"], r["seed"]): r for r in by_rho[key]}
-        for f in fits:
-            run = series[(f["phi"], f["seed"])]
-            f["time"], f["chi"] = run["time"].tolist(), run["chi"].tolist()
-        relaxation["runs"] = fits
-        usable = [f for f in fits if "values" in f["stretched"] and f["dphi"] > 0]
-        window = [f for f in usable if f["dphi"] < KAPPA_DPHI_MAX]
-        relaxation["window"] = f"0 < dphi < {KAPPA_DPHI_MAX:g}"
-        if len(window) < KAPPA_MIN_RUNS:
-            window = sorted(usable, key=lambda f: f["dphi"])[: max(KAPPA_MIN_RUNS, len(window))]
-            relaxation["window"] = (
-                f"fewer than {KAPPA_MIN_RUNS} runs with 0 < dphi < "
-                f"{KAPPA_DPHI_MAX:g}: the {len(window)} jammed runs closest "
-                "to phi_c"
-            )
-        delta = [f["mean_overlap"] for f in window]
-        for name, par in (("kappa", "tau"), ("nu", "beta")):
-            try:
-                fit = fit_power_law(delta, [f["stretched"]["values"][par] for f in window]).as_dict()
-                fit["values"]["exponent"] *= -1  # tau ~ <delta>^-kappa, beta ~ <delta>^-nu
-                relaxation[name] = fit
-            except ValueError as exc:
-                relaxation[name] = {"error": str(exc)}
-        alphas = [f["tail"]["values"]["alpha"] for f in fits if "values" in f["tail"]]
-        relaxation["alpha_mean"] = float(np.mean(alphas)) if alphas else float("nan")
-        relaxation["alpha_std"] = float(np.std(alphas, ddof=1)) if len(alphas) > 1 else float("nan")
-        betas = [f["stretched"]["values"]["beta"] for f in window]
-        relaxation["beta_max_near_phi_c"] = float(max(betas)) if betas else float("nan")
+        _relaxation_exponents(by_rho[key], per_rho[key]["critical"], relaxation)
     return {
         "per_rho": per_rho,
         "pooled": pooled,
