@@ -104,6 +104,59 @@ def _expand(paths) -> list[tuple[str, object]]:
     return out
 
 
+def _run_entry(r, path, mark) -> dict:
+    """The flat record of one run (not failed) of load_runs: rho, phi, seed, N, k_n, the statics
+    (<delta>, delta_m [sigma], z, p, N'), g_+, the relaxation series and the run's evidence,
+    quench, scan bracket and own jamming point; ``mark`` is its scan's (None: not from a scan)."""
+    from_scan = mark is not None
+    s = r.static
+    return {
+        "rho": r.rho,
+        "phi": r.phi,
+        "seed": r.seed,
+        "N": r.N,
+        "kn": r.params["kn"],
+        "stop_reason": r.stop_reason,
+        "mean_overlap": s["mean_overlap"],
+        "max_overlap": s["max_overlap"],
+        "z": s["z"],
+        "pressure": s["pressure"],
+        "n_backbone": s["n_backbone"],
+        "dim": _run_dimension(r),
+        # R (Eq. 4) of the diameters the run used (None: recorded before it was)
+        "R": r.data.get("sizes", {}).get("R"),
+        # the resolved first peak where recorded (see analysis.run.rdf), else the fixed bin's
+        "g_plus": r.g_plus,
+        "g_plus_fixed_bin": r.g_plus_fixed_bin,
+        "rattler_fraction": s["rattler_fraction"],
+        "K_over_U": s["K_over_U"],
+        "time": np.asarray(r.relaxation["time"], float),
+        "chi": np.asarray(r.relaxation["chi"], float),
+        "path": str(path),
+        # the evidence of the verdict (analysis.run.relaxation.plateau_evidence)
+        "evidence": r.data.get("evidence"),
+        # the quench of a cut relaxation's final state (workflow.decide)
+        "minimised": r.data.get("minimised"),
+        "scan": from_scan,
+        # the certified bracket of the packing's jamming point (a scan to PHI_TOL)
+        "packing_bracket": mark if isinstance(mark, list) else None,
+        # the jamming point of the configuration the run ended in, by decompression
+        # (workflow.decide: decompressed.json beside the result), where measured
+        "phi_J_configuration": _configuration_phi_j(path),
+    }
+
+
+def _refuse_sweeps(read) -> None:
+    """Refuse runs that differ in a simulation parameter besides rho, phi and seed (a sweep)."""
+    mixed = varying(read)
+    if mixed:
+        raise ValueError(
+            "the runs differ in "
+            + ", ".join(f"{name} ({', '.join(map(str, values))})" for name, values in mixed.items())
+            + ": fit each sweep point on its own (make sweep)"
+        )
+
+
 def load_runs(paths, results: list | None = None) -> list[dict]:
     """Flat records (rho, phi, seed, static quantities, relaxation series) from result.json.
 
@@ -115,55 +168,12 @@ def load_runs(paths, results: list | None = None) -> list[dict]:
     """
     runs, read = [], []
     for path, mark in _expand(paths):
-        from_scan = mark is not None
         r = space.read_result(path)
         read.append(r)
         if r.failed:  # listed by the report, not fitted
             continue
-        s = r.static
-        runs.append(
-            {
-                "rho": r.rho,
-                "phi": r.phi,
-                "seed": r.seed,
-                "N": r.N,
-                "kn": r.params["kn"],
-                "stop_reason": r.stop_reason,
-                "mean_overlap": s["mean_overlap"],
-                "max_overlap": s["max_overlap"],
-                "z": s["z"],
-                "pressure": s["pressure"],
-                "n_backbone": s["n_backbone"],
-                "dim": _run_dimension(r),
-                # R (Eq. 4) of the diameters the run used (None: recorded before it was)
-                "R": r.data.get("sizes", {}).get("R"),
-                # the resolved first peak where recorded (see analysis.run.rdf), else the fixed bin's
-                "g_plus": r.g_plus,
-                "g_plus_fixed_bin": r.g_plus_fixed_bin,
-                "rattler_fraction": s["rattler_fraction"],
-                "K_over_U": s["K_over_U"],
-                "time": np.asarray(r.relaxation["time"], float),
-                "chi": np.asarray(r.relaxation["chi"], float),
-                "path": str(path),
-                # the evidence of the verdict (analysis.run.relaxation.plateau_evidence)
-                "evidence": r.data.get("evidence"),
-                # the quench of a cut relaxation's final state (workflow.decide)
-                "minimised": r.data.get("minimised"),
-                "scan": from_scan,
-                # the certified bracket of the packing's jamming point (a scan to PHI_TOL)
-                "packing_bracket": mark if isinstance(mark, list) else None,
-                # the jamming point of the configuration the run ended in, by decompression
-                # (workflow.decide: decompressed.json beside the result), where measured
-                "phi_J_configuration": _configuration_phi_j(path),
-            }
-        )
-    mixed = varying(read)
-    if mixed:
-        raise ValueError(
-            "the runs differ in "
-            + ", ".join(f"{name} ({', '.join(map(str, values))})" for name, values in mixed.items())
-            + ": fit each sweep point on its own (make sweep)"
-        )
+        runs.append(_run_entry(r, path, mark))
+    _refuse_sweeps(read)
     if results is not None:
         results.extend(read)
     return sorted(runs, key=lambda x: (x["rho"], x["phi"], x["seed"]))
@@ -305,6 +315,108 @@ def delta_phi(run, crit) -> float:
     return run["phi"] - crit["fit"]["values"]["phi_c"]
 
 
+def _phi_c_of_brackets(closed) -> tuple[float, float, int]:
+    """phi_c as the mean of the seeds' bracket midpoints; its error, the seed-to-seed scatter
+    (standard error of the mean) with the bracket widths (uniform within each); the number of
+    seeds."""
+    mids = np.array([(lo + hi) / 2 for lo, hi in closed])
+    halves = np.array([(hi - lo) / 2 for lo, hi in closed])
+    n = len(mids)
+    scatter = np.var(mids, ddof=1) / n if n > 1 else 0.0
+    phi_c = float(mids.mean())
+    # the seeds share one phi grid, so the bracket widths do not average out
+    phi_c_err = float(np.sqrt(scatter + np.mean(halves**2) / 3))
+    return phi_c, phi_c_err, n
+
+
+def _delta_phi_reference(out: dict, runs, brackets: dict, closed) -> bool:
+    """Record in ``out`` what delta phi is taken from: per packing (every run from a scan and
+    every bracket closed: phi_c_packing, the bracket midpoint, and the bracket widths) or per
+    size ratio; and whether every run is certified.  Return whether per packing."""
+    per_packing = all(r.get("scan") for r in runs) and len(closed) == len(brackets)
+    if per_packing:
+        out["phi_c_packing"] = {seed: (lo + hi) / 2 for seed, (lo, hi) in brackets.items()}
+        out["bracket_widths"] = {seed: hi - lo for seed, (lo, hi) in brackets.items()}
+    out["delta_phi_reference"] = "per packing" if per_packing else "per size ratio"
+    out["certified"] = all(r.get("packing_bracket") for r in runs)
+    return per_packing
+
+
+def _fixed_phi_c_entry(law, spread, phi_c, phi_c_err, n, per_packing) -> dict:
+    """The record's ``fit``: phi_c, B_delta and mu of the power law at fixed phi_c, their
+    errors (that of mu with phi_c drawn inside each bracket) and how it was made."""
+    return {
+        "values": {"phi_c": phi_c, "B": law.values["A"], "mu": law.values["exponent"]},
+        "errors": {
+            "phi_c": phi_c_err,
+            "B": law.errors["A"],
+            "mu": float(math.hypot(law.errors["exponent"], spread)),
+            "mu_fit": law.errors["exponent"],
+            "mu_phi_c": spread,
+        },
+        "n_points": law.n_points,
+        "rms_residual": law.rms_residual,
+        "method": f"bracket midpoints of {n} seed(s); power law at fixed phi_c"
+        + ("; delta phi per packing" if per_packing else "")
+        + f"; points within {RESOLUTION_WIDTHS} bracket widths of phi_c "
+        f"or with delta phi N^2 < {FINITE_SIZE_DPHI_N2:g} left out; "
+        f"the error of mu includes phi_c drawn inside each bracket "
+        f"({PHI_C_DRAWS} draws, seed {PHI_C_DRAWS_SEED})",
+    }
+
+
+def _bracketed_fit(out: dict, runs, jam, brackets: dict, closed) -> None:
+    """The paper's phi_c from the seeds' brackets and <delta> = B_delta (phi - phi_c)^mu fitted
+    at it over the resolved jammed runs above it, into ``out`` (the points left out with why)."""
+    phi_c, phi_c_err, n = _phi_c_of_brackets(closed)
+    per_packing = _delta_phi_reference(out, runs, brackets, closed)
+    ref = {
+        "phi_c_packing": out.get("phi_c_packing"),
+        "fit": {"values": {"phi_c": phi_c}},
+        "bracket_widths": out.get("bracket_widths", {}),
+    }
+    above = [r for r in jam if delta_phi(r, ref) > 0]
+    used = [r for r in above if resolved(r, ref) is None]
+    out["left_out"] = [
+        {"phi": r["phi"], "seed": r["seed"], "why": resolved(r, ref)} for r in above if resolved(r, ref) is not None
+    ]
+    law = fit_power_law([delta_phi(r, ref) for r in used], [r["mean_overlap"] for r in used])
+    spread = _mu_spread_from_brackets(used, brackets if per_packing else None, phi_c, phi_c_err)
+    out["fit"] = _fixed_phi_c_entry(law, spread, phi_c, phi_c_err, n, per_packing)
+
+
+def _configuration_fit(jam, out: dict) -> dict | None:
+    """A cross-check: delta phi against each configuration's own jamming point (decompression,
+    O'Hern et al. 2003), where measured for three runs or more (None otherwise), with the
+    offsets phi_J - phi_c."""
+    own = [r for r in jam if r.get("phi_J_configuration") is not None and r["phi"] - r["phi_J_configuration"] > 0]
+    if len(own) >= 3:
+        dphi = [r["phi"] - r["phi_J_configuration"] for r in own]
+        law = fit_power_law(dphi, [r["mean_overlap"] for r in own])
+        return law.as_dict() | {
+            "delta_phi_range": [min(dphi), max(dphi)],
+            "method": "<delta> = B (phi - phi_J)^mu, phi_J of each run's own final configuration "
+            "by quasi-static decompression (workflow.decide), where every trial of "
+            "the decompression was decided",
+            "offsets": [
+                r["phi_J_configuration"]
+                - (out.get("phi_c_packing") or {}).get(
+                    str(r["seed"]), out.get("fit", {}).get("values", {}).get("phi_c", math.nan)
+                )
+                for r in own
+            ],
+        }
+    return None
+
+
+def _z_entries(runs, dim: int, z_c: float) -> dict:
+    """The dimension, z_c = 2d and the phi where the seed-mean z (0 below jamming) reaches z_c."""
+    phis = sorted({r["phi"] for r in runs})
+    zbar = [np.mean([r["z"] if is_jammed(r) else 0.0 for r in runs if r["phi"] == p]) for p in phis]
+    # phi where z reaches z_c = 2d (the key keeps its 2D name, z_c = 4, in every dimension)
+    return {"dim": dim, "z_c": z_c, "phi_c_z4": _z_crossing(phis, zbar, z_c)}
+
+
 def critical_point(runs) -> dict:
     """phi_c, B_delta, mu of one size ratio, with the cross-checks (see module docs).
 
@@ -331,76 +443,13 @@ def critical_point(runs) -> dict:
     out["brackets"] = brackets
     closed = [(lo, hi) for lo, hi in brackets.values() if lo is not None and hi is not None]
     if closed:
-        mids = np.array([(lo + hi) / 2 for lo, hi in closed])
-        halves = np.array([(hi - lo) / 2 for lo, hi in closed])
-        n = len(mids)
-        scatter = np.var(mids, ddof=1) / n if n > 1 else 0.0
-        phi_c = float(mids.mean())
-        # the seeds share one phi grid, so the bracket widths do not average out
-        phi_c_err = float(np.sqrt(scatter + np.mean(halves**2) / 3))
-        per_packing = all(r.get("scan") for r in runs) and len(closed) == len(brackets)
-        if per_packing:
-            out["phi_c_packing"] = {seed: (lo + hi) / 2 for seed, (lo, hi) in brackets.items()}
-            out["bracket_widths"] = {seed: hi - lo for seed, (lo, hi) in brackets.items()}
-        out["delta_phi_reference"] = "per packing" if per_packing else "per size ratio"
-        out["certified"] = all(r.get("packing_bracket") for r in runs)
-        ref = {
-            "phi_c_packing": out.get("phi_c_packing"),
-            "fit": {"values": {"phi_c": phi_c}},
-            "bracket_widths": out.get("bracket_widths", {}),
-        }
-        above = [r for r in jam if delta_phi(r, ref) > 0]
-        used = [r for r in above if resolved(r, ref) is None]
-        out["left_out"] = [
-            {"phi": r["phi"], "seed": r["seed"], "why": resolved(r, ref)} for r in above if resolved(r, ref) is not None
-        ]
-        law = fit_power_law([delta_phi(r, ref) for r in used], [r["mean_overlap"] for r in used])
-        spread = _mu_spread_from_brackets(used, brackets if per_packing else None, phi_c, phi_c_err)
-        out["fit"] = {
-            "values": {"phi_c": phi_c, "B": law.values["A"], "mu": law.values["exponent"]},
-            "errors": {
-                "phi_c": phi_c_err,
-                "B": law.errors["A"],
-                "mu": float(math.hypot(law.errors["exponent"], spread)),
-                "mu_fit": law.errors["exponent"],
-                "mu_phi_c": spread,
-            },
-            "n_points": law.n_points,
-            "rms_residual": law.rms_residual,
-            "method": f"bracket midpoints of {n} seed(s); power law at fixed phi_c"
-            + ("; delta phi per packing" if per_packing else "")
-            + f"; points within {RESOLUTION_WIDTHS} bracket widths of phi_c "
-            f"or with delta phi N^2 < {FINITE_SIZE_DPHI_N2:g} left out; "
-            f"the error of mu includes phi_c drawn inside each bracket "
-            f"({PHI_C_DRAWS} draws, seed {PHI_C_DRAWS_SEED})",
-        }
+        _bracketed_fit(out, runs, jam, brackets, closed)
     else:
         out["fit"] = free.as_dict() | {"method": "phi_c free (no seed brackets phi_c)"}
-    # a cross-check: delta phi against each configuration's own jamming point (decompression,
-    # O'Hern et al. 2003), where measured
-    own = [r for r in jam if r.get("phi_J_configuration") is not None and r["phi"] - r["phi_J_configuration"] > 0]
-    if len(own) >= 3:
-        dphi = [r["phi"] - r["phi_J_configuration"] for r in own]
-        law = fit_power_law(dphi, [r["mean_overlap"] for r in own])
-        out["configuration_fit"] = law.as_dict() | {
-            "delta_phi_range": [min(dphi), max(dphi)],
-            "method": "<delta> = B (phi - phi_J)^mu, phi_J of each run's own final configuration "
-            "by quasi-static decompression (workflow.decide), where every trial of "
-            "the decompression was decided",
-            "offsets": [
-                r["phi_J_configuration"]
-                - (out.get("phi_c_packing") or {}).get(
-                    str(r["seed"]), out.get("fit", {}).get("values", {}).get("phi_c", math.nan)
-                )
-                for r in own
-            ],
-        }
-    phis = sorted({r["phi"] for r in runs})
-    zbar = [np.mean([r["z"] if is_jammed(r) else 0.0 for r in runs if r["phi"] == p]) for p in phis]
-    # phi where z reaches z_c = 2d (the key keeps its 2D name, z_c = 4, in every dimension)
-    out["dim"] = dim
-    out["z_c"] = z_c
-    out["phi_c_z4"] = _z_crossing(phis, zbar, z_c)
+    configuration = _configuration_fit(jam, out)
+    if configuration is not None:
+        out["configuration_fit"] = configuration
+    out.update(_z_entries(runs, dim, z_c))
     return out
 
 
