@@ -585,16 +585,8 @@ class DumpReader:
 FLAT_Z = 1e-3
 
 
-def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
-    """A double-precision :class:`Frame` of a raw frame (:class:`DumpReader`): positions from
-    the workflow's ``v_x64 ...`` columns, else ``x``/``xu``/``xs``/``xsu`` (scaled ones are
-    fractions of the edge vectors); ``radius`` or ``diameter``; ``mass``, velocities and
-    ``type`` when present (else the workflow's masses, zero velocities, type 1: listed in
-    ``assumed``).  ``dim`` None: 2 without a z column or when z spreads less than FLAT_Z of
-    the smallest diameter (the reason in :attr:`Frame.dim_reason`).  Ids must be unique."""
-    where = f"{path}: {raw['where']}"
-    cols = _table(raw, path)
-    names = raw["names"]
+def _unique_ids(cols, names, where) -> np.ndarray:
+    """The frame's atom ids, checked: an id and a radius (or diameter) column, every id once."""
     if "id" not in cols:
         raise DumpError(f"{where}: no id column: columns {' '.join(names)}")
     if "radius" not in cols and "diameter" not in cols:
@@ -608,8 +600,12 @@ def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
             f"{int(twice[0])}: {int(counts[counts > 1][0])} times): a dump has "
             "one line per atom"
         )
-    order = np.argsort(ids, kind="stable")
-    radius = cols["radius"][order] if "radius" in cols else 0.5 * cols["diameter"][order]
+    return ids
+
+
+def _position_columns(cols, names, where) -> tuple[bool, tuple]:
+    """Whether the positions are the workflow's double-precision ``v_x64 ...`` columns, and the
+    position columns (x, y, z names and whether scaled: fractions of the edge vectors)."""
     precise = all(f"v_{a}64" in cols for a in "xy")
     pos_names = (
         ("v_x64", "v_y64", "v_z64", False)
@@ -618,8 +614,13 @@ def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
     )
     if pos_names is None:
         raise DumpError(f"{where}: no position columns (x y [z], xu yu, xs ys): columns {' '.join(names)}")
+    return precise, pos_names
+
+
+def _frame_dimension(dim, cols, pos_names, matrix, radius, where) -> tuple[int, str | None]:
+    """The frame's dimension and why (None when given): 2 without a z column or when z spreads
+    at most FLAT_Z of the smallest diameter; a given 3 needs a z column, a 2D frame no z tilt."""
     scaled = pos_names[3]
-    lo, matrix = raw["lo"], raw["matrix"]
     reason = None
     if dim is None:
         z = cols.get(pos_names[2])
@@ -638,25 +639,32 @@ def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
         raise DumpError(f"{where}: DIM = 3 but no {pos_names[2]} column")
     if dim == 2 and (matrix[0, 2] or matrix[1, 2]):
         raise DumpError(f"{where}: a 2D frame with xz or yz tilt")
-    axes = pos_names[:dim]
-    frac = np.column_stack([cols[a][order] for a in axes])
-    m = matrix[:dim, :dim]
-    pos = frac @ m.T if scaled else frac - lo[:dim]
+    return dim, reason
+
+
+def _text_resolution(raw, names, axes, scaled, m) -> float:
+    """The last written digit of the positions [l_u], from the raw frame's sample lines (a
+    scaled column's digit times the longest edge)."""
     sample = []
-    if not precise:
-        picks = [names.index(a) for a in axes[:2]]
-        for line in raw["sample"]:
-            words = line.split()
-            sample += [words[c] for c in picks]
-    resolution = None if precise else _resolution(sample) * (float(np.diag(m).max()) if scaled else 1.0)
-    flags = raw["flags"]
-    cell = Cell(m.copy(), tuple(f == "pp" for f in flags[:dim]), " ".join(flags))
-    assumed = []
+    picks = [names.index(a) for a in axes[:2]]
+    for line in raw["sample"]:
+        words = line.split()
+        sample += [words[c] for c in picks]
+    return _resolution(sample) * (float(np.diag(m).max()) if scaled else 1.0)
+
+
+def _masses(cols, order, radius, dim, assumed) -> np.ndarray:
+    """The masses [m_u] in id order: the mass column, else the workflow's (``assumed``)."""
     if "mass" in cols:
         mass = cols["mass"][order]
     else:
         mass = particle_mass(2.0 * radius, dim)
         assumed.append("mass")
+    return mass
+
+
+def _velocities(cols, order, dim, pos, assumed) -> np.ndarray:
+    """The velocities [l_u/t_u] in id order: ``v_vx64 ...`` or ``vx ...``, else zero (``assumed``)."""
     vel_names = next(
         (
             v
@@ -670,6 +678,11 @@ def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
     else:
         vel = np.zeros_like(pos)
         assumed.append("velocity")
+    return vel
+
+
+def _forces(cols, order, dim) -> np.ndarray | None:
+    """The forces [m_u l_u/t_u^2] in id order: ``v_fx64 ...`` or ``fx ...``; None without them."""
     force_names = next(
         (
             f
@@ -678,7 +691,37 @@ def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
         ),
         None,
     )
-    force = np.column_stack([cols[f][order] for f in force_names]) if force_names else None
+    return np.column_stack([cols[f][order] for f in force_names]) if force_names else None
+
+
+def frame_from_raw(raw, path="dump", dim: int | None = None) -> Frame:
+    """A double-precision :class:`Frame` of a raw frame (:class:`DumpReader`): positions from
+    the workflow's ``v_x64 ...`` columns, else ``x``/``xu``/``xs``/``xsu`` (scaled ones are
+    fractions of the edge vectors); ``radius`` or ``diameter``; ``mass``, velocities and
+    ``type`` when present (else the workflow's masses, zero velocities, type 1: listed in
+    ``assumed``).  ``dim`` None: 2 without a z column or when z spreads less than FLAT_Z of
+    the smallest diameter (the reason in :attr:`Frame.dim_reason`).  Ids must be unique."""
+    where = f"{path}: {raw['where']}"
+    cols = _table(raw, path)
+    names = raw["names"]
+    ids = _unique_ids(cols, names, where)
+    order = np.argsort(ids, kind="stable")
+    radius = cols["radius"][order] if "radius" in cols else 0.5 * cols["diameter"][order]
+    precise, pos_names = _position_columns(cols, names, where)
+    scaled = pos_names[3]
+    lo, matrix = raw["lo"], raw["matrix"]
+    dim, reason = _frame_dimension(dim, cols, pos_names, matrix, radius, where)
+    axes = pos_names[:dim]
+    frac = np.column_stack([cols[a][order] for a in axes])
+    m = matrix[:dim, :dim]
+    pos = frac @ m.T if scaled else frac - lo[:dim]
+    resolution = None if precise else _text_resolution(raw, names, axes, scaled, m)
+    flags = raw["flags"]
+    cell = Cell(m.copy(), tuple(f == "pp" for f in flags[:dim]), " ".join(flags))
+    assumed = []
+    mass = _masses(cols, order, radius, dim, assumed)
+    vel = _velocities(cols, order, dim, pos, assumed)
+    force = _forces(cols, order, dim)
     types = cols["type"][order].astype(int) if "type" in cols else np.ones(len(radius), int)
     _check_values(where, pos, vel, radius, mass)
     contacts = cols["c_contacts"][order].astype(int) if "c_contacts" in cols else None
@@ -719,6 +762,33 @@ def _foreign_frame(ts, path, trajectory, dim, where) -> Frame:
     return frame_from_raw(raw, path, dim)
 
 
+def _checked_foreign_frame(ts, path, trajectory, dim, where, n_atoms, box) -> Frame:
+    """:func:`_foreign_frame`, its atom count and box [l_u] checked against ``n_atoms`` and ``box``."""
+    frame = _foreign_frame(ts, path, trajectory, dim, where)
+    if n_atoms is not None and frame.n != n_atoms:
+        raise DumpError(f"{where}: {frame.n} atoms, expected {n_atoms}")
+    if box is not None and not np.allclose(frame.box, box, rtol=1e-12, atol=0):
+        raise DumpError(f"{where}: box {frame.box} differs from {np.asarray(box)}")
+    return frame
+
+
+def _checked_box_lengths(ts, path, trajectory, dim, n_atoms, box, where) -> np.ndarray:
+    """The box lengths [l_u] of a workflow frame: the dump header's double precision when the
+    reader is given (it must agree with MDAnalysis'), the atom count and box checked against
+    ``n_atoms`` and ``box``."""
+    lengths = np.asarray(ts.dimensions[:dim], dtype=float)
+    if trajectory is not None:
+        exact = box_lengths(path, trajectory, ts.frame, dim)
+        if not np.allclose(exact, lengths, rtol=1e-6):
+            raise DumpError(f"{where}: box header {exact} disagrees with the reader {lengths}")
+        lengths = exact
+    if n_atoms is not None and ts.n_atoms != n_atoms:
+        raise DumpError(f"{where}: {ts.n_atoms} atoms, expected {n_atoms}")
+    if box is not None and not np.allclose(lengths, box, rtol=1e-12, atol=0):
+        raise DumpError(f"{where}: box {lengths} differs from {np.asarray(box)}")
+    return lengths
+
+
 def frame_data(
     ts, path="dump", types=None, n_atoms: int | None = None, box=None, trajectory=None, dim: int | None = None
 ) -> Frame:
@@ -732,26 +802,12 @@ def frame_data(
     """
     where = f"{path}: frame {ts.frame} (step {ts.data.get('step', '?')})"
     if "v_x64" not in ts.data and trajectory is not None:
-        frame = _foreign_frame(ts, path, trajectory, dim, where)
-        if n_atoms is not None and frame.n != n_atoms:
-            raise DumpError(f"{where}: {frame.n} atoms, expected {n_atoms}")
-        if box is not None and not np.allclose(frame.box, box, rtol=1e-12, atol=0):
-            raise DumpError(f"{where}: box {frame.box} differs from {np.asarray(box)}")
-        return frame
+        return _checked_foreign_frame(ts, path, trajectory, dim, where, n_atoms, box)
     missing = [c for c in REQUIRED if c not in ts.data]
     if missing:
         raise DumpError(f"{where}: missing column(s) {', '.join(missing)}")
     dim = 3 if "v_z64" in ts.data else 2
-    lengths = np.asarray(ts.dimensions[:dim], dtype=float)
-    if trajectory is not None:
-        exact = box_lengths(path, trajectory, ts.frame, dim)
-        if not np.allclose(exact, lengths, rtol=1e-6):
-            raise DumpError(f"{where}: box header {exact} disagrees with the reader {lengths}")
-        lengths = exact
-    if n_atoms is not None and ts.n_atoms != n_atoms:
-        raise DumpError(f"{where}: {ts.n_atoms} atoms, expected {n_atoms}")
-    if box is not None and not np.allclose(lengths, box, rtol=1e-12, atol=0):
-        raise DumpError(f"{where}: box {lengths} differs from {np.asarray(box)}")
+    lengths = _checked_box_lengths(ts, path, trajectory, dim, n_atoms, box, where)
     axes = "xyz"[:dim]
     missing = [f"v_{c}{a}64" for a in axes for c in ("", "v") if f"v_{c}{a}64" not in ts.data]
     if missing:
