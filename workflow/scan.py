@@ -336,54 +336,67 @@ def non_monotonic(verdicts: dict[str, str], bracket) -> list[str]:
     )
 
 
-def run_scan(args, values: dict) -> dict:
-    """The search over the grid, its refinement below the grid to PHI_TOL and the statics
-    points; returns the SCAN.json record.
+class _Relaxations:
+    """The relaxations of one scan: its probes (a relaxation to near rest, decided by the
+    quench of its state) and its statics points (the paper's relaxation), by phi as written,
+    each regrown from the nearest branch below when phi is no branch of the growth; and the
+    growth steps the regrowths took."""
 
-    1. The grid search (:func:`section_search`) over the growth's branches, each a probe: a
-       relaxation that ends near rest (K/U < KU_DECIDE) and is decided by the quench of its
-       state (workflow.decide), or ends unjammed (U = 0, a fluid).
-    2. The refinement: bisection of the grid's bracket (phi_u, phi_j] down to PHI_TOL, each
-       trial phi regrown from the nearest branch below (:func:`regrow`) and probed.
-    3. The statics points: the paper's relaxation (to K/U < 1e-6 or TMAX, a cut decided by
-       the quench) at phi_c + each of ``dphis``, regrown from the nearest branch below, then
-       ``offsets`` grid steps above phi_j and the branches ``always``.
-    Verdicts along the growth that are not monotonic in phi are listed (``non_monotonic``):
-    phi_c is bracketed by the lowest jammed probe and the highest unjammed one below it.
-    """
-    failed = _failed_growth(args, values)
-    if failed:
-        return failed
-    phis = read_branches(args.growth)
-    always = _always_indices(args, phis)
-    probes: dict[str, dict] = {}
-    regrown_steps = 0
+    def __init__(self, args, values: dict, phis: list):
+        self.args, self.values, self.phis = args, values, phis
+        self.probes: dict[str, dict] = {}
+        self.runs: dict[str, dict] = {}
+        self.regrown_steps = 0
 
-    def probe(phi: str) -> bool:
-        nonlocal regrown_steps
-        if phi not in probes:
-            restart = None
-            if phi not in phis:
-                restart, steps = regrow(args, values, nearest_branch_below(phis, phi), phi)
-                regrown_steps += steps
-            result = _relax(phi, args, values, restart=restart, probe=True)
+    def _restart(self, phi: str):
+        """A regrowth to ``phi`` from the nearest branch below (None: phi is a branch)."""
+        restart = None
+        if phi not in self.phis:
+            restart, steps = regrow(self.args, self.values, nearest_branch_below(self.phis, phi), phi)
+            self.regrown_steps += steps
+        return restart
+
+    def probe(self, phi: str) -> bool:
+        """Whether the probe at ``phi`` (relaxed once, then reused) is jammed."""
+        if phi not in self.probes:
+            restart = self._restart(phi)
+            result = _relax(phi, self.args, self.values, restart=restart, probe=True)
             verdict = _verdict(result)
-            probes[phi] = {
+            self.probes[phi] = {
                 "phi": phi,
                 "verdict": verdict,
                 "jammed": _is_jammed(result),
                 "regrown": restart is not None,
                 "result": str(result),
             }
-            print(f"[scan {args.growth}] probe phi = {phi}: {verdict}", flush=True)
-        return probes[phi]["jammed"]
+            print(f"[scan {self.args.growth}] probe phi = {phi}: {verdict}", flush=True)
+        return self.probes[phi]["jammed"]
 
-    u, j, rounds = section_search(len(phis), lambda ks: [probe(phis[k]) for k in ks], args.ways)
-    grid_bracket = [phis[u] if u is not None else None, phis[j] if j is not None else None]
-    bracket, trials = list(grid_bracket), []
-    if u is not None and j is not None and args.phi_tol > 0:
-        lo, hi, trials = refine(phis[u], phis[j], args.phi_tol, probe)
-        bracket = [lo, hi]
+    def statics_point(self, phi: str, bracket: list) -> None:
+        """The paper's relaxation at ``phi``; a jammed one's own jamming point when the bracket
+        was refined."""
+        args = self.args
+        restart = self._restart(phi)
+        result = _relax(phi, args, self.values, restart=restart)
+        verdict = _verdict(result)
+        self.runs[phi] = {
+            "phi": phi,
+            "verdict": verdict,
+            "jammed": _is_jammed(result),
+            "regrown": restart is not None,
+            "result": str(result),
+        }
+        if self.runs[phi]["jammed"] and None not in bracket and args.phi_tol > 0:
+            self.runs[phi]["phi_J_configuration"] = _configuration_jamming_point(
+                Path(result).parent, float(bracket[0]) - 0.01, args.phi_tol
+            )
+        print(f"[scan {args.growth}] statics point phi = {phi}: {verdict}", flush=True)
+
+
+def _decompression(args, probes: dict, bracket: list) -> dict | None:
+    """An independent estimate: the loosest jammed probe's configuration decompressed to its
+    own jamming point phi_J (O'Hern et al. 2003), with its bracket and certification; None
+    without a refined bracket."""
     decompression = None
     if None not in bracket and bracket[1] in probes and args.phi_tol > 0:
         # an independent estimate: the loosest jammed configuration's own jamming point
@@ -396,30 +409,14 @@ def run_scan(args, values: dict) -> dict:
             }
         except (OSError, ValueError, RuntimeError) as exc:
             decompression = {"error": str(exc)}
-    points = []
-    if None not in bracket:
-        points = statics_points(phis, bracket, args.dphis, args.phi_tol or float(args.step))
-    points += [phis[k] for k in points_above(len(phis), j, args.offsets, always)]
-    runs: dict[str, dict] = {}
-    for phi in dict.fromkeys(points):
-        restart = None
-        if phi not in phis:
-            restart, steps = regrow(args, values, nearest_branch_below(phis, phi), phi)
-            regrown_steps += steps
-        result = _relax(phi, args, values, restart=restart)
-        verdict = _verdict(result)
-        runs[phi] = {
-            "phi": phi,
-            "verdict": verdict,
-            "jammed": _is_jammed(result),
-            "regrown": restart is not None,
-            "result": str(result),
-        }
-        if runs[phi]["jammed"] and None not in bracket and args.phi_tol > 0:
-            runs[phi]["phi_J_configuration"] = _configuration_jamming_point(
-                Path(result).parent, float(bracket[0]) - 0.01, args.phi_tol
-            )
-        print(f"[scan {args.growth}] statics point phi = {phi}: {verdict}", flush=True)
+    return decompression
+
+
+def _scan_record(args, values, phis, rounds, trials, grid_bracket, bracket, decompression, done) -> dict:
+    """The SCAN.json record: the grid, the rounds and trials probed, the brackets of phi_c
+    (their width and PHI_TOL), the decider, the verdicts not monotonic in phi, the
+    decompression, the undecided, the regrowths' atom-steps and every probe and run."""
+    probes, runs, regrown_steps = done.probes, done.runs, done.regrown_steps
     every = {p: r["verdict"] for p, r in probes.items()} | {p: r["verdict"] for p, r in runs.items()}
     width = (float(bracket[1]) - float(bracket[0])) if None not in bracket else None
     return {
@@ -454,6 +451,43 @@ def run_scan(args, values: dict) -> dict:
     }
 
 
+def run_scan(args, values: dict) -> dict:
+    """The search over the grid, its refinement below the grid to PHI_TOL and the statics
+    points; returns the SCAN.json record.
+
+    1. The grid search (:func:`section_search`) over the growth's branches, each a probe: a
+       relaxation that ends near rest (K/U < KU_DECIDE) and is decided by the quench of its
+       state (workflow.decide), or ends unjammed (U = 0, a fluid).
+    2. The refinement: bisection of the grid's bracket (phi_u, phi_j] down to PHI_TOL, each
+       trial phi regrown from the nearest branch below (:func:`regrow`) and probed.
+    3. The statics points: the paper's relaxation (to K/U < 1e-6 or TMAX, a cut decided by
+       the quench) at phi_c + each of ``dphis``, regrown from the nearest branch below, then
+       ``offsets`` grid steps above phi_j and the branches ``always``.
+    Verdicts along the growth that are not monotonic in phi are listed (``non_monotonic``):
+    phi_c is bracketed by the lowest jammed probe and the highest unjammed one below it.
+    """
+    failed = _failed_growth(args, values)
+    if failed:
+        return failed
+    phis = read_branches(args.growth)
+    always = _always_indices(args, phis)
+    done = _Relaxations(args, values, phis)
+    u, j, rounds = section_search(len(phis), lambda ks: [done.probe(phis[k]) for k in ks], args.ways)
+    grid_bracket = [phis[u] if u is not None else None, phis[j] if j is not None else None]
+    bracket, trials = list(grid_bracket), []
+    if u is not None and j is not None and args.phi_tol > 0:
+        lo, hi, trials = refine(phis[u], phis[j], args.phi_tol, done.probe)
+        bracket = [lo, hi]
+    decompression = _decompression(args, done.probes, bracket)
+    points = []
+    if None not in bracket:
+        points = statics_points(phis, bracket, args.dphis, args.phi_tol or float(args.step))
+    points += [phis[k] for k in points_above(len(phis), j, args.offsets, always)]
+    for phi in dict.fromkeys(points):
+        done.statics_point(phi, bracket)
+    return _scan_record(args, values, phis, rounds, trials, grid_bracket, bracket, decompression, done)
+
+
 def _configuration_jamming_point(run_dir: Path, lo: float, tol: float) -> float | None:
     """The jamming point of the configuration a statics point ended in, by decompression
     (RUN_DIR/decompressed.json, reused when there unless outdated: workflow.decide.decompressed);
@@ -476,6 +510,87 @@ def scan_rounds(n: int, ways: int, step: float, tol: float) -> tuple[int, int]:
     return max_rounds(n, ways), refine_rounds(step, tol) if tol > 0 else 0
 
 
+def _check_round(args, n: int, grid_rounds: int, fine_rounds: int) -> None:
+    """Refuse a --round outside the scan's rounds: 1 ... G the grid, G + 1 ... G + F the
+    refinement, G + F + 1 the statics points."""
+    last = grid_rounds + fine_rounds + 1
+    if not 1 <= args.round <= last:
+        raise ValueError(
+            f"--round {args.round}: a scan of {n} branches in {args.ways} way(s) "
+            f"has rounds 1 ... {grid_rounds} (the grid), {grid_rounds + 1} ... "
+            f"{grid_rounds + fine_rounds} (the refinement) and {last} (the "
+            "statics points)"
+        )
+
+
+def _known_probes(args, values: dict, phis: list) -> dict:
+    """{branch index: whether its probe is jammed} of the probes already analysed."""
+    known = {}
+    for k, phi in enumerate(phis):
+        result = space.probe_dir_below(args.runs, phi, values["seed"]) / "result.json"
+        if result.exists():
+            known[k] = _is_jammed(result)
+    return known
+
+
+def _grid_task(args, values: dict, phis: list, done: list, pending) -> tuple[str, bool] | None:
+    """Task ``args.task`` of grid round ``args.round``: its probe relaxed (None: nothing to do)."""
+    if pending is None or args.round <= len(done):
+        return None
+    if args.round > len(done) + 1:
+        raise RuntimeError(
+            f"round {args.round} started before round {len(done) + 1} of the scan of {args.growth} had finished"
+        )
+    phi = phis[pending[args.task]] if args.task < len(pending) else None
+    if phi is None:
+        return None
+    made = not (space.probe_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
+    _relax(phi, args, values, probe=True)
+    return phi, made
+
+
+def _refinement_so_far(args, values: dict, phis: list, u, j) -> tuple:
+    """The refinement as far as its probes are known: (lo, hi, trials, None) when it has
+    ended, (None, None, None, the phi to probe next) when not; (None, None, [], None)
+    without a grid bracket."""
+    if u is None or j is None:
+        return None, None, [], None
+
+    def known_probe(phi):
+        result = space.probe_dir_below(args.runs, phi, values["seed"]) / "result.json"
+        if not result.exists():
+            raise _Pending([phi])
+        return _is_jammed(result)
+
+    try:
+        lo, hi, trials = refine(phis[u], phis[j], args.phi_tol, known_probe)
+        return lo, hi, trials, None
+    except _Pending as exc:
+        return None, None, None, exc.probes[0]
+
+
+def _refinement_task(args, values: dict, phis: list, phi: str) -> tuple[str, bool]:
+    """The refinement's next probe at ``phi``, regrown from the nearest branch below."""
+    made = not (space.probe_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
+    restart, _ = regrow(args, values, nearest_branch_below(phis, phi), phi)
+    _relax(phi, args, values, restart=restart, probe=True)
+    return phi, made
+
+
+def _statics_task(args, values: dict, phis: list, lo, hi, j) -> tuple[str, bool] | None:
+    """Statics point ``args.task`` (the paper's relaxation; None: fewer points)."""
+    todo = statics_points(phis, [lo, hi], args.dphis, args.phi_tol or float(args.step)) if lo is not None else []
+    todo += [phis[k] for k in points_above(len(phis), j, args.offsets, _always_indices(args, phis))]
+    todo = list(dict.fromkeys(todo))
+    if args.task >= len(todo):
+        return None
+    phi = todo[args.task]
+    made = not (space.run_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
+    restart = None if phi in phis else regrow(args, values, nearest_branch_below(phis, phi), phi)[0]
+    _relax(phi, args, values, restart=restart)  # a finished run is reused (analysed again if stale)
+    return phi, made
+
+
 def run_task(args, values: dict) -> tuple[str, bool] | None:
     """Relax the state of task ``args.task`` of round ``args.round`` (a cluster job's share
     of a scan); returns (its phi, whether it was relaxed now rather than reused), or None
@@ -492,75 +607,26 @@ def run_task(args, values: dict) -> tuple[str, bool] | None:
     n = len(phis)
     grid_rounds, fine_rounds = scan_rounds(n, args.ways, float(args.step), args.phi_tol)
     last = grid_rounds + fine_rounds + 1
-    if not 1 <= args.round <= last:
-        raise ValueError(
-            f"--round {args.round}: a scan of {n} branches in {args.ways} way(s) "
-            f"has rounds 1 ... {grid_rounds} (the grid), {grid_rounds + 1} ... "
-            f"{grid_rounds + fine_rounds} (the refinement) and {last} (the "
-            "statics points)"
-        )
-    known = {}
-    for k, phi in enumerate(phis):
-        result = space.probe_dir_below(args.runs, phi, values["seed"]) / "result.json"
-        if result.exists():
-            known[k] = _is_jammed(result)
-    done, pending, u, j = replay(n, known, args.ways)
+    _check_round(args, n, grid_rounds, fine_rounds)
+    done, pending, u, j = replay(n, _known_probes(args, values, phis), args.ways)
     if args.round <= grid_rounds:
-        if pending is None or args.round <= len(done):
-            return None
-        if args.round > len(done) + 1:
-            raise RuntimeError(
-                f"round {args.round} started before round {len(done) + 1} of the scan of {args.growth} had finished"
-            )
-        phi = phis[pending[args.task]] if args.task < len(pending) else None
-        if phi is None:
-            return None
-        made = not (space.probe_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
-        _relax(phi, args, values, probe=True)
-        return phi, made
+        return _grid_task(args, values, phis, done, pending)
     if pending is not None:
         raise RuntimeError(f"round {args.round} started before the grid search of {args.growth} had ended")
-    if u is None or j is None:
-        lo = hi = None
-        trials: list[str] = []
-    else:
-        # the refinement as far as its probes are known
-        def known_probe(phi):
-            result = space.probe_dir_below(args.runs, phi, values["seed"]) / "result.json"
-            if not result.exists():
-                raise _Pending([phi])
-            return _is_jammed(result)
-
-        try:
-            lo, hi, trials = refine(phis[u], phis[j], args.phi_tol, known_probe)
-            pending_phi = None
-        except _Pending as exc:
-            pending_phi, trials = exc.probes[0], None
+    lo, hi, trials, pending_phi = _refinement_so_far(args, values, phis, u, j)
     if args.round < last:
         if args.task > 0 or u is None or j is None or trials is not None:
             return None  # one probe per refinement round; the refinement has ended
-        phi = pending_phi
-        made = not (space.probe_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
-        restart, _ = regrow(args, values, nearest_branch_below(phis, phi), phi)
-        _relax(phi, args, values, restart=restart, probe=True)
-        return phi, made
+        return _refinement_task(args, values, phis, pending_phi)
     if u is not None and j is not None and trials is None:
         raise RuntimeError(
             f"round {last} (the statics points) started before the refinement of {args.growth} had ended"
         )
-    todo = statics_points(phis, [lo, hi], args.dphis, args.phi_tol or float(args.step)) if lo is not None else []
-    todo += [phis[k] for k in points_above(n, j, args.offsets, _always_indices(args, phis))]
-    todo = list(dict.fromkeys(todo))
-    if args.task >= len(todo):
-        return None
-    phi = todo[args.task]
-    made = not (space.run_dir_below(args.runs, phi, values["seed"]) / "run.json").exists()
-    restart = None if phi in phis else regrow(args, values, nearest_branch_below(phis, phi), phi)[0]
-    _relax(phi, args, values, restart=restart)  # a finished run is reused (analysed again if stale)
-    return phi, made
+    return _statics_task(args, values, phis, lo, hi, j)
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
+    """The command line of ``python -m workflow.scan`` (see the module docs)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--growth", required=True, help="growth run folder (with branches.dat)")
     parser.add_argument("--runs", required=True, help="folder of the relaxation run folders")
@@ -598,26 +664,37 @@ def main(argv=None) -> int:
         "--keep-going", action="store_true", help="a failed relaxation is recorded (counted as not jammed)"
     )
     parser.add_argument("assignments", nargs="*", help="name=value simulation parameters")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def _options(args) -> dict:
+    """Check and convert the options in place (lists of offsets, branches, delta phi and
+    analysis code files); return the simulation parameters (rho and seed required)."""
+    if args.ways < 1 or args.task < 0 or args.round < 0:
+        raise ParameterError(
+            [
+                f"--ways {args.ways} --round {args.round} --task {args.task}: "
+                "ways >= 1, round >= 0 (0: the whole scan), task >= 0"
+            ]
+        )
+    args.offsets = [int(v) for v in args.offsets.split()]
+    args.always = args.always.split()
+    args.dphis = [float(v) for v in args.dphis.split()]
+    if not 0 <= args.phi_tol < 0.01 or any(not 0 < d < 0.5 for d in args.dphis):
+        raise ParameterError(
+            [f"--phi-tol {args.phi_tol} --dphis {args.dphis}: PHI_TOL in [0, 0.01), each delta phi in (0, 0.5)"]
+        )
+    args.analysis_code = args.analysis_code.split()
+    values = runner.parse_assignments(args.assignments)
+    if "rho" not in values or "seed" not in values:
+        raise ParameterError(["rho=... and seed=... are required"])
+    return values
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_args(argv)
     try:
-        if args.ways < 1 or args.task < 0 or args.round < 0:
-            raise ParameterError(
-                [
-                    f"--ways {args.ways} --round {args.round} --task {args.task}: "
-                    "ways >= 1, round >= 0 (0: the whole scan), task >= 0"
-                ]
-            )
-        args.offsets = [int(v) for v in args.offsets.split()]
-        args.always = args.always.split()
-        args.dphis = [float(v) for v in args.dphis.split()]
-        if not 0 <= args.phi_tol < 0.01 or any(not 0 < d < 0.5 for d in args.dphis):
-            raise ParameterError(
-                [f"--phi-tol {args.phi_tol} --dphis {args.dphis}: PHI_TOL in [0, 0.01), each delta phi in (0, 0.5)"]
-            )
-        args.analysis_code = args.analysis_code.split()
-        values = runner.parse_assignments(args.assignments)
-        if "rho" not in values or "seed" not in values:
-            raise ParameterError(["rho=... and seed=... are required"])
+        values = _options(args)
         if args.round:
             done = run_task(args, values)
             print(
