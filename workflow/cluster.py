@@ -289,20 +289,149 @@ def _table1_phi_c(rho) -> float | None:
     return None
 
 
+def _stage_seconds(rates: dict, steps, ranks: int, stage: str) -> float:
+    """Seconds of ``steps`` atom-steps of ``stage`` (growth or relaxation) on ``ranks`` ranks
+    at the bench's rates [atom-steps/s per rank] and 2-rank efficiency."""
+    eff = 1.0 if ranks == 1 else rates["efficiency_2_ranks"]
+    return steps / (rates[stage] * ranks * eff)
+
+
+@dataclass
+class _Graph:
+    """The jobs of a campaign as they are made: every job, the growth job of each growth
+    target, the job of independent runs by ranks, and the atom-steps of the growths and of
+    each relaxation."""
+
+    seconds: object
+    jobs: list = field(default_factory=list)
+    by_growth: dict = field(default_factory=dict)
+    runs_by_ranks: dict = field(default_factory=dict)
+    growth_total: float = 0.0
+    relaxations: list = field(default_factory=list)
+
+
+def _growth_job(g: _Graph, node: dict, p: dict, ranks: int, label: str) -> None:
+    """A growth: one job of N * growth steps atom-steps."""
+    steps = p["N"] * growth_steps(p)
+    g.growth_total += steps
+    job = Job(f"growth-{label}", "growth", [node["target"]], ranks, [g.seconds(steps, ranks, "growth")], [steps])
+    g.by_growth[node["target"]] = job
+    g.jobs.append(job)
+
+
+def _independent_run(g: _Graph, node: dict, p: dict, ranks: int, relax: float) -> None:
+    """A run grown on its own (BRANCH = no): a task of the runs job of its ranks, its growth
+    and its relaxation."""
+    job = g.runs_by_ranks.get(ranks)
+    if job is None:
+        job = g.runs_by_ranks[ranks] = Job(f"runs-np{ranks}", "runs", [], ranks, [], [])
+        g.jobs.append(job)
+    grow = p["N"] * growth_steps(p)
+    g.growth_total += grow
+    g.relaxations.append(relax)
+    job.targets.append(node["target"])
+    job.seconds.append(g.seconds(grow, ranks, "growth") + g.seconds(relax, ranks, "relaxation"))
+    job.atom_steps.append(grow + relax)
+
+
+def _branch_run(g: _Graph, node: dict, ranks: int, relax: float) -> None:
+    """A run branched from a growth (BRANCH = yes): a task of its growth's branches job, its
+    relaxation alone."""
+    growth = g.by_growth[node["after"]]
+    name = growth.name.replace("growth-", "branches-", 1)
+    job = next((j for j in g.jobs if j.name == name), None)
+    if job is None:
+        job = Job(name, "runs", [], ranks, [], [], after=[growth.name])
+        g.jobs.append(job)
+    job.targets.append(node["target"])
+    job.seconds.append(g.seconds(relax, ranks, "relaxation"))
+    job.atom_steps.append(relax)
+    g.relaxations.append(relax)
+
+
+def _scan_rounds_plan(node: dict, graph: dict, p: dict, lengths) -> dict:
+    """A scan's rounds as (round, relaxations): the grid's rounds (``ways`` probes each), then
+    the refinement's (one probe each), then the statics points; with what their costs need
+    (the grid step and window width in phi, the statics points' relaxation lengths [t_u])."""
+    ways = min(graph["ways"], node["grid"])
+    step = node.get("step", math.nan)
+    dphis = graph.get("dphis", [])
+    rounds, fine = scan_rounds(node["grid"], graph["ways"], step, graph.get("phi_tol", 0.0))
+    above = len(dphis) + len(graph["offsets"]) + node["always"]
+    lo, hi = node.get("window", (math.nan, math.nan))
+    middle, width_phi = 0.5 * (lo + hi), hi - lo
+    above_lengths = (
+        [lengths.jammed(p, d) for d in dphis]
+        + [lengths.jammed(p, (k + 0.5) * step) for k in graph["offsets"]]
+        + [lengths.jammed(p, f - middle) for f in node.get("far", [])]
+    )
+    # the grid's rounds, then the refinement's (one probe each, a regrowth and a
+    # relaxation to near rest, costed as a full one: an upper bound), then the
+    # statics points
+    plan = (
+        [(r, ways) for r in range(1, rounds + 1)]
+        + [(r, 1) for r in range(rounds + 1, rounds + fine + 1)]
+        + [(rounds + fine + 1, above)]
+    )
+    return {
+        "plan": plan,
+        "rounds": rounds,
+        "fine": fine,
+        "step": step,
+        "width_phi": width_phi,
+        "above_lengths": above_lengths,
+    }
+
+
+def _round_costs(scan: dict, p: dict, lengths, r: int, width: int) -> tuple[str, list]:
+    """The kind of round ``r`` of a scan (round or above) and the atom-steps of each of its
+    ``width`` relaxations."""
+    rounds, fine, step = scan["rounds"], scan["fine"], scan["step"]
+    kind = "round" if r <= rounds + fine else "above"
+    if kind == "round" and r > rounds:
+        dphi_r = step / 2 ** (r - rounds + 1)
+        each = [relax_cost(p, lengths.probe(p, dphi_r))]
+    elif kind == "round":
+        each = [relax_cost(p, lengths.probe(p, scan["width_phi"] / 2 ** (r + 1)))] * width
+    elif len(scan["above_lengths"]) == width:
+        each = [relax_cost(p, t) for t in scan["above_lengths"]]
+    else:
+        each = [relax_cost(p, lengths.jammed(p, math.nan))] * width
+    return kind, each
+
+
+def _scan_jobs(g: _Graph, node: dict, graph: dict, p: dict, ranks: int, label: str, lengths) -> None:
+    """A scan: one job per round, each after the one before (the first after its growth),
+    and the job that writes its record."""
+    previous = g.by_growth[node["after"]].name
+    scan = _scan_rounds_plan(node, graph, p, lengths)
+    for r, width in scan["plan"]:
+        if width == 0:
+            continue
+        kind, each = _round_costs(scan, p, lengths, r, width)
+        job = Job(
+            f"{kind}{r if kind == 'round' else ''}-{label}",
+            kind,
+            [node["target"]] * width,
+            ranks,
+            [g.seconds(e, ranks, "relaxation") for e in each],
+            each,
+            after=[previous],
+            make_vars=f"SCAN_ROUND={r}",
+            task_var=True,
+        )
+        g.jobs.append(job)
+        g.relaxations += each
+        previous = job.name
+    g.jobs.append(Job(f"record-{label}", "record", [node["target"]], 1, [0.0], [0.0], after=[previous]))
+
+
 def job_graph(graph: dict, base: dict, bench: dict, relax_t, cores_per_node: int) -> tuple[list[Job], dict]:
     """The jobs of a campaign's graph (workflow.plan's PLAN_GRAPH) with their estimated
     cost; and the rates used.  ``relax_t``: a RelaxationLengths, or one length [t_u]."""
     lengths = relax_t if isinstance(relax_t, RelaxationLengths) else RelaxationLengths(relax_t)
     rates = stage_rates(bench, str(base.get("pair", PARAMS["pair"].default)))
-
-    def seconds(steps, ranks, stage):
-        eff = 1.0 if ranks == 1 else rates["efficiency_2_ranks"]
-        return steps / (rates[stage] * ranks * eff)
-
-    jobs: list[Job] = []
-    by_growth: dict[str, Job] = {}
-    runs_by_ranks: dict[int, Job] = {}
-    growth_total, relaxations = 0.0, []  # atom-steps of the growths; of each relaxation
+    g = _Graph(functools.partial(_stage_seconds, rates))
     for node in graph["nodes"]:
         p = validate(dict(base) | node["values"])
         ranks = ranks_for(p["N"], cores_per_node)
@@ -310,93 +439,23 @@ def job_graph(graph: dict, base: dict, bench: dict, relax_t, cores_per_node: int
         if node["kind"] == "run":
             relax = relax_cost(p, lengths.run(p, _table1_phi_c(p["rho"])))
         if node["kind"] == "growth":
-            steps = p["N"] * growth_steps(p)
-            growth_total += steps
-            job = Job(f"growth-{label}", "growth", [node["target"]], ranks, [seconds(steps, ranks, "growth")], [steps])
-            by_growth[node["target"]] = job
-            jobs.append(job)
+            _growth_job(g, node, p, ranks, label)
         elif node["kind"] == "run" and node["after"] is None:  # BRANCH = no
-            job = runs_by_ranks.get(ranks)
-            if job is None:
-                job = runs_by_ranks[ranks] = Job(f"runs-np{ranks}", "runs", [], ranks, [], [])
-                jobs.append(job)
-            grow = p["N"] * growth_steps(p)
-            growth_total += grow
-            relaxations.append(relax)
-            job.targets.append(node["target"])
-            job.seconds.append(seconds(grow, ranks, "growth") + seconds(relax, ranks, "relaxation"))
-            job.atom_steps.append(grow + relax)
+            _independent_run(g, node, p, ranks, relax)
         elif node["kind"] == "run":  # BRANCH = yes
-            growth = by_growth[node["after"]]
-            name = growth.name.replace("growth-", "branches-", 1)
-            job = next((j for j in jobs if j.name == name), None)
-            if job is None:
-                job = Job(name, "runs", [], ranks, [], [], after=[growth.name])
-                jobs.append(job)
-            job.targets.append(node["target"])
-            job.seconds.append(seconds(relax, ranks, "relaxation"))
-            job.atom_steps.append(relax)
-            relaxations.append(relax)
+            _branch_run(g, node, ranks, relax)
         elif node["kind"] == "scan":
-            previous = by_growth[node["after"]].name
-            ways = min(graph["ways"], node["grid"])
-            step = node.get("step", math.nan)
-            dphis = graph.get("dphis", [])
-            rounds, fine = scan_rounds(node["grid"], graph["ways"], step, graph.get("phi_tol", 0.0))
-            above = len(dphis) + len(graph["offsets"]) + node["always"]
-            lo, hi = node.get("window", (math.nan, math.nan))
-            middle, width_phi = 0.5 * (lo + hi), hi - lo
-            above_lengths = (
-                [lengths.jammed(p, d) for d in dphis]
-                + [lengths.jammed(p, (k + 0.5) * step) for k in graph["offsets"]]
-                + [lengths.jammed(p, f - middle) for f in node.get("far", [])]
-            )
-            # the grid's rounds, then the refinement's (one probe each, a regrowth and a
-            # relaxation to near rest, costed as a full one: an upper bound), then the
-            # statics points
-            plan = (
-                [(r, ways) for r in range(1, rounds + 1)]
-                + [(r, 1) for r in range(rounds + 1, rounds + fine + 1)]
-                + [(rounds + fine + 1, above)]
-            )
-            for r, width in plan:
-                if width == 0:
-                    continue
-                kind = "round" if r <= rounds + fine else "above"
-                if kind == "round" and r > rounds:
-                    dphi_r = step / 2 ** (r - rounds + 1)
-                    each = [relax_cost(p, lengths.probe(p, dphi_r))]
-                elif kind == "round":
-                    each = [relax_cost(p, lengths.probe(p, width_phi / 2 ** (r + 1)))] * width
-                elif len(above_lengths) == width:
-                    each = [relax_cost(p, t) for t in above_lengths]
-                else:
-                    each = [relax_cost(p, lengths.jammed(p, math.nan))] * width
-                job = Job(
-                    f"{kind}{r if kind == 'round' else ''}-{label}",
-                    kind,
-                    [node["target"]] * width,
-                    ranks,
-                    [seconds(e, ranks, "relaxation") for e in each],
-                    each,
-                    after=[previous],
-                    make_vars=f"SCAN_ROUND={r}",
-                    task_var=True,
-                )
-                jobs.append(job)
-                relaxations += each
-                previous = job.name
-            jobs.append(Job(f"record-{label}", "record", [node["target"]], 1, [0.0], [0.0], after=[previous]))
+            _scan_jobs(g, node, graph, p, ranks, label, lengths)
         else:
             raise ValueError(f"graph node of unknown kind {node['kind']!r}")
-    return jobs, {
+    return g.jobs, {
         "rate_growth": rates["growth"],
         "rate_relaxation": rates["relaxation"],
         "efficiency_2_ranks": rates["efficiency_2_ranks"],
         "rates_from": rates["source"],
-        "atom_steps_growth": growth_total,
-        "atom_steps_relaxation": sum(relaxations),
-        "relaxation_atom_steps": relaxations,
+        "atom_steps_growth": g.growth_total,
+        "atom_steps_relaxation": sum(g.relaxations),
+        "relaxation_atom_steps": g.relaxations,
     }
 
 
@@ -581,73 +640,71 @@ def _hms(seconds: float) -> str:
     return f"{seconds // 3600:02d}:{seconds % 3600 // 60:02d}:{seconds % 60:02d}"
 
 
-def write_slurm(
-    jobs: list[Job],
+def _job_script(
+    job: Job,
     est: dict,
     out: Path,
+    targets: Path,
     make_args: str,
     repo: Path,
     max_wall_hours: float,
-    partition: str | None = None,
-    account: str | None = None,
-    setup: str = "",
-) -> list[Path]:
-    """One script per job and ``submit.sh``, which submits them in order, each waiting for
-    its jobs (afterok); returns the files written."""
-    out.mkdir(parents=True, exist_ok=True)
-    for old in list(out.glob("*.sbatch")) + list(out.glob("*.targets")):
-        old.unlink()  # the scripts of an earlier plan
-    scripts = []
-    for job in jobs:
-        targets = out / f"{job.name}.targets"
-        targets.write_text("".join(t + "\n" for t in job.targets))
-        wanted = WALL_SAFETY * job.longest
-        wall = min(max_wall_hours * 3600, max(MIN_WALL, wanted))
-        lines = [
-            "#!/bin/bash",
-            f"#SBATCH --job-name={job.name}",
-            "#SBATCH --nodes=1",
-            f"#SBATCH --ntasks={job.ranks}",
-            "#SBATCH --cpus-per-task=1",
-            f"#SBATCH --time={_hms(wall)}",
-        ]
-        if len(job.targets) > 1:
-            lines += [
-                f"#SBATCH --array=0-{len(job.targets) - 1}",
-                f"#SBATCH --output={out.resolve()}/{job.name}-%A_%a.out",
-            ]
-        else:
-            lines.append(f"#SBATCH --output={out.resolve()}/{job.name}-%j.out")
-        if partition:
-            lines.append(f"#SBATCH --partition={partition}")
-        if account:
-            lines.append(f"#SBATCH --account={account}")
-        task = "${SLURM_ARRAY_TASK_ID:-0}"
+    partition: str | None,
+    account: str | None,
+    setup: str,
+) -> list[str]:
+    """The lines of a job's sbatch script: its resources (the wall time WALL_SAFETY times its
+    longest task, at least MIN_WALL, at most ``max_wall_hours``), its estimate, and the make
+    of the target of its array task (listed in ``targets``)."""
+    wanted = WALL_SAFETY * job.longest
+    wall = min(max_wall_hours * 3600, max(MIN_WALL, wanted))
+    lines = [
+        "#!/bin/bash",
+        f"#SBATCH --job-name={job.name}",
+        "#SBATCH --nodes=1",
+        f"#SBATCH --ntasks={job.ranks}",
+        "#SBATCH --cpus-per-task=1",
+        f"#SBATCH --time={_hms(wall)}",
+    ]
+    if len(job.targets) > 1:
         lines += [
-            f"# {job.kind}: {len(job.targets)} task(s) on {job.ranks} MPI rank(s) each; "
-            f"estimated {job.longest / 3600:.2f} h for the longest at "
-            f"{est['rate_growth']:.3g} (growth) and {est['rate_relaxation']:.3g} (relaxation) "
-            f"atom-steps/s per rank (make bench)"
-            + (
-                "; capped at the maximum wall time: submit again and every run resumes from its last checkpoint"
-                if wanted > max_wall_hours * 3600
-                else ""
-            ),
-            f"cd {shlex.quote(str(repo.resolve()))}",
+            f"#SBATCH --array=0-{len(job.targets) - 1}",
+            f"#SBATCH --output={out.resolve()}/{job.name}-%A_%a.out",
         ]
-        if setup.strip():  # before set -u: module and conda scripts read unset variables
-            lines += ["# SLURM_SETUP", setup]
-        lines += [
-            "set -euo pipefail",
-            f'target=$(sed -n "$(({task} + 1))p" {shlex.quote(str(targets.resolve()))})',
-            f'echo "{job.name} task {task}: ${{target}} on ${{SLURM_NTASKS:-1}} rank(s)"',
-            f'make --no-print-directory "$target" {make_args} NP="${{SLURM_NTASKS:-1}}" '
-            f"JOBS=1 {job.make_vars}" + (f" SCAN_TASK={task}" if job.task_var else ""),
-            "",
-        ]
-        script = out / f"{job.name}.sbatch"
-        script.write_text("\n".join(lines))
-        scripts.append(script)
+    else:
+        lines.append(f"#SBATCH --output={out.resolve()}/{job.name}-%j.out")
+    if partition:
+        lines.append(f"#SBATCH --partition={partition}")
+    if account:
+        lines.append(f"#SBATCH --account={account}")
+    task = "${SLURM_ARRAY_TASK_ID:-0}"
+    lines += [
+        f"# {job.kind}: {len(job.targets)} task(s) on {job.ranks} MPI rank(s) each; "
+        f"estimated {job.longest / 3600:.2f} h for the longest at "
+        f"{est['rate_growth']:.3g} (growth) and {est['rate_relaxation']:.3g} (relaxation) "
+        f"atom-steps/s per rank (make bench)"
+        + (
+            "; capped at the maximum wall time: submit again and every run resumes from its last checkpoint"
+            if wanted > max_wall_hours * 3600
+            else ""
+        ),
+        f"cd {shlex.quote(str(repo.resolve()))}",
+    ]
+    if setup.strip():  # before set -u: module and conda scripts read unset variables
+        lines += ["# SLURM_SETUP", setup]
+    lines += [
+        "set -euo pipefail",
+        f'target=$(sed -n "$(({task} + 1))p" {shlex.quote(str(targets.resolve()))})',
+        f'echo "{job.name} task {task}: ${{target}} on ${{SLURM_NTASKS:-1}} rank(s)"',
+        f'make --no-print-directory "$target" {make_args} NP="${{SLURM_NTASKS:-1}}" '
+        f"JOBS=1 {job.make_vars}" + (f" SCAN_TASK={task}" if job.task_var else ""),
+        "",
+    ]
+    return lines
+
+
+def _submit_script(jobs: list[Job], make_args: str) -> list[str]:
+    """The lines of submit.sh: every job submitted held, after the jobs it waits for
+    (afterok), refused while the last submission's jobs are queued, then all released."""
     ids = {job.name: f"j{k}" for k, job in enumerate(jobs)}
     body = [
         "#!/bin/bash",
@@ -680,6 +737,34 @@ def write_slurm(
         'scontrol release $(cut -d" " -f1 "$here/submitted.txt" | paste -sd, -)',
         f'echo "{len(jobs)} jobs submitted (job ids in $here/submitted.txt)"',
     ]
+    return body
+
+
+def write_slurm(
+    jobs: list[Job],
+    est: dict,
+    out: Path,
+    make_args: str,
+    repo: Path,
+    max_wall_hours: float,
+    partition: str | None = None,
+    account: str | None = None,
+    setup: str = "",
+) -> list[Path]:
+    """One script per job and ``submit.sh``, which submits them in order, each waiting for
+    its jobs (afterok); returns the files written."""
+    out.mkdir(parents=True, exist_ok=True)
+    for old in list(out.glob("*.sbatch")) + list(out.glob("*.targets")):
+        old.unlink()  # the scripts of an earlier plan
+    scripts = []
+    for job in jobs:
+        targets = out / f"{job.name}.targets"
+        targets.write_text("".join(t + "\n" for t in job.targets))
+        lines = _job_script(job, est, out, targets, make_args, repo, max_wall_hours, partition, account, setup)
+        script = out / f"{job.name}.sbatch"
+        script.write_text("\n".join(lines))
+        scripts.append(script)
+    body = _submit_script(jobs, make_args)
     submit = out / "submit.sh"
     submit.write_text("\n".join(body) + "\n")
     submit.chmod(0o755)
@@ -727,7 +812,8 @@ def summary(est: dict) -> str:
     )
 
 
-def main(argv=None) -> int:
+def _parser() -> argparse.ArgumentParser:
+    """The command line of ``python -m workflow.cluster`` (see the module docs)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("action", choices=("estimate", "slurm", "check"))
     parser.add_argument("--bench", required=True, help="bench.json of make bench")
@@ -756,7 +842,56 @@ def main(argv=None) -> int:
     parser.add_argument("--account")
     parser.add_argument("--setup", default="", help="shell commands before make in every job")
     parser.add_argument("assignments", nargs="*", help="name=value campaign parameters")
-    args = parser.parse_intermixed_args(argv)
+    return parser
+
+
+def _check(args, est: dict, lengths) -> int:
+    """The estimate against a campaign's finished runs (``check``), printed and, with --out,
+    written as JSON; exit status 2 without a campaign or its runs."""
+    if not args.campaign or not Path(args.campaign).is_dir():
+        print(f"error: check needs --campaign, a campaign folder (got {args.campaign})", file=sys.stderr)
+        return 2
+    cost = space.campaign_cost(args.campaign)
+    if not cost["growths"] and not cost["relaxations"]:
+        print(f"error: campaign {args.campaign} has no finished run to compare with", file=sys.stderr)
+        return 2
+    model = lengths.model
+    check = check_estimate(est, cost, model["scatter_decades"] if model else None)
+    print(check_summary(check, args.campaign))
+    if args.out:
+        rec = {
+            "estimate": {k: v for k, v in est.items() if k != "relaxation_atom_steps"},
+            "measured": cost,
+            "check": check,
+            "provenance": provenance(),
+        }
+        write_atomic(Path(args.out), json.dumps(rec, indent=1) + "\n")
+    return 0
+
+
+def _slurm(args, est: dict, jobs: list[Job]) -> int:
+    """The job scripts, submit.sh and estimate.json in --out (``slurm``)."""
+    if not args.out:
+        print("error: slurm needs --out", file=sys.stderr)
+        return 2
+    written = write_slurm(
+        jobs,
+        est,
+        Path(args.out),
+        args.make_args,
+        Path.cwd(),
+        args.max_wall_hours,
+        args.partition,
+        args.account,
+        args.setup,
+    )
+    (Path(args.out) / "estimate.json").write_text(json.dumps(est, indent=1) + "\n")
+    print(f"{len(written) - 1} job scripts and {written[-1]}")
+    return 0
+
+
+def main(argv=None) -> int:
+    args = _parser().parse_intermixed_args(argv)
     try:
         base = parse_assignments(args.assignments)
         bench = json.loads(Path(args.bench).read_text())
@@ -771,42 +906,9 @@ def main(argv=None) -> int:
         return 1
     print(summary(est))
     if args.action == "check":
-        if not args.campaign or not Path(args.campaign).is_dir():
-            print(f"error: check needs --campaign, a campaign folder (got {args.campaign})", file=sys.stderr)
-            return 2
-        cost = space.campaign_cost(args.campaign)
-        if not cost["growths"] and not cost["relaxations"]:
-            print(f"error: campaign {args.campaign} has no finished run to compare with", file=sys.stderr)
-            return 2
-        model = lengths.model
-        check = check_estimate(est, cost, model["scatter_decades"] if model else None)
-        print(check_summary(check, args.campaign))
-        if args.out:
-            rec = {
-                "estimate": {k: v for k, v in est.items() if k != "relaxation_atom_steps"},
-                "measured": cost,
-                "check": check,
-                "provenance": provenance(),
-            }
-            write_atomic(Path(args.out), json.dumps(rec, indent=1) + "\n")
-        return 0
+        return _check(args, est, lengths)
     if args.action == "slurm":
-        if not args.out:
-            print("error: slurm needs --out", file=sys.stderr)
-            return 2
-        written = write_slurm(
-            jobs,
-            est,
-            Path(args.out),
-            args.make_args,
-            Path.cwd(),
-            args.max_wall_hours,
-            args.partition,
-            args.account,
-            args.setup,
-        )
-        (Path(args.out) / "estimate.json").write_text(json.dumps(est, indent=1) + "\n")
-        print(f"{len(written) - 1} job scripts and {written[-1]}")
+        return _slurm(args, est, jobs)
     return 0
 
 
