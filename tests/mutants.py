@@ -135,7 +135,7 @@ MUTANTS = [
     ),
     Mutant(
         "U plateau tolerance 1e-1",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         "U_PLATEAU_RTOL = 1e-3\n",
         "U_PLATEAU_RTOL = 1e-1\n",
         ("tests/test_relaxation_run.py::test_u_plateau_is_the_change_over_the_last_decade",),
@@ -143,7 +143,7 @@ MUTANTS = [
     ),
     Mutant(
         "network not required to hold",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         '"plateau": bool(holds and change < rtol)',
         '"plateau": bool(change < rtol)',
         ("tests/test_relaxation_run.py::test_network_must_hold_through_the_last_decade",),
@@ -151,7 +151,7 @@ MUTANTS = [
     ),
     Mutant(
         "the paper's relaxation criterion at K/U < 1e-5",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         "KU_PAPER = 1e-6\n",
         "KU_PAPER = 1e-5\n",
         ("tests/test_relaxation_run.py::test_relaxation_times_of_the_evidence",),
@@ -159,7 +159,7 @@ MUTANTS = [
     ),
     Mutant(
         "the paper's relaxation criterion at K/U < 1e-7",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         "KU_PAPER = 1e-6\n",
         "KU_PAPER = 1e-7\n",
         ("tests/test_relaxation_run.py::test_relaxation_times_of_the_evidence",),
@@ -183,7 +183,7 @@ MUTANTS = [
     ),
     Mutant(
         "a run cut at TMAX jammed without evidence",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         '    if evidence is not None and evidence.get("plateau"):\n        return "jammed"\n    return minimised_verdict(minimised)',
         '    return "jammed"',
         ("tests/test_critical.py::test_a_run_cut_at_tmax_is_jammed_on_evidence_only",),
@@ -191,7 +191,7 @@ MUTANTS = [
     ),
     Mutant(
         "plateau over the last two decades",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         "earlier = np.nonzero((time <= t_end / 10.0) & (time > 0))[0]",
         "earlier = np.nonzero((time <= t_end / 100.0) & (time > 0))[0]",
         ("tests/test_relaxation_run.py::test_u_plateau_is_the_change_over_the_last_decade",),
@@ -701,7 +701,7 @@ MUTANTS = [
     ),
     Mutant(
         "the U plateau rule looks back one decade only",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         "\n            and abs(U[i] - U[i - ppd - 1]) < rtol * U[i]\n",
         "\n",
         ("tests/test_plateau_stop.py::test_the_rule_needs_a_decade_and_one_checkpoint_both_within_rtol_after_t_min",),
@@ -774,7 +774,7 @@ MUTANTS = [
     # ---- every run decided, each packing's jamming point certified (issue 32)
     Mutant(
         "the field's energy threshold of a jammed quench",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         "U_JAMMED = 1e-20",
         "U_JAMMED = 1e-16",
         ("tests/test_certify.py::test_a_triangular_lattice_jams_at_pi_over_2_sqrt3",),
@@ -782,7 +782,7 @@ MUTANTS = [
     ),
     Mutant(
         "a quench decides a state still moving",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         'if ku_cut is not None and not minimised.get("K_over_U_start", math.inf) < ku_cut:',
         "if False:",
         ("tests/test_certify.py::test_a_quench_decides_only_a_state_near_rest",),
@@ -790,7 +790,7 @@ MUTANTS = [
     ),
     Mutant(
         "an unconverged quench with energy left counts as jammed",
-        "analysis/run/relaxation.py",
+        "analysis/run/verdict.py",
         'return "jammed" if minimised["converged"] else "undecided"',
         'return "jammed"',
         ("tests/test_certify.py::test_a_quench_is_jammed_above_the_energy_threshold_and_unjammed_at_or_below_it",),

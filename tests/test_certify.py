@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from analysis.core.dumps import Frame
-from analysis.run.relaxation import KU_DECIDE, U_JAMMED, minimised_verdict, relaxation_verdict
+from analysis.run.verdict import KU_DECIDE, U_JAMMED, minimised_verdict, relaxation_verdict
 from workflow import scan
 
 #: The jamming point of a triangular lattice of equal disks: pi / (2 sqrt 3).

@@ -105,6 +105,18 @@ def test_what_make_runs_before_the_environment_uses_the_standard_library(entry):
     assert not foreign, foreign
 
 
+def test_the_runner_starts_without_the_trajectory_analysis():
+    """workflow.run starts once per run and applies the verdict's rules while LAMMPS runs
+    (analysis.run.verdict, numpy only): it loads neither MDAnalysis, scipy nor matplotlib,
+    whose imports cost about a second per run."""
+    import subprocess
+
+    code = "import sys, workflow.run; print(sorted({m.split('.')[0] for m in sys.modules}))"
+    loaded = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
+    heavy = {"MDAnalysis", "scipy", "matplotlib"} & set(eval(loaded.stdout))
+    assert not heavy, heavy
+
+
 def test_nothing_of_the_product_imports_the_developer_tools():
     """The developer tools (tests.tools) sit above the product: an import of them from
     analysis/ or workflow/, even inside a function, is an arrow running back up."""

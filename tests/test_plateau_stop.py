@@ -1,5 +1,5 @@
 """The early stop on the U plateau (U_PLATEAU > 0): LAMMPS ends a relaxation at the checkpoint
-that analysis.run.relaxation.plateau_stop names on the full relaxation's own series, the stopped
+that analysis.run.verdict.plateau_stop names on the full relaxation's own series, the stopped
 run is the full one up to its stop, to the bit (so a replay on recorded runs measures the
 early-stopped runs themselves), it resumes after a kill, and its verdict rests on the U
 plateau evidence as for a run cut at TMAX."""
@@ -7,7 +7,7 @@ plateau evidence as for a run cut at TMAX."""
 import numpy as np
 import pytest
 
-from analysis.run.relaxation import CUT_STOPS, plateau_stop, relaxation_verdict
+from analysis.run.verdict import CUT_STOPS, plateau_stop, relaxation_verdict
 from workflow.run import run_simulation
 
 #: A packing above jamming whose U settles within 1e-3 over a decade by t = 56 (checkpoint 13

@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.run.relaxation import U_PLATEAU_RTOL, plateau_evidence
+from analysis.run.verdict import U_PLATEAU_RTOL, plateau_evidence
 from builders import TINY_RUN
 from workflow.run import run_simulation
 

@@ -8,7 +8,7 @@ quenching its final state: FIRE (LAMMPS ``min_style fire``, ``inputs/minimise.lm
 the elastic part of the contact law (eta_n = 0), until the largest force on any particle is
 below ``ftol`` k_n sigma_L.  The rule that turns the minimum into a verdict, and the range of
 K/U at the cut inside which it agrees with the paper's relaxation, belong to
-:func:`analysis.run.relaxation.minimised_verdict`; this module runs LAMMPS and keeps the record.
+:func:`analysis.run.verdict.minimised_verdict`; this module runs LAMMPS and keeps the record.
 
 RUN_DIR/minimised.json (written last, via a temporary file) holds the minimum: U/N at the
 start and at the end [k_n sigma_L^2], the largest force at the end [k_n sigma_L], the
@@ -288,7 +288,7 @@ def decompression_jamming_point(
     range does not apply: the state is at rest); each quench runs to DECOMPRESSION_MAXITER
     iterations at most unless ``maxiter`` is given.
     """
-    from analysis.run.relaxation import minimised_verdict
+    from analysis.run.verdict import minimised_verdict
 
     quench.setdefault("maxiter", DECOMPRESSION_MAXITER)
     hi = frame.phi if hi is None else hi

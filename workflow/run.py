@@ -22,7 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-from analysis.run.relaxation import CUT_STOPS
+from analysis.run.verdict import CUT_STOPS
 
 from workflow import decide, plugin
 from analysis.core import sizes, record as space
@@ -118,7 +118,7 @@ def run_simulation(
     ``grow_from`` = (restart, step): a growth that starts from a state of the same growth (a
     branch restart written at ``step``) instead of an insertion, as a growth resumed from its
     checkpoint there (bit-identical to the growth that wrote it; workflow.scan's regrowth).
-    A relaxation cut before the paper's criterion (analysis.run.relaxation.CUT_STOPS) has its
+    A relaxation cut before the paper's criterion (analysis.run.verdict.CUT_STOPS) has its
     final state quenched (workflow.decide): minimised.json, its verdict's evidence.
     """
     params, inserts = _run_params(values)

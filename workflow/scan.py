@@ -36,7 +36,7 @@ import sys
 from pathlib import Path
 
 from analysis.campaign.critical import decompression_certified
-from analysis.run.relaxation import KU_DECIDE
+from analysis.run.verdict import KU_DECIDE
 
 from workflow import decide, run as runner
 from analysis.core import record as space

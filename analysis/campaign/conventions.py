@@ -43,7 +43,7 @@ import numpy as np
 
 from analysis.campaign.critical import pooled_exponent
 from analysis.core.physics import isostatic_z
-from analysis.run.relaxation import CUT_STOPS
+from analysis.run.verdict import CUT_STOPS
 
 __all__ = [
     "g_plus_conventions",

@@ -8,7 +8,7 @@ Methods (documented in the report):
 * a run is *jammed* if its final packing has a contact network (non-rattlers), did not stop
   as unjammed (U = 0) or as a fluid, and relaxed to the paper's K/U < 1e-6 or, cut at TMAX,
   has a U plateau and a network that held over its last decade of time (the recorded
-  evidence, :func:`analysis.run.relaxation.relaxation_verdict`); a run cut at TMAX without that
+  evidence, :func:`analysis.run.verdict.relaxation_verdict`); a run cut at TMAX without that
   evidence is *undecided*, never counted as jammed;
 * phi_c per rho, as the paper defines it (where <delta> starts to grow from zero and z jumps to
   z_c): the middle of the bracket (densest unjammed, loosest jammed run) of each seed,
@@ -40,7 +40,8 @@ from analysis.core.params import LEVELS, SET_BY_WORKFLOW
 
 from analysis.core.fitting import Fit, fit_critical, fit_power_law
 from analysis.core.physics import isostatic_z
-from analysis.run.relaxation import TAIL_CHI, UNJAMMED_STOPS, chi_fits, relaxation_verdict
+from analysis.run.relaxation import TAIL_CHI, chi_fits
+from analysis.run.verdict import UNJAMMED_STOPS, relaxation_verdict
 
 __all__ = [
     "size_dispersity",
@@ -133,7 +134,7 @@ def _run_entry(r, path, mark) -> dict:
         "time": np.asarray(r.relaxation["time"], float),
         "chi": np.asarray(r.relaxation["chi"], float),
         "path": str(path),
-        # the evidence of the verdict (analysis.run.relaxation.plateau_evidence)
+        # the evidence of the verdict (analysis.run.verdict.plateau_evidence)
         "evidence": r.data.get("evidence"),
         # the quench of a cut relaxation's final state (workflow.decide)
         "minimised": r.data.get("minimised"),
@@ -238,7 +239,7 @@ def runs_dimension(runs) -> int:
 
 def run_verdict(run) -> str:
     """jammed, unjammed or undecided (see the module docs): the rule of
-    :func:`analysis.run.relaxation.relaxation_verdict` on the run's recorded evidence."""
+    :func:`analysis.run.verdict.relaxation_verdict` on the run's recorded evidence."""
     return relaxation_verdict(
         run["stop_reason"], run["n_backbone"], run["mean_overlap"], run.get("evidence"), run.get("minimised")
     )

@@ -43,7 +43,7 @@ from analysis.core import record as space
 from analysis.core.files import write_atomic
 from analysis.core.provenance import provenance
 
-from analysis.run.relaxation import KU_PAPER, U_PLATEAU_RTOL, plateau_evidence, plateau_stop, relaxation_verdict
+from analysis.run.verdict import KU_PAPER, U_PLATEAU_RTOL, plateau_evidence, plateau_stop, relaxation_verdict
 
 __all__ = [
     "tail_exponent",
@@ -65,7 +65,7 @@ DPHI_REF, N_REF = 1e-3, 1024
 #: packing's own phi_c is not resolved).
 DPHI_MIN = 1e-4
 #: The early stop replayed on every recorded relaxation: U_PLATEAU = the verdict's own plateau
-#: tolerance (analysis.run.relaxation.U_PLATEAU_RTOL).
+#: tolerance (analysis.run.verdict.U_PLATEAU_RTOL).
 EARLY_STOP_RTOL = U_PLATEAU_RTOL
 #: The statics compared at the early stop and at the end of the recorded relaxation.
 EARLY_STOP_STATICS = ("z", "mean_overlap", "max_overlap", "pressure", "n_backbone")
@@ -102,7 +102,7 @@ def relaxation_length(result: dict) -> tuple[float, str]:
 
 def early_stop(run_dir, result: dict, rtol: float = EARLY_STOP_RTOL) -> dict:
     """The recorded relaxation of ``run_dir`` as it would have ended with U_PLATEAU = ``rtol``
-    (:func:`analysis.run.relaxation.plateau_stop` on LAMMPS' own U series, relax.dat): up to its
+    (:func:`analysis.run.verdict.plateau_stop` on LAMMPS' own U series, relax.dat): up to its
     stop it is the recorded trajectory, to the bit, so this is the early-stopped run itself.
 
     Returns ``t_stop`` [t_u] and ``steps_saved`` (nan and 0 when the rule does not end it
@@ -582,7 +582,7 @@ def _early_stop_md(stop: dict) -> list[str]:
         f"lengths.csv carry no replay): with U_PLATEAU = {stop['rtol']:g} a "
         "relaxation ends at the first checkpoint at t >= T_FLUID (1 t_u here: about a damping "
         "time) whose U lies within that fraction of U a decade and a decade plus one "
-        "checkpoint earlier (`analysis.run.relaxation.plateau_stop`, "
+        "checkpoint earlier (`analysis.run.verdict.plateau_stop`, "
         "the template's rule; `tests/test_plateau_stop.py` checks that LAMMPS stops there and "
         "that the stopped run is the full one, to the bit, up to its stop).  So these numbers "
         "are those of the early-stopped runs themselves.",

@@ -36,7 +36,7 @@ from analysis.campaign.critical import (
     size_dispersity,
 )
 from analysis.core.fitting import fit_power_law
-from analysis.run.relaxation import CUT_STOPS
+from analysis.run.verdict import CUT_STOPS
 
 __all__ = ["compute_fits", "jackknife_over_packings", "reference_table", "paper_exponents", "REFERENCE", "main"]
 

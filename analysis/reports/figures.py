@@ -15,7 +15,7 @@ import numpy as np
 
 from analysis.core.plotting import colormap, save_png, subplots
 from analysis.campaign.critical import TAIL_CHI
-from analysis.run.relaxation import CUT_STOPS
+from analysis.run.verdict import CUT_STOPS
 from analysis.campaign.reproduction import reference_table
 from analysis.core.record import PAPER_FIGURES
 

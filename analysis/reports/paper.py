@@ -25,7 +25,7 @@ from analysis.core.record import PAPER_FIGURES
 from analysis.campaign.compare import FLAG_SIGMAS
 from analysis.campaign.critical import FINITE_SIZE_DPHI_N2, RESOLUTION_WIDTHS, size_dispersity
 from analysis.core.physics import disc_mass, isostatic_z, restitution
-from analysis.run.relaxation import KU_DECIDE, U_JAMMED, U_PLATEAU_RTOL
+from analysis.run.verdict import KU_DECIDE, U_JAMMED, U_PLATEAU_RTOL
 from analysis.campaign.reproduction import KAPPA_DPHI_MAX, reference_table
 
 

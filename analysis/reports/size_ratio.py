@@ -40,7 +40,7 @@ from analysis.campaign.critical import (
     is_jammed,
     load_runs,
 )
-from analysis.run.relaxation import CUT_STOPS
+from analysis.run.verdict import CUT_STOPS
 
 __all__ = ["load_results", "phi_reference", "phi_decimals", "write_report", "main"]
 

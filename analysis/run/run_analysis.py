@@ -28,7 +28,8 @@ from analysis.run.order import order_statistics
 from analysis.core.physics import particle_mass, restitution
 from analysis.run.pictures import contact_number_counts, packing_figure
 from analysis.run.rdf import DEFAULT_BIN_WIDTH, ScaledRDF
-from analysis.run.relaxation import EnergyRelaxation, decided_by, plateau_evidence, relaxation_verdict
+from analysis.run.relaxation import EnergyRelaxation
+from analysis.run.verdict import decided_by, plateau_evidence, relaxation_verdict
 
 __all__ = ["analyse_run", "chi_crossing_time", "main"]
 

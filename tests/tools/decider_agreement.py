@@ -6,10 +6,10 @@ For every relaxation of the campaigns whose verdict the paper's relaxation itsel
 (relaxed to K/U < 1e-6: jammed; U = 0 or a fluid: unjammed), each checkpoint frame from
 ``t_min`` on (every ``every``-th) is quenched by :func:`workflow.decide.minimise_frame` as if
 the relaxation had been cut there, and the minimiser's verdict
-(:func:`analysis.run.relaxation.minimised_verdict` without its K/U range) is set against the
+(:func:`analysis.run.verdict.minimised_verdict` without its K/U range) is set against the
 relaxation's.  DIR/agreement.csv has one row per quench; DIR/agreement.md the table by K/U of
 the state quenched (a cut at that K/U), per N: where the two verdicts stop agreeing is the
-range the decider may be used in (analysis.run.relaxation.KU_DECIDE).  Undecided runs (cut at
+range the decider may be used in (analysis.run.verdict.KU_DECIDE).  Undecided runs (cut at
 TMAX) have no reference verdict and are counted, not quenched.
 """
 
@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from analysis.core.dumps import frame_data, open_dump
-from analysis.run.relaxation import U_JAMMED, minimised_verdict
+from analysis.run.verdict import U_JAMMED, minimised_verdict
 from workflow import plugin
 from workflow.decide import MAXITER, minimise_frame
 from analysis.core.files import temporary
@@ -127,7 +127,7 @@ def fluid_check(results, count: int, scratch: Path) -> list[dict]:
     """The fluid rule tested: the ``count`` fluid stops nearest above in phi to a jammed run of
     the same packing, relaxed again from the same state without the rule (KU_FLUID = 0) to
     the paper's criterion, U = 0 or TMAX (a cut decided by the quench)."""
-    from analysis.run.relaxation import relaxation_verdict
+    from analysis.run.verdict import relaxation_verdict
     from workflow.run import run_simulation
 
     fluid, jammed = [], {}
