@@ -947,6 +947,16 @@ MUTANTS = [
     ),
     # ---- the disagreements' status rules (analysis/reports/disagreements.py) ----
     Mutant(
+        "an amplitude reproduced though its precise estimate disagrees",
+        "analysis/reports/disagreements.py",
+        "    if all(within(*c) for c in cells) and all(within(*c) for c in precise or ()):\n",
+        "    if all(within(*c) for c in cells):\n",
+        (
+            "tests/test_disagreements.py::test_b_delta_is_reproduced_only_if_each_configurations_own_jamming_point_agrees_too",
+        ),
+        "B_delta within its large error against the packings' phi_c, but 2.5 errors off against each configuration's own phi_J, is not reproduced",
+    ),
+    Mutant(
         "within two of our errors, the paper's ignored",
         "analysis/reports/disagreements.py",
         "<= FLAG_SIGMAS * math.hypot(err, paper_err)\n",

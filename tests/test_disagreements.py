@@ -576,3 +576,17 @@ def test_mu_is_not_explained_by_the_configurations_jamming_points_where_a_rho_la
     assert row["status"] == dis.NOT_EXPLAINED
     assert "not measured at rho 2.0" in row["cause"]
     assert dis.configuration_mu({"per_rho": {}}, 1.006) is None
+
+
+@pytest.mark.parametrize("errors, reproduced", [(1.9, True), (-1.9, True), (2.5, False), (-2.5, False)])
+def test_b_delta_is_reproduced_only_if_each_configurations_own_jamming_point_agrees_too(tmp_path, errors, reproduced):
+    """B_delta 0.25 +- 0.02 against the table's 0.25 is within; the same runs against each
+    configuration's own phi_J give B +- 0.01 (the paper's Table 1: 0.247794 at rho = 1.4): 1.9
+    of those errors from it the row stays reproduced, 2.5 errors and it is not."""
+    fits = _configuration_fits({"1.4": 1.0})
+    own = fits["per_rho"]["1.4"]["critical"]["configuration_fit"]
+    own["values"]["A"] = 0.247794 + errors * own["errors"]["A"]
+    row = {r["quantity"]: r for r in dis.rows(_tables(tmp_path, 1.006, 0.25), None, fits)}["B_delta"]
+    assert row["status"] == (dis.REPRODUCED if reproduced else dis.NOT_EXPLAINED), row["cause"]
+    assert f"within 2 errors of the paper at {1 if reproduced else 0} of 1 size ratios" in row["cause"]
+    assert dis.configuration_amplitude({"per_rho": {}}) is None

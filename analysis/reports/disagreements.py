@@ -125,7 +125,13 @@ def undetermined(value: float, err: float) -> bool:
 
 
 def status(
-    cells, *, undetermined_because: str | None = None, fitted: dict | None = None, causes=(), choice: dict | None = None
+    cells,
+    *,
+    undetermined_because: str | None = None,
+    fitted: dict | None = None,
+    causes=(),
+    choice: dict | None = None,
+    precise=None,
 ) -> str:
     """The status a row's evidence earns (:data:`DEFINITIONS`, strongest first).
 
@@ -133,13 +139,15 @@ def status(
     comparison's stated exponent; ``fitted``: {"cells": ..., "one_value": bool} of a parameter
     chosen to match; ``causes``: [{"cells": ..., "complete": bool}], each a measured cause,
     its cells ours moved by it, ``complete`` when it covers every size ratio it applies to (at
-    least MIN_SIZE_RATIOS for Table 1); ``choice``: {"moves": bool, "inside": bool}."""
+    least MIN_SIZE_RATIOS for Table 1); ``choice``: {"moves": bool, "inside": bool};
+    ``precise``: the cells of a more precise estimate of the same quantity from the same runs
+    (:func:`configuration_amplitude`): a row is reproduced only if they agree too."""
     cells = list(cells)
     if not cells:
         return NOT_MEASURED
     if undetermined_because:
         return NOT_DETERMINED
-    if all(within(*c) for c in cells):
+    if all(within(*c) for c in cells) and all(within(*c) for c in precise or ()):
         return REPRODUCED
     if fitted and fitted["one_value"] and fitted["cells"] and all(within(*c) for c in fitted["cells"]):
         return FITTED
@@ -769,7 +777,16 @@ def _table1_row(quantity, head, t1, findings, fits, scaling, sizes) -> dict:
         more, texts = _table1_measured_causes(quantity, at, cells, keys, t1, scaling, sizes)
         causes += more
         cause += texts
-    st = status(cells, undetermined_because=undetermined_because, fitted=fitted, causes=causes)
+    own = configuration_amplitude(fits) if quantity == "B_delta" else None
+    if own:
+        cause.append(own["text"])
+    st = status(
+        cells,
+        undetermined_because=undetermined_because,
+        fitted=fitted,
+        causes=causes,
+        precise=own["cells"] if own else None,
+    )
     return {
         "quantity": head,
         "ours": f"{min(values):.4g} … {max(values):.4g}",
@@ -838,6 +855,31 @@ def _table1_measured_causes(quantity, at, cells, keys, t1, scaling, sizes) -> tu
             "carries an unstated normalisation (not a measured cause)."
         )
     return causes, cause
+
+
+def configuration_amplitude(fits: dict | None) -> dict | None:
+    """B_delta against each configuration's own jamming point (``configuration_fit`` of
+    analysis.campaign.critical: <delta> = B (phi - phi_J)^mu, mu free), per size ratio that has
+    it and a row in Table 1: the same runs' estimate without the scatter of the packings'
+    phi_c (errors of about 1 % against tens of per cent), which a reproduced row must meet
+    too.  Its cells (B, error, the paper's B_delta, 0) and its text; None without any fit."""
+    paper = _paper_rows()
+    per_rho = {k: e["critical"] for k, e in sorted((fits or {}).get("per_rho", {}).items()) if "critical" in e}
+    own = {k: c["configuration_fit"] for k, c in per_rho.items() if "configuration_fit" in c and k in paper}
+    if not own:
+        return None
+    cells = [(f["values"]["A"], f["errors"]["A"], float(paper[k]["B_delta"]), 0.0) for k, f in own.items()]
+    inside = sum(within(*c) for c in cells)
+    parts = [
+        f"rho {k}: {fmt_pm(c[0], c[1])} / {c[2]:.4g} (mu = {f['values']['exponent']:.3f})"
+        for (k, f), c in zip(own.items(), cells)
+    ]
+    text = (
+        "Against each configuration's own jamming point (mu free; the same runs without the "
+        "scatter of the packings' phi_c): " + "; ".join(parts) + f": within 2 errors of the paper at {inside} of "
+        f"{len(cells)} size ratios (a reproduced row must meet this estimate too)."
+    )
+    return {"cells": cells, "text": text}
 
 
 def configuration_mu(fits: dict | None, paper: float, paper_err: float = 0.0) -> dict | None:
