@@ -8,7 +8,8 @@ import pytest
 from analysis.reports import disagreements as dis
 
 ROOT = dis.Path(__file__).resolve().parents[1]
-TABLES = ROOT / "results" / "quick"
+# a frozen copy of a reproduction's tables (tests/data/quick-tables/README.md)
+TABLES = ROOT / "tests" / "data" / "quick-tables"
 
 
 def test_max_R_of_a_bidisperse_mixture_from_eq_4():
