@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import math
 from pathlib import Path
 
 from analysis.core.files import write_atomic
@@ -85,7 +86,9 @@ def configuration_mu(fits: dict | None) -> dict:
     for rho, entry in ((fits or {}).get("per_rho") or {}).items():
         fit = (entry.get("critical") or {}).get("configuration_fit") or {}
         if "values" in fit:
-            out[rho] = f"{fit['values']['exponent']:.3f} ± {fit['errors']['exponent']:.3f} ({fit['n_points']})"
+            err = fit["errors"]["exponent"]
+            pm = f" ± {err:.3f}" if math.isfinite(err) else " (no error: too few points)"
+            out[rho] = f"{fit['values']['exponent']:.3f}{pm} ({fit['n_points']})"
     return out
 
 
