@@ -947,6 +947,14 @@ MUTANTS = [
     ),
     # ---- the disagreements' status rules (analysis/reports/disagreements.py) ----
     Mutant(
+        "a cause that only widens the error explains",
+        "analysis/reports/disagreements.py",
+        'c["complete"] and c.get("moves", True) and c["cells"]',
+        'c["complete"] and c["cells"]',
+        ("tests/test_disagreements.py::test_a_cause_that_only_widens_the_error_explains_nothing",),
+        "A_m flat in N moved by no change beyond its error is within only because its error grew",
+    ),
+    Mutant(
         "an amplitude reproduced though its precise estimate disagrees",
         "analysis/reports/disagreements.py",
         "    if all(within(*c) for c in cells) and all(within(*c) for c in precise or ()):\n",
@@ -989,8 +997,8 @@ MUTANTS = [
     Mutant(
         "a cause measured at too few size ratios explains",
         "analysis/reports/disagreements.py",
-        'if any(c["complete"] and c["cells"]',
-        'if any(c["cells"]',
+        'c["complete"] and c.get("moves", True) and c["cells"] and all(',
+        'c.get("moves", True) and c["cells"] and all(',
         ("tests/test_disagreements.py::test_each_status_is_earned_by_its_rule_and_the_first_that_holds_wins",),
         "a cause must hold at every size ratio it applies to",
     ),

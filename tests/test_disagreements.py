@@ -591,3 +591,22 @@ def test_b_delta_is_reproduced_only_if_each_configurations_own_jamming_point_agr
     assert row["status"] == (dis.REPRODUCED if reproduced else dis.NOT_EXPLAINED), row["cause"]
     assert f"within 2 errors of the paper at {1 if reproduced else 0} of 1 size ratios" in row["cause"]
     assert dis.configuration_amplitude({"per_rho": {}}) is None
+
+
+def test_a_cause_that_only_widens_the_error_explains_nothing():
+    """A_m flat in N (2.0 at every N): its extrapolation to the paper's N changes nothing
+    beyond its own error.  Ours 1.5 combined errors below the paper, moved by that change, is
+    within 2 errors only because the error grew: not explained.  A change of 3 errors moves."""
+    flat = _scaling(lambda n: 2.0)
+    fs = dis.finite_size(flat, "A_m", [1024])
+    changes = list(fs["change"].values())
+    assert changes and all(abs(d) < e for d, e in changes)
+    assert not dis.significant_change(fs["change"])
+    assert dis.significant_change({"all": (0.3, 0.1)}) and not dis.significant_change({"all": (-0.05, 0.1)})
+    err = max(e for _, e in changes)
+    offset = 1.5 * math.hypot(0.01, err)
+    fits = _amplitude_fits("A_m", 1.0)
+    at = fits["conventions"]["at_paper_exponents"]
+    at["A_m"] = {k: (v - offset, 0.01) for k, (v, _) in at["A_m"].items()}
+    row = {r["quantity"]: r for r in dis.rows(TABLES, None, fits, flat)}["A_m"]
+    assert row["status"] == dis.NOT_EXPLAINED and "explains nothing" in row["cause"], row["cause"]

@@ -137,7 +137,9 @@ def status(
 
     ``cells``: (ours, error, paper, paper's error) per size ratio (one for Table 2), at the
     comparison's stated exponent; ``fitted``: {"cells": ..., "one_value": bool} of a parameter
-    chosen to match; ``causes``: [{"cells": ..., "complete": bool}], each a measured cause,
+    chosen to match; ``causes``: [{"cells": ..., "complete": bool, "moves": bool}], each a
+    measured cause (``moves``: its change exceeds its own error; a cause that only widens the
+    error explains nothing),
     its cells ours moved by it, ``complete`` when it covers every size ratio it applies to (at
     least MIN_SIZE_RATIOS for Table 1); ``choice``: {"moves": bool, "inside": bool};
     ``precise``: the cells of a more precise estimate of the same quantity from the same runs
@@ -151,7 +153,9 @@ def status(
         return REPRODUCED
     if fitted and fitted["one_value"] and fitted["cells"] and all(within(*c) for c in fitted["cells"]):
         return FITTED
-    if any(c["complete"] and c["cells"] and all(within(*x) for x in c["cells"]) for c in causes):
+    if any(
+        c["complete"] and c.get("moves", True) and c["cells"] and all(within(*x) for x in c["cells"]) for c in causes
+    ):
         return EXPLAINED
     if choice and choice["moves"] and choice["inside"]:
         return CHOICE
@@ -739,6 +743,16 @@ def _finite_size_amplitude(scaling: dict, quantity: str, n_ours: int) -> dict | 
 FINITE_SIZE_EXPONENTS = ("zeta", "lambda")
 
 
+#: The sentence of a cause whose change lies within its own error.
+NOT_MOVED = "; the change is within its own error, so it explains nothing."
+
+
+def significant_change(change: dict) -> bool:
+    """A measured cause moves ours only if every change it predicts ({key: (change, error)})
+    exceeds its own error: one that only widens the error explains nothing."""
+    return bool(change) and all(abs(d) > e for d, e in change.values())
+
+
 def _moved(cells, keys, change) -> list:
     """The cells with ours moved by ``change`` ({rho key or "all": (change, error)})."""
     out = []
@@ -836,10 +850,11 @@ def _table1_measured_causes(quantity, at, cells, keys, t1, scaling, sizes) -> tu
         if fs:
             moved = _moved(cells, keys, fs["change"])
             ok = [within(*c) for c in moved]
-            causes.append({"cells": moved, "complete": len(moved) >= MIN_SIZE_RATIOS})
+            moves = significant_change(fs["change"])
+            causes.append({"cells": moved, "complete": len(moved) >= MIN_SIZE_RATIOS, "moves": moves})
             cause.append(
                 fs["text"] + f": within 2 errors of the paper at {sum(ok)} of "
-                f"{len(ok)} size ratios ({_cells_text(moved, keys)})."
+                f"{len(ok)} size ratios ({_cells_text(moved, keys)})" + ("." if moves else NOT_MOVED)
             )
     if quantity == "A_m" and at.startswith("at the paper"):
         free = [r for r in t1 if r["quantity"] == quantity]
@@ -947,10 +962,12 @@ def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
         fs = finite_size(scaling, quantity, sizes)
         if fs:
             moved = _moved([cell], ["all"], fs["change"])
-            causes.append({"cells": moved, "complete": True})
+            moves = significant_change(fs["change"])
+            causes.append({"cells": moved, "complete": True, "moves": moves})
             cause.append(
                 fs["text"] + f": {moved[0][0]:.4f} ± {moved[0][1]:.4f} at N = {PAPER_N}"
-                f" ({'within' if within(*moved[0]) else 'beyond'} 2 errors of the paper)."
+                f" ({'within' if within(*moved[0]) else 'beyond'} 2 errors of the paper)"
+                + ("." if moves else NOT_MOVED)
             )
     if quantity == "mu" and not within(*cell):
         own = configuration_mu(fits, paper, paper_err)
