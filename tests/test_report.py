@@ -312,3 +312,16 @@ def test_the_decompression_estimate_leaves_out_a_packing_whose_decompression_was
     _, text = run_report(tmp_path, scans)
     assert "lies +1.00e-05 from the bisection's phi_c (median of 1;" in text
     assert "Left out: seed(s) 2, whose decompression had a trial undecided." in text
+
+
+def test_the_settings_name_a_runs_files_not_where_they_lay(tmp_path):
+    """A run's plugin and restart are absolute paths on the machine that ran it: the report
+    names the files, so a committed report carries no machine's folders."""
+    path = tmp_path / "phi-0.88" / "result.json"
+    path.parent.mkdir()
+    record = result_record(0.88, 1, 0.83)
+    record["params"] |= {"plugin": str(tmp_path / "plugins" / "pair.so"), "restart_in": "none"}
+    path.write_text(json.dumps(record))
+    _, text = run_report(tmp_path, [path])
+    assert "| plugin | pair.so |" in text and "| restart_in | none |" in text
+    assert str(tmp_path) not in text

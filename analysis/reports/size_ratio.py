@@ -703,6 +703,12 @@ def _figure_lines(rep: dict) -> list[str]:
     return lines
 
 
+def _setting(value):
+    """A run's setting as the report shows it: a file (the plugin, a restart) by its name, not
+    by where it lay on the machine that ran it."""
+    return Path(value).name if isinstance(value, str) and Path(value).is_absolute() else value
+
+
 def _checks_lines(results: list, phi_dec: int) -> list[str]:
     """Restitution coefficients, the checks of every run, the settings and the provenance."""
     first = results[0]
@@ -730,7 +736,9 @@ def _checks_lines(results: list, phi_dec: int) -> list[str]:
     lines += ["", "## Checks", ""] + table(
         ["phi", "seed", "m_L", "sigma_L", r"max \|m/(disc mass) - 1\|", r"max \|U - U_LAMMPS\|/U"], checks
     )
-    lines += ["", "## Settings", ""] + table(["parameter", "value"], sorted(params.items()))
+    lines += ["", "## Settings", ""] + table(
+        ["parameter", "value"], [(k, _setting(v)) for k, v in sorted(params.items())]
+    )
     prov = first["provenance"]
     lines += [
         "",
