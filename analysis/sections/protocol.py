@@ -866,24 +866,28 @@ def compute_study(raw, fits_paths) -> dict:
     }
 
 
+#: A protocol's columns in protocol.csv and findings.json: its phi_c (with the undecided runs
+#: counted either way), its shift from the literal protocol, its rate change and its order.
+PROTOCOL_COLUMNS = (
+    "label",
+    "gr",
+    "n_runs",
+    "n_undecided",
+    "phi_c",
+    "phi_c_err",
+    "phi_c_undecided_jammed",
+    "phi_c_undecided_jammed_err",
+    "shift",
+    "shift_err",
+    "rate_change",
+    "rate_change_err",
+    "psi6_global",
+    "crystallised",
+)
+
+
 def _write_protocol_csv(rows, path: Path) -> None:
-    keys = [
-        "label",
-        "gr",
-        "n_runs",
-        "n_undecided",
-        "phi_c",
-        "phi_c_err",
-        "phi_c_undecided_jammed",
-        "phi_c_undecided_jammed_err",
-        "shift",
-        "shift_err",
-        "rate_change",
-        "rate_change_err",
-        "psi6_global",
-        "crystallised",
-        "runs",
-    ]
+    keys = [*PROTOCOL_COLUMNS, "runs"]
     write_atomic(
         path,
         ",".join(keys)
@@ -1177,26 +1181,7 @@ def _evidence_md(evidence) -> list[str]:
 
 
 #: The keys of a protocol's record in findings.json (those it has).
-FINDINGS_PROTOCOL_KEYS = (
-    "label",
-    "gr",
-    "n_runs",
-    "n_undecided",
-    "phi_c",
-    "phi_c_err",
-    "phi_c_undecided_jammed",
-    "phi_c_undecided_jammed_err",
-    "shift",
-    "shift_err",
-    "rate_change",
-    "rate_change_err",
-    "psi6_global",
-    "crystallised",
-    "kappa",
-    "kappa_err",
-    "nu",
-    "nu_err",
-)
+FINDINGS_PROTOCOL_KEYS = (*PROTOCOL_COLUMNS, "kappa", "kappa_err", "nu", "nu_err")
 #: The keys of a (protocol, size ratio)'s record in findings.json.
 FINDINGS_SIZE_RATIO_KEYS = (
     "label",
