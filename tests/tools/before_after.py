@@ -18,6 +18,7 @@ import json
 import math
 from pathlib import Path
 
+from analysis.campaign.compare import fmt_pm
 from analysis.core.files import write_atomic
 from analysis.core.markdown import table
 
@@ -38,11 +39,12 @@ def read_table(path: Path) -> list[dict]:
     return rows
 
 
-def _pm(row: dict | None, digits: int) -> str:
+def _pm(row: dict | None) -> str:
+    """A table row's value with its error (analysis.campaign.compare.fmt_pm), "-" without one."""
     if row is None or not isinstance(row.get("ours"), float):
         return "-"
     err = row.get("error")
-    return f"{row['ours']:.{digits}f} ± {err:.{digits}f}" if isinstance(err, float) else f"{row['ours']:.{digits}f}"
+    return fmt_pm(row["ours"], err if isinstance(err, float) else math.nan)
 
 
 def table1_rows(before: list[dict], after: list[dict], quantity: str, digits: int) -> list[list]:
@@ -55,7 +57,7 @@ def table1_rows(before: list[dict], after: list[dict], quantity: str, digits: in
         a, b = old.get((rho, quantity)), new.get((rho, quantity))
         change = f"{b['ours'] - a['ours']:+.{digits}f}" if a and b else "-"
         paper = (b or a)["paper"]
-        out.append([f"{rho:.1f}", _pm(a, digits), _pm(b, digits), change, f"{paper:.{digits}f}"])
+        out.append([f"{rho:.1f}", _pm(a), _pm(b), change, f"{paper:.{digits}f}"])
     return out
 
 
@@ -64,7 +66,7 @@ def table2_rows(before: list[dict], after: list[dict]) -> list[list]:
     old = {r["quantity"]: r for r in before}
     new = {r["quantity"]: r for r in after}
     return [
-        [q, _pm(old.get(q), 3), _pm(new.get(q), 3), f"{(new.get(q) or old.get(q))['paper']:g}"]
+        [q, _pm(old.get(q)), _pm(new.get(q)), f"{(new.get(q) or old.get(q))['paper']:g}"]
         for q in TABLE2_QUANTITIES
         if q in old or q in new
     ]
@@ -74,7 +76,7 @@ def local_mu(fits: dict | None) -> dict:
     """{decade: 'exponent ± error (points)'} of <delta> against delta phi, pooled over size ratios."""
     windows = ((fits or {}).get("conventions") or {}).get("windows", {}).get("mu", {})
     return {
-        k: f"{w['exponent']:.3f} ± {w['exponent_err']:.3f} ({w['n_points']})"
+        k: f"{fmt_pm(w['exponent'], w['exponent_err'])} ({w['n_points']})"
         for k, w in windows.items()
         if k != "all" and "exponent" in w
     }
@@ -86,9 +88,7 @@ def configuration_mu(fits: dict | None) -> dict:
     for rho, entry in ((fits or {}).get("per_rho") or {}).items():
         fit = (entry.get("critical") or {}).get("configuration_fit") or {}
         if "values" in fit:
-            err = fit["errors"]["exponent"]
-            pm = f" ± {err:.3f}" if math.isfinite(err) else " (no error: too few points)"
-            out[rho] = f"{fit['values']['exponent']:.3f}{pm} ({fit['n_points']})"
+            out[rho] = f"{fmt_pm(fit['values']['exponent'], fit['errors']['exponent'])} ({fit['n_points']})"
     return out
 
 
