@@ -109,11 +109,12 @@ def test_the_runner_starts_without_the_trajectory_analysis():
     """workflow.run starts once per run and applies the verdict's rules while LAMMPS runs
     (analysis.run.verdict, numpy only): it loads neither MDAnalysis, scipy nor matplotlib,
     whose imports cost about a second per run."""
+    import json
     import subprocess
 
-    code = "import sys, workflow.run; print(sorted({m.split('.')[0] for m in sys.modules}))"
+    code = "import json, sys, workflow.run; print(json.dumps(sorted({m.split('.')[0] for m in sys.modules})))"
     loaded = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
-    heavy = {"MDAnalysis", "scipy", "matplotlib"} & set(eval(loaded.stdout))
+    heavy = {"MDAnalysis", "scipy", "matplotlib"} & set(json.loads(loaded.stdout))
     assert not heavy, heavy
 
 

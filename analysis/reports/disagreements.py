@@ -872,6 +872,13 @@ def _table1_measured_causes(quantity, at, cells, keys, t1, scaling, sizes) -> tu
     return causes, cause
 
 
+def _configuration_fits(fits: dict | None) -> tuple[dict, dict]:
+    """({rho: critical entry} of the size ratios with a jamming point, {rho: configuration_fit}
+    of those whose statics points were fitted against their own phi_J), sorted by rho."""
+    per_rho = {k: e["critical"] for k, e in sorted((fits or {}).get("per_rho", {}).items()) if "critical" in e}
+    return per_rho, {k: c["configuration_fit"] for k, c in per_rho.items() if "configuration_fit" in c}
+
+
 def configuration_amplitude(fits: dict | None) -> dict | None:
     """B_delta against each configuration's own jamming point (``configuration_fit`` of
     analysis.campaign.critical: <delta> = B (phi - phi_J)^mu, mu free), per size ratio that has
@@ -879,8 +886,7 @@ def configuration_amplitude(fits: dict | None) -> dict | None:
     phi_c (errors of about 1 % against tens of per cent), which a reproduced row must meet
     too.  Its cells (B, error, the paper's B_delta, 0) and its text; None without any fit."""
     paper = _paper_rows()
-    per_rho = {k: e["critical"] for k, e in sorted((fits or {}).get("per_rho", {}).items()) if "critical" in e}
-    own = {k: c["configuration_fit"] for k, c in per_rho.items() if "configuration_fit" in c and k in paper}
+    own = {k: f for k, f in _configuration_fits(fits)[1].items() if k in paper}
     if not own:
         return None
     cells = [(f["values"]["A"], f["errors"]["A"], float(paper[k]["B_delta"]), 0.0) for k, f in own.items()]
@@ -902,8 +908,7 @@ def configuration_mu(fits: dict | None, paper: float, paper_err: float = 0.0) ->
     O'Hern et al. 2003: ``configuration_fit`` of analysis.campaign.critical) as a measured
     cause of the mu row: its cells per size ratio, ``complete`` when every size ratio with a
     jamming point has that fit, and its text.  None without any such fit."""
-    per_rho = {k: e["critical"] for k, e in sorted((fits or {}).get("per_rho", {}).items()) if "critical" in e}
-    own = {k: c["configuration_fit"] for k, c in per_rho.items() if "configuration_fit" in c}
+    per_rho, own = _configuration_fits(fits)
     if not own:
         return None
     cells = [(f["values"]["exponent"], f["errors"]["exponent"], paper, paper_err) for f in own.values()]
