@@ -783,10 +783,26 @@ MUTANTS = [
     Mutant(
         "a quench decides a state still moving",
         "analysis/run/verdict.py",
-        'if ku_cut is not None and not minimised.get("K_over_U_start", math.inf) < ku_cut:',
+        "if ku_cut is not None and not ku_at_cut(minimised) < ku_cut:",
         "if False:",
         ("tests/test_certify.py::test_a_quench_decides_only_a_state_near_rest",),
         "from a moving state a quench finds the fast quench's jamming point",
+    ),
+    Mutant(
+        "the quench is gated on the rattlers' motion too",
+        "analysis/run/verdict.py",
+        'ku = minimised.get("K_network_over_U_start")',
+        "ku = None",
+        ("tests/test_certify.py::test_the_quench_is_gated_on_the_network_s_motion_not_the_rattlers",),
+        "a hot start's rattlers keep K/U high while the network is at rest",
+    ),
+    Mutant(
+        "the network's kinetic energy counts the rattlers",
+        "workflow/decide.py",
+        "return float(np.sum(k_each[backbone])) / total if total > 0 else 0.0",
+        "return 1.0 if total > 0 else 0.0",
+        ("tests/test_certify.py::test_the_network_s_share_of_the_kinetic_energy_leaves_out_the_rattlers",),
+        "a rattler's kinetic energy is not the network's",
     ),
     Mutant(
         "an unconverged quench with energy left counts as jammed",

@@ -39,6 +39,39 @@ def test_a_quench_decides_only_a_state_near_rest():
     assert minimised_verdict(_quench(1e-8, ku=1.0), ku_cut=None) == "jammed"
 
 
+def test_the_quench_is_gated_on_the_network_s_motion_not_the_rattlers():
+    """A hot start leaves its kinetic energy in rattlers (no contact to lose it in): K/U of
+    every particle above KU_DECIDE, the network's below.  The gate reads the network's; a
+    record without it (made before the network's share was kept) is gated on the total."""
+    rattling = _quench(1e-8, ku=9.0 * KU_DECIDE) | {"K_network_over_U_start": 0.1 * KU_DECIDE}
+    assert minimised_verdict(rattling) == "jammed"
+    moving = _quench(1e-8, ku=9.0 * KU_DECIDE) | {"K_network_over_U_start": 2.0 * KU_DECIDE}
+    assert minimised_verdict(moving) == "undecided"
+    assert minimised_verdict(_quench(1e-8, ku=9.0 * KU_DECIDE)) == "undecided"
+    unknown = _quench(1e-8, ku=0.5 * KU_DECIDE) | {"K_network_over_U_start": float("nan")}
+    assert minimised_verdict(unknown) == "jammed"
+
+
+def test_the_network_s_share_of_the_kinetic_energy_leaves_out_the_rattlers():
+    """A compressed triangular lattice (every disk 6 contacts: all network) with one disk
+    taken out and a small disk put free in its hole (no contact: a rattler).  The lattice
+    moves at v = 0.1, the rattler at v = 2: K_network / K = sum m_i 0.01 / (that + m_r 4),
+    worked out from the masses alone."""
+    from workflow.decide import network_kinetic_share
+
+    lattice = triangular_lattice(6, 6, 0.93)
+    hole = 14
+    lattice.radius[hole] = 0.2
+    lattice.mass[hole] = math.pi * 0.2**2
+    lattice.vel[:] = [0.1, 0.0]
+    lattice.vel[hole] = [0.0, 2.0]
+    others = np.delete(lattice.mass, hole)
+    expected = np.sum(others * 0.01) / (np.sum(others * 0.01) + lattice.mass[hole] * 4.0)
+    assert network_kinetic_share(lattice) == pytest.approx(expected, rel=1e-12)
+    lattice.vel[:] = 0.0
+    assert network_kinetic_share(lattice) == 0.0
+
+
 def test_a_cut_run_is_decided_by_its_quench_and_the_paper_criterion_needs_none():
     no_plateau = {"plateau": False}
     assert relaxation_verdict("tmax", 900, 1e-5, no_plateau) == "undecided"

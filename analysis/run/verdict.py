@@ -20,6 +20,7 @@ __all__ = [
     "plateau_stop",
     "relaxation_verdict",
     "minimised_verdict",
+    "ku_at_cut",
     "decided_by",
     "U_PLATEAU_RTOL",
     "KU_PAPER",
@@ -149,17 +150,31 @@ def plateau_stop(time, U, ppd: int, rtol: float, t_min: float) -> int | None:
     return None
 
 
+def ku_at_cut(minimised: dict) -> float:
+    """K/U of a quenched state when its relaxation was cut, counting the kinetic energy of its
+    network only (K_network/U: rattlers excluded, as every measured quantity excludes them),
+    or of every particle for a record made before the network's share was kept.  The quench
+    starts from the state's positions at rest (workflow.decide writes no velocities), and a
+    rattler's position does not load the network, so it is the network's motion that can
+    carry the relaxation somewhere else."""
+    ku = minimised.get("K_network_over_U_start")
+    if ku is None or not math.isfinite(ku):
+        ku = minimised.get("K_over_U_start", math.inf)
+    return math.inf if ku is None else float(ku)
+
+
 def minimised_verdict(minimised: dict | None, ku_cut: float | None = KU_DECIDE) -> str:
     """jammed, unjammed or undecided, from the quench of a cut relaxation's final state
     (workflow.decide: FIRE at eta_n = 0).
 
     jammed: U/N at the minimum above U_JAMMED k_n sigma_L^2; unjammed: at or below it, the
     quench converged; undecided: no quench, one that did not converge with U/N above the
-    threshold, or (unless ``ku_cut`` is None) a state at K/U >= ``ku_cut`` when cut.
+    threshold, or (unless ``ku_cut`` is None) a state whose network moved at K/U >= ``ku_cut``
+    when cut (:func:`ku_at_cut`).
     """
     if minimised is None:
         return "undecided"
-    if ku_cut is not None and not minimised.get("K_over_U_start", math.inf) < ku_cut:
+    if ku_cut is not None and not ku_at_cut(minimised) < ku_cut:
         return "undecided"
     if minimised["U_per_particle"] > U_JAMMED:
         return "jammed" if minimised["converged"] else "undecided"

@@ -8,7 +8,8 @@ For every relaxation of the campaigns whose verdict the paper's relaxation itsel
 the relaxation had been cut there, and the minimiser's verdict
 (:func:`analysis.run.verdict.minimised_verdict` without its K/U range) is set against the
 relaxation's.  DIR/agreement.csv has one row per quench; DIR/agreement.md the table by K/U of
-the state quenched (a cut at that K/U), per N: where the two verdicts stop agreeing is the
+the state quenched (a cut at that K/U; with ``--by network`` by the network's K/U,
+K_network/U, the one the decider takes: analysis.run.verdict.ku_at_cut), per N: where the two verdicts stop agreeing is the
 range the decider may be used in (analysis.run.verdict.KU_DECIDE).  Undecided runs (cut at
 TMAX) have no reference verdict and are counted, not quenched.
 """
@@ -27,7 +28,7 @@ import numpy as np
 from analysis.core.dumps import frame_data, open_dump
 from analysis.run.verdict import U_JAMMED, minimised_verdict
 from workflow import plugin
-from workflow.decide import MAXITER, minimise_frame
+from workflow.decide import MAXITER, minimise_frame, network_kinetic_share
 from analysis.core.files import temporary
 
 #: The K/U bins of the table (edges).
@@ -45,16 +46,35 @@ def reference_verdict(result: dict) -> str | None:
     return None
 
 
+def network_ku(result: dict, series) -> np.ndarray:
+    """K_network/U of every checkpoint of a run (its result.json's relaxation curves: the
+    kinetic energy of the non-rattlers over U), one per row of its relax.dat."""
+    rel = result["relaxation"]
+    k_net, u = np.asarray(rel["K_network"], float), np.asarray(rel["U"], float)
+    if len(k_net) != len(series):
+        raise RuntimeError(f"{len(k_net)} analysed frames against {len(series)} rows of relax.dat")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(u > 0, k_net / u, np.inf)
+
+
 def quench_run(
-    run_dir: Path, every: int, t_min: float, lib: str, ku_range=(0.0, math.inf), per_run: int | None = None
+    run_dir: Path,
+    every: int,
+    t_min: float,
+    lib: str,
+    ku_range=(0.0, math.inf),
+    per_run: int | None = None,
+    by: str = "all",
 ) -> list[dict]:
     """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict);
-    ``per_run``: at most this many, spread evenly over the checkpoints picked."""
+    ``per_run``: at most this many, spread evenly over the checkpoints picked; ``by``: pick by
+    the K/U of every particle (all) or of the network (network) in ``ku_range``."""
     result = json.loads((run_dir / "result.json").read_text())
     run = json.loads((run_dir / "run.json").read_text())
     series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
     universe = open_dump(run_dir / "dump.relax.lammpstrj")
-    picked = [k for k, row in enumerate(series) if row[1] >= t_min and ku_range[0] <= row[4] < ku_range[1]][::every]
+    ku = network_ku(result, series) if by == "network" else series[:, 4]
+    picked = [k for k, row in enumerate(series) if row[1] >= t_min and ku_range[0] <= ku[k] < ku_range[1]][::every]
     if per_run and len(picked) > per_run:
         picked = [picked[i] for i in np.unique(np.linspace(0, len(picked) - 1, per_run).round().astype(int))]
     return [quench_checkpoint(run_dir, k, lib, result, run, series, universe) for k in picked]
@@ -79,6 +99,7 @@ def quench_checkpoint(run_dir: Path, k: int, lib: str, result: dict, run: dict, 
         "reference": reference_verdict(result),
         "t": float(series[k, 1]),
         "K_over_U": float(series[k, 4]),
+        "K_network_over_U": float(series[k, 4]) * network_kinetic_share(frame),
         "U_per_particle": m["U_per_particle"],
         "converged": m["converged"],
         "iterations": m["iterations"],
@@ -180,24 +201,27 @@ def fluid_check(results, count: int, scratch: Path) -> list[dict]:
     return rows
 
 
-def table(rows, undecided: dict) -> str:
-    """The agreement table (Markdown) by N and K/U bin."""
+def table(rows, undecided: dict, by: str = "all") -> str:
+    """The agreement table (Markdown) by N and K/U bin (``by``: of every particle, all, or of
+    the network, network)."""
+    key = "K_network_over_U" if by == "network" else "K_over_U"
     out = [
         "# The minimiser's verdict against the paper's relaxation",
         "",
         f"Each row: checkpoint states of relaxations that the paper's own criterion decided, "
         f"quenched by FIRE at eta_n = 0 to max |f| < 1e-13 k_n sigma_L (jammed: U/N > "
         f"{U_JAMMED:g} k_n sigma_L^2 at the minimum).  A state at K/U = x stands for a "
-        f"relaxation cut at that K/U.",
+        f"relaxation cut at that K/U"
+        + (" (K_network/U: the kinetic energy of the non-rattlers over U)." if by == "network" else "."),
         "",
-        "| N | K/U of the state | quenched | runs | agree | jammed runs called unjammed "
+        f"| N | {'K_network/U' if by == 'network' else 'K/U'} of the state | quenched | runs | agree | jammed runs called unjammed "
         "| unjammed runs called jammed | not converged |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for n in sorted({r["N"] for r in rows}):
         mine = [r for r in rows if r["N"] == n]
         for lo, hi in zip(EDGES[:-1], EDGES[1:]):
-            b = [r for r in mine if lo <= r["K_over_U"] < hi]
+            b = [r for r in mine if lo <= r[key] < hi]
             if not b:
                 continue
             agree = sum(r["minimised"] == r["reference"] for r in b)
@@ -239,6 +263,12 @@ def main(argv=None) -> int:
     )
     parser.add_argument("--no-quench", action="store_true", help="only the fluid check")
     parser.add_argument(
+        "--by",
+        choices=("all", "network"),
+        default="all",
+        help="pick and bin the states by the K/U of every particle or of the network (K_network/U)",
+    )
+    parser.add_argument(
         "--from-csv", nargs="*", default=[], help="instead: the table of earlier agreement.csv files, joined"
     )
     parser.add_argument(
@@ -265,7 +295,13 @@ def main(argv=None) -> int:
             with open(path) as fh:
                 for r in csv.DictReader(fh):
                     rows.append(
-                        r | {"N": int(r["N"]), "K_over_U": float(r["K_over_U"]), "converged": r["converged"] == "True"}
+                        r
+                        | {
+                            "N": int(r["N"]),
+                            "K_over_U": float(r["K_over_U"]),
+                            "K_network_over_U": float(r.get("K_network_over_U") or "nan"),
+                            "converged": r["converged"] == "True",
+                        }
                     )
         results = sorted(p for c in args.campaigns for p in Path(c).rglob("result.json"))
         undecided = {}
@@ -275,7 +311,7 @@ def main(argv=None) -> int:
                 n = result["params"]["N"]
                 undecided[n] = undecided.get(n, 0) + 1
         with temporary(out / "agreement.md") as tmp:
-            Path(tmp).write_text(table(rows, undecided))
+            Path(tmp).write_text(table(rows, undecided, args.by))
         print(f"agreement: {out / 'agreement.md'} ({len(rows)} quenches)")
         return 0
     lib = str(plugin.ensure_built())
@@ -298,7 +334,7 @@ def main(argv=None) -> int:
             n = result["params"]["N"]
             undecided[n] = undecided.get(n, 0) + 1
             continue
-        rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range), args.per_run)
+        rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range), args.per_run, args.by)
         print(f"[{k + 1}/{len(results)}] {path.parent}", flush=True)
     fields = list(rows[0]) if rows else ["run"]
     with temporary(out / "agreement.csv") as tmp:
@@ -307,7 +343,7 @@ def main(argv=None) -> int:
             writer.writeheader()
             writer.writerows(rows)
     with temporary(out / "agreement.md") as tmp:
-        Path(tmp).write_text(table(rows, undecided))
+        Path(tmp).write_text(table(rows, undecided, args.by))
     print(f"agreement: {out / 'agreement.md'} ({len(rows)} quenches)")
     return 0
 
