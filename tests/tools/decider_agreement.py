@@ -9,8 +9,8 @@ the relaxation had been cut there, and the minimiser's verdict
 (:func:`analysis.run.verdict.minimised_verdict` without its K/U range) is set against the
 relaxation's.  DIR/agreement.csv has one row per quench; DIR/agreement.md the table by K/U of
 the state quenched (a cut at that K/U; with ``--by network`` by the network's K/U,
-K_network/U, the one the decider takes: analysis.run.verdict.ku_at_cut), per N: where the two verdicts stop agreeing is the
-range the decider may be used in (analysis.run.verdict.KU_DECIDE).  Undecided runs (cut at
+K_network/U, the one the decider takes: analysis.run.verdict.ku_at_cut), per N: where the
+two verdicts stop agreeing is the range the decider may be used in (analysis.run.verdict.KU_DECIDE).  Undecided runs (cut at
 TMAX) have no reference verdict and are counted, not quenched.
 """
 
@@ -214,7 +214,8 @@ def table(rows, undecided: dict, by: str = "all") -> str:
         f"relaxation cut at that K/U"
         + (" (K_network/U: the kinetic energy of the non-rattlers over U)." if by == "network" else "."),
         "",
-        f"| N | {'K_network/U' if by == 'network' else 'K/U'} of the state | quenched | runs | agree | jammed runs called unjammed "
+        f"| N | {'K_network/U' if by == 'network' else 'K/U'} of the state | quenched | runs | agree "
+        "| jammed runs called unjammed "
         "| unjammed runs called jammed | not converged |",
         "|---|---|---|---|---|---|---|---|",
     ]
