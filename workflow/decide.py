@@ -13,7 +13,8 @@ K/U at the cut inside which it agrees with the paper's relaxation, belong to
 RUN_DIR/minimised.json (written last, via a temporary file) holds the minimum: U/N at the
 start and at the end [k_n sigma_L^2], the largest force at the end [k_n sigma_L], the
 iterations, the contacts left, whether the quench converged, K/U of the state it started
-from (of every particle, and of the network: K_network/U, rattlers excluded), the tolerances, the wall time and the provenance.
+from (of every particle, and of the network: K_network/U, rattlers excluded), the
+tolerances, the wall time and the provenance.
 """
 
 from __future__ import annotations

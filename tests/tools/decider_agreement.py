@@ -10,8 +10,9 @@ the relaxation had been cut there, and the minimiser's verdict
 relaxation's.  DIR/agreement.csv has one row per quench; DIR/agreement.md the table by K/U of
 the state quenched (a cut at that K/U; with ``--by network`` by the network's K/U,
 K_network/U, the one the decider takes: analysis.run.verdict.ku_at_cut), per N: where the
-two verdicts stop agreeing is the range the decider may be used in (analysis.run.verdict.KU_DECIDE).  Undecided runs (cut at
-TMAX) have no reference verdict and are counted, not quenched.
+two verdicts stop agreeing is the range the decider may be used in
+(analysis.run.verdict.KU_DECIDE).  Undecided runs (cut at TMAX) have no reference verdict
+and are counted, not quenched.
 """
 
 from __future__ import annotations
