@@ -196,45 +196,20 @@ def minimise_frame(
     work.mkdir(parents=True, exist_ok=True)
     try:
         write_state(frame, work / "state.data")
-        cmd = lammps_executable() + [
-            "-in",
-            str(MINIMISE_TEMPLATE),
-            "-log",
-            "log.lammps",
-            "-echo",
-            "none",
-            "-nocite",
-            "-var",
-            "data",
-            "state.data",
-            "-var",
-            "dim",
-            str(frame.dim),
-            "-var",
-            "kn",
-            repr(float(kn)),
-            "-var",
-            "ftol_kn",
-            repr(float(ftol_kn)),
-            "-var",
-            "maxiter",
-            str(int(maxiter)),
-            "-var",
-            "dt",
-            repr(float(dt)),
-            "-var",
-            "scale",
-            repr(float(scale)),
-            "-var",
-            "write_out",
-            "1" if out_data else "0",
-            "-var",
-            "out_data",
-            str(Path(out_data).resolve()) if out_data else "minimised.data",
-            "-var",
-            "plugin",
-            lib,
-        ]
+        variables = {
+            "data": "state.data",
+            "dim": str(frame.dim),
+            "kn": repr(float(kn)),
+            "ftol_kn": repr(float(ftol_kn)),
+            "maxiter": str(int(maxiter)),
+            "dt": repr(float(dt)),
+            "scale": repr(float(scale)),
+            "write_out": "1" if out_data else "0",
+            "out_data": str(Path(out_data).resolve()) if out_data else "minimised.data",
+            "plugin": lib,
+        }
+        cmd = lammps_executable() + ["-in", str(MINIMISE_TEMPLATE), "-log", "log.lammps", "-echo", "none", "-nocite"]
+        cmd += [word for name, value in variables.items() for word in ("-var", name, value)]
         env = dict(os.environ, OMP_NUM_THREADS="1")
         start = time.time()
         proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, env=env)

@@ -442,100 +442,129 @@ def _invocation(preset_name: str, goals: list[str], given: dict) -> _Invocation:
 
 def _check_given(inv: _Invocation) -> None:
     """Every variable given: known, used by these goals and this mode, valid."""
-    given, preset, goals, mode = inv.given, inv.preset, inv.goals, inv.mode
-    errors, what, refuse, campaign_goal = inv.errors, inv.what, inv.refuse, inv.campaign_goal
-    file_goals = inv.file_goals
-    for name, text in given.items():
+    for name, text in inv.given.items():
         if (
             not text.strip()
             and name not in ("PARTITION", "ACCOUNT", "SLURM_SETUP")
             and (name in _BY_MAKE or _setting_of(name))
         ):
-            errors.append(
+            inv.errors.append(
                 f"{name} is given empty: give a value (make help lists them) or leave {name} out for the preset's"
             )
-            continue
-        if name in _BY_MAKE:
-            param = _BY_MAKE[name]
-            if param.name in SET_BY_WORKFLOW:
-                errors.append(f"{name} is set by the workflow for each run, not on the command line ({param.doc})")
-                continue
-            if not campaign_goal and not ("analyse" in goals and param.name in ANALYSE_PARAMS):
-                refuse(
-                    name,
-                    f"by {what} (a campaign variable: use it with make, make rho-R, make campaign, make report, ...)",
-                )
-                continue
-            try:
-                parse_value(param, text)
-            except ParameterError as exc:
-                errors.extend(exc.messages)
-            continue
-        setting = _setting_of(name)
-        if setting is None:
-            known = sorted(set(_BY_MAKE) - {PARAMS[n].make for n in SET_BY_WORKFLOW} | set(SETTINGS)) + [
-                "PHIS_<rho>",
-                "SEEDS_<rho>",
-                "SCAN_<rho>",
-            ]
-            errors.append(f"unknown variable {name}; the variables are: {' '.join(known)}")
-            continue
-        if not _users(goals, setting.goals):
-            if isinstance(setting.goals, set):
-                uses = " and ".join(f"make {g}" for g in sorted(setting.goals))
-            else:
-                uses = {
-                    "any": "every goal",
-                    None: "the campaign goals",
-                    "run": "the goals that run or analyse (make, rho-R, campaign, report, ...)",
-                    "file": "a cluster task (make <scan.json> alone)",
-                }.get(setting.goals)
-            refuse(name, f"by {what}: it is a variable of {uses}")
-            continue
-        if setting.modes and mode not in setting.modes and mode in MODES:
-            if name.startswith("PHIS"):
-                refuse(
-                    name,
-                    f"with BRANCH={mode}: a scan's area fractions are its grid, "
-                    f'SCAN_<rho>="lo hi" in steps of SCAN_STEP (e.g. SCAN_1.4="0.835 '
-                    '0.853"); give BRANCH=no for a list of area fractions',
-                )
-            else:
-                refuse(name, f"with BRANCH={mode}: it sets the scans of BRANCH=scan")
-            continue
-        message = setting.check(text)
-        if message:
-            errors.append(message.replace(setting.make, name, 1))
+        elif name in _BY_MAKE:
+            _check_parameter(inv, name, text)
+        else:
+            _check_setting(inv, name, text)
+    _check_combinations(inv)
+    inv.stop_if_faulty()
+
+
+def _check_parameter(inv: _Invocation, name: str, text: str) -> None:
+    """A template parameter given by its Make name: not set by the workflow, used by these
+    goals, a valid value."""
+    param = _BY_MAKE[name]
+    if param.name in SET_BY_WORKFLOW:
+        inv.errors.append(f"{name} is set by the workflow for each run, not on the command line ({param.doc})")
+        return
+    if not inv.campaign_goal and not ("analyse" in inv.goals and param.name in ANALYSE_PARAMS):
+        inv.refuse(
+            name,
+            f"by {inv.what} (a campaign variable: use it with make, make rho-R, make campaign, make report, ...)",
+        )
+        return
+    try:
+        parse_value(param, text)
+    except ParameterError as exc:
+        inv.errors.extend(exc.messages)
+
+
+def _check_setting(inv: _Invocation, name: str, text: str) -> None:
+    """A campaign setting given: known, used by these goals and this mode, a valid value."""
+    setting = _setting_of(name)
+    if setting is None:
+        known = sorted(set(_BY_MAKE) - {PARAMS[n].make for n in SET_BY_WORKFLOW} | set(SETTINGS)) + [
+            "PHIS_<rho>",
+            "SEEDS_<rho>",
+            "SCAN_<rho>",
+        ]
+        inv.errors.append(f"unknown variable {name}; the variables are: {' '.join(known)}")
+        return
+    if not _users(inv.goals, setting.goals):
+        if isinstance(setting.goals, set):
+            uses = " and ".join(f"make {g}" for g in sorted(setting.goals))
+        else:
+            uses = {
+                "any": "every goal",
+                None: "the campaign goals",
+                "run": "the goals that run or analyse (make, rho-R, campaign, report, ...)",
+                "file": "a cluster task (make <scan.json> alone)",
+            }.get(setting.goals)
+        inv.refuse(name, f"by {inv.what}: it is a variable of {uses}")
+        return
+    if setting.modes and inv.mode not in setting.modes and inv.mode in MODES:
+        if name.startswith("PHIS"):
+            inv.refuse(
+                name,
+                f"with BRANCH={inv.mode}: a scan's area fractions are its grid, "
+                f'SCAN_<rho>="lo hi" in steps of SCAN_STEP (e.g. SCAN_1.4="0.835 '
+                '0.853"); give BRANCH=no for a list of area fractions',
+            )
+        else:
+            inv.refuse(name, f"with BRANCH={inv.mode}: it sets the scans of BRANCH=scan")
+        return
+    message = setting.check(text)
+    if message:
+        inv.errors.append(message.replace(setting.make, name, 1))
+
+
+def _check_combinations(inv: _Invocation) -> None:
+    """Variables that exclude each other, or that these goals do not take."""
+    given, preset, goals, mode, what, refuse = inv.given, inv.preset, inv.goals, inv.mode, inv.what, inv.refuse
     for a, b in (("PHI", "PHIS"), ("SEED", "SEEDS")):
         if a in given and b in given:
-            errors.append(f"{a} and {b} are both given: give one ({b} is the list)")
+            inv.errors.append(f"{a} and {b} are both given: give one ({b} is the list)")
     if "PHI" in given and mode == "scan":
         refuse(
             "PHI",
             f"with BRANCH={mode}: a scan's area fractions are its grid SCAN_<rho>; "
             "give BRANCH=no for one area fraction",
         )
-    if "RHO" in given and campaign_goal and not ({"all", "help"} & set(goals)):
+    if "RHO" in given and inv.campaign_goal and not ({"all", "help"} & set(goals)):
         refuse(
             "RHO",
             f"by {what}: RHO is the size ratio of plain make; make rho-R names it in "
             "the target, RHOS lists a campaign's",
         )
-    if "RHOS" in given and not (RHOS_GOALS | {"help"}) & set(goals) and not file_goals:
+    if "RHOS" in given and not (RHOS_GOALS | {"help"}) & set(goals) and not inv.file_goals:
         refuse("RHOS", f"by {what}: the target names the size ratio (make rho-1.4), or use make rhos RHOS=...")
-    if "SWEEP" in given and "sweep" not in goals and not campaign_goal:
+    if "SWEEP" in given and "sweep" not in goals and not inv.campaign_goal:
         refuse("SWEEP", f"by {what}")
     if "sweep" in goals and not given.get("SWEEP", preset.get("SWEEP", "")).strip():
-        errors.append('make sweep needs SWEEP="NAME=v1,v2 ..." (e.g. SWEEP="N=256,1024")')
-    inv.stop_if_faulty()
+        inv.errors.append('make sweep needs SWEEP="NAME=v1,v2 ..." (e.g. SWEEP="N=256,1024")')
 
 
 def _simulation(inv: _Invocation):
     """The simulation parameters (canonical texts, and as given) and the sweep's points."""
-    given, preset, errors, setting = inv.given, inv.preset, inv.errors, inv.setting
-    # SWEEP: parts separated by ";", each a product of NAME=v1,v2 items; RHOS=a,b restricts a
-    # part's size ratios.  A point sets every swept name: those its part does not vary keep
-    # the campaign's value.
+    sweep, parts = _sweep_parts(inv)
+    sim, as_given, base = _simulation_values(inv, sweep)
+    if inv.errors:
+        raise ParameterError(inv.errors)
+    points: list[tuple[dict, list | None]] = []  # (point, its size ratios or None: all)
+    for part, part_rhos in parts:
+        names = list(part)
+        for combo in itertools.product(*part.values()):
+            point = {n: dict(zip(names, combo)).get(n, base[n]) for n in sweep}
+            points.append((point, part_rhos))
+    inv.stop_if_faulty()
+    return sweep, points, sim, as_given
+
+
+def _sweep_parts(inv: _Invocation):
+    """SWEEP: parts separated by ";", each a product of NAME=v1,v2 items; RHOS=a,b restricts a
+    part's size ratios.  A point sets every swept name: those its part does not vary keep
+    the campaign's value.  Returns every swept name with its values over all parts, and the
+    parts (values by name, their size ratios or None)."""
+    given, errors, setting = inv.given, inv.errors, inv.setting
     sweep: dict[str, list[str]] = {}  # every swept name: its values over all parts
     parts: list[tuple[dict, list | None]] = []
     for part_text in setting("SWEEP").split(";") if setting("SWEEP").strip() else []:
@@ -569,24 +598,35 @@ def _simulation(inv: _Invocation):
             elif param.name in part:
                 errors.append(f"SWEEP lists {name} twice in one part")
             else:
-                texts = []
-                for v in values.split(","):
-                    try:
-                        texts.append(space.value_text(param.name, v))
-                    except ParameterError as exc:
-                        errors.extend(f"SWEEP: {m}" for m in exc.messages)
-                if len(set(texts)) != len(texts):
-                    errors.append(f"SWEEP {name}={values}: repeated value")
-                part[param.name] = texts
+                part[param.name] = _sweep_values(inv, name, param, values)
                 sweep.setdefault(param.name, [])
-                sweep[param.name] += [v for v in texts if v not in sweep[param.name]]
+                sweep[param.name] += [v for v in part[param.name] if v not in sweep[param.name]]
         if not part and not errors:
             errors.append(f"SWEEP part {part_text.strip()!r} varies nothing")
         parts.append((part, part_rhos))
-    sim, as_given, base = {}, {}, {}  # canonical texts (key, rules), as given (messages)
+    return sweep, parts
+
+
+def _sweep_values(inv: _Invocation, name: str, param, values: str) -> list[str]:
+    """The canonical texts of one SWEEP item's values (NAME=v1,v2,...), each checked."""
+    texts = []
+    for v in values.split(","):
+        try:
+            texts.append(space.value_text(param.name, v))
+        except ParameterError as exc:
+            inv.errors.extend(f"SWEEP: {m}" for m in exc.messages)
+    if len(set(texts)) != len(texts):
+        inv.errors.append(f"SWEEP {name}={values}: repeated value")
+    return texts
+
+
+def _simulation_values(inv: _Invocation, sweep: dict):
+    """Every simulation parameter's canonical text (the key, the rules), its text as given
+    (messages), and, for a swept one, the value of the points whose part does not vary it."""
+    sim, as_given, base = {}, {}, {}
     for param in SIM_PARAMS:
-        text, origin = _source(param.make, given, preset)
-        if param.name == "phi0" and origin == "preset" and given.get("DIM") == "3" and _number(text) > PHI0_MAX_3D:
+        text, origin = _source(param.make, inv.given, inv.preset)
+        if param.name == "phi0" and origin == "preset" and inv.given.get("DIM") == "3" and _number(text) > PHI0_MAX_3D:
             # a preset's insertion fraction is a 2D one: DIM = 3 from the command line takes
             # the largest 3D one instead (PHI0 given on the command line is kept, and checked)
             print(
@@ -600,16 +640,7 @@ def _simulation(inv: _Invocation):
             continue
         as_given[param.name] = _short(param.default) if text is None else text
         sim[param.name] = _fmt(param.default) if text is None else _fmt(parse_value(param, text))
-    if errors:
-        raise ParameterError(errors)
-    points: list[tuple[dict, list | None]] = []  # (point, its size ratios or None: all)
-    for part, part_rhos in parts:
-        names = list(part)
-        for combo in itertools.product(*part.values()):
-            point = {n: dict(zip(names, combo)).get(n, base[n]) for n in sweep}
-            points.append((point, part_rhos))
-    inv.stop_if_faulty()
-    return sweep, points, sim, as_given
+    return sim, as_given, base
 
 
 def _size_ratios(inv: _Invocation, points: list) -> list[str]:

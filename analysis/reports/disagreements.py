@@ -931,6 +931,21 @@ def configuration_mu(fits: dict | None, paper: float, paper_err: float = 0.0) ->
     return {"cells": cells, "complete": not missing, "text": text}
 
 
+def _finite_size_cause(scaling, quantity, sizes, cell):
+    """A Table 2 row's value moved to the paper's N by the finite-size extrapolation of
+    results/scaling: (the cause, its sentence), or None without one."""
+    fs = finite_size(scaling, quantity, sizes)
+    if not fs:
+        return None
+    moved = _moved([cell], ["all"], fs["change"])
+    moves = significant_change(fs["change"])
+    text = (
+        fs["text"] + f": {moved[0][0]:.4f} ± {moved[0][1]:.4f} at N = {PAPER_N}"
+        f" ({'within' if within(*moved[0]) else 'beyond'} 2 errors of the paper)" + ("." if moves else NOT_MOVED)
+    )
+    return {"cells": moved, "complete": True, "moves": moves}, text
+
+
 def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
     if r is None or r.get("ours", "") in ("", "nan") or not math.isfinite(float(r["ours"])):
         return {
@@ -963,17 +978,10 @@ def _table2_row(quantity, head, r, findings, fits, scaling, sizes) -> dict:
         text, moves, inside = _window_cause(windows, paper, FLAG_SIGMAS, _n_text(sizes))
         choice = {"moves": moves, "inside": inside}
         cause.append(text)
-    if not within(*cell):
-        fs = finite_size(scaling, quantity, sizes)
-        if fs:
-            moved = _moved([cell], ["all"], fs["change"])
-            moves = significant_change(fs["change"])
-            causes.append({"cells": moved, "complete": True, "moves": moves})
-            cause.append(
-                fs["text"] + f": {moved[0][0]:.4f} ± {moved[0][1]:.4f} at N = {PAPER_N}"
-                f" ({'within' if within(*moved[0]) else 'beyond'} 2 errors of the paper)"
-                + ("." if moves else NOT_MOVED)
-            )
+    found = None if within(*cell) else _finite_size_cause(scaling, quantity, sizes, cell)
+    if found:
+        causes.append(found[0])
+        cause.append(found[1])
     if quantity == "mu" and not within(*cell):
         own = configuration_mu(fits, paper, paper_err)
         if own:
