@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from analysis.core.dumps import Frame
-from analysis.run.verdict import KU_DECIDE, U_JAMMED, minimised_verdict, relaxation_verdict
+from analysis.run.verdict import KU_DECIDE, NETWORK_MIN_FRACTION, U_JAMMED, minimised_verdict, relaxation_verdict
 from workflow import scan
 
 #: The jamming point of a triangular lattice of equal disks: pi / (2 sqrt 3).
@@ -41,23 +41,29 @@ def test_a_quench_decides_only_a_state_near_rest():
 
 def test_the_quench_is_gated_on_the_network_s_motion_not_the_rattlers():
     """A hot start leaves its kinetic energy in rattlers (no contact to lose it in): K/U of
-    every particle above KU_DECIDE, the network's below.  The gate reads the network's; a
-    record without it (made before the network's share was kept) is gated on the total."""
-    rattling = _quench(1e-8, ku=9.0 * KU_DECIDE) | {"K_network_over_U_start": 0.1 * KU_DECIDE}
-    assert minimised_verdict(rattling) == "jammed"
-    moving = _quench(1e-8, ku=9.0 * KU_DECIDE) | {"K_network_over_U_start": 2.0 * KU_DECIDE}
-    assert minimised_verdict(moving) == "undecided"
+    every particle above KU_DECIDE, the network's below.  The gate reads the network's when
+    the network holds at least NETWORK_MIN_FRACTION of the particles; a fluid (next to no
+    network), or a record made before the network's share was kept, is gated on the total."""
+
+    def state(ku, ku_network, fraction):
+        return _quench(1e-8, ku=ku) | {"K_network_over_U_start": ku_network, "backbone_fraction_start": fraction}
+
+    held = 1.0 - 0.5 * (1.0 - NETWORK_MIN_FRACTION)  # a network of more than the minimum
+    assert minimised_verdict(state(9.0 * KU_DECIDE, 0.1 * KU_DECIDE, held)) == "jammed"
+    assert minimised_verdict(state(9.0 * KU_DECIDE, 2.0 * KU_DECIDE, held)) == "undecided"
+    thin = 0.5 * NETWORK_MIN_FRACTION  # a fluid's few non-rattlers: their K says nothing
+    assert minimised_verdict(state(9.0 * KU_DECIDE, 0.0, thin)) == "undecided"
+    assert minimised_verdict(state(0.5 * KU_DECIDE, 0.0, thin)) == "jammed"
     assert minimised_verdict(_quench(1e-8, ku=9.0 * KU_DECIDE)) == "undecided"
-    unknown = _quench(1e-8, ku=0.5 * KU_DECIDE) | {"K_network_over_U_start": float("nan")}
-    assert minimised_verdict(unknown) == "jammed"
+    assert minimised_verdict(state(0.5 * KU_DECIDE, float("nan"), held)) == "jammed"
 
 
-def test_the_network_s_share_of_the_kinetic_energy_leaves_out_the_rattlers():
+def test_the_network_s_kinetic_energy_leaves_out_the_rattlers():
     """A compressed triangular lattice (every disk 6 contacts: all network) with one disk
-    taken out and a small disk put free in its hole (no contact: a rattler).  The lattice
-    moves at v = 0.1, the rattler at v = 2: K_network / K = sum m_i 0.01 / (that + m_r 4),
-    worked out from the masses alone."""
-    from workflow.decide import network_kinetic_share
+    replaced by a small one free in its hole (no contact: a rattler).  The lattice moves at
+    v = 0.1, the rattler at v = 2: K_network = sum over the lattice of m_i 0.01 / 2, worked out
+    from the masses alone, over N - 1 non-rattlers."""
+    from analysis.run.contacts import network_kinetic_energy
 
     lattice = triangular_lattice(6, 6, 0.93)
     hole = 14
@@ -65,11 +71,11 @@ def test_the_network_s_share_of_the_kinetic_energy_leaves_out_the_rattlers():
     lattice.mass[hole] = math.pi * 0.2**2
     lattice.vel[:] = [0.1, 0.0]
     lattice.vel[hole] = [0.0, 2.0]
-    others = np.delete(lattice.mass, hole)
-    expected = np.sum(others * 0.01) / (np.sum(others * 0.01) + lattice.mass[hole] * 4.0)
-    assert network_kinetic_share(lattice) == pytest.approx(expected, rel=1e-12)
-    lattice.vel[:] = 0.0
-    assert network_kinetic_share(lattice) == 0.0
+    k_network, n_backbone = network_kinetic_energy(lattice)
+    assert k_network == pytest.approx(0.5 * 0.01 * np.sum(np.delete(lattice.mass, hole)), rel=1e-12)
+    assert n_backbone == 35
+    lattice.radius[:] = 0.3  # no contact left: no network
+    assert network_kinetic_energy(lattice) == (0.0, 0)
 
 
 def test_a_cut_run_is_decided_by_its_quench_and_the_paper_criterion_needs_none():

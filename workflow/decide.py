@@ -13,8 +13,8 @@ K/U at the cut inside which it agrees with the paper's relaxation, belong to
 RUN_DIR/minimised.json (written last, via a temporary file) holds the minimum: U/N at the
 start and at the end [k_n sigma_L^2], the largest force at the end [k_n sigma_L], the
 iterations, the contacts left, whether the quench converged, K/U of the state it started
-from (of every particle, and of the network: K_network/U, rattlers excluded), the
-tolerances, the wall time and the provenance.
+from (of every particle, and of the network: K_network/U, rattlers excluded, with the
+share of particles in the network), the tolerances, the wall time and the provenance.
 """
 
 from __future__ import annotations
@@ -54,7 +54,6 @@ __all__ = [
     "decompressed",
     "decompress_run",
     "decide_run",
-    "network_kinetic_share",
     "main",
 ]
 
@@ -344,20 +343,6 @@ def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None, out: 
     return found
 
 
-def network_kinetic_share(state) -> float:
-    """The share of a state's kinetic energy carried by its non-rattlers (the backbone, rattlers
-    removed iteratively as the analysis does): K_network / K, 0 for a state at rest.  A
-    rattler has no contact to lose its energy in, so after a hot start it can hold nearly all
-    of K while the network is at rest (results/protocol/n1024-certified)."""
-    from analysis.run.contacts import find_contacts, rattler_threshold, remove_rattlers
-
-    contacts = find_contacts(state.pos, state.radius, state.space)
-    backbone, _ = remove_rattlers(state.n, contacts.i, contacts.j, rattler_threshold(state.dim))
-    k_each = 0.5 * state.mass * np.sum(state.vel**2, axis=1)
-    total = float(np.sum(k_each))
-    return float(np.sum(k_each[backbone])) / total if total > 0 else 0.0
-
-
 def decide_run(
     run_dir,
     frame: int = -1,
@@ -384,14 +369,19 @@ def decide_run(
     series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
     row = series[series[:, 0] == state.step]
     ku_start = float(row[0, 4]) if len(row) else float("nan")
-    network = network_kinetic_share(state)
+    from analysis.run.contacts import kinetic_energy, network_kinetic_energy
+    from analysis.run.verdict import cut_state
+
+    k_all = kinetic_energy(state.mass, state.vel)
+    k_network, n_backbone = network_kinetic_energy(state)
     result = minimise_frame(state, kn, ftol_kn, maxiter, dt=float(status["dt"]), lib=lib)
     result.update(
         {
             "step": int(state.step),
             "time": float(row[0, 1]) if len(row) else None,
-            "K_over_U_start": ku_start,
-            "K_network_over_U_start": ku_start * network if np.isfinite(ku_start) else float("nan"),
+            # K/U of every particle and of the network: a hot start leaves its kinetic energy
+            # in rattlers, which have no contact to lose it in (verdict.ku_at_cut)
+            **cut_state(ku_start, k_all, k_network, n_backbone, state.n),
             "frame": frame % nframes,
             "atom_steps": result["iterations"] * state.n,
             "provenance": provenance(),

@@ -50,6 +50,7 @@ __all__ = [
     "contact_statistics",
     "ContactStatistics",
     "kinetic_energy",
+    "network_kinetic_energy",
     "elastic_energy",
     "rattler_threshold",
 ]
@@ -232,6 +233,16 @@ def contact_number_counts(frame, min_contacts=None, max_z=12, contacts=None):
 def kinetic_energy(mass, vel) -> float:
     """K = sum m |v|^2 / 2 [m_u l_u^2/t_u^2]."""
     return float(0.5 * np.sum(np.asarray(mass) * np.sum(np.asarray(vel) ** 2, axis=1)))
+
+
+def network_kinetic_energy(frame, contacts: Contacts | None = None) -> tuple[float, int]:
+    """The kinetic energy of a frame's non-rattlers (rattlers removed iteratively, fewer than
+    d + 1 contacts) [m_u l_u^2/t_u^2], and how many they are; ``contacts``: the frame's, if
+    already found."""
+    c = contacts if contacts is not None else find_contacts(frame.pos, frame.radius, frame.space)
+    backbone, _ = remove_rattlers(frame.n, c.i, c.j, rattler_threshold(frame.dim))
+    k_each = 0.5 * np.asarray(frame.mass) * np.sum(np.asarray(frame.vel) ** 2, axis=1)
+    return float(np.sum(k_each[backbone])), int(np.count_nonzero(backbone))
 
 
 def elastic_energy(contacts: Contacts, kn) -> float:

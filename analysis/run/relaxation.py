@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from MDAnalysis.analysis.base import AnalysisBase
 
-from analysis.run.contacts import elastic_energy, find_contacts, kinetic_energy, rattler_threshold, remove_rattlers
+from analysis.run.contacts import elastic_energy, find_contacts, kinetic_energy, network_kinetic_energy
 from analysis.core.dumps import DumpAnalysis, frame_data
 from analysis.core.fitting import fit_power_tail, fit_stretched_exponential
 
@@ -94,15 +94,14 @@ class EnergyRelaxation(DumpAnalysis, AnalysisBase):
         frame = frame_data(self._ts, self._path, n_atoms=self._n, box=self._box, trajectory=self._trajectory)
         self._box = frame.box
         contacts = find_contacts(frame.pos, frame.radius, frame.space)
-        backbone, _ = remove_rattlers(frame.n, contacts.i, contacts.j, rattler_threshold(frame.dim))
-        k_each = 0.5 * frame.mass * np.sum(frame.vel**2, axis=1)
+        k_network, n_backbone = network_kinetic_energy(frame, contacts)
         self._rows.append(
             (
                 frame.step,
                 kinetic_energy(frame.mass, frame.vel),
                 elastic_energy(contacts, self.kn),
-                float(np.sum(k_each[backbone])),
-                int(np.count_nonzero(backbone)),
+                k_network,
+                n_backbone,
             )
         )
 

@@ -21,6 +21,7 @@ __all__ = [
     "relaxation_verdict",
     "minimised_verdict",
     "ku_at_cut",
+    "cut_state",
     "decided_by",
     "U_PLATEAU_RTOL",
     "KU_PAPER",
@@ -28,6 +29,7 @@ __all__ = [
     "CUT_STOPS",
     "U_JAMMED",
     "KU_DECIDE",
+    "NETWORK_MIN_FRACTION",
 ]
 
 #: A relaxation's elastic energy has a plateau if it changed by less than this fraction of
@@ -59,6 +61,10 @@ U_JAMMED = 1e-20
 #: agree with it in all 249 states with K/U < 0.1, and call an unjammed run jammed in 11 of
 #: 268 at K/U = 0.1 ... 10: a decade of margin below the first disagreement.
 KU_DECIDE = 1e-2
+#: The quench's gate takes the network's K/U (:func:`ku_at_cut`) only for a state whose
+#: network (non-rattlers) holds at least this share of the particles: a jammed packing near
+#: phi_c holds 80-95 % of them, a dense fluid next to none.
+NETWORK_MIN_FRACTION = 0.5
 
 
 def plateau_evidence(time, U, K, n_backbone, rtol=U_PLATEAU_RTOL) -> dict:
@@ -150,17 +156,34 @@ def plateau_stop(time, U, ppd: int, rtol: float, t_min: float) -> int | None:
     return None
 
 
+def cut_state(ku: float, k_all: float, k_network: float, n_backbone: int, n: int) -> dict:
+    """What the quench's gate reads of a state at the cut (:func:`ku_at_cut`): its K/U, its
+    network's K_network/U and the share of particles in the network, from K/U, K and
+    K_network [m_u l_u^2/t_u^2], the non-rattlers and the particles."""
+    return {
+        "K_over_U_start": ku,
+        "K_network_over_U_start": ku * k_network / k_all if k_all > 0 else 0.0,
+        "backbone_fraction_start": n_backbone / n,
+    }
+
+
 def ku_at_cut(minimised: dict) -> float:
-    """K/U of a quenched state when its relaxation was cut, counting the kinetic energy of its
-    network only (K_network/U: rattlers excluded, as every measured quantity excludes them),
-    or of every particle for a record made before the network's share was kept.  The quench
-    starts from the state's positions at rest (workflow.decide writes no velocities), and a
-    rattler's position does not load the network, so it is the network's motion that can
-    carry the relaxation somewhere else."""
-    ku = minimised.get("K_network_over_U_start")
-    if ku is None or not math.isfinite(ku):
-        ku = minimised.get("K_over_U_start", math.inf)
-    return math.inf if ku is None else float(ku)
+    """K/U of a quenched state when its relaxation was cut: of its network only (K_network/U,
+    rattlers excluded, as every measured quantity excludes them) if the network holds at
+    least NETWORK_MIN_FRACTION of the particles, else of every particle (a fluid has almost
+    no network, and its K_network/U says nothing of its motion), or of every particle for a
+    record made before the network's share was kept.  The quench starts from the state's
+    positions at rest (workflow.decide writes no velocities), and a rattler's position does
+    not load the network, so it is the network's motion that can carry the relaxation
+    somewhere else."""
+    total = minimised.get("K_over_U_start", math.inf)
+    total = math.inf if total is None else float(total)
+    network = minimised.get("K_network_over_U_start")
+    if network is None or not math.isfinite(network):
+        return total
+    if not minimised.get("backbone_fraction_start", 0.0) >= NETWORK_MIN_FRACTION:
+        return total
+    return float(network)
 
 
 def minimised_verdict(minimised: dict | None, ku_cut: float | None = KU_DECIDE) -> str:

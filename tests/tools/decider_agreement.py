@@ -8,8 +8,8 @@ For every relaxation of the campaigns whose verdict the paper's relaxation itsel
 the relaxation had been cut there, and the minimiser's verdict
 (:func:`analysis.run.verdict.minimised_verdict` without its K/U range) is set against the
 relaxation's.  DIR/agreement.csv has one row per quench; DIR/agreement.md the table by K/U of
-the state quenched (a cut at that K/U; with ``--by network`` by the network's K/U,
-K_network/U, the one the decider takes: analysis.run.verdict.ku_at_cut), per N: where the
+the state quenched (a cut at that K/U; with ``--by gate`` by the K/U the decider's
+gate takes, analysis.run.verdict.ku_at_cut: the network's K_network/U where it holds), per N: where the
 two verdicts stop agreeing is the range the decider may be used in
 (analysis.run.verdict.KU_DECIDE).  Undecided runs (cut at TMAX) have no reference verdict
 and are counted, not quenched.
@@ -27,9 +27,10 @@ from pathlib import Path
 import numpy as np
 
 from analysis.core.dumps import frame_data, open_dump
-from analysis.run.verdict import U_JAMMED, minimised_verdict
+from analysis.run.contacts import kinetic_energy, network_kinetic_energy
+from analysis.run.verdict import U_JAMMED, cut_state, ku_at_cut, minimised_verdict
 from workflow import plugin
-from workflow.decide import MAXITER, minimise_frame, network_kinetic_share
+from workflow.decide import MAXITER, minimise_frame
 from analysis.core.files import temporary
 
 #: The K/U bins of the table (edges).
@@ -47,15 +48,20 @@ def reference_verdict(result: dict) -> str | None:
     return None
 
 
-def network_ku(result: dict, series) -> np.ndarray:
-    """K_network/U of every checkpoint of a run (its result.json's relaxation curves: the
-    kinetic energy of the non-rattlers over U), one per row of its relax.dat."""
+def gate_ku(result: dict, series) -> np.ndarray:
+    """The K/U the decider's gate takes (analysis.run.verdict.ku_at_cut) at every checkpoint of
+    a run, from its result.json's relaxation curves (K, U, K_network, n_backbone), one per row
+    of its relax.dat."""
     rel = result["relaxation"]
-    k_net, u = np.asarray(rel["K_network"], float), np.asarray(rel["U"], float)
-    if len(k_net) != len(series):
-        raise RuntimeError(f"{len(k_net)} analysed frames against {len(series)} rows of relax.dat")
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(u > 0, k_net / u, np.inf)
+    if len(rel["K"]) != len(series):
+        raise RuntimeError(f"{len(rel['K'])} analysed frames against {len(series)} rows of relax.dat")
+    n = int(result["params"]["N"])
+    return np.array(
+        [
+            ku_at_cut(cut_state(float(row[4]), k, kn, nb, n))
+            for row, k, kn, nb in zip(series, rel["K"], rel["K_network"], rel["n_backbone"])
+        ]
+    )
 
 
 def quench_run(
@@ -69,12 +75,12 @@ def quench_run(
 ) -> list[dict]:
     """One row per quenched checkpoint of ``run_dir`` (a run with a reference verdict);
     ``per_run``: at most this many, spread evenly over the checkpoints picked; ``by``: pick by
-    the K/U of every particle (all) or of the network (network) in ``ku_range``."""
+    the K/U of every particle (all) or by the gate's (gate) in ``ku_range``."""
     result = json.loads((run_dir / "result.json").read_text())
     run = json.loads((run_dir / "run.json").read_text())
     series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
     universe = open_dump(run_dir / "dump.relax.lammpstrj")
-    ku = network_ku(result, series) if by == "network" else series[:, 4]
+    ku = gate_ku(result, series) if by == "gate" else series[:, 4]
     picked = [k for k, row in enumerate(series) if row[1] >= t_min and ku_range[0] <= ku[k] < ku_range[1]][::every]
     if per_run and len(picked) > per_run:
         picked = [picked[i] for i in np.unique(np.linspace(0, len(picked) - 1, per_run).round().astype(int))]
@@ -100,11 +106,24 @@ def quench_checkpoint(run_dir: Path, k: int, lib: str, result: dict, run: dict, 
         "reference": reference_verdict(result),
         "t": float(series[k, 1]),
         "K_over_U": float(series[k, 4]),
-        "K_network_over_U": float(series[k, 4]) * network_kinetic_share(frame),
+        **_network_entries(frame, float(series[k, 4])),
         "U_per_particle": m["U_per_particle"],
         "converged": m["converged"],
         "iterations": m["iterations"],
         "minimised": minimised_verdict(m, ku_cut=None),
+    }
+
+
+def _network_entries(frame, ku: float) -> dict:
+    """K/U of the network (K_network/U), the share of particles in it, and the K/U the gate
+    takes, of a checkpoint at K/U = ``ku``."""
+    k_all = kinetic_energy(frame.mass, frame.vel)
+    k_network, n_backbone = network_kinetic_energy(frame)
+    record = cut_state(ku, k_all, k_network, n_backbone, frame.n)
+    return {
+        "K_network_over_U": record["K_network_over_U_start"],
+        "backbone_fraction": record["backbone_fraction_start"],
+        "K_over_U_gate": ku_at_cut(record),
     }
 
 
@@ -204,8 +223,8 @@ def fluid_check(results, count: int, scratch: Path) -> list[dict]:
 
 def table(rows, undecided: dict, by: str = "all") -> str:
     """The agreement table (Markdown) by N and K/U bin (``by``: of every particle, all, or of
-    the network, network)."""
-    key = "K_network_over_U" if by == "network" else "K_over_U"
+    the gate, gate: analysis.run.verdict.ku_at_cut)."""
+    key = "K_over_U_gate" if by == "gate" else "K_over_U"
     out = [
         "# The minimiser's verdict against the paper's relaxation",
         "",
@@ -213,9 +232,14 @@ def table(rows, undecided: dict, by: str = "all") -> str:
         f"quenched by FIRE at eta_n = 0 to max |f| < 1e-13 k_n sigma_L (jammed: U/N > "
         f"{U_JAMMED:g} k_n sigma_L^2 at the minimum).  A state at K/U = x stands for a "
         f"relaxation cut at that K/U"
-        + (" (K_network/U: the kinetic energy of the non-rattlers over U)." if by == "network" else "."),
+        + (
+            " (the gate's K/U: of the non-rattlers, K_network/U, where they are at least "
+            "NETWORK_MIN_FRACTION of the particles, else of every particle)."
+            if by == "gate"
+            else "."
+        ),
         "",
-        f"| N | {'K_network/U' if by == 'network' else 'K/U'} of the state | quenched | runs | agree "
+        f"| N | {'the gate' + chr(39) + 's K/U' if by == 'gate' else 'K/U'} of the state | quenched | runs | agree "
         "| jammed runs called unjammed "
         "| unjammed runs called jammed | not converged |",
         "|---|---|---|---|---|---|---|---|",
@@ -266,9 +290,9 @@ def main(argv=None) -> int:
     parser.add_argument("--no-quench", action="store_true", help="only the fluid check")
     parser.add_argument(
         "--by",
-        choices=("all", "network"),
+        choices=("all", "gate"),
         default="all",
-        help="pick and bin the states by the K/U of every particle or of the network (K_network/U)",
+        help="pick and bin the states by the K/U of every particle or by the gate's (ku_at_cut)",
     )
     parser.add_argument(
         "--from-csv", nargs="*", default=[], help="instead: the table of earlier agreement.csv files, joined"
@@ -302,6 +326,7 @@ def main(argv=None) -> int:
                             "N": int(r["N"]),
                             "K_over_U": float(r["K_over_U"]),
                             "K_network_over_U": float(r.get("K_network_over_U") or "nan"),
+                            "K_over_U_gate": float(r.get("K_over_U_gate") or r["K_over_U"]),
                             "converged": r["converged"] == "True",
                         }
                     )
