@@ -805,6 +805,14 @@ MUTANTS = [
         "a rattler's kinetic energy is not the network's",
     ),
     Mutant(
+        "a quench record from before the gate stays without it",
+        "workflow/decide.py",
+        "Path(tmp).write_text(json.dumps(record | gate, indent=1, sort_keys=True) + \"\\n\")",
+        "Path(tmp).write_text(json.dumps(record | {'backbone_fraction_start': 1.0}, indent=1) + \"\\n\")",
+        ("tests/test_certify.py::test_a_quench_record_from_before_the_gate_is_completed_from_its_frame",),
+        "a campaign's old quench records would be gated on the rattlers' motion",
+    ),
+    Mutant(
         "a fluid's thin network opens the quench's gate",
         "analysis/run/verdict.py",
         'if not minimised.get("backbone_fraction_start", 0.0) >= NETWORK_MIN_FRACTION:',
@@ -964,8 +972,8 @@ MUTANTS = [
     Mutant(
         "the quench with twice the spring constant",
         "workflow/decide.py",
-        '"kn",\n            repr(float(kn)),',
-        '"kn",\n            repr(2.0 * float(kn)),',
+        '"kn": repr(float(kn)),',
+        '"kn": repr(2.0 * float(kn)),',
         ("tests/test_certify.py::test_the_quench_of_a_compressed_lattice_has_the_energy_worked_out_by_hand",),
         "the quench's energy is sum k_n delta^2 / 2 with the runs' own k_n",
     ),

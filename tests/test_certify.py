@@ -2,7 +2,9 @@
 state at the cut), the bisection below the grid by regrowth, the non-monotonic verdicts and
 the known answers (a triangular lattice, a stored packing from two brackets)."""
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -65,17 +67,58 @@ def test_the_network_s_kinetic_energy_leaves_out_the_rattlers():
     from the masses alone, over N - 1 non-rattlers."""
     from analysis.run.contacts import network_kinetic_energy
 
-    lattice = triangular_lattice(6, 6, 0.93)
+    lattice = _lattice_with_a_rattler(0.1, 2.0)
     hole = 14
-    lattice.radius[hole] = 0.2
-    lattice.mass[hole] = math.pi * 0.2**2
-    lattice.vel[:] = [0.1, 0.0]
-    lattice.vel[hole] = [0.0, 2.0]
     k_network, n_backbone = network_kinetic_energy(lattice)
     assert k_network == pytest.approx(0.5 * 0.01 * np.sum(np.delete(lattice.mass, hole)), rel=1e-12)
     assert n_backbone == 35
     lattice.radius[:] = 0.3  # no contact left: no network
     assert network_kinetic_energy(lattice) == (0.0, 0)
+
+
+def _lattice_with_a_rattler(v_lattice: float, v_rattler: float) -> Frame:
+    """The compressed 6 x 6 triangular lattice with disk 14 replaced by a small free one."""
+    lattice = triangular_lattice(6, 6, 0.93)
+    lattice.radius[14] = 0.2
+    lattice.mass[14] = math.pi * 0.2**2
+    lattice.vel[:] = [v_lattice, 0.0]
+    lattice.vel[14] = [0.0, v_rattler]
+    return lattice
+
+
+def _write_relaxation_dump(path: Path, frame: Frame, step: int) -> None:
+    """One frame in the columns of the workflow's relaxation dump (inputs/jamming2d)."""
+    lines = ["ITEM: TIMESTEP", str(step), "ITEM: NUMBER OF ATOMS", str(frame.n), "ITEM: BOX BOUNDS pp pp pp"]
+    lines += [f"0 {float(frame.box[0])!r}", f"0 {float(frame.box[1])!r}", "-0.5 0.5"]
+    lines.append("ITEM: ATOMS id type x y z vx vy vz radius mass v_x64 v_y64 v_vx64 v_vy64")
+    for k in range(frame.n):
+        x, y, vx, vy, r, m = (float(v) for v in (*frame.pos[k], *frame.vel[k], frame.radius[k], frame.mass[k]))
+        lines.append(f"{k + 1} 1 {x!r} {y!r} 0 {vx!r} {vy!r} 0 {r!r} {m!r} {x!r} {y!r} {vx!r} {vy!r}")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_a_quench_record_from_before_the_gate_is_completed_from_its_frame(tmp_path):
+    """A record without the gate's entries gets them from the frame it quenched: the lattice
+    at v = 0.03 and its rattler at v = 2 cut at K/U = 0.05 (above KU_DECIDE) have
+    K_network/K = 35 m 0.03^2 / (35 m 0.03^2 + m_r 2^2), worked out by hand, and 35 of 36
+    disks in the network; the record's quench is kept, and a second call changes nothing."""
+    from workflow.decide import RECORD, complete_gate
+
+    lattice = _lattice_with_a_rattler(0.03, 2.0)
+    _write_relaxation_dump(tmp_path / "dump.relax.lammpstrj", lattice, 1000)
+    (tmp_path / "relax.dat").write_text("# step time K U K/U\n1000 0.1 1 20 0.05\n")
+    old = {"frame": 0, "step": 1000, "K_over_U_start": 0.05, "U_per_particle": 1e-8, "converged": True}
+    (tmp_path / RECORD).write_text(json.dumps(old))
+    assert minimised_verdict(old) == "undecided"
+    assert complete_gate(tmp_path)
+    record = json.loads((tmp_path / RECORD).read_text())
+    m = np.delete(lattice.mass, 14)
+    share = np.sum(m * 0.03**2) / (np.sum(m * 0.03**2) + lattice.mass[14] * 4.0)
+    assert record["K_network_over_U_start"] == pytest.approx(0.05 * share, rel=1e-9)
+    assert record["backbone_fraction_start"] == pytest.approx(35 / 36)
+    assert {k: record[k] for k in old} == old
+    assert minimised_verdict(record) == "jammed"
+    assert not complete_gate(tmp_path)
 
 
 def test_a_cut_run_is_decided_by_its_quench_and_the_paper_criterion_needs_none():

@@ -49,6 +49,7 @@ __all__ = [
     "minimise_frame",
     "quench_outdated",
     "redecide",
+    "complete_gate",
     "decompression_jamming_point",
     "decompression_outdated",
     "decompressed",
@@ -343,6 +344,41 @@ def decompress_run(run_dir, lo: float, tol: float, lib: str | None = None, out: 
     return found
 
 
+def _cut_state(run_dir: Path, universe, frame: int):
+    """Frame ``frame`` of a relaxation dump (a Frame), its row of relax.dat, and what the
+    quench's gate reads of it (analysis.run.verdict.cut_state): K/U of every particle and of
+    the network, the network's share of the particles.  A hot start leaves its kinetic energy
+    in rattlers, which have no contact to lose it in (verdict.ku_at_cut)."""
+    from analysis.run.contacts import kinetic_energy, network_kinetic_energy
+    from analysis.run.verdict import cut_state
+
+    ts = universe.trajectory[frame]
+    state = frame_data(ts, universe.dump_path, types=universe.atoms.types, trajectory=universe.trajectory)
+    series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
+    row = series[series[:, 0] == state.step]
+    ku_start = float(row[0, 4]) if len(row) else float("nan")
+    k_network, n_backbone = network_kinetic_energy(state)
+    return state, row, cut_state(ku_start, kinetic_energy(state.mass, state.vel), k_network, n_backbone, state.n)
+
+
+def complete_gate(run_dir) -> bool:
+    """Add to RUN_DIR's quench record what the gate reads of the state it quenched, if the
+    record predates it (no backbone_fraction_start): computed from that frame of the
+    relaxation dump, the quench itself kept (its minimum does not depend on it).  True if it
+    was added."""
+    record_file = Path(run_dir) / RECORD
+    record = json.loads(record_file.read_text()) if record_file.exists() else None
+    if record is None or "backbone_fraction_start" in record:
+        return False
+    universe = open_dump(Path(run_dir) / "dump.relax.lammpstrj")
+    state, _, gate = _cut_state(Path(run_dir), universe, int(record["frame"]))
+    if int(state.step) != int(record["step"]):
+        raise RuntimeError(f"{run_dir}: frame {record['frame']} is step {state.step}, its quench's {record['step']}")
+    with temporary(record_file) as tmp:
+        Path(tmp).write_text(json.dumps(record | gate, indent=1, sort_keys=True) + "\n")
+    return True
+
+
 def decide_run(
     run_dir,
     frame: int = -1,
@@ -363,25 +399,13 @@ def decide_run(
     nframes = len(universe.trajectory)
     if not -nframes <= frame < nframes:
         raise ValueError(f"--frame {frame}: the relaxation has frames 0 ... {nframes - 1}")
-    ts = universe.trajectory[frame]
-    state = frame_data(ts, universe.dump_path, types=universe.atoms.types, trajectory=universe.trajectory)
-    kn = float(params["kn"])
-    series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
-    row = series[series[:, 0] == state.step]
-    ku_start = float(row[0, 4]) if len(row) else float("nan")
-    from analysis.run.contacts import kinetic_energy, network_kinetic_energy
-    from analysis.run.verdict import cut_state
-
-    k_all = kinetic_energy(state.mass, state.vel)
-    k_network, n_backbone = network_kinetic_energy(state)
-    result = minimise_frame(state, kn, ftol_kn, maxiter, dt=float(status["dt"]), lib=lib)
+    state, row, gate = _cut_state(run_dir, universe, frame)
+    result = minimise_frame(state, float(params["kn"]), ftol_kn, maxiter, dt=float(status["dt"]), lib=lib)
     result.update(
         {
             "step": int(state.step),
             "time": float(row[0, 1]) if len(row) else None,
-            # K/U of every particle and of the network: a hot start leaves its kinetic energy
-            # in rattlers, which have no contact to lose it in (verdict.ku_at_cut)
-            **cut_state(ku_start, k_all, k_network, n_backbone, state.n),
+            **gate,
             "frame": frame % nframes,
             "atom_steps": result["iterations"] * state.n,
             "provenance": provenance(),
@@ -422,10 +446,12 @@ def quench_outdated(record: dict | None) -> bool:
 
 def redecide(run_dir) -> bool:
     """Quench RUN_DIR's final state again if its record is outdated (:func:`quench_outdated`);
-    True if it was.  A finished run only: its run.json gives the contact law and time step."""
+    True if it was (else a record made before the gate's entries gets them:
+    :func:`complete_gate`).  A finished run only: its run.json gives the contact law and time step."""
     record_file = Path(run_dir) / RECORD
     record = json.loads(record_file.read_text()) if record_file.exists() else None
     if not quench_outdated(record):
+        complete_gate(run_dir)
         return False
     params = json.loads((Path(run_dir) / "run.json").read_text())["params"]
     lib = params.get("plugin")
