@@ -807,7 +807,7 @@ MUTANTS = [
     Mutant(
         "a quench record from before the gate stays without it",
         "workflow/decide.py",
-        "Path(tmp).write_text(json.dumps(record | gate, indent=1, sort_keys=True) + \"\\n\")",
+        'Path(tmp).write_text(json.dumps(record | gate, indent=1, sort_keys=True) + "\\n")',
         "Path(tmp).write_text(json.dumps(record | {'backbone_fraction_start': 1.0}, indent=1) + \"\\n\")",
         ("tests/test_certify.py::test_a_quench_record_from_before_the_gate_is_completed_from_its_frame",),
         "a campaign's old quench records would be gated on the rattlers' motion",

@@ -28,7 +28,7 @@ import numpy as np
 
 from analysis.core.dumps import frame_data, open_dump
 from analysis.run.contacts import kinetic_energy, network_kinetic_energy
-from analysis.run.verdict import U_JAMMED, cut_state, ku_at_cut, minimised_verdict
+from analysis.run.verdict import CUT_STOPS, U_JAMMED, cut_state, ku_at_cut, minimised_verdict
 from workflow import plugin
 from workflow.decide import MAXITER, minimise_frame
 from analysis.core.files import temporary
@@ -266,8 +266,8 @@ def table(rows, undecided: dict, by: str = "all") -> str:
             for n in sorted({r["N"] for r in rows})
             for v in ("jammed", "unjammed")
         ),
-        "Runs cut at TMAX (no reference, not quenched): "
-        + ", ".join(f"N = {n}: {c}" for n, c in sorted(undecided.items())),
+        "Runs cut before the paper's criterion (at TMAX, on a U plateau, or near rest as a scan's "
+        "probe: no reference, not quenched): " + ", ".join(f"N = {n}: {c}" for n, c in sorted(undecided.items())),
     ]
     return "\n".join(out) + "\n"
 
@@ -334,7 +334,7 @@ def main(argv=None) -> int:
         undecided = {}
         for path in results:
             result = json.loads(path.read_text())
-            if not result.get("failed") and reference_verdict(result) is None and result.get("stop_reason") == "tmax":
+            if not result.get("failed") and result.get("stop_reason") in CUT_STOPS:
                 n = result["params"]["N"]
                 undecided[n] = undecided.get(n, 0) + 1
         with temporary(out / "agreement.md") as tmp:
@@ -358,8 +358,9 @@ def main(argv=None) -> int:
         if result.get("failed"):
             continue
         if reference_verdict(result) is None:
-            n = result["params"]["N"]
-            undecided[n] = undecided.get(n, 0) + 1
+            if result.get("stop_reason") in CUT_STOPS:
+                n = result["params"]["N"]
+                undecided[n] = undecided.get(n, 0) + 1
             continue
         rows += quench_run(path.parent, args.every, args.t_min, lib, tuple(args.ku_range), args.per_run, args.by)
         print(f"[{k + 1}/{len(results)}] {path.parent}", flush=True)
