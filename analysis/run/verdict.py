@@ -54,16 +54,20 @@ CUT_STOPS = ("tmax", "plateau", "decide")
 #: loses every overlap (U = 0, or residual overlaps of the force tolerance, 1e-13 sigma_L,
 #: U/N < 1e-26), so 1e-20 separates the two down to delta phi of about 3e-10.
 U_JAMMED = 1e-20
-#: The minimiser decides a relaxation cut with K/U below this only: from a state still moving
-#: faster, a quench finds the jamming point of a fast quench, not the relaxation's.  Measured
-#: (tests/tools/decider_agreement.py, results/decider/): checkpoint states of the 99
-#: relaxations that the paper's criterion decided (N = 256 and 1024, quick preset), quenched,
-#: agree with it in all 249 states with K/U < 0.1, and call an unjammed run jammed in 11 of
-#: 268 at K/U = 0.1 ... 10: a decade of margin below the first disagreement.
+#: The minimiser decides a relaxation cut with K/U below this only (the K/U the gate reads,
+#: :func:`ku_at_cut`): from a state still moving faster, a quench finds the jamming point of
+#: a fast quench, not the relaxation's.  Measured (tests/tools/decider_agreement.py,
+#: results/decider/): checkpoint states of 225 relaxations that the paper's criterion
+#: decided (N = 256 and 1024, quick preset), quenched, agree with it in 302 of 302 states
+#: below K/U = 1e-2 and 51 of 52 in [1e-2, 0.1); from 0.1 on, unjammed runs quench to jammed.
+#: After a hot start (results/decider/hot-start), 42 of 42 below 1e-2 and 5 of 5 in
+#: [1e-2, 0.1).
 KU_DECIDE = 1e-2
 #: The quench's gate takes the network's K/U (:func:`ku_at_cut`) only for a state whose
-#: network (non-rattlers) holds at least this share of the particles: a jammed packing near
-#: phi_c holds 80-95 % of them, a dense fluid next to none.
+#: network (non-rattlers) holds at least this share of the particles.  Measured after a hot
+#: start (results/decider/hot-start): every quenched state at a cut held 73-95 % of them;
+#: 15 checkpoint states of fluids and early relaxations held none (K_network/U = 0), and 4 of
+#: those, of unjammed runs, quench to jammed.
 NETWORK_MIN_FRACTION = 0.5
 
 
