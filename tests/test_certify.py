@@ -114,8 +114,8 @@ def test_a_quench_record_from_before_the_gate_is_completed_from_its_frame(tmp_pa
     record = json.loads((tmp_path / RECORD).read_text())
     m = np.delete(lattice.mass, 14)
     share = np.sum(m * 0.03**2) / (np.sum(m * 0.03**2) + lattice.mass[14] * 4.0)
-    assert record["K_network_over_U_start"] == pytest.approx(0.05 * share, rel=1e-9)
-    assert record["backbone_fraction_start"] == pytest.approx(35 / 36)
+    assert record.get("K_network_over_U_start") == pytest.approx(0.05 * share, rel=1e-9)
+    assert record.get("backbone_fraction_start") == pytest.approx(35 / 36)
     assert {k: record[k] for k in old} == old
     assert minimised_verdict(record) == "jammed"
     assert not complete_gate(tmp_path)
