@@ -141,11 +141,15 @@ def test_the_fitted_protocol_numbers_are_its_records():
     slow = at[(1.4, 0.001, 256)]
     assert f"at g_r = 1e-3 it overshoots by {slow['gap']:+.4f} ± {slow['phi_c_err']:.4f}" in text
     large = at[(1.4, 0.01, 1024)]
-    assert (
-        f"{large['gap']:+.4f} ± {large['phi_c_err']:.4f} with {large['n_undecided']} runs "
-        f"undecided and counted as not jammed, {large['gap_undecided_jammed']:+.4f} ± "
-        f"{large['err_undecided_jammed']:.4f} with them counted jammed"
-    ) in text
+    if large["n_undecided"]:
+        quoted_large = (
+            f"{large['gap']:+.4f} ± {large['phi_c_err']:.4f} with {large['n_undecided']} runs "
+            f"undecided and counted as not jammed, {large['gap_undecided_jammed']:+.4f} ± "
+            f"{large['err_undecided_jammed']:.4f} with them counted jammed"
+        )
+    else:
+        quoted_large = f"{large['gap']:+.4f} ± {large['phi_c_err']:.4f} with every run decided"
+    assert quoted_large in text
     assert f"overshoots at g_r = 1e-3 ({slow['gap']:+.4f})" in " ".join(README.read_text().split())
 
 
