@@ -27,7 +27,6 @@ from pathlib import Path
 import numpy as np
 
 from analysis.core.dumps import frame_data, open_dump
-from analysis.run.contacts import kinetic_energy, network_kinetic_energy
 from analysis.run.verdict import CUT_STOPS, U_JAMMED, cut_state, ku_at_cut, minimised_verdict
 from workflow import plugin
 from workflow.decide import MAXITER, minimise_frame
@@ -48,20 +47,18 @@ def reference_verdict(result: dict) -> str | None:
     return None
 
 
-def gate_ku(result: dict, series) -> np.ndarray:
-    """The K/U the decider's gate takes (analysis.run.verdict.ku_at_cut) at every checkpoint of
-    a run, from its result.json's relaxation curves (K, U, K_network, n_backbone), one per row
-    of its relax.dat."""
+def cut_states(result: dict, series) -> list[dict]:
+    """What the decider's gate reads (analysis.run.verdict.cut_state) of every checkpoint of a
+    run, one per row of its relax.dat: from the relaxation curves its analysis already made
+    (result.json: K, K_network, n_backbone per frame), not from the frames again."""
     rel = result["relaxation"]
     if len(rel["K"]) != len(series):
         raise RuntimeError(f"{len(rel['K'])} analysed frames against {len(series)} rows of relax.dat")
     n = int(result["params"]["N"])
-    return np.array(
-        [
-            ku_at_cut(cut_state(float(row[4]), k, kn, nb, n))
-            for row, k, kn, nb in zip(series, rel["K"], rel["K_network"], rel["n_backbone"])
-        ]
-    )
+    return [
+        cut_state(float(row[4]), k, kn, nb, n)
+        for row, k, kn, nb in zip(series, rel["K"], rel["K_network"], rel["n_backbone"])
+    ]
 
 
 def quench_run(
@@ -80,16 +77,17 @@ def quench_run(
     run = json.loads((run_dir / "run.json").read_text())
     series = np.loadtxt(run_dir / "relax.dat", ndmin=2)
     universe = open_dump(run_dir / "dump.relax.lammpstrj")
-    ku = gate_ku(result, series) if by == "gate" else series[:, 4]
+    states = cut_states(result, series)
+    ku = [ku_at_cut(c) for c in states] if by == "gate" else series[:, 4]
     picked = [k for k, row in enumerate(series) if row[1] >= t_min and ku_range[0] <= ku[k] < ku_range[1]][::every]
     if per_run and len(picked) > per_run:
         picked = [picked[i] for i in np.unique(np.linspace(0, len(picked) - 1, per_run).round().astype(int))]
-    return [quench_checkpoint(run_dir, k, lib, result, run, series, universe) for k in picked]
+    return [quench_checkpoint(run_dir, k, lib, result, run, series, universe, states[k]) for k in picked]
 
 
-def quench_checkpoint(run_dir: Path, k: int, lib: str, result: dict, run: dict, series, universe) -> dict:
-    """The row of checkpoint ``k`` of ``run_dir`` quenched (its result, run record, relax.dat
-    and relaxation dump given)."""
+def quench_checkpoint(run_dir: Path, k: int, lib: str, result: dict, run: dict, series, universe, cut: dict) -> dict:
+    """The row of checkpoint ``k`` of ``run_dir`` quenched (its result, run record, relax.dat,
+    relaxation dump and what the gate reads of it, :func:`cut_states`, given)."""
     params = result["params"]
     ts = universe.trajectory[k]
     frame = frame_data(ts, universe.dump_path, types=universe.atoms.types, trajectory=universe.trajectory)
@@ -106,24 +104,13 @@ def quench_checkpoint(run_dir: Path, k: int, lib: str, result: dict, run: dict, 
         "reference": reference_verdict(result),
         "t": float(series[k, 1]),
         "K_over_U": float(series[k, 4]),
-        **_network_entries(frame, float(series[k, 4])),
+        "K_network_over_U": cut["K_network_over_U_start"],
+        "backbone_fraction": cut["backbone_fraction_start"],
+        "K_over_U_gate": ku_at_cut(cut),
         "U_per_particle": m["U_per_particle"],
         "converged": m["converged"],
         "iterations": m["iterations"],
         "minimised": minimised_verdict(m, ku_cut=None),
-    }
-
-
-def _network_entries(frame, ku: float) -> dict:
-    """K/U of the network (K_network/U), the share of particles in it, and the K/U the gate
-    takes, of a checkpoint at K/U = ``ku``."""
-    k_all = kinetic_energy(frame.mass, frame.vel)
-    k_network, n_backbone = network_kinetic_energy(frame)
-    record = cut_state(ku, k_all, k_network, n_backbone, frame.n)
-    return {
-        "K_network_over_U": record["K_network_over_U_start"],
-        "backbone_fraction": record["backbone_fraction_start"],
-        "K_over_U_gate": ku_at_cut(record),
     }
 
 
@@ -147,7 +134,8 @@ def requench(path: Path, out: Path, lib: str, root: Path = Path("."), ku_range=(
         (k,) = np.flatnonzero(series[:, 1] == float(r["t"]))
         result = json.loads((run_dir / "result.json").read_text())
         run = json.loads((run_dir / "run.json").read_text())
-        new = quench_checkpoint(run_dir, int(k), lib, result, run, series, open_dump(run_dir / "dump.relax.lammpstrj"))
+        dump = open_dump(run_dir / "dump.relax.lammpstrj")
+        new = quench_checkpoint(run_dir, int(k), lib, result, run, series, dump, cut_states(result, series)[int(k)])
         rows[i] = r | {key: new[key] for key in ("U_per_particle", "converged", "iterations", "minimised")}
         redone += 1
         print(
@@ -225,6 +213,7 @@ def table(rows, undecided: dict, by: str = "all") -> str:
     """The agreement table (Markdown) by N and K/U bin (``by``: of every particle, all, or of
     the gate, gate: analysis.run.verdict.ku_at_cut)."""
     key = "K_over_U_gate" if by == "gate" else "K_over_U"
+    head = "the gate's K/U" if by == "gate" else "K/U"
     out = [
         "# The minimiser's verdict against the paper's relaxation",
         "",
@@ -239,7 +228,7 @@ def table(rows, undecided: dict, by: str = "all") -> str:
             else "."
         ),
         "",
-        f"| N | {'the gate' + chr(39) + 's K/U' if by == 'gate' else 'K/U'} of the state | quenched | runs | agree "
+        f"| N | {head} of the state | quenched | runs | agree "
         "| jammed runs called unjammed "
         "| unjammed runs called jammed | not converged |",
         "|---|---|---|---|---|---|---|---|",
